@@ -1,0 +1,47 @@
+"""upu3: kinematics and dynamics of 3-UPU parallel manipulators.
+
+Built from S. Staicu and C. Popa, *Dynamics of the translational 3-UPU
+parallel manipulator*. The core never imports plotting or the command line.
+
+>>> import upu3
+>>> m = upu3.Manipulator.paper()
+>>> motion = upu3.paper_motion("vertical", m)
+>>> result = upu3.solve_motion(m, motion, [0.0, 3.0])
+>>> result.force.shape
+(2, 3)
+"""
+
+from .dynamics import METHODS, InverseDynamicsResult, inverse_dynamics, solve_motion
+from .errors import (
+    ConfigError,
+    MotionError,
+    SingularPoseError,
+    UnreachablePoseError,
+    Upu3Error,
+)
+from .kinematics import inverse_kinematics, solve_kinematics
+from .model import LEG_NAMES, Manipulator
+from .motion import PAPER_CASES, CosineMotion, MotionSamples, paper_motion, uniform_times
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "LEG_NAMES",
+    "METHODS",
+    "PAPER_CASES",
+    "ConfigError",
+    "CosineMotion",
+    "InverseDynamicsResult",
+    "Manipulator",
+    "MotionError",
+    "MotionSamples",
+    "SingularPoseError",
+    "UnreachablePoseError",
+    "Upu3Error",
+    "inverse_dynamics",
+    "inverse_kinematics",
+    "paper_motion",
+    "solve_kinematics",
+    "solve_motion",
+    "uniform_times",
+]

@@ -1,0 +1,174 @@
+"""The inverse-dynamics entry point: one result contract, several methods.
+
+``inverse_dynamics(manipulator, position, velocity, acceleration, method=...)``
+runs the chosen method on a batch of samples and returns an
+:class:`InverseDynamicsResult`. Each method is a plain function registered in
+:data:`METHODS`; all of them fill the same fields, so that every test and
+output can run over every method.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import MotionError
+from .kinematics import as_samples, solve_kinematics
+from .model import Manipulator
+from .motion import Motion, as_times
+from .recursive import recursive_inverse_dynamics
+
+
+@dataclass(frozen=True)
+class InverseDynamicsResult:
+    """Joint motion and actuator effort for N samples.
+
+    Attributes
+    ----------
+    method : str
+        The method that computed it.
+    time : ndarray, shape (N,) or None
+        Times, s, when the samples came from a motion.
+    position, velocity, acceleration : ndarray, shape (N, 3)
+        Of the platform centre G in frame 0 (z0 down); m, m/s, m/s^2.
+    joint_position : ndarray, shape (N, 3, 3)
+        ``[sample, leg A/B/C, (phi10, phi21, lambda32)]``; rad, rad, m.
+    joint_velocity : ndarray, shape (N, 3, 3)
+        ``(omega10, omega21, v32)``; rad/s, rad/s, m/s.
+    joint_acceleration : ndarray, shape (N, 3, 3)
+        ``(eps10, eps21, gamma32)``; rad/s^2, rad/s^2, m/s^2.
+    force : ndarray, shape (N, 3)
+        ``f_i``: force of actuator i on its piston along the leg axis, N;
+        positive when it pushes the piston out.
+    power : ndarray, shape (N, 3)
+        ``P_i = f_i v32_i``, W.
+    multipliers : ndarray, shape (N, 9) or None
+        Lagrange multipliers of eq. (19), when the method has them.
+    """
+
+    method: str
+    time: np.ndarray | None
+    position: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    joint_position: np.ndarray
+    joint_velocity: np.ndarray
+    joint_acceleration: np.ndarray
+    force: np.ndarray
+    power: np.ndarray
+    multipliers: np.ndarray | None = None
+
+    @property
+    def slider_position(self) -> np.ndarray:
+        """``lambda32`` of legs A, B, C, m; shape (N, 3)."""
+        return self.joint_position[..., 2]
+
+    @property
+    def slider_velocity(self) -> np.ndarray:
+        """``v32`` of legs A, B, C, m/s; shape (N, 3)."""
+        return self.joint_velocity[..., 2]
+
+    @property
+    def slider_acceleration(self) -> np.ndarray:
+        """``gamma32`` of legs A, B, C, m/s^2; shape (N, 3)."""
+        return self.joint_acceleration[..., 2]
+
+    def __len__(self) -> int:
+        return self.position.shape[0]
+
+
+MethodFunction = Callable[
+    [Manipulator, np.ndarray, np.ndarray, np.ndarray, "np.ndarray | None"],
+    InverseDynamicsResult,
+]
+
+
+def _recursive(
+    manipulator: Manipulator,
+    position: np.ndarray,
+    velocity: np.ndarray,
+    acceleration: np.ndarray,
+    time: np.ndarray | None,
+) -> InverseDynamicsResult:
+    kinematics = solve_kinematics(manipulator, position, velocity, acceleration, time)
+    result = recursive_inverse_dynamics(manipulator, kinematics, time)
+    return InverseDynamicsResult(
+        method="recursive",
+        time=time,
+        position=kinematics.configuration.platform_position,
+        velocity=kinematics.platform_velocity,
+        acceleration=kinematics.platform_acceleration,
+        joint_position=kinematics.configuration.joint_position,
+        joint_velocity=kinematics.joint_velocity,
+        joint_acceleration=kinematics.joint_acceleration,
+        force=result.force,
+        power=result.force * kinematics.joint_velocity[..., 2],
+    )
+
+
+METHODS: dict[str, MethodFunction] = {"recursive": _recursive}
+
+
+def inverse_dynamics(
+    manipulator: Manipulator,
+    position: np.ndarray,
+    velocity: np.ndarray,
+    acceleration: np.ndarray,
+    method: str = "recursive",
+    time: np.ndarray | None = None,
+) -> InverseDynamicsResult:
+    """Forces and powers of the three actuators for a prescribed motion of G.
+
+    Parameters
+    ----------
+    manipulator : Manipulator
+        The mechanism.
+    position : array_like, shape (N, 3)
+        Position of G in frame 0, m (a single sample may be given as shape (3,)).
+    velocity : array_like, shape (N, 3)
+        Velocity of G, m/s.
+    acceleration : array_like, shape (N, 3)
+        Acceleration of G, m/s^2.
+    method : str
+        ``"recursive"`` (eqs. 12-17) or another name in :data:`METHODS`.
+    time : array_like, shape (N,), optional
+        Times of the samples, s; carried into the result and error messages.
+
+    Returns
+    -------
+    InverseDynamicsResult
+    """
+    if method not in METHODS:
+        raise MotionError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
+    position = as_samples(position, "position")
+    velocity = as_samples(velocity, "velocity")
+    acceleration = as_samples(acceleration, "acceleration")
+    n = position.shape[0]
+    for name, array in (("velocity", velocity), ("acceleration", acceleration)):
+        if array.shape != (n, 3):
+            raise MotionError(f"{name}: shape {array.shape} does not match position shape ({n}, 3)")
+    if time is not None:
+        time = as_times(time, "time")
+        if time.shape != (n,):
+            raise MotionError(f"time: shape {time.shape} does not match position shape ({n}, 3)")
+    return METHODS[method](manipulator, position, velocity, acceleration, time)
+
+
+def solve_motion(
+    manipulator: Manipulator,
+    motion: Motion,
+    times: np.ndarray,
+    method: str = "recursive",
+) -> InverseDynamicsResult:
+    """:func:`inverse_dynamics` along a motion sampled at ``times`` (shape (N,), s)."""
+    samples = motion.evaluate(as_times(times))
+    return inverse_dynamics(
+        manipulator,
+        samples.position,
+        samples.velocity,
+        samples.acceleration,
+        method=method,
+        time=samples.time,
+    )

@@ -1,0 +1,371 @@
+"""Inverse kinematics, velocities, accelerations and virtual velocities (eqs. 1-11).
+
+Shapes are batch first. ``N`` is the number of samples; the second axis of
+every per-leg array is the leg (A, B, C); the last axis of a joint array is
+the joint of the leg, in the paper's order:
+
+* ``0``: ``phi10``, rotation of the cross about ``z1`` (first axis of the base
+  universal joint), rad;
+* ``1``: ``phi21``, rotation of the cylinder about ``z2`` (second axis), rad;
+* ``2``: ``lambda32``, position of the slider A3 along the cylinder, m.
+
+Rotation matrices are the paper's passive ones: ``p_k0`` maps components in
+frame 0 to components in frame k, so an axis of frame k in frame 0 is a row
+of ``p_k0``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import MotionError, SingularPoseError, UnreachablePoseError
+from .model import LEG_NAMES, Manipulator, rot_y, rot_z
+
+U1 = np.array([1.0, 0.0, 0.0])
+U3 = np.array([0.0, 0.0, 1.0])
+P32 = rot_y(np.pi / 2.0)  # p32 = theta_2 = rot(y, pi/2), eq. (2)-(3)
+
+# Joints closer than this (relative) to a singularity are refused.
+SINGULAR_TOLERANCE = 1e-10
+
+
+def as_samples(array: np.ndarray, name: str) -> np.ndarray:
+    """Validate an array of samples of shape (N, 3) (a single (3,) becomes (1, 3))."""
+    value = np.asarray(array, dtype=float)
+    if value.ndim == 1:
+        value = value[None, :]
+    if value.ndim != 2 or value.shape[1] != 3 or value.shape[0] == 0:
+        raise MotionError(f"{name}: expected shape (N, 3) with N >= 1, got {np.shape(array)}")
+    bad = np.argwhere(~np.isfinite(value))
+    if bad.size:
+        i, j = bad[0]
+        raise MotionError(f"{name}[{i}, {j}] = {value[i, j]!r}: must be finite")
+    return value
+
+
+def _where(index: int, time: np.ndarray | None) -> str:
+    if time is None:
+        return f"sample {index}"
+    return f"t = {float(time[index])!r} s (sample {index})"
+
+
+def _cross_u3(v: np.ndarray) -> np.ndarray:
+    """``u3~ v``: the skew matrix of ``u3`` applied to ``v`` (last axis)."""
+    return np.stack([-v[..., 1], v[..., 0], np.zeros_like(v[..., 0])], -1)
+
+
+def _apply(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
+    return np.einsum("...ij,...j->...i", matrix, vector)
+
+
+def _apply_transpose(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
+    return np.einsum("...ji,...j->...i", matrix, vector)
+
+
+@dataclass(frozen=True)
+class Configuration:
+    """The pose of every joint for N platform positions (result of :func:`inverse_kinematics`).
+
+    Attributes
+    ----------
+    platform_position : ndarray, shape (N, 3)
+        G in frame 0, m.
+    joint_position : ndarray, shape (N, 3, 3)
+        ``(phi10, phi21, lambda32)`` per sample and leg; rad, rad, m.
+    p10, p21, p20, p30 : ndarray, shape (N, 3, 3, 3)
+        Rotation matrices of eq. (2) per sample and leg.
+    leg_vector : ndarray, shape (N, 3, 3)
+        ``A4 - A1`` in frame 0, m.
+    """
+
+    platform_position: np.ndarray
+    joint_position: np.ndarray
+    p10: np.ndarray
+    p21: np.ndarray
+    p20: np.ndarray
+    p30: np.ndarray
+    leg_vector: np.ndarray
+
+    @property
+    def slider_position(self) -> np.ndarray:
+        """``lambda32`` per sample and leg, m; shape (N, 3)."""
+        return self.joint_position[..., 2]
+
+
+def inverse_kinematics(
+    manipulator: Manipulator,
+    position: np.ndarray,
+    time: np.ndarray | None = None,
+) -> Configuration:
+    """Joint variables ``phi10, phi21, lambda32`` of every leg, in closed form (eqs. 1-4).
+
+    Parameters
+    ----------
+    manipulator : Manipulator
+        The mechanism.
+    position : array_like, shape (N, 3)
+        Position of G in frame 0, m. The platform keeps the orientation of
+        the central configuration.
+    time : ndarray, shape (N,), optional
+        Times of the samples, s; only used to name the time in error messages.
+
+    Raises
+    ------
+    UnreachablePoseError
+        If a slider would leave its cylinder (``0 <= lambda32 <= l2``).
+    SingularPoseError
+        If a leg lies along the first axis of its base joint (gimbal lock).
+    """
+    position = as_samples(position, "position")
+    # Leg vector A1A4 = G + (A4 - G) - A1, frame 0.
+    leg_vector = (
+        position[:, None, :] + manipulator.platform_joint_offsets[None] - manipulator.base_joints
+    )
+    # In the frame of the cross at phi10 = 0 (eq. 2: p10 = rot(z, phi10) a_delta theta3 a_alpha),
+    # the leg is (rho cos phi10, rho sin phi10, z); in frame 1, eq. (2) makes it
+    # |A1A4| (cos(beta + phi21), 0, -sin(beta + phi21)).
+    leg_in_cross = _apply(manipulator.base_joint_frames[None], leg_vector)
+    rho = np.hypot(leg_in_cross[..., 0], leg_in_cross[..., 1])
+    length = np.linalg.norm(leg_vector, axis=-1)
+    near_axis = rho <= SINGULAR_TOLERANCE * np.maximum(length, 1.0)
+    if np.any(near_axis):
+        i, leg = np.argwhere(near_axis)[0]
+        raise SingularPoseError(
+            f"position[{i}] = {position[i].tolist()!r} at {_where(i, time)}: leg "
+            f"{LEG_NAMES[leg]} lies along the first axis of its base joint (universal joint "
+            "in gimbal lock)"
+        )
+    cross_angle = np.arctan2(leg_in_cross[..., 1], leg_in_cross[..., 0])  # phi10
+    cylinder_angle = np.arctan2(-leg_in_cross[..., 2], rho) - manipulator.beta  # phi21
+    slider_position = length - manipulator.piston_length  # lambda32 = |A1A4| - l3
+    for bad, rule in (
+        (slider_position < 0.0, "below 0 (the piston would pass the base joint)"),
+        (
+            slider_position > manipulator.cylinder_length,
+            f"above cylinder_length = {manipulator.cylinder_length!r} m "
+            "(the piston would leave its cylinder)",
+        ),
+    ):
+        if np.any(bad):
+            i, leg = np.argwhere(bad)[0]
+            raise UnreachablePoseError(
+                f"position[{i}] = {position[i].tolist()!r} at {_where(i, time)}: leg "
+                f"{LEG_NAMES[leg]} cannot reach it, slider position lambda32 = "
+                f"{float(slider_position[i, leg])!r} m is {rule}"
+            )
+    p10 = rot_z(cross_angle) @ manipulator.base_joint_frames[None]
+    p21 = rot_z(cylinder_angle) @ manipulator.cylinder_frame_offset
+    p20 = p21 @ p10
+    p30 = P32 @ p20
+    return Configuration(
+        platform_position=position,
+        joint_position=np.stack([cross_angle, cylinder_angle, slider_position], -1),
+        p10=p10,
+        p21=p21,
+        p20=p20,
+        p30=p30,
+        leg_vector=leg_vector,
+    )
+
+
+def leg_end_points(manipulator: Manipulator, configuration: Configuration) -> np.ndarray:
+    """A4 of each leg reached through its joints, ``A1 + p20^T (r32 + p32^T r43)``; (N, 3, 3), m."""
+    r32 = configuration.slider_position[..., None] * U1  # frame 2
+    r43 = manipulator.piston_length * U3  # frame 3
+    in_frame2 = r32 + _apply_transpose(P32, r43)
+    return manipulator.base_joints + _apply_transpose(configuration.p20, in_frame2)
+
+
+def _joint_to_platform_in_frame2(
+    manipulator: Manipulator, configuration: Configuration
+) -> np.ndarray:
+    """``r32 + p32^T r43``: A2A4 in frame 2, m; shape (N, 3, 3)."""
+    r32 = configuration.slider_position[..., None] * U1
+    return r32 + _apply_transpose(P32, manipulator.piston_length * U3)
+
+
+def connectivity_matrix(manipulator: Manipulator, configuration: Configuration) -> np.ndarray:
+    """``[Q_i]`` of eq. (6), frame 0; shape (N, 3, 3, 3): sample, leg, row j, column.
+
+    Columns: ``p10^T u3~ p21^T {r32 + p32^T r43}`` (rotation about z1),
+    ``p20^T u3~ {r32 + p32^T r43}`` (rotation about z2) and ``p20^T u1``
+    (the leg axis).
+    """
+    d2 = _joint_to_platform_in_frame2(manipulator, configuration)
+    d1 = _apply_transpose(configuration.p21, d2)
+    column1 = _apply_transpose(configuration.p10, _cross_u3(d1))
+    column2 = _apply_transpose(configuration.p20, _cross_u3(d2))
+    column3 = configuration.p20[..., 0, :]  # p20^T u1: the row x2 of p20
+    return np.stack([column1, column2, column3], -1)
+
+
+def _solve(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    return np.linalg.solve(matrix, rhs[..., None])[..., 0]
+
+
+def joint_velocities(q_matrix: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+    """``V_i = [Q_i]^-1 P_i`` of eqs. (5)-(7): ``(omega10, omega21, v32)`` per leg.
+
+    Parameters
+    ----------
+    q_matrix : ndarray, shape (N, 3, 3, 3)
+        :func:`connectivity_matrix`.
+    velocity : ndarray, shape (N, 3)
+        Velocity of G, ``P_i`` of eq. (6), m/s.
+
+    Returns
+    -------
+    ndarray, shape (N, 3, 3)
+        rad/s, rad/s, m/s.
+    """
+    rhs = np.broadcast_to(velocity[:, None, :], q_matrix.shape[:-1])
+    return _solve(q_matrix, rhs)
+
+
+def joint_accelerations(
+    manipulator: Manipulator,
+    configuration: Configuration,
+    q_matrix: np.ndarray,
+    joint_velocity: np.ndarray,
+    acceleration: np.ndarray,
+) -> np.ndarray:
+    """``Gamma_i = [Q_i]^-1 S_i`` of eqs. (9)-(11): ``(eps10, eps21, gamma32)`` per leg.
+
+    ``S_i = dP_i/dt - [dQ_i/dt] V_i`` with the quadratic velocity terms of eq. (11)
+    (there ``u3 u3^T`` is read as ``u3~ u3~``, the derivative of eq. (5)).
+
+    Parameters
+    ----------
+    acceleration : ndarray, shape (N, 3)
+        Acceleration of G, m/s^2.
+
+    Returns
+    -------
+    ndarray, shape (N, 3, 3)
+        rad/s^2, rad/s^2, m/s^2.
+    """
+    omega10 = joint_velocity[..., 0, None]
+    omega21 = joint_velocity[..., 1, None]
+    v32 = joint_velocity[..., 2, None]
+    p10, p21, p20 = configuration.p10, configuration.p21, configuration.p20
+    d2 = _joint_to_platform_in_frame2(manipulator, configuration)
+    d1 = _apply_transpose(p21, d2)
+    x2_1 = _apply_transpose(p21, np.broadcast_to(U1, d2.shape))  # p21^T u1
+    quadratic = (
+        omega10**2 * _apply_transpose(p10, _cross_u3(_cross_u3(d1)))
+        + omega21**2 * _apply_transpose(p20, _cross_u3(_cross_u3(d2)))
+        + 2.0
+        * omega10
+        * omega21
+        * _apply_transpose(p10, _cross_u3(_apply_transpose(p21, _cross_u3(d2))))
+        + 2.0 * omega10 * v32 * _apply_transpose(p10, _cross_u3(x2_1))
+        + 2.0 * omega21 * v32 * _apply_transpose(p20, _cross_u3(np.broadcast_to(U1, d2.shape)))
+    )  # [dQ_i/dt] V_i, eq. (11)
+    s_column = acceleration[:, None, :] - quadratic  # S_i, eq. (11)
+    return _solve(q_matrix, s_column)
+
+
+def actuation_jacobian(q_matrix: np.ndarray) -> np.ndarray:
+    """Matrix mapping the velocity of G to the slider velocities: row i is the third row
+    of ``[Q_i]^-1`` (the unit vector of leg i); shape (N, 3, 3)."""
+    return np.linalg.inv(q_matrix)[..., 2, :]
+
+
+@dataclass(frozen=True)
+class VirtualVelocities:
+    """The three virtual motions of eq. (8), one per actuator.
+
+    Attributes
+    ----------
+    platform : ndarray, shape (N, 3, 3)
+        ``[sample, motion a/b/c, component]``: virtual velocity of G, m/s per (m/s of slider).
+    joint : ndarray, shape (N, 3, 3, 3)
+        ``[sample, motion, leg, joint]``: virtual ``(omega10, omega21, v32)`` of every leg;
+        ``joint[:, a, i, 2]`` is 1 for ``i == a`` and 0 otherwise (eq. 8).
+    """
+
+    platform: np.ndarray
+    joint: np.ndarray
+
+
+def virtual_velocities(q_matrix: np.ndarray, time: np.ndarray | None = None) -> VirtualVelocities:
+    """Virtual velocities of eq. (8), from the connectivity conditions (5).
+
+    Raises
+    ------
+    SingularPoseError
+        At a parallel (actuation) singularity, where three actuators cannot
+        determine the motion of the platform.
+    """
+    jacobian = actuation_jacobian(q_matrix)
+    singular_values = np.linalg.svd(jacobian, compute_uv=False)
+    inverse_condition = singular_values[:, -1] / singular_values[:, 0]
+    bad = inverse_condition < SINGULAR_TOLERANCE
+    if np.any(bad):
+        i = int(np.flatnonzero(bad)[0])
+        raise SingularPoseError(
+            f"{_where(i, time)}: parallel singularity, condition number of the actuation "
+            f"matrix = {1.0 / inverse_condition[i]:.3g} (limit {1.0 / SINGULAR_TOLERANCE:.3g})"
+        )
+    # Column a of J^-1 is the velocity of G when slider a moves at unit speed alone.
+    platform = np.swapaxes(np.linalg.inv(jacobian), -1, -2)  # [sample, motion, component]
+    joint = np.stack([joint_velocities(q_matrix, platform[:, a, :]) for a in range(3)], axis=1)
+    return VirtualVelocities(platform=platform, joint=joint)
+
+
+@dataclass(frozen=True)
+class Kinematics:
+    """Positions, velocities and accelerations of every joint for N samples.
+
+    Attributes
+    ----------
+    configuration : Configuration
+        Inverse kinematics (positions and rotation matrices).
+    platform_velocity, platform_acceleration : ndarray, shape (N, 3)
+        Of G, m/s and m/s^2.
+    q_matrix : ndarray, shape (N, 3, 3, 3)
+        ``[Q_i]`` of eq. (6).
+    joint_velocity : ndarray, shape (N, 3, 3)
+        ``(omega10, omega21, v32)``; rad/s, rad/s, m/s.
+    joint_acceleration : ndarray, shape (N, 3, 3)
+        ``(eps10, eps21, gamma32)``; rad/s^2, rad/s^2, m/s^2.
+    """
+
+    configuration: Configuration
+    platform_velocity: np.ndarray
+    platform_acceleration: np.ndarray
+    q_matrix: np.ndarray
+    joint_velocity: np.ndarray
+    joint_acceleration: np.ndarray
+
+
+def solve_kinematics(
+    manipulator: Manipulator,
+    position: np.ndarray,
+    velocity: np.ndarray,
+    acceleration: np.ndarray,
+    time: np.ndarray | None = None,
+) -> Kinematics:
+    """Inverse kinematics, then eqs. (5)-(7) and (9)-(11), for arrays of shape (N, 3)."""
+    configuration = inverse_kinematics(manipulator, position, time)
+    n = configuration.platform_position.shape[0]
+    velocity = as_samples(velocity, "velocity")
+    acceleration = as_samples(acceleration, "acceleration")
+    for name, array in (("velocity", velocity), ("acceleration", acceleration)):
+        if array.shape[0] != n:
+            raise MotionError(f"{name}: shape {array.shape} does not match position shape ({n}, 3)")
+    q_matrix = connectivity_matrix(manipulator, configuration)
+    joint_velocity = joint_velocities(q_matrix, velocity)
+    joint_acceleration = joint_accelerations(
+        manipulator, configuration, q_matrix, joint_velocity, acceleration
+    )
+    return Kinematics(
+        configuration=configuration,
+        platform_velocity=velocity,
+        platform_acceleration=acceleration,
+        q_matrix=q_matrix,
+        joint_velocity=joint_velocity,
+        joint_acceleration=joint_acceleration,
+    )

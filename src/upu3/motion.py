@@ -1,0 +1,161 @@
+"""Motions of the platform centre G: position, velocity and acceleration for a batch of times.
+
+A motion is anything with a ``duration`` (s) and a method
+``evaluate(times) -> MotionSamples``; :class:`CosineMotion` is the paper's
+eq. (4). Later kinds of motion (splines, way-points, tables) follow the same
+contract.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from . import paper
+from .errors import MotionError
+from .model import Manipulator
+
+# Amplitudes (x*, y*, z*) of eq. (4) for the paper's examples, m (MODEL.md, "Trajectory").
+PAPER_CASES: dict[str, tuple[float, float, float]] = {
+    "vertical": (0.0, 0.0, 0.15),  # example 1, Figs. 2 and 3
+    "horizontal": (0.05, 0.05, 0.0),  # example 2, Figs. 4 and 5
+    "combined": (0.05, 0.05, 0.15),  # the amplitudes listed together in section 3.2
+}
+
+
+@dataclass(frozen=True)
+class MotionSamples:
+    """The motion of G sampled at N times.
+
+    Attributes
+    ----------
+    time : ndarray, shape (N,)
+        Times, s.
+    position : ndarray, shape (N, 3)
+        ``(x0G, y0G, z0G)``, m, frame 0 (z0 down).
+    velocity : ndarray, shape (N, 3)
+        m/s.
+    acceleration : ndarray, shape (N, 3)
+        m/s^2.
+    """
+
+    time: np.ndarray
+    position: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+
+
+@runtime_checkable
+class Motion(Protocol):
+    """What a motion of the platform provides."""
+
+    @property
+    def duration(self) -> float:  # pragma: no cover - protocol
+        """Length of the motion, s."""
+        ...
+
+    def evaluate(self, times: np.ndarray) -> MotionSamples:  # pragma: no cover - protocol
+        """Position, velocity and acceleration of G at ``times`` (shape (N,), s)."""
+        ...
+
+
+def as_times(times: np.ndarray | list[float] | float, name: str = "times") -> np.ndarray:
+    """Validate a time array: 1-D (a scalar becomes shape (1,)), finite; returns float64."""
+    array = np.atleast_1d(np.asarray(times, dtype=float))
+    if array.ndim != 1:
+        raise MotionError(f"{name}: expected a 1-D array of times, got shape {array.shape}")
+    if array.size == 0:
+        raise MotionError(f"{name}: expected at least one time, got none")
+    bad = np.flatnonzero(~np.isfinite(array))
+    if bad.size:
+        raise MotionError(f"{name}[{bad[0]}] = {array[bad[0]]!r}: times must be finite")
+    return array
+
+
+def uniform_times(duration: float, samples: int) -> np.ndarray:
+    """``samples`` uniform times over ``[0, duration]``, both ends included; shape (samples,)."""
+    if isinstance(samples, bool) or int(samples) != samples or samples < 2:
+        raise MotionError(f"samples = {samples!r}: must be an integer >= 2 (both ends included)")
+    if not (math.isfinite(duration) and duration > 0.0):
+        raise MotionError(f"duration = {duration!r}: must be a finite number > 0 s")
+    return np.linspace(0.0, duration, int(samples))
+
+
+@dataclass(frozen=True)
+class CosineMotion:
+    """The rectilinear motion of eq. (4).
+
+    ``x / x* = y / y* = (h - z) / z* = 1 - cos(pi t / T)`` for ``0 <= t <= T``,
+    starting at rest from ``start``. The paper uses ``T = 3 s``.
+
+    Parameters
+    ----------
+    start : sequence of 3 floats
+        Position of G at ``t = 0`` (the central configuration ``(0, 0, h)``), m.
+    amplitude : sequence of 3 floats
+        ``(x*, y*, z*)``, m. Note the sign of eq. (4): a positive ``z*`` moves
+        the platform *up*, towards the base (``z`` decreases).
+    duration : float
+        ``T``, s.
+    """
+
+    start: tuple[float, float, float]
+    amplitude: tuple[float, float, float]
+    duration: float = paper.DURATION
+
+    def __post_init__(self) -> None:
+        for name in ("start", "amplitude"):
+            value = np.asarray(getattr(self, name), dtype=float)
+            if value.shape != (3,):
+                raise MotionError(f"{name} = {getattr(self, name)!r}: expected 3 numbers (m)")
+            if not np.all(np.isfinite(value)):
+                raise MotionError(f"{name} = {getattr(self, name)!r}: must be finite")
+            object.__setattr__(self, name, tuple(float(v) for v in value))
+        if not (math.isfinite(self.duration) and self.duration > 0.0):
+            raise MotionError(f"duration = {self.duration!r}: must be a finite number > 0 s")
+
+    @property
+    def direction(self) -> np.ndarray:
+        """Displacement of G per unit of ``1 - cos(pi t / T)``: ``(x*, y*, -z*)``, m."""
+        x, y, z = self.amplitude
+        return np.array([x, y, -z])
+
+    def evaluate(self, times: np.ndarray | list[float] | float) -> MotionSamples:
+        """Position, velocity and acceleration of G, exact derivatives of eq. (4).
+
+        Parameters
+        ----------
+        times : array_like, shape (N,)
+            Times, s.
+        """
+        t = as_times(times)
+        omega = math.pi / self.duration  # rad/s
+        shape = 1.0 - np.cos(omega * t)  # eq. (4), dimensionless
+        rate = omega * np.sin(omega * t)  # 1/s
+        curvature = omega**2 * np.cos(omega * t)  # 1/s^2
+        d = self.direction
+        return MotionSamples(
+            time=t,
+            position=np.asarray(self.start) + shape[:, None] * d,
+            velocity=rate[:, None] * d,
+            acceleration=curvature[:, None] * d,
+        )
+
+
+def paper_motion(
+    case: str,
+    manipulator: Manipulator | None = None,
+    duration: float = paper.DURATION,
+) -> CosineMotion:
+    """One of the paper's example motions (``"vertical"``, ``"horizontal"``, ``"combined"``).
+
+    Starts at the central configuration of ``manipulator`` (default: the paper's).
+    """
+    if case not in PAPER_CASES:
+        raise MotionError(f"case = {case!r}: must be one of {', '.join(PAPER_CASES)}")
+    manipulator = manipulator or Manipulator.paper()
+    start = tuple(float(v) for v in manipulator.central_position)
+    return CosineMotion(start=start, amplitude=PAPER_CASES[case], duration=duration)

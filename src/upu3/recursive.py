@@ -1,0 +1,199 @@
+"""Inverse dynamics by the recursive matrix method (virtual work), eqs. (12)-(17).
+
+Each leg is cut from the platform and treated as an open chain cross (1),
+cylinder (2), piston (3). For every body the wrench of inertia and weight is
+taken about its joint centre A_k in its own frame (eqs. 12, 13, 15), carried
+down the chain (eqs. 14, 16), projected on each joint axis, and combined with
+the virtual velocities of eq. (8) to give the actuator forces (eq. 17).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .kinematics import (
+    P32,
+    U1,
+    U3,
+    Kinematics,
+    VirtualVelocities,
+    virtual_velocities,
+)
+from .model import Manipulator
+
+
+def _skew(v: np.ndarray) -> np.ndarray:
+    """Skew-symmetric matrix ``v~`` with ``v~ w = v x w``; shape ``v.shape + (3,)``."""
+    zero = np.zeros_like(v[..., 0])
+    return np.stack(
+        [
+            np.stack([zero, -v[..., 2], v[..., 1]], -1),
+            np.stack([v[..., 2], zero, -v[..., 0]], -1),
+            np.stack([-v[..., 1], v[..., 0], zero], -1),
+        ],
+        -2,
+    )
+
+
+def _mv(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
+    return np.einsum("...ij,...j->...i", matrix, vector)
+
+
+def _mtv(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
+    return np.einsum("...ji,...j->...i", matrix, vector)
+
+
+@dataclass(frozen=True)
+class BodyMotion:
+    """Velocities and accelerations of the bodies of every leg, each in its own frame.
+
+    All arrays have shape (N, 3, 3): sample, leg, component.
+
+    Attributes
+    ----------
+    cross_angular_velocity, cross_angular_acceleration
+        ``omega10``, ``eps10`` of body 1 in frame 1 (rad/s, rad/s^2).
+    cylinder_angular_velocity, cylinder_angular_acceleration
+        ``omega20``, ``eps20`` of body 2 in frame 2.
+    piston_angular_velocity, piston_angular_acceleration
+        ``omega30``, ``eps30`` of body 3 in frame 3.
+    slider_point_velocity, slider_point_acceleration
+        ``v30``, ``gamma30``: velocity and acceleration of A3 in frame 3 (m/s, m/s^2).
+    """
+
+    cross_angular_velocity: np.ndarray
+    cross_angular_acceleration: np.ndarray
+    cylinder_angular_velocity: np.ndarray
+    cylinder_angular_acceleration: np.ndarray
+    piston_angular_velocity: np.ndarray
+    piston_angular_acceleration: np.ndarray
+    slider_point_velocity: np.ndarray
+    slider_point_acceleration: np.ndarray
+
+
+def body_motion(kinematics: Kinematics) -> BodyMotion:
+    """Angular velocities and accelerations of bodies 1-3 and the motion of A3 (eq. 23)."""
+    c = kinematics.configuration
+    omega10, omega21, v32 = np.moveaxis(kinematics.joint_velocity, -1, 0)
+    eps10, eps21, gamma32 = np.moveaxis(kinematics.joint_acceleration, -1, 0)
+    w10 = omega10[..., None] * U3
+    e10 = eps10[..., None] * U3
+    w20 = _mv(c.p21, w10) + omega21[..., None] * U3
+    e20 = _mv(c.p21, e10) + eps21[..., None] * U3 + omega21[..., None] * np.cross(w20, U3)
+    w30 = _mv(P32, w20)
+    e30 = _mv(P32, e20)
+    r32 = c.slider_position[..., None] * U1  # frame 2
+    v30 = _mv(P32, np.cross(w20, r32)) + v32[..., None] * U3
+    g30 = (
+        _mv(P32, np.cross(w20, np.cross(w20, r32)) + np.cross(e20, r32))
+        + 2.0 * v32[..., None] * np.cross(w30, U3)
+        + gamma32[..., None] * U3
+    )
+    return BodyMotion(w10, e10, w20, e20, w30, e30, v30, g30)
+
+
+@dataclass(frozen=True)
+class RecursiveResult:
+    """What the recursive method computes beyond the forces.
+
+    Attributes
+    ----------
+    force : ndarray, shape (N, 3)
+        ``f32`` of actuators A, B, C along ``u3``, N (eq. 17).
+    joint_wrench_projection : ndarray, shape (N, 3, 3)
+        ``(u3^T M1, u3^T M2, u3^T F3)`` of every leg: the wrench of inertia and
+        weight of the bodies beyond each joint, projected on its axis
+        (N m, N m, N).
+    platform_wrench : ndarray, shape (N, 3)
+        ``mp (gamma_G - g)``: inertia and weight of the platform, frame 0, N.
+    chain_force, chain_moment : ndarray, shape (N, 3, 3)
+        ``F2`` and ``M2`` of eq. (16): wrench of inertia and weight of cylinder
+        and piston about A2, frame 2 (N, N m).
+    virtual : VirtualVelocities
+        The virtual velocities of eq. (8).
+    body : BodyMotion
+        The bodies' velocities and accelerations.
+    """
+
+    force: np.ndarray
+    joint_wrench_projection: np.ndarray
+    platform_wrench: np.ndarray
+    chain_force: np.ndarray
+    chain_moment: np.ndarray
+    virtual: VirtualVelocities
+    body: BodyMotion
+
+
+def recursive_inverse_dynamics(
+    manipulator: Manipulator,
+    kinematics: Kinematics,
+    time: np.ndarray | None = None,
+) -> RecursiveResult:
+    """Actuator forces by the recursive matrix method, eqs. (12)-(17).
+
+    Parameters
+    ----------
+    manipulator : Manipulator
+        The mechanism.
+    kinematics : Kinematics
+        From :func:`upu3.kinematics.solve_kinematics`, N samples.
+    time : ndarray, shape (N,), optional
+        Times, s, for error messages.
+    """
+    c = kinematics.configuration
+    body = body_motion(kinematics)
+    g = manipulator.gravity
+    m2, m3, mp = manipulator.cylinder_mass, manipulator.piston_mass, manipulator.platform_mass
+    j2 = np.diag(manipulator.cylinder_inertia)  # about A2, frame 2
+    j3 = np.diag(manipulator.piston_inertia)  # about A3, frame 3
+    r_c2 = manipulator.cylinder_com * U1  # A2 -> C2, frame 2
+    r_c3 = manipulator.piston_com * U3  # A3 -> C3, frame 3
+    w20, e20 = body.cylinder_angular_velocity, body.cylinder_angular_acceleration
+    w30, e30 = body.piston_angular_velocity, body.piston_angular_acceleration
+    g30 = body.slider_point_acceleration
+
+    # Eq. (12): inertia wrench about A_k (A2 is fixed: gamma20 = 0).
+    force_in2 = -m2 * (np.cross(w20, np.cross(w20, r_c2)) + np.cross(e20, r_c2))
+    moment_in2 = -(_mv(j2, e20) + np.cross(w20, _mv(j2, w20)))
+    force_in3 = -m3 * (g30 + np.cross(w30, np.cross(w30, r_c3)) + np.cross(e30, r_c3))
+    moment_in3 = -(m3 * np.cross(r_c3, g30) + _mv(j3, e30) + np.cross(w30, _mv(j3, w30)))
+
+    # Eq. (13): weight m_k g a_k0 u3 in frame k (gravity along +z0), and its moment.
+    down2 = c.p20[..., :, 2]  # p20 u3: the z0 direction in frame 2
+    down3 = c.p30[..., :, 2]
+    force_w2 = m2 * g * down2
+    moment_w2 = m2 * g * np.cross(r_c2, down2)
+    force_w3 = m3 * g * down3
+    moment_w3 = m3 * g * np.cross(r_c3, down3)
+
+    # Eq. (15). The cross (body 1) is massless: F10 = M10 = 0.
+    force20, moment20 = -force_in2 - force_w2, -moment_in2 - moment_w2
+    force30, moment30 = -force_in3 - force_w3, -moment_in3 - moment_w3
+
+    # Eq. (16), with r32 = lambda32 u1 and r21 = 0.
+    r32 = c.slider_position[..., None] * U1
+    force3, moment3 = force30, moment30
+    force3_in2 = _mtv(P32, force3)
+    force2 = force20 + force3_in2  # F2: needed for the joint reactions, not for (17)
+    moment2 = moment20 + _mtv(P32, moment3) + np.cross(r32, force3_in2)
+    moment1 = _mtv(c.p21, moment2)
+
+    projection = np.stack([moment1[..., 2], moment2[..., 2], force3[..., 2]], -1)
+    platform_wrench = mp * (kinematics.platform_acceleration - manipulator.gravity_vector)
+
+    # Eq. (17): virtual work of every body under the unit virtual motion of each actuator.
+    virtual = virtual_velocities(kinematics.q_matrix, time)
+    force = np.einsum("namj,nmj->na", virtual.joint, projection) + np.einsum(
+        "nak,nk->na", virtual.platform, platform_wrench
+    )
+    return RecursiveResult(
+        force=force,
+        joint_wrench_projection=projection,
+        platform_wrench=platform_wrench,
+        chain_force=force2,
+        chain_moment=moment2,
+        virtual=virtual,
+        body=body,
+    )
