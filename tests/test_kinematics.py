@@ -24,8 +24,21 @@ def _fd_weights(h: float) -> tuple[np.ndarray, np.ndarray]:
     return np.array([-2, -1, 1, 2]) * h, np.array([1, -8, 8, -1]) / (12 * h)
 
 
+def _finite_differences(m, motion, t, h=1e-3):
+    """Fourth-order central differences in time of the joint positions and velocities."""
+    offsets, weights = _fd_weights(h)
+    fd_velocity = fd_acceleration = 0.0
+    for w, o in zip(weights, offsets, strict=True):
+        s = motion.evaluate(t + o)
+        k = solve_kinematics(m, s.position, s.velocity, s.acceleration)
+        fd_velocity = fd_velocity + w * k.configuration.joint_position
+        fd_acceleration = fd_acceleration + w * k.joint_velocity
+    return fd_velocity, fd_acceleration
+
+
 def test_central_configuration_matches_eq1(paper_manipulator):
-    # Eq. (1) by hand: tan(delta) = r sin(nu) / (l0 - r cos(nu)), tan(beta) = h sin(delta)/(r sin nu)
+    # Eq. (1) by hand: tan(delta) = r sin(nu) / (l0 - r cos(nu)),
+    # tan(beta) = h sin(delta) / (r sin(nu))
     m = paper_manipulator
     delta = np.arctan(0.2 * 0.5 / (0.6 - 0.2 * np.cos(np.pi / 6)))
     beta = np.arctan(0.8 * np.sin(delta) / (0.2 * 0.5))
@@ -72,13 +85,17 @@ def test_velocities_and_accelerations_match_finite_differences(paper_manipulator
     s = motion.evaluate(t)
     k = solve_kinematics(m, s.position, s.velocity, s.acceleration)
     offsets, weights = _fd_weights(1e-3)
-    positions = [inverse_kinematics(m, motion.evaluate(t + o).position).joint_position for o in offsets]
+    positions = [
+        inverse_kinematics(m, motion.evaluate(t + o).position).joint_position for o in offsets
+    ]
     fd_velocity = sum(w * p for w, p in zip(weights, positions, strict=True))
     np.testing.assert_allclose(k.joint_velocity, fd_velocity, rtol=0, atol=1e-9)
     velocities = []
     for o in offsets:
         so = motion.evaluate(t + o)
-        velocities.append(solve_kinematics(m, so.position, so.velocity, so.acceleration).joint_velocity)
+        velocities.append(
+            solve_kinematics(m, so.position, so.velocity, so.acceleration).joint_velocity
+        )
     fd_acceleration = sum(w * v for w, v in zip(weights, velocities, strict=True))
     np.testing.assert_allclose(k.joint_acceleration, fd_acceleration, rtol=0, atol=1e-8)
 
@@ -99,7 +116,9 @@ def test_random_manipulators_finite_differences(seed):
     fd_a = 0.0
     for w, o in zip(weights, offsets, strict=True):
         so = motion.evaluate(t + o)
-        fd_a = fd_a + w * solve_kinematics(m, so.position, so.velocity, so.acceleration).joint_velocity
+        fd_a = (
+            fd_a + w * solve_kinematics(m, so.position, so.velocity, so.acceleration).joint_velocity
+        )
     np.testing.assert_allclose(k.joint_velocity, fd_v, rtol=0, atol=1e-8)
     np.testing.assert_allclose(k.joint_acceleration, fd_a, rtol=0, atol=1e-7)
 

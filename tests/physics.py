@@ -1,0 +1,204 @@
+"""Independent physics for the tests: written from first principles, not from upu3's code.
+
+Nothing here uses upu3's kinematics or dynamics; it takes only the model's
+numbers (joint points, lengths, masses, inertia) and the motion of G.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import upu3
+
+DOWN = np.array([0.0, 0.0, 1.0])  # z0 points down: gravity direction (MODEL.md)
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def leg_geometry(m: upu3.Manipulator, position: np.ndarray, velocity: np.ndarray):
+    """Leg vector d = A4 - A1, its rate (the platform only translates), unit axis and rate."""
+    d = position[:, None, :] + m.platform_joint_offsets - m.base_joints
+    d_dot = np.broadcast_to(velocity[:, None, :], d.shape)
+    length = np.linalg.norm(d, axis=-1, keepdims=True)
+    e = d / length
+    e_dot = (d_dot - e * np.sum(e * d_dot, -1, keepdims=True)) / length
+    return d, d_dot, e, e_dot, length[..., 0]
+
+
+def leg_angular_velocity(d, d_dot, e, e_dot):
+    """Angular velocity of a leg whose base universal joint has a vertical first axis.
+
+    The part normal to the leg is e x de/dt. The leg cannot spin freely: its
+    angular velocity is omega10 z1 + omega21 z2 with z1 vertical and z2
+    horizontal, so its vertical component equals the rate of the azimuth of
+    the leg's horizontal projection; that fixes the spin along e.
+    """
+    normal = np.cross(e, e_dot)
+    azimuth_rate = (d[..., 0] * d_dot[..., 1] - d[..., 1] * d_dot[..., 0]) / (
+        d[..., 0] ** 2 + d[..., 1] ** 2
+    )
+    spin = (azimuth_rate - normal[..., 2]) / e[..., 2]
+    return normal + spin[..., None] * e
+
+
+def body_inertia_world(moments_about_joint, axes, mass, com, e):
+    """Inertia tensor about the centre of mass in frame 0.
+
+    ``axes`` are the three body axes (unit vectors in frame 0, any sign) to
+    which ``moments_about_joint`` refer; the parallel-axis theorem moves them
+    from the joint to the centre of mass at distance ``com`` along e.
+    """
+    tensor = sum(
+        mom * np.einsum("...i,...j->...ij", ax, ax)
+        for mom, ax in zip(moments_about_joint, axes, strict=True)
+    )
+    transverse = np.eye(3) - np.einsum("...i,...j->...ij", e, e)
+    return tensor - mass * com**2 * transverse
+
+
+def mechanical_energy(m: upu3.Manipulator, position: np.ndarray, velocity: np.ndarray):
+    """Kinetic plus potential energy of the whole mechanism, J; shape (N,).
+
+    Body frames (MODEL.md and eqs. 2-3): cylinder x2 along the leg, z2
+    horizontal and normal to it; piston z3 along the leg, x3 along -z2 and
+    y3 along y2 (p32 = rot(y, pi/2)). The crosses are massless.
+    """
+    d, d_dot, e, e_dot, length = leg_geometry(m, position, velocity)
+    omega = leg_angular_velocity(d, d_dot, e, e_dot)
+    z2 = _unit(np.cross(DOWN, e))
+    y2 = np.cross(z2, e)
+    l3, c2, c3 = m.piston_length, m.cylinder_com, m.piston_com
+    m2, m3, g = m.cylinder_mass, m.piston_mass, m.gravity
+    # Centres of mass and their velocities.
+    c2_pos = m.base_joints + c2 * e
+    c2_vel = c2 * e_dot
+    s3 = length - l3 + c3  # distance of the piston's centre of mass from A1
+    s3_dot = np.sum(e * d_dot, -1)
+    c3_pos = m.base_joints + s3[..., None] * e
+    c3_vel = s3_dot[..., None] * e + s3[..., None] * e_dot
+    j2 = body_inertia_world(m.cylinder_inertia, (e, y2, z2), m2, c2, e)
+    j3 = body_inertia_world(m.piston_inertia, (z2, y2, e), m3, c3, e)
+
+    def rotational(j):
+        return 0.5 * np.einsum("...i,...ij,...j->...", omega, j, omega)
+
+    kinetic_legs = (
+        0.5 * m2 * np.sum(c2_vel**2, -1)
+        + rotational(j2)
+        + 0.5 * m3 * np.sum(c3_vel**2, -1)
+        + rotational(j3)
+    ).sum(-1)
+    potential_legs = -g * (m2 * c2_pos[..., 2] + m3 * c3_pos[..., 2]).sum(-1)
+    mp = m.platform_mass
+    platform = 0.5 * mp * np.sum(velocity**2, -1) - mp * g * position[:, 2]
+    return kinetic_legs + potential_legs + platform
+
+
+def energy_rate(m: upu3.Manipulator, motion, times: np.ndarray, h: float = 1e-3) -> np.ndarray:
+    """d/dt of :func:`mechanical_energy` by a fourth-order central difference, W."""
+    total = np.zeros_like(times)
+    for offset, weight in zip((-2, -1, 1, 2), (1, -8, 8, -1), strict=True):
+        s = motion.evaluate(times + offset * h)
+        total += weight * mechanical_energy(m, s.position, s.velocity)
+    return total / (12 * h)
+
+
+def _leg_momenta(m: upu3.Manipulator, position: np.ndarray, velocity: np.ndarray):
+    """Angular momentum about A1 of cylinder + piston (N, 3, 3), piston momentum along
+    the leg direction (N, 3, 3), and the leg unit vectors; all in frame 0."""
+    d, d_dot, e, e_dot, length = leg_geometry(m, position, velocity)
+    omega = leg_angular_velocity(d, d_dot, e, e_dot)
+    z2 = _unit(np.cross(DOWN, e))
+    y2 = np.cross(z2, e)
+    l3, c2, c3 = m.piston_length, m.cylinder_com, m.piston_com
+    m2, m3 = m.cylinder_mass, m.piston_mass
+    s3 = length - l3 + c3
+    c3_vel = np.sum(e * d_dot, -1)[..., None] * e + s3[..., None] * e_dot
+    j2 = body_inertia_world(m.cylinder_inertia, (e, y2, z2), m2, c2, e)
+    j3 = body_inertia_world(m.piston_inertia, (z2, y2, e), m3, c3, e)
+    angular = (
+        np.einsum("...ij,...j->...i", j2 + j3, omega)
+        + m2 * np.cross(c2 * e, c2 * e_dot)
+        + m3 * np.cross(s3[..., None] * e, c3_vel)
+    )
+    return angular, m3 * c3_vel
+
+
+class Stationary:
+    """The platform held at one position: zero velocity and acceleration."""
+
+    def __init__(self, position):
+        self.position = np.asarray(position, dtype=float)
+
+    def evaluate(self, times):
+        n = np.size(times)
+        zeros = np.zeros((n, 3))
+        return upu3.MotionSamples(
+            np.atleast_1d(times), np.tile(self.position, (n, 1)), zeros, zeros
+        )
+
+
+def free_body_forces(m: upu3.Manipulator, motion, times: np.ndarray, h: float = 1e-3):
+    """Actuator forces, and the force each leg receives from the platform at A4, by
+    Newton-Euler free bodies (vertical base axes); shapes (N, 3) and (N, 3, 3).
+
+    Unknowns per sample: the force Lambda_i of the platform on leg i at A4, and
+    f_i. Per leg: about the fixed point A1, the moment of the weights and of
+    Lambda_i equals the rate of angular momentum of cylinder + piston, in the
+    components along both axes of the base universal joint (z1 vertical, z2
+    normal to z1 and the leg), which carry no couple, as do the platform
+    joint's axes (parallel to them). The piston along the leg: f_i + its weight
+    + Lambda_i = rate of its momentum. The platform: its weight minus the sum of
+    Lambda_i = mp times its acceleration. Momentum rates by a fourth-order
+    central difference in time of momenta computed from the motion.
+    """
+    times = np.atleast_1d(np.asarray(times, dtype=float))
+    now = motion.evaluate(times)
+    angular_rate = 0.0
+    linear_rate = 0.0
+    for offset, weight in zip((-2, -1, 1, 2), (1, -8, 8, -1), strict=True):
+        s = motion.evaluate(times + offset * h)
+        angular, linear = _leg_momenta(m, s.position, s.velocity)
+        angular_rate = angular_rate + weight * angular / (12 * h)
+        linear_rate = linear_rate + weight * linear / (12 * h)
+    d, _, e, _, length = leg_geometry(m, now.position, now.velocity)
+    g = m.gravity
+    forces = np.zeros((times.size, 3))
+    leg_end = np.zeros((times.size, 3, 3))
+    for n in range(times.size):
+        a = np.zeros((12, 12))
+        b = np.zeros(12)
+        row = 0
+        for i in range(3):
+            ei = e[n, i]
+            z1 = -DOWN
+            z2 = _unit(np.cross(z1, ei))
+            weight_arm = m.cylinder_mass * m.cylinder_com + m.piston_mass * (
+                length[n, i] - m.piston_length + m.piston_com
+            )
+            weight_moment = g * weight_arm * np.cross(ei, DOWN)
+            for axis in (z1, z2):
+                # (L e x Lambda) . axis = (axis x L e) . Lambda
+                a[row, 3 * i : 3 * i + 3] = np.cross(axis, length[n, i] * ei)
+                b[row] = (angular_rate[n, i] - weight_moment) @ axis
+                row += 1
+            a[row, 3 * i : 3 * i + 3] = ei
+            a[row, 9 + i] = 1.0
+            b[row] = (linear_rate[n, i] - m.piston_mass * g * DOWN) @ ei
+            row += 1
+        for k in range(3):
+            a[row, [k, 3 + k, 6 + k]] = -1.0
+            b[row] = m.platform_mass * (now.acceleration[n, k] - g * DOWN[k])
+            row += 1
+        x = np.linalg.solve(a, b)
+        forces[n] = x[9:]
+        leg_end[n] = x[:9].reshape(3, 3)
+    return forces, leg_end
+
+
+def static_forces(m: upu3.Manipulator, position: np.ndarray):
+    """:func:`free_body_forces` for the platform at rest at ``position``; (3,), (3, 3)."""
+    forces, leg_end = free_body_forces(m, Stationary(position), np.zeros(1))
+    return forces[0], leg_end[0]

@@ -1,0 +1,155 @@
+"""Inverse dynamics against independent physics: free bodies, symmetry, energy, the paper."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import random_manipulator, random_motion
+from physics import energy_rate, free_body_forces, static_forces
+
+import upu3
+
+CASES = list(upu3.PAPER_CASES)
+METHODS = list(upu3.METHODS)
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("seed", range(4))
+def test_static_equilibrium_matches_free_body_calculation(method, seed):
+    rng = np.random.default_rng(seed)
+    m = upu3.Manipulator.paper() if seed == 0 else random_manipulator(rng)
+    poses = m.central_position + np.vstack([np.zeros(3), rng.uniform(-0.05, 0.05, size=(5, 3))])
+    zeros = np.zeros_like(poses)
+    result = upu3.inverse_dynamics(m, poses, zeros, zeros, method=method)
+    expected = np.array([static_forces(m, p)[0] for p in poses])
+    np.testing.assert_allclose(result.force, expected, rtol=1e-11, atol=1e-11)
+    np.testing.assert_allclose(result.power, 0.0, atol=0)
+
+
+def test_symmetric_static_pose_by_hand(paper_manipulator):
+    """At the central pose each leg carries a third of the platform, plus its own weight.
+
+    Hand calculation for the paper's manipulator: leg A lies in the plane spanned by
+    the vertical and its unit vector e = (-cos(delta) cos(beta), sin(delta) cos(beta),
+    sin(beta)) (a leg at azimuth pi - delta, elevation beta). With no moment about
+    the base joint's horizontal axis z2, the leg-end force Lambda (platform on leg)
+    obeys Lambda_z = mp g / 3 (vertical balance of the platform, by symmetry),
+    Lambda has no component along z2, and about z2:
+    L (e x Lambda) . z2 + g (m2 c2 + m3 (L - l3 + c3)) (e x z0) . z2 = 0.
+    """
+    m = paper_manipulator
+    delta, beta = m.delta, m.beta
+    e = np.array([-np.cos(delta) * np.cos(beta), np.sin(delta) * np.cos(beta), np.sin(beta)])
+    h_dir = np.array([-np.cos(delta), np.sin(delta), 0.0])  # horizontal direction of the leg
+    length = m.height / np.sin(beta)
+    g = m.gravity
+    # Lambda = a h_dir + (mp g / 3) z0; moment balance about z2 (normal to h_dir and z0):
+    # the moment of Lambda about A1 in the vertical plane: L (e_h Lambda_z - e_z a)
+    arm = m.cylinder_mass * m.cylinder_com + m.piston_mass * (length - 0.6 + m.piston_com)
+    lam_z = m.platform_mass * g / 3
+    e_h, e_z = np.cos(beta), np.sin(beta)
+    a = (length * e_h * lam_z + g * arm * e_h) / (length * e_z)
+    lam = a * h_dir + lam_z * np.array([0, 0, 1.0])
+    f_expected = -lam @ e - m.piston_mass * g * e[2]
+    result = upu3.inverse_dynamics(m, m.central_position, np.zeros(3), np.zeros(3))
+    np.testing.assert_allclose(result.force[0], f_expected, rtol=1e-12)
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("seed", range(6))
+def test_moving_platform_matches_newton_euler_free_bodies(method, seed):
+    """Velocity-dependent terms (Coriolis, centrifugal, gyroscopic) against free bodies
+    whose momentum rates are finite differences of independently computed momenta."""
+    rng = np.random.default_rng(100 + seed)
+    if seed < 3:
+        m = upu3.Manipulator.paper()
+        motion = upu3.paper_motion(CASES[seed], m)
+    else:
+        m = random_manipulator(rng)
+        motion = random_motion(rng, m)
+    t = np.linspace(0.0, motion.duration, 9)
+    result = upu3.solve_motion(m, motion, t, method)
+    expected, _ = free_body_forces(m, motion, t)
+    np.testing.assert_allclose(result.force, expected, rtol=0, atol=1e-7)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_vertical_example_forces_and_powers_are_equal(method, paper_manipulator):
+    """The paper's claim for Figs. 2 and 3."""
+    t = np.linspace(0.0, 3.0, 61)
+    result = upu3.solve_motion(paper_manipulator, upu3.paper_motion("vertical"), t, method)
+    for column in (1, 2):
+        np.testing.assert_allclose(result.force[:, column], result.force[:, 0], rtol=1e-12)
+        np.testing.assert_allclose(result.power[:, column], result.power[:, 0], atol=1e-12)
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("case", CASES)
+def test_energy_balance_paper_cases(method, case, paper_manipulator):
+    m = paper_manipulator
+    motion = upu3.paper_motion(case, m)
+    t = np.linspace(0.0, 3.0, 41)
+    result = upu3.solve_motion(m, motion, t, method)
+    np.testing.assert_allclose(result.power.sum(1), energy_rate(m, motion, t), rtol=0, atol=1e-7)
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("seed", range(10, 20))
+def test_energy_balance_random_manipulators(method, seed):
+    rng = np.random.default_rng(seed)
+    m = random_manipulator(rng)
+    motion = random_motion(rng, m)
+    t = np.linspace(0.0, motion.duration, 21)
+    result = upu3.solve_motion(m, motion, t, method)
+    np.testing.assert_allclose(result.power.sum(1), energy_rate(m, motion, t), rtol=0, atol=1e-7)
+
+
+# Values from MODEL.md ("A few values to check your reading against"), computed there
+# by an independent method and rounded to four significant figures.
+@pytest.mark.parametrize(
+    ("case", "time", "forces"),
+    [
+        ("vertical", 0.0, (-28.28, -28.28, -28.28)),
+        ("vertical", 3.0, (-33.27, -33.27, -33.27)),
+        ("horizontal", 3.0, (-36.39, -35.58, -10.43)),
+    ],
+)
+def test_reference_values_of_model_md(case, time, forces):
+    result = upu3.solve_motion(upu3.Manipulator.paper(), upu3.paper_motion(case), [time])
+    np.testing.assert_allclose(result.force[0], forces, rtol=6e-4)
+
+
+def test_forces_scale_with_masses_and_inertia(paper_manipulator):
+    """Linearity: scaling every mass and inertia (not gravity) by k scales the forces by k."""
+    m = paper_manipulator
+    k = 2.5
+    scaled = upu3.Manipulator(
+        cylinder_mass=k * m.cylinder_mass,
+        piston_mass=k * m.piston_mass,
+        platform_mass=k * m.platform_mass,
+        cylinder_inertia=tuple(k * v for v in m.cylinder_inertia),
+        piston_inertia=tuple(k * v for v in m.piston_inertia),
+    )
+    t = np.linspace(0, 3, 13)
+    motion = upu3.paper_motion("combined")
+    base = upu3.solve_motion(m, motion, t)
+    np.testing.assert_allclose(
+        upu3.solve_motion(scaled, motion, t).force, k * base.force, rtol=1e-12
+    )
+
+
+def test_single_sample_is_the_n_equals_one_case(paper_manipulator):
+    m = paper_manipulator
+    s = upu3.paper_motion("combined").evaluate(np.linspace(0, 3, 7))
+    batch = upu3.inverse_dynamics(m, s.position, s.velocity, s.acceleration)
+    for i in range(7):
+        one = upu3.inverse_dynamics(m, s.position[i], s.velocity[i], s.acceleration[i])
+        assert one.force.shape == (1, 3)
+        np.testing.assert_allclose(one.force[0], batch.force[i], rtol=1e-14)
+
+
+def test_unknown_method_is_named(paper_manipulator):
+    with pytest.raises(upu3.MotionError, match="method = 'newton'"):
+        upu3.inverse_dynamics(
+            paper_manipulator, np.zeros(3) + [0, 0, 0.8], np.zeros(3), np.zeros(3), method="newton"
+        )
