@@ -121,7 +121,7 @@ class CosineMotion:
     def direction(self) -> np.ndarray:
         """Displacement of G per unit of ``1 - cos(pi t / T)``: ``(x*, y*, -z*)``, m."""
         x, y, z = self.amplitude
-        return np.array([x, y, -z])
+        return np.array([x, y, -z]) + 0.0  # + 0.0: no negative zeros in tables
 
     def evaluate(self, times: np.ndarray | list[float] | float) -> MotionSamples:
         """Position, velocity and acceleration of G, exact derivatives of eq. (4).

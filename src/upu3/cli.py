@@ -1,0 +1,234 @@
+"""The ``upu3`` command line.
+
+Every user mistake ends with one line on stderr and exit status 2; an
+unexpected failure ends with one line and status 1 (``--verbose`` shows the
+traceback). Nothing here is imported by the library.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import traceback
+from collections.abc import Sequence
+
+import numpy as np
+
+from . import __version__
+from .dynamics import METHODS, solve_motion
+from .errors import Upu3Error
+from .model import Manipulator
+from .motion import PAPER_CASES, CosineMotion, paper_motion, uniform_times
+from .tables import COLUMN_DOC, result_table
+
+DEFAULT_SAMPLES = 31
+
+
+class UsageError(Upu3Error):
+    """A command-line option is malformed."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line, raised rather than printed."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise UsageError(f"{self.prog}: {message}")
+
+
+def _numbers(option: str, text: str, count: int | None = None) -> list[float]:
+    values = []
+    for item in text.split(","):
+        item = item.strip()
+        try:
+            value = float(item)
+        except ValueError:
+            raise UsageError(f"{option} {text!r}: {item!r} is not a number") from None
+        if not math.isfinite(value):
+            raise UsageError(f"{option} {text!r}: {item!r} is not a finite number")
+        values.append(value)
+    if count is not None and len(values) != count:
+        raise UsageError(f"{option} {text!r}: expected {count} comma-separated numbers")
+    return values
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
+    return value
+
+
+def _sample_count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value < 2:
+        raise argparse.ArgumentTypeError(f"{text!r} must be >= 2 (both ends are included)")
+    return value
+
+
+def _load_manipulator(path: str | None) -> Manipulator:
+    return Manipulator.from_toml(path) if path else Manipulator.paper()
+
+
+def _times(args: argparse.Namespace, duration: float) -> np.ndarray:
+    if args.times is None:
+        return uniform_times(duration, args.samples or DEFAULT_SAMPLES)
+    times = np.array(_numbers("--times", args.times))
+    if np.any(np.diff(times) <= 0):
+        k = int(np.flatnonzero(np.diff(times) <= 0)[0])
+        raise UsageError(
+            f"--times: times must increase, but {times[k]!r} is followed by {times[k + 1]!r}"
+        )
+    outside = np.flatnonzero((times < 0) | (times > duration))
+    if outside.size:
+        raise UsageError(
+            f"--times: t = {times[outside[0]]!r} s is outside the motion, 0 <= t <= "
+            f"duration = {duration!r} s"
+        )
+    return times
+
+
+def _cmd_solve(args: argparse.Namespace) -> int:
+    manipulator = _load_manipulator(args.config)
+    duration = args.duration
+    if args.amplitude is not None:
+        amplitude = _numbers("--amplitude", args.amplitude, 3)
+        start = tuple(float(v) for v in manipulator.central_position)
+        motion = CosineMotion(start=start, amplitude=tuple(amplitude), duration=duration)
+        case = "custom"
+    else:
+        case = args.case or "vertical"
+        motion = paper_motion(case, manipulator, duration)
+    result = solve_motion(manipulator, motion, _times(args, duration), method=args.method)
+    table = result_table(result)
+    if args.format == "json":
+        meta = {
+            "upu3": __version__,
+            "method": args.method,
+            "case": case,
+            "motion": {
+                "kind": "cosine, eq. (4)",
+                "start": list(motion.start),
+                "amplitude": list(motion.amplitude),
+                "duration": motion.duration,
+            },
+            "manipulator": manipulator.to_dict(),
+        }
+        sys.stdout.write(table.to_json(meta))
+    else:
+        sys.stdout.write(table.to_csv())
+    return 0
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from .reproduce import reproduce, summary_text
+
+    manipulator = _load_manipulator(args.config)
+    report = reproduce(manipulator, args.out, samples=args.samples or 301)
+    sys.stdout.write(summary_text(report.summaries))
+    sys.stdout.write(f"wrote {len(report.files)} files to {args.out}\n")
+    return 0
+
+
+def _cmd_config(args: argparse.Namespace) -> int:
+    sys.stdout.write(_load_manipulator(args.config).to_toml())
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="upu3",
+        description="Kinematics and inverse dynamics of the 3-UPU parallel manipulator "
+        "(Staicu & Popa).",
+    )
+    parser.add_argument("--version", action="version", version=f"upu3 {__version__}")
+    parser.add_argument(
+        "-v", "--verbose", action="store_true", help="show the detail behind an error"
+    )
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    config_help = "manipulator description (TOML); default: the paper's"
+    reproduce = commands.add_parser(
+        "reproduce", help="the paper's two examples: Figs. 2-5, tables, summary"
+    )
+    reproduce.add_argument("--config", metavar="FILE", help=config_help)
+    reproduce.add_argument("--out", metavar="DIR", default="results", help="output folder")
+    reproduce.add_argument(
+        "--samples", type=_sample_count, help="samples over the 3 s (default 301)"
+    )
+    reproduce.set_defaults(run=_cmd_reproduce)
+
+    solve = commands.add_parser(
+        "solve",
+        help="one motion: joints, forces and powers as CSV or JSON",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="columns:\n" + COLUMN_DOC,
+    )
+    motion = solve.add_mutually_exclusive_group()
+    motion.add_argument(
+        "--case", choices=list(PAPER_CASES), help="a paper motion (default vertical)"
+    )
+    motion.add_argument(
+        "--amplitude", metavar="X,Y,Z", help="eq. (4) amplitudes x*, y*, z* in m (z* > 0 is up)"
+    )
+    solve.add_argument(
+        "--duration", type=_positive_float, default=3.0, metavar="S", help="s (default 3)"
+    )
+    grid = solve.add_mutually_exclusive_group()
+    grid.add_argument("--times", metavar="T1,T2,...", help="times in s, increasing")
+    grid.add_argument(
+        "--samples",
+        type=_sample_count,
+        metavar="N",
+        help=f"uniform samples, both ends included (default {DEFAULT_SAMPLES})",
+    )
+    solve.add_argument("--config", metavar="FILE", help=config_help)
+    solve.add_argument("--method", choices=list(METHODS), default="recursive")
+    solve.add_argument("--format", choices=("csv", "json"), default="csv")
+    solve.set_defaults(run=_cmd_solve)
+
+    config = commands.add_parser("config", help="print the manipulator description as TOML")
+    config.add_argument("--config", metavar="FILE", help="print this file's manipulator, checked")
+    config.set_defaults(run=_cmd_config)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``upu3`` console script; returns the exit status."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    verbose = "-v" in argv or "--verbose" in argv
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        if not getattr(args, "run", None):
+            parser.print_help(sys.stderr)
+            return 2
+        return args.run(args)
+    except Upu3Error as error:
+        if verbose:
+            traceback.print_exc()
+        print(f"upu3: error: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("upu3: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 1
+    except Exception as error:  # noqa: BLE001 - the last line of defence: never a traceback
+        if verbose:
+            traceback.print_exc()
+        print(
+            f"upu3: internal error: {type(error).__name__}: {error} (rerun with --verbose)",
+            file=sys.stderr,
+        )
+        return 1
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

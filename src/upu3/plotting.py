@@ -1,0 +1,72 @@
+"""Figures of actuator forces and powers (matplotlib). Imported by the command line only."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from .dynamics import InverseDynamicsResult  # noqa: E402
+from .model import LEG_NAMES  # noqa: E402
+from .tables import atomic_output  # noqa: E402
+
+_STYLES = (
+    {"color": "#1f4e9c", "linestyle": "-", "linewidth": 2.2},
+    {"color": "#d1495b", "linestyle": "--", "linewidth": 1.8},
+    {"color": "#2a9d55", "linestyle": ":", "linewidth": 2.2},
+)
+
+QUANTITIES = {
+    "force": ("force", "Input forces of the three actuators", "actuator force $f$ [N]", "f"),
+    "power": ("power", "Powers of the three actuators", "actuator power $P$ [W]", "P"),
+}
+
+
+def actuator_figure(
+    result: InverseDynamicsResult, quantity: str, title: str, note: str | None = None
+) -> Figure:
+    """Time history of ``result.force`` or ``result.power`` for legs A, B, C."""
+    attribute, _, ylabel, symbol = QUANTITIES[quantity]
+    values = getattr(result, attribute)
+    figure, axes = plt.subplots(figsize=(6.4, 4.2), layout="constrained")
+    for leg, name in enumerate(LEG_NAMES):
+        axes.plot(result.time, values[:, leg], label=f"${symbol}_{name}$", **_STYLES[leg])
+    axes.set_title(title, fontsize=11)
+    axes.set_xlabel("time $t$ [s]")
+    axes.set_ylabel(ylabel)
+    axes.set_xlim(result.time[0], result.time[-1])
+    axes.grid(True, color="0.85", linewidth=0.7)
+    axes.axhline(0.0, color="0.4", linewidth=0.8)
+    axes.legend(loc="best", frameon=True, framealpha=0.9)
+    if note:
+        axes.text(
+            0.01,
+            0.01,
+            note,
+            transform=axes.transAxes,
+            fontsize=8,
+            color="0.35",
+            ha="left",
+            va="bottom",
+        )
+    span = np.ptp(values)
+    if span < 1e-9 * max(1.0, np.max(np.abs(values))):
+        axes.margins(y=0.5)
+    return figure
+
+
+def save_figure(figure: Figure, stem: Path) -> list[Path]:
+    """Write ``stem.png`` and ``stem.svg`` (each atomically); return the paths."""
+    paths = []
+    for suffix in (".png", ".svg"):
+        path = stem.with_suffix(suffix)
+        with atomic_output(path, "wb") as stream:
+            figure.savefig(stream, format=suffix[1:], dpi=150)
+        paths.append(path)
+    plt.close(figure)
+    return paths

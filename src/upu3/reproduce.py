@@ -1,0 +1,111 @@
+"""``upu3 reproduce``: the paper's two examples, Figs. 2-5, their tables and a summary."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .dynamics import InverseDynamicsResult, solve_motion
+from .errors import Upu3Error
+from .model import LEG_NAMES, Manipulator
+from .motion import paper_motion, uniform_times
+from .tables import ActuatorSummary, atomic_output, result_table, summarize
+
+# (case, figure of forces, figure of powers, title words), as in the paper.
+EXAMPLES = (
+    ("vertical", 2, 3, "vertical motion (example 1)"),
+    ("horizontal", 4, 5, "horizontal motion (example 2)"),
+)
+
+
+@dataclass(frozen=True)
+class Reproduction:
+    """What ``reproduce`` computed and wrote."""
+
+    results: dict[str, InverseDynamicsResult]
+    summaries: dict[str, ActuatorSummary]
+    files: list[Path]
+
+
+def summary_text(summaries: dict[str, ActuatorSummary]) -> str:
+    """The short table printed by ``upu3 reproduce``."""
+    lines = [
+        f"{'example':<11} {'actuator':<8} {'peak |f| [N]':>13} {'peak |P| [W]':>13} "
+        f"{'work [J]':>11}"
+    ]
+    for case, summary in summaries.items():
+        for leg, name in enumerate(LEG_NAMES):
+            lines.append(
+                f"{case:<11} {name:<8} {summary.peak_force[leg]:>13.4f} "
+                f"{summary.peak_power[leg]:>13.4f} {summary.work[leg]:>11.4f}"
+            )
+    return "\n".join(lines) + "\n"
+
+
+def summary_csv(summaries: dict[str, ActuatorSummary]) -> str:
+    lines = ["example,actuator,peak_force_N,peak_power_W,work_J"]
+    for case, summary in summaries.items():
+        for leg, name in enumerate(LEG_NAMES):
+            lines.append(
+                f"{case},{name},{float(summary.peak_force[leg])!r},"
+                f"{float(summary.peak_power[leg])!r},{float(summary.work[leg])!r}"
+            )
+    return "\n".join(lines) + "\n"
+
+
+def reproduce(
+    manipulator: Manipulator, out: str | os.PathLike[str], samples: int = 301
+) -> Reproduction:
+    """Run the paper's examples and write Figs. 2-5 (PNG, SVG), a CSV per example and a
+    summary CSV into ``out``.
+
+    Everything is computed and rendered in a staging folder first; only a
+    complete set of files is moved into ``out``. A failure leaves ``out`` as
+    it was (and creates no folder).
+    """
+    from . import plotting  # matplotlib only when figures are wanted
+
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise Upu3Error(f"--out {str(out)!r}: exists and is not a folder")
+    parent = out.absolute().parent
+    if not parent.is_dir():
+        raise Upu3Error(f"--out {str(out)!r}: parent folder {str(parent)!r} does not exist")
+    results, summaries = {}, {}
+    for case, *_ in EXAMPLES:
+        motion = paper_motion(case, manipulator)
+        results[case] = solve_motion(manipulator, motion, uniform_times(motion.duration, samples))
+        summaries[case] = summarize(results[case])
+    staging = Path(tempfile.mkdtemp(dir=parent, prefix=f".{out.name}.staging."))
+    try:
+        written = []
+        for case, fig_force, fig_power, words in EXAMPLES:
+            result = results[case]
+            equal = np.allclose(result.force, result.force[:, :1], rtol=1e-12, atol=0)
+            note = "the three curves coincide" if equal else None
+            for number, quantity in ((fig_force, "force"), (fig_power, "power")):
+                title = f"Fig. {number}. {plotting.QUANTITIES[quantity][1]}, {words}"
+                figure = plotting.actuator_figure(result, quantity, title, note)
+                stem = staging / f"fig{number}_{case}_{quantity}"
+                written += plotting.save_figure(figure, stem)
+            with atomic_output(staging / f"{case}.csv") as stream:
+                stream.write(result_table(result).to_csv())
+            written.append(staging / f"{case}.csv")
+        with atomic_output(staging / "summary.csv") as stream:
+            stream.write(summary_csv(summaries))
+        written.append(staging / "summary.csv")
+        if out.exists():
+            for path in written:
+                os.replace(path, out / path.name)
+            shutil.rmtree(staging)
+        else:
+            os.rename(staging, out)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    return Reproduction(results, summaries, [out / p.name for p in written])

@@ -1,0 +1,159 @@
+"""Tables of results: named columns with units, CSV and JSON text, summaries, safe writing.
+
+No plotting here: the core and the tables never import matplotlib.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import os
+import tempfile
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy.integrate import simpson
+
+from .dynamics import InverseDynamicsResult
+from .model import LEG_NAMES
+
+# Joint columns of each leg: (name, index into the joint arrays, unit).
+_JOINT_COLUMNS = (
+    ("phi10", "joint_position", 0, "rad"),
+    ("phi21", "joint_position", 1, "rad"),
+    ("lambda32", "joint_position", 2, "m"),
+    ("omega10", "joint_velocity", 0, "rad/s"),
+    ("omega21", "joint_velocity", 1, "rad/s"),
+    ("v32", "joint_velocity", 2, "m/s"),
+    ("eps10", "joint_acceleration", 0, "rad/s^2"),
+    ("eps21", "joint_acceleration", 1, "rad/s^2"),
+    ("gamma32", "joint_acceleration", 2, "m/s^2"),
+)
+
+COLUMN_DOC = """\
+t            time, s
+x, y, z      position of the platform centre G in frame 0 (z0 points down), m
+vx, vy, vz   velocity of G, m/s
+ax, ay, az   acceleration of G, m/s^2
+per leg L in A, B, C:
+  phi10_L    rotation of the cross about z1 (first axis of the base joint), rad
+  phi21_L    rotation of the cylinder about z2 (second axis), rad
+  lambda32_L slider position A2A3 along the cylinder, m
+  omega10_L, omega21_L, v32_L      their rates, rad/s, rad/s, m/s
+  eps10_L, eps21_L, gamma32_L      their accelerations, rad/s^2, rad/s^2, m/s^2
+f_A, f_B, f_C  actuator force on the piston along the leg, N (> 0 pushes out)
+P_A, P_B, P_C  actuator power f v32, W
+mu_1..mu_9   Lagrange multipliers of eq. (19), N (method lagrange only): the force
+             of the platform on leg A, B, C at A4, frame 0 components x, y, z
+"""
+
+
+@dataclass(frozen=True)
+class Table:
+    """Named columns of equal length, each with a unit.
+
+    Attributes
+    ----------
+    columns : dict of str to ndarray, shape (N,)
+    units : dict of str to str
+    """
+
+    columns: dict[str, np.ndarray]
+    units: dict[str, str]
+
+    def __len__(self) -> int:
+        return len(next(iter(self.columns.values())))
+
+    def to_csv(self) -> str:
+        """CSV text with a header row; floats at full precision (``repr``)."""
+        out = io.StringIO()
+        out.write(",".join(self.columns) + "\n")
+        data = np.column_stack([np.asarray(v, dtype=float) for v in self.columns.values()])
+        for row in data:
+            out.write(",".join(repr(float(v)) for v in row) + "\n")
+        return out.getvalue()
+
+    def to_json(self, meta: dict[str, Any] | None = None) -> str:
+        """JSON text: ``{"meta": ..., "units": {...}, "columns": {name: [values]}}``."""
+        document = {
+            "meta": meta or {},
+            "units": self.units,
+            "columns": {k: [float(v) for v in col] for k, col in self.columns.items()},
+        }
+        return json.dumps(document, indent=1, allow_nan=False) + "\n"
+
+
+def result_table(result: InverseDynamicsResult) -> Table:
+    """Every computed quantity of an inverse-dynamics result as a :class:`Table`."""
+    n = len(result)
+    columns: dict[str, np.ndarray] = {}
+    units: dict[str, str] = {}
+
+    def add(name: str, values: np.ndarray, unit: str) -> None:
+        columns[name] = np.asarray(values, dtype=float)
+        units[name] = unit
+
+    time = result.time if result.time is not None else np.full(n, np.nan)
+    add("t", time, "s")
+    for k, axis in enumerate("xyz"):
+        add(axis, result.position[:, k], "m")
+    for k, axis in enumerate("xyz"):
+        add(f"v{axis}", result.velocity[:, k], "m/s")
+    for k, axis in enumerate("xyz"):
+        add(f"a{axis}", result.acceleration[:, k], "m/s^2")
+    for leg, name in enumerate(LEG_NAMES):
+        for symbol, field, joint, unit in _JOINT_COLUMNS:
+            add(f"{symbol}_{name}", getattr(result, field)[:, leg, joint], unit)
+    for leg, name in enumerate(LEG_NAMES):
+        add(f"f_{name}", result.force[:, leg], "N")
+    for leg, name in enumerate(LEG_NAMES):
+        add(f"P_{name}", result.power[:, leg], "W")
+    if result.multipliers is not None:
+        for s in range(result.multipliers.shape[1]):
+            add(f"mu_{s + 1}", result.multipliers[:, s], "N")
+    return Table(columns, units)
+
+
+@dataclass(frozen=True)
+class ActuatorSummary:
+    """Peak force (N), peak power (W) and work (J) of each actuator; arrays of shape (3,)."""
+
+    peak_force: np.ndarray
+    peak_power: np.ndarray
+    work: np.ndarray
+
+
+def summarize(result: InverseDynamicsResult) -> ActuatorSummary:
+    """Largest |f| and |P| over the samples, and the work ``int P dt`` (Simpson's rule).
+
+    The work needs the samples' times (a result from a motion).
+    """
+    if result.time is None or len(result) < 2:
+        raise ValueError("summarize needs a result sampled at two or more times")
+    return ActuatorSummary(
+        peak_force=np.max(np.abs(result.force), axis=0),
+        peak_power=np.max(np.abs(result.power), axis=0),
+        work=simpson(result.power, x=result.time, axis=0),
+    )
+
+
+@contextlib.contextmanager
+def atomic_output(path: str | os.PathLike[str], mode: str = "w") -> Iterator[Any]:
+    """Open a temporary file beside ``path``; rename it onto ``path`` only on success.
+
+    A failure or interruption leaves ``path`` as it was and no temporary file behind.
+    """
+    path = Path(path)
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(handle, mode) as stream:
+            yield stream
+        os.replace(temporary, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(temporary)
+        raise

@@ -1,0 +1,168 @@
+"""The command line: solve, reproduce, config, and one-line errors."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import upu3
+from upu3.cli import main
+
+
+def run(capsys, *argv):
+    status = main(list(argv))
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def test_solve_csv_columns_and_values(capsys):
+    status, out, err = run(capsys, "solve", "--case", "horizontal", "--times", "0,1.5,3")
+    assert status == 0 and err == ""
+    rows = list(csv.DictReader(io.StringIO(out)))
+    header = out.splitlines()[0].split(",")
+    assert header[:4] == ["t", "x", "y", "z"]
+    for name in ("lambda32_A", "v32_B", "phi10_C", "f_A", "f_B", "f_C", "P_A", "P_B", "P_C"):
+        assert name in header
+    assert [float(r["t"]) for r in rows] == [0.0, 1.5, 3.0]
+    # MODEL.md reference values at t = 3 s (four significant figures).
+    np.testing.assert_allclose(
+        [float(rows[2][f"f_{leg}"]) for leg in "ABC"], (-36.39, -35.58, -10.43), rtol=6e-4
+    )
+    # full precision: the CSV holds the library's floats exactly
+    result = upu3.solve_motion(upu3.Manipulator.paper(), upu3.paper_motion("horizontal"), [1.5])
+    assert float(rows[1]["f_A"]) == result.force[0, 0]
+    assert float(rows[1]["P_C"]) == result.power[0, 2]
+
+
+def test_solve_json_and_amplitude(capsys):
+    status, out, _ = run(
+        capsys,
+        "solve",
+        "--amplitude",
+        "0.02,-0.01,0.05",
+        "--duration",
+        "2",
+        "--samples",
+        "5",
+        "--format",
+        "json",
+    )
+    assert status == 0
+    document = json.loads(out)
+    assert document["meta"]["motion"]["amplitude"] == [0.02, -0.01, 0.05]
+    assert document["units"]["f_A"] == "N" and document["units"]["P_A"] == "W"
+    assert document["columns"]["t"] == [0.0, 0.5, 1.0, 1.5, 2.0]
+
+
+def test_solve_other_manipulator_from_toml(capsys, tmp_path):
+    config = tmp_path / "m.toml"
+    config.write_text("[mass]\nplatform = 8.0\n[geometry]\nheight = 0.9\n")
+    status, out, _ = run(capsys, "solve", "--config", str(config), "--times", "0")
+    assert status == 0
+    row = next(csv.DictReader(io.StringIO(out)))
+    assert float(row["z"]) == 0.9
+    m = upu3.Manipulator(platform_mass=8.0, height=0.9)
+    expected = upu3.solve_motion(m, upu3.paper_motion("vertical", m), [0.0]).force[0, 0]
+    assert float(row["f_A"]) == expected
+
+
+def test_config_round_trip(capsys, tmp_path):
+    status, out, _ = run(capsys, "config")
+    assert status == 0
+    path = tmp_path / "paper.toml"
+    path.write_text(out)
+    assert upu3.Manipulator.from_toml(path) == upu3.Manipulator.paper()
+
+
+def test_reproduce_writes_figures_tables_and_summary(capsys, tmp_path):
+    out_dir = tmp_path / "results"
+    status, out, err = run(capsys, "reproduce", "--out", str(out_dir), "--samples", "61")
+    assert status == 0, err
+    names = sorted(p.name for p in out_dir.iterdir())
+    for number, case, quantity in (
+        (2, "vertical", "force"),
+        (3, "vertical", "power"),
+        (4, "horizontal", "force"),
+        (5, "horizontal", "power"),
+    ):
+        for suffix in ("png", "svg"):
+            path = out_dir / f"fig{number}_{case}_{quantity}.{suffix}"
+            assert path.stat().st_size > 1000
+    assert "vertical.csv" in names and "horizontal.csv" in names and "summary.csv" in names
+    assert not [n for n in names if n.startswith(".")]  # no temporary files left
+    svg = (out_dir / "fig2_vertical_force.svg").read_text()
+    assert "Fig. 2" in svg or "Fig." in svg
+    assert "peak |f| [N]" in out and "work [J]" in out
+    table = list(csv.DictReader(io.StringIO((out_dir / "vertical.csv").read_text())))
+    assert len(table) == 61
+
+
+BAD = [
+    (["solve", "--times", "0,a"], "--times"),
+    (["solve", "--times", "0,2,1"], "--times"),
+    (["solve", "--times", "0,4"], "outside the motion"),
+    (["solve", "--case", "diagonal"], "--case"),
+    (["solve", "--amplitude", "0.1,0.2"], "--amplitude"),
+    (["solve", "--amplitude", "0,0,nan"], "--amplitude"),
+    (["solve", "--amplitude", "0,0,2"], "leg A"),
+    (["solve", "--duration", "-1"], "--duration"),
+    (["solve", "--samples", "1"], "--samples"),
+    (["solve", "--samples", "x"], "--samples"),
+    (["solve", "--method", "euler"], "--method"),
+    (["solve", "--format", "xml"], "--format"),
+    (["solve", "--config", "/nonexistent/m.toml"], "no such file"),
+    (["solve", "--times", "0", "--samples", "3"], "not allowed with"),
+    (["frobnicate"], "invalid choice"),
+]
+
+
+@pytest.mark.parametrize(("argv", "needle"), BAD)
+def test_bad_options_give_one_line(capsys, argv, needle):
+    status, out, err = run(capsys, *argv)
+    assert status == 2
+    assert out == ""
+    assert len(err.strip().splitlines()) == 1, err
+    assert err.startswith("upu3: error:") and needle in err
+    assert "Traceback" not in err
+
+
+def test_bad_config_values_are_named(capsys, tmp_path):
+    for text, needle in (
+        ("[geometry]\nbase_radus = 0.6\n", "did you mean 'base_radius'"),
+        ("[geometry]\nheight = -0.8\n", "geometry.height = -0.8"),
+        ("[mass]\npiston = 'heavy'\n", "mass.piston = 'heavy'"),
+        ("[inertia]\ncylinder = [0.01, 0.325]\n", "inertia.cylinder"),
+        ("[inertia]\ncylinder = [0.3, 0.01, 0.01]\nreference = 'com'\n", "triangle"),
+        ("[geometry\n", "invalid TOML"),
+    ):
+        path = tmp_path / "bad.toml"
+        path.write_text(text)
+        status, _, err = run(capsys, "solve", "--config", str(path))
+        assert status == 2 and needle in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_failed_reproduce_creates_no_folder(capsys, tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text("[geometry]\nheight = 0\n")
+    out_dir = tmp_path / "results"
+    status, _, err = run(capsys, "reproduce", "--config", str(path), "--out", str(out_dir))
+    assert status == 2 and "height" in err
+    assert not out_dir.exists()
+    assert list(tmp_path.iterdir()) == [path]
+
+
+def test_console_script_runs():
+    completed = subprocess.run(
+        [sys.executable, "-m", "upu3.cli", "solve", "--times", "0,3"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert completed.returncode == 0, completed.stderr
+    assert completed.stdout.startswith("t,x,y,z,")
