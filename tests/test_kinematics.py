@@ -144,7 +144,7 @@ def test_virtual_velocities_are_unit_slider_motions(paper_manipulator, rng):
     m = paper_manipulator
     g0 = m.central_position + np.array([0.03, -0.02, -0.05])
     config = inverse_kinematics(m, g0)
-    virtual = virtual_velocities(connectivity_matrix(m, config))
+    virtual = virtual_velocities(np.linalg.inv(connectivity_matrix(m, config)))
     sliders = config.slider_position[0]
     eps = 1e-6
     for a in range(3):

@@ -16,6 +16,7 @@ import numpy as np
 
 from .errors import MotionError
 from .kinematics import as_samples, solve_kinematics
+from .lagrange import lagrange_inverse_dynamics
 from .model import Manipulator
 from .motion import Motion, as_times
 from .recursive import recursive_inverse_dynamics
@@ -108,7 +109,30 @@ def _recursive(
     )
 
 
-METHODS: dict[str, MethodFunction] = {"recursive": _recursive}
+def _lagrange(
+    manipulator: Manipulator,
+    position: np.ndarray,
+    velocity: np.ndarray,
+    acceleration: np.ndarray,
+    time: np.ndarray | None,
+) -> InverseDynamicsResult:
+    result = lagrange_inverse_dynamics(manipulator, position, velocity, acceleration, time)
+    return InverseDynamicsResult(
+        method="lagrange",
+        time=time,
+        position=position,
+        velocity=velocity,
+        acceleration=acceleration,
+        joint_position=result.joint_position,
+        joint_velocity=result.joint_velocity,
+        joint_acceleration=result.joint_acceleration,
+        force=result.force,
+        power=result.force * result.joint_velocity[..., 2],
+        multipliers=result.multipliers,
+    )
+
+
+METHODS: dict[str, MethodFunction] = {"recursive": _recursive, "lagrange": _lagrange}
 
 
 def inverse_dynamics(
@@ -132,7 +156,7 @@ def inverse_dynamics(
     acceleration : array_like, shape (N, 3)
         Acceleration of G, m/s^2.
     method : str
-        ``"recursive"`` (eqs. 12-17) or another name in :data:`METHODS`.
+        ``"recursive"`` (eqs. 12-17) or ``"lagrange"`` (eqs. 18-23); see :data:`METHODS`.
     time : array_like, shape (N,), optional
         Times of the samples, s; carried into the result and error messages.
 

@@ -201,17 +201,13 @@ def connectivity_matrix(manipulator: Manipulator, configuration: Configuration) 
     return np.stack([column1, column2, column3], -1)
 
 
-def _solve(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-    return np.linalg.solve(matrix, rhs[..., None])[..., 0]
-
-
-def joint_velocities(q_matrix: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+def joint_velocities(q_inverse: np.ndarray, velocity: np.ndarray) -> np.ndarray:
     """``V_i = [Q_i]^-1 P_i`` of eqs. (5)-(7): ``(omega10, omega21, v32)`` per leg.
 
     Parameters
     ----------
-    q_matrix : ndarray, shape (N, 3, 3, 3)
-        :func:`connectivity_matrix`.
+    q_inverse : ndarray, shape (N, 3, 3, 3)
+        ``[Q_i]^-1``, the inverse of :func:`connectivity_matrix`.
     velocity : ndarray, shape (N, 3)
         Velocity of G, ``P_i`` of eq. (6), m/s.
 
@@ -220,14 +216,13 @@ def joint_velocities(q_matrix: np.ndarray, velocity: np.ndarray) -> np.ndarray:
     ndarray, shape (N, 3, 3)
         rad/s, rad/s, m/s.
     """
-    rhs = np.broadcast_to(velocity[:, None, :], q_matrix.shape[:-1])
-    return _solve(q_matrix, rhs)
+    return np.einsum("nlij,nj->nli", q_inverse, velocity)
 
 
 def joint_accelerations(
     manipulator: Manipulator,
     configuration: Configuration,
-    q_matrix: np.ndarray,
+    q_inverse: np.ndarray,
     joint_velocity: np.ndarray,
     acceleration: np.ndarray,
 ) -> np.ndarray:
@@ -264,13 +259,13 @@ def joint_accelerations(
         + 2.0 * omega21 * v32 * _apply_transpose(p20, _cross_u3(np.broadcast_to(U1, d2.shape)))
     )  # [dQ_i/dt] V_i, eq. (11)
     s_column = acceleration[:, None, :] - quadratic  # S_i, eq. (11)
-    return _solve(q_matrix, s_column)
+    return np.einsum("nlij,nlj->nli", q_inverse, s_column)
 
 
-def actuation_jacobian(q_matrix: np.ndarray) -> np.ndarray:
+def actuation_jacobian(q_inverse: np.ndarray) -> np.ndarray:
     """Matrix mapping the velocity of G to the slider velocities: row i is the third row
     of ``[Q_i]^-1`` (the unit vector of leg i); shape (N, 3, 3)."""
-    return np.linalg.inv(q_matrix)[..., 2, :]
+    return q_inverse[..., 2, :]
 
 
 @dataclass(frozen=True)
@@ -290,28 +285,35 @@ class VirtualVelocities:
     joint: np.ndarray
 
 
-def virtual_velocities(q_matrix: np.ndarray, time: np.ndarray | None = None) -> VirtualVelocities:
+def virtual_velocities(q_inverse: np.ndarray, time: np.ndarray | None = None) -> VirtualVelocities:
     """Virtual velocities of eq. (8), from the connectivity conditions (5).
+
+    Parameters
+    ----------
+    q_inverse : ndarray, shape (N, 3, 3, 3)
+        ``[Q_i]^-1``.
 
     Raises
     ------
     SingularPoseError
         At a parallel (actuation) singularity, where three actuators cannot
-        determine the motion of the platform.
+        determine the motion of the platform (Frobenius condition number of
+        the actuation matrix above ``1 / SINGULAR_TOLERANCE``).
     """
-    jacobian = actuation_jacobian(q_matrix)
-    singular_values = np.linalg.svd(jacobian, compute_uv=False)
-    inverse_condition = singular_values[:, -1] / singular_values[:, 0]
-    bad = inverse_condition < SINGULAR_TOLERANCE
+    jacobian = actuation_jacobian(q_inverse)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inverse = np.linalg.inv(jacobian)
+    condition = np.linalg.norm(jacobian, axis=(-2, -1)) * np.linalg.norm(inverse, axis=(-2, -1))
+    bad = ~(condition * SINGULAR_TOLERANCE < 1.0)  # also catches inf and nan
     if np.any(bad):
         i = int(np.flatnonzero(bad)[0])
         raise SingularPoseError(
             f"{_where(i, time)}: parallel singularity, condition number of the actuation "
-            f"matrix = {1.0 / inverse_condition[i]:.3g} (limit {1.0 / SINGULAR_TOLERANCE:.3g})"
+            f"matrix = {condition[i]:.3g} (limit {1.0 / SINGULAR_TOLERANCE:.3g})"
         )
     # Column a of J^-1 is the velocity of G when slider a moves at unit speed alone.
-    platform = np.swapaxes(np.linalg.inv(jacobian), -1, -2)  # [sample, motion, component]
-    joint = np.stack([joint_velocities(q_matrix, platform[:, a, :]) for a in range(3)], axis=1)
+    platform = np.swapaxes(inverse, -1, -2)  # [sample, motion, component]
+    joint = np.einsum("nlij,naj->nali", q_inverse, platform)  # eq. (5) for each motion
     return VirtualVelocities(platform=platform, joint=joint)
 
 
@@ -327,6 +329,8 @@ class Kinematics:
         Of G, m/s and m/s^2.
     q_matrix : ndarray, shape (N, 3, 3, 3)
         ``[Q_i]`` of eq. (6).
+    q_inverse : ndarray, shape (N, 3, 3, 3)
+        ``[Q_i]^-1``.
     joint_velocity : ndarray, shape (N, 3, 3)
         ``(omega10, omega21, v32)``; rad/s, rad/s, m/s.
     joint_acceleration : ndarray, shape (N, 3, 3)
@@ -337,6 +341,7 @@ class Kinematics:
     platform_velocity: np.ndarray
     platform_acceleration: np.ndarray
     q_matrix: np.ndarray
+    q_inverse: np.ndarray
     joint_velocity: np.ndarray
     joint_acceleration: np.ndarray
 
@@ -357,15 +362,17 @@ def solve_kinematics(
         if array.shape[0] != n:
             raise MotionError(f"{name}: shape {array.shape} does not match position shape ({n}, 3)")
     q_matrix = connectivity_matrix(manipulator, configuration)
-    joint_velocity = joint_velocities(q_matrix, velocity)
+    q_inverse = np.linalg.inv(q_matrix)  # regular away from gimbal lock (checked above)
+    joint_velocity = joint_velocities(q_inverse, velocity)
     joint_acceleration = joint_accelerations(
-        manipulator, configuration, q_matrix, joint_velocity, acceleration
+        manipulator, configuration, q_inverse, joint_velocity, acceleration
     )
     return Kinematics(
         configuration=configuration,
         platform_velocity=velocity,
         platform_acceleration=acceleration,
         q_matrix=q_matrix,
+        q_inverse=q_inverse,
         joint_velocity=joint_velocity,
         joint_acceleration=joint_acceleration,
     )

@@ -184,7 +184,7 @@ def recursive_inverse_dynamics(
     platform_wrench = mp * (kinematics.platform_acceleration - manipulator.gravity_vector)
 
     # Eq. (17): virtual work of every body under the unit virtual motion of each actuator.
-    virtual = virtual_velocities(kinematics.q_matrix, time)
+    virtual = virtual_velocities(kinematics.q_inverse, time)
     force = np.einsum("namj,nmj->na", virtual.joint, projection) + np.einsum(
         "nak,nk->na", virtual.platform, platform_wrench
     )
