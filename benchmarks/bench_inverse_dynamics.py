@@ -60,7 +60,7 @@ def main() -> None:
     if len(upu3.METHODS) > 1:
         largest = max(sizes)
         base = per_sample["recursive", largest]
-        for method in upu3.METHODS:
+        for method in [m for m in upu3.METHODS if m != "recursive"]:
             ratio = per_sample[method, largest] / base
             print(f"{method} / recursive time per sample at N = {largest}: {ratio:.2f}")
 

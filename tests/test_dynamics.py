@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import random_manipulator, random_motion
 from physics import energy_rate, free_body_forces, static_forces
 
 import upu3
+from upu3.sampling import random_manipulator, random_motion
 
 CASES = list(upu3.PAPER_CASES)
 METHODS = list(upu3.METHODS)
@@ -153,3 +153,22 @@ def test_unknown_method_is_named(paper_manipulator):
         upu3.inverse_dynamics(
             paper_manipulator, np.zeros(3) + [0, 0, 0.8], np.zeros(3), np.zeros(3), method="newton"
         )
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_library_energy_matches_first_principles(seed):
+    """upu3.energy (from joint rates, frame 0) against tests/physics.py (from G alone)."""
+    from physics import mechanical_energy as reference_energy
+
+    from upu3.energy import mechanical_energy
+
+    rng = np.random.default_rng(seed)
+    m = random_manipulator(rng)
+    motion = random_motion(rng, m)
+    t = np.linspace(0, motion.duration, 11)
+    result = upu3.solve_motion(m, motion, t)
+    energy = mechanical_energy(
+        m, result.position, result.velocity, result.joint_position, result.joint_velocity
+    )
+    s = motion.evaluate(t)
+    np.testing.assert_allclose(energy, reference_energy(m, s.position, s.velocity), rtol=1e-13)

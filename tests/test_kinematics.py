@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import random_manipulator, random_motion
 from scipy.optimize import fsolve
 
 import upu3
@@ -15,6 +14,7 @@ from upu3.kinematics import (
     solve_kinematics,
     virtual_velocities,
 )
+from upu3.sampling import random_manipulator, random_motion
 
 CASES = list(upu3.PAPER_CASES)
 

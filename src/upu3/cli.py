@@ -136,6 +136,30 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_verify(args: argparse.Namespace) -> int:
+    from .verify import verify, verify_table
+
+    manipulator = _load_manipulator(args.config)
+    checks = verify(manipulator, samples=args.samples, random_cases=args.random, seed=args.seed)
+    sys.stdout.write(verify_table(checks))
+    failed = [c.name for c in checks if not c.passed]
+    if failed:
+        print(f"upu3: verify failed on {len(failed)} case(s): {', '.join(failed)}", file=sys.stderr)
+        return 1
+    sys.stdout.write(f"all {len(checks)} cases agree\n")
+    return 0
+
+
+def _non_negative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be >= 0")
+    return value
+
+
 def _cmd_config(args: argparse.Namespace) -> int:
     sys.stdout.write(_load_manipulator(args.config).to_toml())
     return 0
@@ -192,6 +216,23 @@ def build_parser() -> argparse.ArgumentParser:
     solve.add_argument("--method", choices=list(METHODS), default="recursive")
     solve.add_argument("--format", choices=("csv", "json"), default="csv")
     solve.set_defaults(run=_cmd_solve)
+
+    verify = commands.add_parser(
+        "verify", help="hold the recursive and Lagrange methods against each other and energy"
+    )
+    verify.add_argument("--config", metavar="FILE", help=config_help)
+    verify.add_argument(
+        "--samples", type=_sample_count, default=31, metavar="N", help="per case (default 31)"
+    )
+    verify.add_argument(
+        "--random",
+        type=_non_negative_int,
+        default=20,
+        metavar="K",
+        help="random manipulators and motions (default 20)",
+    )
+    verify.add_argument("--seed", type=_non_negative_int, default=0, help="of the random cases")
+    verify.set_defaults(run=_cmd_verify)
 
     config = commands.add_parser("config", help="print the manipulator description as TOML")
     config.add_argument("--config", metavar="FILE", help="print this file's manipulator, checked")

@@ -1,0 +1,122 @@
+"""``upu3 verify``: the two methods held against each other and against energy balance."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .dynamics import METHODS, solve_motion
+from .energy import mechanical_energy
+from .model import Manipulator
+from .motion import PAPER_CASES, Motion, paper_motion, uniform_times
+from .sampling import random_manipulator, random_motion
+
+FORCE_TOLERANCE = 1e-8  # largest force difference / largest |force| of the case
+ENERGY_TOLERANCE = 1e-7  # W, |sum of powers - d/dt(T + V)|
+_STEP = 1e-3  # s, fourth-order central difference of the energy
+_STENCIL = ((-2.0, 1.0), (-1.0, -8.0), (1.0, 8.0), (2.0, -1.0))
+
+
+def energy_residual(
+    manipulator: Manipulator, motion: Motion, times: np.ndarray, method: str
+) -> np.ndarray:
+    """``sum_i P_i - d/dt(T + V)`` along ``motion`` at ``times`` (N,), W.
+
+    Each method's own joint rates enter its energy; the time derivative is a
+    fourth-order central difference of step 1 ms (error ~1e-10 W here).
+    """
+    result = solve_motion(manipulator, motion, times, method)
+    rate = np.zeros_like(times)
+    for offset, weight in _STENCIL:
+        shifted = solve_motion(manipulator, motion, times + offset * _STEP, method)
+        energy = mechanical_energy(
+            manipulator,
+            shifted.position,
+            shifted.velocity,
+            shifted.joint_position,
+            shifted.joint_velocity,
+        )
+        rate += weight * energy / (12.0 * _STEP)
+    return result.power.sum(-1) - rate
+
+
+@dataclass(frozen=True)
+class CaseCheck:
+    """The verdict on one manipulator and motion.
+
+    Attributes
+    ----------
+    name : str
+    force_difference : float
+        Largest |f_recursive - f_lagrange| over samples and legs, N.
+    force_scale : float
+        Largest |f| of the case, N.
+    energy_residual : dict of str to float
+        Largest |energy residual| of each method, W.
+    """
+
+    name: str
+    force_difference: float
+    force_scale: float
+    energy_residual: dict[str, float]
+
+    @property
+    def relative_force_difference(self) -> float:
+        return self.force_difference / self.force_scale
+
+    @property
+    def passed(self) -> bool:
+        return self.relative_force_difference <= FORCE_TOLERANCE and all(
+            r <= ENERGY_TOLERANCE for r in self.energy_residual.values()
+        )
+
+
+def check_case(name: str, manipulator: Manipulator, motion: Motion, samples: int) -> CaseCheck:
+    """Run every method on one case and measure agreement and energy balance."""
+    times = uniform_times(motion.duration, samples)
+    forces = {m: solve_motion(manipulator, motion, times, m).force for m in METHODS}
+    reference = forces["recursive"]
+    difference = max(float(np.max(np.abs(f - reference))) for f in forces.values())
+    residuals = {
+        m: float(np.max(np.abs(energy_residual(manipulator, motion, times, m)))) for m in METHODS
+    }
+    return CaseCheck(name, difference, float(np.max(np.abs(reference))), residuals)
+
+
+def verify(
+    manipulator: Manipulator, samples: int = 31, random_cases: int = 20, seed: int = 0
+) -> list[CaseCheck]:
+    """The paper's three cases on ``manipulator``, then ``random_cases`` random
+    manipulators and motions (seeded, inside the reachable non-singular region)."""
+    checks = [
+        check_case(case, manipulator, paper_motion(case, manipulator), samples)
+        for case in PAPER_CASES
+    ]
+    rng = np.random.default_rng(seed)
+    for k in range(random_cases):
+        random_m = random_manipulator(rng)
+        checks.append(
+            check_case(f"random {k + 1}", random_m, random_motion(rng, random_m), samples)
+        )
+    return checks
+
+
+def verify_table(checks: list[CaseCheck]) -> str:
+    methods = list(METHODS)
+    header = (
+        f"{'case':<11} {'max |df| [N]':>13} {'relative':>10} "
+        + " ".join(f"{'energy ' + m + ' [W]':>22}" for m in methods)
+        + "  verdict"
+    )
+    lines = [header]
+    for c in checks:
+        lines.append(
+            f"{c.name:<11} {c.force_difference:>13.3e} {c.relative_force_difference:>10.2e} "
+            + " ".join(f"{c.energy_residual[m]:>22.3e}" for m in methods)
+            + f"  {'ok' if c.passed else 'FAIL'}"
+        )
+    lines.append(
+        f"tolerances: forces {FORCE_TOLERANCE:g} relative, energy balance {ENERGY_TOLERANCE:g} W"
+    )
+    return "\n".join(lines) + "\n"
