@@ -27,19 +27,28 @@ def leg_geometry(m: upu3.Manipulator, position: np.ndarray, velocity: np.ndarray
     return d, d_dot, e, e_dot, length[..., 0]
 
 
-def leg_angular_velocity(d, d_dot, e, e_dot):
-    """Angular velocity of a leg whose base universal joint has a vertical first axis.
+def base_axes(m: upu3.Manipulator) -> np.ndarray:
+    """First axis of each base joint, (3, 3), from the model's description (MODEL.md, issue)."""
+    if m.base_axis == "vertical":
+        return np.tile(-DOWN, (3, 1))
+    alpha = np.array([0.0, 2 * np.pi / 3, -2 * np.pi / 3])
+    if m.base_axis == "tangent":
+        return np.stack([-np.sin(alpha), np.cos(alpha), np.zeros(3)], -1)
+    return _unit(np.array(m.base_axis, dtype=float))
+
+
+def leg_angular_velocity(e, e_dot, axes):
+    """Angular velocity of a leg hung from a universal joint whose first axis is ``axes``.
 
     The part normal to the leg is e x de/dt. The leg cannot spin freely: its
-    angular velocity is omega10 z1 + omega21 z2 with z1 vertical and z2
-    horizontal, so its vertical component equals the rate of the azimuth of
-    the leg's horizontal projection; that fixes the spin along e.
+    angular velocity omega10 a + omega21 b lies in the plane of the joint's two
+    axes (a fixed, b normal to a and e), i.e. it is normal to
+    c = a x b ~ a (a.e) - e. That fixes the spin s along e:
+    (e x de/dt + s e) . c = 0.
     """
     normal = np.cross(e, e_dot)
-    azimuth_rate = (d[..., 0] * d_dot[..., 1] - d[..., 1] * d_dot[..., 0]) / (
-        d[..., 0] ** 2 + d[..., 1] ** 2
-    )
-    spin = (azimuth_rate - normal[..., 2]) / e[..., 2]
+    couple = axes * np.sum(axes * e, -1, keepdims=True) - e
+    spin = -np.sum(normal * couple, -1) / np.sum(e * couple, -1)
     return normal + spin[..., None] * e
 
 
@@ -66,8 +75,9 @@ def mechanical_energy(m: upu3.Manipulator, position: np.ndarray, velocity: np.nd
     y3 along y2 (p32 = rot(y, pi/2)). The crosses are massless.
     """
     d, d_dot, e, e_dot, length = leg_geometry(m, position, velocity)
-    omega = leg_angular_velocity(d, d_dot, e, e_dot)
-    z2 = _unit(np.cross(DOWN, e))
+    axes = base_axes(m)
+    omega = leg_angular_velocity(e, e_dot, axes)
+    z2 = _unit(np.cross(axes, e))
     y2 = np.cross(z2, e)
     l3, c2, c3 = m.piston_length, m.cylinder_com, m.piston_com
     m2, m3, g = m.cylinder_mass, m.piston_mass, m.gravity
@@ -109,8 +119,9 @@ def _leg_momenta(m: upu3.Manipulator, position: np.ndarray, velocity: np.ndarray
     """Angular momentum about A1 of cylinder + piston (N, 3, 3), piston momentum along
     the leg direction (N, 3, 3), and the leg unit vectors; all in frame 0."""
     d, d_dot, e, e_dot, length = leg_geometry(m, position, velocity)
-    omega = leg_angular_velocity(d, d_dot, e, e_dot)
-    z2 = _unit(np.cross(DOWN, e))
+    axes = base_axes(m)
+    omega = leg_angular_velocity(e, e_dot, axes)
+    z2 = _unit(np.cross(axes, e))
     y2 = np.cross(z2, e)
     l3, c2, c3 = m.piston_length, m.cylinder_com, m.piston_com
     m2, m3 = m.cylinder_mass, m.piston_mass
@@ -142,13 +153,13 @@ class Stationary:
 
 def free_body_forces(m: upu3.Manipulator, motion, times: np.ndarray, h: float = 1e-3):
     """Actuator forces, and the force each leg receives from the platform at A4, by
-    Newton-Euler free bodies (vertical base axes); shapes (N, 3) and (N, 3, 3).
+    Newton-Euler free bodies; shapes (N, 3) and (N, 3, 3).
 
     Unknowns per sample: the force Lambda_i of the platform on leg i at A4, and
     f_i. Per leg: about the fixed point A1, the moment of the weights and of
     Lambda_i equals the rate of angular momentum of cylinder + piston, in the
-    components along both axes of the base universal joint (z1 vertical, z2
-    normal to z1 and the leg), which carry no couple, as do the platform
+    components along both axes of the base universal joint (z1 the base axis,
+    z2 normal to z1 and the leg), which carry no couple, as do the platform
     joint's axes (parallel to them). The piston along the leg: f_i + its weight
     + Lambda_i = rate of its momentum. The platform: its weight minus the sum of
     Lambda_i = mp times its acceleration. Momentum rates by a fourth-order
@@ -164,6 +175,7 @@ def free_body_forces(m: upu3.Manipulator, motion, times: np.ndarray, h: float = 
         angular_rate = angular_rate + weight * angular / (12 * h)
         linear_rate = linear_rate + weight * linear / (12 * h)
     d, _, e, _, length = leg_geometry(m, now.position, now.velocity)
+    axes = base_axes(m)
     g = m.gravity
     forces = np.zeros((times.size, 3))
     leg_end = np.zeros((times.size, 3, 3))
@@ -173,7 +185,7 @@ def free_body_forces(m: upu3.Manipulator, motion, times: np.ndarray, h: float = 
         row = 0
         for i in range(3):
             ei = e[n, i]
-            z1 = -DOWN
+            z1 = axes[i]
             z2 = _unit(np.cross(z1, ei))
             weight_arm = m.cylinder_mass * m.cylinder_com + m.piston_mass * (
                 length[n, i] - m.piston_length + m.piston_com

@@ -11,13 +11,18 @@ from upu3.sampling import random_manipulator, random_motion
 
 CASES = list(upu3.PAPER_CASES)
 METHODS = list(upu3.METHODS)
+AXES = ["vertical", "tangent", "random"]
 
 
+@pytest.mark.parametrize("axis", AXES)
 @pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize("seed", range(4))
-def test_static_equilibrium_matches_free_body_calculation(method, seed):
+def test_static_equilibrium_matches_free_body_calculation(method, seed, axis):
     rng = np.random.default_rng(seed)
-    m = upu3.Manipulator.paper() if seed == 0 else random_manipulator(rng)
+    if seed == 0 and axis != "random":
+        m = upu3.Manipulator(base_axis=axis)
+    else:
+        m = random_manipulator(rng, axis)
     poses = m.central_position + np.vstack([np.zeros(3), rng.uniform(-0.05, 0.05, size=(5, 3))])
     zeros = np.zeros_like(poses)
     result = upu3.inverse_dynamics(m, poses, zeros, zeros, method=method)
@@ -55,17 +60,18 @@ def test_symmetric_static_pose_by_hand(paper_manipulator):
     np.testing.assert_allclose(result.force[0], f_expected, rtol=1e-12)
 
 
+@pytest.mark.parametrize("axis", AXES)
 @pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize("seed", range(6))
-def test_moving_platform_matches_newton_euler_free_bodies(method, seed):
+def test_moving_platform_matches_newton_euler_free_bodies(method, seed, axis):
     """Velocity-dependent terms (Coriolis, centrifugal, gyroscopic) against free bodies
     whose momentum rates are finite differences of independently computed momenta."""
     rng = np.random.default_rng(100 + seed)
-    if seed < 3:
-        m = upu3.Manipulator.paper()
+    if seed < 3 and axis != "random":
+        m = upu3.Manipulator(base_axis=axis)
         motion = upu3.paper_motion(CASES[seed], m)
     else:
-        m = random_manipulator(rng)
+        m = random_manipulator(rng, axis)
         motion = random_motion(rng, m)
     t = np.linspace(0.0, motion.duration, 9)
     result = upu3.solve_motion(m, motion, t, method)
@@ -73,31 +79,35 @@ def test_moving_platform_matches_newton_euler_free_bodies(method, seed):
     np.testing.assert_allclose(result.force, expected, rtol=0, atol=1e-7)
 
 
+@pytest.mark.parametrize("axis", ["vertical", "tangent"])
 @pytest.mark.parametrize("method", METHODS)
-def test_vertical_example_forces_and_powers_are_equal(method, paper_manipulator):
-    """The paper's claim for Figs. 2 and 3."""
+def test_vertical_example_forces_and_powers_are_equal(method, axis):
+    """The paper's claim for Figs. 2 and 3 (by symmetry it holds for tangent axes too)."""
     t = np.linspace(0.0, 3.0, 61)
-    result = upu3.solve_motion(paper_manipulator, upu3.paper_motion("vertical"), t, method)
+    m = upu3.Manipulator(base_axis=axis)
+    result = upu3.solve_motion(m, upu3.paper_motion("vertical", m), t, method)
     for column in (1, 2):
         np.testing.assert_allclose(result.force[:, column], result.force[:, 0], rtol=1e-12)
         np.testing.assert_allclose(result.power[:, column], result.power[:, 0], atol=1e-12)
 
 
+@pytest.mark.parametrize("axis", ["vertical", "tangent"])
 @pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize("case", CASES)
-def test_energy_balance_paper_cases(method, case, paper_manipulator):
-    m = paper_manipulator
+def test_energy_balance_paper_cases(method, case, axis):
+    m = upu3.Manipulator(base_axis=axis)
     motion = upu3.paper_motion(case, m)
     t = np.linspace(0.0, 3.0, 41)
     result = upu3.solve_motion(m, motion, t, method)
     np.testing.assert_allclose(result.power.sum(1), energy_rate(m, motion, t), rtol=0, atol=1e-7)
 
 
+@pytest.mark.parametrize("axis", AXES)
 @pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize("seed", range(10, 20))
-def test_energy_balance_random_manipulators(method, seed):
+def test_energy_balance_random_manipulators(method, seed, axis):
     rng = np.random.default_rng(seed)
-    m = random_manipulator(rng)
+    m = random_manipulator(rng, axis)
     motion = random_motion(rng, m)
     t = np.linspace(0.0, motion.duration, 21)
     result = upu3.solve_motion(m, motion, t, method)
@@ -155,15 +165,16 @@ def test_unknown_method_is_named(paper_manipulator):
         )
 
 
+@pytest.mark.parametrize("axis", AXES)
 @pytest.mark.parametrize("seed", range(3))
-def test_library_energy_matches_first_principles(seed):
+def test_library_energy_matches_first_principles(seed, axis):
     """upu3.energy (from joint rates, frame 0) against tests/physics.py (from G alone)."""
     from physics import mechanical_energy as reference_energy
 
     from upu3.energy import mechanical_energy
 
     rng = np.random.default_rng(seed)
-    m = random_manipulator(rng)
+    m = random_manipulator(rng, axis)
     motion = random_motion(rng, m)
     t = np.linspace(0, motion.duration, 11)
     result = upu3.solve_motion(m, motion, t)

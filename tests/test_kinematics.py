@@ -67,10 +67,46 @@ def test_joint_axes_follow_model_md(paper_manipulator, rng):
     np.testing.assert_allclose(z3, unit, atol=1e-15)  # piston axis along the leg
 
 
+AXES = ["vertical", "tangent", "random"]
+
+
+def test_vertical_base_frames_are_the_papers_eq2():
+    """Eqs. (2)-(3): p10 = rot(z, phi10) a_delta theta3 a_alpha,
+    p21 = rot(z, phi21) a_beta theta1^T."""
+    from upu3.model import rot_x, rot_y, rot_z
+
+    m = upu3.Manipulator.paper()
+    for i, alpha in enumerate((0.0, 2 * np.pi / 3, -2 * np.pi / 3)):
+        paper = rot_z(m.delta) @ rot_y(np.pi) @ rot_z(alpha)
+        np.testing.assert_allclose(m.base_joint_frames[i], paper, atol=1e-15)
+        np.testing.assert_allclose(
+            m.cylinder_frame_offsets[i], rot_z(m.beta) @ rot_x(np.pi / 2).T, atol=1e-15
+        )
+
+
+def test_tangent_axes_are_tangent_to_the_base_circle():
+    m = upu3.Manipulator(base_axis="tangent")
+    config = inverse_kinematics(m, m.central_position + np.array([0.02, -0.03, 0.05]))
+    z1 = config.p10[0, :, 2, :]
+    alpha = np.array([0.0, 2 * np.pi / 3, -2 * np.pi / 3])
+    np.testing.assert_allclose(
+        z1, np.stack([-np.sin(alpha), np.cos(alpha), 0 * alpha], -1), atol=1e-15
+    )
+    leg = config.leg_vector[0]
+    z2 = config.p20[0, :, 2, :]
+    np.testing.assert_allclose(np.einsum("ik,ik->i", z2, z1), 0.0, atol=1e-15)
+    np.testing.assert_allclose(np.einsum("ik,ik->i", z2, leg), 0.0, atol=1e-15)
+
+
+@pytest.mark.parametrize("axis", AXES)
 @pytest.mark.parametrize("seed", range(5))
-def test_loop_closure(seed):
+def test_loop_closure(seed, axis):
     rng = np.random.default_rng(seed)
-    m = upu3.Manipulator.paper() if seed == 0 else random_manipulator(rng)
+    m = (
+        upu3.Manipulator(base_axis=axis)
+        if seed == 0 and axis != "random"
+        else (random_manipulator(rng, axis))
+    )
     g = m.central_position + rng.uniform(-0.08, 0.08, size=(200, 3))
     config = inverse_kinematics(m, g)
     expected = g[:, None, :] + m.platform_joint_offsets  # A4 of each leg on the platform
@@ -100,10 +136,11 @@ def test_velocities_and_accelerations_match_finite_differences(paper_manipulator
     np.testing.assert_allclose(k.joint_acceleration, fd_acceleration, rtol=0, atol=1e-8)
 
 
+@pytest.mark.parametrize("axis", AXES)
 @pytest.mark.parametrize("seed", range(1, 6))
-def test_random_manipulators_finite_differences(seed):
+def test_random_manipulators_finite_differences(seed, axis):
     rng = np.random.default_rng(seed)
-    m = random_manipulator(rng)
+    m = random_manipulator(rng, axis)
     motion = random_motion(rng, m)
     t = np.linspace(0.02, 0.98, 15) * motion.duration
     s = motion.evaluate(t)

@@ -56,18 +56,20 @@ def _relative_difference(m, motion, t):
     return np.max(np.abs(a.force - b.force)) / np.max(np.abs(a.force))
 
 
+@pytest.mark.parametrize("axis", ["vertical", "tangent"])
 @pytest.mark.parametrize("case", list(upu3.PAPER_CASES))
-def test_methods_agree_on_paper_cases(case):
-    m = upu3.Manipulator.paper()
+def test_methods_agree_on_paper_cases(case, axis):
+    m = upu3.Manipulator(base_axis=axis)
     t = np.linspace(0, 3, 301)
     assert _relative_difference(m, upu3.paper_motion(case, m), t) < 1e-8
 
 
-def test_methods_agree_on_100_random_cases():
+@pytest.mark.parametrize("axis", ["vertical", "tangent", "random"])
+def test_methods_agree_on_100_random_cases(axis):
     rng = np.random.default_rng(31415)
     worst = 0.0
     for _ in range(100):
-        m = random_manipulator(rng)
+        m = random_manipulator(rng, axis)
         motion = random_motion(rng, m)
         worst = max(worst, _relative_difference(m, motion, np.linspace(0, motion.duration, 25)))
     assert worst < 1e-8

@@ -8,6 +8,7 @@ traceback). Nothing here is imported by the library.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import sys
 import traceback
@@ -72,8 +73,16 @@ def _sample_count(text: str) -> int:
     return value
 
 
-def _load_manipulator(path: str | None) -> Manipulator:
-    return Manipulator.from_toml(path) if path else Manipulator.paper()
+def _load_manipulator(args: argparse.Namespace) -> Manipulator:
+    """The manipulator of ``--config`` (default the paper's), with ``--base-axis`` applied."""
+    manipulator = Manipulator.from_toml(args.config) if args.config else Manipulator.paper()
+    axis = getattr(args, "base_axis", None)
+    if axis is not None:
+        try:
+            manipulator = dataclasses.replace(manipulator, base_axis=axis)
+        except Upu3Error as error:
+            raise UsageError(f"--base-axis {axis}: {error}") from None
+    return manipulator
 
 
 def _times(args: argparse.Namespace, duration: float) -> np.ndarray:
@@ -95,7 +104,7 @@ def _times(args: argparse.Namespace, duration: float) -> np.ndarray:
 
 
 def _cmd_solve(args: argparse.Namespace) -> int:
-    manipulator = _load_manipulator(args.config)
+    manipulator = _load_manipulator(args)
     duration = args.duration
     if args.amplitude is not None:
         amplitude = _numbers("--amplitude", args.amplitude, 3)
@@ -129,7 +138,7 @@ def _cmd_solve(args: argparse.Namespace) -> int:
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from .reproduce import reproduce, summary_text
 
-    manipulator = _load_manipulator(args.config)
+    manipulator = _load_manipulator(args)
     report = reproduce(manipulator, args.out, samples=args.samples or 301)
     sys.stdout.write(summary_text(report.summaries))
     sys.stdout.write(f"wrote {len(report.files)} files to {args.out}\n")
@@ -139,7 +148,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 def _cmd_verify(args: argparse.Namespace) -> int:
     from .verify import verify, verify_table
 
-    manipulator = _load_manipulator(args.config)
+    manipulator = _load_manipulator(args)
     checks = verify(manipulator, samples=args.samples, random_cases=args.random, seed=args.seed)
     sys.stdout.write(verify_table(checks))
     failed = [c.name for c in checks if not c.passed]
@@ -161,7 +170,7 @@ def _non_negative_int(text: str) -> int:
 
 
 def _cmd_config(args: argparse.Namespace) -> int:
-    sys.stdout.write(_load_manipulator(args.config).to_toml())
+    sys.stdout.write(_load_manipulator(args).to_toml())
     return 0
 
 
@@ -178,10 +187,18 @@ def build_parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
     config_help = "manipulator description (TOML); default: the paper's"
+    axis_help = (
+        "first axis of the base joints, overriding the file (default: the file's, or vertical)"
+    )
+
+    def add_model_options(command: argparse.ArgumentParser) -> None:
+        command.add_argument("--config", metavar="FILE", help=config_help)
+        command.add_argument("--base-axis", choices=("vertical", "tangent"), help=axis_help)
+
     reproduce = commands.add_parser(
         "reproduce", help="the paper's two examples: Figs. 2-5, tables, summary"
     )
-    reproduce.add_argument("--config", metavar="FILE", help=config_help)
+    add_model_options(reproduce)
     reproduce.add_argument("--out", metavar="DIR", default="results", help="output folder")
     reproduce.add_argument(
         "--samples", type=_sample_count, help="samples over the 3 s (default 301)"
@@ -212,7 +229,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="N",
         help=f"uniform samples, both ends included (default {DEFAULT_SAMPLES})",
     )
-    solve.add_argument("--config", metavar="FILE", help=config_help)
+    add_model_options(solve)
     solve.add_argument("--method", choices=list(METHODS), default="recursive")
     solve.add_argument("--format", choices=("csv", "json"), default="csv")
     solve.set_defaults(run=_cmd_solve)
@@ -220,7 +237,7 @@ def build_parser() -> argparse.ArgumentParser:
     verify = commands.add_parser(
         "verify", help="hold the recursive and Lagrange methods against each other and energy"
     )
-    verify.add_argument("--config", metavar="FILE", help=config_help)
+    add_model_options(verify)
     verify.add_argument(
         "--samples", type=_sample_count, default=31, metavar="N", help="per case (default 31)"
     )

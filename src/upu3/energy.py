@@ -33,7 +33,7 @@ def mechanical_energy(
     """
     m = manipulator
     p10 = rot_z(joint_position[..., 0]) @ m.base_joint_frames
-    p20 = rot_z(joint_position[..., 1]) @ m.cylinder_frame_offset @ p10
+    p20 = rot_z(joint_position[..., 1]) @ m.cylinder_frame_offsets @ p10
     p30 = P32 @ p20
     z1, x2, z2 = p10[..., 2, :], p20[..., 0, :], p20[..., 2, :]
     omega = joint_velocity[..., 0, None] * z1 + joint_velocity[..., 1, None] * z2  # frame 0

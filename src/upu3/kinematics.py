@@ -123,9 +123,9 @@ def inverse_kinematics(
     leg_vector = (
         position[:, None, :] + manipulator.platform_joint_offsets[None] - manipulator.base_joints
     )
-    # In the frame of the cross at phi10 = 0 (eq. 2: p10 = rot(z, phi10) a_delta theta3 a_alpha),
-    # the leg is (rho cos phi10, rho sin phi10, z); in frame 1, eq. (2) makes it
-    # |A1A4| (cos(beta + phi21), 0, -sin(beta + phi21)).
+    # In the frame of the cross at phi10 = 0 (eq. 2: p10 = rot(z, phi10) a_delta theta3 a_alpha
+    # for vertical axes), the leg is (rho cos phi10, rho sin phi10, z); in frame 1, eq. (2)
+    # makes it |A1A4| (cos(beta + phi21), 0, -sin(beta + phi21)).
     leg_in_cross = _apply(manipulator.base_joint_frames[None], leg_vector)
     rho = np.hypot(leg_in_cross[..., 0], leg_in_cross[..., 1])
     length = np.linalg.norm(leg_vector, axis=-1)
@@ -138,7 +138,7 @@ def inverse_kinematics(
             "in gimbal lock)"
         )
     cross_angle = np.arctan2(leg_in_cross[..., 1], leg_in_cross[..., 0])  # phi10
-    cylinder_angle = np.arctan2(-leg_in_cross[..., 2], rho) - manipulator.beta  # phi21
+    cylinder_angle = np.arctan2(-leg_in_cross[..., 2], rho) - manipulator.cylinder_offsets
     slider_position = length - manipulator.piston_length  # lambda32 = |A1A4| - l3
     for bad, rule in (
         (slider_position < 0.0, "below 0 (the piston would pass the base joint)"),
@@ -156,7 +156,7 @@ def inverse_kinematics(
                 f"{float(slider_position[i, leg])!r} m is {rule}"
             )
     p10 = rot_z(cross_angle) @ manipulator.base_joint_frames[None]
-    p21 = rot_z(cylinder_angle) @ manipulator.cylinder_frame_offset
+    p21 = rot_z(cylinder_angle) @ manipulator.cylinder_frame_offsets
     p20 = p21 @ p10
     p30 = P32 @ p20
     return Configuration(

@@ -56,11 +56,11 @@ def _leg_constants(manipulator: Manipulator) -> list[tuple[float, ...]]:
     """Arguments ``beta .. k2`` of the generated leg functions, one tuple per leg."""
     m = manipulator
     constants = []
-    for frame in m.base_joint_frames:
+    for frame, beta in zip(m.base_joint_frames, m.cylinder_offsets, strict=True):
         gravity_direction = frame @ np.array([0.0, 0.0, 1.0])  # +z0 in the base-joint frame
         constants.append(
             (
-                m.beta,
+                float(beta),
                 m.piston_length,
                 m.cylinder_mass,
                 m.piston_mass,
@@ -90,7 +90,7 @@ def constraint_matrix(manipulator: Manipulator, joint_position: np.ndarray) -> n
     for leg, frame in enumerate(manipulator.base_joint_frames):
         q = joint_position[:, leg]
         jac = generated.leg_end_jacobian(
-            q[:, 0], q[:, 1], q[:, 2], manipulator.beta, manipulator.piston_length
+            q[:, 0], q[:, 1], q[:, 2], manipulator.cylinder_offsets[leg], manipulator.piston_length
         )
         blocks[:, leg] = frame.T @ _stack(jac, (n, 3, 3))
     return blocks
@@ -122,7 +122,8 @@ def lagrange_inverse_dynamics(
     # Its time derivative: c_leg qddot_leg + d/dt(c_leg) qdot_leg = acceleration of G.
     quadratic = np.empty((n, LEGS, 3))
     for leg, frame in enumerate(m.base_joint_frames):
-        terms = generated.leg_end_quadratic(*q[:, leg].T, *qdot[:, leg].T, m.beta, m.piston_length)
+        beta = m.cylinder_offsets[leg]
+        terms = generated.leg_end_quadratic(*q[:, leg].T, *qdot[:, leg].T, beta, m.piston_length)
         quadratic[:, leg] = _stack(terms, (n, 3)) @ frame  # B^T v, batched
     qddot = np.linalg.solve(blocks, (acceleration[:, None, :] - quadratic)[..., None])[..., 0]
 

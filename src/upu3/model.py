@@ -99,7 +99,39 @@ _TOML_LAYOUT: dict[str, dict[str, tuple[str, str]]] = {
     "environment": {
         "gravity": ("gravity", "gravity"),
     },
+    "joints": {
+        "base_axis": ("base_axis", "axes"),
+    },
 }
+
+BASE_AXIS_CHOICES = ("vertical", "tangent")
+
+
+def _base_axis_value(where: str, value: Any) -> str | tuple[tuple[float, float, float], ...]:
+    """Validate ``base_axis``: "vertical", "tangent" or three 3-vectors (any length > 0)."""
+    if isinstance(value, str):
+        if value not in BASE_AXIS_CHOICES:
+            raise ConfigError(
+                f"{where} = {value!r}: must be one of {', '.join(map(repr, BASE_AXIS_CHOICES))} "
+                "or a list of three vectors"
+            )
+        return value
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if not isinstance(value, list | tuple) or len(value) != 3:
+        raise ConfigError(
+            f'{where} = {value!r}: expected "vertical", "tangent" or a list of three '
+            "vectors [x, y, z], one per leg A, B, C"
+        )
+    axes = []
+    for leg, vector in zip(LEG_NAMES, value, strict=True):
+        if not isinstance(vector, list | tuple) or len(vector) != 3:
+            raise ConfigError(f"{where} (leg {leg}) = {vector!r}: expected a vector [x, y, z]")
+        numbers = tuple(_number(f"{where} (leg {leg})", v) for v in vector)
+        if math.hypot(*numbers) <= 1e-12:
+            raise ConfigError(f"{where} (leg {leg}) = {list(numbers)!r}: must not be zero")
+        axes.append(numbers)
+    return tuple(axes)
 
 
 def _suggest(name: str, known: list[str]) -> str:
@@ -178,6 +210,13 @@ class Manipulator:
         about the leg axis ``z3``), kg m^2.
     gravity : float
         ``g``, m/s^2, acting along ``+z0``.
+    base_axis : str or three 3-vectors
+        First (base-fixed) axis of each base universal joint: ``"vertical"``
+        (the paper, eqs. 2-3: ``z1 = -z0``), ``"tangent"`` (Tsai's translational
+        3-UPU: ``(-sin alpha_i, cos alpha_i, 0)``) or one vector per leg, frame 0.
+        The second axis is normal to it and to the leg; the platform joints
+        follow the translational conditions (platform-fixed axis parallel to
+        the base-fixed one, the two middle axes parallel).
 
     Notes
     -----
@@ -200,8 +239,10 @@ class Manipulator:
     cylinder_inertia: tuple[float, float, float] = paper.CYLINDER_INERTIA
     piston_inertia: tuple[float, float, float] = paper.PISTON_INERTIA
     gravity: float = paper.GRAVITY
+    base_axis: str | tuple[tuple[float, float, float], ...] = "vertical"
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "base_axis", _base_axis_value("base_axis", self.base_axis))
         for name in (
             "base_radius",
             "platform_radius",
@@ -234,11 +275,15 @@ class Manipulator:
         # The moments must be physical about each centre of mass.
         _check_inertia("cylinder_inertia (about its centre of mass)", self.cylinder_inertia_com)
         _check_inertia("piston_inertia (about its centre of mass)", self.piston_inertia_com)
-        if self.horizontal_leg_length <= 1e-9 * self.base_radius:
+        legs = self.central_leg_vectors / self.central_leg_length
+        along = np.abs(np.einsum("ij,ij->i", legs, self.base_axis_vectors))
+        if np.any(along >= 1.0 - 1e-12):
+            leg = LEG_NAMES[int(np.argmax(along))]
             raise ConfigError(
                 f"base_radius = {self.base_radius!r}, platform_radius = {self.platform_radius!r}, "
-                f"twist_deg = {self.twist_deg!r}: each leg is vertical at the central "
-                "configuration, along the base joint's first axis (singular universal joint)"
+                f"twist_deg = {self.twist_deg!r}, base_axis = {self.base_axis!r}: leg {leg} lies "
+                "along the first axis of its base joint at the central configuration "
+                "(singular universal joint)"
             )
         slider = self.initial_slider
         if not 0.0 < slider < self.cylinder_length:
@@ -289,6 +334,8 @@ class Manipulator:
                             f"{where} = {value!r}: expected a list of three principal moments"
                         )
                     value = tuple(_number(f"{where}[{k}]", v) for k, v in enumerate(value))
+                elif kind == "axes":
+                    value = _base_axis_value(where, value)
                 elif kind in ("length", "mass"):
                     value = _positive(where, value)
                 else:
@@ -343,6 +390,16 @@ class Manipulator:
         def num(x: float) -> str:
             return repr(float(x))
 
+        if isinstance(self.base_axis, str):
+            axis = f'"{self.base_axis}"'
+        else:
+            axis = (
+                "["
+                + ", ".join(
+                    "[" + ", ".join(num(v) for v in vector) + "]" for vector in self.base_axis
+                )
+                + "]"
+            )
         j2 = ", ".join(num(v) for v in self.cylinder_inertia)
         j3 = ", ".join(num(v) for v in self.piston_inertia)
         return (
@@ -371,6 +428,9 @@ class Manipulator:
             f"piston = [{j3}]     # about x3, y3, z3 (leg axis)\n"
             "\n[environment]\n"
             f"gravity = {num(self.gravity)}           # m/s^2, along +z0 (z0 points down)\n"
+            "\n[joints]\n"
+            f"base_axis = {axis}   "
+            '# first axis of each base joint: "vertical" (the paper), "tangent", or 3 vectors\n'
         )
 
     def to_dict(self) -> dict[str, Any]:
@@ -438,22 +498,57 @@ class Manipulator:
         return self.platform_radius * np.stack([np.cos(a), np.sin(a), np.zeros(3)], -1)
 
     @cached_property
-    def base_joint_frames(self) -> np.ndarray:
-        """Constant part of ``p10`` of eq. (2), ``a_delta theta_3 a_alpha^i``; shape (3, 3, 3).
-
-        ``p10^i = rot(z, phi10^i) @ base_joint_frames[i]``.
-        """
-        theta3 = rot_y(math.pi)  # eq. (3)
-        return np.stack([rot_z(self.delta) @ theta3 @ rot_z(a) for a in self.azimuths])
+    def central_leg_vectors(self) -> np.ndarray:
+        """``A4 - A1`` of each leg at the central configuration, frame 0, m; (3, 3)."""
+        return self.central_position + self.platform_joint_offsets - self.base_joints
 
     @cached_property
-    def cylinder_frame_offset(self) -> np.ndarray:
-        """Constant part of ``p21`` of eq. (2), ``a_beta theta_1^T``; shape (3, 3).
+    def base_axis_vectors(self) -> np.ndarray:
+        """Unit first axis ``z1`` of each base joint in frame 0; shape (3, 3)."""
+        if self.base_axis == "vertical":
+            return np.tile([0.0, 0.0, -1.0], (3, 1))  # eqs. (2)-(3): z1 = -z0
+        if self.base_axis == "tangent":
+            a = self.azimuths
+            return np.stack([-np.sin(a), np.cos(a), np.zeros(3)], -1)
+        axes = np.array(self.base_axis, dtype=float)
+        return axes / np.linalg.norm(axes, axis=1, keepdims=True)
 
-        ``p21^i = rot(z, phi21^i) @ cylinder_frame_offset``.
+    @cached_property
+    def base_joint_frames(self) -> np.ndarray:
+        """Constant part of ``p10`` of eq. (2), ``p10^i = rot(z, phi10^i) @ base_joint_frames[i]``.
+
+        Rows: ``x1`` along the leg's central direction projected normal to the
+        base axis, ``y1 = z1 x x1``, ``z1`` the base axis; so that ``phi10 = 0``
+        at the central configuration. For vertical axes this is the paper's
+        ``a_delta theta_3 a_alpha^i`` (eqs. 2-3). Shape (3, 3, 3).
+        """
+        frames = []
+        for axis, leg in zip(self.base_axis_vectors, self.central_leg_vectors, strict=True):
+            normal = leg - axis * (axis @ leg)
+            x1 = normal / np.linalg.norm(normal)
+            frames.append(np.stack([x1, np.cross(axis, x1), axis]))
+        return np.stack(frames)
+
+    @cached_property
+    def cylinder_offsets(self) -> np.ndarray:
+        """``beta_i``: the angle of each leg from the plane normal to its base axis at the
+        central configuration, so that ``phi21 = 0`` there, rad; shape (3,).
+
+        For vertical axes every ``beta_i`` is the ``beta`` of eq. (1).
+        """
+        legs = self.central_leg_vectors
+        along = np.einsum("ij,ij->i", legs, self.base_axis_vectors)
+        normal = np.linalg.norm(legs - along[:, None] * self.base_axis_vectors, axis=1)
+        return np.arctan2(-along, normal)
+
+    @cached_property
+    def cylinder_frame_offsets(self) -> np.ndarray:
+        """Constant part of ``p21`` of eq. (2), ``a_beta theta_1^T``, per leg; shape (3, 3, 3).
+
+        ``p21^i = rot(z, phi21^i) @ cylinder_frame_offsets[i]``.
         """
         theta1 = rot_x(math.pi / 2.0)  # eq. (3)
-        return rot_z(self.beta) @ theta1.T
+        return rot_z(self.cylinder_offsets) @ theta1.T
 
     @cached_property
     def gravity_vector(self) -> np.ndarray:

@@ -14,30 +14,33 @@ from .model import Manipulator
 from .motion import CosineMotion, uniform_times
 
 
-def random_manipulator(rng: np.random.Generator) -> Manipulator:
+def random_manipulator(rng: np.random.Generator, base_axis: str = "vertical") -> Manipulator:
     """A well-conditioned 3-UPU with unequal transverse inertia moments.
 
     Moments are drawn about each centre of mass (obeying the triangle
-    inequality), then shifted to the joints.
+    inequality), then shifted to the joints. ``base_axis`` is ``"vertical"``,
+    ``"tangent"`` or ``"random"`` (three random unit vectors, each at least 30
+    degrees away from its leg's central direction).
     """
-    l0 = rng.uniform(0.4, 0.9)
-    r = rng.uniform(0.1, 0.35)
-    l2 = rng.uniform(0.9, 1.4)
-    l3 = rng.uniform(0.4, 0.8)
+    for _ in range(1000):  # geometry with the slider mid-stroke at the central configuration
+        l0 = rng.uniform(0.4, 0.9)
+        r = rng.uniform(0.1, 0.35)
+        l2 = rng.uniform(0.9, 1.4)
+        l3 = rng.uniform(0.4, 0.8)
+        h = rng.uniform(0.5, 1.0)
+        nu = rng.uniform(10.0, 50.0)
+        rho = np.hypot(l0 - r * np.cos(np.radians(nu)), r * np.sin(np.radians(nu)))
+        if 0.2 * l2 < np.hypot(h, rho) - l3 < 0.6 * l2:
+            break
+    else:  # pragma: no cover - the ranges make this practically impossible
+        raise Upu3Error("random_manipulator: no geometry found in 1000 draws")
     m2, m3 = rng.uniform(0.5, 2.0), rng.uniform(0.3, 1.5)
     c2, c3 = rng.uniform(0.3, 0.7) * l2, rng.uniform(0.3, 0.7) * l3
     b2, d2 = rng.uniform(0.05, 0.12, size=2)
     a2 = abs(b2 - d2) + rng.uniform(0.002, 0.02)
     b3, d3 = rng.uniform(0.03, 0.09, size=2)
     a3 = abs(b3 - d3) + rng.uniform(0.002, 0.02)
-    while True:
-        h = rng.uniform(0.5, 1.0)
-        nu = rng.uniform(10.0, 50.0)
-        rho = np.hypot(l0 - r * np.cos(np.radians(nu)), r * np.sin(np.radians(nu)))
-        slider = np.hypot(h, rho) - l3
-        if 0.2 * l2 < slider < 0.6 * l2:
-            break
-    return Manipulator(
+    values = dict(
         base_radius=l0,
         platform_radius=r,
         height=h,
@@ -53,6 +56,17 @@ def random_manipulator(rng: np.random.Generator) -> Manipulator:
         piston_inertia=(b3 + m3 * c3**2, d3 + m3 * c3**2, a3),
         gravity=rng.uniform(5.0, 12.0),
     )
+    if base_axis != "random":
+        return Manipulator(**values, base_axis=base_axis)
+    legs = Manipulator(**values).central_leg_vectors
+    legs = legs / np.linalg.norm(legs, axis=1, keepdims=True)
+    axes = []
+    for leg in legs:
+        axis = rng.normal(size=3)
+        while abs(axis @ leg) >= np.cos(np.radians(30.0)) * np.linalg.norm(axis):
+            axis = rng.normal(size=3)  # redraw: too close to the leg
+        axes.append(tuple(float(v) for v in axis / np.linalg.norm(axis)))
+    return Manipulator(**values, base_axis=tuple(axes))
 
 
 def is_regular(manipulator: Manipulator, position: np.ndarray) -> bool:
