@@ -115,6 +115,35 @@ def energy_rate(m: upu3.Manipulator, motion, times: np.ndarray, h: float = 1e-3)
     return total / (12 * h)
 
 
+def body_momenta(m: upu3.Manipulator, position: np.ndarray, velocity: np.ndarray):
+    """Linear momentum and angular momentum about A1 of each cylinder and piston, frame 0:
+    four arrays (N, 3, 3): p2, H2, p3, H3."""
+    d, d_dot, e, e_dot, length = leg_geometry(m, position, velocity)
+    axes = base_axes(m)
+    omega = leg_angular_velocity(e, e_dot, axes)
+    z2 = _unit(np.cross(axes, e))
+    y2 = np.cross(z2, e)
+    m2, m3, c2, c3 = m.cylinder_mass, m.piston_mass, m.cylinder_com, m.piston_com
+    s3 = length - m.piston_length + c3
+    v2 = c2 * e_dot
+    v3 = np.sum(e * d_dot, -1)[..., None] * e + s3[..., None] * e_dot
+    j2 = body_inertia_world(m.cylinder_inertia, (e, y2, z2), m2, c2, e)
+    j3 = body_inertia_world(m.piston_inertia, (z2, y2, e), m3, c3, e)
+    h2 = np.einsum("...ij,...j->...i", j2, omega) + m2 * np.cross(c2 * e, v2)
+    h3 = np.einsum("...ij,...j->...i", j3, omega) + m3 * np.cross(s3[..., None] * e, v3)
+    return m2 * v2, h2, m3 * v3, h3
+
+
+def body_momentum_rates(m: upu3.Manipulator, motion, times: np.ndarray, h: float = 1e-3):
+    """Fourth-order central differences in time of :func:`body_momenta`."""
+    rates = [0.0, 0.0, 0.0, 0.0]
+    for offset, weight in zip((-2, -1, 1, 2), (1, -8, 8, -1), strict=True):
+        s = motion.evaluate(np.asarray(times) + offset * h)
+        for k, value in enumerate(body_momenta(m, s.position, s.velocity)):
+            rates[k] = rates[k] + weight * value / (12 * h)
+    return rates
+
+
 def _leg_momenta(m: upu3.Manipulator, position: np.ndarray, velocity: np.ndarray):
     """Angular momentum about A1 of cylinder + piston (N, 3, 3), piston momentum along
     the leg direction (N, 3, 3), and the leg unit vectors; all in frame 0."""

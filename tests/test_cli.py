@@ -94,6 +94,10 @@ def test_reproduce_writes_figures_tables_and_summary(capsys, tmp_path):
         for suffix in ("png", "svg"):
             path = out_dir / f"fig{number}_{case}_{quantity}.{suffix}"
             assert path.stat().st_size > 1000
+    for extra in ("fig6_yaw_moment", "fig7_tangent_axes_force"):
+        assert (out_dir / f"{extra}.png").stat().st_size > 1000
+        assert (out_dir / f"{extra}.svg").stat().st_size > 1000
+    assert "tangent_vertical.csv" in names and "tangent_horizontal.csv" in names
     assert "vertical.csv" in names and "horizontal.csv" in names and "summary.csv" in names
     assert not [n for n in names if n.startswith(".")]  # no temporary files left
     svg = (out_dir / "fig2_vertical_force.svg").read_text()
@@ -166,3 +170,48 @@ def test_console_script_runs():
     )
     assert completed.returncode == 0, completed.stderr
     assert completed.stdout.startswith("t,x,y,z,")
+
+
+def test_solve_reports_yaw_moment_and_reactions(capsys):
+    status, out, _ = run(capsys, "solve", "--case", "vertical", "--times", "0")
+    assert status == 0
+    row = next(csv.DictReader(io.StringIO(out)))
+    np.testing.assert_allclose(float(row["M_yaw"]), 6.100, rtol=1e-4)  # MODEL.md
+    assert float(row["M_hold_x"]) == 0.0 and float(row["M_hold_y"]) == 0.0
+    for name in ("F1x_A", "M1z_B", "F32y_C", "M32x_A", "F4z_B", "M4y_C", "C_A"):
+        assert name in row
+    status, out, _ = run(capsys, "solve", "--base-axis", "tangent", "--times", "0")
+    row = next(csv.DictReader(io.StringIO(out)))
+    assert float(row["M_yaw"]) == 0.0
+    assert abs(float(row["C_A"])) > 0.1  # the joints carry the moment instead
+
+
+def test_joint_axes_from_toml(capsys, tmp_path):
+    path = tmp_path / "tsai.toml"
+    path.write_text('[joints]\nbase_axis = "tangent"\n')
+    assert upu3.Manipulator.from_toml(path).base_axis == "tangent"
+    run(capsys, "config", "--config", str(path))
+    path.write_text(
+        "[joints]\nbase_axis = [[0.0, 1.0, 0.0], [-0.8660254037844386, -0.5, 0.0],"
+        " [0.8660254037844386, -0.5, 0.0]]\n"
+    )
+    explicit = upu3.Manipulator.from_toml(path)
+    np.testing.assert_allclose(
+        explicit.base_axis_vectors,
+        upu3.Manipulator(base_axis="tangent").base_axis_vectors,
+        atol=1e-15,
+    )
+    status, out, _ = run(capsys, "config", "--config", str(path))
+    (tmp_path / "again.toml").write_text(out)
+    assert upu3.Manipulator.from_toml(tmp_path / "again.toml") == explicit
+    for text, needle in (
+        ('[joints]\nbase_axis = "radial"\n', "joints.base_axis = 'radial'"),
+        ("[joints]\nbase_axis = [[0, 0, 1]]\n", "three"),
+        ("[joints]\nbase_axis = [[0, 0, 0], [0, 0, 1], [0, 0, 1]]\n", "must not be zero"),
+        ("[joints]\nbase_axes = 'vertical'\n", "did you mean 'base_axis'"),
+    ):
+        path.write_text(text)
+        status, _, err = run(capsys, "solve", "--config", str(path))
+        assert status == 2 and needle in err and len(err.strip().splitlines()) == 1, err
+    status, _, err = run(capsys, "solve", "--base-axis", "diagonal")
+    assert status == 2 and "--base-axis" in err

@@ -40,14 +40,32 @@ def test_importing_and_solving_never_runs_sympy():
 
 
 def test_lagrange_shares_only_model_motion_and_positions():
-    """The Lagrange module may take positions from inverse kinematics, nothing else."""
+    """The Lagrange module may take positions from inverse kinematics, nothing else: no
+    velocity, acceleration or force code of the recursive method. For the joint reactions
+    it also shares the couple directions (geometry of the positions) and the result
+    contract with the split of a platform moment among the couples (statics)."""
     tree = ast.parse((ROOT / "src/upu3/lagrange.py").read_text())
     imported = {}
     for node in ast.walk(tree):
         if isinstance(node, ast.ImportFrom) and node.level == 1:
             imported[node.module] = {alias.name for alias in node.names}
-    assert set(imported) <= {"_lagrange_generated", None, "kinematics", "model", "motion"}
+    allowed = {
+        "_lagrange_generated",
+        None,
+        "kinematics",
+        "model",
+        "motion",
+        "mobility",
+        "reactions",
+    }
+    assert set(imported) <= allowed
     assert imported.get("kinematics", set()) <= {"inverse_kinematics"}
+    assert imported.get("mobility", set()) <= {"constraint_couples"}
+    assert imported.get("reactions", set()) <= {
+        "JointReactions",
+        "free_rotation_directions",
+        "platform_couples",
+    }
 
 
 def _relative_difference(m, motion, t):

@@ -91,3 +91,10 @@ def test_manipulator_is_immutable():
     m = upu3.Manipulator.paper()
     with pytest.raises(AttributeError):
         m.height = 1.0  # type: ignore[misc]
+
+
+def test_base_axis_along_a_leg_is_refused():
+    leg_a = upu3.Manipulator.paper().central_leg_vectors[0]
+    axes = (tuple(leg_a), (0.0, 0.0, 1.0), (0.0, 0.0, 1.0))
+    with pytest.raises(upu3.ConfigError, match="leg A lies along the first axis"):
+        upu3.Manipulator(base_axis=axes)

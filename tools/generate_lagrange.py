@@ -14,7 +14,9 @@ derivative is expanded by hand:
   at ``phi10 = 0`` (eq. 2), its Jacobian (the leg's columns of the constraint
   matrix ``c_sk`` of eq. 21, connectivity of eq. 5) and the quadratic velocity
   term ``d/dt(Jacobian) qdot`` of the constraint at acceleration level;
-* the mechanical energy of a leg (kinetic + potential), for the energy check.
+* the mechanical energy of a leg (kinetic + potential), for the energy check;
+* the rates of linear momentum and of angular momentum about A1 of the
+  cylinder and the piston, in the base-joint frame, for the joint reactions.
 
 The generated module imports only NumPy; importing upu3 never runs SymPy.
 """
@@ -108,6 +110,32 @@ def leg_lagrangian():
     return lagrangian2 + lagrangian3, energy
 
 
+def momentum_rates():
+    """d/dt of the linear momentum and of the angular momentum about A1 (fixed) of the
+    cylinder and the piston, components in the base-joint frame at phi10 = 0 (constant)."""
+    phi10, phi21, lam = q_fun
+    dphi10, dphi21 = sp.diff(phi10, t), sp.diff(phi21, t)
+    p21 = rot_z(phi21) * rot_z(beta) * rot_x(sp.pi / 2).T
+    p32 = rot_y(sp.pi / 2)
+    from2 = rot_z(phi10).T * p21.T  # frame 2 -> base-joint frame
+    from3 = from2 * p32.T
+    omega20 = dphi10 * p21 * u3 + dphi21 * u3  # eq. (23), frame 2
+    omega30 = p32 * omega20
+    centre2 = from2 * (c2 * u1)  # A1 -> C2
+    centre3 = from2 * (lam * u1) + from3 * (c3 * u3)  # A1 -> C3
+    velocity3 = sp.diff(centre3, t)
+    j3_centre = sp.diag(*J3) - m3 * c3**2 * sp.diag(1, 1, 0)  # parallel axes: A3 -> C3
+    angular2 = from2 * (sp.diag(*J2) * omega20)  # A2 = A1 is fixed: H = J_A omega
+    angular3 = from3 * (j3_centre * omega30) + m3 * centre3.cross(velocity3)
+    rates = [
+        m2 * sp.diff(centre2, t, 2),
+        sp.diff(angular2, t),
+        m3 * sp.diff(velocity3, t),
+        sp.diff(angular3, t),
+    ]
+    return [to_symbols(sp.expand(component)) for rate in rates for component in rate]
+
+
 def euler_lagrange(lagrangian, coordinates):
     """``d/dt(dL/dqdot_k) - dL/dq_k`` for each coordinate (eq. 19, left-hand side)."""
     return [
@@ -193,6 +221,13 @@ def generate() -> str:
             (*q_sym, *dq_sym, *LEG_CONSTANTS),
             [leg_energy],
             "Kinetic plus potential energy of one leg's cylinder and piston, J.",
+        ),
+        function_source(
+            "leg_momentum_rates",
+            (*q_sym, *dq_sym, *ddq_sym, beta, m2, m3, c2, c3, *J2, *J3),
+            momentum_rates(),
+            "Rates of momentum (N) and of angular momentum about A1 (N m) of the cylinder,\n"
+            "    then the piston, base-joint frame: (p2, H2, p3, H3), 12 components.",
         ),
         function_source(
             "platform_equations",

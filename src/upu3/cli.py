@@ -103,18 +103,23 @@ def _times(args: argparse.Namespace, duration: float) -> np.ndarray:
     return times
 
 
-def _cmd_solve(args: argparse.Namespace) -> int:
-    manipulator = _load_manipulator(args)
-    duration = args.duration
+def _motion(args: argparse.Namespace, manipulator: Manipulator) -> tuple[str, CosineMotion]:
+    """The motion of ``--case`` or ``--amplitude`` with ``--duration``."""
     if args.amplitude is not None:
         amplitude = _numbers("--amplitude", args.amplitude, 3)
         start = tuple(float(v) for v in manipulator.central_position)
-        motion = CosineMotion(start=start, amplitude=tuple(amplitude), duration=duration)
-        case = "custom"
-    else:
-        case = args.case or "vertical"
-        motion = paper_motion(case, manipulator, duration)
-    result = solve_motion(manipulator, motion, _times(args, duration), method=args.method)
+        return "custom", CosineMotion(
+            start=start, amplitude=tuple(amplitude), duration=args.duration
+        )
+    case = args.case or "vertical"
+    return case, paper_motion(case, manipulator, args.duration)
+
+
+def _cmd_solve(args: argparse.Namespace) -> int:
+    manipulator = _load_manipulator(args)
+    case, motion = _motion(args, manipulator)
+    times = _times(args, motion.duration)
+    result = solve_motion(manipulator, motion, times, method=args.method)
     table = result_table(result)
     if args.format == "json":
         meta = {
@@ -132,6 +137,34 @@ def _cmd_solve(args: argparse.Namespace) -> int:
         sys.stdout.write(table.to_json(meta))
     else:
         sys.stdout.write(table.to_csv())
+    return 0
+
+
+def _cmd_check(args: argparse.Namespace) -> int:
+    from .mobility import mobility
+
+    manipulator = _load_manipulator(args)
+    case, motion = _motion(args, manipulator)
+    samples = motion.evaluate(_times(args, motion.duration))
+    report = mobility(manipulator, samples.position, samples.time)
+    axis = manipulator.base_axis
+    axis_text = axis if isinstance(axis, str) else "given vectors " + repr([list(a) for a in axis])
+    ranks = sorted(set(report.constraint_rank.tolist()))
+    locked = sorted(set(report.locked_rank.tolist()))
+    lines = [
+        f"base joint axes: {axis_text}",
+        f"motion: {case}, {len(samples.time)} samples over "
+        f"[{samples.time[0]:.6g}, {samples.time[-1]:.6g}] s",
+        f"rank of the three legs' constraint couples: {', '.join(map(str, ranks))} "
+        "(3 holds the orientation)",
+        f"rank of all six leg wrenches, actuators held: {', '.join(map(str, locked))} "
+        "(6 holds the platform rigidly)",
+        f"smallest constraint conditioning: {report.constraint_conditioning.min():.3g}",
+        f"smallest actuation conditioning: {report.actuation_conditioning.min():.3g}",
+        "verdict:",
+        *("  " + line for line in report.verdict().splitlines()),
+    ]
+    sys.stdout.write("\n".join(lines) + "\n")
     return 0
 
 
@@ -205,34 +238,46 @@ def build_parser() -> argparse.ArgumentParser:
     )
     reproduce.set_defaults(run=_cmd_reproduce)
 
+    def add_motion_options(command: argparse.ArgumentParser) -> None:
+        motion = command.add_mutually_exclusive_group()
+        motion.add_argument(
+            "--case", choices=list(PAPER_CASES), help="a paper motion (default vertical)"
+        )
+        motion.add_argument(
+            "--amplitude",
+            metavar="X,Y,Z",
+            help="eq. (4) amplitudes x*, y*, z* in m (z* > 0 is up)",
+        )
+        command.add_argument(
+            "--duration", type=_positive_float, default=3.0, metavar="S", help="s (default 3)"
+        )
+        grid = command.add_mutually_exclusive_group()
+        grid.add_argument("--times", metavar="T1,T2,...", help="times in s, increasing")
+        grid.add_argument(
+            "--samples",
+            type=_sample_count,
+            metavar="N",
+            help=f"uniform samples, both ends included (default {DEFAULT_SAMPLES})",
+        )
+
     solve = commands.add_parser(
         "solve",
         help="one motion: joints, forces and powers as CSV or JSON",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="columns:\n" + COLUMN_DOC,
     )
-    motion = solve.add_mutually_exclusive_group()
-    motion.add_argument(
-        "--case", choices=list(PAPER_CASES), help="a paper motion (default vertical)"
-    )
-    motion.add_argument(
-        "--amplitude", metavar="X,Y,Z", help="eq. (4) amplitudes x*, y*, z* in m (z* > 0 is up)"
-    )
-    solve.add_argument(
-        "--duration", type=_positive_float, default=3.0, metavar="S", help="s (default 3)"
-    )
-    grid = solve.add_mutually_exclusive_group()
-    grid.add_argument("--times", metavar="T1,T2,...", help="times in s, increasing")
-    grid.add_argument(
-        "--samples",
-        type=_sample_count,
-        metavar="N",
-        help=f"uniform samples, both ends included (default {DEFAULT_SAMPLES})",
-    )
+    add_motion_options(solve)
     add_model_options(solve)
     solve.add_argument("--method", choices=list(METHODS), default="recursive")
     solve.add_argument("--format", choices=("csv", "json"), default="csv")
     solve.set_defaults(run=_cmd_solve)
+
+    check = commands.add_parser(
+        "check", help="mobility along a motion: constraint couples, free motions, singularities"
+    )
+    add_model_options(check)
+    add_motion_options(check)
+    check.set_defaults(run=_cmd_check)
 
     verify = commands.add_parser(
         "verify", help="hold the recursive and Lagrange methods against each other and energy"

@@ -19,6 +19,7 @@ from .kinematics import as_samples, solve_kinematics
 from .lagrange import lagrange_inverse_dynamics
 from .model import Manipulator
 from .motion import Motion, as_times
+from .reactions import JointReactions
 from .recursive import recursive_inverse_dynamics
 
 
@@ -45,6 +46,8 @@ class InverseDynamicsResult:
         positive when it pushes the piston out.
     power : ndarray, shape (N, 3)
         ``P_i = f_i v32_i``, W.
+    reactions : JointReactions
+        Forces and moments in every joint, and the orientation-holding moment.
     multipliers : ndarray, shape (N, 9) or None
         Lagrange multipliers of eq. (19), when the method has them.
     """
@@ -59,7 +62,20 @@ class InverseDynamicsResult:
     joint_acceleration: np.ndarray
     force: np.ndarray
     power: np.ndarray
+    reactions: JointReactions
     multipliers: np.ndarray | None = None
+
+    @property
+    def holding_moment(self) -> np.ndarray:
+        """Moment about G an outside agent must apply to the platform to keep its
+        orientation, N m; shape (N, 3). Zero when the joints hold it."""
+        return self.reactions.holding_moment
+
+    @property
+    def yaw_moment(self) -> np.ndarray:
+        """``M_yaw``: the z0 component of :attr:`holding_moment` (positive about +z0, the
+        external moment required), N m; shape (N,)."""
+        return self.reactions.holding_moment[:, 2]
 
     @property
     def slider_position(self) -> np.ndarray:
@@ -106,6 +122,7 @@ def _recursive(
         joint_acceleration=kinematics.joint_acceleration,
         force=result.force,
         power=result.force * kinematics.joint_velocity[..., 2],
+        reactions=result.reactions,
     )
 
 
@@ -128,6 +145,7 @@ def _lagrange(
         joint_acceleration=result.joint_acceleration,
         force=result.force,
         power=result.force * result.joint_velocity[..., 2],
+        reactions=result.reactions,
         multipliers=result.multipliers,
     )
 

@@ -24,7 +24,9 @@ import numpy as np
 
 from . import _lagrange_generated as generated
 from .kinematics import inverse_kinematics
+from .mobility import constraint_couples
 from .model import Manipulator
+from .reactions import JointReactions, free_rotation_directions, platform_couples
 
 PLATFORM, LEGS = 3, 3
 COORDINATES = PLATFORM + 3 * LEGS  # 12, eq. (18)
@@ -43,6 +45,9 @@ class LagrangeResult:
         Generalized forces ``Q6, Q9, Q12`` of eq. (20): the actuator forces, N.
     multipliers : ndarray, shape (N, 9)
         ``lambda_1 .. lambda_9`` of eq. (19), N.
+    reactions : JointReactions
+        Joint reactions (from the multipliers and the legs' momentum rates) and
+        the orientation-holding moment (from the multipliers).
     """
 
     joint_position: np.ndarray
@@ -50,6 +55,7 @@ class LagrangeResult:
     joint_acceleration: np.ndarray
     force: np.ndarray
     multipliers: np.ndarray
+    reactions: JointReactions
 
 
 def _leg_constants(manipulator: Manipulator) -> list[tuple[float, ...]]:
@@ -113,7 +119,8 @@ def lagrange_inverse_dynamics(
         For error messages, s.
     """
     m = manipulator
-    q = inverse_kinematics(m, position, time).joint_position  # (N, 3, 3), shared positions
+    configuration = inverse_kinematics(m, position, time)  # shared: positions only
+    q = configuration.joint_position  # (N, 3, 3)
     n = q.shape[0]
     blocks = constraint_matrix(m, q)
     # Eq. (21) at velocity level: c_leg qdot_leg = velocity of G (A4 moves with the platform).
@@ -146,10 +153,83 @@ def lagrange_inverse_dynamics(
         system[:, rows, columns] = np.swapaxes(blocks[:, leg], -1, -2)  # c_sk of the leg
         system[:, :PLATFORM, columns] = -np.eye(3)  # c_sk of the platform
     solution = np.linalg.solve(system, lhs[..., None])[..., 0]
+    force, multipliers = solution[:, :LEGS], solution[:, LEGS:]
+    reactions = _reactions(m, configuration, qdot, qddot, multipliers)
     return LagrangeResult(
         joint_position=q,
         joint_velocity=qdot,
         joint_acceleration=qddot,
-        force=solution[:, :LEGS],
-        multipliers=solution[:, LEGS:],
+        force=force,
+        multipliers=multipliers,
+        reactions=reactions,
+    )
+
+
+def _reactions(
+    m: Manipulator,
+    configuration,
+    qdot: np.ndarray,
+    qddot: np.ndarray,
+    multipliers: np.ndarray,
+) -> JointReactions:
+    """Joint reactions from the multipliers and the generated momentum rates of each body."""
+    q = configuration.joint_position
+    n = q.shape[0]
+    platform_force = multipliers.reshape(n, LEGS, 3)  # lambda_(3i+j): platform on leg i at A4
+    couples = constraint_couples(configuration)
+    # Platform about G: -sum(M4 + rho x F4) + M_hold = 0. The couples carry what lies in
+    # their span; the rest, about the free rotation axes, must come from outside.
+    lever_moment = np.cross(m.platform_joint_offsets, platform_force).sum(1)
+    directions, free = free_rotation_directions(couples)
+    along = np.einsum("nkj,nj->nk", directions, lever_moment)
+    holding = np.einsum("nk,nkj->nj", np.where(free, along, 0.0), directions)
+    couple, _ = platform_couples(couples, holding - lever_moment)
+    platform_moment = couple[..., None] * couples
+    rates = np.empty((n, LEGS, 4, 3))
+    for leg, frame in enumerate(m.base_joint_frames):
+        terms = generated.leg_momentum_rates(
+            *q[:, leg].T,
+            *qdot[:, leg].T,
+            *qddot[:, leg].T,
+            m.cylinder_offsets[leg],
+            m.cylinder_mass,
+            m.piston_mass,
+            m.cylinder_com,
+            m.piston_com,
+            *m.cylinder_inertia,
+            *m.piston_inertia,
+        )
+        rates[:, leg] = _stack(terms, (n, 4, 3)) @ frame  # to frame 0
+    momentum2, angular2, momentum3, angular3 = np.moveaxis(rates, 2, 0)
+    leg_vector = configuration.leg_vector
+    unit = leg_vector / np.linalg.norm(leg_vector, axis=-1, keepdims=True)
+    slider = q[..., 2, None]
+    weight2 = m.cylinder_mass * m.gravity_vector
+    weight3 = m.piston_mass * m.gravity_vector
+    # Piston: F32 + F4 + W3 = dp3/dt; about A1: M32 + A1A3 x F32 + M4 + A1A4 x F4 + M_W3 = dH3/dt.
+    slider_force = momentum3 - weight3 - platform_force
+    slider_moment = (
+        angular3
+        - np.cross((slider + m.piston_com) * unit, weight3)
+        - platform_moment
+        - np.cross(leg_vector, platform_force)
+        - np.cross(slider * unit, slider_force)
+    )
+    # Cylinder: F1 - F32 + W2 = dp2/dt; about A1: M1 - M32 - A1A3 x F32 + M_W2 = dH2/dt.
+    base_force = momentum2 - weight2 + slider_force
+    base_moment = (
+        angular2
+        - np.cross(m.cylinder_com * unit, weight2)
+        + slider_moment
+        + np.cross(slider * unit, slider_force)
+    )
+    return JointReactions(
+        base_force=base_force,
+        base_moment=base_moment,
+        slider_force=slider_force,
+        slider_moment=slider_moment,
+        platform_force=platform_force,
+        platform_moment=platform_moment,
+        couple=couple,
+        holding_moment=holding,
     )

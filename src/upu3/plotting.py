@@ -60,6 +60,77 @@ def actuator_figure(
     return figure
 
 
+def yaw_moment_figure(results: dict[str, InverseDynamicsResult], title: str) -> Figure:
+    """``M_yaw`` against time for several motions (one curve per entry)."""
+    figure, axes = plt.subplots(figsize=(6.4, 4.2), layout="constrained")
+    for k, (label, result) in enumerate(results.items()):
+        axes.plot(result.time, result.yaw_moment, label=label, **_STYLES[k % 3])
+    axes.set_title(title, fontsize=11)
+    axes.set_xlabel("time $t$ [s]")
+    axes.set_ylabel("moment about $+z_0$ on the platform $M_{yaw}$ [N m]")
+    axes.set_xlim(
+        min(r.time[0] for r in results.values()), max(r.time[-1] for r in results.values())
+    )
+    axes.grid(True, color="0.85", linewidth=0.7)
+    axes.axhline(0.0, color="0.4", linewidth=0.8)
+    axes.legend(loc="best", frameon=True, framealpha=0.9)
+    return figure
+
+
+def axes_comparison_figure(
+    pairs: dict[str, tuple[InverseDynamicsResult, InverseDynamicsResult]], title: str
+) -> Figure:
+    """Actuator forces with vertical (solid) and tangent (dashed) base axes, a column per
+    motion, and below them the difference tangent - vertical;
+    ``pairs[label] = (vertical_result, tangent_result)``."""
+    figure, panels = plt.subplots(
+        2,
+        len(pairs),
+        figsize=(4.8 * len(pairs), 6.4),
+        layout="constrained",
+        squeeze=False,
+        sharex="col",
+        height_ratios=(3, 2),
+    )
+    for column, (label, (vertical, tangent)) in enumerate(pairs.items()):
+        top, bottom = panels[0, column], panels[1, column]
+        for leg, name in enumerate(LEG_NAMES):
+            style = _STYLES[leg]
+            top.plot(
+                vertical.time,
+                vertical.force[:, leg],
+                color=style["color"],
+                linewidth=2.0,
+                label=f"$f_{name}$, vertical axes (paper)",
+            )
+            top.plot(
+                tangent.time,
+                tangent.force[:, leg],
+                color="black",
+                linewidth=0.9,
+                linestyle=(0, (4, 3)),
+                label="tangent axes" if leg == 0 else None,
+            )
+            bottom.plot(
+                vertical.time,
+                tangent.force[:, leg] - vertical.force[:, leg],
+                label=f"$f_{name}$",
+                **style,
+            )
+        top.set_title(label, fontsize=10)
+        top.set_ylabel("actuator force $f$ [N]")
+        bottom.set_ylabel("tangent $-$ vertical [N]")
+        bottom.set_xlabel("time $t$ [s]")
+        bottom.set_xlim(vertical.time[0], vertical.time[-1])
+        for panel in (top, bottom):
+            panel.grid(True, color="0.85", linewidth=0.7)
+        bottom.axhline(0.0, color="0.4", linewidth=0.8)
+    panels[0, -1].legend(loc="best", fontsize=7, frameon=True, framealpha=0.9)
+    panels[1, -1].legend(loc="best", fontsize=7, frameon=True, framealpha=0.9)
+    figure.suptitle(title, fontsize=11)
+    return figure
+
+
 def save_figure(figure: Figure, stem: Path) -> list[Path]:
     """Write ``stem.png`` and ``stem.svg`` (each atomically); return the paths."""
     paths = []

@@ -21,7 +21,9 @@ from .kinematics import (
     VirtualVelocities,
     virtual_velocities,
 )
+from .mobility import constraint_couples
 from .model import Manipulator
+from .reactions import JointReactions, free_rotation_directions, platform_couples
 
 
 def _skew(v: np.ndarray) -> np.ndarray:
@@ -115,6 +117,8 @@ class RecursiveResult:
         The virtual velocities of eq. (8).
     body : BodyMotion
         The bodies' velocities and accelerations.
+    reactions : JointReactions
+        Joint reactions and the orientation-holding moment.
     """
 
     force: np.ndarray
@@ -124,6 +128,7 @@ class RecursiveResult:
     chain_moment: np.ndarray
     virtual: VirtualVelocities
     body: BodyMotion
+    reactions: JointReactions
 
 
 def recursive_inverse_dynamics(
@@ -188,6 +193,18 @@ def recursive_inverse_dynamics(
     force = np.einsum("namj,nmj->na", virtual.joint, projection) + np.einsum(
         "nak,nk->na", virtual.platform, platform_wrench
     )
+    reactions = _reactions(
+        manipulator,
+        kinematics,
+        force,
+        projection,
+        platform_wrench,
+        virtual,
+        force2,
+        moment2,
+        force3,
+        moment3,
+    )
     return RecursiveResult(
         force=force,
         joint_wrench_projection=projection,
@@ -196,4 +213,92 @@ def recursive_inverse_dynamics(
         chain_moment=moment2,
         virtual=virtual,
         body=body,
+        reactions=reactions,
+    )
+
+
+def _holding_moment(
+    manipulator: Manipulator,
+    kinematics: Kinematics,
+    projection: np.ndarray,
+    platform_wrench: np.ndarray,
+    virtual: VirtualVelocities,
+    couples: np.ndarray,
+) -> np.ndarray:
+    """The moment an outside agent must apply to the platform about each free rotation axis,
+    by virtual work (as eq. 17) under the virtual motion that turns the platform at unit
+    rate about that axis through G with every slider still; N m, shape (N, 3)."""
+    directions, free = free_rotation_directions(couples)
+    holding = np.zeros_like(platform_wrench)
+    lever = manipulator.platform_joint_offsets  # A4 - G, frame 0
+    legs = kinematics.configuration.p20[..., 0, :]  # leg unit vectors (rows of J)
+    jacobian_inverse = np.swapaxes(virtual.platform, -1, -2)
+    for k in range(3):
+        if not np.any(free[:, k]):
+            continue
+        axis = directions[:, k]  # (N, 3)
+        turning = np.cross(axis[:, None, :], lever)  # velocity of A4 - G, (N, 3, 3)
+        # Keep the sliders still: e_i . (v_G + axis x rho_i) = 0 (eq. 5, third rows).
+        platform_velocity = -np.einsum(
+            "nij,nj->ni", jacobian_inverse, np.einsum("nij,nij->ni", legs, turning)
+        )
+        joint_rates = np.einsum(
+            "nlij,nlj->nli", kinematics.q_inverse, platform_velocity[:, None, :] + turning
+        )
+        moment = np.einsum("nlj,nlj->n", joint_rates, projection) + np.einsum(
+            "nk,nk->n", platform_velocity, platform_wrench
+        )  # the platform does not turn: no inertia moment of its own
+        holding += np.where(free[:, k, None], moment[:, None] * axis, 0.0)
+    return holding
+
+
+def _reactions(
+    manipulator: Manipulator,
+    kinematics: Kinematics,
+    force: np.ndarray,
+    projection: np.ndarray,
+    platform_wrench: np.ndarray,
+    virtual: VirtualVelocities,
+    chain_force2: np.ndarray,
+    chain_moment2: np.ndarray,
+    piston_force3: np.ndarray,
+    piston_moment3: np.ndarray,
+) -> JointReactions:
+    """Joint reactions from the recursive wrenches (eqs. 14-16) and the virtual work."""
+    c = kinematics.configuration
+    # The leg's joint equations: u3^T M1, u3^T M2, u3^T F3 (the wrench of inertia and weight
+    # beyond each joint) = f32 on the slider + the work of the platform's force at A4
+    # through Q_i (eq. 5); the platform joint's couple does no work on the leg's joints.
+    generalized = projection.copy()
+    generalized[..., 2] -= force
+    platform_force = np.einsum("nlji,nlj->nli", kinematics.q_inverse, generalized)  # Q^-T
+    couples = constraint_couples(c)
+    holding = _holding_moment(
+        manipulator, kinematics, projection, platform_wrench, virtual, couples
+    )
+    # Platform about G: -sum(M4 + rho x F4) + M_hold = 0 (it does not turn).
+    lever_moment = np.cross(manipulator.platform_joint_offsets, platform_force).sum(1)
+    couple, _ = platform_couples(couples, holding - lever_moment)
+    platform_moment = couple[..., None] * couples
+    legs = c.p20[..., 0, :]
+    # Cylinder + piston about A1 (eq. 16): base + platform reactions balance F2, M2.
+    base_force = _mtv(c.p20, chain_force2) - platform_force
+    base_moment = (
+        _mtv(c.p20, chain_moment2) - platform_moment - np.cross(c.leg_vector, platform_force)
+    )
+    # Piston about A3: slider + platform reactions balance F3, M3.
+    piston_arm = manipulator.piston_length * legs
+    slider_force = _mtv(c.p30, piston_force3) - platform_force
+    slider_moment = (
+        _mtv(c.p30, piston_moment3) - platform_moment - np.cross(piston_arm, platform_force)
+    )
+    return JointReactions(
+        base_force=base_force,
+        base_moment=base_moment,
+        slider_force=slider_force,
+        slider_moment=slider_moment,
+        platform_force=platform_force,
+        platform_moment=platform_moment,
+        couple=couple,
+        holding_moment=holding,
     )

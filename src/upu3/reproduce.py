@@ -1,7 +1,9 @@
-"""``upu3 reproduce``: the paper's two examples, Figs. 2-5, their tables and a summary."""
+"""``upu3 reproduce``: the paper's two examples, Figs. 2-5, their tables and a summary;
+Fig. 6, the moment about z0 the paper forgets; Fig. 7, the forces with tangent base axes."""
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import shutil
 import tempfile
@@ -25,7 +27,13 @@ EXAMPLES = (
 
 @dataclass(frozen=True)
 class Reproduction:
-    """What ``reproduce`` computed and wrote."""
+    """What ``reproduce`` computed and wrote.
+
+    ``results`` and ``summaries`` are keyed by example (``"vertical"``,
+    ``"horizontal"``) for the manipulator as given, and by ``"<example>,
+    vertical axes"`` / ``"<example>, tangent axes"`` for the comparison of
+    architectures.
+    """
 
     results: dict[str, InverseDynamicsResult]
     summaries: dict[str, ActuatorSummary]
@@ -35,25 +43,27 @@ class Reproduction:
 def summary_text(summaries: dict[str, ActuatorSummary]) -> str:
     """The short table printed by ``upu3 reproduce``."""
     lines = [
-        f"{'example':<11} {'actuator':<8} {'peak |f| [N]':>13} {'peak |P| [W]':>13} "
-        f"{'work [J]':>11}"
+        f"{'example':<24} {'actuator':<8} {'peak |f| [N]':>13} {'peak |P| [W]':>13} "
+        f"{'work [J]':>11} {'peak |M_yaw| [N m]':>19}"
     ]
     for case, summary in summaries.items():
         for leg, name in enumerate(LEG_NAMES):
             lines.append(
-                f"{case:<11} {name:<8} {summary.peak_force[leg]:>13.4f} "
-                f"{summary.peak_power[leg]:>13.4f} {summary.work[leg]:>11.4f}"
+                f"{case:<24} {name:<8} {summary.peak_force[leg]:>13.4f} "
+                f"{summary.peak_power[leg]:>13.4f} {summary.work[leg]:>11.4f} "
+                f"{summary.peak_yaw_moment:>19.4f}"
             )
     return "\n".join(lines) + "\n"
 
 
 def summary_csv(summaries: dict[str, ActuatorSummary]) -> str:
-    lines = ["example,actuator,peak_force_N,peak_power_W,work_J"]
+    lines = ["example,actuator,peak_force_N,peak_power_W,work_J,peak_yaw_moment_Nm"]
     for case, summary in summaries.items():
         for leg, name in enumerate(LEG_NAMES):
             lines.append(
                 f"{case},{name},{float(summary.peak_force[leg])!r},"
-                f"{float(summary.peak_power[leg])!r},{float(summary.work[leg])!r}"
+                f"{float(summary.peak_power[leg])!r},{float(summary.work[leg])!r},"
+                f"{summary.peak_yaw_moment!r}"
             )
     return "\n".join(lines) + "\n"
 
@@ -77,10 +87,17 @@ def reproduce(
     if not parent.is_dir():
         raise Upu3Error(f"--out {str(out)!r}: parent folder {str(parent)!r} does not exist")
     results, summaries = {}, {}
+    architectures = {
+        axis: dataclasses.replace(manipulator, base_axis=axis) for axis in ("vertical", "tangent")
+    }
     for case, *_ in EXAMPLES:
         motion = paper_motion(case, manipulator)
-        results[case] = solve_motion(manipulator, motion, uniform_times(motion.duration, samples))
+        times = uniform_times(motion.duration, samples)
+        results[case] = solve_motion(manipulator, motion, times)
         summaries[case] = summarize(results[case])
+        for axis, variant in architectures.items():
+            results[f"{case}, {axis} axes"] = solve_motion(variant, motion, times)
+        summaries[f"{case}, tangent axes"] = summarize(results[f"{case}, tangent axes"])
     staging = Path(tempfile.mkdtemp(dir=parent, prefix=f".{out.name}.staging."))
     try:
         written = []
@@ -96,6 +113,24 @@ def reproduce(
             with atomic_output(staging / f"{case}.csv") as stream:
                 stream.write(result_table(result).to_csv())
             written.append(staging / f"{case}.csv")
+        yaw = {f"{words}": results[f"{case}, vertical axes"] for case, _, _, words in EXAMPLES}
+        figure = plotting.yaw_moment_figure(
+            yaw, "Fig. 6. Moment about z0 that must hold the platform (vertical base axes)"
+        )
+        written += plotting.save_figure(figure, staging / "fig6_yaw_moment")
+        pairs = {
+            words: (results[f"{case}, vertical axes"], results[f"{case}, tangent axes"])
+            for case, _, _, words in EXAMPLES
+        }
+        figure = plotting.axes_comparison_figure(
+            pairs, "Fig. 7. Input forces with the paper's vertical and with tangent base axes"
+        )
+        written += plotting.save_figure(figure, staging / "fig7_tangent_axes_force")
+        for case, *_ in EXAMPLES:
+            name = f"tangent_{case}.csv"
+            with atomic_output(staging / name) as stream:
+                stream.write(result_table(results[f"{case}, tangent axes"]).to_csv())
+            written.append(staging / name)
         with atomic_output(staging / "summary.csv") as stream:
             stream.write(summary_csv(summaries))
         written.append(staging / "summary.csv")

@@ -34,6 +34,16 @@ _JOINT_COLUMNS = (
     ("gamma32", "joint_acceleration", 2, "m/s^2"),
 )
 
+# Joint reactions of each leg: (column prefix, field of JointReactions, unit).
+_REACTION_COLUMNS = (
+    ("F1", "base_force", "N"),
+    ("M1", "base_moment", "N m"),
+    ("F32", "slider_force", "N"),
+    ("M32", "slider_moment", "N m"),
+    ("F4", "platform_force", "N"),
+    ("M4", "platform_moment", "N m"),
+)
+
 COLUMN_DOC = """\
 t            time, s
 x, y, z      position of the platform centre G in frame 0 (z0 points down), m
@@ -47,6 +57,17 @@ per leg L in A, B, C:
   eps10_L, eps21_L, gamma32_L      their accelerations, rad/s^2, rad/s^2, m/s^2
 f_A, f_B, f_C  actuator force on the piston along the leg, N (> 0 pushes out)
 P_A, P_B, P_C  actuator power f v32, W
+M_yaw        moment about +z0 that something beyond the actuators and the legs' joints
+             must apply to the platform to keep its orientation, N m (0 when the
+             joints hold it, e.g. tangent base axes)
+M_hold_x, M_hold_y, M_hold_z   the whole such moment about G, N m
+joint reactions of leg L, frame 0 components x, y, z:
+  F1*_L, M1*_L   force and moment of the base on the leg at A1, N, N m
+  F32*_L, M32*_L force of the cylinder on the piston and its moment about A3, N, N m
+                 (the component of F32 along the leg is f_L)
+  F4*_L, M4*_L   force and moment of the platform on the leg at A4, N, N m
+  C_L            the leg's constraint couple, M4 = C_L (z1 x z2), N m (least-norm
+                 share where the couples are statically indeterminate: vertical axes)
 mu_1..mu_9   Lagrange multipliers of eq. (19), N (method lagrange only): the force
              of the platform on leg A, B, C at A4, frame 0 components x, y, z
 """
@@ -112,6 +133,15 @@ def result_table(result: InverseDynamicsResult) -> Table:
         add(f"f_{name}", result.force[:, leg], "N")
     for leg, name in enumerate(LEG_NAMES):
         add(f"P_{name}", result.power[:, leg], "W")
+    add("M_yaw", result.yaw_moment, "N m")
+    for k, axis in enumerate("xyz"):
+        add(f"M_hold_{axis}", result.holding_moment[:, k], "N m")
+    reactions = result.reactions
+    for leg, name in enumerate(LEG_NAMES):
+        for prefix, field, unit in _REACTION_COLUMNS:
+            for k, axis in enumerate("xyz"):
+                add(f"{prefix}{axis}_{name}", getattr(reactions, field)[:, leg, k], unit)
+        add(f"C_{name}", reactions.couple[:, leg], "N m")
     if result.multipliers is not None:
         for s in range(result.multipliers.shape[1]):
             add(f"mu_{s + 1}", result.multipliers[:, s], "N")
@@ -120,11 +150,13 @@ def result_table(result: InverseDynamicsResult) -> Table:
 
 @dataclass(frozen=True)
 class ActuatorSummary:
-    """Peak force (N), peak power (W) and work (J) of each actuator; arrays of shape (3,)."""
+    """Peak force (N), peak power (W) and work (J) of each actuator (arrays of shape (3,)),
+    and the peak |M_yaw| needed to hold the platform (N m)."""
 
     peak_force: np.ndarray
     peak_power: np.ndarray
     work: np.ndarray
+    peak_yaw_moment: float
 
 
 def summarize(result: InverseDynamicsResult) -> ActuatorSummary:
@@ -138,6 +170,7 @@ def summarize(result: InverseDynamicsResult) -> ActuatorSummary:
         peak_force=np.max(np.abs(result.force), axis=0),
         peak_power=np.max(np.abs(result.power), axis=0),
         work=simpson(result.power, x=result.time, axis=0),
+        peak_yaw_moment=float(np.max(np.abs(result.yaw_moment))),
     )
 
 
