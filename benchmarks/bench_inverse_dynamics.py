@@ -2,8 +2,9 @@
 
     python benchmarks/bench_inverse_dynamics.py [--sizes 1,1000,100000] [--repeat 5]
 
-Prints, for each method and batch size, the best wall time of a call, the time
-per sample and the samples per second, and the machine it ran on.
+Prints, for each method, output (forces alone, or with the joint reactions) and
+batch size, the best wall time of a call, the time per sample and the samples
+per second, and the machine it ran on.
 """
 
 from __future__ import annotations
@@ -16,6 +17,8 @@ import time
 import numpy as np
 
 import upu3
+
+OUTPUTS = ((False, "forces"), (True, "forces+reactions"))
 
 
 def best_time(function, repeat: int) -> float:
@@ -39,30 +42,38 @@ def main() -> None:
         f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
         f"Python {platform.python_version()}, numpy {np.__version__}"
     )
-    print(f"{'method':<10} {'N':>8} {'call [ms]':>11} {'per sample [us]':>16} {'samples/s':>12}")
+    print(
+        f"{'method':<10} {'output':<17} {'N':>8} {'call [ms]':>11} {'per sample [us]':>16} "
+        f"{'samples/s':>12}"
+    )
     per_sample = {}
-    for method in upu3.METHODS:
-        for n in sizes:
-            s = motion.evaluate(np.linspace(0.0, motion.duration, n))
+    for reactions, output in OUTPUTS:
+        for method in upu3.METHODS:
+            for n in sizes:
+                s = motion.evaluate(np.linspace(0.0, motion.duration, n))
 
-            def call(s=s, method=method):
-                return upu3.inverse_dynamics(
-                    m, s.position, s.velocity, s.acceleration, method=method
+                def call(s=s, method=method, reactions=reactions):
+                    return upu3.inverse_dynamics(
+                        m,
+                        s.position,
+                        s.velocity,
+                        s.acceleration,
+                        method=method,
+                        reactions=reactions,
+                    )
+
+                call()  # warm up
+                elapsed = best_time(call, args.repeat)
+                per_sample[method, output, n] = elapsed / n
+                print(
+                    f"{method:<10} {output:<17} {n:>8} {elapsed * 1e3:>11.3f} "
+                    f"{elapsed / n * 1e6:>16.3f} {n / elapsed:>12.0f}"
                 )
-
-            call()  # warm up
-            elapsed = best_time(call, args.repeat)
-            per_sample[method, n] = elapsed / n
-            print(
-                f"{method:<10} {n:>8} {elapsed * 1e3:>11.3f} {elapsed / n * 1e6:>16.3f} "
-                f"{n / elapsed:>12.0f}"
-            )
-    if len(upu3.METHODS) > 1:
-        largest = max(sizes)
-        base = per_sample["recursive", largest]
-        for method in [m for m in upu3.METHODS if m != "recursive"]:
-            ratio = per_sample[method, largest] / base
-            print(f"{method} / recursive time per sample at N = {largest}: {ratio:.2f}")
+    largest = max(sizes)
+    for _, output in OUTPUTS:
+        for method in [name for name in upu3.METHODS if name != "recursive"]:
+            ratio = per_sample[method, output, largest] / per_sample["recursive", output, largest]
+            print(f"{method} / recursive time per sample, {output}, N = {largest}: {ratio:.2f}")
 
 
 if __name__ == "__main__":

@@ -183,3 +183,15 @@ def test_library_energy_matches_first_principles(seed, axis):
     )
     s = motion.evaluate(t)
     np.testing.assert_allclose(energy, reference_energy(m, s.position, s.velocity), rtol=1e-13)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_forces_alone_are_the_same_and_say_what_is_missing(method, paper_manipulator):
+    motion = upu3.paper_motion("combined")
+    t = np.linspace(0, 3, 5)
+    full = upu3.solve_motion(paper_manipulator, motion, t, method)
+    light = upu3.solve_motion(paper_manipulator, motion, t, method, reactions=False)
+    np.testing.assert_array_equal(light.force, full.force)
+    assert light.reactions is None
+    with pytest.raises(ValueError, match="reactions=False"):
+        _ = light.yaw_moment

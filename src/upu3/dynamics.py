@@ -46,8 +46,9 @@ class InverseDynamicsResult:
         positive when it pushes the piston out.
     power : ndarray, shape (N, 3)
         ``P_i = f_i v32_i``, W.
-    reactions : JointReactions
-        Forces and moments in every joint, and the orientation-holding moment.
+    reactions : JointReactions or None
+        Forces and moments in every joint, and the orientation-holding moment
+        (None when computed with ``reactions=False``).
     multipliers : ndarray, shape (N, 9) or None
         Lagrange multipliers of eq. (19), when the method has them.
     """
@@ -62,20 +63,25 @@ class InverseDynamicsResult:
     joint_acceleration: np.ndarray
     force: np.ndarray
     power: np.ndarray
-    reactions: JointReactions
+    reactions: JointReactions | None
     multipliers: np.ndarray | None = None
+
+    def _reactions(self) -> JointReactions:
+        if self.reactions is None:
+            raise ValueError("this result was computed with reactions=False")
+        return self.reactions
 
     @property
     def holding_moment(self) -> np.ndarray:
         """Moment about G an outside agent must apply to the platform to keep its
         orientation, N m; shape (N, 3). Zero when the joints hold it."""
-        return self.reactions.holding_moment
+        return self._reactions().holding_moment
 
     @property
     def yaw_moment(self) -> np.ndarray:
         """``M_yaw``: the z0 component of :attr:`holding_moment` (positive about +z0, the
         external moment required), N m; shape (N,)."""
-        return self.reactions.holding_moment[:, 2]
+        return self._reactions().holding_moment[:, 2]
 
     @property
     def slider_position(self) -> np.ndarray:
@@ -97,7 +103,7 @@ class InverseDynamicsResult:
 
 
 MethodFunction = Callable[
-    [Manipulator, np.ndarray, np.ndarray, np.ndarray, "np.ndarray | None"],
+    [Manipulator, np.ndarray, np.ndarray, np.ndarray, "np.ndarray | None", bool],
     InverseDynamicsResult,
 ]
 
@@ -108,9 +114,10 @@ def _recursive(
     velocity: np.ndarray,
     acceleration: np.ndarray,
     time: np.ndarray | None,
+    reactions: bool,
 ) -> InverseDynamicsResult:
     kinematics = solve_kinematics(manipulator, position, velocity, acceleration, time)
-    result = recursive_inverse_dynamics(manipulator, kinematics, time)
+    result = recursive_inverse_dynamics(manipulator, kinematics, time, reactions)
     return InverseDynamicsResult(
         method="recursive",
         time=time,
@@ -132,8 +139,11 @@ def _lagrange(
     velocity: np.ndarray,
     acceleration: np.ndarray,
     time: np.ndarray | None,
+    reactions: bool,
 ) -> InverseDynamicsResult:
-    result = lagrange_inverse_dynamics(manipulator, position, velocity, acceleration, time)
+    result = lagrange_inverse_dynamics(
+        manipulator, position, velocity, acceleration, time, reactions
+    )
     return InverseDynamicsResult(
         method="lagrange",
         time=time,
@@ -160,6 +170,7 @@ def inverse_dynamics(
     acceleration: np.ndarray,
     method: str = "recursive",
     time: np.ndarray | None = None,
+    reactions: bool = True,
 ) -> InverseDynamicsResult:
     """Forces and powers of the three actuators for a prescribed motion of G.
 
@@ -177,6 +188,9 @@ def inverse_dynamics(
         ``"recursive"`` (eqs. 12-17) or ``"lagrange"`` (eqs. 18-23); see :data:`METHODS`.
     time : array_like, shape (N,), optional
         Times of the samples, s; carried into the result and error messages.
+    reactions : bool
+        Also compute the joint reactions and the orientation-holding moment
+        (default); ``False`` computes the forces alone, faster.
 
     Returns
     -------
@@ -195,7 +209,7 @@ def inverse_dynamics(
         time = as_times(time, "time")
         if time.shape != (n,):
             raise MotionError(f"time: shape {time.shape} does not match position shape ({n}, 3)")
-    return METHODS[method](manipulator, position, velocity, acceleration, time)
+    return METHODS[method](manipulator, position, velocity, acceleration, time, reactions)
 
 
 def solve_motion(
@@ -203,6 +217,7 @@ def solve_motion(
     motion: Motion,
     times: np.ndarray,
     method: str = "recursive",
+    reactions: bool = True,
 ) -> InverseDynamicsResult:
     """:func:`inverse_dynamics` along a motion sampled at ``times`` (shape (N,), s)."""
     samples = motion.evaluate(as_times(times))
@@ -213,4 +228,5 @@ def solve_motion(
         samples.acceleration,
         method=method,
         time=samples.time,
+        reactions=reactions,
     )

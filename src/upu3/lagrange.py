@@ -45,9 +45,9 @@ class LagrangeResult:
         Generalized forces ``Q6, Q9, Q12`` of eq. (20): the actuator forces, N.
     multipliers : ndarray, shape (N, 9)
         ``lambda_1 .. lambda_9`` of eq. (19), N.
-    reactions : JointReactions
+    reactions : JointReactions or None
         Joint reactions (from the multipliers and the legs' momentum rates) and
-        the orientation-holding moment (from the multipliers).
+        the orientation-holding moment (from the multipliers); None when not asked for.
     """
 
     joint_position: np.ndarray
@@ -55,7 +55,7 @@ class LagrangeResult:
     joint_acceleration: np.ndarray
     force: np.ndarray
     multipliers: np.ndarray
-    reactions: JointReactions
+    reactions: JointReactions | None
 
 
 def _leg_constants(manipulator: Manipulator) -> list[tuple[float, ...]]:
@@ -108,6 +108,7 @@ def lagrange_inverse_dynamics(
     velocity: np.ndarray,
     acceleration: np.ndarray,
     time: np.ndarray | None = None,
+    reactions: bool = True,
 ) -> LagrangeResult:
     """Actuator forces and multipliers from the 12 equations (19), solved at each sample.
 
@@ -117,6 +118,8 @@ def lagrange_inverse_dynamics(
         Of G in frame 0; m, m/s, m/s^2.
     time : ndarray, shape (N,), optional
         For error messages, s.
+    reactions : bool
+        Also compute the joint reactions and the holding moment (default).
     """
     m = manipulator
     configuration = inverse_kinematics(m, position, time)  # shared: positions only
@@ -154,14 +157,14 @@ def lagrange_inverse_dynamics(
         system[:, :PLATFORM, columns] = -np.eye(3)  # c_sk of the platform
     solution = np.linalg.solve(system, lhs[..., None])[..., 0]
     force, multipliers = solution[:, :LEGS], solution[:, LEGS:]
-    reactions = _reactions(m, configuration, qdot, qddot, multipliers)
+    joint_reactions = _reactions(m, configuration, qdot, qddot, multipliers) if reactions else None
     return LagrangeResult(
         joint_position=q,
         joint_velocity=qdot,
         joint_acceleration=qddot,
         force=force,
         multipliers=multipliers,
-        reactions=reactions,
+        reactions=joint_reactions,
     )
 
 

@@ -117,8 +117,8 @@ class RecursiveResult:
         The virtual velocities of eq. (8).
     body : BodyMotion
         The bodies' velocities and accelerations.
-    reactions : JointReactions
-        Joint reactions and the orientation-holding moment.
+    reactions : JointReactions or None
+        Joint reactions and the orientation-holding moment (None when not asked for).
     """
 
     force: np.ndarray
@@ -128,18 +128,21 @@ class RecursiveResult:
     chain_moment: np.ndarray
     virtual: VirtualVelocities
     body: BodyMotion
-    reactions: JointReactions
+    reactions: JointReactions | None
 
 
 def recursive_inverse_dynamics(
     manipulator: Manipulator,
     kinematics: Kinematics,
     time: np.ndarray | None = None,
+    reactions: bool = True,
 ) -> RecursiveResult:
     """Actuator forces by the recursive matrix method, eqs. (12)-(17).
 
     Parameters
     ----------
+    reactions : bool
+        Also compute the joint reactions and the holding moment (default).
     manipulator : Manipulator
         The mechanism.
     kinematics : Kinematics
@@ -193,7 +196,7 @@ def recursive_inverse_dynamics(
     force = np.einsum("namj,nmj->na", virtual.joint, projection) + np.einsum(
         "nak,nk->na", virtual.platform, platform_wrench
     )
-    reactions = _reactions(
+    joint_reactions = reactions and _reactions(
         manipulator,
         kinematics,
         force,
@@ -213,7 +216,7 @@ def recursive_inverse_dynamics(
         chain_moment=moment2,
         virtual=virtual,
         body=body,
-        reactions=reactions,
+        reactions=joint_reactions or None,
     )
 
 

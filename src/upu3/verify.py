@@ -26,10 +26,10 @@ def energy_residual(
     Each method's own joint rates enter its energy; the time derivative is a
     fourth-order central difference of step 1 ms (error ~1e-10 W here).
     """
-    result = solve_motion(manipulator, motion, times, method)
+    result = solve_motion(manipulator, motion, times, method, reactions=False)
     rate = np.zeros_like(times)
     for offset, weight in _STENCIL:
-        shifted = solve_motion(manipulator, motion, times + offset * _STEP, method)
+        shifted = solve_motion(manipulator, motion, times + offset * _STEP, method, reactions=False)
         energy = mechanical_energy(
             manipulator,
             shifted.position,
@@ -75,7 +75,9 @@ class CaseCheck:
 def check_case(name: str, manipulator: Manipulator, motion: Motion, samples: int) -> CaseCheck:
     """Run every method on one case and measure agreement and energy balance."""
     times = uniform_times(motion.duration, samples)
-    forces = {m: solve_motion(manipulator, motion, times, m).force for m in METHODS}
+    forces = {
+        m: solve_motion(manipulator, motion, times, m, reactions=False).force for m in METHODS
+    }
     reference = forces["recursive"]
     difference = max(float(np.max(np.abs(f - reference))) for f in forces.values())
     residuals = {
