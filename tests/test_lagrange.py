@@ -59,7 +59,11 @@ def test_lagrange_shares_only_model_motion_and_positions():
         "reactions",
     }
     assert set(imported) <= allowed
-    assert imported.get("kinematics", set()) <= {"inverse_kinematics"}
+    assert imported.get("kinematics", set()) <= {
+        "inverse_kinematics",
+        "ConditionLimits",
+        "DEFAULT_LIMITS",
+    }
     assert imported.get("mobility", set()) <= {"constraint_couples"}
     assert imported.get("reactions", set()) <= {
         "JointReactions",

@@ -15,11 +15,13 @@ from .dynamics import METHODS, InverseDynamicsResult, inverse_dynamics, solve_mo
 from .errors import (
     ConfigError,
     MotionError,
+    NearSingularWarning,
     SingularPoseError,
     UnreachablePoseError,
     Upu3Error,
 )
-from .kinematics import inverse_kinematics, solve_kinematics
+from .kinematics import ConditionLimits, inverse_kinematics, solve_kinematics
+from .mobility import MobilityReport, mobility
 from .model import LEG_NAMES, Manipulator
 from .motion import PAPER_CASES, CosineMotion, MotionSamples, paper_motion, uniform_times
 
@@ -29,17 +31,21 @@ __all__ = [
     "LEG_NAMES",
     "METHODS",
     "PAPER_CASES",
+    "ConditionLimits",
     "ConfigError",
     "CosineMotion",
     "InverseDynamicsResult",
     "Manipulator",
+    "MobilityReport",
     "MotionError",
     "MotionSamples",
+    "NearSingularWarning",
     "SingularPoseError",
     "UnreachablePoseError",
     "Upu3Error",
     "inverse_dynamics",
     "inverse_kinematics",
+    "mobility",
     "paper_motion",
     "solve_kinematics",
     "solve_motion",

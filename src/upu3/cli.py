@@ -12,6 +12,7 @@ import dataclasses
 import math
 import sys
 import traceback
+import warnings
 from collections.abc import Sequence
 
 import numpy as np
@@ -19,6 +20,7 @@ import numpy as np
 from . import __version__
 from .dynamics import METHODS, solve_motion
 from .errors import Upu3Error
+from .kinematics import ConditionLimits
 from .model import Manipulator
 from .motion import PAPER_CASES, CosineMotion, paper_motion, uniform_times
 from .tables import COLUMN_DOC, result_table
@@ -63,6 +65,9 @@ def _positive_float(text: str) -> float:
     return value
 
 
+MAX_SAMPLES = 10_000_000
+
+
 def _sample_count(text: str) -> int:
     try:
         value = int(text)
@@ -70,7 +75,25 @@ def _sample_count(text: str) -> int:
         raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
     if value < 2:
         raise argparse.ArgumentTypeError(f"{text!r} must be >= 2 (both ends are included)")
+    if value > MAX_SAMPLES:
+        raise argparse.ArgumentTypeError(f"{text!r} must be <= {MAX_SAMPLES}")
     return value
+
+
+def _condition_limit(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not 1.0 <= value <= ConditionLimits().error:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} must be between 1 and {ConditionLimits().error:g}"
+        )
+    return value
+
+
+def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    print(f"upu3: warning: {message}", file=sys.stderr)
 
 
 def _load_manipulator(args: argparse.Namespace) -> Manipulator:
@@ -119,7 +142,8 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     manipulator = _load_manipulator(args)
     case, motion = _motion(args, manipulator)
     times = _times(args, motion.duration)
-    result = solve_motion(manipulator, motion, times, method=args.method)
+    limits = ConditionLimits(warning=args.condition_limit)
+    result = solve_motion(manipulator, motion, times, method=args.method, limits=limits)
     table = result_table(result)
     if args.format == "json":
         meta = {
@@ -269,6 +293,14 @@ def build_parser() -> argparse.ArgumentParser:
     add_motion_options(solve)
     add_model_options(solve)
     solve.add_argument("--method", choices=list(METHODS), default="recursive")
+    solve.add_argument(
+        "--condition-limit",
+        type=_condition_limit,
+        default=ConditionLimits().warning,
+        metavar="C",
+        help="warn when a pose's condition number (gimbal lock of a universal joint, or the "
+        "actuation matrix) exceeds C (default %(default)g; poses beyond 1e10 are refused)",
+    )
     solve.add_argument("--format", choices=("csv", "json"), default="csv")
     solve.set_defaults(run=_cmd_solve)
 
@@ -307,6 +339,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     verbose = "-v" in argv or "--verbose" in argv
     parser = build_parser()
+    warnings.showwarning = _one_line_warning
     try:
         args = parser.parse_args(argv)
         if not getattr(args, "run", None):

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import MotionError
-from .kinematics import as_samples, solve_kinematics
+from .kinematics import DEFAULT_LIMITS, ConditionLimits, as_samples, solve_kinematics
 from .lagrange import lagrange_inverse_dynamics
 from .model import Manipulator
 from .motion import Motion, as_times
@@ -102,8 +102,9 @@ class InverseDynamicsResult:
         return self.position.shape[0]
 
 
+# A method: (manipulator, position, velocity, acceleration, time, reactions, limits) -> result.
 MethodFunction = Callable[
-    [Manipulator, np.ndarray, np.ndarray, np.ndarray, "np.ndarray | None", bool],
+    [Manipulator, np.ndarray, np.ndarray, np.ndarray, "np.ndarray | None", bool, ConditionLimits],
     InverseDynamicsResult,
 ]
 
@@ -115,8 +116,9 @@ def _recursive(
     acceleration: np.ndarray,
     time: np.ndarray | None,
     reactions: bool,
+    limits: ConditionLimits,
 ) -> InverseDynamicsResult:
-    kinematics = solve_kinematics(manipulator, position, velocity, acceleration, time)
+    kinematics = solve_kinematics(manipulator, position, velocity, acceleration, time, limits)
     result = recursive_inverse_dynamics(manipulator, kinematics, time, reactions)
     return InverseDynamicsResult(
         method="recursive",
@@ -140,9 +142,10 @@ def _lagrange(
     acceleration: np.ndarray,
     time: np.ndarray | None,
     reactions: bool,
+    limits: ConditionLimits,
 ) -> InverseDynamicsResult:
     result = lagrange_inverse_dynamics(
-        manipulator, position, velocity, acceleration, time, reactions
+        manipulator, position, velocity, acceleration, time, reactions, limits
     )
     return InverseDynamicsResult(
         method="lagrange",
@@ -171,6 +174,7 @@ def inverse_dynamics(
     method: str = "recursive",
     time: np.ndarray | None = None,
     reactions: bool = True,
+    limits: ConditionLimits = DEFAULT_LIMITS,
 ) -> InverseDynamicsResult:
     """Forces and powers of the three actuators for a prescribed motion of G.
 
@@ -191,6 +195,8 @@ def inverse_dynamics(
     reactions : bool
         Also compute the joint reactions and the orientation-holding moment
         (default); ``False`` computes the forces alone, faster.
+    limits : ConditionLimits
+        When to warn about, and when to refuse, poses near a singularity.
 
     Returns
     -------
@@ -209,7 +215,16 @@ def inverse_dynamics(
         time = as_times(time, "time")
         if time.shape != (n,):
             raise MotionError(f"time: shape {time.shape} does not match position shape ({n}, 3)")
-    return METHODS[method](manipulator, position, velocity, acceleration, time, reactions)
+    result = METHODS[method](manipulator, position, velocity, acceleration, time, reactions, limits)
+    bad = np.flatnonzero(~np.all(np.isfinite(result.force), axis=1))
+    if bad.size:
+        i = int(bad[0])
+        when = f"t = {float(time[i])!r} s" if time is not None else f"sample {i}"
+        raise MotionError(
+            f"force = {result.force[i].tolist()!r} at {when}: overflows floating point; "
+            f"acceleration = {acceleration[i].tolist()!r} m/s^2 or the masses are too large"
+        )
+    return result
 
 
 def solve_motion(
@@ -218,6 +233,7 @@ def solve_motion(
     times: np.ndarray,
     method: str = "recursive",
     reactions: bool = True,
+    limits: ConditionLimits = DEFAULT_LIMITS,
 ) -> InverseDynamicsResult:
     """:func:`inverse_dynamics` along a motion sampled at ``times`` (shape (N,), s)."""
     samples = motion.evaluate(as_times(times))
@@ -229,4 +245,5 @@ def solve_motion(
         method=method,
         time=samples.time,
         reactions=reactions,
+        limits=limits,
     )

@@ -25,3 +25,7 @@ class UnreachablePoseError(Upu3Error):
 
 class SingularPoseError(Upu3Error):
     """A platform pose is at (or numerically at) a singular configuration."""
+
+
+class NearSingularWarning(UserWarning):
+    """A pose is close to a singular configuration: results lose accuracy there."""

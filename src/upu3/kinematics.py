@@ -16,11 +16,13 @@ of ``p_k0``.
 
 from __future__ import annotations
 
+import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import MotionError, SingularPoseError, UnreachablePoseError
+from .errors import MotionError, NearSingularWarning, SingularPoseError, UnreachablePoseError
 from .model import LEG_NAMES, Manipulator, rot_y, rot_z
 
 U1 = np.array([1.0, 0.0, 0.0])
@@ -29,6 +31,46 @@ P32 = rot_y(np.pi / 2.0)  # p32 = theta_2 = rot(y, pi/2), eq. (2)-(3)
 
 # Joints closer than this (relative) to a singularity are refused.
 SINGULAR_TOLERANCE = 1e-10
+
+
+@dataclass(frozen=True)
+class ConditionLimits:
+    """How close to a singularity a pose may come.
+
+    Two dimensionless condition numbers are watched at every sample: of each
+    base universal joint, ``|A1A4| / (distance of A4 from the joint's first
+    axis)`` (1 / sine of the angle between leg and axis; infinite in gimbal
+    lock), and of the actuation matrix whose rows are the legs' unit vectors
+    (2-norm; infinite at a parallel singularity).
+
+    Attributes
+    ----------
+    warning : float
+        Above this a :class:`~upu3.errors.NearSingularWarning` names the first
+        sample, the joint and the condition number (default 1e3: about three
+        digits of the forces are lost).
+    error : float
+        Above this the pose is refused with
+        :class:`~upu3.errors.SingularPoseError` (default 1e10).
+    """
+
+    warning: float = 1e3
+    error: float = 1.0 / SINGULAR_TOLERANCE
+
+    def __post_init__(self) -> None:
+        for name in ("warning", "error"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float) or not (value >= 1.0):
+                raise MotionError(f"condition limit {name} = {value!r}: must be a number >= 1")
+        if self.warning > self.error:
+            raise MotionError(
+                f"condition limit warning = {self.warning!r}: must not exceed error = "
+                f"{self.error!r}"
+            )
+
+
+DEFAULT_LIMITS = ConditionLimits()
+NO_LIMITS = ConditionLimits(warning=math.inf, error=math.inf)  # for reports on singular poses
 
 
 def as_samples(array: np.ndarray, name: str) -> np.ndarray:
@@ -98,6 +140,7 @@ def inverse_kinematics(
     manipulator: Manipulator,
     position: np.ndarray,
     time: np.ndarray | None = None,
+    limits: ConditionLimits = DEFAULT_LIMITS,
 ) -> Configuration:
     """Joint variables ``phi10, phi21, lambda32`` of every leg, in closed form (eqs. 1-4).
 
@@ -110,13 +153,22 @@ def inverse_kinematics(
         the central configuration.
     time : ndarray, shape (N,), optional
         Times of the samples, s; only used to name the time in error messages.
+    limits : ConditionLimits
+        When to warn about, and when to refuse, a pose near a singularity.
 
     Raises
     ------
     UnreachablePoseError
         If a slider would leave its cylinder (``0 <= lambda32 <= l2``).
     SingularPoseError
-        If a leg lies along the first axis of its base joint (gimbal lock).
+        If a leg lies along the first axis of its base joint (gimbal lock), or
+        the legs' directions are coplanar (parallel singularity), beyond
+        ``limits.error``.
+
+    Warns
+    -----
+    NearSingularWarning
+        Beyond ``limits.warning``.
     """
     position = as_samples(position, "position")
     # Leg vector A1A4 = G + (A4 - G) - A1, frame 0.
@@ -129,14 +181,19 @@ def inverse_kinematics(
     leg_in_cross = _apply(manipulator.base_joint_frames[None], leg_vector)
     rho = np.hypot(leg_in_cross[..., 0], leg_in_cross[..., 1])
     length = np.linalg.norm(leg_vector, axis=-1)
-    near_axis = rho <= SINGULAR_TOLERANCE * np.maximum(length, 1.0)
-    if np.any(near_axis):
-        i, leg = np.argwhere(near_axis)[0]
-        raise SingularPoseError(
-            f"position[{i}] = {position[i].tolist()!r} at {_where(i, time)}: leg "
-            f"{LEG_NAMES[leg]} lies along the first axis of its base joint (universal joint "
-            "in gimbal lock)"
-        )
+    with np.errstate(divide="ignore", invalid="ignore"):
+        gimbal = length / rho  # 1 / sin(angle between the leg and its base axis)
+    _check_condition(
+        gimbal,
+        limits,
+        time,
+        lambda i, leg, value: (
+            f"position[{i}] = {position[i].tolist()!r} at {_where(i, time)}: "
+            f"leg {LEG_NAMES[leg]} lies {'along' if not np.isfinite(value) else 'close to'} the "
+            f"first axis of its base joint (universal joint near gimbal lock, condition number "
+            f"{value:.3g}"
+        ),
+    )
     cross_angle = np.arctan2(leg_in_cross[..., 1], leg_in_cross[..., 0])  # phi10
     cylinder_angle = np.arctan2(-leg_in_cross[..., 2], rho) - manipulator.cylinder_offsets
     slider_position = length - manipulator.piston_length  # lambda32 = |A1A4| - l3
@@ -155,6 +212,20 @@ def inverse_kinematics(
                 f"{LEG_NAMES[leg]} cannot reach it, slider position lambda32 = "
                 f"{float(slider_position[i, leg])!r} m is {rule}"
             )
+    singular_values = np.linalg.svd(leg_vector / length[..., None], compute_uv=False)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        actuation = singular_values[:, 0] / singular_values[:, -1]  # 2-norm condition number
+    actuation = np.where(np.isfinite(actuation), actuation, np.inf)
+    _check_condition(
+        actuation[:, None],
+        limits,
+        time,
+        lambda i, leg, value: (
+            f"position[{i}] = {position[i].tolist()!r} at {_where(i, time)}: "
+            f"the legs' directions are {'nearly ' if np.isfinite(value) else ''}coplanar "
+            f"(parallel singularity, condition number of the actuation matrix {value:.3g}"
+        ),
+    )
     p10 = rot_z(cross_angle) @ manipulator.base_joint_frames[None]
     p21 = rot_z(cylinder_angle) @ manipulator.cylinder_frame_offsets
     p20 = p21 @ p10
@@ -168,6 +239,24 @@ def inverse_kinematics(
         p30=p30,
         leg_vector=leg_vector,
     )
+
+
+def _check_condition(condition: np.ndarray, limits: ConditionLimits, time, describe) -> None:
+    """Raise beyond ``limits.error``, warn beyond ``limits.warning``; ``condition`` (N, k)."""
+    for limit, action in ((limits.error, "error"), (limits.warning, "warning")):
+        beyond = ~(condition <= limit)  # nan counts as beyond
+        if not np.any(beyond):
+            continue
+        i, leg = np.argwhere(beyond)[0]
+        text = describe(int(i), int(leg), float(condition[i, leg]))
+        if action == "error":
+            raise SingularPoseError(f"{text}, limit {limit:.3g})")
+        count = int(np.count_nonzero(np.any(beyond, axis=1)))
+        warnings.warn(
+            NearSingularWarning(f"{text} > {limit:.3g}; {count} sample(s) beyond the limit)"),
+            stacklevel=3,
+        )
+        return
 
 
 def leg_end_points(manipulator: Manipulator, configuration: Configuration) -> np.ndarray:
@@ -352,9 +441,10 @@ def solve_kinematics(
     velocity: np.ndarray,
     acceleration: np.ndarray,
     time: np.ndarray | None = None,
+    limits: ConditionLimits = DEFAULT_LIMITS,
 ) -> Kinematics:
     """Inverse kinematics, then eqs. (5)-(7) and (9)-(11), for arrays of shape (N, 3)."""
-    configuration = inverse_kinematics(manipulator, position, time)
+    configuration = inverse_kinematics(manipulator, position, time, limits)
     n = configuration.platform_position.shape[0]
     velocity = as_samples(velocity, "velocity")
     acceleration = as_samples(acceleration, "acceleration")

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _lagrange_generated as generated
-from .kinematics import inverse_kinematics
+from .kinematics import DEFAULT_LIMITS, ConditionLimits, inverse_kinematics
 from .mobility import constraint_couples
 from .model import Manipulator
 from .reactions import JointReactions, free_rotation_directions, platform_couples
@@ -109,6 +109,7 @@ def lagrange_inverse_dynamics(
     acceleration: np.ndarray,
     time: np.ndarray | None = None,
     reactions: bool = True,
+    limits: ConditionLimits = DEFAULT_LIMITS,
 ) -> LagrangeResult:
     """Actuator forces and multipliers from the 12 equations (19), solved at each sample.
 
@@ -120,9 +121,11 @@ def lagrange_inverse_dynamics(
         For error messages, s.
     reactions : bool
         Also compute the joint reactions and the holding moment (default).
+    limits : ConditionLimits
+        When to warn about, and when to refuse, poses near a singularity.
     """
     m = manipulator
-    configuration = inverse_kinematics(m, position, time)  # shared: positions only
+    configuration = inverse_kinematics(m, position, time, limits)  # shared: positions only
     q = configuration.joint_position  # (N, 3, 3)
     n = q.shape[0]
     blocks = constraint_matrix(m, q)

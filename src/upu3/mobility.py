@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .kinematics import Configuration, inverse_kinematics
+from .kinematics import NO_LIMITS, Configuration, inverse_kinematics
 from .model import Manipulator
 
 RANK_TOLERANCE = 1e-9  # singular values below this fraction of the largest count as zero
@@ -113,7 +113,7 @@ def mobility(
     time : ndarray, shape (N,), optional
         Times of the samples, s (reported back, and used in the verdict).
     """
-    configuration = inverse_kinematics(manipulator, position, time)
+    configuration = inverse_kinematics(manipulator, position, time, NO_LIMITS)
     couples = constraint_couples(configuration)
     legs = leg_directions(configuration)
     _, s_c, vt_c = np.linalg.svd(couples)

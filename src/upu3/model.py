@@ -111,22 +111,22 @@ def _base_axis_value(where: str, value: Any) -> str | tuple[tuple[float, float, 
     """Validate ``base_axis``: "vertical", "tangent" or three 3-vectors (any length > 0)."""
     if isinstance(value, str):
         if value not in BASE_AXIS_CHOICES:
+            choices = ", ".join(map(repr, BASE_AXIS_CHOICES))
             raise ConfigError(
-                f"{where} = {value!r}: must be one of {', '.join(map(repr, BASE_AXIS_CHOICES))} "
-                "or a list of three vectors"
+                f"{where} = {show(value)}: must be one of {choices} or a list of three vectors"
             )
         return value
     if isinstance(value, np.ndarray):
         value = value.tolist()
     if not isinstance(value, list | tuple) or len(value) != 3:
         raise ConfigError(
-            f'{where} = {value!r}: expected "vertical", "tangent" or a list of three '
+            f'{where} = {show(value)}: expected "vertical", "tangent" or a list of three '
             "vectors [x, y, z], one per leg A, B, C"
         )
     axes = []
     for leg, vector in zip(LEG_NAMES, value, strict=True):
         if not isinstance(vector, list | tuple) or len(vector) != 3:
-            raise ConfigError(f"{where} (leg {leg}) = {vector!r}: expected a vector [x, y, z]")
+            raise ConfigError(f"{where} (leg {leg}) = {show(vector)}: expected a vector [x, y, z]")
         numbers = tuple(_number(f"{where} (leg {leg})", v) for v in vector)
         if math.hypot(*numbers) <= 1e-12:
             raise ConfigError(f"{where} (leg {leg}) = {list(numbers)!r}: must not be zero")
@@ -139,17 +139,32 @@ def _suggest(name: str, known: list[str]) -> str:
     return f"; did you mean '{close[0]}'?" if close else f"; known keys: {', '.join(known)}"
 
 
-def _number(where: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ConfigError(f"{where} = {value!r}: expected a number")
-    value = float(value)
-    if not math.isfinite(value):
-        raise ConfigError(f"{where} = {value!r}: must be finite")
-    return value
+# Magnitudes beyond these are typos, not machines (SI units); they are refused, not clipped.
+LIMITS = {"length": 1e4, "mass": 1e9, "inertia": 1e12, "gravity": 1e4, "angle": 360.0}
 
 
-def _positive(where: str, value: Any) -> float:
-    value = _number(where, value)
+def show(value: Any, width: int = 60) -> str:
+    """``repr(value)``, shortened to ``width`` characters for one-line messages."""
+    text = repr(value)
+    return text if len(text) <= width else text[: width - 3] + "..."
+
+
+def _number(where: str, value: Any, limit: float | None = None) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise ConfigError(f"{where} = {show(value)}: expected a number")
+    try:
+        number = float(value)
+    except OverflowError:
+        raise ConfigError(f"{where} = {show(value)}: too large to be a number") from None
+    if not math.isfinite(number):
+        raise ConfigError(f"{where} = {number!r}: must be finite")
+    if limit is not None and abs(number) > limit:
+        raise ConfigError(f"{where} = {number!r}: must be at most {limit:g} in magnitude")
+    return number
+
+
+def _positive(where: str, value: Any, limit: float | None = None) -> float:
+    value = _number(where, value, limit)
     if value <= 0.0:
         raise ConfigError(f"{where} = {value!r}: must be > 0")
     return value
@@ -157,6 +172,8 @@ def _positive(where: str, value: Any) -> float:
 
 def _check_inertia(where: str, moments: tuple[float, float, float]) -> None:
     a, b, c = moments
+    if max(moments) > LIMITS["inertia"]:
+        raise ConfigError(f"{where} = {list(moments)!r}: must be at most {LIMITS['inertia']:g}")
     if min(moments) <= 0.0:
         raise ConfigError(f"{where} = {list(moments)!r}: every principal moment must be > 0")
     # Triangle inequality of principal moments about the centre of mass
@@ -243,19 +260,24 @@ class Manipulator:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "base_axis", _base_axis_value("base_axis", self.base_axis))
-        for name in (
-            "base_radius",
-            "platform_radius",
-            "height",
-            "cylinder_length",
-            "piston_length",
-            "cylinder_mass",
-            "piston_mass",
-            "platform_mass",
+        for name, kind in (
+            ("base_radius", "length"),
+            ("platform_radius", "length"),
+            ("height", "length"),
+            ("cylinder_length", "length"),
+            ("piston_length", "length"),
+            ("cylinder_mass", "mass"),
+            ("piston_mass", "mass"),
+            ("platform_mass", "mass"),
         ):
-            object.__setattr__(self, name, _positive(name, getattr(self, name)))
-        for name in ("twist_deg", "gravity", "cylinder_com", "piston_com"):
-            object.__setattr__(self, name, _number(name, getattr(self, name)))
+            object.__setattr__(self, name, _positive(name, getattr(self, name), LIMITS[kind]))
+        for name, kind in (
+            ("twist_deg", "angle"),
+            ("gravity", "gravity"),
+            ("cylinder_com", "length"),
+            ("piston_com", "length"),
+        ):
+            object.__setattr__(self, name, _number(name, getattr(self, name), LIMITS[kind]))
         if not 0.0 <= self.cylinder_com <= self.cylinder_length:
             raise ConfigError(
                 f"cylinder_com = {self.cylinder_com!r}: must lie on the cylinder, "
@@ -269,7 +291,7 @@ class Manipulator:
         for name in ("cylinder_inertia", "piston_inertia"):
             raw = getattr(self, name)
             if isinstance(raw, str | bytes) or np.ndim(raw) != 1 or len(raw) != 3:
-                raise ConfigError(f"{name} = {raw!r}: expected three principal moments")
+                raise ConfigError(f"{name} = {show(raw)}: expected three principal moments")
             moments = tuple(_number(f"{name}[{k}]", v) for k, v in enumerate(raw))
             object.__setattr__(self, name, moments)
         # The moments must be physical about each centre of mass.
@@ -284,6 +306,13 @@ class Manipulator:
                 f"twist_deg = {self.twist_deg!r}, base_axis = {self.base_axis!r}: leg {leg} lies "
                 "along the first axis of its base joint at the central configuration "
                 "(singular universal joint)"
+            )
+        condition = np.linalg.cond(legs)
+        if not condition < 1e8:
+            raise ConfigError(
+                f"height = {self.height!r}, twist_deg = {self.twist_deg!r}: the legs' directions "
+                f"are (nearly) coplanar at the central configuration (condition number "
+                f"{condition:.3g}): a parallel singularity, the actuators cannot move the platform"
             )
         slider = self.initial_slider
         if not 0.0 < slider < self.cylinder_length:
@@ -316,7 +345,7 @@ class Manipulator:
                     f"{source}: unknown section [{section}]" + _suggest(section, list(_TOML_LAYOUT))
                 )
             if not isinstance(table, Mapping):
-                raise ConfigError(f"{source}: [{section}] must be a table, got {table!r}")
+                raise ConfigError(f"{source}: [{section}] must be a table, got {show(table)}")
             layout = _TOML_LAYOUT[section]
             for key, value in table.items():
                 if key not in layout:
@@ -327,19 +356,19 @@ class Manipulator:
                 where = f"{source}: {section}.{key}"
                 if kind == "reference":
                     if value not in ("joint", "com"):
-                        raise ConfigError(f'{where} = {value!r}: must be "joint" or "com"')
+                        raise ConfigError(f'{where} = {show(value)}: must be "joint" or "com"')
                 elif kind == "inertia":
                     if not isinstance(value, list) or len(value) != 3:
                         raise ConfigError(
-                            f"{where} = {value!r}: expected a list of three principal moments"
+                            f"{where} = {show(value)}: expected a list of three principal moments"
                         )
                     value = tuple(_number(f"{where}[{k}]", v) for k, v in enumerate(value))
                 elif kind == "axes":
                     value = _base_axis_value(where, value)
                 elif kind in ("length", "mass"):
-                    value = _positive(where, value)
+                    value = _positive(where, value, LIMITS[kind])
                 else:
-                    value = _number(where, value)
+                    value = _number(where, value, LIMITS.get(kind))
                 values[attribute] = value
         reference = values.pop("reference", "joint")
         l2 = values.get("cylinder_length", paper.CYLINDER_LENGTH)

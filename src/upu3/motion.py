@@ -116,6 +116,18 @@ class CosineMotion:
             object.__setattr__(self, name, tuple(float(v) for v in value))
         if not (math.isfinite(self.duration) and self.duration > 0.0):
             raise MotionError(f"duration = {self.duration!r}: must be a finite number > 0 s")
+        peak = float(np.max(np.abs(self.amplitude)))
+        if not math.isfinite(2.0 * peak + float(np.max(np.abs(self.start)))):
+            raise MotionError(f"amplitude = {list(self.amplitude)!r}: the positions overflow")
+        try:
+            peak_acceleration = peak * (math.pi / self.duration) ** 2
+        except OverflowError:
+            peak_acceleration = math.inf
+        if not math.isfinite(peak_acceleration):
+            raise MotionError(
+                f"duration = {self.duration!r} s: too short, the accelerations of amplitude "
+                f"{peak!r} m overflow"
+            )
 
     @property
     def direction(self) -> np.ndarray:

@@ -6,6 +6,8 @@ paper's one design. Ranges are plausible for a bench-top 3-UPU (SI units).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .errors import Upu3Error
@@ -95,3 +97,30 @@ def random_motion(
         if is_regular(manipulator, samples.position):
             return motion
     raise Upu3Error("random_motion: no regular motion found in 100 draws")
+
+
+def random_workspace_motion(
+    rng: np.random.Generator,
+    manipulator: Manipulator,
+    check_samples: int = 41,
+    condition_limit: float = 1e3,
+) -> CosineMotion:
+    """An eq. (4) motion starting anywhere in the reachable workspace (not only the central
+    pose), regular and with condition numbers below ``condition_limit`` along the way."""
+    limits = ConditionLimits(warning=math.inf, error=condition_limit)
+    span = np.array([0.5, 0.5, 0.5]) * manipulator.cylinder_length
+    for _ in range(1000):
+        start = manipulator.central_position + rng.uniform(-1.0, 1.0, size=3) * span
+        amplitude = rng.uniform(-1.0, 1.0, size=3) * 0.1 * manipulator.cylinder_length
+        motion = CosineMotion(
+            start=tuple(float(v) for v in start),
+            amplitude=tuple(float(v) for v in amplitude),
+            duration=float(rng.uniform(0.5, 4.0)),
+        )
+        samples = motion.evaluate(uniform_times(motion.duration, check_samples))
+        try:
+            inverse_kinematics(manipulator, samples.position, limits=limits)
+        except Upu3Error:
+            continue
+        return motion
+    raise Upu3Error("random_workspace_motion: no regular motion found in 1000 draws")

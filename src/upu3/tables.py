@@ -8,6 +8,7 @@ from __future__ import annotations
 import contextlib
 import io
 import json
+import math
 import os
 import tempfile
 from collections.abc import Iterator
@@ -19,7 +20,8 @@ import numpy as np
 from scipy.integrate import simpson
 
 from .dynamics import InverseDynamicsResult
-from .model import LEG_NAMES
+from .errors import MotionError
+from .model import LEG_NAMES, show
 
 # Joint columns of each leg: (name, index into the joint arrays, unit).
 _JOINT_COLUMNS = (
@@ -172,6 +174,101 @@ def summarize(result: InverseDynamicsResult) -> ActuatorSummary:
         work=simpson(result.power, x=result.time, axis=0),
         peak_yaw_moment=float(np.max(np.abs(result.yaw_moment))),
     )
+
+
+@dataclass(frozen=True)
+class ForceTable:
+    """Actuator forces against time, as read by :func:`read_force_table`.
+
+    Attributes
+    ----------
+    time : ndarray, shape (N,)
+        Strictly increasing, s.
+    force : ndarray, shape (N, 3)
+        ``f_A, f_B, f_C``, N.
+    """
+
+    time: np.ndarray
+    force: np.ndarray
+
+
+FORCE_COLUMNS = ("t", "f_A", "f_B", "f_C")
+MAX_TABLE_BYTES = 200_000_000
+
+
+def parse_force_table(text: str, source: str = "forces") -> ForceTable:
+    """Parse CSV text with a header holding at least ``t,f_A,f_B,f_C`` (other columns are
+    ignored); every value finite, at least two rows, times strictly increasing.
+
+    Raises :class:`~upu3.errors.MotionError` naming the line, the column and the value.
+    """
+    lines = [(k + 1, line) for k, line in enumerate(text.splitlines()) if line.strip()]
+    if not lines:
+        raise MotionError(f"{source}: empty, expected a header {','.join(FORCE_COLUMNS)}")
+    header = [name.strip() for name in lines[0][1].split(",")]
+    missing = [name for name in FORCE_COLUMNS if name not in header]
+    if missing:
+        raise MotionError(
+            f"{source}: line {lines[0][0]}: missing column(s) {', '.join(missing)} "
+            f"(header {show(lines[0][1])})"
+        )
+    duplicated = sorted({name for name in header if header.count(name) > 1} & set(FORCE_COLUMNS))
+    if duplicated:
+        raise MotionError(f"{source}: line {lines[0][0]}: column {duplicated[0]} appears twice")
+    index = [header.index(name) for name in FORCE_COLUMNS]
+    rows = []
+    for number, line in lines[1:]:
+        cells = line.split(",")
+        if len(cells) != len(header):
+            raise MotionError(
+                f"{source}: line {number}: {len(cells)} values for {len(header)} columns"
+            )
+        row = []
+        for name, k in zip(FORCE_COLUMNS, index, strict=True):
+            cell = cells[k].strip()
+            try:
+                value = float(cell)
+            except ValueError:
+                raise MotionError(
+                    f"{source}: line {number}, column {name}: {show(cell)} is not a number"
+                ) from None
+            if not math.isfinite(value):
+                raise MotionError(
+                    f"{source}: line {number}, column {name}: {show(cell)} is not finite"
+                )
+            row.append(value)
+        rows.append(row)
+    if len(rows) < 2:
+        raise MotionError(f"{source}: {len(rows)} data row(s), expected at least 2")
+    data = np.array(rows)
+    steps = np.diff(data[:, 0])
+    if np.any(steps <= 0):
+        k = int(np.flatnonzero(steps <= 0)[0])
+        raise MotionError(
+            f"{source}: line {lines[k + 2][0]}, column t: {data[k + 1, 0]!r} s does not "
+            f"increase on {data[k, 0]!r} s"
+        )
+    return ForceTable(time=data[:, 0], force=data[:, 1:])
+
+
+def read_force_table(path: str | os.PathLike[str]) -> ForceTable:
+    """Read a CSV file of actuator forces (see :func:`parse_force_table`)."""
+    path = Path(path)
+    try:
+        if path.stat().st_size > MAX_TABLE_BYTES:
+            raise MotionError(f"--forces {str(path)!r}: larger than {MAX_TABLE_BYTES} bytes")
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise MotionError(f"--forces {str(path)!r}: no such file") from None
+    except IsADirectoryError:
+        raise MotionError(f"--forces {str(path)!r}: is a directory, not a CSV file") from None
+    except OSError as error:
+        raise MotionError(f"--forces {str(path)!r}: cannot read ({error.strerror})") from None
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as error:
+        raise MotionError(f"{path}: not UTF-8 text ({error.reason})") from None
+    return parse_force_table(text, source=str(path))
 
 
 @contextlib.contextmanager
