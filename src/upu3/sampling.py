@@ -6,12 +6,16 @@ paper's one design. Ranges are plausible for a bench-top 3-UPU (SI units).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from .errors import Upu3Error
-from .kinematics import as_samples, connectivity_matrix, inverse_kinematics, virtual_velocities
+from .kinematics import (
+    ConditionLimits,
+    as_samples,
+    connectivity_matrix,
+    inverse_kinematics,
+    virtual_velocities,
+)
 from .model import Manipulator
 from .motion import CosineMotion, uniform_times
 
@@ -107,7 +111,7 @@ def random_workspace_motion(
 ) -> CosineMotion:
     """An eq. (4) motion starting anywhere in the reachable workspace (not only the central
     pose), regular and with condition numbers below ``condition_limit`` along the way."""
-    limits = ConditionLimits(warning=math.inf, error=condition_limit)
+    limits = ConditionLimits(warning=condition_limit, error=condition_limit)
     span = np.array([0.5, 0.5, 0.5]) * manipulator.cylinder_length
     for _ in range(1000):
         start = manipulator.central_position + rng.uniform(-1.0, 1.0, size=3) * span
