@@ -24,8 +24,8 @@ reproduce: $(VENV)/.installed-base
 	$(BIN)/upu3 reproduce
 
 test: $(VENV)/.installed-test
-	$(BIN)/ruff check src tests benchmarks
-	$(BIN)/ruff format --check src tests benchmarks
+	$(BIN)/ruff check src tests benchmarks tools
+	$(BIN)/ruff format --check src tests benchmarks tools
 	$(BIN)/python -m pytest
 
 bench: $(VENV)/.installed-test

@@ -139,23 +139,22 @@ def momentum_rates():
 def euler_lagrange(lagrangian, coordinates):
     """``d/dt(dL/dqdot_k) - dL/dq_k`` for each coordinate (eq. 19, left-hand side)."""
     return [
-        sp.diff(sp.diff(lagrangian, sp.diff(q, t)), t) - sp.diff(lagrangian, q)
-        for q in coordinates
+        sp.diff(sp.diff(lagrangian, sp.diff(q, t)), t) - sp.diff(lagrangian, q) for q in coordinates
     ]
 
 
 def to_symbols(expression):
     """Replace q(t) and its derivatives by plain symbols, highest derivative first."""
-    replacements = {}
-    for q, qs, dqs, ddqs in zip(q_fun, q_sym, dq_sym, ddq_sym, strict=True):
-        replacements[sp.diff(q, t, 2)] = ddqs
-    expression = expression.subs(replacements)
+    expression = expression.subs(
+        {sp.diff(q, t, 2): ddqs for q, ddqs in zip(q_fun, ddq_sym, strict=True)}
+    )
     expression = expression.subs({sp.diff(q, t): dqs for q, dqs in zip(q_fun, dq_sym, strict=True)})
     return expression.subs(dict(zip(q_fun, q_sym, strict=True)))
 
 
 def leg_end():
-    """``A4 - A1`` in the base-joint frame at phi10 = 0: ``rot(z, phi10)^T p21^T (r32 + p32^T r43)``."""
+    """``A4 - A1`` in the base-joint frame at phi10 = 0:
+    ``rot(z, phi10)^T p21^T (r32 + p32^T r43)``."""
     phi10, phi21, lam = q_sym
     p21 = rot_z(phi21) * rot_z(beta) * rot_x(sp.pi / 2).T
     p32 = rot_y(sp.pi / 2)
@@ -258,7 +257,10 @@ def main() -> int:
     text = generate()
     if args.check:
         if OUTPUT.read_text() != text:
-            print(f"{OUTPUT} is out of date: run python tools/generate_lagrange.py", file=sys.stderr)
+            print(
+                f"{OUTPUT} is out of date: run python tools/generate_lagrange.py",
+                file=sys.stderr,
+            )
             return 1
         print(f"{OUTPUT} is up to date")
         return 0

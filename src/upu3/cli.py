@@ -92,8 +92,13 @@ def _condition_limit(text: str) -> float:
     return value
 
 
+def _one_line(message: object) -> str:
+    """Any message on one line (a last guard: messages are written as one line already)."""
+    return " ".join(str(message).split())
+
+
 def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:
-    print(f"upu3: warning: {message}", file=sys.stderr)
+    print(f"upu3: warning: {_one_line(message)}", file=sys.stderr)
 
 
 def _load_manipulator(args: argparse.Namespace) -> Manipulator:
@@ -349,7 +354,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Upu3Error as error:
         if verbose:
             traceback.print_exc()
-        print(f"upu3: error: {error}", file=sys.stderr)
+        print(f"upu3: error: {_one_line(error)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("upu3: interrupted", file=sys.stderr)
@@ -360,7 +365,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         if verbose:
             traceback.print_exc()
         print(
-            f"upu3: internal error: {type(error).__name__}: {error} (rerun with --verbose)",
+            f"upu3: internal error: {type(error).__name__}: {_one_line(error)} "
+            "(rerun with --verbose)",
             file=sys.stderr,
         )
         return 1

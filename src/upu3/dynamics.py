@@ -215,7 +215,10 @@ def inverse_dynamics(
         time = as_times(time, "time")
         if time.shape != (n,):
             raise MotionError(f"time: shape {time.shape} does not match position shape ({n}, 3)")
-    result = METHODS[method](manipulator, position, velocity, acceleration, time, reactions, limits)
+    with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported below, once
+        result = METHODS[method](
+            manipulator, position, velocity, acceleration, time, reactions, limits
+        )
     bad = np.flatnonzero(~np.all(np.isfinite(result.force), axis=1))
     if bad.size:
         i = int(bad[0])

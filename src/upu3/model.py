@@ -149,6 +149,12 @@ def show(value: Any, width: int = 60) -> str:
     return text if len(text) <= width else text[: width - 3] + "..."
 
 
+def _name(key: Any) -> str:
+    """A TOML key for a one-line message: as written when plain, else quoted (repr)."""
+    text = str(key)
+    return text if text.isprintable() and len(text) <= 40 else show(text, 40)
+
+
 def _number(where: str, value: Any, limit: float | None = None) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
         raise ConfigError(f"{where} = {show(value)}: expected a number")
@@ -342,7 +348,8 @@ class Manipulator:
         for section, table in data.items():
             if section not in _TOML_LAYOUT:
                 raise ConfigError(
-                    f"{source}: unknown section [{section}]" + _suggest(section, list(_TOML_LAYOUT))
+                    f"{source}: unknown section [{_name(section)}]"
+                    + _suggest(str(section), list(_TOML_LAYOUT))
                 )
             if not isinstance(table, Mapping):
                 raise ConfigError(f"{source}: [{section}] must be a table, got {show(table)}")
@@ -350,7 +357,8 @@ class Manipulator:
             for key, value in table.items():
                 if key not in layout:
                     raise ConfigError(
-                        f"{source}: unknown key '{section}.{key}'" + _suggest(key, list(layout))
+                        f"{source}: unknown key '{section}.{_name(key)}'"
+                        + _suggest(str(key), list(layout))
                     )
                 attribute, kind = layout[key]
                 where = f"{source}: {section}.{key}"
