@@ -17,10 +17,26 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v, axis=-1, keepdims=True)
 
 
-def leg_geometry(m: upu3.Manipulator, position: np.ndarray, velocity: np.ndarray):
-    """Leg vector d = A4 - A1, its rate (the platform only translates), unit axis and rate."""
-    d = position[:, None, :] + m.platform_joint_offsets - m.base_joints
-    d_dot = np.broadcast_to(velocity[:, None, :], d.shape)
+def platform_points(m: upu3.Manipulator, yaw: np.ndarray):
+    """A4 - G of each leg with the platform turned by yaw (N,) about +z0, and d/d(yaw)."""
+    c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
+    x, y = m.platform_joint_offsets[:, 0], m.platform_joint_offsets[:, 1]
+    zero = np.zeros_like(c * x)
+    offset = np.stack([c * x - s * y, s * x + c * y, zero], -1)
+    turning = np.stack([-(s * x + c * y), c * x - s * y, zero], -1)
+    return offset, turning
+
+
+def leg_geometry(m, position, velocity, yaw=None, yaw_rate=None):
+    """Leg vector d = A4 - A1, its rate, unit axis and rate; the platform translates and,
+    when given, turns by ``yaw`` at ``yaw_rate`` about +z0."""
+    if yaw is None:
+        d = position[:, None, :] + m.platform_joint_offsets - m.base_joints
+        d_dot = np.broadcast_to(velocity[:, None, :], d.shape)
+    else:
+        offset, turning = platform_points(m, yaw)
+        d = position[:, None, :] + offset - m.base_joints
+        d_dot = velocity[:, None, :] + yaw_rate[:, None, None] * turning
     length = np.linalg.norm(d, axis=-1, keepdims=True)
     e = d / length
     e_dot = (d_dot - e * np.sum(e * d_dot, -1, keepdims=True)) / length
@@ -67,14 +83,14 @@ def body_inertia_world(moments_about_joint, axes, mass, com, e):
     return tensor - mass * com**2 * transverse
 
 
-def mechanical_energy(m: upu3.Manipulator, position: np.ndarray, velocity: np.ndarray):
+def mechanical_energy(m, position, velocity, yaw=None, yaw_rate=None):
     """Kinetic plus potential energy of the whole mechanism, J; shape (N,).
 
     Body frames (MODEL.md and eqs. 2-3): cylinder x2 along the leg, z2
     horizontal and normal to it; piston z3 along the leg, x3 along -z2 and
     y3 along y2 (p32 = rot(y, pi/2)). The crosses are massless.
     """
-    d, d_dot, e, e_dot, length = leg_geometry(m, position, velocity)
+    d, d_dot, e, e_dot, length = leg_geometry(m, position, velocity, yaw, yaw_rate)
     axes = base_axes(m)
     omega = leg_angular_velocity(e, e_dot, axes)
     z2 = _unit(np.cross(axes, e))
@@ -103,6 +119,8 @@ def mechanical_energy(m: upu3.Manipulator, position: np.ndarray, velocity: np.nd
     potential_legs = -g * (m2 * c2_pos[..., 2] + m3 * c3_pos[..., 2]).sum(-1)
     mp = m.platform_mass
     platform = 0.5 * mp * np.sum(velocity**2, -1) - mp * g * position[:, 2]
+    if yaw_rate is not None:
+        platform = platform + 0.5 * m.platform_inertia[2] * yaw_rate**2
     return kinetic_legs + potential_legs + platform
 
 

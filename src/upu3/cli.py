@@ -169,6 +169,46 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from .forward import simulate
+    from .tables import read_force_table, simulation_table
+
+    manipulator = _load_manipulator(args)
+    table = read_force_table(args.forces)
+    start, end = float(table.time[0]), float(table.time[-1])
+    if args.duration is not None:
+        if start + args.duration > end * (1 + 1e-12) + 1e-12:
+            raise UsageError(
+                f"--duration {args.duration!r}: the force table spans only {end - start!r} s "
+                f"({start!r} to {end!r} s)"
+            )
+        end = start + args.duration
+    if args.times is not None:
+        times = np.array(_numbers("--times", args.times))
+        if np.any(np.diff(times) <= 0) or times[0] < start or times[-1] > end:
+            raise UsageError(
+                f"--times: must increase within the simulated span [{start!r}, {end!r}] s"
+            )
+    elif args.samples is not None:
+        times = np.linspace(start, end, args.samples)
+    else:
+        inside = table.time[table.time <= end]
+        times = inside if inside[-1] == end else np.append(inside, end)
+    result = simulate(manipulator, table, (start, end), times=times)
+    out = simulation_table(result)
+    if args.format == "json":
+        meta = {
+            "upu3": __version__,
+            "forces": args.forces,
+            "yaw_free": result.yaw_free,
+            "manipulator": manipulator.to_dict(),
+        }
+        sys.stdout.write(out.to_json(meta))
+    else:
+        sys.stdout.write(out.to_csv())
+    return 0
+
+
 def _cmd_check(args: argparse.Namespace) -> int:
     from .mobility import mobility
 
@@ -198,11 +238,12 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from .reproduce import reproduce, summary_text
+    from .reproduce import reproduce, simulation_text, summary_text
 
     manipulator = _load_manipulator(args)
     report = reproduce(manipulator, args.out, samples=args.samples or 301)
     sys.stdout.write(summary_text(report.summaries))
+    sys.stdout.write(simulation_text(report.simulations))
     sys.stdout.write(f"wrote {len(report.files)} files to {args.out}\n")
     return 0
 
@@ -308,6 +349,30 @@ def build_parser() -> argparse.ArgumentParser:
     )
     solve.add_argument("--format", choices=("csv", "json"), default="csv")
     solve.set_defaults(run=_cmd_solve)
+
+    simulate = commands.add_parser(
+        "simulate",
+        help="forward dynamics: the motion under a table of actuator forces",
+        description="Integrate the mechanism under the actuator forces of a CSV table "
+        "(columns t,f_A,f_B,f_C in s and N, cubic-spline interpolated) from the central "
+        "configuration at rest. With vertical base axes the platform's yaw is simulated "
+        "too (no moment holds it).",
+    )
+    simulate.add_argument("--forces", required=True, metavar="FILE.csv", help="force table")
+    add_model_options(simulate)
+    simulate.add_argument(
+        "--duration", type=_positive_float, metavar="S", help="s (default: the table's span)"
+    )
+    grid = simulate.add_mutually_exclusive_group()
+    grid.add_argument("--times", metavar="T1,T2,...", help="output times in s, increasing")
+    grid.add_argument(
+        "--samples",
+        type=_sample_count,
+        metavar="N",
+        help="uniform output times (default: the table's times)",
+    )
+    simulate.add_argument("--format", choices=("csv", "json"), default="csv")
+    simulate.set_defaults(run=_cmd_simulate)
 
     check = commands.add_parser(
         "check", help="mobility along a motion: constraint couples, free motions, singularities"

@@ -120,6 +120,8 @@ class Configuration:
         Rotation matrices of eq. (2) per sample and leg.
     leg_vector : ndarray, shape (N, 3, 3)
         ``A4 - A1`` in frame 0, m.
+    platform_offset : ndarray, shape (N, 3, 3)
+        ``A4 - G`` of each leg in frame 0 (turned by the platform's yaw, if any), m.
     """
 
     platform_position: np.ndarray
@@ -129,6 +131,7 @@ class Configuration:
     p20: np.ndarray
     p30: np.ndarray
     leg_vector: np.ndarray
+    platform_offset: np.ndarray
 
     @property
     def slider_position(self) -> np.ndarray:
@@ -141,6 +144,7 @@ def inverse_kinematics(
     position: np.ndarray,
     time: np.ndarray | None = None,
     limits: ConditionLimits = DEFAULT_LIMITS,
+    yaw: np.ndarray | None = None,
 ) -> Configuration:
     """Joint variables ``phi10, phi21, lambda32`` of every leg, in closed form (eqs. 1-4).
 
@@ -155,6 +159,9 @@ def inverse_kinematics(
         Times of the samples, s; only used to name the time in error messages.
     limits : ConditionLimits
         When to warn about, and when to refuse, a pose near a singularity.
+    yaw : ndarray, shape (N,), optional
+        Rotation of the platform about +z0 from its central orientation, rad
+        (only meaningful for vertical base axes, whose legs let it turn).
 
     Raises
     ------
@@ -171,10 +178,8 @@ def inverse_kinematics(
         Beyond ``limits.warning``.
     """
     position = as_samples(position, "position")
-    # Leg vector A1A4 = G + (A4 - G) - A1, frame 0.
-    leg_vector = (
-        position[:, None, :] + manipulator.platform_joint_offsets[None] - manipulator.base_joints
-    )
+    offset = platform_offsets(manipulator, position.shape[0], yaw)
+    leg_vector = position[:, None, :] + offset - manipulator.base_joints  # A1A4 = G + GA4 - A1
     # In the frame of the cross at phi10 = 0 (eq. 2: p10 = rot(z, phi10) a_delta theta3 a_alpha
     # for vertical axes), the leg is (rho cos phi10, rho sin phi10, z); in frame 1, eq. (2)
     # makes it |A1A4| (cos(beta + phi21), 0, -sin(beta + phi21)).
@@ -238,7 +243,18 @@ def inverse_kinematics(
         p20=p20,
         p30=p30,
         leg_vector=leg_vector,
+        platform_offset=offset,
     )
+
+
+def platform_offsets(manipulator: Manipulator, n: int, yaw: np.ndarray | None) -> np.ndarray:
+    """``A4 - G`` of each leg, turned by ``yaw`` (N,) about +z0 when given; (N, 3, 3), m."""
+    offsets = np.broadcast_to(manipulator.platform_joint_offsets, (n, 3, 3))
+    if yaw is None:
+        return offsets
+    c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
+    x, y = offsets[..., 0], offsets[..., 1]
+    return np.stack([c * x - s * y, s * x + c * y, offsets[..., 2]], -1)
 
 
 def _check_condition(condition: np.ndarray, limits: ConditionLimits, time, describe) -> None:
@@ -265,6 +281,32 @@ def leg_end_points(manipulator: Manipulator, configuration: Configuration) -> np
     r43 = manipulator.piston_length * U3  # frame 3
     in_frame2 = r32 + _apply_transpose(P32, r43)
     return manipulator.base_joints + _apply_transpose(configuration.p20, in_frame2)
+
+
+def platform_point_motion(
+    configuration: Configuration,
+    velocity: np.ndarray,
+    acceleration: np.ndarray,
+    yaw_rate: np.ndarray | None = None,
+    yaw_acceleration: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Velocity and acceleration of each A4 (the columns ``P_i`` and ``dP_i/dt`` of eqs. 6
+    and 11), from those of G and of the platform's yaw; shapes (N, 3, 3), m/s, m/s^2."""
+    n = velocity.shape[0]
+    point_velocity = np.broadcast_to(velocity[:, None, :], (n, 3, 3))
+    point_acceleration = np.broadcast_to(acceleration[:, None, :], (n, 3, 3))
+    if yaw_rate is None:
+        return point_velocity, point_acceleration
+    offset = configuration.platform_offset
+    turning = np.stack([-offset[..., 1], offset[..., 0], np.zeros_like(offset[..., 0])], -1)
+    horizontal = offset * np.array([1.0, 1.0, 0.0])
+    point_velocity = point_velocity + yaw_rate[:, None, None] * turning
+    point_acceleration = (
+        point_acceleration
+        + yaw_acceleration[:, None, None] * turning
+        - yaw_rate[:, None, None] ** 2 * horizontal
+    )
+    return point_velocity, point_acceleration
 
 
 def _joint_to_platform_in_frame2(
@@ -297,15 +339,18 @@ def joint_velocities(q_inverse: np.ndarray, velocity: np.ndarray) -> np.ndarray:
     ----------
     q_inverse : ndarray, shape (N, 3, 3, 3)
         ``[Q_i]^-1``, the inverse of :func:`connectivity_matrix`.
-    velocity : ndarray, shape (N, 3)
-        Velocity of G, ``P_i`` of eq. (6), m/s.
+    velocity : ndarray, shape (N, 3) or (N, 3, 3)
+        ``P_i`` of eq. (6): the velocity of G (the platform translates), or that of
+        each leg's A4, m/s.
 
     Returns
     -------
     ndarray, shape (N, 3, 3)
         rad/s, rad/s, m/s.
     """
-    return np.einsum("nlij,nj->nli", q_inverse, velocity)
+    if velocity.ndim == 2:
+        return np.einsum("nlij,nj->nli", q_inverse, velocity)
+    return np.einsum("nlij,nlj->nli", q_inverse, velocity)
 
 
 def joint_accelerations(
@@ -322,8 +367,8 @@ def joint_accelerations(
 
     Parameters
     ----------
-    acceleration : ndarray, shape (N, 3)
-        Acceleration of G, m/s^2.
+    acceleration : ndarray, shape (N, 3) or (N, 3, 3)
+        Acceleration of G, or of each leg's A4 (``dP_i/dt``), m/s^2.
 
     Returns
     -------
@@ -347,7 +392,8 @@ def joint_accelerations(
         + 2.0 * omega10 * v32 * _apply_transpose(p10, _cross_u3(x2_1))
         + 2.0 * omega21 * v32 * _apply_transpose(p20, _cross_u3(np.broadcast_to(U1, d2.shape)))
     )  # [dQ_i/dt] V_i, eq. (11)
-    s_column = acceleration[:, None, :] - quadratic  # S_i, eq. (11)
+    point = acceleration[:, None, :] if acceleration.ndim == 2 else acceleration
+    s_column = point - quadratic  # S_i, eq. (11)
     return np.einsum("nlij,nlj->nli", q_inverse, s_column)
 
 
@@ -424,6 +470,8 @@ class Kinematics:
         ``(omega10, omega21, v32)``; rad/s, rad/s, m/s.
     joint_acceleration : ndarray, shape (N, 3, 3)
         ``(eps10, eps21, gamma32)``; rad/s^2, rad/s^2, m/s^2.
+    yaw_acceleration : ndarray, shape (N,) or None
+        Angular acceleration of the platform about +z0, when it turns; rad/s^2.
     """
 
     configuration: Configuration
@@ -433,6 +481,7 @@ class Kinematics:
     q_inverse: np.ndarray
     joint_velocity: np.ndarray
     joint_acceleration: np.ndarray
+    yaw_acceleration: np.ndarray | None = None
 
 
 def solve_kinematics(
@@ -442,9 +491,15 @@ def solve_kinematics(
     acceleration: np.ndarray,
     time: np.ndarray | None = None,
     limits: ConditionLimits = DEFAULT_LIMITS,
+    yaw: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
 ) -> Kinematics:
-    """Inverse kinematics, then eqs. (5)-(7) and (9)-(11), for arrays of shape (N, 3)."""
-    configuration = inverse_kinematics(manipulator, position, time, limits)
+    """Inverse kinematics, then eqs. (5)-(7) and (9)-(11), for arrays of shape (N, 3).
+
+    ``yaw = (angle, rate, acceleration)`` (each (N,); rad, rad/s, rad/s^2) turns the
+    platform about +z0, for base axes that let it (forward dynamics).
+    """
+    angle, rate, turn = (None, None, None) if yaw is None else yaw
+    configuration = inverse_kinematics(manipulator, position, time, limits, angle)
     n = configuration.platform_position.shape[0]
     velocity = as_samples(velocity, "velocity")
     acceleration = as_samples(acceleration, "acceleration")
@@ -453,9 +508,12 @@ def solve_kinematics(
             raise MotionError(f"{name}: shape {array.shape} does not match position shape ({n}, 3)")
     q_matrix = connectivity_matrix(manipulator, configuration)
     q_inverse = np.linalg.inv(q_matrix)  # regular away from gimbal lock (checked above)
-    joint_velocity = joint_velocities(q_inverse, velocity)
+    point_velocity, point_acceleration = platform_point_motion(
+        configuration, velocity, acceleration, rate, turn
+    )
+    joint_velocity = joint_velocities(q_inverse, point_velocity)
     joint_acceleration = joint_accelerations(
-        manipulator, configuration, q_inverse, joint_velocity, acceleration
+        manipulator, configuration, q_inverse, joint_velocity, point_acceleration
     )
     return Kinematics(
         configuration=configuration,
@@ -465,4 +523,5 @@ def solve_kinematics(
         q_inverse=q_inverse,
         joint_velocity=joint_velocity,
         joint_acceleration=joint_acceleration,
+        yaw_acceleration=turn,
     )

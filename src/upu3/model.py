@@ -95,6 +95,7 @@ _TOML_LAYOUT: dict[str, dict[str, tuple[str, str]]] = {
         "reference": ("reference", "reference"),
         "cylinder": ("cylinder_inertia", "inertia"),
         "piston": ("piston_inertia", "inertia"),
+        "platform": ("platform_inertia", "inertia"),
     },
     "environment": {
         "gravity": ("gravity", "gravity"),
@@ -233,6 +234,11 @@ class Manipulator:
         about the leg axis ``z3``), kg m^2.
     gravity : float
         ``g``, m/s^2, acting along ``+z0``.
+    platform_inertia : tuple of 3 floats or None
+        Principal moments of the platform about G, along ``x_G, y_G, z_G`` (parallel
+        to frame 0 at the central configuration), kg m^2; ``None``: a uniform disc of
+        radius r, ``(mp r^2/4, mp r^2/4, mp r^2/2)``. Only the rotation about z0, which
+        vertical base axes leave free, brings it into play (forward dynamics).
     base_axis : str or three 3-vectors
         First (base-fixed) axis of each base universal joint: ``"vertical"``
         (the paper, eqs. 2-3: ``z1 = -z0``), ``"tangent"`` (Tsai's translational
@@ -263,6 +269,7 @@ class Manipulator:
     piston_inertia: tuple[float, float, float] = paper.PISTON_INERTIA
     gravity: float = paper.GRAVITY
     base_axis: str | tuple[tuple[float, float, float], ...] = "vertical"
+    platform_inertia: tuple[float, float, float] | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "base_axis", _base_axis_value("base_axis", self.base_axis))
@@ -300,6 +307,15 @@ class Manipulator:
                 raise ConfigError(f"{name} = {show(raw)}: expected three principal moments")
             moments = tuple(_number(f"{name}[{k}]", v) for k, v in enumerate(raw))
             object.__setattr__(self, name, moments)
+        if self.platform_inertia is None:
+            disc = self.platform_mass * self.platform_radius**2
+            object.__setattr__(self, "platform_inertia", (disc / 4.0, disc / 4.0, disc / 2.0))
+        raw = self.platform_inertia
+        if isinstance(raw, str | bytes) or np.ndim(raw) != 1 or len(raw) != 3:
+            raise ConfigError(f"platform_inertia = {show(raw)}: expected three principal moments")
+        moments = tuple(_number(f"platform_inertia[{k}]", v) for k, v in enumerate(raw))
+        object.__setattr__(self, "platform_inertia", moments)
+        _check_inertia("platform_inertia (about G)", moments)
         # The moments must be physical about each centre of mass.
         _check_inertia("cylinder_inertia (about its centre of mass)", self.cylinder_inertia_com)
         _check_inertia("piston_inertia (about its centre of mass)", self.piston_inertia_com)
@@ -439,6 +455,7 @@ class Manipulator:
             )
         j2 = ", ".join(num(v) for v in self.cylinder_inertia)
         j3 = ", ".join(num(v) for v in self.piston_inertia)
+        jp = ", ".join(num(v) for v in self.platform_inertia)
         return (
             "# upu3 manipulator description (SI units). Every key is optional;\n"
             "# missing keys take the values of Staicu & Popa's application.\n"
@@ -463,6 +480,7 @@ class Manipulator:
             '"com": about each centre of mass\n'
             f"cylinder = [{j2}]   # about x2 (leg axis), y2, z2\n"
             f"piston = [{j3}]     # about x3, y3, z3 (leg axis)\n"
+            f"platform = [{jp}]   # about G: x_G, y_G, z_G (default: uniform disc)\n"
             "\n[environment]\n"
             f"gravity = {num(self.gravity)}           # m/s^2, along +z0 (z0 points down)\n"
             "\n[joints]\n"

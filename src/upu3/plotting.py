@@ -131,6 +131,78 @@ def axes_comparison_figure(
     return figure
 
 
+def simulation_figure(runs: dict[str, tuple], title: str) -> Figure:
+    """Prescribed against simulated motion, a column per example.
+
+    ``runs[label] = (prescribed, tangent, vertical)``: the inverse-dynamics result,
+    and the simulations under its forces with tangent axes and with the paper's
+    vertical axes (whose platform nothing holds against turning).
+    """
+    figure, panels = plt.subplots(
+        2,
+        len(runs),
+        figsize=(4.8 * len(runs), 6.4),
+        layout="constrained",
+        squeeze=False,
+        sharex="col",
+    )
+    for column, (label, (prescribed, tangent, vertical)) in enumerate(runs.items()):
+        top, bottom = panels[0, column], panels[1, column]
+        for k, axis in enumerate("xyz"):
+            style = _STYLES[k]
+            top.plot(
+                prescribed.time,
+                prescribed.position[:, k],
+                color=style["color"],
+                linewidth=2.4,
+                alpha=0.5,
+                label=f"${axis}$ prescribed",
+            )
+            top.plot(
+                tangent.time,
+                tangent.position[:, k],
+                color="black",
+                linewidth=0.9,
+                linestyle=(0, (4, 3)),
+                label="simulated, tangent axes" if k == 0 else None,
+            )
+            top.plot(
+                vertical.time,
+                vertical.position[:, k],
+                color=style["color"],
+                linewidth=1.2,
+                linestyle=":",
+                label="simulated, vertical axes" if k == 0 else None,
+            )
+        bottom.plot(
+            vertical.time,
+            np.degrees(vertical.yaw),
+            color=_STYLES[1]["color"],
+            linewidth=2.0,
+            label="vertical axes (paper), nothing holds it",
+        )
+        bottom.plot(
+            tangent.time,
+            np.degrees(tangent.yaw),
+            color="black",
+            linewidth=1.0,
+            linestyle="--",
+            label="tangent axes",
+        )
+        top.set_title(label, fontsize=10)
+        top.set_ylabel("position of G [m]")
+        bottom.set_ylabel("platform yaw about $+z_0$ [deg]")
+        bottom.set_xlabel("time $t$ [s]")
+        bottom.set_xlim(prescribed.time[0], prescribed.time[-1])
+        for panel in (top, bottom):
+            panel.grid(True, color="0.85", linewidth=0.7)
+        bottom.axhline(0.0, color="0.4", linewidth=0.8)
+    panels[0, -1].legend(loc="best", fontsize=7, frameon=True, framealpha=0.9)
+    panels[1, -1].legend(loc="best", fontsize=7, frameon=True, framealpha=0.9)
+    figure.suptitle(title, fontsize=11)
+    return figure
+
+
 def save_figure(figure: Figure, stem: Path) -> list[Path]:
     """Write ``stem.png`` and ``stem.svg`` (each atomically); return the paths."""
     paths = []

@@ -220,6 +220,16 @@ def recursive_inverse_dynamics(
     )
 
 
+def platform_turning(manipulator: Manipulator, kinematics: Kinematics) -> np.ndarray:
+    """Rate of the platform's angular momentum about G: ``I_zz yaw_acceleration z0`` when it
+    turns about the vertical (a principal axis), else zero; N m, shape (N, 3)."""
+    n = kinematics.platform_velocity.shape[0]
+    turning = np.zeros((n, 3))
+    if kinematics.yaw_acceleration is not None:
+        turning[:, 2] = manipulator.platform_inertia[2] * kinematics.yaw_acceleration
+    return turning
+
+
 def _holding_moment(
     manipulator: Manipulator,
     kinematics: Kinematics,
@@ -227,13 +237,17 @@ def _holding_moment(
     platform_wrench: np.ndarray,
     virtual: VirtualVelocities,
     couples: np.ndarray,
+    platform_turning: np.ndarray,
 ) -> np.ndarray:
     """The moment an outside agent must apply to the platform about each free rotation axis,
     by virtual work (as eq. 17) under the virtual motion that turns the platform at unit
-    rate about that axis through G with every slider still; N m, shape (N, 3)."""
+    rate about that axis through G with every slider still; N m, shape (N, 3).
+
+    ``platform_turning`` (N, 3) is the platform's own rate of angular momentum about G
+    (zero unless it turns)."""
     directions, free = free_rotation_directions(couples)
     holding = np.zeros_like(platform_wrench)
-    lever = manipulator.platform_joint_offsets  # A4 - G, frame 0
+    lever = kinematics.configuration.platform_offset  # A4 - G, frame 0
     legs = kinematics.configuration.p20[..., 0, :]  # leg unit vectors (rows of J)
     jacobian_inverse = np.swapaxes(virtual.platform, -1, -2)
     for k in range(3):
@@ -248,9 +262,11 @@ def _holding_moment(
         joint_rates = np.einsum(
             "nlij,nlj->nli", kinematics.q_inverse, platform_velocity[:, None, :] + turning
         )
-        moment = np.einsum("nlj,nlj->n", joint_rates, projection) + np.einsum(
-            "nk,nk->n", platform_velocity, platform_wrench
-        )  # the platform does not turn: no inertia moment of its own
+        moment = (
+            np.einsum("nlj,nlj->n", joint_rates, projection)
+            + np.einsum("nk,nk->n", platform_velocity, platform_wrench)
+            + np.einsum("nk,nk->n", axis, platform_turning)
+        )
         holding += np.where(free[:, k, None], moment[:, None] * axis, 0.0)
     return holding
 
@@ -276,12 +292,13 @@ def _reactions(
     generalized[..., 2] -= force
     platform_force = np.einsum("nlji,nlj->nli", kinematics.q_inverse, generalized)  # Q^-T
     couples = constraint_couples(c)
+    turning = platform_turning(manipulator, kinematics)
     holding = _holding_moment(
-        manipulator, kinematics, projection, platform_wrench, virtual, couples
+        manipulator, kinematics, projection, platform_wrench, virtual, couples, turning
     )
-    # Platform about G: -sum(M4 + rho x F4) + M_hold = 0 (it does not turn).
-    lever_moment = np.cross(manipulator.platform_joint_offsets, platform_force).sum(1)
-    couple, _ = platform_couples(couples, holding - lever_moment)
+    # Platform about G: -sum(M4 + rho x F4) + M_hold = its rate of angular momentum.
+    lever_moment = np.cross(c.platform_offset, platform_force).sum(1)
+    couple, _ = platform_couples(couples, holding - lever_moment - turning)
     platform_moment = couple[..., None] * couples
     legs = c.p20[..., 0, :]
     # Cylinder + piston about A1 (eq. 16): base + platform reactions balance F2, M2.

@@ -14,15 +14,31 @@ import numpy as np
 
 from .dynamics import InverseDynamicsResult, solve_motion
 from .errors import Upu3Error
+from .forward import simulate
 from .model import LEG_NAMES, Manipulator
 from .motion import paper_motion, uniform_times
-from .tables import ActuatorSummary, atomic_output, result_table, summarize
+from .tables import ActuatorSummary, ForceTable, atomic_output, result_table, summarize
 
 # (case, figure of forces, figure of powers, title words), as in the paper.
 EXAMPLES = (
     ("vertical", 2, 3, "vertical motion (example 1)"),
     ("horizontal", 4, 5, "horizontal motion (example 2)"),
 )
+
+
+def simulation_text(simulations: dict[str, tuple]) -> str:
+    """How far the paper's forces, applied to its own mechanism, let the platform stray."""
+    lines = []
+    for case, (prescribed, tangent, vertical) in simulations.items():
+        stray = np.max(np.linalg.norm(vertical.position - prescribed.position, axis=1))
+        error = np.max(np.linalg.norm(tangent.position - prescribed.position, axis=1))
+        lines.append(
+            f"{case}: the computed forces alone turn the paper's platform by up to "
+            f"{np.degrees(np.max(np.abs(vertical.yaw))):.1f} deg within "
+            f"{prescribed.time[-1] - prescribed.time[0]:g} s (G strays up to {stray * 1e3:.1f} "
+            f"mm); with tangent axes the simulation follows the motion to {error:.2g} m"
+        )
+    return "\n".join(lines) + "\n"
 
 
 @dataclass(frozen=True)
@@ -38,6 +54,7 @@ class Reproduction:
     results: dict[str, InverseDynamicsResult]
     summaries: dict[str, ActuatorSummary]
     files: list[Path]
+    simulations: dict[str, tuple]
 
 
 def summary_text(summaries: dict[str, ActuatorSummary]) -> str:
@@ -98,6 +115,19 @@ def reproduce(
         for axis, variant in architectures.items():
             results[f"{case}, {axis} axes"] = solve_motion(variant, motion, times)
         summaries[f"{case}, tangent axes"] = summarize(results[f"{case}, tangent axes"])
+    simulations = {}
+    for case, *_ in EXAMPLES:
+        prescribed = results[f"{case}, tangent axes"]
+        table = ForceTable(prescribed.time, prescribed.force)
+        simulations[case] = (
+            prescribed,
+            simulate(architectures["tangent"], table, times=prescribed.time),
+            simulate(
+                architectures["vertical"],
+                ForceTable(prescribed.time, results[f"{case}, vertical axes"].force),
+                times=prescribed.time,
+            ),
+        )
     staging = Path(tempfile.mkdtemp(dir=parent, prefix=f".{out.name}.staging."))
     try:
         written = []
@@ -126,6 +156,11 @@ def reproduce(
             pairs, "Fig. 7. Input forces with the paper's vertical and with tangent base axes"
         )
         written += plotting.save_figure(figure, staging / "fig7_tangent_axes_force")
+        runs = {words: simulations[case] for case, _, _, words in EXAMPLES}
+        figure = plotting.simulation_figure(
+            runs, "Fig. 8. Prescribed and simulated motion under the computed forces"
+        )
+        written += plotting.save_figure(figure, staging / "fig8_simulated_motion")
         for case, *_ in EXAMPLES:
             name = f"tangent_{case}.csv"
             with atomic_output(staging / name) as stream:
@@ -143,4 +178,4 @@ def reproduce(
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise
-    return Reproduction(results, summaries, [out / p.name for p in written])
+    return Reproduction(results, summaries, [out / p.name for p in written], simulations)

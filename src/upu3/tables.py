@@ -150,6 +150,32 @@ def result_table(result: InverseDynamicsResult) -> Table:
     return Table(columns, units)
 
 
+def simulation_table(result) -> Table:
+    """A :class:`~upu3.forward.SimulationResult` as a table: ``t,x,y,z``, the slider
+    positions and velocities, the yaw and its rate, the velocity of G, the forces."""
+    columns: dict[str, np.ndarray] = {}
+    units: dict[str, str] = {}
+
+    def add(name: str, values: np.ndarray, unit: str) -> None:
+        columns[name] = np.asarray(values, dtype=float)
+        units[name] = unit
+
+    add("t", result.time, "s")
+    for k, axis in enumerate("xyz"):
+        add(axis, result.position[:, k], "m")
+    for leg, name in enumerate(LEG_NAMES):
+        add(f"lambda32_{name}", result.slider_position[:, leg], "m")
+    for leg, name in enumerate(LEG_NAMES):
+        add(f"v32_{name}", result.slider_velocity[:, leg], "m/s")
+    add("yaw", result.yaw, "rad")
+    add("yaw_rate", result.yaw_rate, "rad/s")
+    for k, axis in enumerate("xyz"):
+        add(f"v{axis}", result.velocity[:, k], "m/s")
+    for leg, name in enumerate(LEG_NAMES):
+        add(f"f_{name}", result.force[:, leg], "N")
+    return Table(columns, units)
+
+
 @dataclass(frozen=True)
 class ActuatorSummary:
     """Peak force (N), peak power (W) and work (J) of each actuator (arrays of shape (3,)),

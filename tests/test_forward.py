@@ -1,0 +1,133 @@
+"""Forward dynamics: inverse then forward gives the motion back; energy along simulations."""
+
+from __future__ import annotations
+
+import csv
+import io
+
+import numpy as np
+import pytest
+from physics import leg_geometry, mechanical_energy
+from scipy.integrate import simpson
+from scipy.interpolate import CubicSpline
+
+import upu3
+from upu3.cli import main
+from upu3.forward import SimulationError, simulate
+from upu3.tables import ForceTable
+
+T = np.linspace(0.0, 3.0, 301)
+
+
+@pytest.mark.parametrize("case", list(upu3.PAPER_CASES))
+def test_inverse_then_forward_gives_the_motion_back_tangent_axes(case):
+    m = upu3.Manipulator(base_axis="tangent")
+    prescribed = upu3.solve_motion(m, upu3.paper_motion(case, m), T)
+    sim = simulate(m, ForceTable(T, prescribed.force), times=T)
+    assert not sim.yaw_free
+    np.testing.assert_allclose(sim.position, prescribed.position, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(sim.slider_velocity, prescribed.slider_velocity, rtol=0, atol=1e-6)
+
+
+@pytest.mark.parametrize("case", ["vertical", "horizontal"])
+def test_vertical_axes_hold_still_only_with_the_holding_moment(case):
+    m = upu3.Manipulator.paper()
+    prescribed = upu3.solve_motion(m, upu3.paper_motion(case, m), T)
+    table = ForceTable(T, prescribed.force)
+    holding = CubicSpline(T, prescribed.yaw_moment)
+    held = simulate(m, table, times=T, yaw_moment=lambda t: float(holding(t)))
+    assert held.yaw_free
+    np.testing.assert_allclose(held.position, prescribed.position, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(held.yaw, 0.0, atol=1e-6)
+    free = simulate(m, table, times=T)
+    assert np.max(np.abs(free.yaw)) > np.radians(30)  # the trap: it turns, and far
+
+
+def test_energy_balance_along_a_free_yaw_simulation():
+    """Work of the actuators = change of kinetic + potential energy (including the
+    platform's turning), along the simulated motion, energies from tests/physics.py."""
+    m = upu3.Manipulator.paper()
+    prescribed = upu3.solve_motion(m, upu3.paper_motion("combined", m), T)
+    t = np.linspace(0.0, 1.5, 3001)
+    sim = simulate(m, ForceTable(T, prescribed.force), (0.0, 1.5), times=t)
+    energy = mechanical_energy(m, sim.position, sim.velocity, sim.yaw, sim.yaw_rate)
+    power = np.sum(sim.force * sim.slider_velocity, axis=1)
+    work = simpson(power, x=t)
+    np.testing.assert_allclose(energy[-1] - energy[0], work, rtol=0, atol=1e-7)
+    # And the reported slider rates are those of the simulated geometry.
+    _, _, e, _, _ = leg_geometry(m, sim.position, sim.velocity, sim.yaw, sim.yaw_rate)
+    d, d_dot, *_ = leg_geometry(m, sim.position, sim.velocity, sim.yaw, sim.yaw_rate)
+    np.testing.assert_allclose(sim.slider_velocity, np.sum(e * d_dot, -1), atol=1e-12)
+
+
+def test_callable_forces_and_errors():
+    m = upu3.Manipulator(base_axis="tangent")
+    prescribed = upu3.solve_motion(m, upu3.paper_motion("vertical", m), T)
+    spline = CubicSpline(T, prescribed.force, axis=0)
+    sim = simulate(m, lambda t: spline(t), (0.0, 1.0), times=[0.0, 0.5, 1.0])
+    np.testing.assert_allclose(sim.position, prescribed.position[[0, 50, 100]], atol=1e-6)
+    with pytest.raises(upu3.MotionError, match="t_span: required"):
+        simulate(m, lambda t: spline(t))
+    with pytest.raises(upu3.MotionError, match="outside the force table"):
+        simulate(m, ForceTable(T, prescribed.force), (0.0, 4.0))
+    # No actuator force at all: the platform falls and the legs leave their stroke.
+    with pytest.raises(SimulationError, match=r"at t = .* leaves the workspace: .*leg"):
+        simulate(m, lambda t: np.zeros(3), (0.0, 3.0))
+
+
+def test_platform_inertia_defaults_to_a_disc_and_reads_from_toml(tmp_path):
+    m = upu3.Manipulator.paper()
+    np.testing.assert_allclose(m.platform_inertia, (5 * 0.04 / 4, 5 * 0.04 / 4, 5 * 0.04 / 2))
+    path = tmp_path / "m.toml"
+    path.write_text("[inertia]\nplatform = [0.1, 0.1, 0.15]\n")
+    assert upu3.Manipulator.from_toml(path).platform_inertia == (0.1, 0.1, 0.15)
+    path.write_text("[inertia]\nplatform = [0.1, 0.1, 0.5]\n")
+    with pytest.raises(upu3.ConfigError, match="triangle"):
+        upu3.Manipulator.from_toml(path)
+
+
+def _run(capsys, *argv):
+    status = main(list(argv))
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def test_simulate_command(capsys, tmp_path):
+    status, out, _ = _run(
+        capsys, "solve", "--base-axis", "tangent", "--case", "horizontal", "--samples", "301"
+    )
+    forces = tmp_path / "forces.csv"
+    forces.write_text(out)
+    status, out, err = _run(
+        capsys, "simulate", "--forces", str(forces), "--base-axis", "tangent", "--times", "0,1.5,3"
+    )
+    assert status == 0, err
+    header = out.splitlines()[0].split(",")
+    assert header[:4] == ["t", "x", "y", "z"]
+    assert header[4:10] == ["lambda32_A", "lambda32_B", "lambda32_C", "v32_A", "v32_B", "v32_C"]
+    rows = list(csv.DictReader(io.StringIO(out)))
+    np.testing.assert_allclose(float(rows[2]["x"]), 0.1, atol=1e-6)
+    status, out, _ = _run(
+        capsys, "simulate", "--forces", str(forces), "--samples", "4", "--format", "json"
+    )
+    assert status == 0 and '"yaw_free": true' in out
+
+
+BAD_TABLES = [
+    ("t,f_A,f_B,f_C\n0,1,2,3\n0,1,2,3\n", "does not increase"),
+    ("t,f_A,f_B,f_C\n0,1,2,3\n1,nan,2,3\n", "line 3, column f_A: 'nan' is not finite"),
+    ("t,f_A,f_C\n0,1,3\n1,1,3\n", "missing column(s) f_B"),
+    ("t,f_A,f_B,f_C\n0,1,2,3\n", "1 data row(s)"),
+    ("t,f_A,f_B,f_C\n0,1,2\n1,2,3,4\n", "line 2: 3 values for 4 columns"),
+    ("t,f_A,f_B,f_C\n0,1,2,x\n1,2,3,4\n", "column f_C: 'x' is not a number"),
+    ("", "empty"),
+]
+
+
+@pytest.mark.parametrize(("text", "needle"), BAD_TABLES)
+def test_bad_force_tables_give_one_line(capsys, tmp_path, text, needle):
+    path = tmp_path / "forces.csv"
+    path.write_text(text)
+    status, out, err = _run(capsys, "simulate", "--forces", str(path))
+    assert status == 2 and out == ""
+    assert needle in err and len(err.strip().splitlines()) == 1, err
