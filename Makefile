@@ -17,7 +17,7 @@ $(VENV)/.installed-base: pyproject.toml | $(BIN)/python
 	touch $@
 
 $(VENV)/.installed-test: pyproject.toml $(VENV)/.installed-base
-	$(BIN)/python -m pip install --quiet -e '.[test,codegen]'
+	$(BIN)/python -m pip install --quiet -e '.[test,codegen,engines]'
 	touch $@
 
 reproduce: $(VENV)/.installed-base

@@ -209,6 +209,27 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_export(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .export import mjcf
+    from .tables import atomic_output
+
+    manipulator = _load_manipulator(args)
+    path = Path(args.output)
+    if path.is_dir():
+        raise UsageError(f"-o {args.output!r}: is a folder, expected a file name")
+    if not path.absolute().parent.is_dir():
+        raise UsageError(
+            f"-o {args.output!r}: folder {str(path.absolute().parent)!r} does not exist"
+        )
+    text = mjcf(manipulator)
+    with atomic_output(path) as stream:
+        stream.write(text)
+    print(f"wrote {path}", file=sys.stderr)
+    return 0
+
+
 def _cmd_check(args: argparse.Namespace) -> int:
     from .mobility import mobility
 
@@ -373,6 +394,16 @@ def build_parser() -> argparse.ArgumentParser:
     )
     simulate.add_argument("--format", choices=("csv", "json"), default="csv")
     simulate.set_defaults(run=_cmd_simulate)
+
+    export = commands.add_parser("export", help="write the mechanism for another engine")
+    formats = export.add_subparsers(dest="format", metavar="FORMAT", parser_class=_Parser)
+    formats.required = True
+    mjcf_command = formats.add_parser(
+        "mjcf", help="MuJoCo XML: the leg chains, loops closed by welds, motors A, B, C"
+    )
+    add_model_options(mjcf_command)
+    mjcf_command.add_argument("-o", "--output", required=True, metavar="FILE.xml")
+    mjcf_command.set_defaults(run=_cmd_export)
 
     check = commands.add_parser(
         "check", help="mobility along a motion: constraint couples, free motions, singularities"

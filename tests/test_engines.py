@@ -1,0 +1,97 @@
+"""Cross-checks by external engines: MuJoCo (the exported model) and Pinocchio.
+
+Behind the optional extra ``upu3[engines]``; skipped with a reason without it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.interpolate import CubicSpline
+
+import upu3
+from upu3.export import mjcf
+from upu3.forward import simulate
+from upu3.tables import ForceTable
+
+T = np.linspace(0.0, 3.0, 301)
+
+
+def _mujoco():
+    return pytest.importorskip("mujoco", reason="MuJoCo cross-check needs upu3[engines]")
+
+
+def _run_mujoco(mujoco, manipulator, forces, duration=3.0, every=100):
+    """Drive the exported model with the force spline; sample G and the yaw every
+    ``every`` steps. The control holds over a step, so it takes the mid-step value."""
+    model = mujoco.MjModel.from_xml_string(mjcf(manipulator))
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    platform = model.body("platform").id
+    dt = model.opt.timestep
+    steps = int(round(duration / dt))
+    position, yaw = [], []
+    for k in range(steps + 1):
+        if k % every == 0:
+            position.append(data.xpos[platform].copy())
+            quat = data.xquat[platform]
+            yaw.append(2.0 * np.arctan2(quat[3], quat[0]))
+        if k == steps:
+            break
+        data.ctrl[:] = forces(data.time + dt / 2)
+        mujoco.mj_step(model, data)
+    return np.array(position), np.array(yaw), model, data
+
+
+@pytest.mark.parametrize("axis", ["tangent", "vertical"])
+def test_exported_model_is_assembled_and_named(axis):
+    mujoco = _mujoco()
+    m = upu3.Manipulator(base_axis=axis)
+    model = mujoco.MjModel.from_xml_string(mjcf(m))
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    assert [model.actuator(k).name for k in range(model.nu)] == ["A", "B", "C"]
+    assert np.all(model.actuator_gear[:, 0] == 1.0)
+    np.testing.assert_allclose(data.xpos[model.body("platform").id], m.central_position)
+    assert np.max(np.abs(data.efc_pos)) < 1e-12  # the loops close at qpos0
+    total = sum(model.body_mass)
+    np.testing.assert_allclose(
+        total, m.platform_mass + 3 * (m.cylinder_mass + m.piston_mass), rtol=1e-12
+    )
+    np.testing.assert_allclose(model.opt.gravity, [0.0, 0.0, m.gravity])
+
+
+@pytest.mark.parametrize("case", ["vertical", "horizontal", "combined"])
+def test_mujoco_follows_the_path_under_upu3_forces_tangent_axes(case):
+    mujoco = _mujoco()
+    m = upu3.Manipulator(base_axis="tangent")
+    prescribed = upu3.solve_motion(m, upu3.paper_motion(case, m), T)
+    position, yaw, *_ = _run_mujoco(mujoco, m, CubicSpline(T, prescribed.force, axis=0))
+    assert np.max(np.linalg.norm(position - prescribed.position, axis=1)) < 1e-3  # issue: 1 mm
+    assert np.max(np.linalg.norm(position - prescribed.position, axis=1)) < 1e-6  # as built
+    assert np.max(np.abs(yaw)) < 1e-6
+
+
+@pytest.mark.parametrize("case", ["vertical", "horizontal"])
+def test_mujoco_turns_as_upu3_simulation_says_vertical_axes(case):
+    mujoco = _mujoco()
+    m = upu3.Manipulator.paper()
+    prescribed = upu3.solve_motion(m, upu3.paper_motion(case, m), T)
+    table = ForceTable(T, prescribed.force)
+    ours = simulate(m, table, times=T)
+    position, yaw, *_ = _run_mujoco(mujoco, m, CubicSpline(T, prescribed.force, axis=0))
+    assert np.max(np.abs(yaw)) > np.radians(30)  # both see the platform turn, far
+    np.testing.assert_allclose(yaw, ours.yaw, rtol=0, atol=1e-5)
+    np.testing.assert_allclose(position, ours.position, rtol=0, atol=1e-6)
+
+
+def test_independent_force_table_stays_within_5_mm():
+    """A force table computed here (by the Lagrange method, with its own rates) fed to the
+    MuJoCo model and to upu3 simulate, tangent axes."""
+    mujoco = _mujoco()
+    m = upu3.Manipulator(base_axis="tangent")
+    prescribed = upu3.solve_motion(m, upu3.paper_motion("combined", m), T, "lagrange")
+    ours = simulate(m, ForceTable(T, prescribed.force), times=T[::100])
+    np.testing.assert_allclose(ours.position, prescribed.position[::100], atol=1e-5)
+    position, *_ = _run_mujoco(mujoco, m, CubicSpline(T, prescribed.force, axis=0))
+    assert np.max(np.linalg.norm(position - prescribed.position, axis=1)) < 5e-3
