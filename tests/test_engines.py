@@ -95,3 +95,43 @@ def test_independent_force_table_stays_within_5_mm():
     np.testing.assert_allclose(ours.position, prescribed.position[::100], atol=1e-5)
     position, *_ = _run_mujoco(mujoco, m, CubicSpline(T, prescribed.force, axis=0))
     assert np.max(np.linalg.norm(position - prescribed.position, axis=1)) < 5e-3
+
+
+def _pinocchio_peer():
+    pytest.importorskip("pinocchio", reason="Pinocchio cross-check needs upu3[engines]")
+    from upu3.peers import pinocchio_3upu
+
+    return pinocchio_3upu
+
+
+@pytest.mark.parametrize("axis", ["vertical", "tangent"])
+@pytest.mark.parametrize("case", list(upu3.PAPER_CASES))
+def test_pinocchio_rnea_with_loop_constraints_agrees(axis, case):
+    peer_module = _pinocchio_peer()
+    m = upu3.Manipulator(base_axis=axis)
+    peer = peer_module.build(m)
+    s = upu3.paper_motion(case, m).evaluate(np.linspace(0.0, 3.0, 13))
+    for p in s.position:  # the tree, posed from upu3's joint angles, closes its loops
+        assert peer_module.loop_residual(peer, peer_module.configuration(peer, m, p)) < 1e-12
+    forces, yaw_moment = peer_module.inverse_dynamics(
+        peer, m, s.position, s.velocity, s.acceleration
+    )
+    for method in upu3.METHODS:
+        ours = upu3.inverse_dynamics(m, s.position, s.velocity, s.acceleration, method=method)
+        np.testing.assert_allclose(forces, ours.force, rtol=0, atol=1e-8)
+        np.testing.assert_allclose(yaw_moment, ours.yaw_moment, rtol=0, atol=1e-8)
+
+
+def test_pinocchio_agrees_on_a_random_manipulator():
+    peer_module = _pinocchio_peer()
+    from upu3.sampling import random_manipulator, random_motion
+
+    rng = np.random.default_rng(5)
+    for axis in ("vertical", "tangent", "random"):
+        m = random_manipulator(rng, axis)
+        s = random_motion(rng, m).evaluate(np.linspace(0.0, 1.0, 5))
+        forces, _ = peer_module.inverse_dynamics(
+            peer_module.build(m), m, s.position, s.velocity, s.acceleration
+        )
+        ours = upu3.inverse_dynamics(m, s.position, s.velocity, s.acceleration)
+        np.testing.assert_allclose(forces, ours.force, rtol=0, atol=1e-8)
