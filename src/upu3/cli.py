@@ -149,24 +149,25 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     times = _times(args, motion.duration)
     limits = ConditionLimits(warning=args.condition_limit)
     result = solve_motion(manipulator, motion, times, method=args.method, limits=limits)
-    table = result_table(result)
-    if args.format == "json":
-        meta = {
-            "upu3": __version__,
-            "method": args.method,
-            "case": case,
-            "motion": {
-                "kind": "cosine, eq. (4)",
-                "start": list(motion.start),
-                "amplitude": list(motion.amplitude),
-                "duration": motion.duration,
-            },
-            "manipulator": manipulator.to_dict(),
-        }
-        sys.stdout.write(table.to_json(meta))
-    else:
-        sys.stdout.write(table.to_csv())
+    meta = {
+        "upu3": __version__,
+        "method": args.method,
+        "case": case,
+        "motion": {
+            "kind": "cosine, eq. (4)",
+            "start": list(motion.start),
+            "amplitude": list(motion.amplitude),
+            "duration": motion.duration,
+        },
+        "manipulator": manipulator.to_dict(),
+    }
+    _write(result_table(result), args.format, meta)
     return 0
+
+
+def _write(table, form: str, meta: dict | None = None) -> None:
+    """A table on stdout, as CSV or as JSON with ``meta``."""
+    sys.stdout.write(table.to_json(meta) if form == "json" else table.to_csv())
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
@@ -196,16 +197,13 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         times = inside if inside[-1] == end else np.append(inside, end)
     result = simulate(manipulator, table, (start, end), times=times)
     out = simulation_table(result)
-    if args.format == "json":
-        meta = {
-            "upu3": __version__,
-            "forces": args.forces,
-            "yaw_free": result.yaw_free,
-            "manipulator": manipulator.to_dict(),
-        }
-        sys.stdout.write(out.to_json(meta))
-    else:
-        sys.stdout.write(out.to_csv())
+    meta = {
+        "upu3": __version__,
+        "forces": args.forces,
+        "yaw_free": result.yaw_free,
+        "manipulator": manipulator.to_dict(),
+    }
+    _write(out, args.format, meta)
     return 0
 
 

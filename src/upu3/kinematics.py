@@ -98,11 +98,13 @@ def _cross_u3(v: np.ndarray) -> np.ndarray:
     return np.stack([-v[..., 1], v[..., 0], np.zeros_like(v[..., 0])], -1)
 
 
-def _apply(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
+def apply(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
+    """``matrix @ vector`` over the leading (batch) axes: ``p v``."""
     return np.einsum("...ij,...j->...i", matrix, vector)
 
 
-def _apply_transpose(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
+def apply_transpose(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
+    """``matrix^T @ vector`` over the leading (batch) axes: ``p^T v``."""
     return np.einsum("...ji,...j->...i", matrix, vector)
 
 
@@ -183,7 +185,7 @@ def inverse_kinematics(
     # In the frame of the cross at phi10 = 0 (eq. 2: p10 = rot(z, phi10) a_delta theta3 a_alpha
     # for vertical axes), the leg is (rho cos phi10, rho sin phi10, z); in frame 1, eq. (2)
     # makes it |A1A4| (cos(beta + phi21), 0, -sin(beta + phi21)).
-    leg_in_cross = _apply(manipulator.base_joint_frames[None], leg_vector)
+    leg_in_cross = apply(manipulator.base_joint_frames[None], leg_vector)
     rho = np.hypot(leg_in_cross[..., 0], leg_in_cross[..., 1])
     length = np.linalg.norm(leg_vector, axis=-1)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -279,8 +281,8 @@ def leg_end_points(manipulator: Manipulator, configuration: Configuration) -> np
     """A4 of each leg reached through its joints, ``A1 + p20^T (r32 + p32^T r43)``; (N, 3, 3), m."""
     r32 = configuration.slider_position[..., None] * U1  # frame 2
     r43 = manipulator.piston_length * U3  # frame 3
-    in_frame2 = r32 + _apply_transpose(P32, r43)
-    return manipulator.base_joints + _apply_transpose(configuration.p20, in_frame2)
+    in_frame2 = r32 + apply_transpose(P32, r43)
+    return manipulator.base_joints + apply_transpose(configuration.p20, in_frame2)
 
 
 def platform_point_motion(
@@ -314,7 +316,7 @@ def _joint_to_platform_in_frame2(
 ) -> np.ndarray:
     """``r32 + p32^T r43``: A2A4 in frame 2, m; shape (N, 3, 3)."""
     r32 = configuration.slider_position[..., None] * U1
-    return r32 + _apply_transpose(P32, manipulator.piston_length * U3)
+    return r32 + apply_transpose(P32, manipulator.piston_length * U3)
 
 
 def connectivity_matrix(manipulator: Manipulator, configuration: Configuration) -> np.ndarray:
@@ -325,9 +327,9 @@ def connectivity_matrix(manipulator: Manipulator, configuration: Configuration) 
     (the leg axis).
     """
     d2 = _joint_to_platform_in_frame2(manipulator, configuration)
-    d1 = _apply_transpose(configuration.p21, d2)
-    column1 = _apply_transpose(configuration.p10, _cross_u3(d1))
-    column2 = _apply_transpose(configuration.p20, _cross_u3(d2))
+    d1 = apply_transpose(configuration.p21, d2)
+    column1 = apply_transpose(configuration.p10, _cross_u3(d1))
+    column2 = apply_transpose(configuration.p20, _cross_u3(d2))
     column3 = configuration.p20[..., 0, :]  # p20^T u1: the row x2 of p20
     return np.stack([column1, column2, column3], -1)
 
@@ -380,17 +382,17 @@ def joint_accelerations(
     v32 = joint_velocity[..., 2, None]
     p10, p21, p20 = configuration.p10, configuration.p21, configuration.p20
     d2 = _joint_to_platform_in_frame2(manipulator, configuration)
-    d1 = _apply_transpose(p21, d2)
-    x2_1 = _apply_transpose(p21, np.broadcast_to(U1, d2.shape))  # p21^T u1
+    d1 = apply_transpose(p21, d2)
+    x2_1 = apply_transpose(p21, np.broadcast_to(U1, d2.shape))  # p21^T u1
     quadratic = (
-        omega10**2 * _apply_transpose(p10, _cross_u3(_cross_u3(d1)))
-        + omega21**2 * _apply_transpose(p20, _cross_u3(_cross_u3(d2)))
+        omega10**2 * apply_transpose(p10, _cross_u3(_cross_u3(d1)))
+        + omega21**2 * apply_transpose(p20, _cross_u3(_cross_u3(d2)))
         + 2.0
         * omega10
         * omega21
-        * _apply_transpose(p10, _cross_u3(_apply_transpose(p21, _cross_u3(d2))))
-        + 2.0 * omega10 * v32 * _apply_transpose(p10, _cross_u3(x2_1))
-        + 2.0 * omega21 * v32 * _apply_transpose(p20, _cross_u3(np.broadcast_to(U1, d2.shape)))
+        * apply_transpose(p10, _cross_u3(apply_transpose(p21, _cross_u3(d2))))
+        + 2.0 * omega10 * v32 * apply_transpose(p10, _cross_u3(x2_1))
+        + 2.0 * omega21 * v32 * apply_transpose(p20, _cross_u3(np.broadcast_to(U1, d2.shape)))
     )  # [dQ_i/dt] V_i, eq. (11)
     point = acceleration[:, None, :] if acceleration.ndim == 2 else acceleration
     s_column = point - quadratic  # S_i, eq. (11)

@@ -26,6 +26,7 @@ import numpy as np
 
 from . import paper
 from .errors import ConfigError
+from .userfiles import read_text
 
 LEG_NAMES = ("A", "B", "C")
 LEG_AZIMUTHS = (0.0, 2.0 * math.pi / 3.0, -2.0 * math.pi / 3.0)  # alpha_i, eq. (1)
@@ -421,16 +422,7 @@ class Manipulator:
     def from_toml(cls, path: str | Path) -> Manipulator:
         """Load a manipulator from a TOML file (layout of :meth:`to_toml`)."""
         path = Path(path)
-        try:
-            text = path.read_bytes().decode("utf-8")
-        except FileNotFoundError:
-            raise ConfigError(f"--config {str(path)!r}: no such file") from None
-        except IsADirectoryError:
-            raise ConfigError(f"--config {str(path)!r}: is a directory, not a TOML file") from None
-        except UnicodeDecodeError as error:
-            raise ConfigError(f"{path}: not UTF-8 text ({error.reason})") from None
-        except OSError as error:
-            raise ConfigError(f"--config {str(path)!r}: cannot read ({error.strerror})") from None
+        text = read_text(path, "--config", "TOML", ConfigError, max_bytes=10_000_000)
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as error:

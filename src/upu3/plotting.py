@@ -77,6 +77,24 @@ def yaw_moment_figure(results: dict[str, InverseDynamicsResult], title: str) -> 
     return figure
 
 
+def _finish_column(top, bottom, title: str, top_label: str, bottom_label: str, time) -> None:
+    top.set_title(title, fontsize=10)
+    top.set_ylabel(top_label)
+    bottom.set_ylabel(bottom_label)
+    bottom.set_xlabel("time $t$ [s]")
+    bottom.set_xlim(time[0], time[-1])
+    for panel in (top, bottom):
+        panel.grid(True, color="0.85", linewidth=0.7)
+    bottom.axhline(0.0, color="0.4", linewidth=0.8)
+
+
+def _finish_figure(figure: Figure, panels, title: str) -> Figure:
+    for panel in panels[:, -1]:
+        panel.legend(loc="best", fontsize=7, frameon=True, framealpha=0.9)
+    figure.suptitle(title, fontsize=11)
+    return figure
+
+
 def axes_comparison_figure(
     pairs: dict[str, tuple[InverseDynamicsResult, InverseDynamicsResult]], title: str
 ) -> Figure:
@@ -117,18 +135,10 @@ def axes_comparison_figure(
                 label=f"$f_{name}$",
                 **style,
             )
-        top.set_title(label, fontsize=10)
-        top.set_ylabel("actuator force $f$ [N]")
-        bottom.set_ylabel("tangent $-$ vertical [N]")
-        bottom.set_xlabel("time $t$ [s]")
-        bottom.set_xlim(vertical.time[0], vertical.time[-1])
-        for panel in (top, bottom):
-            panel.grid(True, color="0.85", linewidth=0.7)
-        bottom.axhline(0.0, color="0.4", linewidth=0.8)
-    panels[0, -1].legend(loc="best", fontsize=7, frameon=True, framealpha=0.9)
-    panels[1, -1].legend(loc="best", fontsize=7, frameon=True, framealpha=0.9)
-    figure.suptitle(title, fontsize=11)
-    return figure
+        _finish_column(
+            top, bottom, label, "actuator force $f$ [N]", "tangent $-$ vertical [N]", vertical.time
+        )
+    return _finish_figure(figure, panels, title)
 
 
 def simulation_figure(runs: dict[str, tuple], title: str) -> Figure:
@@ -189,18 +199,15 @@ def simulation_figure(runs: dict[str, tuple], title: str) -> Figure:
             linestyle="--",
             label="tangent axes",
         )
-        top.set_title(label, fontsize=10)
-        top.set_ylabel("position of G [m]")
-        bottom.set_ylabel("platform yaw about $+z_0$ [deg]")
-        bottom.set_xlabel("time $t$ [s]")
-        bottom.set_xlim(prescribed.time[0], prescribed.time[-1])
-        for panel in (top, bottom):
-            panel.grid(True, color="0.85", linewidth=0.7)
-        bottom.axhline(0.0, color="0.4", linewidth=0.8)
-    panels[0, -1].legend(loc="best", fontsize=7, frameon=True, framealpha=0.9)
-    panels[1, -1].legend(loc="best", fontsize=7, frameon=True, framealpha=0.9)
-    figure.suptitle(title, fontsize=11)
-    return figure
+        _finish_column(
+            top,
+            bottom,
+            label,
+            "position of G [m]",
+            "platform yaw about $+z_0$ [deg]",
+            prescribed.time,
+        )
+    return _finish_figure(figure, panels, title)
 
 
 def save_figure(figure: Figure, stem: Path) -> list[Path]:

@@ -19,6 +19,8 @@ from .kinematics import (
     U3,
     Kinematics,
     VirtualVelocities,
+    apply,
+    apply_transpose,
     virtual_velocities,
 )
 from .mobility import constraint_couples
@@ -37,14 +39,6 @@ def _skew(v: np.ndarray) -> np.ndarray:
         ],
         -2,
     )
-
-
-def _mv(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
-    return np.einsum("...ij,...j->...i", matrix, vector)
-
-
-def _mtv(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
-    return np.einsum("...ji,...j->...i", matrix, vector)
 
 
 @dataclass(frozen=True)
@@ -82,14 +76,14 @@ def body_motion(kinematics: Kinematics) -> BodyMotion:
     eps10, eps21, gamma32 = np.moveaxis(kinematics.joint_acceleration, -1, 0)
     w10 = omega10[..., None] * U3
     e10 = eps10[..., None] * U3
-    w20 = _mv(c.p21, w10) + omega21[..., None] * U3
-    e20 = _mv(c.p21, e10) + eps21[..., None] * U3 + omega21[..., None] * np.cross(w20, U3)
-    w30 = _mv(P32, w20)
-    e30 = _mv(P32, e20)
+    w20 = apply(c.p21, w10) + omega21[..., None] * U3
+    e20 = apply(c.p21, e10) + eps21[..., None] * U3 + omega21[..., None] * np.cross(w20, U3)
+    w30 = apply(P32, w20)
+    e30 = apply(P32, e20)
     r32 = c.slider_position[..., None] * U1  # frame 2
-    v30 = _mv(P32, np.cross(w20, r32)) + v32[..., None] * U3
+    v30 = apply(P32, np.cross(w20, r32)) + v32[..., None] * U3
     g30 = (
-        _mv(P32, np.cross(w20, np.cross(w20, r32)) + np.cross(e20, r32))
+        apply(P32, np.cross(w20, np.cross(w20, r32)) + np.cross(e20, r32))
         + 2.0 * v32[..., None] * np.cross(w30, U3)
         + gamma32[..., None] * U3
     )
@@ -164,9 +158,9 @@ def recursive_inverse_dynamics(
 
     # Eq. (12): inertia wrench about A_k (A2 is fixed: gamma20 = 0).
     force_in2 = -m2 * (np.cross(w20, np.cross(w20, r_c2)) + np.cross(e20, r_c2))
-    moment_in2 = -(_mv(j2, e20) + np.cross(w20, _mv(j2, w20)))
+    moment_in2 = -(apply(j2, e20) + np.cross(w20, apply(j2, w20)))
     force_in3 = -m3 * (g30 + np.cross(w30, np.cross(w30, r_c3)) + np.cross(e30, r_c3))
-    moment_in3 = -(m3 * np.cross(r_c3, g30) + _mv(j3, e30) + np.cross(w30, _mv(j3, w30)))
+    moment_in3 = -(m3 * np.cross(r_c3, g30) + apply(j3, e30) + np.cross(w30, apply(j3, w30)))
 
     # Eq. (13): weight m_k g a_k0 u3 in frame k (gravity along +z0), and its moment.
     down2 = c.p20[..., :, 2]  # p20 u3: the z0 direction in frame 2
@@ -183,10 +177,10 @@ def recursive_inverse_dynamics(
     # Eq. (16), with r32 = lambda32 u1 and r21 = 0.
     r32 = c.slider_position[..., None] * U1
     force3, moment3 = force30, moment30
-    force3_in2 = _mtv(P32, force3)
+    force3_in2 = apply_transpose(P32, force3)
     force2 = force20 + force3_in2  # F2: needed for the joint reactions, not for (17)
-    moment2 = moment20 + _mtv(P32, moment3) + np.cross(r32, force3_in2)
-    moment1 = _mtv(c.p21, moment2)
+    moment2 = moment20 + apply_transpose(P32, moment3) + np.cross(r32, force3_in2)
+    moment1 = apply_transpose(c.p21, moment2)
 
     projection = np.stack([moment1[..., 2], moment2[..., 2], force3[..., 2]], -1)
     platform_wrench = mp * (kinematics.platform_acceleration - manipulator.gravity_vector)
@@ -302,15 +296,19 @@ def _reactions(
     platform_moment = couple[..., None] * couples
     legs = c.p20[..., 0, :]
     # Cylinder + piston about A1 (eq. 16): base + platform reactions balance F2, M2.
-    base_force = _mtv(c.p20, chain_force2) - platform_force
+    base_force = apply_transpose(c.p20, chain_force2) - platform_force
     base_moment = (
-        _mtv(c.p20, chain_moment2) - platform_moment - np.cross(c.leg_vector, platform_force)
+        apply_transpose(c.p20, chain_moment2)
+        - platform_moment
+        - np.cross(c.leg_vector, platform_force)
     )
     # Piston about A3: slider + platform reactions balance F3, M3.
     piston_arm = manipulator.piston_length * legs
-    slider_force = _mtv(c.p30, piston_force3) - platform_force
+    slider_force = apply_transpose(c.p30, piston_force3) - platform_force
     slider_moment = (
-        _mtv(c.p30, piston_moment3) - platform_moment - np.cross(piston_arm, platform_force)
+        apply_transpose(c.p30, piston_moment3)
+        - platform_moment
+        - np.cross(piston_arm, platform_force)
     )
     return JointReactions(
         base_force=base_force,

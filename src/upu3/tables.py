@@ -22,6 +22,7 @@ from scipy.integrate import simpson
 from .dynamics import InverseDynamicsResult
 from .errors import MotionError
 from .model import LEG_NAMES, show
+from .userfiles import read_text
 
 # Joint columns of each leg: (name, index into the joint arrays, unit).
 _JOINT_COLUMNS = (
@@ -279,21 +280,7 @@ def parse_force_table(text: str, source: str = "forces") -> ForceTable:
 
 def read_force_table(path: str | os.PathLike[str]) -> ForceTable:
     """Read a CSV file of actuator forces (see :func:`parse_force_table`)."""
-    path = Path(path)
-    try:
-        if path.stat().st_size > MAX_TABLE_BYTES:
-            raise MotionError(f"--forces {str(path)!r}: larger than {MAX_TABLE_BYTES} bytes")
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise MotionError(f"--forces {str(path)!r}: no such file") from None
-    except IsADirectoryError:
-        raise MotionError(f"--forces {str(path)!r}: is a directory, not a CSV file") from None
-    except OSError as error:
-        raise MotionError(f"--forces {str(path)!r}: cannot read ({error.strerror})") from None
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as error:
-        raise MotionError(f"{path}: not UTF-8 text ({error.reason})") from None
+    text = read_text(path, "--forces", "CSV", MotionError, max_bytes=MAX_TABLE_BYTES)
     return parse_force_table(text, source=str(path))
 
 
