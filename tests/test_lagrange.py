@@ -39,6 +39,18 @@ def test_importing_and_solving_never_runs_sympy():
     assert completed.returncode == 0, completed.stderr
 
 
+def test_the_core_imports_no_plotting_cli_or_engine():
+    code = (
+        "import sys, upu3\n"
+        "m = upu3.Manipulator.paper()\n"
+        "upu3.solve_motion(m, upu3.paper_motion('combined'), [0.0, 1.0])\n"
+        "heavy = {'matplotlib', 'sympy', 'mujoco', 'pinocchio', 'upu3.cli', 'upu3.plotting'}\n"
+        "assert not heavy & set(sys.modules), heavy & set(sys.modules)\n"
+    )
+    completed = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert completed.returncode == 0, completed.stderr
+
+
 def test_lagrange_shares_only_model_motion_and_positions():
     """The Lagrange module may take positions from inverse kinematics, nothing else: no
     velocity, acceleration or force code of the recursive method. For the joint reactions

@@ -20,6 +20,7 @@ from .errors import (
     UnreachablePoseError,
     Upu3Error,
 )
+from .forward import SimulationError, SimulationResult, simulate
 from .kinematics import ConditionLimits, inverse_kinematics, solve_kinematics
 from .mobility import MobilityReport, mobility
 from .model import LEG_NAMES, Manipulator
@@ -40,6 +41,8 @@ __all__ = [
     "MotionError",
     "MotionSamples",
     "NearSingularWarning",
+    "SimulationError",
+    "SimulationResult",
     "SingularPoseError",
     "UnreachablePoseError",
     "Upu3Error",
@@ -47,6 +50,7 @@ __all__ = [
     "inverse_kinematics",
     "mobility",
     "paper_motion",
+    "simulate",
     "solve_kinematics",
     "solve_motion",
     "uniform_times",
