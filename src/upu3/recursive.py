@@ -190,17 +190,21 @@ def recursive_inverse_dynamics(
     force = np.einsum("namj,nmj->na", virtual.joint, projection) + np.einsum(
         "nak,nk->na", virtual.platform, platform_wrench
     )
-    joint_reactions = reactions and _reactions(
-        manipulator,
-        kinematics,
-        force,
-        projection,
-        platform_wrench,
-        virtual,
-        force2,
-        moment2,
-        force3,
-        moment3,
+    joint_reactions = (
+        _reactions(
+            manipulator,
+            kinematics,
+            force,
+            projection,
+            platform_wrench,
+            virtual,
+            force2,
+            moment2,
+            force3,
+            moment3,
+        )
+        if reactions
+        else None
     )
     return RecursiveResult(
         force=force,
@@ -210,7 +214,7 @@ def recursive_inverse_dynamics(
         chain_moment=moment2,
         virtual=virtual,
         body=body,
-        reactions=joint_reactions or None,
+        reactions=joint_reactions,
     )
 
 
