@@ -70,6 +70,13 @@ ADVERSARIAL_OPTIONS = [
     (["check", "--amplitude", "x"], "--amplitude"),
     (["verify", "--random", "-3"], "--random"),
     (["solve", "--config", "."], "is a directory"),
+    (["solve", "--config", "/dev/zero"], "not a regular file"),
+    (["simulate", "--forces", "/dev/zero"], "not a regular file"),
+    (["simulate"], "required: --forces"),
+    (["export", "mjcf"], "required: -o"),
+    (["export", "mjcf", "-o", "."], "is a folder"),
+    (["export", "stl", "-o", "x.stl"], "invalid choice"),
+    (["verify", "--random", "100000"], "must be <="),
 ]
 
 
@@ -229,3 +236,13 @@ def test_accuracy_across_the_workspace(axis):
         )
     assert worst_energy < 1e-7  # W per W of actuator power
     assert worst_agreement < 1e-8
+
+
+def test_forces_that_overflow_stop_the_simulation_with_one_line(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "f.csv").write_text("t,f_A,f_B,f_C\n0,1e300,1e300,1e300\n3,1e300,1e300,1e300\n")
+    assert main(["simulate", "--forces", "f.csv"]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and len(err.strip().splitlines()) == 1, err
+    assert "integration broke down" in err and "Traceback" not in err
+    assert os.listdir(tmp_path) == ["f.csv"]

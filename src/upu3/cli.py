@@ -65,7 +65,7 @@ def _positive_float(text: str) -> float:
     return value
 
 
-MAX_SAMPLES = 10_000_000
+MAX_SAMPLES = 1_000_000
 
 
 def _sample_count(text: str) -> int:
@@ -288,7 +288,12 @@ def _non_negative_int(text: str) -> int:
         raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
     if value < 0:
         raise argparse.ArgumentTypeError(f"{text!r} must be >= 0")
+    if value > MAX_RANDOM:
+        raise argparse.ArgumentTypeError(f"{text!r} must be <= {MAX_RANDOM}")
     return value
+
+
+MAX_RANDOM = 10_000
 
 
 def _cmd_config(args: argparse.Namespace) -> int:
@@ -453,6 +458,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("upu3: interrupted", file=sys.stderr)
         return 130
+    except MemoryError:
+        print("upu3: error: not enough memory: ask for fewer samples", file=sys.stderr)
+        return 2
+    except OSError as error:
+        if verbose:
+            traceback.print_exc()
+        where = f"{error.filename}: " if error.filename else ""
+        print(f"upu3: error: {where}{error.strerror or error}", file=sys.stderr)
+        return 2
     except BrokenPipeError:
         return 1
     except Exception as error:  # noqa: BLE001 - the last line of defence: never a traceback

@@ -187,19 +187,28 @@ def simulate(
         rhs(start, y0)
     except Upu3Error as error:
         raise SimulationError(f"initial_state: {error}") from None
-    solver = DOP853(rhs, start, y0, end, rtol=rtol, atol=atol)
     segments = []
     problem = None
-    while solver.status == "running":
+    solver = None
+    with np.errstate(over="raise", invalid="raise", divide="raise"):
         try:
-            solver.step()
+            solver = DOP853(rhs, start, y0, end, rtol=rtol, atol=atol)
+            while solver.status == "running":
+                solver.step()
+                if solver.status == "failed":
+                    problem = f"the integrator failed at t = {solver.t:.6g} s"
+                    break
+                segments.append((solver.t_old, solver.t, solver.dense_output()))
         except Upu3Error as error:
-            problem = f"at t = {solver.t:.6g} s the simulated motion leaves the workspace: {error}"
-            break
-        if solver.status == "failed":
-            problem = f"the integrator failed at t = {solver.t:.6g} s"
-            break
-        segments.append((solver.t_old, solver.t, solver.dense_output()))
+            problem = (
+                f"at t = {solver.t if solver else start:.6g} s the simulated motion leaves the "
+                f"workspace: {error}"
+            )
+        except (np.linalg.LinAlgError, FloatingPointError, ValueError) as error:
+            problem = (
+                f"at t = {solver.t if solver else start:.6g} s the integration broke down "
+                f"({error}): check the forces' magnitudes"
+            )
     if problem:
         raise SimulationError(problem)
     states = np.empty((output.size, 2 * k))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import stat
 from pathlib import Path
 
 from .errors import Upu3Error
@@ -23,7 +24,12 @@ def read_text(
     path = Path(path)
     where = f"{option} {str(path)!r}"
     try:
-        if path.stat().st_size > max_bytes:
+        status = path.stat()
+        if stat.S_ISDIR(status.st_mode):
+            raise IsADirectoryError
+        if not stat.S_ISREG(status.st_mode):
+            raise error(f"{where}: not a regular file")
+        if status.st_size > max_bytes:
             raise error(f"{where}: larger than {max_bytes} bytes")
         raw = path.read_bytes()
     except FileNotFoundError:
