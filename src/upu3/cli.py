@@ -55,41 +55,41 @@ def _numbers(option: str, text: str, count: int | None = None) -> list[float]:
     return values
 
 
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
-    return value
-
-
 MAX_SAMPLES = 1_000_000
+MAX_RANDOM = 10_000
 
 
-def _sample_count(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if value < 2:
-        raise argparse.ArgumentTypeError(f"{text!r} must be >= 2 (both ends are included)")
-    if value > MAX_SAMPLES:
-        raise argparse.ArgumentTypeError(f"{text!r} must be <= {MAX_SAMPLES}")
-    return value
+def _ranged(convert: type, low: float, high: float, below: str, above: str):
+    """An argparse type: ``convert(text)`` (int or float), finite, within [low, high];
+    ``below`` and ``above`` say the rule a value out of range broke."""
+    noun = "an integer" if convert is int else "a number"
+
+    def parse(text: str):
+        try:
+            value = convert(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not {noun}") from None
+        if not (math.isfinite(value) and value >= low):
+            raise argparse.ArgumentTypeError(f"{text!r} must be {below}")
+        if value > high:
+            raise argparse.ArgumentTypeError(f"{text!r} must be {above}")
+        return value
+
+    return parse
 
 
-def _condition_limit(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not 1.0 <= value <= ConditionLimits().error:
-        raise argparse.ArgumentTypeError(
-            f"{text!r} must be between 1 and {ConditionLimits().error:g}"
-        )
-    return value
+_positive_float = _ranged(
+    float, math.ulp(0.0), math.inf, "a finite number > 0", "a finite number > 0"
+)
+_sample_count = _ranged(int, 2, MAX_SAMPLES, ">= 2 (both ends are included)", f"<= {MAX_SAMPLES}")
+_condition_limit = _ranged(
+    float,
+    1.0,
+    ConditionLimits().error,
+    f"between 1 and {ConditionLimits().error:g}",
+    f"between 1 and {ConditionLimits().error:g}",
+)
+_non_negative_int = _ranged(int, 0, MAX_RANDOM, ">= 0", f"<= {MAX_RANDOM}")
 
 
 def _one_line(message: object) -> str:
@@ -279,21 +279,6 @@ def _cmd_verify(args: argparse.Namespace) -> int:
         return 1
     sys.stdout.write(f"all {len(checks)} cases agree\n")
     return 0
-
-
-def _non_negative_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"{text!r} must be >= 0")
-    if value > MAX_RANDOM:
-        raise argparse.ArgumentTypeError(f"{text!r} must be <= {MAX_RANDOM}")
-    return value
-
-
-MAX_RANDOM = 10_000
 
 
 def _cmd_config(args: argparse.Namespace) -> int:

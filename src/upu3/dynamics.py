@@ -44,8 +44,6 @@ class InverseDynamicsResult:
     force : ndarray, shape (N, 3)
         ``f_i``: force of actuator i on its piston along the leg axis, N;
         positive when it pushes the piston out.
-    power : ndarray, shape (N, 3)
-        ``P_i = f_i v32_i``, W.
     reactions : JointReactions or None
         Forces and moments in every joint, and the orientation-holding moment
         (None when computed with ``reactions=False``).
@@ -62,7 +60,6 @@ class InverseDynamicsResult:
     joint_velocity: np.ndarray
     joint_acceleration: np.ndarray
     force: np.ndarray
-    power: np.ndarray
     reactions: JointReactions | None
     multipliers: np.ndarray | None = None
 
@@ -82,6 +79,11 @@ class InverseDynamicsResult:
         """``M_yaw``: the z0 component of :attr:`holding_moment` (positive about +z0, the
         external moment required), N m; shape (N,)."""
         return self._reactions().holding_moment[:, 2]
+
+    @property
+    def power(self) -> np.ndarray:
+        """``P_i = f_i v32_i``: power of each actuator, W; shape (N, 3)."""
+        return self.force * self.joint_velocity[..., 2]
 
     @property
     def slider_position(self) -> np.ndarray:
@@ -130,7 +132,6 @@ def _recursive(
         joint_velocity=kinematics.joint_velocity,
         joint_acceleration=kinematics.joint_acceleration,
         force=result.force,
-        power=result.force * kinematics.joint_velocity[..., 2],
         reactions=result.reactions,
     )
 
@@ -157,7 +158,6 @@ def _lagrange(
         joint_velocity=result.joint_velocity,
         joint_acceleration=result.joint_acceleration,
         force=result.force,
-        power=result.force * result.joint_velocity[..., 2],
         reactions=result.reactions,
         multipliers=result.multipliers,
     )
