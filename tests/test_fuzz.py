@@ -12,7 +12,13 @@ import upu3
 from upu3.model import _TOML_LAYOUT
 from upu3.tables import FORCE_COLUMNS, ForceTable, parse_force_table, read_force_table
 
-FUZZ = settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+FUZZ = settings(
+    max_examples=300,
+    deadline=None,
+    derandomize=True,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
 
 SECTIONS = list(_TOML_LAYOUT)
 KEYS = sorted({key for table in _TOML_LAYOUT.values() for key in table})

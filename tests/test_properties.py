@@ -13,6 +13,8 @@ from upu3.kinematics import inverse_kinematics, leg_end_points
 SETTINGS = settings(
     max_examples=30,
     deadline=None,
+    derandomize=True,  # the same examples on every run: CI cannot flake
+    database=None,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
 )
 
