@@ -141,7 +141,10 @@ class CosineMotion:
         Parameters
         ----------
         times : array_like, shape (N,)
-            Times, s.
+            Times, s, in any order. Eq. (4) holds for ``0 <= t <= T``; outside that
+            span the formula is evaluated as written (the cosine goes on), which
+            finite-difference checks at the ends rely on. The command line refuses
+            such times.
         """
         t = as_times(times)
         omega = math.pi / self.duration  # rad/s
