@@ -69,6 +69,25 @@ def main() -> None:
                     f"{method:<10} {output:<17} {n:>8} {elapsed * 1e3:>11.3f} "
                     f"{elapsed / n * 1e6:>16.3f} {n / elapsed:>12.0f}"
                 )
+    try:
+        from upu3.peers import pinocchio_3upu
+    except ImportError:
+        print("pinocchio peer: not installed (pip install upu3[engines])")
+    else:
+        peer = pinocchio_3upu.build(m)
+        n = min(100, max(sizes))
+        s = motion.evaluate(np.linspace(0.0, motion.duration, n))
+        elapsed = best_time(
+            lambda: pinocchio_3upu.inverse_dynamics(
+                peer, m, s.position, s.velocity, s.acceleration
+            ),
+            max(1, args.repeat // 2),
+        )
+        print(
+            f"{'pinocchio':<10} {'forces':<17} {n:>8} {elapsed * 1e3:>11.3f} "
+            f"{elapsed / n * 1e6:>16.3f} {n / elapsed:>12.0f}   (RNEA + loop constraints, "
+            "one sample at a time)"
+        )
     largest = max(sizes)
     for _, output in OUTPUTS:
         for method in [name for name in upu3.METHODS if name != "recursive"]:
