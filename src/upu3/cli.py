@@ -23,7 +23,7 @@ from .errors import Upu3Error
 from .kinematics import ConditionLimits
 from .model import Manipulator
 from .motion import PAPER_CASES, CosineMotion, paper_motion, uniform_times
-from .tables import COLUMN_DOC, result_table
+from .tables import COLUMN_DOC, Table, result_table
 
 DEFAULT_SAMPLES = 31
 
@@ -165,7 +165,7 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     return 0
 
 
-def _write(table, form: str, meta: dict | None = None) -> None:
+def _write(table: Table, form: str, meta: dict | None = None) -> None:
     """A table on stdout, as CSV or as JSON with ``meta``."""
     sys.stdout.write(table.to_json(meta) if form == "json" else table.to_csv())
 

@@ -14,7 +14,7 @@ import tempfile
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from scipy.integrate import simpson
@@ -23,6 +23,9 @@ from .dynamics import InverseDynamicsResult
 from .errors import MotionError
 from .model import LEG_NAMES, show
 from .userfiles import read_text
+
+if TYPE_CHECKING:  # forward imports this module
+    from .forward import SimulationResult
 
 # Joint columns of each leg: (name, index into the joint arrays, unit).
 _JOINT_COLUMNS = (
@@ -151,7 +154,7 @@ def result_table(result: InverseDynamicsResult) -> Table:
     return Table(columns, units)
 
 
-def simulation_table(result) -> Table:
+def simulation_table(result: SimulationResult) -> Table:
     """A :class:`~upu3.forward.SimulationResult` as a table: ``t,x,y,z``, the slider
     positions and velocities, the yaw and its rate, the velocity of G, the forces."""
     columns: dict[str, np.ndarray] = {}
