@@ -133,7 +133,7 @@ class CosineMotion:
     def direction(self) -> np.ndarray:
         """Displacement of G per unit of ``1 - cos(pi t / T)``: ``(x*, y*, -z*)``, m."""
         x, y, z = self.amplitude
-        return np.array([x, y, -z]) + 0.0  # + 0.0: no negative zeros in tables
+        return np.array([x, y, -z]) + 0.0
 
     def evaluate(self, times: np.ndarray | list[float] | float) -> MotionSamples:
         """Position, velocity and acceleration of G, exact derivatives of eq. (4).
@@ -152,11 +152,11 @@ class CosineMotion:
         rate = omega * np.sin(omega * t)  # 1/s
         curvature = omega**2 * np.cos(omega * t)  # 1/s^2
         d = self.direction
-        return MotionSamples(
+        return MotionSamples(  # "+ 0.0" turns the negative zeros of idle axes into zeros
             time=t,
             position=np.asarray(self.start) + shape[:, None] * d,
-            velocity=rate[:, None] * d,
-            acceleration=curvature[:, None] * d,
+            velocity=rate[:, None] * d + 0.0,
+            acceleration=curvature[:, None] * d + 0.0,
         )
 
 
