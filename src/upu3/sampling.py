@@ -9,13 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import Upu3Error
-from .kinematics import (
-    ConditionLimits,
-    as_samples,
-    connectivity_matrix,
-    inverse_kinematics,
-    virtual_velocities,
-)
+from .kinematics import DEFAULT_LIMITS, ConditionLimits, as_samples, inverse_kinematics
 from .model import Manipulator
 from .motion import CosineMotion, uniform_times
 
@@ -75,11 +69,15 @@ def random_manipulator(rng: np.random.Generator, base_axis: str = "vertical") ->
     return Manipulator(**values, base_axis=tuple(axes))
 
 
-def is_regular(manipulator: Manipulator, position: np.ndarray) -> bool:
-    """True when every sample of ``position`` (N, 3) is reachable and non-singular."""
+def is_regular(
+    manipulator: Manipulator, position: np.ndarray, condition_limit: float = DEFAULT_LIMITS.error
+) -> bool:
+    """True when every sample of ``position`` (N, 3) is reachable and its condition numbers
+    (gimbal lock, parallel singularity: :class:`~upu3.kinematics.ConditionLimits`) stay
+    below ``condition_limit``; never warns."""
+    limits = ConditionLimits(warning=condition_limit, error=condition_limit)
     try:
-        configuration = inverse_kinematics(manipulator, as_samples(position, "position"))
-        virtual_velocities(np.linalg.inv(connectivity_matrix(manipulator, configuration)))
+        inverse_kinematics(manipulator, as_samples(position, "position"), limits=limits)
     except Upu3Error:
         return False
     return True
@@ -111,7 +109,6 @@ def random_workspace_motion(
 ) -> CosineMotion:
     """An eq. (4) motion starting anywhere in the reachable workspace (not only the central
     pose), regular and with condition numbers below ``condition_limit`` along the way."""
-    limits = ConditionLimits(warning=condition_limit, error=condition_limit)
     span = np.array([0.5, 0.5, 0.5]) * manipulator.cylinder_length
     for _ in range(1000):
         start = manipulator.central_position + rng.uniform(-1.0, 1.0, size=3) * span
@@ -122,9 +119,6 @@ def random_workspace_motion(
             duration=float(rng.uniform(0.5, 4.0)),
         )
         samples = motion.evaluate(uniform_times(motion.duration, check_samples))
-        try:
-            inverse_kinematics(manipulator, samples.position, limits=limits)
-        except Upu3Error:
-            continue
-        return motion
+        if is_regular(manipulator, samples.position, condition_limit):
+            return motion
     raise Upu3Error("random_workspace_motion: no regular motion found in 1000 draws")
