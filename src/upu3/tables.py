@@ -5,15 +5,12 @@ No plotting here: the core and the tables never import matplotlib.
 
 from __future__ import annotations
 
-import contextlib
+import csv
 import io
 import json
 import math
 import os
-import tempfile
-from collections.abc import Iterator
 from dataclasses import dataclass
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -22,6 +19,7 @@ from scipy.integrate import simpson
 from .dynamics import InverseDynamicsResult
 from .errors import MotionError
 from .model import LEG_NAMES, show
+from .output import open_output
 from .userfiles import read_text
 
 if TYPE_CHECKING:  # forward imports this module
@@ -79,6 +77,12 @@ mu_1..mu_9   Lagrange multipliers of eq. (19), N (method lagrange only): the for
 """
 
 
+def csv_writer(stream: io.TextIOBase) -> Any:
+    """A :func:`csv.writer` for every CSV upu3 writes: comma separated, ``\\n`` line ends,
+    fields quoted only when they hold a comma, a quote or a line break."""
+    return csv.writer(stream, lineterminator="\n")
+
+
 @dataclass(frozen=True)
 class Table:
     """Named columns of equal length, each with a unit.
@@ -98,10 +102,10 @@ class Table:
     def to_csv(self) -> str:
         """CSV text with a header row; floats at full precision (``repr``)."""
         out = io.StringIO()
-        out.write(",".join(self.columns) + "\n")
+        writer = csv_writer(out)
+        writer.writerow(self.columns)
         data = np.column_stack([np.asarray(v, dtype=float) for v in self.columns.values()])
-        for row in data:
-            out.write(",".join(repr(float(v)) for v in row) + "\n")
+        writer.writerows([repr(float(v)) for v in row] for row in data)
         return out.getvalue()
 
     def to_json(self, meta: dict[str, Any] | None = None) -> str:
@@ -287,19 +291,12 @@ def read_force_table(path: str | os.PathLike[str]) -> ForceTable:
     return parse_force_table(text, source=str(path))
 
 
-@contextlib.contextmanager
-def atomic_output(path: str | os.PathLike[str], mode: str = "w") -> Iterator[Any]:
-    """Open a temporary file beside ``path``; rename it onto ``path`` only on success.
+def atomic_output(path: str | os.PathLike[str], mode: str = "w") -> Any:
+    """Write ``path`` safely: :func:`upu3.output.open_output` (a temporary file renamed
+    on success for a regular file or a new path; a symbolic link followed; a device or a
+    FIFO written directly; ``"-"`` standard output).
 
-    A failure or interruption leaves ``path`` as it was and no temporary file behind.
+    A failure or interruption leaves a regular file as it was and no temporary file
+    behind.
     """
-    path = Path(path)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(handle, mode) as stream:
-            yield stream
-        os.replace(temporary, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(temporary)
-        raise
+    return open_output(path, mode)
