@@ -13,7 +13,13 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from .dynamics import InverseDynamicsResult  # noqa: E402
 from .model import LEG_NAMES  # noqa: E402
-from .tables import atomic_output  # noqa: E402
+from .output import open_output  # noqa: E402
+
+# Byte-for-byte reproducible SVG: the ids of clip paths and glyphs are hashes salted
+# with this constant (a random salt by default), and no date is written.
+_SVG_HASH_SALT = "upu3"
+# PNG: matplotlib writes only the "Software" key (its version) unless told more.
+_METADATA = {"svg": {"Date": None}, "png": {}}
 
 _STYLES = (
     {"color": "#1f4e9c", "linestyle": "-", "linewidth": 2.2},
@@ -211,12 +217,17 @@ def simulation_figure(runs: dict[str, tuple], title: str) -> Figure:
 
 
 def save_figure(figure: Figure, stem: Path) -> list[Path]:
-    """Write ``stem.png`` and ``stem.svg`` (each atomically); return the paths."""
+    """Write ``stem.png`` and ``stem.svg`` (each atomically, byte for byte the same
+    from run to run); return the paths."""
     paths = []
     for suffix in (".png", ".svg"):
         path = stem.with_suffix(suffix)
-        with atomic_output(path, "wb") as stream:
-            figure.savefig(stream, format=suffix[1:], dpi=150)
+        form = suffix[1:]
+        with (
+            matplotlib.rc_context({"svg.hashsalt": _SVG_HASH_SALT}),
+            open_output(path, "wb") as stream,
+        ):
+            figure.savefig(stream, format=form, dpi=150, metadata=_METADATA[form])
         paths.append(path)
     plt.close(figure)
     return paths

@@ -4,6 +4,7 @@ Fig. 6, the moment about z0 the paper forgets; Fig. 7, the forces with tangent b
 from __future__ import annotations
 
 import dataclasses
+import io
 import os
 import shutil
 import tempfile
@@ -17,7 +18,8 @@ from .errors import Upu3Error
 from .forward import simulate
 from .model import LEG_NAMES, Manipulator
 from .motion import paper_motion, uniform_times
-from .tables import ActuatorSummary, ForceTable, atomic_output, result_table, summarize
+from .output import OutputError, cannot_write, install, make_folder_mode, open_output
+from .tables import ActuatorSummary, ForceTable, csv_writer, result_table, summarize
 
 # (case, figure of forces, figure of powers, title words), as in the paper.
 EXAMPLES = (
@@ -74,15 +76,26 @@ def summary_text(summaries: dict[str, ActuatorSummary]) -> str:
 
 
 def summary_csv(summaries: dict[str, ActuatorSummary]) -> str:
-    lines = ["example,actuator,peak_force_N,peak_power_W,work_J,peak_yaw_moment_Nm"]
+    """``summary.csv``: a row per example and actuator, floats at full precision; the
+    labels holding a comma (``"vertical, tangent axes"``) are quoted."""
+    out = io.StringIO()
+    writer = csv_writer(out)
+    writer.writerow(
+        ("example", "actuator", "peak_force_N", "peak_power_W", "work_J", "peak_yaw_moment_Nm")
+    )
     for case, summary in summaries.items():
         for leg, name in enumerate(LEG_NAMES):
-            lines.append(
-                f"{case},{name},{float(summary.peak_force[leg])!r},"
-                f"{float(summary.peak_power[leg])!r},{float(summary.work[leg])!r},"
-                f"{summary.peak_yaw_moment!r}"
+            writer.writerow(
+                (
+                    case,
+                    name,
+                    repr(float(summary.peak_force[leg])),
+                    repr(float(summary.peak_power[leg])),
+                    repr(float(summary.work[leg])),
+                    repr(float(summary.peak_yaw_moment)),
+                )
             )
-    return "\n".join(lines) + "\n"
+    return out.getvalue()
 
 
 def reproduce(
@@ -93,16 +106,28 @@ def reproduce(
 
     Everything is computed and rendered in a staging folder first; only a
     complete set of files is moved into ``out``. A failure leaves ``out`` as
-    it was (and creates no folder).
+    it was (and creates no folder). The folder and the files get the modes the
+    umask gives (0755 and 0644 under umask 022); a file already in ``out`` is
+    replaced as :func:`upu3.output.open_output` would (a link followed, a
+    replaced file's mode kept). The figures are byte-for-byte the same from run
+    to run.
+
+    Raises
+    ------
+    Upu3Error
+        ``out`` is not a folder, or cannot be written (the message names ``out``).
     """
     from . import plotting  # matplotlib only when figures are wanted
 
+    shown = str(out)
     out = Path(out)
     if out.exists() and not out.is_dir():
-        raise Upu3Error(f"--out {str(out)!r}: exists and is not a folder")
+        raise Upu3Error(f"--out {shown!r}: exists and is not a folder")
+    if out.is_symlink():  # a link to a folder, or a dangling one: fill its target
+        out = Path(os.path.realpath(out))
     parent = out.absolute().parent
     if not parent.is_dir():
-        raise Upu3Error(f"--out {str(out)!r}: parent folder {str(parent)!r} does not exist")
+        raise Upu3Error(f"--out {shown!r}: parent folder {str(parent)!r} does not exist")
     results, summaries = {}, {}
     architectures = {
         axis: dataclasses.replace(manipulator, base_axis=axis) for axis in ("vertical", "tangent")
@@ -128,8 +153,10 @@ def reproduce(
                 times=prescribed.time,
             ),
         )
-    staging = Path(tempfile.mkdtemp(dir=parent, prefix=f".{out.name}.staging."))
+    staging: Path | None = None
     try:
+        staging = Path(tempfile.mkdtemp(dir=parent, prefix=f".{out.name}.staging."))
+        make_folder_mode(staging)  # mkdtemp's 0700 would become the folder's mode
         written = []
         for case, fig_force, fig_power, words in EXAMPLES:
             result = results[case]
@@ -140,7 +167,7 @@ def reproduce(
                 figure = plotting.actuator_figure(result, quantity, title, note)
                 stem = staging / f"fig{number}_{case}_{quantity}"
                 written += plotting.save_figure(figure, stem)
-            with atomic_output(staging / f"{case}.csv") as stream:
+            with open_output(staging / f"{case}.csv") as stream:
                 stream.write(result_table(result).to_csv())
             written.append(staging / f"{case}.csv")
         yaw = {f"{words}": results[f"{case}, vertical axes"] for case, _, _, words in EXAMPLES}
@@ -163,19 +190,24 @@ def reproduce(
         written += plotting.save_figure(figure, staging / "fig8_simulated_motion")
         for case, *_ in EXAMPLES:
             name = f"tangent_{case}.csv"
-            with atomic_output(staging / name) as stream:
+            with open_output(staging / name) as stream:
                 stream.write(result_table(results[f"{case}, tangent axes"]).to_csv())
             written.append(staging / name)
-        with atomic_output(staging / "summary.csv") as stream:
+        with open_output(staging / "summary.csv") as stream:
             stream.write(summary_csv(summaries))
         written.append(staging / "summary.csv")
         if out.exists():
             for path in written:
-                os.replace(path, out / path.name)
+                install(path, out / path.name)
             shutil.rmtree(staging)
         else:
             os.rename(staging, out)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
+    except (OSError, OutputError) as error:
+        if staging is not None:
+            shutil.rmtree(staging, ignore_errors=True)
+        raise cannot_write(shown, "--out", error) from None
+    except BaseException:  # an interruption (Ctrl-C, SIGTERM, SIGHUP) too
+        if staging is not None:
+            shutil.rmtree(staging, ignore_errors=True)
         raise
-    return Reproduction(results, summaries, [out / p.name for p in written], simulations)
+    return Reproduction(results, summaries, [Path(shown) / p.name for p in written], simulations)
