@@ -2,14 +2,19 @@
 
 Every user mistake ends with one line on stderr and exit status 2; an
 unexpected failure ends with one line and status 1 (``--verbose`` shows the
-traceback). Nothing here is imported by the library.
+traceback). Ctrl-C, SIGTERM and SIGHUP clean up and end with one line and
+status 130, 143, 129; a closed pipe on stdout ends quietly with 141. Messages
+go to stderr only. Nothing here is imported by the library.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import math
+import os
+import signal
 import sys
 import traceback
 import warnings
@@ -23,6 +28,14 @@ from .errors import Upu3Error
 from .kinematics import ConditionLimits
 from .model import Manipulator
 from .motion import PAPER_CASES, CosineMotion, paper_motion, uniform_times
+from .output import (
+    STDOUT,
+    ClosedOutput,
+    DiscardOutput,
+    cannot_write_stdout,
+    open_output,
+    write_stdout,
+)
 from .tables import COLUMN_DOC, Table, result_table
 
 DEFAULT_SAMPLES = 31
@@ -97,8 +110,19 @@ def _one_line(message: object) -> str:
     return " ".join(str(message).split())
 
 
+def _say(line: str) -> None:
+    """One line on stderr, only there: dropped when stderr is closed or broken (the exit
+    status still tells)."""
+    stream = sys.stderr
+    if stream is None:
+        return
+    with contextlib.suppress(OSError, ValueError):
+        stream.write(line + "\n")
+        stream.flush()
+
+
 def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:
-    print(f"upu3: warning: {_one_line(message)}", file=sys.stderr)
+    _say(f"upu3: warning: {_one_line(message)}")
 
 
 def _load_manipulator(args: argparse.Namespace) -> Manipulator:
@@ -167,7 +191,7 @@ def _cmd_solve(args: argparse.Namespace) -> int:
 
 def _write(table: Table, form: str, meta: dict | None = None) -> None:
     """A table on stdout, as CSV or as JSON with ``meta``."""
-    sys.stdout.write(table.to_json(meta) if form == "json" else table.to_csv())
+    write_stdout(table.to_json(meta) if form == "json" else table.to_csv())
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
@@ -211,20 +235,21 @@ def _cmd_export(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from .export import mjcf
-    from .tables import atomic_output
 
     manipulator = _load_manipulator(args)
+    to_stdout = args.output == STDOUT
     path = Path(args.output)
-    if path.is_dir():
+    if not to_stdout and path.is_dir():
         raise UsageError(f"-o {args.output!r}: is a folder, expected a file name")
-    if not path.absolute().parent.is_dir():
+    if not to_stdout and not path.absolute().parent.is_dir():
         raise UsageError(
             f"-o {args.output!r}: folder {str(path.absolute().parent)!r} does not exist"
         )
     text = mjcf(manipulator)
-    with atomic_output(path) as stream:
+    with open_output(args.output, option="-o") as stream:
         stream.write(text)
-    print(f"wrote {path}", file=sys.stderr)
+    if not to_stdout:
+        _say(f"wrote {path}")
     return 0
 
 
@@ -261,9 +286,11 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
     manipulator = _load_manipulator(args)
     report = reproduce(manipulator, args.out, samples=args.samples or 301)
-    sys.stdout.write(summary_text(report.summaries))
-    sys.stdout.write(simulation_text(report.simulations))
-    sys.stdout.write(f"wrote {len(report.files)} files to {args.out}\n")
+    write_stdout(
+        summary_text(report.summaries)
+        + simulation_text(report.simulations)
+        + f"wrote {len(report.files)} files to {args.out}\n"
+    )
     return 0
 
 
@@ -291,6 +318,9 @@ def build_parser() -> argparse.ArgumentParser:
         prog="upu3",
         description="Kinematics and inverse dynamics of the 3-UPU parallel manipulator "
         "(Staicu & Popa).",
+        epilog="exit status: 0 done, 1 internal error or verify disagreed, 2 a mistake or "
+        "an output that cannot be written (a closed stdout too), 130/143/129 interrupted "
+        "by SIGINT/SIGTERM/SIGHUP, 141 stdout's reader went away",
     )
     parser.add_argument("--version", action="version", version=f"upu3 {__version__}")
     parser.add_argument(
@@ -390,7 +420,9 @@ def build_parser() -> argparse.ArgumentParser:
         "mjcf", help="MuJoCo XML: the leg chains, loops closed by welds, motors A, B, C"
     )
     add_model_options(mjcf_command)
-    mjcf_command.add_argument("-o", "--output", required=True, metavar="FILE.xml")
+    mjcf_command.add_argument(
+        "-o", "--output", required=True, metavar="FILE.xml", help="'-' for standard output"
+    )
     mjcf_command.set_defaults(run=_cmd_export)
 
     check = commands.add_parser(
@@ -423,44 +455,128 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+# Signals that end a run like Ctrl-C does (clean up, one line): status 128 + number.
+_SIGNALS = {
+    signal.SIGINT: "interrupted",
+    signal.SIGTERM: "terminated",
+    signal.SIGHUP: "hangup",
+}
+BROKEN_PIPE_STATUS = 128 + signal.SIGPIPE  # as a shell reports a tool killed by SIGPIPE
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM or SIGHUP, raised where the program runs so cleanups run as for Ctrl-C."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _on_signal(signum: int, frame: object) -> None:
+    for number in (signal.SIGTERM, signal.SIGHUP):  # a repeat must not cut the cleanup
+        signal.signal(number, signal.SIG_IGN)
+    raise _Terminated(signum)
+
+
+def _hold_standard_fds() -> None:
+    """Put /dev/null on a closed descriptor 0, 1 or 2, so that no file opened later
+    takes its number (and receives what is written to stdout or stderr)."""
+    for fd in (0, 1, 2):
+        try:
+            os.fstat(fd)
+        except OSError:
+            placeholder = os.open(os.devnull, os.O_RDWR)
+            if placeholder != fd:
+                os.dup2(placeholder, fd)
+                os.close(placeholder)
+
+
+def _silence_stdout() -> None:
+    """After a broken pipe: point stdout at /dev/null, so that the interpreter's last
+    flush of what is still buffered does not fail again ("Exception ignored")."""
+    with contextlib.suppress(OSError, ValueError, AttributeError):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``upu3`` console script; returns the exit status."""
+    """Entry point of the ``upu3`` console script; returns the exit status.
+
+    0 success; 1 an internal error (or ``verify`` found a disagreement); 2 a mistake in
+    the input or an output that cannot be written (also a closed stdout); 130, 143,
+    129 interrupted by SIGINT, SIGTERM, SIGHUP; 141 stdout's reader went away.
+    """
     argv = list(sys.argv[1:] if argv is None else argv)
+    _hold_standard_fds()
+    streams = sys.stdout, sys.stderr
+    if sys.stdout is None:  # started with stdout closed
+        sys.stdout = ClosedOutput()
+    if sys.stderr is None:  # started with stderr closed: never print into stdout
+        sys.stderr = DiscardOutput()
+    handlers = {}
+    with contextlib.suppress(ValueError):  # not in the main thread: leave signals alone
+        for number in (signal.SIGTERM, signal.SIGHUP):
+            handlers[number] = signal.signal(number, _on_signal)
+    try:
+        return _run(argv)
+    finally:
+        for number, handler in handlers.items():
+            signal.signal(number, handler)
+        if streams[0] is None:
+            sys.stdout = None
+        if streams[1] is None:
+            sys.stderr = None
+
+
+def _run(argv: list[str]) -> int:
     verbose = "-v" in argv or "--verbose" in argv
+
+    def explain() -> None:
+        if verbose:
+            with contextlib.suppress(OSError, ValueError):
+                traceback.print_exc(file=sys.stderr)
+
     parser = build_parser()
     warnings.showwarning = _one_line_warning
     try:
         args = parser.parse_args(argv)
         if not getattr(args, "run", None):
-            parser.print_help(sys.stderr)
+            with contextlib.suppress(OSError, ValueError):
+                parser.print_help(sys.stderr)
             return 2
-        return args.run(args)
+        status = args.run(args)
+        try:
+            sys.stdout.flush()  # a broken or full stdout fails here, not at exit
+        except BrokenPipeError:
+            raise
+        except OSError as error:
+            raise cannot_write_stdout(error) from None
+        return status
     except Upu3Error as error:
-        if verbose:
-            traceback.print_exc()
-        print(f"upu3: error: {_one_line(error)}", file=sys.stderr)
+        explain()
+        _say(f"upu3: error: {_one_line(error)}")
         return 2
-    except KeyboardInterrupt:
-        print("upu3: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as error:
+        signum = error.signum if isinstance(error, _Terminated) else signal.SIGINT
+        _say(f"upu3: {_SIGNALS[signum]}")
+        return 128 + signum
     except MemoryError:
-        print("upu3: error: not enough memory: ask for fewer samples", file=sys.stderr)
+        _say("upu3: error: not enough memory: ask for fewer samples")
         return 2
+    except BrokenPipeError:  # the reader of stdout went away (`upu3 solve | head`)
+        _silence_stdout()
+        return BROKEN_PIPE_STATUS
     except OSError as error:
-        if verbose:
-            traceback.print_exc()
+        explain()
         where = f"{error.filename}: " if error.filename else ""
-        print(f"upu3: error: {where}{error.strerror or error}", file=sys.stderr)
+        _say(f"upu3: error: {where}{error.strerror or error}")
         return 2
-    except BrokenPipeError:
-        return 1
     except Exception as error:  # noqa: BLE001 - the last line of defence: never a traceback
-        if verbose:
-            traceback.print_exc()
-        print(
+        explain()
+        _say(
             f"upu3: internal error: {type(error).__name__}: {_one_line(error)} "
-            "(rerun with --verbose)",
-            file=sys.stderr,
+            "(rerun with --verbose)"
         )
         return 1
 
