@@ -31,17 +31,27 @@ P32 = rot_y(np.pi / 2.0)  # p32 = theta_2 = rot(y, pi/2), eq. (2)-(3)
 
 # Joints closer than this (relative) to a singularity are refused.
 SINGULAR_TOLERANCE = 1e-10
+# A singular value of the unit constraint couples below this fraction of the largest is
+# zero to round-off (the couples come out of rotation matrices to about 1e-16): the
+# platform is free about that direction. Between this and 1 / ConditionLimits.error the
+# pose is refused as a constraint singularity, so no result ever jumps from one to the other.
+FREE_TOLERANCE = 1e-12
+Z0 = np.array([0.0, 0.0, 1.0])
 
 
 @dataclass(frozen=True)
 class ConditionLimits:
     """How close to a singularity a pose may come.
 
-    Two dimensionless condition numbers are watched at every sample: of each
-    base universal joint, ``|A1A4| / (distance of A4 from the joint's first
-    axis)`` (1 / sine of the angle between leg and axis; infinite in gimbal
-    lock), and of the actuation matrix whose rows are the legs' unit vectors
-    (2-norm; infinite at a parallel singularity).
+    Three dimensionless condition numbers are watched at every sample, by
+    :func:`inverse_kinematics` and so by every method: of each base universal
+    joint, ``|A1A4| / (distance of A4 from the joint's first axis)`` (1 / sine
+    of the angle between leg and axis; infinite in gimbal lock); of the
+    actuation matrix whose rows are the legs' unit vectors (2-norm, see
+    :func:`actuation_condition`; infinite at a parallel singularity); and of
+    the legs' unit constraint couples (see :func:`constraint_condition`;
+    infinite at a constraint singularity, where the legs can no longer hold
+    the platform's orientation and the couples they need grow without bound).
 
     Attributes
     ----------
@@ -123,7 +133,7 @@ class Configuration:
     leg_vector : ndarray, shape (N, 3, 3)
         ``A4 - A1`` in frame 0, m.
     platform_offset : ndarray, shape (N, 3, 3)
-        ``A4 - G`` of each leg in frame 0 (turned by the platform's yaw, if any), m.
+        ``A4 - G`` of each leg in frame 0 (turned by the platform's rotation, if any), m.
     """
 
     platform_position: np.ndarray
@@ -147,6 +157,7 @@ def inverse_kinematics(
     time: np.ndarray | None = None,
     limits: ConditionLimits = DEFAULT_LIMITS,
     yaw: np.ndarray | None = None,
+    axis: np.ndarray | None = None,
 ) -> Configuration:
     """Joint variables ``phi10, phi21, lambda32`` of every leg, in closed form (eqs. 1-4).
 
@@ -162,16 +173,20 @@ def inverse_kinematics(
     limits : ConditionLimits
         When to warn about, and when to refuse, a pose near a singularity.
     yaw : ndarray, shape (N,), optional
-        Rotation of the platform about +z0 from its central orientation, rad
-        (only meaningful for vertical base axes, whose legs let it turn).
+        Rotation of the platform about ``axis`` through G from its central
+        orientation, rad (only meaningful about a free axis of the platform,
+        :func:`upu3.mobility.permanent_free_axis`).
+    axis : ndarray, shape (3,), optional
+        Unit axis of that rotation, frame 0; default +z0.
 
     Raises
     ------
     UnreachablePoseError
         If a slider would leave its cylinder (``0 <= lambda32 <= l2``).
     SingularPoseError
-        If a leg lies along the first axis of its base joint (gimbal lock), or
-        the legs' directions are coplanar (parallel singularity), beyond
+        If a leg lies along the first axis of its base joint (gimbal lock), the
+        legs' directions are coplanar (parallel singularity), or their
+        constraint couples nearly so (constraint singularity), beyond
         ``limits.error``.
 
     Warns
@@ -180,7 +195,7 @@ def inverse_kinematics(
         Beyond ``limits.warning``.
     """
     position = as_samples(position, "position")
-    offset = platform_offsets(manipulator, position.shape[0], yaw)
+    offset = platform_offsets(manipulator, position.shape[0], yaw, axis)
     leg_vector = position[:, None, :] + offset - manipulator.base_joints  # A1A4 = G + GA4 - A1
     # In the frame of the cross at phi10 = 0 (eq. 2: p10 = rot(z, phi10) a_delta theta3 a_alpha
     # for vertical axes), the leg is (rho cos phi10, rho sin phi10, z); in frame 1, eq. (2)
@@ -219,10 +234,7 @@ def inverse_kinematics(
                 f"{LEG_NAMES[leg]} cannot reach it, slider position lambda32 = "
                 f"{float(slider_position[i, leg])!r} m is {rule}"
             )
-    singular_values = np.linalg.svd(leg_vector / length[..., None], compute_uv=False)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        actuation = singular_values[:, 0] / singular_values[:, -1]  # 2-norm condition number
-    actuation = np.where(np.isfinite(actuation), actuation, np.inf)
+    actuation = actuation_condition(leg_vector / length[..., None])
     _check_condition(
         actuation[:, None],
         limits,
@@ -237,6 +249,19 @@ def inverse_kinematics(
     p21 = rot_z(cylinder_angle) @ manipulator.cylinder_frame_offsets
     p20 = p21 @ p10
     p30 = P32 @ p20
+    constraint = constraint_condition(_couples(p10, p20))
+    _check_condition(
+        constraint[:, None],
+        limits,
+        time,
+        lambda i, leg, value: (
+            f"position[{i}] = {position[i].tolist()!r} at {_where(i, time)}: the legs' "
+            f"constraint couples are nearly coplanar, so the joints hold the platform's "
+            f"orientation only with couples about {value:.3g} times the moment they resist "
+            f"(constraint singularity; couples coplanar to a relative {FREE_TOLERANCE:.0e} "
+            f"leave the rotation free, to be held from outside; condition number {value:.3g}"
+        ),
+    )
     return Configuration(
         platform_position=position,
         joint_position=np.stack([cross_angle, cylinder_angle, slider_position], -1),
@@ -249,14 +274,109 @@ def inverse_kinematics(
     )
 
 
-def platform_offsets(manipulator: Manipulator, n: int, yaw: np.ndarray | None) -> np.ndarray:
-    """``A4 - G`` of each leg, turned by ``yaw`` (N,) about +z0 when given; (N, 3, 3), m."""
+def rotate_about(axis: np.ndarray, angle: np.ndarray, vectors: np.ndarray) -> np.ndarray:
+    """Rodrigues' rotation of ``vectors`` (N, ..., 3) by ``angle`` (N,) about the unit
+    ``axis`` (3,): ``v cos + (a x v) sin + a (a . v)(1 - cos)``."""
+    shape = (-1,) + (1,) * (vectors.ndim - 1)
+    c, s = np.cos(angle).reshape(shape), np.sin(angle).reshape(shape)
+    along = np.einsum("...j,j->...", vectors, axis)[..., None] * axis
+    return vectors * c + np.cross(axis, vectors) * s + along * (1.0 - c)
+
+
+def platform_offsets(
+    manipulator: Manipulator, n: int, yaw: np.ndarray | None, axis: np.ndarray | None = None
+) -> np.ndarray:
+    """``A4 - G`` of each leg, turned by ``yaw`` (N,) about the unit ``axis`` (3,) through G
+    (default +z0) when given; (N, 3, 3), m."""
     offsets = np.broadcast_to(manipulator.platform_joint_offsets, (n, 3, 3))
     if yaw is None:
         return offsets
-    c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
-    x, y = offsets[..., 0], offsets[..., 1]
-    return np.stack([c * x - s * y, s * x + c * y, offsets[..., 2]], -1)
+    return rotate_about(Z0 if axis is None else axis, yaw, offsets)
+
+
+def _couples(p10: np.ndarray, p20: np.ndarray) -> np.ndarray:
+    return np.cross(p10[..., 2, :], p20[..., 2, :])  # z1 x z2
+
+
+def constraint_couples(configuration: Configuration) -> np.ndarray:
+    """Unit direction ``c_i = z1 x z2`` of each leg's constraint couple, frame 0; (N, 3, 3).
+
+    The couple is normal to both axes of the leg's universal joints (the
+    platform joint's axes are parallel to the base joint's)."""
+    return _couples(configuration.p10, configuration.p20)
+
+
+def _couple_svd(couples: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    _, singular_values, vt = np.linalg.svd(couples)
+    free = singular_values < FREE_TOLERANCE * singular_values[:, :1]
+    return singular_values, vt, free
+
+
+def free_rotations(couples: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The platform's free rotations: unit axes normal to every constraint couple.
+
+    The one definition of "free" of the library: the platform can turn about a
+    direction when the couples' singular value along it is zero to round-off
+    (below ``FREE_TOLERANCE`` times the largest). With all base axes parallel
+    (vertical, as in the paper, or tilted together) every couple is normal to
+    that common axis at every pose; elsewhere a free rotation appears only at
+    an isolated constraint singularity.
+
+    Parameters
+    ----------
+    couples : ndarray, shape (N, 3, 3)
+        Unit couple direction of each leg (:func:`constraint_couples`).
+
+    Returns
+    -------
+    directions : ndarray, shape (N, 3, 3)
+        Right singular vectors of the couples, ``[sample, k, component]``, by
+        decreasing singular value (the free ones last).
+    free : ndarray of bool, shape (N, 3)
+        Whether direction k is free.
+    """
+    _, directions, free = _couple_svd(couples)
+    return directions, free
+
+
+def constraint_condition(couples: np.ndarray) -> np.ndarray:
+    """Condition number of the constraint couples, (N,): the largest singular value over the
+    smallest one that is not free (:func:`free_rotations`).
+
+    It bounds how much larger than the moment they resist the couples must be.
+    For vertical base axes (one free rotation) it is that of the two horizontal
+    couples, about 1; for base axes tilted by ``eps`` rad apart it is of order
+    ``1 / eps``: a constraint singularity, infinite when the couples degenerate
+    at a pose that is not free by construction.
+
+    Parameters
+    ----------
+    couples : ndarray, shape (N, 3, 3)
+        Unit couple direction of each leg.
+    """
+    singular_values, _, free = _couple_svd(couples)
+    held = np.where(free, np.inf, singular_values).min(axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        condition = singular_values[:, 0] / held
+    return np.where(np.isfinite(condition), condition, np.inf)
+
+
+def actuation_condition(leg_unit_vectors: np.ndarray) -> np.ndarray:
+    """2-norm condition number of the actuation matrix, whose rows are the legs' unit
+    vectors; shape (N,), infinite at a parallel singularity.
+
+    The library's one test for parallel singularities: :func:`inverse_kinematics`
+    checks it against the caller's :class:`ConditionLimits` for every method.
+
+    Parameters
+    ----------
+    leg_unit_vectors : ndarray, shape (N, 3, 3)
+        ``[sample, leg, component]``, frame 0.
+    """
+    singular_values = np.linalg.svd(leg_unit_vectors, compute_uv=False)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        condition = singular_values[:, 0] / singular_values[:, -1]
+    return np.where(np.isfinite(condition), condition, np.inf)
 
 
 def _check_condition(condition: np.ndarray, limits: ConditionLimits, time, describe) -> None:
@@ -291,22 +411,26 @@ def platform_point_motion(
     acceleration: np.ndarray,
     yaw_rate: np.ndarray | None = None,
     yaw_acceleration: np.ndarray | None = None,
+    axis: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Velocity and acceleration of each A4 (the columns ``P_i`` and ``dP_i/dt`` of eqs. 6
-    and 11), from those of G and of the platform's yaw; shapes (N, 3, 3), m/s, m/s^2."""
+    and 11), from those of G and of the platform's rotation about the unit ``axis`` (3,)
+    through G (default +z0), at ``yaw_rate`` (rad/s) and ``yaw_acceleration`` (rad/s^2);
+    shapes (N, 3, 3), m/s, m/s^2.
+
+    ``v4 = vG + w a x rho`` and ``a4 = aG + dw/dt a x rho + w^2 a x (a x rho)``."""
     n = velocity.shape[0]
     point_velocity = np.broadcast_to(velocity[:, None, :], (n, 3, 3))
     point_acceleration = np.broadcast_to(acceleration[:, None, :], (n, 3, 3))
     if yaw_rate is None:
         return point_velocity, point_acceleration
-    offset = configuration.platform_offset
-    turning = np.stack([-offset[..., 1], offset[..., 0], np.zeros_like(offset[..., 0])], -1)
-    horizontal = offset * np.array([1.0, 1.0, 0.0])
+    axis = Z0 if axis is None else axis
+    turning = np.cross(axis, configuration.platform_offset)  # a x rho
     point_velocity = point_velocity + yaw_rate[:, None, None] * turning
     point_acceleration = (
         point_acceleration
         + yaw_acceleration[:, None, None] * turning
-        - yaw_rate[:, None, None] ** 2 * horizontal
+        + yaw_rate[:, None, None] ** 2 * np.cross(axis, turning)
     )
     return point_velocity, point_acceleration
 
@@ -425,28 +549,35 @@ class VirtualVelocities:
 def virtual_velocities(q_inverse: np.ndarray, time: np.ndarray | None = None) -> VirtualVelocities:
     """Virtual velocities of eq. (8), from the connectivity conditions (5).
 
+    The pose's distance from a parallel singularity is checked once, by
+    :func:`inverse_kinematics` against the caller's :class:`ConditionLimits`
+    (:func:`actuation_condition`); here only an actuation matrix that cannot be
+    inverted at all is refused.
+
     Parameters
     ----------
     q_inverse : ndarray, shape (N, 3, 3, 3)
         ``[Q_i]^-1``.
+    time : ndarray, shape (N,), optional
+        Times of the samples, s, for the error message.
 
     Raises
     ------
     SingularPoseError
-        At a parallel (actuation) singularity, where three actuators cannot
-        determine the motion of the platform (Frobenius condition number of
-        the actuation matrix above ``1 / SINGULAR_TOLERANCE``).
+        If the actuation matrix is exactly singular (possible only when the
+        limits allow any condition number).
     """
     jacobian = actuation_jacobian(q_inverse)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        inverse = np.linalg.inv(jacobian)
-    condition = np.linalg.norm(jacobian, axis=(-2, -1)) * np.linalg.norm(inverse, axis=(-2, -1))
-    bad = ~(condition * SINGULAR_TOLERANCE < 1.0)  # also catches inf and nan
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        try:
+            inverse = np.linalg.inv(jacobian)
+        except np.linalg.LinAlgError:
+            inverse = np.full_like(jacobian, np.nan)
+    bad = ~np.all(np.isfinite(inverse), axis=(-2, -1))
     if np.any(bad):
         i = int(np.flatnonzero(bad)[0])
         raise SingularPoseError(
-            f"{_where(i, time)}: parallel singularity, condition number of the actuation "
-            f"matrix = {condition[i]:.3g} (limit {1.0 / SINGULAR_TOLERANCE:.3g})"
+            f"{_where(i, time)}: parallel singularity, the actuation matrix cannot be inverted"
         )
     # Column a of J^-1 is the velocity of G when slider a moves at unit speed alone.
     platform = np.swapaxes(inverse, -1, -2)  # [sample, motion, component]
@@ -473,7 +604,13 @@ class Kinematics:
     joint_acceleration : ndarray, shape (N, 3, 3)
         ``(eps10, eps21, gamma32)``; rad/s^2, rad/s^2, m/s^2.
     yaw_acceleration : ndarray, shape (N,) or None
-        Angular acceleration of the platform about +z0, when it turns; rad/s^2.
+        Angular acceleration of the platform about ``rotation_axis``, when it
+        turns; rad/s^2.
+    yaw, yaw_rate : ndarray, shape (N,) or None
+        Its rotation from the central orientation about that axis, and the rate;
+        rad, rad/s.
+    rotation_axis : ndarray, shape (3,) or None
+        Unit axis of that rotation through G, frame 0 (None: +z0).
     """
 
     configuration: Configuration
@@ -484,6 +621,9 @@ class Kinematics:
     joint_velocity: np.ndarray
     joint_acceleration: np.ndarray
     yaw_acceleration: np.ndarray | None = None
+    yaw: np.ndarray | None = None
+    yaw_rate: np.ndarray | None = None
+    rotation_axis: np.ndarray | None = None
 
 
 def solve_kinematics(
@@ -494,14 +634,16 @@ def solve_kinematics(
     time: np.ndarray | None = None,
     limits: ConditionLimits = DEFAULT_LIMITS,
     yaw: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+    axis: np.ndarray | None = None,
 ) -> Kinematics:
     """Inverse kinematics, then eqs. (5)-(7) and (9)-(11), for arrays of shape (N, 3).
 
     ``yaw = (angle, rate, acceleration)`` (each (N,); rad, rad/s, rad/s^2) turns the
-    platform about +z0, for base axes that let it (forward dynamics).
+    platform about the unit ``axis`` (3,) through G (default +z0), for base axes that
+    let it (forward dynamics, about :func:`upu3.mobility.permanent_free_axis`).
     """
     angle, rate, turn = (None, None, None) if yaw is None else yaw
-    configuration = inverse_kinematics(manipulator, position, time, limits, angle)
+    configuration = inverse_kinematics(manipulator, position, time, limits, angle, axis)
     n = configuration.platform_position.shape[0]
     velocity = as_samples(velocity, "velocity")
     acceleration = as_samples(acceleration, "acceleration")
@@ -511,7 +653,7 @@ def solve_kinematics(
     q_matrix = connectivity_matrix(manipulator, configuration)
     q_inverse = np.linalg.inv(q_matrix)  # regular away from gimbal lock (checked above)
     point_velocity, point_acceleration = platform_point_motion(
-        configuration, velocity, acceleration, rate, turn
+        configuration, velocity, acceleration, rate, turn, axis
     )
     joint_velocity = joint_velocities(q_inverse, point_velocity)
     joint_acceleration = joint_accelerations(
@@ -526,4 +668,7 @@ def solve_kinematics(
         joint_velocity=joint_velocity,
         joint_acceleration=joint_acceleration,
         yaw_acceleration=turn,
+        yaw=angle,
+        yaw_rate=rate,
+        rotation_axis=None if yaw is None else (Z0 if axis is None else axis),
     )

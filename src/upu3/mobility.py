@@ -20,17 +20,81 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .kinematics import NO_LIMITS, Configuration, inverse_kinematics
+from .errors import SingularPoseError
+from .kinematics import (
+    DEFAULT_LIMITS,
+    FREE_TOLERANCE,
+    NO_LIMITS,
+    Configuration,
+    actuation_condition,
+    constraint_couples,
+    free_rotations,
+    inverse_kinematics,
+)
 from .model import Manipulator
 
-RANK_TOLERANCE = 1e-9  # singular values below this fraction of the largest count as zero
-NEAR_SINGULAR = 1e-3  # conditioning (smallest / largest singular value) below this is "near"
+__all__ = [
+    "MobilityReport",
+    "constraint_couples",
+    "free_rotations",
+    "leg_directions",
+    "mobility",
+    "permanent_free_axis",
+]
+
+RANK_TOLERANCE = FREE_TOLERANCE  # singular values below this fraction of the largest are zero
+# Conditioning (smallest / largest singular value) below these is "near" a singularity and
+# "at" one: the reciprocals of the default ConditionLimits, which inverse dynamics enforces.
+NEAR_SINGULAR = 1.0 / DEFAULT_LIMITS.warning
+SINGULAR = 1.0 / DEFAULT_LIMITS.error
 VERTICAL = np.array([0.0, 0.0, 1.0])
 
 
-def constraint_couples(configuration: Configuration) -> np.ndarray:
-    """Unit direction ``c_i = z1 x z2`` of each leg's constraint couple, frame 0; (N, 3, 3)."""
-    return np.cross(configuration.p10[..., 2, :], configuration.p20[..., 2, :])
+def _oriented(axis: np.ndarray) -> np.ndarray:
+    """``axis`` (3,) turned towards +z0 (then +x0, then +y0), for a readable report."""
+    for component in (axis[2], axis[0], axis[1]):
+        if abs(component) > 1e-12:
+            return (-axis if component < 0 else axis) + 0.0  # + 0.0: no negative zeros
+    return axis
+
+
+def permanent_free_axis(
+    manipulator: Manipulator, configuration: Configuration
+) -> np.ndarray | None:
+    """The axis through G about which the platform can turn along any motion, or None.
+
+    The rotations free at the first pose of ``configuration`` come from
+    :func:`free_rotations`. Each couple is normal to its leg's base axis and
+    takes every direction normal to it as the leg moves, so a rotation stays
+    free along a motion exactly when every base axis is parallel to it (all
+    three base axes parallel, e.g. vertical as in the paper): then the axis is
+    that common axis, whatever the pose.
+
+    Returns
+    -------
+    ndarray, shape (3,) or None
+        Unit axis, frame 0, turned towards +z0 (+z0 itself for vertical axes).
+
+    Raises
+    ------
+    SingularPoseError
+        If the pose has a free rotation that the base axes do not keep free (an
+        isolated constraint singularity).
+    """
+    directions, free = free_rotations(constraint_couples(configuration))
+    if not np.any(free[0]):
+        return None
+    axes = manipulator.base_axis_vectors
+    common = _oriented(axes[0])
+    free_axes = directions[0][free[0]]
+    parallel = np.linalg.norm(np.cross(axes, common), axis=1).max() < FREE_TOLERANCE
+    if free_axes.shape[0] == 1 and parallel:
+        return common
+    raise SingularPoseError(
+        f"position = {configuration.platform_position[0].tolist()!r}: constraint singularity, "
+        f"the platform can rotate about {_axis_text(_oriented(free_axes[0]))} at this pose "
+        "only (the base axes are not all parallel to it)"
+    )
 
 
 def leg_directions(configuration: Configuration) -> np.ndarray:
@@ -94,6 +158,7 @@ class MobilityReport:
 
 
 def _null_space(matrix: np.ndarray, singular_values: np.ndarray, vt: np.ndarray) -> np.ndarray:
+    """Rows of ``vt`` whose singular values are zero to round-off (as :func:`free_rotations`)."""
     scale = max(singular_values[0], 1e-300)
     rank = int(np.sum(singular_values > RANK_TOLERANCE * scale))
     return vt[rank:]
@@ -116,8 +181,8 @@ def mobility(
     configuration = inverse_kinematics(manipulator, position, time, NO_LIMITS)
     couples = constraint_couples(configuration)
     legs = leg_directions(configuration)
-    _, s_c, vt_c = np.linalg.svd(couples)
-    s_a = np.linalg.svd(legs, compute_uv=False)
+    s_c = np.linalg.svd(couples, compute_uv=False)
+    directions, free = free_rotations(couples)
     lever = manipulator.platform_joint_offsets  # A4 - G
     # Wrench rows (force, moment about G): couples (0, c_i) and actuator forces (e_i, rho_i x e_i).
     wrenches = np.concatenate(
@@ -130,13 +195,11 @@ def mobility(
     # Reciprocity: force . v + moment . omega = 0 -> act on twists ordered (omega, v).
     reciprocal = np.concatenate([wrenches[..., 3:], wrenches[..., :3]], -1)
     _, s_w, vt_w = np.linalg.svd(reciprocal)
-    free_axes = [_null_space(couples[n], s_c[n], vt_c[n]) for n in range(len(s_c))]
+    free_axes = [
+        np.array([_oriented(axis) for axis in directions[n][free[n]]]).reshape(-1, 3)
+        for n in range(len(s_c))
+    ]
     free_twists = [_null_space(reciprocal[n], s_w[n], vt_w[n]) for n in range(len(s_w))]
-    for axes in free_axes:  # orient each axis towards +z0 (then +x0) for a readable report
-        for k, axis in enumerate(axes):
-            key = axis[2] if abs(axis[2]) > 1e-12 else axis[0]
-            if key < 0:
-                axes[k] = -axis
     return MobilityReport(
         time=time,
         constraint_couples=couples,
@@ -146,7 +209,7 @@ def mobility(
         locked_rank=np.array([6 - t.shape[0] for t in free_twists]),
         locked_free_twists=free_twists,
         constraint_conditioning=np.abs(s_c[:, -1] / s_c[:, 0]),
-        actuation_conditioning=s_a[:, -1] / s_a[:, 0],
+        actuation_conditioning=1.0 / actuation_condition(legs),
     )
 
 
@@ -192,7 +255,7 @@ def _verdict(report: MobilityReport) -> str:
             "the legs hold the platform's orientation at every pose: it only translates, "
             "and the three actuators control that translation"
         )
-    parallel = np.flatnonzero(report.actuation_conditioning < RANK_TOLERANCE)
+    parallel = np.flatnonzero(report.actuation_conditioning < SINGULAR)
     if parallel.size:
         lines.append(
             f"parallel singularity at {parallel.size} of {n} samples, first at "

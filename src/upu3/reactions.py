@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .kinematics import free_rotations
 from .mobility import RANK_TOLERANCE
 
 
@@ -41,7 +42,8 @@ class JointReactions:
     holding_moment : ndarray, shape (N, 3)
         Moment about G that must act on the platform, beyond the actuators and
         the legs' joints, to keep its orientation; N m. Zero when the joints
-        hold the orientation; along z0 for vertical base axes.
+        hold the orientation; along the platform's free axis when it has one (z0
+        for vertical base axes, the common axis for parallel tilted ones).
     """
 
     base_force: np.ndarray
@@ -54,25 +56,8 @@ class JointReactions:
     holding_moment: np.ndarray
 
 
-def free_rotation_directions(couples: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Unit axes normal to every constraint couple (the platform's free rotations).
-
-    Parameters
-    ----------
-    couples : ndarray, shape (N, 3, 3)
-        Unit couple direction of each leg.
-
-    Returns
-    -------
-    directions : ndarray, shape (N, 3, 3)
-        Right singular vectors of the couples, ``[sample, k, component]``.
-    free : ndarray of bool, shape (N, 3)
-        Whether direction k is free (its singular value is below
-        ``RANK_TOLERANCE`` times the largest).
-    """
-    _, singular_values, vt = np.linalg.svd(couples)
-    free = singular_values < RANK_TOLERANCE * singular_values[:, :1]
-    return vt, free
+# The platform's free rotations: the library's one definition (see its docstring).
+free_rotation_directions = free_rotations
 
 
 def platform_couples(couples: np.ndarray, required: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -89,7 +74,8 @@ def platform_couples(couples: np.ndarray, required: np.ndarray) -> tuple[np.ndar
     -------
     magnitude : ndarray, shape (N, 3)
         Least-norm ``mu`` with ``sum_i mu_i c_i`` the part of ``required`` in
-        the span of the couples, N m.
+        the span of the couples, N m (singular values that are zero to round-off,
+        the free rotations of :func:`free_rotation_directions`, left out).
     remainder : ndarray, shape (N, 3)
         The part of ``required`` normal to every couple, N m.
     """

@@ -21,6 +21,7 @@ from .kinematics import (
     VirtualVelocities,
     apply,
     apply_transpose,
+    rotate_about,
     virtual_velocities,
 )
 from .mobility import constraint_couples
@@ -219,13 +220,28 @@ def recursive_inverse_dynamics(
 
 
 def platform_turning(manipulator: Manipulator, kinematics: Kinematics) -> np.ndarray:
-    """Rate of the platform's angular momentum about G: ``I_zz yaw_acceleration z0`` when it
-    turns about the vertical (a principal axis), else zero; N m, shape (N, 3)."""
+    """Rate of the platform's angular momentum about G, frame 0; N m, shape (N, 3).
+
+    Zero unless the platform turns. Turning by ``psi`` about the fixed unit axis
+    ``a`` through G, its tensor about G is ``I = R I0 R^T`` (``I0 =
+    diag(platform_inertia)`` in the axes of frame 0 at the central orientation,
+    ``R`` the rotation by ``psi`` about ``a``, so ``R^T a = a``) and its angular
+    velocity ``psi' a``: ``dH/dt = psi'' R I0 a + psi'^2 a x (R I0 a)``. Along
+    ``a`` that is ``(a^T I0 a) psi''``; the normal part is carried by the couples.
+    For vertical axes (``a = z0``, a principal axis) it is ``I_zz psi'' z0``.
+    """
     n = kinematics.platform_velocity.shape[0]
-    turning = np.zeros((n, 3))
-    if kinematics.yaw_acceleration is not None:
-        turning[:, 2] = manipulator.platform_inertia[2] * kinematics.yaw_acceleration
-    return turning
+    if kinematics.yaw_acceleration is None:
+        return np.zeros((n, 3))
+    axis = kinematics.rotation_axis if kinematics.rotation_axis is not None else U3
+    angle = kinematics.yaw if kinematics.yaw is not None else np.zeros(n)
+    rate = kinematics.yaw_rate if kinematics.yaw_rate is not None else np.zeros(n)
+    inertia_axis = rotate_about(
+        axis, angle, np.broadcast_to(np.asarray(manipulator.platform_inertia) * axis, (n, 3))
+    )  # R I0 a
+    return kinematics.yaw_acceleration[:, None] * inertia_axis + (rate**2)[:, None] * np.cross(
+        axis, inertia_axis
+    )
 
 
 def _holding_moment(
