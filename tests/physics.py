@@ -7,6 +7,7 @@ numbers (joint points, lengths, masses, inertia) and the motion of G.
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 import upu3
 
@@ -17,24 +18,30 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v, axis=-1, keepdims=True)
 
 
-def platform_points(m: upu3.Manipulator, yaw: np.ndarray):
-    """A4 - G of each leg with the platform turned by yaw (N,) about +z0, and d/d(yaw)."""
-    c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
-    x, y = m.platform_joint_offsets[:, 0], m.platform_joint_offsets[:, 1]
-    zero = np.zeros_like(c * x)
-    offset = np.stack([c * x - s * y, s * x + c * y, zero], -1)
-    turning = np.stack([-(s * x + c * y), c * x - s * y, zero], -1)
-    return offset, turning
+def platform_points(m: upu3.Manipulator, yaw: np.ndarray, axis=None):
+    """A4 - G of each leg with the platform turned by yaw (N,) about the unit ``axis``
+    through G (default +z0), and d/d(yaw)."""
+    if axis is None:
+        c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
+        x, y = m.platform_joint_offsets[:, 0], m.platform_joint_offsets[:, 1]
+        zero = np.zeros_like(c * x)
+        offset = np.stack([c * x - s * y, s * x + c * y, zero], -1)
+        turning = np.stack([-(s * x + c * y), c * x - s * y, zero], -1)
+        return offset, turning
+    axis = np.asarray(axis, dtype=float)
+    rotation = Rotation.from_rotvec(np.asarray(yaw)[:, None] * axis)
+    offset = np.stack([rotation.apply(rho) for rho in m.platform_joint_offsets], 1)
+    return offset, np.cross(axis, offset)
 
 
-def leg_geometry(m, position, velocity, yaw=None, yaw_rate=None):
+def leg_geometry(m, position, velocity, yaw=None, yaw_rate=None, axis=None):
     """Leg vector d = A4 - A1, its rate, unit axis and rate; the platform translates and,
-    when given, turns by ``yaw`` at ``yaw_rate`` about +z0."""
+    when given, turns by ``yaw`` at ``yaw_rate`` about ``axis`` (default +z0) through G."""
     if yaw is None:
         d = position[:, None, :] + m.platform_joint_offsets - m.base_joints
         d_dot = np.broadcast_to(velocity[:, None, :], d.shape)
     else:
-        offset, turning = platform_points(m, yaw)
+        offset, turning = platform_points(m, yaw, axis)
         d = position[:, None, :] + offset - m.base_joints
         d_dot = velocity[:, None, :] + yaw_rate[:, None, None] * turning
     length = np.linalg.norm(d, axis=-1, keepdims=True)
@@ -83,14 +90,17 @@ def body_inertia_world(moments_about_joint, axes, mass, com, e):
     return tensor - mass * com**2 * transverse
 
 
-def mechanical_energy(m, position, velocity, yaw=None, yaw_rate=None):
+def mechanical_energy(m, position, velocity, yaw=None, yaw_rate=None, axis=None):
     """Kinetic plus potential energy of the whole mechanism, J; shape (N,).
 
     Body frames (MODEL.md and eqs. 2-3): cylinder x2 along the leg, z2
     horizontal and normal to it; piston z3 along the leg, x3 along -z2 and
-    y3 along y2 (p32 = rot(y, pi/2)). The crosses are massless.
+    y3 along y2 (p32 = rot(y, pi/2)). The crosses are massless. The platform
+    may turn by ``yaw`` about the fixed unit ``axis`` a (default +z0) through
+    G: its kinetic energy of rotation is ``(a^T I a) yaw_rate^2 / 2``, with I
+    the diagonal of its principal moments in frame 0 (a turns into itself).
     """
-    d, d_dot, e, e_dot, length = leg_geometry(m, position, velocity, yaw, yaw_rate)
+    d, d_dot, e, e_dot, length = leg_geometry(m, position, velocity, yaw, yaw_rate, axis)
     axes = base_axes(m)
     omega = leg_angular_velocity(e, e_dot, axes)
     z2 = _unit(np.cross(axes, e))
@@ -120,7 +130,8 @@ def mechanical_energy(m, position, velocity, yaw=None, yaw_rate=None):
     mp = m.platform_mass
     platform = 0.5 * mp * np.sum(velocity**2, -1) - mp * g * position[:, 2]
     if yaw_rate is not None:
-        platform = platform + 0.5 * m.platform_inertia[2] * yaw_rate**2
+        a = np.array([0.0, 0.0, 1.0]) if axis is None else np.asarray(axis, dtype=float)
+        platform = platform + 0.5 * (a @ np.diag(m.platform_inertia) @ a) * yaw_rate**2
     return kinetic_legs + potential_legs + platform
 
 

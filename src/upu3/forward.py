@@ -1,10 +1,12 @@
 """Forward dynamics: the motion of the mechanism under given actuator forces.
 
-The state is the platform's position and velocity, and, for vertical base
-axes (whose legs let the platform turn about z0), its yaw angle and rate. The
-accelerations come from the recursive inverse dynamics, which is affine in the
-accelerations: ``Q = A(q) qddot + b(q, qdot)`` with ``Q = (f_A, f_B, f_C[, M])``
-(M the moment applied to the platform about +z0). ``A`` and ``b`` are read off
+The state is the platform's position and velocity, and, when the legs leave
+the platform a rotation free along the whole motion (all base axes parallel:
+vertical as in the paper, or tilted together; :func:`upu3.mobility.permanent_free_axis`),
+its rotation angle about that axis through G and its rate. The accelerations
+come from the recursive inverse dynamics, which is affine in the accelerations:
+``Q = A(q) qddot + b(q, qdot)`` with ``Q = (f_A, f_B, f_C[, M])`` (M the moment
+applied to the platform about the free axis). ``A`` and ``b`` are read off
 inverse-dynamics calls (as Pinocchio builds its mass matrix from RNEA), and
 ``qddot = A^-1 (Q - b)`` is integrated by SciPy's DOP853 at tight tolerances.
 """
@@ -18,8 +20,17 @@ import numpy as np
 from scipy.integrate import DOP853
 from scipy.interpolate import CubicSpline
 
-from .errors import MotionError, Upu3Error
-from .kinematics import solve_kinematics
+from .errors import MotionError, SingularPoseError, Upu3Error
+from .kinematics import (
+    DEFAULT_LIMITS,
+    Z0,
+    ConditionLimits,
+    constraint_couples,
+    free_rotations,
+    inverse_kinematics,
+    solve_kinematics,
+)
+from .mobility import permanent_free_axis
 from .model import Manipulator
 from .motion import as_times
 from .recursive import recursive_inverse_dynamics
@@ -28,35 +39,78 @@ from .tables import ForceTable
 ForceInput = ForceTable | Callable[[float], np.ndarray]
 
 
+def free_axis(manipulator: Manipulator, position: np.ndarray | None = None) -> np.ndarray | None:
+    """The axis through G about which the legs leave the platform free along any motion
+    (:func:`upu3.mobility.permanent_free_axis`, at ``position``, default the central
+    one), or None; unit, frame 0, towards +z0."""
+    where = manipulator.central_position if position is None else position
+    return permanent_free_axis(manipulator, inverse_kinematics(manipulator, where))
+
+
 def yaw_is_free(manipulator: Manipulator) -> bool:
-    """True when every base axis is vertical: the legs leave the rotation about z0 free."""
-    return bool(np.all(np.abs(manipulator.base_axis_vectors[:, 2]) > 1.0 - 1e-12))
+    """True when the legs leave the platform a rotation free along any motion (the one
+    about z0 for vertical base axes, see :func:`free_axis`)."""
+    return free_axis(manipulator) is not None
 
 
 def generalized_forces(
-    manipulator: Manipulator, q: np.ndarray, qdot: np.ndarray, qddot: np.ndarray
+    manipulator: Manipulator,
+    q: np.ndarray,
+    qdot: np.ndarray,
+    qddot: np.ndarray,
+    axis: np.ndarray | None = None,
+    limits: ConditionLimits = DEFAULT_LIMITS,
 ) -> np.ndarray:
-    """``(f_A, f_B, f_C[, M_z])`` needed for the platform motion ``q = (x, y, z[, yaw])``.
+    """``(f_A, f_B, f_C[, M])`` needed for the platform motion ``q = (x, y, z[, psi])``.
 
     Parameters
     ----------
     q, qdot, qddot : ndarray, shape (N, 3) or (N, 4)
-        Position of G (m) and, with four columns, the yaw (rad), with their rates and
-        accelerations.
+        Position of G (m) and, with four columns, the platform's rotation ``psi``
+        about ``axis`` (rad), with their rates and accelerations.
+    axis : ndarray, shape (3,), optional
+        Unit axis of that rotation through G, frame 0; default +z0. It must be
+        free at every sample (:func:`upu3.kinematics.free_rotations`).
+    limits : ConditionLimits
+        When to refuse a pose near a singularity.
 
     Returns
     -------
     ndarray, shape (N, 3) or (N, 4)
-        Actuator forces (N) and, with the yaw, the moment about +z0 that must act
-        on the platform (N m).
+        Actuator forces (N) and, with the rotation, the moment about ``axis``
+        that must act on the platform (N m).
+
+    Raises
+    ------
+    SingularPoseError
+        When the legs leave the platform free about ``axis`` at some samples and
+        not at others (a constraint singularity the motion reaches), or beyond
+        ``limits.error``.
     """
     turning = q.shape[1] == 4
+    axis = (Z0 if axis is None else axis) if turning else None
     yaw = (q[:, 3], qdot[:, 3], qddot[:, 3]) if turning else None
-    kinematics = solve_kinematics(manipulator, q[:, :3], qdot[:, :3], qddot[:, :3], yaw=yaw)
+    kinematics = solve_kinematics(
+        manipulator, q[:, :3], qdot[:, :3], qddot[:, :3], limits=limits, yaw=yaw, axis=axis
+    )
+    directions, free = free_rotations(constraint_couples(kinematics.configuration))
+    if turning:
+        free_about_axis = np.any(
+            free & (np.abs(np.einsum("nkj,j->nk", directions, axis)) > 1.0 - 1e-9), axis=1
+        )
+        stuck = ~free_about_axis
+    else:
+        stuck = np.any(free, axis=1)
+    if np.any(stuck):
+        i = int(np.flatnonzero(stuck)[0])
+        raise SingularPoseError(
+            f"position = {q[i, :3].tolist()!r}: constraint singularity, the legs' freedom to "
+            "rotate the platform changes here"
+        )
     result = recursive_inverse_dynamics(manipulator, kinematics, reactions=turning)
     if not turning:
         return result.force
-    return np.column_stack([result.force, result.reactions.holding_moment[:, 2]])
+    return np.column_stack([result.force, result.reactions.holding_moment @ axis])
 
 
 @dataclass(frozen=True)
@@ -69,26 +123,49 @@ class SimulationResult:
         s.
     position, velocity : ndarray, shape (N, 3)
         Of G in frame 0; m, m/s.
-    yaw, yaw_rate : ndarray, shape (N,)
-        Rotation of the platform about +z0 and its rate (zero when the joints hold
-        the orientation); rad, rad/s.
+    rotation, rotation_rate : ndarray, shape (N,)
+        Rotation of the platform about :attr:`free_axis` from its central
+        orientation, and its rate (zero when the joints hold the orientation);
+        rad, rad/s.
     slider_position, slider_velocity : ndarray, shape (N, 3)
         ``lambda32`` and ``v32`` of legs A, B, C; m, m/s.
     force : ndarray, shape (N, 3)
         The applied actuator forces, N.
-    yaw_free : bool
-        Whether the yaw was a degree of freedom of the simulation.
+    free_axis : ndarray, shape (3,) or None
+        Unit axis through G (frame 0, towards +z0) of the platform's free
+        rotation, a degree of freedom of the simulation; +z0 for vertical base
+        axes, the common axis for parallel tilted ones; None when the joints
+        hold the orientation.
+    applied_moment : ndarray, shape (N,)
+        The moment applied to the platform about :attr:`free_axis`, N m.
     """
 
     time: np.ndarray
     position: np.ndarray
     velocity: np.ndarray
-    yaw: np.ndarray
-    yaw_rate: np.ndarray
+    rotation: np.ndarray
+    rotation_rate: np.ndarray
     slider_position: np.ndarray
     slider_velocity: np.ndarray
     force: np.ndarray
-    yaw_free: bool
+    free_axis: np.ndarray | None
+    applied_moment: np.ndarray
+
+    @property
+    def yaw(self) -> np.ndarray:
+        """:attr:`rotation`: about +z0 for vertical base axes, about :attr:`free_axis` in
+        general; rad, shape (N,)."""
+        return self.rotation
+
+    @property
+    def yaw_rate(self) -> np.ndarray:
+        """:attr:`rotation_rate`, rad/s; shape (N,)."""
+        return self.rotation_rate
+
+    @property
+    def yaw_free(self) -> bool:
+        """Whether the platform's rotation (about :attr:`free_axis`) was a degree of freedom."""
+        return self.free_axis is not None
 
 
 def _force_function(forces: ForceInput) -> tuple[Callable[[float], np.ndarray], tuple | None]:
@@ -113,33 +190,49 @@ def simulate(
     yaw_moment: Callable[[float], float] | None = None,
     rtol: float = 1e-11,
     atol: float = 1e-12,
+    limits: ConditionLimits = DEFAULT_LIMITS,
 ) -> SimulationResult:
     """Integrate the mechanism's motion under the actuator forces ``forces``.
 
     Parameters
     ----------
     manipulator : Manipulator
-        The mechanism. With vertical base axes the platform's yaw is simulated too.
+        The mechanism. When its legs leave the platform a rotation free along
+        any motion (all base axes parallel: vertical, or tilted together), that
+        rotation about its axis through G is simulated too (:func:`free_axis`).
     forces : ForceTable or callable
         ``f_A, f_B, f_C`` (N) against time: a table (interpolated by a cubic
         spline) or a function of t (s) returning 3 values.
     t_span : (float, float), optional
         Start and end, s; default the table's span (required with a callable).
     initial_state : dict, optional
-        ``position`` (3,), ``velocity`` (3,), ``yaw``, ``yaw_rate``; default the central
+        ``position`` (3,), ``velocity`` (3,), ``yaw``, ``yaw_rate`` (the rotation about
+        the free axis, rad, rad/s; only with a free axis); default the central
         configuration at rest.
     times : array_like, shape (N,), optional
         Output times inside ``t_span``, s; default 101 uniform times.
     yaw_moment : callable, optional
-        Moment applied to the platform about +z0 (N m) as a function of t; default none.
+        Moment applied to the platform about the free axis (+z0 for vertical base
+        axes), N m, as a function of t; default none. The holding moment of the
+        inverse dynamics about that axis, ``holding_moment @ free_axis``, keeps
+        the platform from turning.
     rtol, atol : float
         Tolerances of the DOP853 integrator (atol in m, m/s, rad, rad/s).
+    limits : ConditionLimits
+        Poses beyond ``limits.error`` stop the simulation; output samples beyond
+        ``limits.warning`` warn.
 
     Raises
     ------
     SimulationError
         When the motion leaves the workspace (a slider out of its cylinder, a
-        singular pose), naming the time.
+        singular pose: gimbal lock, parallel or constraint singularity), naming
+        the time.
+
+    Warns
+    -----
+    NearSingularWarning
+        When an output sample comes near a singularity (``limits.warning``).
     """
     force_of, table_span = _force_function(forces)
     if t_span is None:
@@ -157,16 +250,32 @@ def simulate(
     output = np.linspace(start, end, 101) if times is None else as_times(times, "times")
     if np.any(output < start) or np.any(output > end) or np.any(np.diff(output) <= 0):
         raise MotionError(f"times: must increase within t_span = ({start!r}, {end!r}) s")
-    turning = yaw_is_free(manipulator)
-    k = 4 if turning else 3
     state = initial_state or {}
     position = np.asarray(state.get("position", manipulator.central_position), dtype=float)
     velocity = np.asarray(state.get("velocity", np.zeros(3)), dtype=float)
-    q0 = np.concatenate([position, [float(state.get("yaw", 0.0))]])[:k]
-    v0 = np.concatenate([velocity, [float(state.get("yaw_rate", 0.0))]])[:k]
+    q0 = np.concatenate([position, [float(state.get("yaw", 0.0))]])
+    v0 = np.concatenate([velocity, [float(state.get("yaw_rate", 0.0))]])
     if not (np.all(np.isfinite(q0)) and np.all(np.isfinite(v0))):
         raise MotionError(f"initial_state = {state!r}: must be finite")
+    try:
+        axis = permanent_free_axis(
+            manipulator, inverse_kinematics(manipulator, position, limits=limits)
+        )
+    except Upu3Error as error:
+        raise SimulationError(f"initial_state: {error}") from None
+    turning = axis is not None
+    k = 4 if turning else 3
+    if not turning:
+        for name, value in (("yaw", q0[3]), ("yaw_rate", v0[3])):
+            if value != 0.0:
+                raise MotionError(
+                    f"initial_state {name} = {float(value)!r}: the joints hold the platform's "
+                    "orientation, it cannot turn"
+                )
+    q0, v0 = q0[:k], v0[:k]
     identity = np.eye(k)
+    # Inside the integrator only refuse; warnings are for the output samples, by time.
+    strict = ConditionLimits(warning=limits.error, error=limits.error)
 
     def rhs(t: float, y: np.ndarray) -> np.ndarray:
         q, qdot = y[:k], y[k:]
@@ -174,7 +283,7 @@ def simulate(
         qs = np.tile(q, (k + 2, 1))
         qdots = np.vstack([qdot, np.zeros((k + 1, k))])
         qddots = np.vstack([np.zeros((2, k)), identity])
-        generalized = generalized_forces(manipulator, qs, qdots, qddots)
+        generalized = generalized_forces(manipulator, qs, qdots, qddots, axis, strict)
         bias, gravity = generalized[0], generalized[1]
         mass = (generalized[2:] - gravity).T  # column j: A e_j
         applied = force_of(t)
@@ -219,18 +328,31 @@ def simulate(
         states[i] = y0 if t == start else segments[j][2](t)
     q, qdot = states[:, :k], states[:, k:]
     yaw = (q[:, 3], qdot[:, 3], np.zeros(output.size)) if turning else None
-    kinematics = solve_kinematics(
-        manipulator, q[:, :3], qdot[:, :3], np.zeros((output.size, 3)), yaw=yaw
-    )
+    try:
+        kinematics = solve_kinematics(
+            manipulator,
+            q[:, :3],
+            qdot[:, :3],
+            np.zeros((output.size, 3)),
+            output,
+            limits,
+            yaw=yaw,
+            axis=axis,
+        )
+    except Upu3Error as error:
+        raise SimulationError(f"the simulated motion leaves the workspace: {error}") from None
     zeros = np.zeros(output.size)
     return SimulationResult(
         time=output,
         position=q[:, :3],
         velocity=qdot[:, :3],
-        yaw=q[:, 3] if turning else zeros,
-        yaw_rate=qdot[:, 3] if turning else zeros,
+        rotation=q[:, 3] if turning else zeros,
+        rotation_rate=qdot[:, 3] if turning else zeros,
         slider_position=kinematics.configuration.joint_position[..., 2],
         slider_velocity=kinematics.joint_velocity[..., 2],
         force=np.array([force_of(t) for t in output]),
-        yaw_free=turning,
+        free_axis=axis,
+        applied_moment=(
+            np.array([float(yaw_moment(t)) for t in output]) if (turning and yaw_moment) else zeros
+        ),
     )
