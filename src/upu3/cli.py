@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import difflib
 import math
+import re
 import sys
 import traceback
 import warnings
@@ -21,22 +23,90 @@ from . import __version__
 from .dynamics import METHODS, solve_motion
 from .errors import Upu3Error
 from .kinematics import ConditionLimits
-from .model import Manipulator
+from .model import Manipulator, show
 from .motion import PAPER_CASES, CosineMotion, paper_motion, uniform_times
 from .tables import COLUMN_DOC, Table, result_table
 
 DEFAULT_SAMPLES = 31
+STRICT_FAILURE = 1  # exit status of `check --strict` when the platform has a free motion
 
 
 class UsageError(Upu3Error):
     """A command-line option is malformed."""
 
 
+# A value that starts like a negative number (``-0.1,0,0``, ``-1,0``, ``-.5``, ``-2e-3``)
+# is a value, never an option: argparse's own test accepts only a single plain number.
+_NEGATIVE_NUMBER = re.compile(r"^-\.?\d")
+
+
 class _Parser(argparse.ArgumentParser):
-    """An argument parser whose errors are one line, raised rather than printed."""
+    """An argument parser whose errors are one line, raised rather than printed.
+
+    Options are never abbreviated (``--dur`` is refused, not taken for ``--duration``);
+    an unknown option is answered with the nearest known option of its command.
+    """
+
+    def __init__(self, *args, **kwargs) -> None:
+        kwargs["allow_abbrev"] = False
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
 
     def error(self, message: str) -> None:  # type: ignore[override]
         raise UsageError(f"{self.prog}: {message}")
+
+    def parse_known_args(self, args=None, namespace=None):  # type: ignore[override]
+        try:
+            namespace, extras = super().parse_known_args(args, namespace)
+        except UsageError as missing:
+            if not str(missing).startswith(f"{self.prog}: the following arguments are required"):
+                raise
+            # A mistyped required option (--force for --forces): name the typo, not the gap.
+            extras = self._extras_ignoring_required(args, missing)
+            if extras:
+                self.error(self._unrecognized(extras[0]))
+            raise
+        if extras:
+            self.error(self._unrecognized(extras[0]))
+        return namespace, extras
+
+    def _extras_ignoring_required(self, args, missing: UsageError) -> list[str]:
+        required = [action for action in self._actions if action.required]
+        try:
+            for action in required:
+                action.required = False
+            _, extras = super().parse_known_args(args, None)
+        except UsageError:
+            raise missing from None
+        finally:
+            for action in required:
+                action.required = True
+        return extras
+
+    def _unrecognized(self, argument: str) -> str:
+        """``unrecognized argument X``, with the nearest option of this command."""
+        if not argument.startswith("-") or _NEGATIVE_NUMBER.match(argument):
+            return f"unrecognized argument {_plain(argument)}"
+        name = argument.split("=", 1)[0]
+        known = sorted(
+            option
+            for option in self._option_string_actions
+            if option.startswith("--") and option not in ("--help", "--version")
+        )
+        starting = [option for option in known if option.startswith(name)]
+        close = starting or difflib.get_close_matches(name, known, n=1, cutoff=0.6)
+        if len(close) == 1:
+            hint = f"; did you mean {close[0]}?"
+        elif close:
+            hint = f"; did you mean one of {', '.join(close)}?"
+        else:
+            hint = f"; {self.prog} knows {', '.join(known)}" if known else ""
+        return f"unrecognized argument {_plain(name)}{hint}"
+
+
+def _plain(text: str) -> str:
+    """A command-line word for a one-line message: as typed when plain, else quoted."""
+    return text if text.isprintable() and " " not in text and len(text) <= 40 else show(text, 40)
 
 
 def _numbers(option: str, text: str, count: int | None = None) -> list[float]:
@@ -103,7 +173,15 @@ def _one_line_warning(message, category, filename, lineno, file=None, line=None)
 
 def _load_manipulator(args: argparse.Namespace) -> Manipulator:
     """The manipulator of ``--config`` (default the paper's), with ``--base-axis`` applied."""
-    manipulator = Manipulator.from_toml(args.config) if args.config else Manipulator.paper()
+    if args.config is None:
+        manipulator = Manipulator.paper()
+    elif not args.config.strip():
+        raise UsageError(
+            f"--config {args.config!r}: empty file name (leave --config out for the paper's "
+            "manipulator)"
+        )
+    else:
+        manipulator = Manipulator.from_toml(args.config)
     axis = getattr(args, "base_axis", None)
     if axis is not None:
         try:
@@ -120,12 +198,13 @@ def _times(args: argparse.Namespace, duration: float) -> np.ndarray:
     if np.any(np.diff(times) <= 0):
         k = int(np.flatnonzero(np.diff(times) <= 0)[0])
         raise UsageError(
-            f"--times: times must increase, but {times[k]!r} is followed by {times[k + 1]!r}"
+            f"--times: times must increase, but {float(times[k])!r} is followed by "
+            f"{float(times[k + 1])!r}"
         )
     outside = np.flatnonzero((times < 0) | (times > duration))
     if outside.size:
         raise UsageError(
-            f"--times: t = {times[outside[0]]!r} s is outside the motion, 0 <= t <= "
+            f"--times: t = {float(times[outside[0]])!r} s is outside the motion, 0 <= t <= "
             f"duration = {duration!r} s"
         )
     return times
@@ -229,20 +308,34 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
+    from .kinematics import inverse_kinematics
     from .mobility import mobility
 
     manipulator = _load_manipulator(args)
     case, motion = _motion(args, manipulator)
     samples = motion.evaluate(_times(args, motion.duration))
+    # The warnings `solve` gives on these poses (gimbal lock, near-parallel legs); a
+    # singular pose is reported below rather than refused.
+    inverse_kinematics(
+        manipulator,
+        samples.position,
+        samples.time,
+        ConditionLimits(warning=args.condition_limit, error=math.inf),
+    )
     report = mobility(manipulator, samples.position, samples.time)
     axis = manipulator.base_axis
     axis_text = axis if isinstance(axis, str) else "given vectors " + repr([list(a) for a in axis])
+    count = len(samples.time)
     ranks = sorted(set(report.constraint_rank.tolist()))
     locked = sorted(set(report.locked_rank.tolist()))
     lines = [
         f"base joint axes: {axis_text}",
-        f"motion: {case}, {len(samples.time)} samples over "
-        f"[{samples.time[0]:.6g}, {samples.time[-1]:.6g}] s",
+        f"motion: {case}, {count} {'sample' if count == 1 else 'samples'} "
+        + (
+            f"at t = {samples.time[0]:.6g} s"
+            if count == 1
+            else f"over [{samples.time[0]:.6g}, {samples.time[-1]:.6g}] s"
+        ),
         f"rank of the three legs' constraint couples: {', '.join(map(str, ranks))} "
         "(3 holds the orientation)",
         f"rank of all six leg wrenches, actuators held: {', '.join(map(str, locked))} "
@@ -253,6 +346,16 @@ def _cmd_check(args: argparse.Namespace) -> int:
         *("  " + line for line in report.verdict().splitlines()),
     ]
     sys.stdout.write("\n".join(lines) + "\n")
+    free = (report.constraint_rank < 3) | (report.locked_rank < 6)
+    if args.strict and np.any(free):
+        first = int(np.flatnonzero(free)[0])
+        print(
+            f"upu3: check --strict: the platform has a free motion at "
+            f"{int(np.count_nonzero(free))} of {count} {'sample' if count == 1 else 'samples'}, "
+            f"first at t = {samples.time[first]:.6g} s",
+            file=sys.stderr,
+        )
+        return STRICT_FAILURE
     return 0
 
 
@@ -339,6 +442,17 @@ def build_parser() -> argparse.ArgumentParser:
             help=f"uniform samples, both ends included (default {DEFAULT_SAMPLES})",
         )
 
+    def add_condition_limit(command: argparse.ArgumentParser) -> None:
+        command.add_argument(
+            "--condition-limit",
+            type=_condition_limit,
+            default=ConditionLimits().warning,
+            metavar="C",
+            help="warn when a pose's condition number (gimbal lock of a universal joint, or "
+            "the actuation matrix) exceeds C (default %(default)g; `solve` refuses poses "
+            "beyond 1e10)",
+        )
+
     solve = commands.add_parser(
         "solve",
         help="one motion: joints, forces and powers as CSV or JSON",
@@ -348,14 +462,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_motion_options(solve)
     add_model_options(solve)
     solve.add_argument("--method", choices=list(METHODS), default="recursive")
-    solve.add_argument(
-        "--condition-limit",
-        type=_condition_limit,
-        default=ConditionLimits().warning,
-        metavar="C",
-        help="warn when a pose's condition number (gimbal lock of a universal joint, or the "
-        "actuation matrix) exceeds C (default %(default)g; poses beyond 1e10 are refused)",
-    )
+    add_condition_limit(solve)
     solve.add_argument("--format", choices=("csv", "json"), default="csv")
     solve.set_defaults(run=_cmd_solve)
 
@@ -398,6 +505,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     add_model_options(check)
     add_motion_options(check)
+    add_condition_limit(check)
+    check.add_argument(
+        "--strict",
+        action="store_true",
+        help=f"exit with status {STRICT_FAILURE} when the platform has a free motion (a free "
+        "rotation, or any motion with the actuators held) at any sample",
+    )
     check.set_defaults(run=_cmd_check)
 
     verify = commands.add_parser(

@@ -141,6 +141,44 @@ def _suggest(name: str, known: list[str]) -> str:
     return f"; did you mean '{close[0]}'?" if close else f"; known keys: {', '.join(known)}"
 
 
+def _key_aliases() -> dict[str, str]:
+    """Names a user may write for a quantity -> its ``section.key``.
+
+    Each attribute name (``cylinder_mass`` is ``mass.cylinder``, ``gravity`` is
+    ``environment.gravity``) and each key that only one section has
+    (``cylinder_length``); a bare ``cylinder`` is a mass or an inertia, so it is no alias.
+    """
+    aliases: dict[str, str] = {}
+    owners: dict[str, list[str]] = {}
+    for section, layout in _TOML_LAYOUT.items():
+        for key, (attribute, _) in layout.items():
+            owners.setdefault(key, []).append(f"{section}.{key}")
+            if attribute != "reference":
+                aliases[attribute] = f"{section}.{key}"
+    for key, places in owners.items():
+        if len(places) == 1:
+            aliases.setdefault(key, places[0])
+    return aliases
+
+
+def _suggest_key(section: str, key: str) -> str:
+    """The hint after an unknown ``section.key``: by meaning first (a quantity named
+    as the model's attribute, or a key of another section), then by spelling."""
+    aliases = _key_aliases()
+    if key in aliases:
+        return f"; did you mean '{aliases[key]}'?"
+    layout = list(_TOML_LAYOUT[section])
+
+    def likeness(word: str) -> float:
+        return difflib.SequenceMatcher(None, key, word).ratio()
+
+    nearest_key = max(layout, key=likeness)
+    nearest_alias = max(aliases, key=likeness)
+    if likeness(nearest_alias) > max(likeness(nearest_key), 0.75):
+        return f"; did you mean '{aliases[nearest_alias]}'?"
+    return _suggest(key, layout)
+
+
 # Magnitudes beyond these are typos, not machines (SI units); they are refused, not clipped.
 LIMITS = {"length": 1e4, "mass": 1e9, "inertia": 1e12, "gravity": 1e4, "angle": 360.0}
 
@@ -375,7 +413,7 @@ class Manipulator:
                 if key not in layout:
                     raise ConfigError(
                         f"{source}: unknown key '{section}.{_name(key)}'"
-                        + _suggest(str(key), list(layout))
+                        + _suggest_key(section, str(key))
                     )
                 attribute, kind = layout[key]
                 where = f"{source}: {section}.{key}"
