@@ -6,12 +6,16 @@ from __future__ import annotations
 
 import csv
 import io
+import json
+import sys
+import tracemalloc
 
 import numpy as np
 import pytest
 
 import upu3
 from upu3.cli import STRICT_FAILURE, main
+from upu3.tables import parse_force_table, read_force_table
 
 
 def run(capsys, *argv):
@@ -150,3 +154,122 @@ def test_check_strict_fails_when_the_platform_is_free(capsys):
     assert status == 0 and err == ""
     status, out, err = run(capsys, "check", "--base-axis", "tangent", "--samples", "5", "--strict")
     assert status == 0 and err == "", err
+
+
+# --- items 3 (reader), 8 (stdin) and 21: force tables ----------------------------------
+
+
+def stdin_of(monkeypatch, data: bytes) -> None:
+    monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(data), encoding="utf-8"))
+
+
+def test_force_table_written_by_the_csv_module_is_read(tmp_path):
+    path = tmp_path / "quoted.csv"
+    with open(path, "w", newline="") as stream:
+        writer = csv.writer(stream, quoting=csv.QUOTE_ALL)
+        writer.writerow(["t", "f_A", "f_B", "f_C", "note"])
+        writer.writerow([0.0, 1.0, 2.0, 3.0, "a, quoted, cell"])
+        writer.writerow([0.5, 4.0, 5.0, 6.0, 'with "quotes"\nand a newline'])
+    table = read_force_table(path)
+    np.testing.assert_array_equal(table.time, [0.0, 0.5])
+    np.testing.assert_array_equal(table.force, [[1, 2, 3], [4, 5, 6]])
+    assert table.initial_state is None
+    # The default dialect too: a quoted header cell and CRLF line ends.
+    table = parse_force_table('"t",f_A,"f_B",f_C\r\n0,1,2,3\r\n1,"4",5,6\r\n')
+    np.testing.assert_array_equal(table.force[1], [4, 5, 6])
+
+
+def test_force_table_errors_still_name_line_and_column():
+    with pytest.raises(upu3.MotionError, match=r"line 3, column f_B: 'x' is not a number"):
+        parse_force_table('t,f_A,f_B,f_C\n0,1,2,3\n1,4,"x",6\n')
+    with pytest.raises(upu3.MotionError, match=r"line 3, column t: 0.0 s does not increase"):
+        parse_force_table("t,f_A,f_B,f_C\n0,1,2,3\n0,4,5,6\n")
+    with pytest.raises(upu3.MotionError, match=r"line 2: not CSV \(field larger than"):
+        parse_force_table('t,f_A,f_B,f_C,x\n0,1,2,3,"' + "9" * 200_000 + '"\n1,1,1,1,1\n')
+
+
+def test_simulate_reads_stdin(capsys, monkeypatch):
+    stdin_of(monkeypatch, b"t,f_A,f_B,f_C\n0,40,40,40\n0.2,40,40,40\n")
+    status, out, err = run(capsys, "simulate", "--forces", "-", "--base-axis", "tangent")
+    assert status == 0, err
+    rows = list(csv.DictReader(io.StringIO(out)))
+    assert [float(r["t"]) for r in rows] == [0.0, 0.2]
+    assert err.strip() == (
+        "upu3: simulate started from the central configuration at rest (the force table has "
+        "no x,y,z,vx,vy,vz columns)"
+    )
+
+
+def test_simulate_starts_from_the_state_solve_wrote(capsys, monkeypatch):
+    """The second half of the vertical example (tangent axes: the joints hold the yaw).
+    From the table's first row the simulated motion ends where the prescribed one does;
+    from the central configuration at rest it would leave the workspace."""
+    times = ",".join(repr(float(t)) for t in np.linspace(1.5, 3.0, 151))
+    status, solved, _ = run(capsys, "solve", "--base-axis", "tangent", "--times", times)
+    assert status == 0
+    stdin_of(monkeypatch, solved.encode())
+    status, out, err = run(capsys, "simulate", "--forces", "-", "--base-axis", "tangent")
+    assert status == 0 and err == "", err
+    end = next(iter(reversed(list(csv.DictReader(io.StringIO(out))))))
+    target = upu3.paper_motion("vertical").evaluate(np.array([3.0])).position[0]
+    reached = np.array([float(end[k]) for k in "xyz"])
+    # A cubic spline through forces 10 ms apart: its error moves G by ~1e-10 m here.
+    np.testing.assert_allclose(reached, target, rtol=0, atol=1e-8)
+    stdin_of(monkeypatch, solved.encode())
+    status, out, err = run(
+        capsys, "simulate", "--forces", "-", "--base-axis", "tangent", "--format", "json"
+    )
+    assert status == 0, err
+    meta = json.loads(out)["meta"]
+    start = upu3.paper_motion("vertical").evaluate(np.array([1.5]))
+    np.testing.assert_allclose(meta["initial_state"]["position"], start.position[0], atol=1e-15)
+    np.testing.assert_allclose(meta["initial_state"]["velocity"], start.velocity[0], atol=1e-15)
+
+
+class _LongRows(io.RawIOBase):
+    """A CSV stream made on the fly: rows of 100 kB, most of it an ignored column."""
+
+    def __init__(self, rows: int, pad: int) -> None:
+        self._chunks = self._make(rows, pad)
+        self._chunk = memoryview(b"")
+        self._at = 0
+        self.size = 0
+
+    @staticmethod
+    def _make(rows: int, pad: int):
+        yield b"t,f_A,f_B,f_C,pad\n"
+        filler = b"x" * pad
+        for k in range(rows):
+            yield b"%d,1,2,3,%s\n" % (k, filler)
+
+    def readable(self) -> bool:
+        return True
+
+    def readinto(self, buffer) -> int:
+        while self._at >= len(self._chunk):
+            chunk = next(self._chunks, None)
+            if chunk is None:
+                return 0
+            self._chunk, self._at = memoryview(chunk), 0
+        count = min(len(buffer), len(self._chunk) - self._at)
+        buffer[:count] = self._chunk[self._at : self._at + count]
+        self._at += count
+        self.size += count
+        return count
+
+
+def test_force_tables_are_streamed_without_a_size_cap(monkeypatch):
+    """210 MB (beyond the former 200 MB cap) read with a few MB of memory."""
+    raw = _LongRows(2100, 100_000)
+    monkeypatch.setattr(
+        sys, "stdin", io.TextIOWrapper(io.BufferedReader(raw, 1 << 20), encoding="utf-8")
+    )
+    tracemalloc.start()
+    try:
+        table = read_force_table("-")
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert raw.size > 200_000_000
+    assert table.time.shape == (2100,) and table.time[-1] == 2099.0
+    assert peak < 20_000_000, peak

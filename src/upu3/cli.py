@@ -251,7 +251,7 @@ def _write(table: Table, form: str, meta: dict | None = None) -> None:
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from .forward import simulate
-    from .tables import read_force_table, simulation_table
+    from .tables import STATE_COLUMNS, read_force_table, simulation_table
 
     manipulator = _load_manipulator(args)
     table = read_force_table(args.forces)
@@ -274,11 +274,23 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     else:
         inside = table.time[table.time <= end]
         times = inside if inside[-1] == end else np.append(inside, end)
-    result = simulate(manipulator, table, (start, end), times=times)
+    initial = table.initial_state
+    result = simulate(manipulator, table, (start, end), initial_state=initial, times=times)
+    if initial is None:  # said once the simulation succeeded: an error stays one line
+        print(
+            "upu3: simulate started from the central configuration at rest (the force table "
+            f"has no {','.join(STATE_COLUMNS)} columns)",
+            file=sys.stderr,
+        )
     out = simulation_table(result)
     meta = {
         "upu3": __version__,
         "forces": args.forces,
+        "initial_state": (
+            "central configuration at rest"
+            if initial is None
+            else {k: [float(v) for v in initial[k]] for k in ("position", "velocity")}
+        ),
         "yaw_free": result.yaw_free,
         "manipulator": manipulator.to_dict(),
     }
@@ -470,11 +482,18 @@ def build_parser() -> argparse.ArgumentParser:
         "simulate",
         help="forward dynamics: the motion under a table of actuator forces",
         description="Integrate the mechanism under the actuator forces of a CSV table "
-        "(columns t,f_A,f_B,f_C in s and N, cubic-spline interpolated) from the central "
-        "configuration at rest. With vertical base axes the platform's yaw is simulated "
+        "(columns t,f_A,f_B,f_C in s and N, cubic-spline interpolated; other columns are "
+        "ignored). The motion starts from the table's first row when it has the columns "
+        "x,y,z,vx,vy,vz (as `upu3 solve` writes), else from the central configuration at "
+        "rest (said on stderr). With vertical base axes the platform's yaw is simulated "
         "too (no moment holds it).",
     )
-    simulate.add_argument("--forces", required=True, metavar="FILE.csv", help="force table")
+    simulate.add_argument(
+        "--forces",
+        required=True,
+        metavar="FILE.csv",
+        help="force table; - reads standard input (e.g. piped from `upu3 solve`)",
+    )
     add_model_options(simulate)
     simulate.add_argument(
         "--duration", type=_positive_float, metavar="S", help="s (default: the table's span)"

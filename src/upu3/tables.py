@@ -6,15 +6,17 @@ No plotting here: the core and the tables never import matplotlib.
 from __future__ import annotations
 
 import contextlib
+import csv
 import io
 import json
 import math
 import os
+import sys
 import tempfile
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import IO, TYPE_CHECKING, Any
 
 import numpy as np
 from scipy.integrate import simpson
@@ -22,7 +24,7 @@ from scipy.integrate import simpson
 from .dynamics import InverseDynamicsResult
 from .errors import MotionError
 from .model import LEG_NAMES, show
-from .userfiles import read_text
+from .userfiles import open_text
 
 if TYPE_CHECKING:  # forward imports this module
     from .forward import SimulationResult
@@ -216,45 +218,69 @@ class ForceTable:
         Strictly increasing, s.
     force : ndarray, shape (N, 3)
         ``f_A, f_B, f_C``, N.
+    position, velocity : ndarray, shape (N, 3), or None
+        Position (m) and velocity (m/s) of G at each time, when the table carries
+        them (columns ``x, y, z, vx, vy, vz``, as ``upu3 solve`` writes); else None.
     """
 
     time: np.ndarray
     force: np.ndarray
+    position: np.ndarray | None = None
+    velocity: np.ndarray | None = None
+
+    @property
+    def initial_state(self) -> dict[str, np.ndarray] | None:
+        """``position`` and ``velocity`` of the first row (for
+        :func:`~upu3.forward.simulate`), or None when the table has no state."""
+        if self.position is None or self.velocity is None:
+            return None
+        return {"position": self.position[0], "velocity": self.velocity[0]}
 
 
 FORCE_COLUMNS = ("t", "f_A", "f_B", "f_C")
-MAX_TABLE_BYTES = 200_000_000
+STATE_COLUMNS = ("x", "y", "z", "vx", "vy", "vz")
 
 
 def parse_force_table(text: str, source: str = "forces") -> ForceTable:
     """Parse CSV text with a header holding at least ``t,f_A,f_B,f_C`` (other columns are
-    ignored); every value finite, at least two rows, times strictly increasing.
+    ignored; ``x,y,z,vx,vy,vz``, when all present, are kept as the state); every value
+    finite, at least two rows, times strictly increasing. Cells may be quoted (CSV).
 
     Raises :class:`~upu3.errors.MotionError` naming the line, the column and the value.
     """
-    lines = [(k + 1, line) for k, line in enumerate(text.splitlines()) if line.strip()]
-    if not lines:
+    return _parse_rows(io.StringIO(text, newline=""), source)
+
+
+def _parse_rows(stream: IO[str], source: str) -> ForceTable:
+    """Read a force table from a text stream row by row, keeping only the needed columns."""
+    reader = csv.reader(stream)
+    rows = _rows(reader, source)
+    header_line, header = next(rows, (0, None))
+    if header is None:
         raise MotionError(f"{source}: empty, expected a header {','.join(FORCE_COLUMNS)}")
-    header = [name.strip() for name in lines[0][1].split(",")]
+    header = [name.strip() for name in header]
     missing = [name for name in FORCE_COLUMNS if name not in header]
     if missing:
         raise MotionError(
-            f"{source}: line {lines[0][0]}: missing column(s) {', '.join(missing)} "
-            f"(header {show(lines[0][1])})"
+            f"{source}: line {header_line}: missing column(s) {', '.join(missing)} "
+            f"(header {show(','.join(header))})"
         )
-    duplicated = sorted({name for name in header if header.count(name) > 1} & set(FORCE_COLUMNS))
+    names = list(FORCE_COLUMNS)
+    if all(name in header for name in STATE_COLUMNS):
+        names += STATE_COLUMNS
+    duplicated = sorted({name for name in header if header.count(name) > 1} & set(names))
     if duplicated:
-        raise MotionError(f"{source}: line {lines[0][0]}: column {duplicated[0]} appears twice")
-    index = [header.index(name) for name in FORCE_COLUMNS]
-    rows = []
-    for number, line in lines[1:]:
-        cells = line.split(",")
+        raise MotionError(f"{source}: line {header_line}: column {duplicated[0]} appears twice")
+    index = [header.index(name) for name in names]
+    data = []
+    lines = []
+    for number, cells in rows:
         if len(cells) != len(header):
             raise MotionError(
                 f"{source}: line {number}: {len(cells)} values for {len(header)} columns"
             )
         row = []
-        for name, k in zip(FORCE_COLUMNS, index, strict=True):
+        for name, k in zip(names, index, strict=True):
             cell = cells[k].strip()
             try:
                 value = float(cell)
@@ -267,24 +293,61 @@ def parse_force_table(text: str, source: str = "forces") -> ForceTable:
                     f"{source}: line {number}, column {name}: {show(cell)} is not finite"
                 )
             row.append(value)
-        rows.append(row)
-    if len(rows) < 2:
-        raise MotionError(f"{source}: {len(rows)} data row(s), expected at least 2")
-    data = np.array(rows)
-    steps = np.diff(data[:, 0])
+        data.append(row)
+        lines.append(number)
+    if len(data) < 2:
+        raise MotionError(f"{source}: {len(data)} data row(s), expected at least 2")
+    table = np.array(data)
+    steps = np.diff(table[:, 0])
     if np.any(steps <= 0):
         k = int(np.flatnonzero(steps <= 0)[0])
         raise MotionError(
-            f"{source}: line {lines[k + 2][0]}, column t: {data[k + 1, 0]!r} s does not "
-            f"increase on {data[k, 0]!r} s"
+            f"{source}: line {lines[k + 1]}, column t: {float(table[k + 1, 0])!r} s does not "
+            f"increase on {float(table[k, 0])!r} s"
         )
-    return ForceTable(time=data[:, 0], force=data[:, 1:])
+    state = table.shape[1] > len(FORCE_COLUMNS)
+    return ForceTable(
+        time=table[:, 0],
+        force=table[:, 1:4],
+        position=table[:, 4:7] if state else None,
+        velocity=table[:, 7:10] if state else None,
+    )
+
+
+def _rows(reader: Any, source: str) -> Iterator[tuple[int, list[str]]]:
+    """``(line number, cells)`` of every non-blank CSV row; CSV and encoding errors as
+    :class:`~upu3.errors.MotionError`."""
+    while True:
+        try:
+            cells = next(reader)
+        except StopIteration:
+            return
+        except csv.Error as error:
+            raise MotionError(f"{source}: line {reader.line_num}: not CSV ({error})") from None
+        except UnicodeDecodeError as error:
+            raise MotionError(f"{source}: not UTF-8 text ({error.reason})") from None
+        if any(cell.strip() for cell in cells):
+            yield reader.line_num, cells
 
 
 def read_force_table(path: str | os.PathLike[str]) -> ForceTable:
-    """Read a CSV file of actuator forces (see :func:`parse_force_table`)."""
-    text = read_text(path, "--forces", "CSV", MotionError, max_bytes=MAX_TABLE_BYTES)
-    return parse_force_table(text, source=str(path))
+    """Read a CSV file of actuator forces (see :func:`parse_force_table`); ``"-"`` reads
+    standard input. The file is streamed: only the needed columns are kept, so a
+    table of any length ``upu3 solve`` writes is accepted."""
+    if str(path) == "-":
+        binary = getattr(sys.stdin, "buffer", None)
+        stream = (
+            io.TextIOWrapper(binary, encoding="utf-8-sig", newline="")
+            if binary is not None
+            else sys.stdin
+        )
+        try:
+            return _parse_rows(stream, "stdin")
+        finally:
+            if binary is not None:
+                stream.detach()  # leave sys.stdin usable
+    with open_text(path, "--forces", "CSV", MotionError) as stream:
+        return _parse_rows(stream, str(path))
 
 
 @contextlib.contextmanager
