@@ -101,7 +101,7 @@ def test_reproduce_writes_figures_tables_and_summary(capsys, tmp_path):
     assert "vertical.csv" in names and "horizontal.csv" in names and "summary.csv" in names
     assert not [n for n in names if n.startswith(".")]  # no temporary files left
     svg = (out_dir / "fig2_vertical_force.svg").read_text()
-    assert "Fig. 2" in svg or "Fig." in svg
+    assert "Fig. 2. Input forces of the three actuators, vertical motion (example 1)" in svg
     assert "peak |f| [N]" in out and "work [J]" in out
     table = list(csv.DictReader(io.StringIO((out_dir / "vertical.csv").read_text())))
     assert len(table) == 61
@@ -190,7 +190,8 @@ def test_joint_axes_from_toml(capsys, tmp_path):
     path = tmp_path / "tsai.toml"
     path.write_text('[joints]\nbase_axis = "tangent"\n')
     assert upu3.Manipulator.from_toml(path).base_axis == "tangent"
-    run(capsys, "config", "--config", str(path))
+    status, out, _ = run(capsys, "config", "--config", str(path))
+    assert status == 0 and 'base_axis = "tangent"' in out
     path.write_text(
         "[joints]\nbase_axis = [[0.0, 1.0, 0.0], [-0.8660254037844386, -0.5, 0.0],"
         " [0.8660254037844386, -0.5, 0.0]]\n"

@@ -273,3 +273,88 @@ def test_force_tables_are_streamed_without_a_size_cap(monkeypatch):
     assert raw.size > 200_000_000
     assert table.time.shape == (2100,) and table.time[-1] == 2099.0
     assert peak < 20_000_000, peak
+
+
+# --- item 22: a manipulator that cannot do the paper's examples ----------------------
+
+
+def _lowest_vertical_reach(m: upu3.Manipulator) -> float:
+    """Hand calculation: on the vertical line x = y = 0 each leg's horizontal reach
+    rho = |A4 - A1| in plan is fixed, and the slider hits 0 when |A1A4| = l3, at depth
+    z = sqrt(l3^2 - rho^2); so eq. (4) with z* = (h - z) / 2 is the largest that fits."""
+    rho = np.linalg.norm((m.platform_joint_offsets - m.base_joints)[:, :2], axis=1)
+    return float(np.max(np.sqrt(m.piston_length**2 - rho**2)))
+
+
+@pytest.mark.parametrize("command", ["reproduce", "verify"])
+def test_an_example_that_does_not_fit_is_named_with_an_amplitude_that_fits(
+    capsys, tmp_path, command
+):
+    config = tmp_path / "long_piston.toml"
+    config.write_text("[geometry]\npiston_length = 0.7\n")
+    m = upu3.Manipulator.from_toml(config)
+    extra = ["--out", str(tmp_path / "out")] if command == "reproduce" else ["--random", "0"]
+    status, out, err = run(capsys, command, "--config", str(config), "--samples", "11", *extra)
+    one_line_error(status, out, err)
+    assert "vertical example (eq. 4, z* = 0.15 m) does not fit this manipulator" in err
+    assert "leg A cannot reach it" in err and "at t = 2.4 s" in err
+    suggested = float(err.split("--amplitude 0,0,")[1].split(" ")[0])
+    largest = (m.height - _lowest_vertical_reach(m)) / 2
+    assert largest * (1 - 1e-2) <= suggested <= largest, (suggested, largest)
+    amplitude = f"0,0,{suggested:g}"
+    status, _, err = run(capsys, "solve", "--config", str(config), "--amplitude", amplitude)
+    assert status == 0, err
+    too_far = f"0,0,{largest * 1.001!r}"
+    status, _, err = run(capsys, "solve", "--config", str(config), "--amplitude", too_far)
+    assert status == 2 and "leg A cannot reach it" in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_the_horizontal_example_is_named_too(capsys, tmp_path):
+    config = tmp_path / "short_cylinder.toml"
+    config.write_text("[geometry]\ncylinder_length = 0.33\n")
+    status, out, err = run(capsys, "verify", "--config", str(config), "--random", "0")
+    one_line_error(status, out, err)
+    assert "horizontal example (eq. 4, x* = y* = 0.05 m) does not fit" in err
+    fit = err.split("--amplitude ")[1].split(" ")[0]
+    x, y, z = (float(v) for v in fit.split(","))
+    assert x == y > 0 and z == 0
+    status, _, err = run(capsys, "solve", "--config", str(config), "--amplitude", fit)
+    assert status == 0, err
+
+
+# --- item 24: reproduce says which architecture each row is ---------------------------
+
+
+def test_reproduce_with_tangent_axes_labels_rows_and_simulations(capsys, tmp_path):
+    status, out, err = run(
+        capsys, "reproduce", "--base-axis", "tangent", "--out", str(tmp_path), "--samples", "31"
+    )
+    assert status == 0, err
+    rows = [line.split() for line in out.splitlines()[1:13]]
+    labels = [" ".join(row[:-5]) for row in rows]
+    assert labels[:3] == ["vertical, tangent axes (given)"] * 3
+    assert labels[3:6] == ["vertical, vertical axes"] * 3
+    # The two architectures' rows differ where they should: M_yaw only with vertical axes.
+    assert float(rows[0][-1]) == 0.0 and float(rows[3][-1]) > 1.0
+    assert "the paper's platform" not in out
+    vertical_line = next(line for line in out.splitlines() if line.startswith("vertical:"))
+    assert "with tangent base axes (the manipulator given) the platform cannot turn" in (
+        vertical_line
+    )
+    assert "too coarse" not in out
+
+
+def test_reproduce_with_two_samples_says_the_error_is_the_sampling(capsys, tmp_path):
+    status, out, err = run(capsys, "reproduce", "--out", str(tmp_path), "--samples", "2")
+    assert status == 0, err
+    vertical_line = next(line for line in out.splitlines() if line.startswith("vertical:"))
+    assert "forces sampled every 3 s" in vertical_line
+    assert "2 samples are too coarse for this comparison" in vertical_line
+
+
+def test_amplitude_help_says_half_the_travel(capsys):
+    with pytest.raises(SystemExit):
+        main(["solve", "--help"])
+    out = " ".join(capsys.readouterr().out.split())
+    assert "the amplitude is half the travel" in out

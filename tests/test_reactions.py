@@ -4,7 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from physics import DOWN, base_axes, body_momentum_rates, leg_geometry, static_forces
+from physics import (
+    DOWN,
+    base_axes,
+    body_momentum_rates,
+    free_body_forces,
+    leg_geometry,
+    static_forces,
+)
 
 import upu3
 from upu3.sampling import random_manipulator, random_motion
@@ -60,20 +67,32 @@ def test_every_body_is_in_newton_euler_balance(method, axis, seed):
         h3_rate,
         **tol,
     )
-    # Platform (translates only): legs' reactions, weight, and the holding moment.
+    # Platform (translates only): legs' reactions, weight, and the holding moment. The
+    # leg-end forces are the independent free bodies' of tests/physics.py: with the
+    # method's own platform_force this balance would be an identity for Lagrange, whose
+    # holding moment is built from it.
+    _, leg_end = free_body_forces(m, motion, t)
+    np.testing.assert_allclose(r.platform_force, leg_end, **tol)
     np.testing.assert_allclose(
-        -r.platform_force.sum(1) + m.platform_mass * g, m.platform_mass * s.acceleration, **tol
+        -leg_end.sum(1) + m.platform_mass * g, m.platform_mass * s.acceleration, **tol
     )
     lever = m.platform_joint_offsets
     np.testing.assert_allclose(
-        -(r.platform_moment + np.cross(lever, r.platform_force)).sum(1) + r.holding_moment,
+        -(r.platform_moment.sum(1) + np.cross(lever, leg_end).sum(1)) + r.holding_moment,
         0.0,
         **tol,
     )
+    # Each couple lies along c_i ~ a (a.e) - e (= z1 x z2), and the holding moment is
+    # normal to every couple (it acts only about the free rotations): with the balance
+    # above this fixes both, independently of how a method splits the moment.
+    a = base_axes(m)
+    c = a * np.sum(a * e, -1, keepdims=True) - e
+    c /= np.linalg.norm(c, axis=-1, keepdims=True)
+    np.testing.assert_allclose(np.cross(r.platform_moment, c), 0.0, **tol)
+    np.testing.assert_allclose(np.einsum("nj,nij->ni", r.holding_moment, c), 0.0, **tol)
     # What the joints can carry: the slider transmits only the actuator force along the
     # leg, and neither universal joint a moment about its axes.
     np.testing.assert_allclose(np.sum(r.slider_force * e, -1), result.force, **tol)
-    a = base_axes(m)
     b = np.cross(a, e)
     b /= np.linalg.norm(b, axis=-1, keepdims=True)
     for moment in (r.base_moment, r.platform_moment):

@@ -376,8 +376,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
     manipulator = _load_manipulator(args)
     report = reproduce(manipulator, args.out, samples=args.samples or 301)
-    sys.stdout.write(summary_text(report.summaries))
-    sys.stdout.write(simulation_text(report.simulations))
+    sys.stdout.write(summary_text(report.summaries, manipulator.base_axis))
+    sys.stdout.write(simulation_text(report.simulations, manipulator.base_axis))
     sys.stdout.write(f"wrote {len(report.files)} files to {args.out}\n")
     return 0
 
@@ -440,7 +440,9 @@ def build_parser() -> argparse.ArgumentParser:
         motion.add_argument(
             "--amplitude",
             metavar="X,Y,Z",
-            help="eq. (4) amplitudes x*, y*, z* in m (z* > 0 is up)",
+            help="eq. (4) amplitudes x*, y*, z* in m, from the central configuration: G "
+            "moves by 2 x*, 2 y*, 2 z* (the amplitude is half the travel; z* > 0 is up); "
+            "negative values need no '='",
         )
         command.add_argument(
             "--duration", type=_positive_float, default=3.0, metavar="S", help="s (default 3)"

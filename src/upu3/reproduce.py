@@ -13,11 +13,12 @@ from pathlib import Path
 import numpy as np
 
 from .dynamics import InverseDynamicsResult, solve_motion
-from .errors import Upu3Error
+from .errors import SingularPoseError, UnreachablePoseError, Upu3Error
 from .forward import simulate
 from .model import LEG_NAMES, Manipulator
 from .motion import paper_motion, uniform_times
 from .tables import ActuatorSummary, ForceTable, atomic_output, result_table, summarize
+from .verify import example_error
 
 # (case, figure of forces, figure of powers, title words), as in the paper.
 EXAMPLES = (
@@ -26,19 +27,47 @@ EXAMPLES = (
 )
 
 
-def simulation_text(simulations: dict[str, tuple]) -> str:
-    """How far the paper's forces, applied to its own mechanism, let the platform stray."""
+def _axes_words(base_axis: object) -> str:
+    """``vertical axes``, ``tangent axes`` or ``given axes``: a manipulator's base axes."""
+    return f"{base_axis} axes" if isinstance(base_axis, str) else "given axes"
+
+
+def simulation_text(simulations: dict[str, tuple], base_axis: object = "vertical") -> str:
+    """How far the computed forces, applied to the mechanism with the paper's vertical
+    base axes and with tangent base axes, let the platform stray from the motion.
+
+    ``base_axis`` is the given manipulator's (marks which simulation is of it). With
+    tangent axes the only error left is that of the cubic spline through the sampled
+    forces (the integrator's tolerance is ~1e-11 m), which the sentence says.
+    """
     lines = []
     for case, (prescribed, tangent, vertical) in simulations.items():
         stray = np.max(np.linalg.norm(vertical.position - prescribed.position, axis=1))
         error = np.max(np.linalg.norm(tangent.position - prescribed.position, axis=1))
+        count = len(prescribed.time)
+        span = float(prescribed.time[-1] - prescribed.time[0])
+        spacing = span / (count - 1)
+        coarse = (
+            f"; {count} samples are too coarse for this comparison, use --samples "
+            f"{COARSE_SAMPLES} or more"
+            if count < COARSE_SAMPLES
+            else ""
+        )
+        given = {name: " (the manipulator given)" if base_axis == name else "" for name in AXES}
         lines.append(
-            f"{case}: the computed forces alone turn the paper's platform by up to "
-            f"{np.degrees(np.max(np.abs(vertical.yaw))):.1f} deg within "
-            f"{prescribed.time[-1] - prescribed.time[0]:g} s (G strays up to {stray * 1e3:.1f} "
-            f"mm); with tangent axes the simulation follows the motion to {error:.2g} m"
+            f"{case}: with vertical base axes{given['vertical']}, as in the paper, the "
+            f"computed forces alone turn the platform by up to "
+            f"{np.degrees(np.max(np.abs(vertical.yaw))):.1f} deg within {span:g} s (G strays "
+            f"up to {stray * 1e3:.1f} mm); with tangent base axes{given['tangent']} the "
+            f"platform cannot turn and the simulation follows the motion to {error:.2g} m, "
+            f"the error of the cubic spline through forces sampled every {spacing:.3g} s"
+            f"{coarse}"
         )
     return "\n".join(lines) + "\n"
+
+
+AXES = ("vertical", "tangent")
+COARSE_SAMPLES = 31  # fewer samples over 3 s: the spline's error dominates the comparison
 
 
 @dataclass(frozen=True)
@@ -57,16 +86,23 @@ class Reproduction:
     simulations: dict[str, tuple]
 
 
-def summary_text(summaries: dict[str, ActuatorSummary]) -> str:
-    """The short table printed by ``upu3 reproduce``."""
+def summary_text(summaries: dict[str, ActuatorSummary], base_axis: object = "vertical") -> str:
+    """The short table printed by ``upu3 reproduce``: a row per example and actuator for
+    the manipulator given (its base axes ``base_axis`` named), then for the other
+    architecture (``"<example>, <axes> axes"`` keys), for comparison."""
+    rows = {
+        case: f"{case}, {_axes_words(base_axis)} (given)" if "," not in case else case
+        for case in summaries
+    }
+    width = max(24, *(len(label) for label in rows.values()))
     lines = [
-        f"{'example':<24} {'actuator':<8} {'peak |f| [N]':>13} {'peak |P| [W]':>13} "
+        f"{'example':<{width}} {'actuator':<8} {'peak |f| [N]':>13} {'peak |P| [W]':>13} "
         f"{'work [J]':>11} {'peak |M_yaw| [N m]':>19}"
     ]
     for case, summary in summaries.items():
         for leg, name in enumerate(LEG_NAMES):
             lines.append(
-                f"{case:<24} {name:<8} {summary.peak_force[leg]:>13.4f} "
+                f"{rows[case]:<{width}} {name:<8} {summary.peak_force[leg]:>13.4f} "
                 f"{summary.peak_power[leg]:>13.4f} {summary.work[leg]:>11.4f} "
                 f"{summary.peak_yaw_moment:>19.4f}"
             )
@@ -110,11 +146,17 @@ def reproduce(
     for case, *_ in EXAMPLES:
         motion = paper_motion(case, manipulator)
         times = uniform_times(motion.duration, samples)
-        results[case] = solve_motion(manipulator, motion, times)
+        try:
+            results[case] = solve_motion(manipulator, motion, times)
+            for axis, variant in architectures.items():
+                results[f"{case}, {axis} axes"] = solve_motion(variant, motion, times)
+        except (UnreachablePoseError, SingularPoseError) as error:
+            compared = [manipulator, *architectures.values()]
+            raise example_error(case, compared, error, motion.duration) from None
         summaries[case] = summarize(results[case])
         for axis, variant in architectures.items():
-            results[f"{case}, {axis} axes"] = solve_motion(variant, motion, times)
-        summaries[f"{case}, tangent axes"] = summarize(results[f"{case}, tangent axes"])
+            if variant != manipulator:  # the other architecture, for comparison
+                summaries[f"{case}, {axis} axes"] = summarize(results[f"{case}, {axis} axes"])
     simulations = {}
     for case, *_ in EXAMPLES:
         prescribed = results[f"{case}, tangent axes"]
