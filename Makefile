@@ -1,11 +1,16 @@
 # Two commands do all the set-up on a fresh machine:
 #   make reproduce   creates .venv, installs upu3, runs `upu3 reproduce` (Figs. 2-5 into results/)
 #   make test        creates .venv, installs upu3 with its test extras, runs ruff and pytest
+# and CI adds
+#   make test-floor  the test suite in .venv-floor, with the lowest versions pyproject.toml
+#                    declares (.ci/floor.txt)
 PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
+FLOOR_VENV ?= .venv-floor
+FLOOR_BIN := $(FLOOR_VENV)/bin
 
-.PHONY: reproduce test lint bench clean
+.PHONY: reproduce test test-floor lint bench clean
 
 $(BIN)/python:
 	$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 11), "upu3 needs Python >= 3.11"'
@@ -28,8 +33,24 @@ test: $(VENV)/.installed-test
 	$(BIN)/ruff format --check src tests benchmarks tools
 	$(BIN)/python -m pytest
 
+$(FLOOR_BIN)/python:
+	$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 11), "upu3 needs Python >= 3.11"'
+	$(PYTHON) -m venv $(FLOOR_VENV)
+
+# Exactly the floors (-r), and upu3 under them as constraints (-c): pip refuses if
+# pyproject.toml no longer admits them.
+$(FLOOR_VENV)/.installed: pyproject.toml .ci/floor.txt | $(FLOOR_BIN)/python
+	$(FLOOR_BIN)/python -m pip install --quiet --upgrade pip
+	$(FLOOR_BIN)/python -m pip install --quiet -r .ci/floor.txt
+	$(FLOOR_BIN)/python -m pip install --quiet -c .ci/floor.txt -e .
+	touch $@
+
+test-floor: $(FLOOR_VENV)/.installed
+	$(FLOOR_BIN)/python -m pip list --format=freeze | grep -iE '^(numpy|scipy|matplotlib|pytest|hypothesis|mujoco)=='
+	$(FLOOR_BIN)/python -m pytest -p no:cacheprovider
+
 bench: $(VENV)/.installed-test
 	$(BIN)/python benchmarks/bench_inverse_dynamics.py
 
 clean:
-	rm -rf $(VENV) results build src/*.egg-info .pytest_cache .ruff_cache
+	rm -rf $(VENV) $(FLOOR_VENV) results build src/*.egg-info .pytest_cache .ruff_cache

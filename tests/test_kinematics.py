@@ -168,7 +168,9 @@ def _forward_position(m: upu3.Manipulator, sliders: np.ndarray, guess: np.ndarra
         return np.linalg.norm(legs, axis=1) - (sliders + m.piston_length)
 
     g, info, ier, msg = fsolve(residual, guess, xtol=1e-15, full_output=True)
-    assert ier == 1, msg
+    # Older MINPACK builds (SciPy 1.10) may stop at machine precision with ier = 3
+    # ("xtol is too small, no further improvement"): accept that only with a zero residual.
+    assert ier == 1 or (ier == 3 and np.max(np.abs(residual(g))) < 1e-14), msg
     return g
 
 

@@ -94,6 +94,6 @@ def platform_couples(couples: np.ndarray, required: np.ndarray) -> tuple[np.ndar
         The part of ``required`` normal to every couple, N m.
     """
     transpose = np.swapaxes(couples, -1, -2)  # columns c_i
-    magnitude = np.einsum("nij,nj->ni", np.linalg.pinv(transpose, rtol=RANK_TOLERANCE), required)
+    magnitude = np.einsum("nij,nj->ni", np.linalg.pinv(transpose, rcond=RANK_TOLERANCE), required)
     carried = np.einsum("nij,nj->ni", transpose, magnitude)
     return magnitude, required - carried
