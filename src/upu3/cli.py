@@ -21,8 +21,8 @@ from . import __version__
 from .dynamics import METHODS, solve_motion
 from .errors import Upu3Error
 from .kinematics import ConditionLimits
-from .model import Manipulator
-from .motion import PAPER_CASES, CosineMotion, paper_motion, uniform_times
+from .model import Manipulator, show
+from .motion import PAPER_CASES, CosineMotion, paper_motion, times_within, uniform_times
 from .tables import COLUMN_DOC, Table, result_table
 
 DEFAULT_SAMPLES = 31
@@ -120,15 +120,10 @@ def _times(args: argparse.Namespace, duration: float) -> np.ndarray:
     if np.any(np.diff(times) <= 0):
         k = int(np.flatnonzero(np.diff(times) <= 0)[0])
         raise UsageError(
-            f"--times: times must increase, but {times[k]!r} is followed by {times[k + 1]!r}"
+            f"--times: times must increase, but {show(times[k])} is followed by "
+            f"{show(times[k + 1])}"
         )
-    outside = np.flatnonzero((times < 0) | (times > duration))
-    if outside.size:
-        raise UsageError(
-            f"--times: t = {times[outside[0]]!r} s is outside the motion, 0 <= t <= "
-            f"duration = {duration!r} s"
-        )
-    return times
+    return times_within(times, duration, "--times")
 
 
 def _motion(args: argparse.Namespace, manipulator: Manipulator) -> tuple[str, CosineMotion]:

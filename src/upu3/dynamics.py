@@ -17,8 +17,8 @@ import numpy as np
 from .errors import MotionError
 from .kinematics import DEFAULT_LIMITS, ConditionLimits, as_samples, solve_kinematics
 from .lagrange import lagrange_inverse_dynamics
-from .model import Manipulator
-from .motion import Motion, as_times
+from .model import LEG_NAMES, LIMITS, Manipulator, show
+from .motion import Motion, as_times, times_within
 from .reactions import JointReactions
 from .recursive import recursive_inverse_dynamics
 
@@ -165,6 +165,10 @@ def _lagrange(
 
 METHODS: dict[str, MethodFunction] = {"recursive": _recursive, "lagrange": _lagrange}
 
+# An actuator force beyond the weight of the heaviest mass the inputs allow in the
+# strongest gravity they allow is no machine's: it is refused, as those inputs are.
+FORCE_LIMIT = LIMITS["mass"] * LIMITS["gravity"]  # N
+
 
 def inverse_dynamics(
     manipulator: Manipulator,
@@ -202,8 +206,26 @@ def inverse_dynamics(
     -------
     InverseDynamicsResult
     """
+    return _inverse_dynamics(
+        manipulator, position, velocity, acceleration, method, time, reactions, limits, None
+    )
+
+
+def _inverse_dynamics(
+    manipulator: Manipulator,
+    position: np.ndarray,
+    velocity: np.ndarray,
+    acceleration: np.ndarray,
+    method: str,
+    time: np.ndarray | None,
+    reactions: bool,
+    limits: ConditionLimits,
+    motion: Motion | None,
+) -> InverseDynamicsResult:
+    """:func:`inverse_dynamics`; ``motion``, when the samples come from one, is named in
+    the message of a force beyond :data:`FORCE_LIMIT`."""
     if method not in METHODS:
-        raise MotionError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
+        raise MotionError(f"method = {show(method)}: must be one of {', '.join(METHODS)}")
     position = as_samples(position, "position")
     velocity = as_samples(velocity, "velocity")
     acceleration = as_samples(acceleration, "acceleration")
@@ -227,7 +249,48 @@ def inverse_dynamics(
             f"force = {result.force[i].tolist()!r} at {when}: overflows floating point; "
             f"acceleration = {acceleration[i].tolist()!r} m/s^2 or the masses are too large"
         )
+    _check_force_limit(manipulator, result, method, limits, motion)
     return result
+
+
+def _check_force_limit(
+    manipulator: Manipulator,
+    result: InverseDynamicsResult,
+    method: str,
+    limits: ConditionLimits,
+    motion: Motion | None,
+) -> None:
+    """Refuse a force beyond :data:`FORCE_LIMIT`, naming the sample and the input at fault:
+    the weights alone (masses, gravity, a pose near a singularity) or the motion."""
+    beyond = np.abs(result.force) > FORCE_LIMIT
+    if not np.any(beyond):
+        return
+    i = int(np.flatnonzero(np.any(beyond, axis=1))[0])
+    leg = int(np.argmax(np.abs(result.force[i])))
+    time = result.time
+    when = f"t = {show(time[i])} s" if time is not None else f"sample {i}"
+    head = (
+        f"force f_{LEG_NAMES[leg]} = {show(result.force[i, leg])} N at {when}: beyond "
+        f"{FORCE_LIMIT:g} N in magnitude (the weight of the heaviest mass allowed, "
+        f"{LIMITS['mass']:g} kg, in the strongest gravity allowed, {LIMITS['gravity']:g} m/s^2)"
+    )
+    at_rest = np.zeros((1, 3))
+    with np.errstate(over="ignore", invalid="ignore"):
+        static = METHODS[method](
+            manipulator, result.position[i : i + 1], at_rest, at_rest, None, False, limits
+        ).force
+    if not np.all(np.abs(static) <= FORCE_LIMIT):
+        raise MotionError(
+            f"{head}; the weights alone need {show(np.max(np.abs(static)))} N in this pose: "
+            "the masses or gravity are too large for the mechanism"
+        )
+    cause = (
+        f"acceleration = {show(result.acceleration[i])} m/s^2, "
+        f"velocity = {show(result.velocity[i])} m/s"
+    )
+    if motion is not None:
+        cause += f" (motion duration = {show(motion.duration)} s is too short)"
+    raise MotionError(f"{head}; the motion is too fast for the mechanism: {cause}")
 
 
 def solve_motion(
@@ -238,15 +301,20 @@ def solve_motion(
     reactions: bool = True,
     limits: ConditionLimits = DEFAULT_LIMITS,
 ) -> InverseDynamicsResult:
-    """:func:`inverse_dynamics` along a motion sampled at ``times`` (shape (N,), s)."""
-    samples = motion.evaluate(as_times(times))
-    return inverse_dynamics(
+    """:func:`inverse_dynamics` along a motion sampled at ``times`` (shape (N,), s).
+
+    Every time must lie in the motion, ``0 <= t <= motion.duration``
+    (:class:`~upu3.errors.MotionError` otherwise).
+    """
+    samples = motion.evaluate(times_within(times, motion.duration))
+    return _inverse_dynamics(
         manipulator,
         samples.position,
         samples.velocity,
         samples.acceleration,
-        method=method,
-        time=samples.time,
-        reactions=reactions,
-        limits=limits,
+        method,
+        samples.time,
+        reactions,
+        limits,
+        motion,
     )

@@ -18,9 +18,10 @@ import numpy as np
 from scipy.integrate import DOP853
 from scipy.interpolate import CubicSpline
 
+from .dynamics import FORCE_LIMIT
 from .errors import MotionError, Upu3Error
 from .kinematics import solve_kinematics
-from .model import Manipulator
+from .model import LEG_NAMES, Manipulator, show
 from .motion import as_times
 from .recursive import recursive_inverse_dynamics
 from .tables import ForceTable
@@ -93,11 +94,34 @@ class SimulationResult:
 
 def _force_function(forces: ForceInput) -> tuple[Callable[[float], np.ndarray], tuple | None]:
     if isinstance(forces, ForceTable):
-        spline = CubicSpline(forces.time, forces.force, axis=0)
+        with np.errstate(over="ignore", invalid="ignore"):
+            try:
+                spline = CubicSpline(forces.time, forces.force, axis=0)
+            except ValueError:  # the spline's slopes overflow
+                message = _largest_force(forces, lambda t: np.zeros(3), 0.0)
+                raise SimulationError(
+                    f"forces: the cubic spline through the table overflows; {message}"
+                ) from None
         return (lambda t: spline(t)), (float(forces.time[0]), float(forces.time[-1]))
     if callable(forces):
         return (lambda t: np.asarray(forces(t), dtype=float).reshape(3)), None
     raise MotionError(f"forces = {type(forces).__name__}: expected a ForceTable or a callable")
+
+
+def _largest_force(forces: ForceInput, force_of: Callable[[float], np.ndarray], t: float) -> str:
+    """The largest applied force (in the table, or of the function at ``t``), for the
+    message of an integration that broke down."""
+    if isinstance(forces, ForceTable):
+        row, leg = np.unravel_index(np.argmax(np.abs(forces.force)), forces.force.shape)
+        value, when = forces.force[row, leg], forces.time[row]
+    else:
+        applied = np.asarray(force_of(t), dtype=float)
+        leg = int(np.argmax(np.abs(applied)))
+        value, when = applied[leg], t
+    largest = f"f_{LEG_NAMES[leg]} = {show(value)} N at t = {show(when)} s"
+    if abs(value) > FORCE_LIMIT:
+        return f"the forces are too large: {largest} is beyond {FORCE_LIMIT:g} N, no machine's"
+    return f"check the forces' magnitudes (the largest, {largest})"
 
 
 class SimulationError(Upu3Error):
@@ -148,7 +172,7 @@ def simulate(
         t_span = table_span
     start, end = (float(v) for v in t_span)
     if not (np.isfinite(start) and np.isfinite(end) and end > start):
-        raise MotionError(f"t_span = {t_span!r}: needs finite start < end (s)")
+        raise MotionError(f"t_span = {show(t_span)}: needs finite start < end (s)")
     if table_span is not None and (start < table_span[0] or end > table_span[1] * (1 + 1e-12)):
         raise MotionError(
             f"t_span = ({start!r}, {end!r}) s: outside the force table's time span "
@@ -165,10 +189,12 @@ def simulate(
     q0 = np.concatenate([position, [float(state.get("yaw", 0.0))]])[:k]
     v0 = np.concatenate([velocity, [float(state.get("yaw_rate", 0.0))]])[:k]
     if not (np.all(np.isfinite(q0)) and np.all(np.isfinite(v0))):
-        raise MotionError(f"initial_state = {state!r}: must be finite")
+        raise MotionError(f"initial_state = {show(state)}: must be finite")
     identity = np.eye(k)
 
     def rhs(t: float, y: np.ndarray) -> np.ndarray:
+        if not np.all(np.isfinite(y)):  # the integrator's trial state overflowed
+            raise FloatingPointError("the state is not finite")
         q, qdot = y[:k], y[k:]
         # One batch: bias (with velocity), gravity alone, and unit accelerations.
         qs = np.tile(q, (k + 2, 1))
@@ -205,9 +231,10 @@ def simulate(
                 f"workspace: {error}"
             )
         except (np.linalg.LinAlgError, FloatingPointError, ValueError) as error:
+            when = solver.t if solver else start
             problem = (
-                f"at t = {solver.t if solver else start:.6g} s the integration broke down "
-                f"({error}): check the forces' magnitudes"
+                f"at t = {when:.6g} s the integration broke down ({error}): "
+                + _largest_force(forces, force_of, when)
             )
     if problem:
         raise SimulationError(problem)

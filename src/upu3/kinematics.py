@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import MotionError, NearSingularWarning, SingularPoseError, UnreachablePoseError
-from .model import LEG_NAMES, Manipulator, rot_y, rot_z
+from .model import LEG_NAMES, Manipulator, rot_y, rot_z, show
 
 U1 = np.array([1.0, 0.0, 0.0])
 U3 = np.array([0.0, 0.0, 1.0])
@@ -61,11 +61,11 @@ class ConditionLimits:
         for name in ("warning", "error"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int | float) or not (value >= 1.0):
-                raise MotionError(f"condition limit {name} = {value!r}: must be a number >= 1")
+                raise MotionError(f"condition limit {name} = {show(value)}: must be a number >= 1")
         if self.warning > self.error:
             raise MotionError(
-                f"condition limit warning = {self.warning!r}: must not exceed error = "
-                f"{self.error!r}"
+                f"condition limit warning = {show(self.warning)}: must not exceed error = "
+                f"{show(self.error)}"
             )
 
 
@@ -83,7 +83,7 @@ def as_samples(array: np.ndarray, name: str) -> np.ndarray:
     bad = np.argwhere(~np.isfinite(value))
     if bad.size:
         i, j = bad[0]
-        raise MotionError(f"{name}[{i}, {j}] = {value[i, j]!r}: must be finite")
+        raise MotionError(f"{name}[{i}, {j}] = {show(value[i, j])}: must be finite")
     return value
 
 

@@ -17,7 +17,7 @@ import difflib
 import math
 import tomllib
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from functools import cached_property
 from pathlib import Path
 from typing import Any
@@ -145,9 +145,27 @@ def _suggest(name: str, known: list[str]) -> str:
 LIMITS = {"length": 1e4, "mass": 1e9, "inertia": 1e12, "gravity": 1e4, "angle": 360.0}
 
 
+def plain(value: Any) -> Any:
+    """``value`` with NumPy scalars and arrays turned into Python numbers and lists (and
+    upu3's derived defaults into plain floats and tuples), for messages and documents."""
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, float):
+        return float(value)
+    if isinstance(value, list | tuple):
+        items = [plain(v) for v in value]
+        return items if isinstance(value, list) else tuple(items)
+    if isinstance(value, Mapping):
+        return {k: plain(v) for k, v in value.items()}
+    return value
+
+
 def show(value: Any, width: int = 60) -> str:
-    """``repr(value)``, shortened to ``width`` characters for one-line messages."""
-    text = repr(value)
+    """``repr(value)`` of plain numbers (5.0, never np.float64(5.0)), shortened to
+    ``width`` characters for one-line messages."""
+    text = repr(plain(value))
     return text if len(text) <= width else text[: width - 3] + "..."
 
 
@@ -194,6 +212,24 @@ def _check_inertia(where: str, moments: tuple[float, float, float]) -> None:
         )
 
 
+class _Derived(float):
+    """A default derived from other parameters (``cylinder_com = l2 / 2``, ...).
+
+    It is a float like any other, but :class:`Manipulator` derives it again whenever it
+    is passed back, so that ``dataclasses.replace(m, cylinder_length=1.1)`` moves the
+    centre of mass with the cylinder, as the constructor and the TOML reader do.
+    """
+
+    __slots__ = ()
+
+
+class _DerivedMoments(tuple):
+    """Principal moments derived from other parameters (the uniform disc of the platform);
+    derived again when passed back, as :class:`_Derived`."""
+
+    __slots__ = ()
+
+
 def _shift_transverse(moments: np.ndarray, axis: int, mass: float, distance: float) -> np.ndarray:
     """Parallel-axis shift along the body axis ``axis`` by ``distance`` (m), from the
     centre of mass to a point on the axis (positive ``mass * distance**2`` on the
@@ -224,9 +260,10 @@ class Manipulator:
         ``l2`` and ``l3``, m.
     cylinder_mass, piston_mass, platform_mass : float
         ``m2``, ``m3``, ``mp``, kg.
-    cylinder_com, piston_com : float
+    cylinder_com, piston_com : float or None
         Distance of each centre of mass from its joint (A2 for the cylinder,
-        A3 for the piston) along the leg, m.
+        A3 for the piston) along the leg, m; ``None``: the middle of the body,
+        ``l2 / 2`` and ``l3 / 2``.
     cylinder_inertia : tuple of 3 floats
         Principal moments of the cylinder about A2, in frame 2 (first entry
         about the leg axis ``x2``), kg m^2.
@@ -240,6 +277,12 @@ class Manipulator:
         to frame 0 at the central configuration), kg m^2; ``None``: a uniform disc of
         radius r, ``(mp r^2/4, mp r^2/4, mp r^2/2)``. Only the rotation about z0, which
         vertical base axes leave free, brings it into play (forward dynamics).
+
+        A default (``None``) is derived from the other parameters however the
+        manipulator is built (constructor, TOML, ``dataclasses.replace``): replacing
+        ``cylinder_length`` moves a default ``cylinder_com`` with it, replacing
+        ``platform_radius`` or ``platform_mass`` changes a default disc inertia, while a
+        value that was given is kept. The attribute always holds the effective number.
     base_axis : str or three 3-vectors
         First (base-fixed) axis of each base universal joint: ``"vertical"``
         (the paper, eqs. 2-3: ``z1 = -z0``), ``"tangent"`` (Tsai's translational
@@ -250,6 +293,11 @@ class Manipulator:
 
     Notes
     -----
+    A derived default read off one manipulator stays a default when passed to another
+    (``Manipulator(cylinder_com=m.cylinder_com, ...)`` derives it again); pass
+    ``float(m.cylinder_com)`` to fix the number. :meth:`to_toml` and :meth:`to_dict`
+    write the effective numbers, so a file read back gives them as given values.
+
     Inertia tensors are stored about the joint points, as the paper's
     eqs. (12) and (22) use them. :meth:`from_toml` also accepts them about
     each centre of mass (``reference = "com"``) and shifts them.
@@ -264,8 +312,8 @@ class Manipulator:
     cylinder_mass: float = paper.CYLINDER_MASS
     piston_mass: float = paper.PISTON_MASS
     platform_mass: float = paper.PLATFORM_MASS
-    cylinder_com: float = field(default=paper.CYLINDER_LENGTH / 2.0)
-    piston_com: float = field(default=paper.PISTON_LENGTH / 2.0)
+    cylinder_com: float | None = None
+    piston_com: float | None = None
     cylinder_inertia: tuple[float, float, float] = paper.CYLINDER_INERTIA
     piston_inertia: tuple[float, float, float] = paper.PISTON_INERTIA
     gravity: float = paper.GRAVITY
@@ -285,13 +333,18 @@ class Manipulator:
             ("platform_mass", "mass"),
         ):
             object.__setattr__(self, name, _positive(name, getattr(self, name), LIMITS[kind]))
-        for name, kind in (
-            ("twist_deg", "angle"),
-            ("gravity", "gravity"),
-            ("cylinder_com", "length"),
-            ("piston_com", "length"),
-        ):
+        for name, kind in (("twist_deg", "angle"), ("gravity", "gravity")):
             object.__setattr__(self, name, _number(name, getattr(self, name), LIMITS[kind]))
+        for name, length in (
+            ("cylinder_com", self.cylinder_length),
+            ("piston_com", self.piston_length),
+        ):
+            value = getattr(self, name)
+            if value is None or isinstance(value, _Derived):
+                value = _Derived(length / 2.0)  # the middle of the body
+            else:
+                value = _number(name, value, LIMITS["length"])
+            object.__setattr__(self, name, value)
         if not 0.0 <= self.cylinder_com <= self.cylinder_length:
             raise ConfigError(
                 f"cylinder_com = {self.cylinder_com!r}: must lie on the cylinder, "
@@ -308,13 +361,16 @@ class Manipulator:
                 raise ConfigError(f"{name} = {show(raw)}: expected three principal moments")
             moments = tuple(_number(f"{name}[{k}]", v) for k, v in enumerate(raw))
             object.__setattr__(self, name, moments)
-        if self.platform_inertia is None:
-            disc = self.platform_mass * self.platform_radius**2
-            object.__setattr__(self, "platform_inertia", (disc / 4.0, disc / 4.0, disc / 2.0))
         raw = self.platform_inertia
-        if isinstance(raw, str | bytes) or np.ndim(raw) != 1 or len(raw) != 3:
-            raise ConfigError(f"platform_inertia = {show(raw)}: expected three principal moments")
-        moments = tuple(_number(f"platform_inertia[{k}]", v) for k, v in enumerate(raw))
+        if raw is None or isinstance(raw, _DerivedMoments):
+            disc = self.platform_mass * self.platform_radius**2  # uniform disc of radius r
+            moments = _DerivedMoments((disc / 4.0, disc / 4.0, disc / 2.0))
+        else:
+            if isinstance(raw, str | bytes) or np.ndim(raw) != 1 or len(raw) != 3:
+                raise ConfigError(
+                    f"platform_inertia = {show(raw)}: expected three principal moments"
+                )
+            moments = tuple(_number(f"platform_inertia[{k}]", v) for k, v in enumerate(raw))
         object.__setattr__(self, "platform_inertia", moments)
         _check_inertia("platform_inertia (about G)", moments)
         # The moments must be physical about each centre of mass.
@@ -396,17 +452,18 @@ class Manipulator:
                     value = _number(where, value, LIMITS.get(kind))
                 values[attribute] = value
         reference = values.pop("reference", "joint")
-        l2 = values.get("cylinder_length", paper.CYLINDER_LENGTH)
-        l3 = values.get("piston_length", paper.PISTON_LENGTH)
-        values.setdefault("cylinder_com", l2 / 2.0)
-        values.setdefault("piston_com", l3 / 2.0)
         if reference == "com":
-            # Tensors given about each centre of mass: shift them to the joints.
+            # Tensors given about each centre of mass: shift them to the joints, by the
+            # given centres of mass or the default ones (the middle of each body).
             m2 = values.get("cylinder_mass", paper.CYLINDER_MASS)
             m3 = values.get("piston_mass", paper.PISTON_MASS)
+            c2 = values.get(
+                "cylinder_com", values.get("cylinder_length", paper.CYLINDER_LENGTH) / 2
+            )
+            c3 = values.get("piston_com", values.get("piston_length", paper.PISTON_LENGTH) / 2)
             for name, mass, com, axis in (
-                ("cylinder_inertia", m2, values["cylinder_com"], 0),
-                ("piston_inertia", m3, values["piston_com"], 2),
+                ("cylinder_inertia", m2, c2, 0),
+                ("piston_inertia", m3, c3, 2),
             ):
                 if name in values:
                     _check_inertia(f"{source}: inertia.{name.split('_')[0]}", values[name])
@@ -481,8 +538,9 @@ class Manipulator:
         )
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain dictionary of the defining parameters (SI units)."""
-        return asdict(self)
+        """Plain dictionary of the defining parameters (SI units), the derived defaults
+        as their effective numbers."""
+        return plain(asdict(self))
 
     # ------------------------------------------------------- derived constants
     @cached_property

@@ -16,7 +16,7 @@ import numpy as np
 
 from . import paper
 from .errors import MotionError
-from .model import Manipulator
+from .model import Manipulator, show
 
 # Amplitudes (x*, y*, z*) of eq. (4) for the paper's examples, m (MODEL.md, "Trajectory").
 PAPER_CASES: dict[str, tuple[float, float, float]] = {
@@ -71,16 +71,35 @@ def as_times(times: np.ndarray | list[float] | float, name: str = "times") -> np
         raise MotionError(f"{name}: expected at least one time, got none")
     bad = np.flatnonzero(~np.isfinite(array))
     if bad.size:
-        raise MotionError(f"{name}[{bad[0]}] = {array[bad[0]]!r}: times must be finite")
+        raise MotionError(f"{name}[{bad[0]}] = {show(array[bad[0]])}: times must be finite")
+    return array
+
+
+def times_within(
+    times: np.ndarray | list[float] | float, duration: float, name: str = "times"
+) -> np.ndarray:
+    """Validate times (see :func:`as_times`) that must lie in the motion, ``0 <= t <= duration``.
+
+    Raises :class:`~upu3.errors.MotionError` naming the first time outside and the span.
+    """
+    array = as_times(times, name)
+    outside = np.flatnonzero((array < 0.0) | (array > duration))
+    if outside.size:
+        raise MotionError(
+            f"{name}: t = {show(array[outside[0]])} s is outside the motion, 0 <= t <= "
+            f"duration = {show(duration)} s"
+        )
     return array
 
 
 def uniform_times(duration: float, samples: int) -> np.ndarray:
     """``samples`` uniform times over ``[0, duration]``, both ends included; shape (samples,)."""
     if isinstance(samples, bool) or int(samples) != samples or samples < 2:
-        raise MotionError(f"samples = {samples!r}: must be an integer >= 2 (both ends included)")
+        raise MotionError(
+            f"samples = {show(samples)}: must be an integer >= 2 (both ends included)"
+        )
     if not (math.isfinite(duration) and duration > 0.0):
-        raise MotionError(f"duration = {duration!r}: must be a finite number > 0 s")
+        raise MotionError(f"duration = {show(duration)}: must be a finite number > 0 s")
     return np.linspace(0.0, duration, int(samples))
 
 
@@ -110,12 +129,12 @@ class CosineMotion:
         for name in ("start", "amplitude"):
             value = np.asarray(getattr(self, name), dtype=float)
             if value.shape != (3,):
-                raise MotionError(f"{name} = {getattr(self, name)!r}: expected 3 numbers (m)")
+                raise MotionError(f"{name} = {show(getattr(self, name))}: expected 3 numbers (m)")
             if not np.all(np.isfinite(value)):
-                raise MotionError(f"{name} = {getattr(self, name)!r}: must be finite")
+                raise MotionError(f"{name} = {show(getattr(self, name))}: must be finite")
             object.__setattr__(self, name, tuple(float(v) for v in value))
         if not (math.isfinite(self.duration) and self.duration > 0.0):
-            raise MotionError(f"duration = {self.duration!r}: must be a finite number > 0 s")
+            raise MotionError(f"duration = {show(self.duration)}: must be a finite number > 0 s")
         peak = float(np.max(np.abs(self.amplitude)))
         if not math.isfinite(2.0 * peak + float(np.max(np.abs(self.start)))):
             raise MotionError(f"amplitude = {list(self.amplitude)!r}: the positions overflow")
@@ -125,8 +144,8 @@ class CosineMotion:
             peak_acceleration = math.inf
         if not math.isfinite(peak_acceleration):
             raise MotionError(
-                f"duration = {self.duration!r} s: too short, the accelerations of amplitude "
-                f"{peak!r} m overflow"
+                f"duration = {show(self.duration)} s: too short, the accelerations of amplitude "
+                f"{show(peak)} m overflow"
             )
 
     @property
@@ -143,8 +162,8 @@ class CosineMotion:
         times : array_like, shape (N,)
             Times, s, in any order. Eq. (4) holds for ``0 <= t <= T``; outside that
             span the formula is evaluated as written (the cosine goes on), which
-            finite-difference checks at the ends rely on. The command line refuses
-            such times.
+            finite-difference checks at the ends rely on. :func:`~upu3.solve_motion`
+            and the command line refuse such times (:func:`times_within`).
         """
         t = as_times(times)
         omega = math.pi / self.duration  # rad/s
@@ -170,7 +189,7 @@ def paper_motion(
     Starts at the central configuration of ``manipulator`` (default: the paper's).
     """
     if case not in PAPER_CASES:
-        raise MotionError(f"case = {case!r}: must be one of {', '.join(PAPER_CASES)}")
+        raise MotionError(f"case = {show(case)}: must be one of {', '.join(PAPER_CASES)}")
     manipulator = manipulator or Manipulator.paper()
     start = tuple(float(v) for v in manipulator.central_position)
     return CosineMotion(start=start, amplitude=PAPER_CASES[case], duration=duration)

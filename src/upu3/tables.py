@@ -63,6 +63,8 @@ per leg L in A, B, C:
   eps10_L, eps21_L, gamma32_L      their accelerations, rad/s^2, rad/s^2, m/s^2
 f_A, f_B, f_C  actuator force on the piston along the leg, N (> 0 pushes out)
 P_A, P_B, P_C  actuator power f v32, W
+M_yaw, M_hold_*, and the joint reactions below are absent from a result computed with
+reactions=False (upu3.solve_motion(..., reactions=False)):
 M_yaw        moment about +z0 that something beyond the actuators and the legs' joints
              must apply to the platform to keep its orientation, N m (0 when the
              joints hold it, e.g. tangent base axes)
@@ -115,7 +117,11 @@ class Table:
 
 
 def result_table(result: InverseDynamicsResult) -> Table:
-    """Every computed quantity of an inverse-dynamics result as a :class:`Table`."""
+    """Every computed quantity of an inverse-dynamics result as a :class:`Table`.
+
+    A result computed with ``reactions=False`` has no holding-moment or joint-reaction
+    columns (``M_yaw``, ``M_hold_*``, ``F1*_L`` ... ``C_L``); see :data:`COLUMN_DOC`.
+    """
     n = len(result)
     columns: dict[str, np.ndarray] = {}
     units: dict[str, str] = {}
@@ -139,15 +145,16 @@ def result_table(result: InverseDynamicsResult) -> Table:
         add(f"f_{name}", result.force[:, leg], "N")
     for leg, name in enumerate(LEG_NAMES):
         add(f"P_{name}", result.power[:, leg], "W")
-    add("M_yaw", result.yaw_moment, "N m")
-    for k, axis in enumerate("xyz"):
-        add(f"M_hold_{axis}", result.holding_moment[:, k], "N m")
     reactions = result.reactions
-    for leg, name in enumerate(LEG_NAMES):
-        for prefix, field, unit in _REACTION_COLUMNS:
-            for k, axis in enumerate("xyz"):
-                add(f"{prefix}{axis}_{name}", getattr(reactions, field)[:, leg, k], unit)
-        add(f"C_{name}", reactions.couple[:, leg], "N m")
+    if reactions is not None:
+        add("M_yaw", reactions.holding_moment[:, 2], "N m")
+        for k, axis in enumerate("xyz"):
+            add(f"M_hold_{axis}", reactions.holding_moment[:, k], "N m")
+        for leg, name in enumerate(LEG_NAMES):
+            for prefix, field, unit in _REACTION_COLUMNS:
+                for k, axis in enumerate("xyz"):
+                    add(f"{prefix}{axis}_{name}", getattr(reactions, field)[:, leg, k], unit)
+            add(f"C_{name}", reactions.couple[:, leg], "N m")
     if result.multipliers is not None:
         for s in range(result.multipliers.shape[1]):
             add(f"mu_{s + 1}", result.multipliers[:, s], "N")
@@ -275,8 +282,8 @@ def parse_force_table(text: str, source: str = "forces") -> ForceTable:
     if np.any(steps <= 0):
         k = int(np.flatnonzero(steps <= 0)[0])
         raise MotionError(
-            f"{source}: line {lines[k + 2][0]}, column t: {data[k + 1, 0]!r} s does not "
-            f"increase on {data[k, 0]!r} s"
+            f"{source}: line {lines[k + 2][0]}, column t: {show(data[k + 1, 0])} s does not "
+            f"increase on {show(data[k, 0])} s"
         )
     return ForceTable(time=data[:, 0], force=data[:, 1:])
 

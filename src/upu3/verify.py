@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dynamics import METHODS, solve_motion
+from .dynamics import METHODS, inverse_dynamics, solve_motion
 from .energy import mechanical_energy
 from .model import Manipulator
 from .motion import PAPER_CASES, Motion, paper_motion, uniform_times
@@ -29,7 +29,18 @@ def energy_residual(
     result = solve_motion(manipulator, motion, times, method, reactions=False)
     rate = np.zeros_like(times)
     for offset, weight in _STENCIL:
-        shifted = solve_motion(manipulator, motion, times + offset * _STEP, method, reactions=False)
+        # The stencil reaches past the ends of the motion: its formula, evaluated there
+        # (solve_motion refuses such times).
+        samples = motion.evaluate(times + offset * _STEP)
+        shifted = inverse_dynamics(
+            manipulator,
+            samples.position,
+            samples.velocity,
+            samples.acceleration,
+            method,
+            samples.time,
+            reactions=False,
+        )
         energy = mechanical_energy(
             manipulator,
             shifted.position,
