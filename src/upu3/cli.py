@@ -12,8 +12,10 @@ from __future__ import annotations
 import argparse
 import contextlib
 import dataclasses
+import difflib
 import math
 import os
+import re
 import signal
 import sys
 import traceback
@@ -26,8 +28,8 @@ from . import __version__
 from .dynamics import METHODS, solve_motion
 from .errors import Upu3Error
 from .kinematics import ConditionLimits
-from .model import Manipulator
-from .motion import PAPER_CASES, CosineMotion, paper_motion, uniform_times
+from .model import Manipulator, show
+from .motion import PAPER_CASES, CosineMotion, paper_motion, times_within, uniform_times
 from .output import (
     STDOUT,
     ClosedOutput,
@@ -39,17 +41,85 @@ from .output import (
 from .tables import COLUMN_DOC, Table, result_table
 
 DEFAULT_SAMPLES = 31
+STRICT_FAILURE = 1  # exit status of `check --strict` when the platform has a free motion
 
 
 class UsageError(Upu3Error):
     """A command-line option is malformed."""
 
 
+# A value that starts like a negative number (``-0.1,0,0``, ``-1,0``, ``-.5``, ``-2e-3``)
+# is a value, never an option: argparse's own test accepts only a single plain number.
+_NEGATIVE_NUMBER = re.compile(r"^-\.?\d")
+
+
 class _Parser(argparse.ArgumentParser):
-    """An argument parser whose errors are one line, raised rather than printed."""
+    """An argument parser whose errors are one line, raised rather than printed.
+
+    Options are never abbreviated (``--dur`` is refused, not taken for ``--duration``);
+    an unknown option is answered with the nearest known option of its command.
+    """
+
+    def __init__(self, *args, **kwargs) -> None:
+        kwargs["allow_abbrev"] = False
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
 
     def error(self, message: str) -> None:  # type: ignore[override]
         raise UsageError(f"{self.prog}: {message}")
+
+    def parse_known_args(self, args=None, namespace=None):  # type: ignore[override]
+        try:
+            namespace, extras = super().parse_known_args(args, namespace)
+        except UsageError as missing:
+            if not str(missing).startswith(f"{self.prog}: the following arguments are required"):
+                raise
+            # A mistyped required option (--force for --forces): name the typo, not the gap.
+            extras = self._extras_ignoring_required(args, missing)
+            if extras:
+                self.error(self._unrecognized(extras[0]))
+            raise
+        if extras:
+            self.error(self._unrecognized(extras[0]))
+        return namespace, extras
+
+    def _extras_ignoring_required(self, args, missing: UsageError) -> list[str]:
+        required = [action for action in self._actions if action.required]
+        try:
+            for action in required:
+                action.required = False
+            _, extras = super().parse_known_args(args, None)
+        except UsageError:
+            raise missing from None
+        finally:
+            for action in required:
+                action.required = True
+        return extras
+
+    def _unrecognized(self, argument: str) -> str:
+        """``unrecognized argument X``, with the nearest option of this command."""
+        if not argument.startswith("-") or _NEGATIVE_NUMBER.match(argument):
+            return f"unrecognized argument {_plain(argument)}"
+        name = argument.split("=", 1)[0]
+        known = sorted(
+            option
+            for option in self._option_string_actions
+            if option.startswith("--") and option not in ("--help", "--version")
+        )
+        starting = [option for option in known if option.startswith(name)]
+        close = starting or difflib.get_close_matches(name, known, n=1, cutoff=0.6)
+        if len(close) == 1:
+            hint = f"; did you mean {close[0]}?"
+        elif close:
+            hint = f"; did you mean one of {', '.join(close)}?"
+        else:
+            hint = f"; {self.prog} knows {', '.join(known)}" if known else ""
+        return f"unrecognized argument {_plain(name)}{hint}"
+
+
+def _plain(text: str) -> str:
+    """A command-line word for a one-line message: as typed when plain, else quoted."""
+    return text if text.isprintable() and " " not in text and len(text) <= 40 else show(text, 40)
 
 
 def _numbers(option: str, text: str, count: int | None = None) -> list[float]:
@@ -127,7 +197,15 @@ def _one_line_warning(message, category, filename, lineno, file=None, line=None)
 
 def _load_manipulator(args: argparse.Namespace) -> Manipulator:
     """The manipulator of ``--config`` (default the paper's), with ``--base-axis`` applied."""
-    manipulator = Manipulator.from_toml(args.config) if args.config else Manipulator.paper()
+    if args.config is None:
+        manipulator = Manipulator.paper()
+    elif not args.config.strip():
+        raise UsageError(
+            f"--config {args.config!r}: empty file name (leave --config out for the paper's "
+            "manipulator)"
+        )
+    else:
+        manipulator = Manipulator.from_toml(args.config)
     axis = getattr(args, "base_axis", None)
     if axis is not None:
         try:
@@ -144,15 +222,10 @@ def _times(args: argparse.Namespace, duration: float) -> np.ndarray:
     if np.any(np.diff(times) <= 0):
         k = int(np.flatnonzero(np.diff(times) <= 0)[0])
         raise UsageError(
-            f"--times: times must increase, but {times[k]!r} is followed by {times[k + 1]!r}"
+            f"--times: times must increase, but {show(times[k])} is followed by "
+            f"{show(times[k + 1])}"
         )
-    outside = np.flatnonzero((times < 0) | (times > duration))
-    if outside.size:
-        raise UsageError(
-            f"--times: t = {times[outside[0]]!r} s is outside the motion, 0 <= t <= "
-            f"duration = {duration!r} s"
-        )
-    return times
+    return times_within(times, duration, "--times")
 
 
 def _motion(args: argparse.Namespace, manipulator: Manipulator) -> tuple[str, CosineMotion]:
@@ -196,7 +269,7 @@ def _write(table: Table, form: str, meta: dict | None = None) -> None:
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from .forward import simulate
-    from .tables import read_force_table, simulation_table
+    from .tables import STATE_COLUMNS, read_force_table, simulation_table
 
     manipulator = _load_manipulator(args)
     table = read_force_table(args.forces)
@@ -219,11 +292,23 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     else:
         inside = table.time[table.time <= end]
         times = inside if inside[-1] == end else np.append(inside, end)
-    result = simulate(manipulator, table, (start, end), times=times)
+    initial = table.initial_state
+    result = simulate(manipulator, table, (start, end), initial_state=initial, times=times)
+    if initial is None:  # said once the simulation succeeded: an error stays one line
+        print(
+            "upu3: simulate started from the central configuration at rest (the force table "
+            f"has no {','.join(STATE_COLUMNS)} columns)",
+            file=sys.stderr,
+        )
     out = simulation_table(result)
     meta = {
         "upu3": __version__,
         "forces": args.forces,
+        "initial_state": (
+            "central configuration at rest"
+            if initial is None
+            else {k: [float(v) for v in initial[k]] for k in ("position", "velocity")}
+        ),
         "yaw_free": result.yaw_free,
         "manipulator": manipulator.to_dict(),
     }
@@ -254,20 +339,34 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
+    from .kinematics import inverse_kinematics
     from .mobility import mobility
 
     manipulator = _load_manipulator(args)
     case, motion = _motion(args, manipulator)
     samples = motion.evaluate(_times(args, motion.duration))
+    # The warnings `solve` gives on these poses (gimbal lock, near-parallel legs); a
+    # singular pose is reported below rather than refused.
+    inverse_kinematics(
+        manipulator,
+        samples.position,
+        samples.time,
+        ConditionLimits(warning=args.condition_limit, error=math.inf),
+    )
     report = mobility(manipulator, samples.position, samples.time)
     axis = manipulator.base_axis
     axis_text = axis if isinstance(axis, str) else "given vectors " + repr([list(a) for a in axis])
+    count = len(samples.time)
     ranks = sorted(set(report.constraint_rank.tolist()))
     locked = sorted(set(report.locked_rank.tolist()))
     lines = [
         f"base joint axes: {axis_text}",
-        f"motion: {case}, {len(samples.time)} samples over "
-        f"[{samples.time[0]:.6g}, {samples.time[-1]:.6g}] s",
+        f"motion: {case}, {count} {'sample' if count == 1 else 'samples'} "
+        + (
+            f"at t = {samples.time[0]:.6g} s"
+            if count == 1
+            else f"over [{samples.time[0]:.6g}, {samples.time[-1]:.6g}] s"
+        ),
         f"rank of the three legs' constraint couples: {', '.join(map(str, ranks))} "
         "(3 holds the orientation)",
         f"rank of all six leg wrenches, actuators held: {', '.join(map(str, locked))} "
@@ -278,6 +377,16 @@ def _cmd_check(args: argparse.Namespace) -> int:
         *("  " + line for line in report.verdict().splitlines()),
     ]
     sys.stdout.write("\n".join(lines) + "\n")
+    free = (report.constraint_rank < 3) | (report.locked_rank < 6)
+    if args.strict and np.any(free):
+        first = int(np.flatnonzero(free)[0])
+        print(
+            f"upu3: check --strict: the platform has a free motion at "
+            f"{int(np.count_nonzero(free))} of {count} {'sample' if count == 1 else 'samples'}, "
+            f"first at t = {samples.time[first]:.6g} s",
+            file=sys.stderr,
+        )
+        return STRICT_FAILURE
     return 0
 
 
@@ -287,8 +396,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     manipulator = _load_manipulator(args)
     report = reproduce(manipulator, args.out, samples=args.samples or 301)
     write_stdout(
-        summary_text(report.summaries)
-        + simulation_text(report.simulations)
+        summary_text(report.summaries, manipulator.base_axis)
+        + simulation_text(report.simulations, manipulator.base_axis)
         + f"wrote {len(report.files)} files to {args.out}\n"
     )
     return 0
@@ -318,7 +427,8 @@ def build_parser() -> argparse.ArgumentParser:
         prog="upu3",
         description="Kinematics and inverse dynamics of the 3-UPU parallel manipulator "
         "(Staicu & Popa).",
-        epilog="exit status: 0 done, 1 internal error or verify disagreed, 2 a mistake or "
+        epilog="exit status: 0 done, 1 internal error, verify disagreed or check --strict found "
+        "a free motion, 2 a mistake or "
         "an output that cannot be written (a closed stdout too), 130/143/129 interrupted "
         "by SIGINT/SIGTERM/SIGHUP, 141 stdout's reader went away",
     )
@@ -355,7 +465,9 @@ def build_parser() -> argparse.ArgumentParser:
         motion.add_argument(
             "--amplitude",
             metavar="X,Y,Z",
-            help="eq. (4) amplitudes x*, y*, z* in m (z* > 0 is up)",
+            help="eq. (4) amplitudes x*, y*, z* in m, from the central configuration: G "
+            "moves by 2 x*, 2 y*, 2 z* (the amplitude is half the travel; z* > 0 is up); "
+            "negative values need no '='",
         )
         command.add_argument(
             "--duration", type=_positive_float, default=3.0, metavar="S", help="s (default 3)"
@@ -369,6 +481,17 @@ def build_parser() -> argparse.ArgumentParser:
             help=f"uniform samples, both ends included (default {DEFAULT_SAMPLES})",
         )
 
+    def add_condition_limit(command: argparse.ArgumentParser) -> None:
+        command.add_argument(
+            "--condition-limit",
+            type=_condition_limit,
+            default=ConditionLimits().warning,
+            metavar="C",
+            help="warn when a pose's condition number (gimbal lock of a universal joint, or "
+            "the actuation matrix) exceeds C (default %(default)g; `solve` refuses poses "
+            "beyond 1e10)",
+        )
+
     solve = commands.add_parser(
         "solve",
         help="one motion: joints, forces and powers as CSV or JSON",
@@ -378,14 +501,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_motion_options(solve)
     add_model_options(solve)
     solve.add_argument("--method", choices=list(METHODS), default="recursive")
-    solve.add_argument(
-        "--condition-limit",
-        type=_condition_limit,
-        default=ConditionLimits().warning,
-        metavar="C",
-        help="warn when a pose's condition number (gimbal lock of a universal joint, or the "
-        "actuation matrix) exceeds C (default %(default)g; poses beyond 1e10 are refused)",
-    )
+    add_condition_limit(solve)
     solve.add_argument("--format", choices=("csv", "json"), default="csv")
     solve.set_defaults(run=_cmd_solve)
 
@@ -393,11 +509,18 @@ def build_parser() -> argparse.ArgumentParser:
         "simulate",
         help="forward dynamics: the motion under a table of actuator forces",
         description="Integrate the mechanism under the actuator forces of a CSV table "
-        "(columns t,f_A,f_B,f_C in s and N, cubic-spline interpolated) from the central "
-        "configuration at rest. With vertical base axes the platform's yaw is simulated "
+        "(columns t,f_A,f_B,f_C in s and N, cubic-spline interpolated; other columns are "
+        "ignored). The motion starts from the table's first row when it has the columns "
+        "x,y,z,vx,vy,vz (as `upu3 solve` writes), else from the central configuration at "
+        "rest (said on stderr). With vertical base axes the platform's yaw is simulated "
         "too (no moment holds it).",
     )
-    simulate.add_argument("--forces", required=True, metavar="FILE.csv", help="force table")
+    simulate.add_argument(
+        "--forces",
+        required=True,
+        metavar="FILE.csv",
+        help="force table; - reads standard input (e.g. piped from `upu3 solve`)",
+    )
     add_model_options(simulate)
     simulate.add_argument(
         "--duration", type=_positive_float, metavar="S", help="s (default: the table's span)"
@@ -430,6 +553,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     add_model_options(check)
     add_motion_options(check)
+    add_condition_limit(check)
+    check.add_argument(
+        "--strict",
+        action="store_true",
+        help=f"exit with status {STRICT_FAILURE} when the platform has a free motion (a free "
+        "rotation, or any motion with the actuators held) at any sample",
+    )
     check.set_defaults(run=_cmd_check)
 
     verify = commands.add_parser(
