@@ -351,6 +351,8 @@ def test_reproduce_with_two_samples_says_the_error_is_the_sampling(capsys, tmp_p
     vertical_line = next(line for line in out.splitlines() if line.startswith("vertical:"))
     assert "forces sampled every 3 s" in vertical_line
     assert "2 samples are too coarse for this comparison" in vertical_line
+    # The summary's peaks and work (zero power at both ends) are flagged as coarse too.
+    assert "peaks and work over only 2 samples: too coarse to trust" in out
 
 
 def test_amplitude_help_says_half_the_travel(capsys):

@@ -396,7 +396,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     manipulator = _load_manipulator(args)
     report = reproduce(manipulator, args.out, samples=args.samples or 301)
     write_stdout(
-        summary_text(report.summaries, manipulator.base_axis)
+        summary_text(report.summaries, manipulator.base_axis, args.samples or 301)
         + simulation_text(report.simulations, manipulator.base_axis)
         + f"wrote {len(report.files)} files to {args.out}\n"
     )

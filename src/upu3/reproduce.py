@@ -88,10 +88,15 @@ class Reproduction:
     simulations: dict[str, tuple]
 
 
-def summary_text(summaries: dict[str, ActuatorSummary], base_axis: object = "vertical") -> str:
+def summary_text(
+    summaries: dict[str, ActuatorSummary],
+    base_axis: object = "vertical",
+    samples: int | None = None,
+) -> str:
     """The short table printed by ``upu3 reproduce``: a row per example and actuator for
     the manipulator given (its base axes ``base_axis`` named), then for the other
-    architecture (``"<example>, <axes> axes"`` keys), for comparison."""
+    architecture (``"<example>, <axes> axes"`` keys), for comparison. With fewer than
+    ``COARSE_SAMPLES`` ``samples`` a last line says the peaks and work are too coarse."""
     rows = {
         case: f"{case}, {_axes_words(base_axis)} (given)" if "," not in case else case
         for case in summaries
@@ -108,6 +113,11 @@ def summary_text(summaries: dict[str, ActuatorSummary], base_axis: object = "ver
                 f"{summary.peak_power[leg]:>13.4f} {summary.work[leg]:>11.4f} "
                 f"{summary.peak_yaw_moment:>19.4f}"
             )
+    if samples is not None and samples < COARSE_SAMPLES:
+        lines.append(
+            f"(peaks and work over only {samples} samples: too coarse to trust, use "
+            f"--samples {COARSE_SAMPLES} or more)"
+        )
     return "\n".join(lines) + "\n"
 
 
