@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import upu3
-from upu3.cli import main
+from upu3.app.cli import main
 
 
 def run(capsys, *argv):
@@ -163,7 +163,7 @@ def test_failed_reproduce_creates_no_folder(capsys, tmp_path):
 
 def test_console_script_runs():
     completed = subprocess.run(
-        [sys.executable, "-m", "upu3.cli", "solve", "--times", "0,3"],
+        [sys.executable, "-m", "upu3", "solve", "--times", "0,3"],
         capture_output=True,
         text=True,
         check=False,

@@ -14,8 +14,9 @@ import numpy as np
 import pytest
 
 import upu3
-from upu3.cli import STRICT_FAILURE, main
-from upu3.tables import parse_force_table, read_force_table
+from upu3.app.arguments import STRICT_FAILURE
+from upu3.app.cli import main
+from upu3.io.forcetable import parse_force_table, read_force_table
 
 
 def run(capsys, *argv):

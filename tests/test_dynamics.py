@@ -7,7 +7,7 @@ import pytest
 from physics import energy_rate, free_body_forces, static_forces
 
 import upu3
-from upu3.sampling import random_manipulator, random_motion
+from upu3.analysis.sampling import random_manipulator, random_motion
 
 CASES = list(upu3.PAPER_CASES)
 METHODS = list(upu3.METHODS)
@@ -168,10 +168,10 @@ def test_unknown_method_is_named(paper_manipulator):
 @pytest.mark.parametrize("axis", AXES)
 @pytest.mark.parametrize("seed", range(3))
 def test_library_energy_matches_first_principles(seed, axis):
-    """upu3.energy (from joint rates, frame 0) against tests/physics.py (from G alone)."""
+    """upu3.analysis.energy (from joint rates, frame 0) against tests/physics.py (from G alone)."""
     from physics import mechanical_energy as reference_energy
 
-    from upu3.energy import mechanical_energy
+    from upu3.analysis.energy import mechanical_energy
 
     rng = np.random.default_rng(seed)
     m = random_manipulator(rng, axis)

@@ -10,9 +10,9 @@ import pytest
 from scipy.interpolate import CubicSpline
 
 import upu3
-from upu3.export import mjcf
-from upu3.forward import simulate
-from upu3.tables import ForceTable
+from upu3.io.mjcf import mjcf
+from upu3.simulation.forces import ForceTable
+from upu3.simulation.forward import simulate
 
 T = np.linspace(0.0, 3.0, 301)
 
@@ -124,7 +124,7 @@ def test_pinocchio_rnea_with_loop_constraints_agrees(axis, case):
 
 def test_pinocchio_agrees_on_a_random_manipulator():
     peer_module = _pinocchio_peer()
-    from upu3.sampling import random_manipulator, random_motion
+    from upu3.analysis.sampling import random_manipulator, random_motion
 
     rng = np.random.default_rng(5)
     for axis in ("vertical", "tangent", "random"):

@@ -18,9 +18,9 @@ from pathlib import Path
 
 import pytest
 
-import upu3.output
-from upu3.cli import main
-from upu3.output import open_output
+import upu3.io.output
+from upu3.app.cli import main
+from upu3.io.output import open_output
 
 PYTHON = sys.executable
 
@@ -45,7 +45,7 @@ def mode(path: Path) -> int:
 
 
 def mjcf_text() -> str:
-    from upu3.export import mjcf
+    from upu3.io.mjcf import mjcf
 
     return mjcf(upu3.Manipulator.paper())
 
@@ -202,9 +202,9 @@ def test_reproduce_honours_the_umask(reproduced):
 
 def one_example(monkeypatch):
     """Only the paper's first example: half the work, the same writing."""
-    import upu3.reproduce
+    import upu3.app.reproduce
 
-    monkeypatch.setattr(upu3.reproduce, "EXAMPLES", upu3.reproduce.EXAMPLES[:1])
+    monkeypatch.setattr(upu3.app.reproduce, "EXAMPLES", upu3.app.reproduce.EXAMPLES[:1])
 
 
 def test_reproduce_into_an_existing_folder_keeps_links_and_modes(tmp_path, capsys, monkeypatch):
@@ -290,7 +290,7 @@ def test_an_unwritable_path_is_named_as_given(capsys):
 
 
 def _full_disk(monkeypatch):
-    """Every file opened through ``os.fdopen`` by upu3.output fails to write: ENOSPC."""
+    """Every file opened through ``os.fdopen`` by upu3.io.output fails to write: ENOSPC."""
     real_fdopen = os.fdopen
 
     class Full(io.RawIOBase):
@@ -312,7 +312,7 @@ def _full_disk(monkeypatch):
         raw = io.BufferedWriter(Full(fd, mode))
         return raw if "b" in mode else io.TextIOWrapper(raw, encoding=encoding)
 
-    monkeypatch.setattr(upu3.output.os, "fdopen", fdopen)
+    monkeypatch.setattr(upu3.io.output.os, "fdopen", fdopen)
 
 
 def test_a_full_disk_names_the_users_path_and_keeps_the_old_file(tmp_path, capsys, monkeypatch):

@@ -12,9 +12,9 @@ from scipy.integrate import simpson
 from scipy.interpolate import CubicSpline
 
 import upu3
-from upu3.cli import main
-from upu3.forward import SimulationError, simulate
-from upu3.tables import ForceTable
+from upu3.app.cli import main
+from upu3.simulation.forces import ForceTable
+from upu3.simulation.forward import SimulationError, simulate
 
 T = np.linspace(0.0, 3.0, 301)
 

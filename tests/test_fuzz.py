@@ -9,8 +9,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import upu3
-from upu3.model import _TOML_LAYOUT
-from upu3.tables import FORCE_COLUMNS, ForceTable, parse_force_table, read_force_table
+from upu3.io.forcetable import FORCE_COLUMNS, parse_force_table, read_force_table
+from upu3.model.config import _TOML_LAYOUT
+from upu3.simulation.forces import ForceTable
 
 FUZZ = settings(
     max_examples=300,

@@ -7,14 +7,10 @@ import pytest
 from scipy.optimize import fsolve
 
 import upu3
-from upu3.kinematics import (
-    connectivity_matrix,
-    inverse_kinematics,
-    leg_end_points,
-    solve_kinematics,
-    virtual_velocities,
-)
-from upu3.sampling import random_manipulator, random_motion
+from upu3.analysis.sampling import random_manipulator, random_motion
+from upu3.kinematics.inverse import inverse_kinematics, leg_end_points
+from upu3.kinematics.velocity import connectivity_matrix, solve_kinematics
+from upu3.kinematics.virtual import virtual_velocities
 
 CASES = list(upu3.PAPER_CASES)
 
@@ -73,7 +69,7 @@ AXES = ["vertical", "tangent", "random"]
 def test_vertical_base_frames_are_the_papers_eq2():
     """Eqs. (2)-(3): p10 = rot(z, phi10) a_delta theta3 a_alpha,
     p21 = rot(z, phi21) a_beta theta1^T."""
-    from upu3.model import rot_x, rot_y, rot_z
+    from upu3.spatial import rot_x, rot_y, rot_z
 
     m = upu3.Manipulator.paper()
     for i, alpha in enumerate((0.0, 2 * np.pi / 3, -2 * np.pi / 3)):

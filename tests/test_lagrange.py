@@ -13,8 +13,8 @@ import pytest
 from physics import free_body_forces, static_forces
 
 import upu3
-from upu3.cli import main
-from upu3.sampling import random_manipulator, random_motion
+from upu3.analysis.sampling import random_manipulator, random_motion
+from upu3.app.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -24,7 +24,7 @@ def test_regenerating_gives_the_committed_module():
     spec = importlib.util.spec_from_file_location("generator", ROOT / "tools/generate_lagrange.py")
     generator = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(generator)
-    committed = (ROOT / "src/upu3/_lagrange_generated.py").read_text()
+    committed = (ROOT / "src/upu3/dynamics/_lagrange_generated.py").read_text()
     assert generator.generate() == committed
 
 
@@ -44,7 +44,7 @@ def test_the_core_imports_no_plotting_cli_or_engine():
         "import sys, upu3\n"
         "m = upu3.Manipulator.paper()\n"
         "upu3.solve_motion(m, upu3.paper_motion('combined'), [0.0, 1.0])\n"
-        "heavy = {'matplotlib', 'sympy', 'mujoco', 'pinocchio', 'upu3.cli', 'upu3.plotting'}\n"
+        "heavy = {'matplotlib', 'sympy', 'mujoco', 'pinocchio', 'upu3.app', 'scipy.integrate'}\n"
         "assert not heavy & set(sys.modules), heavy & set(sys.modules)\n"
     )
     completed = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
@@ -56,32 +56,26 @@ def test_lagrange_shares_only_model_motion_and_positions():
     velocity, acceleration or force code of the recursive method. For the joint reactions
     it also shares the couple directions (geometry of the positions) and the result
     contract with the split of a platform moment among the couples (statics)."""
-    tree = ast.parse((ROOT / "src/upu3/lagrange.py").read_text())
+    tree = ast.parse((ROOT / "src/upu3/dynamics/lagrange.py").read_text())
     imported = {}
     for node in ast.walk(tree):
-        if isinstance(node, ast.ImportFrom) and node.level == 1:
-            imported[node.module] = {alias.name for alias in node.names}
-    allowed = {
-        "_lagrange_generated",
-        None,
-        "kinematics",
-        "model",
-        "motion",
-        "mobility",
-        "reactions",
+        if isinstance(node, ast.ImportFrom) and node.level > 0:
+            where = "." * node.level + (node.module or "")
+            imported.setdefault(where, set()).update(alias.name for alias in node.names)
+    assert set(imported) <= {
+        ".",  # the generated module
+        "..conditioning",
+        "..kinematics.inverse",
+        "..model.constants",
+        "..model.manipulator",
+        ".holding",
+        ".result",
     }
-    assert set(imported) <= allowed
-    assert imported.get("kinematics", set()) <= {
-        "inverse_kinematics",
-        "ConditionLimits",
-        "DEFAULT_LIMITS",
-    }
-    assert imported.get("mobility", set()) <= {"constraint_couples"}
-    assert imported.get("reactions", set()) <= {
-        "JointReactions",
-        "free_rotation_directions",
-        "platform_couples",
-    }
+    assert imported["."] == {"_lagrange_generated"}
+    assert imported["..kinematics.inverse"] <= {"inverse_kinematics", "constraint_couples"}
+    assert imported["..conditioning"] <= {"ConditionLimits", "DEFAULT_LIMITS", "free_rotations"}
+    assert imported[".holding"] <= {"platform_couples"}
+    assert imported[".result"] <= {"JointReactions"}
 
 
 def _relative_difference(m, motion, t):
@@ -148,8 +142,8 @@ def test_verify_passes_and_can_fail(capsys, monkeypatch):
     assert main(["verify", "--random", "2", "--samples", "9"]) == 0
     out = capsys.readouterr().out
     assert "vertical" in out and "random 2" in out and "all 5 cases agree" in out
-    import upu3.verify
+    import upu3.analysis.verify
 
-    monkeypatch.setattr(upu3.verify, "ENERGY_TOLERANCE", 0.0)
+    monkeypatch.setattr(upu3.analysis.verify, "ENERGY_TOLERANCE", 0.0)
     assert main(["verify", "--random", "0", "--samples", "5"]) == 1
     assert "verify failed" in capsys.readouterr().err

@@ -7,8 +7,8 @@ import pytest
 from physics import base_axes, leg_geometry
 
 import upu3
-from upu3.mobility import mobility
-from upu3.sampling import random_manipulator
+from upu3.analysis.mobility import mobility
+from upu3.analysis.sampling import random_manipulator
 
 
 def _couples(m, poses):
@@ -79,7 +79,7 @@ def test_singular_pose_of_tangent_axes_is_detected():
 
 
 def test_check_command_reports_the_verdict(capsys):
-    from upu3.cli import main
+    from upu3.app.cli import main
 
     assert main(["check", "--case", "horizontal"]) == 0
     out = capsys.readouterr().out

@@ -12,12 +12,15 @@ import numpy as np
 import pytest
 
 import upu3
-from upu3.cli import main
-from upu3.dynamics import FORCE_LIMIT
-from upu3.kinematics import ConditionLimits
-from upu3.motion import as_times, uniform_times
-from upu3.reactions import platform_couples
-from upu3.tables import ForceTable, parse_force_table, result_table
+from upu3.app.cli import main
+from upu3.arrays import as_times
+from upu3.conditioning import ConditionLimits
+from upu3.dynamics.holding import platform_couples
+from upu3.dynamics.registry import FORCE_LIMIT
+from upu3.io.forcetable import parse_force_table
+from upu3.io.tables import result_table
+from upu3.motion.base import uniform_times
+from upu3.simulation.forces import ForceTable
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -211,7 +214,7 @@ def test_forces_beyond_the_limit_name_the_short_duration(capsys):
 
 
 def test_the_force_limit_is_the_heaviest_weight_the_inputs_allow():
-    assert FORCE_LIMIT == upu3.model.LIMITS["mass"] * upu3.model.LIMITS["gravity"]
+    assert FORCE_LIMIT == upu3.model.checks.LIMITS["mass"] * upu3.model.checks.LIMITS["gravity"]
 
 
 def test_a_fast_motion_from_arrays_is_blamed_on_the_velocity():

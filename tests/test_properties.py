@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 from physics import energy_rate
 
 import upu3
-from upu3.kinematics import inverse_kinematics, leg_end_points
+from upu3.kinematics.inverse import inverse_kinematics, leg_end_points
 
 SETTINGS = settings(
     max_examples=30,

@@ -14,7 +14,7 @@ from physics import (
 )
 
 import upu3
-from upu3.sampling import random_manipulator, random_motion
+from upu3.analysis.sampling import random_manipulator, random_motion
 
 METHODS = list(upu3.METHODS)
 AXES = ["vertical", "tangent", "random"]

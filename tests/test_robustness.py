@@ -12,8 +12,8 @@ import pytest
 from physics import energy_rate
 
 import upu3
-from upu3.cli import main
-from upu3.sampling import random_manipulator, random_workspace_motion
+from upu3.analysis.sampling import random_manipulator, random_workspace_motion
+from upu3.app.cli import main
 
 ADVERSARIAL_CONFIGS = [
     ("[geometry]\nheight = 0\n", "height = 0.0: must be > 0"),
@@ -102,13 +102,13 @@ def test_reproduce_out_is_a_file(tmp_path, capsys):
 
 
 def test_interrupted_reproduce_leaves_the_folder_as_it_was(tmp_path, capsys, monkeypatch):
-    import upu3.plotting
+    import upu3.app.plotting
 
     out_dir = tmp_path / "results"
     out_dir.mkdir()
     (out_dir / "fig2_vertical_force.png").write_bytes(b"old figure")
     (out_dir / "notes.txt").write_text("mine")
-    real_save = upu3.plotting.save_figure
+    real_save = upu3.app.plotting.save_figure
     calls = []
 
     def interrupted(figure, stem):
@@ -117,7 +117,7 @@ def test_interrupted_reproduce_leaves_the_folder_as_it_was(tmp_path, capsys, mon
             raise KeyboardInterrupt
         return real_save(figure, stem)
 
-    monkeypatch.setattr(upu3.plotting, "save_figure", interrupted)
+    monkeypatch.setattr(upu3.app.plotting, "save_figure", interrupted)
     assert main(["reproduce", "--out", str(out_dir), "--samples", "11"]) == 130
     assert "interrupted" in capsys.readouterr().err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["results"]  # no staging left
@@ -126,11 +126,11 @@ def test_interrupted_reproduce_leaves_the_folder_as_it_was(tmp_path, capsys, mon
 
 
 def test_failure_while_writing_leaves_no_partial_file(tmp_path):
-    from upu3.tables import atomic_output
+    from upu3.io.output import open_output
 
     target = tmp_path / "table.csv"
     target.write_text("previous")
-    with pytest.raises(RuntimeError), atomic_output(target) as stream:
+    with pytest.raises(RuntimeError), open_output(target) as stream:
         stream.write("half a ta")
         raise RuntimeError("disk full")
     assert target.read_text() == "previous"
@@ -196,7 +196,7 @@ def test_results_are_bit_for_bit_deterministic(tmp_path):
     command = [
         sys.executable,
         "-m",
-        "upu3.cli",
+        "upu3.app.cli",
         "solve",
         "--case",
         "combined",

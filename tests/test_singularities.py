@@ -17,9 +17,9 @@ from scipy.interpolate import CubicSpline
 from scipy.optimize import fsolve
 
 import upu3
-from upu3.forward import SimulationError, free_axis, simulate
-from upu3.mobility import mobility
-from upu3.tables import ForceTable
+from upu3.analysis.mobility import mobility
+from upu3.simulation.forces import ForceTable
+from upu3.simulation.forward import SimulationError, free_axis, simulate
 
 METHODS = list(upu3.METHODS)
 TILTED = [[0.3, 0.0, -1.0]] * 3  # the example: three parallel, tilted base axes

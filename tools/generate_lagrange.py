@@ -1,4 +1,4 @@
-"""Generate ``src/upu3/_lagrange_generated.py``: Lagrange's equations of the 3-UPU by SymPy.
+"""Generate ``src/upu3/dynamics/_lagrange_generated.py``: Lagrange's equations by SymPy.
 
     python tools/generate_lagrange.py          # rewrite the generated module
     python tools/generate_lagrange.py --check  # exit 1 if it is out of date
@@ -30,7 +30,9 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
-OUTPUT = Path(__file__).resolve().parents[1] / "src" / "upu3" / "_lagrange_generated.py"
+OUTPUT = (
+    Path(__file__).resolve().parents[1] / "src" / "upu3" / "dynamics" / "_lagrange_generated.py"
+)
 
 t = sp.Symbol("t")
 
@@ -74,13 +76,18 @@ def cross(a, b):
     return a.cross(b)
 
 
+def leg_chain(phi10, phi21):
+    """The rotation chain of one leg (eqs. 2-3), written once: ``rot(z, phi10)`` (the part
+    of p10 that moves; its constant part is the base-joint frame), ``p21`` and ``p32``."""
+    p21 = rot_z(phi21) * rot_z(beta) * rot_x(sp.pi / 2).T  # eq. (2)-(3)
+    return rot_z(phi10), p21, rot_y(sp.pi / 2)
+
+
 def leg_lagrangian():
     """L_2 + L_3 of eq. (22) for one leg, with the velocities of eq. (23)."""
     phi10, phi21, lam = q_fun
     dphi10, dphi21, dlam = (sp.diff(q, t) for q in q_fun)
-    p10_phi = rot_z(phi10)  # p10 = rot(z, phi10) [a_delta theta3 a_alpha], eq. (2)
-    p21 = rot_z(phi21) * rot_z(beta) * rot_x(sp.pi / 2).T  # eq. (2)-(3)
-    p32 = rot_y(sp.pi / 2)
+    p10_phi, p21, p32 = leg_chain(phi10, phi21)  # p10 = rot(z, phi10) [a_delta theta3 a_alpha]
     omega20 = dphi10 * p21 * u3 + dphi21 * u3  # eq. (23)
     omega30 = p32 * omega20
     r32 = lam * u1
@@ -115,9 +122,8 @@ def momentum_rates():
     cylinder and the piston, components in the base-joint frame at phi10 = 0 (constant)."""
     phi10, phi21, lam = q_fun
     dphi10, dphi21 = sp.diff(phi10, t), sp.diff(phi21, t)
-    p21 = rot_z(phi21) * rot_z(beta) * rot_x(sp.pi / 2).T
-    p32 = rot_y(sp.pi / 2)
-    from2 = rot_z(phi10).T * p21.T  # frame 2 -> base-joint frame
+    p10_phi, p21, p32 = leg_chain(phi10, phi21)
+    from2 = p10_phi.T * p21.T  # frame 2 -> base-joint frame
     from3 = from2 * p32.T
     omega20 = dphi10 * p21 * u3 + dphi21 * u3  # eq. (23), frame 2
     omega30 = p32 * omega20
@@ -156,9 +162,8 @@ def leg_end():
     """``A4 - A1`` in the base-joint frame at phi10 = 0:
     ``rot(z, phi10)^T p21^T (r32 + p32^T r43)``."""
     phi10, phi21, lam = q_sym
-    p21 = rot_z(phi21) * rot_z(beta) * rot_x(sp.pi / 2).T
-    p32 = rot_y(sp.pi / 2)
-    return rot_z(phi10).T * p21.T * (lam * u1 + p32.T * (l3 * u3))
+    p10_phi, p21, p32 = leg_chain(phi10, phi21)
+    return p10_phi.T * p21.T * (lam * u1 + p32.T * (l3 * u3))
 
 
 class _Printer(NumPyPrinter):
@@ -208,7 +213,10 @@ def generate() -> str:
         "their accelerations; ``k0, k1, k2`` the direction of +z0 in the base-joint frame at\n"
         'phi10 = 0; inertia moments about the joints (eq. 22). Every function broadcasts.\n"""\n'
         "\n"
-        "from numpy import cos, sin\n",
+        "from numpy import cos, sin\n\n"
+        "# The constants of one leg, in the order of the functions' arguments after the\n"
+        "# joint variables (upu3.model.constants.LegConstants has the same fields).\n"
+        f"LEG_CONSTANTS = ({', '.join(repr(str(c)) for c in LEG_CONSTANTS)})\n",
         function_source(
             "leg_equations",
             leg_args,

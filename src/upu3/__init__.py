@@ -11,6 +11,8 @@ parallel manipulator*. The core never imports plotting or the command line.
 (2, 3)
 """
 
+from .analysis.mobility import MobilityReport, mobility
+from .conditioning import ConditionLimits
 from .dynamics import METHODS, InverseDynamicsResult, inverse_dynamics, solve_motion
 from .errors import (
     ConfigError,
@@ -20,11 +22,10 @@ from .errors import (
     UnreachablePoseError,
     Upu3Error,
 )
-from .forward import SimulationError, SimulationResult, simulate
-from .kinematics import ConditionLimits, inverse_kinematics, solve_kinematics
-from .mobility import MobilityReport, mobility
-from .model import LEG_NAMES, Manipulator
+from .kinematics import inverse_kinematics, solve_kinematics
+from .model import LEG_NAMES, Manipulator, Model
 from .motion import PAPER_CASES, CosineMotion, MotionSamples, paper_motion, uniform_times
+from .simulation import SimulationError, SimulationResult, simulate
 
 __version__ = "0.1.0"
 
@@ -38,6 +39,7 @@ __all__ = [
     "InverseDynamicsResult",
     "Manipulator",
     "MobilityReport",
+    "Model",
     "MotionError",
     "MotionSamples",
     "NearSingularWarning",

@@ -6,6 +6,11 @@ so that the command line can print it as one line.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
 
 class Upu3Error(ValueError):
     """Base class of every user-facing error of upu3."""
@@ -29,3 +34,27 @@ class SingularPoseError(Upu3Error):
 
 class NearSingularWarning(UserWarning):
     """A pose is close to a singular configuration: results lose accuracy there."""
+
+
+def plain(value: Any) -> Any:
+    """``value`` with NumPy scalars and arrays turned into Python numbers and lists (and
+    upu3's derived defaults into plain floats and tuples), for messages and documents."""
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, float):
+        return float(value)
+    if isinstance(value, list | tuple):
+        items = [plain(v) for v in value]
+        return items if isinstance(value, list) else tuple(items)
+    if isinstance(value, Mapping):
+        return {k: plain(v) for k, v in value.items()}
+    return value
+
+
+def show(value: Any, width: int = 60) -> str:
+    """``repr(value)`` of plain numbers (5.0, never np.float64(5.0)), shortened to
+    ``width`` characters for one-line messages."""
+    text = repr(plain(value))
+    return text if len(text) <= width else text[: width - 3] + "..."

@@ -28,8 +28,10 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from ..kinematics import P32, inverse_kinematics
-from ..model import LEG_NAMES, Manipulator
+from ..kinematics.inverse import inverse_kinematics
+from ..model.manipulator import Manipulator
+from ..model.paper import LEG_NAMES
+from ..spatial import P32
 
 
 @dataclass(frozen=True)

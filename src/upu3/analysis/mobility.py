@@ -1,0 +1,227 @@
+"""Mobility of the platform: the legs' constraint wrenches, their rank, the free motions.
+
+A UPU leg whose platform joint satisfies the translational conditions
+(platform-fixed axis parallel to the base-fixed axis ``a``, the two middle
+axes parallel to ``b``) transmits, besides forces, one couple: along
+``c = a x b``, normal to every axis of both universal joints. The three
+couples decide the platform's rotations: the platform can turn about any axis
+normal to all of them. With vertical base axes (the paper) every ``c`` is
+horizontal, so the rotation about ``z0`` is free: three actuators cannot hold
+the orientation (MODEL.md, "Known trap").
+
+Screw conventions: a twist is ``(omega, v_G)`` (rad/s, m/s), a wrench
+``(force, moment about G)`` (N, N m); a wrench does no work on a twist when
+``force . v_G + moment . omega = 0``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..conditioning import (
+    DEFAULT_LIMITS,
+    FREE_TOLERANCE,
+    NO_LIMITS,
+    actuation_condition,
+    free_rotations,
+)
+from ..kinematics.constraints import axis_text, constraint_couples, oriented_axis
+from ..kinematics.inverse import Configuration, inverse_kinematics
+from ..model.constants import Model, as_model
+from ..spatial import Z0
+
+if TYPE_CHECKING:
+    from ..model.manipulator import Manipulator
+
+RANK_TOLERANCE = FREE_TOLERANCE  # singular values below this fraction of the largest are zero
+# Conditioning (smallest / largest singular value) below these is "near" a singularity and
+# "at" one: the reciprocals of the default ConditionLimits, which inverse dynamics enforces.
+NEAR_SINGULAR = 1.0 / DEFAULT_LIMITS.warning
+SINGULAR = 1.0 / DEFAULT_LIMITS.error
+
+
+def leg_directions(configuration: Configuration) -> np.ndarray:
+    """Unit vector of each leg from A1 to A4, frame 0; shape (N, 3, 3)."""
+    return configuration.p20[..., 0, :]
+
+
+@dataclass(frozen=True)
+class MobilityReport:
+    """Mobility along N samples.
+
+    Attributes
+    ----------
+    time : ndarray, shape (N,) or None
+        s.
+    constraint_couples : ndarray, shape (N, 3, 3)
+        Unit couple direction of legs A, B, C.
+    constraint_singular_values : ndarray, shape (N, 3)
+        Of the 3 x 3 matrix whose rows are the couples (dimensionless).
+    constraint_rank : ndarray of int, shape (N,)
+        3 when the legs hold the orientation; 2 or less leaves rotations free.
+    free_rotation_axes : list of N ndarrays, each shape (k, 3)
+        Unit axes (through G) about which the platform can rotate with the
+        actuators working; ``k = 3 - constraint_rank``.
+    locked_rank : ndarray of int, shape (N,)
+        Rank of the six wrenches (three couples, three actuator forces along the
+        legs) with the actuators held: 6 means the platform is rigidly held.
+    locked_free_twists : list of N ndarrays, each shape (k, 6)
+        Unit twists ``(omega, v_G)`` left free with the actuators held.
+    constraint_conditioning : ndarray, shape (N,)
+        Smallest / largest singular value of the couples: 0 at a constraint
+        singularity.
+    actuation_conditioning : ndarray, shape (N,)
+        Smallest / largest singular value of the actuation matrix (rows: leg
+        unit vectors): 0 at a parallel singularity.
+    """
+
+    time: np.ndarray | None
+    constraint_couples: np.ndarray
+    constraint_singular_values: np.ndarray
+    constraint_rank: np.ndarray
+    free_rotation_axes: list[np.ndarray]
+    locked_rank: np.ndarray
+    locked_free_twists: list[np.ndarray]
+    constraint_conditioning: np.ndarray
+    actuation_conditioning: np.ndarray
+
+    @property
+    def rotation_about_vertical_free(self) -> np.ndarray:
+        """Per sample, whether the platform can turn about z0; shape (N,), bool."""
+        return np.array(
+            [
+                axes.shape[0] > 0 and np.linalg.norm(axes @ Z0) > 1.0 - 1e-9
+                for axes in self.free_rotation_axes
+            ]
+        )
+
+    def verdict(self) -> str:
+        """A plain-language summary for a designer."""
+        return _verdict(self)
+
+
+def _null_space(matrix: np.ndarray, singular_values: np.ndarray, vt: np.ndarray) -> np.ndarray:
+    """Rows of ``vt`` whose singular values are zero to round-off (as :func:`free_rotations`)."""
+    scale = max(singular_values[0], 1e-300)
+    rank = int(np.sum(singular_values > RANK_TOLERANCE * scale))
+    return vt[rank:]
+
+
+def mobility(
+    manipulator: Manipulator | Model, position: np.ndarray, time: np.ndarray | None = None
+) -> MobilityReport:
+    """Constraint wrenches, their rank and the free motions of the platform at N poses.
+
+    Parameters
+    ----------
+    manipulator : Manipulator or Model
+        The mechanism (its base axes decide the couples).
+    position : array_like, shape (N, 3)
+        Position of G in frame 0, m.
+    time : ndarray, shape (N,), optional
+        Times of the samples, s (reported back, and used in the verdict).
+    """
+    model = as_model(manipulator)
+    configuration = inverse_kinematics(model, position, time, NO_LIMITS)
+    couples = constraint_couples(configuration)
+    legs = leg_directions(configuration)
+    s_c = np.linalg.svd(couples, compute_uv=False)
+    directions, free = free_rotations(couples)
+    lever = model.platform_joint_offsets  # A4 - G
+    # Wrench rows (force, moment about G): couples (0, c_i) and actuator forces (e_i, rho_i x e_i).
+    wrenches = np.concatenate(
+        [
+            np.concatenate([np.zeros_like(couples), couples], -1),
+            np.concatenate([legs, np.cross(lever, legs)], -1),
+        ],
+        axis=-2,
+    )  # (N, 6, 6)
+    # Reciprocity: force . v + moment . omega = 0 -> act on twists ordered (omega, v).
+    reciprocal = np.concatenate([wrenches[..., 3:], wrenches[..., :3]], -1)
+    _, s_w, vt_w = np.linalg.svd(reciprocal)
+    free_axes = [
+        np.array([oriented_axis(axis) for axis in directions[n][free[n]]]).reshape(-1, 3)
+        for n in range(len(s_c))
+    ]
+    free_twists = [_null_space(reciprocal[n], s_w[n], vt_w[n]) for n in range(len(s_w))]
+    return MobilityReport(
+        time=time,
+        constraint_couples=couples,
+        constraint_singular_values=s_c,
+        constraint_rank=np.array([3 - a.shape[0] for a in free_axes]),
+        free_rotation_axes=free_axes,
+        locked_rank=np.array([6 - t.shape[0] for t in free_twists]),
+        locked_free_twists=free_twists,
+        constraint_conditioning=np.abs(s_c[:, -1] / s_c[:, 0]),
+        actuation_conditioning=1.0 / actuation_condition(legs),
+    )
+
+
+def _when(report: MobilityReport, index: int) -> str:
+    if report.time is None:
+        return f"sample {index}"
+    return f"t = {float(report.time[index]):.6g} s"
+
+
+def _verdict(report: MobilityReport) -> str:
+    n = len(report.constraint_rank)
+    lines = []
+    free = [k for k in range(n) if report.free_rotation_axes[k].shape[0] > 0]
+    if len(free) == n:
+        axes = {axis_text(report.free_rotation_axes[k][0]) for k in free}
+        where = "at every pose" if n > 1 else "at this pose"
+        if axes == {"z0"}:
+            lines.append(
+                f"the platform can rotate about z0 {where}: three actuators cannot hold its "
+                "orientation; something else must supply the moment about z0 (M_yaw in "
+                "`upu3 solve`)"
+            )
+        else:
+            lines.append(
+                f"the platform can rotate about {', '.join(sorted(axes))} {where}: three "
+                "actuators cannot hold its orientation"
+            )
+    elif free:
+        first = free[0]
+        axis = axis_text(report.free_rotation_axes[first][0])
+        lines.append(
+            f"constraint singularity at {len(free)} of {n} samples, first at "
+            f"{_when(report, first)}: there the platform can rotate about {axis}"
+        )
+    else:
+        lines.append(
+            "the legs hold the platform's orientation at every pose: it only translates, "
+            "and the three actuators control that translation"
+        )
+    parallel = np.flatnonzero(report.actuation_conditioning < SINGULAR)
+    if parallel.size:
+        lines.append(
+            f"parallel singularity at {parallel.size} of {n} samples, first at "
+            f"{_when(report, int(parallel[0]))}: the actuators cannot control every translation"
+        )
+    else:
+        worst = int(np.argmin(report.actuation_conditioning))
+        near = (
+            " (near a parallel singularity)"
+            if (report.actuation_conditioning[worst] < NEAR_SINGULAR)
+            else ""
+        )
+        lines.append(
+            f"actuation conditioning >= {report.actuation_conditioning[worst]:.3g} (worst at "
+            f"{_when(report, worst)}){near}"
+        )
+    if not free:
+        worst = int(np.argmin(report.constraint_conditioning))
+        near = (
+            " (near a constraint singularity)"
+            if (report.constraint_conditioning[worst] < NEAR_SINGULAR)
+            else ""
+        )
+        lines.append(
+            f"constraint conditioning >= {report.constraint_conditioning[worst]:.3g} (worst at "
+            f"{_when(report, worst)}){near}"
+        )
+    return "\n".join(lines)

@@ -1,0 +1,222 @@
+"""``upu3 verify``: the two methods held against each other and against energy balance."""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..dynamics.registry import METHODS, inverse_dynamics, solve_motion
+from ..errors import SingularPoseError, UnreachablePoseError, Upu3Error
+from ..kinematics.inverse import inverse_kinematics
+from ..model.manipulator import Manipulator
+from ..motion.base import Motion, uniform_times
+from ..motion.cosine import PAPER_CASES, CosineMotion, paper_motion
+from .energy import mechanical_energy
+from .sampling import random_manipulator, random_motion
+
+FORCE_TOLERANCE = 1e-8  # largest force difference / largest |force| of the case
+ENERGY_TOLERANCE = 1e-7  # W, |sum of powers - d/dt(T + V)|
+_STEP = 1e-3  # s, fourth-order central difference of the energy
+_STENCIL = ((-2.0, 1.0), (-1.0, -8.0), (1.0, 8.0), (2.0, -1.0))
+
+
+class ExampleError(Upu3Error):
+    """A paper example cannot run on the manipulator given."""
+
+
+_FIT_SAMPLES = 1001  # times at which a suggested amplitude is checked over the motion
+
+
+def amplitude_text(amplitude: Sequence[float]) -> str:
+    """``z* = 0.15 m`` or ``x* = y* = 0.05 m``: the nonzero eq. (4) amplitudes."""
+    groups: dict[float, list[str]] = {}
+    for axis, value in zip("xyz", amplitude, strict=True):
+        if value != 0.0:
+            groups.setdefault(float(value), []).append(f"{axis}*")
+    if not groups:
+        return "no motion"
+    return ", ".join(f"{' = '.join(names)} = {value:g} m" for value, names in groups.items())
+
+
+def _fits(manipulators: Sequence[Manipulator], motion: CosineMotion) -> bool:
+    """Whether every manipulator reaches the motion at every check time, away from the
+    singular poses that inverse kinematics refuses."""
+    times = uniform_times(motion.duration, _FIT_SAMPLES)
+    position = motion.evaluate(times).position
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            for manipulator in manipulators:
+                inverse_kinematics(manipulator, position, times)
+        except (UnreachablePoseError, SingularPoseError):
+            return False
+    return True
+
+
+def fitting_amplitude(
+    manipulators: Sequence[Manipulator], motion: CosineMotion
+) -> tuple[float, float, float] | None:
+    """The largest ``s * motion.amplitude``, ``0 < s <= 1`` (by bisection, then rounded
+    down so that the largest amplitude has three significant digits), that every
+    manipulator can follow over the whole motion; None when none can, however small."""
+
+    def scaled(scale: float) -> CosineMotion:
+        amplitude = tuple(float(f"{scale * v:.6g}") for v in motion.amplitude)
+        return CosineMotion(start=motion.start, amplitude=amplitude, duration=motion.duration)
+
+    low, high = 0.0, 1.0
+    for _ in range(40):
+        middle = 0.5 * (low + high)
+        low, high = (middle, high) if _fits(manipulators, scaled(middle)) else (low, middle)
+    largest = max(abs(v) for v in motion.amplitude)
+    if low <= 0.0 or largest == 0.0:
+        return None
+    step = 10.0 ** (math.floor(math.log10(low * largest)) - 2)  # of the largest amplitude
+    count = math.floor(low * largest / step)
+    while count > 0 and not _fits(manipulators, scaled(count * step / largest)):
+        count -= 1
+    return scaled(count * step / largest).amplitude if count > 0 else None
+
+
+def example_error(
+    case: str, manipulators: Sequence[Manipulator], error: Upu3Error, duration: float
+) -> ExampleError:
+    """The one-line error for the paper's example ``case`` failing on ``manipulators``
+    (the first is the one given): which example, why, and an amplitude that fits."""
+    motion = paper_motion(case, manipulators[0], duration)
+    fit = fitting_amplitude(manipulators, motion)
+    if fit is None:
+        hint = "no smaller amplitude in this direction fits either"
+    else:
+        hint = (
+            f"the manipulator follows {amplitude_text(fit)} instead "
+            f"(--amplitude {','.join(f'{v:g}' for v in fit)} with upu3 solve or check)"
+        )
+    return ExampleError(
+        f"{case} example (eq. 4, {amplitude_text(motion.amplitude)}) does not fit this "
+        f"manipulator: {error}; {hint}"
+    )
+
+
+def energy_residual(
+    manipulator: Manipulator, motion: Motion, times: np.ndarray, method: str
+) -> np.ndarray:
+    """``sum_i P_i - d/dt(T + V)`` along ``motion`` at ``times`` (N,), W.
+
+    Each method's own joint rates enter its energy; the time derivative is a
+    fourth-order central difference of step 1 ms (error ~1e-10 W here).
+    """
+    result = solve_motion(manipulator, motion, times, method, reactions=False)
+    rate = np.zeros_like(times)
+    for offset, weight in _STENCIL:
+        # The stencil reaches past the ends of the motion: its formula, evaluated there
+        # (solve_motion refuses such times).
+        samples = motion.evaluate(times + offset * _STEP)
+        shifted = inverse_dynamics(
+            manipulator,
+            samples.position,
+            samples.velocity,
+            samples.acceleration,
+            method,
+            samples.time,
+            reactions=False,
+        )
+        energy = mechanical_energy(
+            manipulator,
+            shifted.position,
+            shifted.velocity,
+            shifted.joint_position,
+            shifted.joint_velocity,
+        )
+        rate += weight * energy / (12.0 * _STEP)
+    return result.power.sum(-1) - rate
+
+
+@dataclass(frozen=True)
+class CaseCheck:
+    """The verdict on one manipulator and motion.
+
+    Attributes
+    ----------
+    name : str
+    force_difference : float
+        Largest |f_recursive - f_lagrange| over samples and legs, N.
+    force_scale : float
+        Largest |f| of the case, N.
+    energy_residual : dict of str to float
+        Largest |energy residual| of each method, W.
+    """
+
+    name: str
+    force_difference: float
+    force_scale: float
+    energy_residual: dict[str, float]
+
+    @property
+    def relative_force_difference(self) -> float:
+        return self.force_difference / self.force_scale
+
+    @property
+    def passed(self) -> bool:
+        return self.relative_force_difference <= FORCE_TOLERANCE and all(
+            r <= ENERGY_TOLERANCE for r in self.energy_residual.values()
+        )
+
+
+def check_case(name: str, manipulator: Manipulator, motion: Motion, samples: int) -> CaseCheck:
+    """Run every method on one case and measure agreement and energy balance."""
+    times = uniform_times(motion.duration, samples)
+    forces = {
+        m: solve_motion(manipulator, motion, times, m, reactions=False).force for m in METHODS
+    }
+    reference = forces["recursive"]
+    difference = max(float(np.max(np.abs(f - reference))) for f in forces.values())
+    residuals = {
+        m: float(np.max(np.abs(energy_residual(manipulator, motion, times, m)))) for m in METHODS
+    }
+    return CaseCheck(name, difference, float(np.max(np.abs(reference))), residuals)
+
+
+def verify(
+    manipulator: Manipulator, samples: int = 31, random_cases: int = 20, seed: int = 0
+) -> list[CaseCheck]:
+    """The paper's three cases on ``manipulator``, then ``random_cases`` random
+    manipulators and motions (seeded, inside the reachable non-singular region)."""
+    checks = []
+    for case in PAPER_CASES:
+        motion = paper_motion(case, manipulator)
+        try:
+            checks.append(check_case(case, manipulator, motion, samples))
+        except (UnreachablePoseError, SingularPoseError) as error:
+            raise example_error(case, [manipulator], error, motion.duration) from None
+    rng = np.random.default_rng(seed)
+    for k in range(random_cases):
+        random_m = random_manipulator(rng)
+        checks.append(
+            check_case(f"random {k + 1}", random_m, random_motion(rng, random_m), samples)
+        )
+    return checks
+
+
+def verify_table(checks: list[CaseCheck]) -> str:
+    methods = list(METHODS)
+    header = (
+        f"{'case':<11} {'max |df| [N]':>13} {'relative':>10} "
+        + " ".join(f"{'energy ' + m + ' [W]':>22}" for m in methods)
+        + "  verdict"
+    )
+    lines = [header]
+    for c in checks:
+        lines.append(
+            f"{c.name:<11} {c.force_difference:>13.3e} {c.relative_force_difference:>10.2e} "
+            + " ".join(f"{c.energy_residual[m]:>22.3e}" for m in methods)
+            + f"  {'ok' if c.passed else 'FAIL'}"
+        )
+    lines.append(
+        f"tolerances: forces {FORCE_TOLERANCE:g} relative, energy balance {ENERGY_TOLERANCE:g} W"
+    )
+    return "\n".join(lines) + "\n"

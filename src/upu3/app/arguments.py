@@ -1,0 +1,179 @@
+"""Parsing the command line: one-line usage errors, no abbreviations, negative numbers
+as values, and the ranged types of the numeric options.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import difflib
+import math
+import re
+import sys
+
+from ..conditioning import ConditionLimits
+from ..errors import Upu3Error, show
+
+DEFAULT_SAMPLES = 31
+
+
+STRICT_FAILURE = 1  # exit status of `check --strict` when the platform has a free motion
+
+
+class UsageError(Upu3Error):
+    """A command-line option is malformed."""
+
+
+# A value that starts like a negative number (``-0.1,0,0``, ``-1,0``, ``-.5``, ``-2e-3``)
+# is a value, never an option: argparse's own test accepts only a single plain number.
+_NEGATIVE_NUMBER = re.compile(r"^-\.?\d")
+
+
+class Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line, raised rather than printed.
+
+    Options are never abbreviated (``--dur`` is refused, not taken for ``--duration``);
+    an unknown option is answered with the nearest known option of its command.
+    """
+
+    def __init__(self, *args, **kwargs) -> None:
+        kwargs["allow_abbrev"] = False
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise UsageError(f"{self.prog}: {message}")
+
+    def parse_known_args(self, args=None, namespace=None):  # type: ignore[override]
+        try:
+            namespace, extras = super().parse_known_args(args, namespace)
+        except UsageError as missing:
+            if not str(missing).startswith(f"{self.prog}: the following arguments are required"):
+                raise
+            # A mistyped required option (--force for --forces): name the typo, not the gap.
+            extras = self._extras_ignoring_required(args, missing)
+            if extras:
+                self.error(self._unrecognized(extras[0]))
+            raise
+        if extras:
+            self.error(self._unrecognized(extras[0]))
+        return namespace, extras
+
+    def _extras_ignoring_required(self, args, missing: UsageError) -> list[str]:
+        required = [action for action in self._actions if action.required]
+        try:
+            for action in required:
+                action.required = False
+            _, extras = super().parse_known_args(args, None)
+        except UsageError:
+            raise missing from None
+        finally:
+            for action in required:
+                action.required = True
+        return extras
+
+    def _unrecognized(self, argument: str) -> str:
+        """``unrecognized argument X``, with the nearest option of this command."""
+        if not argument.startswith("-") or _NEGATIVE_NUMBER.match(argument):
+            return f"unrecognized argument {plain_option(argument)}"
+        name = argument.split("=", 1)[0]
+        known = sorted(
+            option
+            for option in self._option_string_actions
+            if option.startswith("--") and option not in ("--help", "--version")
+        )
+        starting = [option for option in known if option.startswith(name)]
+        close = starting or difflib.get_close_matches(name, known, n=1, cutoff=0.6)
+        if len(close) == 1:
+            hint = f"; did you mean {close[0]}?"
+        elif close:
+            hint = f"; did you mean one of {', '.join(close)}?"
+        else:
+            hint = f"; {self.prog} knows {', '.join(known)}" if known else ""
+        return f"unrecognized argument {plain_option(name)}{hint}"
+
+
+def plain_option(text: str) -> str:
+    """A command-line word for a one-line message: as typed when plain, else quoted."""
+    return text if text.isprintable() and " " not in text and len(text) <= 40 else show(text, 40)
+
+
+def parse_numbers(option: str, text: str, count: int | None = None) -> list[float]:
+    values = []
+    for item in text.split(","):
+        item = item.strip()
+        try:
+            value = float(item)
+        except ValueError:
+            raise UsageError(f"{option} {text!r}: {item!r} is not a number") from None
+        if not math.isfinite(value):
+            raise UsageError(f"{option} {text!r}: {item!r} is not a finite number")
+        values.append(value)
+    if count is not None and len(values) != count:
+        raise UsageError(f"{option} {text!r}: expected {count} comma-separated numbers")
+    return values
+
+
+MAX_SAMPLES = 1_000_000
+
+
+MAX_RANDOM = 10_000
+
+
+def ranged(convert: type, low: float, high: float, below: str, above: str):
+    """An argparse type: ``convert(text)`` (int or float), finite, within [low, high];
+    ``below`` and ``above`` say the rule a value out of range broke."""
+    noun = "an integer" if convert is int else "a number"
+
+    def parse(text: str):
+        try:
+            value = convert(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not {noun}") from None
+        if not (math.isfinite(value) and value >= low):
+            raise argparse.ArgumentTypeError(f"{text!r} must be {below}")
+        if value > high:
+            raise argparse.ArgumentTypeError(f"{text!r} must be {above}")
+        return value
+
+    return parse
+
+
+positive_float = ranged(
+    float, math.ulp(0.0), math.inf, "a finite number > 0", "a finite number > 0"
+)
+
+
+sample_count = ranged(int, 2, MAX_SAMPLES, ">= 2 (both ends are included)", f"<= {MAX_SAMPLES}")
+
+
+condition_limit_type = ranged(
+    float,
+    1.0,
+    ConditionLimits().error,
+    f"between 1 and {ConditionLimits().error:g}",
+    f"between 1 and {ConditionLimits().error:g}",
+)
+
+
+non_negative_int = ranged(int, 0, MAX_RANDOM, ">= 0", f"<= {MAX_RANDOM}")
+
+
+def one_line(message: object) -> str:
+    """Any message on one line (a last guard: messages are written as one line already)."""
+    return " ".join(str(message).split())
+
+
+def say(line: str) -> None:
+    """One line on stderr, only there: dropped when stderr is closed or broken (the exit
+    status still tells)."""
+    stream = sys.stderr
+    if stream is None:
+        return
+    with contextlib.suppress(OSError, ValueError):
+        stream.write(line + "\n")
+        stream.flush()
+
+
+def one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    say(f"upu3: warning: {one_line(message)}")

@@ -1,0 +1,257 @@
+"""The commands of ``upu3``: each parses its options, calls the library and formats.
+
+No physics here: what a command computes comes from the library, so the Python API
+gives the same answers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import sys
+
+import numpy as np
+
+from .. import __version__
+from ..conditioning import ConditionLimits
+from ..dynamics.registry import solve_motion
+from ..errors import Upu3Error, show
+from ..io.output import (
+    STDOUT,
+    open_output,
+    write_stdout,
+)
+from ..io.tables import Table, result_table
+from ..model.manipulator import Manipulator
+from ..motion.base import times_within, uniform_times
+from ..motion.cosine import CosineMotion, paper_motion
+from .arguments import DEFAULT_SAMPLES, STRICT_FAILURE, UsageError, parse_numbers, say
+
+
+def _load_manipulator(args: argparse.Namespace) -> Manipulator:
+    """The manipulator of ``--config`` (default the paper's), with ``--base-axis`` applied."""
+    if args.config is None:
+        manipulator = Manipulator.paper()
+    elif not args.config.strip():
+        raise UsageError(
+            f"--config {args.config!r}: empty file name (leave --config out for the paper's "
+            "manipulator)"
+        )
+    else:
+        manipulator = Manipulator.from_toml(args.config)
+    axis = getattr(args, "base_axis", None)
+    if axis is not None:
+        try:
+            manipulator = dataclasses.replace(manipulator, base_axis=axis)
+        except Upu3Error as error:
+            raise UsageError(f"--base-axis {axis}: {error}") from None
+    return manipulator
+
+
+def _times(args: argparse.Namespace, duration: float) -> np.ndarray:
+    if args.times is None:
+        return uniform_times(duration, args.samples or DEFAULT_SAMPLES)
+    times = np.array(parse_numbers("--times", args.times))
+    if np.any(np.diff(times) <= 0):
+        k = int(np.flatnonzero(np.diff(times) <= 0)[0])
+        raise UsageError(
+            f"--times: times must increase, but {show(times[k])} is followed by "
+            f"{show(times[k + 1])}"
+        )
+    return times_within(times, duration, "--times")
+
+
+def _motion(args: argparse.Namespace, manipulator: Manipulator) -> tuple[str, CosineMotion]:
+    """The motion of ``--case`` or ``--amplitude`` with ``--duration``."""
+    if args.amplitude is not None:
+        amplitude = parse_numbers("--amplitude", args.amplitude, 3)
+        start = tuple(float(v) for v in manipulator.central_position)
+        return "custom", CosineMotion(
+            start=start, amplitude=tuple(amplitude), duration=args.duration
+        )
+    case = args.case or "vertical"
+    return case, paper_motion(case, manipulator, args.duration)
+
+
+def _cmd_solve(args: argparse.Namespace) -> int:
+    manipulator = _load_manipulator(args)
+    case, motion = _motion(args, manipulator)
+    times = _times(args, motion.duration)
+    limits = ConditionLimits(warning=args.condition_limit)
+    result = solve_motion(manipulator, motion, times, method=args.method, limits=limits)
+    meta = {
+        "upu3": __version__,
+        "method": args.method,
+        "case": case,
+        "motion": {
+            "kind": "cosine, eq. (4)",
+            "start": list(motion.start),
+            "amplitude": list(motion.amplitude),
+            "duration": motion.duration,
+        },
+        "manipulator": manipulator.to_dict(),
+    }
+    _write(result_table(result), args.format, meta)
+    return 0
+
+
+def _write(table: Table, form: str, meta: dict | None = None) -> None:
+    """A table on stdout, as CSV or as JSON with ``meta``."""
+    write_stdout(table.to_json(meta) if form == "json" else table.to_csv())
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from ..io.forcetable import STATE_COLUMNS, read_force_table
+    from ..io.tables import simulation_table
+    from ..simulation.forward import simulate
+
+    manipulator = _load_manipulator(args)
+    table = read_force_table(args.forces)
+    start, end = float(table.time[0]), float(table.time[-1])
+    if args.duration is not None:
+        if start + args.duration > end * (1 + 1e-12) + 1e-12:
+            raise UsageError(
+                f"--duration {args.duration!r}: the force table spans only {end - start!r} s "
+                f"({start!r} to {end!r} s)"
+            )
+        end = start + args.duration
+    if args.times is not None:
+        times = np.array(parse_numbers("--times", args.times))
+        if np.any(np.diff(times) <= 0) or times[0] < start or times[-1] > end:
+            raise UsageError(
+                f"--times: must increase within the simulated span [{start!r}, {end!r}] s"
+            )
+    elif args.samples is not None:
+        times = np.linspace(start, end, args.samples)
+    else:
+        inside = table.time[table.time <= end]
+        times = inside if inside[-1] == end else np.append(inside, end)
+    initial = table.initial_state
+    result = simulate(manipulator, table, (start, end), initial_state=initial, times=times)
+    if initial is None:  # said once the simulation succeeded: an error stays one line
+        print(
+            "upu3: simulate started from the central configuration at rest (the force table "
+            f"has no {','.join(STATE_COLUMNS)} columns)",
+            file=sys.stderr,
+        )
+    out = simulation_table(result)
+    meta = {
+        "upu3": __version__,
+        "forces": args.forces,
+        "initial_state": (
+            "central configuration at rest"
+            if initial is None
+            else {k: [float(v) for v in initial[k]] for k in ("position", "velocity")}
+        ),
+        "yaw_free": result.yaw_free,
+        "manipulator": manipulator.to_dict(),
+    }
+    _write(out, args.format, meta)
+    return 0
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from ..io.mjcf import mjcf
+
+    manipulator = _load_manipulator(args)
+    to_stdout = args.output == STDOUT
+    path = Path(args.output)
+    if not to_stdout and path.is_dir():
+        raise UsageError(f"-o {args.output!r}: is a folder, expected a file name")
+    if not to_stdout and not path.absolute().parent.is_dir():
+        raise UsageError(
+            f"-o {args.output!r}: folder {str(path.absolute().parent)!r} does not exist"
+        )
+    text = mjcf(manipulator)
+    with open_output(args.output, option="-o") as stream:
+        stream.write(text)
+    if not to_stdout:
+        say(f"wrote {path}")
+    return 0
+
+
+def _cmd_check(args: argparse.Namespace) -> int:
+    from ..analysis.mobility import mobility
+    from ..kinematics.inverse import inverse_kinematics
+
+    manipulator = _load_manipulator(args)
+    case, motion = _motion(args, manipulator)
+    samples = motion.evaluate(_times(args, motion.duration))
+    # The warnings `solve` gives on these poses (gimbal lock, near-parallel legs); a
+    # singular pose is reported below rather than refused.
+    inverse_kinematics(
+        manipulator,
+        samples.position,
+        samples.time,
+        ConditionLimits(warning=args.condition_limit, error=math.inf),
+    )
+    report = mobility(manipulator, samples.position, samples.time)
+    axis = manipulator.base_axis
+    axis_text = axis if isinstance(axis, str) else "given vectors " + repr([list(a) for a in axis])
+    count = len(samples.time)
+    ranks = sorted(set(report.constraint_rank.tolist()))
+    locked = sorted(set(report.locked_rank.tolist()))
+    lines = [
+        f"base joint axes: {axis_text}",
+        f"motion: {case}, {count} {'sample' if count == 1 else 'samples'} "
+        + (
+            f"at t = {samples.time[0]:.6g} s"
+            if count == 1
+            else f"over [{samples.time[0]:.6g}, {samples.time[-1]:.6g}] s"
+        ),
+        f"rank of the three legs' constraint couples: {', '.join(map(str, ranks))} "
+        "(3 holds the orientation)",
+        f"rank of all six leg wrenches, actuators held: {', '.join(map(str, locked))} "
+        "(6 holds the platform rigidly)",
+        f"smallest constraint conditioning: {report.constraint_conditioning.min():.3g}",
+        f"smallest actuation conditioning: {report.actuation_conditioning.min():.3g}",
+        "verdict:",
+        *("  " + line for line in report.verdict().splitlines()),
+    ]
+    sys.stdout.write("\n".join(lines) + "\n")
+    free = (report.constraint_rank < 3) | (report.locked_rank < 6)
+    if args.strict and np.any(free):
+        first = int(np.flatnonzero(free)[0])
+        print(
+            f"upu3: check --strict: the platform has a free motion at "
+            f"{int(np.count_nonzero(free))} of {count} {'sample' if count == 1 else 'samples'}, "
+            f"first at t = {samples.time[first]:.6g} s",
+            file=sys.stderr,
+        )
+        return STRICT_FAILURE
+    return 0
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from .reproduce import reproduce, simulation_text, summary_text
+
+    manipulator = _load_manipulator(args)
+    report = reproduce(manipulator, args.out, samples=args.samples or 301)
+    write_stdout(
+        summary_text(report.summaries, manipulator.base_axis, args.samples or 301)
+        + simulation_text(report.simulations, manipulator.base_axis)
+        + f"wrote {len(report.files)} files to {args.out}\n"
+    )
+    return 0
+
+
+def _cmd_verify(args: argparse.Namespace) -> int:
+    from ..analysis.verify import verify, verify_table
+
+    manipulator = _load_manipulator(args)
+    checks = verify(manipulator, samples=args.samples, random_cases=args.random, seed=args.seed)
+    sys.stdout.write(verify_table(checks))
+    failed = [c.name for c in checks if not c.passed]
+    if failed:
+        print(f"upu3: verify failed on {len(failed)} case(s): {', '.join(failed)}", file=sys.stderr)
+        return 1
+    sys.stdout.write(f"all {len(checks)} cases agree\n")
+    return 0
+
+
+def _cmd_config(args: argparse.Namespace) -> int:
+    sys.stdout.write(_load_manipulator(args).to_toml())
+    return 0

@@ -1,0 +1,270 @@
+"""``upu3 reproduce``: the paper's two examples, Figs. 2-5, their tables and a summary;
+Fig. 6, the moment about z0 the paper forgets; Fig. 7, the forces with tangent base axes."""
+
+from __future__ import annotations
+
+import dataclasses
+import io
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..analysis.summary import ActuatorSummary, summarize
+from ..analysis.verify import example_error
+from ..dynamics.registry import solve_motion
+from ..dynamics.result import InverseDynamicsResult
+from ..errors import SingularPoseError, UnreachablePoseError, Upu3Error
+from ..io.output import OutputError, cannot_write, install, make_folder_mode, open_output
+from ..io.tables import csv_writer, result_table
+from ..model.manipulator import Manipulator
+from ..model.paper import LEG_NAMES
+from ..motion.base import uniform_times
+from ..motion.cosine import paper_motion
+from ..simulation.forces import ForceTable
+from ..simulation.forward import simulate
+
+# (case, figure of forces, figure of powers, title words), as in the paper.
+EXAMPLES = (
+    ("vertical", 2, 3, "vertical motion (example 1)"),
+    ("horizontal", 4, 5, "horizontal motion (example 2)"),
+)
+
+
+def _axes_words(base_axis: object) -> str:
+    """``vertical axes``, ``tangent axes`` or ``given axes``: a manipulator's base axes."""
+    return f"{base_axis} axes" if isinstance(base_axis, str) else "given axes"
+
+
+def simulation_text(simulations: dict[str, tuple], base_axis: object = "vertical") -> str:
+    """How far the computed forces, applied to the mechanism with the paper's vertical
+    base axes and with tangent base axes, let the platform stray from the motion.
+
+    ``base_axis`` is the given manipulator's (marks which simulation is of it). With
+    tangent axes the only error left is that of the cubic spline through the sampled
+    forces (the integrator's tolerance is ~1e-11 m), which the sentence says.
+    """
+    lines = []
+    for case, (prescribed, tangent, vertical) in simulations.items():
+        stray = np.max(np.linalg.norm(vertical.position - prescribed.position, axis=1))
+        error = np.max(np.linalg.norm(tangent.position - prescribed.position, axis=1))
+        count = len(prescribed.time)
+        span = float(prescribed.time[-1] - prescribed.time[0])
+        spacing = span / (count - 1)
+        coarse = (
+            f"; {count} samples are too coarse for this comparison, use --samples "
+            f"{COARSE_SAMPLES} or more"
+            if count < COARSE_SAMPLES
+            else ""
+        )
+        given = {name: " (the manipulator given)" if base_axis == name else "" for name in AXES}
+        lines.append(
+            f"{case}: with vertical base axes{given['vertical']}, as in the paper, the "
+            f"computed forces alone turn the platform by up to "
+            f"{np.degrees(np.max(np.abs(vertical.yaw))):.1f} deg within {span:g} s (G strays "
+            f"up to {stray * 1e3:.1f} mm); with tangent base axes{given['tangent']} the "
+            f"platform cannot turn and the simulation follows the motion to {error:.2g} m, "
+            f"the error of the cubic spline through forces sampled every {spacing:.3g} s"
+            f"{coarse}"
+        )
+    return "\n".join(lines) + "\n"
+
+
+AXES = ("vertical", "tangent")
+COARSE_SAMPLES = 31  # fewer samples over 3 s: the spline's error dominates the comparison
+
+
+@dataclass(frozen=True)
+class Reproduction:
+    """What ``reproduce`` computed and wrote.
+
+    ``results`` and ``summaries`` are keyed by example (``"vertical"``,
+    ``"horizontal"``) for the manipulator as given, and by ``"<example>,
+    vertical axes"`` / ``"<example>, tangent axes"`` for the comparison of
+    architectures.
+    """
+
+    results: dict[str, InverseDynamicsResult]
+    summaries: dict[str, ActuatorSummary]
+    files: list[Path]
+    simulations: dict[str, tuple]
+
+
+def summary_text(
+    summaries: dict[str, ActuatorSummary],
+    base_axis: object = "vertical",
+    samples: int | None = None,
+) -> str:
+    """The short table printed by ``upu3 reproduce``: a row per example and actuator for
+    the manipulator given (its base axes ``base_axis`` named), then for the other
+    architecture (``"<example>, <axes> axes"`` keys), for comparison. With fewer than
+    ``COARSE_SAMPLES`` ``samples`` a last line says the peaks and work are too coarse."""
+    rows = {
+        case: f"{case}, {_axes_words(base_axis)} (given)" if "," not in case else case
+        for case in summaries
+    }
+    width = max(24, *(len(label) for label in rows.values()))
+    lines = [
+        f"{'example':<{width}} {'actuator':<8} {'peak |f| [N]':>13} {'peak |P| [W]':>13} "
+        f"{'work [J]':>11} {'peak |M_yaw| [N m]':>19}"
+    ]
+    for case, summary in summaries.items():
+        for leg, name in enumerate(LEG_NAMES):
+            lines.append(
+                f"{rows[case]:<{width}} {name:<8} {summary.peak_force[leg]:>13.4f} "
+                f"{summary.peak_power[leg]:>13.4f} {summary.work[leg]:>11.4f} "
+                f"{summary.peak_yaw_moment:>19.4f}"
+            )
+    if samples is not None and samples < COARSE_SAMPLES:
+        lines.append(
+            f"(peaks and work over only {samples} samples: too coarse to trust, use "
+            f"--samples {COARSE_SAMPLES} or more)"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def summary_csv(summaries: dict[str, ActuatorSummary]) -> str:
+    """``summary.csv``: a row per example and actuator, floats at full precision; the
+    labels holding a comma (``"vertical, tangent axes"``) are quoted."""
+    out = io.StringIO()
+    writer = csv_writer(out)
+    writer.writerow(
+        ("example", "actuator", "peak_force_N", "peak_power_W", "work_J", "peak_yaw_moment_Nm")
+    )
+    for case, summary in summaries.items():
+        for leg, name in enumerate(LEG_NAMES):
+            writer.writerow(
+                (
+                    case,
+                    name,
+                    repr(float(summary.peak_force[leg])),
+                    repr(float(summary.peak_power[leg])),
+                    repr(float(summary.work[leg])),
+                    repr(float(summary.peak_yaw_moment)),
+                )
+            )
+    return out.getvalue()
+
+
+def reproduce(
+    manipulator: Manipulator, out: str | os.PathLike[str], samples: int = 301
+) -> Reproduction:
+    """Run the paper's examples and write Figs. 2-5 (PNG, SVG), a CSV per example and a
+    summary CSV into ``out``.
+
+    Everything is computed and rendered in a staging folder first; only a
+    complete set of files is moved into ``out``. A failure leaves ``out`` as
+    it was (and creates no folder). The folder and the files get the modes the
+    umask gives (0755 and 0644 under umask 022); a file already in ``out`` is
+    replaced as :func:`upu3.output.open_output` would (a link followed, a
+    replaced file's mode kept). The figures are byte-for-byte the same from run
+    to run.
+
+    Raises
+    ------
+    Upu3Error
+        ``out`` is not a folder, or cannot be written (the message names ``out``).
+    """
+    from . import plotting
+
+    shown = str(out)
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise Upu3Error(f"--out {shown!r}: exists and is not a folder")
+    if out.is_symlink():  # a link to a folder, or a dangling one: fill its target
+        out = Path(os.path.realpath(out))
+    parent = out.absolute().parent
+    if not parent.is_dir():
+        raise Upu3Error(f"--out {shown!r}: parent folder {str(parent)!r} does not exist")
+    results, summaries = {}, {}
+    architectures = {
+        axis: dataclasses.replace(manipulator, base_axis=axis) for axis in ("vertical", "tangent")
+    }
+    for case, *_ in EXAMPLES:
+        motion = paper_motion(case, manipulator)
+        times = uniform_times(motion.duration, samples)
+        try:
+            results[case] = solve_motion(manipulator, motion, times)
+            for axis, variant in architectures.items():
+                results[f"{case}, {axis} axes"] = solve_motion(variant, motion, times)
+        except (UnreachablePoseError, SingularPoseError) as error:
+            compared = [manipulator, *architectures.values()]
+            raise example_error(case, compared, error, motion.duration) from None
+        summaries[case] = summarize(results[case])
+        for axis, variant in architectures.items():
+            if variant != manipulator:  # the other architecture, for comparison
+                summaries[f"{case}, {axis} axes"] = summarize(results[f"{case}, {axis} axes"])
+    simulations = {}
+    for case, *_ in EXAMPLES:
+        prescribed = results[f"{case}, tangent axes"]
+        table = ForceTable(prescribed.time, prescribed.force)
+        simulations[case] = (
+            prescribed,
+            simulate(architectures["tangent"], table, times=prescribed.time),
+            simulate(
+                architectures["vertical"],
+                ForceTable(prescribed.time, results[f"{case}, vertical axes"].force),
+                times=prescribed.time,
+            ),
+        )
+    staging: Path | None = None
+    try:
+        staging = Path(tempfile.mkdtemp(dir=parent, prefix=f".{out.name}.staging."))
+        make_folder_mode(staging)  # mkdtemp's 0700 would become the folder's mode
+        written = []
+        for case, fig_force, fig_power, words in EXAMPLES:
+            result = results[case]
+            equal = np.allclose(result.force, result.force[:, :1], rtol=1e-12, atol=0)
+            note = "the three curves coincide" if equal else None
+            for number, quantity in ((fig_force, "force"), (fig_power, "power")):
+                title = f"Fig. {number}. {plotting.QUANTITIES[quantity][1]}, {words}"
+                figure = plotting.actuator_figure(result, quantity, title, note)
+                stem = staging / f"fig{number}_{case}_{quantity}"
+                written += plotting.save_figure(figure, stem)
+            with open_output(staging / f"{case}.csv") as stream:
+                stream.write(result_table(result).to_csv())
+            written.append(staging / f"{case}.csv")
+        yaw = {f"{words}": results[f"{case}, vertical axes"] for case, _, _, words in EXAMPLES}
+        figure = plotting.yaw_moment_figure(
+            yaw, "Fig. 6. Moment about z0 that must hold the platform (vertical base axes)"
+        )
+        written += plotting.save_figure(figure, staging / "fig6_yaw_moment")
+        pairs = {
+            words: (results[f"{case}, vertical axes"], results[f"{case}, tangent axes"])
+            for case, _, _, words in EXAMPLES
+        }
+        figure = plotting.axes_comparison_figure(
+            pairs, "Fig. 7. Input forces with the paper's vertical and with tangent base axes"
+        )
+        written += plotting.save_figure(figure, staging / "fig7_tangent_axes_force")
+        runs = {words: simulations[case] for case, _, _, words in EXAMPLES}
+        figure = plotting.simulation_figure(
+            runs, "Fig. 8. Prescribed and simulated motion under the computed forces"
+        )
+        written += plotting.save_figure(figure, staging / "fig8_simulated_motion")
+        for case, *_ in EXAMPLES:
+            name = f"tangent_{case}.csv"
+            with open_output(staging / name) as stream:
+                stream.write(result_table(results[f"{case}, tangent axes"]).to_csv())
+            written.append(staging / name)
+        with open_output(staging / "summary.csv") as stream:
+            stream.write(summary_csv(summaries))
+        written.append(staging / "summary.csv")
+        if out.exists():
+            for path in written:
+                install(path, out / path.name)
+            shutil.rmtree(staging)
+        else:
+            os.rename(staging, out)
+    except (OSError, OutputError) as error:
+        if staging is not None:
+            shutil.rmtree(staging, ignore_errors=True)
+        raise cannot_write(shown, "--out", error) from None
+    except BaseException:  # an interruption (Ctrl-C, SIGTERM, SIGHUP) too
+        if staging is not None:
+            shutil.rmtree(staging, ignore_errors=True)
+        raise
+    return Reproduction(results, summaries, [Path(shown) / p.name for p in written], simulations)

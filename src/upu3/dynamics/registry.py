@@ -1,0 +1,245 @@
+"""The inverse-dynamics entry point: one result contract, several methods.
+
+``inverse_dynamics(model, position, velocity, acceleration, method=...)``
+runs the chosen method on a batch of samples and returns an
+:class:`InverseDynamicsResult`. Each method is a plain function registered in
+:data:`METHODS`; all of them fill the same fields, so that every test and
+output can run over every method.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..arrays import as_samples, as_times
+from ..conditioning import DEFAULT_LIMITS, ConditionLimits
+from ..errors import MotionError, show
+from ..kinematics.velocity import solve_kinematics
+from ..model.checks import LIMITS
+from ..model.constants import Model, as_model
+from ..model.paper import LEG_NAMES
+from ..motion.base import Motion, times_within
+from .lagrange import lagrange_inverse_dynamics
+from .recursive import recursive_inverse_dynamics
+from .result import InverseDynamicsResult
+
+if TYPE_CHECKING:
+    from ..model.manipulator import Manipulator
+
+# A method: (model, position, velocity, acceleration, time, reactions, limits) -> result.
+MethodFunction = Callable[
+    [Model, np.ndarray, np.ndarray, np.ndarray, "np.ndarray | None", bool, ConditionLimits],
+    InverseDynamicsResult,
+]
+
+
+def _recursive(
+    model: Model,
+    position: np.ndarray,
+    velocity: np.ndarray,
+    acceleration: np.ndarray,
+    time: np.ndarray | None,
+    reactions: bool,
+    limits: ConditionLimits,
+) -> InverseDynamicsResult:
+    kinematics = solve_kinematics(model, position, velocity, acceleration, time, limits)
+    result = recursive_inverse_dynamics(model, kinematics, time, reactions)
+    return InverseDynamicsResult(
+        method="recursive",
+        time=time,
+        position=kinematics.configuration.platform_position,
+        velocity=kinematics.platform_velocity,
+        acceleration=kinematics.platform_acceleration,
+        joint_position=kinematics.configuration.joint_position,
+        joint_velocity=kinematics.joint_velocity,
+        joint_acceleration=kinematics.joint_acceleration,
+        force=result.force,
+        reactions=result.reactions,
+    )
+
+
+def _lagrange(
+    model: Model,
+    position: np.ndarray,
+    velocity: np.ndarray,
+    acceleration: np.ndarray,
+    time: np.ndarray | None,
+    reactions: bool,
+    limits: ConditionLimits,
+) -> InverseDynamicsResult:
+    result = lagrange_inverse_dynamics(
+        model, position, velocity, acceleration, time, reactions, limits
+    )
+    return InverseDynamicsResult(
+        method="lagrange",
+        time=time,
+        position=position,
+        velocity=velocity,
+        acceleration=acceleration,
+        joint_position=result.joint_position,
+        joint_velocity=result.joint_velocity,
+        joint_acceleration=result.joint_acceleration,
+        force=result.force,
+        reactions=result.reactions,
+        multipliers=result.multipliers,
+    )
+
+
+METHODS: dict[str, MethodFunction] = {"recursive": _recursive, "lagrange": _lagrange}
+
+# An actuator force beyond the weight of the heaviest mass the inputs allow in the
+# strongest gravity they allow is no machine's: it is refused, as those inputs are.
+FORCE_LIMIT = LIMITS["mass"] * LIMITS["gravity"]  # N
+
+
+def inverse_dynamics(
+    manipulator: Manipulator | Model,
+    position: np.ndarray,
+    velocity: np.ndarray,
+    acceleration: np.ndarray,
+    method: str = "recursive",
+    time: np.ndarray | None = None,
+    reactions: bool = True,
+    limits: ConditionLimits = DEFAULT_LIMITS,
+) -> InverseDynamicsResult:
+    """Forces and powers of the three actuators for a prescribed motion of G.
+
+    Parameters
+    ----------
+    manipulator : Manipulator or Model
+        The mechanism.
+    position : array_like, shape (N, 3)
+        Position of G in frame 0, m (a single sample may be given as shape (3,)).
+    velocity : array_like, shape (N, 3)
+        Velocity of G, m/s.
+    acceleration : array_like, shape (N, 3)
+        Acceleration of G, m/s^2.
+    method : str
+        ``"recursive"`` (eqs. 12-17) or ``"lagrange"`` (eqs. 18-23); see :data:`METHODS`.
+    time : array_like, shape (N,), optional
+        Times of the samples, s; carried into the result and error messages.
+    reactions : bool
+        Also compute the joint reactions and the orientation-holding moment
+        (default); ``False`` computes the forces alone, faster.
+    limits : ConditionLimits
+        When to warn about, and when to refuse, poses near a singularity.
+
+    Returns
+    -------
+    InverseDynamicsResult
+    """
+    model = as_model(manipulator)
+    return _inverse_dynamics(
+        model, position, velocity, acceleration, method, time, reactions, limits, None
+    )
+
+
+def _inverse_dynamics(
+    model: Model,
+    position: np.ndarray,
+    velocity: np.ndarray,
+    acceleration: np.ndarray,
+    method: str,
+    time: np.ndarray | None,
+    reactions: bool,
+    limits: ConditionLimits,
+    motion: Motion | None,
+) -> InverseDynamicsResult:
+    """:func:`inverse_dynamics`; ``motion``, when the samples come from one, is named in
+    the message of a force beyond :data:`FORCE_LIMIT`."""
+    if method not in METHODS:
+        raise MotionError(f"method = {show(method)}: must be one of {', '.join(METHODS)}")
+    position = as_samples(position, "position")
+    velocity = as_samples(velocity, "velocity")
+    acceleration = as_samples(acceleration, "acceleration")
+    n = position.shape[0]
+    for name, array in (("velocity", velocity), ("acceleration", acceleration)):
+        if array.shape != (n, 3):
+            raise MotionError(f"{name}: shape {array.shape} does not match position shape ({n}, 3)")
+    if time is not None:
+        time = as_times(time, "time")
+        if time.shape != (n,):
+            raise MotionError(f"time: shape {time.shape} does not match position shape ({n}, 3)")
+    with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported below, once
+        result = METHODS[method](model, position, velocity, acceleration, time, reactions, limits)
+    bad = np.flatnonzero(~np.all(np.isfinite(result.force), axis=1))
+    if bad.size:
+        i = int(bad[0])
+        when = f"t = {float(time[i])!r} s" if time is not None else f"sample {i}"
+        raise MotionError(
+            f"force = {result.force[i].tolist()!r} at {when}: overflows floating point; "
+            f"acceleration = {acceleration[i].tolist()!r} m/s^2 or the masses are too large"
+        )
+    _check_force_limit(model, result, method, limits, motion)
+    return result
+
+
+def _check_force_limit(
+    model: Model,
+    result: InverseDynamicsResult,
+    method: str,
+    limits: ConditionLimits,
+    motion: Motion | None,
+) -> None:
+    """Refuse a force beyond :data:`FORCE_LIMIT`, naming the sample and the input at fault:
+    the weights alone (masses, gravity, a pose near a singularity) or the motion."""
+    beyond = np.abs(result.force) > FORCE_LIMIT
+    if not np.any(beyond):
+        return
+    i = int(np.flatnonzero(np.any(beyond, axis=1))[0])
+    leg = int(np.argmax(np.abs(result.force[i])))
+    time = result.time
+    when = f"t = {show(time[i])} s" if time is not None else f"sample {i}"
+    head = (
+        f"force f_{LEG_NAMES[leg]} = {show(result.force[i, leg])} N at {when}: beyond "
+        f"{FORCE_LIMIT:g} N in magnitude (the weight of the heaviest mass allowed, "
+        f"{LIMITS['mass']:g} kg, in the strongest gravity allowed, {LIMITS['gravity']:g} m/s^2)"
+    )
+    at_rest = np.zeros((1, 3))
+    with np.errstate(over="ignore", invalid="ignore"):
+        static = METHODS[method](
+            model, result.position[i : i + 1], at_rest, at_rest, None, False, limits
+        ).force
+    if not np.all(np.abs(static) <= FORCE_LIMIT):
+        raise MotionError(
+            f"{head}; the weights alone need {show(np.max(np.abs(static)))} N in this pose: "
+            "the masses or gravity are too large for the mechanism"
+        )
+    cause = (
+        f"acceleration = {show(result.acceleration[i])} m/s^2, "
+        f"velocity = {show(result.velocity[i])} m/s"
+    )
+    if motion is not None:
+        cause += f" (motion duration = {show(motion.duration)} s is too short)"
+    raise MotionError(f"{head}; the motion is too fast for the mechanism: {cause}")
+
+
+def solve_motion(
+    manipulator: Manipulator | Model,
+    motion: Motion,
+    times: np.ndarray,
+    method: str = "recursive",
+    reactions: bool = True,
+    limits: ConditionLimits = DEFAULT_LIMITS,
+) -> InverseDynamicsResult:
+    """:func:`inverse_dynamics` along a motion sampled at ``times`` (shape (N,), s).
+
+    Every time must lie in the motion, ``0 <= t <= motion.duration``
+    (:class:`~upu3.errors.MotionError` otherwise).
+    """
+    model = as_model(manipulator)
+    samples = motion.evaluate(times_within(times, motion.duration))
+    return _inverse_dynamics(
+        model,
+        samples.position,
+        samples.velocity,
+        samples.acceleration,
+        method,
+        samples.time,
+        reactions,
+        limits,
+        motion,
+    )

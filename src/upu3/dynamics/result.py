@@ -1,0 +1,134 @@
+"""The result contract of every inverse-dynamics method.
+
+Each method (:data:`~upu3.dynamics.registry.METHODS`) fills an :class:`InverseDynamicsResult`,
+with the joint reactions in a :class:`JointReactions`, so that every test and output runs
+over every method.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class JointReactions:
+    """Forces and moments in the joints of every leg, frame 0.
+
+    Arrays of shape (N, 3, 3) are ``[sample, leg A/B/C, component x/y/z]``.
+
+    Attributes
+    ----------
+    base_force, base_moment : ndarray, shape (N, 3, 3)
+        Exerted by the base on the leg (through the cross) at A1; N, N m. The
+        moment is along the leg's constraint couple (the universal joint
+        carries none about its two axes).
+    slider_force, slider_moment : ndarray, shape (N, 3, 3)
+        Exerted by the cylinder on the piston, moment about A3; N, N m. The
+        component of the force along the leg is the actuator force.
+    platform_force, platform_moment : ndarray, shape (N, 3, 3)
+        Exerted by the platform on the leg at A4; N, N m. The moment is along
+        the leg's constraint couple (``platform_moment = couple * c_i``).
+    couple : ndarray, shape (N, 3)
+        Signed magnitude of ``platform_moment`` along the unit couple direction
+        ``c_i = z1 x z2``, N m. Where the couples cannot all be told apart
+        (vertical base axes: three horizontal couples for two horizontal
+        moment components) the distribution is statically indeterminate and
+        the one of least norm is reported.
+    holding_moment : ndarray, shape (N, 3)
+        Moment about G that must act on the platform, beyond the actuators and
+        the legs' joints, to keep its orientation; N m. Zero when the joints
+        hold the orientation; along the platform's free axis when it has one (z0
+        for vertical base axes, the common axis for parallel tilted ones).
+    """
+
+    base_force: np.ndarray
+    base_moment: np.ndarray
+    slider_force: np.ndarray
+    slider_moment: np.ndarray
+    platform_force: np.ndarray
+    platform_moment: np.ndarray
+    couple: np.ndarray
+    holding_moment: np.ndarray
+
+
+@dataclass(frozen=True)
+class InverseDynamicsResult:
+    """Joint motion and actuator effort for N samples.
+
+    Attributes
+    ----------
+    method : str
+        The method that computed it.
+    time : ndarray, shape (N,) or None
+        Times, s, when the samples came from a motion.
+    position, velocity, acceleration : ndarray, shape (N, 3)
+        Of the platform centre G in frame 0 (z0 down); m, m/s, m/s^2.
+    joint_position : ndarray, shape (N, 3, 3)
+        ``[sample, leg A/B/C, (phi10, phi21, lambda32)]``; rad, rad, m.
+    joint_velocity : ndarray, shape (N, 3, 3)
+        ``(omega10, omega21, v32)``; rad/s, rad/s, m/s.
+    joint_acceleration : ndarray, shape (N, 3, 3)
+        ``(eps10, eps21, gamma32)``; rad/s^2, rad/s^2, m/s^2.
+    force : ndarray, shape (N, 3)
+        ``f_i``: force of actuator i on its piston along the leg axis, N;
+        positive when it pushes the piston out.
+    reactions : JointReactions or None
+        Forces and moments in every joint, and the orientation-holding moment
+        (None when computed with ``reactions=False``).
+    multipliers : ndarray, shape (N, 9) or None
+        Lagrange multipliers of eq. (19), when the method has them.
+    """
+
+    method: str
+    time: np.ndarray | None
+    position: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    joint_position: np.ndarray
+    joint_velocity: np.ndarray
+    joint_acceleration: np.ndarray
+    force: np.ndarray
+    reactions: JointReactions | None
+    multipliers: np.ndarray | None = None
+
+    def _reactions(self) -> JointReactions:
+        if self.reactions is None:
+            raise ValueError("this result was computed with reactions=False")
+        return self.reactions
+
+    @property
+    def holding_moment(self) -> np.ndarray:
+        """Moment about G an outside agent must apply to the platform to keep its
+        orientation, N m; shape (N, 3). Zero when the joints hold it."""
+        return self._reactions().holding_moment
+
+    @property
+    def yaw_moment(self) -> np.ndarray:
+        """``M_yaw``: the z0 component of :attr:`holding_moment` (positive about +z0, the
+        external moment required), N m; shape (N,)."""
+        return self._reactions().holding_moment[:, 2]
+
+    @property
+    def power(self) -> np.ndarray:
+        """``P_i = f_i v32_i``: power of each actuator, W; shape (N, 3)."""
+        return self.force * self.joint_velocity[..., 2]
+
+    @property
+    def slider_position(self) -> np.ndarray:
+        """``lambda32`` of legs A, B, C, m; shape (N, 3)."""
+        return self.joint_position[..., 2]
+
+    @property
+    def slider_velocity(self) -> np.ndarray:
+        """``v32`` of legs A, B, C, m/s; shape (N, 3)."""
+        return self.joint_velocity[..., 2]
+
+    @property
+    def slider_acceleration(self) -> np.ndarray:
+        """``gamma32`` of legs A, B, C, m/s^2; shape (N, 3)."""
+        return self.joint_acceleration[..., 2]
+
+    def __len__(self) -> int:
+        return self.position.shape[0]

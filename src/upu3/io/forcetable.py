@@ -1,0 +1,135 @@
+"""Reading tables of actuator forces (CSV, streamed), as ``upu3 solve`` writes them."""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+import sys
+from collections.abc import Iterator
+from typing import IO, TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..errors import MotionError, show
+from ..simulation.forces import ForceTable
+from ..userfiles import open_text
+
+if TYPE_CHECKING:  # forward imports this module
+    pass
+
+
+FORCE_COLUMNS = ("t", "f_A", "f_B", "f_C")
+
+
+STATE_COLUMNS = ("x", "y", "z", "vx", "vy", "vz")
+
+
+def parse_force_table(text: str, source: str = "forces") -> ForceTable:
+    """Parse CSV text with a header holding at least ``t,f_A,f_B,f_C`` (other columns are
+    ignored; ``x,y,z,vx,vy,vz``, when all present, are kept as the state); every value
+    finite, at least two rows, times strictly increasing. Cells may be quoted (CSV).
+
+    Raises :class:`~upu3.errors.MotionError` naming the line, the column and the value.
+    """
+    return _parse_rows(io.StringIO(text, newline=""), source)
+
+
+def _parse_rows(stream: IO[str], source: str) -> ForceTable:
+    """Read a force table from a text stream row by row, keeping only the needed columns."""
+    reader = csv.reader(stream)
+    rows = _rows(reader, source)
+    header_line, header = next(rows, (0, None))
+    if header is None:
+        raise MotionError(f"{source}: empty, expected a header {','.join(FORCE_COLUMNS)}")
+    header = [name.strip() for name in header]
+    missing = [name for name in FORCE_COLUMNS if name not in header]
+    if missing:
+        raise MotionError(
+            f"{source}: line {header_line}: missing column(s) {', '.join(missing)} "
+            f"(header {show(','.join(header))})"
+        )
+    names = list(FORCE_COLUMNS)
+    if all(name in header for name in STATE_COLUMNS):
+        names += STATE_COLUMNS
+    duplicated = sorted({name for name in header if header.count(name) > 1} & set(names))
+    if duplicated:
+        raise MotionError(f"{source}: line {header_line}: column {duplicated[0]} appears twice")
+    index = [header.index(name) for name in names]
+    data = []
+    lines = []
+    for number, cells in rows:
+        if len(cells) != len(header):
+            raise MotionError(
+                f"{source}: line {number}: {len(cells)} values for {len(header)} columns"
+            )
+        row = []
+        for name, k in zip(names, index, strict=True):
+            cell = cells[k].strip()
+            try:
+                value = float(cell)
+            except ValueError:
+                raise MotionError(
+                    f"{source}: line {number}, column {name}: {show(cell)} is not a number"
+                ) from None
+            if not math.isfinite(value):
+                raise MotionError(
+                    f"{source}: line {number}, column {name}: {show(cell)} is not finite"
+                )
+            row.append(value)
+        data.append(row)
+        lines.append(number)
+    if len(data) < 2:
+        raise MotionError(f"{source}: {len(data)} data row(s), expected at least 2")
+    table = np.array(data)
+    steps = np.diff(table[:, 0])
+    if np.any(steps <= 0):
+        k = int(np.flatnonzero(steps <= 0)[0])
+        raise MotionError(
+            f"{source}: line {lines[k + 1]}, column t: {show(table[k + 1, 0])} s does not "
+            f"increase on {show(table[k, 0])} s"
+        )
+    state = table.shape[1] > len(FORCE_COLUMNS)
+    return ForceTable(
+        time=table[:, 0],
+        force=table[:, 1:4],
+        position=table[:, 4:7] if state else None,
+        velocity=table[:, 7:10] if state else None,
+    )
+
+
+def _rows(reader: Any, source: str) -> Iterator[tuple[int, list[str]]]:
+    """``(line number, cells)`` of every non-blank CSV row; CSV and encoding errors as
+    :class:`~upu3.errors.MotionError`."""
+    while True:
+        try:
+            cells = next(reader)
+        except StopIteration:
+            return
+        except csv.Error as error:
+            raise MotionError(f"{source}: line {reader.line_num}: not CSV ({error})") from None
+        except UnicodeDecodeError as error:
+            raise MotionError(f"{source}: not UTF-8 text ({error.reason})") from None
+        if any(cell.strip() for cell in cells):
+            yield reader.line_num, cells
+
+
+def read_force_table(path: str | os.PathLike[str]) -> ForceTable:
+    """Read a CSV file of actuator forces (see :func:`parse_force_table`); ``"-"`` reads
+    standard input. The file is streamed: only the needed columns are kept, so a
+    table of any length ``upu3 solve`` writes is accepted."""
+    if str(path) == "-":
+        binary = getattr(sys.stdin, "buffer", None)
+        stream = (
+            io.TextIOWrapper(binary, encoding="utf-8-sig", newline="")
+            if binary is not None
+            else sys.stdin
+        )
+        try:
+            return _parse_rows(stream, "stdin")
+        finally:
+            if binary is not None:
+                stream.detach()  # leave sys.stdin usable
+    with open_text(path, "--forces", "CSV", MotionError) as stream:
+        return _parse_rows(stream, str(path))

@@ -1,0 +1,240 @@
+"""Inverse kinematics, velocities, accelerations and virtual velocities (eqs. 1-11).
+
+Shapes are batch first. ``N`` is the number of samples; the second axis of
+every per-leg array is the leg (A, B, C); the last axis of a joint array is
+the joint of the leg, in the paper's order:
+
+* ``0``: ``phi10``, rotation of the cross about ``z1`` (first axis of the base
+  universal joint), rad;
+* ``1``: ``phi21``, rotation of the cylinder about ``z2`` (second axis), rad;
+* ``2``: ``lambda32``, position of the slider A3 along the cylinder, m.
+
+Rotation matrices are the paper's passive ones: ``p_k0`` maps components in
+frame 0 to components in frame k, so an axis of frame k in frame 0 is a row
+of ``p_k0``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..arrays import as_samples
+from ..conditioning import (
+    DEFAULT_LIMITS,
+    FREE_TOLERANCE,
+    ConditionLimits,
+    actuation_condition,
+    check_condition,
+    constraint_condition,
+)
+from ..errors import UnreachablePoseError
+from ..model.constants import Model, as_model
+from ..model.paper import LEG_NAMES
+from ..spatial import P32, U1, U3, Z0, apply, apply_transpose, rot_z, rotate_about
+
+if TYPE_CHECKING:
+    from ..model.manipulator import Manipulator
+
+
+def sample_text(index: int, time: np.ndarray | None) -> str:
+    if time is None:
+        return f"sample {index}"
+    return f"t = {float(time[index])!r} s (sample {index})"
+
+
+@dataclass(frozen=True)
+class Configuration:
+    """The pose of every joint for N platform positions (result of :func:`inverse_kinematics`).
+
+    Attributes
+    ----------
+    platform_position : ndarray, shape (N, 3)
+        G in frame 0, m.
+    joint_position : ndarray, shape (N, 3, 3)
+        ``(phi10, phi21, lambda32)`` per sample and leg; rad, rad, m.
+    p10, p21, p20, p30 : ndarray, shape (N, 3, 3, 3)
+        Rotation matrices of eq. (2) per sample and leg.
+    leg_vector : ndarray, shape (N, 3, 3)
+        ``A4 - A1`` in frame 0, m.
+    platform_offset : ndarray, shape (N, 3, 3)
+        ``A4 - G`` of each leg in frame 0 (turned by the platform's rotation, if any), m.
+    """
+
+    platform_position: np.ndarray
+    joint_position: np.ndarray
+    p10: np.ndarray
+    p21: np.ndarray
+    p20: np.ndarray
+    p30: np.ndarray
+    leg_vector: np.ndarray
+    platform_offset: np.ndarray
+
+    @property
+    def slider_position(self) -> np.ndarray:
+        """``lambda32`` per sample and leg, m; shape (N, 3)."""
+        return self.joint_position[..., 2]
+
+
+def inverse_kinematics(
+    manipulator: Manipulator | Model,
+    position: np.ndarray,
+    time: np.ndarray | None = None,
+    limits: ConditionLimits = DEFAULT_LIMITS,
+    yaw: np.ndarray | None = None,
+    axis: np.ndarray | None = None,
+) -> Configuration:
+    """Joint variables ``phi10, phi21, lambda32`` of every leg, in closed form (eqs. 1-4).
+
+    Parameters
+    ----------
+    manipulator : Manipulator or Model
+        The mechanism.
+    position : array_like, shape (N, 3)
+        Position of G in frame 0, m. The platform keeps the orientation of
+        the central configuration.
+    time : ndarray, shape (N,), optional
+        Times of the samples, s; only used to name the time in error messages.
+    limits : ConditionLimits
+        When to warn about, and when to refuse, a pose near a singularity.
+    yaw : ndarray, shape (N,), optional
+        Rotation of the platform about ``axis`` through G from its central
+        orientation, rad (only meaningful about a free axis of the platform,
+        :func:`upu3.mobility.permanent_free_axis`).
+    axis : ndarray, shape (3,), optional
+        Unit axis of that rotation, frame 0; default +z0.
+
+    Raises
+    ------
+    UnreachablePoseError
+        If a slider would leave its cylinder (``0 <= lambda32 <= l2``).
+    SingularPoseError
+        If a leg lies along the first axis of its base joint (gimbal lock), the
+        legs' directions are coplanar (parallel singularity), or their
+        constraint couples nearly so (constraint singularity), beyond
+        ``limits.error``.
+
+    Warns
+    -----
+    NearSingularWarning
+        Beyond ``limits.warning``.
+    """
+    model = as_model(manipulator)
+    position = as_samples(position, "position")
+    offset = platform_offsets(model, position.shape[0], yaw, axis)
+    leg_vector = position[:, None, :] + offset - model.base_joints  # A1A4 = G + GA4 - A1
+    # In the frame of the cross at phi10 = 0 (eq. 2: p10 = rot(z, phi10) a_delta theta3 a_alpha
+    # for vertical axes), the leg is (rho cos phi10, rho sin phi10, z); in frame 1, eq. (2)
+    # makes it |A1A4| (cos(beta + phi21), 0, -sin(beta + phi21)).
+    leg_in_cross = apply(model.base_joint_frames[None], leg_vector)
+    rho = np.hypot(leg_in_cross[..., 0], leg_in_cross[..., 1])
+    length = np.linalg.norm(leg_vector, axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        gimbal = length / rho  # 1 / sin(angle between the leg and its base axis)
+    check_condition(
+        gimbal,
+        limits,
+        time,
+        lambda i, leg, value: (
+            f"position[{i}] = {position[i].tolist()!r} at {sample_text(i, time)}: "
+            f"leg {LEG_NAMES[leg]} lies {'along' if not np.isfinite(value) else 'close to'} the "
+            f"first axis of its base joint (universal joint near gimbal lock, condition number "
+            f"{value:.3g}"
+        ),
+    )
+    cross_angle = np.arctan2(leg_in_cross[..., 1], leg_in_cross[..., 0])  # phi10
+    cylinder_angle = np.arctan2(-leg_in_cross[..., 2], rho) - model.cylinder_offsets
+    slider_position = length - model.piston_length  # lambda32 = |A1A4| - l3
+    for bad, rule in (
+        (slider_position < 0.0, "below 0 (the piston would pass the base joint)"),
+        (
+            slider_position > model.cylinder_length,
+            f"above cylinder_length = {model.cylinder_length!r} m "
+            "(the piston would leave its cylinder)",
+        ),
+    ):
+        if np.any(bad):
+            i, leg = np.argwhere(bad)[0]
+            raise UnreachablePoseError(
+                f"position[{i}] = {position[i].tolist()!r} at {sample_text(i, time)}: leg "
+                f"{LEG_NAMES[leg]} cannot reach it, slider position lambda32 = "
+                f"{float(slider_position[i, leg])!r} m is {rule}"
+            )
+    actuation = actuation_condition(leg_vector / length[..., None])
+    check_condition(
+        actuation[:, None],
+        limits,
+        time,
+        lambda i, leg, value: (
+            f"position[{i}] = {position[i].tolist()!r} at {sample_text(i, time)}: "
+            f"the legs' directions are {'nearly ' if np.isfinite(value) else ''}coplanar "
+            f"(parallel singularity, condition number of the actuation matrix {value:.3g}"
+        ),
+    )
+    p10 = rot_z(cross_angle) @ model.base_joint_frames[None]
+    p21 = rot_z(cylinder_angle) @ model.cylinder_frame_offsets
+    p20 = p21 @ p10
+    p30 = P32 @ p20
+    constraint = constraint_condition(_couples(p10, p20))
+    check_condition(
+        constraint[:, None],
+        limits,
+        time,
+        lambda i, leg, value: (
+            f"position[{i}] = {position[i].tolist()!r} at {sample_text(i, time)}: the legs' "
+            f"constraint couples are nearly coplanar, so the joints hold the platform's "
+            f"orientation only with couples about {value:.3g} times the moment they resist "
+            f"(constraint singularity; couples coplanar to a relative {FREE_TOLERANCE:.0e} "
+            f"leave the rotation free, to be held from outside; condition number {value:.3g}"
+        ),
+    )
+    return Configuration(
+        platform_position=position,
+        joint_position=np.stack([cross_angle, cylinder_angle, slider_position], -1),
+        p10=p10,
+        p21=p21,
+        p20=p20,
+        p30=p30,
+        leg_vector=leg_vector,
+        platform_offset=offset,
+    )
+
+
+def platform_offsets(
+    model: Model, n: int, yaw: np.ndarray | None, axis: np.ndarray | None = None
+) -> np.ndarray:
+    """``A4 - G`` of each leg, turned by ``yaw`` (N,) about the unit ``axis`` (3,) through G
+    (default +z0) when given; (N, 3, 3), m."""
+    offsets = np.broadcast_to(model.platform_joint_offsets, (n, 3, 3))
+    if yaw is None:
+        return offsets
+    return rotate_about(Z0 if axis is None else axis, yaw, offsets)
+
+
+def leg_end_points(manipulator: Manipulator | Model, configuration: Configuration) -> np.ndarray:
+    """A4 of each leg reached through its joints, ``A1 + p20^T (r32 + p32^T r43)``; (N, 3, 3), m."""
+    model = as_model(manipulator)
+    r32 = configuration.slider_position[..., None] * U1  # frame 2
+    r43 = model.piston_length * U3  # frame 3
+    in_frame2 = r32 + apply_transpose(P32, r43)
+    return model.base_joints + apply_transpose(configuration.p20, in_frame2)
+
+
+def leg_vector_in_frame2(model: Model, configuration: Configuration) -> np.ndarray:
+    """``r32 + p32^T r43``: A2A4 in frame 2, m; shape (N, 3, 3)."""
+    r32 = configuration.slider_position[..., None] * U1
+    return r32 + apply_transpose(P32, model.piston_length * U3)
+
+
+def _couples(p10: np.ndarray, p20: np.ndarray) -> np.ndarray:
+    return np.cross(p10[..., 2, :], p20[..., 2, :])  # z1 x z2
+
+
+def constraint_couples(configuration: Configuration) -> np.ndarray:
+    """Unit direction ``c_i = z1 x z2`` of each leg's constraint couple, frame 0; (N, 3, 3).
+
+    The couple is normal to both axes of the leg's universal joints (the
+    platform joint's axes are parallel to the base joint's)."""
+    return _couples(configuration.p10, configuration.p20)

@@ -1,0 +1,114 @@
+"""Validation of the numbers a designer gives: magnitudes, signs, inertia, base axes.
+
+Every check raises :class:`~upu3.errors.ConfigError` naming the parameter, its value and
+the rule it broke. Magnitudes beyond :data:`LIMITS` are typos, not machines.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from ..errors import ConfigError, show
+from .paper import LEG_NAMES
+
+BASE_AXIS_CHOICES = ("vertical", "tangent")
+
+
+def _base_axis_value(where: str, value: Any) -> str | tuple[tuple[float, float, float], ...]:
+    """Validate ``base_axis``: "vertical", "tangent" or three 3-vectors (any length > 0)."""
+    if isinstance(value, str):
+        if value not in BASE_AXIS_CHOICES:
+            choices = ", ".join(map(repr, BASE_AXIS_CHOICES))
+            raise ConfigError(
+                f"{where} = {show(value)}: must be one of {choices} or a list of three vectors"
+            )
+        return value
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if not isinstance(value, list | tuple) or len(value) != 3:
+        raise ConfigError(
+            f'{where} = {show(value)}: expected "vertical", "tangent" or a list of three '
+            "vectors [x, y, z], one per leg A, B, C"
+        )
+    axes = []
+    for leg, vector in zip(LEG_NAMES, value, strict=True):
+        if not isinstance(vector, list | tuple) or len(vector) != 3:
+            raise ConfigError(f"{where} (leg {leg}) = {show(vector)}: expected a vector [x, y, z]")
+        numbers = tuple(_number(f"{where} (leg {leg})", v) for v in vector)
+        if math.hypot(*numbers) <= 1e-12:
+            raise ConfigError(f"{where} (leg {leg}) = {list(numbers)!r}: must not be zero")
+        axes.append(numbers)
+    return tuple(axes)
+
+
+# Magnitudes beyond these are typos, not machines (SI units); they are refused, not clipped.
+LIMITS = {"length": 1e4, "mass": 1e9, "inertia": 1e12, "gravity": 1e4, "angle": 360.0}
+
+
+def _number(where: str, value: Any, limit: float | None = None) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise ConfigError(f"{where} = {show(value)}: expected a number")
+    try:
+        number = float(value)
+    except OverflowError:
+        raise ConfigError(f"{where} = {show(value)}: too large to be a number") from None
+    if not math.isfinite(number):
+        raise ConfigError(f"{where} = {number!r}: must be finite")
+    if limit is not None and abs(number) > limit:
+        raise ConfigError(f"{where} = {number!r}: must be at most {limit:g} in magnitude")
+    return number
+
+
+def _positive(where: str, value: Any, limit: float | None = None) -> float:
+    value = _number(where, value, limit)
+    if value <= 0.0:
+        raise ConfigError(f"{where} = {value!r}: must be > 0")
+    return value
+
+
+def _check_inertia(where: str, moments: tuple[float, float, float]) -> None:
+    a, b, c = moments
+    if max(moments) > LIMITS["inertia"]:
+        raise ConfigError(f"{where} = {list(moments)!r}: must be at most {LIMITS['inertia']:g}")
+    if min(moments) <= 0.0:
+        raise ConfigError(f"{where} = {list(moments)!r}: every principal moment must be > 0")
+    # Triangle inequality of principal moments about the centre of mass
+    # (each moment is at most the sum of the other two).
+    tol = 1e-12 * (a + b + c)
+    if a > b + c + tol or b > a + c + tol or c > a + b + tol:
+        raise ConfigError(
+            f"{where} = {list(moments)!r}: principal moments about the centre of mass "
+            "must obey the triangle inequality (each <= sum of the other two)"
+        )
+
+
+class _Derived(float):
+    """A default derived from other parameters (``cylinder_com = l2 / 2``, ...).
+
+    It is a float like any other, but :class:`Manipulator` derives it again whenever it
+    is passed back, so that ``dataclasses.replace(m, cylinder_length=1.1)`` moves the
+    centre of mass with the cylinder, as the constructor and the TOML reader do.
+    """
+
+    __slots__ = ()
+
+
+class _DerivedMoments(tuple):
+    """Principal moments derived from other parameters (the uniform disc of the platform);
+    derived again when passed back, as :class:`_Derived`."""
+
+    __slots__ = ()
+
+
+def _shift_transverse(moments: np.ndarray, axis: int, mass: float, distance: float) -> np.ndarray:
+    """Parallel-axis shift along the body axis ``axis`` by ``distance`` (m), from the
+    centre of mass to a point on the axis (positive ``mass * distance**2`` on the
+    two transverse moments)."""
+    shifted = np.array(moments, dtype=float)
+    for k in range(3):
+        if k != axis:
+            shifted[k] += mass * distance**2
+    return shifted

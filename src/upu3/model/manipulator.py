@@ -1,0 +1,281 @@
+"""The manipulator: a constant description of geometry, masses, inertia and gravity.
+
+A :class:`Manipulator` is immutable. It holds the numbers a designer gives
+(SI units) and checks them; from them, never by typing them in, its constant
+:class:`~upu3.model.constants.Model` derives the angles ``delta`` and ``beta``
+and the initial slider position ``l1`` of the paper's eq. (1), the joint
+points and the constant rotation matrices of eqs. (2)-(3).
+
+Frames follow ``MODEL.md``: fixed frame ``O x0 y0 z0`` at the centre of the
+base with ``z0`` pointing down, towards the platform; legs A, B, C at
+azimuths ``alpha = (0, 2pi/3, -2pi/3)``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..conditioning import DEFAULT_LIMITS, actuation_condition
+from ..errors import ConfigError, plain, show
+from . import paper
+from .checks import (
+    LIMITS,
+    _base_axis_value,
+    _check_inertia,
+    _Derived,
+    _DerivedMoments,
+    _number,
+    _positive,
+)
+from .config import dump_toml, parse_mapping, read_toml
+from .constants import Model, build_model
+from .paper import LEG_NAMES
+
+
+class _FromModel:
+    """A constant of the manipulator's :class:`~upu3.model.constants.Model`, read through
+    the manipulator (``m.beta`` is ``m.model.beta``)."""
+
+    def __init__(self, doc: str) -> None:
+        self.__doc__ = doc
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    def __get__(self, instance: Any, owner: type | None = None) -> Any:
+        if instance is None:
+            return self
+        return getattr(instance._model, self.name)
+
+
+@dataclass(frozen=True)
+class Manipulator:
+    """A 3-UPU parallel manipulator, in SI units.
+
+    Parameters
+    ----------
+    base_radius : float
+        ``l0 = OA1``, radius of the circle of base joints, m.
+    platform_radius : float
+        ``r``, radius of the circle of platform joints, m.
+    height : float
+        ``h``, depth of the platform centre G below the base at the central
+        configuration, m (``z0`` points down).
+    twist_deg : float
+        ``nu``, twist angle between ``G x_G`` and ``G A4``, degrees.
+    cylinder_length, piston_length : float
+        ``l2`` and ``l3``, m.
+    cylinder_mass, piston_mass, platform_mass : float
+        ``m2``, ``m3``, ``mp``, kg.
+    cylinder_com, piston_com : float or None
+        Distance of each centre of mass from its joint (A2 for the cylinder,
+        A3 for the piston) along the leg, m; ``None``: the middle of the body,
+        ``l2 / 2`` and ``l3 / 2``.
+    cylinder_inertia : tuple of 3 floats
+        Principal moments of the cylinder about A2, in frame 2 (first entry
+        about the leg axis ``x2``), kg m^2.
+    piston_inertia : tuple of 3 floats
+        Principal moments of the piston about A3, in frame 3 (last entry
+        about the leg axis ``z3``), kg m^2.
+    gravity : float
+        ``g``, m/s^2, acting along ``+z0``.
+    platform_inertia : tuple of 3 floats or None
+        Principal moments of the platform about G, along ``x_G, y_G, z_G`` (parallel
+        to frame 0 at the central configuration), kg m^2; ``None``: a uniform disc of
+        radius r, ``(mp r^2/4, mp r^2/4, mp r^2/2)``. Only the rotation about z0, which
+        vertical base axes leave free, brings it into play (forward dynamics).
+
+        A default (``None``) is derived from the other parameters however the
+        manipulator is built (constructor, TOML, ``dataclasses.replace``): replacing
+        ``cylinder_length`` moves a default ``cylinder_com`` with it, replacing
+        ``platform_radius`` or ``platform_mass`` changes a default disc inertia, while a
+        value that was given is kept. The attribute always holds the effective number.
+    base_axis : str or three 3-vectors
+        First (base-fixed) axis of each base universal joint: ``"vertical"``
+        (the paper, eqs. 2-3: ``z1 = -z0``), ``"tangent"`` (Tsai's translational
+        3-UPU: ``(-sin alpha_i, cos alpha_i, 0)``) or one vector per leg, frame 0.
+        The second axis is normal to it and to the leg; the platform joints
+        follow the translational conditions (platform-fixed axis parallel to
+        the base-fixed one, the two middle axes parallel).
+
+    Notes
+    -----
+    A derived default read off one manipulator stays a default when passed to another
+    (``Manipulator(cylinder_com=m.cylinder_com, ...)`` derives it again); pass
+    ``float(m.cylinder_com)`` to fix the number. :meth:`to_toml` and :meth:`to_dict`
+    write the effective numbers, so a file read back gives them as given values.
+
+    Inertia tensors are stored about the joint points, as the paper's
+    eqs. (12) and (22) use them. :meth:`from_toml` also accepts them about
+    each centre of mass (``reference = "com"``) and shifts them.
+    """
+
+    base_radius: float = paper.BASE_RADIUS
+    platform_radius: float = paper.PLATFORM_RADIUS
+    height: float = paper.HEIGHT
+    twist_deg: float = paper.TWIST_DEG
+    cylinder_length: float = paper.CYLINDER_LENGTH
+    piston_length: float = paper.PISTON_LENGTH
+    cylinder_mass: float = paper.CYLINDER_MASS
+    piston_mass: float = paper.PISTON_MASS
+    platform_mass: float = paper.PLATFORM_MASS
+    cylinder_com: float | None = None
+    piston_com: float | None = None
+    cylinder_inertia: tuple[float, float, float] = paper.CYLINDER_INERTIA
+    piston_inertia: tuple[float, float, float] = paper.PISTON_INERTIA
+    gravity: float = paper.GRAVITY
+    base_axis: str | tuple[tuple[float, float, float], ...] = "vertical"
+    platform_inertia: tuple[float, float, float] | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "base_axis", _base_axis_value("base_axis", self.base_axis))
+        for name, kind in (
+            ("base_radius", "length"),
+            ("platform_radius", "length"),
+            ("height", "length"),
+            ("cylinder_length", "length"),
+            ("piston_length", "length"),
+            ("cylinder_mass", "mass"),
+            ("piston_mass", "mass"),
+            ("platform_mass", "mass"),
+        ):
+            object.__setattr__(self, name, _positive(name, getattr(self, name), LIMITS[kind]))
+        for name, kind in (("twist_deg", "angle"), ("gravity", "gravity")):
+            object.__setattr__(self, name, _number(name, getattr(self, name), LIMITS[kind]))
+        for name, length in (
+            ("cylinder_com", self.cylinder_length),
+            ("piston_com", self.piston_length),
+        ):
+            value = getattr(self, name)
+            if value is None or isinstance(value, _Derived):
+                value = _Derived(length / 2.0)  # the middle of the body
+            else:
+                value = _number(name, value, LIMITS["length"])
+            object.__setattr__(self, name, value)
+        if not 0.0 <= self.cylinder_com <= self.cylinder_length:
+            raise ConfigError(
+                f"cylinder_com = {self.cylinder_com!r}: must lie on the cylinder, "
+                f"0 <= cylinder_com <= cylinder_length = {self.cylinder_length!r} m"
+            )
+        if not 0.0 <= self.piston_com <= self.piston_length:
+            raise ConfigError(
+                f"piston_com = {self.piston_com!r}: must lie on the piston, "
+                f"0 <= piston_com <= piston_length = {self.piston_length!r} m"
+            )
+        for name in ("cylinder_inertia", "piston_inertia"):
+            raw = getattr(self, name)
+            if isinstance(raw, str | bytes) or np.ndim(raw) != 1 or len(raw) != 3:
+                raise ConfigError(f"{name} = {show(raw)}: expected three principal moments")
+            moments = tuple(_number(f"{name}[{k}]", v) for k, v in enumerate(raw))
+            object.__setattr__(self, name, moments)
+        raw = self.platform_inertia
+        if raw is None or isinstance(raw, _DerivedMoments):
+            disc = self.platform_mass * self.platform_radius**2  # uniform disc of radius r
+            moments = _DerivedMoments((disc / 4.0, disc / 4.0, disc / 2.0))
+        else:
+            if isinstance(raw, str | bytes) or np.ndim(raw) != 1 or len(raw) != 3:
+                raise ConfigError(
+                    f"platform_inertia = {show(raw)}: expected three principal moments"
+                )
+            moments = tuple(_number(f"platform_inertia[{k}]", v) for k, v in enumerate(raw))
+        object.__setattr__(self, "platform_inertia", moments)
+        _check_inertia("platform_inertia (about G)", moments)
+        model = build_model(self)
+        object.__setattr__(self, "_model", model)
+        # The moments must be physical about each centre of mass.
+        _check_inertia("cylinder_inertia (about its centre of mass)", model.cylinder_inertia_com)
+        _check_inertia("piston_inertia (about its centre of mass)", model.piston_inertia_com)
+        legs = model.central_leg_vectors / model.central_leg_length
+        along = np.abs(np.einsum("ij,ij->i", legs, model.base_axis_vectors))
+        if np.any(along >= 1.0 - 1e-12):
+            leg = LEG_NAMES[int(np.argmax(along))]
+            raise ConfigError(
+                f"base_radius = {self.base_radius!r}, platform_radius = {self.platform_radius!r}, "
+                f"twist_deg = {self.twist_deg!r}, base_axis = {show(self.base_axis)}: leg {leg} "
+                "lies along the first axis of its base joint at the central configuration "
+                "(singular universal joint)"
+            )
+        condition = float(actuation_condition(legs[None])[0])
+        if not condition <= DEFAULT_LIMITS.error:
+            raise ConfigError(
+                f"height = {self.height!r}, twist_deg = {self.twist_deg!r}: the legs' directions "
+                f"are (nearly) coplanar at the central configuration (condition number "
+                f"{condition:.3g}, limit {DEFAULT_LIMITS.error:.3g}): a parallel singularity, "
+                "the actuators cannot move the platform"
+            )
+        slider = model.initial_slider
+        if not 0.0 < slider < self.cylinder_length:
+            raise ConfigError(
+                f"height = {self.height!r}: the central configuration needs a slider position "
+                f"l1 = h/sin(beta) - l3 = {slider!r} m, outside (0, cylinder_length = "
+                f"{self.cylinder_length!r} m); the mechanism cannot be assembled there"
+            )
+
+    # ----------------------------------------------------------------- builders
+    @classmethod
+    def paper(cls) -> Manipulator:
+        """The manipulator of the paper's application (:mod:`upu3.paper`)."""
+        return cls()
+
+    @classmethod
+    def from_mapping(cls, data: Mapping[str, Any], source: str = "config") -> Manipulator:
+        """Build from a nested mapping with the TOML layout of :meth:`to_toml`.
+
+        Every key is optional; missing keys take the paper's values. Unknown
+        sections or keys raise :class:`~upu3.errors.ConfigError` naming the
+        nearest known key.
+        """
+        values = parse_mapping(data, source)
+        try:
+            return cls(**values)
+        except ConfigError as error:
+            raise ConfigError(f"{source}: {error}") from None
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> Manipulator:
+        """Load a manipulator from a TOML file (layout of :meth:`to_toml`)."""
+        return cls.from_mapping(*read_toml(path))
+
+    def to_toml(self) -> str:
+        """The manipulator as TOML, every key written, inertia about the joints."""
+        return dump_toml(self)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain dictionary of the defining parameters (SI units), the derived defaults
+        as their effective numbers."""
+        return plain(asdict(self))
+
+    # ------------------------------------------------------- derived constants
+    @property
+    def model(self) -> Model:
+        """The constant :class:`~upu3.model.constants.Model` of this manipulator (built
+        once, with the manipulator): what every method computes with."""
+        return self._model
+
+    twist = _FromModel("``nu`` in radians.")
+    horizontal_leg_length = _FromModel(
+        "Horizontal projection of each leg at the central configuration, m."
+    )
+    delta = _FromModel("``delta`` of eq. (1): ``(l0 - r cos nu) tan(delta) = r sin nu``, rad.")
+    beta = _FromModel("``beta`` of eq. (1): ``r sin(nu) tan(beta) = h sin(delta)``, rad.")
+    central_leg_length = _FromModel("``A1A4 = h / sin(beta)`` at the central configuration, m.")
+    initial_slider = _FromModel(
+        "``l1 = h / sin(beta) - l3``, slider position at the central configuration, m."
+    )
+    central_position = _FromModel("G at the central configuration, ``(0, 0, h)``, m; (3,).")
+    base_joints = _FromModel("Base joint centres ``A1_i``, frame 0, m; shape (3, 3).")
+    platform_joint_offsets = _FromModel("``A4_i - G``, frame 0, m; shape (3, 3).")
+    central_leg_vectors = _FromModel("``A4 - A1`` at the central configuration, m; (3, 3).")
+    base_axis_vectors = _FromModel("Unit first axis ``z1`` of each base joint, frame 0; (3, 3).")
+    base_joint_frames = _FromModel("Constant part of ``p10`` of eq. (2); shape (3, 3, 3).")
+    cylinder_offsets = _FromModel("``beta_i`` of each leg, rad; shape (3,).")
+    cylinder_frame_offsets = _FromModel("Constant part of ``p21`` of eq. (2); (3, 3, 3).")
+    gravity_vector = _FromModel("``g (0, 0, 1)`` in frame 0, m/s^2; shape (3,).")
+    cylinder_inertia_com = _FromModel("Cylinder's principal moments about its centre, kg m^2.")
+    piston_inertia_com = _FromModel("Piston's principal moments about its centre, kg m^2.")
+    lagrange_constants = _FromModel("The constants of each leg's Lagrange equations.")

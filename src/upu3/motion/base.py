@@ -1,0 +1,81 @@
+"""What a motion of the platform centre G provides, and the times it is sampled at.
+
+A motion is anything with a ``duration`` (s) and a method
+``evaluate(times) -> MotionSamples``; :class:`~upu3.motion.cosine.CosineMotion` is the
+paper's eq. (4). Arrays are batch first: N times, N samples of shape (3,).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from ..arrays import as_times
+from ..errors import MotionError, show
+
+
+@dataclass(frozen=True)
+class MotionSamples:
+    """The motion of G sampled at N times.
+
+    Attributes
+    ----------
+    time : ndarray, shape (N,)
+        Times, s.
+    position : ndarray, shape (N, 3)
+        ``(x0G, y0G, z0G)``, m, frame 0 (z0 down).
+    velocity : ndarray, shape (N, 3)
+        m/s.
+    acceleration : ndarray, shape (N, 3)
+        m/s^2.
+    """
+
+    time: np.ndarray
+    position: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+
+
+@runtime_checkable
+class Motion(Protocol):
+    """What a motion of the platform provides."""
+
+    @property
+    def duration(self) -> float:  # pragma: no cover - protocol
+        """Length of the motion, s."""
+        ...
+
+    def evaluate(self, times: np.ndarray) -> MotionSamples:  # pragma: no cover - protocol
+        """Position, velocity and acceleration of G at ``times`` (shape (N,), s)."""
+        ...
+
+
+def times_within(
+    times: np.ndarray | list[float] | float, duration: float, name: str = "times"
+) -> np.ndarray:
+    """Validate times (see :func:`as_times`) that must lie in the motion, ``0 <= t <= duration``.
+
+    Raises :class:`~upu3.errors.MotionError` naming the first time outside and the span.
+    """
+    array = as_times(times, name)
+    outside = np.flatnonzero((array < 0.0) | (array > duration))
+    if outside.size:
+        raise MotionError(
+            f"{name}: t = {show(array[outside[0]])} s is outside the motion, 0 <= t <= "
+            f"duration = {show(duration)} s"
+        )
+    return array
+
+
+def uniform_times(duration: float, samples: int) -> np.ndarray:
+    """``samples`` uniform times over ``[0, duration]``, both ends included; shape (samples,)."""
+    if isinstance(samples, bool) or int(samples) != samples or samples < 2:
+        raise MotionError(
+            f"samples = {show(samples)}: must be an integer >= 2 (both ends included)"
+        )
+    if not (math.isfinite(duration) and duration > 0.0):
+        raise MotionError(f"duration = {show(duration)}: must be a finite number > 0 s")
+    return np.linspace(0.0, duration, int(samples))

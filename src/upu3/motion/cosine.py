@@ -1,0 +1,119 @@
+"""Motions of the platform centre G: position, velocity and acceleration for a batch of times.
+
+A motion is anything with a ``duration`` (s) and a method
+``evaluate(times) -> MotionSamples``; :class:`CosineMotion` is the paper's
+eq. (4). Later kinds of motion (splines, way-points, tables) follow the same
+contract.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..arrays import as_times
+from ..errors import MotionError, show
+from ..model import paper
+from ..model.manipulator import Manipulator
+from .base import MotionSamples
+
+# Amplitudes (x*, y*, z*) of eq. (4) for the paper's examples, m (MODEL.md, "Trajectory").
+PAPER_CASES: dict[str, tuple[float, float, float]] = {
+    "vertical": (0.0, 0.0, 0.15),  # example 1, Figs. 2 and 3
+    "horizontal": (0.05, 0.05, 0.0),  # example 2, Figs. 4 and 5
+    "combined": (0.05, 0.05, 0.15),  # the amplitudes listed together in section 3.2
+}
+
+
+@dataclass(frozen=True)
+class CosineMotion:
+    """The rectilinear motion of eq. (4).
+
+    ``x / x* = y / y* = (h - z) / z* = 1 - cos(pi t / T)`` for ``0 <= t <= T``,
+    starting at rest from ``start``. The paper uses ``T = 3 s``.
+
+    Parameters
+    ----------
+    start : sequence of 3 floats
+        Position of G at ``t = 0`` (the central configuration ``(0, 0, h)``), m.
+    amplitude : sequence of 3 floats
+        ``(x*, y*, z*)``, m. Note the sign of eq. (4): a positive ``z*`` moves
+        the platform *up*, towards the base (``z`` decreases).
+    duration : float
+        ``T``, s.
+    """
+
+    start: tuple[float, float, float]
+    amplitude: tuple[float, float, float]
+    duration: float = paper.DURATION
+
+    def __post_init__(self) -> None:
+        for name in ("start", "amplitude"):
+            value = np.asarray(getattr(self, name), dtype=float)
+            if value.shape != (3,):
+                raise MotionError(f"{name} = {show(getattr(self, name))}: expected 3 numbers (m)")
+            if not np.all(np.isfinite(value)):
+                raise MotionError(f"{name} = {show(getattr(self, name))}: must be finite")
+            object.__setattr__(self, name, tuple(float(v) for v in value))
+        if not (math.isfinite(self.duration) and self.duration > 0.0):
+            raise MotionError(f"duration = {show(self.duration)}: must be a finite number > 0 s")
+        peak = float(np.max(np.abs(self.amplitude)))
+        if not math.isfinite(2.0 * peak + float(np.max(np.abs(self.start)))):
+            raise MotionError(f"amplitude = {list(self.amplitude)!r}: the positions overflow")
+        try:
+            peak_acceleration = peak * (math.pi / self.duration) ** 2
+        except OverflowError:
+            peak_acceleration = math.inf
+        if not math.isfinite(peak_acceleration):
+            raise MotionError(
+                f"duration = {show(self.duration)} s: too short, the accelerations of amplitude "
+                f"{show(peak)} m overflow"
+            )
+
+    @property
+    def direction(self) -> np.ndarray:
+        """Displacement of G per unit of ``1 - cos(pi t / T)``: ``(x*, y*, -z*)``, m."""
+        x, y, z = self.amplitude
+        return np.array([x, y, -z]) + 0.0
+
+    def evaluate(self, times: np.ndarray | list[float] | float) -> MotionSamples:
+        """Position, velocity and acceleration of G, exact derivatives of eq. (4).
+
+        Parameters
+        ----------
+        times : array_like, shape (N,)
+            Times, s, in any order. Eq. (4) holds for ``0 <= t <= T``; outside that
+            span the formula is evaluated as written (the cosine goes on), which
+            finite-difference checks at the ends rely on. :func:`~upu3.solve_motion`
+            and the command line refuse such times (:func:`times_within`).
+        """
+        t = as_times(times)
+        omega = math.pi / self.duration  # rad/s
+        shape = 1.0 - np.cos(omega * t)  # eq. (4), dimensionless
+        rate = omega * np.sin(omega * t)  # 1/s
+        curvature = omega**2 * np.cos(omega * t)  # 1/s^2
+        d = self.direction
+        return MotionSamples(  # "+ 0.0" turns the negative zeros of idle axes into zeros
+            time=t,
+            position=np.asarray(self.start) + shape[:, None] * d,
+            velocity=rate[:, None] * d + 0.0,
+            acceleration=curvature[:, None] * d + 0.0,
+        )
+
+
+def paper_motion(
+    case: str,
+    manipulator: Manipulator | None = None,
+    duration: float = paper.DURATION,
+) -> CosineMotion:
+    """One of the paper's example motions (``"vertical"``, ``"horizontal"``, ``"combined"``).
+
+    Starts at the central configuration of ``manipulator`` (default: the paper's).
+    """
+    if case not in PAPER_CASES:
+        raise MotionError(f"case = {show(case)}: must be one of {', '.join(PAPER_CASES)}")
+    manipulator = manipulator or Manipulator.paper()
+    start = tuple(float(v) for v in manipulator.central_position)
+    return CosineMotion(start=start, amplitude=PAPER_CASES[case], duration=duration)

@@ -1,0 +1,390 @@
+"""Forward dynamics: the motion of the mechanism under given actuator forces.
+
+The state is the platform's position and velocity, and, when the legs leave
+the platform a rotation free along the whole motion (all base axes parallel:
+vertical as in the paper, or tilted together; :func:`upu3.mobility.permanent_free_axis`),
+its rotation angle about that axis through G and its rate. The accelerations
+come from the recursive inverse dynamics, which is affine in the accelerations:
+``Q = A(q) qddot + b(q, qdot)`` with ``Q = (f_A, f_B, f_C[, M])`` (M the moment
+applied to the platform about the free axis). ``A`` and ``b`` are read off
+inverse-dynamics calls (as Pinocchio builds its mass matrix from RNEA), and
+``qddot = A^-1 (Q - b)`` is integrated by SciPy's DOP853 at tight tolerances.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..arrays import as_times
+from ..conditioning import DEFAULT_LIMITS, ConditionLimits, free_rotations
+from ..dynamics.recursive import recursive_inverse_dynamics
+from ..dynamics.registry import FORCE_LIMIT
+from ..errors import MotionError, SingularPoseError, Upu3Error, show
+from ..kinematics.constraints import constraint_couples, permanent_free_axis
+from ..kinematics.inverse import inverse_kinematics
+from ..kinematics.velocity import solve_kinematics
+from ..model.constants import Model, as_model
+from ..model.paper import LEG_NAMES
+from ..spatial import Z0
+from .forces import ForceTable
+
+if TYPE_CHECKING:
+    from ..model.manipulator import Manipulator
+
+ForceInput = ForceTable | Callable[[float], np.ndarray]
+
+
+def free_axis(
+    manipulator: Manipulator | Model, position: np.ndarray | None = None
+) -> np.ndarray | None:
+    """The axis through G about which the legs leave the platform free along any motion
+    (:func:`upu3.mobility.permanent_free_axis`, at ``position``, default the central
+    one), or None; unit, frame 0, towards +z0."""
+    model = as_model(manipulator)
+    where = model.central_position if position is None else position
+    return permanent_free_axis(model, inverse_kinematics(model, where))
+
+
+def yaw_is_free(model: Model) -> bool:
+    """True when the legs leave the platform a rotation free along any motion (the one
+    about z0 for vertical base axes, see :func:`free_axis`)."""
+    return free_axis(model) is not None
+
+
+def generalized_forces(
+    manipulator: Manipulator | Model,
+    q: np.ndarray,
+    qdot: np.ndarray,
+    qddot: np.ndarray,
+    axis: np.ndarray | None = None,
+    limits: ConditionLimits = DEFAULT_LIMITS,
+) -> np.ndarray:
+    """``(f_A, f_B, f_C[, M])`` needed for the platform motion ``q = (x, y, z[, psi])``.
+
+    Parameters
+    ----------
+    q, qdot, qddot : ndarray, shape (N, 3) or (N, 4)
+        Position of G (m) and, with four columns, the platform's rotation ``psi``
+        about ``axis`` (rad), with their rates and accelerations.
+    axis : ndarray, shape (3,), optional
+        Unit axis of that rotation through G, frame 0; default +z0. It must be
+        free at every sample (:func:`upu3.kinematics.free_rotations`).
+    limits : ConditionLimits
+        When to refuse a pose near a singularity.
+
+    Returns
+    -------
+    ndarray, shape (N, 3) or (N, 4)
+        Actuator forces (N) and, with the rotation, the moment about ``axis``
+        that must act on the platform (N m).
+
+    Raises
+    ------
+    SingularPoseError
+        When the legs leave the platform free about ``axis`` at some samples and
+        not at others (a constraint singularity the motion reaches), or beyond
+        ``limits.error``.
+    """
+    model = as_model(manipulator)
+    rotates = q.shape[1] == 4
+    axis = (Z0 if axis is None else axis) if rotates else None
+    yaw = (q[:, 3], qdot[:, 3], qddot[:, 3]) if rotates else None
+    kinematics = solve_kinematics(
+        model, q[:, :3], qdot[:, :3], qddot[:, :3], limits=limits, yaw=yaw, axis=axis
+    )
+    directions, free = free_rotations(constraint_couples(kinematics.configuration))
+    if rotates:
+        free_about_axis = np.any(
+            free & (np.abs(np.einsum("nkj,j->nk", directions, axis)) > 1.0 - 1e-9), axis=1
+        )
+        stuck = ~free_about_axis
+    else:
+        stuck = np.any(free, axis=1)
+    if np.any(stuck):
+        i = int(np.flatnonzero(stuck)[0])
+        raise SingularPoseError(
+            f"position = {q[i, :3].tolist()!r}: constraint singularity, the legs' freedom to "
+            "rotate the platform changes here"
+        )
+    result = recursive_inverse_dynamics(model, kinematics, reactions=rotates)
+    if not rotates:
+        return result.force
+    return np.column_stack([result.force, result.reactions.holding_moment @ axis])
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """A simulated motion at N output times.
+
+    Attributes
+    ----------
+    time : ndarray, shape (N,)
+        s.
+    position, velocity : ndarray, shape (N, 3)
+        Of G in frame 0; m, m/s.
+    rotation, rotation_rate : ndarray, shape (N,)
+        Rotation of the platform about :attr:`free_axis` from its central
+        orientation, and its rate (zero when the joints hold the orientation);
+        rad, rad/s.
+    slider_position, slider_velocity : ndarray, shape (N, 3)
+        ``lambda32`` and ``v32`` of legs A, B, C; m, m/s.
+    force : ndarray, shape (N, 3)
+        The applied actuator forces, N.
+    free_axis : ndarray, shape (3,) or None
+        Unit axis through G (frame 0, towards +z0) of the platform's free
+        rotation, a degree of freedom of the simulation; +z0 for vertical base
+        axes, the common axis for parallel tilted ones; None when the joints
+        hold the orientation.
+    applied_moment : ndarray, shape (N,)
+        The moment applied to the platform about :attr:`free_axis`, N m.
+    """
+
+    time: np.ndarray
+    position: np.ndarray
+    velocity: np.ndarray
+    rotation: np.ndarray
+    rotation_rate: np.ndarray
+    slider_position: np.ndarray
+    slider_velocity: np.ndarray
+    force: np.ndarray
+    free_axis: np.ndarray | None
+    applied_moment: np.ndarray
+
+    @property
+    def yaw(self) -> np.ndarray:
+        """:attr:`rotation`: about +z0 for vertical base axes, about :attr:`free_axis` in
+        general; rad, shape (N,)."""
+        return self.rotation
+
+    @property
+    def yaw_rate(self) -> np.ndarray:
+        """:attr:`rotation_rate`, rad/s; shape (N,)."""
+        return self.rotation_rate
+
+    @property
+    def yaw_free(self) -> bool:
+        """Whether the platform's rotation (about :attr:`free_axis`) was a degree of freedom."""
+        return self.free_axis is not None
+
+
+def _force_function(forces: ForceInput) -> tuple[Callable[[float], np.ndarray], tuple | None]:
+    if isinstance(forces, ForceTable):
+        from scipy.interpolate import CubicSpline  # SciPy only when simulating
+
+        with np.errstate(over="ignore", invalid="ignore"):
+            try:
+                spline = CubicSpline(forces.time, forces.force, axis=0)
+            except ValueError:  # the spline's slopes overflow
+                message = _largest_force(forces, lambda t: np.zeros(3), 0.0)
+                raise SimulationError(
+                    f"forces: the cubic spline through the table overflows; {message}"
+                ) from None
+        return (lambda t: spline(t)), (float(forces.time[0]), float(forces.time[-1]))
+    if callable(forces):
+        return (lambda t: np.asarray(forces(t), dtype=float).reshape(3)), None
+    raise MotionError(f"forces = {type(forces).__name__}: expected a ForceTable or a callable")
+
+
+def _largest_force(forces: ForceInput, force_of: Callable[[float], np.ndarray], t: float) -> str:
+    """The largest applied force (in the table, or of the function at ``t``), for the
+    message of an integration that broke down."""
+    if isinstance(forces, ForceTable):
+        row, leg = np.unravel_index(np.argmax(np.abs(forces.force)), forces.force.shape)
+        value, when = forces.force[row, leg], forces.time[row]
+    else:
+        applied = np.asarray(force_of(t), dtype=float)
+        leg = int(np.argmax(np.abs(applied)))
+        value, when = applied[leg], t
+    largest = f"f_{LEG_NAMES[leg]} = {show(value)} N at t = {show(when)} s"
+    if abs(value) > FORCE_LIMIT:
+        return f"the forces are too large: {largest} is beyond {FORCE_LIMIT:g} N, no machine's"
+    return f"check the forces' magnitudes (the largest, {largest})"
+
+
+class SimulationError(Upu3Error):
+    """The simulated motion left the workspace or could not be integrated."""
+
+
+def simulate(
+    manipulator: Manipulator | Model,
+    forces: ForceInput,
+    t_span: tuple[float, float] | None = None,
+    initial_state: dict[str, np.ndarray | float] | None = None,
+    times: np.ndarray | None = None,
+    yaw_moment: Callable[[float], float] | None = None,
+    rtol: float = 1e-11,
+    atol: float = 1e-12,
+    limits: ConditionLimits = DEFAULT_LIMITS,
+) -> SimulationResult:
+    """Integrate the mechanism's motion under the actuator forces ``forces``.
+
+    Parameters
+    ----------
+    manipulator : Manipulator or Model
+        The mechanism. When its legs leave the platform a rotation free along
+        any motion (all base axes parallel: vertical, or tilted together), that
+        rotation about its axis through G is simulated too (:func:`free_axis`).
+    forces : ForceTable or callable
+        ``f_A, f_B, f_C`` (N) against time: a table (interpolated by a cubic
+        spline) or a function of t (s) returning 3 values.
+    t_span : (float, float), optional
+        Start and end, s; default the table's span (required with a callable).
+    initial_state : dict, optional
+        ``position`` (3,), ``velocity`` (3,), ``yaw``, ``yaw_rate`` (the rotation about
+        the free axis, rad, rad/s; only with a free axis); default the central
+        configuration at rest.
+    times : array_like, shape (N,), optional
+        Output times inside ``t_span``, s; default 101 uniform times.
+    yaw_moment : callable, optional
+        Moment applied to the platform about the free axis (+z0 for vertical base
+        axes), N m, as a function of t; default none. The holding moment of the
+        inverse dynamics about that axis, ``holding_moment @ free_axis``, keeps
+        the platform from turning.
+    rtol, atol : float
+        Tolerances of the DOP853 integrator (atol in m, m/s, rad, rad/s).
+    limits : ConditionLimits
+        Poses beyond ``limits.error`` stop the simulation; output samples beyond
+        ``limits.warning`` warn.
+
+    Raises
+    ------
+    SimulationError
+        When the motion leaves the workspace (a slider out of its cylinder, a
+        singular pose: gimbal lock, parallel or constraint singularity), naming
+        the time.
+
+    Warns
+    -----
+    NearSingularWarning
+        When an output sample comes near a singularity (``limits.warning``).
+    """
+    model = as_model(manipulator)
+    from scipy.integrate import DOP853  # SciPy's integrators only when simulating
+
+    force_of, table_span = _force_function(forces)
+    if t_span is None:
+        if table_span is None:
+            raise MotionError("t_span: required when the forces are a function")
+        t_span = table_span
+    start, end = (float(v) for v in t_span)
+    if not (np.isfinite(start) and np.isfinite(end) and end > start):
+        raise MotionError(f"t_span = {show(t_span)}: needs finite start < end (s)")
+    if table_span is not None and (start < table_span[0] or end > table_span[1] * (1 + 1e-12)):
+        raise MotionError(
+            f"t_span = ({start!r}, {end!r}) s: outside the force table's time span "
+            f"[{table_span[0]!r}, {table_span[1]!r}] s"
+        )
+    output = np.linspace(start, end, 101) if times is None else as_times(times, "times")
+    if np.any(output < start) or np.any(output > end) or np.any(np.diff(output) <= 0):
+        raise MotionError(f"times: must increase within t_span = ({start!r}, {end!r}) s")
+    state = initial_state or {}
+    position = np.asarray(state.get("position", model.central_position), dtype=float)
+    velocity = np.asarray(state.get("velocity", np.zeros(3)), dtype=float)
+    q0 = np.concatenate([position, [float(state.get("yaw", 0.0))]])
+    v0 = np.concatenate([velocity, [float(state.get("yaw_rate", 0.0))]])
+    if not (np.all(np.isfinite(q0)) and np.all(np.isfinite(v0))):
+        raise MotionError(f"initial_state = {show(state)}: must be finite")
+    try:
+        axis = permanent_free_axis(model, inverse_kinematics(model, position, limits=limits))
+    except Upu3Error as error:
+        raise SimulationError(f"initial_state: {error}") from None
+    rotates = axis is not None
+    k = 4 if rotates else 3
+    if not rotates:
+        for name, value in (("yaw", q0[3]), ("yaw_rate", v0[3])):
+            if value != 0.0:
+                raise MotionError(
+                    f"initial_state {name} = {float(value)!r}: the joints hold the platform's "
+                    "orientation, it cannot turn"
+                )
+    q0, v0 = q0[:k], v0[:k]
+    identity = np.eye(k)
+    # Inside the integrator only refuse; warnings are for the output samples, by time.
+    strict = ConditionLimits(warning=limits.error, error=limits.error)
+
+    def rhs(t: float, y: np.ndarray) -> np.ndarray:
+        if not np.all(np.isfinite(y)):  # the integrator's trial state overflowed
+            raise FloatingPointError("the state is not finite")
+        q, qdot = y[:k], y[k:]
+        # One batch: bias (with velocity), gravity alone, and unit accelerations.
+        qs = np.tile(q, (k + 2, 1))
+        qdots = np.vstack([qdot, np.zeros((k + 1, k))])
+        qddots = np.vstack([np.zeros((2, k)), identity])
+        generalized = generalized_forces(model, qs, qdots, qddots, axis, strict)
+        bias, gravity = generalized[0], generalized[1]
+        mass = (generalized[2:] - gravity).T  # column j: A e_j
+        applied = force_of(t)
+        if rotates:
+            applied = np.append(applied, yaw_moment(t) if yaw_moment else 0.0)
+        return np.concatenate([qdot, np.linalg.solve(mass, applied - bias)])
+
+    y0 = np.concatenate([q0, v0])
+    try:
+        rhs(start, y0)
+    except Upu3Error as error:
+        raise SimulationError(f"initial_state: {error}") from None
+    segments = []
+    problem = None
+    solver = None
+    with np.errstate(over="raise", invalid="raise", divide="raise"):
+        try:
+            solver = DOP853(rhs, start, y0, end, rtol=rtol, atol=atol)
+            while solver.status == "running":
+                solver.step()
+                if solver.status == "failed":
+                    problem = f"the integrator failed at t = {solver.t:.6g} s"
+                    break
+                segments.append((solver.t_old, solver.t, solver.dense_output()))
+        except Upu3Error as error:
+            problem = (
+                f"at t = {solver.t if solver else start:.6g} s the simulated motion leaves the "
+                f"workspace: {error}"
+            )
+        except (np.linalg.LinAlgError, FloatingPointError, ValueError) as error:
+            when = solver.t if solver else start
+            problem = (
+                f"at t = {when:.6g} s the integration broke down ({error}): "
+                + _largest_force(forces, force_of, when)
+            )
+    if problem:
+        raise SimulationError(problem)
+    states = np.empty((output.size, 2 * k))
+    j = 0
+    for i, t in enumerate(output):
+        while j < len(segments) - 1 and t > segments[j][1]:
+            j += 1
+        states[i] = y0 if t == start else segments[j][2](t)
+    q, qdot = states[:, :k], states[:, k:]
+    yaw = (q[:, 3], qdot[:, 3], np.zeros(output.size)) if rotates else None
+    try:
+        kinematics = solve_kinematics(
+            model,
+            q[:, :3],
+            qdot[:, :3],
+            np.zeros((output.size, 3)),
+            output,
+            limits,
+            yaw=yaw,
+            axis=axis,
+        )
+    except Upu3Error as error:
+        raise SimulationError(f"the simulated motion leaves the workspace: {error}") from None
+    zeros = np.zeros(output.size)
+    return SimulationResult(
+        time=output,
+        position=q[:, :3],
+        velocity=qdot[:, :3],
+        rotation=q[:, 3] if rotates else zeros,
+        rotation_rate=qdot[:, 3] if rotates else zeros,
+        slider_position=kinematics.configuration.joint_position[..., 2],
+        slider_velocity=kinematics.joint_velocity[..., 2],
+        force=np.array([force_of(t) for t in output]),
+        free_axis=axis,
+        applied_moment=(
+            np.array([float(yaw_moment(t)) for t in output]) if (rotates and yaw_moment) else zeros
+        ),
+    )
