@@ -11,6 +11,7 @@ parallel manipulator*. The core never imports plotting or the command line.
 (2, 3)
 """
 
+from ._version import __version__
 from .analysis.mobility import MobilityReport, mobility
 from .conditioning import ConditionLimits
 from .dynamics import METHODS, InverseDynamicsResult, inverse_dynamics, solve_motion
@@ -27,9 +28,8 @@ from .model import LEG_NAMES, Manipulator, Model
 from .motion import PAPER_CASES, CosineMotion, MotionSamples, paper_motion, uniform_times
 from .simulation import SimulationError, SimulationResult, simulate
 
-__version__ = "0.1.0"
-
 __all__ = [
+    "__version__",
     "LEG_NAMES",
     "METHODS",
     "PAPER_CASES",

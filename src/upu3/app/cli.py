@@ -18,7 +18,7 @@ import traceback
 import warnings
 from collections.abc import Sequence
 
-from .. import __version__
+from .._version import __version__
 from ..conditioning import ConditionLimits
 from ..dynamics.registry import METHODS
 from ..errors import Upu3Error

@@ -13,7 +13,7 @@ import sys
 
 import numpy as np
 
-from .. import __version__
+from .._version import __version__
 from ..conditioning import ConditionLimits
 from ..dynamics.registry import solve_motion
 from ..errors import Upu3Error, show

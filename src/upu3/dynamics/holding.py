@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analysis.mobility import RANK_TOLERANCE
+from ..conditioning import FREE_TOLERANCE
 
 # The platform's free rotations: the library's one definition (see its docstring).
 
@@ -34,6 +34,6 @@ def platform_couples(couples: np.ndarray, required: np.ndarray) -> tuple[np.ndar
         The part of ``required`` normal to every couple, N m.
     """
     transpose = np.swapaxes(couples, -1, -2)  # columns c_i
-    magnitude = np.einsum("nij,nj->ni", np.linalg.pinv(transpose, rcond=RANK_TOLERANCE), required)
+    magnitude = np.einsum("nij,nj->ni", np.linalg.pinv(transpose, rcond=FREE_TOLERANCE), required)
     carried = np.einsum("nij,nj->ni", transpose, magnitude)
     return magnitude, required - carried

@@ -1,0 +1,174 @@
+"""The folder tree is the architecture: imports point only down the stages, never in a cycle.
+
+Every ``import`` of every module of upu3 is read from its source (at module level, inside
+functions and under ``TYPE_CHECKING`` alike), so a lazy import cannot hide a wrong
+dependency.
+"""
+
+from __future__ import annotations
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parents[1] / "src" / "upu3"
+
+# Lowest first. A module may import modules of a lower layer and of its own package; two
+# packages of one layer stay apart.
+LAYERS = (
+    ("errors", "_version"),
+    ("spatial", "arrays", "userfiles", "conditioning"),
+    ("model",),
+    ("kinematics", "motion"),
+    ("dynamics",),
+    ("analysis", "simulation", "peers"),
+    ("io",),
+    ("app",),
+)
+TOP = ("__init__", "__main__")  # the package's face: may import anything below it
+
+
+def _unit(module: str) -> str:
+    """The stage a module belongs to: ``upu3.kinematics.inverse`` -> ``kinematics``."""
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else "__init__"
+
+
+def _rank(unit: str) -> int:
+    for rank, layer in enumerate(LAYERS):
+        if unit in layer:
+            return rank
+    if unit in TOP:
+        return len(LAYERS)
+    raise AssertionError(f"upu3.{unit} is in no layer of tests/test_layers.py")
+
+
+def _modules() -> dict[str, Path]:
+    found = {}
+    for path in PACKAGE.rglob("*.py"):
+        parts = ("upu3", *path.relative_to(PACKAGE).with_suffix("").parts)
+        if parts[-1] == "__init__" and len(parts) > 2:
+            parts = parts[:-1]
+        found[".".join(parts)] = path
+    return found
+
+
+def _type_only(tree: ast.Module) -> set[int]:
+    """Line numbers of the imports under ``if TYPE_CHECKING:`` (annotations only)."""
+    lines = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
+            lines |= {inner.lineno for inner in ast.walk(node) if hasattr(inner, "lineno")}
+    return lines
+
+
+def _imports(module: str, path: Path, known: set[str], types: bool = True) -> set[str]:
+    """The upu3 modules ``module`` imports (a name imported from a package that is a
+    module of its own counts as that module); ``types=False`` leaves out the imports
+    made for annotations only (under ``TYPE_CHECKING``), which run never."""
+    package = module.split(".") if path.name == "__init__.py" else module.split(".")[:-1]
+    targets = set()
+    tree = ast.parse(path.read_text())
+    skip = set() if types else _type_only(tree)
+    for node in ast.walk(tree):
+        if getattr(node, "lineno", None) in skip:
+            continue
+        if isinstance(node, ast.Import):
+            targets |= {a.name for a in node.names if a.name.split(".")[0] == "upu3"}
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package[: len(package) - node.level + 1]
+                source = ".".join(base + ([node.module] if node.module else []))
+            else:
+                source = node.module or ""
+            if source.split(".")[0] != "upu3":
+                continue
+            for alias in node.names:
+                child = f"{source}.{alias.name}"
+                targets.add(child if child in known else source)
+    return targets - {module}
+
+
+def _graph(types: bool = True) -> dict[str, set[str]]:
+    modules = _modules()
+    return {name: _imports(name, path, set(modules), types) for name, path in modules.items()}
+
+
+def test_every_module_is_in_a_layer():
+    for module in _graph():
+        _rank(_unit(module))
+
+
+def test_imports_point_only_down():
+    upward = []
+    for module, targets in _graph().items():
+        unit = _unit(module)
+        for target in targets:
+            other = _unit(target)
+            if other == unit or unit in TOP:
+                continue
+            if not _rank(other) < _rank(unit):
+                upward.append(f"{module} imports {target}")
+    assert not upward, "imports that do not point down the layers:\n" + "\n".join(upward)
+
+
+def test_no_import_cycle():
+    """No cycle among the imports that run (an annotation may name a type above)."""
+    graph = _graph(types=False)
+    state: dict[str, int] = {}  # 1 on the path, 2 done
+    path: list[str] = []
+
+    def visit(module: str) -> None:
+        state[module] = 1
+        path.append(module)
+        for target in sorted(graph.get(module, ())):
+            if target.startswith("upu3.") and "." not in target[5:] and target not in graph:
+                continue
+            if state.get(target) == 1:
+                cycle = path[path.index(target) :] + [target]
+                pytest.fail("import cycle: " + " -> ".join(cycle))
+            if state.get(target) is None and target in graph:
+                visit(target)
+        path.pop()
+        state[module] = 2
+
+    for module in sorted(graph):
+        if module not in state:
+            visit(module)
+
+
+def test_the_layer_test_catches_an_upward_import(tmp_path, monkeypatch):
+    """The check above is not vacuous: a kinematics module importing the command line,
+    and two modules importing each other, are found."""
+    fake = tmp_path / "upu3"
+    for name in ("kinematics", "app"):
+        (fake / name).mkdir(parents=True)
+        (fake / name / "__init__.py").write_text("")
+    (fake / "__init__.py").write_text("")
+    (fake / "kinematics" / "inverse.py").write_text("from ..app import cli\n")
+    (fake / "kinematics" / "velocity.py").write_text("from .virtual import x\n")
+    (fake / "kinematics" / "virtual.py").write_text("from .velocity import y\n")
+    (fake / "app" / "cli.py").write_text("")
+    monkeypatch.setattr(sys.modules[__name__], "PACKAGE", fake)
+    with pytest.raises(AssertionError, match="upu3.kinematics.inverse imports upu3.app.cli"):
+        test_imports_point_only_down()
+    with pytest.raises(pytest.fail.Exception, match="import cycle: upu3.kinematics.velocity"):
+        test_no_import_cycle()
+
+
+def test_import_upu3_is_light():
+    """``import upu3`` loads no plotting, no SciPy integrator, no SymPy, no engine, no
+    compiler and no command line (issue: light import)."""
+    code = (
+        "import sys, upu3\n"
+        "heavy = ('matplotlib', 'scipy.integrate', 'scipy.interpolate', 'sympy', 'mujoco',\n"
+        "         'pinocchio', 'numba', 'dask', 'plotly', 'upu3.app', 'argparse')\n"
+        "print(' '.join(m for m in heavy if m in sys.modules))\n"
+    )
+    completed = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    )
+    assert completed.stdout.strip() == ""
