@@ -13,8 +13,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..kinematics.inverse import leg_rotations
 from ..model.constants import Model, as_model
-from ..spatial import P32, rot_z
 
 if TYPE_CHECKING:
     from ..model.manipulator import Manipulator
@@ -38,9 +38,7 @@ def mechanical_energy(
     """
     model = as_model(manipulator)
     m = model
-    p10 = rot_z(joint_position[..., 0]) @ m.base_joint_frames
-    p20 = rot_z(joint_position[..., 1]) @ m.cylinder_frame_offsets @ p10
-    p30 = P32 @ p20
+    p10, _, p20, p30 = leg_rotations(m, joint_position[..., 0], joint_position[..., 1])
     z1, x2, z2 = p10[..., 2, :], p20[..., 0, :], p20[..., 2, :]
     omega = joint_velocity[..., 0, None] * z1 + joint_velocity[..., 1, None] * z2  # frame 0
     slider, slider_rate = joint_position[..., 2, None], joint_velocity[..., 2, None]

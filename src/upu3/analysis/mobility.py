@@ -25,6 +25,7 @@ from ..conditioning import (
     DEFAULT_LIMITS,
     FREE_TOLERANCE,
     NO_LIMITS,
+    ConditionLimits,
     actuation_condition,
     free_rotations,
 )
@@ -98,6 +99,12 @@ class MobilityReport:
             ]
         )
 
+    @property
+    def free_motion(self) -> np.ndarray:
+        """Per sample, whether the platform has any free motion: a rotation the legs leave
+        free, or any motion with the actuators held; shape (N,), bool."""
+        return (self.constraint_rank < 3) | (self.locked_rank < 6)
+
     def verdict(self) -> str:
         """A plain-language summary for a designer."""
         return _verdict(self)
@@ -111,7 +118,10 @@ def _null_space(matrix: np.ndarray, singular_values: np.ndarray, vt: np.ndarray)
 
 
 def mobility(
-    manipulator: Manipulator | Model, position: np.ndarray, time: np.ndarray | None = None
+    manipulator: Manipulator | Model,
+    position: np.ndarray,
+    time: np.ndarray | None = None,
+    limits: ConditionLimits = NO_LIMITS,
 ) -> MobilityReport:
     """Constraint wrenches, their rank and the free motions of the platform at N poses.
 
@@ -123,9 +133,13 @@ def mobility(
         Position of G in frame 0, m.
     time : ndarray, shape (N,), optional
         Times of the samples, s (reported back, and used in the verdict).
+    limits : ConditionLimits
+        When to warn about, and when to refuse, poses near a singularity, as
+        :func:`~upu3.kinematics.inverse_kinematics` does; default: neither, so that a
+        singular pose is reported rather than refused.
     """
     model = as_model(manipulator)
-    configuration = inverse_kinematics(model, position, time, NO_LIMITS)
+    configuration = inverse_kinematics(model, position, time, limits)
     couples = constraint_couples(configuration)
     legs = leg_directions(configuration)
     s_c = np.linalg.svd(couples, compute_uv=False)

@@ -16,7 +16,7 @@ import numpy as np
 from .._version import __version__
 from ..conditioning import ConditionLimits
 from ..dynamics.registry import solve_motion
-from ..errors import Upu3Error, show
+from ..errors import Upu3Error
 from ..io.output import (
     STDOUT,
     open_output,
@@ -24,8 +24,8 @@ from ..io.output import (
 )
 from ..io.tables import Table, result_table
 from ..model.manipulator import Manipulator
-from ..motion.base import times_within, uniform_times
-from ..motion.cosine import CosineMotion, paper_motion
+from ..motion.base import sample_times
+from ..motion.cosine import CosineMotion, cosine_motion
 from .arguments import DEFAULT_SAMPLES, STRICT_FAILURE, UsageError, parse_numbers, say
 
 
@@ -50,28 +50,17 @@ def _load_manipulator(args: argparse.Namespace) -> Manipulator:
 
 
 def _times(args: argparse.Namespace, duration: float) -> np.ndarray:
-    if args.times is None:
-        return uniform_times(duration, args.samples or DEFAULT_SAMPLES)
-    times = np.array(parse_numbers("--times", args.times))
-    if np.any(np.diff(times) <= 0):
-        k = int(np.flatnonzero(np.diff(times) <= 0)[0])
-        raise UsageError(
-            f"--times: times must increase, but {show(times[k])} is followed by "
-            f"{show(times[k + 1])}"
-        )
-    return times_within(times, duration, "--times")
+    """The sample times of ``--times`` or ``--samples`` (:func:`~upu3.motion.sample_times`)."""
+    times = None if args.times is None else parse_numbers("--times", args.times)
+    return sample_times(duration, times, args.samples, DEFAULT_SAMPLES, "--times")
 
 
 def _motion(args: argparse.Namespace, manipulator: Manipulator) -> tuple[str, CosineMotion]:
     """The motion of ``--case`` or ``--amplitude`` with ``--duration``."""
+    amplitude = None
     if args.amplitude is not None:
-        amplitude = parse_numbers("--amplitude", args.amplitude, 3)
-        start = tuple(float(v) for v in manipulator.central_position)
-        return "custom", CosineMotion(
-            start=start, amplitude=tuple(amplitude), duration=args.duration
-        )
-    case = args.case or "vertical"
-    return case, paper_motion(case, manipulator, args.duration)
+        amplitude = tuple(parse_numbers("--amplitude", args.amplitude, 3))
+    return cosine_motion(manipulator, args.case, amplitude, args.duration)
 
 
 def _cmd_solve(args: argparse.Namespace) -> int:
@@ -104,31 +93,14 @@ def _write(table: Table, form: str, meta: dict | None = None) -> None:
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from ..io.forcetable import STATE_COLUMNS, read_force_table
     from ..io.tables import simulation_table
-    from ..simulation.forward import simulate
+    from ..simulation.forward import simulate, simulation_times
 
     manipulator = _load_manipulator(args)
     table = read_force_table(args.forces)
-    start, end = float(table.time[0]), float(table.time[-1])
-    if args.duration is not None:
-        if start + args.duration > end * (1 + 1e-12) + 1e-12:
-            raise UsageError(
-                f"--duration {args.duration!r}: the force table spans only {end - start!r} s "
-                f"({start!r} to {end!r} s)"
-            )
-        end = start + args.duration
-    if args.times is not None:
-        times = np.array(parse_numbers("--times", args.times))
-        if np.any(np.diff(times) <= 0) or times[0] < start or times[-1] > end:
-            raise UsageError(
-                f"--times: must increase within the simulated span [{start!r}, {end!r}] s"
-            )
-    elif args.samples is not None:
-        times = np.linspace(start, end, args.samples)
-    else:
-        inside = table.time[table.time <= end]
-        times = inside if inside[-1] == end else np.append(inside, end)
+    times = None if args.times is None else parse_numbers("--times", args.times)
+    span, times = simulation_times(table, args.duration, times, args.samples)
     initial = table.initial_state
-    result = simulate(manipulator, table, (start, end), initial_state=initial, times=times)
+    result = simulate(manipulator, table, span, initial_state=initial, times=times)
     if initial is None:  # said once the simulation succeeded: an error stays one line
         print(
             "upu3: simulate started from the central configuration at rest (the force table "
@@ -175,20 +147,14 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 def _cmd_check(args: argparse.Namespace) -> int:
     from ..analysis.mobility import mobility
-    from ..kinematics.inverse import inverse_kinematics
 
     manipulator = _load_manipulator(args)
     case, motion = _motion(args, manipulator)
     samples = motion.evaluate(_times(args, motion.duration))
     # The warnings `solve` gives on these poses (gimbal lock, near-parallel legs); a
-    # singular pose is reported below rather than refused.
-    inverse_kinematics(
-        manipulator,
-        samples.position,
-        samples.time,
-        ConditionLimits(warning=args.condition_limit, error=math.inf),
-    )
-    report = mobility(manipulator, samples.position, samples.time)
+    # singular pose is reported rather than refused.
+    limits = ConditionLimits(warning=args.condition_limit, error=math.inf)
+    report = mobility(manipulator, samples.position, samples.time, limits)
     axis = manipulator.base_axis
     axis_text = axis if isinstance(axis, str) else "given vectors " + repr([list(a) for a in axis])
     count = len(samples.time)
@@ -212,7 +178,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
         *("  " + line for line in report.verdict().splitlines()),
     ]
     sys.stdout.write("\n".join(lines) + "\n")
-    free = (report.constraint_rank < 3) | (report.locked_rank < 6)
+    free = report.free_motion
     if args.strict and np.any(free):
         first = int(np.flatnonzero(free)[0])
         print(

@@ -173,10 +173,7 @@ def inverse_kinematics(
             f"(parallel singularity, condition number of the actuation matrix {value:.3g}"
         ),
     )
-    p10 = rot_z(cross_angle) @ model.base_joint_frames[None]
-    p21 = rot_z(cylinder_angle) @ model.cylinder_frame_offsets
-    p20 = p21 @ p10
-    p30 = P32 @ p20
+    p10, p21, p20, p30 = leg_rotations(model, cross_angle, cylinder_angle)
     constraint = constraint_condition(_couples(p10, p20))
     check_condition(
         constraint[:, None],
@@ -213,19 +210,38 @@ def platform_offsets(
     return rotate_about(Z0 if axis is None else axis, yaw, offsets)
 
 
-def leg_end_points(manipulator: Manipulator | Model, configuration: Configuration) -> np.ndarray:
-    """A4 of each leg reached through its joints, ``A1 + p20^T (r32 + p32^T r43)``; (N, 3, 3), m."""
-    model = as_model(manipulator)
-    r32 = configuration.slider_position[..., None] * U1  # frame 2
-    r43 = model.piston_length * U3  # frame 3
-    in_frame2 = r32 + apply_transpose(P32, r43)
-    return model.base_joints + apply_transpose(configuration.p20, in_frame2)
+def leg_rotations(
+    model: Model, cross_angle: np.ndarray, cylinder_angle: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The rotation chain of every leg, eq. (2): ``p10, p21, p20 = p21 p10, p30 = p32 p20``.
+
+    Parameters
+    ----------
+    cross_angle, cylinder_angle : ndarray, shape (N, 3)
+        ``phi10`` and ``phi21`` of each leg, rad.
+
+    Returns
+    -------
+    p10, p21, p20, p30 : ndarray, shape (N, 3, 3, 3)
+    """
+    p10 = rot_z(cross_angle) @ model.base_joint_frames[None]  # rot(z, phi10) a_delta theta3 a_alpha
+    p21 = rot_z(cylinder_angle) @ model.cylinder_frame_offsets  # rot(z, phi21) a_beta theta1^T
+    p20 = p21 @ p10
+    return p10, p21, p20, P32 @ p20
 
 
 def leg_vector_in_frame2(model: Model, configuration: Configuration) -> np.ndarray:
-    """``r32 + p32^T r43``: A2A4 in frame 2, m; shape (N, 3, 3)."""
+    """``A2A4 = r32 + p32^T r43`` in frame 2 (eq. 6), m; shape (N, 3, 3)."""
     r32 = configuration.slider_position[..., None] * U1
     return r32 + apply_transpose(P32, model.piston_length * U3)
+
+
+def leg_end_points(manipulator: Manipulator | Model, configuration: Configuration) -> np.ndarray:
+    """A4 of each leg reached through its joints, ``A1 + p20^T A2A4``; (N, 3, 3), m."""
+    model = as_model(manipulator)
+    return model.base_joints + apply_transpose(
+        configuration.p20, leg_vector_in_frame2(model, configuration)
+    )
 
 
 def _couples(p10: np.ndarray, p20: np.ndarray) -> np.ndarray:

@@ -70,6 +70,31 @@ def times_within(
     return array
 
 
+def sample_times(
+    duration: float,
+    times: np.ndarray | list[float] | None = None,
+    samples: int | None = None,
+    default_samples: int = 31,
+    name: str = "times",
+) -> np.ndarray:
+    """The times a motion of ``duration`` (s) is sampled at: ``times`` when given (strictly
+    increasing, inside ``0 <= t <= duration``), else ``samples`` (default
+    ``default_samples``) uniform times, both ends included; shape (N,), s.
+
+    Raises :class:`~upu3.errors.MotionError` naming ``name`` and the first time at fault.
+    """
+    if times is None:
+        return uniform_times(duration, default_samples if samples is None else samples)
+    array = as_times(times, name)
+    steps = np.diff(array)
+    if np.any(steps <= 0):
+        k = int(np.flatnonzero(steps <= 0)[0])
+        raise MotionError(
+            f"{name}: times must increase, but {show(array[k])} is followed by {show(array[k + 1])}"
+        )
+    return times_within(array, duration, name)
+
+
 def uniform_times(duration: float, samples: int) -> np.ndarray:
     """``samples`` uniform times over ``[0, duration]``, both ends included; shape (samples,)."""
     if isinstance(samples, bool) or int(samples) != samples or samples < 2:

@@ -117,3 +117,23 @@ def paper_motion(
     manipulator = manipulator or Manipulator.paper()
     start = tuple(float(v) for v in manipulator.central_position)
     return CosineMotion(start=start, amplitude=PAPER_CASES[case], duration=duration)
+
+
+def cosine_motion(
+    manipulator: Manipulator | None = None,
+    case: str | None = None,
+    amplitude: tuple[float, float, float] | None = None,
+    duration: float = paper.DURATION,
+) -> tuple[str, CosineMotion]:
+    """An eq. (4) motion from the central configuration of ``manipulator`` (default the
+    paper's): the paper's ``case`` (default ``"vertical"``), or the given ``amplitude``
+    ``(x*, y*, z*)`` in m (half the travel); returns the case's name (``"custom"`` for an
+    amplitude) and the motion."""
+    if amplitude is None:
+        case = case or "vertical"
+        return case, paper_motion(case, manipulator, duration)
+    if case is not None:
+        raise MotionError(f"case = {show(case)} and amplitude: give one of them, not both")
+    manipulator = manipulator or Manipulator.paper()
+    start = tuple(float(v) for v in manipulator.central_position)
+    return "custom", CosineMotion(start=start, amplitude=tuple(amplitude), duration=duration)

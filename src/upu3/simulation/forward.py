@@ -205,6 +205,43 @@ def _largest_force(forces: ForceInput, force_of: Callable[[float], np.ndarray], 
     return f"check the forces' magnitudes (the largest, {largest})"
 
 
+def simulation_times(
+    table: ForceTable,
+    duration: float | None = None,
+    times: np.ndarray | list[float] | None = None,
+    samples: int | None = None,
+) -> tuple[tuple[float, float], np.ndarray]:
+    """The span and the output times of a simulation driven by a force ``table``.
+
+    The span starts at the table's first time and lasts ``duration`` (s; default to the
+    table's last time, which it must not pass). The output times are ``times`` (strictly
+    increasing, inside the span), else ``samples`` uniform times, else the table's own
+    times within the span (and its end).
+
+    Raises :class:`~upu3.errors.MotionError` naming the option at fault.
+    """
+    start, end = float(table.time[0]), float(table.time[-1])
+    if duration is not None:
+        if start + duration > end * (1 + 1e-12) + 1e-12:
+            raise MotionError(
+                f"--duration {show(duration)}: the force table spans only {show(end - start)} "
+                f"s ({show(start)} to {show(end)} s)"
+            )
+        end = start + duration
+    if times is not None:
+        output = as_times(times, "--times")
+        if np.any(np.diff(output) <= 0) or output[0] < start or output[-1] > end:
+            raise MotionError(
+                f"--times: must increase within the simulated span [{show(start)}, {show(end)}] s"
+            )
+    elif samples is not None:
+        output = np.linspace(start, end, samples)
+    else:
+        inside = table.time[table.time <= end]
+        output = inside if inside[-1] == end else np.append(inside, end)
+    return (start, end), output
+
+
 class SimulationError(Upu3Error):
     """The simulated motion left the workspace or could not be integrated."""
 
