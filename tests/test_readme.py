@@ -27,3 +27,23 @@ def test_toml_example_is_a_valid_manipulator():
     m = upu3.Manipulator.from_mapping(tomllib.loads(text))
     assert m.platform_inertia == (0.05, 0.05, 0.1)
     assert m.cylinder_inertia == upu3.Manipulator.paper().cylinder_inertia
+
+
+def test_api_doc_lists_every_public_name():
+    """docs/api.md names every public name of upu3 (as `name` in its text)."""
+    api = (Path(__file__).resolve().parents[1] / "docs" / "api.md").read_text()
+    missing = [name for name in upu3.__all__ if f"`{name}" not in api]
+    assert not missing, f"docs/api.md does not name {missing}"
+
+
+def test_readme_tree_names_every_module():
+    """The README's tree of the code names every module of src/upu3."""
+    package = Path(upu3.__file__).parent
+    section = README.split("## How the code is organised", 1)[1]
+    missing = [
+        str(path.relative_to(package))
+        for path in package.rglob("*.py")
+        if path.name not in ("__init__.py", "__main__.py", "_version.py")
+        and path.name not in section
+    ]
+    assert not missing, f"README's tree does not name {missing}"

@@ -76,7 +76,7 @@ def is_regular(
     manipulator: Manipulator, position: np.ndarray, condition_limit: float = DEFAULT_LIMITS.error
 ) -> bool:
     """True when every sample of ``position`` (N, 3) is reachable and its condition numbers
-    (gimbal lock, parallel singularity: :class:`~upu3.kinematics.ConditionLimits`) stay
+    (gimbal lock, parallel singularity: :class:`~upu3.conditioning.ConditionLimits`) stay
     below ``condition_limit``; never warns."""
     limits = ConditionLimits(warning=condition_limit, error=condition_limit)
     try:

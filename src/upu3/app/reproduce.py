@@ -159,7 +159,7 @@ def reproduce(
     complete set of files is moved into ``out``. A failure leaves ``out`` as
     it was (and creates no folder). The folder and the files get the modes the
     umask gives (0755 and 0644 under umask 022); a file already in ``out`` is
-    replaced as :func:`upu3.output.open_output` would (a link followed, a
+    replaced as :func:`upu3.io.output.open_output` would (a link followed, a
     replaced file's mode kept). The figures are byte-for-byte the same from run
     to run.
 

@@ -5,7 +5,7 @@ model, the motion and the inverse-kinematics *positions*: the joint rates and
 accelerations come from the constraint equations (21) and their time
 derivative, and the left-hand sides ``d/dt(dL/dqdot) - dL/dq`` come from the
 Lagrangian of eq. (22) differentiated by SymPy, ahead of time, in
-``tools/generate_lagrange.py`` (module :mod:`upu3._lagrange_generated`).
+``tools/generate_lagrange.py`` (module :mod:`upu3.dynamics._lagrange_generated`).
 
 Generalized coordinates (eq. 18): ``q = (xG, yG, zG, phi10^A, phi21^A,
 lambda32^A, ..., lambda32^C)``. Constraints (eq. 21), three per leg i:

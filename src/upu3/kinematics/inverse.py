@@ -102,7 +102,7 @@ def inverse_kinematics(
     yaw : ndarray, shape (N,), optional
         Rotation of the platform about ``axis`` through G from its central
         orientation, rad (only meaningful about a free axis of the platform,
-        :func:`upu3.mobility.permanent_free_axis`).
+        :func:`upu3.kinematics.constraints.permanent_free_axis`).
     axis : ndarray, shape (3,), optional
         Unit axis of that rotation, frame 0; default +z0.
 

@@ -183,7 +183,7 @@ def solve_kinematics(
 
     ``yaw = (angle, rate, acceleration)`` (each (N,); rad, rad/s, rad/s^2) turns the
     platform about the unit ``axis`` (3,) through G (default +z0), for base axes that
-    let it (forward dynamics, about :func:`upu3.mobility.permanent_free_axis`).
+    let it (forward dynamics, about :func:`upu3.kinematics.constraints.permanent_free_axis`).
     """
     model = as_model(manipulator)
     angle, rate, turn = (None, None, None) if yaw is None else yaw

@@ -219,7 +219,7 @@ class Manipulator:
     # ----------------------------------------------------------------- builders
     @classmethod
     def paper(cls) -> Manipulator:
-        """The manipulator of the paper's application (:mod:`upu3.paper`)."""
+        """The manipulator of the paper's application (:mod:`upu3.model.paper`)."""
         return cls()
 
     @classmethod

@@ -34,7 +34,7 @@ class ForceTable:
     @property
     def initial_state(self) -> dict[str, np.ndarray] | None:
         """``position`` and ``velocity`` of the first row (for
-        :func:`~upu3.forward.simulate`), or None when the table has no state."""
+        :func:`~upu3.simulation.forward.simulate`), or None when the table has no state."""
         if self.position is None or self.velocity is None:
             return None
         return {"position": self.position[0], "velocity": self.velocity[0]}

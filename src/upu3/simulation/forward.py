@@ -2,7 +2,7 @@
 
 The state is the platform's position and velocity, and, when the legs leave
 the platform a rotation free along the whole motion (all base axes parallel:
-vertical as in the paper, or tilted together; :func:`upu3.mobility.permanent_free_axis`),
+vertical as in the paper, or tilted together; :func:`upu3.kinematics.constraints.permanent_free_axis`),
 its rotation angle about that axis through G and its rate. The accelerations
 come from the recursive inverse dynamics, which is affine in the accelerations:
 ``Q = A(q) qddot + b(q, qdot)`` with ``Q = (f_A, f_B, f_C[, M])`` (M the moment
@@ -42,7 +42,7 @@ def free_axis(
     manipulator: Manipulator | Model, position: np.ndarray | None = None
 ) -> np.ndarray | None:
     """The axis through G about which the legs leave the platform free along any motion
-    (:func:`upu3.mobility.permanent_free_axis`, at ``position``, default the central
+    (:func:`upu3.kinematics.constraints.permanent_free_axis`, at ``position``, default the central
     one), or None; unit, frame 0, towards +z0."""
     model = as_model(manipulator)
     where = model.central_position if position is None else position
@@ -72,7 +72,7 @@ def generalized_forces(
         about ``axis`` (rad), with their rates and accelerations.
     axis : ndarray, shape (3,), optional
         Unit axis of that rotation through G, frame 0; default +z0. It must be
-        free at every sample (:func:`upu3.kinematics.free_rotations`).
+        free at every sample (:func:`upu3.conditioning.free_rotations`).
     limits : ConditionLimits
         When to refuse a pose near a singularity.
 
