@@ -2,7 +2,8 @@
 
 The state is the platform's position and velocity, and, when the legs leave
 the platform a rotation free along the whole motion (all base axes parallel:
-vertical as in the paper, or tilted together; :func:`upu3.kinematics.constraints.permanent_free_axis`),
+vertical as in the paper, or tilted together;
+:func:`upu3.kinematics.constraints.permanent_free_axis`),
 its rotation angle about that axis through G and its rate. The accelerations
 come from the recursive inverse dynamics, which is affine in the accelerations:
 ``Q = A(q) qddot + b(q, qdot)`` with ``Q = (f_A, f_B, f_C[, M])`` (M the moment
