@@ -98,3 +98,34 @@ def test_base_axis_along_a_leg_is_refused():
     axes = (tuple(leg_a), (0.0, 0.0, 1.0), (0.0, 0.0, 1.0))
     with pytest.raises(upu3.ConfigError, match="leg A lies along the first axis"):
         upu3.Manipulator(base_axis=axes)
+
+
+def test_the_constant_model_is_built_once_and_every_method_takes_it():
+    """Pinocchio's Model/Data split: the manipulator's constants are one frozen object,
+    built with the manipulator; a method given that object computes exactly what it
+    computes from the manipulator."""
+    import dataclasses
+
+    m = upu3.Manipulator.paper()
+    assert m.model is m.model
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        m.model.height = 1.0
+    motion = upu3.paper_motion("combined", m)
+    for method in upu3.METHODS:
+        a = upu3.solve_motion(m, motion, [0.0, 1.0, 2.5], method=method)
+        b = upu3.solve_motion(m.model, motion, [0.0, 1.0, 2.5], method=method)
+        np.testing.assert_array_equal(a.force, b.force)
+        np.testing.assert_array_equal(a.holding_moment, b.holding_moment)
+
+
+def test_lagrange_constants_are_named_in_the_generated_order():
+    """The constants of the generated Lagrange equations are named fields whose order the
+    generated module states (no positional tuple to keep in step by hand)."""
+    from upu3.dynamics import _lagrange_generated as generated
+    from upu3.model.constants import LegConstants
+
+    assert LegConstants._fields == generated.LEG_CONSTANTS
+    m = upu3.Manipulator(piston_mass=0.8, piston_com=0.2)
+    leg = m.model.lagrange_constants[1]
+    assert (leg.m3, leg.c3, leg.l3, leg.g) == (0.8, 0.2, m.piston_length, m.gravity)
+    assert leg.beta == m.model.cylinder_offsets[1]
