@@ -1,8 +1,6 @@
-"""Joint reactions and the orientation-holding moment: the result contract and platform statics.
-
-Both inverse-dynamics methods fill a :class:`JointReactions`; the statics of
-the platform's couples below is shared geometry (which part of a moment the
-legs' constraint couples can carry), not a dynamics computation.
+"""The statics of the platform's couples, shared by both methods: which part of a moment
+on the platform the legs' constraint couples can carry, and what remains for an outside
+agent (the orientation-holding moment).
 """
 
 from __future__ import annotations

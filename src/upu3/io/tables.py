@@ -1,4 +1,4 @@
-"""Tables of results: named columns with units, CSV and JSON text, summaries, safe writing.
+"""Tables of results: named columns with units, as CSV and JSON text.
 
 No plotting here: the core and the tables never import matplotlib.
 """

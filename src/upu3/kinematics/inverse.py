@@ -1,4 +1,4 @@
-"""Inverse kinematics, velocities, accelerations and virtual velocities (eqs. 1-11).
+"""Inverse kinematics in closed form (eqs. 1-4) and the rotation chain of eq. (2).
 
 Shapes are batch first. ``N`` is the number of samples; the second axis of
 every per-leg array is the leg (A, B, C); the last axis of a joint array is

@@ -1,9 +1,6 @@
-"""Motions of the platform centre G: position, velocity and acceleration for a batch of times.
+"""The paper's motion, eq. (4), and its three examples, for a batch of times.
 
-A motion is anything with a ``duration`` (s) and a method
-``evaluate(times) -> MotionSamples``; :class:`CosineMotion` is the paper's
-eq. (4). Later kinds of motion (splines, way-points, tables) follow the same
-contract.
+:class:`CosineMotion` meets the contract of :class:`~upu3.motion.base.Motion`.
 """
 
 from __future__ import annotations
