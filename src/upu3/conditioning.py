@@ -29,6 +29,9 @@ SINGULAR_TOLERANCE = 1e-10
 FREE_TOLERANCE = 1e-12
 
 
+DEFAULT_WARNING = 1e3  # condition number: about three digits of the forces are lost
+
+
 @dataclass(frozen=True)
 class ConditionLimits:
     """How close to a singularity a pose may come.
@@ -48,16 +51,22 @@ class ConditionLimits:
     warning : float
         Above this a :class:`~upu3.errors.NearSingularWarning` names the first
         sample, the joint and the condition number (default 1e3: about three
-        digits of the forces are lost).
+        digits of the forces are lost; lowered to ``error`` when only a smaller
+        ``error`` is given).
     error : float
         Above this the pose is refused with
         :class:`~upu3.errors.SingularPoseError` (default 1e10).
     """
 
-    warning: float = 1e3
+    warning: float | None = None
     error: float = 1.0 / SINGULAR_TOLERANCE
 
     def __post_init__(self) -> None:
+        if self.warning is None:  # the default warning, never above the error limit
+            error = self.error
+            number = isinstance(error, int | float) and not isinstance(error, bool)
+            default = DEFAULT_WARNING if not number else min(DEFAULT_WARNING, error)
+            object.__setattr__(self, "warning", default)
         for name in ("warning", "error"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int | float) or not (value >= 1.0):

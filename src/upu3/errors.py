@@ -58,3 +58,15 @@ def show(value: Any, width: int = 60) -> str:
     ``width`` characters for one-line messages."""
     text = repr(plain(value))
     return text if len(text) <= width else text[: width - 3] + "..."
+
+
+def show_time(t: float) -> str:
+    """A time (s) for a message: twelve significant digits, written as Python writes that
+    number (``2.4``, never ``2.4000000000000004``; ``1e+300``), the unit left to the caller.
+
+    Every message that prints a time uses it, so the same instant reads the same everywhere.
+    """
+    value = float(t)
+    if not np.isfinite(value):
+        return repr(value)
+    return repr(float(f"{value:.12g}"))

@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ConfigError, show
+from . import paper
 from .paper import LEG_NAMES
 
 BASE_AXIS_CHOICES = ("vertical", "tangent")
@@ -49,7 +50,11 @@ LIMITS = {"length": 1e4, "mass": 1e9, "inertia": 1e12, "gravity": 1e4, "angle": 
 
 
 def _number(where: str, value: Any, limit: float | None = None) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+    if isinstance(value, np.ndarray) and value.ndim == 0:  # np.array(5.0): one number
+        value = value[()]
+    if isinstance(value, bool | np.bool_) or not isinstance(
+        value, int | float | np.integer | np.floating
+    ):
         raise ConfigError(f"{where} = {show(value)}: expected a number")
     try:
         number = float(value)
@@ -69,20 +74,83 @@ def _positive(where: str, value: Any, limit: float | None = None) -> float:
     return value
 
 
-def _check_inertia(where: str, moments: tuple[float, float, float]) -> None:
+def _inertia_problem(moments: tuple[float, float, float]) -> str | None:
+    """The rule principal moments about a centre of mass break, or None."""
     a, b, c = moments
     if max(moments) > LIMITS["inertia"]:
-        raise ConfigError(f"{where} = {list(moments)!r}: must be at most {LIMITS['inertia']:g}")
+        return f"must be at most {LIMITS['inertia']:g}"
     if min(moments) <= 0.0:
-        raise ConfigError(f"{where} = {list(moments)!r}: every principal moment must be > 0")
+        return "every principal moment must be > 0"
     # Triangle inequality of principal moments about the centre of mass
     # (each moment is at most the sum of the other two).
     tol = 1e-12 * (a + b + c)
     if a > b + c + tol or b > a + c + tol or c > a + b + tol:
-        raise ConfigError(
-            f"{where} = {list(moments)!r}: principal moments about the centre of mass "
-            "must obey the triangle inequality (each <= sum of the other two)"
+        return (
+            "principal moments about the centre of mass must obey the triangle "
+            "inequality (each <= sum of the other two)"
         )
+    return None
+
+
+def _check_inertia(where: str, moments: tuple[float, float, float]) -> None:
+    problem = _inertia_problem(moments)
+    if problem:
+        raise ConfigError(f"{where} = {list(moments)!r}: {problem}")
+
+
+def _short(values: Any) -> list[float]:
+    """Numbers to twelve significant digits, for a message (-0.035, not -0.035000000000000003)."""
+    return [float(f"{float(v):.12g}") for v in values]
+
+
+def _check_leg_inertia(
+    manipulator: Any, body: str, about_com: tuple[float, float, float], key: Any
+) -> None:
+    """Refuse the tensor of the ``body`` ("cylinder" or "piston"), given about its joint,
+    when its moments about the centre of mass are unphysical; the message says which
+    inputs make them so and what to give instead. ``key`` names an attribute as the user
+    wrote it (a TOML key when reading a file)."""
+    problem = _inertia_problem(about_com)
+    if problem is None:
+        return
+    inertia, length, com, mass = (f"{body}_{k}" for k in ("inertia", "length", "com", "mass"))
+    joint = "A2" if body == "cylinder" else "A3"
+    given = getattr(manipulator, inertia)
+    default = paper.CYLINDER_INERTIA if body == "cylinder" else paper.PISTON_INERTIA
+    origin = " (the paper's default)" if tuple(given) == default else ""
+    centre = getattr(manipulator, com)
+    derived = f" (derived: {key(length)} / 2)" if isinstance(centre, _Derived) else ""
+    in_file = key(inertia) != inertia
+    advice = (
+        f"give [inertia] {body} for this {body} (about {joint}, or about its centre of mass "
+        'with reference = "com")'
+        if in_file
+        else f"give {inertia} for this {body}, about {joint}"
+    )
+    raise ConfigError(
+        f"{key(inertia)} = {_short(given)!r} kg m^2 about {joint}{origin}: with "
+        f"{key(length)} = {getattr(manipulator, length)!r} m, {key(com)} = {float(centre)!r} m"
+        f"{derived} and {key(mass)} = {getattr(manipulator, mass)!r} kg its moments about the "
+        f"centre of mass would be {_short(about_com)!r} kg m^2, but {problem}; {advice}"
+    )
+
+
+def _check_platform_inertia(manipulator: Any, key: Any) -> None:
+    """Refuse unphysical principal moments of the platform about G, naming them as the
+    user wrote them, or the inputs of the derived disc."""
+    moments = manipulator.platform_inertia
+    problem = _inertia_problem(moments)
+    if problem is None:
+        return
+    name = key("platform_inertia")
+    if isinstance(moments, _DerivedMoments):
+        raise ConfigError(
+            f"{name} (about G) = {_short(moments)!r} kg m^2, derived as a uniform disc of "
+            f"{key('platform_mass')} = {manipulator.platform_mass!r} kg and "
+            f"{key('platform_radius')} = {manipulator.platform_radius!r} m: {problem}; give "
+            + ("[inertia] platform" if name != "platform_inertia" else "platform_inertia")
+        )
+    raise ConfigError(f"{name} (about G) = {list(moments)!r}: {problem}")
 
 
 class _Derived(float):

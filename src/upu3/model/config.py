@@ -17,7 +17,16 @@ from typing import TYPE_CHECKING, Any
 from ..errors import ConfigError, show
 from ..userfiles import read_text
 from . import paper
-from .checks import LIMITS, _base_axis_value, _check_inertia, _number, _positive, _shift_transverse
+from .checks import (
+    LIMITS,
+    _base_axis_value,
+    _check_inertia,
+    _Derived,
+    _DerivedMoments,
+    _number,
+    _positive,
+    _shift_transverse,
+)
 
 if TYPE_CHECKING:
     from .manipulator import Manipulator
@@ -53,6 +62,16 @@ _TOML_LAYOUT: dict[str, dict[str, tuple[str, str]]] = {
         "base_axis": ("base_axis", "axes"),
     },
 }
+
+
+def toml_key(attribute: str) -> str:
+    """The ``section.key`` of the file that gives the manipulator's ``attribute``
+    (``cylinder_com`` is ``mass.cylinder_com``, ``cylinder_inertia`` is ``inertia.cylinder``)."""
+    for section, layout in _TOML_LAYOUT.items():
+        for key, (name, _) in layout.items():
+            if name == attribute:
+                return f"{section}.{key}"
+    return attribute
 
 
 def _suggest(name: str, known: list[str]) -> str:
@@ -179,8 +198,19 @@ def read_toml(path: str | os.PathLike[str]) -> tuple[dict[str, Any], str]:
     return data, str(path)
 
 
+def _value_line(key: str, value: str, derived: str | None, comment: str) -> str:
+    """One ``key = value`` line of the file; a derived default is written commented out,
+    saying how it is derived, so that a file read back derives it again."""
+    if derived is None:
+        return f"{key} = {value}   # {comment}\n"
+    return f"# {key} = {value}   # {comment}; derived: {derived}; uncomment to fix it\n"
+
+
 def dump_toml(manipulator: Manipulator) -> str:
-    """``manipulator`` as TOML, every key written, inertia about the joints."""
+    """``manipulator`` as TOML, inertia about the joints: every value it was given, and each
+    default derived from other values (the centres of mass at mid-length, the platform's
+    disc inertia) as a commented-out line, so that editing the values it is derived from
+    and reading the file back derives it again."""
 
     def num(x: float) -> str:
         return repr(float(x))
@@ -198,6 +228,15 @@ def dump_toml(manipulator: Manipulator) -> str:
     j2 = ", ".join(num(v) for v in manipulator.cylinder_inertia)
     j3 = ", ".join(num(v) for v in manipulator.piston_inertia)
     jp = ", ".join(num(v) for v in manipulator.platform_inertia)
+
+    def derived_com(name: str, length: str) -> str | None:
+        return f"{length} / 2" if isinstance(getattr(manipulator, name), _Derived) else None
+
+    disc = (
+        "uniform disc, mass.platform * platform_radius^2 * (1/4, 1/4, 1/2)"
+        if isinstance(manipulator.platform_inertia, _DerivedMoments)
+        else None
+    )
     return (
         "# upu3 manipulator description (SI units). Every key is optional;\n"
         "# missing keys take the values of Staicu & Popa's application.\n"
@@ -213,17 +252,25 @@ def dump_toml(manipulator: Manipulator) -> str:
         f"cylinder = {num(manipulator.cylinder_mass)}\n"
         f"piston = {num(manipulator.piston_mass)}\n"
         f"platform = {num(manipulator.platform_mass)}\n"
-        f"cylinder_com = {num(manipulator.cylinder_com)}       "
-        "# m, centre of mass from A2 along the leg\n"
-        f"piston_com = {num(manipulator.piston_com)}         "
-        "# m, centre of mass from A3 along the leg\n"
-        "\n[inertia]                # kg m^2, principal moments in the body frames\n"
+        + _value_line(
+            "cylinder_com",
+            num(manipulator.cylinder_com),
+            derived_com("cylinder_com", "cylinder_length"),
+            "m, centre of mass from A2 along the leg",
+        )
+        + _value_line(
+            "piston_com",
+            num(manipulator.piston_com),
+            derived_com("piston_com", "piston_length"),
+            "m, centre of mass from A3 along the leg",
+        )
+        + "\n[inertia]                # kg m^2, principal moments in the body frames\n"
         'reference = "joint"      # "joint": about A2 and A3 (the paper); '
         '"com": about each centre of mass\n'
         f"cylinder = [{j2}]   # about x2 (leg axis), y2, z2\n"
         f"piston = [{j3}]     # about x3, y3, z3 (leg axis)\n"
-        f"platform = [{jp}]   # about G: x_G, y_G, z_G (default: uniform disc)\n"
-        "\n[environment]\n"
+        + _value_line("platform", f"[{jp}]", disc, "about G: x_G, y_G, z_G")
+        + "\n[environment]\n"
         f"gravity = {num(manipulator.gravity)}           # m/s^2, along +z0 (z0 points down)\n"
         "\n[joints]\n"
         f"base_axis = {axis}   "

@@ -13,7 +13,8 @@ azimuths ``alpha = (0, 2pi/3, -2pi/3)``.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
+from contextvars import ContextVar
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -26,15 +27,20 @@ from . import paper
 from .checks import (
     LIMITS,
     _base_axis_value,
-    _check_inertia,
+    _check_leg_inertia,
+    _check_platform_inertia,
     _Derived,
     _DerivedMoments,
     _number,
     _positive,
 )
-from .config import dump_toml, parse_mapping, read_toml
+from .config import dump_toml, parse_mapping, read_toml, toml_key
 from .constants import Model, build_model
 from .paper import LEG_NAMES
+
+# How a message names a parameter: by its attribute for the constructor, by its TOML key
+# (``mass.cylinder_com``) while :meth:`Manipulator.from_mapping` builds from a file.
+_NAMES: ContextVar[Callable[[str], str]] = ContextVar("_NAMES", default=str)
 
 
 class _FromModel:
@@ -107,8 +113,9 @@ class Manipulator:
     -----
     A derived default read off one manipulator stays a default when passed to another
     (``Manipulator(cylinder_com=m.cylinder_com, ...)`` derives it again); pass
-    ``float(m.cylinder_com)`` to fix the number. :meth:`to_toml` and :meth:`to_dict`
-    write the effective numbers, so a file read back gives them as given values.
+    ``float(m.cylinder_com)`` to fix the number. :meth:`to_toml` writes a derived
+    default as a commented-out line saying how it is derived, so that a file edited and
+    read back derives it again; :meth:`to_dict` gives the effective numbers.
 
     Inertia tensors are stored about the joint points, as the paper's
     eqs. (12) and (22) use them. :meth:`from_toml` also accepts them about
@@ -133,7 +140,8 @@ class Manipulator:
     platform_inertia: tuple[float, float, float] | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "base_axis", _base_axis_value("base_axis", self.base_axis))
+        key = _NAMES.get()  # attribute -> the name the user wrote (a TOML key from a file)
+        object.__setattr__(self, "base_axis", _base_axis_value(key("base_axis"), self.base_axis))
         for name, kind in (
             ("base_radius", "length"),
             ("platform_radius", "length"),
@@ -144,34 +152,30 @@ class Manipulator:
             ("piston_mass", "mass"),
             ("platform_mass", "mass"),
         ):
-            object.__setattr__(self, name, _positive(name, getattr(self, name), LIMITS[kind]))
+            value = _positive(key(name), getattr(self, name), LIMITS[kind])
+            object.__setattr__(self, name, value)
         for name, kind in (("twist_deg", "angle"), ("gravity", "gravity")):
-            object.__setattr__(self, name, _number(name, getattr(self, name), LIMITS[kind]))
-        for name, length in (
-            ("cylinder_com", self.cylinder_length),
-            ("piston_com", self.piston_length),
+            object.__setattr__(self, name, _number(key(name), getattr(self, name), LIMITS[kind]))
+        for name, length, body in (
+            ("cylinder_com", "cylinder_length", "cylinder"),
+            ("piston_com", "piston_length", "piston"),
         ):
             value = getattr(self, name)
             if value is None or isinstance(value, _Derived):
-                value = _Derived(length / 2.0)  # the middle of the body
+                value = _Derived(getattr(self, length) / 2.0)  # the middle of the body
             else:
-                value = _number(name, value, LIMITS["length"])
+                value = _number(key(name), value, LIMITS["length"])
             object.__setattr__(self, name, value)
-        if not 0.0 <= self.cylinder_com <= self.cylinder_length:
-            raise ConfigError(
-                f"cylinder_com = {self.cylinder_com!r}: must lie on the cylinder, "
-                f"0 <= cylinder_com <= cylinder_length = {self.cylinder_length!r} m"
-            )
-        if not 0.0 <= self.piston_com <= self.piston_length:
-            raise ConfigError(
-                f"piston_com = {self.piston_com!r}: must lie on the piston, "
-                f"0 <= piston_com <= piston_length = {self.piston_length!r} m"
-            )
+            if not 0.0 <= value <= getattr(self, length):
+                raise ConfigError(
+                    f"{key(name)} = {value!r}: must lie on the {body}, "
+                    f"0 <= {key(name)} <= {key(length)} = {getattr(self, length)!r} m"
+                )
         for name in ("cylinder_inertia", "piston_inertia"):
             raw = getattr(self, name)
             if isinstance(raw, str | bytes) or np.ndim(raw) != 1 or len(raw) != 3:
-                raise ConfigError(f"{name} = {show(raw)}: expected three principal moments")
-            moments = tuple(_number(f"{name}[{k}]", v) for k, v in enumerate(raw))
+                raise ConfigError(f"{key(name)} = {show(raw)}: expected three principal moments")
+            moments = tuple(_number(f"{key(name)}[{k}]", v) for k, v in enumerate(raw))
             object.__setattr__(self, name, moments)
         raw = self.platform_inertia
         if raw is None or isinstance(raw, _DerivedMoments):
@@ -180,30 +184,35 @@ class Manipulator:
         else:
             if isinstance(raw, str | bytes) or np.ndim(raw) != 1 or len(raw) != 3:
                 raise ConfigError(
-                    f"platform_inertia = {show(raw)}: expected three principal moments"
+                    f"{key('platform_inertia')} = {show(raw)}: expected three principal moments"
                 )
-            moments = tuple(_number(f"platform_inertia[{k}]", v) for k, v in enumerate(raw))
+            moments = tuple(
+                _number(f"{key('platform_inertia')}[{k}]", v) for k, v in enumerate(raw)
+            )
         object.__setattr__(self, "platform_inertia", moments)
-        _check_inertia("platform_inertia (about G)", moments)
+        _check_platform_inertia(self, key)
         model = build_model(self)
         object.__setattr__(self, "_model", model)
         # The moments must be physical about each centre of mass.
-        _check_inertia("cylinder_inertia (about its centre of mass)", model.cylinder_inertia_com)
-        _check_inertia("piston_inertia (about its centre of mass)", model.piston_inertia_com)
+        _check_leg_inertia(self, "cylinder", model.cylinder_inertia_com, key)
+        _check_leg_inertia(self, "piston", model.piston_inertia_com, key)
         legs = model.central_leg_vectors / model.central_leg_length
         along = np.abs(np.einsum("ij,ij->i", legs, model.base_axis_vectors))
         if np.any(along >= 1.0 - 1e-12):
             leg = LEG_NAMES[int(np.argmax(along))]
             raise ConfigError(
-                f"base_radius = {self.base_radius!r}, platform_radius = {self.platform_radius!r}, "
-                f"twist_deg = {self.twist_deg!r}, base_axis = {show(self.base_axis)}: leg {leg} "
+                f"{key('base_radius')} = {self.base_radius!r}, "
+                f"{key('platform_radius')} = {self.platform_radius!r}, "
+                f"{key('twist_deg')} = {self.twist_deg!r}, "
+                f"{key('base_axis')} = {show(self.base_axis)}: leg {leg} "
                 "lies along the first axis of its base joint at the central configuration "
                 "(singular universal joint)"
             )
         condition = float(actuation_condition(legs[None])[0])
         if not condition <= DEFAULT_LIMITS.error:
             raise ConfigError(
-                f"height = {self.height!r}, twist_deg = {self.twist_deg!r}: the legs' directions "
+                f"{key('height')} = {self.height!r}, {key('twist_deg')} = {self.twist_deg!r}: "
+                "the legs' directions "
                 f"are (nearly) coplanar at the central configuration (condition number "
                 f"{condition:.3g}, limit {DEFAULT_LIMITS.error:.3g}): a parallel singularity, "
                 "the actuators cannot move the platform"
@@ -211,9 +220,10 @@ class Manipulator:
         slider = model.initial_slider
         if not 0.0 < slider < self.cylinder_length:
             raise ConfigError(
-                f"height = {self.height!r}: the central configuration needs a slider position "
-                f"l1 = h/sin(beta) - l3 = {slider!r} m, outside (0, cylinder_length = "
-                f"{self.cylinder_length!r} m); the mechanism cannot be assembled there"
+                f"{key('height')} = {self.height!r}: the central configuration needs a slider "
+                f"position l1 = h/sin(beta) - l3 = {slider!r} m, outside (0, "
+                f"{key('cylinder_length')} = {self.cylinder_length!r} m); the mechanism cannot "
+                "be assembled there"
             )
 
     # ----------------------------------------------------------------- builders
@@ -231,10 +241,13 @@ class Manipulator:
         nearest known key.
         """
         values = parse_mapping(data, source)
+        names = _NAMES.set(toml_key)  # messages name the file's keys
         try:
             return cls(**values)
         except ConfigError as error:
             raise ConfigError(f"{source}: {error}") from None
+        finally:
+            _NAMES.reset(names)
 
     @classmethod
     def from_toml(cls, path: str | Path) -> Manipulator:
@@ -242,7 +255,8 @@ class Manipulator:
         return cls.from_mapping(*read_toml(path))
 
     def to_toml(self) -> str:
-        """The manipulator as TOML, every key written, inertia about the joints."""
+        """The manipulator as TOML, inertia about the joints: every given value, and each
+        derived default commented out (:func:`~upu3.model.config.dump_toml`)."""
         return dump_toml(self)
 
     def to_dict(self) -> dict[str, Any]:

@@ -1,0 +1,173 @@
+"""Numbers at the edges, second round: derived defaults in written files, messages that
+blame the input at fault in the user's own names, numbers that arrive as NumPy objects,
+and simulate's guards on forces, spans and initial states."""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+
+import numpy as np
+import pytest
+
+import upu3
+from upu3.conditioning import ConditionLimits
+from upu3.errors import show_time
+
+
+# ------------------------------------------- item 1: derived defaults in `upu3 config`
+def _edit(text: str, key: str, value: str) -> str:
+    edited, count = re.subn(rf"(?m)^{key} = [^ ]+", f"{key} = {value}", text)
+    assert count == 1, key
+    return edited
+
+
+def test_edited_dump_derives_the_defaults_again(tmp_path):
+    text = upu3.Manipulator.paper().to_toml()
+    text = _edit(text, "platform_radius", "0.3")
+    text = _edit(text, "cylinder_length", "1.1")
+    # The paper's cylinder inertia about A2 does not fit a longer cylinder's centre of mass:
+    # give one that does (a uniform rod of 1 kg and 1.1 m about its end, thin: J_x small).
+    text = re.sub(r"(?m)^cylinder = \[.*?\]", "cylinder = [0.01, 0.41, 0.41]", text)
+    path = tmp_path / "my.toml"
+    path.write_text(text)
+    m = upu3.Manipulator.from_toml(path)
+    assert m.cylinder_com == 1.1 / 2
+    disc = 5.0 * 0.3**2  # mp r^2 of the uniform disc
+    assert m.platform_inertia == pytest.approx((disc / 4, disc / 4, disc / 2), rel=1e-15)
+    assert m.piston_com == 0.6 / 2
+
+
+def test_dump_says_which_values_are_derived_and_how():
+    text = upu3.Manipulator.paper().to_toml()
+    assert re.search(r"(?m)^# cylinder_com = 0\.5 .*derived: cylinder_length / 2", text)
+    assert re.search(r"(?m)^# platform = \[.*derived: uniform disc", text)
+    assert "(default: uniform disc)" not in text
+
+
+def test_given_values_survive_the_round_trip(tmp_path):
+    given = upu3.Manipulator(cylinder_com=0.45, platform_inertia=(0.06, 0.06, 0.1))
+    path = tmp_path / "given.toml"
+    path.write_text(given.to_toml())
+    text = _edit(path.read_text(), "cylinder_length", "0.95")
+    path.write_text(text)
+    back = upu3.Manipulator.from_toml(path)
+    assert back.cylinder_com == 0.45
+    assert back.platform_inertia == (0.06, 0.06, 0.1)
+
+
+@pytest.mark.parametrize(
+    "manipulator",
+    [
+        upu3.Manipulator.paper(),
+        upu3.Manipulator(cylinder_com=0.45, piston_mass=0.8),
+        upu3.Manipulator(platform_radius=0.25, platform_inertia=(0.1, 0.1, 0.15)),
+        upu3.Manipulator(base_axis="tangent"),
+    ],
+)
+def test_from_toml_of_the_dump_equals_the_original(tmp_path, manipulator):
+    path = tmp_path / "m.toml"
+    path.write_text(manipulator.to_toml())
+    back = upu3.Manipulator.from_toml(path)
+    assert back == manipulator
+    # ... and a derived default stays derived: replacing a length moves it.
+    assert dataclasses.replace(back, piston_length=0.5).piston_com == (
+        0.25 if manipulator.piston_com == 0.3 else manipulator.piston_com
+    )
+
+
+# -------------------------------- item 2: an inertia the user never set is named as such
+def test_longer_cylinder_in_a_file_names_the_key_and_the_remedy():
+    with pytest.raises(upu3.ConfigError) as caught:
+        upu3.Manipulator.from_mapping({"geometry": {"cylinder_length": 1.2}}, "my.toml")
+    message = str(caught.value)
+    assert message.startswith("my.toml: inertia.cylinder = [0.01, 0.325, 0.325]")
+    assert "about A2 (the paper's default)" in message
+    assert "geometry.cylinder_length = 1.2 m" in message
+    assert "mass.cylinder_com = 0.6 m (derived" in message
+    assert "[0.01, -0.035, -0.035]" in message
+    assert "give [inertia] cylinder" in message and 'reference = "com"' in message
+    assert "cylinder_inertia" not in message
+
+
+def test_heavier_cylinder_by_replace_names_the_python_names():
+    with pytest.raises(upu3.ConfigError) as caught:
+        dataclasses.replace(upu3.Manipulator.paper(), cylinder_mass=3.0)
+    message = str(caught.value)
+    assert message.startswith("cylinder_inertia = [0.01, 0.325, 0.325] kg m^2 about A2")
+    assert "(the paper's default)" in message and "cylinder_mass = 3.0 kg" in message
+    assert "give cylinder_inertia" in message
+
+
+def test_heavier_piston_is_blamed_on_the_piston_inertia():
+    with pytest.raises(upu3.ConfigError, match=r"^config: inertia\.piston = .* about A3 "):
+        upu3.Manipulator.from_mapping({"mass": {"piston": 4.0}})
+
+
+def test_a_given_inertia_is_not_called_the_paper_default():
+    with pytest.raises(upu3.ConfigError) as caught:
+        upu3.Manipulator(cylinder_inertia=(0.01, 0.2, 0.2))
+    assert "paper's default" not in str(caught.value)
+    assert "would be [0.01, -0.05, -0.05]" in str(caught.value)
+
+
+@pytest.mark.parametrize(
+    ("data", "needle"),
+    [
+        ({"mass": {"cylinder_com": 1.5}}, "config: mass.cylinder_com = 1.5: must lie on the"),
+        ({"mass": {"piston_com": 0.9}}, "geometry.piston_length = 0.6 m"),
+        ({"inertia": {"platform": [1.0, 1.0, 5.0]}}, "config: inertia.platform (about G) = "),
+        ({"geometry": {"height": 2.0}}, "config: geometry.height = 2.0: the central"),
+        (
+            {"mass": {"platform": 1e9}, "geometry": {"platform_radius": 1000.0}},
+            "inertia.platform (about G) = [250000000000000.0",
+        ),
+    ],
+)
+def test_messages_from_a_file_name_toml_keys(data, needle):
+    with pytest.raises(upu3.ConfigError) as caught:
+        upu3.Manipulator.from_mapping(data)
+    assert needle in str(caught.value)
+    python_name = r"(?<![\w.])(cylinder_com|piston_com|platform_inertia|height) ="
+    assert not re.search(python_name, str(caught.value))
+
+
+def test_constructor_messages_keep_python_names_after_a_file_failed():
+    with pytest.raises(upu3.ConfigError):
+        upu3.Manipulator.from_mapping({"mass": {"cylinder_com": 1.5}})
+    with pytest.raises(upu3.ConfigError, match=r"^cylinder_com = 1\.5: must lie"):
+        upu3.Manipulator(cylinder_com=1.5)
+
+
+# --------------------------------------------- item 3: NumPy 0-d arrays and scalars
+@pytest.mark.parametrize("value", [np.array(5.0), np.float32(5.0), np.array(5), np.int64(5)])
+def test_numpy_numbers_are_numbers(value):
+    m = upu3.Manipulator(platform_mass=value)
+    assert m.platform_mass == 5.0 and type(m.platform_mass) is float
+
+
+def test_numpy_booleans_and_arrays_are_not_numbers():
+    for value in (np.array(True), np.bool_(True), np.array([5.0])):
+        with pytest.raises(upu3.ConfigError, match="platform_mass = .*: expected a number"):
+            upu3.Manipulator(platform_mass=value)
+
+
+# --------------------------------------- item 8: a lower error limit lowers the warning
+def test_error_below_the_default_warning_lowers_it():
+    limits = ConditionLimits(error=2.0)
+    assert limits.warning == 2.0 and limits.error == 2.0
+    assert ConditionLimits(error=1e6).warning == 1e3
+    assert ConditionLimits().warning == 1e3
+
+
+def test_explicit_warning_above_error_is_still_refused():
+    with pytest.raises(upu3.MotionError, match="warning = 5.0: must not exceed error = 2.0"):
+        ConditionLimits(warning=5.0, error=2.0)
+
+
+# ------------------------------------------------------- item 7: times in messages
+@pytest.mark.parametrize(
+    ("t", "text"), [(2.4000000000000004, "2.4"), (0.0, "0.0"), (1e300, "1e+300"), (1.5, "1.5")]
+)
+def test_show_time(t, text):
+    assert show_time(np.float64(t)) == text
