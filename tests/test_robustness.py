@@ -244,5 +244,8 @@ def test_forces_that_overflow_stop_the_simulation_with_one_line(tmp_path, capsys
     assert main(["simulate", "--forces", "f.csv"]) == 2
     out, err = capsys.readouterr()
     assert out == "" and len(err.strip().splitlines()) == 1, err
-    assert "integration broke down" in err and "Traceback" not in err
+    # Refused up front, naming the table's line and column (not a breakdown of the
+    # integration the huge forces would cause).
+    assert "f.csv: line 2, column f_A: the forces are too large" in err, err
+    assert "beyond 1e+13 N" in err and "Traceback" not in err
     assert os.listdir(tmp_path) == ["f.csv"]

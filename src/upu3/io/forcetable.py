@@ -96,6 +96,8 @@ def _parse_rows(stream: IO[str], source: str) -> ForceTable:
         force=table[:, 1:4],
         position=table[:, 4:7] if state else None,
         velocity=table[:, 7:10] if state else None,
+        source=source,
+        lines=tuple(lines),
     )
 
 

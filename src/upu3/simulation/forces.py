@@ -1,14 +1,21 @@
-"""The actuator forces a simulation is driven by: a table of forces against time."""
+"""The actuator forces a simulation is driven by: a table of forces against time, the
+checks on forces a function returns, and the span and output times a table gives."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-if TYPE_CHECKING:  # forward imports this module
-    pass
+from ..arrays import as_times
+from ..dynamics.registry import FORCE_LIMIT
+from ..errors import MotionError, Upu3Error, show, show_time
+from ..model.paper import LEG_NAMES
+
+
+class SimulationError(Upu3Error):
+    """The simulated motion left the workspace or could not be integrated."""
 
 
 @dataclass(frozen=True)
@@ -24,12 +31,25 @@ class ForceTable:
     position, velocity : ndarray, shape (N, 3), or None
         Position (m) and velocity (m/s) of G at each time, when the table carries
         them (columns ``x, y, z, vx, vy, vz``, as ``upu3 solve`` writes); else None.
+    source : str or None
+        Where the table was read from (a file name), for messages; None when built in code.
+    lines : tuple of N ints, or None
+        The line of the source each row was read from, for messages.
     """
 
     time: np.ndarray
     force: np.ndarray
     position: np.ndarray | None = None
     velocity: np.ndarray | None = None
+    source: str | None = None
+    lines: tuple[int, ...] | None = None
+
+    def row_text(self, row: int) -> str:
+        """Where row ``row`` (0-based) of the table is, for a message: ``forces.csv: line
+        3`` when read from a file, else ``forces: row 2 (t = 0.5 s)``."""
+        if self.source is not None and self.lines is not None:
+            return f"{self.source}: line {self.lines[row]}"
+        return f"forces: row {row + 1} (t = {show_time(self.time[row])} s)"
 
     @property
     def initial_state(self) -> dict[str, np.ndarray] | None:
@@ -38,3 +58,102 @@ class ForceTable:
         if self.position is None or self.velocity is None:
             return None
         return {"position": self.position[0], "velocity": self.velocity[0]}
+
+
+class _ForceInputError(MotionError):
+    """The applied forces themselves are at fault (raised inside the integration)."""
+
+
+def _check_table_forces(table: ForceTable) -> None:
+    """Refuse a table force beyond :data:`FORCE_LIMIT`, naming its line and column."""
+    beyond = np.abs(table.force) > FORCE_LIMIT
+    if np.any(beyond):
+        row, leg = (int(v) for v in np.argwhere(beyond)[0])
+        force = f"f_{LEG_NAMES[leg]}"
+        raise SimulationError(
+            f"{table.row_text(row)}, column {force}: the forces are too large: {force} = "
+            f"{show(table.force[row, leg])} N at t = {show_time(table.time[row])} s is beyond "
+            f"{FORCE_LIMIT:g} N, the force limit (no machine's)"
+        )
+
+
+def _checked_callable(forces: Callable[[float], np.ndarray]) -> Callable[[float], np.ndarray]:
+    """``forces`` whose every result is checked: 3 finite numbers within :data:`FORCE_LIMIT`
+    (:class:`~upu3.errors.MotionError` naming ``forces`` and the time otherwise)."""
+
+    def force_of(t: float) -> np.ndarray:
+        result = forces(t)
+        where = f"forces(t) at t = {show_time(t)} s"
+        try:
+            applied = np.asarray(result, dtype=float)
+        except (TypeError, ValueError):
+            raise _ForceInputError(
+                f"{where} returned {show(result)}: expected 3 numbers f_A, f_B, f_C (N)"
+            ) from None
+        if applied.shape != (3,):
+            raise _ForceInputError(
+                f"{where} returned {show(result)} (shape {applied.shape}): expected 3 numbers "
+                "f_A, f_B, f_C (N)"
+            )
+        for leg, value in zip(LEG_NAMES, applied, strict=True):
+            if not np.isfinite(value):
+                raise _ForceInputError(f"{where} returned f_{leg} = {float(value)!r}: not finite")
+            if abs(value) > FORCE_LIMIT:
+                raise _ForceInputError(
+                    f"{where} returned f_{leg} = {float(value):g} N: beyond the force limit "
+                    f"{FORCE_LIMIT:g} N"
+                )
+        return applied
+
+    return force_of
+
+
+def _initial_state_origin(forces: object, position: np.ndarray, velocity: np.ndarray) -> str:
+    """How to name the initial state in a message: the force table's first row (file and
+    line) when the state is that row's, else ``initial_state``."""
+    if (
+        isinstance(forces, ForceTable)
+        and forces.position is not None
+        and forces.velocity is not None
+        and np.array_equal(forces.position[0], position)
+        and np.array_equal(forces.velocity[0], velocity)
+    ):
+        return f"initial_state, the force table's first row ({forces.row_text(0)}, columns x,y,z)"
+    return "initial_state"
+
+
+def simulation_times(
+    table: ForceTable,
+    duration: float | None = None,
+    times: np.ndarray | list[float] | None = None,
+    samples: int | None = None,
+) -> tuple[tuple[float, float], np.ndarray]:
+    """The span and the output times of a simulation driven by a force ``table``.
+
+    The span starts at the table's first time and lasts ``duration`` (s; default to the
+    table's last time, which it must not pass). The output times are ``times`` (strictly
+    increasing, inside the span), else ``samples`` uniform times, else the table's own
+    times within the span (and its end).
+
+    Raises :class:`~upu3.errors.MotionError` naming the option at fault.
+    """
+    start, end = float(table.time[0]), float(table.time[-1])
+    if duration is not None:
+        if start + duration > end * (1 + 1e-12) + 1e-12:
+            raise MotionError(
+                f"--duration {show(duration)}: the force table spans only {show(end - start)} "
+                f"s ({show(start)} to {show(end)} s)"
+            )
+        end = start + duration
+    if times is not None:
+        output = as_times(times, "--times")
+        if np.any(np.diff(output) <= 0) or output[0] < start or output[-1] > end:
+            raise MotionError(
+                f"--times: must increase within the simulated span [{show(start)}, {show(end)}] s"
+            )
+    elif samples is not None:
+        output = np.linspace(start, end, samples)
+    else:
+        inside = table.time[table.time <= end]
+        output = inside if inside[-1] == end else np.append(inside, end)
+    return (start, end), output

@@ -14,6 +14,7 @@ inverse-dynamics calls (as Pinocchio builds its mass matrix from RNEA), and
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -23,15 +24,22 @@ import numpy as np
 from ..arrays import as_times
 from ..conditioning import DEFAULT_LIMITS, ConditionLimits, free_rotations
 from ..dynamics.recursive import recursive_inverse_dynamics
-from ..dynamics.registry import FORCE_LIMIT
-from ..errors import MotionError, SingularPoseError, Upu3Error, show
+from ..errors import MotionError, SingularPoseError, Upu3Error, show, show_time
 from ..kinematics.constraints import constraint_couples, permanent_free_axis
 from ..kinematics.inverse import inverse_kinematics
 from ..kinematics.velocity import solve_kinematics
 from ..model.constants import Model, as_model
 from ..model.paper import LEG_NAMES
 from ..spatial import Z0
-from .forces import ForceTable
+from .forces import (
+    ForceTable,
+    SimulationError,
+    _check_table_forces,
+    _checked_callable,
+    _ForceInputError,
+    _initial_state_origin,
+)
+from .forces import simulation_times as simulation_times  # re-exported: the command's
 
 if TYPE_CHECKING:
     from ..model.manipulator import Manipulator
@@ -176,6 +184,7 @@ def _force_function(forces: ForceInput) -> tuple[Callable[[float], np.ndarray], 
     if isinstance(forces, ForceTable):
         from scipy.interpolate import CubicSpline  # SciPy only when simulating
 
+        _check_table_forces(forces)
         with np.errstate(over="ignore", invalid="ignore"):
             try:
                 spline = CubicSpline(forces.time, forces.force, axis=0)
@@ -186,7 +195,7 @@ def _force_function(forces: ForceInput) -> tuple[Callable[[float], np.ndarray], 
                 ) from None
         return (lambda t: spline(t)), (float(forces.time[0]), float(forces.time[-1]))
     if callable(forces):
-        return (lambda t: np.asarray(forces(t), dtype=float).reshape(3)), None
+        return _checked_callable(forces), None
     raise MotionError(f"forces = {type(forces).__name__}: expected a ForceTable or a callable")
 
 
@@ -200,51 +209,24 @@ def _largest_force(forces: ForceInput, force_of: Callable[[float], np.ndarray], 
         applied = np.asarray(force_of(t), dtype=float)
         leg = int(np.argmax(np.abs(applied)))
         value, when = applied[leg], t
-    largest = f"f_{LEG_NAMES[leg]} = {show(value)} N at t = {show(when)} s"
-    if abs(value) > FORCE_LIMIT:
-        return f"the forces are too large: {largest} is beyond {FORCE_LIMIT:g} N, no machine's"
+    largest = f"f_{LEG_NAMES[leg]} = {show(value)} N at t = {show_time(when)} s"
     return f"check the forces' magnitudes (the largest, {largest})"
 
 
-def simulation_times(
-    table: ForceTable,
-    duration: float | None = None,
-    times: np.ndarray | list[float] | None = None,
-    samples: int | None = None,
-) -> tuple[tuple[float, float], np.ndarray]:
-    """The span and the output times of a simulation driven by a force ``table``.
-
-    The span starts at the table's first time and lasts ``duration`` (s; default to the
-    table's last time, which it must not pass). The output times are ``times`` (strictly
-    increasing, inside the span), else ``samples`` uniform times, else the table's own
-    times within the span (and its end).
-
-    Raises :class:`~upu3.errors.MotionError` naming the option at fault.
-    """
-    start, end = float(table.time[0]), float(table.time[-1])
-    if duration is not None:
-        if start + duration > end * (1 + 1e-12) + 1e-12:
-            raise MotionError(
-                f"--duration {show(duration)}: the force table spans only {show(end - start)} "
-                f"s ({show(start)} to {show(end)} s)"
-            )
-        end = start + duration
-    if times is not None:
-        output = as_times(times, "--times")
-        if np.any(np.diff(output) <= 0) or output[0] < start or output[-1] > end:
-            raise MotionError(
-                f"--times: must increase within the simulated span [{show(start)}, {show(end)}] s"
-            )
-    elif samples is not None:
-        output = np.linspace(start, end, samples)
-    else:
-        inside = table.time[table.time <= end]
-        output = inside if inside[-1] == end else np.append(inside, end)
-    return (start, end), output
+# The pose prefix of a kinematics message about one sample ("position[0] = [...] at sample
+# 0: "): inside the integrator every state is a batch of its own, so only the time counts.
+_SAMPLE_PREFIX = re.compile(r"^position(?:\[\d+\])? = (\[[^\]]*\])(?: at sample \d+)?: ")
 
 
-class SimulationError(Upu3Error):
-    """The simulated motion left the workspace or could not be integrated."""
+def _pose_reason(error: Exception) -> str:
+    """The message of a pose refused inside the integrator, without the batch's sample:
+    ``position = [x, y, z] m: <why>``."""
+    return _SAMPLE_PREFIX.sub(r"position = \1 m: ", str(error))
+
+
+# Most integrator steps of one simulation: the paper's 3 s motions take about a hundred,
+# so this covers hours of motion while bounding the time a run can take.
+MAX_STEPS = 200_000
 
 
 def simulate(
@@ -257,6 +239,7 @@ def simulate(
     rtol: float = 1e-11,
     atol: float = 1e-12,
     limits: ConditionLimits = DEFAULT_LIMITS,
+    max_steps: int = MAX_STEPS,
 ) -> SimulationResult:
     """Integrate the mechanism's motion under the actuator forces ``forces``.
 
@@ -287,13 +270,20 @@ def simulate(
     limits : ConditionLimits
         Poses beyond ``limits.error`` stop the simulation; output samples beyond
         ``limits.warning`` warn.
+    max_steps : int
+        Most integrator steps allowed (default :data:`MAX_STEPS`); a span the
+        integrator cannot cover in that many steps is refused, not cut short.
 
     Raises
     ------
     SimulationError
         When the motion leaves the workspace (a slider out of its cylinder, a
         singular pose: gimbal lock, parallel or constraint singularity), naming
-        the time.
+        the time; when a force of the table is beyond :data:`FORCE_LIMIT`; when
+        the integration needs more than ``max_steps`` steps.
+    MotionError
+        When the forces function returns anything but 3 finite numbers within
+        :data:`FORCE_LIMIT` (naming the time), or an input is malformed.
 
     Warns
     -----
@@ -302,6 +292,9 @@ def simulate(
     """
     model = as_model(manipulator)
     from scipy.integrate import DOP853  # SciPy's integrators only when simulating
+
+    if isinstance(max_steps, bool) or not isinstance(max_steps, int | np.integer) or max_steps < 1:
+        raise MotionError(f"max_steps = {show(max_steps)}: must be an integer >= 1")
 
     force_of, table_span = _force_function(forces)
     if t_span is None:
@@ -313,12 +306,14 @@ def simulate(
         raise MotionError(f"t_span = {show(t_span)}: needs finite start < end (s)")
     if table_span is not None and (start < table_span[0] or end > table_span[1] * (1 + 1e-12)):
         raise MotionError(
-            f"t_span = ({start!r}, {end!r}) s: outside the force table's time span "
-            f"[{table_span[0]!r}, {table_span[1]!r}] s"
+            f"t_span = ({show_time(start)}, {show_time(end)}) s: outside the force table's "
+            f"time span [{show_time(table_span[0])}, {show_time(table_span[1])}] s"
         )
     output = np.linspace(start, end, 101) if times is None else as_times(times, "times")
     if np.any(output < start) or np.any(output > end) or np.any(np.diff(output) <= 0):
-        raise MotionError(f"times: must increase within t_span = ({start!r}, {end!r}) s")
+        raise MotionError(
+            f"times: must increase within t_span = ({show_time(start)}, {show_time(end)}) s"
+        )
     state = initial_state or {}
     position = np.asarray(state.get("position", model.central_position), dtype=float)
     velocity = np.asarray(state.get("velocity", np.zeros(3)), dtype=float)
@@ -326,10 +321,11 @@ def simulate(
     v0 = np.concatenate([velocity, [float(state.get("yaw_rate", 0.0))]])
     if not (np.all(np.isfinite(q0)) and np.all(np.isfinite(v0))):
         raise MotionError(f"initial_state = {show(state)}: must be finite")
+    origin = _initial_state_origin(forces, position, velocity)
     try:
         axis = permanent_free_axis(model, inverse_kinematics(model, position, limits=limits))
     except Upu3Error as error:
-        raise SimulationError(f"initial_state: {error}") from None
+        raise SimulationError(f"{origin}: {_pose_reason(error)}") from None
     rotates = axis is not None
     k = 4 if rotates else 3
     if not rotates:
@@ -363,8 +359,10 @@ def simulate(
     y0 = np.concatenate([q0, v0])
     try:
         rhs(start, y0)
+    except _ForceInputError:
+        raise
     except Upu3Error as error:
-        raise SimulationError(f"initial_state: {error}") from None
+        raise SimulationError(f"{origin}: {_pose_reason(error)}") from None
     segments = []
     problem = None
     solver = None
@@ -372,20 +370,29 @@ def simulate(
         try:
             solver = DOP853(rhs, start, y0, end, rtol=rtol, atol=atol)
             while solver.status == "running":
+                if len(segments) >= max_steps:
+                    problem = (
+                        f"the integration needed more than {max_steps} steps by t = "
+                        f"{show_time(solver.t)} s of t_span = ({show_time(start)}, "
+                        f"{show_time(end)}) s: shorten the span or loosen rtol/atol"
+                    )
+                    break
                 solver.step()
                 if solver.status == "failed":
-                    problem = f"the integrator failed at t = {solver.t:.6g} s"
+                    problem = f"the integrator failed at t = {show_time(solver.t)} s"
                     break
                 segments.append((solver.t_old, solver.t, solver.dense_output()))
+        except _ForceInputError:
+            raise
         except Upu3Error as error:
             problem = (
-                f"at t = {solver.t if solver else start:.6g} s the simulated motion leaves the "
-                f"workspace: {error}"
+                f"at t = {show_time(solver.t if solver else start)} s the simulated motion "
+                f"leaves the workspace: {_pose_reason(error)}"
             )
         except (np.linalg.LinAlgError, FloatingPointError, ValueError) as error:
             when = solver.t if solver else start
             problem = (
-                f"at t = {when:.6g} s the integration broke down ({error}): "
+                f"at t = {show_time(when)} s the integration broke down ({error}): "
                 + _largest_force(forces, force_of, when)
             )
     if problem:
