@@ -102,6 +102,24 @@ def example_error(
     )
 
 
+def amplitude_error(
+    manipulator: Manipulator, motion: CosineMotion, error: Upu3Error, option: str = "--amplitude"
+) -> Upu3Error:
+    """The one-line error for an eq. (4) motion of a given amplitude (``option``, as the user
+    wrote it) that ``manipulator`` cannot follow: the pose at fault and an amplitude that fits
+    (:func:`fitting_amplitude`), in the same direction."""
+    fit = fitting_amplitude([manipulator], motion)
+    given = ",".join(f"{v:g}" for v in motion.amplitude)
+    if fit is None:
+        hint = "no smaller amplitude in this direction fits either"
+    else:
+        hint = f"the manipulator follows {option} {','.join(f'{v:g}' for v in fit)}"
+    return type(error)(
+        f"{option} {given} ({amplitude_text(motion.amplitude)}) does not fit this manipulator: "
+        f"{error}; {hint}"
+    )
+
+
 def energy_residual(
     manipulator: Manipulator, motion: Motion, times: np.ndarray, method: str
 ) -> np.ndarray:

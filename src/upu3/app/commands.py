@@ -16,7 +16,7 @@ import numpy as np
 from .._version import __version__
 from ..conditioning import ConditionLimits
 from ..dynamics.registry import solve_motion
-from ..errors import Upu3Error
+from ..errors import SingularPoseError, UnreachablePoseError, Upu3Error
 from ..io.output import (
     STDOUT,
     open_output,
@@ -68,7 +68,14 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     case, motion = _motion(args, manipulator)
     times = _times(args, motion.duration)
     limits = ConditionLimits(warning=args.condition_limit)
-    result = solve_motion(manipulator, motion, times, method=args.method, limits=limits)
+    try:
+        result = solve_motion(manipulator, motion, times, method=args.method, limits=limits)
+    except (UnreachablePoseError, SingularPoseError) as error:
+        if args.amplitude is None:
+            raise
+        from ..analysis.verify import amplitude_error
+
+        raise amplitude_error(manipulator, motion, error) from None
     meta = {
         "upu3": __version__,
         "method": args.method,

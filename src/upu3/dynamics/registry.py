@@ -16,12 +16,12 @@ import numpy as np
 
 from ..arrays import as_samples, as_times
 from ..conditioning import DEFAULT_LIMITS, ConditionLimits
-from ..errors import MotionError, show
+from ..errors import MotionError, show, show_time
 from ..kinematics.velocity import solve_kinematics
 from ..model.checks import LIMITS
 from ..model.constants import Model, as_model
 from ..model.paper import LEG_NAMES
-from ..motion.base import Motion, times_within
+from ..motion.base import Motion, sample_times
 from .lagrange import lagrange_inverse_dynamics
 from .recursive import recursive_inverse_dynamics
 from .result import InverseDynamicsResult
@@ -168,7 +168,7 @@ def _inverse_dynamics(
     bad = np.flatnonzero(~np.all(np.isfinite(result.force), axis=1))
     if bad.size:
         i = int(bad[0])
-        when = f"t = {float(time[i])!r} s" if time is not None else f"sample {i}"
+        when = f"t = {show_time(time[i])} s" if time is not None else f"sample {i}"
         raise MotionError(
             f"force = {result.force[i].tolist()!r} at {when}: overflows floating point; "
             f"acceleration = {acceleration[i].tolist()!r} m/s^2 or the masses are too large"
@@ -192,7 +192,7 @@ def _check_force_limit(
     i = int(np.flatnonzero(np.any(beyond, axis=1))[0])
     leg = int(np.argmax(np.abs(result.force[i])))
     time = result.time
-    when = f"t = {show(time[i])} s" if time is not None else f"sample {i}"
+    when = f"t = {show_time(time[i])} s" if time is not None else f"sample {i}"
     head = (
         f"force f_{LEG_NAMES[leg]} = {show(result.force[i, leg])} N at {when}: beyond "
         f"{FORCE_LIMIT:g} N in magnitude (the weight of the heaviest mass allowed, "
@@ -227,11 +227,11 @@ def solve_motion(
 ) -> InverseDynamicsResult:
     """:func:`inverse_dynamics` along a motion sampled at ``times`` (shape (N,), s).
 
-    Every time must lie in the motion, ``0 <= t <= motion.duration``
-    (:class:`~upu3.errors.MotionError` otherwise).
+    The times must increase and lie in the motion, ``0 <= t <= motion.duration``
+    (:class:`~upu3.errors.MotionError` otherwise), as on the command line.
     """
     model = as_model(manipulator)
-    samples = motion.evaluate(times_within(times, motion.duration))
+    samples = motion.evaluate(sample_times(motion.duration, times))
     return _inverse_dynamics(
         model,
         samples.position,

@@ -30,7 +30,7 @@ from ..conditioning import (
     check_condition,
     constraint_condition,
 )
-from ..errors import UnreachablePoseError
+from ..errors import UnreachablePoseError, show_time
 from ..model.constants import Model, as_model
 from ..model.paper import LEG_NAMES
 from ..spatial import P32, U1, U3, Z0, apply, apply_transpose, rot_z, rotate_about
@@ -42,7 +42,7 @@ if TYPE_CHECKING:
 def sample_text(index: int, time: np.ndarray | None) -> str:
     if time is None:
         return f"sample {index}"
-    return f"t = {float(time[index])!r} s (sample {index})"
+    return f"t = {show_time(time[index])} s (sample {index})"
 
 
 @dataclass(frozen=True)

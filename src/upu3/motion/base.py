@@ -14,7 +14,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from ..arrays import as_times
-from ..errors import MotionError, show
+from ..errors import MotionError, show, show_time
 
 
 @dataclass(frozen=True)
@@ -64,7 +64,7 @@ def times_within(
     outside = np.flatnonzero((array < 0.0) | (array > duration))
     if outside.size:
         raise MotionError(
-            f"{name}: t = {show(array[outside[0]])} s is outside the motion, 0 <= t <= "
+            f"{name}: t = {show_time(array[outside[0]])} s is outside the motion, 0 <= t <= "
             f"duration = {show(duration)} s"
         )
     return array
@@ -85,14 +85,15 @@ def sample_times(
     """
     if times is None:
         return uniform_times(duration, default_samples if samples is None else samples)
-    array = as_times(times, name)
+    array = times_within(times, duration, name)
     steps = np.diff(array)
     if np.any(steps <= 0):
         k = int(np.flatnonzero(steps <= 0)[0])
         raise MotionError(
-            f"{name}: times must increase, but {show(array[k])} is followed by {show(array[k + 1])}"
+            f"{name}: times must increase, but {show_time(array[k])} is followed by "
+            f"{show_time(array[k + 1])}"
         )
-    return times_within(array, duration, name)
+    return array
 
 
 def uniform_times(duration: float, samples: int) -> np.ndarray:
