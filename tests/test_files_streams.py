@@ -258,9 +258,9 @@ def test_every_csv_of_reproduce_parses_with_a_constant_field_count(reproduced):
         "peak_yaw_moment_Nm",
     ]
     assert {row[0] for row in rows[1:]} == {
-        "vertical",
+        "vertical, vertical axes (given)",
         "vertical, tangent axes",
-        "horizontal",
+        "horizontal, vertical axes (given)",
         "horizontal, tangent axes",
     }
     for row in rows[1:]:

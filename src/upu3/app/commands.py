@@ -198,7 +198,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     report = reproduce(manipulator, args.out, samples=args.samples or 301)
     write_stdout(
         summary_text(report.summaries, manipulator.base_axis, args.samples or 301)
-        + simulation_text(report.simulations, manipulator.base_axis)
+        + simulation_text(report.simulations, manipulator.base_axis, report.departures)
         + f"wrote {len(report.files)} files to {args.out}\n"
     )
     return 0

@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import io
 import os
+import re
 import shutil
 import tempfile
 from dataclasses import dataclass
@@ -25,7 +26,7 @@ from ..model.paper import LEG_NAMES
 from ..motion.base import uniform_times
 from ..motion.cosine import paper_motion
 from ..simulation.forces import ForceTable
-from ..simulation.forward import simulate
+from ..simulation.forward import SimulationError, SimulationResult, simulate
 
 # (case, figure of forces, figure of powers, title words), as in the paper.
 EXAMPLES = (
@@ -39,18 +40,32 @@ def _axes_words(base_axis: object) -> str:
     return f"{base_axis} axes" if isinstance(base_axis, str) else "given axes"
 
 
-def simulation_text(simulations: dict[str, tuple], base_axis: object = "vertical") -> str:
+def _row_labels(summaries: dict[str, ActuatorSummary], base_axis: object) -> dict[str, str]:
+    """The label of each summary row: ``"vertical, tangent axes (given)"`` for the
+    manipulator given, ``"vertical, vertical axes"`` for a comparison."""
+    return {
+        case: f"{case}, {_axes_words(base_axis)} (given)" if "," not in case else case
+        for case in summaries
+    }
+
+
+def simulation_text(
+    simulations: dict[str, tuple],
+    base_axis: object = "vertical",
+    departures: dict[tuple[str, str], SimulationError] | None = None,
+) -> str:
     """How far the computed forces, applied to the mechanism with the paper's vertical
     base axes and with tangent base axes, let the platform stray from the motion.
 
     ``base_axis`` is the given manipulator's (marks which simulation is of it). With
     tangent axes the only error left is that of the cubic spline through the sampled
     forces (the integrator's tolerance is ~1e-11 m), which the sentence says.
+    ``departures[(case, axes)]`` is the error of a simulation that left the workspace
+    (its motion in ``simulations`` ends there): the sentence gives the time and why.
     """
+    departures = departures or {}
     lines = []
     for case, (prescribed, tangent, vertical) in simulations.items():
-        stray = np.max(np.linalg.norm(vertical.position - prescribed.position, axis=1))
-        error = np.max(np.linalg.norm(tangent.position - prescribed.position, axis=1))
         count = len(prescribed.time)
         span = float(prescribed.time[-1] - prescribed.time[0])
         spacing = span / (count - 1)
@@ -61,16 +76,47 @@ def simulation_text(simulations: dict[str, tuple], base_axis: object = "vertical
             else ""
         )
         given = {name: " (the manipulator given)" if base_axis == name else "" for name in AXES}
-        lines.append(
-            f"{case}: with vertical base axes{given['vertical']}, as in the paper, the "
-            f"computed forces alone turn the platform by up to "
-            f"{np.degrees(np.max(np.abs(vertical.yaw))):.1f} deg within {span:g} s (G strays "
-            f"up to {stray * 1e3:.1f} mm); with tangent base axes{given['tangent']} the "
-            f"platform cannot turn and the simulation follows the motion to {error:.2g} m, "
-            f"the error of the cubic spline through forces sampled every {spacing:.3g} s"
-            f"{coarse}"
-        )
+        turn = np.degrees(np.max(np.abs(vertical.yaw)))
+        stray = _stray(prescribed, vertical)
+        if (case, "vertical") in departures:
+            vertical_words = (
+                f"with vertical base axes{given['vertical']}, as in the paper, the computed "
+                f"forces alone turn the platform by up to {turn:.1f} deg (G strays up to "
+                f"{stray * 1e3:.1f} mm) and it {_departure(departures[(case, 'vertical')])}"
+            )
+        else:
+            vertical_words = (
+                f"with vertical base axes{given['vertical']}, as in the paper, the computed "
+                f"forces alone turn the platform by up to {turn:.1f} deg within {span:g} s "
+                f"(G strays up to {stray * 1e3:.1f} mm)"
+            )
+        if (case, "tangent") in departures:
+            tangent_words = (
+                f"with tangent base axes{given['tangent']} the simulation "
+                f"{_departure(departures[(case, 'tangent')])}"
+            )
+        else:
+            tangent_words = (
+                f"with tangent base axes{given['tangent']} the platform cannot turn and the "
+                f"simulation follows the motion to {_stray(prescribed, tangent):.2g} m, the "
+                f"error of the cubic spline through forces sampled every {spacing:.3g} s"
+            )
+        lines.append(f"{case}: {vertical_words}; {tangent_words}{coarse}")
     return "\n".join(lines) + "\n"
+
+
+def _stray(prescribed: InverseDynamicsResult, simulated: SimulationResult) -> float:
+    """Largest distance of G from the prescribed motion over the simulated samples, m."""
+    count = len(simulated.time)
+    return float(np.max(np.linalg.norm(simulated.position - prescribed.position[:count], axis=1)))
+
+
+def _departure(error: SimulationError) -> str:
+    """``leaves the workspace at t = 1.13 s: leg A ...``: when and why a simulated motion
+    ended early (the leg's part of the message, when it names one)."""
+    reason = error.reason
+    leg = re.search(r"\bleg [A-Z]\b.*", reason)
+    return f"leaves the workspace at t = {error.time:.3g} s: {leg.group(0) if leg else reason}"
 
 
 AXES = ("vertical", "tangent")
@@ -81,16 +127,36 @@ COARSE_SAMPLES = 31  # fewer samples over 3 s: the spline's error dominates the 
 class Reproduction:
     """What ``reproduce`` computed and wrote.
 
-    ``results`` and ``summaries`` are keyed by example (``"vertical"``,
-    ``"horizontal"``) for the manipulator as given, and by ``"<example>,
-    vertical axes"`` / ``"<example>, tangent axes"`` for the comparison of
-    architectures.
+    ``results`` are keyed by example (``"vertical"``, ``"horizontal"``) for the
+    manipulator as given, and by ``"<example>, vertical axes"`` / ``"<example>,
+    tangent axes"`` for both architectures; ``summaries`` by example for the
+    manipulator given and by ``"<example>, <axes> axes"`` for the architectures
+    it is compared with (those that are not its own). ``simulations[example] =
+    (prescribed, tangent, vertical)`` (see :func:`simulation_text`);
+    ``departures[(example, axes)]`` is the error of a simulation that left the
+    workspace, whose motion in ``simulations`` ends there.
     """
 
     results: dict[str, InverseDynamicsResult]
     summaries: dict[str, ActuatorSummary]
     files: list[Path]
     simulations: dict[str, tuple]
+    departures: dict[tuple[str, str], SimulationError] = dataclasses.field(default_factory=dict)
+
+
+def _simulate_to_the_edge(
+    manipulator: Manipulator, prescribed: InverseDynamicsResult, force: np.ndarray
+) -> tuple[SimulationResult, SimulationError | None]:
+    """The motion under ``force`` sampled at ``prescribed.time``; when it leaves the
+    workspace (physics: nothing holds the platform), the part up to there and why."""
+    try:
+        return simulate(
+            manipulator, ForceTable(prescribed.time, force), times=prescribed.time
+        ), None
+    except SimulationError as error:
+        if error.partial is None or len(error.partial.time) < 2:
+            raise
+        return error.partial, error
 
 
 def summary_text(
@@ -102,10 +168,7 @@ def summary_text(
     the manipulator given (its base axes ``base_axis`` named), then for the other
     architecture (``"<example>, <axes> axes"`` keys), for comparison. With fewer than
     ``COARSE_SAMPLES`` ``samples`` a last line says the peaks and work are too coarse."""
-    rows = {
-        case: f"{case}, {_axes_words(base_axis)} (given)" if "," not in case else case
-        for case in summaries
-    }
+    rows = _row_labels(summaries, base_axis)
     width = max(24, *(len(label) for label in rows.values()))
     lines = [
         f"{'example':<{width}} {'actuator':<8} {'peak |f| [N]':>13} {'peak |P| [W]':>13} "
@@ -126,9 +189,11 @@ def summary_text(
     return "\n".join(lines) + "\n"
 
 
-def summary_csv(summaries: dict[str, ActuatorSummary]) -> str:
-    """``summary.csv``: a row per example and actuator, floats at full precision; the
-    labels holding a comma (``"vertical, tangent axes"``) are quoted."""
+def summary_csv(summaries: dict[str, ActuatorSummary], base_axis: object = "vertical") -> str:
+    """``summary.csv``: a row per example and actuator, floats at full precision, labelled
+    as by :func:`summary_text` with the axes used (``"vertical, vertical axes (given)"``,
+    ``"vertical, tangent axes"``; the commas quoted)."""
+    rows = _row_labels(summaries, base_axis)
     out = io.StringIO()
     writer = csv_writer(out)
     writer.writerow(
@@ -138,7 +203,7 @@ def summary_csv(summaries: dict[str, ActuatorSummary]) -> str:
         for leg, name in enumerate(LEG_NAMES):
             writer.writerow(
                 (
-                    case,
+                    rows[case],
                     name,
                     repr(float(summary.peak_force[leg])),
                     repr(float(summary.peak_power[leg])),
@@ -152,8 +217,14 @@ def summary_csv(summaries: dict[str, ActuatorSummary]) -> str:
 def reproduce(
     manipulator: Manipulator, out: str | os.PathLike[str], samples: int = 301
 ) -> Reproduction:
-    """Run the paper's examples and write Figs. 2-5 (PNG, SVG), a CSV per example and a
+    """Run the paper's examples and write Figs. 2-8 (PNG, SVG), a CSV per example and a
     summary CSV into ``out``.
+
+    ``<example>.csv`` is of the manipulator given; ``<axes>_<example>.csv`` of the
+    same manipulator with the other base axes (``tangent_`` for the paper's vertical
+    ones, ``vertical_`` for tangent ones, both for axes given as vectors). When the
+    platform, simulated under the computed forces, leaves the workspace (Fig. 8),
+    its motion is drawn up to there and :attr:`Reproduction.departures` says why.
 
     Everything is computed and rendered in a staging folder first; only a
     complete set of files is moved into ``out``. A failure leaves ``out`` as
@@ -180,9 +251,10 @@ def reproduce(
     if not parent.is_dir():
         raise Upu3Error(f"--out {shown!r}: parent folder {str(parent)!r} does not exist")
     results, summaries = {}, {}
-    architectures = {
-        axis: dataclasses.replace(manipulator, base_axis=axis) for axis in ("vertical", "tangent")
-    }
+    architectures = {axis: dataclasses.replace(manipulator, base_axis=axis) for axis in AXES}
+    # The architectures the manipulator given is compared with: the other one, or both
+    # for base axes given as vectors.
+    compared = [axis for axis, variant in architectures.items() if variant != manipulator]
     for case, *_ in EXAMPLES:
         motion = paper_motion(case, manipulator)
         times = uniform_times(motion.duration, samples)
@@ -194,22 +266,18 @@ def reproduce(
             compared = [manipulator, *architectures.values()]
             raise example_error(case, compared, error, motion.duration) from None
         summaries[case] = summarize(results[case])
-        for axis, variant in architectures.items():
-            if variant != manipulator:  # the other architecture, for comparison
-                summaries[f"{case}, {axis} axes"] = summarize(results[f"{case}, {axis} axes"])
-    simulations = {}
+        for axis in compared:
+            summaries[f"{case}, {axis} axes"] = summarize(results[f"{case}, {axis} axes"])
+    simulations, departures = {}, {}
     for case, *_ in EXAMPLES:
         prescribed = results[f"{case}, tangent axes"]
-        table = ForceTable(prescribed.time, prescribed.force)
-        simulations[case] = (
-            prescribed,
-            simulate(architectures["tangent"], table, times=prescribed.time),
-            simulate(
-                architectures["vertical"],
-                ForceTable(prescribed.time, results[f"{case}, vertical axes"].force),
-                times=prescribed.time,
-            ),
-        )
+        runs = {}
+        for axis in ("tangent", "vertical"):
+            force = results[f"{case}, {axis} axes"].force
+            runs[axis], departure = _simulate_to_the_edge(architectures[axis], prescribed, force)
+            if departure is not None:
+                departures[(case, axis)] = departure
+        simulations[case] = (prescribed, runs["tangent"], runs["vertical"])
     staging: Path | None = None
     try:
         staging = Path(tempfile.mkdtemp(dir=parent, prefix=f".{out.name}.staging."))
@@ -245,13 +313,14 @@ def reproduce(
             runs, "Fig. 8. Prescribed and simulated motion under the computed forces"
         )
         written += plotting.save_figure(figure, staging / "fig8_simulated_motion")
-        for case, *_ in EXAMPLES:
-            name = f"tangent_{case}.csv"
-            with open_output(staging / name) as stream:
-                stream.write(result_table(results[f"{case}, tangent axes"]).to_csv())
-            written.append(staging / name)
+        for axis in compared:
+            for case, *_ in EXAMPLES:
+                name = f"{axis}_{case}.csv"
+                with open_output(staging / name) as stream:
+                    stream.write(result_table(results[f"{case}, {axis} axes"]).to_csv())
+                written.append(staging / name)
         with open_output(staging / "summary.csv") as stream:
-            stream.write(summary_csv(summaries))
+            stream.write(summary_csv(summaries, manipulator.base_axis))
         written.append(staging / "summary.csv")
         if out.exists():
             for path in written:
@@ -267,4 +336,5 @@ def reproduce(
         if staging is not None:
             shutil.rmtree(staging, ignore_errors=True)
         raise
-    return Reproduction(results, summaries, [Path(shown) / p.name for p in written], simulations)
+    files = [Path(shown) / p.name for p in written]
+    return Reproduction(results, summaries, files, simulations, departures)

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..arrays import as_times
-from ..conditioning import DEFAULT_LIMITS, ConditionLimits, free_rotations
+from ..conditioning import DEFAULT_LIMITS, NO_LIMITS, ConditionLimits, free_rotations
 from ..dynamics.recursive import recursive_inverse_dynamics
 from ..dynamics.registry import FORCE_LIMIT
 from ..errors import MotionError, SingularPoseError, Upu3Error, show
@@ -244,7 +244,32 @@ def simulation_times(
 
 
 class SimulationError(Upu3Error):
-    """The simulated motion left the workspace or could not be integrated."""
+    """The simulated motion left the workspace or could not be integrated.
+
+    Attributes
+    ----------
+    time : float or None
+        The last time the integrator reached, s (the motion fails in the step
+        after it); None when the simulation failed before integrating.
+    reason : str
+        What went wrong there, without the time (e.g. which leg's slider left
+        its stroke).
+    partial : SimulationResult or None
+        The motion integrated up to :attr:`time`, at the output times up to it
+        (None when there is none, e.g. a failure at the start).
+    """
+
+    def __init__(
+        self,
+        message: str,
+        time: float | None = None,
+        reason: str = "",
+        partial: SimulationResult | None = None,
+    ) -> None:
+        super().__init__(message)
+        self.time = time
+        self.reason = reason or message
+        self.partial = partial
 
 
 def simulate(
@@ -366,7 +391,7 @@ def simulate(
     except Upu3Error as error:
         raise SimulationError(f"initial_state: {error}") from None
     segments = []
-    problem = None
+    problem = reason = None
     solver = None
     with np.errstate(over="raise", invalid="raise", divide="raise"):
         try:
@@ -378,6 +403,7 @@ def simulate(
                     break
                 segments.append((solver.t_old, solver.t, solver.dense_output()))
         except Upu3Error as error:
+            reason = str(error)
             problem = (
                 f"at t = {solver.t if solver else start:.6g} s the simulated motion leaves the "
                 f"workspace: {error}"
@@ -388,29 +414,79 @@ def simulate(
                 f"at t = {when:.6g} s the integration broke down ({error}): "
                 + _largest_force(forces, force_of, when)
             )
+            reason = problem
     if problem:
-        raise SimulationError(problem)
-    states = np.empty((output.size, 2 * k))
+        # The part integrated before the failure, for a caller that draws it.
+        reached = solver.t if solver else start
+        partial = _partial_result(
+            model, output[output <= reached], y0, start, segments, axis, force_of, yaw_moment
+        )
+        raise SimulationError(problem, time=reached, reason=reason or "", partial=partial)
+    states = _states_at(output, y0, start, segments)
+    try:
+        return _result_at(model, output, states, axis, force_of, yaw_moment, limits)
+    except Upu3Error as error:
+        raise SimulationError(f"the simulated motion leaves the workspace: {error}") from None
+
+
+def _states_at(output: np.ndarray, y0: np.ndarray, start: float, segments: list) -> np.ndarray:
+    """The integrated state at the ``output`` times, from the steps' dense outputs
+    ``segments`` (``(t_old, t, interpolant)``), ``y0`` at ``start``; shape (N, 2 k)."""
+    states = np.empty((output.size, y0.size))
     j = 0
     for i, t in enumerate(output):
         while j < len(segments) - 1 and t > segments[j][1]:
             j += 1
         states[i] = y0 if t == start else segments[j][2](t)
+    return states
+
+
+def _partial_result(
+    model: Model,
+    output: np.ndarray,
+    y0: np.ndarray,
+    start: float,
+    segments: list,
+    axis: np.ndarray | None,
+    force_of: Callable[[float], np.ndarray],
+    yaw_moment: Callable[[float], float] | None,
+) -> SimulationResult | None:
+    """The motion at the ``output`` times the integrator got through before it failed,
+    or None when there are none (or the interpolated states are themselves beyond the
+    workspace). Poses near a singularity are not warned about again."""
+    if output.size == 0:
+        return None
+    states = _states_at(output, y0, start, segments)
+    try:
+        return _result_at(model, output, states, axis, force_of, yaw_moment, NO_LIMITS)
+    except Upu3Error:
+        return None
+
+
+def _result_at(
+    model: Model,
+    output: np.ndarray,
+    states: np.ndarray,
+    axis: np.ndarray | None,
+    force_of: Callable[[float], np.ndarray],
+    yaw_moment: Callable[[float], float] | None,
+    limits: ConditionLimits,
+) -> SimulationResult:
+    """The :class:`SimulationResult` of integrated ``states`` (N, 2 k) at ``output``."""
+    rotates = axis is not None
+    k = 4 if rotates else 3
     q, qdot = states[:, :k], states[:, k:]
     yaw = (q[:, 3], qdot[:, 3], np.zeros(output.size)) if rotates else None
-    try:
-        kinematics = solve_kinematics(
-            model,
-            q[:, :3],
-            qdot[:, :3],
-            np.zeros((output.size, 3)),
-            output,
-            limits,
-            yaw=yaw,
-            axis=axis,
-        )
-    except Upu3Error as error:
-        raise SimulationError(f"the simulated motion leaves the workspace: {error}") from None
+    kinematics = solve_kinematics(
+        model,
+        q[:, :3],
+        qdot[:, :3],
+        np.zeros((output.size, 3)),
+        output,
+        limits,
+        yaw=yaw,
+        axis=axis,
+    )
     zeros = np.zeros(output.size)
     return SimulationResult(
         time=output,

@@ -1,0 +1,151 @@
+"""The second round of hardening: reproduce's files for any base axes and a platform
+that leaves the workspace in Fig. 8, check's verdict on singular poses, grouped free
+axes, config and command-name suggestions, and force tables that are not CSV."""
+
+from __future__ import annotations
+
+import csv
+import io
+
+import numpy as np
+import pytest
+
+import upu3
+from upu3.app.cli import main
+from upu3.dynamics.registry import solve_motion
+from upu3.motion.base import uniform_times
+from upu3.motion.cosine import paper_motion
+from upu3.simulation.forces import ForceTable
+from upu3.simulation.forward import SimulationError, simulate
+
+
+def run(capsys, *argv):
+    status = main(list(argv))
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def one_line_error(status, out, err):
+    assert status == 2, err
+    assert out == ""
+    assert len(err.strip().splitlines()) == 1, err
+    assert err.startswith("upu3: error:") and "Traceback" not in err
+
+
+def one_example(monkeypatch):
+    """Only the paper's first example: half the work, the same files per example."""
+    import upu3.app.reproduce
+
+    monkeypatch.setattr(upu3.app.reproduce, "EXAMPLES", upu3.app.reproduce.EXAMPLES[:1])
+
+
+def table(path):
+    return list(csv.DictReader(io.StringIO(path.read_text())))
+
+
+# --- item 1: reproduce's files name the axes they used ----------------------------------
+
+
+def test_reproduce_with_tangent_axes_writes_the_vertical_axes_for_comparison(
+    capsys, tmp_path, monkeypatch
+):
+    one_example(monkeypatch)
+    status, _, err = run(
+        capsys, "reproduce", "--base-axis", "tangent", "--out", str(tmp_path), "--samples", "11"
+    )
+    assert status == 0, err
+    names = sorted(p.name for p in tmp_path.glob("*.csv"))
+    assert names == ["summary.csv", "vertical.csv", "vertical_vertical.csv"]
+    given, compared = table(tmp_path / "vertical.csv"), table(tmp_path / "vertical_vertical.csv")
+    # Tangent axes hold the platform (no moment about z0 needed); vertical ones do not.
+    assert max(abs(float(row["M_yaw"])) for row in given) == 0.0
+    assert max(abs(float(row["M_yaw"])) for row in compared) > 1.0
+    labels = [row["example"] for row in table(tmp_path / "summary.csv")]
+    assert labels == ["vertical, tangent axes (given)"] * 3 + ["vertical, vertical axes"] * 3
+
+
+def test_reproduce_default_summary_labels_the_axes(capsys, tmp_path, monkeypatch):
+    one_example(monkeypatch)
+    status, _, err = run(capsys, "reproduce", "--out", str(tmp_path), "--samples", "11")
+    assert status == 0, err
+    assert sorted(p.name for p in tmp_path.glob("*.csv")) == [
+        "summary.csv",
+        "tangent_vertical.csv",
+        "vertical.csv",
+    ]
+    labels = [row["example"] for row in table(tmp_path / "summary.csv")]
+    assert labels == ["vertical, vertical axes (given)"] * 3 + ["vertical, tangent axes"] * 3
+
+
+def test_reproduce_with_axes_given_as_vectors_compares_with_both(capsys, tmp_path, monkeypatch):
+    one_example(monkeypatch)
+    config = tmp_path / "tilted.toml"
+    config.write_text("[joints]\nbase_axis = [[0.05, 0, -1], [0.05, 0, -1], [0.05, 0, -1]]\n")
+    out = tmp_path / "out"
+    status, _, err = run(
+        capsys, "reproduce", "--config", str(config), "--out", str(out), "--samples", "11"
+    )
+    assert status == 0, err
+    assert sorted(p.name for p in out.glob("*.csv")) == [
+        "summary.csv",
+        "tangent_vertical.csv",
+        "vertical.csv",
+        "vertical_vertical.csv",
+    ]
+    labels = [row["example"] for row in table(out / "summary.csv")]
+    assert labels == (
+        ["vertical, given axes (given)"] * 3
+        + ["vertical, vertical axes"] * 3
+        + ["vertical, tangent axes"] * 3
+    )
+
+
+# --- item 2: a simulation that leaves the workspace is drawn up to there ----------------
+
+WIDE = "[geometry]\nplatform_radius = 0.35\n"
+
+
+def test_simulate_gives_back_the_motion_integrated_before_leaving_the_workspace(tmp_path):
+    config = tmp_path / "wide.toml"
+    config.write_text(WIDE)
+    m = upu3.Manipulator.from_toml(config)
+    motion = paper_motion("vertical", m)
+    times = uniform_times(motion.duration, 61)
+    forces = ForceTable(times, solve_motion(m, motion, times).force)
+    with pytest.raises(SimulationError, match="leaves the workspace") as caught:
+        simulate(m, forces, times=times)
+    error = caught.value
+    assert 1.0 < error.time < 1.2 and "leg A" in error.reason
+    partial = error.partial
+    assert partial.time.tolist() == times[times <= error.time].tolist()
+    # The same motion, simulated only over the span the partial one covers.
+    full = simulate(m, forces, t_span=(0.0, float(partial.time[-1])), times=partial.time)
+    for name in ("position", "velocity", "rotation", "rotation_rate", "slider_position"):
+        np.testing.assert_allclose(getattr(partial, name), getattr(full, name), atol=1e-9)
+    assert np.max(np.abs(partial.rotation)) > np.radians(30)  # it did turn
+
+
+def test_simulation_error_before_integrating_has_no_partial_motion():
+    m = upu3.Manipulator.paper()
+    forces = ForceTable(np.array([0.0, 1.0]), np.zeros((2, 3)))
+    with pytest.raises(SimulationError, match="initial_state") as caught:
+        simulate(m, forces, initial_state={"position": [0.0, 0.0, 5.0]})
+    assert caught.value.partial is None and caught.value.time is None
+
+
+def test_reproduce_of_a_platform_that_leaves_the_workspace_still_writes_everything(
+    capsys, tmp_path, monkeypatch
+):
+    one_example(monkeypatch)
+    config = tmp_path / "wide.toml"
+    config.write_text(WIDE)
+    out = tmp_path / "out"
+    status, stdout, err = run(
+        capsys, "reproduce", "--config", str(config), "--out", str(out), "--samples", "31"
+    )
+    assert status == 0, err
+    assert (out / "fig8_simulated_motion.png").stat().st_size > 1000
+    assert (out / "fig2_vertical_force.svg").stat().st_size > 1000
+    line = next(line for line in stdout.splitlines() if line.startswith("vertical:"))
+    assert "leaves the workspace at t = 1.1" in line and "leg A" in line
+    assert "turn the platform by up to" in line
