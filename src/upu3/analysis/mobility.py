@@ -27,12 +27,13 @@ from ..conditioning import (
     NO_LIMITS,
     ConditionLimits,
     actuation_condition,
+    constraint_condition,
     free_rotations,
 )
 from ..kinematics.constraints import axis_text, constraint_couples, oriented_axis
 from ..kinematics.inverse import Configuration, inverse_kinematics
 from ..model.constants import Model, as_model
-from ..spatial import Z0
+from ..spatial import Z0, apply
 
 if TYPE_CHECKING:
     from ..model.manipulator import Manipulator
@@ -42,6 +43,10 @@ RANK_TOLERANCE = FREE_TOLERANCE  # singular values below this fraction of the la
 # "at" one: the reciprocals of the default ConditionLimits, which inverse dynamics enforces.
 NEAR_SINGULAR = 1.0 / DEFAULT_LIMITS.warning
 SINGULAR = 1.0 / DEFAULT_LIMITS.error
+
+
+# The columns of MobilityReport.condition, as the verdict names them.
+CONDITION_KINDS = ("gimbal lock", "parallel singularity", "constraint singularity")
 
 
 def leg_directions(configuration: Configuration) -> np.ndarray:
@@ -77,6 +82,15 @@ class MobilityReport:
     actuation_conditioning : ndarray, shape (N,)
         Smallest / largest singular value of the actuation matrix (rows: leg
         unit vectors): 0 at a parallel singularity.
+    condition : ndarray, shape (N, 3)
+        The three condition numbers :func:`~upu3.kinematics.inverse_kinematics`
+        checks, per sample: of the base universal joints (worst leg; infinite in
+        gimbal lock), of the actuation matrix, and of the constraint couples
+        (:func:`~upu3.conditioning.constraint_condition`, free rotations left out);
+        dimensionless, columns named by :data:`CONDITION_KINDS`.
+    error_limit : float
+        The condition number beyond which ``upu3 solve`` refuses a pose
+        (``ConditionLimits.error``, default 1e10): :attr:`singular` compares with it.
     """
 
     time: np.ndarray | None
@@ -88,6 +102,14 @@ class MobilityReport:
     locked_free_twists: list[np.ndarray]
     constraint_conditioning: np.ndarray
     actuation_conditioning: np.ndarray
+    condition: np.ndarray
+    error_limit: float = DEFAULT_LIMITS.error
+
+    @property
+    def singular(self) -> np.ndarray:
+        """Per sample and kind (:data:`CONDITION_KINDS`), whether the condition number is
+        beyond :attr:`error_limit`: a pose ``solve`` refuses; shape (N, 3), bool."""
+        return ~(self.condition <= self.error_limit)  # nan counts as beyond
 
     @property
     def rotation_about_vertical_free(self) -> np.ndarray:
@@ -122,6 +144,7 @@ def mobility(
     position: np.ndarray,
     time: np.ndarray | None = None,
     limits: ConditionLimits = NO_LIMITS,
+    error_limit: float = DEFAULT_LIMITS.error,
 ) -> MobilityReport:
     """Constraint wrenches, their rank and the free motions of the platform at N poses.
 
@@ -137,6 +160,10 @@ def mobility(
         When to warn about, and when to refuse, poses near a singularity, as
         :func:`~upu3.kinematics.inverse_kinematics` does; default: neither, so that a
         singular pose is reported rather than refused.
+    error_limit : float
+        The condition number beyond which a pose counts as singular
+        (:attr:`MobilityReport.singular`); default that of :data:`DEFAULT_LIMITS`,
+        where ``solve`` refuses.
     """
     model = as_model(manipulator)
     configuration = inverse_kinematics(model, position, time, limits)
@@ -161,6 +188,13 @@ def mobility(
         for n in range(len(s_c))
     ]
     free_twists = [_null_space(reciprocal[n], s_w[n], vt_w[n]) for n in range(len(s_w))]
+    # As inverse_kinematics: 1 / sine of the angle between each leg and its base axis.
+    in_cross = apply(model.base_joint_frames[None], configuration.leg_vector)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        gimbal = np.linalg.norm(in_cross, axis=-1) / np.hypot(in_cross[..., 0], in_cross[..., 1])
+    condition = np.column_stack(
+        [np.max(gimbal, axis=1), actuation_condition(legs), constraint_condition(couples)]
+    )
     return MobilityReport(
         time=time,
         constraint_couples=couples,
@@ -170,7 +204,9 @@ def mobility(
         locked_rank=np.array([6 - t.shape[0] for t in free_twists]),
         locked_free_twists=free_twists,
         constraint_conditioning=np.abs(s_c[:, -1] / s_c[:, 0]),
-        actuation_conditioning=1.0 / actuation_condition(legs),
+        actuation_conditioning=1.0 / condition[:, 1],
+        condition=condition,
+        error_limit=float(error_limit),
     )
 
 
@@ -182,10 +218,12 @@ def _when(report: MobilityReport, index: int) -> str:
 
 def _verdict(report: MobilityReport) -> str:
     n = len(report.constraint_rank)
-    lines = []
+    lines = _singular_lines(report)
     free = [k for k in range(n) if report.free_rotation_axes[k].shape[0] > 0]
     if len(free) == n:
-        axes = {axis_text(report.free_rotation_axes[k][0]) for k in free}
+        axes = {
+            axis_text(axis) for axis in _distinct([report.free_rotation_axes[k][0] for k in free])
+        }
         where = "at every pose" if n > 1 else "at this pose"
         if axes == {"z0"}:
             lines.append(
@@ -204,6 +242,12 @@ def _verdict(report: MobilityReport) -> str:
         lines.append(
             f"constraint singularity at {len(free)} of {n} samples, first at "
             f"{_when(report, first)}: there the platform can rotate about {axis}"
+        )
+    elif lines:
+        others = "every other pose" if not np.all(np.any(report.singular, axis=1)) else "no pose"
+        lines.append(
+            f"the legs hold the platform's orientation at {others} within the error limit; "
+            "the three actuators control the platform's translation"
         )
     else:
         lines.append(
@@ -239,3 +283,30 @@ def _verdict(report: MobilityReport) -> str:
             f"{_when(report, worst)}){near}"
         )
     return "\n".join(lines)
+
+
+def _singular_lines(report: MobilityReport) -> list[str]:
+    """A line per kind of singularity beyond :attr:`MobilityReport.error_limit`."""
+    lines = []
+    singular = report.singular
+    for kind, name in enumerate(CONDITION_KINDS):
+        where = np.flatnonzero(singular[:, kind])
+        if where.size:
+            first = int(where[0])
+            lines.append(
+                f"singular pose at {where.size} of {len(singular)} samples, first at "
+                f"{_when(report, first)}: {name}, condition number "
+                f"{report.condition[first, kind]:.3g} beyond the error limit "
+                f"{report.error_limit:.3g} (`upu3 solve` refuses it)"
+            )
+    return lines
+
+
+def _distinct(axes: list[np.ndarray]) -> list[np.ndarray]:
+    """``axes`` (unit, oriented) with those equal to round-off (``|a x b| < 1e-9``, same
+    sense) kept once: the first of each group."""
+    kept: list[np.ndarray] = []
+    for axis in axes:
+        if not any(np.linalg.norm(np.cross(axis, k)) < 1e-9 and axis @ k > 0 for k in kept):
+            kept.append(axis)
+    return kept

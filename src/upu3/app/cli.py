@@ -179,7 +179,12 @@ def build_parser() -> argparse.ArgumentParser:
     mjcf_command.set_defaults(run=_cmd_export)
 
     check = commands.add_parser(
-        "check", help="mobility along a motion: constraint couples, free motions, singularities"
+        "check",
+        help="mobility along a motion: constraint couples, free motions, singularities",
+        description="The platform's mobility along a motion: the legs' constraint couples, "
+        "the free motions and the singular poses (where `solve` refuses). check does not "
+        "compute forces: a motion whose forces `solve` refuses (e.g. too short a --duration) "
+        "can still pass check.",
     )
     add_model_options(check)
     add_motion_options(check)
@@ -188,7 +193,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--strict",
         action="store_true",
         help=f"exit with status {STRICT_FAILURE} when the platform has a free motion (a free "
-        "rotation, or any motion with the actuators held) at any sample",
+        "rotation, or any motion with the actuators held) or is at a singular pose (gimbal "
+        "lock, parallel or constraint singularity beyond the error limit) at any sample",
     )
     check.set_defaults(run=_cmd_check)
 

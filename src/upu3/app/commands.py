@@ -179,14 +179,18 @@ def _cmd_check(args: argparse.Namespace) -> int:
     ]
     sys.stdout.write("\n".join(lines) + "\n")
     free = report.free_motion
-    if args.strict and np.any(free):
-        first = int(np.flatnonzero(free)[0])
-        print(
-            f"upu3: check --strict: the platform has a free motion at "
-            f"{int(np.count_nonzero(free))} of {count} {'sample' if count == 1 else 'samples'}, "
-            f"first at t = {samples.time[first]:.6g} s",
-            file=sys.stderr,
-        )
+    singular = np.any(report.singular, axis=1)
+    if args.strict and np.any(free | singular):
+        for mask, what in ((free, "has a free motion"), (singular, "is at a singular pose")):
+            if np.any(mask):
+                first = int(np.flatnonzero(mask)[0])
+                print(
+                    f"upu3: check --strict: the platform {what} at "
+                    f"{int(np.count_nonzero(mask))} of {count} "
+                    f"{'sample' if count == 1 else 'samples'}, first at "
+                    f"t = {samples.time[first]:.6g} s",
+                    file=sys.stderr,
+                )
         return STRICT_FAILURE
     return 0
 

@@ -68,4 +68,5 @@ def permanent_free_axis(model: Model, configuration: Configuration) -> np.ndarra
 def axis_text(axis: np.ndarray) -> str:
     if abs(abs(axis @ Z0) - 1.0) < 1e-9:
         return "z0"
-    return "(" + ", ".join(f"{v:.4g}" for v in axis) + ")"
+    # Components of round-off size (|v| < 1e-9 of a unit axis) print as 0, never -1.2e-16.
+    return "(" + ", ".join(f"{v:.4g}" if abs(v) >= 1e-9 else "0" for v in axis) + ")"
