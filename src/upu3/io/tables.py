@@ -17,7 +17,7 @@ from ..dynamics.result import InverseDynamicsResult
 from ..model.paper import LEG_NAMES
 
 if TYPE_CHECKING:  # forward imports this module
-    from ..simulation.forward import SimulationResult
+    from ..simulation.result import SimulationResult
 
 # Joint columns of each leg: (name, index into the joint arrays, unit).
 _JOINT_COLUMNS = (
@@ -171,7 +171,7 @@ def result_table(result: InverseDynamicsResult) -> Table:
 
 
 def simulation_table(result: SimulationResult) -> Table:
-    """A :class:`~upu3.simulation.forward.SimulationResult` as a table: ``t,x,y,z``, the
+    """A :class:`~upu3.simulation.result.SimulationResult` as a table: ``t,x,y,z``, the
     slider positions and velocities, the rotation and its rate, the velocity of G, the
     forces."""
     out = _Columns()

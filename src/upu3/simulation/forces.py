@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -13,9 +14,37 @@ from ..dynamics.registry import FORCE_LIMIT
 from ..errors import MotionError, Upu3Error, show, show_time
 from ..model.paper import LEG_NAMES
 
+if TYPE_CHECKING:
+    from .result import SimulationResult
+
 
 class SimulationError(Upu3Error):
-    """The simulated motion left the workspace or could not be integrated."""
+    """The simulated motion left the workspace or could not be integrated.
+
+    Attributes
+    ----------
+    time : float or None
+        The last time the integrator reached, s (the motion fails in the step
+        after it); None when the simulation failed before integrating.
+    reason : str
+        What went wrong there, without the time (e.g. which leg's slider left
+        its stroke).
+    partial : SimulationResult or None
+        The motion integrated up to :attr:`time`, at the output times up to it
+        (None when there is none, e.g. a failure at the start).
+    """
+
+    def __init__(
+        self,
+        message: str,
+        time: float | None = None,
+        reason: str = "",
+        partial: SimulationResult | None = None,
+    ) -> None:
+        super().__init__(message)
+        self.time = time
+        self.reason = reason or message
+        self.partial = partial
 
 
 @dataclass(frozen=True)
@@ -157,3 +186,43 @@ def simulation_times(
         inside = table.time[table.time <= end]
         output = inside if inside[-1] == end else np.append(inside, end)
     return (start, end), output
+
+
+if TYPE_CHECKING:
+    pass
+
+
+ForceInput = ForceTable | Callable[[float], np.ndarray]
+
+
+def force_function(forces: ForceInput) -> tuple[Callable[[float], np.ndarray], tuple | None]:
+    if isinstance(forces, ForceTable):
+        from scipy.interpolate import CubicSpline  # SciPy only when simulating
+
+        _check_table_forces(forces)
+        with np.errstate(over="ignore", invalid="ignore"):
+            try:
+                spline = CubicSpline(forces.time, forces.force, axis=0)
+            except ValueError:  # the spline's slopes overflow
+                message = largest_force(forces, lambda t: np.zeros(3), 0.0)
+                raise SimulationError(
+                    f"forces: the cubic spline through the table overflows; {message}"
+                ) from None
+        return (lambda t: spline(t)), (float(forces.time[0]), float(forces.time[-1]))
+    if callable(forces):
+        return _checked_callable(forces), None
+    raise MotionError(f"forces = {type(forces).__name__}: expected a ForceTable or a callable")
+
+
+def largest_force(forces: ForceInput, force_of: Callable[[float], np.ndarray], t: float) -> str:
+    """The largest applied force (in the table, or of the function at ``t``), for the
+    message of an integration that broke down."""
+    if isinstance(forces, ForceTable):
+        row, leg = np.unravel_index(np.argmax(np.abs(forces.force)), forces.force.shape)
+        value, when = forces.force[row, leg], forces.time[row]
+    else:
+        applied = np.asarray(force_of(t), dtype=float)
+        leg = int(np.argmax(np.abs(applied)))
+        value, when = applied[leg], t
+    largest = f"f_{LEG_NAMES[leg]} = {show(value)} N at t = {show_time(when)} s"
+    return f"check the forces' magnitudes (the largest, {largest})"

@@ -16,35 +16,32 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..arrays import as_times
-from ..conditioning import DEFAULT_LIMITS, ConditionLimits, free_rotations
+from ..conditioning import DEFAULT_LIMITS, NO_LIMITS, ConditionLimits, free_rotations
 from ..dynamics.recursive import recursive_inverse_dynamics
 from ..errors import MotionError, SingularPoseError, Upu3Error, show, show_time
 from ..kinematics.constraints import constraint_couples, permanent_free_axis
 from ..kinematics.inverse import inverse_kinematics
 from ..kinematics.velocity import solve_kinematics
 from ..model.constants import Model, as_model
-from ..model.paper import LEG_NAMES
 from ..spatial import Z0
 from .forces import (
-    ForceTable,
+    ForceInput,
     SimulationError,
-    _check_table_forces,
-    _checked_callable,
     _ForceInputError,
     _initial_state_origin,
+    force_function,
+    largest_force,
 )
 from .forces import simulation_times as simulation_times  # re-exported: the command's
+from .result import SimulationResult
 
 if TYPE_CHECKING:
     from ..model.manipulator import Manipulator
-
-ForceInput = ForceTable | Callable[[float], np.ndarray]
 
 
 def free_axis(
@@ -123,94 +120,6 @@ def generalized_forces(
     if not rotates:
         return result.force
     return np.column_stack([result.force, result.reactions.holding_moment @ axis])
-
-
-@dataclass(frozen=True)
-class SimulationResult:
-    """A simulated motion at N output times.
-
-    Attributes
-    ----------
-    time : ndarray, shape (N,)
-        s.
-    position, velocity : ndarray, shape (N, 3)
-        Of G in frame 0; m, m/s.
-    rotation, rotation_rate : ndarray, shape (N,)
-        Rotation of the platform about :attr:`free_axis` from its central
-        orientation, and its rate (zero when the joints hold the orientation);
-        rad, rad/s.
-    slider_position, slider_velocity : ndarray, shape (N, 3)
-        ``lambda32`` and ``v32`` of legs A, B, C; m, m/s.
-    force : ndarray, shape (N, 3)
-        The applied actuator forces, N.
-    free_axis : ndarray, shape (3,) or None
-        Unit axis through G (frame 0, towards +z0) of the platform's free
-        rotation, a degree of freedom of the simulation; +z0 for vertical base
-        axes, the common axis for parallel tilted ones; None when the joints
-        hold the orientation.
-    applied_moment : ndarray, shape (N,)
-        The moment applied to the platform about :attr:`free_axis`, N m.
-    """
-
-    time: np.ndarray
-    position: np.ndarray
-    velocity: np.ndarray
-    rotation: np.ndarray
-    rotation_rate: np.ndarray
-    slider_position: np.ndarray
-    slider_velocity: np.ndarray
-    force: np.ndarray
-    free_axis: np.ndarray | None
-    applied_moment: np.ndarray
-
-    @property
-    def yaw(self) -> np.ndarray:
-        """:attr:`rotation`: about +z0 for vertical base axes, about :attr:`free_axis` in
-        general; rad, shape (N,)."""
-        return self.rotation
-
-    @property
-    def yaw_rate(self) -> np.ndarray:
-        """:attr:`rotation_rate`, rad/s; shape (N,)."""
-        return self.rotation_rate
-
-    @property
-    def yaw_free(self) -> bool:
-        """Whether the platform's rotation (about :attr:`free_axis`) was a degree of freedom."""
-        return self.free_axis is not None
-
-
-def _force_function(forces: ForceInput) -> tuple[Callable[[float], np.ndarray], tuple | None]:
-    if isinstance(forces, ForceTable):
-        from scipy.interpolate import CubicSpline  # SciPy only when simulating
-
-        _check_table_forces(forces)
-        with np.errstate(over="ignore", invalid="ignore"):
-            try:
-                spline = CubicSpline(forces.time, forces.force, axis=0)
-            except ValueError:  # the spline's slopes overflow
-                message = _largest_force(forces, lambda t: np.zeros(3), 0.0)
-                raise SimulationError(
-                    f"forces: the cubic spline through the table overflows; {message}"
-                ) from None
-        return (lambda t: spline(t)), (float(forces.time[0]), float(forces.time[-1]))
-    if callable(forces):
-        return _checked_callable(forces), None
-    raise MotionError(f"forces = {type(forces).__name__}: expected a ForceTable or a callable")
-
-
-def _largest_force(forces: ForceInput, force_of: Callable[[float], np.ndarray], t: float) -> str:
-    """The largest applied force (in the table, or of the function at ``t``), for the
-    message of an integration that broke down."""
-    if isinstance(forces, ForceTable):
-        row, leg = np.unravel_index(np.argmax(np.abs(forces.force)), forces.force.shape)
-        value, when = forces.force[row, leg], forces.time[row]
-    else:
-        applied = np.asarray(force_of(t), dtype=float)
-        leg = int(np.argmax(np.abs(applied)))
-        value, when = applied[leg], t
-    largest = f"f_{LEG_NAMES[leg]} = {show(value)} N at t = {show_time(when)} s"
-    return f"check the forces' magnitudes (the largest, {largest})"
 
 
 # The pose prefix of a kinematics message about one sample ("position[0] = [...] at sample
@@ -296,7 +205,7 @@ def simulate(
     if isinstance(max_steps, bool) or not isinstance(max_steps, int | np.integer) or max_steps < 1:
         raise MotionError(f"max_steps = {show(max_steps)}: must be an integer >= 1")
 
-    force_of, table_span = _force_function(forces)
+    force_of, table_span = force_function(forces)
     if t_span is None:
         if table_span is None:
             raise MotionError("t_span: required when the forces are a function")
@@ -364,7 +273,7 @@ def simulate(
     except Upu3Error as error:
         raise SimulationError(f"{origin}: {_pose_reason(error)}") from None
     segments = []
-    problem = None
+    problem = reason = None
     solver = None
     with np.errstate(over="raise", invalid="raise", divide="raise"):
         try:
@@ -385,6 +294,7 @@ def simulate(
         except _ForceInputError:
             raise
         except Upu3Error as error:
+            reason = str(error)
             problem = (
                 f"at t = {show_time(solver.t if solver else start)} s the simulated motion "
                 f"leaves the workspace: {_pose_reason(error)}"
@@ -393,31 +303,81 @@ def simulate(
             when = solver.t if solver else start
             problem = (
                 f"at t = {show_time(when)} s the integration broke down ({error}): "
-                + _largest_force(forces, force_of, when)
+                + largest_force(forces, force_of, when)
             )
+            reason = problem
     if problem:
-        raise SimulationError(problem)
-    states = np.empty((output.size, 2 * k))
+        # The part integrated before the failure, for a caller that draws it.
+        reached = solver.t if solver else start
+        partial = _partial_result(
+            model, output[output <= reached], y0, start, segments, axis, force_of, yaw_moment
+        )
+        raise SimulationError(problem, time=reached, reason=reason or "", partial=partial)
+    states = _states_at(output, y0, start, segments)
+    try:
+        return _result_at(model, output, states, axis, force_of, yaw_moment, limits)
+    except Upu3Error as error:
+        raise SimulationError(f"the simulated motion leaves the workspace: {error}") from None
+
+
+def _states_at(output: np.ndarray, y0: np.ndarray, start: float, segments: list) -> np.ndarray:
+    """The integrated state at the ``output`` times, from the steps' dense outputs
+    ``segments`` (``(t_old, t, interpolant)``), ``y0`` at ``start``; shape (N, 2 k)."""
+    states = np.empty((output.size, y0.size))
     j = 0
     for i, t in enumerate(output):
         while j < len(segments) - 1 and t > segments[j][1]:
             j += 1
         states[i] = y0 if t == start else segments[j][2](t)
+    return states
+
+
+def _partial_result(
+    model: Model,
+    output: np.ndarray,
+    y0: np.ndarray,
+    start: float,
+    segments: list,
+    axis: np.ndarray | None,
+    force_of: Callable[[float], np.ndarray],
+    yaw_moment: Callable[[float], float] | None,
+) -> SimulationResult | None:
+    """The motion at the ``output`` times the integrator got through before it failed,
+    or None when there are none (or the interpolated states are themselves beyond the
+    workspace). Poses near a singularity are not warned about again."""
+    if output.size == 0:
+        return None
+    states = _states_at(output, y0, start, segments)
+    try:
+        return _result_at(model, output, states, axis, force_of, yaw_moment, NO_LIMITS)
+    except Upu3Error:
+        return None
+
+
+def _result_at(
+    model: Model,
+    output: np.ndarray,
+    states: np.ndarray,
+    axis: np.ndarray | None,
+    force_of: Callable[[float], np.ndarray],
+    yaw_moment: Callable[[float], float] | None,
+    limits: ConditionLimits,
+) -> SimulationResult:
+    """The :class:`SimulationResult` of integrated ``states`` (N, 2 k) at ``output``."""
+    rotates = axis is not None
+    k = 4 if rotates else 3
     q, qdot = states[:, :k], states[:, k:]
     yaw = (q[:, 3], qdot[:, 3], np.zeros(output.size)) if rotates else None
-    try:
-        kinematics = solve_kinematics(
-            model,
-            q[:, :3],
-            qdot[:, :3],
-            np.zeros((output.size, 3)),
-            output,
-            limits,
-            yaw=yaw,
-            axis=axis,
-        )
-    except Upu3Error as error:
-        raise SimulationError(f"the simulated motion leaves the workspace: {error}") from None
+    kinematics = solve_kinematics(
+        model,
+        q[:, :3],
+        qdot[:, :3],
+        np.zeros((output.size, 3)),
+        output,
+        limits,
+        yaw=yaw,
+        axis=axis,
+    )
     zeros = np.zeros(output.size)
     return SimulationResult(
         time=output,
