@@ -14,7 +14,14 @@ parallel manipulator*. The core never imports plotting or the command line.
 from ._version import __version__
 from .analysis.mobility import MobilityReport, mobility
 from .conditioning import ConditionLimits
-from .dynamics import METHODS, InverseDynamicsResult, inverse_dynamics, solve_motion
+from .dynamics import (
+    METHODS,
+    InverseDynamicsResult,
+    inverse_dynamics,
+    inverse_dynamics_chunks,
+    solve_motion,
+    solve_motion_chunks,
+)
 from .errors import (
     ConfigError,
     MotionError,
@@ -49,11 +56,13 @@ __all__ = [
     "UnreachablePoseError",
     "Upu3Error",
     "inverse_dynamics",
+    "inverse_dynamics_chunks",
     "inverse_kinematics",
     "mobility",
     "paper_motion",
     "simulate",
     "solve_kinematics",
     "solve_motion",
+    "solve_motion_chunks",
     "uniform_times",
 ]

@@ -10,8 +10,11 @@ of "free" that the mobility report, both dynamics methods and forward dynamics u
 
 from __future__ import annotations
 
+import contextlib
 import math
 import warnings
+from collections.abc import Iterator
+from contextvars import ContextVar
 from dataclasses import dataclass
 
 import numpy as np
@@ -148,8 +151,62 @@ def actuation_condition(leg_unit_vectors: np.ndarray) -> np.ndarray:
     return np.where(np.isfinite(condition), condition, np.inf)
 
 
+class WarningTally:
+    """The :class:`~upu3.errors.NearSingularWarning` of a run computed in chunks, one per
+    check: the first sample's text and the count of samples beyond the limit, summed.
+
+    Inside :meth:`collecting`, :func:`check_condition` counts here instead of warning;
+    :meth:`emit` then warns once per check, as a call on every sample at once would.
+    """
+
+    def __init__(self) -> None:
+        # check (the code of its message) -> [first text, limit, samples beyond]
+        self._seen: dict[object, list] = {}
+        self._order: dict[object, int] = {}  # every check met, in the order first met
+
+    @contextlib.contextmanager
+    def collecting(self) -> Iterator[None]:
+        token = _TALLY.set(self)
+        try:
+            yield
+        finally:
+            _TALLY.reset(token)
+
+    def met(self, check: object) -> None:
+        """``check`` ran (warning or not): the warnings come in the order the checks run."""
+        self._order.setdefault(check, len(self._order))
+
+    def add(self, check: object, text: str, limit: float, count: int) -> None:
+        if check in self._seen:
+            self._seen[check][2] += count
+        else:
+            self._seen[check] = [text, limit, count]
+
+    def emit(self) -> None:
+        """Warn once per check that found samples beyond its limit, in the order the checks
+        run (as one call on every sample warns), then forget them."""
+        seen, self._seen = self._seen, {}
+        for check in sorted(seen, key=lambda check: self._order.get(check, len(self._order))):
+            text, limit, count = seen[check]
+            warnings.warn(_near_singular(text, limit, count), stacklevel=3)
+
+
+_TALLY: ContextVar[WarningTally | None] = ContextVar("upu3_warning_tally", default=None)
+
+
+def _near_singular(text: str, limit: float, count: int) -> NearSingularWarning:
+    return NearSingularWarning(f"{text} > {limit:.3g}; {count} sample(s) beyond the limit)")
+
+
 def check_condition(condition: np.ndarray, limits: ConditionLimits, time, describe) -> None:
-    """Raise beyond ``limits.error``, warn beyond ``limits.warning``; ``condition`` (N, k)."""
+    """Raise beyond ``limits.error``, warn beyond ``limits.warning``; ``condition`` (N, k).
+
+    ``describe(i, k, value)`` words the first sample beyond. Inside
+    :meth:`WarningTally.collecting` the warning is counted there instead."""
+    tally = _TALLY.get()
+    check = getattr(describe, "__code__", describe)  # one check is one call site
+    if tally is not None:
+        tally.met(check)
     for limit, action in ((limits.error, "error"), (limits.warning, "warning")):
         beyond = ~(condition <= limit)  # nan counts as beyond
         if not np.any(beyond):
@@ -159,8 +216,8 @@ def check_condition(condition: np.ndarray, limits: ConditionLimits, time, descri
         if action == "error":
             raise SingularPoseError(f"{text}, limit {limit:.3g})")
         count = int(np.count_nonzero(np.any(beyond, axis=1)))
-        warnings.warn(
-            NearSingularWarning(f"{text} > {limit:.3g}; {count} sample(s) beyond the limit)"),
-            stacklevel=3,
-        )
+        if tally is not None:
+            tally.add(check, text, limit, count)
+        else:
+            warnings.warn(_near_singular(text, limit, count), stacklevel=3)
         return

@@ -6,7 +6,9 @@ so that the command line can print it as one line.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import contextlib
+from collections.abc import Iterator, Mapping
+from contextvars import ContextVar
 from typing import Any
 
 import numpy as np
@@ -58,3 +60,24 @@ def show(value: Any, width: int = 60) -> str:
     ``width`` characters for one-line messages."""
     text = repr(plain(value))
     return text if len(text) <= width else text[: width - 3] + "..."
+
+
+# The number of the first sample of the arrays being computed: nonzero while a chunk of a
+# longer run is (upu3.dynamics.registry.solve_motion_chunks), so that a message names the
+# sample's index in the whole run, as a call on every sample at once would.
+_FIRST_SAMPLE: ContextVar[int] = ContextVar("upu3_first_sample", default=0)
+
+
+def sample_number(index: int) -> int:
+    """The index, in the whole run, of sample ``index`` of the arrays being computed."""
+    return int(index) + _FIRST_SAMPLE.get()
+
+
+@contextlib.contextmanager
+def samples_numbered_from(first: int) -> Iterator[None]:
+    """Inside, messages number the samples from ``first`` (:func:`sample_number`)."""
+    token = _FIRST_SAMPLE.set(int(first))
+    try:
+        yield
+    finally:
+        _FIRST_SAMPLE.reset(token)

@@ -114,6 +114,16 @@ def parse_numbers(option: str, text: str, count: int | None = None) -> list[floa
     return values
 
 
+def column_names(text: str, option: str = "--columns") -> list[str]:
+    """The names of ``NAME,NAME,...`` (spaces around a name ignored), none empty."""
+    names = [item.strip() for item in text.split(",")]
+    if "" in names:
+        raise UsageError(
+            f"{option} {plain_option(text)}: an empty name; give NAME,... as in the CSV header"
+        )
+    return names
+
+
 MAX_SAMPLES = 1_000_000
 
 

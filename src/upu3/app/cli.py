@@ -23,10 +23,12 @@ from ..conditioning import ConditionLimits
 from ..dynamics.registry import METHODS
 from ..errors import Upu3Error
 from ..io.output import (
+    STDOUT,
     ClosedOutput,
     DiscardOutput,
     cannot_write_stdout,
 )
+from ..io.resultfile import FORMATS
 from ..io.tables import COLUMN_DOC
 from ..motion.cosine import PAPER_CASES
 from .arguments import (
@@ -132,7 +134,26 @@ def build_parser() -> argparse.ArgumentParser:
     add_model_options(solve)
     solve.add_argument("--method", choices=list(METHODS), default="recursive")
     add_condition_limit(solve)
-    solve.add_argument("--format", choices=("csv", "json"), default="csv")
+    solve.add_argument(
+        "--columns",
+        metavar="NAME,...",
+        help="only these columns, in this order (names as in the CSV header, below); the "
+        "joint reactions are computed only when a column needs them",
+    )
+    solve.add_argument(
+        "--format",
+        choices=FORMATS,
+        default="csv",
+        help="csv (default; rows written as they are computed), json, or npz (NumPy: one "
+        "array per column, units and meta as JSON text; binary, so to a file)",
+    )
+    solve.add_argument(
+        "-o",
+        "--output",
+        default=STDOUT,
+        metavar="FILE",
+        help="write to FILE, complete or not at all (default '-': standard output)",
+    )
     solve.set_defaults(run=_cmd_solve)
 
     simulate = commands.add_parser(

@@ -15,18 +15,27 @@ import numpy as np
 
 from .._version import __version__
 from ..conditioning import ConditionLimits
-from ..dynamics.registry import solve_motion
+from ..dynamics.registry import MULTIPLIER_METHODS, solve_motion_chunks
 from ..errors import Upu3Error
 from ..io.output import (
     STDOUT,
     open_output,
+    stdout_errors,
     write_stdout,
 )
-from ..io.tables import Table, result_table
+from ..io.resultfile import BINARY_FORMATS, write_result
+from ..io.tables import Table, needs_reactions, result_columns
 from ..model.manipulator import Manipulator
 from ..motion.base import sample_times
 from ..motion.cosine import CosineMotion, cosine_motion
-from .arguments import DEFAULT_SAMPLES, STRICT_FAILURE, UsageError, parse_numbers, say
+from .arguments import (
+    DEFAULT_SAMPLES,
+    STRICT_FAILURE,
+    UsageError,
+    column_names,
+    parse_numbers,
+    say,
+)
 
 
 def _load_manipulator(args: argparse.Namespace) -> Manipulator:
@@ -68,7 +77,20 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     case, motion = _motion(args, manipulator)
     times = _times(args, motion.duration)
     limits = ConditionLimits(warning=args.condition_limit)
-    result = solve_motion(manipulator, motion, times, method=args.method, limits=limits)
+    names = None if args.columns is None else column_names(args.columns)
+    multipliers = args.method in MULTIPLIER_METHODS
+    columns = result_columns(names, multipliers=multipliers, option="--columns")
+    binary = args.format in BINARY_FORMATS
+    if binary and args.output == STDOUT and _is_terminal(sys.stdout):
+        raise UsageError(
+            f"--format {args.format}: standard output is a terminal; redirect it "
+            f"(> FILE.{args.format}) or give -o FILE.{args.format}"
+        )
+    # The joint reactions only when a column needs them: forces alone are much faster.
+    reactions = names is None or needs_reactions(columns)
+    pieces = solve_motion_chunks(
+        manipulator, motion, times, method=args.method, reactions=reactions, limits=limits
+    )
     meta = {
         "upu3": __version__,
         "method": args.method,
@@ -81,8 +103,20 @@ def _cmd_solve(args: argparse.Namespace) -> int:
         },
         "manipulator": manipulator.to_dict(),
     }
-    _write(result_table(result), args.format, meta)
+    with open_output(args.output, "wb" if binary else "w", option="-o") as stream:
+        if args.output == STDOUT:
+            with stdout_errors():
+                write_result(pieces, columns, args.format, stream, meta)
+        else:
+            write_result(pieces, columns, args.format, stream, meta)
     return 0
+
+
+def _is_terminal(stream: object) -> bool:
+    try:
+        return bool(stream.isatty())  # type: ignore[attr-defined]
+    except (AttributeError, OSError, ValueError):
+        return False
 
 
 def _write(table: Table, form: str, meta: dict | None = None) -> None:

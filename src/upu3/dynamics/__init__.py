@@ -1,7 +1,21 @@
 """Inverse dynamics: one result contract, a registry of methods (the recursive matrix
 method, eqs. 12-17, and Lagrange's equations with multipliers, eqs. 18-23)."""
 
-from .registry import METHODS, inverse_dynamics, solve_motion
+from .registry import (
+    METHODS,
+    inverse_dynamics,
+    inverse_dynamics_chunks,
+    solve_motion,
+    solve_motion_chunks,
+)
 from .result import InverseDynamicsResult, JointReactions
 
-__all__ = ["METHODS", "InverseDynamicsResult", "JointReactions", "inverse_dynamics", "solve_motion"]
+__all__ = [
+    "METHODS",
+    "InverseDynamicsResult",
+    "JointReactions",
+    "inverse_dynamics",
+    "inverse_dynamics_chunks",
+    "solve_motion",
+    "solve_motion_chunks",
+]

@@ -9,14 +9,14 @@ output can run over every method.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..arrays import as_samples, as_times
-from ..conditioning import DEFAULT_LIMITS, ConditionLimits
-from ..errors import MotionError, show
+from ..conditioning import DEFAULT_LIMITS, ConditionLimits, WarningTally
+from ..errors import MotionError, sample_number, samples_numbered_from, show
 from ..kinematics.velocity import solve_kinematics
 from ..model.checks import LIMITS
 from ..model.constants import Model, as_model
@@ -24,7 +24,7 @@ from ..model.paper import LEG_NAMES
 from ..motion.base import Motion, times_within
 from .lagrange import lagrange_inverse_dynamics
 from .recursive import recursive_inverse_dynamics
-from .result import InverseDynamicsResult
+from .result import InverseDynamicsResult, gather_results
 
 if TYPE_CHECKING:
     from ..model.manipulator import Manipulator
@@ -90,6 +90,15 @@ def _lagrange(
 
 METHODS: dict[str, MethodFunction] = {"recursive": _recursive, "lagrange": _lagrange}
 
+# The methods whose results carry Lagrange multipliers (eq. 19).
+MULTIPLIER_METHODS = frozenset({"lagrange"})
+
+# Samples computed at once by a long run. The temporaries of a chunk (a few kB a sample
+# with the joint reactions) then fit in the processor's caches: measured on the paper's
+# combined motion, 4096 samples a chunk run about twice as fast as 65536 or more, and
+# 512 to 8192 within 15 % of each other (benchmarks/bench_solve_stream.py --chunks).
+DEFAULT_CHUNK = 4096
+
 # An actuator force beyond the weight of the heaviest mass the inputs allow in the
 # strongest gravity they allow is no machine's: it is refused, as those inputs are.
 FORCE_LIMIT = LIMITS["mass"] * LIMITS["gravity"]  # N
@@ -104,6 +113,7 @@ def inverse_dynamics(
     time: np.ndarray | None = None,
     reactions: bool = True,
     limits: ConditionLimits = DEFAULT_LIMITS,
+    chunk: int = DEFAULT_CHUNK,
 ) -> InverseDynamicsResult:
     """Forces and powers of the three actuators for a prescribed motion of G.
 
@@ -126,12 +136,23 @@ def inverse_dynamics(
         (default); ``False`` computes the forces alone, faster.
     limits : ConditionLimits
         When to warn about, and when to refuse, poses near a singularity.
+    chunk : int
+        More samples than this are computed ``chunk`` at a time
+        (:func:`inverse_dynamics_chunks`), so that the temporaries stay bounded; the
+        result is the same, bit for bit.
 
     Returns
     -------
     InverseDynamicsResult
     """
     model = as_model(manipulator)
+    shape = np.shape(position)
+    n = shape[0] if len(shape) == 2 else 1
+    if n > _chunk_size(chunk):
+        pieces = inverse_dynamics_chunks(
+            model, position, velocity, acceleration, method, time, reactions, limits, chunk
+        )
+        return gather_results(pieces, n)
     return _inverse_dynamics(
         model, position, velocity, acceleration, method, time, reactions, limits, None
     )
@@ -168,7 +189,7 @@ def _inverse_dynamics(
     bad = np.flatnonzero(~np.all(np.isfinite(result.force), axis=1))
     if bad.size:
         i = int(bad[0])
-        when = f"t = {float(time[i])!r} s" if time is not None else f"sample {i}"
+        when = f"t = {float(time[i])!r} s" if time is not None else f"sample {sample_number(i)}"
         raise MotionError(
             f"force = {result.force[i].tolist()!r} at {when}: overflows floating point; "
             f"acceleration = {acceleration[i].tolist()!r} m/s^2 or the masses are too large"
@@ -192,7 +213,7 @@ def _check_force_limit(
     i = int(np.flatnonzero(np.any(beyond, axis=1))[0])
     leg = int(np.argmax(np.abs(result.force[i])))
     time = result.time
-    when = f"t = {show(time[i])} s" if time is not None else f"sample {i}"
+    when = f"t = {show(time[i])} s" if time is not None else f"sample {sample_number(i)}"
     head = (
         f"force f_{LEG_NAMES[leg]} = {show(result.force[i, leg])} N at {when}: beyond "
         f"{FORCE_LIMIT:g} N in magnitude (the weight of the heaviest mass allowed, "
@@ -224,14 +245,20 @@ def solve_motion(
     method: str = "recursive",
     reactions: bool = True,
     limits: ConditionLimits = DEFAULT_LIMITS,
+    chunk: int = DEFAULT_CHUNK,
 ) -> InverseDynamicsResult:
     """:func:`inverse_dynamics` along a motion sampled at ``times`` (shape (N,), s).
 
     Every time must lie in the motion, ``0 <= t <= motion.duration``
-    (:class:`~upu3.errors.MotionError` otherwise).
+    (:class:`~upu3.errors.MotionError` otherwise). More than ``chunk`` samples are
+    computed ``chunk`` at a time (:func:`solve_motion_chunks`), with the same result.
     """
+    times = times_within(times, motion.duration)
+    if times.shape[0] > _chunk_size(chunk):
+        pieces = solve_motion_chunks(manipulator, motion, times, method, reactions, limits, chunk)
+        return gather_results(pieces, times.shape[0])
     model = as_model(manipulator)
-    samples = motion.evaluate(times_within(times, motion.duration))
+    samples = motion.evaluate(times)
     return _inverse_dynamics(
         model,
         samples.position,
@@ -243,3 +270,150 @@ def solve_motion(
         limits,
         motion,
     )
+
+
+def solve_motion_chunks(
+    manipulator: Manipulator | Model,
+    motion: Motion,
+    times: np.ndarray,
+    method: str = "recursive",
+    reactions: bool = True,
+    limits: ConditionLimits = DEFAULT_LIMITS,
+    chunk: int = DEFAULT_CHUNK,
+) -> Iterator[InverseDynamicsResult]:
+    """:func:`solve_motion`, ``chunk`` samples at a time: the results of consecutive
+    pieces of ``times``, each computed when the previous one has been taken.
+
+    Memory stays bounded for any number of samples. The pieces put together are
+    :func:`solve_motion`'s result, bit for bit. The times and the method are checked
+    here, before any piece is computed.
+
+    Parameters
+    ----------
+    manipulator, motion, times, method, reactions, limits
+        As for :func:`solve_motion`.
+    chunk : int
+        Samples per piece (the last one may be shorter), >= 1.
+
+    Yields
+    ------
+    InverseDynamicsResult
+        Of ``times[k * chunk : (k + 1) * chunk]``, k = 0, 1, ...
+
+    Notes
+    -----
+    A refused sample is named by its index in the whole run and its time, as
+    :func:`solve_motion` names it; the pieces before it have been yielded. Each
+    :class:`~upu3.errors.NearSingularWarning` comes once, after the last piece (or
+    at the error), naming the first sample beyond the limit and counting them over
+    every piece computed. When samples break different rules, the first piece that
+    holds one reports it: a call on every sample at once checks rule by rule over
+    all the samples, and may name another sample first.
+    """
+    model = as_model(manipulator)
+    times = times_within(times, motion.duration)
+    size = _chunk_size(chunk)
+    _check_method(method)
+
+    def pieces() -> Iterator[tuple[int, tuple]]:
+        for start in range(0, times.shape[0], size):
+            samples = motion.evaluate(times[start : start + size])
+            yield start, (samples.position, samples.velocity, samples.acceleration, samples.time)
+
+    return _run_chunks(model, pieces(), method, reactions, limits, motion)
+
+
+def inverse_dynamics_chunks(
+    manipulator: Manipulator | Model,
+    position: np.ndarray,
+    velocity: np.ndarray,
+    acceleration: np.ndarray,
+    method: str = "recursive",
+    time: np.ndarray | None = None,
+    reactions: bool = True,
+    limits: ConditionLimits = DEFAULT_LIMITS,
+    chunk: int = DEFAULT_CHUNK,
+) -> Iterator[InverseDynamicsResult]:
+    """:func:`inverse_dynamics`, ``chunk`` samples at a time (see
+    :func:`solve_motion_chunks`): the results of consecutive pieces of the samples.
+
+    The arrays are checked whole (shapes, finite values) before any piece is computed.
+    """
+    model = as_model(manipulator)
+    size = _chunk_size(chunk)
+    _check_method(method)
+    position, velocity, acceleration, time = _checked_samples(
+        position, velocity, acceleration, time
+    )
+
+    def pieces() -> Iterator[tuple[int, tuple]]:
+        for start in range(0, position.shape[0], size):
+            part = slice(start, start + size)
+            yield (
+                start,
+                (
+                    position[part],
+                    velocity[part],
+                    acceleration[part],
+                    None if time is None else time[part],
+                ),
+            )
+
+    return _run_chunks(model, pieces(), method, reactions, limits, None)
+
+
+def _chunk_size(chunk: int) -> int:
+    if isinstance(chunk, bool) or not isinstance(chunk, int | np.integer) or chunk < 1:
+        raise MotionError(f"chunk = {show(chunk)}: must be an integer >= 1 (samples)")
+    return int(chunk)
+
+
+def _check_method(method: str) -> None:
+    if method not in METHODS:
+        raise MotionError(f"method = {show(method)}: must be one of {', '.join(METHODS)}")
+
+
+def _checked_samples(
+    position: np.ndarray,
+    velocity: np.ndarray,
+    acceleration: np.ndarray,
+    time: np.ndarray | None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+    """The samples as checked arrays, whole, with the messages of :func:`inverse_dynamics`."""
+    position = as_samples(position, "position")
+    velocity = as_samples(velocity, "velocity")
+    acceleration = as_samples(acceleration, "acceleration")
+    n = position.shape[0]
+    for name, array in (("velocity", velocity), ("acceleration", acceleration)):
+        if array.shape != (n, 3):
+            raise MotionError(f"{name}: shape {array.shape} does not match position shape ({n}, 3)")
+    if time is not None:
+        time = as_times(time, "time")
+        if time.shape != (n,):
+            raise MotionError(f"time: shape {time.shape} does not match position shape ({n}, 3)")
+    return position, velocity, acceleration, time
+
+
+def _run_chunks(
+    model: Model,
+    pieces: Iterator[tuple[int, tuple]],
+    method: str,
+    reactions: bool,
+    limits: ConditionLimits,
+    motion: Motion | None,
+) -> Iterator[InverseDynamicsResult]:
+    """The result of each ``(first sample, (position, velocity, acceleration, time))``
+    piece; its messages number the samples in the whole run, its warnings are counted
+    over every piece and given once, at the end."""
+    tally = WarningTally()
+    try:
+        for start, (position, velocity, acceleration, time) in pieces:
+            # Set and reset around the computation only: a generator shares its
+            # caller's context between two pieces.
+            with samples_numbered_from(start), tally.collecting():
+                result = _inverse_dynamics(
+                    model, position, velocity, acceleration, method, time, reactions, limits, motion
+                )
+            yield result
+    finally:
+        tally.emit()

@@ -7,6 +7,8 @@ over every method.
 
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -132,3 +134,57 @@ class InverseDynamicsResult:
 
     def __len__(self) -> int:
         return self.position.shape[0]
+
+
+def gather_results(pieces: Iterable[InverseDynamicsResult], n: int) -> InverseDynamicsResult:
+    """The results of consecutive pieces of a run as one result of ``n`` samples.
+
+    Each array is allocated once at its full size and filled piece by piece, so that
+    no list of pieces is held: memory is the result's and one piece's.
+
+    Parameters
+    ----------
+    pieces : iterable of InverseDynamicsResult
+        Of consecutive samples, ``n`` in all, of one method with the same outputs.
+    n : int
+        Samples in all.
+    """
+    whole: dict[str, object] = {}
+    start = 0
+    for piece in pieces:
+        if not whole:
+            whole = _allocate(piece, n)
+        _fill(whole, piece, slice(start, start + len(piece)))
+        start += len(piece)
+    fields = dict(whole)
+    if fields["reactions"] is not None:
+        fields["reactions"] = JointReactions(**fields["reactions"])
+    return InverseDynamicsResult(**fields)
+
+
+def _allocate(piece: InverseDynamicsResult, n: int) -> dict[str, object]:
+    def empty(array: np.ndarray | None) -> np.ndarray | None:
+        return None if array is None else np.empty((n, *array.shape[1:]), array.dtype)
+
+    fields: dict[str, object] = {}
+    for item in dataclasses.fields(piece):
+        value = getattr(piece, item.name)
+        if isinstance(value, JointReactions):
+            fields[item.name] = {
+                part.name: empty(getattr(value, part.name)) for part in dataclasses.fields(value)
+            }
+        elif isinstance(value, np.ndarray) or value is None:
+            fields[item.name] = empty(value)
+        else:
+            fields[item.name] = value
+    return fields
+
+
+def _fill(whole: dict[str, object], piece: InverseDynamicsResult, part: slice) -> None:
+    for name, target in whole.items():
+        value = getattr(piece, name)
+        if isinstance(target, dict):
+            for field_name, array in target.items():
+                array[part] = getattr(value, field_name)
+        elif isinstance(target, np.ndarray):
+            target[part] = value

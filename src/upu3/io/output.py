@@ -120,13 +120,21 @@ def write_stdout(text: str) -> None:
         Its reader went away (the command line exits quietly).
     """
     stream = standard_output()
-    try:
+    with stdout_errors():
         # In pieces: a single huge write that a closing pipe cuts short can end without
         # an error; the next piece then meets the broken pipe.
         for start in range(0, len(text), _PIECE):
             stream.write(text[start : start + _PIECE])
             stream.flush()
         stream.flush()
+
+
+@contextlib.contextmanager
+def stdout_errors() -> Iterator[None]:
+    """Inside, a failed write to standard output raises :class:`OutputError` (one line,
+    e.g. a full disk); a broken pipe stays :class:`BrokenPipeError` (its reader left)."""
+    try:
+        yield
     except BrokenPipeError:
         raise
     except OSError as error:

@@ -6,14 +6,17 @@ No plotting here: the core and the tables never import matplotlib.
 from __future__ import annotations
 
 import csv
+import difflib
 import io
 import json
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..dynamics.result import InverseDynamicsResult
+from ..errors import Upu3Error
 from ..model.paper import LEG_NAMES
 
 if TYPE_CHECKING:  # forward imports this module
@@ -79,6 +82,18 @@ def csv_writer(stream: io.TextIOBase) -> Any:
     return csv.writer(stream, lineterminator="\n")
 
 
+def csv_rows(columns: Sequence[np.ndarray]) -> str:
+    """CSV lines of equal-length columns (each shape (N,)), floats at full precision.
+
+    Each field is ``repr(float(value))`` (the shortest text that reads back to the same
+    float), as :func:`csv_writer` would write it: such a field never needs quotes. The
+    fastest way in Python: ``float.__repr__`` mapped over each column's ``tolist()``,
+    then one join per row (about 1 us a value).
+    """
+    texts = [map(float.__repr__, np.asarray(column, dtype=float).tolist()) for column in columns]
+    return "".join(line + "\n" for line in map(",".join, zip(*texts, strict=True)))
+
+
 @dataclass(frozen=True)
 class Table:
     """Named columns of equal length, each with a unit.
@@ -98,10 +113,8 @@ class Table:
     def to_csv(self) -> str:
         """CSV text with a header row; floats at full precision (``repr``)."""
         out = io.StringIO()
-        writer = csv_writer(out)
-        writer.writerow(self.columns)
-        data = np.column_stack([np.asarray(v, dtype=float) for v in self.columns.values()])
-        writer.writerows([repr(float(v)) for v in row] for row in data)
+        csv_writer(out).writerow(self.columns)
+        out.write(csv_rows(list(self.columns.values())))
         return out.getvalue()
 
     def to_json(self, meta: dict[str, Any] | None = None) -> str:
@@ -139,34 +152,144 @@ class _Columns:
         return Table(self.columns, self.units)
 
 
-def result_table(result: InverseDynamicsResult) -> Table:
-    """Every computed quantity of an inverse-dynamics result as a :class:`Table`.
+class ColumnError(Upu3Error):
+    """A column asked for by name is not among a result's columns."""
+
+
+@dataclass(frozen=True)
+class ResultColumn:
+    """One column of :func:`result_table`: its name, unit, what it needs computed
+    (``"reactions"``, ``"multipliers"`` or nothing) and how it is read from a result."""
+
+    name: str
+    unit: str
+    needs: str | None
+    values: Callable[[InverseDynamicsResult], np.ndarray]
+
+
+def _result_columns() -> tuple[ResultColumn, ...]:
+    """Every column of an inverse-dynamics result, in the order of the CSV header."""
+    columns: list[ResultColumn] = []
+
+    def add(name: str, unit: str, values: Callable, needs: str | None = None) -> None:
+        columns.append(ResultColumn(name, unit, needs, values))
+
+    def time(result: InverseDynamicsResult) -> np.ndarray:
+        return result.time if result.time is not None else np.full(len(result), np.nan)
+
+    add("t", "s", time)
+    for template, field, unit in (("{}", "position", "m"), ("v{}", "velocity", "m/s")) + (
+        ("a{}", "acceleration", "m/s^2"),
+    ):
+        for k, axis in enumerate("xyz"):
+            add(template.format(axis), unit, lambda r, f=field, k=k: getattr(r, f)[:, k])
+    for leg, name in enumerate(LEG_NAMES):
+        for symbol, field, joint, unit in _JOINT_COLUMNS:
+            add(f"{symbol}_{name}", unit, lambda r, f=field, i=leg, j=joint: getattr(r, f)[:, i, j])
+    for leg, name in enumerate(LEG_NAMES):
+        add(f"f_{name}", "N", lambda r, i=leg: r.force[:, i])
+    for leg, name in enumerate(LEG_NAMES):
+        add(f"P_{name}", "W", lambda r, i=leg: r.power[:, i])
+    add("M_yaw", "N m", lambda r: r.reactions.holding_moment[:, 2], "reactions")
+    for k, axis in enumerate("xyz"):
+        add(f"M_hold_{axis}", "N m", lambda r, k=k: r.reactions.holding_moment[:, k], "reactions")
+    for leg, name in enumerate(LEG_NAMES):
+        for prefix, field, unit in _REACTION_COLUMNS:
+            for k, axis in enumerate("xyz"):
+                add(
+                    f"{prefix}{axis}_{name}",
+                    unit,
+                    lambda r, f=field, i=leg, k=k: getattr(r.reactions, f)[:, i, k],
+                    "reactions",
+                )
+        add(f"C_{name}", "N m", lambda r, i=leg: r.reactions.couple[:, i], "reactions")
+    for s in range(MULTIPLIERS):
+        add(f"mu_{s + 1}", "N", lambda r, s=s: r.multipliers[:, s], "multipliers")
+    return tuple(columns)
+
+
+MULTIPLIERS = 9  # Lagrange multipliers of eq. (19): the platform's force on each leg's A4
+RESULT_COLUMNS = _result_columns()
+_BY_NAME = {column.name: column for column in RESULT_COLUMNS}
+
+
+def result_columns(
+    names: Sequence[str] | None = None,
+    multipliers: bool = False,
+    reactions: bool = True,
+    option: str = "columns",
+) -> list[ResultColumn]:
+    """The columns of :func:`result_table`, in the order of ``names`` (default all).
+
+    Parameters
+    ----------
+    names : sequence of str, optional
+        Column names as in the CSV header, each once; default every column of a result
+        with these outputs, in the header's order.
+    multipliers : bool
+        Whether the results have Lagrange multipliers (``mu_*``; method ``"lagrange"``).
+    reactions : bool
+        Whether they have the joint reactions (only for the default, all columns).
+    option : str
+        How messages name ``names`` (``"--columns"`` on the command line).
+
+    Raises
+    ------
+    ColumnError
+        A name is unknown (the message gives the nearest known ones), given twice, or a
+        multiplier without ``multipliers``.
+    """
+    if names is None:
+        return [
+            c
+            for c in RESULT_COLUMNS
+            if c.needs is None
+            or (c.needs == "reactions" and reactions)
+            or (c.needs == "multipliers" and multipliers)
+        ]
+    if not names:
+        raise ColumnError(f"{option}: no column named (give NAME,... as in the CSV header)")
+    chosen = []
+    for name in names:
+        column = _BY_NAME.get(name)
+        if column is None:
+            nearest = [known for known in _BY_NAME if known.lower() == name.lower()]
+            nearest = nearest or difflib.get_close_matches(name, list(_BY_NAME), n=4, cutoff=0.5)
+            raise ColumnError(
+                f"{option} {name!r}: no such column; "
+                + (f"nearest: {', '.join(nearest)}" if nearest else f"known: {', '.join(_BY_NAME)}")
+            )
+        if column.needs == "multipliers" and not multipliers:
+            raise ColumnError(
+                f"{option} {name!r}: the Lagrange multipliers come with method 'lagrange' only"
+            )
+        if column in chosen:
+            raise ColumnError(f"{option} {name!r}: given twice")
+        chosen.append(column)
+    return chosen
+
+
+def needs_reactions(columns: Sequence[ResultColumn]) -> bool:
+    """Whether any of ``columns`` needs the joint reactions computed."""
+    return any(column.needs == "reactions" for column in columns)
+
+
+def result_table(
+    result: InverseDynamicsResult, columns: Sequence[ResultColumn] | None = None
+) -> Table:
+    """Computed quantities of an inverse-dynamics result as a :class:`Table`: ``columns``
+    (from :func:`result_columns`), by default every one the result has.
 
     A result computed with ``reactions=False`` has no holding-moment or joint-reaction
     columns (``M_yaw``, ``M_hold_*``, ``F1*_L`` ... ``C_L``); see :data:`COLUMN_DOC`.
     """
-    n = len(result)
+    if columns is None:
+        columns = result_columns(
+            multipliers=result.multipliers is not None, reactions=result.reactions is not None
+        )
     out = _Columns()
-    out.add("t", result.time if result.time is not None else np.full(n, np.nan), "s")
-    out.add_xyz("{}", result.position, "m")
-    out.add_xyz("v{}", result.velocity, "m/s")
-    out.add_xyz("a{}", result.acceleration, "m/s^2")
-    for leg, name in enumerate(LEG_NAMES):
-        for symbol, field, joint, unit in _JOINT_COLUMNS:
-            out.add(f"{symbol}_{name}", getattr(result, field)[:, leg, joint], unit)
-    out.add_legs("f_{}", result.force, "N")
-    out.add_legs("P_{}", result.power, "W")
-    reactions = result.reactions
-    if reactions is not None:
-        out.add("M_yaw", reactions.holding_moment[:, 2], "N m")
-        out.add_xyz("M_hold_{}", reactions.holding_moment, "N m")
-        for leg, name in enumerate(LEG_NAMES):
-            for prefix, field, unit in _REACTION_COLUMNS:
-                out.add_xyz(f"{prefix}{{}}_{name}", getattr(reactions, field)[:, leg], unit)
-            out.add(f"C_{name}", reactions.couple[:, leg], "N m")
-    if result.multipliers is not None:
-        for s in range(result.multipliers.shape[1]):
-            out.add(f"mu_{s + 1}", result.multipliers[:, s], "N")
+    for column in columns:
+        out.add(column.name, column.values(result), column.unit)
     return out.table()
 
 

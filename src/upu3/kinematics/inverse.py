@@ -30,7 +30,7 @@ from ..conditioning import (
     check_condition,
     constraint_condition,
 )
-from ..errors import UnreachablePoseError
+from ..errors import UnreachablePoseError, sample_number
 from ..model.constants import Model, as_model
 from ..model.paper import LEG_NAMES
 from ..spatial import P32, U1, U3, Z0, apply, apply_transpose, rot_z, rotate_about
@@ -40,9 +40,17 @@ if TYPE_CHECKING:
 
 
 def sample_text(index: int, time: np.ndarray | None) -> str:
+    """``"t = 1.5 s (sample 12)"`` for sample ``index`` of the arrays being computed,
+    numbered in the whole run (:func:`~upu3.errors.sample_number`)."""
     if time is None:
-        return f"sample {index}"
-    return f"t = {float(time[index])!r} s (sample {index})"
+        return f"sample {sample_number(index)}"
+    return f"t = {float(time[index])!r} s (sample {sample_number(index)})"
+
+
+def _pose_text(index: int, position: np.ndarray, time: np.ndarray | None) -> str:
+    """``"position[12] = [x, y, z] at t = 1.5 s (sample 12)"``, numbered in the whole run."""
+    shown = position[index].tolist()
+    return f"position[{sample_number(index)}] = {shown!r} at {sample_text(index, time)}"
 
 
 @dataclass(frozen=True)
@@ -138,7 +146,7 @@ def inverse_kinematics(
         limits,
         time,
         lambda i, leg, value: (
-            f"position[{i}] = {position[i].tolist()!r} at {sample_text(i, time)}: "
+            f"{_pose_text(i, position, time)}: "
             f"leg {LEG_NAMES[leg]} lies {'along' if not np.isfinite(value) else 'close to'} the "
             f"first axis of its base joint (universal joint near gimbal lock, condition number "
             f"{value:.3g}"
@@ -158,7 +166,7 @@ def inverse_kinematics(
         if np.any(bad):
             i, leg = np.argwhere(bad)[0]
             raise UnreachablePoseError(
-                f"position[{i}] = {position[i].tolist()!r} at {sample_text(i, time)}: leg "
+                f"{_pose_text(i, position, time)}: leg "
                 f"{LEG_NAMES[leg]} cannot reach it, slider position lambda32 = "
                 f"{float(slider_position[i, leg])!r} m is {rule}"
             )
@@ -168,7 +176,7 @@ def inverse_kinematics(
         limits,
         time,
         lambda i, leg, value: (
-            f"position[{i}] = {position[i].tolist()!r} at {sample_text(i, time)}: "
+            f"{_pose_text(i, position, time)}: "
             f"the legs' directions are {'nearly ' if np.isfinite(value) else ''}coplanar "
             f"(parallel singularity, condition number of the actuation matrix {value:.3g}"
         ),
@@ -180,7 +188,7 @@ def inverse_kinematics(
         limits,
         time,
         lambda i, leg, value: (
-            f"position[{i}] = {position[i].tolist()!r} at {sample_text(i, time)}: the legs' "
+            f"{_pose_text(i, position, time)}: the legs' "
             f"constraint couples are nearly coplanar, so the joints hold the platform's "
             f"orientation only with couples about {value:.3g} times the moment they resist "
             f"(constraint singularity; couples coplanar to a relative {FREE_TOLERANCE:.0e} "

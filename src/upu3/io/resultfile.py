@@ -1,0 +1,100 @@
+"""A result written as it is computed: CSV rows chunk by chunk, JSON, NumPy ``.npz``.
+
+:func:`write_result` takes the pieces of a run (``solve_motion_chunks``) and writes the
+chosen columns (:func:`~upu3.io.tables.result_columns`) of each piece as soon as it
+comes: CSV rows are formatted and written piece by piece, so that memory stays bounded
+for any number of samples; JSON and ``.npz`` hold the chosen columns (8 bytes a value)
+until the last piece and are written then.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterable, Sequence
+from typing import IO, Any
+
+import numpy as np
+
+from ..dynamics.result import InverseDynamicsResult
+from .tables import ResultColumn, Table, csv_rows, csv_writer
+
+FORMATS = ("csv", "json", "npz")
+BINARY_FORMATS = frozenset({"npz"})
+
+_PIECE = 1 << 20  # characters per write: a closing pipe then fails at the next one
+
+
+def write_result(
+    pieces: Iterable[InverseDynamicsResult],
+    columns: Sequence[ResultColumn],
+    form: str,
+    stream: IO[Any],
+    meta: dict[str, Any] | None = None,
+) -> int:
+    """Write ``columns`` of every piece of a run to ``stream``; returns the rows written.
+
+    Parameters
+    ----------
+    pieces : iterable of InverseDynamicsResult
+        Consecutive pieces of one run (e.g. :func:`~upu3.dynamics.registry.solve_motion_chunks`).
+    columns : sequence of ResultColumn
+        The columns, in order (:func:`~upu3.io.tables.result_columns`).
+    form : {"csv", "json", "npz"}
+        ``"csv"``: a header line and one line per sample, floats at full precision
+        (``repr``), the bytes of :meth:`Table.to_csv`, written piece by piece.
+        ``"json"``: :meth:`Table.to_json` with ``meta``. ``"npz"``: :func:`numpy.savez`
+        with one float64 array per column, named as the column, and ``units`` (column
+        to unit) and ``meta`` as JSON text in 0-d string arrays.
+    stream : file object
+        Text for CSV and JSON, bytes for npz (``open_output(..., "wb")``).
+    meta : dict, optional
+        What the run was (version, method, motion, manipulator) for JSON and npz.
+
+    Nothing is written before the first piece is computed: a run refused at its first
+    piece leaves the stream empty.
+    """
+    if form not in FORMATS:
+        raise ValueError(f"form {form!r}: expected one of {', '.join(FORMATS)}")
+    if form == "csv":
+        return _write_csv(pieces, columns, stream)
+    table = _gather_columns(pieces, columns)
+    if form == "json":
+        _write_text(stream, table.to_json(meta))
+    else:
+        units = json.dumps(table.units)
+        document = json.dumps(meta or {}, allow_nan=False)
+        np.savez(stream, **table.columns, units=np.array(units), meta=np.array(document))
+        stream.flush()
+    return len(table)
+
+
+def _write_csv(
+    pieces: Iterable[InverseDynamicsResult], columns: Sequence[ResultColumn], stream: IO[str]
+) -> int:
+    rows = 0
+    for piece in pieces:
+        if rows == 0:
+            csv_writer(stream).writerow([column.name for column in columns])
+        _write_text(stream, csv_rows([column.values(piece) for column in columns]))
+        rows += len(piece)
+    return rows
+
+
+def _gather_columns(
+    pieces: Iterable[InverseDynamicsResult], columns: Sequence[ResultColumn]
+) -> Table:
+    """The chosen columns of every piece, joined: a table of the whole run."""
+    parts: list[list[np.ndarray]] = [[] for _ in columns]
+    for piece in pieces:
+        for part, column in zip(parts, columns, strict=True):
+            part.append(np.array(column.values(piece), dtype=float))  # a copy: the piece goes
+    return Table(
+        {column.name: np.concatenate(part) for column, part in zip(columns, parts, strict=True)},
+        {column.name: column.unit for column in columns},
+    )
+
+
+def _write_text(stream: IO[str], text: str) -> None:
+    for start in range(0, len(text), _PIECE):
+        stream.write(text[start : start + _PIECE])
+        stream.flush()

@@ -1,0 +1,333 @@
+"""Chunked, streamed batch work: the pieces of a run are the whole run, bit for bit; errors
+and warnings name the run's samples; `upu3 solve` picks columns, writes npz and -o files,
+and its memory does not grow with the number of samples."""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import io
+import json
+import os
+import subprocess
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import upu3
+from upu3.app.cli import main
+from upu3.dynamics.registry import FORCE_LIMIT
+from upu3.io.output import umask
+from upu3.io.tables import csv_rows, result_columns, result_table
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+
+
+def _arrays(result: upu3.InverseDynamicsResult) -> dict[str, np.ndarray]:
+    """Every array of a result (the joint reactions' too), by field name."""
+    out = {}
+    for item in dataclasses.fields(result):
+        value = getattr(result, item.name)
+        if isinstance(value, np.ndarray):
+            out[item.name] = value
+        elif dataclasses.is_dataclass(value):
+            for part in dataclasses.fields(value):
+                out[f"{item.name}.{part.name}"] = getattr(value, part.name)
+    return out
+
+
+def _assert_identical(a: upu3.InverseDynamicsResult, b: upu3.InverseDynamicsResult) -> None:
+    left, right = _arrays(a), _arrays(b)
+    assert left.keys() == right.keys()
+    assert a.method == b.method
+    for name in left:
+        assert left[name].shape == right[name].shape, name
+        assert left[name].tobytes() == right[name].tobytes(), name  # bit for bit
+
+
+@pytest.mark.parametrize("method", list(upu3.METHODS))
+@pytest.mark.parametrize("reactions", [True, False])
+def test_chunked_solve_is_the_one_shot_solve_bit_for_bit(method, reactions):
+    m = upu3.Manipulator.paper()
+    motion = upu3.paper_motion("combined", m)
+    t = np.linspace(0.0, 3.0, 203)
+    whole = upu3.solve_motion(m, motion, t, method, reactions, chunk=len(t))
+    for chunk in (1, 10, 64, 202):
+        _assert_identical(upu3.solve_motion(m, motion, t, method, reactions, chunk=chunk), whole)
+    pieces = list(upu3.solve_motion_chunks(m, motion, t, method, reactions, chunk=64))
+    assert [len(p) for p in pieces] == [64, 64, 64, 11]
+    for k, piece in enumerate(pieces):
+        np.testing.assert_array_equal(piece.time, t[64 * k : 64 * (k + 1)])
+        np.testing.assert_array_equal(piece.force, whole.force[64 * k : 64 * (k + 1)])
+
+
+@pytest.mark.parametrize("method", list(upu3.METHODS))
+@pytest.mark.parametrize("with_time", [True, False])
+def test_chunked_inverse_dynamics_is_the_one_shot_call_bit_for_bit(method, with_time):
+    m = upu3.Manipulator.paper()
+    samples = upu3.paper_motion("horizontal", m).evaluate(np.linspace(0.0, 3.0, 50))
+    args = (m, samples.position, samples.velocity, samples.acceleration, method)
+    time = samples.time if with_time else None
+    whole = upu3.inverse_dynamics(*args, time=time, chunk=50)
+    _assert_identical(upu3.inverse_dynamics(*args, time=time, chunk=7), whole)
+    pieces = list(upu3.inverse_dynamics_chunks(*args, time=time, chunk=7))
+    np.testing.assert_array_equal(np.concatenate([p.force for p in pieces]), whole.force)
+
+
+def _message(call):
+    with pytest.raises(upu3.Upu3Error) as caught:
+        call()
+    return str(caught.value)
+
+
+def test_a_refused_sample_is_named_by_its_index_in_the_whole_run():
+    m = upu3.Manipulator.paper()
+    samples = upu3.paper_motion("combined", m).evaluate(np.linspace(0.0, 3.0, 50))
+    position = samples.position.copy()
+    position[37] = [0.0, 0.0, 5.0]  # 4.2 m below the central configuration: out of reach
+    for time in (samples.time, None):
+        messages = {
+            chunk: _message(
+                lambda chunk=chunk, time=time: upu3.inverse_dynamics(
+                    m, position, samples.velocity, samples.acceleration, time=time, chunk=chunk
+                )
+            )
+            for chunk in (50, 8)
+        }
+        assert messages[8] == messages[50]
+        assert "position[37] = [0.0, 0.0, 5.0]" in messages[8]
+        assert "(sample 37)" in messages[8] if time is not None else "at sample 37" in messages[8]
+
+
+def test_a_force_beyond_the_limit_names_the_sample_of_the_whole_run():
+    m = upu3.Manipulator.paper()
+    samples = upu3.paper_motion("vertical", m).evaluate(np.linspace(0.0, 3.0, 40))
+    acceleration = samples.acceleration.copy()
+    acceleration[29] = [0.0, 0.0, 10 * FORCE_LIMIT]  # m/s^2: no actuator pushes 5 kg so
+    messages = [
+        _message(
+            lambda chunk=chunk: upu3.inverse_dynamics(
+                m, samples.position, samples.velocity, acceleration, chunk=chunk
+            )
+        )
+        for chunk in (40, 6)
+    ]
+    assert messages[0] == messages[1]
+    assert "at sample 29" in messages[0]
+
+
+def _warnings(call) -> list[str]:
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        call()
+    return [str(w.message) for w in caught if issubclass(w.category, upu3.NearSingularWarning)]
+
+
+def test_near_singular_warnings_come_once_counted_over_the_whole_run():
+    m = upu3.Manipulator.paper()
+    motion = upu3.paper_motion("combined", m)
+    # Backwards in time: the actuation matrix's condition number (2.58 at t = 0, falling
+    # to 1.83 at t = 3 s) passes the limit from sample 24 on, gimbal lock's (2.08 at most,
+    # at t = 0) from sample 48 on: both in later chunks of 7, the second check's first.
+    t = np.linspace(3.0, 0.0, 60)
+    limits = upu3.ConditionLimits(warning=2.05)
+    whole = _warnings(lambda: upu3.solve_motion(m, motion, t, limits=limits, chunk=60))
+    pieces = _warnings(lambda: list(upu3.solve_motion_chunks(m, motion, t, limits=limits, chunk=7)))
+    assert len(whole) == 2  # gimbal lock and the actuation matrix, one warning each
+    assert "gimbal lock" in whole[0] and "(sample 48)" in whole[0]
+    assert "coplanar" in whole[1] and "(sample 24)" in whole[1]
+    assert "; 12 sample(s) beyond the limit)" in whole[0]
+    assert "; 36 sample(s) beyond the limit)" in whole[1]
+    assert pieces == whole
+    assert _warnings(lambda: upu3.solve_motion(m, motion, t, limits=limits, chunk=7)) == whole
+
+
+def test_a_singular_pose_in_a_later_chunk_is_refused_as_the_one_shot_call_refuses_it():
+    m = upu3.Manipulator.paper()
+    motion = upu3.paper_motion("combined", m)
+    t = np.linspace(3.0, 0.0, 60)
+    limits = upu3.ConditionLimits(warning=2.0, error=2.3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        messages = [
+            _message(lambda c=c: upu3.solve_motion(m, motion, t, limits=limits, chunk=c))
+            for c in (60, 7)
+        ]
+    assert messages[0] == messages[1]
+    assert "coplanar" in messages[0] and "(sample 36)" in messages[0]
+
+
+@pytest.mark.parametrize("chunk", [0, -3, 2.5, True])
+def test_chunk_must_be_a_positive_integer(chunk):
+    m = upu3.Manipulator.paper()
+    motion = upu3.paper_motion("vertical", m)
+    with pytest.raises(upu3.MotionError, match=r"^chunk = .*: must be an integer >= 1"):
+        upu3.solve_motion(m, motion, [0.0, 1.0], chunk=chunk)
+    with pytest.raises(upu3.MotionError, match=r"^chunk = "):
+        upu3.solve_motion_chunks(m, motion, [0.0, 1.0], chunk=chunk)
+
+
+def test_csv_rows_are_the_bytes_of_csv_writer_with_repr():
+    values = np.array(
+        [0.0, -0.0, 1.0, 0.1, 1e16, 1e-5, 1e-4, 5e-324, -1.7976931348623157e308, np.inf, np.nan]
+    )
+    columns = [values, values[::-1].copy(), np.arange(values.size) / 7.0]
+    reference = io.StringIO()
+    csv.writer(reference, lineterminator="\n").writerows(
+        [repr(float(v)) for v in row] for row in np.column_stack(columns)
+    )
+    assert csv_rows(columns) == reference.getvalue()
+
+
+def _solve(capsys, *args: str) -> tuple[int, str, str]:
+    status = main(["solve", *args])
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def test_columns_pick_and_order_the_csv_columns(capsys):
+    _, full, _ = _solve(capsys, "--case", "combined", "--samples", "9")
+    rows = list(csv.reader(io.StringIO(full)))
+    status, picked, err = _solve(
+        capsys, "--case", "combined", "--samples", "9", "--columns", "f_B,t,M_yaw,lambda32_C"
+    )
+    assert status == 0 and err == ""
+    index = [rows[0].index(name) for name in ("f_B", "t", "M_yaw", "lambda32_C")]
+    expected = "".join(",".join(row[k] for k in index) + "\n" for row in rows)
+    assert picked == expected
+
+
+def test_columns_with_json_and_the_forces_alone(capsys):
+    status, out, _ = _solve(capsys, "--samples", "5", "--columns", "t,f_A", "--format", "json")
+    document = json.loads(out)
+    assert status == 0
+    assert list(document["columns"]) == ["t", "f_A"]
+    assert document["units"] == {"t": "s", "f_A": "N"}
+    assert document["meta"]["case"] == "vertical"
+    m = upu3.Manipulator.paper()
+    result = upu3.solve_motion(m, upu3.paper_motion("vertical", m), np.linspace(0, 3, 5))
+    assert document["columns"]["f_A"] == result.force[:, 0].tolist()
+
+
+@pytest.mark.parametrize(
+    ("columns", "expected"),
+    [
+        ("t,f_a", "--columns 'f_a': no such column; nearest: f_A"),
+        ("t,F1X_A", "--columns 'F1X_A': no such column; nearest: F1x_A"),
+        ("lambda_A", "--columns 'lambda_A': no such column; nearest: lambda32_A"),
+        ("t,,x", "--columns t,,x: an empty name"),
+        ("t,x,t", "--columns 't': given twice"),
+        ("mu_1", "--columns 'mu_1': the Lagrange multipliers come with method 'lagrange' only"),
+    ],
+)
+def test_a_wrong_column_is_one_line_naming_the_nearest(capsys, columns, expected):
+    status, out, err = _solve(capsys, "--columns", columns)
+    assert status == 2 and out == ""
+    assert err.startswith(f"upu3: error: {expected}")
+    assert err.count("\n") == 1
+
+
+def test_an_unlike_column_lists_the_known_ones(capsys):
+    _, _, err = _solve(capsys, "--columns", "qqqqqqq")
+    assert "known: t, x, y, z, vx" in err and "C_C" in err and err.count("\n") == 1
+
+
+def test_multipliers_with_the_lagrange_method(capsys):
+    status, out, _ = _solve(capsys, "--method", "lagrange", "--samples", "3", "--columns", "mu_9,t")
+    assert status == 0 and out.splitlines()[0] == "mu_9,t"
+
+
+def test_npz_round_trip(tmp_path, capsys):
+    target = tmp_path / "run.npz"
+    status, out, err = _solve(
+        capsys, "--case", "horizontal", "--samples", "11", "--format", "npz", "-o", str(target)
+    )
+    assert status == 0 and out == "" and err == ""
+    _, text, _ = _solve(capsys, "--case", "horizontal", "--samples", "11")
+    rows = list(csv.reader(io.StringIO(text)))
+    with np.load(target) as data:
+        assert data.files == [*rows[0], "units", "meta"]
+        for k, name in enumerate(rows[0]):
+            assert data[name].dtype == np.float64
+            assert data[name].tolist() == [float(row[k]) for row in rows[1:]], name
+        units = json.loads(data["units"].item())
+        meta = json.loads(data["meta"].item())
+    assert units["t"] == "s" and units["f_A"] == "N" and units["M_yaw"] == "N m"
+    assert list(units) == rows[0]
+    assert meta["case"] == "horizontal" and meta["method"] == "recursive"
+    assert meta["manipulator"] == json.loads(json.dumps(upu3.Manipulator.paper().to_dict()))
+
+
+def test_npz_columns_on_standard_output(tmp_path):
+    run = subprocess.run(
+        [sys.executable, "-m", "upu3", "solve", "--format", "npz", "--columns", "t,f_C"],
+        capture_output=True,
+        env={**os.environ, "PYTHONPATH": str(SRC)},
+        check=True,
+    )
+    with np.load(io.BytesIO(run.stdout)) as data:
+        assert data.files == ["t", "f_C", "units", "meta"]
+        assert data["t"].shape == (31,)
+
+
+def test_output_file_holds_the_bytes_of_standard_output(tmp_path, capsys):
+    target = tmp_path / "run.csv"
+    status, out, err = _solve(capsys, "--case", "combined", "-o", str(target))
+    assert (status, out, err) == (0, "", "")
+    assert target.read_bytes() == _solve(capsys, "--case", "combined")[1].encode()
+    assert oct(target.stat().st_mode & 0o777) == oct(0o666 & ~umask())
+
+
+def test_a_run_refused_in_a_later_chunk_leaves_no_output_file(tmp_path, capsys):
+    target = tmp_path / "run.csv"
+    target.write_text("the user's old file\n")
+    # Down by 2 z* = 1.6 m: the sliders leave their cylinders after about 2 s, in a
+    # chunk after the first (4096 samples a chunk).
+    status, out, err = _solve(
+        capsys, "--amplitude", "0,0,-0.8", "--samples", "10000", "-o", str(target)
+    )
+    assert status == 2 and out == ""
+    assert "cannot reach it" in err and "(sample " in err
+    sample = int(err.split("(sample ")[1].split(")")[0])
+    assert sample > 4096
+    assert target.read_text() == "the user's old file\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.csv"]
+
+
+def _peak_memory(samples: int) -> int:
+    """Peak resident memory, kB, of `upu3 solve --samples N --columns t,f_A` to /dev/null."""
+    code = (
+        "import resource, sys\n"
+        "from upu3.app.cli import main\n"
+        f"status = main(['solve', '--samples', '{samples}', '--columns', 't,f_A'])\n"
+        "sys.stdout.flush()\n"
+        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, file=sys.stderr)\n"
+        "sys.exit(status)\n"
+    )
+    run = subprocess.run(
+        [sys.executable, "-c", code],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "PYTHONPATH": str(SRC)},
+        check=True,
+    )
+    return int(run.stderr.split()[-1])
+
+
+def test_memory_does_not_grow_with_the_samples():
+    # One shot, 80000 samples took about 400 MB more than 20000; in chunks the peak
+    # stays at NumPy's and one chunk's (the times and the motion are 8 bytes a value).
+    small, large = _peak_memory(20_000), _peak_memory(80_000)
+    assert large < 1.3 * small, (small, large)
+
+
+def test_result_table_picks_columns_in_order():
+    m = upu3.Manipulator.paper()
+    result = upu3.solve_motion(m, upu3.paper_motion("vertical", m), [0.0, 1.0, 2.0])
+    table = result_table(result, result_columns(["P_B", "t"]))
+    assert list(table.columns) == ["P_B", "t"]
+    np.testing.assert_array_equal(table.columns["P_B"], result.power[:, 1])
