@@ -331,3 +331,23 @@ def test_result_table_picks_columns_in_order():
     table = result_table(result, result_columns(["P_B", "t"]))
     assert list(table.columns) == ["P_B", "t"]
     np.testing.assert_array_equal(table.columns["P_B"], result.power[:, 1])
+
+
+def test_npz_is_refused_on_a_terminal():
+    leader, follower = os.openpty()
+    try:
+        run = subprocess.run(
+            [sys.executable, "-m", "upu3", "solve", "--format", "npz"],
+            stdout=follower,
+            stderr=subprocess.PIPE,
+            text=True,
+            env={**os.environ, "PYTHONPATH": str(SRC)},
+        )
+    finally:
+        os.close(follower)
+        os.close(leader)
+    assert run.returncode == 2
+    assert run.stderr == (
+        "upu3: error: --format npz: standard output is a terminal; redirect it "
+        "(> FILE.npz) or give -o FILE.npz\n"
+    )
