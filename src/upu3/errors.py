@@ -6,7 +6,9 @@ so that the command line can print it as one line.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import contextlib
+from collections.abc import Iterator, Mapping
+from contextvars import ContextVar
 from typing import Any
 
 import numpy as np
@@ -70,3 +72,24 @@ def show_time(t: float) -> str:
     if not np.isfinite(value):
         return repr(value)
     return repr(float(f"{value:.12g}"))
+
+
+# The number of the first sample of the arrays being computed: nonzero while a chunk of a
+# longer run is (upu3.dynamics.registry.solve_motion_chunks), so that a message names the
+# sample's index in the whole run, as a call on every sample at once would.
+_FIRST_SAMPLE: ContextVar[int] = ContextVar("upu3_first_sample", default=0)
+
+
+def sample_number(index: int) -> int:
+    """The index, in the whole run, of sample ``index`` of the arrays being computed."""
+    return int(index) + _FIRST_SAMPLE.get()
+
+
+@contextlib.contextmanager
+def samples_numbered_from(first: int) -> Iterator[None]:
+    """Inside, messages number the samples from ``first`` (:func:`sample_number`)."""
+    token = _FIRST_SAMPLE.set(int(first))
+    try:
+        yield
+    finally:
+        _FIRST_SAMPLE.reset(token)
