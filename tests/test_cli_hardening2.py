@@ -204,3 +204,26 @@ def test_check_prints_one_free_axis_for_parallel_tilted_axes(capsys, tmp_path):
     assert status == 0, err
     line = next(line for line in out.splitlines() if "can rotate about" in line)
     assert "can rotate about (-0.2873, 0, 0.9578) at every pose" in line, line
+
+
+def test_a_table_with_part_of_the_state_says_which_columns_are_missing(capsys, tmp_path):
+    """x,y,z without vx,vy,vz: the state needs all six; the message says which are there
+    and which are missing (it used to say the table had none)."""
+    rows = ["t,f_A,f_B,f_C,x,y,z"]
+    for t in (0.0, 0.5, 1.0):
+        rows.append(f"{t},-28.28,-28.28,-28.28,0.0,0.0,0.8")
+    path = tmp_path / "partial.csv"
+    path.write_text("\n".join(rows) + "\n")
+    status = main(["simulate", "--forces", str(path), "--base-axis", "tangent"])
+    err = capsys.readouterr().err
+    assert status == 0, err
+    assert "(the force table has x,y,z but not vx,vy,vz: the state needs all six)" in err
+
+
+def test_a_json_file_given_as_forces_is_called_json(tmp_path):
+    path = tmp_path / "forces.json"
+    path.write_text('{"columns": {"t": [0, 1], "f_A": [1, 2]}}\n')
+    from upu3.io.forcetable import read_force_table
+
+    with pytest.raises(upu3.MotionError, match=r"looks like JSON .*expected CSV with a header"):
+        read_force_table(path)

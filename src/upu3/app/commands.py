@@ -149,10 +149,15 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     initial = table.initial_state
     result = simulate(manipulator, table, span, initial_state=initial, times=times)
     if initial is None:  # said once the simulation succeeded: an error stays one line
-        print(
-            "upu3: simulate started from the central configuration at rest (the force table "
-            f"has no {','.join(STATE_COLUMNS)} columns)",
-            file=sys.stderr,
+        given = table.state_columns
+        missing = [name for name in STATE_COLUMNS if name not in given]
+        why = (
+            f"has {','.join(given)} but not {','.join(missing)}: the state needs all six"
+            if given
+            else f"has no {','.join(STATE_COLUMNS)} columns"
+        )
+        say(
+            f"upu3: simulate started from the central configuration at rest (the force table {why})"
         )
     out = simulation_table(result)
     meta = {

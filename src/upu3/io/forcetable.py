@@ -44,6 +44,11 @@ def _parse_rows(stream: IO[str], source: str) -> ForceTable:
     if header is None:
         raise MotionError(f"{source}: empty, expected a header {','.join(FORCE_COLUMNS)}")
     header = [name.strip() for name in header]
+    if header and header[0][:1] in ("{", "["):
+        raise MotionError(
+            f"{source}: line {header_line}: looks like JSON ({show(header[0], 20)}); expected "
+            f"CSV with a header {','.join(FORCE_COLUMNS)} (as upu3 solve writes by default)"
+        )
     missing = [name for name in FORCE_COLUMNS if name not in header]
     if missing:
         raise MotionError(
@@ -98,6 +103,7 @@ def _parse_rows(stream: IO[str], source: str) -> ForceTable:
         velocity=table[:, 7:10] if state else None,
         source=source,
         lines=tuple(lines),
+        state_columns=tuple(name for name in STATE_COLUMNS if name in header),
     )
 
 

@@ -64,6 +64,9 @@ class ForceTable:
         Where the table was read from (a file name), for messages; None when built in code.
     lines : tuple of N ints, or None
         The line of the source each row was read from, for messages.
+    state_columns : tuple of str
+        Which of the state columns ``x, y, z, vx, vy, vz`` the source had (all six make
+        :attr:`position` and :attr:`velocity`; fewer are not used).
     """
 
     time: np.ndarray
@@ -72,6 +75,7 @@ class ForceTable:
     velocity: np.ndarray | None = None
     source: str | None = None
     lines: tuple[int, ...] | None = None
+    state_columns: tuple[str, ...] = ()
 
     def row_text(self, row: int) -> str:
         """Where row ``row`` (0-based) of the table is, for a message: ``forces.csv: line
