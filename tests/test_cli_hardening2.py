@@ -227,3 +227,40 @@ def test_a_json_file_given_as_forces_is_called_json(tmp_path):
 
     with pytest.raises(upu3.MotionError, match=r"looks like JSON .*expected CSV with a header"):
         read_force_table(path)
+
+
+@pytest.mark.parametrize(
+    ("document", "expected"),
+    [
+        ({"geometry": {"cylinder": 1.0}}, "did you mean 'mass.cylinder' or 'inertia.cylinder'?"),
+        (
+            {"cylinder_mass": 1.0},
+            "cylinder_mass = 1.0 is not in a section; did you mean 'mass.cylinder'?",
+        ),
+        ({"platform": 5.0}, "platform = 5.0 is not in a section; did you mean 'mass.platform' or"),
+        (
+            {"mass": {"inertia": 1.0}},
+            "unknown key 'mass.inertia'; [inertia] is a section of its own",
+        ),
+        ({"mass": {"platform": True}}, "mass.platform = true: expected a number"),
+        ({"foo": 1}, "foo = 1 is not in a section; the sections are [geometry], [mass]"),
+    ],
+)
+def test_config_keys_out_of_place_get_a_hint_by_meaning(document, expected):
+    with pytest.raises(upu3.ConfigError) as raised:
+        upu3.Manipulator.from_mapping(document, "my.toml")
+    assert expected in str(raised.value)
+
+
+@pytest.mark.parametrize(
+    ("argv", "hint"),
+    [
+        (["solv"], "; did you mean 'solve'?"),
+        (["exprt"], "; did you mean 'export'?"),
+        (["solve", "--case", "vertcal"], "; did you mean 'vertical'?"),
+    ],
+)
+def test_mistyped_commands_and_choices_suggest_the_nearest(capsys, argv, hint):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.rstrip().endswith(hint)

@@ -26,7 +26,7 @@ ADVERSARIAL_CONFIGS = [
     ("[mass]\nplatfrom = 5\n", "did you mean 'platform'"),
     ("[mas]\nplatform = 5\n", "did you mean 'mass'"),
     ("geometry = 5\n", "[geometry] must be a table"),
-    ("height = 0.8\n", "unknown section [height]"),
+    ("height = 0.8\n", "height = 0.8 is not in a section; did you mean 'geometry.height'?"),
     ("[inertia]\ncylinder = [0.01, 0.325, -0.325]\n", "must be > 0"),
     ('[inertia]\ncylinder = [0.01, 0.325, "a"]\n', "expected a number"),
     ('[inertia]\nreference = "centre"\n', "inertia.reference"),

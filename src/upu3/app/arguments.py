@@ -29,6 +29,20 @@ class UsageError(Upu3Error):
 _NEGATIVE_NUMBER = re.compile(r"^-\.?\d")
 
 
+_INVALID_CHOICE = re.compile(r"invalid choice: '(.*)' \(choose from (.*)\)$")
+
+
+def _nearest_choice(message: str) -> str:
+    """``; did you mean 'solve'?`` after argparse's ``invalid choice: 'solv' (choose from
+    ...)`` (a command, a paper case, a format), when one choice is close."""
+    match = _INVALID_CHOICE.search(message)
+    if not match:
+        return ""
+    choices = re.findall(r"'([^']*)'", match.group(2))
+    close = difflib.get_close_matches(match.group(1), choices, n=1, cutoff=0.6)
+    return f"; did you mean '{close[0]}'?" if close else ""
+
+
 class Parser(argparse.ArgumentParser):
     """An argument parser whose errors are one line, raised rather than printed.
 
@@ -42,7 +56,7 @@ class Parser(argparse.ArgumentParser):
         self._negative_number_matcher = _NEGATIVE_NUMBER
 
     def error(self, message: str) -> None:  # type: ignore[override]
-        raise UsageError(f"{self.prog}: {message}")
+        raise UsageError(f"{self.prog}: {message}{_nearest_choice(message)}")
 
     def parse_known_args(self, args=None, namespace=None):  # type: ignore[override]
         try:

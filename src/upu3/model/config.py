@@ -99,22 +99,54 @@ def _key_aliases() -> dict[str, str]:
     return aliases
 
 
-def _suggest_key(section: str, key: str) -> str:
-    """The hint after an unknown ``section.key``: by meaning first (a quantity named
-    as the model's attribute, or a key of another section), then by spelling."""
+def _owners(key: str) -> list[str]:
+    """Every ``section.key`` that a bare ``key`` names (``cylinder``: a mass and an inertia)."""
+    return [f"{section}.{key}" for section, layout in _TOML_LAYOUT.items() if key in layout]
+
+
+def _suggest_key(section: str | None, key: str) -> str:
+    """The hint after an unknown ``section.key`` (``section`` None: a key outside any
+    section): by meaning first (a section's name, a quantity named as the model's
+    attribute, a key of other sections), then by spelling."""
+    if key in _TOML_LAYOUT:
+        return f"; [{key}] is a section of its own"
     aliases = _key_aliases()
     if key in aliases:
         return f"; did you mean '{aliases[key]}'?"
-    layout = list(_TOML_LAYOUT[section])
+    owners = _owners(key)
+    if owners:
+        return "; did you mean " + " or ".join(f"'{place}'" for place in owners) + "?"
+    layout = list(_TOML_LAYOUT[section]) if section else []
 
     def likeness(word: str) -> float:
         return difflib.SequenceMatcher(None, key, word).ratio()
 
-    nearest_key = max(layout, key=likeness)
     nearest_alias = max(aliases, key=likeness)
-    if likeness(nearest_alias) > max(likeness(nearest_key), 0.75):
-        return f"; did you mean '{aliases[nearest_alias]}'?"
+    if not layout or likeness(nearest_alias) > max(likeness(max(layout, key=likeness)), 0.75):
+        if likeness(nearest_alias) >= 0.6:
+            return f"; did you mean '{aliases[nearest_alias]}'?"
+    if not layout:
+        return f"; the sections are {', '.join(f'[{name}]' for name in _TOML_LAYOUT)}"
     return _suggest(key, layout)
+
+
+def _toml_text(value: Any, width: int = 60) -> str:
+    """``value`` as TOML writes it (``true``, ``"text"``, ``[1, 2]``), shortened to
+    ``width`` characters, for messages."""
+    text = _toml_literal(value)
+    return text if len(text) <= width else text[: width - 3] + "..."
+
+
+def _toml_literal(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_toml_literal(v) for v in value) + "]"
+    if isinstance(value, Mapping):
+        return "{...}"
+    return show(value)
 
 
 def _name(key: Any) -> str:
@@ -135,6 +167,11 @@ def parse_mapping(data: Mapping[str, Any], source: str = "config") -> dict[str, 
         raise ConfigError(f"{source}: expected a table of sections, got {type(data).__name__}")
     values: dict[str, Any] = {}
     for section, table in data.items():
+        if section not in _TOML_LAYOUT and not isinstance(table, Mapping):
+            raise ConfigError(
+                f"{source}: {_name(section)} = {_toml_text(table, 40)} is not in a section"
+                + _suggest_key(None, str(section))
+            )
         if section not in _TOML_LAYOUT:
             raise ConfigError(
                 f"{source}: unknown section [{_name(section)}]"
@@ -151,6 +188,8 @@ def parse_mapping(data: Mapping[str, Any], source: str = "config") -> dict[str, 
                 )
             attribute, kind = layout[key]
             where = f"{source}: {section}.{key}"
+            if isinstance(value, bool) and kind not in ("reference", "axes"):
+                raise ConfigError(f"{where} = {_toml_text(value)}: expected a number")
             if kind == "reference":
                 if value not in ("joint", "com"):
                     raise ConfigError(f'{where} = {show(value)}: must be "joint" or "com"')
