@@ -46,7 +46,7 @@ $(FLOOR_VENV)/.installed: pyproject.toml .ci/floor.txt | $(FLOOR_BIN)/python
 	touch $@
 
 test-floor: $(FLOOR_VENV)/.installed
-	$(FLOOR_BIN)/python -m pip list --format=freeze | grep -iE '^(numpy|scipy|matplotlib|pytest|hypothesis|mujoco)=='
+	$(FLOOR_BIN)/python -m pip list --format=freeze | grep -iE '^(numpy|scipy|matplotlib|numba|pytest|hypothesis|mujoco)=='
 	$(FLOOR_BIN)/python -m pytest -p no:cacheprovider
 
 bench: $(VENV)/.installed-test

@@ -41,12 +41,13 @@ def _radially_tilted(eps: float) -> upu3.Manipulator:
 
 
 def _couple_condition(m: upu3.Manipulator, poses: np.ndarray) -> np.ndarray:
-    """2-norm condition number of the unit couples c_i ~ a (a.e) - e (tests/physics.py)."""
+    """Frobenius condition number ``||C||_F ||C^-1||_F`` of the unit couples
+    c_i ~ a (a.e) - e (tests/physics.py): the library's definition (README, Singularities)."""
     _, _, e, _, _ = leg_geometry(m, poses, np.zeros_like(poses))
     a = base_axes(m)
     c = a * np.sum(a * e, -1, keepdims=True) - e
     c /= np.linalg.norm(c, axis=-1, keepdims=True)
-    return np.linalg.cond(c)
+    return np.linalg.cond(c, "fro")
 
 
 def _held_potential(m, pose, axis, psi):
@@ -234,7 +235,7 @@ def test_parallel_singularity_limits_are_the_callers_for_every_method(method):
     m = _flat_manipulator()
     pose = np.array([[0.0, 0.0, 1e-11]])
     _, _, e, _, _ = leg_geometry(m, pose, np.zeros((1, 3)))
-    condition = np.linalg.cond(e[0])
+    condition = np.linalg.cond(e[0], "fro")  # the library's definition
     assert condition > 1e10  # beyond the default error limit
     with pytest.raises(upu3.SingularPoseError, match=r"parallel singularity.*limit 1e\+10"):
         upu3.inverse_dynamics(m, pose, np.zeros(3), np.zeros(3), method=method)
@@ -252,7 +253,7 @@ def test_parallel_singularity_limits_are_the_callers_for_every_method(method):
     strict = upu3.ConditionLimits(warning=1e3, error=1e4)
     near = np.array([[0.0, 0.0, 3e-5]])  # condition about 1e5
     _, _, e, _, _ = leg_geometry(m, near, np.zeros((1, 3)))
-    assert 1e4 < np.linalg.cond(e[0]) < 1e6
+    assert 1e4 < np.linalg.cond(e[0], "fro") < 1e6
     with pytest.raises(upu3.SingularPoseError, match=r"parallel singularity.*limit 1e\+04"):
         upu3.inverse_dynamics(m, near, np.zeros(3), np.zeros(3), method=method, limits=strict)
 
@@ -266,3 +267,29 @@ def test_mobility_calls_a_parallel_singularity_what_inverse_dynamics_refuses():
         upu3.inverse_dynamics(m, poses[:1], np.zeros(3), np.zeros(3))
     with pytest.raises(upu3.SingularPoseError, match="parallel singularity"):
         upu3.inverse_dynamics(m, poses[1:], np.zeros(3), np.zeros(3))
+
+
+def test_condition_numbers_are_the_frobenius_ones_of_the_docs(rng):
+    # Actuation and constraint conditions: ||M||_F ||M^-1||_F, from NumPy's inverse here.
+    from upu3.conditioning import actuation_condition, constraint_condition, free_rotations
+
+    rows = rng.normal(size=(50, 3, 3))
+    rows /= np.linalg.norm(rows, axis=-1, keepdims=True)
+    expected = np.linalg.cond(rows, "fro")
+    np.testing.assert_allclose(actuation_condition(rows), expected, rtol=1e-10)
+    np.testing.assert_allclose(constraint_condition(rows), expected, rtol=1e-10)
+    assert np.all(np.linalg.cond(rows) <= expected * (1 + 1e-12))
+    assert np.all(expected <= 3 * np.linalg.cond(rows) * (1 + 1e-12))
+    # Three horizontal couples (vertical axes): z0 is free, and the condition is that of
+    # the two held directions, (s1^2 + s2^2) / (s1 s2) of the singular values.
+    flat = rows.copy()
+    flat[..., 2] = 0.0
+    flat /= np.linalg.norm(flat, axis=-1, keepdims=True)
+    directions, free = free_rotations(flat)
+    assert np.all(free[:, 2]) and not np.any(free[:, :2])
+    np.testing.assert_allclose(np.abs(directions[:, 2, 2]), 1.0)
+    s = np.linalg.svd(flat, compute_uv=False)
+    held = (s[:, 0] ** 2 + s[:, 1] ** 2) / (s[:, 0] * s[:, 1])
+    np.testing.assert_allclose(constraint_condition(flat), held, rtol=1e-10)
+    coplanar = np.array([[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.6, 0.8, 0.0]]])
+    assert actuation_condition(coplanar)[0] == np.inf

@@ -37,9 +37,9 @@ class ConditionLimits:
     :func:`inverse_kinematics` and so by every method: of each base universal
     joint, ``|A1A4| / (distance of A4 from the joint's first axis)`` (1 / sine
     of the angle between leg and axis; infinite in gimbal lock); of the
-    actuation matrix whose rows are the legs' unit vectors (2-norm, see
+    actuation matrix whose rows are the legs' unit vectors (Frobenius, see
     :func:`actuation_condition`; infinite at a parallel singularity); and of
-    the legs' unit constraint couples (see :func:`constraint_condition`;
+    the legs' unit constraint couples (Frobenius, see :func:`constraint_condition`;
     infinite at a constraint singularity, where the legs can no longer hold
     the platform's orientation and the couples they need grow without bound).
 
@@ -75,21 +75,60 @@ DEFAULT_LIMITS = ConditionLimits()
 NO_LIMITS = ConditionLimits(warning=math.inf, error=math.inf)  # for reports on singular poses
 
 
-def _couple_svd(couples: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    _, singular_values, vt = np.linalg.svd(couples)
-    free = singular_values < FREE_TOLERANCE * singular_values[:, :1]
-    return singular_values, vt, free
+def frobenius_invariants(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The invariants of N 3x3 matrices that the condition numbers are made of.
+
+    With singular values ``s1 >= s2 >= s3``: ``||M||_F^2 = s1^2 + s2^2 + s3^2``,
+    ``||adj M||_F^2 = s1^2 s2^2 + s1^2 s3^2 + s2^2 s3^2`` and ``|det M| = s1 s2 s3``,
+    all without an SVD (the compiled kernel computes the same numbers, in the same way).
+
+    Parameters
+    ----------
+    rows : ndarray, shape (N, 3, 3)
+        ``[sample, row, component]``.
+
+    Returns
+    -------
+    norm2 : ndarray, shape (N,)
+        ``||M||_F^2``.
+    adjugate2 : ndarray, shape (N,)
+        ``||adj M||_F^2``.
+    determinant : ndarray, shape (N,)
+        ``det M = r0 . (r1 x r2)``.
+    adjugate_rows : ndarray, shape (N, 3, 3)
+        ``r1 x r2, r2 x r0, r0 x r1``: the columns of ``adj M``, each normal to two rows.
+    """
+    r0, r1, r2 = rows[:, 0], rows[:, 1], rows[:, 2]
+    adjugate_rows = np.stack([np.cross(r1, r2), np.cross(r2, r0), np.cross(r0, r1)], 1)
+    norm2 = np.einsum("nij,nij->n", rows, rows)
+    adjugate2 = np.einsum("nij,nij->n", adjugate_rows, adjugate_rows)
+    determinant = np.einsum("nj,nj->n", r0, adjugate_rows[:, 0])
+    return norm2, adjugate2, determinant, adjugate_rows
+
+
+def _free_masks(couples: np.ndarray) -> tuple[np.ndarray, ...]:
+    """``(free_one, free_two, norm2, adjugate2, determinant)``: whether the smallest
+    (and the two smallest) singular values of the couples are zero to round-off."""
+    norm2, adjugate2, determinant, _ = frobenius_invariants(couples)
+    # s3 / sqrt(s1^2 + s2^2) ~ |det| / (||C||_F ||adj C||_F) when s3 is small, and
+    # s2 / s1 ~ ||adj C||_F / ||C||_F^2 when s2 and s3 are.
+    free_two = ~(np.sqrt(adjugate2) > FREE_TOLERANCE * norm2)
+    free_one = free_two | ~(np.abs(determinant) > FREE_TOLERANCE * np.sqrt(norm2 * adjugate2))
+    return free_one, free_two, norm2, adjugate2, determinant
 
 
 def free_rotations(couples: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The platform's free rotations: unit axes normal to every constraint couple.
 
     The one definition of "free" of the library: the platform can turn about a
-    direction when the couples' singular value along it is zero to round-off
-    (below ``FREE_TOLERANCE`` times the largest). With all base axes parallel
-    (vertical, as in the paper, or tilted together) every couple is normal to
-    that common axis at every pose; elsewhere a free rotation appears only at
-    an isolated constraint singularity.
+    direction when the couples' singular value along it is zero to round-off,
+    measured as the compiled kernel measures it, from the invariants of
+    :func:`frobenius_invariants`: the smallest is free when ``|det C| <=
+    FREE_TOLERANCE ||C||_F ||adj C||_F`` (about ``s3 <= FREE_TOLERANCE
+    sqrt(s1^2 + s2^2)``), the two smallest when ``||adj C||_F <= FREE_TOLERANCE
+    ||C||_F^2``. With all base axes parallel (vertical, as in the paper, or
+    tilted together) every couple is normal to that common axis at every pose;
+    elsewhere a free rotation appears only at an isolated constraint singularity.
 
     Parameters
     ----------
@@ -104,47 +143,57 @@ def free_rotations(couples: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     free : ndarray of bool, shape (N, 3)
         Whether direction k is free.
     """
-    _, directions, free = _couple_svd(couples)
+    _, _, directions = np.linalg.svd(couples)
+    free_one, free_two, norm2, _, _ = _free_masks(couples)
+    free = np.stack([~(norm2 > 0.0), free_two, free_one], -1)
     return directions, free
 
 
 def constraint_condition(couples: np.ndarray) -> np.ndarray:
-    """Condition number of the constraint couples, (N,): the largest singular value over the
-    smallest one that is not free (:func:`free_rotations`).
+    """Frobenius condition number of the constraint couples over the directions they hold,
+    (N,); infinite when they hold fewer than two.
 
-    It bounds how much larger than the moment they resist the couples must be.
-    For vertical base axes (one free rotation) it is that of the two horizontal
-    couples, about 1; for base axes tilted by ``eps`` rad apart it is of order
-    ``1 / eps``: a constraint singularity, infinite when the couples degenerate
-    at a pose that is not free by construction.
+    ``||C||_F ||C^-1||_F = ||C||_F ||adj C||_F / |det C|`` (between the 2-norm
+    condition number and three times it) when no rotation is free
+    (:func:`free_rotations`); with one free rotation, that of the two held
+    directions, ``||C||_F^2 / ||adj C||_F`` (as ``(s1^2 + s2^2) / (s1 s2)``). It
+    bounds how much larger than the moment they resist the couples must be. For
+    vertical base axes (one free rotation) it is that of the two horizontal
+    couples, about 2; for base axes tilted by ``eps`` rad apart it is of order
+    ``1 / eps``: a constraint singularity. The compiled kernel computes the same
+    number from the same invariants (:func:`frobenius_invariants`).
 
     Parameters
     ----------
     couples : ndarray, shape (N, 3, 3)
         Unit couple direction of each leg.
     """
-    singular_values, _, free = _couple_svd(couples)
-    held = np.where(free, np.inf, singular_values).min(axis=1)
+    free_one, free_two, norm2, adjugate2, determinant = _free_masks(couples)
     with np.errstate(divide="ignore", invalid="ignore"):
-        condition = singular_values[:, 0] / held
+        held_three = np.sqrt(norm2) * np.sqrt(adjugate2) / np.abs(determinant)
+        held_two = norm2 / np.sqrt(adjugate2)
+    condition = np.where(free_one, np.where(free_two, np.inf, held_two), held_three)
     return np.where(np.isfinite(condition), condition, np.inf)
 
 
 def actuation_condition(leg_unit_vectors: np.ndarray) -> np.ndarray:
-    """2-norm condition number of the actuation matrix, whose rows are the legs' unit
-    vectors; shape (N,), infinite at a parallel singularity.
+    """Frobenius condition number ``||E||_F ||E^-1||_F`` of the actuation matrix E, whose
+    rows are the legs' unit vectors; shape (N,), infinite at a parallel singularity.
 
-    The library's one test for parallel singularities: :func:`inverse_kinematics`
-    checks it against the caller's :class:`ConditionLimits` for every method.
+    From the adjugate, ``||E||_F ||adj E||_F / |det E|`` (:func:`frobenius_invariants`),
+    as the compiled kernel computes it: at least 3 (orthogonal legs), and between the
+    2-norm condition number and three times it. The library's one test for parallel
+    singularities: :func:`inverse_kinematics` checks it against the caller's
+    :class:`ConditionLimits` for every method.
 
     Parameters
     ----------
     leg_unit_vectors : ndarray, shape (N, 3, 3)
         ``[sample, leg, component]``, frame 0.
     """
-    singular_values = np.linalg.svd(leg_unit_vectors, compute_uv=False)
+    norm2, adjugate2, determinant, _ = frobenius_invariants(leg_unit_vectors)
     with np.errstate(divide="ignore", invalid="ignore"):
-        condition = singular_values[:, 0] / singular_values[:, -1]
+        condition = np.sqrt(norm2) * np.sqrt(adjugate2) / np.abs(determinant)
     return np.where(np.isfinite(condition), condition, np.inf)
 
 
