@@ -14,7 +14,7 @@ parallel manipulator*. The core never imports plotting or the command line.
 from ._version import __version__
 from .analysis.mobility import MobilityReport, mobility
 from .conditioning import ConditionLimits
-from .dynamics import METHODS, InverseDynamicsResult, inverse_dynamics, solve_motion
+from .dynamics import METHODS, InverseDynamicsResult, Solver, inverse_dynamics, solve_motion
 from .errors import (
     ConfigError,
     MotionError,
@@ -46,6 +46,7 @@ __all__ = [
     "SimulationError",
     "SimulationResult",
     "SingularPoseError",
+    "Solver",
     "UnreachablePoseError",
     "Upu3Error",
     "inverse_dynamics",

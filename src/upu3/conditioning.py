@@ -208,8 +208,11 @@ def check_condition(condition: np.ndarray, limits: ConditionLimits, time, descri
         if action == "error":
             raise SingularPoseError(f"{text}, limit {limit:.3g})")
         count = int(np.count_nonzero(np.any(beyond, axis=1)))
-        warnings.warn(
-            NearSingularWarning(f"{text} > {limit:.3g}; {count} sample(s) beyond the limit)"),
-            stacklevel=3,
-        )
+        warnings.warn(condition_warning(text, limit, count), stacklevel=3)
         return
+
+
+def condition_warning(text: str, limit: float, count: int) -> NearSingularWarning:
+    """The warning for ``count`` samples beyond ``limit``; ``text`` names the first (the
+    words of :func:`check_condition`, shared with the compiled kernel's wrapper)."""
+    return NearSingularWarning(f"{text} > {limit:.3g}; {count} sample(s) beyond the limit)")

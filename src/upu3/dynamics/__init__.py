@@ -3,5 +3,13 @@ method, eqs. 12-17, and Lagrange's equations with multipliers, eqs. 18-23)."""
 
 from .registry import METHODS, inverse_dynamics, solve_motion
 from .result import InverseDynamicsResult, JointReactions
+from .solver import Solver
 
-__all__ = ["METHODS", "InverseDynamicsResult", "JointReactions", "inverse_dynamics", "solve_motion"]
+__all__ = [
+    "METHODS",
+    "InverseDynamicsResult",
+    "JointReactions",
+    "Solver",
+    "inverse_dynamics",
+    "solve_motion",
+]

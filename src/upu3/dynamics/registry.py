@@ -9,6 +9,7 @@ output can run over every method.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 from typing import TYPE_CHECKING
 
@@ -16,15 +17,15 @@ import numpy as np
 
 from ..arrays import as_samples, as_times
 from ..conditioning import DEFAULT_LIMITS, ConditionLimits
-from ..errors import MotionError, show
-from ..kinematics.velocity import solve_kinematics
+from ..errors import MotionError, NearSingularWarning, show
 from ..model.checks import LIMITS
 from ..model.constants import Model, as_model
 from ..model.paper import LEG_NAMES
 from ..motion.base import Motion, times_within
-from .lagrange import lagrange_inverse_dynamics
-from .recursive import recursive_inverse_dynamics
+from .reference import lagrange_reference as _lagrange
+from .reference import recursive_reference as _recursive
 from .result import InverseDynamicsResult
+from .solver import check_threads, kernel_inverse_dynamics, uses_kernel
 
 if TYPE_CHECKING:
     from ..model.manipulator import Manipulator
@@ -34,58 +35,6 @@ MethodFunction = Callable[
     [Model, np.ndarray, np.ndarray, np.ndarray, "np.ndarray | None", bool, ConditionLimits],
     InverseDynamicsResult,
 ]
-
-
-def _recursive(
-    model: Model,
-    position: np.ndarray,
-    velocity: np.ndarray,
-    acceleration: np.ndarray,
-    time: np.ndarray | None,
-    reactions: bool,
-    limits: ConditionLimits,
-) -> InverseDynamicsResult:
-    kinematics = solve_kinematics(model, position, velocity, acceleration, time, limits)
-    result = recursive_inverse_dynamics(model, kinematics, time, reactions)
-    return InverseDynamicsResult(
-        method="recursive",
-        time=time,
-        position=kinematics.configuration.platform_position,
-        velocity=kinematics.platform_velocity,
-        acceleration=kinematics.platform_acceleration,
-        joint_position=kinematics.configuration.joint_position,
-        joint_velocity=kinematics.joint_velocity,
-        joint_acceleration=kinematics.joint_acceleration,
-        force=result.force,
-        reactions=result.reactions,
-    )
-
-
-def _lagrange(
-    model: Model,
-    position: np.ndarray,
-    velocity: np.ndarray,
-    acceleration: np.ndarray,
-    time: np.ndarray | None,
-    reactions: bool,
-    limits: ConditionLimits,
-) -> InverseDynamicsResult:
-    result = lagrange_inverse_dynamics(
-        model, position, velocity, acceleration, time, reactions, limits
-    )
-    return InverseDynamicsResult(
-        method="lagrange",
-        time=time,
-        position=position,
-        velocity=velocity,
-        acceleration=acceleration,
-        joint_position=result.joint_position,
-        joint_velocity=result.joint_velocity,
-        joint_acceleration=result.joint_acceleration,
-        force=result.force,
-        reactions=result.reactions,
-        multipliers=result.multipliers,
-    )
 
 
 METHODS: dict[str, MethodFunction] = {"recursive": _recursive, "lagrange": _lagrange}
@@ -104,6 +53,7 @@ def inverse_dynamics(
     time: np.ndarray | None = None,
     reactions: bool = True,
     limits: ConditionLimits = DEFAULT_LIMITS,
+    threads: int = 1,
 ) -> InverseDynamicsResult:
     """Forces and powers of the three actuators for a prescribed motion of G.
 
@@ -126,6 +76,10 @@ def inverse_dynamics(
         (default); ``False`` computes the forces alone, faster.
     limits : ConditionLimits
         When to warn about, and when to refuse, poses near a singularity.
+    threads : int
+        Threads sharing the batch (default 1); the results do not depend on it. The
+        built-in methods run the compiled kernel (:mod:`upu3.dynamics.kernel`, which
+        releases the GIL); Lagrange's reactions come from its NumPy code.
 
     Returns
     -------
@@ -133,7 +87,7 @@ def inverse_dynamics(
     """
     model = as_model(manipulator)
     return _inverse_dynamics(
-        model, position, velocity, acceleration, method, time, reactions, limits, None
+        model, position, velocity, acceleration, method, time, reactions, limits, None, threads
     )
 
 
@@ -147,11 +101,13 @@ def _inverse_dynamics(
     reactions: bool,
     limits: ConditionLimits,
     motion: Motion | None,
+    threads: int = 1,
 ) -> InverseDynamicsResult:
     """:func:`inverse_dynamics`; ``motion``, when the samples come from one, is named in
     the message of a force beyond :data:`FORCE_LIMIT`."""
     if method not in METHODS:
         raise MotionError(f"method = {show(method)}: must be one of {', '.join(METHODS)}")
+    threads = check_threads(threads)
     position = as_samples(position, "position")
     velocity = as_samples(velocity, "velocity")
     acceleration = as_samples(acceleration, "acceleration")
@@ -163,8 +119,24 @@ def _inverse_dynamics(
         time = as_times(time, "time")
         if time.shape != (n,):
             raise MotionError(f"time: shape {time.shape} does not match position shape ({n}, 3)")
+    if not isinstance(limits, ConditionLimits):
+        raise MotionError(f"limits: expected a upu3.ConditionLimits, got {type(limits).__name__}")
     with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported below, once
-        result = METHODS[method](model, position, velocity, acceleration, time, reactions, limits)
+        if uses_kernel(method, METHODS):
+            result = kernel_inverse_dynamics(
+                model, position, velocity, acceleration, method, time, reactions, limits, threads
+            )
+            if not np.all(np.abs(result.force) <= FORCE_LIMIT):
+                # Refused below, in the words (and numbers) of the NumPy reference.
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", NearSingularWarning)  # the kernel's were
+                    result = METHODS[method](
+                        model, position, velocity, acceleration, time, reactions, limits
+                    )
+        else:
+            result = METHODS[method](
+                model, position, velocity, acceleration, time, reactions, limits
+            )
     bad = np.flatnonzero(~np.all(np.isfinite(result.force), axis=1))
     if bad.size:
         i = int(bad[0])
@@ -224,6 +196,7 @@ def solve_motion(
     method: str = "recursive",
     reactions: bool = True,
     limits: ConditionLimits = DEFAULT_LIMITS,
+    threads: int = 1,
 ) -> InverseDynamicsResult:
     """:func:`inverse_dynamics` along a motion sampled at ``times`` (shape (N,), s).
 
@@ -242,4 +215,5 @@ def solve_motion(
         reactions,
         limits,
         motion,
+        threads,
     )

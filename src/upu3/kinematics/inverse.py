@@ -137,12 +137,7 @@ def inverse_kinematics(
         gimbal,
         limits,
         time,
-        lambda i, leg, value: (
-            f"position[{i}] = {position[i].tolist()!r} at {sample_text(i, time)}: "
-            f"leg {LEG_NAMES[leg]} lies {'along' if not np.isfinite(value) else 'close to'} the "
-            f"first axis of its base joint (universal joint near gimbal lock, condition number "
-            f"{value:.3g}"
-        ),
+        lambda i, leg, value: gimbal_message(position, i, leg, value, time),
     )
     cross_angle = np.arctan2(leg_in_cross[..., 1], leg_in_cross[..., 0])  # phi10
     cylinder_angle = np.arctan2(-leg_in_cross[..., 2], rho) - model.cylinder_offsets
@@ -167,11 +162,7 @@ def inverse_kinematics(
         actuation[:, None],
         limits,
         time,
-        lambda i, leg, value: (
-            f"position[{i}] = {position[i].tolist()!r} at {sample_text(i, time)}: "
-            f"the legs' directions are {'nearly ' if np.isfinite(value) else ''}coplanar "
-            f"(parallel singularity, condition number of the actuation matrix {value:.3g}"
-        ),
+        lambda i, leg, value: actuation_message(position, i, value, time),
     )
     p10, p21, p20, p30 = leg_rotations(model, cross_angle, cylinder_angle)
     constraint = constraint_condition(_couples(p10, p20))
@@ -179,13 +170,7 @@ def inverse_kinematics(
         constraint[:, None],
         limits,
         time,
-        lambda i, leg, value: (
-            f"position[{i}] = {position[i].tolist()!r} at {sample_text(i, time)}: the legs' "
-            f"constraint couples are nearly coplanar, so the joints hold the platform's "
-            f"orientation only with couples about {value:.3g} times the moment they resist "
-            f"(constraint singularity; couples coplanar to a relative {FREE_TOLERANCE:.0e} "
-            f"leave the rotation free, to be held from outside; condition number {value:.3g}"
-        ),
+        lambda i, leg, value: constraint_message(position, i, value, time),
     )
     return Configuration(
         platform_position=position,
@@ -196,6 +181,38 @@ def inverse_kinematics(
         p30=p30,
         leg_vector=leg_vector,
         platform_offset=offset,
+    )
+
+
+def gimbal_message(
+    position: np.ndarray, i: int, leg: int, value: float, time: np.ndarray | None
+) -> str:
+    """Start of the error or warning about leg ``leg`` near gimbal lock at sample ``i``."""
+    return (
+        f"position[{i}] = {position[i].tolist()!r} at {sample_text(i, time)}: "
+        f"leg {LEG_NAMES[leg]} lies {'along' if not np.isfinite(value) else 'close to'} the "
+        f"first axis of its base joint (universal joint near gimbal lock, condition number "
+        f"{value:.3g}"
+    )
+
+
+def actuation_message(position: np.ndarray, i: int, value: float, time: np.ndarray | None) -> str:
+    """Start of the error or warning about a parallel singularity at sample ``i``."""
+    return (
+        f"position[{i}] = {position[i].tolist()!r} at {sample_text(i, time)}: "
+        f"the legs' directions are {'nearly ' if np.isfinite(value) else ''}coplanar "
+        f"(parallel singularity, condition number of the actuation matrix {value:.3g}"
+    )
+
+
+def constraint_message(position: np.ndarray, i: int, value: float, time: np.ndarray | None) -> str:
+    """Start of the error or warning about a constraint singularity at sample ``i``."""
+    return (
+        f"position[{i}] = {position[i].tolist()!r} at {sample_text(i, time)}: the legs' "
+        f"constraint couples are nearly coplanar, so the joints hold the platform's "
+        f"orientation only with couples about {value:.3g} times the moment they resist "
+        f"(constraint singularity; couples coplanar to a relative {FREE_TOLERANCE:.0e} "
+        f"leave the rotation free, to be held from outside; condition number {value:.3g}"
     )
 
 

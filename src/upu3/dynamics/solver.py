@@ -1,0 +1,454 @@
+"""The compiled kernel behind the library's calls: :class:`Solver`, prepared once for
+control loops and large batches, and the kernel path of :func:`upu3.inverse_dynamics`.
+
+As Pinocchio separates ``Model`` and ``Data``, a :class:`Solver` packs the constant
+:class:`~upu3.model.constants.Model` once (:class:`.kernel_algebra.PackedModel`) and then
+runs the compiled kernel (:mod:`.kernel`) on each call, with the per-call checks only:
+finite inputs, reachable poses, singularities.
+
+Errors keep the words of the NumPy reference (:mod:`.reference`): when the kernel
+reports a failing sample, the reference is run on the samples up to it, and raises.
+Warnings are worded with the reference's own message functions, from the kernel's
+first sample and count.
+"""
+
+from __future__ import annotations
+
+import functools
+import threading
+import warnings
+from concurrent.futures import ThreadPoolExecutor
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..arrays import as_samples, as_times
+from ..conditioning import DEFAULT_LIMITS, ConditionLimits, condition_warning
+from ..errors import MotionError, NearSingularWarning, show
+from ..kinematics.inverse import actuation_message, constraint_message, gimbal_message
+from ..model.constants import Model, as_model
+from . import kernel
+from .kernel_algebra import PackedModel
+from .reference import lagrange_reference, recursive_reference
+from .result import InverseDynamicsResult, JointReactions
+
+if TYPE_CHECKING:
+    from ..model.manipulator import Manipulator
+
+KERNEL_METHODS = ("recursive", "lagrange")
+REFERENCES = {"recursive": recursive_reference, "lagrange": lagrange_reference}
+# Below this many samples per thread a batch runs on the calling thread alone.
+MIN_SAMPLES_PER_THREAD = 2048
+
+_executor: ThreadPoolExecutor | None = None
+_executor_lock = threading.Lock()
+
+
+def uses_kernel(method: str, methods: dict) -> bool:
+    """Whether ``method`` of the registry ``methods`` runs the compiled kernel: the
+    built-in methods, unless the registry's entry has been replaced."""
+    return method in REFERENCES and methods.get(method) is REFERENCES[method]
+
+
+def check_threads(threads: int) -> int:
+    """Validate ``threads`` (an int >= 1)."""
+    if isinstance(threads, bool) or not isinstance(threads, int | np.integer) or threads < 1:
+        raise MotionError(f"threads = {show(threads)}: must be an integer >= 1")
+    return int(threads)
+
+
+@functools.lru_cache(maxsize=32)
+def _packed(model: Model, limits: ConditionLimits) -> PackedModel:
+    return PackedModel.from_model(model, limits)
+
+
+_last_packed: tuple = (None, None, None)
+
+
+def packed_model(model: Model, limits: ConditionLimits) -> PackedModel:
+    """The :class:`PackedModel` of ``model`` and ``limits`` (cached; the last one by
+    identity, which skips hashing on repeated calls)."""
+    global _last_packed
+    last_model, last_limits, packed = _last_packed
+    if model is last_model and limits is last_limits:
+        return packed
+    packed = _packed(model, limits)
+    _last_packed = (model, limits, packed)
+    return packed
+
+
+def _pool(threads: int) -> ThreadPoolExecutor:
+    global _executor
+    with _executor_lock:
+        if _executor is None or _executor._max_workers < threads - 1:
+            _executor = ThreadPoolExecutor(max_workers=threads - 1, thread_name_prefix="upu3")
+        return _executor
+
+
+def _samples(array, name: str) -> np.ndarray:
+    """(N, 3) float64 C-contiguous samples; arrays that already are pass unchanged (their
+    finiteness is checked by the kernel)."""
+    if type(array) is np.ndarray and array.dtype == np.float64 and array.flags.c_contiguous:
+        if array.ndim == 2 and array.shape[1] == 3 and array.shape[0] > 0:
+            return array
+        if array.shape == (3,):
+            return array.reshape(1, 3)
+    return np.ascontiguousarray(as_samples(array, name))
+
+
+def _matching(position, velocity, acceleration) -> int:
+    n = position.shape[0]
+    for name, array in (("velocity", velocity), ("acceleration", acceleration)):
+        if array.shape[0] != n:
+            for other, values in (("velocity", velocity), ("acceleration", acceleration)):
+                as_samples(values, other)  # a non-finite value is reported first
+            raise MotionError(f"{name}: shape {array.shape} does not match position shape ({n}, 3)")
+    return n
+
+
+def _run(batch, before, after, n: int, threads: int, report: np.ndarray) -> np.ndarray:
+    """Run ``batch(*before, report, start, stop, *after)`` over 0..n in ``threads``
+    contiguous chunks; returns the (merged) report."""
+    if threads == 1 or n < 2 * MIN_SAMPLES_PER_THREAD:
+        batch(*before, report, 0, n, *after)  # also resets the report
+        return report
+    threads = min(threads, n // MIN_SAMPLES_PER_THREAD)
+    bounds = [n * k // threads for k in range(threads + 1)]
+    reports = [report] + [kernel.new_report() for _ in range(threads - 1)]
+    pool = _pool(threads)
+    futures = [
+        pool.submit(batch, *before, reports[k], bounds[k], bounds[k + 1], *after)
+        for k in range(1, threads)
+    ]
+    batch(*before, reports[0], bounds[0], bounds[1], *after)
+    for future in futures:
+        future.result()
+    return kernel.merge_reports(reports)
+
+
+def _reference(model, method, limits, position, velocity, acceleration, time, reactions, stop):
+    """The reference on samples ``0..stop`` (all when None), its warnings silenced (the
+    kernel's were issued)."""
+    sub = slice(None) if stop is None else slice(0, stop + 1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NearSingularWarning)
+        with np.errstate(over="ignore", invalid="ignore"):
+            return REFERENCES[method](
+                model,
+                as_samples(position[sub], "position"),
+                as_samples(velocity[sub], "velocity"),
+                as_samples(acceleration[sub], "acceleration"),
+                None if time is None else time[sub],
+                reactions,
+                limits,
+            )
+
+
+def _settle(report, model, method, limits, position, velocity, acceleration, time, reactions,
+            stacklevel):  # fmt: skip
+    """Raise the reference's error, or warn, for what the kernel reported.
+
+    Returns None when the kernel's results stand (after any warnings), else the
+    reference's result for the whole batch (a pose the kernel leaves to the reference,
+    or a rounding disagreement about a pose at a limit: the reference holds).
+    """
+    args = (model, method, limits, position, velocity, acceleration, time, reactions)
+
+    def fail(index: float):
+        _reference(*args, int(index))  # raises the reference's error for that sample
+        return _reference(*args, None)
+
+    def warn(text: str, count: float) -> None:
+        warning = condition_warning(text, limits.warning, int(count))
+        warnings.warn(warning, stacklevel=stacklevel + 1)
+
+    if report[kernel.R_NONFINITE] >= 0.0:
+        for name, array in (
+            ("position", position),
+            ("velocity", velocity),
+            ("acceleration", acceleration),
+        ):
+            as_samples(array, name)  # raises
+        return _reference(*args, None)
+    # In the order of inverse_kinematics: gimbal, sliders, actuation, constraint.
+    if report[kernel.R_GIMBAL] >= 0.0:
+        return fail(report[kernel.R_GIMBAL])
+    if report[kernel.R_GIMBAL_WARNING] >= 0.0:
+        i, leg = int(report[kernel.R_GIMBAL_WARNING]), int(report[kernel.R_GIMBAL_LEG])
+        text = gimbal_message(position, i, leg, float(report[kernel.R_GIMBAL_VALUE]), time)
+        warn(text, report[kernel.R_GIMBAL_COUNT])
+    for code in (kernel.R_BELOW, kernel.R_ABOVE, kernel.R_ACTUATION):
+        if report[code] >= 0.0:
+            return fail(report[code])
+    if report[kernel.R_ACTUATION_WARNING] >= 0.0:
+        i = int(report[kernel.R_ACTUATION_WARNING])
+        text = actuation_message(position, i, float(report[kernel.R_ACTUATION_VALUE]), time)
+        warn(text, report[kernel.R_ACTUATION_COUNT])
+    if report[kernel.R_CONSTRAINT] >= 0.0:
+        return fail(report[kernel.R_CONSTRAINT])
+    if report[kernel.R_CONSTRAINT_WARNING] >= 0.0:
+        i = int(report[kernel.R_CONSTRAINT_WARNING])
+        text = constraint_message(position, i, float(report[kernel.R_CONSTRAINT_VALUE]), time)
+        warn(text, report[kernel.R_CONSTRAINT_COUNT])
+    if method == "recursive" and report[kernel.R_VIRTUAL] >= 0.0:
+        return fail(report[kernel.R_VIRTUAL])
+    if report[kernel.R_FALLBACK] >= 0.0:
+        return _reference(*args, None)
+    return None
+
+
+def _solve(packed, method, position, velocity, acceleration, time, reactions, threads,
+           stacklevel):  # fmt: skip
+    """Every output of ``method`` by the kernel (the reactions too for the recursive
+    method; Lagrange's reactions by the reference)."""
+    model, limits = packed.model, packed.limits
+    p = _samples(position, "position")
+    v = _samples(velocity, "velocity")
+    a = _samples(acceleration, "acceleration")
+    n = _matching(p, v, a)
+    if time is not None:
+        time = as_times(time, "time")
+        if time.shape != (n,):
+            raise MotionError(f"time: shape {time.shape} does not match position shape ({n}, 3)")
+    joint_position = np.empty((n, 3, 3))
+    joint_velocity = np.empty((n, 3, 3))
+    joint_acceleration = np.empty((n, 3, 3))
+    force = np.empty((n, 3))
+    multipliers = None
+    joints = (joint_position, joint_velocity, joint_acceleration, force)
+    entries = kernel.compiled()
+    with_reactions = reactions and method == "recursive"
+    if method == "recursive":
+        if with_reactions:
+            legs = [np.empty((n, 3, 3)) for _ in range(6)]
+            outputs = (*legs, np.empty((n, 3)), np.empty((n, 3)))
+        else:
+            unused = np.empty((1, 3, 3))
+            outputs = (unused,) * 6 + (np.empty((1, 3)),) * 2
+        before = (packed.array, p, v, a, *joints, *outputs)
+        after = (True, with_reactions)
+    else:
+        multipliers = np.empty((n, 9))
+        before = (packed.array, p, v, a, *joints, multipliers)
+        after = (True,)
+    report = _run(entries[method], before, after, n, threads, kernel.new_report())
+    if report[kernel.R_ANY]:
+        fallback = _settle(report, model, method, limits, p, v, a, time, reactions, stacklevel + 1)
+        if fallback is not None:
+            return fallback
+    joint_reactions = None
+    if with_reactions:
+        joint_reactions = JointReactions(*outputs)
+    elif reactions:  # Lagrange's reactions: the reference's, beside the kernel's forces
+        joint_reactions = _reference(model, method, limits, p, v, a, time, True, None).reactions
+    return InverseDynamicsResult(
+        method=method,
+        time=time,
+        position=p,
+        velocity=v,
+        acceleration=a,
+        joint_position=joint_position,
+        joint_velocity=joint_velocity,
+        joint_acceleration=joint_acceleration,
+        force=force,
+        reactions=joint_reactions,
+        multipliers=multipliers,
+    )
+
+
+def kernel_inverse_dynamics(
+    model: Model,
+    position: np.ndarray,
+    velocity: np.ndarray,
+    acceleration: np.ndarray,
+    method: str,
+    time: np.ndarray | None,
+    reactions: bool,
+    limits: ConditionLimits,
+    threads: int,
+    stacklevel: int = 5,
+) -> InverseDynamicsResult:
+    """:func:`upu3.inverse_dynamics` of a built-in method by the compiled kernel."""
+    packed = packed_model(model, limits)
+    return _solve(
+        packed, method, position, velocity, acceleration, time, reactions, threads, stacklevel
+    )
+
+
+class Solver:
+    """Inverse dynamics of one manipulator, prepared once, for repeated calls.
+
+    ``Solver(manipulator, method)`` packs the constant model; each call then runs the
+    compiled kernel (:mod:`upu3.dynamics.kernel`) on the samples given. The first
+    solver of a process compiles the kernel, or loads it from numba's cache.
+
+    Parameters
+    ----------
+    manipulator : Manipulator or Model
+        The mechanism.
+    method : str
+        ``"recursive"`` (eqs. 12-17) or ``"lagrange"`` (eqs. 18-23).
+    limits : ConditionLimits
+        When to warn about, and when to refuse, poses near a singularity.
+    threads : int
+        Threads sharing a batch (default 1); the results do not depend on it.
+
+    Notes
+    -----
+    A solver keeps a small work array: share one solver between threads only with
+    ``threads`` doing the sharing, or give each thread its own solver.
+
+    Examples
+    --------
+    >>> import numpy as np, upu3
+    >>> m = upu3.Manipulator.paper()
+    >>> solver = upu3.Solver(m)
+    >>> out = np.empty(3)
+    >>> force = solver.forces(m.central_position, np.zeros(3), np.zeros(3), out=out)
+    >>> force is out, force.shape
+    (True, (3,))
+    """
+
+    def __init__(
+        self,
+        manipulator: Manipulator | Model,
+        method: str = "recursive",
+        limits: ConditionLimits = DEFAULT_LIMITS,
+        threads: int = 1,
+    ) -> None:
+        model = getattr(manipulator, "model", manipulator)
+        if not isinstance(model, Model):
+            raise MotionError(
+                f"manipulator: expected a upu3.Manipulator, got {type(manipulator).__name__}"
+            )
+        if method not in KERNEL_METHODS:
+            raise MotionError(
+                f"method = {show(method)}: must be one of {', '.join(KERNEL_METHODS)}"
+            )
+        if not isinstance(limits, ConditionLimits):
+            raise MotionError(
+                f"limits: expected a upu3.ConditionLimits, got {type(limits).__name__}"
+            )
+        self.model = as_model(model)
+        self.method = method
+        self.limits = limits
+        self.threads = check_threads(threads)
+        self.packed = packed_model(self.model, limits)
+        self._array = self.packed.array
+        entries = kernel.compiled()
+        self._batch = entries[method]
+        self._one = entries[f"{method}_one"]
+        self._report = kernel.new_report()
+        unused = np.empty((1, 3, 3))
+        if method == "recursive":  # joints and reactions not written when only forces are
+            self._outputs = (unused,) * 9 + (np.empty((1, 3)),) * 2
+            self._after = (False, False)
+        else:
+            self._outputs = (unused,) * 3 + (np.empty((1, 9)),)  # joints, multipliers
+            self._after = (False,)
+
+    def __repr__(self) -> str:
+        return f"Solver(method={self.method!r}, threads={self.threads}, limits={self.limits!r})"
+
+    def forces(
+        self,
+        position: np.ndarray,
+        velocity: np.ndarray,
+        acceleration: np.ndarray,
+        out: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """Actuator forces ``f_A, f_B, f_C`` along the legs, N.
+
+        Parameters
+        ----------
+        position, velocity, acceleration : array_like, shape (3,) or (N, 3)
+            Of G in frame 0; m, m/s, m/s^2.
+        out : ndarray, optional
+            Float64, C-contiguous, of the shape of the result: written in place and
+            returned (no allocation).
+
+        Returns
+        -------
+        ndarray, shape (3,) or (N, 3)
+            Shape (3,) when ``position`` has shape (3,).
+        """
+        ndarray, float64 = np.ndarray, np.float64
+        if (
+            type(out) is ndarray
+            and type(position) is ndarray
+            and type(velocity) is ndarray
+            and type(acceleration) is ndarray
+            and position.shape == velocity.shape == acceleration.shape == out.shape == (3,)
+            and position.dtype == velocity.dtype == acceleration.dtype == out.dtype == float64
+            and out.flags.writeable
+            and out.flags.c_contiguous
+        ):  # the control-loop call: one sample into a given out, no copies
+            if self._one(self._array, position, velocity, acceleration, out, self._report):
+                self._settle_forces(
+                    self._report, position[None], velocity[None], acceleration[None], out[None]
+                )
+            return out
+        single = (position.ndim if type(position) is ndarray else np.ndim(position)) == 1
+        p = _samples(position, "position")
+        v = _samples(velocity, "velocity")
+        a = _samples(acceleration, "acceleration")
+        n = _matching(p, v, a)
+        expected = (3,) if single else (n, 3)
+        if out is None:
+            result = np.empty(expected)
+        else:
+            if (
+                type(out) is not np.ndarray
+                or out.dtype != np.float64
+                or out.shape != expected
+                or not out.flags.c_contiguous
+                or not out.flags.writeable
+            ):
+                raise MotionError(
+                    f"out: expected a writeable C-contiguous float64 array of shape {expected}, "
+                    f"got {getattr(out, 'dtype', type(out).__name__)} of shape {np.shape(out)}"
+                )
+            result = out
+        force = result.reshape(1, 3) if single else result
+        outputs = self._outputs
+        before = (self._array, p, v, a, outputs[0], outputs[1], outputs[2], force, *outputs[3:])
+        report = _run(self._batch, before, self._after, n, self.threads, self._report)
+        if report[kernel.R_ANY]:
+            self._settle_forces(report, p, v, a, force)
+        return result
+
+    def _settle_forces(self, report, p, v, a, force) -> None:
+        fallback = _settle(report, self.model, self.method, self.limits, p, v, a, None, False, 4)
+        if fallback is not None:
+            force[...] = fallback.force
+
+    def solve(
+        self,
+        position: np.ndarray,
+        velocity: np.ndarray,
+        acceleration: np.ndarray,
+        time: np.ndarray | None = None,
+        reactions: bool = False,
+    ) -> InverseDynamicsResult:
+        """The full result: joint motion, forces, multipliers for Lagrange, and with
+        ``reactions=True`` the joint reactions and the holding moment.
+
+        Parameters
+        ----------
+        position, velocity, acceleration : array_like, shape (3,) or (N, 3)
+            Of G in frame 0; m, m/s, m/s^2.
+        time : array_like, shape (N,), optional
+            Times of the samples, s; carried into the result and error messages.
+        reactions : bool
+            Also the joint reactions (default False).
+
+        Returns
+        -------
+        InverseDynamicsResult
+            Batch first (N = 1 for a single sample). Forces beyond the registry's force
+            limit are not refused here (:func:`upu3.inverse_dynamics` refuses them).
+        """
+        return _solve(
+            self.packed, self.method, position, velocity, acceleration, time, reactions,
+            self.threads, 3,
+        )  # fmt: skip
