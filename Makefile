@@ -50,7 +50,7 @@ test-floor: $(FLOOR_VENV)/.installed
 	$(FLOOR_BIN)/python -m pytest -p no:cacheprovider
 
 bench: $(VENV)/.installed-test
-	$(BIN)/python benchmarks/bench_inverse_dynamics.py
+	$(BIN)/python benchmarks/bench_kernel.py
 
 clean:
 	rm -rf $(VENV) $(FLOOR_VENV) results build src/*.egg-info .pytest_cache .ruff_cache

@@ -14,9 +14,9 @@ def as_samples(array: np.ndarray, name: str) -> np.ndarray:
         value = value[None, :]
     if value.ndim != 2 or value.shape[1] != 3 or value.shape[0] == 0:
         raise MotionError(f"{name}: expected shape (N, 3) with N >= 1, got {np.shape(array)}")
-    bad = np.argwhere(~np.isfinite(value))
-    if bad.size:
-        i, j = bad[0]
+    finite = np.isfinite(value)
+    if not finite.all():
+        i, j = np.argwhere(~finite)[0]
         raise MotionError(f"{name}[{i}, {j}] = {show(value[i, j])}: must be finite")
     return value
 

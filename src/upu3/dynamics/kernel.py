@@ -71,12 +71,20 @@ WARNINGS = (
 COUNTS = (R_GIMBAL_COUNT, R_ACTUATION_COUNT, R_CONSTRAINT_COUNT)
 
 
-def new_report() -> np.ndarray:
-    """A report with nothing found: indices -1, counts 0."""
+def _empty_report() -> np.ndarray:
     report = np.full(REPORT_SIZE, -1.0)
     report[list(COUNTS)] = 0.0
     report[R_ANY] = 0.0
+    report.flags.writeable = False
     return report
+
+
+_EMPTY_REPORT = _empty_report()
+
+
+def new_report() -> np.ndarray:
+    """A report with nothing found: indices -1, counts 0."""
+    return _EMPTY_REPORT.copy()
 
 
 def merge_reports(reports: list[np.ndarray]) -> np.ndarray:
@@ -310,7 +318,7 @@ def _per_sample() -> dict[str, types.FunctionType]:
                 isinstance(value, types.FunctionType)
                 and value.__module__ == (__name__ if module is None else module.__name__)
                 and name not in _BATCH
-                and name not in ("compiled", "new_report", "merge_reports")
+                and name not in ("compiled", "new_report", "merge_reports", "_empty_report")
                 and name not in ("_per_sample", "_rebind")
             ):
                 functions[name] = value

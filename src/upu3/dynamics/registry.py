@@ -126,13 +126,14 @@ def _inverse_dynamics(
             result = kernel_inverse_dynamics(
                 model, position, velocity, acceleration, method, time, reactions, limits, threads
             )
-            if not np.all(np.abs(result.force) <= FORCE_LIMIT):
-                # Refused below, in the words (and numbers) of the NumPy reference.
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore", NearSingularWarning)  # the kernel's were
-                    result = METHODS[method](
-                        model, position, velocity, acceleration, time, reactions, limits
-                    )
+            if np.all(np.abs(result.force) <= FORCE_LIMIT):
+                return result  # finite and within the force limit: nothing to refuse
+            # Refused below, in the words (and numbers) of the NumPy reference.
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", NearSingularWarning)  # the kernel's were
+                result = METHODS[method](
+                    model, position, velocity, acceleration, time, reactions, limits
+                )
         else:
             result = METHODS[method](
                 model, position, velocity, acceleration, time, reactions, limits

@@ -17,7 +17,6 @@ from __future__ import annotations
 import functools
 import threading
 import warnings
-from concurrent.futures import ThreadPoolExecutor
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -33,12 +32,17 @@ from .reference import lagrange_reference, recursive_reference
 from .result import InverseDynamicsResult, JointReactions
 
 if TYPE_CHECKING:
+    from concurrent.futures import ThreadPoolExecutor
+
     from ..model.manipulator import Manipulator
 
 KERNEL_METHODS = ("recursive", "lagrange")
 REFERENCES = {"recursive": recursive_reference, "lagrange": lagrange_reference}
 # Below this many samples per thread a batch runs on the calling thread alone.
 MIN_SAMPLES_PER_THREAD = 2048
+
+# Outputs the kernel does not write (reactions=False): shared, never touched.
+_UNUSED_REACTIONS = (np.empty((1, 3, 3)),) * 6 + (np.empty((1, 3)),) * 2
 
 _executor: ThreadPoolExecutor | None = None
 _executor_lock = threading.Lock()
@@ -78,6 +82,8 @@ def packed_model(model: Model, limits: ConditionLimits) -> PackedModel:
 
 
 def _pool(threads: int) -> ThreadPoolExecutor:
+    from concurrent.futures import ThreadPoolExecutor  # on the first batch that shares
+
     global _executor
     with _executor_lock:
         if _executor is None or _executor._max_workers < threads - 1:
@@ -223,8 +229,7 @@ def _solve(packed, method, position, velocity, acceleration, time, reactions, th
             legs = [np.empty((n, 3, 3)) for _ in range(6)]
             outputs = (*legs, np.empty((n, 3)), np.empty((n, 3)))
         else:
-            unused = np.empty((1, 3, 3))
-            outputs = (unused,) * 6 + (np.empty((1, 3)),) * 2
+            outputs = _UNUSED_REACTIONS
         before = (packed.array, p, v, a, *joints, *outputs)
         after = (True, with_reactions)
     else:

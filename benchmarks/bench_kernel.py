@@ -1,0 +1,237 @@
+"""Speed of inverse dynamics through the compiled kernel, both methods (``make bench``).
+
+    python benchmarks/bench_kernel.py [--size 1000000] [--reactions-size 1000000] [--repeat 3]
+
+Prints, in one run: the machine; for both methods the samples per second in batch
+(1 and 2 threads, forces and joint motion alone, or with the joint reactions),
+the microseconds of one call through ``Solver.forces`` and through
+``inverse_dynamics`` (N = 1), the peak memory of the process for the batch of
+forces alone, the floating-point operations per sample (counted in the
+kernel, :func:`upu3.dynamics.kernel_count.count_operations`) and the Pinocchio peer per
+sample when it is installed; then the ratios; then the import and first-call
+times of a fresh process. Each batch runs in a fresh subprocess, so that its
+peak resident memory (``ru_maxrss``) is its own. Wall time is the best of
+``--repeat`` runs; CPU time (of the calling thread) is beside it, since on a
+shared machine wall time also counts the other processes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import resource
+import subprocess
+import sys
+import time
+import timeit
+
+import numpy as np
+
+METHODS = ("recursive", "lagrange")
+
+
+def _samples(n: int):
+    import upu3
+
+    m = upu3.Manipulator.paper()
+    motion = upu3.paper_motion("combined", m)
+    s = motion.evaluate(np.linspace(0.0, motion.duration, n))
+    return m, np.ascontiguousarray(s.position), s.velocity, s.acceleration
+
+
+def worker_batch(method: str, n: int, threads: int, reactions: bool, repeat: int) -> dict:
+    """One batch measurement, in this (fresh) process."""
+    import upu3
+
+    m, p, v, a = _samples(n)
+    upu3.inverse_dynamics(m, p[:10], v[:10], a[:10], method, reactions=reactions)  # load
+    wall, cpu = float("inf"), float("inf")
+    for _ in range(repeat):
+        start, start_cpu = time.perf_counter(), time.thread_time()
+        upu3.inverse_dynamics(m, p, v, a, method, reactions=reactions, threads=threads)
+        wall = min(wall, time.perf_counter() - start)
+        cpu = min(cpu, time.thread_time() - start_cpu)
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # kB on Linux
+    return {"wall": wall, "cpu": cpu, "peak": peak}
+
+
+def worker_single(method: str, number: int) -> dict:
+    """Microseconds per one-sample call: Solver.forces (out given) and inverse_dynamics."""
+    import upu3
+
+    m, p, v, a = _samples(50)
+    p1, v1, a1 = p[20].copy(), v[20].copy(), a[20].copy()
+    solver = upu3.Solver(m, method)
+    out = np.empty(3)
+    solver.forces(p1, v1, a1, out=out)
+    upu3.inverse_dynamics(m, p1, v1, a1, method, reactions=False)
+    solver_us = min(
+        timeit.repeat(lambda: solver.forces(p1, v1, a1, out=out), number=number, repeat=5)
+    )
+    direct_us = min(
+        timeit.repeat(
+            lambda: upu3.inverse_dynamics(m, p1, v1, a1, method, reactions=False),
+            number=number // 4,
+            repeat=5,
+        )
+    )
+    return {"solver": solver_us / number * 1e6, "direct": direct_us / (number // 4) * 1e6}
+
+
+def worker_peer(n: int) -> dict:
+    try:
+        from upu3.peers import pinocchio_3upu
+    except ImportError:
+        return {}
+    m, p, v, a = _samples(n)
+    peer = pinocchio_3upu.build(m)
+    start = time.perf_counter()
+    pinocchio_3upu.inverse_dynamics(peer, m, p, v, a)
+    return {"per_sample": (time.perf_counter() - start) / n}
+
+
+def _run_worker(*args: str) -> dict:
+    output = subprocess.run(
+        [sys.executable, __file__, "--worker", *args],
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout
+    return json.loads(output.strip().splitlines()[-1])
+
+
+def _fresh_process_times() -> dict:
+    """``import upu3`` alone, and import + first kernel result (kernel cached), fresh process."""
+    code_import = (
+        "import time; t = time.perf_counter(); import upu3; print(time.perf_counter() - t)"
+    )
+    code_first = (
+        "import time; t = time.perf_counter(); import numpy as np, upu3; "
+        "m = upu3.Manipulator.paper(); "
+        "upu3.inverse_dynamics(m, m.central_position, np.zeros(3), np.zeros(3), reactions=False); "
+        "print(time.perf_counter() - t)"
+    )
+    subprocess.run([sys.executable, "-c", code_first], check=True, capture_output=True)  # cache
+    times = {}
+    for name, code in (("import", code_import), ("first result", code_first)):
+        runs = [
+            float(
+                subprocess.run(
+                    [sys.executable, "-c", code], check=True, capture_output=True, text=True
+                ).stdout
+            )  # fmt: skip
+            for _ in range(3)
+        ]
+        times[name] = min(runs)
+    return times
+
+
+def machine() -> str:
+    import numba
+
+    model = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as info:
+            for line in info:
+                if line.startswith("model name"):
+                    model = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    load = f", load average {os.getloadavg()[0]:.1f}"
+    return (
+        f"machine: {model}, {os.cpu_count()} cores{load}; Python {platform.python_version()}, "
+        f"numpy {np.__version__}, numba {numba.__version__}"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--size", type=int, default=1_000_000)
+    parser.add_argument("--reactions-size", type=int, default=1_000_000)
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--worker", nargs="+", help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.worker:
+        kind, *rest = args.worker
+        if kind == "batch":
+            method, n, threads, reactions, repeat = rest
+            result = worker_batch(method, int(n), int(threads), reactions == "1", int(repeat))
+        elif kind == "single":
+            result = worker_single(rest[0], int(rest[1]))
+        else:
+            result = worker_peer(int(rest[0]))
+        print(json.dumps(result))
+        return
+
+    import upu3
+    from upu3.dynamics.kernel_count import count_operations
+
+    print(machine())
+    m = upu3.Manipulator.paper()
+    rows = {}
+    print(
+        f"{'method':<10} {'output':<17} {'N':>8} {'threads':>7} {'wall [s]':>9} {'samples/s':>11} "
+        f"{'CPU samples/s':>14} {'peak [MB]':>10}"
+    )
+    for method in METHODS:
+        for reactions, output, n in (
+            (False, "forces+joints", args.size),
+            (True, "every output", args.reactions_size),
+        ):
+            for threads in (1, 2):
+                r = _run_worker("batch", method, str(n), str(threads), str(int(reactions)),
+                                str(args.repeat))  # fmt: skip
+                rows[method, reactions, threads] = r | {"n": n}
+                # The CPU time is the calling thread's: meaningful for one thread only.
+                cpu = f"{n / r['cpu']:>14.0f}" if threads == 1 else f"{'-':>14}"
+                print(
+                    f"{method:<10} {output:<17} {n:>8} {threads:>7} {r['wall']:>9.3f} "
+                    f"{n / r['wall']:>11.0f} {cpu} {r['peak'] / 1e6:>10.0f}"
+                )
+    print()
+    print(f"{'method':<10} {'Solver.forces [us]':>19} {'inverse_dynamics N=1 [us]':>26} "
+          f"{'flops/sample':>13} {'of which trig/sqrt/div':>23}")  # fmt: skip
+    singles, flops = {}, {}
+    for method in METHODS:
+        singles[method] = s = _run_worker("single", method, "20000")
+        flops[method] = c = count_operations(m, method)
+        flops[method, "reactions"] = count_operations(m, method, reactions=method == "recursive")
+        special = sum(c.get(k, 0) for k in ("sin", "cos", "atan2", "sqrt", "div"))
+        print(
+            f"{method:<10} {s['solver']:>19.2f} {s['direct']:>26.2f} {c['total']:>13} {special:>23}"
+        )
+    for method in METHODS:
+        detail = ", ".join(f"{k} {v}" for k, v in flops[method].items() if k != "total")
+        print(f"  {method} operations per sample: {detail}")
+    print(f"  recursive with the reactions and holding moment (kernel): "
+          f"{flops['recursive', 'reactions']['total']} per sample; Lagrange's reactions run "
+          "in NumPy")  # fmt: skip
+    peer = _run_worker("peer", "200")
+    if peer:
+        print(f"pinocchio peer (RNEA + loop constraints): {peer['per_sample'] * 1e6:.1f} us/sample")
+    else:
+        print("pinocchio peer: not installed (pip install upu3[engines])")
+    print()
+    r, g = "recursive", "lagrange"
+    batch = {k: rows[k]["n"] / rows[k]["wall"] for k in rows}
+    print(f"lagrange / recursive, time per sample, forces+joints: "
+          f"{batch[r, False, 1] / batch[g, False, 1]:.2f}; flops: "
+          f"{flops[g]['total'] / flops[r]['total']:.2f}")  # fmt: skip
+    for method in METHODS:
+        print(f"{method}: 2 threads / 1 thread, forces+joints: "
+              f"{batch[method, False, 2] / batch[method, False, 1]:.2f}x; "
+              f"every output / forces+joints time per sample: "
+              f"{batch[method, False, 1] / batch[method, True, 1]:.1f}")  # fmt: skip
+    if peer:
+        print(f"pinocchio / recursive kernel, per sample: "
+              f"{peer['per_sample'] * batch[r, False, 1]:.0f}x")  # fmt: skip
+    fresh = _fresh_process_times()
+    print(f"fresh process: import upu3 {fresh['import']:.2f} s; import + first result "
+          f"(kernel cached) {fresh['first result']:.2f} s")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
