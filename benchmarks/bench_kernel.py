@@ -1,6 +1,7 @@
 """Speed of inverse dynamics through the compiled kernel, both methods (``make bench``).
 
-    python benchmarks/bench_kernel.py [--size 1000000] [--reactions-size 1000000] [--repeat 3]
+    python benchmarks/bench_kernel.py [--size 1000000] [--reactions-size 1000000]
+                                      [--lagrange-size 100000] [--repeat 3]
 
 Prints, in one run: the machine; for both methods the samples per second in batch
 (1 and 2 threads, forces and joint motion alone, or with the joint reactions),
@@ -151,6 +152,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--size", type=int, default=1_000_000)
     parser.add_argument("--reactions-size", type=int, default=1_000_000)
+    parser.add_argument("--lagrange-size", type=int, default=100_000)
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--worker", nargs="+", help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -177,9 +179,11 @@ def main() -> None:
         f"{'CPU samples/s':>14} {'peak [MB]':>10}"
     )
     for method in METHODS:
+        # Lagrange's reactions run in NumPy (about 1e4-1e5 samples/s): a smaller batch.
+        reactions_size = args.reactions_size if method == "recursive" else args.lagrange_size
         for reactions, output, n in (
             (False, "forces+joints", args.size),
-            (True, "every output", args.reactions_size),
+            (True, "every output", reactions_size),
         ):
             for threads in (1, 2):
                 r = _run_worker("batch", method, str(n), str(threads), str(int(reactions)),

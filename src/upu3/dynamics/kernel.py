@@ -343,9 +343,11 @@ def compiled() -> dict[str, object]:
         options = {"cache": True, "nogil": True, "fastmath": False, "error_model": "numpy"}
         jitted = {}
         for name in kernel_lagrange.GENERATED:
-            # A copy bound in kernel_lagrange, so that numba resolves cos, sin there.
+            # A copy bound in kernel_lagrange, so that numba resolves cos, sin there;
+            # inlined, so that the compiler computes each sine and cosine of the four
+            # functions once.
             function = _rebind(getattr(generated, name), vars(kernel_lagrange))
-            jitted[name] = numba.njit(**options)(function)
+            jitted[name] = numba.njit(inline="always", **options)(function)
         for name, function in PER_SAMPLE.items():
             jitted[name] = numba.njit(inline="always", **options)(function)
         for name in _BATCH:
