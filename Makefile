@@ -46,11 +46,11 @@ $(FLOOR_VENV)/.installed: pyproject.toml .ci/floor.txt | $(FLOOR_BIN)/python
 	touch $@
 
 test-floor: $(FLOOR_VENV)/.installed
-	$(FLOOR_BIN)/python -m pip list --format=freeze | grep -iE '^(numpy|scipy|matplotlib|pytest|hypothesis|mujoco)=='
+	$(FLOOR_BIN)/python -m pip list --format=freeze | grep -iE '^(numpy|scipy|matplotlib|numba|pytest|hypothesis|mujoco)=='
 	$(FLOOR_BIN)/python -m pytest -p no:cacheprovider
 
 bench: $(VENV)/.installed-test
-	$(BIN)/python benchmarks/bench_inverse_dynamics.py
+	$(BIN)/python benchmarks/bench_kernel.py
 
 clean:
 	rm -rf $(VENV) $(FLOOR_VENV) results build src/*.egg-info .pytest_cache .ruff_cache

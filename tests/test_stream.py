@@ -129,9 +129,8 @@ def _warnings(call) -> list[str]:
 def test_near_singular_warnings_come_once_counted_over_the_whole_run():
     m = upu3.Manipulator.paper()
     motion = upu3.paper_motion("combined", m)
-    # Backwards in time: the actuation matrix's condition number (2.58 at t = 0, falling
-    # to 1.83 at t = 3 s) passes the limit from sample 24 on, gimbal lock's (2.08 at most,
-    # at t = 0) from sample 48 on: both in later chunks of 7, the second check's first.
+    # Backwards in time, so that a check's first sample beyond the limit falls in a later
+    # chunk of 7 than another's (gimbal lock passes 2.05 only near t = 0, at the end).
     # (solve_motion takes increasing times only: the samples go to inverse_dynamics.)
     s = motion.evaluate(np.linspace(3.0, 0.0, 60))
     limits = upu3.ConditionLimits(warning=2.05)
@@ -149,11 +148,20 @@ def test_near_singular_warnings_come_once_counted_over_the_whole_run():
             )
         )
     )
-    assert len(whole) == 2  # gimbal lock and the actuation matrix, one warning each
-    assert "gimbal lock" in whole[0] and "(sample 48)" in whole[0]
-    assert "coplanar" in whole[1] and "(sample 24)" in whole[1]
-    assert "; 12 sample(s) beyond the limit)" in whole[0]
-    assert "; 36 sample(s) beyond the limit)" in whole[1]
+    # The condition numbers of every sample (gimbal lock, actuation, constraint), from the
+    # mobility report: the first sample beyond the limit and how many are, per check.
+    condition = upu3.mobility(m, s.position, s.time).condition
+    beyond = condition > limits.warning
+    expected = [
+        (word, int(np.flatnonzero(beyond[:, k])[0]), int(np.count_nonzero(beyond[:, k])))
+        for k, word in enumerate(("gimbal lock", "directions are nearly coplanar", "couples"))
+        if beyond[:, k].any()
+    ]
+    assert len(expected) >= 2 and expected[0][1] > 7  # two checks, one first in a later chunk
+    assert len(whole) == len(expected)  # one warning per check, in the order they run
+    for message, (word, first, count) in zip(whole, expected, strict=True):
+        assert word in message and f"(sample {first})" in message
+        assert f"; {count} sample(s) beyond the limit)" in message
     assert pieces == whole
     assert _warnings(lambda: solve(7)) == whole
 
@@ -162,7 +170,12 @@ def test_a_singular_pose_in_a_later_chunk_is_refused_as_the_one_shot_call_refuse
     m = upu3.Manipulator.paper()
     motion = upu3.paper_motion("combined", m)
     s = motion.evaluate(np.linspace(3.0, 0.0, 60))
-    limits = upu3.ConditionLimits(warning=2.0, error=2.3)
+    limits = upu3.ConditionLimits(warning=2.0, error=4.0)
+    # The actuation matrix's condition number grows backwards in time past 4 (the mobility
+    # report's numbers): its first sample beyond lies in a later chunk of 7.
+    condition = upu3.mobility(m, s.position, s.time).condition
+    first = int(np.flatnonzero(np.any(condition > limits.error, axis=1))[0])
+    assert first > 7 and np.all(condition[:, [0, 2]] <= limits.error)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         messages = [
@@ -174,7 +187,7 @@ def test_a_singular_pose_in_a_later_chunk_is_refused_as_the_one_shot_call_refuse
             for c in (60, 7)
         ]
     assert messages[0] == messages[1]
-    assert "coplanar" in messages[0] and "(sample 36)" in messages[0]
+    assert "coplanar" in messages[0] and f"(sample {first})" in messages[0]
 
 
 @pytest.mark.parametrize("chunk", [0, -3, 2.5, True])

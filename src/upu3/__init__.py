@@ -17,6 +17,7 @@ from .conditioning import ConditionLimits
 from .dynamics import (
     METHODS,
     InverseDynamicsResult,
+    Solver,
     inverse_dynamics,
     inverse_dynamics_chunks,
     solve_motion,
@@ -53,6 +54,7 @@ __all__ = [
     "SimulationError",
     "SimulationResult",
     "SingularPoseError",
+    "Solver",
     "UnreachablePoseError",
     "Upu3Error",
     "inverse_dynamics",

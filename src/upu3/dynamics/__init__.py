@@ -9,11 +9,13 @@ from .registry import (
     solve_motion_chunks,
 )
 from .result import InverseDynamicsResult, JointReactions
+from .solver import Solver
 
 __all__ = [
     "METHODS",
     "InverseDynamicsResult",
     "JointReactions",
+    "Solver",
     "inverse_dynamics",
     "inverse_dynamics_chunks",
     "solve_motion",

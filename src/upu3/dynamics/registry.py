@@ -9,6 +9,7 @@ output can run over every method.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable, Iterator
 from typing import TYPE_CHECKING
 
@@ -16,15 +17,22 @@ import numpy as np
 
 from ..arrays import as_samples, as_times
 from ..conditioning import DEFAULT_LIMITS, ConditionLimits, WarningTally
-from ..errors import MotionError, sample_number, samples_numbered_from, show, show_time
-from ..kinematics.velocity import solve_kinematics
+from ..errors import (
+    MotionError,
+    NearSingularWarning,
+    sample_number,
+    samples_numbered_from,
+    show,
+    show_time,
+)
 from ..model.checks import LIMITS
 from ..model.constants import Model, as_model
 from ..model.paper import LEG_NAMES
 from ..motion.base import Motion, sample_times
-from .lagrange import lagrange_inverse_dynamics
-from .recursive import recursive_inverse_dynamics
+from .reference import lagrange_reference as _lagrange
+from .reference import recursive_reference as _recursive
 from .result import InverseDynamicsResult, gather_results
+from .solver import check_threads, kernel_inverse_dynamics, uses_kernel
 
 if TYPE_CHECKING:
     from ..model.manipulator import Manipulator
@@ -34,58 +42,6 @@ MethodFunction = Callable[
     [Model, np.ndarray, np.ndarray, np.ndarray, "np.ndarray | None", bool, ConditionLimits],
     InverseDynamicsResult,
 ]
-
-
-def _recursive(
-    model: Model,
-    position: np.ndarray,
-    velocity: np.ndarray,
-    acceleration: np.ndarray,
-    time: np.ndarray | None,
-    reactions: bool,
-    limits: ConditionLimits,
-) -> InverseDynamicsResult:
-    kinematics = solve_kinematics(model, position, velocity, acceleration, time, limits)
-    result = recursive_inverse_dynamics(model, kinematics, time, reactions)
-    return InverseDynamicsResult(
-        method="recursive",
-        time=time,
-        position=kinematics.configuration.platform_position,
-        velocity=kinematics.platform_velocity,
-        acceleration=kinematics.platform_acceleration,
-        joint_position=kinematics.configuration.joint_position,
-        joint_velocity=kinematics.joint_velocity,
-        joint_acceleration=kinematics.joint_acceleration,
-        force=result.force,
-        reactions=result.reactions,
-    )
-
-
-def _lagrange(
-    model: Model,
-    position: np.ndarray,
-    velocity: np.ndarray,
-    acceleration: np.ndarray,
-    time: np.ndarray | None,
-    reactions: bool,
-    limits: ConditionLimits,
-) -> InverseDynamicsResult:
-    result = lagrange_inverse_dynamics(
-        model, position, velocity, acceleration, time, reactions, limits
-    )
-    return InverseDynamicsResult(
-        method="lagrange",
-        time=time,
-        position=position,
-        velocity=velocity,
-        acceleration=acceleration,
-        joint_position=result.joint_position,
-        joint_velocity=result.joint_velocity,
-        joint_acceleration=result.joint_acceleration,
-        force=result.force,
-        reactions=result.reactions,
-        multipliers=result.multipliers,
-    )
 
 
 METHODS: dict[str, MethodFunction] = {"recursive": _recursive, "lagrange": _lagrange}
@@ -114,6 +70,7 @@ def inverse_dynamics(
     reactions: bool = True,
     limits: ConditionLimits = DEFAULT_LIMITS,
     chunk: int = DEFAULT_CHUNK,
+    threads: int = 1,
 ) -> InverseDynamicsResult:
     """Forces and powers of the three actuators for a prescribed motion of G.
 
@@ -140,6 +97,10 @@ def inverse_dynamics(
         More samples than this are computed ``chunk`` at a time
         (:func:`inverse_dynamics_chunks`), so that the temporaries stay bounded; the
         result is the same, bit for bit.
+    threads : int
+        Threads sharing the batch (default 1); the results do not depend on it. The
+        built-in methods run the compiled kernel (:mod:`upu3.dynamics.kernel`, which
+        releases the GIL); Lagrange's reactions come from its NumPy code.
 
     Returns
     -------
@@ -150,11 +111,11 @@ def inverse_dynamics(
     n = shape[0] if len(shape) == 2 else 1
     if n > _chunk_size(chunk):
         pieces = inverse_dynamics_chunks(
-            model, position, velocity, acceleration, method, time, reactions, limits, chunk
+            model, position, velocity, acceleration, method, time, reactions, limits, chunk, threads
         )
         return gather_results(pieces, n)
     return _inverse_dynamics(
-        model, position, velocity, acceleration, method, time, reactions, limits, None
+        model, position, velocity, acceleration, method, time, reactions, limits, None, threads
     )
 
 
@@ -168,9 +129,11 @@ def _inverse_dynamics(
     reactions: bool,
     limits: ConditionLimits,
     motion: Motion | None,
+    threads: int = 1,
 ) -> InverseDynamicsResult:
     """:func:`inverse_dynamics`; ``motion``, when the samples come from one, is named in
     the message of a force beyond :data:`FORCE_LIMIT`."""
+    threads = check_threads(threads)
     if method not in METHODS:
         raise MotionError(f"method = {show(method)}: must be one of {', '.join(METHODS)}")
     position = as_samples(position, "position")
@@ -184,8 +147,25 @@ def _inverse_dynamics(
         time = as_times(time, "time")
         if time.shape != (n,):
             raise MotionError(f"time: shape {time.shape} does not match position shape ({n}, 3)")
+    if not isinstance(limits, ConditionLimits):
+        raise MotionError(f"limits: expected a upu3.ConditionLimits, got {type(limits).__name__}")
     with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported below, once
-        result = METHODS[method](model, position, velocity, acceleration, time, reactions, limits)
+        if uses_kernel(method, METHODS):
+            result = kernel_inverse_dynamics(
+                model, position, velocity, acceleration, method, time, reactions, limits, threads
+            )
+            if np.all(np.abs(result.force) <= FORCE_LIMIT):
+                return result  # finite and within the force limit: nothing to refuse
+            # Refused below, in the words (and numbers) of the NumPy reference.
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", NearSingularWarning)  # the kernel's were
+                result = METHODS[method](
+                    model, position, velocity, acceleration, time, reactions, limits
+                )
+        else:
+            result = METHODS[method](
+                model, position, velocity, acceleration, time, reactions, limits
+            )
     bad = np.flatnonzero(~np.all(np.isfinite(result.force), axis=1))
     if bad.size:
         i = int(bad[0])
@@ -246,6 +226,7 @@ def solve_motion(
     reactions: bool = True,
     limits: ConditionLimits = DEFAULT_LIMITS,
     chunk: int = DEFAULT_CHUNK,
+    threads: int = 1,
 ) -> InverseDynamicsResult:
     """:func:`inverse_dynamics` along a motion sampled at ``times`` (shape (N,), s).
 
@@ -256,7 +237,9 @@ def solve_motion(
     """
     times = sample_times(motion.duration, times)
     if times.shape[0] > _chunk_size(chunk):
-        pieces = solve_motion_chunks(manipulator, motion, times, method, reactions, limits, chunk)
+        pieces = solve_motion_chunks(
+            manipulator, motion, times, method, reactions, limits, chunk, threads
+        )
         return gather_results(pieces, times.shape[0])
     model = as_model(manipulator)
     samples = motion.evaluate(times)
@@ -270,6 +253,7 @@ def solve_motion(
         reactions,
         limits,
         motion,
+        threads,
     )
 
 
@@ -281,6 +265,7 @@ def solve_motion_chunks(
     reactions: bool = True,
     limits: ConditionLimits = DEFAULT_LIMITS,
     chunk: int = DEFAULT_CHUNK,
+    threads: int = 1,
 ) -> Iterator[InverseDynamicsResult]:
     """:func:`solve_motion`, ``chunk`` samples at a time: the results of consecutive
     pieces of ``times``, each computed when the previous one has been taken.
@@ -291,7 +276,7 @@ def solve_motion_chunks(
 
     Parameters
     ----------
-    manipulator, motion, times, method, reactions, limits
+    manipulator, motion, times, method, reactions, limits, threads
         As for :func:`solve_motion`.
     chunk : int
         Samples per piece (the last one may be shorter), >= 1.
@@ -321,7 +306,7 @@ def solve_motion_chunks(
             samples = motion.evaluate(times[start : start + size])
             yield start, (samples.position, samples.velocity, samples.acceleration, samples.time)
 
-    return _run_chunks(model, pieces(), method, reactions, limits, motion)
+    return _run_chunks(model, pieces(), method, reactions, limits, motion, threads)
 
 
 def inverse_dynamics_chunks(
@@ -334,6 +319,7 @@ def inverse_dynamics_chunks(
     reactions: bool = True,
     limits: ConditionLimits = DEFAULT_LIMITS,
     chunk: int = DEFAULT_CHUNK,
+    threads: int = 1,
 ) -> Iterator[InverseDynamicsResult]:
     """:func:`inverse_dynamics`, ``chunk`` samples at a time (see
     :func:`solve_motion_chunks`): the results of consecutive pieces of the samples.
@@ -360,7 +346,7 @@ def inverse_dynamics_chunks(
                 ),
             )
 
-    return _run_chunks(model, pieces(), method, reactions, limits, None)
+    return _run_chunks(model, pieces(), method, reactions, limits, None, threads)
 
 
 def _chunk_size(chunk: int) -> int:
@@ -402,6 +388,7 @@ def _run_chunks(
     reactions: bool,
     limits: ConditionLimits,
     motion: Motion | None,
+    threads: int,
 ) -> Iterator[InverseDynamicsResult]:
     """The result of each ``(first sample, (position, velocity, acceleration, time))``
     piece; its messages number the samples in the whole run, its warnings are counted
@@ -413,7 +400,16 @@ def _run_chunks(
             # caller's context between two pieces.
             with samples_numbered_from(start), tally.collecting():
                 result = _inverse_dynamics(
-                    model, position, velocity, acceleration, method, time, reactions, limits, motion
+                    model,
+                    position,
+                    velocity,
+                    acceleration,
+                    method,
+                    time,
+                    reactions,
+                    limits,
+                    motion,
+                    threads,
                 )
             yield result
     finally:
