@@ -71,7 +71,7 @@ ADVERSARIAL_OPTIONS = [
     (["verify", "--random", "-3"], "--random"),
     (["solve", "--config", "."], "is a directory"),
     (["solve", "--config", "/dev/zero"], "not a regular file"),
-    (["simulate", "--forces", "/dev/zero"], "not a regular file"),
+    (["simulate", "--forces", "/dev/zero"], "line 1: longer than"),  # a stream, no line end
     (["simulate"], "required: --forces"),
     (["export", "mjcf"], "required: -o"),
     (["export", "mjcf", "-o", "."], "is a folder"),

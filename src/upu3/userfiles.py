@@ -1,13 +1,92 @@
-"""Reading the user's input files: one place for the errors a path can give."""
+"""The user's paths: one place for the errors a path can give, in and out.
+
+An input may be a regular file or a stream: a FIFO (``<(upu3 solve ...)``), a character
+device (``/dev/null``, a terminal) or a name of a standard stream (``/dev/stdin``,
+``/dev/fd/0``). A folder, a socket or a block device is refused.
+"""
 
 from __future__ import annotations
 
+import io
 import os
+import re
 import stat
+import sys
 from pathlib import Path
 from typing import IO
 
 from .errors import Upu3Error
+
+# /dev/stdin, /dev/fd/0, /proc/self/fd/0 and the like: a descriptor by name.
+_STANDARD_NAMES = {"/dev/stdin": 0, "/dev/stdout": 1, "/dev/stderr": 2}
+_FD_NAME = re.compile(r"^/(?:dev/fd|proc/self/fd|proc/thread-self/fd)/(\d+)$")
+_STREAM_NAMES = ("standard input", "standard output", "standard error")
+
+
+def empty_name(value: str | os.PathLike[str]) -> bool:
+    """True for a path that names nothing: ``""`` or only blanks (the shell's ``''``)."""
+    return not os.fspath(value).strip()
+
+
+def descriptor_named(path: str | os.PathLike[str]) -> int | None:
+    """The descriptor a path names, following its symbolic links until one is a name
+    like ``/dev/stdout``, ``/dev/fd/1`` or ``/proc/self/fd/1``; None for any other path."""
+    current = os.path.abspath(os.fspath(path))
+    for _ in range(40):  # the kernel's own limit on a chain of links
+        if current in _STANDARD_NAMES:
+            return _STANDARD_NAMES[current]
+        match = _FD_NAME.match(current)
+        if match:
+            return int(match.group(1))
+        try:
+            link = os.readlink(current)
+        except OSError:  # not a link (or not there): a plain path
+            return None
+        current = os.path.normpath(os.path.join(os.path.dirname(current), link))
+    return None
+
+
+def closed_stream(path: str | os.PathLike[str]) -> str | None:
+    """``"standard output"`` (input, error) when ``path`` names a standard stream that
+    the process started with closed (the command line then holds its descriptor with
+    ``/dev/null``, so the path would silently read or write nothing); else None."""
+    fd = descriptor_named(path)
+    if fd is None or fd > 2:
+        return None
+    stream = (sys.stdin, sys.stdout, sys.stderr)[fd]
+    # The command line's stand-ins for a closed stdout / stderr (io.output) say so.
+    if stream is None or getattr(stream, "closed_at_start", False):
+        return _STREAM_NAMES[fd]
+    return None
+
+
+def _open_input(
+    path: Path, where: str, kind: str, error: type[Upu3Error]
+) -> tuple[IO[bytes], bool]:
+    """``path`` opened for reading bytes, and whether it is a regular file (a FIFO or a
+    character device is a stream, of no size known in advance)."""
+    closed = closed_stream(path)
+    if closed == "standard input":
+        raise error(f"{where}: standard input is closed")
+    try:
+        status = path.stat()
+        if stat.S_ISDIR(status.st_mode):
+            raise error(f"{where}: is a directory, not a {kind} file")
+        if not (
+            stat.S_ISREG(status.st_mode)
+            or stat.S_ISFIFO(status.st_mode)
+            or stat.S_ISCHR(status.st_mode)
+        ):
+            what = "a socket" if stat.S_ISSOCK(status.st_mode) else "a block device"
+            raise error(f"{where}: {what}, not a regular file or a stream")
+        stream = open(path, "rb")  # noqa: SIM115 - the caller closes
+    except FileNotFoundError:
+        raise error(f"{where}: no such file") from None
+    except IsADirectoryError:
+        raise error(f"{where}: is a directory, not a {kind} file") from None
+    except OSError as failure:
+        raise error(f"{where}: cannot read ({failure.strerror})") from None
+    return stream, stat.S_ISREG(status.st_mode)
 
 
 def read_text(
@@ -17,28 +96,28 @@ def read_text(
     error: type[Upu3Error],
     max_bytes: int = 200_000_000,
 ) -> str:
-    """The UTF-8 text of ``path`` (a leading byte-order mark is dropped).
+    """The UTF-8 text of ``path`` (a leading byte-order mark is dropped); a FIFO or a
+    character device is read as a stream (an empty ``/dev/null`` is an empty text).
 
     Every failure raises ``error`` with one line naming ``option`` and the path:
-    missing, a folder, unreadable, larger than ``max_bytes``, not UTF-8.
+    empty name, missing, a folder, a socket or block device, unreadable, larger than
+    ``max_bytes``, not UTF-8.
     """
+    where = f"{option} {os.fspath(path)!r}"
+    if empty_name(path):  # Path("") would be the current folder
+        raise error(f"{where}: empty file name")
     path = Path(path)
-    where = f"{option} {str(path)!r}"
+    stream, regular = _open_input(path, where, kind, error)
     try:
-        status = path.stat()
-        if stat.S_ISDIR(status.st_mode):
-            raise IsADirectoryError
-        if not stat.S_ISREG(status.st_mode):
-            raise error(f"{where}: not a regular file")
-        if status.st_size > max_bytes:
-            raise error(f"{where}: larger than {max_bytes} bytes")
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise error(f"{where}: no such file") from None
-    except IsADirectoryError:
-        raise error(f"{where}: is a directory, not a {kind} file") from None
+        with stream:
+            if regular and os.fstat(stream.fileno()).st_size > max_bytes:
+                raise error(f"{where}: larger than {max_bytes} bytes")
+            raw = stream.read(max_bytes + 1)
     except OSError as failure:
         raise error(f"{where}: cannot read ({failure.strerror})") from None
+    if len(raw) > max_bytes:
+        what = "" if regular else " (a stream, not a regular file)"
+        raise error(f"{where}: larger than {max_bytes} bytes{what}")
     try:
         return raw.decode("utf-8-sig")
     except UnicodeDecodeError as failure:
@@ -49,24 +128,16 @@ def open_text(
     path: str | os.PathLike[str], option: str, kind: str, error: type[Upu3Error]
 ) -> IO[str]:
     """``path`` opened for streaming UTF-8 text (a leading byte-order mark dropped,
-    newlines as written, for the csv module); no size limit.
+    newlines as written, for the csv module); no size limit. A FIFO or a character
+    device is read as it comes.
 
     Every failure to open raises ``error`` with one line naming ``option`` and the
-    path: missing, a folder, not a regular file, unreadable. Decoding errors
-    surface while reading, as :class:`UnicodeDecodeError`.
+    path: empty name, missing, a folder, a socket or block device, unreadable.
+    Decoding errors surface while reading, as :class:`UnicodeDecodeError`.
     """
+    where = f"{option} {os.fspath(path)!r}"
+    if empty_name(path):  # Path("") would be the current folder
+        raise error(f"{where}: empty file name")
     path = Path(path)
-    where = f"{option} {str(path)!r}"
-    try:
-        status = path.stat()
-        if stat.S_ISDIR(status.st_mode):
-            raise IsADirectoryError
-        if not stat.S_ISREG(status.st_mode):
-            raise error(f"{where}: not a regular file")
-        return open(path, encoding="utf-8-sig", newline="")  # noqa: SIM115 - the caller closes
-    except FileNotFoundError:
-        raise error(f"{where}: no such file") from None
-    except IsADirectoryError:
-        raise error(f"{where}: is a directory, not a {kind} file") from None
-    except OSError as failure:
-        raise error(f"{where}: cannot read ({failure.strerror})") from None
+    stream, _ = _open_input(path, where, kind, error)
+    return io.TextIOWrapper(stream, encoding="utf-8-sig", newline="")

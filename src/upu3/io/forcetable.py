@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import math
@@ -36,9 +37,26 @@ def parse_force_table(text: str, source: str = "forces") -> ForceTable:
     return _parse_rows(io.StringIO(text, newline=""), source)
 
 
+MAX_LINE = 1 << 20  # characters: far beyond any row of upu3 solve (~70 columns)
+
+
+def _lines(stream: IO[str], source: str) -> Iterator[str]:
+    """The lines of ``stream``, each at most :data:`MAX_LINE` characters: a stream with
+    no line ends (``/dev/zero``, a binary file) is refused, never read into memory."""
+    number = 0
+    while True:
+        line = stream.readline(MAX_LINE)
+        if not line:
+            return
+        number += 1
+        if len(line) == MAX_LINE and not line.endswith("\n"):
+            raise MotionError(f"{source}: line {number}: longer than {MAX_LINE} characters")
+        yield line
+
+
 def _parse_rows(stream: IO[str], source: str) -> ForceTable:
     """Read a force table from a text stream row by row, keeping only the needed columns."""
-    reader = csv.reader(stream)
+    reader = csv.reader(_lines(stream, source))
     rows = _rows(reader, source)
     header_line, header = next(rows, (0, None))
     if header is None:
@@ -118,8 +136,22 @@ def _rows(reader: Any, source: str) -> Iterator[tuple[int, list[str]]]:
 def read_force_table(path: str | os.PathLike[str]) -> ForceTable:
     """Read a CSV file of actuator forces (see :func:`parse_force_table`); ``"-"`` reads
     standard input. The file is streamed: only the needed columns are kept, so a
-    table of any length ``upu3 solve`` writes is accepted."""
+    table of any length ``upu3 solve`` writes is accepted.
+
+    Standard input that is closed, or a terminal (a table is piped or redirected in;
+    nobody types one), is refused with one line rather than read or waited on.
+    """
     if str(path) == "-":
+        if sys.stdin is None or sys.stdin.closed:
+            raise MotionError("--forces -: standard input is closed")
+        terminal = False
+        with contextlib.suppress(ValueError, OSError):
+            terminal = sys.stdin.isatty()
+        if terminal:
+            raise MotionError(
+                "--forces -: standard input is a terminal; pipe or redirect a force "
+                "table in (upu3 solve ... | upu3 simulate --forces -)"
+            )
         binary = getattr(sys.stdin, "buffer", None)
         stream = (
             io.TextIOWrapper(binary, encoding="utf-8-sig", newline="")

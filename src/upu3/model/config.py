@@ -170,8 +170,8 @@ def parse_mapping(data: Mapping[str, Any], source: str = "config") -> dict[str, 
 
 def read_toml(path: str | os.PathLike[str]) -> tuple[dict[str, Any], str]:
     """The parsed TOML document of ``path`` and the path as text, for :func:`parse_mapping`."""
-    path = Path(path)
     text = read_text(path, "--config", "TOML", ConfigError, max_bytes=10_000_000)
+    path = Path(path)  # after: Path("") would be the current folder
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
