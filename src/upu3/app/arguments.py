@@ -13,6 +13,8 @@ import sys
 
 from ..conditioning import ConditionLimits
 from ..errors import Upu3Error, show
+from ..io.output import write_stdout
+from ..userfiles import empty_name
 
 DEFAULT_SAMPLES = 31
 
@@ -43,6 +45,18 @@ class Parser(argparse.ArgumentParser):
 
     def error(self, message: str) -> None:  # type: ignore[override]
         raise UsageError(f"{self.prog}: {message}")
+
+    def _print_message(self, message: str, file=None) -> None:  # type: ignore[override]
+        """``--help`` and ``--version`` text: through :func:`write_stdout`, so that a full
+        or closed stdout fails with one line and status 2 (argparse would drop the
+        error, and exit 0 with the text lost)."""
+        if not message:
+            return
+        if file is None or file is sys.stdout:
+            write_stdout(message)
+        else:
+            with contextlib.suppress(OSError, ValueError):
+                file.write(message)
 
     def parse_known_args(self, args=None, namespace=None):  # type: ignore[override]
         try:
@@ -91,6 +105,21 @@ class Parser(argparse.ArgumentParser):
         else:
             hint = f"; {self.prog} knows {', '.join(known)}" if known else ""
         return f"unrecognized argument {plain_option(name)}{hint}"
+
+
+# The options that name a path (argparse's dest: as the user writes it); each refuses
+# an empty name here, in one place, before any work.
+PATH_OPTIONS = {"config": "--config", "out": "--out", "output": "-o", "forces": "--forces"}
+_EMPTY_HINTS = {"config": " (leave --config out for the paper's manipulator)"}
+
+
+def check_path_options(args: argparse.Namespace) -> None:
+    """Refuse an empty (or blank) path given to any option of :data:`PATH_OPTIONS`:
+    ``''`` would otherwise mean the current folder."""
+    for dest, option in PATH_OPTIONS.items():
+        value = getattr(args, dest, None)
+        if value is not None and empty_name(value):
+            raise UsageError(f"{option} {value!r}: empty file name{_EMPTY_HINTS.get(dest, '')}")
 
 
 def plain_option(text: str) -> str:

@@ -33,6 +33,7 @@ from .arguments import (
     DEFAULT_SAMPLES,
     STRICT_FAILURE,
     Parser,
+    check_path_options,
     condition_limit_type,
     non_negative_int,
     one_line,
@@ -301,6 +302,7 @@ def _run(argv: list[str]) -> int:
     warnings.showwarning = one_line_warning
     try:
         args = parser.parse_args(argv)
+        check_path_options(args)
         if not getattr(args, "run", None):
             with contextlib.suppress(OSError, ValueError):
                 parser.print_help(sys.stderr)

@@ -20,6 +20,7 @@ from ..errors import Upu3Error
 from ..io.output import (
     STDOUT,
     open_output,
+    standard_output,
     write_stdout,
 )
 from ..io.tables import Table, result_table
@@ -33,12 +34,7 @@ def _load_manipulator(args: argparse.Namespace) -> Manipulator:
     """The manipulator of ``--config`` (default the paper's), with ``--base-axis`` applied."""
     if args.config is None:
         manipulator = Manipulator.paper()
-    elif not args.config.strip():
-        raise UsageError(
-            f"--config {args.config!r}: empty file name (leave --config out for the paper's "
-            "manipulator)"
-        )
-    else:
+    else:  # an empty name was refused with the other paths (check_path_options)
         manipulator = Manipulator.from_toml(args.config)
     axis = getattr(args, "base_axis", None)
     if axis is not None:
@@ -177,7 +173,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
         "verdict:",
         *("  " + line for line in report.verdict().splitlines()),
     ]
-    sys.stdout.write("\n".join(lines) + "\n")
+    write_stdout("\n".join(lines) + "\n")
     free = report.free_motion
     if args.strict and np.any(free):
         first = int(np.flatnonzero(free)[0])
@@ -194,6 +190,9 @@ def _cmd_check(args: argparse.Namespace) -> int:
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from .reproduce import reproduce, simulation_text, summary_text
 
+    # The summary goes to stdout once the files are written: a closed stdout is refused
+    # before the work (a full or broken one can only show when written to).
+    standard_output()
     manipulator = _load_manipulator(args)
     report = reproduce(manipulator, args.out, samples=args.samples or 301)
     write_stdout(
@@ -209,15 +208,15 @@ def _cmd_verify(args: argparse.Namespace) -> int:
 
     manipulator = _load_manipulator(args)
     checks = verify(manipulator, samples=args.samples, random_cases=args.random, seed=args.seed)
-    sys.stdout.write(verify_table(checks))
+    write_stdout(verify_table(checks))
     failed = [c.name for c in checks if not c.passed]
     if failed:
         print(f"upu3: verify failed on {len(failed)} case(s): {', '.join(failed)}", file=sys.stderr)
         return 1
-    sys.stdout.write(f"all {len(checks)} cases agree\n")
+    write_stdout(f"all {len(checks)} cases agree\n")
     return 0
 
 
 def _cmd_config(args: argparse.Namespace) -> int:
-    sys.stdout.write(_load_manipulator(args).to_toml())
+    write_stdout(_load_manipulator(args).to_toml())
     return 0

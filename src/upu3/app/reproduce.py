@@ -18,14 +18,16 @@ from ..analysis.verify import example_error
 from ..dynamics.registry import solve_motion
 from ..dynamics.result import InverseDynamicsResult
 from ..errors import SingularPoseError, UnreachablePoseError, Upu3Error
-from ..io.output import OutputError, cannot_write, install, make_folder_mode, open_output
+from ..io.output import STDOUT, OutputError, cannot_write, make_folder_mode, open_output
 from ..io.tables import csv_writer, result_table
+from ..io.transaction import InstallError, install_all
 from ..model.manipulator import Manipulator
 from ..model.paper import LEG_NAMES
 from ..motion.base import uniform_times
 from ..motion.cosine import paper_motion
 from ..simulation.forces import ForceTable
 from ..simulation.forward import simulate
+from ..userfiles import empty_name
 
 # (case, figure of forces, figure of powers, title words), as in the paper.
 EXAMPLES = (
@@ -156,8 +158,10 @@ def reproduce(
     summary CSV into ``out``.
 
     Everything is computed and rendered in a staging folder first; only a
-    complete set of files is moved into ``out``. A failure leaves ``out`` as
-    it was (and creates no folder). The folder and the files get the modes the
+    complete set of files is moved into ``out``: by one rename when ``out`` is
+    new, else file by file with a backup of each replaced file, put back should
+    a later one fail (:func:`upu3.io.transaction.install_all`). A failure
+    leaves ``out`` as it was (and creates no folder). The folder and the files get the modes the
     umask gives (0755 and 0644 under umask 022); a file already in ``out`` is
     replaced as :func:`upu3.io.output.open_output` would (a link followed, a
     replaced file's mode kept). The figures are byte-for-byte the same from run
@@ -166,11 +170,19 @@ def reproduce(
     Raises
     ------
     Upu3Error
-        ``out`` is not a folder, or cannot be written (the message names ``out``).
+        ``out`` is empty, ``-``, not a folder, or cannot be written (the message names
+        ``out``, and the file in it that failed).
     """
     from . import plotting
 
-    shown = str(out)
+    shown = os.fspath(out)
+    if empty_name(shown):  # Path("") would be the current folder
+        raise Upu3Error(f"--out {shown!r}: empty folder name")
+    if shown == STDOUT:
+        raise Upu3Error(
+            f"--out {shown!r}: a folder of files cannot be standard output "
+            "(./- names a folder called -)"
+        )
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise Upu3Error(f"--out {shown!r}: exists and is not a folder")
@@ -254,11 +266,18 @@ def reproduce(
             stream.write(summary_csv(summaries))
         written.append(staging / "summary.csv")
         if out.exists():
-            for path in written:
-                install(path, out / path.name)
+            backups = staging / ".backups"
+            backups.mkdir()
+            install_all([(path, out / path.name) for path in written], backups)
             shutil.rmtree(staging)
         else:
             os.rename(staging, out)
+    except InstallError as error:
+        shutil.rmtree(staging, ignore_errors=True)
+        where = str(Path(shown) / error.destination.name)
+        raise OutputError(
+            f"--out {shown!r}: {error.action} {where!r} ({error.strerror})", error.strerror
+        ) from None
     except (OSError, OutputError) as error:
         if staging is not None:
             shutil.rmtree(staging, ignore_errors=True)

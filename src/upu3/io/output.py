@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import IO, Any
 
 from ..errors import Upu3Error
+from ..userfiles import closed_stream, empty_name
 
 STDOUT = "-"
 
@@ -73,6 +74,8 @@ class ClosedOutput(io.TextIOBase):
     """Stands in for ``sys.stdout`` when the process started with it closed (Python
     then sets ``sys.stdout = None``): every write raises :class:`OutputError`."""
 
+    closed_at_start = True  # a path naming descriptor 1 is refused too (userfiles)
+
     def writable(self) -> bool:
         return False
 
@@ -87,6 +90,8 @@ class ClosedOutput(io.TextIOBase):
 class DiscardOutput(io.TextIOBase):
     """Stands in for ``sys.stderr`` when the process started with it closed: messages
     are dropped (``print(file=None)`` would put them into standard output)."""
+
+    closed_at_start = True
 
     def writable(self) -> bool:
         return True
@@ -165,28 +170,73 @@ def _chmod_like(fd: int, existing: os.stat_result | None) -> None:
             os.fchown(fd, existing.st_uid, existing.st_gid)
 
 
+_REFUSED = (errno.EACCES, errno.EPERM, errno.EROFS)  # a folder that takes no new name
+
+
+def _copy_into(staged: Path, destination: Path) -> None:
+    """The bytes of ``staged`` into the file at ``destination`` itself (truncated first,
+    as the shell's ``>``), through the path as given: the kernel follows
+    ``/dev/stdout``'s links, whose resolved names may be no paths."""
+    with open(staged, "rb") as source, open(destination, "wb") as sink:
+        shutil.copyfileobj(source, sink)
+
+
+def _replace_from_afar(staged: Path, target: Path) -> None:
+    """Rename a copy of ``staged`` onto ``target``, made beside it (``staged`` is on
+    another file system). The copy has ``staged``'s mode."""
+    handle, temporary = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.")
+    try:
+        with os.fdopen(handle, "wb") as sink, open(staged, "rb") as source:
+            os.fchmod(sink.fileno(), stat.S_IMODE(os.fstat(source.fileno()).st_mode))
+            shutil.copyfileobj(source, sink)
+        os.replace(temporary, target)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(temporary)
+        raise
+
+
+def in_place(existing: os.stat_result | None) -> bool:
+    """Whether a file is written into itself rather than renamed onto: a special file
+    (device, FIFO, socket) or a regular file with other hard links."""
+    return existing is not None and (not stat.S_ISREG(existing.st_mode) or existing.st_nlink > 1)
+
+
 def install(staged: Path, destination: Path) -> None:
     """Put the complete file ``staged`` at ``destination`` as :func:`open_output` would
     (rename onto a new path or a lone regular file, copy into a hard-linked file or a
     special file, follow a symbolic link); ``staged`` is gone afterwards.
+
+    ``staged`` may be on another file system (it is then copied beside the target and
+    renamed). When the target's folder takes no new name (no write permission) but the
+    file itself is writable, the file is written in place, as the shell's ``>`` would.
 
     OSError propagates (the caller names the user's path).
     """
     existing = _stat(destination)
     if existing is not None and stat.S_ISDIR(existing.st_mode):
         raise IsADirectoryError(errno.EISDIR, os.strerror(errno.EISDIR), str(destination))
-    if existing is None or (stat.S_ISREG(existing.st_mode) and existing.st_nlink == 1):
+    if not in_place(existing):
         fd = os.open(staged, os.O_RDONLY)
         try:
             _chmod_like(fd, existing)
         finally:
             os.close(fd)
-        os.replace(staged, _target(destination))
-        return
-    # Hard-linked or special: into the file itself, through the path as given (the
-    # kernel follows /dev/stdout's links; their resolved names may not be paths).
-    with open(staged, "rb") as source, open(destination, "wb") as sink:
-        shutil.copyfileobj(source, sink)
+        target = _target(destination)
+        try:
+            try:
+                os.replace(staged, target)
+            except OSError as error:
+                if error.errno != errno.EXDEV:
+                    raise
+                _replace_from_afar(staged, target)
+                os.unlink(staged)
+            return
+        except OSError as error:
+            if existing is None or error.errno not in _REFUSED:
+                raise
+            # The folder refuses a new name; the file may still take new bytes.
+    _copy_into(staged, destination)
     os.unlink(staged)
 
 
@@ -219,10 +269,20 @@ def open_output(
     encoding = None if binary else "utf-8"
     if os.fspath(path) == STDOUT:
         stream = standard_output(binary)
-        yield stream
-        stream.flush()
+        try:
+            yield stream
+            stream.flush()
+        except BrokenPipeError:
+            raise
+        except OSError as error:
+            raise cannot_write_stdout(error) from None
         return
     user_path = path
+    if empty_name(path):
+        raise OutputError(f"{_describe(user_path, option)}: empty file name")
+    closed = closed_stream(path)
+    if closed is not None:  # its descriptor holds /dev/null: the text would be lost
+        raise OutputError(f"{_describe(user_path, option)}: cannot write to {closed} (closed)")
     try:
         existing = _stat(path)
     except OSError as error:
@@ -244,9 +304,7 @@ def open_output(
         return
     target = _target(Path(path))
     try:
-        handle, temporary = tempfile.mkstemp(
-            dir=target.parent, prefix=f".{target.name}.", suffix=".tmp"
-        )
+        handle, temporary = _temporary_for(target, existing)
     except OSError as error:
         raise cannot_write(user_path, option, error) from None
     try:
@@ -260,6 +318,19 @@ def open_output(
         with contextlib.suppress(FileNotFoundError):
             os.unlink(temporary)
         raise
+
+
+def _temporary_for(target: Path, existing: os.stat_result | None) -> tuple[int, str]:
+    """A new temporary file beside ``target``; when its folder takes no new file but
+    ``target`` is an existing, writable file, one in the system's temporary folder (the
+    complete text is then copied into ``target`` itself, see :func:`install`)."""
+    prefix = f".{target.name}."
+    try:
+        return tempfile.mkstemp(dir=target.parent, prefix=prefix, suffix=".tmp")
+    except OSError as error:
+        if existing is None or error.errno not in _REFUSED or not os.access(target, os.W_OK):
+            raise
+        return tempfile.mkstemp(prefix=prefix, suffix=".tmp")
 
 
 def make_folder_mode(folder: Path) -> None:
