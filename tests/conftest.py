@@ -16,3 +16,20 @@ def paper_manipulator() -> upu3.Manipulator:
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(20261212)
+
+
+# NumPy before 2.0 gives the Lagrange method's NumPy joint reactions (einsum and matmul
+# over the batch) last-bit differences that depend on the batch's size; NumPy 2 gives
+# the same bits. Tests that compare chunked or threaded runs bit for bit allow those
+# last bits there, and only there (README, "Performance").
+NUMPY_1 = int(np.__version__.split(".")[0]) < 2
+
+
+def assert_same_reaction(a, b, name: str, method: str) -> None:
+    """``a == b`` bit for bit; for the Lagrange method's reactions on NumPy 1, to 1e-12 of
+    the array's scale (its last bits)."""
+    if NUMPY_1 and method == "lagrange":
+        scale = max(float(np.max(np.abs(a))), 1.0)
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-12 * scale, err_msg=name)
+    else:
+        assert a.shape == b.shape and a.tobytes() == b.tobytes(), name

@@ -135,7 +135,7 @@ def test_check_counts_one_sample(capsys):
 
 
 def test_check_gives_the_warnings_of_solve(capsys):
-    options = ("--amplitude", "0.1,0,0", "--times", "0,1.5", "--condition-limit", "2")
+    options = ("--amplitude", "0.1,0,0", "--times", "0,1.5", "--condition-limit", "2.01")
     status, _, solve_err = run(capsys, "solve", *options)
     assert status == 0
     assert "gimbal lock" in solve_err

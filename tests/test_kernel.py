@@ -10,6 +10,7 @@ import warnings
 
 import numpy as np
 import pytest
+from conftest import assert_same_reaction
 
 import upu3
 from upu3.analysis.sampling import random_manipulator, random_workspace_motion
@@ -166,7 +167,9 @@ def test_threads_do_not_change_the_results(paper_manipulator, method):
             if getattr(one, name) is not None:
                 assert np.array_equal(getattr(one, name), getattr(two, name)), name
         for name in REACTIONS if reactions else ():
-            assert np.array_equal(getattr(one.reactions, name), getattr(two.reactions, name))
+            assert_same_reaction(
+                getattr(one.reactions, name), getattr(two.reactions, name), name, method
+            )
     prepared = upu3.Solver(paper_manipulator, method, threads=3)
     assert np.array_equal(prepared.forces(s.position, s.velocity, s.acceleration), one.force)
 

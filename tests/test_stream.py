@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import assert_same_reaction
 
 import upu3
 from upu3.app.cli import main
@@ -45,7 +46,10 @@ def _assert_identical(a: upu3.InverseDynamicsResult, b: upu3.InverseDynamicsResu
     assert a.method == b.method
     for name in left:
         assert left[name].shape == right[name].shape, name
-        assert left[name].tobytes() == right[name].tobytes(), name  # bit for bit
+        if name.startswith("reactions."):
+            assert_same_reaction(left[name], right[name], name, a.method)
+        else:
+            assert left[name].tobytes() == right[name].tobytes(), name  # bit for bit
 
 
 @pytest.mark.parametrize("method", list(upu3.METHODS))

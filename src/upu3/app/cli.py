@@ -327,6 +327,10 @@ def _run(argv: list[str]) -> int:
 
     parser = build_parser()
     warnings.showwarning = one_line_warning
+    # A user of the command line hears upu3's warnings, not the deprecation notices that
+    # one library gives about another (matplotlib 3.7 about pyparsing >= 3.1).
+    warnings.filterwarnings("ignore", category=DeprecationWarning)
+    warnings.filterwarnings("ignore", category=PendingDeprecationWarning)
     try:
         args = parser.parse_args(argv)
         check_path_options(args)
