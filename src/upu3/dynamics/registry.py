@@ -54,6 +54,9 @@ MULTIPLIER_METHODS = frozenset({"lagrange"})
 # combined motion, 4096 samples a chunk run about twice as fast as 65536 or more, and
 # 512 to 8192 within 15 % of each other (benchmarks/bench_solve_stream.py --chunks).
 DEFAULT_CHUNK = 4096
+# The compiled kernel allocates only its outputs, so its runs need no small chunks; long
+# ones let threads share a chunk (2 threads: 1.7x one on a chunk of 1e6, none on 4096).
+KERNEL_CHUNK = 1 << 20
 
 # An actuator force beyond the weight of the heaviest mass the inputs allow in the
 # strongest gravity they allow is no machine's: it is refused, as those inputs are.
@@ -69,7 +72,7 @@ def inverse_dynamics(
     time: np.ndarray | None = None,
     reactions: bool = True,
     limits: ConditionLimits = DEFAULT_LIMITS,
-    chunk: int = DEFAULT_CHUNK,
+    chunk: int | None = None,
     threads: int = 1,
 ) -> InverseDynamicsResult:
     """Forces and powers of the three actuators for a prescribed motion of G.
@@ -93,8 +96,9 @@ def inverse_dynamics(
         (default); ``False`` computes the forces alone, faster.
     limits : ConditionLimits
         When to warn about, and when to refuse, poses near a singularity.
-    chunk : int
-        More samples than this are computed ``chunk`` at a time
+    chunk : int, optional
+        More samples than this are computed ``chunk`` at a time (default: 1,048,576 where
+        the compiled kernel computes everything, 4096 for NumPy code)
         (:func:`inverse_dynamics_chunks`), so that the temporaries stay bounded; the
         result is the same, bit for bit.
     threads : int
@@ -109,7 +113,7 @@ def inverse_dynamics(
     model = as_model(manipulator)
     shape = np.shape(position)
     n = shape[0] if len(shape) == 2 else 1
-    if n > _chunk_size(chunk):
+    if n > _chunk_size(chunk, method, reactions):
         pieces = inverse_dynamics_chunks(
             model, position, velocity, acceleration, method, time, reactions, limits, chunk, threads
         )
@@ -225,7 +229,7 @@ def solve_motion(
     method: str = "recursive",
     reactions: bool = True,
     limits: ConditionLimits = DEFAULT_LIMITS,
-    chunk: int = DEFAULT_CHUNK,
+    chunk: int | None = None,
     threads: int = 1,
 ) -> InverseDynamicsResult:
     """:func:`inverse_dynamics` along a motion sampled at ``times`` (shape (N,), s).
@@ -236,7 +240,7 @@ def solve_motion(
     the same result.
     """
     times = sample_times(motion.duration, times)
-    if times.shape[0] > _chunk_size(chunk):
+    if times.shape[0] > _chunk_size(chunk, method, reactions):
         pieces = solve_motion_chunks(
             manipulator, motion, times, method, reactions, limits, chunk, threads
         )
@@ -264,7 +268,7 @@ def solve_motion_chunks(
     method: str = "recursive",
     reactions: bool = True,
     limits: ConditionLimits = DEFAULT_LIMITS,
-    chunk: int = DEFAULT_CHUNK,
+    chunk: int | None = None,
     threads: int = 1,
 ) -> Iterator[InverseDynamicsResult]:
     """:func:`solve_motion`, ``chunk`` samples at a time: the results of consecutive
@@ -278,8 +282,9 @@ def solve_motion_chunks(
     ----------
     manipulator, motion, times, method, reactions, limits, threads
         As for :func:`solve_motion`.
-    chunk : int
-        Samples per piece (the last one may be shorter), >= 1.
+    chunk : int, optional
+        Samples per piece (the last one may be shorter), >= 1; default as for
+        :func:`inverse_dynamics`.
 
     Yields
     ------
@@ -298,7 +303,7 @@ def solve_motion_chunks(
     """
     model = as_model(manipulator)
     times = sample_times(motion.duration, times)
-    size = _chunk_size(chunk)
+    size = _chunk_size(chunk, method, reactions)
     _check_method(method)
 
     def pieces() -> Iterator[tuple[int, tuple]]:
@@ -318,7 +323,7 @@ def inverse_dynamics_chunks(
     time: np.ndarray | None = None,
     reactions: bool = True,
     limits: ConditionLimits = DEFAULT_LIMITS,
-    chunk: int = DEFAULT_CHUNK,
+    chunk: int | None = None,
     threads: int = 1,
 ) -> Iterator[InverseDynamicsResult]:
     """:func:`inverse_dynamics`, ``chunk`` samples at a time (see
@@ -327,7 +332,7 @@ def inverse_dynamics_chunks(
     The arrays are checked whole (shapes, finite values) before any piece is computed.
     """
     model = as_model(manipulator)
-    size = _chunk_size(chunk)
+    size = _chunk_size(chunk, method, reactions)
     _check_method(method)
     position, velocity, acceleration, time = _checked_samples(
         position, velocity, acceleration, time
@@ -349,7 +354,13 @@ def inverse_dynamics_chunks(
     return _run_chunks(model, pieces(), method, reactions, limits, None, threads)
 
 
-def _chunk_size(chunk: int) -> int:
+def _chunk_size(chunk: int | None, method: str, reactions: bool) -> int:
+    """Samples per chunk: ``chunk``, or by default :data:`KERNEL_CHUNK` where the compiled
+    kernel computes everything (not Lagrange's NumPy reactions), else :data:`DEFAULT_CHUNK`."""
+    if chunk is None:
+        numpy_reactions = reactions and method in MULTIPLIER_METHODS
+        kernel = uses_kernel(method, METHODS) and not numpy_reactions
+        return KERNEL_CHUNK if kernel else DEFAULT_CHUNK
     if isinstance(chunk, bool) or not isinstance(chunk, int | np.integer) or chunk < 1:
         raise MotionError(f"chunk = {show(chunk)}: must be an integer >= 1 (samples)")
     return int(chunk)
