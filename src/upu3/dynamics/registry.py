@@ -138,19 +138,10 @@ def _inverse_dynamics(
     """:func:`inverse_dynamics`; ``motion``, when the samples come from one, is named in
     the message of a force beyond :data:`FORCE_LIMIT`."""
     threads = check_threads(threads)
-    if method not in METHODS:
-        raise MotionError(f"method = {show(method)}: must be one of {', '.join(METHODS)}")
-    position = as_samples(position, "position")
-    velocity = as_samples(velocity, "velocity")
-    acceleration = as_samples(acceleration, "acceleration")
-    n = position.shape[0]
-    for name, array in (("velocity", velocity), ("acceleration", acceleration)):
-        if array.shape != (n, 3):
-            raise MotionError(f"{name}: shape {array.shape} does not match position shape ({n}, 3)")
-    if time is not None:
-        time = as_times(time, "time")
-        if time.shape != (n,):
-            raise MotionError(f"time: shape {time.shape} does not match position shape ({n}, 3)")
+    _check_method(method)
+    position, velocity, acceleration, time = _checked_samples(
+        position, velocity, acceleration, time
+    )
     if not isinstance(limits, ConditionLimits):
         raise MotionError(f"limits: expected a upu3.ConditionLimits, got {type(limits).__name__}")
     with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported below, once
