@@ -1,6 +1,7 @@
 """Inverse dynamics: one result contract, a registry of methods (the recursive matrix
 method, eqs. 12-17, and Lagrange's equations with multipliers, eqs. 18-23)."""
 
+from .prepared import Solver
 from .registry import (
     METHODS,
     inverse_dynamics,
@@ -9,7 +10,6 @@ from .registry import (
     solve_motion_chunks,
 )
 from .result import InverseDynamicsResult, JointReactions
-from .solver import Solver
 
 __all__ = [
     "METHODS",

@@ -22,10 +22,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..arrays import as_samples, as_times
-from ..conditioning import DEFAULT_LIMITS, ConditionLimits, checks_ran, warn_near_singular
+from ..conditioning import ConditionLimits, checks_ran, warn_near_singular
 from ..errors import MotionError, NearSingularWarning, show
 from ..kinematics.inverse import actuation_message, constraint_message, gimbal_message
-from ..model.constants import Model, as_model
+from ..model.constants import Model
 from . import kernel
 from .kernel_algebra import PackedModel
 from .reference import lagrange_reference, recursive_reference
@@ -34,7 +34,6 @@ from .result import InverseDynamicsResult, JointReactions
 if TYPE_CHECKING:
     from concurrent.futures import ThreadPoolExecutor
 
-    from ..model.manipulator import Manipulator
 
 KERNEL_METHODS = ("recursive", "lagrange")
 REFERENCES = {"recursive": recursive_reference, "lagrange": lagrange_reference}
@@ -91,7 +90,7 @@ def _pool(threads: int) -> ThreadPoolExecutor:
         return _executor
 
 
-def _samples(array, name: str) -> np.ndarray:
+def checked_samples(array, name: str) -> np.ndarray:
     """(N, 3) float64 C-contiguous samples; arrays that already are pass unchanged (their
     finiteness is checked by the kernel)."""
     if type(array) is np.ndarray and array.dtype == np.float64 and array.flags.c_contiguous:
@@ -102,7 +101,7 @@ def _samples(array, name: str) -> np.ndarray:
     return np.ascontiguousarray(as_samples(array, name))
 
 
-def _matching(position, velocity, acceleration) -> int:
+def matching_count(position, velocity, acceleration) -> int:
     n = position.shape[0]
     for name, array in (("velocity", velocity), ("acceleration", acceleration)):
         if array.shape[0] != n:
@@ -112,7 +111,7 @@ def _matching(position, velocity, acceleration) -> int:
     return n
 
 
-def _run(batch, before, after, n: int, threads: int, report: np.ndarray) -> np.ndarray:
+def run_batch(batch, before, after, n: int, threads: int, report: np.ndarray) -> np.ndarray:
     """Run ``batch(*before, report, start, stop, *after)`` over 0..n in ``threads``
     contiguous chunks; returns the (merged) report."""
     if threads == 1 or n < 2 * MIN_SAMPLES_PER_THREAD:
@@ -150,7 +149,7 @@ def _reference(model, method, limits, position, velocity, acceleration, time, re
             )
 
 
-def _settle(report, model, method, limits, position, velocity, acceleration, time, reactions,
+def settle_report(report, model, method, limits, position, velocity, acceleration, time, reactions,
             stacklevel):  # fmt: skip
     """Raise the reference's error, or warn, for what the kernel reported.
 
@@ -204,15 +203,15 @@ def _settle(report, model, method, limits, position, velocity, acceleration, tim
     return None
 
 
-def _solve(packed, method, position, velocity, acceleration, time, reactions, threads,
+def solve_batch(packed, method, position, velocity, acceleration, time, reactions, threads,
            stacklevel):  # fmt: skip
     """Every output of ``method`` by the kernel (the reactions too for the recursive
     method; Lagrange's reactions by the reference)."""
     model, limits = packed.model, packed.limits
-    p = _samples(position, "position")
-    v = _samples(velocity, "velocity")
-    a = _samples(acceleration, "acceleration")
-    n = _matching(p, v, a)
+    p = checked_samples(position, "position")
+    v = checked_samples(velocity, "velocity")
+    a = checked_samples(acceleration, "acceleration")
+    n = matching_count(p, v, a)
     if time is not None:
         time = as_times(time, "time")
         if time.shape != (n,):
@@ -237,9 +236,11 @@ def _solve(packed, method, position, velocity, acceleration, time, reactions, th
         multipliers = np.empty((n, 9))
         before = (packed.array, p, v, a, *joints, multipliers)
         after = (True,)
-    report = _run(entries[method], before, after, n, threads, kernel.new_report())
+    report = run_batch(entries[method], before, after, n, threads, kernel.new_report())
     if report[kernel.R_ANY]:
-        fallback = _settle(report, model, method, limits, p, v, a, time, reactions, stacklevel + 1)
+        fallback = settle_report(
+            report, model, method, limits, p, v, a, time, reactions, stacklevel + 1
+        )
         if fallback is not None:
             return fallback
     joint_reactions = None
@@ -276,185 +277,6 @@ def kernel_inverse_dynamics(
 ) -> InverseDynamicsResult:
     """:func:`upu3.inverse_dynamics` of a built-in method by the compiled kernel."""
     packed = packed_model(model, limits)
-    return _solve(
+    return solve_batch(
         packed, method, position, velocity, acceleration, time, reactions, threads, stacklevel
     )
-
-
-class Solver:
-    """Inverse dynamics of one manipulator, prepared once, for repeated calls.
-
-    ``Solver(manipulator, method)`` packs the constant model; each call then runs the
-    compiled kernel (:mod:`upu3.dynamics.kernel`) on the samples given. The first
-    solver of a process compiles the kernel, or loads it from numba's cache.
-
-    Parameters
-    ----------
-    manipulator : Manipulator or Model
-        The mechanism.
-    method : str
-        ``"recursive"`` (eqs. 12-17) or ``"lagrange"`` (eqs. 18-23).
-    limits : ConditionLimits
-        When to warn about, and when to refuse, poses near a singularity.
-    threads : int
-        Threads sharing a batch (default 1); the results do not depend on it.
-
-    Notes
-    -----
-    A solver keeps a small work array: share one solver between threads only with
-    ``threads`` doing the sharing, or give each thread its own solver.
-
-    Examples
-    --------
-    >>> import numpy as np, upu3
-    >>> m = upu3.Manipulator.paper()
-    >>> solver = upu3.Solver(m)
-    >>> out = np.empty(3)
-    >>> force = solver.forces(m.central_position, np.zeros(3), np.zeros(3), out=out)
-    >>> force is out, force.shape
-    (True, (3,))
-    """
-
-    def __init__(
-        self,
-        manipulator: Manipulator | Model,
-        method: str = "recursive",
-        limits: ConditionLimits = DEFAULT_LIMITS,
-        threads: int = 1,
-    ) -> None:
-        model = getattr(manipulator, "model", manipulator)
-        if not isinstance(model, Model):
-            raise MotionError(
-                f"manipulator: expected a upu3.Manipulator, got {type(manipulator).__name__}"
-            )
-        if method not in KERNEL_METHODS:
-            raise MotionError(
-                f"method = {show(method)}: must be one of {', '.join(KERNEL_METHODS)}"
-            )
-        if not isinstance(limits, ConditionLimits):
-            raise MotionError(
-                f"limits: expected a upu3.ConditionLimits, got {type(limits).__name__}"
-            )
-        self.model = as_model(model)
-        self.method = method
-        self.limits = limits
-        self.threads = check_threads(threads)
-        self.packed = packed_model(self.model, limits)
-        self._array = self.packed.array
-        entries = kernel.compiled()
-        self._batch = entries[method]
-        self._one = entries[f"{method}_one"]
-        self._report = kernel.new_report()
-        unused = np.empty((1, 3, 3))
-        if method == "recursive":  # joints and reactions not written when only forces are
-            self._outputs = (unused,) * 9 + (np.empty((1, 3)),) * 2
-            self._after = (False, False)
-        else:
-            self._outputs = (unused,) * 3 + (np.empty((1, 9)),)  # joints, multipliers
-            self._after = (False,)
-
-    def __repr__(self) -> str:
-        return f"Solver(method={self.method!r}, threads={self.threads}, limits={self.limits!r})"
-
-    def forces(
-        self,
-        position: np.ndarray,
-        velocity: np.ndarray,
-        acceleration: np.ndarray,
-        out: np.ndarray | None = None,
-    ) -> np.ndarray:
-        """Actuator forces ``f_A, f_B, f_C`` along the legs, N.
-
-        Parameters
-        ----------
-        position, velocity, acceleration : array_like, shape (3,) or (N, 3)
-            Of G in frame 0; m, m/s, m/s^2.
-        out : ndarray, optional
-            Float64, C-contiguous, of the shape of the result: written in place and
-            returned (no allocation).
-
-        Returns
-        -------
-        ndarray, shape (3,) or (N, 3)
-            Shape (3,) when ``position`` has shape (3,).
-        """
-        ndarray, float64 = np.ndarray, np.float64
-        if (
-            type(out) is ndarray
-            and type(position) is ndarray
-            and type(velocity) is ndarray
-            and type(acceleration) is ndarray
-            and position.shape == velocity.shape == acceleration.shape == out.shape == (3,)
-            and position.dtype == velocity.dtype == acceleration.dtype == out.dtype == float64
-            and out.flags.writeable
-            and out.flags.c_contiguous
-        ):  # the control-loop call: one sample into a given out, no copies
-            if self._one(self._array, position, velocity, acceleration, out, self._report):
-                self._settle_forces(
-                    self._report, position[None], velocity[None], acceleration[None], out[None]
-                )
-            return out
-        single = (position.ndim if type(position) is ndarray else np.ndim(position)) == 1
-        p = _samples(position, "position")
-        v = _samples(velocity, "velocity")
-        a = _samples(acceleration, "acceleration")
-        n = _matching(p, v, a)
-        expected = (3,) if single else (n, 3)
-        if out is None:
-            result = np.empty(expected)
-        else:
-            if (
-                type(out) is not np.ndarray
-                or out.dtype != np.float64
-                or out.shape != expected
-                or not out.flags.c_contiguous
-                or not out.flags.writeable
-            ):
-                raise MotionError(
-                    f"out: expected a writeable C-contiguous float64 array of shape {expected}, "
-                    f"got {getattr(out, 'dtype', type(out).__name__)} of shape {np.shape(out)}"
-                )
-            result = out
-        force = result.reshape(1, 3) if single else result
-        outputs = self._outputs
-        before = (self._array, p, v, a, outputs[0], outputs[1], outputs[2], force, *outputs[3:])
-        report = _run(self._batch, before, self._after, n, self.threads, self._report)
-        if report[kernel.R_ANY]:
-            self._settle_forces(report, p, v, a, force)
-        return result
-
-    def _settle_forces(self, report, p, v, a, force) -> None:
-        fallback = _settle(report, self.model, self.method, self.limits, p, v, a, None, False, 4)
-        if fallback is not None:
-            force[...] = fallback.force
-
-    def solve(
-        self,
-        position: np.ndarray,
-        velocity: np.ndarray,
-        acceleration: np.ndarray,
-        time: np.ndarray | None = None,
-        reactions: bool = False,
-    ) -> InverseDynamicsResult:
-        """The full result: joint motion, forces, multipliers for Lagrange, and with
-        ``reactions=True`` the joint reactions and the holding moment.
-
-        Parameters
-        ----------
-        position, velocity, acceleration : array_like, shape (3,) or (N, 3)
-            Of G in frame 0; m, m/s, m/s^2.
-        time : array_like, shape (N,), optional
-            Times of the samples, s; carried into the result and error messages.
-        reactions : bool
-            Also the joint reactions (default False).
-
-        Returns
-        -------
-        InverseDynamicsResult
-            Batch first (N = 1 for a single sample). Forces beyond the registry's force
-            limit are not refused here (:func:`upu3.inverse_dynamics` refuses them).
-        """
-        return _solve(
-            self.packed, self.method, position, velocity, acceleration, time, reactions,
-            self.threads, 3,
-        )  # fmt: skip
