@@ -33,3 +33,20 @@ def assert_same_reaction(a, b, name: str, method: str) -> None:
         np.testing.assert_allclose(a, b, rtol=0, atol=1e-12 * scale, err_msg=name)
     else:
         assert a.shape == b.shape and a.tobytes() == b.tobytes(), name
+
+
+def run(capsys, *argv):
+    """``upu3 ARGV`` in this process: its exit status, stdout and stderr."""
+    from upu3.app.cli import main
+
+    status = main(list(argv))
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def one_line_error(status, out, err):
+    """A usage error: status 2, nothing on stdout, one line on stderr, no traceback."""
+    assert status == 2, err
+    assert out == ""
+    assert len(err.strip().splitlines()) == 1, err
+    assert err.startswith("upu3: error:") and "Traceback" not in err

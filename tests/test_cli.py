@@ -10,15 +10,9 @@ import sys
 
 import numpy as np
 import pytest
+from conftest import run
 
 import upu3
-from upu3.app.cli import main
-
-
-def run(capsys, *argv):
-    status = main(list(argv))
-    out, err = capsys.readouterr()
-    return status, out, err
 
 
 def test_solve_csv_columns_and_values(capsys):

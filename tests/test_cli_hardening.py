@@ -12,25 +12,12 @@ import tracemalloc
 
 import numpy as np
 import pytest
+from conftest import one_line_error, run
 
 import upu3
 from upu3.app.arguments import STRICT_FAILURE
 from upu3.app.cli import main
 from upu3.io.forcetable import parse_force_table, read_force_table
-
-
-def run(capsys, *argv):
-    status = main(list(argv))
-    out, err = capsys.readouterr()
-    return status, out, err
-
-
-def one_line_error(status, out, err):
-    assert status == 2, err
-    assert out == ""
-    assert len(err.strip().splitlines()) == 1, err
-    assert err.startswith("upu3: error:") and "Traceback" not in err
-
 
 # --- item 18: negative numbers are values ----------------------------------------------
 

@@ -9,6 +9,7 @@ import io
 
 import numpy as np
 import pytest
+from conftest import one_line_error, run
 
 import upu3
 from upu3.app.cli import main
@@ -17,19 +18,6 @@ from upu3.motion.base import uniform_times
 from upu3.motion.cosine import paper_motion
 from upu3.simulation.forces import ForceTable
 from upu3.simulation.forward import SimulationError, simulate
-
-
-def run(capsys, *argv):
-    status = main(list(argv))
-    out, err = capsys.readouterr()
-    return status, out, err
-
-
-def one_line_error(status, out, err):
-    assert status == 2, err
-    assert out == ""
-    assert len(err.strip().splitlines()) == 1, err
-    assert err.startswith("upu3: error:") and "Traceback" not in err
 
 
 def one_example(monkeypatch):

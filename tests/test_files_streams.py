@@ -17,18 +17,13 @@ import time
 from pathlib import Path
 
 import pytest
+from conftest import run
 
 import upu3.io.output
 from upu3.app.cli import main
 from upu3.io.output import open_output
 
 PYTHON = sys.executable
-
-
-def run(capsys, *argv):
-    status = main(list(argv))
-    out, err = capsys.readouterr()
-    return status, out, err
 
 
 @contextlib.contextmanager

@@ -15,6 +15,7 @@ import tempfile
 from pathlib import Path
 
 import pytest
+from conftest import run
 
 import upu3
 import upu3.app.reproduce
@@ -24,12 +25,6 @@ from upu3.app.cli import main
 PYTHON = sys.executable
 UPU3 = f"{PYTHON!s} -m upu3"
 ROOT = hasattr(os, "geteuid") and os.geteuid() == 0
-
-
-def run(capsys, *argv):
-    status = main(list(argv))
-    out, err = capsys.readouterr()
-    return status, out, err
 
 
 def shell(command: str, **kwargs) -> subprocess.CompletedProcess:
