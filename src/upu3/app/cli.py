@@ -19,7 +19,6 @@ import warnings
 from collections.abc import Sequence
 
 from .._version import __version__
-from ..conditioning import ConditionLimits
 from ..dynamics.registry import METHODS
 from ..errors import Upu3Error
 from ..io.output import (
@@ -30,13 +29,10 @@ from ..io.output import (
 )
 from ..io.resultfile import FORMATS
 from ..io.tables import COLUMN_DOC
-from ..motion.cosine import PAPER_CASES
 from .arguments import (
-    DEFAULT_SAMPLES,
     STRICT_FAILURE,
     Parser,
     check_path_options,
-    condition_limit_type,
     non_negative_int,
     one_line,
     one_line_warning,
@@ -53,6 +49,7 @@ from .commands import (
     _cmd_solve,
     _cmd_verify,
 )
+from .inputs import add_condition_limit, add_model_options, add_motion_options
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -71,15 +68,6 @@ def build_parser() -> argparse.ArgumentParser:
     )
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
 
-    config_help = "manipulator description (TOML); default: the paper's"
-    axis_help = (
-        "first axis of the base joints, overriding the file (default: the file's, or vertical)"
-    )
-
-    def add_model_options(command: argparse.ArgumentParser) -> None:
-        command.add_argument("--config", metavar="FILE", help=config_help)
-        command.add_argument("--base-axis", choices=("vertical", "tangent"), help=axis_help)
-
     reproduce = commands.add_parser(
         "reproduce", help="the paper's two examples: Figs. 2-5, tables, summary"
     )
@@ -89,41 +77,6 @@ def build_parser() -> argparse.ArgumentParser:
         "--samples", type=sample_count, help="samples over the 3 s (default 301)"
     )
     reproduce.set_defaults(run=_cmd_reproduce)
-
-    def add_motion_options(command: argparse.ArgumentParser) -> None:
-        motion = command.add_mutually_exclusive_group()
-        motion.add_argument(
-            "--case", choices=list(PAPER_CASES), help="a paper motion (default vertical)"
-        )
-        motion.add_argument(
-            "--amplitude",
-            metavar="X,Y,Z",
-            help="eq. (4) amplitudes x*, y*, z* in m, from the central configuration: G "
-            "moves by 2 x*, 2 y*, 2 z* (the amplitude is half the travel; z* > 0 is up); "
-            "negative values need no '='",
-        )
-        command.add_argument(
-            "--duration", type=positive_float, default=3.0, metavar="S", help="s (default 3)"
-        )
-        grid = command.add_mutually_exclusive_group()
-        grid.add_argument("--times", metavar="T1,T2,...", help="times in s, increasing")
-        grid.add_argument(
-            "--samples",
-            type=sample_count,
-            metavar="N",
-            help=f"uniform samples, both ends included (default {DEFAULT_SAMPLES})",
-        )
-
-    def add_condition_limit(command: argparse.ArgumentParser) -> None:
-        command.add_argument(
-            "--condition-limit",
-            type=condition_limit_type,
-            default=ConditionLimits().warning,
-            metavar="C",
-            help="warn when a pose's condition number (gimbal lock of a universal joint, or "
-            "the actuation matrix) exceeds C (default %(default)g; `solve` refuses poses "
-            "beyond 1e10)",
-        )
 
     solve = commands.add_parser(
         "solve",

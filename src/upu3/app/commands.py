@@ -7,7 +7,6 @@ gives the same answers.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import math
 import sys
 
@@ -16,7 +15,7 @@ import numpy as np
 from .._version import __version__
 from ..conditioning import ConditionLimits
 from ..dynamics.registry import MULTIPLIER_METHODS, solve_motion_chunks
-from ..errors import SingularPoseError, UnreachablePoseError, Upu3Error
+from ..errors import SingularPoseError, UnreachablePoseError
 from ..io.output import (
     STDOUT,
     open_output,
@@ -27,51 +26,21 @@ from ..io.output import (
 from ..io.resultfile import BINARY_FORMATS, write_result
 from ..io.tables import Table, needs_reactions, result_columns
 from ..model.manipulator import Manipulator
-from ..motion.base import sample_times
-from ..motion.cosine import CosineMotion, cosine_motion
+from ..motion.cosine import CosineMotion
 from .arguments import (
-    DEFAULT_SAMPLES,
     STRICT_FAILURE,
     UsageError,
     column_names,
     parse_numbers,
     say,
 )
-
-
-def _load_manipulator(args: argparse.Namespace) -> Manipulator:
-    """The manipulator of ``--config`` (default the paper's), with ``--base-axis`` applied."""
-    if args.config is None:
-        manipulator = Manipulator.paper()
-    else:  # an empty name was refused with the other paths (check_path_options)
-        manipulator = Manipulator.from_toml(args.config)
-    axis = getattr(args, "base_axis", None)
-    if axis is not None:
-        try:
-            manipulator = dataclasses.replace(manipulator, base_axis=axis)
-        except Upu3Error as error:
-            raise UsageError(f"--base-axis {axis}: {error}") from None
-    return manipulator
-
-
-def _times(args: argparse.Namespace, duration: float) -> np.ndarray:
-    """The sample times of ``--times`` or ``--samples`` (:func:`~upu3.motion.sample_times`)."""
-    times = None if args.times is None else parse_numbers("--times", args.times)
-    return sample_times(duration, times, args.samples, DEFAULT_SAMPLES, "--times")
-
-
-def _motion(args: argparse.Namespace, manipulator: Manipulator) -> tuple[str, CosineMotion]:
-    """The motion of ``--case`` or ``--amplitude`` with ``--duration``."""
-    amplitude = None
-    if args.amplitude is not None:
-        amplitude = tuple(parse_numbers("--amplitude", args.amplitude, 3))
-    return cosine_motion(manipulator, args.case, amplitude, args.duration)
+from .inputs import command_motion, load_manipulator, motion_times
 
 
 def _cmd_solve(args: argparse.Namespace) -> int:
-    manipulator = _load_manipulator(args)
-    case, motion = _motion(args, manipulator)
-    times = _times(args, motion.duration)
+    manipulator = load_manipulator(args)
+    case, motion = command_motion(args, manipulator)
+    times = motion_times(args, motion.duration)
     limits = ConditionLimits(warning=args.condition_limit)
     names = None if args.columns is None else column_names(args.columns)
     multipliers = args.method in MULTIPLIER_METHODS
@@ -138,7 +107,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from ..io.tables import simulation_table
     from ..simulation.forward import simulate, simulation_times
 
-    manipulator = _load_manipulator(args)
+    manipulator = load_manipulator(args)
     table = read_force_table(args.forces)
     times = None if args.times is None else parse_numbers("--times", args.times)
     span, times = simulation_times(table, args.duration, times, args.samples)
@@ -176,7 +145,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
     from ..io.mjcf import mjcf
 
-    manipulator = _load_manipulator(args)
+    manipulator = load_manipulator(args)
     to_stdout = args.output == STDOUT
     path = Path(args.output)
     if not to_stdout and path.is_dir():
@@ -196,9 +165,9 @@ def _cmd_export(args: argparse.Namespace) -> int:
 def _cmd_check(args: argparse.Namespace) -> int:
     from ..analysis.mobility import mobility
 
-    manipulator = _load_manipulator(args)
-    case, motion = _motion(args, manipulator)
-    samples = motion.evaluate(_times(args, motion.duration))
+    manipulator = load_manipulator(args)
+    case, motion = command_motion(args, manipulator)
+    samples = motion.evaluate(motion_times(args, motion.duration))
     # The warnings `solve` gives on these poses (gimbal lock, near-parallel legs); a
     # singular pose is reported rather than refused.
     limits = ConditionLimits(warning=args.condition_limit, error=math.inf)
@@ -249,7 +218,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     # The summary goes to stdout once the files are written: a closed stdout is refused
     # before the work (a full or broken one can only show when written to).
     standard_output()
-    manipulator = _load_manipulator(args)
+    manipulator = load_manipulator(args)
     report = reproduce(manipulator, args.out, samples=args.samples or 301)
     write_stdout(
         summary_text(report.summaries, manipulator.base_axis, args.samples or 301)
@@ -262,7 +231,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 def _cmd_verify(args: argparse.Namespace) -> int:
     from ..analysis.verify import verify, verify_table
 
-    manipulator = _load_manipulator(args)
+    manipulator = load_manipulator(args)
     checks = verify(manipulator, samples=args.samples, random_cases=args.random, seed=args.seed)
     write_stdout(verify_table(checks))
     failed = [c.name for c in checks if not c.passed]
@@ -274,5 +243,5 @@ def _cmd_verify(args: argparse.Namespace) -> int:
 
 
 def _cmd_config(args: argparse.Namespace) -> int:
-    write_stdout(_load_manipulator(args).to_toml())
+    write_stdout(load_manipulator(args).to_toml())
     return 0
