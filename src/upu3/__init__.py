@@ -16,7 +16,9 @@ from .analysis.mobility import MobilityReport, mobility
 from .conditioning import ConditionLimits
 from .dynamics import (
     METHODS,
+    ActuatorSizing,
     InverseDynamicsResult,
+    Sizing,
     Solver,
     inverse_dynamics,
     inverse_dynamics_chunks,
@@ -41,6 +43,7 @@ __all__ = [
     "LEG_NAMES",
     "METHODS",
     "PAPER_CASES",
+    "ActuatorSizing",
     "ConditionLimits",
     "ConfigError",
     "CosineMotion",
@@ -54,6 +57,7 @@ __all__ = [
     "SimulationError",
     "SimulationResult",
     "SingularPoseError",
+    "Sizing",
     "Solver",
     "UnreachablePoseError",
     "Upu3Error",

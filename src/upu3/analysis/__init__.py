@@ -1,7 +1,6 @@
-"""Analyses built on the dynamics: mobility, energy, actuator summaries, verification,
-random test cases."""
+"""Analyses built on the dynamics: mobility, energy, verification, random test cases.
+(The actuator sizing is the result's own: :meth:`InverseDynamicsResult.summary`.)"""
 
 from .mobility import MobilityReport, mobility
-from .summary import ActuatorSummary, summarize
 
-__all__ = ["ActuatorSummary", "MobilityReport", "mobility", "summarize"]
+__all__ = ["MobilityReport", "mobility"]

@@ -14,10 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis.summary import ActuatorSummary, summarize
 from ..analysis.verify import example_error
 from ..dynamics.registry import solve_motion
 from ..dynamics.result import InverseDynamicsResult
+from ..dynamics.sizing import Sizing
 from ..errors import SingularPoseError, UnreachablePoseError, Upu3Error
 from ..io.output import STDOUT, OutputError, cannot_write, make_folder_mode, open_output
 from ..io.tables import csv_writer, result_table
@@ -42,7 +42,7 @@ def _axes_words(base_axis: object) -> str:
     return f"{base_axis} axes" if isinstance(base_axis, str) else "given axes"
 
 
-def _row_labels(summaries: dict[str, ActuatorSummary], base_axis: object) -> dict[str, str]:
+def _row_labels(summaries: dict[str, Sizing], base_axis: object) -> dict[str, str]:
     """The label of each summary row: ``"vertical, tangent axes (given)"`` for the
     manipulator given, ``"vertical, vertical axes"`` for a comparison."""
     return {
@@ -140,7 +140,7 @@ class Reproduction:
     """
 
     results: dict[str, InverseDynamicsResult]
-    summaries: dict[str, ActuatorSummary]
+    summaries: dict[str, Sizing]
     files: list[Path]
     simulations: dict[str, tuple]
     departures: dict[tuple[str, str], SimulationError] = dataclasses.field(default_factory=dict)
@@ -162,7 +162,7 @@ def _simulate_to_the_edge(
 
 
 def summary_text(
-    summaries: dict[str, ActuatorSummary],
+    summaries: dict[str, Sizing],
     base_axis: object = "vertical",
     samples: int | None = None,
 ) -> str:
@@ -177,10 +177,10 @@ def summary_text(
         f"{'work [J]':>11} {'peak |M_yaw| [N m]':>19}"
     ]
     for case, summary in summaries.items():
-        for leg, name in enumerate(LEG_NAMES):
+        for name in LEG_NAMES:
             lines.append(
-                f"{rows[case]:<{width}} {name:<8} {summary.peak_force[leg]:>13.4f} "
-                f"{summary.peak_power[leg]:>13.4f} {summary.work[leg]:>11.4f} "
+                f"{rows[case]:<{width}} {name:<8} {summary[name].peak_force:>13.4f} "
+                f"{summary[name].peak_power:>13.4f} {summary[name].net_work:>11.4f} "
                 f"{summary.peak_yaw_moment:>19.4f}"
             )
     if samples is not None and samples < COARSE_SAMPLES:
@@ -191,7 +191,7 @@ def summary_text(
     return "\n".join(lines) + "\n"
 
 
-def summary_csv(summaries: dict[str, ActuatorSummary], base_axis: object = "vertical") -> str:
+def summary_csv(summaries: dict[str, Sizing], base_axis: object = "vertical") -> str:
     """``summary.csv``: a row per example and actuator, floats at full precision, labelled
     as by :func:`summary_text` with the axes used (``"vertical, vertical axes (given)"``,
     ``"vertical, tangent axes"``; the commas quoted)."""
@@ -202,14 +202,14 @@ def summary_csv(summaries: dict[str, ActuatorSummary], base_axis: object = "vert
         ("example", "actuator", "peak_force_N", "peak_power_W", "work_J", "peak_yaw_moment_Nm")
     )
     for case, summary in summaries.items():
-        for leg, name in enumerate(LEG_NAMES):
+        for name in LEG_NAMES:
             writer.writerow(
                 (
                     rows[case],
                     name,
-                    repr(float(summary.peak_force[leg])),
-                    repr(float(summary.peak_power[leg])),
-                    repr(float(summary.work[leg])),
+                    repr(summary[name].peak_force),
+                    repr(summary[name].peak_power),
+                    repr(summary[name].net_work),
                     repr(float(summary.peak_yaw_moment)),
                 )
             )
@@ -277,9 +277,9 @@ def reproduce(
         except (UnreachablePoseError, SingularPoseError) as error:
             compared = [manipulator, *architectures.values()]
             raise example_error(case, compared, error, motion.duration) from None
-        summaries[case] = summarize(results[case])
+        summaries[case] = results[case].summary()
         for axis in compared:
-            summaries[f"{case}, {axis} axes"] = summarize(results[f"{case}, {axis} axes"])
+            summaries[f"{case}, {axis} axes"] = results[f"{case}, {axis} axes"].summary()
     simulations, departures = {}, {}
     for case, *_ in EXAMPLES:
         prescribed = results[f"{case}, tangent axes"]

@@ -10,14 +10,18 @@ from .registry import (
     solve_motion_chunks,
 )
 from .result import InverseDynamicsResult, JointReactions
+from .sizing import ActuatorSizing, Sizing, size_actuators
 
 __all__ = [
     "METHODS",
+    "ActuatorSizing",
     "InverseDynamicsResult",
     "JointReactions",
+    "Sizing",
     "Solver",
     "inverse_dynamics",
     "inverse_dynamics_chunks",
+    "size_actuators",
     "solve_motion",
     "solve_motion_chunks",
 ]

@@ -10,8 +10,12 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:  # sizing.py names this module's result in its annotations
+    from .sizing import Sizing
 
 
 @dataclass(frozen=True)
@@ -131,6 +135,21 @@ class InverseDynamicsResult:
     def slider_acceleration(self) -> np.ndarray:
         """``gamma32`` of legs A, B, C, m/s^2; shape (N, 3)."""
         return self.joint_acceleration[..., 2]
+
+    def summary(self) -> Sizing:
+        """The sizing of each actuator along this run: peak |force|, RMS force, peak
+        |power|, positive and negative work, peak slider speed and acceleration, stroke
+        used (:func:`~upu3.dynamics.sizing.size_actuators`; needs two or more times).
+
+        Returns
+        -------
+        Sizing
+            ``.A``, ``.B``, ``.C`` (or ``["A"]``...), each an ``ActuatorSizing`` in SI
+            units; ``.to_dict()`` is the JSON object of ``upu3 size``.
+        """
+        from .sizing import size_actuators
+
+        return size_actuators(self)
 
     def __len__(self) -> int:
         return self.position.shape[0]

@@ -1,0 +1,119 @@
+"""``upu3 size``: what each actuator must deliver along a motion (peak and RMS force,
+peak power, positive and negative work, peak slider speed and acceleration, stroke
+used), as an aligned table or as JSON. The numbers are the library's
+(:meth:`~upu3.dynamics.result.InverseDynamicsResult.summary`)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from ..conditioning import ConditionLimits
+from ..dynamics.registry import METHODS, solve_motion
+from ..dynamics.result import InverseDynamicsResult
+from ..dynamics.sizing import SIZING_KEYS, SIZING_UNITS, Sizing
+from ..errors import SingularPoseError, UnreachablePoseError
+from ..io.output import write_stdout
+from .arguments import UsageError
+from .inputs import (
+    add_condition_limit,
+    add_model_options,
+    add_motion_options,
+    command_motion,
+    load_manipulator,
+    motion_times,
+)
+
+# The table's column titles, in the order of SIZING_KEYS (units appended).
+_TITLES = {
+    "peak_force": "peak |f|",
+    "rms_force": "RMS f",
+    "peak_power": "peak |P|",
+    "positive_work": "work > 0",
+    "negative_work": "work < 0",
+    "peak_speed": "peak |v32|",
+    "peak_acceleration": "peak |a32|",
+    "stroke_min": "stroke min",
+    "stroke_max": "stroke max",
+}
+
+
+def add_command(commands) -> None:
+    """``upu3 size``: its options, and :func:`run` to carry it out."""
+    size = commands.add_parser(
+        "size",
+        help="actuator sizing along a motion: peak and RMS force, power, work, speed, stroke",
+        description="What each actuator A, B, C must deliver along the motion, on the "
+        "samples asked for: peak |force| and RMS force (N), peak |power| (W), the work it "
+        "delivers (> 0) and absorbs (< 0) (J), peak slider speed (m/s) and acceleration "
+        "(m/s^2), and the stroke used (smallest and largest slider position lambda32, m). "
+        "The RMS and the work are integrals over the samples' times (Simpson's parabolas, "
+        "split at their zeros): they need two samples or more.",
+    )
+    add_motion_options(size)
+    add_model_options(size)
+    size.add_argument("--method", choices=list(METHODS), default="recursive")
+    add_condition_limit(size)
+    size.add_argument(
+        "--format",
+        choices=("table", "json"),
+        default="table",
+        help="table (default: aligned, units in the header) or json (an object keyed A, B, "
+        "C, SI units)",
+    )
+    size.set_defaults(run=run)
+
+
+def solve_command(
+    args: argparse.Namespace, reactions: bool = True, least: int = 1
+) -> InverseDynamicsResult:
+    """The result of the command's manipulator and motion options, on its samples (at
+    least ``least`` of them, else a usage error naming the option); an ``--amplitude``
+    the manipulator cannot follow is answered with one that fits."""
+    from ..analysis.verify import amplitude_error
+
+    manipulator = load_manipulator(args)
+    _, motion = command_motion(args, manipulator)
+    times = motion_times(args, motion.duration)
+    if len(times) < least:
+        given = f"--times {args.times}" if args.times is not None else f"--samples {args.samples}"
+        raise UsageError(
+            f"{given}: {len(times)} sample; {args.command} needs at least {least} (the work "
+            "and RMS are integrals over time)"
+        )
+    limits = ConditionLimits(warning=args.condition_limit)
+    try:
+        return solve_motion(
+            manipulator, motion, times, method=args.method, reactions=reactions, limits=limits
+        )
+    except (UnreachablePoseError, SingularPoseError) as error:
+        if getattr(args, "amplitude", None) is None:
+            raise
+        raise amplitude_error(manipulator, motion, error) from None
+
+
+def sizing_table(sizing: Sizing) -> str:
+    """A row per actuator, a column per number (6 significant digits), aligned under a
+    header that gives the units."""
+    header = ["actuator", *(f"{_TITLES[key]} [{SIZING_UNITS[key]}]" for key in SIZING_KEYS)]
+    rows = [
+        [item.name, *(f"{getattr(item, key):.6g}" for key in SIZING_KEYS)]
+        for item in sizing.actuators
+    ]
+    widths = [max(len(row[k]) for row in (header, *rows)) for k in range(len(header))]
+    lines = []
+    for row in (header, *rows):
+        cells = [row[0].ljust(widths[0])]
+        cells += [cell.rjust(width) for cell, width in zip(row[1:], widths[1:], strict=True)]
+        lines.append("  ".join(cells).rstrip())
+    return "\n".join(lines) + "\n"
+
+
+def run(args: argparse.Namespace) -> int:
+    result = solve_command(args, reactions=False, least=2)  # the forces alone: faster
+    sizing = result.summary()
+    if args.format == "json":
+        write_stdout(json.dumps(sizing.to_dict(), indent=2) + "\n")
+    else:
+        write_stdout(sizing_table(sizing))
+    return 0

@@ -1,0 +1,293 @@
+"""Actuator sizing: what each actuator must deliver along a run.
+
+Per actuator A, B, C: peak |force|, RMS force, peak |power|, positive and negative work,
+peak slider speed and acceleration, and the stroke used. This is the one sizing
+computation: :meth:`InverseDynamicsResult.summary` returns it, ``upu3 size`` prints it
+and ``upu3 reproduce`` prints and writes its peaks and net work.
+
+How the integrals over time are taken
+-------------------------------------
+The RMS force and the work are integrals over the samples' times. Each is the exact
+integral of the *piecewise-quadratic interpolant* of the samples, the parabola through
+three consecutive samples that Simpson's rule integrates: panels ``(t0, t1, t2)``,
+``(t2, t3, t4)``, ...; with an even number of samples, the last interval is the last
+parabola's (Cartwright's end correction, as ``scipy.integrate.simpson`` does since
+SciPy 1.11); two samples give the straight line (the trapezoid). Why this rule:
+
+- the motions are smooth, and a smooth signal is integrated with an error of order
+  ``h^4`` (Simpson's) rather than the trapezoid's ``h^2``; on a uniform grid the RMS of a
+  known signal matches its continuous RMS to that order (tests/test_sizing.py);
+- the positive and the negative work are the integrals of the positive and negative
+  parts of the *same* interpolant, split at its exact zeros within each panel: they
+  add up to the net work (the interpolant's integral, Simpson's rule), the positive
+  work can never come out negative, and a sign change between samples costs no
+  accuracy beyond the interpolant's own. (Simpson's weights applied to the clipped
+  samples would lose both: a clipped signal has kinks, and on a grid whose step more
+  than doubles the weights turn negative.)
+- the mean square is the integral of the interpolant's square (a quartic, integrated
+  exactly by three-point Gauss-Legendre quadrature on each panel), so it is never
+  negative either.
+
+The peaks and the stroke are those of the samples themselves.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..errors import MotionError, show
+from ..model.paper import LEG_NAMES
+
+if TYPE_CHECKING:  # result.py imports this module where summary() is called
+    from .result import InverseDynamicsResult
+
+# The keys of ActuatorSizing.to_dict(), in order, each in SI units.
+SIZING_KEYS = (
+    "peak_force",
+    "rms_force",
+    "peak_power",
+    "positive_work",
+    "negative_work",
+    "peak_speed",
+    "peak_acceleration",
+    "stroke_min",
+    "stroke_max",
+)
+
+# Units of SIZING_KEYS (for tables and their headers).
+SIZING_UNITS = {
+    "peak_force": "N",
+    "rms_force": "N",
+    "peak_power": "W",
+    "positive_work": "J",
+    "negative_work": "J",
+    "peak_speed": "m/s",
+    "peak_acceleration": "m/s^2",
+    "stroke_min": "m",
+    "stroke_max": "m",
+}
+
+
+@dataclass(frozen=True)
+class ActuatorSizing:
+    """What one actuator must deliver along a run.
+
+    Attributes
+    ----------
+    name : str
+        ``"A"``, ``"B"`` or ``"C"``.
+    peak_force : float
+        Largest ``|f|`` over the samples, N.
+    rms_force : float
+        ``sqrt(1/T int f^2 dt)`` over the run's span ``T``, N.
+    peak_power : float
+        Largest ``|P|``, ``P = f v32``, over the samples, W.
+    positive_work, negative_work : float
+        ``int max(P, 0) dt`` (>= 0: the actuator delivers it) and ``int min(P, 0) dt``
+        (<= 0: the actuator absorbs it), J. Their sum is the net work.
+    peak_speed : float
+        Largest slider speed ``|v32|``, m/s.
+    peak_acceleration : float
+        Largest slider acceleration ``|gamma32|``, m/s^2.
+    stroke_min, stroke_max : float
+        Smallest and largest slider position ``lambda32`` reached, m.
+    net_work : float
+        ``int P dt`` by ``scipy.integrate.simpson`` (the number ``upu3 reproduce`` has
+        always printed), J; equal to ``positive_work + negative_work`` to round-off
+        (SciPy before 1.11 averages two rules when the samples are even in number,
+        which differs from the end correction by the order of the rule's error).
+    """
+
+    name: str
+    peak_force: float
+    rms_force: float
+    peak_power: float
+    positive_work: float
+    negative_work: float
+    peak_speed: float
+    peak_acceleration: float
+    stroke_min: float
+    stroke_max: float
+    net_work: float
+    # The margin to the stroke limits of the model ([limits] stroke) goes here, when the
+    # model carries them: fields ``stroke_margin_low = stroke_min - limit_min`` and
+    # ``stroke_margin_high = limit_max - stroke_max`` (m), filled by size_actuators() from
+    # the model's limits and added to SIZING_KEYS.
+
+    def to_dict(self) -> dict[str, float]:
+        """The JSON object of this actuator: the keys of :data:`SIZING_KEYS`, SI units."""
+        return {key: getattr(self, key) for key in SIZING_KEYS}
+
+
+@dataclass(frozen=True)
+class Sizing:
+    """The sizing of the three actuators along one run.
+
+    Attributes
+    ----------
+    A, B, C : ActuatorSizing
+        One per actuator; also ``sizing["A"]``.
+    duration : float
+        Span of the samples' times, s.
+    samples : int
+        Number of samples.
+    peak_yaw_moment : float or None
+        Largest ``|M_yaw|`` an outside agent must apply to keep the platform from
+        turning, N m (None for a result computed without reactions).
+    """
+
+    A: ActuatorSizing
+    B: ActuatorSizing
+    C: ActuatorSizing
+    duration: float
+    samples: int
+    peak_yaw_moment: float | None
+
+    @property
+    def actuators(self) -> tuple[ActuatorSizing, ActuatorSizing, ActuatorSizing]:
+        """``(A, B, C)``."""
+        return (self.A, self.B, self.C)
+
+    def __getitem__(self, name: str) -> ActuatorSizing:
+        if name not in LEG_NAMES:
+            raise KeyError(f"no actuator {name!r}: the actuators are {', '.join(LEG_NAMES)}")
+        return getattr(self, name)
+
+    def to_dict(self) -> dict[str, dict[str, float]]:
+        """``{"A": {...}, "B": {...}, "C": {...}}``, each as :meth:`ActuatorSizing.to_dict`."""
+        return {item.name: item.to_dict() for item in self.actuators}
+
+
+def size_actuators(result: InverseDynamicsResult) -> Sizing:
+    """The sizing of the three actuators along ``result`` (see the module's notes on the
+    integrals).
+
+    Parameters
+    ----------
+    result : InverseDynamicsResult
+        With its samples' times (a result of ``solve_motion``, or of ``inverse_dynamics``
+        given ``time``), two or more, increasing.
+
+    Raises
+    ------
+    MotionError
+        The result has no times, fewer than two samples, or times that do not increase.
+    """
+    time = result.time
+    if time is None:
+        raise MotionError(
+            "summary: the result has no times (the work and RMS force are integrals over "
+            "time: solve a motion, or give inverse_dynamics time=...)"
+        )
+    if len(result) < 2:
+        raise MotionError(
+            f"summary: the result has {len(result)} sample; the work and RMS force need at least 2"
+        )
+    steps = np.diff(time)
+    if not np.all(steps > 0):
+        bad = int(np.flatnonzero(~(steps > 0))[0]) + 1
+        raise MotionError(
+            f"summary: time[{bad}] = {show(time[bad])} s does not come after "
+            f"time[{bad - 1}] = {show(time[bad - 1])} s: times must increase"
+        )
+    from scipy.integrate import simpson  # SciPy's integrators only when sizing
+
+    force, power = result.force, result.power
+    duration = float(time[-1] - time[0])
+    positive, negative, square = _interpolant_integrals(time, power, force)
+    net = simpson(power, x=time, axis=0)
+    columns = {
+        "peak_force": np.max(np.abs(force), axis=0),
+        "rms_force": np.sqrt(square / duration),
+        "peak_power": np.max(np.abs(power), axis=0),
+        "positive_work": positive,
+        "negative_work": negative,
+        "peak_speed": np.max(np.abs(result.slider_velocity), axis=0),
+        "peak_acceleration": np.max(np.abs(result.slider_acceleration), axis=0),
+        "stroke_min": np.min(result.slider_position, axis=0),
+        "stroke_max": np.max(result.slider_position, axis=0),
+        "net_work": net,
+    }
+    actuators = [
+        ActuatorSizing(name, **{key: float(values[leg]) for key, values in columns.items()})
+        for leg, name in enumerate(LEG_NAMES)
+    ]
+    yaw = None if result.reactions is None else float(np.max(np.abs(result.yaw_moment)))
+    return Sizing(*actuators, duration=duration, samples=len(result), peak_yaw_moment=yaw)
+
+
+# Three-point Gauss-Legendre on [-1, 1]: exact for polynomials up to degree 5.
+_GAUSS_NODES = np.array([-np.sqrt(0.6), 0.0, np.sqrt(0.6)])
+_GAUSS_WEIGHTS = np.array([5.0, 8.0, 5.0]) / 9.0
+
+
+def _panels(time: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The interpolant's panels: the first of the three samples each parabola passes
+    through, and the interval ``[start, end]`` (sample indices) it covers."""
+    n = len(time)
+    first = np.arange(0, n - 2, 2)
+    start, end = first, first + 2
+    if n % 2 == 0:  # the last interval, on the parabola through the last three samples
+        first = np.append(first, n - 3)
+        start, end = np.append(start, n - 2), np.append(end, n - 1)
+    return first, start, end
+
+
+def _interpolant_integrals(
+    time: np.ndarray, signal: np.ndarray, other: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``int max(q, 0)``, ``int min(q, 0)`` of the interpolant ``q`` of ``signal`` and
+    ``int r^2`` of the interpolant ``r`` of ``other`` (both (N, k)), over ``time`` (N,)."""
+    if len(time) == 2:  # one straight line
+        c0s, c1s = signal[:1], (signal[1:] - signal[:1]) / (time[1] - time[0])
+        c0r, c1r = other[:1], (other[1:] - other[:1]) / (time[1] - time[0])
+        c2s, c2r = np.zeros_like(c0s), np.zeros_like(c0r)
+        low, high = np.zeros(1), np.array([time[1] - time[0]])
+    else:
+        first, start, end = _panels(time)
+        t0, t1, t2 = time[first], time[first + 1], time[first + 2]
+        low, high = time[start] - t0, time[end] - t0  # in s = t - t0
+        c0s, c1s, c2s = _parabola(t0, t1, t2, signal[first], signal[first + 1], signal[first + 2])
+        c0r, c1r, c2r = _parabola(t0, t1, t2, other[first], other[first + 1], other[first + 2])
+    low, high = low[:, None], high[:, None]
+    positive, negative = _signed_parts(c0s, c1s, c2s, low, high)
+    half, middle = (high - low) / 2, (high + low) / 2
+    square = 0.0
+    for node, weight in zip(_GAUSS_NODES, _GAUSS_WEIGHTS, strict=True):
+        s = middle + half * node
+        square = square + weight * half * (c0r + c1r * s + c2r * s * s) ** 2
+    return positive.sum(axis=0), negative.sum(axis=0), np.sum(square, axis=0)
+
+
+def _parabola(t0, t1, t2, y0, y1, y2) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``c0 + c1 s + c2 s^2``, ``s = t - t0``, through the three samples (Newton's
+    divided differences); times (M,), values (M, k)."""
+    h0, h1 = (t1 - t0)[:, None], (t2 - t1)[:, None]
+    d01, d12 = (y1 - y0) / h0, (y2 - y1) / h1
+    c2 = (d12 - d01) / (h0 + h1)
+    return y0, d01 - c2 * h0, c2
+
+
+def _signed_parts(c0, c1, c2, low, high) -> tuple[np.ndarray, np.ndarray]:
+    """Integrals over ``[low, high]`` of the positive and of the negative part of each
+    ``c0 + c1 s + c2 s^2``: split at its zeros inside the interval, where it keeps one
+    sign on each piece."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        root = np.sqrt(c1 * c1 - 4.0 * c2 * c0)  # NaN: no real zero
+        q = -0.5 * (c1 + np.copysign(root, c1))  # the stable form of the two roots
+        quadratic = c2 != 0
+        first = np.where(quadratic, q / c2, -c0 / c1)
+        second = np.where(quadratic, c0 / q, np.nan)
+    zeros = np.stack([first, second], axis=-1)
+    inside = np.isfinite(zeros) & (zeros > low[..., None]) & (zeros < high[..., None])
+    zeros = np.sort(np.where(inside, zeros, high[..., None]), axis=-1)
+    start = np.broadcast_to(low, c0.shape)[..., None]
+    end = np.broadcast_to(high, c0.shape)[..., None]
+    cuts = np.concatenate([start, zeros, end], axis=-1)
+    a, b, c = c0[..., None], c1[..., None], c2[..., None]
+    antiderivative = cuts * (a + cuts * (b / 2 + cuts * c / 3))
+    pieces = np.diff(antiderivative, axis=-1)
+    return np.sum(np.maximum(pieces, 0.0), axis=-1), np.sum(np.minimum(pieces, 0.0), axis=-1)
