@@ -29,7 +29,7 @@ from ..io.output import (
 )
 from ..io.resultfile import FORMATS
 from ..io.tables import COLUMN_DOC
-from . import size_command
+from . import plot_command, size_command
 from .arguments import (
     STRICT_FAILURE,
     Parser,
@@ -195,6 +195,7 @@ def build_parser() -> argparse.ArgumentParser:
     config.add_argument("--config", metavar="FILE", help="print this file's manipulator, checked")
     config.set_defaults(run=_cmd_config)
     size_command.add_command(commands)
+    plot_command.add_command(commands)
     return parser
 
 

@@ -216,6 +216,61 @@ def simulation_figure(runs: dict[str, tuple], title: str) -> Figure:
     return _finish_figure(figure, panels, title)
 
 
+def leg_figure(time: np.ndarray, panels: list[tuple[np.ndarray, str]], title: str) -> Figure:
+    """Stacked panels sharing the time axis, each with legs A, B, C in the styles of
+    :func:`actuator_figure`; ``panels`` are ``(values (N, 3), ylabel)``."""
+    figure, axes = plt.subplots(
+        len(panels),
+        1,
+        figsize=(6.4, 2.4 * len(panels) + 0.8),
+        layout="constrained",
+        squeeze=False,
+        sharex="col",
+    )
+    for panel, (values, ylabel) in zip(axes[:, 0], panels, strict=True):
+        for leg, name in enumerate(LEG_NAMES):
+            panel.plot(time, values[:, leg], label=f"leg {name}", **_STYLES[leg])
+        panel.set_ylabel(ylabel)
+        panel.grid(True, color="0.85", linewidth=0.7)
+        if np.min(values) <= 0.0 <= np.max(values):  # a zero line, not a squashed curve
+            panel.axhline(0.0, color="0.4", linewidth=0.8)
+        panel.legend(loc="best", fontsize=7, frameon=True, framealpha=0.9)
+        if np.ptp(values) < 1e-9 * max(1.0, float(np.max(np.abs(values)))):
+            panel.margins(y=0.5)
+    axes[-1, 0].set_xlabel("time $t$ [s]")
+    axes[-1, 0].set_xlim(time[0], time[-1])
+    figure.suptitle(title, fontsize=11)
+    return figure
+
+
+def slider_figure(result: InverseDynamicsResult, title: str) -> Figure:
+    """Slider position ``lambda32``, velocity ``v32`` and acceleration ``gamma32`` of legs
+    A, B, C against time."""
+    return leg_figure(
+        result.time,
+        [
+            (result.slider_position, "slider position $\\lambda_{32}$ [m]"),
+            (result.slider_velocity, "slider velocity $v_{32}$ [m/s]"),
+            (result.slider_acceleration, "slider accel. $\\gamma_{32}$ [m/s$^2$]"),
+        ],
+        title,
+    )
+
+
+def angles_figure(result: InverseDynamicsResult, title: str) -> Figure:
+    """The universal joints' angles ``phi10`` (about the first axis) and ``phi21`` (about
+    the second) of legs A, B, C against time, in degrees."""
+    angles = np.degrees(result.joint_position[..., :2])
+    return leg_figure(
+        result.time,
+        [
+            (angles[..., 0], "first axis $\\varphi_{10}$ [deg]"),
+            (angles[..., 1], "second axis $\\varphi_{21}$ [deg]"),
+        ],
+        title,
+    )
+
+
 def save_figure(figure: Figure, stem: Path) -> list[Path]:
     """Write ``stem.png`` and ``stem.svg`` (each atomically, byte for byte the same
     from run to run); return the paths."""

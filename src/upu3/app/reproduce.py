@@ -7,8 +7,6 @@ import dataclasses
 import io
 import os
 import re
-import shutil
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,17 +16,16 @@ from ..analysis.verify import example_error
 from ..dynamics.registry import solve_motion
 from ..dynamics.result import InverseDynamicsResult
 from ..dynamics.sizing import Sizing
-from ..errors import SingularPoseError, UnreachablePoseError, Upu3Error
-from ..io.output import STDOUT, OutputError, cannot_write, make_folder_mode, open_output
+from ..errors import SingularPoseError, UnreachablePoseError
+from ..io.output import open_output
 from ..io.tables import csv_writer, result_table
-from ..io.transaction import InstallError, install_all
+from ..io.transaction import output_folder, write_folder
 from ..model.manipulator import Manipulator
 from ..model.paper import LEG_NAMES
 from ..motion.base import uniform_times
 from ..motion.cosine import paper_motion
 from ..simulation.forces import ForceTable
 from ..simulation.forward import SimulationError, SimulationResult, simulate
-from ..userfiles import empty_name
 
 # (case, figure of forces, figure of powers, title words), as in the paper.
 EXAMPLES = (
@@ -246,22 +243,7 @@ def reproduce(
     """
     from . import plotting
 
-    shown = os.fspath(out)
-    if empty_name(shown):  # Path("") would be the current folder
-        raise Upu3Error(f"--out {shown!r}: empty folder name")
-    if shown == STDOUT:
-        raise Upu3Error(
-            f"--out {shown!r}: a folder of files cannot be standard output "
-            "(./- names a folder called -)"
-        )
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise Upu3Error(f"--out {shown!r}: exists and is not a folder")
-    if out.is_symlink():  # a link to a folder, or a dangling one: fill its target
-        out = Path(os.path.realpath(out))
-    parent = out.absolute().parent
-    if not parent.is_dir():
-        raise Upu3Error(f"--out {shown!r}: parent folder {str(parent)!r} does not exist")
+    out, shown = output_folder(out)
     results, summaries = {}, {}
     architectures = {axis: dataclasses.replace(manipulator, base_axis=axis) for axis in AXES}
     # The architectures the manipulator given is compared with: the other one, or both
@@ -290,11 +272,9 @@ def reproduce(
             if departure is not None:
                 departures[(case, axis)] = departure
         simulations[case] = (prescribed, runs["tangent"], runs["vertical"])
-    staging: Path | None = None
-    try:
-        staging = Path(tempfile.mkdtemp(dir=parent, prefix=f".{out.name}.staging."))
-        make_folder_mode(staging)  # mkdtemp's 0700 would become the folder's mode
-        written = []
+
+    def render(staging: Path) -> list[Path]:
+        written: list[Path] = []
         for case, fig_force, fig_power, words in EXAMPLES:
             result = results[case]
             equal = np.allclose(result.force, result.force[:, :1], rtol=1e-12, atol=0)
@@ -334,26 +314,7 @@ def reproduce(
         with open_output(staging / "summary.csv") as stream:
             stream.write(summary_csv(summaries, manipulator.base_axis))
         written.append(staging / "summary.csv")
-        if out.exists():
-            backups = staging / ".backups"
-            backups.mkdir()
-            install_all([(path, out / path.name) for path in written], backups)
-            shutil.rmtree(staging)
-        else:
-            os.rename(staging, out)
-    except InstallError as error:
-        shutil.rmtree(staging, ignore_errors=True)
-        where = str(Path(shown) / error.destination.name)
-        raise OutputError(
-            f"--out {shown!r}: {error.action} {where!r} ({error.strerror})", error.strerror
-        ) from None
-    except (OSError, OutputError) as error:
-        if staging is not None:
-            shutil.rmtree(staging, ignore_errors=True)
-        raise cannot_write(shown, "--out", error) from None
-    except BaseException:  # an interruption (Ctrl-C, SIGTERM, SIGHUP) too
-        if staging is not None:
-            shutil.rmtree(staging, ignore_errors=True)
-        raise
-    files = [Path(shown) / p.name for p in written]
+        return written
+
+    files = write_folder(out, shown, render)
     return Reproduction(results, summaries, files, simulations, departures)

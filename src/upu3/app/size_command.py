@@ -65,31 +65,32 @@ def add_command(commands) -> None:
 
 
 def solve_command(
-    args: argparse.Namespace, reactions: bool = True, least: int = 1
-) -> InverseDynamicsResult:
-    """The result of the command's manipulator and motion options, on its samples (at
-    least ``least`` of them, else a usage error naming the option); an ``--amplitude``
-    the manipulator cannot follow is answered with one that fits."""
+    args: argparse.Namespace, reactions: bool = True, least: int = 1, why: str = ""
+) -> tuple[str, InverseDynamicsResult]:
+    """The motion's name (a paper case, or ``"custom"``) and the result of the command's
+    manipulator and motion options, on its samples (at least ``least`` of them, else a
+    usage error naming the option and saying ``why``); an ``--amplitude`` the
+    manipulator cannot follow is answered with one that fits."""
     from ..analysis.verify import amplitude_error
 
     manipulator = load_manipulator(args)
-    _, motion = command_motion(args, manipulator)
+    case, motion = command_motion(args, manipulator)
     times = motion_times(args, motion.duration)
     if len(times) < least:
         given = f"--times {args.times}" if args.times is not None else f"--samples {args.samples}"
         raise UsageError(
-            f"{given}: {len(times)} sample; {args.command} needs at least {least} (the work "
-            "and RMS are integrals over time)"
+            f"{given}: {len(times)} sample; {args.command} needs at least {least} ({why})"
         )
     limits = ConditionLimits(warning=args.condition_limit)
     try:
-        return solve_motion(
+        result = solve_motion(
             manipulator, motion, times, method=args.method, reactions=reactions, limits=limits
         )
     except (UnreachablePoseError, SingularPoseError) as error:
         if getattr(args, "amplitude", None) is None:
             raise
         raise amplitude_error(manipulator, motion, error) from None
+    return case, result
 
 
 def sizing_table(sizing: Sizing) -> str:
@@ -110,7 +111,9 @@ def sizing_table(sizing: Sizing) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    result = solve_command(args, reactions=False, least=2)  # the forces alone: faster
+    _, result = solve_command(
+        args, reactions=False, least=2, why="the work and RMS are integrals over time"
+    )  # the forces alone: faster
     sizing = result.summary()
     if args.format == "json":
         write_stdout(json.dumps(sizing.to_dict(), indent=2) + "\n")

@@ -1,10 +1,11 @@
 """Putting a set of complete files into an existing folder, all or nothing.
 
-``upu3 reproduce`` renders every file into a staging folder, then moves them into the
-output folder. Into a folder that does not exist yet, one rename does it. Into an
-existing one, :func:`install_all` replaces the files one by one, so that a failure half
-way (a full device behind a link, a file that cannot be replaced) puts back what it had
-already replaced: the folder is left as it was.
+``upu3 reproduce`` and ``upu3 plot`` render every file into a staging folder, then move
+them into the output folder (:func:`output_folder`, :func:`write_folder`). Into a folder
+that does not exist yet, one rename does it. Into an existing one, :func:`install_all`
+replaces the files one by one, so that a failure half way (a full device behind a link,
+a file that cannot be replaced) puts back what it had already replaced: the folder is
+left as it was.
 """
 
 from __future__ import annotations
@@ -14,10 +15,13 @@ import errno
 import os
 import shutil
 import stat
-from collections.abc import Sequence
+import tempfile
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from .output import OutputError, install
+from ..errors import Upu3Error
+from ..userfiles import empty_name
+from .output import STDOUT, OutputError, cannot_write, install, make_folder_mode
 
 
 class InstallError(OutputError):
@@ -120,3 +124,83 @@ def install_all(files: Sequence[tuple[Path, Path]], backups: Path) -> None:
         if isinstance(failure, OSError):
             raise InstallError(done[-1][0], failure) from None
         raise
+
+
+def output_folder(out: str | os.PathLike[str], option: str = "--out") -> tuple[Path, str]:
+    """The folder a command writes a set of files into, checked before any work: the
+    folder's path (a link to a folder followed) and its name as the user gave it.
+
+    Raises
+    ------
+    Upu3Error
+        ``out`` is empty, ``-``, exists and is not a folder, or its parent folder does
+        not exist (the message names ``option`` and ``out``).
+    """
+    shown = os.fspath(out)
+    if empty_name(shown):  # Path("") would be the current folder
+        raise Upu3Error(f"{option} {shown!r}: empty folder name")
+    if shown == STDOUT:
+        raise Upu3Error(
+            f"{option} {shown!r}: a folder of files cannot be standard output "
+            "(./- names a folder called -)"
+        )
+    folder = Path(out)
+    if folder.exists() and not folder.is_dir():
+        raise Upu3Error(f"{option} {shown!r}: exists and is not a folder")
+    if folder.is_symlink():  # a link to a folder, or a dangling one: fill its target
+        folder = Path(os.path.realpath(folder))
+    parent = folder.absolute().parent
+    if not parent.is_dir():
+        raise Upu3Error(f"{option} {shown!r}: parent folder {str(parent)!r} does not exist")
+    return folder, shown
+
+
+def write_folder(
+    folder: Path, shown: str, render: Callable[[Path], list[Path]], option: str = "--out"
+) -> list[Path]:
+    """Write a set of files into ``folder`` (from :func:`output_folder`), all or nothing.
+
+    ``render(staging)`` writes every file into a staging folder beside ``folder`` and
+    returns their paths; only a complete set is moved into ``folder``: by one rename when
+    it is new, else by :func:`install_all` (a backup of each replaced file, put back
+    should a later one fail). A failure or an interruption leaves ``folder`` as it was
+    (and creates no folder). The folder and the files get the modes the umask gives.
+
+    Returns
+    -------
+    list of Path
+        The files written, named under ``shown`` (the folder as the user gave it).
+
+    Raises
+    ------
+    OutputError
+        Naming ``option``, the folder, and the file in it that failed.
+    """
+    parent = folder.absolute().parent
+    staging: Path | None = None
+    try:
+        staging = Path(tempfile.mkdtemp(dir=parent, prefix=f".{folder.name}.staging."))
+        make_folder_mode(staging)  # mkdtemp's 0700 would become the folder's mode
+        written = render(staging)
+        if folder.exists():
+            backups = staging / ".backups"
+            backups.mkdir()
+            install_all([(path, folder / path.name) for path in written], backups)
+            shutil.rmtree(staging)
+        else:
+            os.rename(staging, folder)
+    except InstallError as error:
+        shutil.rmtree(staging, ignore_errors=True)
+        where = str(Path(shown) / error.destination.name)
+        raise OutputError(
+            f"{option} {shown!r}: {error.action} {where!r} ({error.strerror})", error.strerror
+        ) from None
+    except (OSError, OutputError) as error:
+        if staging is not None:
+            shutil.rmtree(staging, ignore_errors=True)
+        raise cannot_write(shown, option, error) from None
+    except BaseException:  # an interruption (Ctrl-C, SIGTERM, SIGHUP) too
+        if staging is not None:
+            shutil.rmtree(staging, ignore_errors=True)
+        raise
+    return [Path(shown) / path.name for path in written]
