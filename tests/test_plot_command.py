@@ -3,6 +3,9 @@ nothing, the same bytes from run to run."""
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import matplotlib
 import numpy as np
 import pytest
@@ -187,3 +190,16 @@ def test_plot_refuses_a_single_sample_and_an_unreachable_amplitude(capsys, tmp_p
     one_line_error(status, stdout, err)
     assert "the manipulator follows --amplitude" in err
     assert not (tmp_path / "f").exists()
+
+
+def test_plot_with_stdout_closed_fails_before_writing(tmp_path):
+    """The files written are said on stdout: a closed stdout is refused before any work."""
+    done = subprocess.run(
+        ["bash", "-c", f"{sys.executable} -m upu3 plot --samples 3 --out figs >&-"],
+        capture_output=True,
+        timeout=300,
+        cwd=tmp_path,
+    )
+    assert done.returncode == 2
+    assert done.stderr == b"upu3: error: cannot write to standard output (closed)\n"
+    assert list(tmp_path.iterdir()) == []

@@ -11,6 +11,7 @@ import re
 
 import numpy as np
 import pytest
+import scipy
 from conftest import one_line_error, run
 
 import upu3
@@ -18,6 +19,9 @@ from upu3.dynamics.result import InverseDynamicsResult
 from upu3.dynamics.sizing import SIZING_KEYS, size_actuators
 from upu3.motion.cosine import cosine_motion
 
+# SciPy >= 1.11 ends an even number of samples with Cartwright's correction (the last
+# parabola's integral over the last interval); SciPy 1.10 averages two rules instead.
+SCIPY_END_CORRECTION = tuple(int(v) for v in scipy.__version__.split(".")[:2]) >= (1, 11)
 trapezoid = getattr(np, "trapezoid", None) or np.trapz  # noqa: NPY201 - NumPy 1.24: trapz
 
 KEYS = [
@@ -183,11 +187,10 @@ def test_work_parts_keep_their_signs_on_any_grid(rng):
         for item in summary.actuators:
             assert item.positive_work >= 0 >= item.negative_work
             assert item.rms_force >= 0
-            assert (
-                item.positive_work + item.negative_work
-                == pytest.approx(item.net_work, rel=1e-9, abs=1e-12)
-                or n % 2 == 0
-            )  # SciPy < 1.11 averages two rules on even counts
+            if n % 2 == 1 or SCIPY_END_CORRECTION:  # then SciPy's rule is the interpolant's
+                assert item.positive_work + item.negative_work == pytest.approx(
+                    item.net_work, rel=1e-9, abs=1e-12
+                )
 
 
 def test_two_samples_are_the_trapezoid():

@@ -7,16 +7,20 @@ from __future__ import annotations
 import argparse
 import difflib
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..dynamics.registry import METHODS
 from ..dynamics.result import InverseDynamicsResult
-from ..io.output import write_stdout
+from ..io.output import standard_output, write_stdout
 from ..io.transaction import output_folder, write_folder
 from .arguments import UsageError, column_names, plain_option
 from .inputs import add_condition_limit, add_model_options, add_motion_options
 from .size_command import solve_command
+
+if TYPE_CHECKING:  # matplotlib loads with plotting, when a figure is drawn
+    from matplotlib.figure import Figure
 
 # Each quantity: the file's stem and what its figure shows.
 QUANTITIES = {
@@ -65,7 +69,7 @@ def quantity_names(text: str) -> list[str]:
     return names
 
 
-def figure_of(result: InverseDynamicsResult, quantity: str, motion: str):
+def figure_of(result: InverseDynamicsResult, quantity: str, motion: str) -> Figure:
     """The figure of one quantity (a key of :data:`QUANTITIES`), titled with the motion."""
     from . import plotting
 
@@ -83,6 +87,9 @@ def run(args: argparse.Namespace) -> int:
     from . import plotting
 
     quantities = quantity_names(args.quantities)
+    # The files written go to stdout at the end: a closed stdout is refused before the
+    # work (as reproduce does).
+    standard_output()
     folder, shown = output_folder(args.out)  # checked before the work
     case, result = solve_command(args, reactions=False, least=2, why="a curve")
     motion = f"{case} motion" if args.amplitude is None else f"amplitude {args.amplitude} m"
