@@ -7,28 +7,25 @@ import dataclasses
 import io
 import os
 import re
-import shutil
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ..analysis.summary import ActuatorSummary, summarize
 from ..analysis.verify import example_error
 from ..dynamics.registry import solve_motion
 from ..dynamics.result import InverseDynamicsResult
-from ..errors import SingularPoseError, UnreachablePoseError, Upu3Error
-from ..io.output import STDOUT, OutputError, cannot_write, make_folder_mode, open_output
+from ..dynamics.sizing import Sizing
+from ..errors import SingularPoseError, UnreachablePoseError
+from ..io.output import open_output
 from ..io.tables import csv_writer, result_table
-from ..io.transaction import InstallError, install_all
+from ..io.transaction import output_folder, write_folder
 from ..model.manipulator import Manipulator
 from ..model.paper import LEG_NAMES
 from ..motion.base import uniform_times
 from ..motion.cosine import paper_motion
 from ..simulation.forces import ForceTable
 from ..simulation.forward import SimulationError, SimulationResult, simulate
-from ..userfiles import empty_name
 
 # (case, figure of forces, figure of powers, title words), as in the paper.
 EXAMPLES = (
@@ -42,7 +39,7 @@ def _axes_words(base_axis: object) -> str:
     return f"{base_axis} axes" if isinstance(base_axis, str) else "given axes"
 
 
-def _row_labels(summaries: dict[str, ActuatorSummary], base_axis: object) -> dict[str, str]:
+def _row_labels(summaries: dict[str, Sizing], base_axis: object) -> dict[str, str]:
     """The label of each summary row: ``"vertical, tangent axes (given)"`` for the
     manipulator given, ``"vertical, vertical axes"`` for a comparison."""
     return {
@@ -140,7 +137,7 @@ class Reproduction:
     """
 
     results: dict[str, InverseDynamicsResult]
-    summaries: dict[str, ActuatorSummary]
+    summaries: dict[str, Sizing]
     files: list[Path]
     simulations: dict[str, tuple]
     departures: dict[tuple[str, str], SimulationError] = dataclasses.field(default_factory=dict)
@@ -162,7 +159,7 @@ def _simulate_to_the_edge(
 
 
 def summary_text(
-    summaries: dict[str, ActuatorSummary],
+    summaries: dict[str, Sizing],
     base_axis: object = "vertical",
     samples: int | None = None,
 ) -> str:
@@ -177,10 +174,10 @@ def summary_text(
         f"{'work [J]':>11} {'peak |M_yaw| [N m]':>19}"
     ]
     for case, summary in summaries.items():
-        for leg, name in enumerate(LEG_NAMES):
+        for name in LEG_NAMES:
             lines.append(
-                f"{rows[case]:<{width}} {name:<8} {summary.peak_force[leg]:>13.4f} "
-                f"{summary.peak_power[leg]:>13.4f} {summary.work[leg]:>11.4f} "
+                f"{rows[case]:<{width}} {name:<8} {summary[name].peak_force:>13.4f} "
+                f"{summary[name].peak_power:>13.4f} {summary[name].net_work:>11.4f} "
                 f"{summary.peak_yaw_moment:>19.4f}"
             )
     if samples is not None and samples < COARSE_SAMPLES:
@@ -191,7 +188,7 @@ def summary_text(
     return "\n".join(lines) + "\n"
 
 
-def summary_csv(summaries: dict[str, ActuatorSummary], base_axis: object = "vertical") -> str:
+def summary_csv(summaries: dict[str, Sizing], base_axis: object = "vertical") -> str:
     """``summary.csv``: a row per example and actuator, floats at full precision, labelled
     as by :func:`summary_text` with the axes used (``"vertical, vertical axes (given)"``,
     ``"vertical, tangent axes"``; the commas quoted)."""
@@ -202,14 +199,14 @@ def summary_csv(summaries: dict[str, ActuatorSummary], base_axis: object = "vert
         ("example", "actuator", "peak_force_N", "peak_power_W", "work_J", "peak_yaw_moment_Nm")
     )
     for case, summary in summaries.items():
-        for leg, name in enumerate(LEG_NAMES):
+        for name in LEG_NAMES:
             writer.writerow(
                 (
                     rows[case],
                     name,
-                    repr(float(summary.peak_force[leg])),
-                    repr(float(summary.peak_power[leg])),
-                    repr(float(summary.work[leg])),
+                    repr(summary[name].peak_force),
+                    repr(summary[name].peak_power),
+                    repr(summary[name].net_work),
                     repr(float(summary.peak_yaw_moment)),
                 )
             )
@@ -246,22 +243,7 @@ def reproduce(
     """
     from . import plotting
 
-    shown = os.fspath(out)
-    if empty_name(shown):  # Path("") would be the current folder
-        raise Upu3Error(f"--out {shown!r}: empty folder name")
-    if shown == STDOUT:
-        raise Upu3Error(
-            f"--out {shown!r}: a folder of files cannot be standard output "
-            "(./- names a folder called -)"
-        )
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise Upu3Error(f"--out {shown!r}: exists and is not a folder")
-    if out.is_symlink():  # a link to a folder, or a dangling one: fill its target
-        out = Path(os.path.realpath(out))
-    parent = out.absolute().parent
-    if not parent.is_dir():
-        raise Upu3Error(f"--out {shown!r}: parent folder {str(parent)!r} does not exist")
+    out, shown = output_folder(out)
     results, summaries = {}, {}
     architectures = {axis: dataclasses.replace(manipulator, base_axis=axis) for axis in AXES}
     # The architectures the manipulator given is compared with: the other one, or both
@@ -277,9 +259,9 @@ def reproduce(
         except (UnreachablePoseError, SingularPoseError) as error:
             compared = [manipulator, *architectures.values()]
             raise example_error(case, compared, error, motion.duration) from None
-        summaries[case] = summarize(results[case])
+        summaries[case] = results[case].summary()
         for axis in compared:
-            summaries[f"{case}, {axis} axes"] = summarize(results[f"{case}, {axis} axes"])
+            summaries[f"{case}, {axis} axes"] = results[f"{case}, {axis} axes"].summary()
     simulations, departures = {}, {}
     for case, *_ in EXAMPLES:
         prescribed = results[f"{case}, tangent axes"]
@@ -290,11 +272,9 @@ def reproduce(
             if departure is not None:
                 departures[(case, axis)] = departure
         simulations[case] = (prescribed, runs["tangent"], runs["vertical"])
-    staging: Path | None = None
-    try:
-        staging = Path(tempfile.mkdtemp(dir=parent, prefix=f".{out.name}.staging."))
-        make_folder_mode(staging)  # mkdtemp's 0700 would become the folder's mode
-        written = []
+
+    def render(staging: Path) -> list[Path]:
+        written: list[Path] = []
         for case, fig_force, fig_power, words in EXAMPLES:
             result = results[case]
             equal = np.allclose(result.force, result.force[:, :1], rtol=1e-12, atol=0)
@@ -334,26 +314,7 @@ def reproduce(
         with open_output(staging / "summary.csv") as stream:
             stream.write(summary_csv(summaries, manipulator.base_axis))
         written.append(staging / "summary.csv")
-        if out.exists():
-            backups = staging / ".backups"
-            backups.mkdir()
-            install_all([(path, out / path.name) for path in written], backups)
-            shutil.rmtree(staging)
-        else:
-            os.rename(staging, out)
-    except InstallError as error:
-        shutil.rmtree(staging, ignore_errors=True)
-        where = str(Path(shown) / error.destination.name)
-        raise OutputError(
-            f"--out {shown!r}: {error.action} {where!r} ({error.strerror})", error.strerror
-        ) from None
-    except (OSError, OutputError) as error:
-        if staging is not None:
-            shutil.rmtree(staging, ignore_errors=True)
-        raise cannot_write(shown, "--out", error) from None
-    except BaseException:  # an interruption (Ctrl-C, SIGTERM, SIGHUP) too
-        if staging is not None:
-            shutil.rmtree(staging, ignore_errors=True)
-        raise
-    files = [Path(shown) / p.name for p in written]
+        return written
+
+    files = write_folder(out, shown, render)
     return Reproduction(results, summaries, files, simulations, departures)
