@@ -31,7 +31,13 @@ from .errors import (
     UnreachablePoseError,
     Upu3Error,
 )
-from .kinematics import inverse_kinematics, solve_kinematics
+from .kinematics import (
+    KinematicJacobian,
+    forward_kinematics,
+    inverse_kinematics,
+    kinematic_jacobian,
+    solve_kinematics,
+)
 from .model import LEG_NAMES, Manipulator, Model
 from .motion import PAPER_CASES, CosineMotion, MotionSamples, paper_motion, uniform_times
 from .simulation import SimulationError, SimulationResult, simulate
@@ -45,6 +51,7 @@ __all__ = [
     "ConfigError",
     "CosineMotion",
     "InverseDynamicsResult",
+    "KinematicJacobian",
     "Manipulator",
     "MobilityReport",
     "Model",
@@ -59,7 +66,9 @@ __all__ = [
     "Upu3Error",
     "inverse_dynamics",
     "inverse_dynamics_chunks",
+    "forward_kinematics",
     "inverse_kinematics",
+    "kinematic_jacobian",
     "mobility",
     "paper_motion",
     "simulate",

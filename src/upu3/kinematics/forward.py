@@ -1,0 +1,259 @@
+"""Forward kinematics in closed form, and the Jacobians between G and the sliders.
+
+The platform only translates, so ``A4_i = G + o_i`` with the constant platform offset
+``o_i = A4_i - G`` of the central configuration (``MODEL.md``), and the length of leg i
+is ``|A1_i A4_i| = lambda32_i + l3`` (eq. 1, the slider ``lambda32`` plus the piston).
+G is therefore on the sphere of radius ``lambda32_i + l3`` about ``c_i = A1_i - o_i``,
+for each leg: the intersection of three spheres, two points mirrored in the plane of
+the centres (the base plane ``z0 = 0``, since both the base joints and the platform
+offsets lie in planes normal to z0). "below" is the one on the +z0 side, below the
+base, as in the paper; "above" its mirror image.
+
+Differentiating ``lambda32_i = |G + o_i - A1_i| - l3`` gives ``d lambda32_i / d G =
+u_i``, the unit vector of leg i from A1 to A4: the actuation matrix whose condition
+number :func:`~upu3.conditioning.actuation_condition` watches (parallel singularity).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..arrays import as_samples
+from ..conditioning import (
+    DEFAULT_LIMITS,
+    ConditionLimits,
+    actuation_condition,
+    check_condition,
+    frobenius_invariants,
+)
+from ..errors import MotionError, UnreachablePoseError, sample_number, show
+from ..model.constants import Model, as_model
+from ..model.paper import LEG_NAMES
+
+if TYPE_CHECKING:
+    from ..model.manipulator import Manipulator
+
+ASSEMBLY_MODES = ("below", "above")
+
+
+@dataclass(frozen=True)
+class KinematicJacobian:
+    """The Jacobians between the platform position and the slider positions at N poses
+    (result of :func:`kinematic_jacobian`).
+
+    Attributes
+    ----------
+    position : ndarray, shape (N, 3)
+        G in frame 0, m.
+    d_slider_d_position : ndarray, shape (N, 3, 3)
+        ``d lambda32_i / d G_j``, dimensionless: row i is the unit vector of leg i
+        (A1 to A4), frame 0. Slider velocities are ``d_slider_d_position @ v_G``.
+    d_position_d_slider : ndarray, shape (N, 3, 3)
+        ``d G_j / d lambda32_i``, dimensionless: the inverse of the former, so that
+        ``v_G = d_position_d_slider @ slider velocities``.
+    condition : ndarray, shape (N,)
+        Frobenius condition number of ``d_slider_d_position``
+        (:func:`~upu3.conditioning.actuation_condition`); infinite where the legs are
+        coplanar.
+    """
+
+    position: np.ndarray
+    d_slider_d_position: np.ndarray
+    d_position_d_slider: np.ndarray
+    condition: np.ndarray
+
+
+def _sphere_centres(model: Model) -> np.ndarray:
+    """``c_i = A1_i - o_i``: G is at distance ``lambda32_i + l3`` from each; (3, 3), m."""
+    return model.base_joints - model.platform_joint_offsets
+
+
+def _slider_text(index: int, sliders: np.ndarray) -> str:
+    """``sliders[2] = [0.3, 0.31, 0.29]``: sample ``index`` of the sliders, numbered in
+    the whole run."""
+    return f"sliders[{sample_number(index)}] = {show(sliders[index].tolist(), 200)}"
+
+
+def forward_kinematics(
+    manipulator: Manipulator | Model,
+    sliders: np.ndarray,
+    assembly: str = "below",
+    limits: ConditionLimits = DEFAULT_LIMITS,
+) -> np.ndarray:
+    """The platform centre G from the three slider positions, in closed form.
+
+    G is the intersection of the spheres of radius ``lambda32_i + l3`` about
+    ``A1_i - (A4_i - G)`` (eq. 1 and ``MODEL.md``): two linear equations (differences of
+    the spheres' equations) fix G's projection on the plane of the centres, the first
+    sphere its distance from that plane. The platform keeps its central orientation.
+
+    Parameters
+    ----------
+    manipulator : Manipulator or Model
+        The mechanism.
+    sliders : array_like, shape (N, 3)
+        ``lambda32`` of legs A, B, C per sample (as ``Configuration.slider_position``,
+        or ``InverseDynamicsResult.joint_position[..., 2]``), m; a single (3,) sample is
+        N = 1.
+    assembly : {"below", "above"}
+        The assembly mode: ``"below"`` the base plane (``z > 0``, z0 pointing down, the
+        paper's), or its mirror image ``"above"`` it (``z < 0``).
+    limits : ConditionLimits
+        When to warn about, and when to refuse, a pose whose legs are nearly coplanar
+        (where the two assembly modes meet; the condition number of
+        :class:`KinematicJacobian`).
+
+    Returns
+    -------
+    position : ndarray, shape (N, 3)
+        G in frame 0, m.
+
+    Raises
+    ------
+    MotionError
+        ``sliders`` is not (N, 3) finite numbers, or ``assembly`` is not a mode.
+    UnreachablePoseError
+        A slider is outside its cylinder (``0 <= lambda32 <= l2``), or the three spheres
+        do not meet (no platform position has these leg lengths); the message names the
+        sample's index and its sliders.
+    SingularPoseError
+        The legs are coplanar (condition number beyond ``limits.error``).
+
+    Warns
+    -----
+    NearSingularWarning
+        Beyond ``limits.warning``.
+    """
+    model = as_model(manipulator)
+    if assembly not in ASSEMBLY_MODES:
+        raise MotionError(
+            f"assembly = {show(assembly)}: must be one of {', '.join(ASSEMBLY_MODES)}"
+        )
+    sliders = as_samples(sliders, "sliders")
+    for bad, rule in (
+        (sliders < 0.0, "below 0 (the piston would pass the base joint)"),
+        (
+            sliders > model.cylinder_length,
+            f"above cylinder_length = {model.cylinder_length!r} m "
+            "(the piston would leave its cylinder)",
+        ),
+    ):
+        if np.any(bad):
+            i, leg = np.argwhere(bad)[0]
+            raise UnreachablePoseError(
+                f"{_slider_text(i, sliders)}: leg {LEG_NAMES[leg]} slider position "
+                f"lambda32 = {float(sliders[i, leg])!r} m is {rule}"
+            )
+    centres = _sphere_centres(model)
+    radius2 = (sliders + model.piston_length) ** 2  # |A1A4|^2 = (lambda32 + l3)^2, eq. (1)
+    edges = centres[1:] - centres[0]  # e1 = c_B - c_A, e2 = c_C - c_A
+    normal = np.cross(edges[0], edges[1])
+    normal = normal / np.linalg.norm(normal)
+    if normal[2] < 0.0:
+        normal = -normal  # towards +z0: below the base
+    # |G - c_A|^2 - |G - c_k|^2 = R_A^2 - R_k^2 gives (G - c_A) . e = (R_A^2 - R_k^2 + |e|^2) / 2
+    # for e = c_k - c_A; with G - c_A = a e1 + b e2 + t n, a Gram system for (a, b).
+    gram = edges @ edges.T
+    right = 0.5 * (radius2[:, :1] - radius2[:, 1:] + np.einsum("kj,kj->k", edges, edges))
+    in_plane = np.linalg.solve(gram, right.T).T @ edges  # (N, 3): a e1 + b e2
+    height2 = radius2[:, 0] - np.einsum("nj,nj->n", in_plane, in_plane)
+    if np.any(~(height2 >= 0.0)):
+        i = int(np.flatnonzero(~(height2 >= 0.0))[0])
+        lengths = (sliders[i] + model.piston_length).tolist()
+        raise UnreachablePoseError(
+            f"{_slider_text(i, sliders)}: no platform position has these leg lengths "
+            f"|A1A4| = lambda32 + l3 = {show(lengths, 200)} m: the three spheres of those radii "
+            f"about A1 - (A4 - G) do not meet (the squared distance of G from the base plane "
+            f"would be {float(height2[i])!r} m^2 < 0)"
+        )
+    side = 1.0 if assembly == "below" else -1.0
+    position = centres[0] + in_plane + (side * np.sqrt(height2))[:, None] * normal
+    legs = position[:, None, :] - centres  # A4 - A1 = G + o - A1
+    condition = actuation_condition(legs / np.linalg.norm(legs, axis=-1, keepdims=True))
+    check_condition(
+        condition[:, None],
+        limits,
+        None,
+        lambda i, leg, value: _coplanar_message(sliders, i, value),
+    )
+    return position + 0.0  # no negative zeros
+
+
+def _coplanar_message(sliders: np.ndarray, i: int, value: float) -> str:
+    """Start of the error or warning about coplanar legs at sample ``i`` of the sliders."""
+    return (
+        f"{_slider_text(i, sliders)}: the legs' directions are "
+        f"{'nearly ' if np.isfinite(value) else ''}coplanar, the two assembly modes "
+        f"{'nearly ' if np.isfinite(value) else ''}meet (parallel singularity, condition "
+        f"number of the Jacobian {value:.3g}"
+    )
+
+
+def kinematic_jacobian(
+    manipulator: Manipulator | Model,
+    position: np.ndarray,
+    limits: ConditionLimits = DEFAULT_LIMITS,
+) -> KinematicJacobian:
+    """``d lambda32 / d G`` and ``d G / d lambda32`` at N platform positions.
+
+    Row i of ``d lambda32 / d G`` is ``u_i = (G + o_i - A1_i) / |G + o_i - A1_i|``, the
+    derivative of ``lambda32_i = |A1_i A4_i| - l3`` (eq. 1); its inverse comes from the
+    adjugate, ``E^-1 = adj E / det E``. Geometry only: the sliders' stroke is not checked
+    (:func:`~upu3.kinematics.inverse.inverse_kinematics` does).
+
+    Parameters
+    ----------
+    manipulator : Manipulator or Model
+        The mechanism.
+    position : array_like, shape (N, 3)
+        G in frame 0, m; a single (3,) sample is N = 1.
+    limits : ConditionLimits
+        When to warn about, and when to refuse, nearly coplanar legs (the condition
+        number of ``d lambda32 / d G``, the actuation matrix).
+
+    Returns
+    -------
+    KinematicJacobian
+
+    Raises
+    ------
+    SingularPoseError
+        The legs are coplanar (or a leg has zero length) beyond ``limits.error``.
+
+    Warns
+    -----
+    NearSingularWarning
+        Beyond ``limits.warning``.
+    """
+    model = as_model(manipulator)
+    position = as_samples(position, "position")
+    legs = position[:, None, :] - _sphere_centres(model)  # A4 - A1 = G + o - A1
+    with np.errstate(divide="ignore", invalid="ignore"):
+        units = legs / np.linalg.norm(legs, axis=-1, keepdims=True)
+        condition = actuation_condition(units)
+    check_condition(
+        condition[:, None],
+        limits,
+        None,
+        lambda i, leg, value: _singular_jacobian_message(position, i, value),
+    )
+    _, _, determinant, adjugate_rows = frobenius_invariants(units)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # The columns of adj E are r1 x r2, r2 x r0, r0 x r1 (the rows of adjugate_rows).
+        inverse = np.swapaxes(adjugate_rows, 1, 2) / determinant[:, None, None]
+    return KinematicJacobian(position, units, inverse, condition)
+
+
+def _singular_jacobian_message(position: np.ndarray, i: int, value: float) -> str:
+    """Start of the error or warning about coplanar legs at position ``i``."""
+    if np.isnan(value):
+        what = "a leg has zero length, so its direction is undefined"
+    else:
+        what = f"the legs' directions are {'nearly ' if np.isfinite(value) else ''}coplanar"
+    return (
+        f"position[{sample_number(i)}] = {show(position[i].tolist(), 200)}: {what} "
+        f"(parallel singularity, condition number of d lambda32 / d G {value:.3g}"
+    )
