@@ -263,7 +263,7 @@ def test_force_tables_are_streamed_without_a_size_cap(monkeypatch):
     assert peak < 20_000_000, peak
 
 
-# --- item 22: a manipulator that cannot do the paper's examples ----------------------
+# --- item 22: a manipulator that cannot do the paper's examples (scaled: issue 12) -------
 
 
 def _lowest_vertical_reach(m: upu3.Manipulator) -> float:
@@ -275,39 +275,45 @@ def _lowest_vertical_reach(m: upu3.Manipulator) -> float:
 
 
 @pytest.mark.parametrize("command", ["reproduce", "verify"])
-def test_an_example_that_does_not_fit_is_named_with_an_amplitude_that_fits(
+def test_an_example_that_does_not_fit_runs_scaled_to_the_amplitude_that_fits(
     capsys, tmp_path, command
 ):
+    """Issue 12, item 7: the example runs scaled down (it failed with the amplitude named
+    before), and says so with the largest amplitude that fits, by hand calculation."""
     config = tmp_path / "long_piston.toml"
     config.write_text("[geometry]\npiston_length = 0.7\n")
     m = upu3.Manipulator.from_toml(config)
     extra = ["--out", str(tmp_path / "out")] if command == "reproduce" else ["--random", "0"]
     status, out, err = run(capsys, command, "--config", str(config), "--samples", "11", *extra)
-    one_line_error(status, out, err)
-    assert "vertical example (eq. 4, z* = 0.15 m) does not fit this manipulator" in err
-    assert "leg A cannot reach it" in err and "at t = 2.4 s" in err
-    suggested = float(err.split("--amplitude 0,0,")[1].split(" ")[0])
+    assert status == 0, err
+    note = next(line for line in err.splitlines() if "vertical example scaled by" in line)
+    assert "the paper's z* = 0.15 m does not fit" in note and "leg A cannot reach it" in note
+    # The summary (reproduce) or the table (verify) says it too.
+    assert note.startswith(f"upu3: {command}: ") and note.split(": ", 2)[2] in out
+    used = float(note.split("to z* = ")[1].split(" m")[0])
     largest = (m.height - _lowest_vertical_reach(m)) / 2
-    assert largest * (1 - 1e-2) <= suggested <= largest, (suggested, largest)
-    amplitude = f"0,0,{suggested:g}"
+    assert largest * (1 - 1e-2) <= used <= largest, (used, largest)
+    amplitude = f"0,0,{used:g}"
     status, _, err = run(capsys, "solve", "--config", str(config), "--amplitude", amplitude)
     assert status == 0, err
     too_far = f"0,0,{largest * 1.001!r}"
     status, _, err = run(capsys, "solve", "--config", str(config), "--amplitude", too_far)
     assert status == 2 and "leg A cannot reach it" in err
-    assert not (tmp_path / "out").exists()
+    assert (tmp_path / "out").exists() == (command == "reproduce")
 
 
-def test_the_horizontal_example_is_named_too(capsys, tmp_path):
+def test_the_horizontal_example_is_scaled_too(capsys, tmp_path):
     config = tmp_path / "short_cylinder.toml"
     config.write_text("[geometry]\ncylinder_length = 0.33\n")
     status, out, err = run(capsys, "verify", "--config", str(config), "--random", "0")
-    one_line_error(status, out, err)
-    assert "horizontal example (eq. 4, x* = y* = 0.05 m) does not fit" in err
-    fit = err.split("--amplitude ")[1].split(" ")[0]
-    x, y, z = (float(v) for v in fit.split(","))
-    assert x == y > 0 and z == 0
-    status, _, err = run(capsys, "solve", "--config", str(config), "--amplitude", fit)
+    assert status == 0, err
+    note = next(line for line in err.splitlines() if "horizontal example scaled by" in line)
+    assert "the paper's x* = y* = 0.05 m does not fit" in note and "above cylinder_length" in note
+    used = float(note.split("to x* = y* = ")[1].split(" m")[0])
+    assert 0 < used < 0.05
+    status, _, err = run(
+        capsys, "solve", "--config", str(config), "--amplitude", f"{used},{used},0"
+    )
     assert status == 0, err
 
 

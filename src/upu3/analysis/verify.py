@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-import math
-import warnings
+import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -11,75 +10,17 @@ import numpy as np
 
 from ..dynamics.registry import METHODS, inverse_dynamics, solve_motion
 from ..errors import SingularPoseError, UnreachablePoseError, Upu3Error
-from ..kinematics.inverse import inverse_kinematics
 from ..model.manipulator import Manipulator
 from ..motion.base import Motion, uniform_times
 from ..motion.cosine import PAPER_CASES, CosineMotion, paper_motion
 from .energy import mechanical_energy
+from .fit import ExampleError, ExampleFit, amplitude_text, fit_example, fitting_amplitude
 from .sampling import random_manipulator, random_motion
 
 FORCE_TOLERANCE = 1e-8  # largest force difference / largest |force| of the case
 ENERGY_TOLERANCE = 1e-7  # W, |sum of powers - d/dt(T + V)|
 _STEP = 1e-3  # s, fourth-order central difference of the energy
 _STENCIL = ((-2.0, 1.0), (-1.0, -8.0), (1.0, 8.0), (2.0, -1.0))
-
-
-class ExampleError(Upu3Error):
-    """A paper example cannot run on the manipulator given."""
-
-
-_FIT_SAMPLES = 1001  # times at which a suggested amplitude is checked over the motion
-
-
-def amplitude_text(amplitude: Sequence[float]) -> str:
-    """``z* = 0.15 m`` or ``x* = y* = 0.05 m``: the nonzero eq. (4) amplitudes."""
-    groups: dict[float, list[str]] = {}
-    for axis, value in zip("xyz", amplitude, strict=True):
-        if value != 0.0:
-            groups.setdefault(float(value), []).append(f"{axis}*")
-    if not groups:
-        return "no motion"
-    return ", ".join(f"{' = '.join(names)} = {value:g} m" for value, names in groups.items())
-
-
-def _fits(manipulators: Sequence[Manipulator], motion: CosineMotion) -> bool:
-    """Whether every manipulator reaches the motion at every check time, away from the
-    singular poses that inverse kinematics refuses."""
-    times = uniform_times(motion.duration, _FIT_SAMPLES)
-    position = motion.evaluate(times).position
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        try:
-            for manipulator in manipulators:
-                inverse_kinematics(manipulator, position, times)
-        except (UnreachablePoseError, SingularPoseError):
-            return False
-    return True
-
-
-def fitting_amplitude(
-    manipulators: Sequence[Manipulator], motion: CosineMotion
-) -> tuple[float, float, float] | None:
-    """The largest ``s * motion.amplitude``, ``0 < s <= 1`` (by bisection, then rounded
-    down so that the largest amplitude has three significant digits), that every
-    manipulator can follow over the whole motion; None when none can, however small."""
-
-    def scaled(scale: float) -> CosineMotion:
-        amplitude = tuple(float(f"{scale * v:.6g}") for v in motion.amplitude)
-        return CosineMotion(start=motion.start, amplitude=amplitude, duration=motion.duration)
-
-    low, high = 0.0, 1.0
-    for _ in range(40):
-        middle = 0.5 * (low + high)
-        low, high = (middle, high) if _fits(manipulators, scaled(middle)) else (low, middle)
-    largest = max(abs(v) for v in motion.amplitude)
-    if low <= 0.0 or largest == 0.0:
-        return None
-    step = 10.0 ** (math.floor(math.log10(low * largest)) - 2)  # of the largest amplitude
-    count = math.floor(low * largest / step)
-    while count > 0 and not _fits(manipulators, scaled(count * step / largest)):
-        count -= 1
-    return scaled(count * step / largest).amplitude if count > 0 else None
 
 
 def example_error(
@@ -167,12 +108,15 @@ class CaseCheck:
         Largest |f| of the case, N.
     energy_residual : dict of str to float
         Largest |energy residual| of each method, W.
+    fit : ExampleFit or None
+        For a paper example, the amplitudes it ran with and why (:func:`fit_example`).
     """
 
     name: str
     force_difference: float
     force_scale: float
     energy_residual: dict[str, float]
+    fit: ExampleFit | None = None
 
     @property
     def relative_force_difference(self) -> float:
@@ -203,14 +147,20 @@ def verify(
     manipulator: Manipulator, samples: int = 31, random_cases: int = 20, seed: int = 0
 ) -> list[CaseCheck]:
     """The paper's three cases on ``manipulator``, then ``random_cases`` random
-    manipulators and motions (seeded, inside the reachable non-singular region)."""
+    manipulators and motions (seeded, inside the reachable non-singular region).
+
+    A paper case the manipulator cannot follow runs scaled down to the largest part of
+    its amplitudes that it follows (:func:`~upu3.analysis.fit.fit_example`; the check's
+    ``fit`` says so); :class:`~upu3.analysis.fit.ExampleError` when not even a small part
+    fits."""
     checks = []
     for case in PAPER_CASES:
-        motion = paper_motion(case, manipulator)
+        fit = fit_example(case, [manipulator])  # scaled down when the paper's do not fit
         try:
-            checks.append(check_case(case, manipulator, motion, samples))
+            check = check_case(case, manipulator, fit.motion, samples)
         except (UnreachablePoseError, SingularPoseError) as error:
-            raise example_error(case, [manipulator], error, motion.duration) from None
+            raise example_error(case, [manipulator], error, fit.motion.duration) from None
+        checks.append(dataclasses.replace(check, fit=fit))
     rng = np.random.default_rng(seed)
     for k in range(random_cases):
         random_m = random_manipulator(rng)
@@ -234,6 +184,7 @@ def verify_table(checks: list[CaseCheck]) -> str:
             + " ".join(f"{c.energy_residual[m]:>22.3e}" for m in methods)
             + f"  {'ok' if c.passed else 'FAIL'}"
         )
+    lines += [c.fit.text() for c in checks if c.fit is not None and c.fit.scaled]
     lines.append(
         f"tolerances: forces {FORCE_TOLERANCE:g} relative, energy balance {ENERGY_TOLERANCE:g} W"
     )

@@ -13,7 +13,7 @@ import sys
 import numpy as np
 
 from .._version import __version__
-from ..conditioning import ConditionLimits
+from ..conditioning import NO_LIMITS, ConditionLimits
 from ..dynamics.registry import MULTIPLIER_METHODS, solve_motion_chunks
 from ..errors import SingularPoseError, UnreachablePoseError
 from ..io.output import (
@@ -167,6 +167,14 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
     manipulator = load_manipulator(args)
     case, motion = command_motion(args, manipulator)
+    if _default_motion(args):  # the paper's vertical example, scaled to what the legs reach
+        from ..analysis.fit import fit_example
+
+        # Reach only: check reports the singular poses that solve would refuse.
+        fit = fit_example(case, [manipulator], motion.duration, NO_LIMITS)
+        case, motion = fit.label, fit.motion
+        if fit.scaled:
+            say(f"upu3: check: {fit.text()}")
     samples = motion.evaluate(motion_times(args, motion.duration))
     # The warnings `solve` gives on these poses (gimbal lock, near-parallel legs); a
     # singular pose is reported rather than refused.
@@ -212,6 +220,12 @@ def _cmd_check(args: argparse.Namespace) -> int:
     return 0
 
 
+def _default_motion(args: argparse.Namespace) -> bool:
+    """No motion option was given: the command runs the default example."""
+    given = ("case", "amplitude", "trajectory")
+    return all(getattr(args, name, None) is None for name in given)
+
+
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from .reproduce import reproduce, simulation_text, summary_text
 
@@ -220,8 +234,11 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     standard_output()
     manipulator = load_manipulator(args)
     report = reproduce(manipulator, args.out, samples=args.samples or 301)
+    for fit in report.fits.values():
+        if fit.scaled:
+            say(f"upu3: reproduce: {fit.text()}")
     write_stdout(
-        summary_text(report.summaries, manipulator.base_axis, args.samples or 301)
+        summary_text(report.summaries, manipulator.base_axis, args.samples or 301, report.fits)
         + simulation_text(report.simulations, manipulator.base_axis, report.departures)
         + f"wrote {len(report.files)} files to {args.out}\n"
     )
@@ -233,6 +250,9 @@ def _cmd_verify(args: argparse.Namespace) -> int:
 
     manipulator = load_manipulator(args)
     checks = verify(manipulator, samples=args.samples, random_cases=args.random, seed=args.seed)
+    for check in checks:
+        if check.fit is not None and check.fit.scaled:
+            say(f"upu3: verify: {check.fit.text()}")
     write_stdout(verify_table(checks))
     failed = [c.name for c in checks if not c.passed]
     if failed:

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.fit import ExampleFit, amplitude_text, fit_example
 from ..analysis.summary import ActuatorSummary, summarize
 from ..analysis.verify import example_error
 from ..dynamics.registry import solve_motion
@@ -25,7 +26,6 @@ from ..io.transaction import InstallError, install_all
 from ..model.manipulator import Manipulator
 from ..model.paper import LEG_NAMES
 from ..motion.base import uniform_times
-from ..motion.cosine import paper_motion
 from ..simulation.forces import ForceTable
 from ..simulation.forward import SimulationError, SimulationResult, simulate
 from ..userfiles import empty_name
@@ -42,13 +42,27 @@ def _axes_words(base_axis: object) -> str:
     return f"{base_axis} axes" if isinstance(base_axis, str) else "given axes"
 
 
-def _row_labels(summaries: dict[str, ActuatorSummary], base_axis: object) -> dict[str, str]:
+def _row_labels(
+    summaries: dict[str, ActuatorSummary],
+    base_axis: object,
+    fits: dict[str, ExampleFit] | None = None,
+) -> dict[str, str]:
     """The label of each summary row: ``"vertical, tangent axes (given)"`` for the
-    manipulator given, ``"vertical, vertical axes"`` for a comparison."""
-    return {
-        case: f"{case}, {_axes_words(base_axis)} (given)" if "," not in case else case
-        for case in summaries
-    }
+    manipulator given, ``"vertical, vertical axes"`` for a comparison; an example scaled
+    to fit (``fits``) is named with its factor and amplitudes, ``"vertical x0.619 (z* =
+    0.0929 m), vertical axes (given)"``."""
+    fits = fits or {}
+    labels = {}
+    for key in summaries:
+        case, _, axes = key.partition(", ")
+        name = fits[case].label if case in fits else case
+        labels[key] = f"{name}, {axes}" if axes else f"{name}, {_axes_words(base_axis)} (given)"
+    return labels
+
+
+def fit_text(fits: dict[str, ExampleFit]) -> str:
+    """A line per example scaled to fit the manipulator: which amplitudes ran, and why."""
+    return "".join(f"{fit.text()}\n" for fit in fits.values() if fit.scaled)
 
 
 def simulation_text(
@@ -136,7 +150,9 @@ class Reproduction:
     it is compared with (those that are not its own). ``simulations[example] =
     (prescribed, tangent, vertical)`` (see :func:`simulation_text`);
     ``departures[(example, axes)]`` is the error of a simulation that left the
-    workspace, whose motion in ``simulations`` ends there.
+    workspace, whose motion in ``simulations`` ends there. ``fits[example]`` says the
+    amplitudes each example ran with: the paper's, or scaled down to what the manipulator
+    (with both base axes) follows (:func:`~upu3.analysis.fit.fit_example`).
     """
 
     results: dict[str, InverseDynamicsResult]
@@ -144,6 +160,7 @@ class Reproduction:
     files: list[Path]
     simulations: dict[str, tuple]
     departures: dict[tuple[str, str], SimulationError] = dataclasses.field(default_factory=dict)
+    fits: dict[str, ExampleFit] = dataclasses.field(default_factory=dict)
 
 
 def _simulate_to_the_edge(
@@ -165,12 +182,14 @@ def summary_text(
     summaries: dict[str, ActuatorSummary],
     base_axis: object = "vertical",
     samples: int | None = None,
+    fits: dict[str, ExampleFit] | None = None,
 ) -> str:
     """The short table printed by ``upu3 reproduce``: a row per example and actuator for
     the manipulator given (its base axes ``base_axis`` named), then for the other
     architecture (``"<example>, <axes> axes"`` keys), for comparison. With fewer than
-    ``COARSE_SAMPLES`` ``samples`` a last line says the peaks and work are too coarse."""
-    rows = _row_labels(summaries, base_axis)
+    ``COARSE_SAMPLES`` ``samples`` a line says the peaks and work are too coarse; a line
+    per example scaled to fit (``fits``) says which amplitudes ran and why."""
+    rows = _row_labels(summaries, base_axis, fits)
     width = max(24, *(len(label) for label in rows.values()))
     lines = [
         f"{'example':<{width}} {'actuator':<8} {'peak |f| [N]':>13} {'peak |P| [W]':>13} "
@@ -188,14 +207,19 @@ def summary_text(
             f"(peaks and work over only {samples} samples: too coarse to trust, use "
             f"--samples {COARSE_SAMPLES} or more)"
         )
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines) + "\n" + fit_text(fits or {})
 
 
-def summary_csv(summaries: dict[str, ActuatorSummary], base_axis: object = "vertical") -> str:
+def summary_csv(
+    summaries: dict[str, ActuatorSummary],
+    base_axis: object = "vertical",
+    fits: dict[str, ExampleFit] | None = None,
+) -> str:
     """``summary.csv``: a row per example and actuator, floats at full precision, labelled
     as by :func:`summary_text` with the axes used (``"vertical, vertical axes (given)"``,
-    ``"vertical, tangent axes"``; the commas quoted)."""
-    rows = _row_labels(summaries, base_axis)
+    ``"vertical, tangent axes"``; the commas quoted) and, for an example scaled to fit,
+    its factor and amplitudes."""
+    rows = _row_labels(summaries, base_axis, fits)
     out = io.StringIO()
     writer = csv_writer(out)
     writer.writerow(
@@ -267,8 +291,13 @@ def reproduce(
     # The architectures the manipulator given is compared with: the other one, or both
     # for base axes given as vectors.
     compared = [axis for axis, variant in architectures.items() if variant != manipulator]
+    # Each example as the paper gives it, or scaled down to what the manipulator follows
+    # with both base axes; ExampleError (before any file is written) when not even a part.
+    fits = {
+        case: fit_example(case, [manipulator, *architectures.values()]) for case, *_ in EXAMPLES
+    }
     for case, *_ in EXAMPLES:
-        motion = paper_motion(case, manipulator)
+        motion = fits[case].motion
         times = uniform_times(motion.duration, samples)
         try:
             results[case] = solve_motion(manipulator, motion, times)
@@ -295,7 +324,11 @@ def reproduce(
         staging = Path(tempfile.mkdtemp(dir=parent, prefix=f".{out.name}.staging."))
         make_folder_mode(staging)  # mkdtemp's 0700 would become the folder's mode
         written = []
-        for case, fig_force, fig_power, words in EXAMPLES:
+        examples = [
+            (case, fig_force, fig_power, _scaled_words(words, fits[case]))
+            for case, fig_force, fig_power, words in EXAMPLES
+        ]
+        for case, fig_force, fig_power, words in examples:
             result = results[case]
             equal = np.allclose(result.force, result.force[:, :1], rtol=1e-12, atol=0)
             note = "the three curves coincide" if equal else None
@@ -307,20 +340,20 @@ def reproduce(
             with open_output(staging / f"{case}.csv") as stream:
                 stream.write(result_table(result).to_csv())
             written.append(staging / f"{case}.csv")
-        yaw = {f"{words}": results[f"{case}, vertical axes"] for case, _, _, words in EXAMPLES}
+        yaw = {f"{words}": results[f"{case}, vertical axes"] for case, _, _, words in examples}
         figure = plotting.yaw_moment_figure(
             yaw, "Fig. 6. Moment about z0 that must hold the platform (vertical base axes)"
         )
         written += plotting.save_figure(figure, staging / "fig6_yaw_moment")
         pairs = {
             words: (results[f"{case}, vertical axes"], results[f"{case}, tangent axes"])
-            for case, _, _, words in EXAMPLES
+            for case, _, _, words in examples
         }
         figure = plotting.axes_comparison_figure(
             pairs, "Fig. 7. Input forces with the paper's vertical and with tangent base axes"
         )
         written += plotting.save_figure(figure, staging / "fig7_tangent_axes_force")
-        runs = {words: simulations[case] for case, _, _, words in EXAMPLES}
+        runs = {words: simulations[case] for case, _, _, words in examples}
         figure = plotting.simulation_figure(
             runs, "Fig. 8. Prescribed and simulated motion under the computed forces"
         )
@@ -332,7 +365,7 @@ def reproduce(
                     stream.write(result_table(results[f"{case}, {axis} axes"]).to_csv())
                 written.append(staging / name)
         with open_output(staging / "summary.csv") as stream:
-            stream.write(summary_csv(summaries, manipulator.base_axis))
+            stream.write(summary_csv(summaries, manipulator.base_axis, fits))
         written.append(staging / "summary.csv")
         if out.exists():
             backups = staging / ".backups"
@@ -356,4 +389,11 @@ def reproduce(
             shutil.rmtree(staging, ignore_errors=True)
         raise
     files = [Path(shown) / p.name for p in written]
-    return Reproduction(results, summaries, files, simulations, departures)
+    return Reproduction(results, summaries, files, simulations, departures, fits)
+
+
+def _scaled_words(words: str, fit: ExampleFit) -> str:
+    """The title words of an example, with its factor and amplitudes when scaled to fit."""
+    if not fit.scaled:
+        return words
+    return f"{words},\nscaled x{fit.factor:.3g} to {amplitude_text(fit.motion.amplitude)}"

@@ -1,0 +1,258 @@
+"""The paper's examples fitted to a manipulator: the largest part of their amplitudes that
+the geometry reaches, away from singularities (``upu3 reproduce``, ``verify``, ``check``).
+
+Eq. (4) moves G along a straight segment from the central configuration, so a motion
+of amplitudes ``s (x*, y*, z*)`` covers part of the segment of any larger ``s``: whether
+it fits is monotone in ``s``, and bisection on the reachability check of inverse
+kinematics finds the largest ``s <= 1`` that fits.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..conditioning import DEFAULT_LIMITS, DEFAULT_WARNING, ConditionLimits
+from ..errors import SingularPoseError, UnreachablePoseError, Upu3Error
+from ..kinematics.inverse import inverse_kinematics
+from ..model import paper
+from ..model.manipulator import Manipulator
+from ..motion.base import uniform_times
+from ..motion.cosine import CosineMotion, paper_motion
+
+
+class ExampleError(Upu3Error):
+    """A paper example cannot run on the manipulator given."""
+
+
+# The margin an example keeps from singularities: no pose where `solve` would warn (every
+# condition number at most 1e3, about three digits of the forces kept).
+FIT_LIMITS = ConditionLimits(warning=DEFAULT_WARNING, error=DEFAULT_WARNING)
+
+# Below this part of the paper's amplitudes an example shows nothing worth reproducing.
+MIN_FACTOR = 0.01
+
+_FIT_SAMPLES = 1001  # times at which a motion is checked
+
+
+def amplitude_text(amplitude: Sequence[float]) -> str:
+    """``z* = 0.15 m`` or ``x* = y* = 0.05 m``: the nonzero eq. (4) amplitudes."""
+    groups: dict[float, list[str]] = {}
+    for axis, value in zip("xyz", amplitude, strict=True):
+        if value != 0.0:
+            groups.setdefault(float(value), []).append(f"{axis}*")
+    if not groups:
+        return "no motion"
+    return ", ".join(f"{' = '.join(names)} = {value:g} m" for value, names in groups.items())
+
+
+def motion_failure(
+    manipulators: Sequence[Manipulator],
+    motion: CosineMotion,
+    limits: ConditionLimits = DEFAULT_LIMITS,
+) -> str | None:
+    """Why ``motion`` does not fit, or None when every manipulator reaches it at every
+    check time with every condition number within ``limits.error`` (never warns).
+
+    The reason is the message of the first pose refused (leg, time, value and rule),
+    after the base axes of the manipulator refused when several are given."""
+    times = uniform_times(motion.duration, _FIT_SAMPLES)
+    position = motion.evaluate(times).position
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            for manipulator in manipulators:
+                inverse_kinematics(manipulator, position, times, limits=limits)
+        except (UnreachablePoseError, SingularPoseError) as error:
+            if len(manipulators) == 1:
+                return str(error)
+            axis = manipulator.base_axis
+            return f"with {axis if isinstance(axis, str) else 'the given'} base axes, {error}"
+    return None
+
+
+def scaled_motion(motion: CosineMotion, factor: float) -> CosineMotion:
+    """``motion`` with its amplitudes times ``factor`` (to six significant digits)."""
+    amplitude = tuple(float(f"{factor * v:.6g}") for v in motion.amplitude)
+    return CosineMotion(start=motion.start, amplitude=amplitude, duration=motion.duration)
+
+
+def fitting_amplitude(
+    manipulators: Sequence[Manipulator],
+    motion: CosineMotion,
+    limits: ConditionLimits = DEFAULT_LIMITS,
+) -> tuple[float, float, float] | None:
+    """The largest ``s * motion.amplitude``, ``0 < s <= 1`` (by bisection, then rounded
+    down so that the largest amplitude has three significant digits), that every
+    manipulator follows over the whole motion within ``limits`` (:func:`motion_failure`);
+    None when none can, however small."""
+
+    def fits(factor: float) -> bool:
+        return motion_failure(manipulators, scaled_motion(motion, factor), limits) is None
+
+    low, high = 0.0, 1.0
+    for _ in range(40):
+        middle = 0.5 * (low + high)
+        low, high = (middle, high) if fits(middle) else (low, middle)
+    largest = max(abs(v) for v in motion.amplitude)
+    if low <= 0.0 or largest == 0.0:
+        return None
+    step = 10.0 ** (math.floor(math.log10(low * largest)) - 2)  # of the largest amplitude
+    count = math.floor(low * largest / step)
+    while count > 0 and not fits(count * step / largest):
+        count -= 1
+    return scaled_motion(motion, count * step / largest).amplitude if count > 0 else None
+
+
+def stroke_needed(manipulator: Manipulator, motion: CosineMotion) -> tuple[float, float]:
+    """The shortest and longest leg ``|A1A4|`` of any leg along ``motion``, m: the piston
+    must be at most the first (``lambda32 >= 0``), the cylinder at least the second minus
+    the piston (``lambda32 <= l2``). Along the straight segment of eq. (4) each leg's
+    length is convex, so its extremes are at an end or at the point nearest A1 - (A4 - G)."""
+    centres = manipulator.base_joints - manipulator.platform_joint_offsets  # (3, 3)
+    start = np.asarray(motion.start)
+    travel = 2.0 * motion.direction  # G goes from start to start + travel
+    along = np.zeros(3)
+    if travel @ travel > 0.0:
+        along = np.clip((centres - start) @ travel / (travel @ travel), 0.0, 1.0)
+    ends = np.broadcast_to(start, (3, 3))
+    points = np.stack([ends, start + along[:, None] * travel, ends + travel])
+    lengths = np.linalg.norm(points - centres, axis=-1)  # (3 points, 3 legs)
+    return float(lengths.min()), float(lengths.max())
+
+
+def geometry_hint(manipulator: Manipulator, motion: CosineMotion) -> str:
+    """What geometry would reach ``motion`` (stroke only): ``"piston_length <= 0.41 m"``
+    and/or ``"cylinder_length >= 0.52 m"``, or '' when the sliders already reach it."""
+    shortest, longest = stroke_needed(manipulator, motion)
+    piston = min(manipulator.piston_length, _round(shortest, math.floor))
+    needs = []
+    if piston < manipulator.piston_length:
+        needs.append(f"piston_length <= {piston:g} m")
+    cylinder = _round(longest - piston, math.ceil)
+    if cylinder > manipulator.cylinder_length:
+        needs.append(f"cylinder_length >= {cylinder:g} m")
+    return " and ".join(needs)
+
+
+def _round(value: float, direction) -> float:
+    """``value`` rounded to three significant digits, down or up (``math.floor``/``ceil``)."""
+    if not value > 0.0:
+        return 0.0
+    step = 10.0 ** (math.floor(math.log10(abs(value))) - 2)
+    return float(f"{direction(value / step) * step:.3g}")
+
+
+@dataclass(frozen=True)
+class ExampleFit:
+    """One of the paper's examples as it runs on a manipulator (:func:`fit_example`).
+
+    Attributes
+    ----------
+    case : str
+        ``"vertical"``, ``"horizontal"`` or ``"combined"``.
+    motion : CosineMotion
+        The motion to run: the paper's when it fits, else the scaled one.
+    paper_amplitude : tuple of 3 floats
+        The paper's ``(x*, y*, z*)``, m.
+    factor : float
+        ``motion.amplitude / paper_amplitude``, at most 1 (exactly 1 for the paper's).
+    reason : str or None
+        Why the paper's amplitudes do not fit (the first pose refused); None when they do.
+    hint : str
+        The geometry that would reach the paper's amplitudes (:func:`geometry_hint`); ''
+        when the stroke is not what stops it.
+    condition_limit : float
+        The largest condition number the fitted motion was allowed (``inf``: reach only).
+    """
+
+    case: str
+    motion: CosineMotion
+    paper_amplitude: tuple[float, float, float]
+    factor: float
+    reason: str | None = None
+    hint: str = ""
+    condition_limit: float = FIT_LIMITS.error
+
+    @property
+    def scaled(self) -> bool:
+        return self.factor < 1.0
+
+    @property
+    def label(self) -> str:
+        """``"vertical"``, or ``"vertical x0.619 (z* = 0.0929 m)"`` when scaled."""
+        if not self.scaled:
+            return self.case
+        return f"{self.case} x{self.factor:.3g} ({amplitude_text(self.motion.amplitude)})"
+
+    def text(self) -> str:
+        """One line saying which amplitudes run and why ('' for the paper's own)."""
+        if not self.scaled:
+            return ""
+        needs = f"; {self.hint} would reach it" if self.hint else ""
+        limit = self.condition_limit
+        within = f"follows, condition numbers <= {limit:g}" if math.isfinite(limit) else "reaches"
+        return (
+            f"{self.case} example scaled by {self.factor:.3g} to "
+            f"{amplitude_text(self.motion.amplitude)} (the largest this manipulator "
+            f"{within}): the paper's "
+            f"{amplitude_text(self.paper_amplitude)} does not fit: {self.reason}{needs}"
+        )
+
+
+def fit_example(
+    case: str,
+    manipulators: Sequence[Manipulator],
+    duration: float = paper.DURATION,
+    limits: ConditionLimits = FIT_LIMITS,
+) -> ExampleFit:
+    """The paper's example ``case`` from the central configuration of ``manipulators[0]``,
+    scaled down when needed to the largest part of its amplitudes (:func:`fitting_amplitude`)
+    that every manipulator in ``manipulators`` follows within ``limits`` (by default with
+    the margin of :data:`FIT_LIMITS` from singularities).
+
+    Parameters
+    ----------
+    case : str
+        A key of :data:`~upu3.motion.cosine.PAPER_CASES`.
+    manipulators : sequence of Manipulator
+        The manipulator given first, then any it is run beside (same geometry, other base
+        axes, as ``reproduce`` does).
+    duration : float
+        T of eq. (4), s.
+    limits : ConditionLimits
+        The largest condition number allowed along the motion (``limits.error``).
+
+    Raises
+    ------
+    ExampleError
+        Not even :data:`MIN_FACTOR` of the paper's amplitudes fits: names the example,
+        why, and what would fit.
+    """
+    motion = paper_motion(case, manipulators[0], duration)
+    reason = motion_failure(manipulators, motion, limits)
+    if reason is None:
+        return ExampleFit(case, motion, motion.amplitude, 1.0, condition_limit=limits.error)
+    hint = geometry_hint(manipulators[0], motion)
+    amplitude = fitting_amplitude(manipulators, motion, limits)
+    largest = max(abs(v) for v in motion.amplitude)
+    factor = 0.0 if amplitude is None else max(abs(v) for v in amplitude) / largest
+    if factor < MIN_FACTOR:
+        small = motion_failure(manipulators, scaled_motion(motion, MIN_FACTOR), limits)
+        would = (
+            f"with {hint} the sliders would reach it"
+            if hint
+            else "no amplitude in this direction keeps away from the singularity: move the "
+            "central configuration (height, radii) away from it (upu3 check shows the "
+            "condition numbers)"
+        )
+        raise ExampleError(
+            f"{case} example (eq. 4, {amplitude_text(motion.amplitude)}) does not fit this "
+            f"manipulator, not even scaled by {MIN_FACTOR:g}: {small or reason}; {would}"
+        )
+    fitted = CosineMotion(motion.start, amplitude, duration)
+    return ExampleFit(case, fitted, motion.amplitude, factor, reason, hint, limits.error)
