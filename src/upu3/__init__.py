@@ -12,6 +12,7 @@ parallel manipulator*. The core never imports plotting or the command line.
 """
 
 from ._version import __version__
+from .analysis.fit import ExampleFit, fit_example
 from .analysis.mobility import MobilityReport, mobility
 from .conditioning import ConditionLimits
 from .dynamics import (
@@ -50,6 +51,7 @@ __all__ = [
     "ConditionLimits",
     "ConfigError",
     "CosineMotion",
+    "ExampleFit",
     "InverseDynamicsResult",
     "KinematicJacobian",
     "Manipulator",
@@ -64,9 +66,10 @@ __all__ = [
     "Solver",
     "UnreachablePoseError",
     "Upu3Error",
+    "fit_example",
+    "forward_kinematics",
     "inverse_dynamics",
     "inverse_dynamics_chunks",
-    "forward_kinematics",
     "inverse_kinematics",
     "kinematic_jacobian",
     "mobility",

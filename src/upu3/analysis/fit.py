@@ -189,6 +189,12 @@ class ExampleFit:
             return self.case
         return f"{self.case} x{self.factor:.3g} ({amplitude_text(self.motion.amplitude)})"
 
+    def title(self, words: str) -> str:
+        """A figure's ``words`` for the example, with a second line when it is scaled."""
+        if not self.scaled:
+            return words
+        return f"{words},\nscaled x{self.factor:.3g} to {amplitude_text(self.motion.amplitude)}"
+
     def text(self) -> str:
         """One line saying which amplitudes run and why ('' for the paper's own)."""
         if not self.scaled:

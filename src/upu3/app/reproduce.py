@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis.fit import ExampleFit, amplitude_text, fit_example
+from ..analysis.fit import ExampleFit, fit_example
 from ..analysis.summary import ActuatorSummary, summarize
 from ..analysis.verify import example_error
 from ..dynamics.registry import solve_motion
@@ -325,7 +325,7 @@ def reproduce(
         make_folder_mode(staging)  # mkdtemp's 0700 would become the folder's mode
         written = []
         examples = [
-            (case, fig_force, fig_power, _scaled_words(words, fits[case]))
+            (case, fig_force, fig_power, fits[case].title(words))
             for case, fig_force, fig_power, words in EXAMPLES
         ]
         for case, fig_force, fig_power, words in examples:
@@ -390,10 +390,3 @@ def reproduce(
         raise
     files = [Path(shown) / p.name for p in written]
     return Reproduction(results, summaries, files, simulations, departures, fits)
-
-
-def _scaled_words(words: str, fit: ExampleFit) -> str:
-    """The title words of an example, with its factor and amplitudes when scaled to fit."""
-    if not fit.scaled:
-        return words
-    return f"{words},\nscaled x{fit.factor:.3g} to {amplitude_text(fit.motion.amplitude)}"

@@ -1,0 +1,207 @@
+"""Defaults that fit the manipulator (issue 12, item 7): reproduce, verify and check run
+the paper's examples scaled down to what another geometry reaches, and say so."""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import math
+import re
+import warnings
+
+import numpy as np
+import pytest
+from conftest import one_line_error, run
+
+import upu3
+from upu3.analysis.fit import (
+    FIT_LIMITS,
+    ExampleError,
+    fit_example,
+    motion_failure,
+    stroke_needed,
+)
+from upu3.conditioning import NO_LIMITS
+from upu3.motion.base import uniform_times
+from upu3.motion.cosine import PAPER_CASES, CosineMotion, paper_motion
+
+# The issue's designer: base 0.4 m, platform 0.15 m, height 0.6 m, cylinder 0.7 m, piston 0.5 m.
+DESIGNER = {
+    "base_radius": 0.4,
+    "platform_radius": 0.15,
+    "height": 0.6,
+    "cylinder_length": 0.7,
+    "piston_length": 0.5,
+}
+
+
+@pytest.fixture
+def designer_toml(capsys, tmp_path):
+    """The designer's file as the issue's designer wrote it: `upu3 config`, edited."""
+    status, text, _ = run(capsys, "config")
+    assert status == 0
+    for key, value in DESIGNER.items():
+        text, count = re.subn(rf"^{key} = \S+", f"{key} = {value}", text, flags=re.M)
+        assert count == 1, key
+    path = tmp_path / "designer.toml"
+    path.write_text(text)
+    return path
+
+
+def _architectures(m: upu3.Manipulator) -> list[upu3.Manipulator]:
+    """The manipulator and its two architectures, as reproduce runs them."""
+    return [m] + [dataclasses.replace(m, base_axis=axis) for axis in ("vertical", "tangent")]
+
+
+def _horizontal_reach(m: upu3.Manipulator) -> float:
+    """rho = |A4 - A1| in plan on the vertical line x = y = 0 (the same for every leg)."""
+    return float(np.linalg.norm((m.platform_joint_offsets - m.base_joints)[0, :2]))
+
+
+def _next_step(amplitude) -> tuple[float, float, float]:
+    """The amplitude one unit larger in the third significant digit of its largest entry
+    (the resolution of the fit), scaled in the same direction."""
+    largest = max(abs(v) for v in amplitude)
+    step = 10.0 ** (math.floor(math.log10(largest)) - 2)
+    return tuple(v * (largest + step) / largest for v in amplitude)
+
+
+def test_designer_runs_reproduce_verify_and_check(capsys, tmp_path, designer_toml):
+    config = str(designer_toml)
+    out = tmp_path / "out"
+    status, stdout, err = run(
+        capsys, "reproduce", "--config", config, "--out", str(out), "--samples", "31"
+    )
+    assert status == 0, err
+    assert "upu3: reproduce: vertical example scaled by 0.619 to z* = 0.0929 m" in err
+    assert "the paper's z* = 0.15 m does not fit" in err and "leg A cannot reach it" in err
+    assert "piston_length <= 0.41 m would reach it" in err
+    assert "vertical example scaled by 0.619 to z* = 0.0929 m" in stdout  # the summary
+    assert "horizontal example scaled" not in err  # the horizontal one fits as it is
+    with open(out / "summary.csv", newline="") as stream:
+        labels = [row["example"] for row in csv.DictReader(stream)]
+    assert labels == (
+        ["vertical x0.619 (z* = 0.0929 m), vertical axes (given)"] * 3
+        + ["vertical x0.619 (z* = 0.0929 m), tangent axes"] * 3
+        + ["horizontal, vertical axes (given)"] * 3
+        + ["horizontal, tangent axes"] * 3
+    )
+    assert "scaled x0.619 to z* = 0.0929 m" in (out / "fig2_vertical_force.svg").read_text()
+
+    status, stdout, err = run(capsys, "verify", "--config", config, "--random", "1")
+    assert status == 0, err
+    assert "all 4 cases agree" in stdout
+    for case, factor in (("vertical", "0.619"), ("combined", "0.556")):
+        assert f"upu3: verify: {case} example scaled by {factor}" in err
+        assert f"{case} example scaled by {factor}" in stdout
+
+    status, stdout, err = run(capsys, "check", "--config", config)
+    assert status == 0, err
+    assert "motion: vertical x0.619 (z* = 0.0929 m), 31 samples over [0, 3] s" in stdout
+    assert "upu3: check: vertical example scaled by 0.619 to z* = 0.0929 m" in err
+    # An explicit motion is the user's: run as given (and refused when out of reach).
+    status, stdout, err = run(capsys, "check", "--config", config, "--case", "vertical")
+    one_line_error(status, stdout, err)
+    assert "leg A cannot reach it" in err
+
+
+def test_the_factor_is_the_largest_that_fits(designer_toml):
+    m = upu3.Manipulator.from_toml(designer_toml)
+    manipulators = _architectures(m)
+    for case in PAPER_CASES:
+        fit = fit_example(case, manipulators)
+        assert 0.0 < fit.factor <= 1.0
+        np.testing.assert_allclose(
+            fit.motion.amplitude, fit.factor * np.array(PAPER_CASES[case]), rtol=1e-12
+        )
+        times = uniform_times(fit.motion.duration, 2001)
+        for each in manipulators:  # solve runs it without a warning, finer than the fit
+            with warnings.catch_warnings():
+                warnings.simplefilter("error")
+                upu3.solve_motion(each, fit.motion, times, reactions=False)
+        if not fit.scaled:
+            assert fit.motion == paper_motion(case, m)
+            continue
+        larger = CosineMotion(fit.motion.start, _next_step(fit.motion.amplitude))
+        assert motion_failure(manipulators, larger, FIT_LIMITS) is not None, case
+    # By hand: rising along x = y = 0 each leg is sqrt(rho^2 + z^2) long and the slider
+    # reaches 0 at depth z = sqrt(l3^2 - rho^2), so z* = (h - z) / 2 is the largest.
+    largest = (m.height - math.sqrt(m.piston_length**2 - _horizontal_reach(m) ** 2)) / 2
+    vertical = fit_example("vertical", manipulators).motion.amplitude[2]
+    assert largest * (1 - 1e-3) <= vertical <= largest, (vertical, largest)
+
+
+def test_the_hint_names_a_geometry_that_fits(designer_toml):
+    m = upu3.Manipulator.from_toml(designer_toml)
+    fit = fit_example("vertical", [m])
+    assert fit.hint == "piston_length <= 0.41 m"
+    # By hand: the legs are longest at the start, shortest at the top of the rise.
+    rho, h = _horizontal_reach(m), m.height
+    shortest, longest = stroke_needed(m, paper_motion("vertical", m))
+    assert shortest == pytest.approx(math.hypot(rho, h - 0.3), rel=1e-12)
+    assert longest == pytest.approx(math.hypot(rho, h), rel=1e-12)
+    shorter = dataclasses.replace(m, piston_length=0.41)
+    assert fit_example("vertical", [shorter]).factor == 1.0
+
+
+def test_a_singularity_limits_the_factor_with_a_margin():
+    """A platform that would rise into the base plane (legs coplanar): the example stops
+    short of it, its condition numbers within FIT_LIMITS, and the reason says why."""
+    m = upu3.Manipulator.from_mapping({"geometry": {"height": 0.3, "piston_length": 0.3}})
+    fit = fit_example("vertical", [m])
+    assert fit.scaled and "parallel singularity" in fit.reason and fit.hint == ""
+    assert "would reach it" not in fit.text()
+    assert "condition numbers <= 1000" in fit.text()
+    position = fit.motion.evaluate(uniform_times(3.0, 1001)).position
+    condition = upu3.kinematic_jacobian(m, position, limits=NO_LIMITS).condition
+    assert condition.max() <= FIT_LIMITS.error
+    larger = CosineMotion(fit.motion.start, _next_step(fit.motion.amplitude))
+    assert "parallel singularity" in motion_failure([m], larger, FIT_LIMITS)
+    # Reach only (as check fits it): the paper's own amplitude, which ends in the plane.
+    assert fit_example("vertical", [m], limits=NO_LIMITS).factor == 1.0
+
+
+def test_an_example_that_cannot_fit_at_all_says_what_would(capsys, tmp_path):
+    """The slider at the central configuration a hair from the base joint: rising at all
+    pulls the piston past it."""
+    paper = upu3.Manipulator.paper()
+    piston = paper.central_leg_length - 1e-6
+    config = tmp_path / "tight.toml"
+    config.write_text(f"[geometry]\npiston_length = {piston!r}\n")
+    m = upu3.Manipulator.from_toml(config)
+    with pytest.raises(ExampleError) as caught:
+        fit_example("vertical", [m])
+    message = str(caught.value)
+    assert message.startswith(
+        "vertical example (eq. 4, z* = 0.15 m) does not fit this manipulator, not even "
+        "scaled by 0.01: "
+    )
+    assert "leg A cannot reach it" in message
+    hint = re.search(r"with piston_length <= (\S+) m the sliders would reach it$", message)
+    assert hint, message
+    shorter = dataclasses.replace(m, piston_length=float(hint.group(1)))
+    assert fit_example("vertical", [shorter]).factor == 1.0
+    out = tmp_path / "out"
+    for argv in (
+        ["reproduce", "--out", str(out), "--samples", "11"],
+        ["verify", "--random", "0"],
+        ["check"],
+    ):
+        status, stdout, err = run(capsys, *argv, "--config", str(config))
+        one_line_error(status, stdout, err)
+        assert "vertical example (eq. 4, z* = 0.15 m) does not fit" in err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("base_axis", ["vertical", "tangent"])
+def test_the_paper_geometry_keeps_the_paper_amplitudes(capsys, base_axis):
+    m = dataclasses.replace(upu3.Manipulator.paper(), base_axis=base_axis)
+    for case in PAPER_CASES:
+        fit = fit_example(case, _architectures(m))
+        assert fit.factor == 1.0 and not fit.scaled and fit.reason is None
+        assert fit.motion == paper_motion(case, m) and fit.motion.amplitude == PAPER_CASES[case]
+        assert fit.label == case and fit.text() == ""
+    status, stdout, err = run(capsys, "verify", "--random", "0", "--base-axis", base_axis)
+    assert status == 0 and err == "" and "scaled" not in stdout
+    status, stdout, err = run(capsys, "check", "--base-axis", base_axis)
+    assert status == 0 and err == "" and "motion: vertical, 31 samples" in stdout
