@@ -31,7 +31,7 @@ from .errors import (
     UnreachablePoseError,
     Upu3Error,
 )
-from .kinematics import inverse_kinematics, solve_kinematics
+from .kinematics import MechanismPoints, inverse_kinematics, mechanism_points, solve_kinematics
 from .model import LEG_NAMES, Manipulator, Model
 from .motion import PAPER_CASES, CosineMotion, MotionSamples, paper_motion, uniform_times
 from .simulation import SimulationError, SimulationResult, simulate
@@ -46,6 +46,7 @@ __all__ = [
     "CosineMotion",
     "InverseDynamicsResult",
     "Manipulator",
+    "MechanismPoints",
     "MobilityReport",
     "Model",
     "MotionError",
@@ -60,6 +61,7 @@ __all__ = [
     "inverse_dynamics",
     "inverse_dynamics_chunks",
     "inverse_kinematics",
+    "mechanism_points",
     "mobility",
     "paper_motion",
     "simulate",
