@@ -50,6 +50,7 @@ from .commands import (
     _cmd_verify,
 )
 from .inputs import add_condition_limit, add_model_options, add_motion_options
+from .report_command import add_command as add_report_command
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -193,6 +194,7 @@ def build_parser() -> argparse.ArgumentParser:
     config = commands.add_parser("config", help="print the manipulator description as TOML")
     config.add_argument("--config", metavar="FILE", help="print this file's manipulator, checked")
     config.set_defaults(run=_cmd_config)
+    add_report_command(commands)
     return parser
 
 

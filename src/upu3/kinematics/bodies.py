@@ -88,9 +88,7 @@ def mechanism_points(
     if joints.ndim == 2:
         joints = joints[None]
     if joints.ndim != 3 or joints.shape[1:] != (3, 3):
-        raise Upu3Error(
-            f"joint_position: expected shape (N, 3, 3), got {np.shape(joint_position)}"
-        )
+        raise Upu3Error(f"joint_position: expected shape (N, 3, 3), got {np.shape(joint_position)}")
     # Eq. (2): p10 = rot(z, phi10) (constant frame), p20 = p21 p10, p30 = p32 p20; an axis
     # of frame k in frame 0 is a row of p_k0.
     p10, _, p20, p30 = leg_rotations(model, joints[..., 0], joints[..., 1])

@@ -1,0 +1,360 @@
+"""The interactive report's figure (plotly, imported only here): an animated 3-D view of
+the mechanism beside the time histories of the run, each with a marker that follows the
+animation, written as one self-contained HTML page (plotly.js inlined, nothing fetched).
+
+The drawn bodies come from :func:`~upu3.kinematics.bodies.mechanism_points` of the
+result's joint variables; every number plotted is an array of the solve's result.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import Upu3Error
+from ..kinematics.bodies import MechanismPoints, mechanism_points
+from ..model.paper import LEG_NAMES
+from .report_content import ReportRun, report_page
+
+EXTRA_HINT = "pip install 'upu3[report]'"
+LEG_COLOURS = ("#1f4e9c", "#d1495b", "#2a9d55")
+DIV_ID = "upu3-report"
+_AXIS_LENGTH = 0.12  # m, drawn length of each universal joint's axes
+
+
+class MissingExtraError(Upu3Error):
+    """An optional dependency of a command is not installed."""
+
+
+def _plotly():
+    try:
+        import plotly.graph_objects as go
+        from plotly.subplots import make_subplots
+    except ImportError:
+        raise MissingExtraError(
+            f"upu3 report needs plotly, which is not installed: {EXTRA_HINT}"
+        ) from None
+    return go, make_subplots
+
+
+@dataclass(frozen=True)
+class Panel:
+    """One time-history subplot: its title, y label and curves ``(name, leg, values (N,))``."""
+
+    title: str
+    unit: str
+    curves: tuple[tuple[str, int, np.ndarray], ...]
+
+
+def panels(run: ReportRun) -> list[Panel]:
+    """The plotted quantities, each straight from the result's arrays."""
+    result = run.result
+
+    def legs(symbol: str, values: np.ndarray) -> tuple[tuple[str, int, np.ndarray], ...]:
+        return tuple(
+            (f"{symbol}_{name}", leg, values[:, leg]) for leg, name in enumerate(LEG_NAMES)
+        )
+
+    hold = result.holding_moment
+    return [
+        Panel("actuator force f", "N", legs("f", result.force)),
+        Panel("actuator power P = f v32", "W", legs("P", result.power)),
+        Panel("slider position lambda32", "m", legs("lambda32", result.slider_position)),
+        Panel("slider velocity v32", "m/s", legs("v32", result.slider_velocity)),
+        Panel("slider acceleration gamma32", "m/s^2", legs("gamma32", result.slider_acceleration)),
+        Panel(
+            "joint angles phi10 (solid), phi21 (dotted)",
+            "rad",
+            legs("phi10", result.joint_position[..., 0])
+            + legs("phi21", result.joint_position[..., 1]),
+        ),
+        Panel(
+            "holding moment on the platform, x y z" + (" (needed!)" if run.free_rotation else ""),
+            "N m",
+            tuple((f"M_hold_{axis}", k, hold[:, k]) for k, axis in enumerate("xyz")),
+        ),
+    ]
+
+
+def _segments(starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
+    """Line segments start -> end (each (k, 3)) as one polyline with NaN gaps; (3k, 3)."""
+    gap = np.full_like(starts, np.nan)
+    return np.stack([starts, ends, gap], axis=1).reshape(-1, 3)
+
+
+def _xyz(points: np.ndarray) -> dict[str, np.ndarray]:
+    return {"x": points[:, 0], "y": points[:, 1], "z": points[:, 2]}
+
+
+def body_traces(points: MechanismPoints, k: int) -> list[dict]:
+    """The moving bodies at sample ``k``, as plotly trace properties (in a fixed order:
+    three cylinders, three pistons, sliders, platform joints, joint axes, platform,
+    platform outline, G)."""
+    traces: list[dict] = []
+    for leg in range(3):
+        ends = np.stack([points.base_joint[k, leg], points.cylinder_end[k, leg]])
+        traces.append(_xyz(ends))
+    for leg in range(3):
+        ends = np.stack([points.slider_joint[k, leg], points.platform_joint[k, leg]])
+        traces.append(_xyz(ends))
+    traces.append(_xyz(points.slider_joint[k]))
+    traces.append(_xyz(np.concatenate([points.base_joint[k], points.platform_joint[k]])))
+    centres = np.concatenate([points.base_joint[k], points.platform_joint[k]])
+    first = np.concatenate([points.first_axis[k], points.first_axis[k]])
+    second = np.concatenate([points.second_axis[k], points.second_axis[k]])
+    half = 0.5 * _AXIS_LENGTH
+    axes = np.concatenate(
+        [
+            _segments(centres - half * first, centres + half * first),
+            _segments(centres - half * second, centres + half * second),
+        ]
+    )
+    traces.append(_xyz(axes))
+    corners = points.platform_joint[k]
+    traces.append(_xyz(corners))
+    traces.append(_xyz(np.concatenate([corners, corners[:1]])))
+    traces.append(_xyz(points.platform_centre[k : k + 1]))
+    return traces
+
+
+def _scene_ranges(points: MechanismPoints) -> list[tuple[float, float]]:
+    every = np.concatenate(
+        [
+            points.base_joint.reshape(-1, 3),
+            points.cylinder_end.reshape(-1, 3),
+            points.platform_joint.reshape(-1, 3),
+        ]
+    )
+    low, high = every.min(axis=0), every.max(axis=0)
+    pad = 0.08 * float(np.max(high - low)) + _AXIS_LENGTH
+    return [(float(a) - pad, float(b) + pad) for a, b in zip(low, high, strict=True)]
+
+
+def report_figure(run: ReportRun):
+    """The plotly figure: the 3-D view (left) and the panels (right), with one frame per
+    sample updating the bodies and every panel's marker, a time slider and play/pause.
+
+    Returns
+    -------
+    plotly.graph_objects.Figure
+    """
+    go, make_subplots = _plotly()
+    result = run.result
+    time = result.time
+    points = mechanism_points(run.manipulator, result.joint_position)
+    plots = panels(run)
+    rows = (len(plots) + 1) // 2
+    specs = [[{"type": "scene", "rowspan": rows}, {"type": "xy"}, {"type": "xy"}]]
+    specs += [[None, {"type": "xy"}, {"type": "xy"}] for _ in range(rows - 1)]
+    # Subplot titles go in order of the specs' cells, row by row.
+    cell_titles = []
+    for row in range(rows):
+        if row == 0:
+            cell_titles.append("")
+        for col in range(2):
+            index = 2 * row + col
+            cell_titles.append(plots[index].title if index < len(plots) else "")
+    figure = make_subplots(
+        rows=rows,
+        cols=3,
+        specs=specs,
+        column_widths=[0.46, 0.27, 0.27],
+        horizontal_spacing=0.06,
+        vertical_spacing=0.07,
+        subplot_titles=cell_titles,
+    )
+    # The 3-D view: the static base, then the moving bodies (their order: body_traces).
+    base = points.base_joint[0]
+    figure.add_trace(
+        go.Mesh3d(
+            **_xyz(base),
+            i=[0],
+            j=[1],
+            k=[2],
+            color="#999999",
+            opacity=0.35,
+            name="base",
+            hoverinfo="name",
+        ),
+        row=1,
+        col=1,
+    )
+    first = body_traces(points, 0)
+    styles = [
+        go.Scatter3d(
+            mode="lines",
+            line={"width": 14, "color": LEG_COLOURS[leg]},
+            name=f"cylinder {name}",
+            legendgroup="bodies",
+        )
+        for leg, name in enumerate(LEG_NAMES)
+    ]
+    styles += [
+        go.Scatter3d(
+            mode="lines",
+            line={"width": 6, "color": "#333333"},
+            name=f"piston {name}",
+            legendgroup="bodies",
+        )
+        for name in LEG_NAMES
+    ]
+    styles += [
+        go.Scatter3d(mode="markers", marker={"size": 4, "color": "#f2a900"}, name="sliders A3"),
+        go.Scatter3d(
+            mode="markers",
+            marker={"size": 6, "color": "#222222", "symbol": "diamond"},
+            name="universal joints A1, A4",
+        ),
+        go.Scatter3d(
+            mode="lines",
+            line={"width": 4, "color": "#8a2be2"},
+            name="joint axes z1, z2",
+        ),
+        go.Mesh3d(i=[0], j=[1], k=[2], color="#4a90d9", opacity=0.6, name="platform"),
+        go.Scatter3d(mode="lines", line={"width": 5, "color": "#1c3f6e"}, name="platform edge"),
+        go.Scatter3d(mode="markers", marker={"size": 5, "color": "#000000"}, name="G"),
+    ]
+    body_indices = []
+    for style, data in zip(styles, first, strict=True):
+        style.update(data)
+        figure.add_trace(style, row=1, col=1)
+        body_indices.append(len(figure.data) - 1)
+    # The panels, each with its curves and one marker trace at the animation's time.
+    marker_indices, marker_values = [], []
+    for index, panel in enumerate(plots):
+        row, col = 1 + index // 2, 2 + index % 2
+        for number, (name, colour_index, values) in enumerate(panel.curves):
+            figure.add_trace(
+                go.Scatter(
+                    x=time,
+                    y=values,
+                    mode="lines",
+                    name=name,
+                    line={
+                        "color": LEG_COLOURS[colour_index],
+                        "dash": "dot" if number >= 3 else "solid",
+                    },
+                    showlegend=False,
+                    hovertemplate=f"{name} = %{{y:.6g}} {panel.unit}<br>t = %{{x:.4g}} s"
+                    "<extra></extra>",
+                ),
+                row=row,
+                col=col,
+            )
+        values = np.stack([values for _, _, values in panel.curves], axis=1)  # (N, curves)
+        figure.add_trace(
+            go.Scatter(
+                x=np.full(values.shape[1], time[0]),
+                y=values[0],
+                mode="markers",
+                marker={
+                    "size": 9,
+                    "color": "#000000",
+                    "symbol": "circle-open",
+                    "line": {"width": 2},
+                },
+                name=f"{panel.title}: now",
+                showlegend=False,
+                hoverinfo="skip",
+            ),
+            row=row,
+            col=col,
+        )
+        marker_indices.append(len(figure.data) - 1)
+        marker_values.append(values)
+        figure.update_yaxes(title_text=panel.unit, row=row, col=col)
+        figure.update_xaxes(title_text="t [s]" if row == rows else None, row=row, col=col)
+    frames = []
+    for k in range(len(time)):
+        # Each frame's trace is of its trace's type (a plain dict would be a 2-D scatter).
+        data = [
+            type(style)(**item) for style, item in zip(styles, body_traces(points, k), strict=True)
+        ]
+        data += [
+            go.Scatter(x=np.full(values.shape[1], time[k]), y=values[k]) for values in marker_values
+        ]
+        frames.append(go.Frame(name=str(k), data=data, traces=body_indices + marker_indices))
+    figure.frames = frames
+    ranges = _scene_ranges(points)
+    spans = [high - low for low, high in ranges]
+    figure.update_layout(
+        height=260 * rows + 120,
+        margin={"l": 10, "r": 10, "t": 40, "b": 10},
+        legend={"x": 0.0, "y": 1.0, "bgcolor": "rgba(255,255,255,0.6)", "font": {"size": 10}},
+        scene={
+            "xaxis": {"title": {"text": "x0 [m]"}, "range": list(ranges[0])},
+            "yaxis": {"title": {"text": "y0 [m]"}, "range": list(ranges[1])},
+            # z0 points down: the base on top, the platform hanging below it.
+            "zaxis": {"title": {"text": "z0 [m] (down)"}, "range": [ranges[2][1], ranges[2][0]]},
+            "aspectmode": "manual",
+            "aspectratio": {
+                axis: span / max(spans) for axis, span in zip("xyz", spans, strict=True)
+            },
+            "camera": {"eye": {"x": 1.5, "y": -1.5, "z": -0.6}, "up": {"x": 0, "y": 0, "z": -1}},
+        },
+        updatemenus=[_play_pause(time)],
+        sliders=[_slider(time)],
+    )
+    return figure
+
+
+def _frame_args(duration_ms: float) -> dict:
+    return {
+        "frame": {"duration": duration_ms, "redraw": True},
+        "mode": "immediate",
+        "transition": {"duration": 0},
+    }
+
+
+def _play_pause(time: np.ndarray) -> dict:
+    real_time = 1000.0 * float(time[-1] - time[0]) / max(len(time) - 1, 1)
+    return {
+        "type": "buttons",
+        "direction": "left",
+        "x": 0.0,
+        "y": 0.0,
+        "xanchor": "left",
+        "yanchor": "top",
+        "pad": {"t": 40, "r": 10},
+        "showactive": False,
+        "buttons": [
+            {
+                "label": "play",
+                "method": "animate",
+                "args": [None, {**_frame_args(max(real_time, 40.0)), "fromcurrent": True}],
+            },
+            {"label": "pause", "method": "animate", "args": [[None], _frame_args(0)]},
+        ],
+    }
+
+
+def _slider(time: np.ndarray) -> dict:
+    return {
+        "active": 0,
+        "x": 0.1,
+        "len": 0.9 * 0.46,
+        "y": 0.0,
+        "yanchor": "top",
+        "pad": {"t": 30},
+        "currentvalue": {"prefix": "t = ", "suffix": " s", "font": {"size": 13}},
+        "steps": [
+            {"label": f"{float(t):.4g}", "method": "animate", "args": [[str(k)], _frame_args(0)]}
+            for k, t in enumerate(time)
+        ],
+    }
+
+
+def render_report(run: ReportRun, title: str) -> str:
+    """The report as one self-contained HTML page (plotly.js inlined, no MathJax, no
+    network access when it is opened)."""
+    figure = report_figure(run)
+    figure_html = figure.to_html(
+        full_html=False,
+        include_plotlyjs=True,
+        include_mathjax=False,
+        div_id=DIV_ID,
+        auto_play=False,
+        config={"displaylogo": False, "responsive": True},
+    )
+    return report_page(run, figure_html, title)

@@ -1,0 +1,87 @@
+"""``upu3 report``: one run as a self-contained interactive HTML page (the mechanism
+moving in 3-D beside its forces, powers, slider motion and joint angles, the sizing
+table, the parameters and every warning)."""
+
+from __future__ import annotations
+
+import argparse
+import warnings
+
+from ..conditioning import ConditionLimits
+from ..io.output import open_output
+from .arguments import UsageError
+from .inputs import (
+    add_condition_limit,
+    add_model_options,
+    add_motion_options,
+    command_motion,
+    load_manipulator,
+    motion_times,
+)
+from .report_content import REPORT_SAMPLES, solve_for_report
+
+# About 13 kB of HTML a sample on top of plotly.js (4.7 MB): 5001 samples make some 70 MB.
+MAX_REPORT_SAMPLES = 5001
+
+
+def add_command(commands) -> None:
+    """Add ``upu3 report`` to the subcommands ``commands``."""
+    report = commands.add_parser(
+        "report",
+        help="one run as an interactive HTML page: 3-D animation, forces, sizing, warnings",
+        description="Solve one motion and write it as one self-contained HTML file that "
+        "opens offline (plotly.js inlined, nothing fetched): the mechanism moving in 3-D "
+        "(time slider, play/pause, a camera you can turn) beside the actuator forces and "
+        "powers, slider position, velocity and acceleration, joint angles and the holding "
+        "moment, each with a marker at the animation's time; the sizing table, the "
+        "manipulator's parameters and every warning of the solve. Needs the extra "
+        "upu3[report] (plotly).",
+    )
+    add_model_options(report)
+    add_motion_options(report)
+    add_condition_limit(report)
+    report.add_argument(
+        "-o",
+        "--output",
+        default="report.html",
+        metavar="FILE.html",
+        help="the page, written complete or not at all (default report.html; '-': stdout)",
+    )
+    report.set_defaults(run=run_report, samples_default=REPORT_SAMPLES)
+
+
+def run_report(args: argparse.Namespace) -> int:
+    from .report import render_report  # plotly, only when a report is made
+
+    manipulator = load_manipulator(args)
+    case, motion = command_motion(args, manipulator)
+    if args.times is None and args.samples is None:
+        args.samples = args.samples_default
+    times = motion_times(args, motion.duration)
+    option = "--times" if args.times is not None else "--samples"
+    if len(times) < 2:
+        raise UsageError(f"{option}: {len(times)} sample; a report needs 2 or more")
+    if len(times) > MAX_REPORT_SAMPLES:
+        raise UsageError(
+            f"{option}: {len(times)} samples; a report holds at most {MAX_REPORT_SAMPLES} "
+            "(each sample is a frame of the animation)"
+        )
+    limits = ConditionLimits(warning=args.condition_limit)
+    run, caught = solve_for_report(manipulator, motion, times, _motion_text(case, motion), limits)
+    page = render_report(run, "upu3 report: " + (case or "motion"))
+    with open_output(args.output, "w", option="-o") as stream:
+        stream.write(page)
+    for item in caught:  # said on stderr too, as `upu3 solve` says them
+        warnings.showwarning(item.message, item.category, item.filename, item.lineno)
+    return 0
+
+
+def _motion_text(case: str | None, motion) -> str:
+    amplitude = getattr(motion, "amplitude", None)
+    if amplitude is not None:  # eq. (4)
+        shown = ", ".join(f"{float(a):g}" for a in amplitude)
+        what = f"eq. (4), amplitudes x*, y*, z* = ({shown}) m"
+    else:
+        what = type(motion).__name__
+    label = f"{case}: " if case else ""
+    return f"{label}{what}, duration {float(motion.duration):g} s"

@@ -1,0 +1,233 @@
+"""What the report of one run (``upu3 report``) shows besides its figure: the run itself
+(the solve, every warning it gave, the mobility verdict), the sizing table, the model's
+parameters, and the HTML page around the figure. No plotting library here.
+"""
+
+from __future__ import annotations
+
+import html
+import warnings
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._version import __version__
+from ..analysis.mobility import MobilityReport, mobility
+from ..analysis.summary import summarize
+from ..conditioning import DEFAULT_LIMITS, ConditionLimits
+from ..dynamics.registry import solve_motion
+from ..dynamics.result import InverseDynamicsResult
+from ..errors import MotionError
+from ..model.manipulator import Manipulator
+from ..model.paper import LEG_NAMES
+
+# Samples of a report when neither --times nor --samples is given: a smooth animation of
+# the paper's 3 s (about 6 MB of HTML, README "The interactive report").
+REPORT_SAMPLES = 301
+
+
+@dataclass(frozen=True)
+class ReportRun:
+    """One solved run and what was said about it.
+
+    Attributes
+    ----------
+    manipulator : Manipulator
+        The mechanism solved.
+    motion_text : str
+        The motion, in words (e.g. ``"vertical: eq. (4), amplitude ..."``).
+    result : InverseDynamicsResult
+        From :func:`~upu3.dynamics.registry.solve_motion`, with the joint reactions (the
+        same result object ``upu3 solve`` writes).
+    mobility : MobilityReport
+        Of the run's poses.
+    warnings : tuple of str
+        Every warning the solve gave (near-singular poses, limits), one line each, and
+        the orientation-holding moment when the joint axes leave the platform free.
+    free_rotation : bool
+        Whether the legs leave the platform's orientation free at some sample (then
+        something else must apply the holding moment).
+    """
+
+    manipulator: Manipulator
+    motion_text: str
+    result: InverseDynamicsResult
+    mobility: MobilityReport
+    warnings: tuple[str, ...]
+    free_rotation: bool
+
+
+def solve_for_report(
+    manipulator: Manipulator,
+    motion,
+    times: np.ndarray,
+    motion_text: str,
+    limits: ConditionLimits = DEFAULT_LIMITS,
+) -> tuple[ReportRun, list[warnings.WarningMessage]]:
+    """Solve ``motion`` at ``times`` (recursive method, with reactions), recording every
+    warning; returns the run and the warnings as caught (for the caller to pass on).
+
+    Parameters
+    ----------
+    manipulator : Manipulator
+        The mechanism.
+    motion : Motion
+        Any motion of G (:class:`~upu3.motion.base.Motion`).
+    times : ndarray, shape (N,)
+        Sample times, s, two or more.
+    motion_text : str
+        The motion in words, for the page.
+    limits : ConditionLimits
+        When to warn about and when to refuse a near-singular pose.
+
+    Raises
+    ------
+    Upu3Error
+        As :func:`~upu3.dynamics.registry.solve_motion` (an unreachable pose names the
+        leg and the time); fewer than two samples.
+    """
+    if len(times) < 2:
+        raise MotionError(f"times: {len(times)} sample; a report needs 2 or more")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = solve_motion(manipulator, motion, times, reactions=True, limits=limits)
+        report = mobility(manipulator, result.position, result.time)
+    said = [one_line_text(item.message) for item in caught]
+    free = bool(any(axes.shape[0] > 0 for axes in report.free_rotation_axes))
+    if free:
+        peak = float(np.max(np.linalg.norm(result.holding_moment, axis=-1)))
+        said.append(
+            "the joint axes leave the platform free to rotate: the actuator forces shown "
+            "hold only if something else (a guide, a torque arm) applies the holding moment "
+            f"on the platform, up to {peak:.4g} N m (panel 'holding moment'; M_yaw in "
+            "`upu3 solve`)"
+        )
+    run = ReportRun(manipulator, motion_text, result, report, tuple(said), free)
+    return run, list(caught)
+
+
+def one_line_text(message: object) -> str:
+    return " ".join(str(message).split())
+
+
+def sizing_rows(result: InverseDynamicsResult) -> list[tuple[str, str, np.ndarray]]:
+    """The sizing table: ``(quantity, unit, values of legs A, B, C)`` rows.
+
+    The one place the report reads actuator sizing from (today
+    :func:`~upu3.analysis.summary.summarize`).
+    """
+    summary = summarize(result)
+    return [
+        ("peak |force|", "N", summary.peak_force),
+        ("peak |power|", "W", summary.peak_power),
+        ("work (int P dt)", "J", summary.work),
+        ("slider position min", "m", np.min(result.slider_position, axis=0)),
+        ("slider position max", "m", np.max(result.slider_position, axis=0)),
+        ("peak |slider speed|", "m/s", np.max(np.abs(result.slider_velocity), axis=0)),
+        ("peak |slider acceleration|", "m/s^2", np.max(np.abs(result.slider_acceleration), 0)),
+    ]
+
+
+_UNITS = {
+    "base_radius": "m",
+    "platform_radius": "m",
+    "height": "m",
+    "twist_deg": "deg",
+    "cylinder_length": "m",
+    "piston_length": "m",
+    "cylinder_mass": "kg",
+    "piston_mass": "kg",
+    "platform_mass": "kg",
+    "cylinder_com": "m",
+    "piston_com": "m",
+    "cylinder_inertia": "kg m^2",
+    "piston_inertia": "kg m^2",
+    "platform_inertia": "kg m^2",
+    "gravity": "m/s^2",
+}
+
+
+def parameter_rows(manipulator: Manipulator) -> list[tuple[str, str, str]]:
+    """``(name, value, unit)`` of every parameter of the manipulator, then the constants
+    of eq. (1) derived from them."""
+    rows = [
+        (name, _value_text(value), _UNITS.get(name, ""))
+        for name, value in manipulator.to_dict().items()
+    ]
+    rows += [
+        ("delta (eq. 1)", _value_text(manipulator.delta), "rad"),
+        ("beta (eq. 1)", _value_text(manipulator.beta), "rad"),
+        ("l1 = initial slider position (eq. 1)", _value_text(manipulator.initial_slider), "m"),
+    ]
+    return rows
+
+
+def _value_text(value: object) -> str:
+    if isinstance(value, float):
+        return f"{value:.10g}"
+    if isinstance(value, (tuple, list)):
+        return "(" + ", ".join(_value_text(item) for item in value) + ")"
+    return str(value)
+
+
+def _table(header: Sequence[str], rows: Sequence[Sequence[str]], table_id: str) -> str:
+    head = "".join(f"<th>{html.escape(cell)}</th>" for cell in header)
+    body = "".join(
+        "<tr>" + "".join(f"<td>{html.escape(cell)}</td>" for cell in row) + "</tr>" for row in rows
+    )
+    return f'<table id="{table_id}"><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>'
+
+
+_STYLE = """
+body { font-family: system-ui, sans-serif; margin: 1em 2em; color: #222; }
+h1 { font-size: 1.4em; } h2 { font-size: 1.1em; margin-top: 1.5em; }
+table { border-collapse: collapse; font-size: 0.9em; }
+th, td { border: 1px solid #ccc; padding: 0.2em 0.6em; text-align: right; }
+th:first-child, td:first-child { text-align: left; }
+.warnings { background: #fff4e0; border-left: 4px solid #e69500; padding: 0.5em 1em; }
+.nowarnings { color: #2a7d45; }
+pre { background: #f6f6f6; padding: 0.5em; white-space: pre-wrap; }
+"""
+
+
+def report_page(run: ReportRun, figure_html: str, title: str) -> str:
+    """The whole HTML page: heading, warnings, the figure (``figure_html``, with its
+    scripts inlined), the sizing table, the mobility verdict and the parameters."""
+    result = run.result
+    n = len(result)
+    if run.warnings:
+        items = "".join(f"<li>{html.escape(text)}</li>" for text in run.warnings)
+        warning_block = f'<div class="warnings" id="warnings"><ul>{items}</ul></div>'
+    else:
+        warning_block = '<p class="nowarnings" id="warnings">The solve gave no warning.</p>'
+    sizing = _table(
+        ("quantity", "unit", *(f"actuator {name}" for name in LEG_NAMES)),
+        [
+            (label, unit, *(f"{float(v):.6g}" for v in values))
+            for label, unit, values in sizing_rows(result)
+        ],
+        "sizing",
+    )
+    peak_hold = float(np.max(np.linalg.norm(result.holding_moment, axis=-1)))
+    parameters = _table(
+        ("parameter", "value", "unit"), parameter_rows(run.manipulator), "parameters"
+    )
+    when = f"{n} samples, t = {float(result.time[0]):.6g} to {float(result.time[-1]):.6g} s"
+    return (
+        '<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
+        f"<title>{html.escape(title)}</title>\n<style>{_STYLE}</style>\n</head>\n<body>\n"
+        f"<h1>{html.escape(title)}</h1>\n"
+        f"<p>Motion: {html.escape(run.motion_text)}; {html.escape(when)}; method "
+        f"{html.escape(result.method)}. Frame 0 at the centre of the base, z0 down "
+        "(drawn downwards). Drag to turn the camera; play, pause or drag the time slider: "
+        "the markers in the plots follow the mechanism. Legs A, B, C: blue, red, green "
+        "(components x, y, z of the holding moment likewise).</p>\n"
+        f"<h2>Warnings</h2>\n{warning_block}\n"
+        f'<div id="figure">{figure_html}</div>\n'
+        f"<h2>Sizing</h2>\n{sizing}\n"
+        f"<p>Peak |holding moment| on the platform: {peak_hold:.6g} N m.</p>\n"
+        f"<h2>Mobility</h2>\n<pre>{html.escape(run.mobility.verdict())}</pre>\n"
+        f"<h2>Manipulator</h2>\n{parameters}\n"
+        f"<footer><p>upu3 {html.escape(__version__)}</p></footer>\n</body>\n</html>\n"
+    )
