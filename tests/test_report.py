@@ -5,9 +5,12 @@ from __future__ import annotations
 
 import html
 import importlib.util
+import io
+import os
 import re
 import sys
 from html.parser import HTMLParser
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -234,3 +237,188 @@ def test_the_figure_holds_the_results_arrays():
         g = frame.data[frame.traces.index(g_index)]
         assert (g.x[0], g.y[0], g.z[0]) == tuple(points.platform_centre[k])
         np.testing.assert_allclose(points.platform_centre[k], result.position[k], atol=1e-12)
+
+
+# ------------------------------------------------------------ the page in a real browser
+CHROMIUM = os.environ.get("UPU3_CHROMIUM", "/usr/bin/chromium")
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+SCREENSHOT = Path(__file__).resolve().parents[1] / "docs" / "report.png"
+
+
+def _no_browser_reason() -> str | None:
+    if importlib.util.find_spec("playwright") is None:
+        return "playwright is not installed (the test extra; make test installs it)"
+    if not os.access(CHROMIUM, os.X_OK):
+        return f"no Chromium at {CHROMIUM} (apt-get install chromium; .ci/run does)"
+    return None
+
+
+class Browser:
+    """The report opened in headless Chromium: every request, console message and page
+    error recorded."""
+
+    def __init__(self, playwright, path: Path, profile: Path) -> None:
+        self.requests: list[str] = []
+        self.errors: list[str] = []
+        self.context = playwright.chromium.launch_persistent_context(
+            str(profile),
+            executable_path=CHROMIUM,
+            headless=True,
+            args=CHROMIUM_ARGS,
+            viewport={"width": 1400, "height": 1400},
+        )
+        self.context.on("request", lambda request: self.requests.append(request.url))
+        self.context.route("**/*", self._route)
+        self.page = self.context.new_page()
+        self.page.on(
+            "console",
+            lambda message: self.errors.append(message.text) if message.type == "error" else None,
+        )
+        self.page.on("pageerror", lambda error: self.errors.append(f"page error: {error}"))
+        self.url = path.as_uri()
+        self.page.goto(self.url)
+        self.page.wait_for_function(
+            "() => { const gd = document.getElementById('upu3-report');"
+            " return gd && gd._fullLayout && gd._transitionData &&"
+            " gd._transitionData._frames.length > 0; }"
+        )
+        self.page.wait_for_timeout(1500)  # the WebGL scene draws after the first layout
+
+    def _route(self, route) -> None:
+        if route.request.url.startswith("file:"):
+            route.continue_()
+        else:
+            route.abort()
+
+    def traces(self) -> list[dict]:
+        """Every trace's name and data, as the page holds it now."""
+        return self.page.evaluate(
+            "() => document.getElementById('upu3-report')._fullData.map(t => ({"
+            " name: t.name, type: t.type,"
+            " x: t.x ? Array.from(t.x) : null, y: t.y ? Array.from(t.y) : null,"
+            " z: t.z ? Array.from(t.z) : null }))"
+        )
+
+    def active_step(self) -> int:
+        return self.page.evaluate(
+            "() => document.getElementById('upu3-report')._fullLayout.sliders[0].active"
+        )
+
+    def figure_image(self):
+        from PIL import Image
+
+        shot = self.page.locator("#upu3-report").screenshot()
+        return np.asarray(Image.open(io.BytesIO(shot)).convert("RGB"), dtype=float)
+
+
+@pytest.fixture(scope="module")
+def browser(report_file, tmp_path_factory):
+    reason = _no_browser_reason()
+    if reason is not None:
+        print(f"\nSKIPPED LOUDLY: the report's browser tests did not run: {reason}")
+        pytest.skip(f"NOT TESTED in a browser: {reason}")
+    from playwright.sync_api import sync_playwright
+
+    path, result = report_file
+    with sync_playwright() as playwright:
+        opened = Browser(playwright, path, tmp_path_factory.mktemp("chromium-profile"))
+        try:
+            yield opened, result
+        finally:
+            opened.context.close()
+
+
+def _halves(image: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The 3-D view (left 45 %) and the plots (right half) of a figure screenshot."""
+    width = image.shape[1]
+    return image[:, : int(0.45 * width)], image[:, int(0.5 * width) :]
+
+
+def _moved(before: np.ndarray, after: np.ndarray) -> float:
+    """Fraction of the pixels that changed."""
+    return float(np.mean(np.any(np.abs(before - after) > 30, axis=-1)))
+
+
+def _expected_now(result, k: int) -> dict[str, list[float]]:
+    points = upu3.mechanism_points(upu3.Manipulator.paper(), result.joint_position)
+    return {
+        "G": points.platform_centre[k].tolist(),
+        "actuator force f: now": result.force[k].tolist(),
+        "slider position lambda32: now": result.slider_position[k].tolist(),
+    }
+
+
+def test_in_the_browser_the_page_draws_and_moves(browser):
+    """No JavaScript error; the curves are the solve's arrays; the 3-D view and the plots
+    have drawn; dragging the time slider moves the platform in the 3-D view and every
+    marker in the plots to that time; play advances the animation; the camera turns; and
+    the page fetched nothing but itself."""
+    page, result = browser
+    assert page.errors == []
+    traces = {trace["name"]: trace for trace in page.traces()}
+    for leg, name in enumerate("ABC"):  # bit for bit through JSON and JavaScript
+        assert traces[f"f_{name}"]["y"] == result.force[:, leg].tolist()
+        assert traces[f"P_{name}"]["y"] == result.power[:, leg].tolist()
+        assert traces[f"phi21_{name}"]["y"] == result.joint_position[:, leg, 1].tolist()
+    assert traces["f_A"]["x"] == result.time.tolist()
+    expected = _expected_now(result, 0)
+    assert [traces["G"][axis][0] for axis in "xyz"] == pytest.approx(expected["G"], abs=1e-15)
+    assert traces["actuator force f: now"]["y"] == expected["actuator force f: now"]
+
+    before = page.figure_image()
+    scene, plots = _halves(before)
+    for region in (scene, plots):  # drawn: not one flat colour
+        assert region.std() > 10 and np.mean(np.any(np.abs(region - region[0, 0]) > 30, -1)) > 0.05
+
+    page.page.locator(".slider-rail-touch-rect").scroll_into_view_if_needed()
+    rail = page.page.locator(".slider-rail-touch-rect").bounding_box()
+    page.page.mouse.click(rail["x"] + 0.75 * rail["width"], rail["y"] + rail["height"] / 2)
+    page.page.wait_for_function(
+        "() => document.getElementById('upu3-report')._fullLayout.sliders[0].active > 0"
+    )
+    page.page.wait_for_timeout(1000)
+    k = page.active_step()
+    assert 0.6 * len(result) < k < 0.9 * len(result)
+    now = {trace["name"]: trace for trace in page.traces()}
+    expected = _expected_now(result, k)
+    assert [now["G"][axis][0] for axis in "xyz"] == pytest.approx(expected["G"], abs=1e-15)
+    assert now["G"]["x"] != traces["G"]["x"]
+    for name in ("actuator force f: now", "slider position lambda32: now"):
+        assert now[name]["y"] == expected[name] and now[name]["y"] != traces[name]["y"]
+        assert now[name]["x"] == [float(result.time[k])] * 3
+    after = page.figure_image()
+    moved_scene, moved_plots = (_moved(a, b) for a, b in zip(_halves(before), _halves(after)))
+    assert moved_scene > 0.002, moved_scene  # the legs and the platform moved
+    assert moved_plots > 0.0005, moved_plots  # the markers moved
+    if os.environ.get("UPU3_UPDATE_SCREENSHOT") == "1":
+        SCREENSHOT.write_bytes(page.page.screenshot(full_page=False))
+
+    page.page.get_by_text("play", exact=True).click()
+    page.page.wait_for_timeout(1500)
+    page.page.get_by_text("pause", exact=True).click()
+    assert page.active_step() != k
+
+    eye = (
+        "() => JSON.stringify(document.getElementById('upu3-report')._fullLayout.scene.camera.eye)"
+    )
+    start = page.page.evaluate(eye)
+    box = page.page.locator("#upu3-report").bounding_box()
+    x, y = box["x"] + 0.25 * box["width"], box["y"] + 0.4 * box["height"]
+    page.page.mouse.move(x, y)
+    page.page.mouse.down()
+    page.page.mouse.move(x + 120, y + 40, steps=8)
+    page.page.mouse.up()
+    page.page.wait_for_timeout(500)
+    assert page.page.evaluate(eye) != start
+
+    assert page.errors == []
+    assert set(page.requests) == {page.url}, page.requests

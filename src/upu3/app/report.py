@@ -279,9 +279,9 @@ def report_figure(run: ReportRun):
     ranges = _scene_ranges(points)
     spans = [high - low for low, high in ranges]
     figure.update_layout(
-        height=260 * rows + 120,
+        height=230 * rows + 110,
         margin={"l": 10, "r": 10, "t": 40, "b": 10},
-        legend={"x": 0.0, "y": 1.0, "bgcolor": "rgba(255,255,255,0.6)", "font": {"size": 10}},
+        legend={"x": 0.76, "y": 0.2, "yanchor": "top", "font": {"size": 10}},
         scene={
             "xaxis": {"title": {"text": "x0 [m]"}, "range": list(ranges[0])},
             "yaxis": {"title": {"text": "y0 [m]"}, "range": list(ranges[1])},
