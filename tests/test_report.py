@@ -396,7 +396,8 @@ def test_in_the_browser_the_page_draws_and_moves(browser):
         assert now[name]["y"] == expected[name] and now[name]["y"] != traces[name]["y"]
         assert now[name]["x"] == [float(result.time[k])] * 3
     after = page.figure_image()
-    moved_scene, moved_plots = (_moved(a, b) for a, b in zip(_halves(before), _halves(after)))
+    (scene_before, plots_before), (scene_after, plots_after) = _halves(before), _halves(after)
+    moved_scene, moved_plots = _moved(scene_before, scene_after), _moved(plots_before, plots_after)
     assert moved_scene > 0.002, moved_scene  # the legs and the platform moved
     assert moved_plots > 0.0005, moved_plots  # the markers moved
     if os.environ.get("UPU3_UPDATE_SCREENSHOT") == "1":
