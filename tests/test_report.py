@@ -8,6 +8,7 @@ import importlib.util
 import io
 import os
 import re
+import shutil
 import sys
 from html.parser import HTMLParser
 from pathlib import Path
@@ -423,3 +424,56 @@ def test_in_the_browser_the_page_draws_and_moves(browser):
 
     assert page.errors == []
     assert set(page.requests) == {page.url}, page.requests
+
+
+# ------------------------------------------------------------------------ upu3 animate
+def test_animate_writes_a_gif_of_one_frame_a_sample(tmp_path, capsys):
+    from PIL import Image
+
+    path = tmp_path / "motion.gif"
+    status, out, err = run(
+        capsys, "animate", "--case", "combined", "--samples", "9", "-o", str(path)
+    )
+    assert status == 0, err
+    assert out == "" and err == ""
+    with Image.open(path) as image:
+        assert image.format == "GIF"
+        assert image.n_frames == 9
+        frames = []
+        for k in (0, 8):
+            image.seek(k)
+            frames.append(np.asarray(image.convert("RGB"), dtype=float))
+    assert np.mean(np.any(np.abs(frames[0] - frames[1]) > 30, -1)) > 0.001  # it moves
+    assert [p.name for p in tmp_path.iterdir()] == ["motion.gif"]
+
+
+def test_animate_mp4_without_ffmpeg_says_so(tmp_path, capsys, monkeypatch):
+    from upu3.app import animate_command
+
+    monkeypatch.setattr(animate_command, "ffmpeg_available", lambda: False)
+    status, out, err = run(capsys, "animate", "-o", str(tmp_path / "m.mp4"))
+    one_line_error(status, out, err)
+    assert "needs ffmpeg" in err and ".gif works" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.skipif(
+    shutil.which("ffmpeg") is None, reason="NOT TESTED: no ffmpeg here, so no .mp4 is written"
+)
+def test_animate_writes_an_mp4_with_ffmpeg(tmp_path, capsys):
+    path = tmp_path / "m.mp4"
+    status, out, err = run(capsys, "animate", "--samples", "5", "-o", str(path))
+    assert status == 0, err
+    assert path.read_bytes()[4:8] == b"ftyp"
+
+
+def test_animate_refuses_other_formats_and_unreachable_poses(tmp_path, capsys):
+    status, out, err = run(capsys, "animate", "-o", str(tmp_path / "m.avi"))
+    one_line_error(status, out, err)
+    assert "unknown format '.avi'; expected .gif or .mp4" in err
+    status, out, err = run(
+        capsys, "animate", "--amplitude", "0,0,-2", "-o", str(tmp_path / "m.gif")
+    )
+    one_line_error(status, out, err)
+    assert "leg" in err
+    assert list(tmp_path.iterdir()) == []

@@ -29,6 +29,7 @@ from ..io.output import (
 )
 from ..io.resultfile import FORMATS
 from ..io.tables import COLUMN_DOC
+from .animate_command import add_command as add_animate_command
 from .arguments import (
     STRICT_FAILURE,
     Parser,
@@ -195,6 +196,7 @@ def build_parser() -> argparse.ArgumentParser:
     config.add_argument("--config", metavar="FILE", help="print this file's manipulator, checked")
     config.set_defaults(run=_cmd_config)
     add_report_command(commands)
+    add_animate_command(commands)
     return parser
 
 
