@@ -477,3 +477,36 @@ def test_animate_refuses_other_formats_and_unreachable_poses(tmp_path, capsys):
     one_line_error(status, out, err)
     assert "leg" in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_ci_installs_the_browser_and_make_test_the_report_extra():
+    """The browser tests run in CI: .ci/run installs Debian's chromium before `make test`,
+    which installs the report extra (plotly) and the test extra (playwright)."""
+    root = Path(__file__).resolve().parents[1]
+    run_script = (root / ".ci" / "run").read_text()
+    assert "apt-get install -y" in run_script and "chromium" in run_script
+    assert run_script.index("chromium") < run_script.index("make test")
+    assert "playwright install" not in run_script
+    makefile = (root / "Makefile").read_text()
+    assert re.search(r"pip install --quiet -e '\.\[[^\]]*\breport\b", makefile)
+
+
+@needs_plotly
+def test_the_page_is_written_through_links_with_the_umask(tmp_path, capsys):
+    """Through io/output.py: a symbolic link's target is written (the link stays), a new
+    file gets the umask's mode."""
+    target = tmp_path / "target.html"
+    target.write_text("old")
+    link = tmp_path / "link.html"
+    link.symlink_to(target)
+    old_mask = os.umask(0o027)
+    try:
+        status, out, err = run(capsys, "report", "--samples", "3", "-o", str(link))
+        assert status == 0, err
+        status, out, err = run(capsys, "report", "--samples", "3", "-o", str(tmp_path / "new.html"))
+        assert status == 0, err
+    finally:
+        os.umask(old_mask)
+    assert link.is_symlink() and target.read_text(encoding="utf-8").startswith("<!DOCTYPE html>")
+    assert (tmp_path / "new.html").stat().st_mode & 0o777 == 0o640
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["link.html", "new.html", "target.html"]

@@ -20,7 +20,7 @@ from .inputs import (
 )
 from .report_content import REPORT_SAMPLES, solve_for_report
 
-# About 13 kB of HTML a sample on top of plotly.js (4.7 MB): 5001 samples make some 70 MB.
+# About 6 kB of HTML a sample on top of plotly.js (4.8 MB): 5001 samples make some 35 MB.
 MAX_REPORT_SAMPLES = 5001
 
 

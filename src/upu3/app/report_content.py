@@ -23,7 +23,7 @@ from ..model.manipulator import Manipulator
 from ..model.paper import LEG_NAMES
 
 # Samples of a report when neither --times nor --samples is given: a smooth animation of
-# the paper's 3 s (about 6 MB of HTML, README "The interactive report").
+# the paper's 3 s (6.6 MB of HTML, README "The interactive report").
 REPORT_SAMPLES = 301
 
 
