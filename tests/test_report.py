@@ -510,3 +510,15 @@ def test_the_page_is_written_through_links_with_the_umask(tmp_path, capsys):
     assert link.is_symlink() and target.read_text(encoding="utf-8").startswith("<!DOCTYPE html>")
     assert (tmp_path / "new.html").stat().st_mode & 0o777 == 0o640
     assert sorted(p.name for p in tmp_path.iterdir()) == ["link.html", "new.html", "target.html"]
+
+
+@needs_plotly
+def test_tangent_axes_hold_the_platform_so_no_holding_warning(tmp_path, capsys):
+    path = tmp_path / "r.html"
+    status, out, err = run(
+        capsys, "report", "--base-axis", "tangent", "--samples", "3", "-o", str(path)
+    )
+    assert status == 0 and err == "", err
+    text = path.read_text(encoding="utf-8")
+    assert "The solve gave no warning." in text and "leave the platform free" not in text
+    assert "(needed!)" not in text and "<td>base_axis</td><td>tangent</td>" in text

@@ -41,6 +41,12 @@ def add_command(commands) -> None:
     )
     add_model_options(animate)
     add_motion_options(animate)
+    for action in animate._actions:  # this command's own default number of samples
+        if action.dest == "samples":
+            action.help = (
+                f"uniform samples, both ends included, one frame each (default "
+                f"{ANIMATE_SAMPLES}, at most {MAX_FRAMES})"
+            )
     animate.add_argument(
         "-o",
         "--output",

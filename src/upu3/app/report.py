@@ -140,21 +140,13 @@ def report_figure(run: ReportRun):
     plotly.graph_objects.Figure
     """
     go, make_subplots = _plotly()
-    result = run.result
-    time = result.time
-    points = mechanism_points(run.manipulator, result.joint_position)
+    time = run.result.time
+    points = mechanism_points(run.manipulator, run.result.joint_position)
     plots = panels(run)
     rows = (len(plots) + 1) // 2
     specs = [[{"type": "scene", "rowspan": rows}, {"type": "xy"}, {"type": "xy"}]]
     specs += [[None, {"type": "xy"}, {"type": "xy"}] for _ in range(rows - 1)]
-    # Subplot titles go in order of the specs' cells, row by row.
-    cell_titles = []
-    for row in range(rows):
-        if row == 0:
-            cell_titles.append("")
-        for col in range(2):
-            index = 2 * row + col
-            cell_titles.append(plots[index].title if index < len(plots) else "")
+    titles = [""] + [plots[i].title if i < len(plots) else "" for i in range(2 * rows)]
     figure = make_subplots(
         rows=rows,
         cols=3,
@@ -162,79 +154,82 @@ def report_figure(run: ReportRun):
         column_widths=[0.46, 0.27, 0.27],
         horizontal_spacing=0.06,
         vertical_spacing=0.07,
-        subplot_titles=cell_titles,
+        subplot_titles=titles,  # in the order of the cells: the scene, then row by row
     )
-    # The 3-D view: the static base, then the moving bodies (their order: body_traces).
     base = points.base_joint[0]
     figure.add_trace(
-        go.Mesh3d(
-            **_xyz(base),
-            i=[0],
-            j=[1],
-            k=[2],
-            color="#999999",
-            opacity=0.35,
-            name="base",
-            hoverinfo="name",
-        ),
+        go.Mesh3d(**_xyz(base), i=[0], j=[1], k=[2], color="#999999", opacity=0.35, name="base"),
         row=1,
         col=1,
     )
-    first = body_traces(points, 0)
+    styles = _body_styles(go)
+    body_indices = []
+    for style, data in zip(styles, body_traces(points, 0), strict=True):
+        figure.add_trace(style.update(data), row=1, col=1)
+        body_indices.append(len(figure.data) - 1)
+    marker_indices, marker_values = _add_panels(figure, go, plots, time, rows)
+    frames = []
+    for k in range(len(time)):
+        # Each frame's trace is of its trace's type (a plain dict would be a 2-D scatter).
+        data = [
+            type(style)(**item) for style, item in zip(styles, body_traces(points, k), strict=True)
+        ]
+        data += [
+            go.Scatter(x=np.full(values.shape[1], time[k]), y=values[k]) for values in marker_values
+        ]
+        frames.append(go.Frame(name=str(k), data=data, traces=body_indices + marker_indices))
+    figure.frames = frames
+    figure.update_layout(
+        height=230 * rows + 110,
+        margin={"l": 10, "r": 10, "t": 40, "b": 10},
+        legend={"x": 0.76, "y": 0.2, "yanchor": "top", "font": {"size": 10}},
+        scene=_scene_layout(points),
+        updatemenus=[_play_pause(time)],
+        sliders=[_slider(time)],
+    )
+    return figure
+
+
+def _body_styles(go) -> list:
+    """The moving bodies' traces, without data, in the order of :func:`body_traces`."""
     styles = [
         go.Scatter3d(
-            mode="lines",
-            line={"width": 14, "color": LEG_COLOURS[leg]},
-            name=f"cylinder {name}",
-            legendgroup="bodies",
+            mode="lines", line={"width": 14, "color": LEG_COLOURS[leg]}, name=f"cylinder {name}"
         )
         for leg, name in enumerate(LEG_NAMES)
     ]
     styles += [
-        go.Scatter3d(
-            mode="lines",
-            line={"width": 6, "color": "#333333"},
-            name=f"piston {name}",
-            legendgroup="bodies",
-        )
+        go.Scatter3d(mode="lines", line={"width": 6, "color": "#333333"}, name=f"piston {name}")
         for name in LEG_NAMES
     ]
-    styles += [
+    return styles + [
         go.Scatter3d(mode="markers", marker={"size": 4, "color": "#f2a900"}, name="sliders A3"),
         go.Scatter3d(
             mode="markers",
             marker={"size": 6, "color": "#222222", "symbol": "diamond"},
             name="universal joints A1, A4",
         ),
-        go.Scatter3d(
-            mode="lines",
-            line={"width": 4, "color": "#8a2be2"},
-            name="joint axes z1, z2",
-        ),
+        go.Scatter3d(mode="lines", line={"width": 4, "color": "#8a2be2"}, name="joint axes z1, z2"),
         go.Mesh3d(i=[0], j=[1], k=[2], color="#4a90d9", opacity=0.6, name="platform"),
         go.Scatter3d(mode="lines", line={"width": 5, "color": "#1c3f6e"}, name="platform edge"),
         go.Scatter3d(mode="markers", marker={"size": 5, "color": "#000000"}, name="G"),
     ]
-    body_indices = []
-    for style, data in zip(styles, first, strict=True):
-        style.update(data)
-        figure.add_trace(style, row=1, col=1)
-        body_indices.append(len(figure.data) - 1)
-    # The panels, each with its curves and one marker trace at the animation's time.
+
+
+def _add_panels(figure, go, plots: list[Panel], time: np.ndarray, rows: int):
+    """Each panel's curves and one marker trace at the animation's time; returns the
+    markers' trace indices and their values, (N, curves) each."""
     marker_indices, marker_values = [], []
     for index, panel in enumerate(plots):
         row, col = 1 + index // 2, 2 + index % 2
-        for number, (name, colour_index, values) in enumerate(panel.curves):
+        for number, (name, colour, values) in enumerate(panel.curves):
             figure.add_trace(
                 go.Scatter(
                     x=time,
                     y=values,
                     mode="lines",
                     name=name,
-                    line={
-                        "color": LEG_COLOURS[colour_index],
-                        "dash": "dot" if number >= 3 else "solid",
-                    },
+                    line={"color": LEG_COLOURS[colour], "dash": "dot" if number >= 3 else "solid"},
                     showlegend=False,
                     hovertemplate=f"{name} = %{{y:.6g}} {panel.unit}<br>t = %{{x:.4g}} s"
                     "<extra></extra>",
@@ -242,7 +237,7 @@ def report_figure(run: ReportRun):
                 row=row,
                 col=col,
             )
-        values = np.stack([values for _, _, values in panel.curves], axis=1)  # (N, curves)
+        values = np.stack([values for _, _, values in panel.curves], axis=1)
         figure.add_trace(
             go.Scatter(
                 x=np.full(values.shape[1], time[0]),
@@ -265,38 +260,22 @@ def report_figure(run: ReportRun):
         marker_values.append(values)
         figure.update_yaxes(title_text=panel.unit, row=row, col=col)
         figure.update_xaxes(title_text="t [s]" if row == rows else None, row=row, col=col)
-    frames = []
-    for k in range(len(time)):
-        # Each frame's trace is of its trace's type (a plain dict would be a 2-D scatter).
-        data = [
-            type(style)(**item) for style, item in zip(styles, body_traces(points, k), strict=True)
-        ]
-        data += [
-            go.Scatter(x=np.full(values.shape[1], time[k]), y=values[k]) for values in marker_values
-        ]
-        frames.append(go.Frame(name=str(k), data=data, traces=body_indices + marker_indices))
-    figure.frames = frames
+    return marker_indices, marker_values
+
+
+def _scene_layout(points: MechanismPoints) -> dict:
+    """Fixed axis ranges over the whole motion, equal scales, z0 drawn downwards."""
     ranges = _scene_ranges(points)
     spans = [high - low for low, high in ranges]
-    figure.update_layout(
-        height=230 * rows + 110,
-        margin={"l": 10, "r": 10, "t": 40, "b": 10},
-        legend={"x": 0.76, "y": 0.2, "yanchor": "top", "font": {"size": 10}},
-        scene={
-            "xaxis": {"title": {"text": "x0 [m]"}, "range": list(ranges[0])},
-            "yaxis": {"title": {"text": "y0 [m]"}, "range": list(ranges[1])},
-            # z0 points down: the base on top, the platform hanging below it.
-            "zaxis": {"title": {"text": "z0 [m] (down)"}, "range": [ranges[2][1], ranges[2][0]]},
-            "aspectmode": "manual",
-            "aspectratio": {
-                axis: span / max(spans) for axis, span in zip("xyz", spans, strict=True)
-            },
-            "camera": {"eye": {"x": 1.5, "y": -1.5, "z": -0.6}, "up": {"x": 0, "y": 0, "z": -1}},
-        },
-        updatemenus=[_play_pause(time)],
-        sliders=[_slider(time)],
-    )
-    return figure
+    return {
+        "xaxis": {"title": {"text": "x0 [m]"}, "range": list(ranges[0])},
+        "yaxis": {"title": {"text": "y0 [m]"}, "range": list(ranges[1])},
+        # z0 points down: the base on top, the platform hanging below it.
+        "zaxis": {"title": {"text": "z0 [m] (down)"}, "range": [ranges[2][1], ranges[2][0]]},
+        "aspectmode": "manual",
+        "aspectratio": {axis: span / max(spans) for axis, span in zip("xyz", spans, strict=True)},
+        "camera": {"eye": {"x": 1.5, "y": -1.5, "z": -0.6}, "up": {"x": 0, "y": 0, "z": -1}},
+    }
 
 
 def _frame_args(duration_ms: float) -> dict:

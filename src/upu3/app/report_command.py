@@ -39,6 +39,12 @@ def add_command(commands) -> None:
     )
     add_model_options(report)
     add_motion_options(report)
+    for action in report._actions:  # this command's own default number of samples
+        if action.dest == "samples":
+            action.help = (
+                f"uniform samples, both ends included, one animation frame each (default "
+                f"{REPORT_SAMPLES}; about 6 kB of HTML each, at most {MAX_REPORT_SAMPLES})"
+            )
     add_condition_limit(report)
     report.add_argument(
         "-o",
@@ -47,7 +53,7 @@ def add_command(commands) -> None:
         metavar="FILE.html",
         help="the page, written complete or not at all (default report.html; '-': stdout)",
     )
-    report.set_defaults(run=run_report, samples_default=REPORT_SAMPLES)
+    report.set_defaults(run=run_report)
 
 
 def run_report(args: argparse.Namespace) -> int:
@@ -56,7 +62,7 @@ def run_report(args: argparse.Namespace) -> int:
     manipulator = load_manipulator(args)
     case, motion = command_motion(args, manipulator)
     if args.times is None and args.samples is None:
-        args.samples = args.samples_default
+        args.samples = REPORT_SAMPLES
     times = motion_times(args, motion.duration)
     option = "--times" if args.times is not None else "--samples"
     if len(times) < 2:
