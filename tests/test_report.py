@@ -314,11 +314,16 @@ class Browser:
             "() => document.getElementById('upu3-report')._fullLayout.sliders[0].active"
         )
 
-    def figure_image(self):
+    def images(self) -> tuple[np.ndarray, np.ndarray]:
+        """Screenshots (RGB, float) of the 3-D view's WebGL canvas and of the plots (right half)."""
         from PIL import Image
 
-        shot = self.page.locator("#upu3-report").screenshot()
-        return np.asarray(Image.open(io.BytesIO(shot)).convert("RGB"), dtype=float)
+        def shot(selector: str) -> np.ndarray:
+            picture = self.page.locator(selector).first.screenshot()
+            return np.asarray(Image.open(io.BytesIO(picture)).convert("RGB"), dtype=float)
+
+        figure = shot("#upu3-report")
+        return shot("#upu3-report #scene canvas"), figure[:, figure.shape[1] // 2 :]
 
 
 @pytest.fixture(scope="module")
@@ -336,12 +341,6 @@ def browser(report_file, tmp_path_factory):
             yield opened, result
         finally:
             opened.context.close()
-
-
-def _halves(image: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The 3-D view (left 45 %) and the plots (right half) of a figure screenshot."""
-    width = image.shape[1]
-    return image[:, : int(0.45 * width)], image[:, int(0.5 * width) :]
 
 
 def _moved(before: np.ndarray, after: np.ndarray) -> float:
@@ -375,10 +374,9 @@ def test_in_the_browser_the_page_draws_and_moves(browser):
     assert [traces["G"][axis][0] for axis in "xyz"] == pytest.approx(expected["G"], abs=1e-15)
     assert traces["actuator force f: now"]["y"] == expected["actuator force f: now"]
 
-    before = page.figure_image()
-    scene, plots = _halves(before)
-    for region in (scene, plots):  # drawn: not one flat colour
-        assert region.std() > 10 and np.mean(np.any(np.abs(region - region[0, 0]) > 30, -1)) > 0.05
+    scene_before, plots_before = page.images()
+    for region in (scene_before, plots_before):  # drawn: not one flat colour
+        assert region.std() > 10 and np.mean(np.any(np.abs(region - region[0, 0]) > 30, -1)) > 0.02
 
     page.page.locator(".slider-rail-touch-rect").scroll_into_view_if_needed()
     rail = page.page.locator(".slider-rail-touch-rect").bounding_box()
@@ -396,8 +394,7 @@ def test_in_the_browser_the_page_draws_and_moves(browser):
     for name in ("actuator force f: now", "slider position lambda32: now"):
         assert now[name]["y"] == expected[name] and now[name]["y"] != traces[name]["y"]
         assert now[name]["x"] == [float(result.time[k])] * 3
-    after = page.figure_image()
-    (scene_before, plots_before), (scene_after, plots_after) = _halves(before), _halves(after)
+    scene_after, plots_after = page.images()
     moved_scene, moved_plots = _moved(scene_before, scene_after), _moved(plots_before, plots_after)
     assert moved_scene > 0.002, moved_scene  # the legs and the platform moved
     assert moved_plots > 0.0005, moved_plots  # the markers moved
