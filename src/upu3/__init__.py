@@ -36,9 +36,11 @@ from .errors import (
 )
 from .kinematics import (
     KinematicJacobian,
+    MechanismPoints,
     forward_kinematics,
     inverse_kinematics,
     kinematic_jacobian,
+    mechanism_points,
     solve_kinematics,
 )
 from .model import LEG_NAMES, Manipulator, Model
@@ -58,6 +60,7 @@ __all__ = [
     "InverseDynamicsResult",
     "KinematicJacobian",
     "Manipulator",
+    "MechanismPoints",
     "MobilityReport",
     "Model",
     "MotionError",
@@ -76,6 +79,7 @@ __all__ = [
     "inverse_dynamics_chunks",
     "inverse_kinematics",
     "kinematic_jacobian",
+    "mechanism_points",
     "mobility",
     "paper_motion",
     "simulate",

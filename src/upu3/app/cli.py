@@ -30,6 +30,7 @@ from ..io.output import (
 from ..io.resultfile import FORMATS
 from ..io.tables import COLUMN_DOC
 from . import fk_command, plot_command, size_command
+from .animate_command import add_command as add_animate_command
 from .arguments import (
     STRICT_FAILURE,
     Parser,
@@ -51,6 +52,7 @@ from .commands import (
     _cmd_verify,
 )
 from .inputs import add_condition_limit, add_model_options, add_motion_options
+from .report_command import add_command as add_report_command
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -197,6 +199,8 @@ def build_parser() -> argparse.ArgumentParser:
     size_command.add_command(commands)
     plot_command.add_command(commands)
     fk_command.add_command(commands)
+    add_report_command(commands)
+    add_animate_command(commands)
     return parser
 
 

@@ -11,7 +11,7 @@ import json
 from ..conditioning import ConditionLimits
 from ..dynamics.registry import METHODS, solve_motion
 from ..dynamics.result import InverseDynamicsResult
-from ..dynamics.sizing import SIZING_KEYS, SIZING_UNITS, Sizing
+from ..dynamics.sizing import SIZING_KEYS, SIZING_TITLES, SIZING_UNITS, Sizing
 from ..errors import SingularPoseError, UnreachablePoseError
 from ..io.output import write_stdout
 from .arguments import UsageError
@@ -23,19 +23,6 @@ from .inputs import (
     load_manipulator,
     motion_times,
 )
-
-# The table's column titles, in the order of SIZING_KEYS (units appended).
-_TITLES = {
-    "peak_force": "peak |f|",
-    "rms_force": "RMS f",
-    "peak_power": "peak |P|",
-    "positive_work": "work > 0",
-    "negative_work": "work < 0",
-    "peak_speed": "peak |v32|",
-    "peak_acceleration": "peak |a32|",
-    "stroke_min": "stroke min",
-    "stroke_max": "stroke max",
-}
 
 
 def add_command(commands) -> None:
@@ -96,7 +83,7 @@ def solve_command(
 def sizing_table(sizing: Sizing) -> str:
     """A row per actuator, a column per number (6 significant digits), aligned under a
     header that gives the units."""
-    header = ["actuator", *(f"{_TITLES[key]} [{SIZING_UNITS[key]}]" for key in SIZING_KEYS)]
+    header = ["actuator", *(f"{SIZING_TITLES[key]} [{SIZING_UNITS[key]}]" for key in SIZING_KEYS)]
     rows = [
         [item.name, *(f"{getattr(item, key):.6g}" for key in SIZING_KEYS)]
         for item in sizing.actuators
