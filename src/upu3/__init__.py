@@ -25,6 +25,8 @@ from .dynamics import (
 )
 from .errors import (
     ConfigError,
+    LimitError,
+    LimitWarning,
     MotionError,
     NearSingularWarning,
     SingularPoseError,
@@ -32,7 +34,7 @@ from .errors import (
     Upu3Error,
 )
 from .kinematics import inverse_kinematics, solve_kinematics
-from .model import LEG_NAMES, Manipulator, Model
+from .model import LEG_NAMES, Limits, Manipulator, Model
 from .motion import PAPER_CASES, CosineMotion, MotionSamples, paper_motion, uniform_times
 from .simulation import SimulationError, SimulationResult, simulate
 
@@ -45,6 +47,9 @@ __all__ = [
     "ConfigError",
     "CosineMotion",
     "InverseDynamicsResult",
+    "LimitError",
+    "LimitWarning",
+    "Limits",
     "Manipulator",
     "MobilityReport",
     "Model",

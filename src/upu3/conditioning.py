@@ -234,19 +234,21 @@ class WarningTally:
         """``check`` ran (warning or not): the warnings come in the order the checks run."""
         self._order.setdefault(check, len(self._order))
 
-    def add(self, check: object, text: str, limit: float, count: int) -> None:
+    def add(self, check: object, text: str, limit: float, count: int, build=None) -> None:
+        """Count ``count`` samples of ``check``; ``build(text, limit, count)`` makes its
+        warning (default :func:`condition_warning`)."""
         if check in self._seen:
             self._seen[check][2] += count
         else:
-            self._seen[check] = [text, limit, count]
+            self._seen[check] = [text, limit, count, build or condition_warning]
 
     def emit(self) -> None:
         """Warn once per check that found samples beyond its limit, in the order the checks
         run (as one call on every sample warns), then forget them."""
         seen, self._seen = self._seen, {}
         for check in sorted(seen, key=lambda check: self._order.get(check, len(self._order))):
-            text, limit, count = seen[check]
-            warnings.warn(condition_warning(text, limit, count), stacklevel=3)
+            text, limit, count, build = seen[check]
+            warnings.warn(build(text, limit, count), stacklevel=3)
 
 
 _TALLY: ContextVar[WarningTally | None] = ContextVar("upu3_warning_tally", default=None)
@@ -286,16 +288,21 @@ def checks_ran(*checks: object) -> None:
             tally.met(check)
 
 
-def warn_near_singular(check: object, text: str, limit: float, count: int, stacklevel: int) -> None:
+def warn_near_singular(
+    check: object, text: str, limit: float, count: int, stacklevel: int, build=None
+) -> None:
     """Give the warning for ``count`` samples of ``check`` beyond ``limit`` (``text`` names
     the first), or count it in the :class:`WarningTally` of a chunked run: the compiled
-    kernel's wrapper warns through here, as :func:`check_condition` does."""
+    kernel's wrapper warns through here, as :func:`check_condition` does. ``build(text,
+    limit, count)`` makes the warning (default :func:`condition_warning`; the joint limits
+    give their own)."""
+    build = build or condition_warning
     tally = _TALLY.get()
     if tally is None:
-        warnings.warn(condition_warning(text, limit, count), stacklevel=stacklevel + 1)
+        warnings.warn(build(text, limit, count), stacklevel=stacklevel + 1)
         return
     tally.met(check)
-    tally.add(check, text, limit, count)
+    tally.add(check, text, limit, count, build)
 
 
 def condition_warning(text: str, limit: float, count: int) -> NearSingularWarning:

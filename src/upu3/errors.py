@@ -34,8 +34,17 @@ class SingularPoseError(Upu3Error):
     """A platform pose is at (or numerically at) a singular configuration."""
 
 
+class LimitError(Upu3Error):
+    """A pose breaks a joint limit of the manipulator (a slider's stroke, a universal
+    joint's angle range): :attr:`upu3.Manipulator.limits`."""
+
+
 class NearSingularWarning(UserWarning):
     """A pose is close to a singular configuration: results lose accuracy there."""
+
+
+class LimitWarning(UserWarning):
+    """A pose breaks a joint limit, and the caller allowed it (``allow_limits=True``)."""
 
 
 def plain(value: Any) -> Any:

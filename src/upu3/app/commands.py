@@ -54,7 +54,13 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     # The joint reactions only when a column needs them: forces alone are much faster.
     reactions = names is None or needs_reactions(columns)
     pieces = solve_motion_chunks(
-        manipulator, motion, times, method=args.method, reactions=reactions, limits=limits
+        manipulator,
+        motion,
+        times,
+        method=args.method,
+        reactions=reactions,
+        limits=limits,
+        allow_limits=args.allow_limits,
     )
     if args.amplitude is not None:  # a pose it cannot reach suggests an amplitude that fits
         pieces = _suggesting_amplitude(pieces, manipulator, motion)
@@ -164,6 +170,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 def _cmd_check(args: argparse.Namespace) -> int:
     from ..analysis.mobility import mobility
+    from ..kinematics.limits import limit_violations
 
     manipulator = load_manipulator(args)
     case, motion = command_motion(args, manipulator)
@@ -172,6 +179,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
     # singular pose is reported rather than refused.
     limits = ConditionLimits(warning=args.condition_limit, error=math.inf)
     report = mobility(manipulator, samples.position, samples.time, limits)
+    beyond, first_beyond = limit_violations(manipulator, samples.position, samples.time)
     axis = manipulator.base_axis
     axis_text = axis if isinstance(axis, str) else "given vectors " + repr([list(a) for a in axis])
     count = len(samples.time)
@@ -191,13 +199,23 @@ def _cmd_check(args: argparse.Namespace) -> int:
         "(6 holds the platform rigidly)",
         f"smallest constraint conditioning: {report.constraint_conditioning.min():.3g}",
         f"smallest actuation conditioning: {report.actuation_conditioning.min():.3g}",
+        "joint limits: "
+        + (
+            "every sample within them"
+            if first_beyond is None
+            else f"{beyond} of {count} {'sample' if count == 1 else 'samples'} beyond them, "
+            f"first {first_beyond}"
+        ),
         "verdict:",
         *("  " + line for line in report.verdict().splitlines()),
     ]
     write_stdout("\n".join(lines) + "\n")
     free = report.free_motion
     singular = np.any(report.singular, axis=1)
-    if args.strict and np.any(free | singular):
+    if args.strict and (np.any(free | singular) or beyond):
+        if beyond:
+            print(f"upu3: check --strict: {beyond} of {count} beyond the joint limits, first "
+                  f"{first_beyond}", file=sys.stderr)  # fmt: skip
         for mask, what in ((free, "has a free motion"), (singular, "is at a singular pose")):
             if np.any(mask):
                 first = int(np.flatnonzero(mask)[0])

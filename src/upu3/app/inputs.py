@@ -1,7 +1,7 @@
 """What the commands read: the manipulator options (``--config``, ``--base-axis``), the
 motion options (``--case``, ``--amplitude``, ``--duration``, ``--times``, ``--samples``)
-and ``--condition-limit``, added to a command's parser here and turned into library
-objects here, in one place for every command.
+and ``--condition-limit`` with ``--allow-limits``, added to a command's parser here and
+turned into library objects here, in one place for every command.
 """
 
 from __future__ import annotations
@@ -68,6 +68,18 @@ def add_condition_limit(command: argparse.ArgumentParser) -> None:
         help="warn when a pose's condition number (gimbal lock of a universal joint, or "
         "the actuation matrix) exceeds C (default %(default)g; `solve` refuses poses "
         "beyond 1e10)",
+    )
+    add_allow_limits(command)
+
+
+def add_allow_limits(command: argparse.ArgumentParser) -> None:
+    """``--allow-limits`` (added with ``--condition-limit``, so every command that solves
+    has it): a pose beyond the manipulator's joint limits warns instead of failing."""
+    command.add_argument(
+        "--allow-limits",
+        action="store_true",
+        help="a pose beyond the joint limits of the file's [limits] (slider stroke, "
+        "universal-joint angles) gives a warning instead of an error",
     )
 
 

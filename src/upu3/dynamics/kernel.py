@@ -5,10 +5,11 @@ The readable NumPy implementation (:mod:`upu3.kinematics`, :mod:`upu3.dynamics.r
 about 1e-13 relative) sample by sample, without temporary (N, 3, 3, 3) arrays. Per sample
 and leg it does the inverse kinematics (eqs. 1-4), every check of the reference (finite
 input, gimbal lock, slider in ``[0, l2]``, actuation and constraint conditioning, from
-the same definitions in :mod:`upu3.conditioning`), the connectivity velocities and
-accelerations (eqs. 5-11) and then the recursive method (:mod:`.kernel_recursive`, with
-the joint reactions and the holding moment) or Lagrange's equations
-(:mod:`.kernel_lagrange`). The model is packed once (:class:`.kernel_algebra.PackedModel`).
+the same definitions in :mod:`upu3.conditioning`, and the joint limits), the
+connectivity velocities and accelerations (eqs. 5-11) and then the recursive method
+(:mod:`.kernel_recursive`, with the joint reactions and the holding moment) or
+Lagrange's equations (:mod:`.kernel_lagrange`). The model is packed once
+(:class:`.kernel_algebra.PackedModel`).
 
 The per-sample functions are plain Python on floats and tuples, compiled by numba with
 ``nogil=True`` (threads share a batch) and ``cache=True``; numba is imported on the
@@ -34,9 +35,18 @@ import numpy as np
 
 from ..conditioning import SINGULAR_TOLERANCE
 from . import _lagrange_generated as generated
-from . import kernel_algebra, kernel_lagrange, kernel_recursive
+from . import kernel_algebra, kernel_lagrange, kernel_limits, kernel_recursive
 from .kernel_algebra import C_CYLINDER_LENGTH, C_ERROR_LIMIT, C_WARNING_LIMIT
 from .kernel_lagrange import lagrange_sample
+from .kernel_limits import (
+    R_LIMIT,
+    R_LIMIT_COUNT,
+    R_LIMIT_JOINT,
+    R_LIMIT_LEG,
+    R_LIMIT_VALUE,
+    _lagrange_limits,
+    _recursive_limits,
+)
 from .kernel_recursive import recursive_reactions, recursive_sample
 
 # ---------------------------------------------------------------------------- status report
@@ -58,8 +68,9 @@ R_ACTUATION_COUNT = 14
 R_CONSTRAINT_WARNING = 15
 R_CONSTRAINT_VALUE = 16
 R_CONSTRAINT_COUNT = 17
-R_ANY = 18  # 1 when any of the above found something, else 0
-REPORT_SIZE = 19
+R_ANY = 18  # 1 when any of the above (or below) found something, else 0
+# R_LIMIT = 19 to R_LIMIT_COUNT = 23: the joint limits (.kernel_limits)
+REPORT_SIZE = 24
 FIRST_INDICES = (
     R_NONFINITE, R_GIMBAL, R_BELOW, R_ABOVE, R_ACTUATION, R_CONSTRAINT, R_VIRTUAL, R_FALLBACK,
 )  # fmt: skip
@@ -67,8 +78,9 @@ WARNINGS = (
     (R_GIMBAL_WARNING, (R_GIMBAL_LEG, R_GIMBAL_VALUE), R_GIMBAL_COUNT),
     (R_ACTUATION_WARNING, (R_ACTUATION_VALUE,), R_ACTUATION_COUNT),
     (R_CONSTRAINT_WARNING, (R_CONSTRAINT_VALUE,), R_CONSTRAINT_COUNT),
+    (R_LIMIT, (R_LIMIT_LEG, R_LIMIT_JOINT, R_LIMIT_VALUE), R_LIMIT_COUNT),
 )
-COUNTS = (R_GIMBAL_COUNT, R_ACTUATION_COUNT, R_CONSTRAINT_COUNT)
+COUNTS = (R_GIMBAL_COUNT, R_ACTUATION_COUNT, R_CONSTRAINT_COUNT, R_LIMIT_COUNT)
 
 
 def _empty_report() -> np.ndarray:
@@ -159,6 +171,7 @@ def _reset(report):
     report[R_GIMBAL_COUNT] = 0.0
     report[R_ACTUATION_COUNT] = 0.0
     report[R_CONSTRAINT_COUNT] = 0.0
+    report[R_LIMIT_COUNT] = 0.0
     report[R_ANY] = 0.0
 
 
@@ -167,6 +180,7 @@ def _finish(report):
         report[R_GIMBAL_COUNT] > 0.0
         or report[R_ACTUATION_COUNT] > 0.0
         or report[R_CONSTRAINT_COUNT] > 0.0
+        or report[R_LIMIT_COUNT] > 0.0
     )
     for k in range(R_FALLBACK + 1):
         found = found or report[k] >= 0.0
@@ -221,6 +235,7 @@ def recursive_batch(
             model, px, py, pz, vx, vy, vz, ax, ay, az
         )
         _check(model, report, n, checks)
+        _recursive_limits(model, report, n, angles, checks)
         force[n, 0], force[n, 1], force[n, 2] = f[0], f[1], f[2]
         if joints:
             for leg in range(3):
@@ -257,6 +272,7 @@ def lagrange_batch(
         px, py, pz, vx, vy, vz, ax, ay, az = _inputs(report, position, velocity, acceleration, n)
         legs, f, lam, checks = lagrange_sample(model, px, py, pz, vx, vy, vz, ax, ay, az)
         _check(model, report, n, checks)
+        _lagrange_limits(model, report, n, legs)
         force[n, 0], force[n, 1], force[n, 2] = f[0], f[1], f[2]
         if joints:
             for leg in range(3):
@@ -278,8 +294,9 @@ def recursive_one(model, position, velocity, acceleration, force, report):
     vx, vy, vz = velocity[0], velocity[1], velocity[2]
     ax, ay, az = acceleration[0], acceleration[1], acceleration[2]
     _flag_nonfinite(report, 0, px, py, pz, vx, vy, vz, ax, ay, az)
-    _, _, f, checks, _ = recursive_sample(model, px, py, pz, vx, vy, vz, ax, ay, az)
+    _, angles, f, checks, _ = recursive_sample(model, px, py, pz, vx, vy, vz, ax, ay, az)
     _check(model, report, 0, checks)
+    _recursive_limits(model, report, 0, angles, checks)
     force[0], force[1], force[2] = f
     _finish(report)
     return report[R_ANY] > 0.0
@@ -292,8 +309,9 @@ def lagrange_one(model, position, velocity, acceleration, force, report):
     vx, vy, vz = velocity[0], velocity[1], velocity[2]
     ax, ay, az = acceleration[0], acceleration[1], acceleration[2]
     _flag_nonfinite(report, 0, px, py, pz, vx, vy, vz, ax, ay, az)
-    _, f, _, checks = lagrange_sample(model, px, py, pz, vx, vy, vz, ax, ay, az)
+    legs, f, _, checks = lagrange_sample(model, px, py, pz, vx, vy, vz, ax, ay, az)
     _check(model, report, 0, checks)
+    _lagrange_limits(model, report, 0, legs)
     force[0], force[1], force[2] = f
     _finish(report)
     return report[R_ANY] > 0.0
@@ -302,7 +320,7 @@ def lagrange_one(model, position, velocity, acceleration, force, report):
 _joint_angles = kernel_algebra._joint_angles
 
 # ---------------------------------------------------------------------------- compilation
-_MODULES = (kernel_algebra, kernel_recursive, kernel_lagrange)
+_MODULES = (kernel_algebra, kernel_recursive, kernel_lagrange, kernel_limits)
 _BATCH = ("recursive_batch", "lagrange_batch", "recursive_one", "lagrange_one")
 _compiled: dict[str, object] = {}
 _lock = threading.Lock()

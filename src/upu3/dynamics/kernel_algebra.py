@@ -43,13 +43,17 @@ C_GRAVITY = C_PISTON_LENGTH + 13
 C_ERROR_LIMIT = C_PISTON_LENGTH + 14
 C_WARNING_LIMIT = C_PISTON_LENGTH + 15
 C_VIRTUAL_LIMIT = C_PISTON_LENGTH + 16  # eq. (8): virtual velocities refused beyond this
-PACKED_SIZE = C_PISTON_LENGTH + 17
+# The joint limits (Model.joint_limits.ranges()): min, max of phi10 (rad), phi21 (rad),
+# lambda32 (m); +-inf where absent. Then 1.0 when an angle range is given, else 0.0.
+C_JOINT_LIMITS = C_PISTON_LENGTH + 17  # (6)
+C_ANGLES_LIMITED = C_PISTON_LENGTH + 23
+PACKED_SIZE = C_PISTON_LENGTH + 24
 
 
 @dataclass(frozen=True, eq=False)
 class PackedModel:
-    """The constant :class:`~upu3.model.constants.Model` and the condition limits, as flat
-    float64 numbers (what the compiled kernel reads).
+    """The constant :class:`~upu3.model.constants.Model` (with its joint limits) and the
+    condition limits, as flat float64 numbers (what the compiled kernel reads).
 
     Attributes
     ----------
@@ -99,6 +103,9 @@ class PackedModel:
         array[C_ERROR_LIMIT] = limits.error
         array[C_WARNING_LIMIT] = limits.warning
         array[C_VIRTUAL_LIMIT] = 1.0 / SINGULAR_TOLERANCE
+        joint_limits = model.joint_limits
+        array[C_JOINT_LIMITS : C_JOINT_LIMITS + 6] = joint_limits.ranges().reshape(6)
+        array[C_ANGLES_LIMITED] = 1.0 if joint_limits.angles_limited else 0.0
         array.flags.writeable = False
         return cls(model=model, limits=limits, array=array)
 

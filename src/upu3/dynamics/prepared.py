@@ -45,6 +45,10 @@ class Solver:
         When to warn about, and when to refuse, poses near a singularity.
     threads : int
         Threads sharing a batch (default 1); the results do not depend on it.
+    allow_limits : bool
+        A pose beyond the manipulator's joint limits (``manipulator.limits``) gives a
+        :class:`~upu3.errors.LimitWarning` instead of a :class:`~upu3.errors.LimitError`
+        (default False); the compiled kernel checks them on every call.
 
     Notes
     -----
@@ -68,6 +72,7 @@ class Solver:
         method: str = "recursive",
         limits: ConditionLimits = DEFAULT_LIMITS,
         threads: int = 1,
+        allow_limits: bool = False,
     ) -> None:
         model = getattr(manipulator, "model", manipulator)
         if not isinstance(model, Model):
@@ -86,6 +91,7 @@ class Solver:
         self.method = method
         self.limits = limits
         self.threads = check_threads(threads)
+        self.allow_limits = bool(allow_limits)
         self.packed = packed_model(self.model, limits)
         self._array = self.packed.array
         entries = kernel.compiled()
@@ -172,8 +178,9 @@ class Solver:
 
     def _settle_forces(self, report, p, v, a, force) -> None:
         fallback = settle_report(
-            report, self.model, self.method, self.limits, p, v, a, None, False, 4
-        )
+            report, self.model, self.method, self.limits, p, v, a, None, False, 4,
+            self.allow_limits,
+        )  # fmt: skip
         if fallback is not None:
             force[...] = fallback.force
 
@@ -205,5 +212,5 @@ class Solver:
         """
         return solve_batch(
             self.packed, self.method, position, velocity, acceleration, time, reactions,
-            self.threads, 3,
+            self.threads, 3, self.allow_limits,
         )  # fmt: skip

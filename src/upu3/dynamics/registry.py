@@ -25,6 +25,7 @@ from ..errors import (
     show,
     show_time,
 )
+from ..kinematics.limits import check_joint_limits
 from ..model.checks import LIMITS
 from ..model.constants import Model, as_model
 from ..model.paper import LEG_NAMES
@@ -74,6 +75,7 @@ def inverse_dynamics(
     limits: ConditionLimits = DEFAULT_LIMITS,
     chunk: int | None = None,
     threads: int = 1,
+    allow_limits: bool = False,
 ) -> InverseDynamicsResult:
     """Forces and powers of the three actuators for a prescribed motion of G.
 
@@ -105,22 +107,35 @@ def inverse_dynamics(
         Threads sharing the batch (default 1); the results do not depend on it. The
         built-in methods run the compiled kernel (:mod:`upu3.dynamics.kernel`, which
         releases the GIL); Lagrange's reactions come from its NumPy code.
+    allow_limits : bool
+        A pose beyond the manipulator's joint limits (``manipulator.limits``: the
+        sliders' stroke, the universal joints' angle ranges) gives a
+        :class:`~upu3.errors.LimitWarning` instead of the error (default False).
 
     Returns
     -------
     InverseDynamicsResult
+
+    Raises
+    ------
+    LimitError
+        At the first sample beyond a joint limit (unless ``allow_limits``), naming the
+        leg, the time (or sample), the joint's value and the limit. The other checks
+        (unreachable and singular poses) come first.
     """
     model = as_model(manipulator)
     shape = np.shape(position)
     n = shape[0] if len(shape) == 2 else 1
     if n > _chunk_size(chunk, method, reactions):
         pieces = inverse_dynamics_chunks(
-            model, position, velocity, acceleration, method, time, reactions, limits, chunk, threads
-        )
+            model, position, velocity, acceleration, method, time, reactions, limits, chunk,
+            threads, allow_limits,
+        )  # fmt: skip
         return gather_results(pieces, n)
     return _inverse_dynamics(
-        model, position, velocity, acceleration, method, time, reactions, limits, None, threads
-    )
+        model, position, velocity, acceleration, method, time, reactions, limits, None, threads,
+        allow_limits,
+    )  # fmt: skip
 
 
 def _inverse_dynamics(
@@ -134,6 +149,7 @@ def _inverse_dynamics(
     limits: ConditionLimits,
     motion: Motion | None,
     threads: int = 1,
+    allow_limits: bool = False,
 ) -> InverseDynamicsResult:
     """:func:`inverse_dynamics`; ``motion``, when the samples come from one, is named in
     the message of a force beyond :data:`FORCE_LIMIT`."""
@@ -146,9 +162,11 @@ def _inverse_dynamics(
         raise MotionError(f"limits: expected a upu3.ConditionLimits, got {type(limits).__name__}")
     with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported below, once
         if uses_kernel(method, METHODS):
+            # The kernel checks the joint limits too (solver.settle_report).
             result = kernel_inverse_dynamics(
-                model, position, velocity, acceleration, method, time, reactions, limits, threads
-            )
+                model, position, velocity, acceleration, method, time, reactions, limits, threads,
+                allow_limits=allow_limits,
+            )  # fmt: skip
             if np.all(np.abs(result.force) <= FORCE_LIMIT):
                 return result  # finite and within the force limit: nothing to refuse
             # Refused below, in the words (and numbers) of the NumPy reference.
@@ -160,6 +178,9 @@ def _inverse_dynamics(
         else:
             result = METHODS[method](
                 model, position, velocity, acceleration, time, reactions, limits
+            )
+            check_joint_limits(
+                model.joint_limits, result.joint_position, time, allow_limits, stacklevel=5
             )
     bad = np.flatnonzero(~np.all(np.isfinite(result.force), axis=1))
     if bad.size:
@@ -222,18 +243,20 @@ def solve_motion(
     limits: ConditionLimits = DEFAULT_LIMITS,
     chunk: int | None = None,
     threads: int = 1,
+    allow_limits: bool = False,
 ) -> InverseDynamicsResult:
     """:func:`inverse_dynamics` along a motion sampled at ``times`` (shape (N,), s).
 
     The times must increase and lie in the motion, ``0 <= t <= motion.duration``
     (:class:`~upu3.errors.MotionError` otherwise), as on the command line. More than
     ``chunk`` samples are computed ``chunk`` at a time (:func:`solve_motion_chunks`), with
-    the same result.
+    the same result. The joint limits are checked as by :func:`inverse_dynamics`
+    (``allow_limits``).
     """
     times = sample_times(motion.duration, times)
     if times.shape[0] > _chunk_size(chunk, method, reactions):
         pieces = solve_motion_chunks(
-            manipulator, motion, times, method, reactions, limits, chunk, threads
+            manipulator, motion, times, method, reactions, limits, chunk, threads, allow_limits
         )
         return gather_results(pieces, times.shape[0])
     model = as_model(manipulator)
@@ -249,6 +272,7 @@ def solve_motion(
         limits,
         motion,
         threads,
+        allow_limits,
     )
 
 
@@ -261,6 +285,7 @@ def solve_motion_chunks(
     limits: ConditionLimits = DEFAULT_LIMITS,
     chunk: int | None = None,
     threads: int = 1,
+    allow_limits: bool = False,
 ) -> Iterator[InverseDynamicsResult]:
     """:func:`solve_motion`, ``chunk`` samples at a time: the results of consecutive
     pieces of ``times``, each computed when the previous one has been taken.
@@ -271,7 +296,7 @@ def solve_motion_chunks(
 
     Parameters
     ----------
-    manipulator, motion, times, method, reactions, limits, threads
+    manipulator, motion, times, method, reactions, limits, threads, allow_limits
         As for :func:`solve_motion`.
     chunk : int, optional
         Samples per piece (the last one may be shorter), >= 1; default as for
@@ -302,7 +327,7 @@ def solve_motion_chunks(
             samples = motion.evaluate(times[start : start + size])
             yield start, (samples.position, samples.velocity, samples.acceleration, samples.time)
 
-    return _run_chunks(model, pieces(), method, reactions, limits, motion, threads)
+    return _run_chunks(model, pieces(), method, reactions, limits, motion, threads, allow_limits)
 
 
 def inverse_dynamics_chunks(
@@ -316,6 +341,7 @@ def inverse_dynamics_chunks(
     limits: ConditionLimits = DEFAULT_LIMITS,
     chunk: int | None = None,
     threads: int = 1,
+    allow_limits: bool = False,
 ) -> Iterator[InverseDynamicsResult]:
     """:func:`inverse_dynamics`, ``chunk`` samples at a time (see
     :func:`solve_motion_chunks`): the results of consecutive pieces of the samples.
@@ -342,7 +368,7 @@ def inverse_dynamics_chunks(
                 ),
             )
 
-    return _run_chunks(model, pieces(), method, reactions, limits, None, threads)
+    return _run_chunks(model, pieces(), method, reactions, limits, None, threads, allow_limits)
 
 
 def _chunk_size(chunk: int | None, method: str, reactions: bool) -> int:
@@ -391,6 +417,7 @@ def _run_chunks(
     limits: ConditionLimits,
     motion: Motion | None,
     threads: int,
+    allow_limits: bool = False,
 ) -> Iterator[InverseDynamicsResult]:
     """The result of each ``(first sample, (position, velocity, acceleration, time))``
     piece; its messages number the samples in the whole run, its warnings are counted
@@ -412,6 +439,7 @@ def _run_chunks(
                     limits,
                     motion,
                     threads,
+                    allow_limits,
                 )
             yield result
     finally:

@@ -25,6 +25,7 @@ from ..arrays import as_samples, as_times
 from ..conditioning import ConditionLimits, checks_ran, warn_near_singular
 from ..errors import MotionError, NearSingularWarning, show
 from ..kinematics.inverse import actuation_message, constraint_message, gimbal_message
+from ..kinematics.limits import settle_limits
 from ..model.constants import Model
 from . import kernel
 from .kernel_algebra import PackedModel
@@ -150,13 +151,36 @@ def _reference(model, method, limits, position, velocity, acceleration, time, re
 
 
 def settle_report(report, model, method, limits, position, velocity, acceleration, time, reactions,
-            stacklevel):  # fmt: skip
-    """Raise the reference's error, or warn, for what the kernel reported.
+            stacklevel, allow_limits=False):  # fmt: skip
+    """Raise the reference's error, or warn, for what the kernel reported; then the joint
+    limits (:func:`~upu3.kinematics.limits.settle_limits`, in the words of the NumPy check).
 
     Returns None when the kernel's results stand (after any warnings), else the
     reference's result for the whole batch (a pose the kernel leaves to the reference,
     or a rounding disagreement about a pose at a limit: the reference holds).
     """
+    fallback = _settle_checks(
+        report, model, method, limits, position, velocity, acceleration, time, reactions,
+        stacklevel + 1,
+    )  # fmt: skip
+    if report[kernel.R_LIMIT] >= 0.0:
+        settle_limits(
+            model.joint_limits,
+            int(report[kernel.R_LIMIT]),
+            int(report[kernel.R_LIMIT_LEG]),
+            int(report[kernel.R_LIMIT_JOINT]),
+            float(report[kernel.R_LIMIT_VALUE]),
+            int(report[kernel.R_LIMIT_COUNT]),
+            time,
+            allow_limits,
+            stacklevel + 1,
+        )
+    return fallback
+
+
+def _settle_checks(report, model, method, limits, position, velocity, acceleration, time,
+                   reactions, stacklevel):  # fmt: skip
+    """:func:`settle_report` of every check but the joint limits."""
     args = (model, method, limits, position, velocity, acceleration, time, reactions)
 
     def fail(index: float):
@@ -204,7 +228,7 @@ def settle_report(report, model, method, limits, position, velocity, acceleratio
 
 
 def solve_batch(packed, method, position, velocity, acceleration, time, reactions, threads,
-           stacklevel):  # fmt: skip
+           stacklevel, allow_limits=False):  # fmt: skip
     """Every output of ``method`` by the kernel (the reactions too for the recursive
     method; Lagrange's reactions by the reference)."""
     model, limits = packed.model, packed.limits
@@ -239,7 +263,7 @@ def solve_batch(packed, method, position, velocity, acceleration, time, reaction
     report = run_batch(entries[method], before, after, n, threads, kernel.new_report())
     if report[kernel.R_ANY]:
         fallback = settle_report(
-            report, model, method, limits, p, v, a, time, reactions, stacklevel + 1
+            report, model, method, limits, p, v, a, time, reactions, stacklevel + 1, allow_limits
         )
         if fallback is not None:
             return fallback
@@ -274,9 +298,12 @@ def kernel_inverse_dynamics(
     limits: ConditionLimits,
     threads: int,
     stacklevel: int = 5,
+    allow_limits: bool = False,
 ) -> InverseDynamicsResult:
-    """:func:`upu3.inverse_dynamics` of a built-in method by the compiled kernel."""
+    """:func:`upu3.inverse_dynamics` of a built-in method by the compiled kernel, the
+    joint limits checked (a warning instead of the error with ``allow_limits``)."""
     packed = packed_model(model, limits)
     return solve_batch(
-        packed, method, position, velocity, acceleration, time, reactions, threads, stacklevel
-    )
+        packed, method, position, velocity, acceleration, time, reactions, threads, stacklevel,
+        allow_limits,
+    )  # fmt: skip

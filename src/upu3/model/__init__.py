@@ -2,7 +2,8 @@
 :class:`Model` every method computes with."""
 
 from .constants import LegConstants, Model, build_model
+from .limits import Limits
 from .manipulator import Manipulator
 from .paper import LEG_NAMES
 
-__all__ = ["LEG_NAMES", "LegConstants", "Manipulator", "Model", "build_model"]
+__all__ = ["LEG_NAMES", "LegConstants", "Limits", "Manipulator", "Model", "build_model"]

@@ -27,6 +27,7 @@ from .checks import (
     _positive,
     _shift_transverse,
 )
+from .limits import ANGLE_BOUND, checked_range
 
 if TYPE_CHECKING:
     from .manipulator import Manipulator
@@ -60,6 +61,11 @@ _TOML_LAYOUT: dict[str, dict[str, tuple[str, str]]] = {
     },
     "joints": {
         "base_axis": ("base_axis", "axes"),
+    },
+    "limits": {  # the fields of Manipulator.limits (upu3.model.limits.Limits)
+        "stroke": ("stroke", "range"),
+        "phi10_deg": ("phi10_deg", "range"),
+        "phi21_deg": ("phi21_deg", "range"),
     },
 }
 
@@ -201,6 +207,13 @@ def parse_mapping(data: Mapping[str, Any], source: str = "config") -> dict[str, 
                 value = tuple(_number(f"{where}[{k}]", v) for k, v in enumerate(value))
             elif kind == "axes":
                 value = _base_axis_value(where, value)
+            elif kind == "range":
+                unit = "m" if key == "stroke" else "deg"
+                bound = LIMITS["length"] if key == "stroke" else ANGLE_BOUND
+                values.setdefault("limits", {})[attribute] = checked_range(
+                    where, value, unit, bound
+                )
+                continue
             elif kind in ("length", "mass"):
                 value = _positive(where, value, LIMITS[kind])
             else:
@@ -314,4 +327,30 @@ def dump_toml(manipulator: Manipulator) -> str:
         "\n[joints]\n"
         f"base_axis = {axis}   "
         '# first axis of each base joint: "vertical" (the paper), "tangent", or 3 vectors\n'
+        + _limits_lines(manipulator)
     )
+
+
+def _limits_lines(manipulator: Manipulator) -> str:
+    """The ``[limits]`` section: the stroke (commented out when derived, ``[0, l2]``) and
+    each angle range given (an absent one as a commented-out example: unlimited)."""
+    limits = manipulator.limits
+    low, high = limits.stroke
+    text = "\n[limits]                 # checked by every solve (--allow-limits: warn instead)\n"
+    text += _value_line(
+        "stroke",
+        f"[{float(low)!r}, {float(high)!r}]",
+        "[0, geometry.cylinder_length]" if limits.stroke_derived else None,
+        "m, [min, max] of each slider position lambda32",
+    )
+    for name, what in (
+        ("phi10_deg", "about the first (base) axis of each base universal joint"),
+        ("phi21_deg", "about its second axis"),
+    ):
+        pair = getattr(limits, name)
+        comment = f"deg, [min, max] of the joint angle {name[:5]} {what}, 0 at the central pose"
+        if pair is None:
+            text += f"# {name} = [-30.0, 30.0]   # {comment}; absent: unlimited\n"
+        else:
+            text += f"{name} = [{float(pair[0])!r}, {float(pair[1])!r}]   # {comment}\n"
+    return text

@@ -25,6 +25,7 @@ from ..spatial import rot_x, rot_z
 from .paper import LEG_AZIMUTHS
 
 if TYPE_CHECKING:
+    from .limits import Limits
     from .manipulator import Manipulator
 
 
@@ -108,6 +109,9 @@ class Model:
         Constant part of ``p21`` (eq. 2): ``p21^i = rot(z, phi21^i) cylinder_frame_offsets[i]``.
     lagrange_constants : tuple of 3 LegConstants
         The constants of each leg's generated Lagrange equations.
+    joint_limits : Limits
+        The joint limits every solve checks (the manipulator's ``limits``, resolved:
+        the stroke in m, angle ranges in degrees).
     """
 
     base_radius: float
@@ -143,6 +147,7 @@ class Model:
     cylinder_offsets: np.ndarray
     cylinder_frame_offsets: np.ndarray
     lagrange_constants: tuple[LegConstants, LegConstants, LegConstants]
+    joint_limits: Limits
 
 
 def base_axis_vectors(base_axis: str | tuple, azimuths: np.ndarray) -> np.ndarray:
@@ -267,6 +272,7 @@ def build_model(manipulator: Manipulator) -> Model:
         cylinder_offsets=offsets,
         cylinder_frame_offsets=rot_z(offsets) @ theta1.T,  # a_beta theta_1^T, eq. (2)
         lagrange_constants=lagrange,
+        joint_limits=m.limits,
     )
 
 

@@ -36,6 +36,7 @@ from .checks import (
 )
 from .config import dump_toml, parse_mapping, read_toml, toml_key
 from .constants import Model, build_model
+from .limits import Limits
 from .paper import LEG_NAMES
 
 # How a message names a parameter: by its attribute for the constructor, by its TOML key
@@ -138,6 +139,7 @@ class Manipulator:
     gravity: float = paper.GRAVITY
     base_axis: str | tuple[tuple[float, float, float], ...] = "vertical"
     platform_inertia: tuple[float, float, float] | None = None
+    limits: Limits | Mapping[str, Any] | None = None
 
     def __post_init__(self) -> None:
         key = _NAMES.get()  # attribute -> the name the user wrote (a TOML key from a file)
@@ -191,6 +193,8 @@ class Manipulator:
             )
         object.__setattr__(self, "platform_inertia", moments)
         _check_platform_inertia(self, key)
+        limits = Limits.of(self.limits).resolved(self.cylinder_length, key("cylinder_length"))
+        object.__setattr__(self, "limits", limits)
         model = build_model(self)
         object.__setattr__(self, "_model", model)
         # The moments must be physical about each centre of mass.
