@@ -13,6 +13,7 @@ parallel manipulator*. The core never imports plotting or the command line.
 
 from ._version import __version__
 from .analysis.mobility import MobilityReport, mobility
+from .analysis.workspace import Workspace, workspace
 from .conditioning import ConditionLimits
 from .dynamics import (
     METHODS,
@@ -62,6 +63,7 @@ __all__ = [
     "Solver",
     "UnreachablePoseError",
     "Upu3Error",
+    "Workspace",
     "inverse_dynamics",
     "inverse_dynamics_chunks",
     "inverse_kinematics",
@@ -72,4 +74,5 @@ __all__ = [
     "solve_motion",
     "solve_motion_chunks",
     "uniform_times",
+    "workspace",
 ]

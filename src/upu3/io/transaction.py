@@ -14,10 +14,11 @@ import errno
 import os
 import shutil
 import stat
-from collections.abc import Sequence
+import tempfile
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from .output import OutputError, install
+from .output import OutputError, cannot_write, install, make_folder_mode
 
 
 class InstallError(OutputError):
@@ -120,3 +121,72 @@ def install_all(files: Sequence[tuple[Path, Path]], backups: Path) -> None:
         if isinstance(failure, OSError):
             raise InstallError(done[-1][0], failure) from None
         raise
+
+
+def write_folder(
+    out: str | os.PathLike[str], render: Callable[[Path], list[Path]], option: str = "--out"
+) -> list[Path]:
+    """Write the files ``render(staging)`` makes into the folder ``out``, all or nothing.
+
+    ``render`` writes its files into the staging folder it is given (next to ``out``, on
+    the same file system) and returns their paths; the complete set then goes into
+    ``out`` by one rename when ``out`` is new, else by :func:`install_all`. A failure or
+    an interruption leaves ``out`` as it was (and creates no folder).
+
+    Returns
+    -------
+    list of Path
+        The files written, as ``out / name``.
+
+    Raises
+    ------
+    OutputError
+        ``out`` is empty, ``-``, not a folder, or cannot be written (the message names
+        ``option`` and ``out``, and the file in it that failed).
+    """
+    shown = os.fspath(out)
+    if not shown.strip():  # Path("") would be the current folder
+        raise OutputError(f"{option} {shown!r}: empty folder name", "empty name")
+    if shown == "-":
+        raise OutputError(
+            f"{option} {shown!r}: a folder of files cannot be standard output "
+            "(./- names a folder called -)",
+            "standard output",
+        )
+    folder = Path(out)
+    if folder.exists() and not folder.is_dir():
+        raise OutputError(f"{option} {shown!r}: exists and is not a folder", "not a folder")
+    if folder.is_symlink():  # a link to a folder, or a dangling one: fill its target
+        folder = Path(os.path.realpath(folder))
+    parent = folder.absolute().parent
+    if not parent.is_dir():
+        raise OutputError(
+            f"{option} {shown!r}: parent folder {str(parent)!r} does not exist", "no parent"
+        )
+    staging: Path | None = None
+    try:
+        staging = Path(tempfile.mkdtemp(dir=parent, prefix=f".{folder.name}.staging."))
+        make_folder_mode(staging)  # mkdtemp's 0700 would become the folder's mode
+        written = render(staging)
+        if folder.exists():
+            backups = staging / ".backups"
+            backups.mkdir()
+            install_all([(path, folder / path.name) for path in written], backups)
+            shutil.rmtree(staging)
+        else:
+            os.rename(staging, folder)
+    except InstallError as error:
+        shutil.rmtree(staging, ignore_errors=True)
+        where = str(Path(shown) / error.destination.name)
+        raise OutputError(
+            f"{option} {shown!r}: {error.action} {where!r} ({error.strerror})", error.strerror
+        ) from None
+    except (OSError, OutputError) as error:
+        if staging is not None:
+            shutil.rmtree(staging, ignore_errors=True)
+        raise cannot_write(shown, option, error) from None
+    except BaseException:  # an interruption (Ctrl-C, SIGTERM, SIGHUP) too
+        if staging is not None:
+            shutil.rmtree(staging, ignore_errors=True)
+        raise
+    return [Path(shown) / path.name for path in written]

@@ -89,6 +89,13 @@ def settle_limits(
     warn_near_singular(LIMIT_CHECK, text, None, count, stacklevel + 1, limit_warning)
 
 
+def within_limits(limits: Limits, joint_position: np.ndarray) -> np.ndarray:
+    """Whether each sample's joints (N, 3, 3) all lie within ``limits``; (N,) bool."""
+    ranges = limits.ranges()
+    inside = (joint_position >= ranges[:, 0]) & (joint_position <= ranges[:, 1])
+    return np.all(inside.reshape(inside.shape[0], 9), axis=1)
+
+
 def first_violation(limits: Limits, joint_position: np.ndarray) -> tuple[int, int, int, int] | None:
     """``(sample, leg, joint, count)`` of the first sample beyond ``limits`` (its first leg
     A, B, C, and in that leg its first joint phi10, phi21, lambda32) and the number of

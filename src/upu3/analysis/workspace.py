@@ -1,0 +1,255 @@
+"""The workspace: the region the platform centre G reaches under the joint limits and
+away from singularities, on a grid, with its volume and a dexterity map.
+
+A grid point is reachable when every leg reaches it (``0 <= lambda32 <= l2``), its joints
+lie within the manipulator's limits (:class:`~upu3.model.limits.Limits`) and none of the
+three condition numbers :func:`~upu3.kinematics.inverse_kinematics` watches (gimbal lock
+of a base universal joint, the actuation matrix, the constraint couples;
+:mod:`upu3.conditioning`) exceeds ``condition_limit``: exactly the poses that
+:func:`~upu3.inverse_dynamics` solves with ``ConditionLimits(warning=C, error=C)``.
+
+The grid spans the largest reach the geometry allows: G = A1_i - (A4_i - G) + L_i with
+``|L_i| <= stroke max + l3``, so G lies in the intersection of three balls, whose
+bounding boxes bound the grid; below the base only (``z > 0``, the assembly mode of the
+central configuration; its mirror image above the base is cut off by the parallel
+singularity of the base plane, where the legs are coplanar).
+
+Dexterity: the kinematic Jacobian of a translational platform, ``d lambda / d G``, has the
+legs' unit vectors for rows (``lambda_i = |G + A4_i - G - A1_i| - l3``); its 2-norm
+condition number is 1 at an isotropic pose and grows without bound towards a parallel
+singularity.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..conditioning import DEFAULT_WARNING, NO_LIMITS, actuation_condition, constraint_condition
+from ..errors import MotionError, show
+from ..kinematics.inverse import constraint_couples, inverse_kinematics
+from ..kinematics.limits import within_limits
+from ..model.constants import Model, as_model
+from ..spatial import apply
+
+if TYPE_CHECKING:
+    from ..model.manipulator import Manipulator
+
+DEFAULT_RESOLUTION = 40  # cells along each axis
+MAX_RESOLUTION = 400  # 6.4e7 cells: beyond this a grid is a typo, not a study
+CHUNK = 16384  # grid points computed at once (bounded temporaries)
+
+
+@dataclass(frozen=True, eq=False)
+class Workspace:
+    """The reachable cells of a grid over the largest reach (:func:`workspace`).
+
+    Attributes
+    ----------
+    bounds : ndarray, shape (3, 2)
+        ``[axis, (min, max)]`` of the grid, frame 0, m.
+    resolution : int
+        Cells along each axis (``resolution**3`` cells).
+    axes : tuple of 3 ndarrays, each shape (resolution,)
+        The cell centres along x0, y0, z0, m.
+    reachable : ndarray of bool, shape (resolution, resolution, resolution)
+        ``[ix, iy, iz]``: whether G reaches the cell's centre.
+    condition : ndarray, shape (resolution, resolution, resolution)
+        2-norm condition number of the kinematic Jacobian ``d lambda / d G`` at each
+        reachable centre (>= 1; the dexterity map); NaN elsewhere.
+    condition_limit : float
+        The condition number beyond which a pose counts as singular.
+    """
+
+    bounds: np.ndarray
+    resolution: int
+    axes: tuple[np.ndarray, np.ndarray, np.ndarray]
+    reachable: np.ndarray
+    condition: np.ndarray
+    condition_limit: float
+
+    @property
+    def spacing(self) -> np.ndarray:
+        """Edge of a cell along each axis, m; shape (3,)."""
+        return (self.bounds[:, 1] - self.bounds[:, 0]) / self.resolution
+
+    @property
+    def cell_volume(self) -> float:
+        """m^3."""
+        return float(np.prod(self.spacing))
+
+    @property
+    def reachable_count(self) -> int:
+        return int(np.count_nonzero(self.reachable))
+
+    @property
+    def volume(self) -> float:
+        """The reachable volume, m^3: the reachable cells' volume (converges as the
+        resolution grows, error of the order of the boundary's area times a cell)."""
+        return self.reachable_count * self.cell_volume
+
+    def points(self) -> np.ndarray:
+        """The reachable cell centres, (K, 3), m."""
+        index = np.argwhere(self.reachable)
+        return np.stack([self.axes[k][index[:, k]] for k in range(3)], -1)
+
+    def summary(self) -> dict[str, Any]:
+        """The numbers of the workspace as plain Python (``upu3 workspace --format json``):
+        ``volume`` m^3, ``bounds`` of the grid and ``reachable_bounds`` of the reachable
+        centres (m, ``[[xmin, xmax], [ymin, ymax], [zmin, zmax]]``), ``resolution``,
+        ``cell_count``, ``reachable_count``, ``cell_size`` (m), ``condition_limit`` and the
+        dexterity's ``condition_min``, ``condition_median``, ``condition_max``."""
+        points = self.points()
+        values = self.condition[self.reachable]
+        found = points.shape[0] > 0
+        return {
+            "volume": self.volume,
+            "bounds": self.bounds.tolist(),
+            "reachable_bounds": (
+                np.stack([points.min(axis=0), points.max(axis=0)], -1).tolist() if found else None
+            ),
+            "resolution": self.resolution,
+            "cell_count": self.resolution**3,
+            "reachable_count": self.reachable_count,
+            "cell_size": self.spacing.tolist(),
+            "condition_limit": self.condition_limit,
+            "condition_min": float(values.min()) if found else None,
+            "condition_median": float(np.median(values)) if found else None,
+            "condition_max": float(values.max()) if found else None,
+        }
+
+
+def reach_bounds(manipulator: Manipulator | Model) -> np.ndarray:
+    """The box that holds every position of G the legs can reach, below the base, m;
+    shape (3, 2).
+
+    Leg i holds G within ``stroke max + l3`` of ``A1_i - (A4_i - G)``: the intersection
+    of the three balls' bounding boxes, cut at the base plane (``0 <= z``).
+    """
+    model = as_model(manipulator)
+    reach = model.joint_limits.stroke[1] + model.piston_length
+    centres = model.base_joints - model.platform_joint_offsets  # (3, 3)
+    low = np.max(centres - reach, axis=0)
+    high = np.min(centres + reach, axis=0)
+    low[2] = 0.0
+    return np.stack([low, high], -1)
+
+
+def check_resolution(resolution: Any) -> int:
+    """``resolution`` as an int in ``[2, MAX_RESOLUTION]`` (cells along each axis)."""
+    if (
+        isinstance(resolution, bool)
+        or not isinstance(resolution, int | np.integer)
+        or not 2 <= resolution <= MAX_RESOLUTION
+    ):
+        raise MotionError(
+            f"resolution = {show(resolution)}: must be an integer from 2 to {MAX_RESOLUTION} "
+            "(cells along each axis)"
+        )
+    return int(resolution)
+
+
+def reachable_poses(
+    manipulator: Manipulator | Model,
+    position: np.ndarray,
+    condition_limit: float = DEFAULT_WARNING,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Which positions of G (N, 3), m, are reachable, and the dexterity there.
+
+    Returns
+    -------
+    reachable : ndarray of bool, shape (N,)
+        Every leg reaches the pose, within the joint limits, and no condition number
+        (gimbal, actuation, constraint) exceeds ``condition_limit``.
+    condition : ndarray, shape (N,)
+        2-norm condition number of ``d lambda / d G`` (rows: the legs' unit vectors);
+        NaN where not reachable.
+    """
+    model = as_model(manipulator)
+    position = np.asarray(position, dtype=float).reshape(-1, 3)
+    condition = np.full(position.shape[0], np.nan)
+    # As inverse_kinematics: lambda32 = |A1A4| - l3 within the cylinder, first.
+    legs = position[:, None, :] + model.platform_joint_offsets - model.base_joints
+    sliders = np.linalg.norm(legs, axis=-1) - model.piston_length
+    inside = np.all((sliders >= 0.0) & (sliders <= model.cylinder_length), axis=1)
+    reachable = inside.copy()
+    candidates = np.flatnonzero(inside)
+    if candidates.size == 0:
+        return reachable, condition
+    configuration = inverse_kinematics(model, position[candidates], limits=NO_LIMITS)
+    leg_vector = configuration.leg_vector
+    length = np.linalg.norm(leg_vector, axis=-1)
+    in_cross = apply(model.base_joint_frames[None], leg_vector)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        gimbal = length / np.hypot(in_cross[..., 0], in_cross[..., 1])
+    units = leg_vector / length[..., None]
+    fine = (
+        np.all(gimbal <= condition_limit, axis=1)
+        & (actuation_condition(units) <= condition_limit)
+        & (constraint_condition(constraint_couples(configuration)) <= condition_limit)
+        & within_limits(model.joint_limits, configuration.joint_position)
+    )
+    reachable[candidates] = fine
+    chosen = candidates[fine]
+    if chosen.size:
+        condition[chosen] = np.linalg.cond(units[fine])
+    return reachable, condition
+
+
+def workspace(
+    manipulator: Manipulator | Model,
+    resolution: int = DEFAULT_RESOLUTION,
+    condition_limit: float = DEFAULT_WARNING,
+    progress: Callable[[int], None] | None = None,
+) -> Workspace:
+    """The reachable region of G on a ``resolution``-cubed grid over the largest reach
+    (:func:`reach_bounds`).
+
+    Parameters
+    ----------
+    manipulator : Manipulator or Model
+        The mechanism, its joint limits included.
+    resolution : int
+        Cells along each axis, 2 to :data:`MAX_RESOLUTION` (default 40); the cells'
+        centres are tested.
+    condition_limit : float
+        Poses whose gimbal, actuation or constraint condition number exceeds this count
+        as singular (default 1e3, the warning level of ``ConditionLimits``); >= 1.
+    progress : callable, optional
+        Called with the number of grid points done after each piece of
+        :data:`CHUNK` points (a progress bar's ``update``).
+
+    Returns
+    -------
+    Workspace
+    """
+    model = as_model(manipulator)
+    resolution = check_resolution(resolution)
+    if isinstance(condition_limit, bool) or not isinstance(condition_limit, int | float):
+        raise MotionError(f"condition_limit = {show(condition_limit)}: expected a number")
+    if not (condition_limit >= 1.0) or math.isnan(condition_limit):
+        raise MotionError(f"condition_limit = {show(condition_limit)}: must be a number >= 1")
+    bounds = reach_bounds(model)
+    edges = [np.linspace(low, high, resolution + 1) for low, high in bounds]
+    axes = tuple((edge[:-1] + edge[1:]) / 2.0 for edge in edges)
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
+    reachable = np.zeros(grid.shape[0], dtype=bool)
+    condition = np.full(grid.shape[0], np.nan)
+    for start in range(0, grid.shape[0], CHUNK):
+        part = slice(start, start + CHUNK)
+        reachable[part], condition[part] = reachable_poses(model, grid[part], condition_limit)
+        if progress is not None:
+            progress(min(CHUNK, grid.shape[0] - start))
+    shape = (resolution,) * 3
+    return Workspace(
+        bounds=bounds,
+        resolution=resolution,
+        axes=axes,
+        reachable=reachable.reshape(shape),
+        condition=condition.reshape(shape),
+        condition_limit=float(condition_limit),
+    )
