@@ -365,3 +365,18 @@ def test_config_prints_the_limits_section(tmp_path, capsys):
     status, out, _ = run(capsys, "config", "--config", _limited_config(tmp_path))
     assert status == 0
     assert re.search(r"(?m)^\[limits\]", out) and re.search(r"(?m)^stroke = \[0\.", out)
+
+
+def test_reproduce_and_verify_take_allow_limits(tmp_path, capsys):
+    config = _limited_config(tmp_path)
+    out = tmp_path / "results"
+    one_line_error(*run(capsys, "reproduce", "--config", config, "--out", str(out)))
+    assert not out.exists()
+    status, out_text, err = run(capsys, "verify", "--config", config, "--random", "0",
+                                "--samples", "7")  # fmt: skip
+    one_line_error(status, out_text, err)
+    assert "beyond the stroke limit min" in err
+    status, out_text, err = run(capsys, "verify", "--config", config, "--random", "0",
+                                "--samples", "7", "--allow-limits")  # fmt: skip
+    assert status == 0 and "all 3 cases agree" in out_text
+    assert "beyond the joint limits (allowed)" in err

@@ -121,14 +121,20 @@ def amplitude_error(
 
 
 def energy_residual(
-    manipulator: Manipulator, motion: Motion, times: np.ndarray, method: str
+    manipulator: Manipulator,
+    motion: Motion,
+    times: np.ndarray,
+    method: str,
+    allow_limits: bool = False,
 ) -> np.ndarray:
     """``sum_i P_i - d/dt(T + V)`` along ``motion`` at ``times`` (N,), W.
 
     Each method's own joint rates enter its energy; the time derivative is a
     fourth-order central difference of step 1 ms (error ~1e-10 W here).
     """
-    result = solve_motion(manipulator, motion, times, method, reactions=False)
+    result = solve_motion(
+        manipulator, motion, times, method, reactions=False, allow_limits=allow_limits
+    )
     rate = np.zeros_like(times)
     for offset, weight in _STENCIL:
         # The stencil reaches past the ends of the motion: its formula, evaluated there
@@ -142,6 +148,7 @@ def energy_residual(
             method,
             samples.time,
             reactions=False,
+            allow_limits=allow_limits,
         )
         energy = mechanical_energy(
             manipulator,
@@ -185,22 +192,33 @@ class CaseCheck:
         )
 
 
-def check_case(name: str, manipulator: Manipulator, motion: Motion, samples: int) -> CaseCheck:
-    """Run every method on one case and measure agreement and energy balance."""
+def check_case(
+    name: str, manipulator: Manipulator, motion: Motion, samples: int, allow_limits: bool = False
+) -> CaseCheck:
+    """Run every method on one case and measure agreement and energy balance
+    (``allow_limits``: poses beyond the joint limits warn instead of failing)."""
     times = uniform_times(motion.duration, samples)
     forces = {
-        m: solve_motion(manipulator, motion, times, m, reactions=False).force for m in METHODS
+        m: solve_motion(
+            manipulator, motion, times, m, reactions=False, allow_limits=allow_limits
+        ).force
+        for m in METHODS
     }
     reference = forces["recursive"]
     difference = max(float(np.max(np.abs(f - reference))) for f in forces.values())
     residuals = {
-        m: float(np.max(np.abs(energy_residual(manipulator, motion, times, m)))) for m in METHODS
+        m: float(np.max(np.abs(energy_residual(manipulator, motion, times, m, allow_limits))))
+        for m in METHODS
     }
     return CaseCheck(name, difference, float(np.max(np.abs(reference))), residuals)
 
 
 def verify(
-    manipulator: Manipulator, samples: int = 31, random_cases: int = 20, seed: int = 0
+    manipulator: Manipulator,
+    samples: int = 31,
+    random_cases: int = 20,
+    seed: int = 0,
+    allow_limits: bool = False,
 ) -> list[CaseCheck]:
     """The paper's three cases on ``manipulator``, then ``random_cases`` random
     manipulators and motions (seeded, inside the reachable non-singular region)."""
@@ -208,7 +226,7 @@ def verify(
     for case in PAPER_CASES:
         motion = paper_motion(case, manipulator)
         try:
-            checks.append(check_case(case, manipulator, motion, samples))
+            checks.append(check_case(case, manipulator, motion, samples, allow_limits))
         except (UnreachablePoseError, SingularPoseError) as error:
             raise example_error(case, [manipulator], error, motion.duration) from None
     rng = np.random.default_rng(seed)

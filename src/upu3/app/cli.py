@@ -50,7 +50,7 @@ from .commands import (
     _cmd_solve,
     _cmd_verify,
 )
-from .inputs import add_condition_limit, add_model_options, add_motion_options
+from .inputs import add_allow_limits, add_condition_limit, add_model_options, add_motion_options
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -77,6 +77,7 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce.add_argument(
         "--samples", type=sample_count, help="samples over the 3 s (default 301)"
     )
+    add_allow_limits(reproduce)
     reproduce.set_defaults(run=_cmd_reproduce)
 
     solve = commands.add_parser(
@@ -190,6 +191,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="random manipulators and motions (default 20)",
     )
     verify.add_argument("--seed", type=non_negative_int, default=0, help="of the random cases")
+    add_allow_limits(verify)
     verify.set_defaults(run=_cmd_verify)
 
     config = commands.add_parser("config", help="print the manipulator description as TOML")

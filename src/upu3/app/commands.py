@@ -237,7 +237,9 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     # before the work (a full or broken one can only show when written to).
     standard_output()
     manipulator = load_manipulator(args)
-    report = reproduce(manipulator, args.out, samples=args.samples or 301)
+    report = reproduce(
+        manipulator, args.out, samples=args.samples or 301, allow_limits=args.allow_limits
+    )
     write_stdout(
         summary_text(report.summaries, manipulator.base_axis, args.samples or 301)
         + simulation_text(report.simulations, manipulator.base_axis, report.departures)
@@ -250,7 +252,13 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     from ..analysis.verify import verify, verify_table
 
     manipulator = load_manipulator(args)
-    checks = verify(manipulator, samples=args.samples, random_cases=args.random, seed=args.seed)
+    checks = verify(
+        manipulator,
+        samples=args.samples,
+        random_cases=args.random,
+        seed=args.seed,
+        allow_limits=args.allow_limits,
+    )
     write_stdout(verify_table(checks))
     failed = [c.name for c in checks if not c.passed]
     if failed:

@@ -217,7 +217,10 @@ def summary_csv(summaries: dict[str, ActuatorSummary], base_axis: object = "vert
 
 
 def reproduce(
-    manipulator: Manipulator, out: str | os.PathLike[str], samples: int = 301
+    manipulator: Manipulator,
+    out: str | os.PathLike[str],
+    samples: int = 301,
+    allow_limits: bool = False,
 ) -> Reproduction:
     """Run the paper's examples and write Figs. 2-8 (PNG, SVG), a CSV per example and a
     summary CSV into ``out``.
@@ -271,9 +274,11 @@ def reproduce(
         motion = paper_motion(case, manipulator)
         times = uniform_times(motion.duration, samples)
         try:
-            results[case] = solve_motion(manipulator, motion, times)
+            results[case] = solve_motion(manipulator, motion, times, allow_limits=allow_limits)
             for axis, variant in architectures.items():
-                results[f"{case}, {axis} axes"] = solve_motion(variant, motion, times)
+                results[f"{case}, {axis} axes"] = solve_motion(
+                    variant, motion, times, allow_limits=allow_limits
+                )
         except (UnreachablePoseError, SingularPoseError) as error:
             compared = [manipulator, *architectures.values()]
             raise example_error(case, compared, error, motion.duration) from None
