@@ -356,7 +356,7 @@ def test_check_reports_the_violations(tmp_path, capsys):
     )
     status, out, err = run(capsys, "check", "--strict", "--base-axis", "tangent", "--config",
                            config)  # fmt: skip
-    assert status == 1 and "10 of 31 beyond the joint limits" in err
+    assert status == 1 and "10 of 31 samples beyond the joint limits, first leg A" in err
     status, out, _ = run(capsys, "check")
     assert "joint limits: every sample within them" in out
 

@@ -214,8 +214,8 @@ def _cmd_check(args: argparse.Namespace) -> int:
     singular = np.any(report.singular, axis=1)
     if args.strict and (np.any(free | singular) or beyond):
         if beyond:
-            print(f"upu3: check --strict: {beyond} of {count} beyond the joint limits, first "
-                  f"{first_beyond}", file=sys.stderr)  # fmt: skip
+            print(f"upu3: check --strict: {beyond} of {count} samples beyond the joint "
+                  f"limits, first {first_beyond}", file=sys.stderr)  # fmt: skip
         for mask, what in ((free, "has a free motion"), (singular, "is at a singular pose")):
             if np.any(mask):
                 first = int(np.flatnonzero(mask)[0])
