@@ -14,6 +14,7 @@ parallel manipulator*. The core never imports plotting or the command line.
 from ._version import __version__
 from .analysis.fit import ExampleFit, fit_example
 from .analysis.mobility import MobilityReport, mobility
+from .analysis.workspace import Workspace, workspace
 from .conditioning import ConditionLimits
 from .dynamics import (
     METHODS,
@@ -28,6 +29,8 @@ from .dynamics import (
 )
 from .errors import (
     ConfigError,
+    LimitError,
+    LimitWarning,
     MotionError,
     NearSingularWarning,
     SingularPoseError,
@@ -43,7 +46,7 @@ from .kinematics import (
     mechanism_points,
     solve_kinematics,
 )
-from .model import LEG_NAMES, Manipulator, Model
+from .model import LEG_NAMES, Limits, Manipulator, Model
 from .motion import PAPER_CASES, CosineMotion, MotionSamples, paper_motion, uniform_times
 from .simulation import SimulationError, SimulationResult, simulate
 
@@ -59,6 +62,9 @@ __all__ = [
     "ExampleFit",
     "InverseDynamicsResult",
     "KinematicJacobian",
+    "LimitError",
+    "LimitWarning",
+    "Limits",
     "Manipulator",
     "MechanismPoints",
     "MobilityReport",
@@ -75,6 +81,7 @@ __all__ = [
     "Upu3Error",
     "fit_example",
     "forward_kinematics",
+    "Workspace",
     "inverse_dynamics",
     "inverse_dynamics_chunks",
     "inverse_kinematics",
@@ -87,4 +94,5 @@ __all__ = [
     "solve_motion",
     "solve_motion_chunks",
     "uniform_times",
+    "workspace",
 ]

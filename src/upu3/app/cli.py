@@ -29,7 +29,7 @@ from ..io.output import (
 )
 from ..io.resultfile import FORMATS
 from ..io.tables import COLUMN_DOC
-from . import fk_command, plot_command, size_command
+from . import fk_command, plot_command, size_command, workspace_command
 from .animate_command import add_command as add_animate_command
 from .arguments import (
     STRICT_FAILURE,
@@ -51,7 +51,7 @@ from .commands import (
     _cmd_solve,
     _cmd_verify,
 )
-from .inputs import add_condition_limit, add_model_options, add_motion_options
+from .inputs import add_allow_limits, add_condition_limit, add_model_options, add_motion_options
 from .report_command import add_command as add_report_command
 
 
@@ -79,6 +79,7 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce.add_argument(
         "--samples", type=sample_count, help="samples over the 3 s (default 301)"
     )
+    add_allow_limits(reproduce)
     reproduce.set_defaults(run=_cmd_reproduce)
 
     solve = commands.add_parser(
@@ -172,7 +173,8 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help=f"exit with status {STRICT_FAILURE} when the platform has a free motion (a free "
         "rotation, or any motion with the actuators held) or is at a singular pose (gimbal "
-        "lock, parallel or constraint singularity beyond the error limit) at any sample",
+        "lock, parallel or constraint singularity beyond the error limit) or beyond the "
+        "joint limits at any sample",
     )
     check.set_defaults(run=_cmd_check)
 
@@ -191,6 +193,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="random manipulators and motions (default 20)",
     )
     verify.add_argument("--seed", type=non_negative_int, default=0, help="of the random cases")
+    add_allow_limits(verify)
     verify.set_defaults(run=_cmd_verify)
 
     config = commands.add_parser("config", help="print the manipulator description as TOML")
@@ -201,6 +204,7 @@ def build_parser() -> argparse.ArgumentParser:
     fk_command.add_command(commands)
     add_report_command(commands)
     add_animate_command(commands)
+    workspace_command.add_command(commands)
     return parser
 
 
