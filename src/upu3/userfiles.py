@@ -7,11 +7,13 @@ device (``/dev/null``, a terminal) or a name of a standard stream (``/dev/stdin`
 
 from __future__ import annotations
 
+import csv
 import io
 import os
 import re
 import stat
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 from typing import IO
 
@@ -141,3 +143,40 @@ def open_text(
     path = Path(path)
     stream, _ = _open_input(path, where, kind, error)
     return io.TextIOWrapper(stream, encoding="utf-8-sig", newline="")
+
+
+MAX_LINE = 1 << 20  # characters: far beyond any row of upu3 solve (~70 columns)
+
+
+def _lines(stream: IO[str], source: str, error: type[Upu3Error]) -> Iterator[str]:
+    """The lines of ``stream``, each at most :data:`MAX_LINE` characters: a stream with
+    no line ends (``/dev/zero``, a binary file) is refused, never read into memory."""
+    number = 0
+    while True:
+        line = stream.readline(MAX_LINE)
+        if not line:
+            return
+        number += 1
+        if len(line) == MAX_LINE and not line.endswith("\n"):
+            raise error(f"{source}: line {number}: longer than {MAX_LINE} characters")
+        yield line
+
+
+def csv_records(
+    stream: IO[str], source: str, error: type[Upu3Error]
+) -> Iterator[tuple[int, list[str]]]:
+    """``(line number, cells)`` of every non-blank CSV row of ``stream``, read as it comes
+    (lines of at most :data:`MAX_LINE` characters); CSV and encoding errors raise
+    ``error`` with one line naming ``source`` and the line."""
+    reader = csv.reader(_lines(stream, source, error))
+    while True:
+        try:
+            cells = next(reader)
+        except StopIteration:
+            return
+        except csv.Error as failure:
+            raise error(f"{source}: line {reader.line_num}: not CSV ({failure})") from None
+        except UnicodeDecodeError as failure:
+            raise error(f"{source}: not UTF-8 text ({failure.reason})") from None
+        if any(cell.strip() for cell in cells):
+            yield reader.line_num, cells

@@ -3,19 +3,17 @@
 from __future__ import annotations
 
 import contextlib
-import csv
 import io
 import math
 import os
 import sys
-from collections.abc import Iterator
-from typing import IO, TYPE_CHECKING, Any
+from typing import IO, TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import MotionError, show
 from ..simulation.forces import ForceTable
-from ..userfiles import open_text
+from ..userfiles import csv_records, open_text
 
 if TYPE_CHECKING:  # forward imports this module
     pass
@@ -37,27 +35,9 @@ def parse_force_table(text: str, source: str = "forces") -> ForceTable:
     return _parse_rows(io.StringIO(text, newline=""), source)
 
 
-MAX_LINE = 1 << 20  # characters: far beyond any row of upu3 solve (~70 columns)
-
-
-def _lines(stream: IO[str], source: str) -> Iterator[str]:
-    """The lines of ``stream``, each at most :data:`MAX_LINE` characters: a stream with
-    no line ends (``/dev/zero``, a binary file) is refused, never read into memory."""
-    number = 0
-    while True:
-        line = stream.readline(MAX_LINE)
-        if not line:
-            return
-        number += 1
-        if len(line) == MAX_LINE and not line.endswith("\n"):
-            raise MotionError(f"{source}: line {number}: longer than {MAX_LINE} characters")
-        yield line
-
-
 def _parse_rows(stream: IO[str], source: str) -> ForceTable:
     """Read a force table from a text stream row by row, keeping only the needed columns."""
-    reader = csv.reader(_lines(stream, source))
-    rows = _rows(reader, source)
+    rows = csv_records(stream, source, MotionError)
     header_line, header = next(rows, (0, None))
     if header is None:
         raise MotionError(f"{source}: empty, expected a header {','.join(FORCE_COLUMNS)}")
@@ -123,22 +103,6 @@ def _parse_rows(stream: IO[str], source: str) -> ForceTable:
         lines=tuple(lines),
         state_columns=tuple(name for name in STATE_COLUMNS if name in header),
     )
-
-
-def _rows(reader: Any, source: str) -> Iterator[tuple[int, list[str]]]:
-    """``(line number, cells)`` of every non-blank CSV row; CSV and encoding errors as
-    :class:`~upu3.errors.MotionError`."""
-    while True:
-        try:
-            cells = next(reader)
-        except StopIteration:
-            return
-        except csv.Error as error:
-            raise MotionError(f"{source}: line {reader.line_num}: not CSV ({error})") from None
-        except UnicodeDecodeError as error:
-            raise MotionError(f"{source}: not UTF-8 text ({error.reason})") from None
-        if any(cell.strip() for cell in cells):
-            yield reader.line_num, cells
 
 
 def read_force_table(path: str | os.PathLike[str]) -> ForceTable:
