@@ -33,7 +33,18 @@ from .errors import (
 )
 from .kinematics import inverse_kinematics, solve_kinematics
 from .model import LEG_NAMES, Manipulator, Model
-from .motion import PAPER_CASES, CosineMotion, MotionSamples, paper_motion, uniform_times
+from .motion import (
+    PAPER_CASES,
+    CosineMotion,
+    HelixMotion,
+    MotionSamples,
+    TableMotion,
+    WaypointMotion,
+    load_trajectory,
+    paper_motion,
+    trajectory_from_mapping,
+    uniform_times,
+)
 from .simulation import SimulationError, SimulationResult, simulate
 
 __all__ = [
@@ -44,6 +55,7 @@ __all__ = [
     "ConditionLimits",
     "ConfigError",
     "CosineMotion",
+    "HelixMotion",
     "InverseDynamicsResult",
     "Manipulator",
     "MobilityReport",
@@ -55,16 +67,20 @@ __all__ = [
     "SimulationResult",
     "SingularPoseError",
     "Solver",
+    "TableMotion",
     "UnreachablePoseError",
     "Upu3Error",
+    "WaypointMotion",
     "inverse_dynamics",
     "inverse_dynamics_chunks",
     "inverse_kinematics",
+    "load_trajectory",
     "mobility",
     "paper_motion",
     "simulate",
     "solve_kinematics",
     "solve_motion",
     "solve_motion_chunks",
+    "trajectory_from_mapping",
     "uniform_times",
 ]

@@ -123,7 +123,13 @@ class Parser(argparse.ArgumentParser):
 
 # The options that name a path (argparse's dest: as the user writes it); each refuses
 # an empty name here, in one place, before any work.
-PATH_OPTIONS = {"config": "--config", "out": "--out", "output": "-o", "forces": "--forces"}
+PATH_OPTIONS = {
+    "config": "--config",
+    "out": "--out",
+    "output": "-o",
+    "forces": "--forces",
+    "trajectory": "--trajectory",
+}
 _EMPTY_HINTS = {"config": " (leave --config out for the paper's manipulator)"}
 
 

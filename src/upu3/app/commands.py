@@ -40,7 +40,7 @@ from .inputs import command_motion, load_manipulator, motion_times
 def _cmd_solve(args: argparse.Namespace) -> int:
     manipulator = load_manipulator(args)
     case, motion = command_motion(args, manipulator)
-    times = motion_times(args, motion.duration)
+    times = motion_times(args, motion)
     limits = ConditionLimits(warning=args.condition_limit)
     names = None if args.columns is None else column_names(args.columns)
     multipliers = args.method in MULTIPLIER_METHODS
@@ -62,12 +62,7 @@ def _cmd_solve(args: argparse.Namespace) -> int:
         "upu3": __version__,
         "method": args.method,
         "case": case,
-        "motion": {
-            "kind": "cosine, eq. (4)",
-            "start": list(motion.start),
-            "amplitude": list(motion.amplitude),
-            "duration": motion.duration,
-        },
+        "motion": motion.to_dict(),
         "manipulator": manipulator.to_dict(),
     }
     with open_output(args.output, "wb" if binary else "w", option="-o") as stream:
@@ -167,7 +162,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
     manipulator = load_manipulator(args)
     case, motion = command_motion(args, manipulator)
-    samples = motion.evaluate(motion_times(args, motion.duration))
+    samples = motion.evaluate(motion_times(args, motion))
     # The warnings `solve` gives on these poses (gimbal lock, near-parallel legs); a
     # singular pose is reported rather than refused.
     limits = ConditionLimits(warning=args.condition_limit, error=math.inf)

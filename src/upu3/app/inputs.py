@@ -1,6 +1,6 @@
 """What the commands read: the manipulator options (``--config``, ``--base-axis``), the
-motion options (``--case``, ``--amplitude``, ``--duration``, ``--times``, ``--samples``)
-and ``--condition-limit``, added to a command's parser here and turned into library
+motion options (``--case``, ``--amplitude``, ``--trajectory``, ``--duration``, ``--times``,
+``--samples``) and ``--condition-limit``, added to a command's parser here and turned into library
 objects here, in one place for every command.
 """
 
@@ -8,14 +8,17 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import os
 
 import numpy as np
 
 from ..conditioning import ConditionLimits
 from ..errors import Upu3Error
 from ..model.manipulator import Manipulator
-from ..motion.base import sample_times
-from ..motion.cosine import PAPER_CASES, CosineMotion, cosine_motion
+from ..model.paper import DURATION
+from ..motion.base import Motion, sample_times
+from ..motion.cosine import PAPER_CASES, cosine_motion
+from ..motion.trajectory import read_trajectory_file
 from .arguments import (
     DEFAULT_SAMPLES,
     UsageError,
@@ -46,8 +49,18 @@ def add_motion_options(command: argparse.ArgumentParser) -> None:
         "moves by 2 x*, 2 y*, 2 z* (the amplitude is half the travel; z* > 0 is up); "
         "negative values need no '='",
     )
+    motion.add_argument(
+        "--trajectory",
+        metavar="FILE",
+        help="a motion file: TOML with a [trajectory] table (kind = cosine, waypoints, "
+        "helix or table; it may sit beside the model's sections) or a CSV table "
+        "t,x,y,z[,vx,vy,vz,ax,ay,az] (a name ending in .csv)",
+    )
     command.add_argument(
-        "--duration", type=positive_float, default=3.0, metavar="S", help="s (default 3)"
+        "--duration",
+        type=positive_float,
+        metavar="S",
+        help=f"s, of --case or --amplitude (default {DURATION:g}; a --trajectory gives its own)",
     )
     grid = command.add_mutually_exclusive_group()
     grid.add_argument("--times", metavar="T1,T2,...", help="times in s, increasing")
@@ -55,7 +68,8 @@ def add_motion_options(command: argparse.ArgumentParser) -> None:
         "--samples",
         type=sample_count,
         metavar="N",
-        help=f"uniform samples, both ends included (default {DEFAULT_SAMPLES})",
+        help=f"uniform samples, both ends included (default {DEFAULT_SAMPLES}; with "
+        f"--trajectory {TRAJECTORY_SAMPLES}, or a table's own rows)",
     )
 
 
@@ -86,15 +100,55 @@ def load_manipulator(args: argparse.Namespace) -> Manipulator:
     return manipulator
 
 
-def motion_times(args: argparse.Namespace, duration: float) -> np.ndarray:
-    """The sample times of ``--times`` or ``--samples`` (:func:`~upu3.motion.sample_times`)."""
+TRAJECTORY_SAMPLES = 301  # default samples of a --trajectory that is not a table
+
+
+def motion_times(args: argparse.Namespace, motion: Motion | float) -> np.ndarray:
+    """The sample times of ``--times`` or ``--samples`` (:func:`~upu3.motion.sample_times`)
+    over ``motion`` (or a duration, s); by default the rows of a table motion, else
+    301 uniform samples of a ``--trajectory`` and 31 of ``--case``/``--amplitude``."""
+    duration = motion if isinstance(motion, int | float) else motion.duration
     times = None if args.times is None else parse_numbers("--times", args.times)
-    return sample_times(duration, times, args.samples, DEFAULT_SAMPLES, "--times")
+    default = DEFAULT_SAMPLES
+    if getattr(args, "trajectory", None) is not None:
+        rows = getattr(motion, "default_times", None)
+        if times is None and args.samples is None and rows is not None:
+            return rows()
+        default = TRAJECTORY_SAMPLES
+    return sample_times(duration, times, args.samples, default, "--times")
 
 
-def command_motion(args: argparse.Namespace, manipulator: Manipulator) -> tuple[str, CosineMotion]:
-    """The motion of ``--case`` or ``--amplitude`` with ``--duration``."""
+def command_motion(args: argparse.Namespace, manipulator: Manipulator) -> tuple[str, Motion]:
+    """The motion of ``--trajectory``, or of ``--case`` or ``--amplitude`` with
+    ``--duration``; and its name (the case, ``custom`` or the trajectory's kind)."""
+    if getattr(args, "trajectory", None) is not None:
+        return _trajectory(args, manipulator)
     amplitude = None
     if args.amplitude is not None:
         amplitude = tuple(parse_numbers("--amplitude", args.amplitude, 3))
-    return cosine_motion(manipulator, args.case, amplitude, args.duration)
+    duration = DURATION if args.duration is None else args.duration
+    return cosine_motion(manipulator, args.case, amplitude, duration)
+
+
+def _trajectory(args: argparse.Namespace, manipulator: Manipulator) -> tuple[str, Motion]:
+    if args.duration is not None:
+        raise UsageError(
+            f"--duration {args.duration!r} with --trajectory {args.trajectory!r}: the "
+            "trajectory gives its own durations; leave --duration out"
+        )
+    motion, model_sections = read_trajectory_file(args.trajectory, manipulator)
+    config = getattr(args, "config", None)
+    if model_sections and not (config is not None and _same_file(config, args.trajectory)):
+        raise UsageError(
+            f"--trajectory {args.trajectory!r}: holds the model's section(s) "
+            f"{', '.join(f'[{name}]' for name in model_sections)}; give --config "
+            f"{args.trajectory!r} too to use them, or remove them"
+        )
+    return motion.to_dict()["kind"], motion
+
+
+def _same_file(a: str, b: str) -> bool:
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return False

@@ -64,6 +64,11 @@ _TOML_LAYOUT: dict[str, dict[str, tuple[str, str]]] = {
 }
 
 
+# Sections a manipulator file may hold beside the model's, read elsewhere: [trajectory]
+# (upu3.motion.trajectory) describes a motion.
+OTHER_SECTIONS = ("trajectory",)
+
+
 def toml_key(attribute: str) -> str:
     """The ``section.key`` of the file that gives the manipulator's ``attribute``
     (``cylinder_com`` is ``mass.cylinder_com``, ``cylinder_inertia`` is ``inertia.cylinder``)."""
@@ -167,6 +172,8 @@ def parse_mapping(data: Mapping[str, Any], source: str = "config") -> dict[str, 
         raise ConfigError(f"{source}: expected a table of sections, got {type(data).__name__}")
     values: dict[str, Any] = {}
     for section, table in data.items():
+        if section in OTHER_SECTIONS:
+            continue
         if section not in _TOML_LAYOUT and not isinstance(table, Mapping):
             raise ConfigError(
                 f"{source}: {_name(section)} = {_toml_text(table, 40)} is not in a section"
@@ -175,7 +182,7 @@ def parse_mapping(data: Mapping[str, Any], source: str = "config") -> dict[str, 
         if section not in _TOML_LAYOUT:
             raise ConfigError(
                 f"{source}: unknown section [{_name(section)}]"
-                + _suggest(str(section), list(_TOML_LAYOUT))
+                + _suggest(str(section), [*_TOML_LAYOUT, *OTHER_SECTIONS])
             )
         if not isinstance(table, Mapping):
             raise ConfigError(f"{source}: [{section}] must be a table, got {show(table)}")

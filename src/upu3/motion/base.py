@@ -105,3 +105,35 @@ def uniform_times(duration: float, samples: int) -> np.ndarray:
     if not (math.isfinite(duration) and duration > 0.0):
         raise MotionError(f"duration = {show(duration)}: must be a finite number > 0 s")
     return np.linspace(0.0, duration, int(samples))
+
+
+def real_number(name: str, value: object) -> float:
+    """``value`` as a float when it is a real, finite number (not a bool, not text);
+    else :class:`~upu3.errors.MotionError` naming ``name`` and the value."""
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise MotionError(f"{name} = {show(value)}: expected a number")
+    number = float(value)
+    if not math.isfinite(number):
+        raise MotionError(f"{name} = {show(value)}: must be finite")
+    return number
+
+
+def point(name: str, value: object, unit: str = "m") -> tuple[float, float, float]:
+    """``value`` as three finite numbers ``[x, y, z]``; else a :class:`MotionError`
+    naming ``name``."""
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if not isinstance(value, list | tuple) or len(value) != 3:
+        raise MotionError(f"{name} = {show(value)}: expected 3 numbers [x, y, z] ({unit})")
+    x, y, z = (real_number(f"{name}[{k}]", v) for k, v in enumerate(value))
+    return x, y, z
+
+
+def positive_duration(name: str, value: object) -> float:
+    """``value`` as a finite duration > 0 s; else a :class:`MotionError` naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise MotionError(f"{name} = {show(value)}: expected a duration in s")
+    number = float(value)
+    if not (math.isfinite(number) and number > 0.0):
+        raise MotionError(f"{name} = {show(value)}: must be a finite number > 0 s")
+    return number

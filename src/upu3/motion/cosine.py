@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -74,6 +75,15 @@ class CosineMotion:
         """Displacement of G per unit of ``1 - cos(pi t / T)``: ``(x*, y*, -z*)``, m."""
         x, y, z = self.amplitude
         return np.array([x, y, -z]) + 0.0
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``[trajectory]`` table of this motion (JSON-able)."""
+        return {
+            "kind": "cosine",
+            "start": list(self.start),
+            "amplitude": list(self.amplitude),
+            "duration": self.duration,
+        }
 
     def evaluate(self, times: np.ndarray | list[float] | float) -> MotionSamples:
         """Position, velocity and acceleration of G, exact derivatives of eq. (4).

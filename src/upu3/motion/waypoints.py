@@ -1,0 +1,134 @@
+"""Straight segments between waypoints, each with the rest-to-rest quintic law.
+
+:class:`WaypointMotion` meets the contract of :class:`~upu3.motion.base.Motion`.
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..arrays import as_times
+from ..errors import (
+    MotionError,
+    NearSingularWarning,
+    SingularPoseError,
+    UnreachablePoseError,
+    show,
+)
+from ..kinematics.inverse import inverse_kinematics
+from .base import MotionSamples, point, positive_duration
+from .quintic import quintic
+
+if TYPE_CHECKING:
+    from ..model.manipulator import Manipulator
+
+
+class WaypointMotion:
+    """G along straight segments through ``points``, at rest at every point.
+
+    Segment k goes from ``points[k]`` to ``points[k + 1]`` in ``durations[k]`` with
+    ``G = P_k + s(tau) (P_{k+1} - P_k)``, ``tau = (t - t_k) / d_k`` and the quintic
+    ``s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5`` (MODEL.md): velocity and acceleration are
+    exactly zero at every waypoint, so the forces there are the static ones.
+
+    Parameters
+    ----------
+    points : sequence of K + 1 sequences of 3 floats
+        Positions of G in frame 0 (z0 down), m; K >= 1.
+    durations : sequence of K floats
+        Duration of each segment, s, each finite and > 0.
+    manipulator : Manipulator, optional
+        When given, every waypoint is checked with the inverse kinematics: one it cannot
+        reach (or a singular one) is refused, naming the point and the leg.
+
+    Raises
+    ------
+    MotionError
+        Naming the entry at fault: ``points[2] = [...]: out of reach: leg B ...``,
+        ``durations[1] = 0: must be a finite number > 0 s``, a wrong count or shape.
+    """
+
+    def __init__(
+        self,
+        points: Any,
+        durations: Any,
+        manipulator: Manipulator | None = None,
+    ) -> None:
+        if isinstance(points, np.ndarray):
+            points = points.tolist()
+        if not isinstance(points, list | tuple) or len(points) < 2:
+            raise MotionError(
+                f"points = {show(points, 50)}: expected a list of at least 2 points [x, y, z] (m)"
+            )
+        self.points = np.array([point(f"points[{k}]", p) for k, p in enumerate(points)])
+        self.points.flags.writeable = False
+        if isinstance(durations, np.ndarray):
+            durations = durations.tolist()
+        segments = len(points) - 1
+        if not isinstance(durations, list | tuple) or len(durations) != segments:
+            count = len(durations) if isinstance(durations, list | tuple) else "no list"
+            raise MotionError(
+                f"durations = {show(durations, 50)}: expected {segments} duration(s) in s, one "
+                f"per segment between the {len(points)} points (got {count})"
+            )
+        self.durations = np.array(
+            [positive_duration(f"durations[{k}]", d) for k, d in enumerate(durations)]
+        )
+        self.durations.flags.writeable = False
+        knots = np.concatenate([[0.0], np.cumsum(self.durations)])
+        if not np.isfinite(knots[-1]):
+            raise MotionError(f"durations = {show(durations, 50)}: their sum overflows")
+        self.knots = knots  # t_k, s: when G is at points[k]
+        self.knots.flags.writeable = False
+        if manipulator is not None:
+            check_reachable(manipulator, self.points, "points")
+
+    @property
+    def duration(self) -> float:
+        """Sum of the segments' durations, s."""
+        return float(self.knots[-1])
+
+    def evaluate(self, times: np.ndarray | list[float] | float) -> MotionSamples:
+        """Position (m), velocity (m/s) and acceleration (m/s^2) of G, exact derivatives of
+        the quintic law, at ``times`` (N,) s; before 0 and after the end G rests at the
+        first and last point."""
+        t = as_times(times)
+        last = len(self.durations) - 1
+        segment = np.clip(np.searchsorted(self.knots, t, side="right") - 1, 0, last)
+        d = self.durations[segment]
+        tau = (t - self.knots[segment]) / d
+        rest = (self.knots[segment + 1] - t) / d  # 1 - tau, exactly 0 at the segment's end
+        s, ds, dds = quintic(tau, rest)
+        step = self.points[segment + 1] - self.points[segment]
+        return MotionSamples(
+            time=t,
+            position=self.points[segment] + s[:, None] * step,
+            velocity=(ds / d)[:, None] * step + 0.0,
+            acceleration=(dds / d**2)[:, None] * step + 0.0,
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``[trajectory]`` table of this motion (JSON-able)."""
+        return {
+            "kind": "waypoints",
+            "points": self.points.tolist(),
+            "durations": self.durations.tolist(),
+        }
+
+
+def check_reachable(manipulator: Manipulator, points: np.ndarray, name: str) -> None:
+    """Refuse the first of ``points`` (K, 3) m that the inverse kinematics of
+    ``manipulator`` cannot reach, or finds singular, naming ``name[k]`` and the leg."""
+    for k, position in enumerate(points):
+        try:
+            with warnings.catch_warnings():  # near-singular poses are warned about by solve
+                warnings.simplefilter("ignore", NearSingularWarning)
+                inverse_kinematics(manipulator, position[None, :])
+        except (UnreachablePoseError, SingularPoseError) as error:
+            what = "out of reach" if isinstance(error, UnreachablePoseError) else "singular"
+            # The message names "position[0] = [...] at sample 0: "; keep what follows.
+            detail = str(error).split("sample 0: ", 1)[-1]
+            raise MotionError(f"{name}[{k}] = {position.tolist()!r}: {what}: {detail}") from None
