@@ -22,7 +22,8 @@ LAYERS = (
     ("errors", "_version"),
     ("spatial", "arrays", "userfiles", "conditioning"),
     ("model",),
-    ("kinematics", "motion"),
+    ("kinematics",),
+    ("motion",),  # waypoints are checked with the inverse kinematics
     ("dynamics",),
     ("analysis", "simulation", "peers"),
     ("io",),

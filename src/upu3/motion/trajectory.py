@@ -152,7 +152,7 @@ def _table(
     columns = [key for key in table if key not in ("kind", "file")]
     if ("file" in table) == bool(columns):
         raise MotionError(
-            'file: give a CSV file (file = "motion.csv") or the columns '
+            f'{source}: trajectory.file: give a CSV file (file = "motion.csv") or the columns '
             f"{', '.join(POSITION_COLUMNS)} as lists, one of them"
         )
     if "file" in table:
