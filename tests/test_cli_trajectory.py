@@ -1,0 +1,250 @@
+"""``--trajectory FILE`` on the command line: every kind, TOML and CSV, the default
+sample times, a model file with a [trajectory] beside it, and the one-line mistakes."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+
+import numpy as np
+import pytest
+from conftest import one_line_error, run
+
+import upu3
+
+PAPER = upu3.Manipulator.paper()
+
+WAYPOINTS = """[trajectory]
+kind = "waypoints"
+points = [[0.0, 0.0, 0.8], [0.05, 0.0, 0.75], [0.0, 0.05, 0.85]]
+durations = [1.0, 1.5]
+"""
+HELIX = """[trajectory]
+kind = "helix"
+center = [0.0, 0.0, 0.8]
+radius = 0.04
+turns = 1
+rise = -0.05
+duration = 2.0
+"""
+COSINE = """[trajectory]
+kind = "cosine"
+case = "combined"
+duration = 2.5
+"""
+
+
+def _columns(out: str) -> dict[str, np.ndarray]:
+    rows = list(csv.reader(io.StringIO(out)))
+    return {name: np.array([float(r[k]) for r in rows[1:]]) for k, name in enumerate(rows[0])}
+
+
+def _forces(motion, times, manipulator=PAPER):
+    return upu3.solve_motion(manipulator, motion, times, reactions=False).force
+
+
+def _table_csv(times, with_derivatives):
+    s = upu3.paper_motion("horizontal", PAPER).evaluate(times)
+    header = "t,x,y,z" + (",vx,vy,vz,ax,ay,az" if with_derivatives else "")
+    arrays = [s.position] + ([s.velocity, s.acceleration] if with_derivatives else [])
+    values = np.column_stack([s.time, *arrays])
+    return header + "\n" + "".join(",".join(map(repr, row.tolist())) + "\n" for row in values)
+
+
+@pytest.mark.parametrize(
+    ("text", "duration"), [(WAYPOINTS, 2.5), (HELIX, 2.0), (COSINE, 2.5)], ids=str
+)
+def test_toml_trajectory_solves_at_301_samples_by_default(capsys, tmp_path, text, duration):
+    path = tmp_path / "motion.toml"
+    path.write_text(text)
+    status, out, err = run(
+        capsys, "solve", "--trajectory", str(path), "--columns", "t,x,f_A,f_B,f_C"
+    )
+    assert status == 0 and err == ""
+    columns = _columns(out)
+    np.testing.assert_array_equal(columns["t"], np.linspace(0.0, duration, 301))
+    motion = upu3.load_trajectory(path, PAPER)
+    forces = np.column_stack([columns[f"f_{leg}"] for leg in "ABC"])
+    np.testing.assert_array_equal(forces, _forces(motion, columns["t"]))
+    # --samples and --times are taken when given.
+    status, out, _ = run(
+        capsys, "solve", "--trajectory", str(path), "--samples", "4", "--columns", "t"
+    )
+    np.testing.assert_allclose(_columns(out)["t"], np.linspace(0.0, duration, 4))
+    status, out, _ = run(
+        capsys, "solve", "--trajectory", str(path), "--times", "0,1", "--columns", "t"
+    )
+    np.testing.assert_array_equal(_columns(out)["t"], [0.0, 1.0])
+
+
+@pytest.mark.parametrize("with_derivatives", [True, False])
+def test_csv_table_is_sampled_at_its_own_rows(capsys, tmp_path, with_derivatives):
+    times = np.concatenate([np.linspace(0.0, 1.0, 11), np.linspace(1.25, 3.0, 8)])
+    path = tmp_path / "motion.csv"
+    path.write_text(_table_csv(times, with_derivatives))
+    status, out, err = run(
+        capsys, "solve", "--trajectory", str(path), "--columns", "t,x,vx,f_A,f_B,f_C"
+    )
+    assert status == 0 and err == ""
+    columns = _columns(out)
+    np.testing.assert_array_equal(columns["t"], times)
+    cosine = upu3.paper_motion("horizontal", PAPER)
+    forces = np.column_stack([columns[f"f_{leg}"] for leg in "ABC"])
+    if with_derivatives:  # used as they are: the cosine motion's forces
+        np.testing.assert_allclose(forces, _forces(cosine, times), rtol=0, atol=1e-9)
+    else:  # the spline's derivatives on 19 uneven rows: the forces to 0.1 % of their size
+        np.testing.assert_allclose(forces, _forces(cosine, times), rtol=0, atol=0.03)
+    status, out, _ = run(
+        capsys, "solve", "--trajectory", str(path), "--samples", "3", "--columns", "t"
+    )
+    np.testing.assert_array_equal(_columns(out)["t"], [0.0, 1.5, 3.0])
+
+
+def test_table_named_in_a_toml_file_relative_to_it(capsys, tmp_path):
+    folder = tmp_path / "runs"
+    folder.mkdir()
+    (folder / "rows.csv").write_text(_table_csv(np.linspace(0, 3, 7), True))
+    (folder / "table.toml").write_text('[trajectory]\nkind = "table"\nfile = "rows.csv"\n')
+    status, out, _ = run(
+        capsys, "solve", "--trajectory", str(folder / "table.toml"), "--columns", "t"
+    )
+    assert status == 0
+    np.testing.assert_array_equal(_columns(out)["t"], np.linspace(0, 3, 7))
+
+
+def test_metadata_records_the_trajectory(capsys, tmp_path):
+    path = tmp_path / "helix.toml"
+    path.write_text(HELIX)
+    status, out, _ = run(
+        capsys,
+        "solve",
+        "--trajectory",
+        str(path),
+        "--samples",
+        "3",
+        "--format",
+        "json",
+        "--columns",
+        "t",
+    )
+    meta = json.loads(out)["meta"]
+    assert meta["case"] == "helix"
+    assert meta["motion"] == upu3.load_trajectory(path).to_dict()
+    assert meta["motion"] == {
+        "kind": "helix",
+        "center": [0.0, 0.0, 0.8],
+        "radius": 0.04,
+        "turns": 1.0,
+        "rise": -0.05,
+        "duration": 2.0,
+    }
+    status, out, _ = run(
+        capsys, "solve", "--case", "vertical", "--samples", "2", "--format", "json"
+    )
+    assert json.loads(out)["meta"]["motion"]["kind"] == "cosine"
+
+
+def test_model_file_with_a_trajectory_beside_it(capsys, tmp_path):
+    path = tmp_path / "both.toml"
+    path.write_text(
+        "[geometry]\nheight = 0.85\n[mass]\nplatform = 6.0\n\n" + WAYPOINTS.replace("0.8]", "0.85]")
+    )
+    status, out, err = run(
+        capsys,
+        "solve",
+        "--config",
+        str(path),
+        "--trajectory",
+        str(path),
+        "--columns",
+        "t,f_A,f_B,f_C",
+    )
+    assert status == 0 and err == ""
+    m = upu3.Manipulator.from_toml(path)
+    assert m.height == 0.85 and m.platform_mass == 6.0
+    columns = _columns(out)
+    forces = np.column_stack([columns[f"f_{leg}"] for leg in "ABC"])
+    np.testing.assert_array_equal(forces, _forces(upu3.load_trajectory(path, m), columns["t"], m))
+    # The same file without --config would leave its model out: refused, not ignored.
+    one_line_error(*run(capsys, "solve", "--trajectory", str(path)))
+    status, out, err = run(capsys, "solve", "--trajectory", str(path))
+    assert "holds the model's section(s) [geometry], [mass]; give --config" in err
+    # `config` and `check` read the model file as usual.
+    status, out, _ = run(capsys, "config", "--config", str(path))
+    assert status == 0 and "height = 0.85" in out
+
+
+def test_check_takes_a_trajectory(capsys, tmp_path):
+    path = tmp_path / "motion.toml"
+    path.write_text(WAYPOINTS)
+    status, out, err = run(capsys, "check", "--trajectory", str(path))
+    assert status == 0
+    assert "motion: waypoints, 301 samples over [0, 2.5] s" in out
+
+
+@pytest.mark.parametrize(
+    ("argv", "expected"),
+    [
+        (["--duration", "2"], "--duration 2.0 with --trajectory"),
+        (["--case", "vertical"], "argument --case: not allowed with argument --trajectory"),
+        (["--amplitude", "0,0,0.1"], "not allowed with argument --trajectory"),
+    ],
+)
+def test_usage_errors(capsys, tmp_path, argv, expected):
+    path = tmp_path / "motion.toml"
+    path.write_text(WAYPOINTS)
+    status, out, err = run(capsys, "solve", "--trajectory", str(path), *argv)
+    one_line_error(status, out, err)
+    assert expected in err
+
+
+@pytest.mark.parametrize(
+    ("name", "text", "expected"),
+    [
+        (
+            "bad.toml",
+            WAYPOINTS.replace("[1.0, 1.5]", "[1.0, 0]"),
+            "trajectory.durations[1] = 0: must",
+        ),
+        (
+            "far.toml",
+            WAYPOINTS.replace("0.85]]", "0.85], [0.5, -0.8, 1.0]]").replace("1.5]", "1.5, 1]"),
+            "trajectory.points[3] = [0.5, -0.8, 1.0]: out of reach: leg B",
+        ),
+        ("kind.toml", '[trajectory]\nkind = "spiral"\n', "trajectory.kind = 'spiral': unknown"),
+        ("none.toml", "[geometry]\n", "no [trajectory] table"),
+        (
+            "rows.csv",
+            "t,x,y,z\n0,0,0,0.8\n0.2,0,0,0.8\n0.1,0,0,0.8\n0.3,0,0,0.8\n0.4,0,0,0.8\n0.5,0,0,0.8\n",
+            "rows.csv: trajectory table row 3 (line 4): t = 0.1 s after 0.2 s: times must increase",
+        ),
+    ],
+)
+def test_bad_trajectory_files_are_one_line(capsys, tmp_path, name, text, expected):
+    path = tmp_path / name
+    path.write_text(text)
+    status, out, err = run(capsys, "solve", "--trajectory", str(path))
+    one_line_error(status, out, err)
+    assert expected in err, err
+
+
+def test_missing_or_empty_trajectory_file(capsys, tmp_path):
+    status, out, err = run(capsys, "solve", "--trajectory", str(tmp_path / "nowhere.toml"))
+    one_line_error(status, out, err)
+    assert "--trajectory" in err and "no such file" in err
+    status, out, err = run(capsys, "solve", "--trajectory", "")
+    one_line_error(status, out, err)
+    assert "--trajectory '': empty file name" in err
+
+
+def test_a_helix_leaving_the_workspace_names_leg_and_time(capsys, tmp_path):
+    path = tmp_path / "wide.toml"
+    path.write_text(HELIX.replace("radius = 0.04", "radius = 1.0"))
+    status, out, err = run(
+        capsys, "solve", "--trajectory", str(path), "-o", str(tmp_path / "out.csv")
+    )
+    one_line_error(status, out, err)
+    assert "at t = 0.34 s (sample 51): leg C cannot reach it" in err
+    assert "--amplitude" not in err  # the amplitude hint is for eq. (4) only
+    assert not (tmp_path / "out.csv").exists()
