@@ -156,12 +156,14 @@ class TableMotion:
         if self._interpolants is None:
             from scipy.interpolate import BPoly, make_interp_spline  # heavy: only when used
 
+            # Writable copies: SciPy 1.10 cannot read the read-only arrays kept here.
+            time = self.time.copy()
             if self.derivatives_given:
                 curve = BPoly.from_derivatives(
-                    self.time, np.stack([self.position, self.velocity, self.acceleration], 1)
+                    time, np.stack([self.position, self.velocity, self.acceleration], 1)
                 )
             else:
-                curve = make_interp_spline(self.time, self.position, k=5, axis=0)
+                curve = make_interp_spline(time, self.position.copy(), k=5, axis=0)
             self._interpolants = (curve, curve.derivative(1), curve.derivative(2))
         return self._interpolants
 
@@ -169,7 +171,7 @@ class TableMotion:
         """Position (m), velocity (m/s) and acceleration (m/s^2) of G at ``times`` (N,) s:
         the table's own values at its rows (the spline's derivatives when not given),
         interpolated between them, the end pieces' polynomials continued outside."""
-        t = as_times(times)
+        t = np.array(as_times(times))  # a writable copy (SciPy 1.10 reads no other)
         curve, rate, curvature = self._curves()
         position, velocity, acceleration = curve(t), rate(t), curvature(t)
         index = np.clip(np.searchsorted(self.time, t), 0, self.time.size - 1)
