@@ -6,6 +6,8 @@ from __future__ import annotations
 import csv
 import io
 import json
+import os
+import threading
 
 import numpy as np
 import pytest
@@ -248,3 +250,21 @@ def test_a_helix_leaving_the_workspace_names_leg_and_time(capsys, tmp_path):
     assert "at t = 0.34 s (sample 51): leg C cannot reach it" in err
     assert "--amplitude" not in err  # the amplitude hint is for eq. (4) only
     assert not (tmp_path / "out.csv").exists()
+
+
+def test_a_csv_table_by_its_header_from_a_stream(capsys, tmp_path):
+    """Not named *.csv (a FIFO of the shell's <(...), say): read as CSV when its first line
+    is a header t,...; else as TOML."""
+    times = np.linspace(0.0, 3.0, 7)
+    fifo = tmp_path / "rows"
+    os.mkfifo(fifo)
+    writer = threading.Thread(target=fifo.write_text, args=(_table_csv(times, True),))
+    writer.start()
+    status, out, err = run(capsys, "solve", "--trajectory", str(fifo), "--columns", "t")
+    writer.join()
+    assert status == 0, err
+    np.testing.assert_array_equal(_columns(out)["t"], times)
+    named = tmp_path / "motion.cfg"
+    named.write_text("# a helix\n" + HELIX)
+    status, out, err = run(capsys, "solve", "--trajectory", str(named), "--samples", "2")
+    assert status == 0, err

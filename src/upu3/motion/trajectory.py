@@ -23,7 +23,7 @@ from ..userfiles import read_text
 from .base import Motion, point, positive_duration
 from .cosine import PAPER_CASES, CosineMotion
 from .helix import HelixMotion
-from .table import DERIVATIVE_COLUMNS, POSITION_COLUMNS, TableMotion, read_table
+from .table import DERIVATIVE_COLUMNS, POSITION_COLUMNS, TableMotion, parse_table, read_table
 from .waypoints import WaypointMotion
 
 # kind -> (required keys, optional keys)
@@ -202,17 +202,20 @@ def read_trajectory_file(
 ) -> tuple[Motion, list[str]]:
     """The motion of a trajectory file (see :func:`load_trajectory`) and the model's
     sections the file also holds (``["geometry", ...]``; none for a CSV)."""
-    if os.fspath(path).lower().endswith(".csv"):
+    source = os.fspath(path)
+    if source.lower().endswith(".csv"):
         return read_table(path, option), []
     text = read_text(path, option, "TOML", MotionError, max_bytes=50_000_000)
-    source = os.fspath(path)
+    if not source.lower().endswith(".toml") and _looks_like_csv(text):
+        return parse_table(text, source), []  # a stream (<(...)), a name of another kind
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise MotionError(f"{source}: invalid TOML: {error}") from None
     if "trajectory" not in data:
         raise MotionError(
-            f"{source}: no [trajectory] table (a CSV table needs a name ending in .csv)"
+            f"{source}: no [trajectory] table (a CSV table has a header t,x,y,z, or a name "
+            "ending in .csv)"
         )
     model = {key: value for key, value in data.items() if key != "trajectory"}
     parse_mapping(model, source)  # the model's sections beside it are checked, not used
@@ -221,11 +224,22 @@ def read_trajectory_file(
     return motion, list(model)
 
 
+def _looks_like_csv(text: str) -> bool:
+    """True when the first non-blank line of ``text`` is a CSV header starting with ``t``
+    (a TOML file's first line is a comment, a ``[section]`` or a ``key = value``)."""
+    for line in text.splitlines():
+        if line.strip():
+            first = line.split(",", 1)
+            return len(first) == 2 and first[0].strip().strip('"') == "t"
+    return False
+
+
 def load_trajectory(path: str | os.PathLike[str], manipulator: Manipulator | None = None) -> Motion:
     """The motion a file describes: a TOML file with a ``[trajectory]`` table (alone or
     beside the model's sections, which are checked and otherwise ignored here:
     :meth:`~upu3.Manipulator.from_toml` reads them), or a CSV table (a name ending in
-    ``.csv``: ``t,x,y,z`` and optionally ``vx,vy,vz,ax,ay,az``, a table motion).
+    ``.csv``, or any name but ``*.toml`` whose first line is a header ``t,...``:
+    ``t,x,y,z`` and optionally ``vx,vy,vz,ax,ay,az``, a table motion).
 
     Parameters
     ----------
