@@ -16,6 +16,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from physics import free_body_forces, static_forces
 
 import upu3
@@ -317,6 +319,11 @@ def test_waypoint_out_of_reach_names_point_and_leg():
     ("table", "expected"),
     [
         ({"kind": "helx"}, "trajectory.kind = 'helx': unknown; did you mean 'helix'?"),
+        ({"kind": [1]}, "trajectory.kind = [1]: unknown; known: cosine, waypoints"),
+        ({"kind": "cosine", "case": [3]}, "trajectory.case = [3]: unknown; known: vertical"),
+        ({"kind": "table", "t": 5, "x": [], "y": [], "z": []}, "trajectory.t = 5: expected a"),
+        (dict(HELIX, **{"bad key": 1}), "unknown key 'trajectory.bad key' for kind = 'helix'"),
+        ({"kind": "table", "t": [0, 1], "x": [0, 1], "y": [0], "z": [0, 1]}, "y = [0]: expec"),
         ({}, "trajectory.kind: missing; one of cosine, waypoints, helix, table"),
         (dict(HELIX, centre=[0, 0, 0]), "'trajectory.centre' for kind = 'helix'; did you mean"),
         (dict(WAYPOINTS, radius=1), "radius is a key of kind = 'helix'"),
@@ -335,6 +342,7 @@ def test_waypoint_out_of_reach_names_point_and_leg():
         ({"kind": "table"}, "trajectory.file: give a CSV file"),
         ({"kind": "table", "t": [0, 1], "x": [0, 1]}, "trajectory.y: missing"),
         ({"kind": "table", "file": 3}, "trajectory.file = 3: expected the name of a CSV file"),
+        ({"kind": "table", "file": "a\0.csv"}, "trajectory.file = 'a\\x00.csv': expected the"),
         ({"kind": "table", "file": "nowhere.csv"}, "trajectory.file 'nowhere.csv': no such file"),
     ],
 )
@@ -406,3 +414,65 @@ def test_trajectory_file_errors(tmp_path):
     (tmp_path / "motion.csv").write_text(_csv(*_table_columns()))
     assert upu3.load_trajectory(relative).duration == 3.0
     assert read_table(tmp_path / "motion.csv").lines[:2] == (2, 3)
+
+
+_values = st.recursive(
+    st.one_of(
+        st.none(),
+        st.booleans(),
+        st.integers(min_value=-(10**400), max_value=10**400),
+        st.floats(allow_nan=True, allow_infinity=True),
+        st.floats(min_value=-1.0, max_value=2.0),
+        st.text(max_size=8),
+        st.sampled_from(["cosine", "waypoints", "helix", "table", "vertical"]),
+    ),
+    lambda children: (
+        st.lists(children, max_size=5) | st.dictionaries(st.text(max_size=4), children, max_size=2)
+    ),
+    max_leaves=16,
+)
+_keys = st.sampled_from(
+    [
+        "kind",
+        "case",
+        "amplitude",
+        "start",
+        "duration",
+        "points",
+        "durations",
+        "center",
+        "radius",
+        "turns",
+        "rise",
+        "t",
+        "x",
+        "y",
+        "z",
+        "vx",
+        "ax",
+        "file",
+        "other",
+    ]
+)
+
+
+@settings(
+    max_examples=300,
+    deadline=None,
+    derandomize=True,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+@given(
+    st.sampled_from(["cosine", "waypoints", "helix", "table", "other"]),
+    st.dictionaries(_keys, _values, max_size=5),
+)
+def test_any_trajectory_table_gives_a_motion_or_one_clean_line(kind, table):
+    table = {"kind": kind, **table}
+    try:
+        motion = upu3.trajectory_from_mapping(table, PAPER, "f.toml")
+    except upu3.Upu3Error as error:
+        message = str(error)
+        assert message.startswith("f.toml") and "\n" not in message and "np." not in message
+    else:
+        assert motion.duration > 0 and json.dumps(motion.to_dict())

@@ -112,7 +112,10 @@ def real_number(name: str, value: object) -> float:
     else :class:`~upu3.errors.MotionError` naming ``name`` and the value."""
     if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
         raise MotionError(f"{name} = {show(value)}: expected a number")
-    number = float(value)
+    try:
+        number = float(value)
+    except OverflowError:  # an integer beyond any float
+        number = math.inf
     if not math.isfinite(number):
         raise MotionError(f"{name} = {show(value)}: must be finite")
     return number
@@ -133,7 +136,10 @@ def positive_duration(name: str, value: object) -> float:
     """``value`` as a finite duration > 0 s; else a :class:`MotionError` naming ``name``."""
     if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
         raise MotionError(f"{name} = {show(value)}: expected a duration in s")
-    number = float(value)
+    try:
+        number = float(value)
+    except OverflowError:  # an integer beyond any float
+        number = math.inf
     if not (math.isfinite(number) and number > 0.0):
         raise MotionError(f"{name} = {show(value)}: must be a finite number > 0 s")
     return number

@@ -40,6 +40,12 @@ def _nearest(word: str, known: list[str]) -> str:
     return f"; did you mean '{close[0]}'?" if close else f"; known: {', '.join(known)}"
 
 
+def _key_text(key: Any) -> str:
+    """A key for a one-line message: as written when plain, else quoted (repr)."""
+    text = str(key)
+    return text if text.isprintable() and len(text) <= 30 else show(text, 30)
+
+
 def trajectory_from_mapping(
     table: Mapping[str, Any],
     manipulator: Manipulator | None = None,
@@ -77,7 +83,7 @@ def trajectory_from_mapping(
     kind = table.get("kind")
     if kind is None:
         raise MotionError(f"{source}: trajectory.kind: missing; one of {', '.join(KINDS)}")
-    if kind not in KINDS:
+    if not isinstance(kind, str) or kind not in KINDS:
         raise MotionError(
             f"{source}: trajectory.kind = {show(kind, 30)}: unknown"
             + _nearest(str(kind), list(KINDS))
@@ -95,8 +101,7 @@ def trajectory_from_mapping(
             else _nearest(str(key), known)
         )
         raise MotionError(
-            f"{source}: unknown key 'trajectory.{show(key, 30).strip(chr(39))}' for "
-            f"kind = {show(kind)}" + hint
+            f"{source}: unknown key 'trajectory.{_key_text(key)}' for kind = {show(kind)}" + hint
         )
     missing = [key for key in required if key not in table]
     if missing:
@@ -130,7 +135,7 @@ def _cosine(table: Mapping[str, Any], manipulator: Manipulator) -> CosineMotion:
         )
     if "case" in table:
         case = table["case"]
-        if case not in PAPER_CASES:
+        if not isinstance(case, str) or case not in PAPER_CASES:
             raise MotionError(
                 f"case = {show(case, 30)}: unknown" + _nearest(str(case), list(PAPER_CASES))
             )
@@ -157,7 +162,7 @@ def _table(
         )
     if "file" in table:
         name = table["file"]
-        if not isinstance(name, str) or not name.strip():
+        if not isinstance(name, str) or not name.strip() or "\0" in name:
             raise MotionError(
                 f"{source}: trajectory.file = {show(name, 40)}: expected the name of a CSV file"
             )
@@ -167,6 +172,10 @@ def _table(
     if missing:
         raise MotionError(
             f"{source}: trajectory.{missing[0]}: missing (a table gives the columns t, x, y, z)"
+        )
+    if not isinstance(table["t"], list):
+        raise MotionError(
+            f"{source}: trajectory.t = {show(table['t'], 40)}: expected a list of times in s"
         )
     for key in columns:
         value = table[key]
@@ -189,7 +198,7 @@ def _table(
         )
     except MotionError as error:
         raise MotionError(f"{source}: {error}") from None
-    except (TypeError, ValueError) as error:
+    except (TypeError, ValueError, OverflowError) as error:
         raise MotionError(
             f"{source}: trajectory.t, x, y, z: expected lists of numbers ({error})"
         ) from None
