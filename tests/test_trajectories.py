@@ -246,6 +246,14 @@ def test_to_dict_gives_back_the_trajectory(name):
         np.testing.assert_array_equal(getattr(a, field), getattr(b, field))
 
 
+def test_motions_compare_and_show_by_value():
+    a, b = (upu3.trajectory_from_mapping(WAYPOINTS, PAPER) for _ in range(2))
+    assert a == b and a != upu3.trajectory_from_mapping(dict(WAYPOINTS, durations=[1, 1, 1]))
+    assert repr(a).startswith("WaypointMotion(points=[[0.0, 0.0, 0.8], [0.05")
+    _, table = _cosine_table(rows=11)
+    assert repr(table) == "TableMotion(11 rows over 3.0 s, derivatives given)"
+
+
 def test_cosine_kind_is_eq_4():
     motion = upu3.trajectory_from_mapping({"kind": "cosine", "case": "horizontal"}, PAPER)
     assert motion == upu3.paper_motion("horizontal", PAPER)

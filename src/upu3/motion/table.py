@@ -112,6 +112,11 @@ class TableMotion:
                 array.flags.writeable = False
         self._interpolants: tuple[Any, Any, Any] | None = None
 
+    def __repr__(self) -> str:
+        given = "derivatives given" if self.derivatives_given else "positions only"
+        where = f", source={self.source!r}" if self.source else ""
+        return f"TableMotion({self.time.size} rows over {self.duration!r} s, {given}{where})"
+
     def _prefix(self) -> str:
         return f"{self.source}: " if self.source else ""
 

@@ -86,6 +86,19 @@ class WaypointMotion:
         if manipulator is not None:
             check_reachable(manipulator, self.points, "points")
 
+    def __repr__(self) -> str:
+        points, durations = self.points.tolist(), self.durations.tolist()
+        return f"WaypointMotion(points={points!r}, durations={durations!r})"
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, WaypointMotion):
+            return NotImplemented
+        return np.array_equal(self.points, other.points) and np.array_equal(
+            self.durations, other.durations
+        )
+
+    __hash__ = None  # type: ignore[assignment]  # compared by value, as arrays
+
     @property
     def duration(self) -> float:
         """Sum of the segments' durations, s."""
