@@ -391,6 +391,19 @@ def test_bad_csv_tables_are_named(text, expected):
     assert "\n" not in message
 
 
+def test_two_rows_with_derivatives_are_a_quintic_between_them():
+    """From rest at 0 to rest 0.1 m lower at t = 1 s: the quintic Hermite piece is the
+    rest-to-rest law itself, s(t) = 10 t^3 - 15 t^4 + 6 t^5."""
+    rest = [[0.0, 0.0, 0.0]] * 2
+    table = upu3.TableMotion([0.0, 1.0], [[0.0, 0.0, 0.8], [0.0, 0.0, 0.9]], rest, rest)
+    t = np.linspace(0.0, 1.0, 9)
+    s, ds, dds = quintic(t)
+    got = table.evaluate(t)
+    np.testing.assert_allclose(got.position[:, 2], 0.8 + 0.1 * s, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(got.velocity[:, 2], 0.1 * ds, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(got.acceleration[:, 2], 0.1 * dds, rtol=0, atol=1e-13)
+
+
 def test_bad_table_arrays_are_named():
     with pytest.raises(upu3.MotionError, match=r"^trajectory table row 2: position\[1\] = inf"):
         upu3.TableMotion(

@@ -54,7 +54,7 @@ def add_motion_options(command: argparse.ArgumentParser) -> None:
         metavar="FILE",
         help="a motion file: TOML with a [trajectory] table (kind = cosine, waypoints, "
         "helix or table; it may sit beside the model's sections) or a CSV table "
-        "t,x,y,z[,vx,vy,vz,ax,ay,az] (a name ending in .csv)",
+        "t,x,y,z[,vx,vy,vz,ax,ay,az] (a name ending in .csv, or a first line t,...)",
     )
     command.add_argument(
         "--duration",
