@@ -47,7 +47,18 @@ from .kinematics import (
     solve_kinematics,
 )
 from .model import LEG_NAMES, Limits, Manipulator, Model
-from .motion import PAPER_CASES, CosineMotion, MotionSamples, paper_motion, uniform_times
+from .motion import (
+    PAPER_CASES,
+    CosineMotion,
+    HelixMotion,
+    MotionSamples,
+    TableMotion,
+    WaypointMotion,
+    load_trajectory,
+    paper_motion,
+    trajectory_from_mapping,
+    uniform_times,
+)
 from .simulation import SimulationError, SimulationResult, simulate
 
 __all__ = [
@@ -60,6 +71,7 @@ __all__ = [
     "ConfigError",
     "CosineMotion",
     "ExampleFit",
+    "HelixMotion",
     "InverseDynamicsResult",
     "KinematicJacobian",
     "LimitError",
@@ -77,14 +89,17 @@ __all__ = [
     "SingularPoseError",
     "Sizing",
     "Solver",
+    "TableMotion",
     "UnreachablePoseError",
     "Upu3Error",
     "fit_example",
     "forward_kinematics",
+    "WaypointMotion",
     "Workspace",
     "inverse_dynamics",
     "inverse_dynamics_chunks",
     "inverse_kinematics",
+    "load_trajectory",
     "kinematic_jacobian",
     "mechanism_points",
     "mobility",
@@ -93,6 +108,7 @@ __all__ = [
     "solve_kinematics",
     "solve_motion",
     "solve_motion_chunks",
+    "trajectory_from_mapping",
     "uniform_times",
     "workspace",
 ]

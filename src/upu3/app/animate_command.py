@@ -16,11 +16,13 @@ from ..kinematics.bodies import MechanismPoints, mechanism_points
 from ..model.paper import LEG_NAMES
 from .arguments import UsageError
 from .inputs import (
+    add_condition_limit,
     add_model_options,
     add_motion_options,
     command_motion,
     load_manipulator,
     motion_times,
+    solve_options,
 )
 
 ANIMATE_SAMPLES = 61  # frames when neither --times nor --samples is given
@@ -41,6 +43,7 @@ def add_command(commands) -> None:
     )
     add_model_options(animate)
     add_motion_options(animate)
+    add_condition_limit(animate)
     for action in animate._actions:  # this command's own default number of samples
         if action.dest == "samples":
             action.help = (
@@ -77,15 +80,13 @@ def run_animate(args: argparse.Namespace) -> int:
         )
     manipulator = load_manipulator(args)
     _, motion = command_motion(args, manipulator)
-    if args.times is None and args.samples is None:
-        args.samples = ANIMATE_SAMPLES
-    times = motion_times(args, motion.duration)
+    times = motion_times(args, motion, default_samples=ANIMATE_SAMPLES)
     option = "--times" if args.times is not None else "--samples"
     if not 2 <= len(times) <= MAX_FRAMES:
         raise UsageError(
             f"{option}: {len(times)} samples; an animation needs 2 to {MAX_FRAMES} frames"
         )
-    result = solve_motion(manipulator, motion, times, reactions=False)
+    result = solve_motion(manipulator, motion, times, reactions=False, **solve_options(args))
     points = mechanism_points(manipulator, result.joint_position)
     with tempfile.TemporaryDirectory(prefix="upu3-animate-") as folder:
         staged = Path(folder) / f"animation{suffix}"

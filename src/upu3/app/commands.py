@@ -34,14 +34,13 @@ from .arguments import (
     parse_numbers,
     say,
 )
-from .inputs import command_motion, load_manipulator, motion_times
+from .inputs import command_motion, load_manipulator, motion_times, solve_options
 
 
 def _cmd_solve(args: argparse.Namespace) -> int:
     manipulator = load_manipulator(args)
     case, motion = command_motion(args, manipulator)
-    times = motion_times(args, motion.duration)
-    limits = ConditionLimits(warning=args.condition_limit)
+    times = motion_times(args, motion)
     names = None if args.columns is None else column_names(args.columns)
     multipliers = args.method in MULTIPLIER_METHODS
     columns = result_columns(names, multipliers=multipliers, option="--columns")
@@ -59,8 +58,7 @@ def _cmd_solve(args: argparse.Namespace) -> int:
         times,
         method=args.method,
         reactions=reactions,
-        limits=limits,
-        allow_limits=args.allow_limits,
+        **solve_options(args),
     )
     if args.amplitude is not None:  # a pose it cannot reach suggests an amplitude that fits
         pieces = _suggesting_amplitude(pieces, manipulator, motion)
@@ -68,12 +66,7 @@ def _cmd_solve(args: argparse.Namespace) -> int:
         "upu3": __version__,
         "method": args.method,
         "case": case,
-        "motion": {
-            "kind": "cosine, eq. (4)",
-            "start": list(motion.start),
-            "amplitude": list(motion.amplitude),
-            "duration": motion.duration,
-        },
+        "motion": motion.to_dict(),
         "manipulator": manipulator.to_dict(),
     }
     with open_output(args.output, "wb" if binary else "w", option="-o") as stream:
@@ -182,7 +175,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
         case, motion = fit.label, fit.motion
         if fit.scaled:
             say(f"upu3: check: {fit.text()}")
-    samples = motion.evaluate(motion_times(args, motion.duration))
+    samples = motion.evaluate(motion_times(args, motion))
     # The warnings `solve` gives on these poses (gimbal lock, near-parallel legs); a
     # singular pose is reported rather than refused.
     limits = ConditionLimits(warning=args.condition_limit, error=math.inf)

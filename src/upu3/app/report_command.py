@@ -7,7 +7,6 @@ from __future__ import annotations
 import argparse
 import warnings
 
-from ..conditioning import ConditionLimits
 from ..io.output import open_output
 from .arguments import UsageError
 from .inputs import (
@@ -17,6 +16,7 @@ from .inputs import (
     command_motion,
     load_manipulator,
     motion_times,
+    solve_options,
 )
 from .report_content import REPORT_SAMPLES, solve_for_report
 
@@ -61,9 +61,7 @@ def run_report(args: argparse.Namespace) -> int:
 
     manipulator = load_manipulator(args)
     case, motion = command_motion(args, manipulator)
-    if args.times is None and args.samples is None:
-        args.samples = REPORT_SAMPLES
-    times = motion_times(args, motion.duration)
+    times = motion_times(args, motion, default_samples=REPORT_SAMPLES)
     option = "--times" if args.times is not None else "--samples"
     if len(times) < 2:
         raise UsageError(f"{option}: {len(times)} sample; a report needs 2 or more")
@@ -72,8 +70,9 @@ def run_report(args: argparse.Namespace) -> int:
             f"{option}: {len(times)} samples; a report holds at most {MAX_REPORT_SAMPLES} "
             "(each sample is a frame of the animation)"
         )
-    limits = ConditionLimits(warning=args.condition_limit)
-    run, caught = solve_for_report(manipulator, motion, times, _motion_text(case, motion), limits)
+    run, caught = solve_for_report(
+        manipulator, motion, times, _motion_text(case, motion), **solve_options(args)
+    )
     page = render_report(run, "upu3 report: " + (case or "motion"))
     with open_output(args.output, "w", option="-o") as stream:
         stream.write(page)

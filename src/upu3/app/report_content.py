@@ -64,6 +64,7 @@ def solve_for_report(
     times: np.ndarray,
     motion_text: str,
     limits: ConditionLimits = DEFAULT_LIMITS,
+    allow_limits: bool = False,
 ) -> tuple[ReportRun, list[warnings.WarningMessage]]:
     """Solve ``motion`` at ``times`` (recursive method, with reactions), recording every
     warning; returns the run and the warnings as caught (for the caller to pass on).
@@ -80,6 +81,8 @@ def solve_for_report(
         The motion in words, for the page.
     limits : ConditionLimits
         When to warn about and when to refuse a near-singular pose.
+    allow_limits : bool
+        Warn, rather than refuse, at a pose beyond the manipulator's joint limits.
 
     Raises
     ------
@@ -91,7 +94,9 @@ def solve_for_report(
         raise MotionError(f"times: {len(times)} sample; a report needs 2 or more")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        result = solve_motion(manipulator, motion, times, reactions=True, limits=limits)
+        result = solve_motion(
+            manipulator, motion, times, reactions=True, limits=limits, allow_limits=allow_limits
+        )
         report = mobility(manipulator, result.position, result.time)
     said = [one_line_text(item.message) for item in caught]
     free = bool(any(axes.shape[0] > 0 for axes in report.free_rotation_axes))

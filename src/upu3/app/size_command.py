@@ -8,7 +8,6 @@ from __future__ import annotations
 import argparse
 import json
 
-from ..conditioning import ConditionLimits
 from ..dynamics.registry import METHODS, solve_motion
 from ..dynamics.result import InverseDynamicsResult
 from ..dynamics.sizing import SIZING_KEYS, SIZING_TITLES, SIZING_UNITS, Sizing
@@ -22,6 +21,7 @@ from .inputs import (
     command_motion,
     load_manipulator,
     motion_times,
+    solve_options,
 )
 
 
@@ -62,16 +62,20 @@ def solve_command(
 
     manipulator = load_manipulator(args)
     case, motion = command_motion(args, manipulator)
-    times = motion_times(args, motion.duration)
+    times = motion_times(args, motion)
     if len(times) < least:
         given = f"--times {args.times}" if args.times is not None else f"--samples {args.samples}"
         raise UsageError(
             f"{given}: {len(times)} sample; {args.command} needs at least {least} ({why})"
         )
-    limits = ConditionLimits(warning=args.condition_limit)
     try:
         result = solve_motion(
-            manipulator, motion, times, method=args.method, reactions=reactions, limits=limits
+            manipulator,
+            motion,
+            times,
+            method=args.method,
+            reactions=reactions,
+            **solve_options(args),
         )
     except (UnreachablePoseError, SingularPoseError) as error:
         if getattr(args, "amplitude", None) is None:
