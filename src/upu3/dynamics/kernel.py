@@ -16,10 +16,8 @@ first call that needs the kernel, so ``import upu3`` stays light.
 :func:`upu3.dynamics.kernel_count.count_operations` runs the same functions uncompiled on
 counting numbers.
 
-Status of a batch (:data:`REPORT_SIZE` numbers, the ``R_*`` indices): for each check,
-the first sample that fails it (-1: none), and for each condition number the first
-sample above the warning level, its value (and leg) and the number of such samples. The
-caller (:mod:`.solver`) words the errors and warnings as the reference does.
+The status of a batch is a report of :data:`REPORT_SIZE` numbers
+(:mod:`.kernel_report`, re-exported here): what the checks found and where.
 """
 
 from __future__ import annotations
@@ -30,162 +28,46 @@ import threading
 import types
 from pathlib import Path
 
-import numpy as np
-
-from ..conditioning import SINGULAR_TOLERANCE
 from . import _lagrange_generated as generated
-from . import kernel_algebra, kernel_lagrange, kernel_recursive
-from .kernel_algebra import C_CYLINDER_LENGTH, C_ERROR_LIMIT, C_WARNING_LIMIT
-from .kernel_lagrange import lagrange_sample
+from . import kernel_algebra, kernel_lagrange, kernel_recursive, kernel_report
+from .kernel_lagrange import lagrange_reactions, lagrange_sample
 from .kernel_recursive import recursive_reactions, recursive_sample
-
-# ---------------------------------------------------------------------------- status report
-R_NONFINITE = 0  # first sample with a non-finite position, velocity or acceleration
-R_GIMBAL = 1  # first sample with a gimbal condition beyond the error limit
-R_BELOW = 2  # first sample with a slider below 0
-R_ABOVE = 3  # first sample with a slider above l2
-R_ACTUATION = 4  # first sample with an actuation condition beyond the error limit
-R_CONSTRAINT = 5  # first sample with a constraint condition beyond the error limit
-R_VIRTUAL = 6  # recursive: first sample whose eq. (8) condition is beyond 1/SINGULAR_TOLERANCE
-R_FALLBACK = 7  # first sample the kernel leaves to the reference (couples of rank < 2)
-R_GIMBAL_WARNING = 8  # first sample above the warning level ...
-R_GIMBAL_LEG = 9  # ... its first leg beyond it,
-R_GIMBAL_VALUE = 10  # ... the condition number there
-R_GIMBAL_COUNT = 11  # samples above the warning level
-R_ACTUATION_WARNING = 12
-R_ACTUATION_VALUE = 13
-R_ACTUATION_COUNT = 14
-R_CONSTRAINT_WARNING = 15
-R_CONSTRAINT_VALUE = 16
-R_CONSTRAINT_COUNT = 17
-R_ANY = 18  # 1 when any of the above found something, else 0
-REPORT_SIZE = 19
-FIRST_INDICES = (
-    R_NONFINITE, R_GIMBAL, R_BELOW, R_ABOVE, R_ACTUATION, R_CONSTRAINT, R_VIRTUAL, R_FALLBACK,
-)  # fmt: skip
-WARNINGS = (
-    (R_GIMBAL_WARNING, (R_GIMBAL_LEG, R_GIMBAL_VALUE), R_GIMBAL_COUNT),
-    (R_ACTUATION_WARNING, (R_ACTUATION_VALUE,), R_ACTUATION_COUNT),
-    (R_CONSTRAINT_WARNING, (R_CONSTRAINT_VALUE,), R_CONSTRAINT_COUNT),
+from .kernel_report import (  # noqa: F401  (the report's layout, for the callers)
+    COUNTS,
+    FIRST_INDICES,
+    R_ABOVE,
+    R_ACTUATION,
+    R_ACTUATION_COUNT,
+    R_ACTUATION_VALUE,
+    R_ACTUATION_WARNING,
+    R_ANY,
+    R_BELOW,
+    R_CONSTRAINT,
+    R_CONSTRAINT_COUNT,
+    R_CONSTRAINT_VALUE,
+    R_CONSTRAINT_WARNING,
+    R_FALLBACK,
+    R_FORCE,
+    R_GIMBAL,
+    R_GIMBAL_COUNT,
+    R_GIMBAL_LEG,
+    R_GIMBAL_VALUE,
+    R_GIMBAL_WARNING,
+    R_NONFINITE,
+    R_VIRTUAL,
+    REPORT_SIZE,
+    WARNINGS,
+    _check,
+    _check_force,
+    _finish,
+    _flag_nonfinite,
+    _reset,
+    merge_reports,
+    new_report,
 )
-COUNTS = (R_GIMBAL_COUNT, R_ACTUATION_COUNT, R_CONSTRAINT_COUNT)
-
-
-def _empty_report() -> np.ndarray:
-    report = np.full(REPORT_SIZE, -1.0)
-    report[list(COUNTS)] = 0.0
-    report[R_ANY] = 0.0
-    report.flags.writeable = False
-    return report
-
-
-_EMPTY_REPORT = _empty_report()
-
-
-def new_report() -> np.ndarray:
-    """A report with nothing found: indices -1, counts 0."""
-    return _EMPTY_REPORT.copy()
-
-
-def merge_reports(reports: list[np.ndarray]) -> np.ndarray:
-    """One report for consecutive chunks of a batch (their reports in order)."""
-    merged = new_report()
-    for report in reports:
-        for k in FIRST_INDICES:
-            if merged[k] < 0.0:
-                merged[k] = report[k]
-        for first, rest, count in WARNINGS:
-            if merged[first] < 0.0 and report[first] >= 0.0:
-                merged[first] = report[first]
-                for k in rest:
-                    merged[k] = report[k]
-            merged[count] += report[count]
-        merged[R_ANY] = max(merged[R_ANY], report[R_ANY])
-    return merged
 
 
 # ---------------------------------------------------------------------------- batch loops
-def _check_condition(report, n, value, error_code, warning_code, value_code, count_code, model):
-    error, warning = model[C_ERROR_LIMIT], model[C_WARNING_LIMIT]
-    if not (value <= error):  # nan counts as beyond
-        if report[error_code] < 0.0:
-            report[error_code] = n
-    elif not (value <= warning):
-        if report[warning_code] < 0.0:
-            report[warning_code] = n
-            report[value_code] = value
-        report[count_code] += 1.0
-
-
-def _check(model, report, n, checks):
-    """Record the checks of sample n in the report, as :func:`upu3.kinematics.inverse_kinematics`
-    makes them (see the ``R_*`` indices)."""
-    error, warning = model[C_ERROR_LIMIT], model[C_WARNING_LIMIT]
-    warned = False
-    for leg in range(3):
-        value = checks[leg]
-        if not (value <= error):  # nan counts as beyond
-            if report[R_GIMBAL] < 0.0:
-                report[R_GIMBAL] = n
-        elif not (value <= warning) and not warned:
-            warned = True
-            if report[R_GIMBAL_WARNING] < 0.0:
-                report[R_GIMBAL_WARNING] = n
-                report[R_GIMBAL_LEG] = leg
-                report[R_GIMBAL_VALUE] = value
-    if warned:
-        report[R_GIMBAL_COUNT] += 1.0
-    for leg in range(3):
-        slider = checks[3 + leg]
-        if slider < 0.0 and report[R_BELOW] < 0.0:
-            report[R_BELOW] = n
-        if slider > model[C_CYLINDER_LENGTH] and report[R_ABOVE] < 0.0:
-            report[R_ABOVE] = n
-    _check_condition(
-        report, n, checks[6], R_ACTUATION, R_ACTUATION_WARNING, R_ACTUATION_VALUE,
-        R_ACTUATION_COUNT, model,
-    )  # fmt: skip
-    _check_condition(
-        report, n, checks[7], R_CONSTRAINT, R_CONSTRAINT_WARNING, R_CONSTRAINT_VALUE,
-        R_CONSTRAINT_COUNT, model,
-    )  # fmt: skip
-    if not (checks[8] * SINGULAR_TOLERANCE < 1.0) and report[R_VIRTUAL] < 0.0:
-        report[R_VIRTUAL] = n
-
-
-def _reset(report):
-    for k in range(REPORT_SIZE):
-        report[k] = -1.0
-    report[R_GIMBAL_COUNT] = 0.0
-    report[R_ACTUATION_COUNT] = 0.0
-    report[R_CONSTRAINT_COUNT] = 0.0
-    report[R_ANY] = 0.0
-
-
-def _finish(report):
-    found = (
-        report[R_GIMBAL_COUNT] > 0.0
-        or report[R_ACTUATION_COUNT] > 0.0
-        or report[R_CONSTRAINT_COUNT] > 0.0
-    )
-    for k in range(R_FALLBACK + 1):
-        found = found or report[k] >= 0.0
-    report[R_ANY] = 1.0 if found else 0.0
-
-
-def _finite(x):
-    return x - x == 0.0  # false for nan and +-inf
-
-
-def _flag_nonfinite(report, n, px, py, pz, vx, vy, vz, ax, ay, az):
-    if not (
-        _finite(px) and _finite(py) and _finite(pz) and _finite(vx) and _finite(vy)
-        and _finite(vz) and _finite(ax) and _finite(ay) and _finite(az)
-    ):  # fmt: skip
-        if report[R_NONFINITE] < 0.0:
-            report[R_NONFINITE] = n
-
-
 def _inputs(report, position, velocity, acceleration, n):
     px, py, pz = position[n, 0], position[n, 1], position[n, 2]
     vx, vy, vz = velocity[n, 0], velocity[n, 1], velocity[n, 2]
@@ -206,6 +88,22 @@ def _store_leg(out, n, leg, a, b, c):
     out[n, leg, 2] = c
 
 
+def _store_reactions(
+    base_force, base_moment, slider_force, slider_moment, platform_force, platform_moment,
+    couple, holding, n, legs, magnitude, moment,
+):  # fmt: skip
+    for leg in range(3):
+        r = legs[leg]
+        _store(base_force, n, leg, r[0])
+        _store(base_moment, n, leg, r[1])
+        _store(slider_force, n, leg, r[2])
+        _store(slider_moment, n, leg, r[3])
+        _store(platform_force, n, leg, r[4])
+        _store(platform_moment, n, leg, r[5])
+        couple[n, leg] = magnitude[leg]
+        holding[n, leg] = moment[leg]
+
+
 def recursive_batch(
     model, position, velocity, acceleration, joint_position, joint_velocity, joint_acceleration,
     force, base_force, base_moment, slider_force, slider_moment, platform_force, platform_moment,
@@ -213,7 +111,7 @@ def recursive_batch(
 ):  # fmt: skip
     """Samples ``start:stop`` of the recursive method into the preallocated outputs;
     ``joints=False`` writes the forces alone, ``reactions=True`` the reactions too.
-    ``report`` is reset first; returns whether it found anything."""
+    ``report`` is reset first; returns whether it found anything (``R_ANY``)."""
     _reset(report)
     for n in range(start, stop):
         px, py, pz, vx, vy, vz, ax, ay, az = _inputs(report, position, velocity, acceleration, n)
@@ -221,6 +119,7 @@ def recursive_batch(
             model, px, py, pz, vx, vy, vz, ax, ay, az
         )
         _check(model, report, n, checks)
+        _check_force(model, report, n, f)
         force[n, 0], force[n, 1], force[n, 2] = f[0], f[1], f[2]
         if joints:
             for leg in range(3):
@@ -233,30 +132,27 @@ def recursive_batch(
             if not (checks[7] < math.inf) and report[R_FALLBACK] < 0.0:
                 report[R_FALLBACK] = n  # fewer than two directions held: the reference's
             per_leg, magnitude, moment = recursive_reactions(model, f, statics)
-            for leg in range(3):
-                r = per_leg[leg]
-                _store(base_force, n, leg, r[0])
-                _store(base_moment, n, leg, r[1])
-                _store(slider_force, n, leg, r[2])
-                _store(slider_moment, n, leg, r[3])
-                _store(platform_force, n, leg, r[4])
-                _store(platform_moment, n, leg, r[5])
-                couple[n, leg] = magnitude[leg]
-                holding[n, leg] = moment[leg]
+            _store_reactions(
+                base_force, base_moment, slider_force, slider_moment, platform_force,
+                platform_moment, couple, holding, n, per_leg, magnitude, moment,
+            )  # fmt: skip
     _finish(report)
     return report[R_ANY] > 0.0
 
 
 def lagrange_batch(
     model, position, velocity, acceleration, joint_position, joint_velocity, joint_acceleration,
-    force, multipliers, report, start, stop, joints,
+    force, multipliers, base_force, base_moment, slider_force, slider_moment, platform_force,
+    platform_moment, couple, holding, report, start, stop, joints, reactions,
 ):  # fmt: skip
-    """Samples ``start:stop`` of Lagrange's method into the preallocated outputs."""
+    """Samples ``start:stop`` of Lagrange's method into the preallocated outputs, as
+    :func:`recursive_batch` (``joints`` writes the joints and the multipliers)."""
     _reset(report)
     for n in range(start, stop):
         px, py, pz, vx, vy, vz, ax, ay, az = _inputs(report, position, velocity, acceleration, n)
-        legs, f, lam, checks = lagrange_sample(model, px, py, pz, vx, vy, vz, ax, ay, az)
+        legs, f, lam, checks, statics = lagrange_sample(model, px, py, pz, vx, vy, vz, ax, ay, az)
         _check(model, report, n, checks)
+        _check_force(model, report, n, f)
         force[n, 0], force[n, 1], force[n, 2] = f[0], f[1], f[2]
         if joints:
             for leg in range(3):
@@ -266,6 +162,14 @@ def lagrange_batch(
                 _store_leg(joint_acceleration, n, leg, ddq0, ddq1, ddq2)
             for s in range(9):
                 multipliers[n, s] = lam[s]
+        if reactions:
+            if not (checks[7] < math.inf) and report[R_FALLBACK] < 0.0:
+                report[R_FALLBACK] = n  # fewer than two directions held: the reference's
+            per_leg, magnitude, moment = lagrange_reactions(model, legs, lam, statics)
+            _store_reactions(
+                base_force, base_moment, slider_force, slider_moment, platform_force,
+                platform_moment, couple, holding, n, per_leg, magnitude, moment,
+            )  # fmt: skip
     _finish(report)
     return report[R_ANY] > 0.0
 
@@ -292,7 +196,7 @@ def lagrange_one(model, position, velocity, acceleration, force, report):
     vx, vy, vz = velocity[0], velocity[1], velocity[2]
     ax, ay, az = acceleration[0], acceleration[1], acceleration[2]
     _flag_nonfinite(report, 0, px, py, pz, vx, vy, vz, ax, ay, az)
-    _, f, _, checks = lagrange_sample(model, px, py, pz, vx, vy, vz, ax, ay, az)
+    _, f, _, checks, _ = lagrange_sample(model, px, py, pz, vx, vy, vz, ax, ay, az)
     _check(model, report, 0, checks)
     force[0], force[1], force[2] = f
     _finish(report)
@@ -302,7 +206,7 @@ def lagrange_one(model, position, velocity, acceleration, force, report):
 _joint_angles = kernel_algebra._joint_angles
 
 # ---------------------------------------------------------------------------- compilation
-_MODULES = (kernel_algebra, kernel_recursive, kernel_lagrange)
+_MODULES = (kernel_algebra, kernel_report, kernel_recursive, kernel_lagrange)
 _BATCH = ("recursive_batch", "lagrange_batch", "recursive_one", "lagrange_one")
 _compiled: dict[str, object] = {}
 _lock = threading.Lock()

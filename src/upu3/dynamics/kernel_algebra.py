@@ -15,8 +15,14 @@ from math import atan2, sqrt
 import numpy as np
 
 from ..conditioning import DEFAULT_LIMITS, FREE_TOLERANCE, SINGULAR_TOLERANCE, ConditionLimits
+from ..model.checks import LIMITS
 from ..model.constants import LegConstants, Model, as_model
 from . import _lagrange_generated as generated
+
+# An actuator force beyond the weight of the heaviest mass the inputs allow in the
+# strongest gravity they allow is no machine's: inverse_dynamics refuses it, as those
+# inputs are (the kernel flags it, kernel_report.R_FORCE).
+FORCE_LIMIT = LIMITS["mass"] * LIMITS["gravity"]  # N
 
 # ---------------------------------------------------------------------------- packed model
 # Layout of PackedModel.array: LEG_STRIDE numbers per leg, then the constants.
@@ -43,7 +49,8 @@ C_GRAVITY = C_PISTON_LENGTH + 13
 C_ERROR_LIMIT = C_PISTON_LENGTH + 14
 C_WARNING_LIMIT = C_PISTON_LENGTH + 15
 C_VIRTUAL_LIMIT = C_PISTON_LENGTH + 16  # eq. (8): virtual velocities refused beyond this
-PACKED_SIZE = C_PISTON_LENGTH + 17
+C_FORCE_LIMIT = C_PISTON_LENGTH + 17  # FORCE_LIMIT, N
+PACKED_SIZE = C_PISTON_LENGTH + 18
 
 
 @dataclass(frozen=True, eq=False)
@@ -99,6 +106,7 @@ class PackedModel:
         array[C_ERROR_LIMIT] = limits.error
         array[C_WARNING_LIMIT] = limits.warning
         array[C_VIRTUAL_LIMIT] = 1.0 / SINGULAR_TOLERANCE
+        array[C_FORCE_LIMIT] = FORCE_LIMIT
         array.flags.writeable = False
         return cls(model=model, limits=limits, array=array)
 
@@ -319,3 +327,34 @@ def _constraint_condition(c0, c1, c2):
     if free_one:
         return norm2 / sqrt(adjugate2), True, _scale(1.0 / sqrt(largest), axis)
     return sqrt(norm2) * sqrt(adjugate2) / abs(det), False, axis
+
+
+def _least_norm_couples(couples, free, axis, required):
+    """:func:`upu3.dynamics.holding.platform_couples`: the least-norm ``mu`` with ``sum_i
+    mu_i c_i`` the part of ``required`` in the couples' span.
+
+    When the couples span space, ``mu = C^-T m``; with one free rotation about the unit
+    ``n`` (``C n = 0``), ``mu = C (C^T C + n n^T)^-1 m``, the pseudo-inverse of ``C^T``
+    (whose range is the plane normal to ``n``) in closed form.
+    """
+    c0, c1, c2 = couples
+    if not free:
+        couple_inverse, _, _ = _inverse(
+            (c0[0], c0[1], c0[2], c1[0], c1[1], c1[2], c2[0], c2[1], c2[2])
+        )
+        return _mtv(couple_inverse, required)
+    n = axis
+    shifted = (
+        c0[0] * c0[0] + c1[0] * c1[0] + c2[0] * c2[0] + n[0] * n[0],
+        c0[0] * c0[1] + c1[0] * c1[1] + c2[0] * c2[1] + n[0] * n[1],
+        c0[0] * c0[2] + c1[0] * c1[2] + c2[0] * c2[2] + n[0] * n[2],
+        c0[1] * c0[0] + c1[1] * c1[0] + c2[1] * c2[0] + n[1] * n[0],
+        c0[1] * c0[1] + c1[1] * c1[1] + c2[1] * c2[1] + n[1] * n[1],
+        c0[1] * c0[2] + c1[1] * c1[2] + c2[1] * c2[2] + n[1] * n[2],
+        c0[2] * c0[0] + c1[2] * c1[0] + c2[2] * c2[0] + n[2] * n[0],
+        c0[2] * c0[1] + c1[2] * c1[1] + c2[2] * c2[1] + n[2] * n[1],
+        c0[2] * c0[2] + c1[2] * c1[2] + c2[2] * c2[2] + n[2] * n[2],
+    )
+    shifted_inverse, _, _ = _inverse(shifted)
+    x = _mv(shifted_inverse, required)
+    return (_dot(c0, x), _dot(c1, x), _dot(c2, x))

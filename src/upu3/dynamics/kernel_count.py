@@ -117,8 +117,8 @@ def count_operations(model: Model, method: str, reactions: bool = False) -> dict
     Runs the kernel's batch loop uncompiled, on one sample, with numbers that count
     each operation (the model's constants count too, as the kernel reads them per
     sample), at the manipulator's central pose with a generic velocity and
-    acceleration, joints and forces written (and, for the recursive method with
-    ``reactions=True``, the reactions). Returns counts by kind: ``add`` (additions
+    acceleration, joints and forces written (and with ``reactions=True`` the joint
+    reactions and the holding moment). Returns counts by kind: ``add`` (additions
     and subtractions), ``mul``, ``div``, ``sqrt``, ``atan2``, ``sin``, ``cos``,
     ``abs``, ``neg`` and ``compare`` (the checks), and ``total``, every kind but
     ``compare``. The compiler may fold a few of them.
@@ -157,19 +157,15 @@ def count_operations(model: Model, method: str, reactions: bool = False) -> dict
     acceleration = counted([[0.3, 0.2, -0.4]])
     joints = [np.empty((1, 3, 3), dtype=object) for _ in range(3)]
     force = np.empty((1, 3), dtype=object)
+    legs = [np.empty((1, 3, 3), dtype=object) for _ in range(6)]
+    reaction_outputs = (*legs, np.empty((1, 3), dtype=object), np.empty((1, 3), dtype=object))
+    # Lagrange's batch writes its multipliers after the forces.
+    extra = () if method == "recursive" else (np.empty((1, 9), dtype=object),)
     _Counted.counts = {}
-    if method == "recursive":
-        legs = [np.empty((1, 3, 3), dtype=object) for _ in range(6)]
-        extra = (*legs, np.empty((1, 3), dtype=object), np.empty((1, 3), dtype=object))
-        namespace["recursive_batch"](
-            counted(packed.array), position, velocity, acceleration, *joints, force, *extra,
-            new_report(), 0, 1, True, reactions,
-        )  # fmt: skip
-    else:
-        namespace["lagrange_batch"](
-            counted(packed.array), position, velocity, acceleration, *joints, force,
-            np.empty((1, 9), dtype=object), new_report(), 0, 1, True,
-        )  # fmt: skip
+    namespace[f"{method}_batch"](
+        counted(packed.array), position, velocity, acceleration, *joints, force, *extra,
+        *reaction_outputs, new_report(), 0, 1, True, reactions,
+    )  # fmt: skip
     counts = dict(sorted(_Counted.counts.items()))
     counts["total"] = sum(v for k, v in counts.items() if k != "compare")
     return counts

@@ -31,6 +31,7 @@ from .kernel_algebra import (
     _cross,
     _dot,
     _inverse,
+    _least_norm_couples,
     _leg_pose,
     _mat,
     _mm,
@@ -219,37 +220,6 @@ def _leg_reactions(model, chain, unit, platform_force, magnitude, couple):
         _cross(_scale(model[C_PISTON_LENGTH], unit), platform_force),
     )
     return base_force, base_moment, slider_force, slider_moment, platform_moment
-
-
-def _least_norm_couples(couples, free, axis, required):
-    """:func:`upu3.dynamics.holding.platform_couples`: the least-norm ``mu`` with ``sum_i
-    mu_i c_i`` the part of ``required`` in the couples' span.
-
-    When the couples span space, ``mu = C^-T m``; with one free rotation about the unit
-    ``n`` (``C n = 0``), ``mu = C (C^T C + n n^T)^-1 m``, the pseudo-inverse of ``C^T``
-    (whose range is the plane normal to ``n``) in closed form.
-    """
-    c0, c1, c2 = couples
-    if not free:
-        couple_inverse, _, _ = _inverse(
-            (c0[0], c0[1], c0[2], c1[0], c1[1], c1[2], c2[0], c2[1], c2[2])
-        )
-        return _mtv(couple_inverse, required)
-    n = axis
-    shifted = (
-        c0[0] * c0[0] + c1[0] * c1[0] + c2[0] * c2[0] + n[0] * n[0],
-        c0[0] * c0[1] + c1[0] * c1[1] + c2[0] * c2[1] + n[0] * n[1],
-        c0[0] * c0[2] + c1[0] * c1[2] + c2[0] * c2[2] + n[0] * n[2],
-        c0[1] * c0[0] + c1[1] * c1[0] + c2[1] * c2[0] + n[1] * n[0],
-        c0[1] * c0[1] + c1[1] * c1[1] + c2[1] * c2[1] + n[1] * n[1],
-        c0[1] * c0[2] + c1[1] * c1[2] + c2[1] * c2[2] + n[1] * n[2],
-        c0[2] * c0[0] + c1[2] * c1[0] + c2[2] * c2[0] + n[2] * n[0],
-        c0[2] * c0[1] + c1[2] * c1[1] + c2[2] * c2[1] + n[2] * n[1],
-        c0[2] * c0[2] + c1[2] * c1[2] + c2[2] * c2[2] + n[2] * n[2],
-    )
-    shifted_inverse, _, _ = _inverse(shifted)
-    x = _mv(shifted_inverse, required)
-    return (_dot(c0, x), _dot(c1, x), _dot(c2, x))
 
 
 def recursive_reactions(model, forces, statics):

@@ -92,13 +92,14 @@ class Solver:
         self._batch = entries[method]
         self._one = entries[f"{method}_one"]
         self._report = kernel.new_report()
+        # Joints (multipliers) and reactions are not written when only forces are.
         unused = np.empty((1, 3, 3))
-        if method == "recursive":  # joints and reactions not written when only forces are
-            self._outputs = (unused,) * 9 + (np.empty((1, 3)),) * 2
-            self._after = (False, False)
+        reactions = (unused,) * 6 + (np.empty((1, 3)),) * 2
+        if method == "recursive":
+            self._outputs = (unused,) * 3 + reactions
         else:
-            self._outputs = (unused,) * 3 + (np.empty((1, 9)),)  # joints, multipliers
-            self._after = (False,)
+            self._outputs = (unused,) * 3 + (np.empty((1, 9)), *reactions)
+        self._after = (False, False)
 
     def __repr__(self) -> str:
         return f"Solver(method={self.method!r}, threads={self.threads}, limits={self.limits!r})"
@@ -203,7 +204,8 @@ class Solver:
             Batch first (N = 1 for a single sample). Forces beyond the registry's force
             limit are not refused here (:func:`upu3.inverse_dynamics` refuses them).
         """
-        return solve_batch(
+        result, _ = solve_batch(
             self.packed, self.method, position, velocity, acceleration, time, reactions,
             self.threads, 3,
         )  # fmt: skip
+        return result

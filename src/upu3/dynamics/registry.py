@@ -15,7 +15,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..arrays import as_samples, as_times
 from ..conditioning import DEFAULT_LIMITS, ConditionLimits, WarningTally
 from ..errors import (
     MotionError,
@@ -29,10 +28,12 @@ from ..model.checks import LIMITS
 from ..model.constants import Model, as_model
 from ..model.paper import LEG_NAMES
 from ..motion.base import Motion, sample_times
+from .kernel_algebra import FORCE_LIMIT
 from .reference import lagrange_reference as _lagrange
 from .reference import recursive_reference as _recursive
 from .result import InverseDynamicsResult, gather_results
-from .solver import check_threads, kernel_inverse_dynamics, uses_kernel
+from .solver import check_threads, kernel_batch, kernel_inverse_dynamics, uses_kernel
+from .solver import checked_batch as _checked_samples
 
 if TYPE_CHECKING:
     from ..model.manipulator import Manipulator
@@ -58,9 +59,9 @@ DEFAULT_CHUNK = 4096
 # ones let threads share a chunk (2 threads: 1.7x one on a chunk of 1e6, none on 4096).
 KERNEL_CHUNK = 1 << 20
 
-# An actuator force beyond the weight of the heaviest mass the inputs allow in the
-# strongest gravity they allow is no machine's: it is refused, as those inputs are.
-FORCE_LIMIT = LIMITS["mass"] * LIMITS["gravity"]  # N
+# FORCE_LIMIT (imported above, N): an actuator force beyond the weight of the heaviest
+# mass the inputs allow in the strongest gravity they allow is no machine's: it is
+# refused, as those inputs are.
 
 
 def inverse_dynamics(
@@ -98,13 +99,13 @@ def inverse_dynamics(
         When to warn about, and when to refuse, poses near a singularity.
     chunk : int, optional
         More samples than this are computed ``chunk`` at a time (default: 1,048,576 where
-        the compiled kernel computes everything, 4096 for NumPy code)
+        the compiled kernel computes, 4096 for a method of NumPy code)
         (:func:`inverse_dynamics_chunks`), so that the temporaries stay bounded; the
         result is the same, bit for bit.
     threads : int
         Threads sharing the batch (default 1); the results do not depend on it. The
         built-in methods run the compiled kernel (:mod:`upu3.dynamics.kernel`, which
-        releases the GIL); Lagrange's reactions come from its NumPy code.
+        releases the GIL), the joint reactions included.
 
     Returns
     -------
@@ -113,7 +114,7 @@ def inverse_dynamics(
     model = as_model(manipulator)
     shape = np.shape(position)
     n = shape[0] if len(shape) == 2 else 1
-    if n > _chunk_size(chunk, method, reactions):
+    if n > _chunk_size(chunk, method):
         pieces = inverse_dynamics_chunks(
             model, position, velocity, acceleration, method, time, reactions, limits, chunk, threads
         )
@@ -139,17 +140,21 @@ def _inverse_dynamics(
     the message of a force beyond :data:`FORCE_LIMIT`."""
     threads = check_threads(threads)
     _check_method(method)
-    position, velocity, acceleration, time = _checked_samples(
-        position, velocity, acceleration, time
+    given = (position, velocity, acceleration, time)
+    compiled = uses_kernel(method, METHODS)
+    # The kernel scans the samples for non-finite values itself, in its threads.
+    position, velocity, acceleration, time = (kernel_batch if compiled else _checked_samples)(
+        *given
     )
     if not isinstance(limits, ConditionLimits):
+        _checked_samples(*given)  # a fault of the samples is named first
         raise MotionError(f"limits: expected a upu3.ConditionLimits, got {type(limits).__name__}")
     with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported below, once
-        if uses_kernel(method, METHODS):
-            result = kernel_inverse_dynamics(
+        if compiled:
+            result, within = kernel_inverse_dynamics(
                 model, position, velocity, acceleration, method, time, reactions, limits, threads
             )
-            if np.all(np.abs(result.force) <= FORCE_LIMIT):
+            if within or np.all(np.abs(result.force) <= FORCE_LIMIT):
                 return result  # finite and within the force limit: nothing to refuse
             # Refused below, in the words (and numbers) of the NumPy reference.
             with warnings.catch_warnings():
@@ -231,7 +236,7 @@ def solve_motion(
     the same result.
     """
     times = sample_times(motion.duration, times)
-    if times.shape[0] > _chunk_size(chunk, method, reactions):
+    if times.shape[0] > _chunk_size(chunk, method):
         pieces = solve_motion_chunks(
             manipulator, motion, times, method, reactions, limits, chunk, threads
         )
@@ -294,7 +299,7 @@ def solve_motion_chunks(
     """
     model = as_model(manipulator)
     times = sample_times(motion.duration, times)
-    size = _chunk_size(chunk, method, reactions)
+    size = _chunk_size(chunk, method)
     _check_method(method)
 
     def pieces() -> Iterator[tuple[int, tuple]]:
@@ -323,7 +328,7 @@ def inverse_dynamics_chunks(
     The arrays are checked whole (shapes, finite values) before any piece is computed.
     """
     model = as_model(manipulator)
-    size = _chunk_size(chunk, method, reactions)
+    size = _chunk_size(chunk, method)
     _check_method(method)
     position, velocity, acceleration, time = _checked_samples(
         position, velocity, acceleration, time
@@ -345,13 +350,11 @@ def inverse_dynamics_chunks(
     return _run_chunks(model, pieces(), method, reactions, limits, None, threads)
 
 
-def _chunk_size(chunk: int | None, method: str, reactions: bool) -> int:
+def _chunk_size(chunk: int | None, method: str) -> int:
     """Samples per chunk: ``chunk``, or by default :data:`KERNEL_CHUNK` where the compiled
-    kernel computes everything (not Lagrange's NumPy reactions), else :data:`DEFAULT_CHUNK`."""
+    kernel computes (every output of the built-in methods), else :data:`DEFAULT_CHUNK`."""
     if chunk is None:
-        numpy_reactions = reactions and method in MULTIPLIER_METHODS
-        kernel = uses_kernel(method, METHODS) and not numpy_reactions
-        return KERNEL_CHUNK if kernel else DEFAULT_CHUNK
+        return KERNEL_CHUNK if uses_kernel(method, METHODS) else DEFAULT_CHUNK
     if isinstance(chunk, bool) or not isinstance(chunk, int | np.integer) or chunk < 1:
         raise MotionError(f"chunk = {show(chunk)}: must be an integer >= 1 (samples)")
     return int(chunk)
@@ -360,27 +363,6 @@ def _chunk_size(chunk: int | None, method: str, reactions: bool) -> int:
 def _check_method(method: str) -> None:
     if method not in METHODS:
         raise MotionError(f"method = {show(method)}: must be one of {', '.join(METHODS)}")
-
-
-def _checked_samples(
-    position: np.ndarray,
-    velocity: np.ndarray,
-    acceleration: np.ndarray,
-    time: np.ndarray | None,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
-    """The samples as checked arrays, whole, with the messages of :func:`inverse_dynamics`."""
-    position = as_samples(position, "position")
-    velocity = as_samples(velocity, "velocity")
-    acceleration = as_samples(acceleration, "acceleration")
-    n = position.shape[0]
-    for name, array in (("velocity", velocity), ("acceleration", acceleration)):
-        if array.shape != (n, 3):
-            raise MotionError(f"{name}: shape {array.shape} does not match position shape ({n}, 3)")
-    if time is not None:
-        time = as_times(time, "time")
-        if time.shape != (n,):
-            raise MotionError(f"time: shape {time.shape} does not match position shape ({n}, 3)")
-    return position, velocity, acceleration, time
 
 
 def _run_chunks(

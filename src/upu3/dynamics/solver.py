@@ -15,6 +15,7 @@ first sample and count.
 from __future__ import annotations
 
 import functools
+import itertools
 import threading
 import warnings
 from typing import TYPE_CHECKING
@@ -39,6 +40,9 @@ KERNEL_METHODS = ("recursive", "lagrange")
 REFERENCES = {"recursive": recursive_reference, "lagrange": lagrange_reference}
 # Below this many samples per thread a batch runs on the calling thread alone.
 MIN_SAMPLES_PER_THREAD = 2048
+# A shared batch is cut in this many blocks per thread, taken in turn by the threads that
+# are free: a thread slowed by other work on its core takes fewer of them.
+BLOCKS_PER_THREAD = 8
 
 # Outputs the kernel does not write (reactions=False): shared, never touched.
 _UNUSED_REACTIONS = (np.empty((1, 3, 3)),) * 6 + (np.empty((1, 3)),) * 2
@@ -93,39 +97,96 @@ def _pool(threads: int) -> ThreadPoolExecutor:
 def checked_samples(array, name: str) -> np.ndarray:
     """(N, 3) float64 C-contiguous samples; arrays that already are pass unchanged (their
     finiteness is checked by the kernel)."""
+    fast = _kernel_ready(array)
+    return fast if fast is not None else np.ascontiguousarray(as_samples(array, name))
+
+
+def _kernel_ready(array) -> np.ndarray | None:
+    """``array`` as (N, 3) when it is float64 C-contiguous of shape (N, 3) or (3,), else
+    None."""
     if type(array) is np.ndarray and array.dtype == np.float64 and array.flags.c_contiguous:
         if array.ndim == 2 and array.shape[1] == 3 and array.shape[0] > 0:
             return array
         if array.shape == (3,):
             return array.reshape(1, 3)
-    return np.ascontiguousarray(as_samples(array, name))
+    return None
+
+
+def checked_batch(position, velocity, acceleration, time):
+    """The samples as checked arrays, whole (shapes, finite values, then the times), with
+    the messages of :func:`upu3.inverse_dynamics`."""
+    position = as_samples(position, "position")
+    velocity = as_samples(velocity, "velocity")
+    acceleration = as_samples(acceleration, "acceleration")
+    n = position.shape[0]
+    for name, array in (("velocity", velocity), ("acceleration", acceleration)):
+        if array.shape != (n, 3):
+            raise MotionError(f"{name}: shape {array.shape} does not match position shape ({n}, 3)")
+    if time is not None:
+        time = as_times(time, "time")
+        if time.shape != (n,):
+            raise MotionError(f"time: shape {time.shape} does not match position shape ({n}, 3)")
+    return position, velocity, acceleration, time
+
+
+def kernel_batch(position, velocity, acceleration, time):
+    """:func:`checked_batch` for the kernel: float64 C-contiguous samples of matching
+    shapes pass as they are, their finiteness left to the kernel's own scan (which the
+    threads share); anything else goes through :func:`checked_batch`, so that a fault is
+    named as it names it."""
+    p, v, a = _kernel_ready(position), _kernel_ready(velocity), _kernel_ready(acceleration)
+    if p is None or v is None or a is None or not (p.shape == v.shape == a.shape):
+        return checked_batch(position, velocity, acceleration, time)
+    if time is not None:
+        try:
+            times = as_times(time, "time")
+        except MotionError:
+            times = None
+        if times is None or times.shape != (p.shape[0],):
+            return checked_batch(position, velocity, acceleration, time)  # raises
+        time = times
+    return p, v, a, time
 
 
 def matching_count(position, velocity, acceleration) -> int:
     n = position.shape[0]
     for name, array in (("velocity", velocity), ("acceleration", acceleration)):
         if array.shape[0] != n:
-            for other, values in (("velocity", velocity), ("acceleration", acceleration)):
+            for other, values in (
+                ("position", position), ("velocity", velocity), ("acceleration", acceleration)
+            ):  # fmt: skip
                 as_samples(values, other)  # a non-finite value is reported first
             raise MotionError(f"{name}: shape {array.shape} does not match position shape ({n}, 3)")
     return n
 
 
 def run_batch(batch, before, after, n: int, threads: int, report: np.ndarray) -> np.ndarray:
-    """Run ``batch(*before, report, start, stop, *after)`` over 0..n in ``threads``
-    contiguous chunks; returns the (merged) report."""
+    """Run ``batch(*before, report, start, stop, *after)`` over 0..n, shared by ``threads``
+    threads; returns the report of the whole batch.
+
+    A shared batch is cut in contiguous blocks (:data:`BLOCKS_PER_THREAD` per thread),
+    each with its own report; every thread takes the next block not yet taken until none
+    is left, and the reports are merged in the blocks' order: the outputs and the report
+    are those of one run over the batch, whatever thread computed which block.
+    """
     if threads == 1 or n < 2 * MIN_SAMPLES_PER_THREAD:
         batch(*before, report, 0, n, *after)  # also resets the report
         return report
     threads = min(threads, n // MIN_SAMPLES_PER_THREAD)
-    bounds = [n * k // threads for k in range(threads + 1)]
-    reports = [report] + [kernel.new_report() for _ in range(threads - 1)]
+    blocks = min(threads * BLOCKS_PER_THREAD, n // MIN_SAMPLES_PER_THREAD)
+    bounds = [n * k // blocks for k in range(blocks + 1)]
+    reports = [kernel.new_report() for _ in range(blocks)]
+    taken = itertools.count()  # next() on it is atomic under the GIL
+
+    def work() -> None:
+        k = next(taken)
+        while k < blocks:
+            batch(*before, reports[k], bounds[k], bounds[k + 1], *after)
+            k = next(taken)
+
     pool = _pool(threads)
-    futures = [
-        pool.submit(batch, *before, reports[k], bounds[k], bounds[k + 1], *after)
-        for k in range(1, threads)
-    ]
-    batch(*before, reports[0], bounds[0], bounds[1], *after)
+    futures = [pool.submit(work) for _ in range(threads - 1)]
+    work()
     for future in futures:
         future.result()
     return kernel.merge_reports(reports)
@@ -205,8 +266,12 @@ def settle_report(report, model, method, limits, position, velocity, acceleratio
 
 def solve_batch(packed, method, position, velocity, acceleration, time, reactions, threads,
            stacklevel):  # fmt: skip
-    """Every output of ``method`` by the kernel (the reactions too for the recursive
-    method; Lagrange's reactions by the reference)."""
+    """Every output of ``method`` by the kernel, with the joint reactions when asked.
+
+    Returns the result and whether its forces are known finite and within
+    :data:`~.kernel_algebra.FORCE_LIMIT` (the kernel's check; False when the reference
+    computed the result).
+    """
     model, limits = packed.model, packed.limits
     p = checked_samples(position, "position")
     v = checked_samples(velocity, "velocity")
@@ -220,35 +285,24 @@ def solve_batch(packed, method, position, velocity, acceleration, time, reaction
     joint_velocity = np.empty((n, 3, 3))
     joint_acceleration = np.empty((n, 3, 3))
     force = np.empty((n, 3))
-    multipliers = None
-    joints = (joint_position, joint_velocity, joint_acceleration, force)
-    entries = kernel.compiled()
-    with_reactions = reactions and method == "recursive"
-    if method == "recursive":
-        if with_reactions:
-            legs = [np.empty((n, 3, 3)) for _ in range(6)]
-            outputs = (*legs, np.empty((n, 3)), np.empty((n, 3)))
-        else:
-            outputs = _UNUSED_REACTIONS
-        before = (packed.array, p, v, a, *joints, *outputs)
-        after = (True, with_reactions)
+    multipliers = np.empty((n, 9)) if method == "lagrange" else None
+    if reactions:
+        legs = [np.empty((n, 3, 3)) for _ in range(6)]
+        outputs = (*legs, np.empty((n, 3)), np.empty((n, 3)))
     else:
-        multipliers = np.empty((n, 9))
-        before = (packed.array, p, v, a, *joints, multipliers)
-        after = (True,)
-    report = run_batch(entries[method], before, after, n, threads, kernel.new_report())
+        outputs = _UNUSED_REACTIONS
+    joints = (joint_position, joint_velocity, joint_acceleration, force)
+    extra = () if multipliers is None else (multipliers,)
+    before = (packed.array, p, v, a, *joints, *extra, *outputs)
+    entry = kernel.compiled()[method]
+    report = run_batch(entry, before, (True, bool(reactions)), n, threads, kernel.new_report())
     if report[kernel.R_ANY]:
         fallback = settle_report(
             report, model, method, limits, p, v, a, time, reactions, stacklevel + 1
         )
         if fallback is not None:
-            return fallback
-    joint_reactions = None
-    if with_reactions:
-        joint_reactions = JointReactions(*outputs)
-    elif reactions:  # Lagrange's reactions: the reference's, beside the kernel's forces
-        joint_reactions = _reference(model, method, limits, p, v, a, time, True, None).reactions
-    return InverseDynamicsResult(
+            return fallback, False
+    result = InverseDynamicsResult(
         method=method,
         time=time,
         position=p,
@@ -258,9 +312,10 @@ def solve_batch(packed, method, position, velocity, acceleration, time, reaction
         joint_velocity=joint_velocity,
         joint_acceleration=joint_acceleration,
         force=force,
-        reactions=joint_reactions,
+        reactions=JointReactions(*outputs) if reactions else None,
         multipliers=multipliers,
     )
+    return result, not report[kernel.R_FORCE] >= 0.0
 
 
 def kernel_inverse_dynamics(
@@ -274,8 +329,9 @@ def kernel_inverse_dynamics(
     limits: ConditionLimits,
     threads: int,
     stacklevel: int = 5,
-) -> InverseDynamicsResult:
-    """:func:`upu3.inverse_dynamics` of a built-in method by the compiled kernel."""
+) -> tuple[InverseDynamicsResult, bool]:
+    """:func:`upu3.inverse_dynamics` of a built-in method by the compiled kernel: the
+    result, and whether its forces are known finite and within the force limit."""
     packed = packed_model(model, limits)
     return solve_batch(
         packed, method, position, velocity, acceleration, time, reactions, threads, stacklevel

@@ -1,0 +1,176 @@
+"""The compiled kernel's status report: what the checks of a batch found, in
+:data:`REPORT_SIZE` numbers (the ``R_*`` indices), and the per-sample checks that fill it.
+
+For each check, the first sample that fails it (-1: none), and for each condition
+number the first sample above the warning level, its value (and leg) and the number of
+such samples; then the first sample whose force is not finite or beyond the force limit
+(:data:`FORCE_LIMIT`). The caller (:mod:`.solver`) words the errors and warnings as the
+reference does. The checks are plain Python on floats, compiled with the batch loops
+(:func:`upu3.dynamics.kernel.compiled`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..conditioning import SINGULAR_TOLERANCE
+from .kernel_algebra import C_CYLINDER_LENGTH, C_ERROR_LIMIT, C_FORCE_LIMIT, C_WARNING_LIMIT
+
+R_NONFINITE = 0  # first sample with a non-finite position, velocity or acceleration
+R_GIMBAL = 1  # first sample with a gimbal condition beyond the error limit
+R_BELOW = 2  # first sample with a slider below 0
+R_ABOVE = 3  # first sample with a slider above l2
+R_ACTUATION = 4  # first sample with an actuation condition beyond the error limit
+R_CONSTRAINT = 5  # first sample with a constraint condition beyond the error limit
+R_VIRTUAL = 6  # recursive: first sample whose eq. (8) condition is beyond 1/SINGULAR_TOLERANCE
+R_FALLBACK = 7  # first sample the kernel leaves to the reference (couples of rank < 2)
+R_GIMBAL_WARNING = 8  # first sample above the warning level ...
+R_GIMBAL_LEG = 9  # ... its first leg beyond it,
+R_GIMBAL_VALUE = 10  # ... the condition number there
+R_GIMBAL_COUNT = 11  # samples above the warning level
+R_ACTUATION_WARNING = 12
+R_ACTUATION_VALUE = 13
+R_ACTUATION_COUNT = 14
+R_CONSTRAINT_WARNING = 15
+R_CONSTRAINT_VALUE = 16
+R_CONSTRAINT_COUNT = 17
+R_ANY = 18  # 1 when any of the above found something, else 0
+# First sample with a force not finite or beyond C_FORCE_LIMIT in magnitude: not in
+# R_ANY (the prepared solver does not refuse such forces; inverse_dynamics does).
+R_FORCE = 19
+REPORT_SIZE = 20
+FIRST_INDICES = (
+    R_NONFINITE, R_GIMBAL, R_BELOW, R_ABOVE, R_ACTUATION, R_CONSTRAINT, R_VIRTUAL, R_FALLBACK,
+    R_FORCE,
+)  # fmt: skip
+WARNINGS = (
+    (R_GIMBAL_WARNING, (R_GIMBAL_LEG, R_GIMBAL_VALUE), R_GIMBAL_COUNT),
+    (R_ACTUATION_WARNING, (R_ACTUATION_VALUE,), R_ACTUATION_COUNT),
+    (R_CONSTRAINT_WARNING, (R_CONSTRAINT_VALUE,), R_CONSTRAINT_COUNT),
+)
+COUNTS = (R_GIMBAL_COUNT, R_ACTUATION_COUNT, R_CONSTRAINT_COUNT)
+
+
+def _empty_report() -> np.ndarray:
+    report = np.full(REPORT_SIZE, -1.0)
+    report[list(COUNTS)] = 0.0
+    report[R_ANY] = 0.0
+    report.flags.writeable = False
+    return report
+
+
+_EMPTY_REPORT = _empty_report()
+
+
+def new_report() -> np.ndarray:
+    """A report with nothing found: indices -1, counts 0."""
+    return _EMPTY_REPORT.copy()
+
+
+def merge_reports(reports: list[np.ndarray]) -> np.ndarray:
+    """One report for consecutive pieces of a batch (their reports in order): the report
+    of one run over the whole batch."""
+    merged = new_report()
+    for report in reports:
+        for k in FIRST_INDICES:
+            if merged[k] < 0.0:
+                merged[k] = report[k]
+        for first, rest, count in WARNINGS:
+            if merged[first] < 0.0 and report[first] >= 0.0:
+                merged[first] = report[first]
+                for k in rest:
+                    merged[k] = report[k]
+            merged[count] += report[count]
+        merged[R_ANY] = max(merged[R_ANY], report[R_ANY])
+    return merged
+
+
+# ---------------------------------------------------------------------------- per-sample checks
+def _check_condition(report, n, value, error_code, warning_code, value_code, count_code, model):
+    error, warning = model[C_ERROR_LIMIT], model[C_WARNING_LIMIT]
+    if not (value <= error):  # nan counts as beyond
+        if report[error_code] < 0.0:
+            report[error_code] = n
+    elif not (value <= warning):
+        if report[warning_code] < 0.0:
+            report[warning_code] = n
+            report[value_code] = value
+        report[count_code] += 1.0
+
+
+def _check(model, report, n, checks):
+    """Record the checks of sample n in the report, as :func:`upu3.kinematics.inverse_kinematics`
+    makes them (see the ``R_*`` indices)."""
+    error, warning = model[C_ERROR_LIMIT], model[C_WARNING_LIMIT]
+    warned = False
+    for leg in range(3):
+        value = checks[leg]
+        if not (value <= error):  # nan counts as beyond
+            if report[R_GIMBAL] < 0.0:
+                report[R_GIMBAL] = n
+        elif not (value <= warning) and not warned:
+            warned = True
+            if report[R_GIMBAL_WARNING] < 0.0:
+                report[R_GIMBAL_WARNING] = n
+                report[R_GIMBAL_LEG] = leg
+                report[R_GIMBAL_VALUE] = value
+    if warned:
+        report[R_GIMBAL_COUNT] += 1.0
+    for leg in range(3):
+        slider = checks[3 + leg]
+        if slider < 0.0 and report[R_BELOW] < 0.0:
+            report[R_BELOW] = n
+        if slider > model[C_CYLINDER_LENGTH] and report[R_ABOVE] < 0.0:
+            report[R_ABOVE] = n
+    _check_condition(
+        report, n, checks[6], R_ACTUATION, R_ACTUATION_WARNING, R_ACTUATION_VALUE,
+        R_ACTUATION_COUNT, model,
+    )  # fmt: skip
+    _check_condition(
+        report, n, checks[7], R_CONSTRAINT, R_CONSTRAINT_WARNING, R_CONSTRAINT_VALUE,
+        R_CONSTRAINT_COUNT, model,
+    )  # fmt: skip
+    if not (checks[8] * SINGULAR_TOLERANCE < 1.0) and report[R_VIRTUAL] < 0.0:
+        report[R_VIRTUAL] = n
+
+
+def _check_force(model, report, n, f):
+    """Record sample n in ``R_FORCE`` when one of its forces ``f`` is not finite or beyond
+    the force limit in magnitude (the test of :func:`upu3.inverse_dynamics`)."""
+    limit = model[C_FORCE_LIMIT]
+    if not (abs(f[0]) <= limit and abs(f[1]) <= limit and abs(f[2]) <= limit):
+        if report[R_FORCE] < 0.0:
+            report[R_FORCE] = n
+
+
+def _reset(report):
+    for k in range(REPORT_SIZE):
+        report[k] = -1.0
+    report[R_GIMBAL_COUNT] = 0.0
+    report[R_ACTUATION_COUNT] = 0.0
+    report[R_CONSTRAINT_COUNT] = 0.0
+    report[R_ANY] = 0.0
+
+
+def _finish(report):
+    found = (
+        report[R_GIMBAL_COUNT] > 0.0
+        or report[R_ACTUATION_COUNT] > 0.0
+        or report[R_CONSTRAINT_COUNT] > 0.0
+    )
+    for k in range(R_FALLBACK + 1):
+        found = found or report[k] >= 0.0
+    report[R_ANY] = 1.0 if found else 0.0
+
+
+def _finite(x):
+    return x - x == 0.0  # false for nan and +-inf
+
+
+def _flag_nonfinite(report, n, px, py, pz, vx, vy, vz, ax, ay, az):
+    if not (
+        _finite(px) and _finite(py) and _finite(pz) and _finite(vx) and _finite(vy)
+        and _finite(vz) and _finite(ax) and _finite(ay) and _finite(az)
+    ):  # fmt: skip
+        if report[R_NONFINITE] < 0.0:
+            report[R_NONFINITE] = n
