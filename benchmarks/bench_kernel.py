@@ -1,7 +1,7 @@
 """Speed of inverse dynamics through the compiled kernel, both methods (``make bench``).
 
     python benchmarks/bench_kernel.py [--size 1000000] [--reactions-size 1000000]
-                                      [--lagrange-size 100000] [--repeat 3]
+                                      [--repeat 3]
 
 Prints, in one run: the machine; for both methods the samples per second in batch
 (1 and 2 threads, forces and joint motion alone, or with the joint reactions),
@@ -12,8 +12,15 @@ kernel, :func:`upu3.dynamics.kernel_count.count_operations`) and the Pinocchio p
 sample when it is installed; then the ratios; then the import and first-call
 times of a fresh process. Each batch runs in a fresh subprocess, so that its
 peak resident memory (``ru_maxrss``) is its own. Wall time is the best of
-``--repeat`` runs; CPU time (of the calling thread) is beside it, since on a
-shared machine wall time also counts the other processes.
+``--repeat`` runs (the result is freed after the clock stops); CPU time (of the
+calling thread) is beside it, since on a shared machine wall time also counts the
+other processes.
+
+The one-thread runs also give the serial share of a batch: the CPU time of the call
+spent outside the kernel's batch loops (validation, allocation, the result), which
+threads cannot share, and the bound it puts on two threads (Amdahl,
+``1 / (serial + (1 - serial) / 2)``). It does not depend on the load of the machine,
+as the wall-clock ratio of two threads to one does.
 """
 
 from __future__ import annotations
@@ -45,17 +52,31 @@ def _samples(n: int):
 def worker_batch(method: str, n: int, threads: int, reactions: bool, repeat: int) -> dict:
     """One batch measurement, in this (fresh) process."""
     import upu3
+    from upu3.dynamics import solver
 
     m, p, v, a = _samples(n)
     upu3.inverse_dynamics(m, p[:10], v[:10], a[:10], method, reactions=reactions)  # load
-    wall, cpu = float("inf"), float("inf")
+    run_batch, in_kernel = solver.run_batch, []
+
+    def timed_run_batch(*args):  # CPU time of the calling thread in the batch loops
+        start = time.thread_time()
+        try:
+            return run_batch(*args)
+        finally:
+            in_kernel.append(time.thread_time() - start)
+
+    solver.run_batch = timed_run_batch
+    wall, cpu, serial = float("inf"), float("inf"), float("inf")
     for _ in range(repeat):
+        in_kernel.clear()
         start, start_cpu = time.perf_counter(), time.thread_time()
-        upu3.inverse_dynamics(m, p, v, a, method, reactions=reactions, threads=threads)
-        wall = min(wall, time.perf_counter() - start)
-        cpu = min(cpu, time.thread_time() - start_cpu)
+        result = upu3.inverse_dynamics(m, p, v, a, method, reactions=reactions, threads=threads)
+        elapsed, elapsed_cpu = time.perf_counter() - start, time.thread_time() - start_cpu
+        del result
+        wall, cpu = min(wall, elapsed), min(cpu, elapsed_cpu)
+        serial = min(serial, elapsed_cpu - sum(in_kernel))
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # kB on Linux
-    return {"wall": wall, "cpu": cpu, "peak": peak}
+    return {"wall": wall, "cpu": cpu, "serial": serial, "peak": peak}
 
 
 def worker_single(method: str, number: int) -> dict:
@@ -152,7 +173,6 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--size", type=int, default=1_000_000)
     parser.add_argument("--reactions-size", type=int, default=1_000_000)
-    parser.add_argument("--lagrange-size", type=int, default=100_000)
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--worker", nargs="+", help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -176,24 +196,25 @@ def main() -> None:
     rows = {}
     print(
         f"{'method':<10} {'output':<17} {'N':>8} {'threads':>7} {'wall [s]':>9} {'samples/s':>11} "
-        f"{'CPU samples/s':>14} {'peak [MB]':>10}"
+        f"{'CPU samples/s':>14} {'peak [MB]':>10} {'serial share':>13}"
     )
     for method in METHODS:
-        # Lagrange's reactions run in NumPy (about 1e4-1e5 samples/s): a smaller batch.
-        reactions_size = args.reactions_size if method == "recursive" else args.lagrange_size
         for reactions, output, n in (
             (False, "forces+joints", args.size),
-            (True, "every output", reactions_size),
+            (True, "every output", args.reactions_size),
         ):
             for threads in (1, 2):
                 r = _run_worker("batch", method, str(n), str(threads), str(int(reactions)),
                                 str(args.repeat))  # fmt: skip
                 rows[method, reactions, threads] = r | {"n": n}
-                # The CPU time is the calling thread's: meaningful for one thread only.
-                cpu = f"{n / r['cpu']:>14.0f}" if threads == 1 else f"{'-':>14}"
+                # The CPU times are the calling thread's: meaningful for one thread only.
+                cpu, serial = f"{'-':>14}", f"{'-':>13}"
+                if threads == 1:
+                    cpu = f"{n / r['cpu']:>14.0f}"
+                    serial = f"{r['serial'] / r['cpu']:>13.4f}"
                 print(
                     f"{method:<10} {output:<17} {n:>8} {threads:>7} {r['wall']:>9.3f} "
-                    f"{n / r['wall']:>11.0f} {cpu} {r['peak'] / 1e6:>10.0f}"
+                    f"{n / r['wall']:>11.0f} {cpu} {r['peak'] / 1e6:>10.0f} {serial}"
                 )
     print()
     print(f"{'method':<10} {'Solver.forces [us]':>19} {'inverse_dynamics N=1 [us]':>26} "
@@ -202,7 +223,7 @@ def main() -> None:
     for method in METHODS:
         singles[method] = s = _run_worker("single", method, "20000")
         flops[method] = c = count_operations(m, method)
-        flops[method, "reactions"] = count_operations(m, method, reactions=method == "recursive")
+        flops[method, "reactions"] = count_operations(m, method, reactions=True)
         special = sum(c.get(k, 0) for k in ("sin", "cos", "atan2", "sqrt", "div"))
         print(
             f"{method:<10} {s['solver']:>19.2f} {s['direct']:>26.2f} {c['total']:>13} {special:>23}"
@@ -210,9 +231,9 @@ def main() -> None:
     for method in METHODS:
         detail = ", ".join(f"{k} {v}" for k, v in flops[method].items() if k != "total")
         print(f"  {method} operations per sample: {detail}")
-    print(f"  recursive with the reactions and holding moment (kernel): "
-          f"{flops['recursive', 'reactions']['total']} per sample; Lagrange's reactions run "
-          "in NumPy")  # fmt: skip
+    print(f"  with the reactions and holding moment: recursive "
+          f"{flops['recursive', 'reactions']['total']}, Lagrange "
+          f"{flops['lagrange', 'reactions']['total']} per sample")  # fmt: skip
     peer = _run_worker("peer", "200")
     if peer:
         print(f"pinocchio peer (RNEA + loop constraints): {peer['per_sample'] * 1e6:.1f} us/sample")
@@ -225,16 +246,23 @@ def main() -> None:
           f"{batch[r, False, 1] / batch[g, False, 1]:.2f}; flops: "
           f"{flops[g]['total'] / flops[r]['total']:.2f}")  # fmt: skip
     for method in METHODS:
+        bounds = []
+        for reactions in (False, True):
+            row = rows[method, reactions, 1]
+            share = row["serial"] / row["cpu"]
+            bounds.append(f"{1.0 / (share + (1.0 - share) / 2.0):.2f}x")
         print(f"{method}: 2 threads / 1 thread, forces+joints: "
-              f"{batch[method, False, 2] / batch[method, False, 1]:.2f}x; "
-              f"every output / forces+joints time per sample: "
-              f"{batch[method, False, 1] / batch[method, True, 1]:.1f}")  # fmt: skip
+              f"{batch[method, False, 2] / batch[method, False, 1]:.2f}x, every output: "
+              f"{batch[method, True, 2] / batch[method, True, 1]:.2f}x (serial share's "
+              f"bound: {bounds[0]}, {bounds[1]}); every output / forces+joints time per "
+              f"sample: {batch[method, False, 1] / batch[method, True, 1]:.1f}")  # fmt: skip
     if peer:
         print(f"pinocchio / recursive kernel, per sample: "
               f"{peer['per_sample'] * batch[r, False, 1]:.0f}x")  # fmt: skip
     fresh = _fresh_process_times()
     print(f"fresh process: import upu3 {fresh['import']:.2f} s; import + first result "
           f"(kernel cached) {fresh['first result']:.2f} s")  # fmt: skip
+    print(f"load average at the end: {os.getloadavg()[0]:.1f}")
 
 
 if __name__ == "__main__":
