@@ -6,9 +6,10 @@ about 1e-13 relative) sample by sample, without temporary (N, 3, 3, 3) arrays. P
 and leg it does the inverse kinematics (eqs. 1-4), every check of the reference (finite
 input, gimbal lock, slider in ``[0, l2]``, actuation and constraint conditioning, from
 the same definitions in :mod:`upu3.conditioning`), the connectivity velocities and
-accelerations (eqs. 5-11) and then the recursive method (:mod:`.kernel_recursive`, with
-the joint reactions and the holding moment) or Lagrange's equations
-(:mod:`.kernel_lagrange`). The model is packed once (:class:`.kernel_algebra.PackedModel`).
+accelerations (eqs. 5-11) and then the recursive method (:mod:`.kernel_recursive`) or
+Lagrange's equations (:mod:`.kernel_lagrange`), each with the joint reactions and the
+holding moment when asked, and the test of the forces against the force limit. The
+model is packed once (:class:`.kernel_algebra.PackedModel`).
 
 The per-sample functions are plain Python on floats and tuples, compiled by numba with
 ``nogil=True`` (threads share a batch) and ``cache=True``; numba is imported on the
