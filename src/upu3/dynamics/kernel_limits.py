@@ -2,7 +2,7 @@
 :data:`.kernel_algebra.C_JOINT_LIMITS`): per sample, as
 :func:`upu3.kinematics.limits.first_violation` finds them over a batch.
 
-The report entries ``R_LIMIT`` to ``R_LIMIT_COUNT`` extend those of :mod:`.kernel`;
+The report entries ``R_LIMIT`` to ``R_LIMIT_COUNT`` are laid out in :mod:`.kernel_report`;
 :func:`upu3.dynamics.solver.settle_report` words them
 (:func:`upu3.kinematics.limits.settle_limits`).
 """
@@ -10,12 +10,7 @@ The report entries ``R_LIMIT`` to ``R_LIMIT_COUNT`` extend those of :mod:`.kerne
 from __future__ import annotations
 
 from .kernel_algebra import C_ANGLES_LIMITED, C_JOINT_LIMITS, _joint_angles
-
-R_LIMIT = 19  # first sample beyond a joint limit ...
-R_LIMIT_LEG = 20  # ... its first leg beyond one,
-R_LIMIT_JOINT = 21  # ... the joint there (0 phi10, 1 phi21, 2 lambda32),
-R_LIMIT_VALUE = 22  # ... its value (rad or m)
-R_LIMIT_COUNT = 23  # samples beyond a joint limit
+from .kernel_report import R_LIMIT, R_LIMIT_COUNT, R_LIMIT_JOINT, R_LIMIT_LEG, R_LIMIT_VALUE
 
 
 def _check_limits(model, report, n, phi10, phi21, sliders):
