@@ -36,6 +36,25 @@ from .model import LEG_NAMES, Manipulator, Model
 from .motion import PAPER_CASES, CosineMotion, MotionSamples, paper_motion, uniform_times
 from .simulation import SimulationError, SimulationResult, simulate
 
+
+def sweep(
+    spec,
+    out=None,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    resume: bool = False,
+    chunk: int | None = None,
+    progress: bool = False,
+):
+    """A design sweep on Dask (:func:`upu3.app.sweep_run.run_sweep`): one row a design of
+    ``spec`` (a ``[sweep]`` TOML file, its parsed mapping, or a
+    :class:`~upu3.analysis.sweep.SweepSpec`) as a pandas DataFrame; ``out`` a folder for
+    ``designs.parquet``. Needs the ``upu3[sweep]`` extra (imported only here)."""
+    from .app.sweep_run import run_sweep
+
+    return run_sweep(spec, out, scheduler, workers, resume, chunk, progress)
+
+
 __all__ = [
     "__version__",
     "LEG_NAMES",
@@ -66,5 +85,6 @@ __all__ = [
     "solve_kinematics",
     "solve_motion",
     "solve_motion_chunks",
+    "sweep",
     "uniform_times",
 ]

@@ -29,6 +29,7 @@ from ..io.output import (
 )
 from ..io.resultfile import FORMATS
 from ..io.tables import COLUMN_DOC
+from . import sweep_command
 from .arguments import (
     STRICT_FAILURE,
     Parser,
@@ -193,6 +194,7 @@ def build_parser() -> argparse.ArgumentParser:
     config = commands.add_parser("config", help="print the manipulator description as TOML")
     config.add_argument("--config", metavar="FILE", help="print this file's manipulator, checked")
     config.set_defaults(run=_cmd_config)
+    sweep_command.add_command(commands)
     return parser
 
 

@@ -1,0 +1,350 @@
+"""Design sweeps: the ``[sweep]`` specification and the designs it names.
+
+A sweep varies keys of the manipulator file (``geometry.base_radius``, ``mass.platform``:
+the ``section.key`` layout of :mod:`upu3.model.config`) over a base model, along one
+trajectory. ``[sweep.grid]`` gives lists (their full product), ``[sweep.random]`` gives
+``count`` uniform draws in ``[min, max]`` ranges; with both, every grid point meets every
+draw. Design ``d`` is grid point ``d // count`` and draw ``d % count``, and its parameters
+depend on the specification alone (never on how the designs are later split up).
+
+This module reads and checks the specification and lists the designs; the computation
+per design is :mod:`upu3.analysis.sweep_eval`. It imports no Dask, pandas or Arrow.
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import itertools
+import json
+import math
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import ConfigError, show
+from ..model.config import _TOML_LAYOUT, parse_mapping, read_toml
+from ..model.manipulator import Manipulator
+from ..motion.cosine import PAPER_CASES, CosineMotion
+
+DEFAULT_SAMPLES = 241
+SWEEP_KEYS = ("model", "trajectory", "samples", "grid", "random")
+# The kinds of model keys that a uniform draw can give (numbers).
+NUMERIC_KINDS = ("length", "mass", "angle", "com", "gravity")
+
+# The metrics of a design, in the order of the columns, with their SI units.
+METRICS: dict[str, str] = {
+    "reachable": "",
+    "error": "",
+    "peak_force": "N",
+    "peak_force_A": "N",
+    "peak_force_B": "N",
+    "peak_force_C": "N",
+    "rms_force": "N",
+    "peak_power": "W",
+    "stroke_min": "m",
+    "stroke_max": "m",
+    "worst_condition": "1",
+    "peak_holding_moment": "N m",
+}
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A checked ``[sweep]`` specification.
+
+    Attributes
+    ----------
+    source : str
+        Where it came from (the file's path), for messages.
+    model_data : dict
+        The base model as a TOML mapping (the paper's: empty).
+    model_source : str
+        The base model's file, or ``"paper"``.
+    trajectory : dict
+        ``{"kind": "cosine", "amplitude": (x*, y*, z*) m, "duration": s}``: eq. (4) from
+        each design's central configuration (a paper case is one of these).
+    samples : int
+        Uniform samples per design, both ends of the motion included.
+    grid : dict
+        ``section.key`` -> the list of its values.
+    random : dict
+        ``section.key`` -> ``(min, max)``.
+    count, seed : int
+        Uniform draws and the seed of their generator (``count`` is 1 without ranges).
+    """
+
+    source: str
+    model_data: dict[str, Any]
+    model_source: str
+    trajectory: dict[str, Any]
+    samples: int
+    grid: dict[str, list[Any]] = field(default_factory=dict)
+    random: dict[str, tuple[float, float]] = field(default_factory=dict)
+    count: int = 1
+    seed: int = 0
+
+    @property
+    def keys(self) -> list[str]:
+        """The swept keys: the grid's, then the ranges', in the order given."""
+        return [*self.grid, *self.random]
+
+    @property
+    def size(self) -> int:
+        """The number of designs."""
+        return math.prod(len(values) for values in self.grid.values()) * self.count
+
+    def fingerprint(self) -> str:
+        """Canonical JSON of everything that decides the designs and their rows (not the
+        file's path): ``--resume`` reuses rows only of the same fingerprint."""
+        return json.dumps(
+            {
+                "model": self.model_data,
+                "trajectory": self.trajectory,
+                "samples": self.samples,
+                "grid": self.grid,
+                "random": {k: list(v) for k, v in self.random.items()},
+                "count": self.count,
+                "seed": self.seed,
+            },
+            sort_keys=True,
+            default=list,
+        )
+
+    def base_manipulator(self) -> Manipulator:
+        """The base model, no key swept."""
+        return Manipulator.from_mapping(self.model_data, self.model_source)
+
+    def motion(self, manipulator: Manipulator) -> CosineMotion:
+        """The trajectory of a design, from its central configuration."""
+        start = tuple(float(v) for v in manipulator.central_position)
+        return CosineMotion(
+            start=start,
+            amplitude=self.trajectory["amplitude"],
+            duration=self.trajectory["duration"],
+        )
+
+    def times(self) -> np.ndarray:
+        """The sample times of every design, s; shape (samples,)."""
+        return np.linspace(0.0, float(self.trajectory["duration"]), self.samples)
+
+    def design_data(self, values: Mapping[str, Any]) -> dict[str, Any]:
+        """The model file of a design: the base model with the swept ``values``."""
+        data = copy.deepcopy(self.model_data)
+        for key, value in values.items():
+            section, name = key.split(".")
+            data.setdefault(section, {})[name] = value
+        return data
+
+
+def read_sweep_spec(path: str | os.PathLike[str]) -> SweepSpec:
+    """Read and check a sweep specification file (TOML with a ``[sweep]`` table).
+
+    ``model`` is read relative to the specification's folder. Raises
+    :class:`~upu3.errors.ConfigError` naming the entry at fault.
+    """
+    data, source = read_toml(path)
+    return parse_sweep_spec(data, source, Path(path).parent)
+
+
+def _suggest(name: str, known: list[str] | tuple[str, ...]) -> str:
+    close = difflib.get_close_matches(name, known, n=1, cutoff=0.5)
+    return f"; did you mean '{close[0]}'?" if close else f"; known keys: {', '.join(known)}"
+
+
+def _integer(where: str, value: Any, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise ConfigError(f"{where} = {show(value)}: must be an integer >= {minimum}")
+    return value
+
+
+def _kind(source: str, key: str) -> str:
+    """The kind of a swept ``section.key`` (:data:`~upu3.model.config._TOML_LAYOUT`), with
+    the model files' suggestions for an unknown one."""
+    section, dot, name = key.partition(".")
+    if not dot or "." in name:
+        parse_mapping({key: 0.0}, source)  # raises, with the model files' hint
+        raise ConfigError(f"{source}: {show(key)}: expected a model key 'section.key'")
+    if section not in _TOML_LAYOUT or name not in _TOML_LAYOUT[section]:
+        parse_mapping({section: {name: 0.0}}, source)  # raises, with the model files' hint
+    return _TOML_LAYOUT[section][name][1]
+
+
+def _check_value(source: str, key: str, value: Any) -> Any:
+    """``value`` for ``key``, checked as a model file checks it (its errors otherwise)."""
+    section, name = key.split(".")
+    parsed = parse_mapping({section: {name: value}}, source)
+    attribute, kind = _TOML_LAYOUT[section][name]
+    return parsed[attribute] if kind in NUMERIC_KINDS else value  # numbers as floats
+
+
+def _trajectory(source: str, value: Any) -> dict[str, Any]:
+    if isinstance(value, str):
+        if value not in PAPER_CASES:
+            raise ConfigError(
+                f"{source}: sweep.trajectory = {show(value)}: must be one of "
+                f"{', '.join(PAPER_CASES)} or a [trajectory] table"
+            )
+        return {"kind": "cosine", "amplitude": list(PAPER_CASES[value]), "duration": 3.0}
+    if not isinstance(value, Mapping):
+        raise ConfigError(
+            f"{source}: trajectory = {show(value)}: expected a paper case name or a table"
+        )
+    known = ("kind", "case", "amplitude", "duration")
+    for key in value:
+        if key not in known:
+            raise ConfigError(f"{source}: unknown key 'trajectory.{key}'" + _suggest(key, known))
+    kind = value.get("kind", "cosine")
+    if kind != "cosine":
+        raise ConfigError(f'{source}: trajectory.kind = {show(kind)}: sweeps take "cosine" (eq. 4)')
+    if "case" in value and "amplitude" in value:
+        raise ConfigError(f"{source}: trajectory: give case or amplitude, not both")
+    if "amplitude" in value:
+        amplitude = value["amplitude"]
+        if not isinstance(amplitude, list) or len(amplitude) != 3:
+            raise ConfigError(
+                f"{source}: trajectory.amplitude = {show(amplitude)}: expected [x*, y*, z*] (m)"
+            )
+    else:
+        amplitude = _trajectory(source, value.get("case", "vertical"))["amplitude"]
+    duration = value.get("duration", 3.0)
+    # CosineMotion checks the numbers (finite amplitude, duration > 0).
+    try:
+        CosineMotion(start=(0.0, 0.0, 0.0), amplitude=tuple(amplitude), duration=duration)
+    except (TypeError, ValueError) as error:
+        raise ConfigError(f"{source}: trajectory: {error}") from None
+    return {
+        "kind": "cosine",
+        "amplitude": [float(v) for v in amplitude],
+        "duration": float(duration),
+    }
+
+
+def parse_sweep_spec(
+    data: Mapping[str, Any], source: str = "sweep", folder: str | os.PathLike[str] = "."
+) -> SweepSpec:
+    """A :class:`SweepSpec` from a parsed TOML document (``folder``: where a relative
+    ``model`` file is)."""
+    if not isinstance(data, Mapping) or not isinstance(data.get("sweep"), Mapping):
+        raise ConfigError(f"{source}: expected a [sweep] table")
+    for key in data:
+        if key not in ("sweep", "trajectory"):
+            raise ConfigError(
+                f"{source}: unknown section [{key}]" + _suggest(str(key), ("sweep", "trajectory"))
+            )
+    sweep = data["sweep"]
+    for key in sweep:
+        if key not in SWEEP_KEYS:
+            raise ConfigError(f"{source}: unknown key 'sweep.{key}'" + _suggest(key, SWEEP_KEYS))
+    model_data: dict[str, Any] = {}
+    model_source = "paper"
+    if "model" in sweep:
+        model = sweep["model"]
+        if not isinstance(model, str) or not model:
+            raise ConfigError(f"{source}: sweep.model = {show(model)}: expected a file name")
+        model_data, model_source = read_toml(Path(folder) / model)
+    if "trajectory" in sweep and "trajectory" in data:
+        raise ConfigError(f"{source}: give sweep.trajectory or [trajectory], not both")
+    trajectory = _trajectory(source, sweep.get("trajectory", data.get("trajectory", "vertical")))
+    samples = _integer(f"{source}: sweep.samples", sweep.get("samples", DEFAULT_SAMPLES), 2)
+
+    grid: dict[str, list[Any]] = {}
+    table = sweep.get("grid", {})
+    if not isinstance(table, Mapping):
+        raise ConfigError(f"{source}: sweep.grid = {show(table)}: expected a table")
+    for key, values in table.items():
+        where = f"{source}: sweep.grid.{key}"
+        _kind(f"{source}: sweep.grid", key)
+        if not isinstance(values, list):
+            raise ConfigError(f"{where} = {show(values)}: expected a list of values")
+        if not values:
+            raise ConfigError(f"{where} = []: empty list, give at least one value")
+        grid[key] = [_check_value(where, key, value) for value in values]
+
+    random: dict[str, tuple[float, float]] = {}
+    table = sweep.get("random", {})
+    if not isinstance(table, Mapping):
+        raise ConfigError(f"{source}: sweep.random = {show(table)}: expected a table")
+    count, seed = 1, 0
+    for key, value in table.items():
+        where = f"{source}: sweep.random.{key}"
+        if key == "count":
+            count = _integer(where, value, 1)
+            continue
+        if key == "seed":
+            seed = _integer(where, value, 0)
+            continue
+        kind = _kind(f"{source}: sweep.random", key)
+        if kind not in NUMERIC_KINDS:
+            raise ConfigError(f"{where}: {key} is not a number, it can only be a grid list")
+        if key in grid:
+            raise ConfigError(f"{where}: {key} is in [sweep.grid] too; give it once")
+        if not isinstance(value, list) or len(value) != 2:
+            if isinstance(value, list) and not value:
+                raise ConfigError(f"{where} = []: empty range, expected [min, max]")
+            raise ConfigError(f"{where} = {show(value)}: expected a range [min, max]")
+        low, high = (_check_value(where, key, v) for v in value)
+        low, high = float(low), float(high)
+        if low > high:
+            raise ConfigError(f"{where} = {show(value)}: min {show(low)} > max {show(high)}")
+        random[key] = (low, high)
+    if ("count" in table or "seed" in table) and not random:
+        raise ConfigError(f"{source}: [sweep.random] has count but no range [min, max]")
+    if random and "count" not in table:
+        raise ConfigError(f"{source}: [sweep.random] needs count, the number of draws")
+    if not grid and not random:
+        raise ConfigError(f"{source}: no designs: give [sweep.grid] lists or [sweep.random] ranges")
+    spec = SweepSpec(
+        source, model_data, model_source, trajectory, samples, grid, random, count, seed
+    )
+    spec.base_manipulator()  # the base model must be valid on its own
+    return spec
+
+
+def design_table(spec: SweepSpec, start: int = 0, stop: int | None = None) -> dict[str, list]:
+    """The swept values of designs ``start .. stop - 1`` (default all), key by key.
+
+    Design ``d`` is grid point ``d // count`` (``itertools.product`` order of the lists,
+    the first key slowest) and draw ``d % count``; draw ``j`` is row ``j`` of
+    ``default_rng(seed).random((count, k))`` scaled to the ``k`` ranges, so that a
+    design's values do not depend on the other designs asked for.
+    """
+    stop = spec.size if stop is None else stop
+    ids = np.arange(start, stop)
+    columns: dict[str, list] = {}
+    if spec.grid:
+        lists = list(spec.grid.values())
+        points = list(itertools.product(*(range(len(values)) for values in lists)))
+        for k, key in enumerate(spec.grid):
+            columns[key] = [lists[k][points[d // spec.count][k]] for d in ids]
+    if spec.random:
+        draws = np.random.default_rng(spec.seed).random((spec.count, len(spec.random)))
+        rows = draws[ids % spec.count]
+        for k, (key, (low, high)) in enumerate(spec.random.items()):
+            columns[key] = (low + (high - low) * rows[:, k]).tolist()
+    return columns
+
+
+def pareto_front(force: np.ndarray, condition: np.ndarray) -> np.ndarray:
+    """The designs no other design beats on both counts, smaller being better: indices
+    into the (D,) arrays ``force`` (largest peak force, N) and ``condition`` (worst
+    condition number), by increasing force. NaN entries (designs that err) are left out.
+
+    A design is on the front when every design with a force at most its own has a larger
+    condition number (ties in force: the better condition only).
+    """
+    force = np.asarray(force, dtype=float)
+    condition = np.asarray(condition, dtype=float)
+    valid = np.flatnonzero(np.isfinite(force) & np.isfinite(condition))
+    order = valid[np.lexsort((condition[valid], force[valid]))]
+    front = []
+    best = np.inf
+    for index in order:
+        if condition[index] < best:
+            front.append(index)
+            best = condition[index]
+    return np.array(front, dtype=int)

@@ -1,0 +1,231 @@
+"""The rows of a sweep: each design solved along the trajectory with the compiled kernel,
+and its sizing metrics.
+
+:func:`evaluate_designs` computes a block of designs. A design whose numbers are plainly
+valid takes the fast path (its model from :func:`~upu3.analysis.sweep_models.stacked_models`,
+the kernel called directly on its samples); any other design, and any design for which
+the kernel reports something (an unreachable or singular pose, a warning, a force out of
+bounds), takes the ordinary path: :meth:`~upu3.model.manipulator.Manipulator.from_mapping`
+and :func:`~upu3.solve_motion`, whose error becomes the row's ``error``. Both paths give
+the same numbers, bit for bit (``tests/test_sweep.py``), so that a row does not depend
+on the block it was computed in.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from ..conditioning import DEFAULT_LIMITS
+from ..dynamics import kernel
+from ..dynamics.registry import FORCE_LIMIT, solve_motion
+from ..errors import NearSingularWarning, Upu3Error
+from ..model.config import _TOML_LAYOUT
+from ..model.manipulator import Manipulator
+from ..motion.cosine import CosineMotion
+from .sweep import METRICS, SweepSpec
+from .sweep_models import SCALARS, stacked_models
+
+
+def design_metrics(
+    force: np.ndarray,
+    slider_position: np.ndarray,
+    slider_velocity: np.ndarray,
+    holding_moment: np.ndarray,
+    condition: np.ndarray,
+) -> dict[str, np.ndarray]:
+    """The sizing metrics of D designs from their results along the trajectory.
+
+    Parameters
+    ----------
+    force : ndarray, shape (D, S, 3)
+        Actuator forces ``f_A, f_B, f_C`` at the S samples, N.
+    slider_position, slider_velocity : ndarray, shape (D, S, 3)
+        ``lambda32`` (m) and ``v32`` (m/s) of each leg.
+    holding_moment : ndarray, shape (D, S, 3)
+        Moment about G that must hold the platform's orientation, N m.
+    condition : ndarray, shape (D, S)
+        Condition number of the actuation matrix (unit legs as rows).
+
+    Returns
+    -------
+    dict of str to ndarray, shape (D,)
+        ``peak_force_A/B/C`` (max |f_i|, N) and ``peak_force`` (the largest); ``rms_force``
+        (the largest actuator's root mean square over the samples, N); ``peak_power``
+        (max |f_i v32_i| over actuators and samples, W); ``stroke_min`` and
+        ``stroke_max`` (extreme slider positions over the legs, m); ``worst_condition``;
+        ``peak_holding_moment`` (max |M|, N m).
+    """
+    peak = np.max(np.abs(force), axis=1)  # (D, 3)
+    metrics = {
+        "peak_force": np.max(peak, axis=1),
+        "peak_force_A": peak[:, 0],
+        "peak_force_B": peak[:, 1],
+        "peak_force_C": peak[:, 2],
+        "rms_force": np.max(np.sqrt(np.mean(force**2, axis=1)), axis=1),
+        "peak_power": np.max(np.abs(force * slider_velocity), axis=(1, 2)),
+        "stroke_min": np.min(slider_position, axis=(1, 2)),
+        "stroke_max": np.max(slider_position, axis=(1, 2)),
+        "worst_condition": np.max(condition, axis=1),
+        "peak_holding_moment": np.max(np.linalg.norm(holding_moment, axis=2), axis=1),
+    }
+    return metrics
+
+
+def leg_condition(
+    position: np.ndarray, base_joints: np.ndarray, platform_offsets: np.ndarray
+) -> np.ndarray:
+    """Actuation condition number at each sample of D designs, shape (D, S), from the
+    positions of G (D, S, 3) and each design's joints (D, 3, 3).
+
+    :func:`~upu3.conditioning.actuation_condition` of the unit legs ``A1A4`` (rows ``u_i``):
+    ``||E||_F ||adj E||_F / |det E|`` with ``||E||_F = sqrt(3)``, the adjugate's columns
+    ``u_j x u_k`` and ``det E = u_0 . (u_1 x u_2)``, written out component by component
+    (a tenth of the time of the general function on these long, thin arrays).
+    """
+    reach = platform_offsets - base_joints  # (D, 3 legs, 3)
+    unit = []
+    for leg in range(3):
+        x, y, z = (position[:, :, k] + reach[:, leg, k][:, None] for k in range(3))
+        length = np.sqrt(x * x + y * y + z * z)
+        unit.append((x / length, y / length, z / length))
+
+    def cross(a, b):
+        return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+    adjugate2 = np.zeros(position.shape[:2])
+    columns = [cross(unit[1], unit[2]), cross(unit[2], unit[0]), cross(unit[0], unit[1])]
+    for column in columns:
+        adjugate2 += column[0] ** 2 + column[1] ** 2 + column[2] ** 2
+    determinant = sum(unit[0][k] * columns[0][k] for k in range(3))
+    norm2 = sum(unit[leg][k] ** 2 for leg in range(3) for k in range(3))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        condition = np.sqrt(norm2) * np.sqrt(adjugate2) / np.abs(determinant)
+    return np.where(np.isfinite(condition), condition, np.inf)
+
+
+def _attribute(key: str) -> str:
+    section, name = key.split(".")
+    return _TOML_LAYOUT[section][name][0]
+
+
+def fast_path_applies(spec: SweepSpec) -> bool:
+    """Whether the designs' models can be stacked: every swept key a scalar of
+    :data:`~upu3.analysis.sweep_models.SCALARS`, inertia given about the joints."""
+    inertia = spec.model_data.get("inertia", {})
+    return inertia.get("reference", "joint") == "joint" and all(
+        _attribute(key) in SCALARS for key in spec.keys
+    )
+
+
+class _Block:
+    """The arrays of D designs x S samples that the metrics are computed from."""
+
+    def __init__(self, count: int, samples: int) -> None:
+        self.position = np.zeros((count, samples, 3))
+        self.force = np.zeros((count, samples, 3))
+        self.joint_position = np.zeros((count, samples, 3, 3))
+        self.joint_velocity = np.zeros((count, samples, 3, 3))
+        self.holding = np.zeros((count, samples, 3))
+        self.base_joints = np.zeros((count, 3, 3))
+        self.offsets = np.ones((count, 3, 3))
+
+
+def _ordinary(spec: SweepSpec, design: int, values: dict[str, Any], times, block, d) -> None:
+    """Design ``design`` the ordinary way, into row ``d`` of ``block``; raises its error."""
+    manipulator = Manipulator.from_mapping(spec.design_data(values), f"design {design}")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NearSingularWarning)  # the condition is a metric
+        result = solve_motion(manipulator, spec.motion(manipulator), times)
+    block.position[d] = result.position
+    block.force[d] = result.force
+    block.joint_position[d] = result.joint_position
+    block.joint_velocity[d] = result.joint_velocity
+    block.holding[d] = result.holding_moment
+    block.base_joints[d] = manipulator.model.base_joints
+    block.offsets[d] = manipulator.model.platform_joint_offsets
+
+
+def evaluate_designs(
+    spec: SweepSpec, ids: Sequence[int], columns: dict[str, list], fast: bool = True
+) -> dict[str, list]:
+    """The metrics of the designs numbered ``ids``, whose swept values are ``columns``.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+        The sweep.
+    ids : sequence of int
+        The designs' numbers (named in their error messages).
+    columns : dict of str to list
+        ``section.key`` -> the values of the D designs (:func:`~upu3.analysis.sweep.design_table`).
+    fast : bool
+        Take the fast path where it applies (default); ``False`` solves every design the
+        ordinary way (the reference the fast path is tested against).
+
+    Returns
+    -------
+    dict of str to list
+        The columns of :data:`~upu3.analysis.sweep.METRICS`, D values each: ``reachable``
+        (bool), ``error`` (the first violation's message, ``""`` when none), the metrics
+        (floats, NaN when the design errs).
+    """
+    count = len(ids)
+    times = spec.times()
+    samples = len(times)
+    block = _Block(count, samples)
+    error = [""] * count
+    solved = np.zeros(count, dtype=bool)
+    # The motion from the origin: each design's samples are its central position plus
+    # these, as CosineMotion.evaluate adds them.
+    unit = CosineMotion((0.0, 0.0, 0.0), spec.trajectory["amplitude"], spec.trajectory["duration"])
+    shape = unit.evaluate(times)
+    velocity = np.ascontiguousarray(shape.velocity)
+    acceleration = np.ascontiguousarray(shape.acceleration)
+    base = spec.base_manipulator()
+    clear = np.zeros(count, dtype=bool)
+    if fast and fast_path_applies(spec):
+        values = {_attribute(key): np.asarray(columns[key], dtype=float) for key in spec.keys}
+        stacked = stacked_models(base, values, DEFAULT_LIMITS)
+        clear = stacked.clear
+        block.base_joints[:] = stacked.base_joints
+        block.offsets[:] = stacked.platform_joint_offsets
+        batch = kernel.compiled()["recursive"]
+        scratch = [np.empty((samples, 3, 3)) for _ in range(6)] + [np.empty((samples, 3))]
+        joint_acceleration = np.empty((samples, 3, 3))
+        report = kernel.new_report()
+        # shape.position is exactly 0 + displacement: start + displacement, as evaluate.
+        block.position[:] = stacked.central_position[:, None, :] + shape.position
+        for d in np.flatnonzero(clear):
+            found = batch(
+                stacked.packed[d], block.position[d], velocity, acceleration,
+                block.joint_position[d], block.joint_velocity[d], joint_acceleration,
+                block.force[d], *scratch[:6], scratch[6], block.holding[d],
+                report, 0, samples, True, True,
+            )  # fmt: skip
+            clear[d] = not found  # anything to say: the ordinary path says it
+        clear &= np.all(np.abs(block.force) <= FORCE_LIMIT, axis=(1, 2))
+        solved[:] = clear
+    for d in np.flatnonzero(~clear):
+        design = int(ids[d])
+        values = {key: columns[key][d] for key in spec.keys}
+        try:
+            _ordinary(spec, design, values, times, block, d)
+            solved[d] = True
+        except Upu3Error as failure:
+            error[d] = str(failure)
+    metrics = design_metrics(
+        block.force,
+        block.joint_position[..., 2],
+        block.joint_velocity[..., 2],
+        block.holding,
+        leg_condition(block.position, block.base_joints, block.offsets),
+    )
+    rows: dict[str, list] = {"reachable": solved.tolist(), "error": error}
+    for name in METRICS:
+        if name not in rows:
+            rows[name] = np.where(solved, metrics[name], np.nan).tolist()
+    return rows

@@ -1,0 +1,79 @@
+"""``upu3 sweep SPEC.toml``: a design sweep on Dask, its rows in ``DIR/designs.parquet``,
+the best designs on stdout and the Pareto front in ``DIR/pareto.png`` and ``.svg``."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..io.output import write_stdout
+from .arguments import ranged
+
+DEFAULT_OUT = "sweep"
+
+_positive_int = ranged(int, 1, 1 << 30, ">= 1", f"<= {1 << 30}")
+
+
+def add_command(commands) -> None:
+    """Add ``sweep`` to the subcommands."""
+    sweep = commands.add_parser(
+        "sweep",
+        help="many designs along one trajectory, on Dask: sizing, reachability, Pareto front",
+        description="Solve every design of SPEC.toml ([sweep]: model, trajectory, samples, "
+        "[sweep.grid] lists, [sweep.random] count, seed and [min, max] ranges of model keys "
+        "such as geometry.base_radius) and write one row a design to DIR/designs.parquet "
+        "(SI units), the best designs to stdout and the Pareto front of (largest peak "
+        "force, worst condition number) to DIR/pareto.png and DIR/pareto.svg. Needs the "
+        "upu3[sweep] extra.",
+    )
+    sweep.add_argument("spec", metavar="SPEC.toml", help="the sweep specification")
+    sweep.add_argument(
+        "--out", metavar="DIR", default=DEFAULT_OUT, help=f"output folder (default {DEFAULT_OUT})"
+    )
+    where = sweep.add_mutually_exclusive_group()
+    where.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="a running Dask scheduler, tcp://host:port (default: a local cluster)",
+    )
+    where.add_argument(
+        "--workers",
+        type=_positive_int,
+        metavar="N",
+        help="worker processes of the local cluster (default: one per core)",
+    )
+    sweep.add_argument(
+        "--chunk", type=_positive_int, metavar="D", help="designs per task (default: automatic)"
+    )
+    sweep.add_argument(
+        "--resume",
+        action="store_true",
+        help="reuse the rows already in DIR/designs.parquet, compute only the others",
+    )
+    sweep.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    sweep.set_defaults(run=_cmd_sweep)
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from ..analysis.sweep import read_sweep_spec
+    from .sweep_run import FILE, require_extra, run_sweep
+    from .sweep_summary import pareto_figure, summary_text
+
+    spec = read_sweep_spec(args.spec)
+    require_extra()
+    frame = run_sweep(
+        spec,
+        out=args.out,
+        scheduler=args.scheduler,
+        workers=args.workers,
+        resume=args.resume,
+        chunk=args.chunk,
+        progress=not args.no_progress,
+    )
+    out = Path(args.out)
+    figures = pareto_figure(frame, out / "pareto")
+    write_stdout(
+        summary_text(frame, spec)
+        + f"wrote {out / FILE} and {', '.join(str(path) for path in figures)}\n"
+    )
+    return 0

@@ -1,0 +1,284 @@
+"""Design sweeps on Dask: the designs of a specification, in chunks, on a local cluster
+or an existing one, into ``DIR/designs.parquet``.
+
+The only module of upu3 that imports Dask, distributed, pandas and pyarrow (the
+``upu3[sweep]`` extra), each on first use. The computation per design is the core's
+(:func:`upu3.analysis.sweep_eval.evaluate_designs`); here the designs are split into
+chunks, sent to the workers, gathered as they come, and written.
+
+Faults: distributed reruns the chunks of a worker that dies; the rows done are written
+to ``designs.parquet`` (atomically, marked incomplete) every ``checkpoint`` seconds and
+when the run is interrupted, so that ``resume=True`` computes only the rest. A row
+depends on its design alone, so the file is the same whatever the workers and chunks.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import os
+import sys
+import time
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from .._version import __version__
+from ..analysis.sweep import METRICS, SweepSpec, design_table, parse_sweep_spec, read_sweep_spec
+from ..analysis.sweep_eval import evaluate_designs
+from ..errors import Upu3Error, show
+from ..io.output import open_output
+
+if TYPE_CHECKING:
+    import pandas
+    import pyarrow
+
+FILE = "designs.parquet"
+EXTRA = "upu3[sweep]"
+# Designs per chunk at most: about a quarter of a second of the kernel's time, long
+# enough that Dask's few milliseconds per task do not show.
+MAX_CHUNK = 1000
+
+
+def require_extra() -> None:
+    """Import the sweep extra's packages, or say which is missing and how to install it."""
+    for name in ("dask", "distributed", "pandas", "pyarrow", "tqdm"):
+        try:
+            __import__(name)
+        except ImportError:
+            raise Upu3Error(
+                f"sweeps need the {EXTRA} extra ({name} is not installed): pip install '{EXTRA}'"
+            ) from None
+
+
+def as_spec(spec: SweepSpec | Mapping[str, Any] | str | os.PathLike[str]) -> SweepSpec:
+    """A :class:`~upu3.analysis.sweep.SweepSpec` from itself, a parsed TOML mapping, or a
+    file."""
+    if isinstance(spec, SweepSpec):
+        return spec
+    if isinstance(spec, Mapping):
+        return parse_sweep_spec(spec, "sweep")
+    return read_sweep_spec(spec)
+
+
+def evaluate_chunk(spec: SweepSpec, ids: list[int], columns: dict[str, list]) -> dict[str, list]:
+    """One task: the rows of designs ``ids`` (run on a worker)."""
+    return {"design": list(ids), **evaluate_designs(spec, ids, columns)}
+
+
+def _text(value: Any) -> Any:
+    """A swept value for its column: numbers as they are, anything else as JSON text."""
+    if isinstance(value, int | float) and not isinstance(value, bool):
+        return float(value)
+    return value if isinstance(value, str) else json.dumps(value)
+
+
+def arrow_table(spec: SweepSpec, rows: dict[str, list], complete: bool) -> pyarrow.Table:
+    """The rows (``design``, the swept keys, the metrics) as an Arrow table, sorted by
+    design, with the units and the specification in its metadata."""
+    import pyarrow as pa
+
+    order = sorted(range(len(rows["design"])), key=rows["design"].__getitem__)
+    columns = {name: [values[k] for k in order] for name, values in rows.items()}
+    arrays = {"design": pa.array(columns["design"], pa.int64())}
+    for key in spec.keys:
+        values = [_text(v) for v in columns[key]]
+        kind = pa.float64() if all(isinstance(v, float) for v in values) else pa.string()
+        arrays[key] = pa.array(values, kind)
+    arrays["reachable"] = pa.array(columns["reachable"], pa.bool_())
+    arrays["error"] = pa.array(columns["error"], pa.string())
+    for name in METRICS:
+        if name not in arrays:
+            arrays[name] = pa.array(columns[name], pa.float64())
+    units = {"design": ""} | {key: _unit(key) for key in spec.keys} | METRICS
+    metadata = {
+        "upu3.version": __version__,
+        "upu3.units": json.dumps(units),
+        "upu3.spec": spec.fingerprint(),
+        "upu3.designs": str(spec.size),
+        "upu3.complete": "true" if complete else "false",
+    }
+    return pa.table(arrays).replace_schema_metadata(metadata)
+
+
+def _unit(key: str) -> str:
+    from ..model.config import _TOML_LAYOUT
+
+    section, name = key.split(".")
+    kind = _TOML_LAYOUT[section][name][1]
+    return {
+        "length": "m",
+        "com": "m",
+        "mass": "kg",
+        "angle": "deg",
+        "gravity": "m/s^2",
+        "inertia": "kg m^2",
+    }.get(kind, "")
+
+
+def write_table(table: pyarrow.Table, out: Path) -> None:
+    """``out/designs.parquet``, complete or not at all (:func:`~upu3.io.output.open_output`)."""
+    import pyarrow.parquet as pq
+
+    with open_output(out / FILE, "wb", option="--out") as stream:
+        pq.write_table(table, stream)
+
+
+def _reused_rows(spec: SweepSpec, path: Path) -> dict[str, list]:
+    """The rows of an earlier run of ``spec`` in ``path``, by column; refuses a file of
+    another specification."""
+    import pyarrow.parquet as pq
+
+    try:
+        table = pq.read_table(path)
+    except (OSError, ValueError) as error:  # pyarrow's errors derive from these
+        raise Upu3Error(f"--resume: {str(path)!r}: cannot read it ({error})") from None
+    metadata = table.schema.metadata or {}
+    if metadata.get(b"upu3.spec", b"").decode() != spec.fingerprint():
+        raise Upu3Error(
+            f"--resume: {str(path)!r} holds the designs of another sweep specification; "
+            "give another --out, or run without --resume to start again"
+        )
+    rows = table.to_pydict()
+    for key in spec.keys:  # the values as the workers take them, from the specification
+        rows.pop(key, None)
+    return rows
+
+
+def _chunks(todo: list[int], size: int) -> list[list[int]]:
+    return [todo[k : k + size] for k in range(0, len(todo), size)]
+
+
+def run_sweep(
+    spec: SweepSpec | Mapping[str, Any] | str | os.PathLike[str],
+    out: str | os.PathLike[str] | None = None,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    resume: bool = False,
+    chunk: int | None = None,
+    progress: bool = False,
+    checkpoint: float = 10.0,
+    on_chunk: Callable[[int], None] | None = None,
+) -> pandas.DataFrame:
+    """Compute every design of a sweep on Dask; the rows as a pandas DataFrame.
+
+    Parameters
+    ----------
+    spec : SweepSpec, mapping or path
+        The specification (:func:`~upu3.analysis.sweep.read_sweep_spec`).
+    out : path, optional
+        A folder for ``designs.parquet`` (created when missing); None writes nothing.
+    scheduler : str, optional
+        The address of a running Dask scheduler (``tcp://host:port``); default a
+        ``distributed.LocalCluster`` of ``workers`` processes of one thread each,
+        started here and closed at the end.
+    workers : int, optional
+        Worker processes of the local cluster (default: one per core).
+    resume : bool
+        Reuse the rows already in ``out/designs.parquet`` (of the same specification)
+        and compute only the others.
+    chunk : int, optional
+        Designs per task (default: enough chunks for four per worker, at most
+        :data:`MAX_CHUNK` designs each).
+    progress : bool
+        Draw a progress bar of the designs done on stderr.
+    checkpoint : float
+        Seconds between two writes of the rows done so far (with ``out``).
+    on_chunk : callable, optional
+        Called with the number of designs done after each chunk arrives.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row a design, by design number: ``design``, the swept keys, then
+        :data:`~upu3.analysis.sweep.METRICS` (SI units, in ``frame.attrs["units"]``).
+    """
+    require_extra()
+    import distributed
+    from tqdm import tqdm
+
+    spec = as_spec(spec)
+    for name, value, low in (("workers", workers, 1), ("chunk", chunk, 1)):
+        if value is not None and (isinstance(value, bool) or not isinstance(value, int)):
+            raise Upu3Error(f"{name} = {show(value)}: must be an integer >= {low}")
+        if value is not None and value < low:
+            raise Upu3Error(f"{name} = {show(value)}: must be an integer >= {low}")
+    folder = None if out is None else Path(out)
+    rows: dict[str, list] = {"design": []} | {name: [] for name in METRICS}
+    if folder is not None:
+        if folder.exists() and not folder.is_dir():
+            raise Upu3Error(f"--out {str(out)!r}: exists and is not a folder")
+        if resume and (folder / FILE).exists():
+            rows = _reused_rows(spec, folder / FILE)
+    done = set(rows["design"])
+    todo = [d for d in range(spec.size) if d not in done]
+    table = design_table(spec)
+    if folder is not None:
+        folder.mkdir(parents=True, exist_ok=True)
+    cluster = None
+    if scheduler is None:
+        cluster = distributed.LocalCluster(
+            n_workers=workers or os.cpu_count() or 1,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        )
+    try:
+        client = distributed.Client(cluster if cluster is not None else scheduler, timeout=20)
+    except (OSError, TimeoutError) as error:
+        if cluster is not None:
+            cluster.close()
+        raise Upu3Error(f"--scheduler {scheduler}: cannot connect ({error})") from None
+    bar = tqdm(
+        total=spec.size, initial=len(done), unit="design", desc="designs", file=sys.stderr,
+        disable=not progress, dynamic_ncols=True,
+    )  # fmt: skip
+    complete = False
+    try:
+        count = max(1, len(client.scheduler_info()["workers"]))
+        size = chunk or max(1, min(MAX_CHUNK, math.ceil(len(todo) / (4 * count))))
+        futures = [
+            client.submit(
+                evaluate_chunk,
+                spec,
+                ids,
+                {key: [table[key][d] for d in ids] for key in spec.keys},
+                pure=False,
+            )
+            for ids in _chunks(todo, size)
+        ]
+        last = time.monotonic()
+        for future in distributed.as_completed(futures):
+            part = future.result()
+            for name, values in part.items():
+                rows[name].extend(values)
+            bar.update(len(part["design"]))
+            if on_chunk is not None:
+                on_chunk(len(rows["design"]))
+            if folder is not None and time.monotonic() - last > checkpoint:
+                write_table(arrow_table(spec, _with_values(rows, table, spec), False), folder)
+                last = time.monotonic()
+        complete = True
+    finally:
+        bar.close()
+        try:
+            if folder is not None and (complete or rows["design"]):
+                write_table(arrow_table(spec, _with_values(rows, table, spec), complete), folder)
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    whole = arrow_table(spec, _with_values(rows, table, spec), True)
+    frame = whole.to_pandas()
+    frame.attrs["units"] = json.loads(whole.schema.metadata[b"upu3.units"])
+    return frame
+
+
+def _with_values(rows: dict[str, list], table: dict[str, list], spec: SweepSpec) -> dict:
+    """The rows with each design's swept values (from the specification's table)."""
+    full = {name: values for name, values in rows.items() if name not in spec.keys}
+    for key in spec.keys:
+        full[key] = [table[key][d] for d in rows["design"]]
+    return full
