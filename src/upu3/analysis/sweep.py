@@ -19,6 +19,7 @@ import itertools
 import json
 import math
 import os
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ConfigError, show
-from ..model.config import _TOML_LAYOUT, parse_mapping, read_toml
+from ..model.config import _TOML_LAYOUT, _name, _suggest_key, parse_mapping, read_toml
 from ..model.manipulator import Manipulator
 from ..motion.cosine import PAPER_CASES, CosineMotion
 
@@ -164,14 +165,17 @@ def _integer(where: str, value: Any, minimum: int) -> int:
 
 def _kind(source: str, key: str) -> str:
     """The kind of a swept ``section.key`` (:data:`~upu3.model.config._TOML_LAYOUT`), with
-    the model files' suggestions for an unknown one."""
+    the model files' suggestions for an unknown one (written as ``section.key``)."""
     section, dot, name = key.partition(".")
-    if not dot or "." in name:
-        parse_mapping({key: 0.0}, source)  # raises, with the model files' hint
-        raise ConfigError(f"{source}: {show(key)}: expected a model key 'section.key'")
-    if section not in _TOML_LAYOUT or name not in _TOML_LAYOUT[section]:
-        parse_mapping({section: {name: 0.0}}, source)  # raises, with the model files' hint
-    return _TOML_LAYOUT[section][name][1]
+    if section in _TOML_LAYOUT and name in _TOML_LAYOUT[section]:
+        return _TOML_LAYOUT[section][name][1]
+    if dot and section not in _TOML_LAYOUT:
+        parse_mapping({section: {}}, source)  # raises: unknown section, with its hint
+    hint = _suggest_key(section if dot else None, name if dot else key)
+    bare = re.fullmatch(r"; did you mean '([^'.]+)'\?", hint)
+    if bare and dot:  # a key of the same section: named with it
+        hint = f"; did you mean '{section}.{bare.group(1)}'?"
+    raise ConfigError(f"{source}: unknown key {_name(key)!r}{hint}")
 
 
 def _check_value(source: str, key: str, value: Any) -> Any:

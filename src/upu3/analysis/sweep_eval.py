@@ -13,6 +13,7 @@ on the block it was computed in.
 
 from __future__ import annotations
 
+import time
 import warnings
 from collections.abc import Sequence
 from typing import Any
@@ -22,7 +23,8 @@ import numpy as np
 from ..conditioning import DEFAULT_LIMITS
 from ..dynamics import kernel
 from ..dynamics.registry import FORCE_LIMIT, solve_motion
-from ..errors import NearSingularWarning, Upu3Error
+from ..errors import NearSingularWarning, SingularPoseError, UnreachablePoseError, Upu3Error
+from ..kinematics.inverse import inverse_kinematics
 from ..model.config import _TOML_LAYOUT
 from ..model.manipulator import Manipulator
 from ..motion.cosine import CosineMotion
@@ -149,8 +151,61 @@ def _ordinary(spec: SweepSpec, design: int, values: dict[str, Any], times, block
     block.offsets[d] = manipulator.model.platform_joint_offsets
 
 
+# The kernel's reports of a refused pose, in the order the reference checks them
+# (:func:`upu3.dynamics.solver.settle_report`): the inverse kinematics' checks.
+_POSE_CHECKS = (kernel.R_GIMBAL, kernel.R_BELOW, kernel.R_ABOVE, kernel.R_ACTUATION,
+                kernel.R_CONSTRAINT)  # fmt: skip
+# Reports the fast path leaves to the ordinary one (the dynamics' own refusals, a pose the
+# kernel leaves to the reference).
+_OTHER_CHECKS = (kernel.R_NONFINITE, kernel.R_VIRTUAL, kernel.R_FALLBACK)
+
+
+def _kernel_runs(stacked, block, velocity, acceleration, clear) -> dict[int, int]:
+    """Run the kernel on every clear design into ``block``; a design it refuses, or
+    leaves to the reference, is no longer clear. Returns, for each design refused at a
+    pose, the first sample the reference must be run up to, as ``settle_report`` does."""
+    samples = velocity.shape[0]
+    batch = kernel.compiled()["recursive"]
+    scratch = [np.empty((samples, 3, 3)) for _ in range(6)] + [np.empty((samples, 3))]
+    joint_acceleration = np.empty((samples, 3, 3))
+    report = kernel.new_report()
+    failures = {}
+    for d in np.flatnonzero(clear):
+        found = batch(
+            stacked.packed[d], block.position[d], velocity, acceleration,
+            block.joint_position[d], block.joint_velocity[d], joint_acceleration,
+            block.force[d], *scratch[:6], scratch[6], block.holding[d],
+            report, 0, samples, True, True,
+        )  # fmt: skip
+        if not found:
+            continue  # nothing to say
+        pose = [int(report[k]) for k in _POSE_CHECKS if report[k] >= 0.0]
+        if pose:
+            failures[int(d)] = pose[0]
+        if pose or any(report[k] >= 0.0 for k in _OTHER_CHECKS):
+            clear[d] = False
+        # else warnings alone: the kernel's results stand (the condition is a metric)
+    return failures
+
+
+def _pose_error(model, position: np.ndarray, times: np.ndarray, index: int) -> str:
+    """The reference's message for the pose the kernel refused: its inverse kinematics on
+    the samples up to ``index``, as the ordinary path runs it; ``""`` if it accepts them."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NearSingularWarning)
+        try:
+            inverse_kinematics(model, position[: index + 1], times[: index + 1], DEFAULT_LIMITS)
+        except (UnreachablePoseError, SingularPoseError) as failure:
+            return str(failure)
+    return ""
+
+
 def evaluate_designs(
-    spec: SweepSpec, ids: Sequence[int], columns: dict[str, list], fast: bool = True
+    spec: SweepSpec,
+    ids: Sequence[int],
+    columns: dict[str, list],
+    fast: bool = True,
+    clock: dict[str, float] | None = None,
 ) -> dict[str, list]:
     """The metrics of the designs numbered ``ids``, whose swept values are ``columns``.
 
@@ -165,6 +220,9 @@ def evaluate_designs(
     fast : bool
         Take the fast path where it applies (default); ``False`` solves every design the
         ordinary way (the reference the fast path is tested against).
+    clock : dict, optional
+        Gets ``"kernel"``: the seconds spent in the compiled kernel's calls of the fast
+        path (the benchmark's kernel share), added to what it holds.
 
     Returns
     -------
@@ -186,30 +244,25 @@ def evaluate_designs(
     velocity = np.ascontiguousarray(shape.velocity)
     acceleration = np.ascontiguousarray(shape.acceleration)
     base = spec.base_manipulator()
-    clear = np.zeros(count, dtype=bool)
+    handled = np.zeros(count, dtype=bool)
     if fast and fast_path_applies(spec):
         values = {_attribute(key): np.asarray(columns[key], dtype=float) for key in spec.keys}
         stacked = stacked_models(base, values, DEFAULT_LIMITS)
         clear = stacked.clear
         block.base_joints[:] = stacked.base_joints
         block.offsets[:] = stacked.platform_joint_offsets
-        batch = kernel.compiled()["recursive"]
-        scratch = [np.empty((samples, 3, 3)) for _ in range(6)] + [np.empty((samples, 3))]
-        joint_acceleration = np.empty((samples, 3, 3))
-        report = kernel.new_report()
         # shape.position is exactly 0 + displacement: start + displacement, as evaluate.
         block.position[:] = stacked.central_position[:, None, :] + shape.position
-        for d in np.flatnonzero(clear):
-            found = batch(
-                stacked.packed[d], block.position[d], velocity, acceleration,
-                block.joint_position[d], block.joint_velocity[d], joint_acceleration,
-                block.force[d], *scratch[:6], scratch[6], block.holding[d],
-                report, 0, samples, True, True,
-            )  # fmt: skip
-            clear[d] = not found  # anything to say: the ordinary path says it
-        clear &= np.all(np.abs(block.force) <= FORCE_LIMIT, axis=(1, 2))
-        solved[:] = clear
-    for d in np.flatnonzero(~clear):
+        started = time.perf_counter()
+        failures = _kernel_runs(stacked, block, velocity, acceleration, clear)
+        if clock is not None:
+            clock["kernel"] = clock.get("kernel", 0.0) + time.perf_counter() - started
+        for d, index in failures.items():
+            # "": the reference accepts the pose after all; the ordinary path says what.
+            error[d] = _pose_error(stacked.constants(d), block.position[d], times, index)
+        solved[:] = clear & np.all(np.abs(block.force) <= FORCE_LIMIT, axis=(1, 2))
+        handled = solved | np.array([bool(text) for text in error])
+    for d in np.flatnonzero(~handled):
         design = int(ids[d])
         values = {key: columns[key][d] for key in spec.keys}
         try:

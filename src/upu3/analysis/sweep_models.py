@@ -24,6 +24,7 @@ import numpy as np
 from ..conditioning import DEFAULT_LIMITS, SINGULAR_TOLERANCE, ConditionLimits, actuation_condition
 from ..dynamics import kernel_algebra as ka
 from ..model.checks import LIMITS, _Derived, _DerivedMoments
+from ..model.constants import LegConstants, Model
 from ..model.manipulator import Manipulator
 from ..model.paper import LEG_AZIMUTHS
 from ..spatial import rot_x
@@ -69,6 +70,65 @@ class StackedModels:
     central_position: np.ndarray
     base_joints: np.ndarray
     platform_joint_offsets: np.ndarray
+    parameters: dict[str, np.ndarray]
+    base: Manipulator
+
+    def constants(self, design: int) -> Model:
+        """The :class:`~upu3.model.constants.Model` of design ``design`` (a row index), from
+        the arrays computed here: the numbers :func:`~upu3.model.constants.build_model`
+        gives the ordinary path (``tests/test_sweep.py`` compares every field)."""
+        p, d = self.parameters, design
+
+        def number(name: str) -> float:
+            return float(p[name][d])
+
+        def moments(name: str) -> tuple[float, float, float]:
+            return tuple(p[name][d].tolist())
+
+        legs = self.packed[d, : 3 * ka.LEG_STRIDE].reshape(3, ka.LEG_STRIDE)
+        # The scalars of eq. (1) by math, as build_model computes them.
+        l0, r, h = number("base_radius"), number("platform_radius"), number("height")
+        nu = math.radians(number("twist_deg"))
+        horizontal = math.hypot(l0 - r * math.cos(nu), r * math.sin(nu))
+        beta = math.atan2(h, horizontal)
+        central_leg_length = h / math.sin(beta)
+        return Model(
+            base_radius=number("base_radius"),
+            platform_radius=number("platform_radius"),
+            height=number("height"),
+            twist=nu,
+            cylinder_length=number("cylinder_length"),
+            piston_length=number("piston_length"),
+            cylinder_mass=number("cylinder_mass"),
+            piston_mass=number("piston_mass"),
+            platform_mass=number("platform_mass"),
+            cylinder_com=number("cylinder_com"),
+            piston_com=number("piston_com"),
+            cylinder_inertia=moments("cylinder_inertia"),
+            piston_inertia=moments("piston_inertia"),
+            cylinder_inertia_com=moments("cylinder_inertia_com"),
+            piston_inertia_com=moments("piston_inertia_com"),
+            platform_inertia=moments("platform_inertia"),
+            gravity=number("gravity"),
+            gravity_vector=np.array([0.0, 0.0, number("gravity")]),
+            delta=math.atan2(r * math.sin(nu), l0 - r * math.cos(nu)),
+            beta=beta,
+            horizontal_leg_length=horizontal,
+            central_leg_length=central_leg_length,
+            initial_slider=central_leg_length - number("piston_length"),
+            central_position=self.central_position[d].copy(),
+            azimuths=np.array(LEG_AZIMUTHS),
+            base_joints=self.base_joints[d].copy(),
+            platform_joint_offsets=self.platform_joint_offsets[d].copy(),
+            central_leg_vectors=p["central_leg_vectors"][d].copy(),
+            base_axis_vectors=self.base.model.base_axis_vectors,
+            base_joint_frames=p["base_joint_frames"][d].copy(),
+            cylinder_offsets=legs[:, ka.L_BETA].copy(),
+            cylinder_frame_offsets=p["cylinder_frame_offsets"][d].copy(),
+            lagrange_constants=tuple(
+                LegConstants(*legs[leg, ka.L_LAGRANGE :].tolist()) for leg in range(3)
+            ),
+        )
 
 
 def _moments_problem(moments: np.ndarray) -> np.ndarray:
@@ -184,6 +244,7 @@ def stacked_models(
     leg_part[:, :, ka.L_BETA] = cylinder_offsets
     leg_part[:, :, ka.L_COS_BETA] = c
     leg_part[:, :, ka.L_SIN_BETA] = s
+    down = frames @ np.array([0.0, 0.0, 1.0])  # +z0 in the base-joint frame, as build_model
     # LegConstants, in their order: beta, l3, m2, m3, c2, c3, J2 (3), J3 (3), g, k (3).
     constants = [
         cylinder_offsets,
@@ -195,7 +256,7 @@ def stacked_models(
         *(np.broadcast_to(j2[:, None, k], (count, 3)) for k in range(3)),
         *(np.broadcast_to(j3[:, None, k], (count, 3)) for k in range(3)),
         np.broadcast_to(p["gravity"][:, None], (count, 3)),
-        *(frames[:, :, k, 2] for k in range(3)),  # +z0 in the base-joint frame
+        *(down[:, :, k] for k in range(3)),
     ]
     leg_part[:, :, ka.L_LAGRANGE :] = np.stack(constants, -1)
     packed[:, ka.C_PISTON_LENGTH] = p["piston_length"]
@@ -212,4 +273,14 @@ def stacked_models(
     packed[:, ka.C_WARNING_LIMIT] = limits.warning
     packed[:, ka.C_VIRTUAL_LIMIT] = 1.0 / SINGULAR_TOLERANCE
     clear &= np.all(np.isfinite(packed), axis=1)
-    return StackedModels(packed, clear, central, base_joints, offsets)
+    parameters = p | {
+        "cylinder_inertia": j2,
+        "piston_inertia": j3,
+        "cylinder_inertia_com": j2_com,
+        "piston_inertia_com": j3_com,
+        "platform_inertia": platform,
+        "central_leg_vectors": legs,
+        "base_joint_frames": frames,
+        "cylinder_frame_offsets": cylinder_frames,
+    }
+    return StackedModels(packed, clear, central, base_joints, offsets, parameters, base)

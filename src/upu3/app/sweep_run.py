@@ -62,9 +62,16 @@ def as_spec(spec: SweepSpec | Mapping[str, Any] | str | os.PathLike[str]) -> Swe
     return read_sweep_spec(spec)
 
 
-def evaluate_chunk(spec: SweepSpec, ids: list[int], columns: dict[str, list]) -> dict[str, list]:
-    """One task: the rows of designs ``ids`` (run on a worker)."""
-    return {"design": list(ids), **evaluate_designs(spec, ids, columns)}
+def evaluate_chunk(
+    spec: SweepSpec, ids: list[int], columns: dict[str, list]
+) -> tuple[dict[str, list], dict[str, float]]:
+    """One task: the rows of designs ``ids`` (run on a worker), and the seconds it took,
+    in all (``"chunk"``) and in the kernel's calls (``"kernel"``)."""
+    clock = {"kernel": 0.0}
+    started = time.perf_counter()
+    rows = {"design": list(ids), **evaluate_designs(spec, ids, columns, clock=clock)}
+    clock["chunk"] = time.perf_counter() - started
+    return rows, clock
 
 
 def _text(value: Any) -> Any:
@@ -236,6 +243,7 @@ def run_sweep(
         disable=not progress, dynamic_ncols=True,
     )  # fmt: skip
     complete = False
+    seconds_spent: dict[str, float] = {}
     try:
         count = max(1, len(client.scheduler_info()["workers"]))
         size = chunk or max(1, min(MAX_CHUNK, math.ceil(len(todo) / (4 * count))))
@@ -251,7 +259,9 @@ def run_sweep(
         ]
         last = time.monotonic()
         for future in distributed.as_completed(futures):
-            part = future.result()
+            part, clock = future.result()
+            for name, seconds in clock.items():
+                seconds_spent[name] = seconds_spent.get(name, 0.0) + seconds
             for name, values in part.items():
                 rows[name].extend(values)
             bar.update(len(part["design"]))
@@ -273,6 +283,8 @@ def run_sweep(
     whole = arrow_table(spec, _with_values(rows, table, spec), True)
     frame = whole.to_pandas()
     frame.attrs["units"] = json.loads(whole.schema.metadata[b"upu3.units"])
+    # Seconds the workers spent on the chunks of this run, and in the kernel's calls.
+    frame.attrs["seconds"] = seconds_spent
     return frame
 
 

@@ -1,0 +1,515 @@
+"""Design sweeps (issue 14): specifications, the rows against single solves and against
+physics, the fast path against the ordinary one, and the Dask layer (a local cluster, an
+explicit scheduler with two workers, a killed worker, an interrupted run resumed)."""
+
+from __future__ import annotations
+
+import dataclasses
+import io
+import json
+import math
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import one_line_error, run
+
+import upu3
+from upu3.analysis.sweep import (
+    METRICS,
+    design_table,
+    pareto_front,
+    parse_sweep_spec,
+    read_sweep_spec,
+)
+from upu3.analysis.sweep_eval import design_metrics, evaluate_designs
+from upu3.analysis.sweep_models import stacked_models
+from upu3.conditioning import actuation_condition
+from upu3.dynamics.kernel_algebra import PackedModel
+
+pytest.importorskip("distributed")
+pytest.importorskip("pyarrow")
+
+SRC = str(Path(upu3.__file__).resolve().parents[1])
+
+# Radii, heights and masses around the paper's: most designs carry the combined motion,
+# some do not (a slider below 0), some are refused as models (cylinder_length 1.2 m puts
+# the cylinder's centre too far from A2 for the paper's inertia).
+SPEC = {
+    "sweep": {
+        "trajectory": "combined",
+        "samples": 61,
+        "grid": {"geometry.base_radius": [0.5, 0.6], "geometry.cylinder_length": [1.0, 1.2]},
+        "random": {
+            "count": 5,
+            "seed": 3,
+            "geometry.height": [0.6, 1.0],
+            "mass.platform": [3.0, 8.0],
+        },
+    }
+}
+
+
+def _spec(data=None):
+    return parse_sweep_spec(data or SPEC, "spec.toml")
+
+
+def _rows(spec, ids=None, **options):
+    ids = list(range(spec.size)) if ids is None else ids
+    table = design_table(spec)
+    columns = {key: [table[key][d] for d in ids] for key in spec.keys}
+    return evaluate_designs(spec, ids, columns, **options)
+
+
+def _same(a, b) -> bool:
+    """Equal lists, NaN equal to NaN."""
+    if len(a) != len(b):
+        return False
+    return all(x == y or (x != x and y != y) for x, y in zip(a, b, strict=True))
+
+
+# ---------------------------------------------------------------------------- specifications
+def test_grid_is_the_full_product_and_random_draws_are_in_their_ranges():
+    spec = _spec()
+    assert spec.size == 2 * 2 * 5
+    table = design_table(spec)
+    # Design d is grid point d // count (first key slowest), draw d % count.
+    assert table["geometry.base_radius"] == [0.5] * 10 + [0.6] * 10
+    assert table["geometry.cylinder_length"] == ([1.0] * 5 + [1.2] * 5) * 2
+    heights = np.array(table["geometry.height"])
+    assert np.all((heights >= 0.6) & (heights <= 1.0))
+    assert np.array_equal(heights[:5], heights[5:10])  # every grid point meets every draw
+    assert len(set(heights[:5])) == 5
+    masses = np.array(table["mass.platform"])
+    assert np.all((masses >= 3.0) & (masses <= 8.0))
+    # A design's values do not depend on which designs are asked for.
+    part = design_table(spec, 7, 13)
+    assert all(part[key] == table[key][7:13] for key in spec.keys)
+    # More draws keep the first ones (row j of the generator's (count, k) draws).
+    more = _spec({"sweep": {**SPEC["sweep"], "random": {**SPEC["sweep"]["random"], "count": 9}}})
+    assert design_table(more)["geometry.height"][:5] == table["geometry.height"][:5]
+
+
+def test_grid_alone_and_random_alone():
+    grid = _spec({"sweep": {"grid": {"geometry.height": [0.7, 0.8, 0.9]}}})
+    assert grid.size == 3 and grid.trajectory["amplitude"] == [0.0, 0.0, 0.15]  # vertical
+    assert design_table(grid) == {"geometry.height": [0.7, 0.8, 0.9]}
+    draws = _spec({"sweep": {"random": {"count": 4, "geometry.height": [0.7, 0.9]}}})
+    assert draws.size == 4 and draws.seed == 0
+
+
+def test_spec_file_names_a_model_file_and_a_trajectory_table(tmp_path):
+    model = upu3.Manipulator(base_radius=0.55, platform_mass=4.0)
+    (tmp_path / "model.toml").write_text(model.to_toml())
+    (tmp_path / "spec.toml").write_text(
+        '[sweep]\nmodel = "model.toml"\nsamples = 11\n'
+        '[sweep.grid]\n"geometry.height" = [0.8, 0.9]\n'
+        "[trajectory]\namplitude = [0.02, 0.0, 0.1]\nduration = 2.0\n"
+    )
+    spec = read_sweep_spec(tmp_path / "spec.toml")
+    assert spec.base_manipulator() == model
+    assert spec.trajectory == {"kind": "cosine", "amplitude": [0.02, 0.0, 0.1], "duration": 2.0}
+    assert np.array_equal(spec.times(), np.linspace(0.0, 2.0, 11))
+
+
+@pytest.mark.parametrize(
+    ("sweep", "words"),
+    [
+        ({"grid": {"geometry.base_radiu": [0.5]}}, "did you mean 'geometry.base_radius'"),
+        ({"grid": {"base_radius": [0.5]}}, "did you mean 'geometry.base_radius'"),
+        ({"grid": {"geometry.height": []}}, "sweep.grid.geometry.height = []: empty list"),
+        ({"grid": {"geometry.height": 0.8}}, "expected a list of values"),
+        ({"grid": {"geometry.height": [0.8, -1.0]}}, "geometry.height = -1.0: must be > 0"),
+        ({"random": {"count": 3, "geometry.height": []}}, "empty range"),
+        ({"random": {"count": 3, "geometry.height": [1.0, 0.6]}}, "min 1.0 > max 0.6"),
+        ({"random": {"count": 3, "geometry.height": [0.6]}}, "expected a range [min, max]"),
+        ({"random": {"geometry.height": [0.6, 1.0]}}, "needs count"),
+        ({"random": {"count": 0, "geometry.height": [0.6, 1.0]}}, "count = 0: must be an integer"),
+        ({"random": {"count": 2, "joints.base_axis": [0.0, 1.0]}}, "only be a grid list"),
+        ({"random": {"count": 2, "mass.platfrom": [1.0, 2.0]}}, "did you mean 'mass.platform'"),
+        ({"grid": {"geometry.height": [0.8]}, "sample": 5}, "did you mean 'samples'"),
+        ({"grid": {"geometry.height": [0.8]}, "samples": 1}, "samples = 1: must be an integer"),
+        ({"grid": {"geometry.height": [0.8]}, "trajectory": "diagonal"}, "must be one of"),
+        ({}, "no designs"),
+    ],
+)
+def test_bad_specs_are_one_line_errors_naming_the_entry(sweep, words):
+    with pytest.raises(upu3.ConfigError) as caught:
+        _spec({"sweep": sweep})
+    message = str(caught.value)
+    assert words in message and "\n" not in message and message.startswith("spec.toml: ")
+
+
+def test_bad_spec_on_the_command_line(tmp_path, capsys):
+    path = tmp_path / "spec.toml"
+    path.write_text('[sweep.random]\ncount = 2\n"geometry.height" = [1.0, 0.5]\n')
+    status, out, err = run(capsys, "sweep", str(path), "--out", str(tmp_path / "out"))
+    one_line_error(status, out, err)
+    assert "sweep.random.geometry.height" in err and "min 1.0 > max 0.5" in err
+    assert not (tmp_path / "out").exists()
+
+
+# ---------------------------------------------------------------------------- the rows
+def _direct_metrics(result, model):
+    """The metrics of one solve, straight from its arrays (the general functions)."""
+    force = result.force
+    legs = result.position[:, None, :] + model.platform_joint_offsets - model.base_joints
+    unit = legs / np.linalg.norm(legs, axis=2, keepdims=True)
+    return {
+        "peak_force": np.max(np.abs(force)),
+        "peak_force_A": np.max(np.abs(force[:, 0])),
+        "peak_force_B": np.max(np.abs(force[:, 1])),
+        "peak_force_C": np.max(np.abs(force[:, 2])),
+        "rms_force": max(math.sqrt(np.mean(force[:, i] ** 2)) for i in range(3)),
+        "peak_power": np.max(np.abs(result.power)),
+        "stroke_min": np.min(result.slider_position),
+        "stroke_max": np.max(result.slider_position),
+        "worst_condition": np.max(actuation_condition(unit)),
+        "peak_holding_moment": np.max(np.linalg.norm(result.holding_moment, axis=1)),
+    }
+
+
+def test_rows_agree_with_single_solves_of_the_same_designs():
+    spec = _spec()
+    rows = _rows(spec)
+    table = design_table(spec)
+    kinds = set()
+    for d in range(spec.size):
+        data = spec.design_data({key: table[key][d] for key in spec.keys})
+        try:
+            m = upu3.Manipulator.from_mapping(data, f"design {d}")
+            result = upu3.solve_motion(m, spec.motion(m), spec.times())
+        except upu3.Upu3Error as error:
+            kinds.add(type(error).__name__)
+            assert not rows["reachable"][d] and rows["error"][d] == str(error)
+            assert all(math.isnan(rows[name][d]) for name in METRICS if name[0] in "psw")
+            continue
+        kinds.add("reachable")
+        assert rows["reachable"][d] and rows["error"][d] == ""
+        for name, value in _direct_metrics(result, m.model).items():
+            assert rows[name][d] == pytest.approx(value, rel=1e-12, abs=1e-12), (d, name)
+    assert kinds == {"reachable", "UnreachablePoseError", "ConfigError"}
+
+
+def test_rows_agree_with_the_command_line_solve_of_a_design_file(tmp_path, capsys):
+    spec = _spec()
+    rows = _rows(spec)
+    table = design_table(spec)
+    d = rows["reachable"].index(True)
+    design = upu3.Manipulator.from_mapping(
+        spec.design_data({key: table[key][d] for key in spec.keys})
+    )
+    (tmp_path / "design.toml").write_text(design.to_toml())
+    status, out, _ = run(
+        capsys, "solve", "--config", str(tmp_path / "design.toml"), "--case", "combined",
+        "--samples", "61", "--format", "json",
+    )  # fmt: skip
+    assert status == 0
+    columns = json.loads(out)["columns"]
+    force = np.array([columns[f"f_{leg}"] for leg in "ABC"]).T
+    assert rows["peak_force"][d] == pytest.approx(np.max(np.abs(force)), rel=1e-12)
+    slider = np.array([columns[f"lambda32_{leg}"] for leg in "ABC"])
+    assert rows["stroke_max"][d] == pytest.approx(slider.max(), rel=1e-12)
+
+
+def test_paper_design_against_the_paper_and_geometry():
+    """The vertical example: equal forces, -33.27 N at t = 3 s (MODEL.md), the stroke of
+    legs shortened from h = 0.8 m to 0.5 m, and 6.100 N m to hold the platform at t = 0."""
+    spec = _spec({"sweep": {"trajectory": "vertical", "grid": {"geometry.height": [0.8]}}})
+    rows = _rows(spec)
+    assert rows["reachable"] == [True]
+    assert rows["peak_force_A"][0] == pytest.approx(rows["peak_force_B"][0], rel=1e-12)
+    assert rows["peak_force_A"][0] == pytest.approx(rows["peak_force_C"][0], rel=1e-12)
+    assert rows["peak_force"][0] == pytest.approx(33.27, abs=0.005)
+    # Hand calculation: horizontal reach of a leg, l0 - r cos(nu) and r sin(nu).
+    horizontal = math.hypot(0.6 - 0.2 * math.cos(math.pi / 6), 0.2 * math.sin(math.pi / 6))
+    assert rows["stroke_max"][0] == pytest.approx(math.hypot(horizontal, 0.8) - 0.6, rel=1e-12)
+    assert rows["stroke_min"][0] == pytest.approx(math.hypot(horizontal, 0.5) - 0.6, rel=1e-12)
+    assert rows["peak_holding_moment"][0] >= 6.095
+    assert 3.0 <= rows["worst_condition"][0] < 10.0  # at least 3: orthogonal unit legs
+    assert rows["rms_force"][0] < rows["peak_force"][0]
+
+
+def test_design_metrics_on_a_hand_example():
+    """Two samples, one design: every number by hand."""
+    force = np.array([[[3.0, -4.0, 1.0], [-6.0, 2.0, 0.0]]])
+    slider = np.array([[[0.1, 0.2, 0.3], [0.4, 0.05, 0.6]]])
+    speed = np.array([[[1.0, 0.5, 0.0], [0.5, -3.0, 2.0]]])
+    holding = np.array([[[0.0, 0.0, 3.0], [0.0, 4.0, 3.0]]])
+    condition = np.array([[4.0, 7.5]])
+    m = design_metrics(force, slider, speed, holding, condition)
+    assert m["peak_force"][0] == 6.0 and m["peak_force_B"][0] == 4.0
+    assert m["rms_force"][0] == pytest.approx(math.sqrt((9 + 36) / 2))
+    assert m["peak_power"][0] == 6.0  # |2 * -3|
+    assert (m["stroke_min"][0], m["stroke_max"][0]) == (0.05, 0.6)
+    assert m["worst_condition"][0] == 7.5 and m["peak_holding_moment"][0] == 5.0
+
+
+def test_pareto_front_by_hand():
+    force = np.array([5.0, 3.0, 4.0, 3.0, np.nan, 6.0, 2.0])
+    condition = np.array([1.0, 4.0, 2.0, 5.0, 0.5, 0.9, 8.0])
+    # 2.0/8 (least force), 3.0/4 (the better of the two at 3), 4.0/2, 5.0/1, 6.0/0.9.
+    assert pareto_front(force, condition).tolist() == [6, 1, 2, 0, 5]
+
+
+# ---------------------------------------------------------------------------- the fast path
+def test_fast_path_gives_the_ordinary_paths_rows_bit_for_bit():
+    spec = _spec()
+    fast, ordinary = _rows(spec), _rows(spec, fast=False)
+    assert all(_same(fast[name], ordinary[name]) for name in METRICS)
+    # ... whatever the block of designs it is computed in.
+    alone = [_rows(spec, [d]) for d in (0, 7, 19)]
+    for d, row in zip((0, 7, 19), alone, strict=True):
+        assert all(_same(row[name], [fast[name][d]]) for name in METRICS)
+
+
+@pytest.mark.parametrize("axis", ["vertical", "tangent"])
+def test_stacked_models_are_the_ordinary_models(rng, axis):
+    """Packed rows and Model fields of every design the fast path vouches for equal the
+    ordinary path's, bit for bit; every design the manipulator refuses is one it left out."""
+    base = upu3.Manipulator(base_axis=axis)
+    count = 400
+    values = {
+        "base_radius": rng.uniform(0.45, 0.75, count),
+        "height": rng.uniform(0.5, 1.1, count),
+        "cylinder_length": rng.uniform(0.9, 1.25, count),  # derived centres of mass move
+        "platform_mass": rng.uniform(1.0, 9.0, count),  # the platform's disc inertia moves
+        "twist_deg": rng.uniform(0.0, 60.0, count),
+    }
+    stacked = stacked_models(base, values)
+    refused = 0
+    for d in range(count):
+        try:
+            m = dataclasses.replace(base, **{k: float(v[d]) for k, v in values.items()})
+        except upu3.ConfigError:
+            refused += 1
+            assert not stacked.clear[d]
+            continue
+        if not stacked.clear[d]:
+            continue
+        assert stacked.packed[d].tobytes() == PackedModel.from_model(m).array.tobytes()
+        ours = stacked.constants(d)
+        for field in dataclasses.fields(m.model):
+            a, b = getattr(m.model, field.name), getattr(ours, field.name)
+            assert np.array_equal(a, b) if isinstance(a, np.ndarray) else a == b, field.name
+    assert refused > 0 and stacked.clear.sum() > count / 3
+
+
+def test_grid_of_base_axes_takes_the_ordinary_path():
+    spec = _spec(
+        {
+            "sweep": {
+                "samples": 11,
+                "grid": {"joints.base_axis": ["vertical", "tangent"], "geometry.height": [0.8]},
+            }
+        }
+    )
+    rows = _rows(spec)
+    assert rows["reachable"] == [True, True]
+    assert rows["peak_holding_moment"][0] > 1.0 and rows["peak_holding_moment"][1] < 1e-9
+
+
+# ---------------------------------------------------------------------------- Dask
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _worker(address: str) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
+         "--no-nanny", "--no-dashboard"],
+        env={**os.environ, "PYTHONPATH": SRC},
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def scheduler():
+    """A scheduler on 127.0.0.1 and two worker processes, started as a user would."""
+    from distributed import Client
+
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    processes = [
+        subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "distributed.cli.dask_scheduler",
+                "--host",
+                "127.0.0.1",
+                "--port",
+                str(port),
+                "--no-dashboard",
+            ],
+            env={**os.environ, "PYTHONPATH": SRC},
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )  # fmt: skip
+    ]
+    processes += [_worker(address) for _ in range(2)]
+    try:
+        with Client(address, timeout=60) as client:
+            client.wait_for_workers(2, timeout=120)
+        yield address
+    finally:
+        for process in reversed(processes):
+            process.terminate()
+        for process in processes:
+            process.wait(30)
+
+
+def _frame_rows(frame, spec):
+    return {name: frame[name].tolist() for name in ["design", *spec.keys, *METRICS]}
+
+
+def _reference(spec):
+    rows = _rows(spec)
+    table = design_table(spec)
+    return {"design": list(range(spec.size))} | {k: table[k] for k in spec.keys} | rows
+
+
+def _assert_rows(frame, spec, reference):
+    got = _frame_rows(frame, spec)
+    for name, values in reference.items():
+        assert _same(got[name], values), name
+
+
+BIG = {"sweep": {**SPEC["sweep"], "random": {**SPEC["sweep"]["random"], "count": 40}}}
+
+
+def test_local_cluster_writes_the_rows_with_their_units(tmp_path):
+    import pyarrow.parquet as pq
+
+    spec = _spec()
+    frame = upu3.sweep(SPEC, out=tmp_path, workers=2, chunk=3)
+    _assert_rows(frame, spec, _reference(spec))
+    table = pq.read_table(tmp_path / "designs.parquet")
+    assert table.column_names == ["design", *spec.keys, *METRICS]
+    units = json.loads(table.schema.metadata[b"upu3.units"])
+    assert units["peak_force"] == "N" and units["geometry.height"] == "m"
+    assert units["mass.platform"] == "kg" and units["peak_holding_moment"] == "N m"
+    assert table.schema.metadata[b"upu3.complete"] == b"true"
+    assert sorted(os.listdir(tmp_path)) == ["designs.parquet"]  # no temporary file left
+
+
+def test_explicit_scheduler_gives_the_same_rows_whatever_the_chunks(scheduler):
+    spec = _spec(BIG)
+    reference = _reference(spec)
+    for chunk in (7, 1000):
+        _assert_rows(upu3.sweep(BIG, scheduler=scheduler, chunk=chunk), spec, reference)
+
+
+def test_a_killed_worker_loses_nothing(scheduler):
+    """A third worker is killed (SIGKILL) while it holds a chunk: the chunk reruns on the
+    others and the rows are those of a run without faults."""
+    from distributed import Client
+
+    from upu3.app.sweep_run import run_sweep
+
+    spec = _spec(BIG)
+    victim = _worker(scheduler)
+    with Client(scheduler, timeout=60) as client:
+        client.wait_for_workers(3, timeout=120)
+        pids = client.run(os.getpid)  # worker address -> its process
+        (address,) = [a for a, pid in pids.items() if pid == victim.pid]
+    held = []
+
+    def kill(done: int) -> None:
+        if held:
+            return
+        with Client(scheduler, timeout=60) as client:
+            chunks = client.processing(workers=[address]).get(address, ())
+        if chunks:  # the victim is computing a chunk: kill it now
+            os.kill(victim.pid, signal.SIGKILL)
+            victim.wait(30)
+            held.append(len(chunks))
+
+    try:
+        frame = run_sweep(BIG, scheduler=scheduler, chunk=4, on_chunk=kill)
+    finally:
+        victim.kill()
+        victim.wait(30)
+    assert held and victim.returncode == -signal.SIGKILL
+    _assert_rows(frame, spec, _reference(spec))
+
+
+def test_resume_after_an_interrupted_run_computes_only_the_rest(tmp_path, scheduler):
+    import pyarrow.parquet as pq
+
+    from upu3.app.sweep_run import run_sweep
+
+    spec = _spec(BIG)
+
+    def interrupt(done: int) -> None:
+        if done >= 30:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(BIG, out=tmp_path, scheduler=scheduler, chunk=10, on_chunk=interrupt)
+    partial = pq.read_table(tmp_path / "designs.parquet")
+    assert partial.schema.metadata[b"upu3.complete"] == b"false"
+    first = set(partial.column("design").to_pylist())
+    assert 30 <= len(first) < spec.size
+    computed = []
+    frame = run_sweep(
+        BIG, out=tmp_path, scheduler=scheduler, chunk=10, resume=True, on_chunk=computed.append
+    )
+    assert computed[-1] == spec.size  # the designs done, counting the reused ones
+    assert computed[0] == len(first) + min(10, spec.size - len(first))  # only the rest ran
+    _assert_rows(frame, spec, _reference(spec))
+    # A file of another specification is not resumed.
+    other = {"sweep": {**BIG["sweep"], "samples": 31}}
+    with pytest.raises(upu3.Upu3Error, match="another sweep specification"):
+        run_sweep(other, out=tmp_path, scheduler=scheduler, resume=True)
+
+
+def test_command_line_writes_the_rows_and_the_pareto_figure(tmp_path, capsys, scheduler):
+    path = tmp_path / "spec.toml"
+    path.write_text(
+        '[sweep]\ntrajectory = "combined"\nsamples = 61\n'
+        '[sweep.grid]\n"geometry.base_radius" = [0.5, 0.6]\n'
+        '[sweep.random]\ncount = 5\nseed = 3\n"geometry.height" = [0.6, 1.0]\n'
+    )
+    out = tmp_path / "out"
+    status, text, err = run(
+        capsys, "sweep", str(path), "--out", str(out), "--scheduler", scheduler, "--no-progress"
+    )
+    assert status == 0, err
+    assert sorted(os.listdir(out)) == ["designs.parquet", "pareto.png", "pareto.svg"]
+    assert "designs carry the trajectory" in text and "Pareto front" in text
+    spec = read_sweep_spec(path)
+    import pandas
+
+    frame = pandas.read_parquet(out / "designs.parquet")
+    _assert_rows(frame, spec, _reference(spec))
+    assert tomllib.loads(path.read_text())["sweep"]["samples"] == 61
+
+
+def test_missing_extra_names_it(monkeypatch):
+    from upu3.app import sweep_run
+
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed fails
+    with pytest.raises(upu3.Upu3Error, match=r"upu3\[sweep\].*distributed"):
+        sweep_run.require_extra()
+
+
+def test_progress_bar_counts_designs(tmp_path, scheduler, monkeypatch):
+    from upu3.app.sweep_run import run_sweep
+
+    stream = io.StringIO()
+    monkeypatch.setattr(sys, "stderr", stream)
+    started = time.monotonic()
+    run_sweep(SPEC, scheduler=scheduler, chunk=5, progress=True)
+    assert time.monotonic() - started < 120
+    assert "20/20" in stream.getvalue() and "design" in stream.getvalue()
