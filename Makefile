@@ -22,7 +22,7 @@ $(VENV)/.installed-base: pyproject.toml | $(BIN)/python
 	touch $@
 
 $(VENV)/.installed-test: pyproject.toml $(VENV)/.installed-base
-	$(BIN)/python -m pip install --quiet -e '.[test,codegen,engines]'
+	$(BIN)/python -m pip install --quiet -e '.[test,codegen,engines,sweep]'
 	touch $@
 
 reproduce: $(VENV)/.installed-base
@@ -46,7 +46,7 @@ $(FLOOR_VENV)/.installed: pyproject.toml .ci/floor.txt | $(FLOOR_BIN)/python
 	touch $@
 
 test-floor: $(FLOOR_VENV)/.installed
-	$(FLOOR_BIN)/python -m pip list --format=freeze | grep -iE '^(numpy|scipy|matplotlib|numba|pytest|hypothesis|mujoco)=='
+	$(FLOOR_BIN)/python -m pip list --format=freeze | grep -iE '^(numpy|scipy|matplotlib|numba|pytest|hypothesis|mujoco|dask|distributed|pandas|pyarrow|tqdm)=='
 	$(FLOOR_BIN)/python -m pytest -p no:cacheprovider
 
 bench: $(VENV)/.installed-test

@@ -7,8 +7,9 @@ a grid of 3 base radii x 3 platform radii and uniform draws of the height and th
 mass, as many draws as make ``--designs``. For each worker count it prints the wall time
 from the call to the DataFrame (local cluster started and closed, every worker loading the
 kernel, the designs solved, the parquet file written), the designs per second, the share
-of the workers' time spent in the compiled kernel's calls, and the load of the machine
-(shared with other processes, which slows every figure).
+of the workers' time spent in the compiled kernel's calls, the workers' processor time per
+design (what an idle machine would take per core), and the load of the machine (shared
+with other processes, which slows every wall-clock figure).
 """
 
 from __future__ import annotations
@@ -61,9 +62,11 @@ def main() -> None:
         print(
             f"{workers} worker(s): {len(frame)} designs x {args.samples} samples in {wall:.1f} s "
             f"= {len(frame) / wall:,.0f} designs/s ({frame['reachable'].mean():.0%} reachable); "
-            f"in the chunks {seconds['chunk']:.1f} s of worker time, in the kernel's calls "
-            f"{seconds['kernel']:.1f} s = {share:.0%} of the {workers} worker(s)' wall time; "
-            f"load average before {load:.1f}"
+            f"in the chunks {seconds['chunk']:.1f} s of worker time ({seconds['cpu']:.1f} s "
+            f"of processor time, {seconds['cpu'] / len(frame) * 1e3:.3f} ms a design), in the "
+            f"kernel's calls {seconds['kernel']:.1f} s = {share:.0%} of the {workers} "
+            f"worker(s)' wall time, {seconds['kernel'] / seconds['chunk']:.0%} of the chunks' "
+            f"time; load average before {load:.1f}"
         )
 
 

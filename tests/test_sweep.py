@@ -147,6 +147,16 @@ def test_bad_specs_are_one_line_errors_naming_the_entry(sweep, words):
     assert words in message and "\n" not in message and message.startswith("spec.toml: ")
 
 
+def test_missing_files_are_named(tmp_path, capsys):
+    status, out, err = run(capsys, "sweep", str(tmp_path / "nope.toml"))
+    one_line_error(status, out, err)
+    assert "sweep specification" in err and "nope.toml" in err
+    (tmp_path / "spec.toml").write_text('[sweep]\nmodel = "gone.toml"\n')
+    status, out, err = run(capsys, "sweep", str(tmp_path / "spec.toml"))
+    one_line_error(status, out, err)
+    assert "sweep.model" in err and "gone.toml" in err
+
+
 def test_bad_spec_on_the_command_line(tmp_path, capsys):
     path = tmp_path / "spec.toml"
     path.write_text('[sweep.random]\ncount = 2\n"geometry.height" = [1.0, 0.5]\n')
@@ -468,6 +478,12 @@ def test_resume_after_an_interrupted_run_computes_only_the_rest(tmp_path, schedu
     assert computed[-1] == spec.size  # the designs done, counting the reused ones
     assert computed[0] == len(first) + min(10, spec.size - len(first))  # only the rest ran
     _assert_rows(frame, spec, _reference(spec))
+    # Resuming a complete file computes nothing (and starts no cluster).
+    again = []
+    _assert_rows(
+        run_sweep(BIG, out=tmp_path, resume=True, on_chunk=again.append), spec, _reference(spec)
+    )
+    assert again == []
     # A file of another specification is not resumed.
     other = {"sweep": {**BIG["sweep"], "samples": 31}}
     with pytest.raises(upu3.Upu3Error, match="another sweep specification"):

@@ -20,6 +20,7 @@ import json
 import math
 import os
 import re
+import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -28,9 +29,10 @@ from typing import Any
 import numpy as np
 
 from ..errors import ConfigError, show
-from ..model.config import _TOML_LAYOUT, _name, _suggest_key, parse_mapping, read_toml
+from ..model.config import _TOML_LAYOUT, _name, _suggest_key, parse_mapping
 from ..model.manipulator import Manipulator
 from ..motion.cosine import PAPER_CASES, CosineMotion
+from ..userfiles import read_text
 
 DEFAULT_SAMPLES = 241
 SWEEP_KEYS = ("model", "trajectory", "samples", "grid", "random")
@@ -148,8 +150,17 @@ def read_sweep_spec(path: str | os.PathLike[str]) -> SweepSpec:
     ``model`` is read relative to the specification's folder. Raises
     :class:`~upu3.errors.ConfigError` naming the entry at fault.
     """
-    data, source = read_toml(path)
+    data, source = _read_toml(path, "sweep specification")
     return parse_sweep_spec(data, source, Path(path).parent)
+
+
+def _read_toml(path: str | os.PathLike[str], option: str) -> tuple[dict[str, Any], str]:
+    """The TOML document of ``path``; errors name ``option`` and the path."""
+    text = read_text(path, option, "TOML", ConfigError, max_bytes=10_000_000)
+    try:
+        return tomllib.loads(text), str(Path(path))
+    except tomllib.TOMLDecodeError as error:
+        raise ConfigError(f"{path}: invalid TOML: {error}") from None
 
 
 def _suggest(name: str, known: list[str] | tuple[str, ...]) -> str:
@@ -250,7 +261,7 @@ def parse_sweep_spec(
         model = sweep["model"]
         if not isinstance(model, str) or not model:
             raise ConfigError(f"{source}: sweep.model = {show(model)}: expected a file name")
-        model_data, model_source = read_toml(Path(folder) / model)
+        model_data, model_source = _read_toml(Path(folder) / model, f"{source}: sweep.model")
     if "trajectory" in sweep and "trajectory" in data:
         raise ConfigError(f"{source}: give sweep.trajectory or [trajectory], not both")
     trajectory = _trajectory(source, sweep.get("trajectory", data.get("trajectory", "vertical")))

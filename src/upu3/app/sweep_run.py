@@ -65,12 +65,14 @@ def as_spec(spec: SweepSpec | Mapping[str, Any] | str | os.PathLike[str]) -> Swe
 def evaluate_chunk(
     spec: SweepSpec, ids: list[int], columns: dict[str, list]
 ) -> tuple[dict[str, list], dict[str, float]]:
-    """One task: the rows of designs ``ids`` (run on a worker), and the seconds it took,
-    in all (``"chunk"``) and in the kernel's calls (``"kernel"``)."""
+    """One task: the rows of designs ``ids`` (run on a worker), and the seconds it took:
+    ``"chunk"`` (wall), ``"cpu"`` (the worker's processor time) and ``"kernel"`` (wall, in
+    the kernel's calls)."""
     clock = {"kernel": 0.0}
-    started = time.perf_counter()
+    started, cpu = time.perf_counter(), time.process_time()
     rows = {"design": list(ids), **evaluate_designs(spec, ids, columns, clock=clock)}
     clock["chunk"] = time.perf_counter() - started
+    clock["cpu"] = time.process_time() - cpu
     return rows, clock
 
 
@@ -211,6 +213,10 @@ def run_sweep(
             raise Upu3Error(f"{name} = {show(value)}: must be an integer >= {low}")
         if value is not None and value < low:
             raise Upu3Error(f"{name} = {show(value)}: must be an integer >= {low}")
+    if scheduler is not None and workers is not None:
+        raise Upu3Error("workers: the local cluster's; an existing scheduler has its own workers")
+    if out is not None and os.fspath(out) == "-":
+        raise Upu3Error("--out '-': a folder of files cannot be standard output")
     folder = None if out is None else Path(out)
     rows: dict[str, list] = {"design": []} | {name: [] for name in METRICS}
     if folder is not None:
@@ -223,6 +229,11 @@ def run_sweep(
     table = design_table(spec)
     if folder is not None:
         folder.mkdir(parents=True, exist_ok=True)
+    if not todo:  # every row reused: nothing to compute, no cluster to start
+        whole = arrow_table(spec, _with_values(rows, table, spec), True)
+        if folder is not None:
+            write_table(whole, folder)
+        return _frame(whole, {})
     cluster = None
     if scheduler is None:
         cluster = distributed.LocalCluster(
@@ -230,6 +241,8 @@ def run_sweep(
             threads_per_worker=1,
             processes=True,
             dashboard_address=None,
+            # No dashboard; its HTTP server (health checks) on a free port, not 8787.
+            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
             silence_logs=logging.ERROR,
         )
     try:
@@ -280,11 +293,15 @@ def run_sweep(
             client.close()
             if cluster is not None:
                 cluster.close()
-    whole = arrow_table(spec, _with_values(rows, table, spec), True)
+    return _frame(arrow_table(spec, _with_values(rows, table, spec), True), seconds_spent)
+
+
+def _frame(whole: pyarrow.Table, seconds: dict[str, float]) -> pandas.DataFrame:
+    """The table as a DataFrame, its units in ``attrs["units"]`` and the seconds the
+    workers spent on this run's chunks in ``attrs["seconds"]``."""
     frame = whole.to_pandas()
     frame.attrs["units"] = json.loads(whole.schema.metadata[b"upu3.units"])
-    # Seconds the workers spent on the chunks of this run, and in the kernel's calls.
-    frame.attrs["seconds"] = seconds_spent
+    frame.attrs["seconds"] = seconds
     return frame
 
 
