@@ -243,7 +243,7 @@ def run_sweep(
             dashboard_address=None,
             # No dashboard; its HTTP server (health checks) on a free port, not 8787.
             scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
-            silence_logs=logging.ERROR,
+            silence_logs=logging.CRITICAL,  # not the shutdown races of heartbeats
         )
     try:
         client = distributed.Client(cluster if cluster is not None else scheduler, timeout=20)

@@ -25,15 +25,22 @@ SHOWN = (
 
 
 def _table(frame: pandas.DataFrame, indices: np.ndarray, spec: SweepSpec) -> list[str]:
+    """Rows of the frame as aligned columns: design, swept keys, :data:`SHOWN`."""
     names = ["design", *spec.keys, *(f"{name} [{unit}]" if unit else name for name, unit in SHOWN)]
-    lines = [" ".join(f"{name:>14}" for name in names)]
+    widths = [max(10, len(name)) for name in names]
+    lines = [" ".join(f"{name:>{width}}" for name, width in zip(names, widths, strict=True))]
+    keys = ["design", *spec.keys, *(name for name, _ in SHOWN)]
     for index in indices:
         row = frame.iloc[int(index)]
-        cells = [f"{int(row['design']):>14d}"]
-        for key in spec.keys:
+        cells = []
+        for key, width in zip(keys, widths, strict=True):
             value = row[key]
-            cells.append(f"{value:>14.6g}" if isinstance(value, float) else f"{value!s:>14}")
-        cells += [f"{row[name]:>14.6g}" for name, _ in SHOWN]
+            if key == "design":
+                cells.append(f"{int(value):>{width}d}")
+            elif isinstance(value, float):
+                cells.append(f"{value:>{width}.6g}")
+            else:
+                cells.append(f"{value!s:>{width}}")
         lines.append(" ".join(cells))
     return lines
 
