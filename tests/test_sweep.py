@@ -529,3 +529,19 @@ def test_progress_bar_counts_designs(tmp_path, scheduler, monkeypatch):
     run_sweep(SPEC, scheduler=scheduler, chunk=5, progress=True)
     assert time.monotonic() - started < 120
     assert "20/20" in stream.getvalue() and "design" in stream.getvalue()
+
+
+def test_an_unreachable_scheduler_leaves_no_folder(tmp_path, monkeypatch):
+    import distributed
+
+    from upu3.app.sweep_run import run_sweep
+
+    def refuse(*args, **kwargs):
+        raise OSError("Timed out trying to connect to tcp://127.0.0.1:9 after 20 s")
+
+    monkeypatch.setattr(distributed, "Client", refuse)
+    with pytest.raises(upu3.Upu3Error, match=r"--scheduler tcp://127.0.0.1:9: cannot connect"):
+        run_sweep(SPEC, out=tmp_path / "out", scheduler="tcp://127.0.0.1:9")
+    assert not (tmp_path / "out").exists()
+    with pytest.raises(upu3.Upu3Error, match="parent folder does not exist"):
+        run_sweep(SPEC, out=tmp_path / "no" / "out")

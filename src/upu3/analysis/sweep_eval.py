@@ -132,6 +132,7 @@ class _Block:
         self.joint_position = np.zeros((count, samples, 3, 3))
         self.joint_velocity = np.zeros((count, samples, 3, 3))
         self.holding = np.zeros((count, samples, 3))
+        # A design that errs keeps legs of nonzero length here (its metrics become NaN).
         self.base_joints = np.zeros((count, 3, 3))
         self.offsets = np.ones((count, 3, 3))
 

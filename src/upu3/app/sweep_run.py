@@ -127,9 +127,14 @@ def _unit(key: str) -> str:
 
 
 def write_table(table: pyarrow.Table, out: Path) -> None:
-    """``out/designs.parquet``, complete or not at all (:func:`~upu3.io.output.open_output`)."""
+    """``out/designs.parquet``, complete or not at all (:func:`~upu3.io.output.open_output`);
+    ``out`` is made on the first write, so that a run that fails before leaves nothing."""
     import pyarrow.parquet as pq
 
+    try:
+        out.mkdir(exist_ok=True)
+    except OSError as error:
+        raise Upu3Error(f"--out {str(out)!r}: cannot make the folder ({error.strerror})") from None
     with open_output(out / FILE, "wb", option="--out") as stream:
         pq.write_table(table, stream)
 
@@ -222,13 +227,13 @@ def run_sweep(
     if folder is not None:
         if folder.exists() and not folder.is_dir():
             raise Upu3Error(f"--out {str(out)!r}: exists and is not a folder")
+        if not folder.absolute().parent.is_dir():
+            raise Upu3Error(f"--out {str(out)!r}: its parent folder does not exist")
         if resume and (folder / FILE).exists():
             rows = _reused_rows(spec, folder / FILE)
     done = set(rows["design"])
     todo = [d for d in range(spec.size) if d not in done]
     table = design_table(spec)
-    if folder is not None:
-        folder.mkdir(parents=True, exist_ok=True)
     if not todo:  # every row reused: nothing to compute, no cluster to start
         whole = arrow_table(spec, _with_values(rows, table, spec), True)
         if folder is not None:
