@@ -172,7 +172,7 @@ def run_sweep(
     resume: bool = False,
     chunk: int | None = None,
     progress: bool = False,
-    checkpoint: float = 10.0,
+    checkpoint: float = 30.0,
     on_chunk: Callable[[int], None] | None = None,
 ) -> pandas.DataFrame:
     """Compute every design of a sweep on Dask; the rows as a pandas DataFrame.
