@@ -177,7 +177,7 @@ def _direct_metrics(result, model):
         "peak_force_A": np.max(np.abs(force[:, 0])),
         "peak_force_B": np.max(np.abs(force[:, 1])),
         "peak_force_C": np.max(np.abs(force[:, 2])),
-        "rms_force": max(math.sqrt(np.mean(force[:, i] ** 2)) for i in range(3)),
+        "rms_force": max(result.summary()[leg].rms_force for leg in "ABC"),
         "peak_power": np.max(np.abs(result.power)),
         "stroke_min": np.min(result.slider_position),
         "stroke_max": np.max(result.slider_position),
@@ -208,7 +208,7 @@ def test_rows_agree_with_single_solves_of_the_same_designs():
     assert kinds == {"reachable", "UnreachablePoseError", "ConfigError"}
 
 
-def test_rows_agree_with_the_command_line_solve_of_a_design_file(tmp_path, capsys):
+def test_rows_agree_with_upu3_solve_and_upu3_size_of_a_design_file(tmp_path, capsys):
     spec = _spec()
     rows = _rows(spec)
     table = design_table(spec)
@@ -227,6 +227,24 @@ def test_rows_agree_with_the_command_line_solve_of_a_design_file(tmp_path, capsy
     assert rows["peak_force"][d] == pytest.approx(np.max(np.abs(force)), rel=1e-12)
     slider = np.array([columns[f"lambda32_{leg}"] for leg in "ABC"])
     assert rows["stroke_max"][d] == pytest.approx(slider.max(), rel=1e-12)
+    # upu3 size of the same design file: its sizing, the row's metrics over the actuators.
+    status, out, _ = run(
+        capsys, "size", "--config", str(tmp_path / "design.toml"), "--case", "combined",
+        "--samples", "61", "--format", "json",
+    )  # fmt: skip
+    assert status == 0
+    sizing = json.loads(out)
+    for name, pick in (
+        ("peak_force", max),
+        ("rms_force", max),
+        ("peak_power", max),
+        ("stroke_min", min),
+        ("stroke_max", max),
+    ):
+        value = pick(sizing[leg][name] for leg in "ABC")
+        assert rows[name][d] == pytest.approx(value, rel=1e-12), name
+    for leg in "ABC":
+        assert rows[f"peak_force_{leg}"][d] == pytest.approx(sizing[leg]["peak_force"], rel=1e-12)
 
 
 def test_paper_design_against_the_paper_and_geometry():
@@ -254,9 +272,10 @@ def test_design_metrics_on_a_hand_example():
     speed = np.array([[[1.0, 0.5, 0.0], [0.5, -3.0, 2.0]]])
     holding = np.array([[[0.0, 0.0, 3.0], [0.0, 4.0, 3.0]]])
     condition = np.array([[4.0, 7.5]])
-    m = design_metrics(force, slider, speed, holding, condition)
+    m = design_metrics(np.array([0.0, 2.0]), force, slider, speed, holding, condition)
     assert m["peak_force"][0] == 6.0 and m["peak_force_B"][0] == 4.0
-    assert m["rms_force"][0] == pytest.approx(math.sqrt((9 + 36) / 2))
+    # Two samples: the straight line; A goes 3 -> -6: int (3 - 4.5 t)^2 dt / 2 = 9.
+    assert m["rms_force"][0] == pytest.approx(3.0, rel=1e-14)
     assert m["peak_power"][0] == 6.0  # |2 * -3|
     assert (m["stroke_min"][0], m["stroke_max"][0]) == (0.05, 0.6)
     assert m["worst_condition"][0] == 7.5 and m["peak_holding_moment"][0] == 5.0

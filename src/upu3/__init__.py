@@ -12,11 +12,14 @@ parallel manipulator*. The core never imports plotting or the command line.
 """
 
 from ._version import __version__
+from .analysis.fit import ExampleFit, fit_example
 from .analysis.mobility import MobilityReport, mobility
 from .conditioning import ConditionLimits
 from .dynamics import (
     METHODS,
+    ActuatorSizing,
     InverseDynamicsResult,
+    Sizing,
     Solver,
     inverse_dynamics,
     inverse_dynamics_chunks,
@@ -31,7 +34,13 @@ from .errors import (
     UnreachablePoseError,
     Upu3Error,
 )
-from .kinematics import inverse_kinematics, solve_kinematics
+from .kinematics import (
+    KinematicJacobian,
+    forward_kinematics,
+    inverse_kinematics,
+    kinematic_jacobian,
+    solve_kinematics,
+)
 from .model import LEG_NAMES, Manipulator, Model
 from .motion import PAPER_CASES, CosineMotion, MotionSamples, paper_motion, uniform_times
 from .simulation import SimulationError, SimulationResult, simulate
@@ -60,10 +69,13 @@ __all__ = [
     "LEG_NAMES",
     "METHODS",
     "PAPER_CASES",
+    "ActuatorSizing",
     "ConditionLimits",
     "ConfigError",
     "CosineMotion",
+    "ExampleFit",
     "InverseDynamicsResult",
+    "KinematicJacobian",
     "Manipulator",
     "MobilityReport",
     "Model",
@@ -73,12 +85,16 @@ __all__ = [
     "SimulationError",
     "SimulationResult",
     "SingularPoseError",
+    "Sizing",
     "Solver",
     "UnreachablePoseError",
     "Upu3Error",
+    "fit_example",
+    "forward_kinematics",
     "inverse_dynamics",
     "inverse_dynamics_chunks",
     "inverse_kinematics",
+    "kinematic_jacobian",
     "mobility",
     "paper_motion",
     "simulate",

@@ -23,6 +23,7 @@ import numpy as np
 from ..conditioning import DEFAULT_LIMITS
 from ..dynamics import kernel
 from ..dynamics.registry import FORCE_LIMIT, solve_motion
+from ..dynamics.sizing import _interpolant_integrals
 from ..errors import NearSingularWarning, SingularPoseError, UnreachablePoseError, Upu3Error
 from ..kinematics.inverse import inverse_kinematics
 from ..model.config import _TOML_LAYOUT
@@ -33,16 +34,22 @@ from .sweep_models import SCALARS, stacked_models
 
 
 def design_metrics(
+    time: np.ndarray,
     force: np.ndarray,
     slider_position: np.ndarray,
     slider_velocity: np.ndarray,
     holding_moment: np.ndarray,
     condition: np.ndarray,
 ) -> dict[str, np.ndarray]:
-    """The sizing metrics of D designs from their results along the trajectory.
+    """The sizing metrics of D designs from their results along the trajectory, as
+    :meth:`~upu3.dynamics.result.InverseDynamicsResult.summary` sizes one run (its RMS
+    force: the time integral of the samples' piecewise-quadratic interpolant,
+    :mod:`upu3.dynamics.sizing`), overall the largest actuator's.
 
     Parameters
     ----------
+    time : ndarray, shape (S,)
+        The samples' times, s, increasing.
     force : ndarray, shape (D, S, 3)
         Actuator forces ``f_A, f_B, f_C`` at the S samples, N.
     slider_position, slider_velocity : ndarray, shape (D, S, 3)
@@ -56,25 +63,31 @@ def design_metrics(
     -------
     dict of str to ndarray, shape (D,)
         ``peak_force_A/B/C`` (max |f_i|, N) and ``peak_force`` (the largest); ``rms_force``
-        (the largest actuator's root mean square over the samples, N); ``peak_power``
-        (max |f_i v32_i| over actuators and samples, W); ``stroke_min`` and
-        ``stroke_max`` (extreme slider positions over the legs, m); ``worst_condition``;
+        (the largest actuator's RMS force over the run, N); ``peak_power`` (max
+        |f_i v32_i| over actuators and samples, W); ``stroke_min`` and ``stroke_max``
+        (extreme slider positions over the legs, m); ``worst_condition``;
         ``peak_holding_moment`` (max |M|, N m).
     """
+    count, samples = force.shape[:2]
     peak = np.max(np.abs(force), axis=1)  # (D, 3)
-    metrics = {
+    # Every actuator of every design as a column of one (S, 3 D) signal: the sizing's
+    # integral column by column. (Its first argument, the signal whose positive and
+    # negative parts are integrated, is not needed here: one column of it.)
+    columns = np.ascontiguousarray(force.transpose(1, 0, 2).reshape(samples, 3 * count))
+    _, _, square = _interpolant_integrals(time, columns[:, :1], columns)
+    rms = np.sqrt(square / float(time[-1] - time[0])).reshape(count, 3)
+    return {
         "peak_force": np.max(peak, axis=1),
         "peak_force_A": peak[:, 0],
         "peak_force_B": peak[:, 1],
         "peak_force_C": peak[:, 2],
-        "rms_force": np.max(np.sqrt(np.mean(force**2, axis=1)), axis=1),
+        "rms_force": np.max(rms, axis=1),
         "peak_power": np.max(np.abs(force * slider_velocity), axis=(1, 2)),
         "stroke_min": np.min(slider_position, axis=(1, 2)),
         "stroke_max": np.max(slider_position, axis=(1, 2)),
         "worst_condition": np.max(condition, axis=1),
         "peak_holding_moment": np.max(np.linalg.norm(holding_moment, axis=2), axis=1),
     }
-    return metrics
 
 
 def leg_condition(
@@ -272,6 +285,7 @@ def evaluate_designs(
         except Upu3Error as failure:
             error[d] = str(failure)
     metrics = design_metrics(
+        times,
         block.force,
         block.joint_position[..., 2],
         block.joint_velocity[..., 2],
