@@ -395,7 +395,11 @@ def scheduler():
         for process in reversed(processes):
             process.terminate()
         for process in processes:
-            process.wait(30)
+            try:
+                process.wait(30)
+            except subprocess.TimeoutExpired:  # a worker busy past SIGTERM
+                process.kill()
+                process.wait(30)
 
 
 def _frame_rows(frame, spec):
@@ -439,36 +443,48 @@ def test_explicit_scheduler_gives_the_same_rows_whatever_the_chunks(scheduler):
         _assert_rows(upu3.sweep(BIG, scheduler=scheduler, chunk=chunk), spec, reference)
 
 
+# Long enough (400 designs x 401 samples, chunks of 10) for the victim to hold chunks.
+KILL = {
+    "sweep": {**BIG["sweep"], "samples": 401, "random": {**BIG["sweep"]["random"], "count": 100}}
+}
+
+
 def test_a_killed_worker_loses_nothing(scheduler):
-    """A third worker is killed (SIGKILL) while it holds a chunk: the chunk reruns on the
-    others and the rows are those of a run without faults."""
+    """A third worker is killed (SIGKILL) while it computes a chunk: the chunk reruns on
+    the others and the rows are those of a run without faults."""
+    import threading
+
     from distributed import Client
 
     from upu3.app.sweep_run import run_sweep
 
-    spec = _spec(BIG)
+    spec = _spec(KILL)
     victim = _worker(scheduler)
+    held: list[int] = []
+    finished = threading.Event()
     with Client(scheduler, timeout=60) as client:
         client.wait_for_workers(3, timeout=120)
         pids = client.run(os.getpid)  # worker address -> its process
         (address,) = [a for a, pid in pids.items() if pid == victim.pid]
-    held = []
 
-    def kill(done: int) -> None:
-        if held:
-            return
-        with Client(scheduler, timeout=60) as client:
-            chunks = client.processing(workers=[address]).get(address, ())
-        if chunks:  # the victim is computing a chunk: kill it now
-            os.kill(victim.pid, signal.SIGKILL)
+        def watch() -> None:  # kill the victim as soon as it holds a chunk
+            while not finished.is_set():
+                chunks = client.processing(workers=[address]).get(address, ())
+                if chunks:
+                    os.kill(victim.pid, signal.SIGKILL)
+                    held.append(len(chunks))
+                    return
+                time.sleep(0.002)
+
+        watcher = threading.Thread(target=watch)
+        watcher.start()
+        try:
+            frame = run_sweep(KILL, scheduler=scheduler, chunk=10)
+        finally:
+            finished.set()
+            watcher.join(60)
+            victim.kill()
             victim.wait(30)
-            held.append(len(chunks))
-
-    try:
-        frame = run_sweep(BIG, scheduler=scheduler, chunk=4, on_chunk=kill)
-    finally:
-        victim.kill()
-        victim.wait(30)
     assert held and victim.returncode == -signal.SIGKILL
     _assert_rows(frame, spec, _reference(spec))
 
