@@ -14,6 +14,7 @@ parallel manipulator*. The core never imports plotting or the command line.
 from ._version import __version__
 from .analysis.fit import ExampleFit, fit_example
 from .analysis.mobility import MobilityReport, mobility
+from .analysis.workspace import Workspace, workspace
 from .conditioning import ConditionLimits
 from .dynamics import (
     METHODS,
@@ -28,6 +29,8 @@ from .dynamics import (
 )
 from .errors import (
     ConfigError,
+    LimitError,
+    LimitWarning,
     MotionError,
     NearSingularWarning,
     SingularPoseError,
@@ -36,13 +39,26 @@ from .errors import (
 )
 from .kinematics import (
     KinematicJacobian,
+    MechanismPoints,
     forward_kinematics,
     inverse_kinematics,
     kinematic_jacobian,
+    mechanism_points,
     solve_kinematics,
 )
-from .model import LEG_NAMES, Manipulator, Model
-from .motion import PAPER_CASES, CosineMotion, MotionSamples, paper_motion, uniform_times
+from .model import LEG_NAMES, Limits, Manipulator, Model
+from .motion import (
+    PAPER_CASES,
+    CosineMotion,
+    HelixMotion,
+    MotionSamples,
+    TableMotion,
+    WaypointMotion,
+    load_trajectory,
+    paper_motion,
+    trajectory_from_mapping,
+    uniform_times,
+)
 from .simulation import SimulationError, SimulationResult, simulate
 
 
@@ -74,9 +90,14 @@ __all__ = [
     "ConfigError",
     "CosineMotion",
     "ExampleFit",
+    "HelixMotion",
     "InverseDynamicsResult",
     "KinematicJacobian",
+    "LimitError",
+    "LimitWarning",
+    "Limits",
     "Manipulator",
+    "MechanismPoints",
     "MobilityReport",
     "Model",
     "MotionError",
@@ -87,14 +108,19 @@ __all__ = [
     "SingularPoseError",
     "Sizing",
     "Solver",
+    "TableMotion",
     "UnreachablePoseError",
     "Upu3Error",
     "fit_example",
     "forward_kinematics",
+    "WaypointMotion",
+    "Workspace",
     "inverse_dynamics",
     "inverse_dynamics_chunks",
     "inverse_kinematics",
+    "load_trajectory",
     "kinematic_jacobian",
+    "mechanism_points",
     "mobility",
     "paper_motion",
     "simulate",
@@ -102,5 +128,7 @@ __all__ = [
     "solve_motion",
     "solve_motion_chunks",
     "sweep",
+    "trajectory_from_mapping",
     "uniform_times",
+    "workspace",
 ]

@@ -171,7 +171,10 @@ _POSE_CHECKS = (kernel.R_GIMBAL, kernel.R_BELOW, kernel.R_ABOVE, kernel.R_ACTUAT
                 kernel.R_CONSTRAINT)  # fmt: skip
 # Reports the fast path leaves to the ordinary one (the dynamics' own refusals, a pose the
 # kernel leaves to the reference).
-_OTHER_CHECKS = (kernel.R_NONFINITE, kernel.R_VIRTUAL, kernel.R_FALLBACK)
+# The joint limits and the force limit, too: their refusal or warning in its own words.
+_OTHER_CHECKS = (
+    kernel.R_NONFINITE, kernel.R_VIRTUAL, kernel.R_FALLBACK, kernel.R_LIMIT, kernel.R_FORCE,
+)  # fmt: skip
 
 
 def _kernel_runs(stacked, block, velocity, acceleration, clear) -> dict[int, int]:

@@ -128,6 +128,7 @@ class StackedModels:
             lagrange_constants=tuple(
                 LegConstants(*legs[leg, ka.L_LAGRANGE :].tolist()) for leg in range(3)
             ),
+            joint_limits=self.base.limits.resolved(number("cylinder_length")),
         )
 
 
@@ -272,7 +273,17 @@ def stacked_models(
     packed[:, ka.C_ERROR_LIMIT] = limits.error
     packed[:, ka.C_WARNING_LIMIT] = limits.warning
     packed[:, ka.C_VIRTUAL_LIMIT] = 1.0 / SINGULAR_TOLERANCE
-    clear &= np.all(np.isfinite(packed), axis=1)
+    # The joint limits (Limits.ranges() of each design's resolved limits): the base's
+    # angle ranges, and its stroke, or the default [0, l2] derived from each l2.
+    ranges = np.broadcast_to(base.limits.ranges(), (count, 3, 2)).copy()
+    if base.limits.stroke_derived:
+        ranges[:, 2, 0], ranges[:, 2, 1] = 0.0, length
+    else:  # a stroke given: it must fit each cylinder (else the manipulator refuses)
+        clear &= base.limits.stroke[1] <= length * (1.0 - MARGIN)
+    packed[:, ka.C_JOINT_LIMITS : ka.C_JOINT_LIMITS + 6] = ranges.reshape(count, 6)
+    packed[:, ka.C_ANGLES_LIMITED] = 1.0 if base.limits.angles_limited else 0.0
+    packed[:, ka.C_FORCE_LIMIT] = ka.FORCE_LIMIT
+    clear &= np.all(np.isfinite(packed[:, : ka.C_JOINT_LIMITS]), axis=1)  # limits may be inf
     parameters = p | {
         "cylinder_inertia": j2,
         "piston_inertia": j3,

@@ -29,7 +29,8 @@ from ..io.output import (
 )
 from ..io.resultfile import FORMATS
 from ..io.tables import COLUMN_DOC
-from . import fk_command, plot_command, size_command, sweep_command
+from . import fk_command, plot_command, size_command, sweep_command, workspace_command
+from .animate_command import add_command as add_animate_command
 from .arguments import (
     STRICT_FAILURE,
     Parser,
@@ -50,7 +51,8 @@ from .commands import (
     _cmd_solve,
     _cmd_verify,
 )
-from .inputs import add_condition_limit, add_model_options, add_motion_options
+from .inputs import add_allow_limits, add_condition_limit, add_model_options, add_motion_options
+from .report_command import add_command as add_report_command
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -77,6 +79,7 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce.add_argument(
         "--samples", type=sample_count, help="samples over the 3 s (default 301)"
     )
+    add_allow_limits(reproduce)
     reproduce.set_defaults(run=_cmd_reproduce)
 
     solve = commands.add_parser(
@@ -170,7 +173,8 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help=f"exit with status {STRICT_FAILURE} when the platform has a free motion (a free "
         "rotation, or any motion with the actuators held) or is at a singular pose (gimbal "
-        "lock, parallel or constraint singularity beyond the error limit) at any sample",
+        "lock, parallel or constraint singularity beyond the error limit) or beyond the "
+        "joint limits at any sample",
     )
     check.set_defaults(run=_cmd_check)
 
@@ -189,6 +193,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="random manipulators and motions (default 20)",
     )
     verify.add_argument("--seed", type=non_negative_int, default=0, help="of the random cases")
+    add_allow_limits(verify)
     verify.set_defaults(run=_cmd_verify)
 
     config = commands.add_parser("config", help="print the manipulator description as TOML")
@@ -198,6 +203,9 @@ def build_parser() -> argparse.ArgumentParser:
     size_command.add_command(commands)
     plot_command.add_command(commands)
     fk_command.add_command(commands)
+    add_report_command(commands)
+    add_animate_command(commands)
+    workspace_command.add_command(commands)
     return parser
 
 

@@ -34,14 +34,13 @@ from .arguments import (
     parse_numbers,
     say,
 )
-from .inputs import command_motion, load_manipulator, motion_times
+from .inputs import command_motion, load_manipulator, motion_times, solve_options
 
 
 def _cmd_solve(args: argparse.Namespace) -> int:
     manipulator = load_manipulator(args)
     case, motion = command_motion(args, manipulator)
-    times = motion_times(args, motion.duration)
-    limits = ConditionLimits(warning=args.condition_limit)
+    times = motion_times(args, motion)
     names = None if args.columns is None else column_names(args.columns)
     multipliers = args.method in MULTIPLIER_METHODS
     columns = result_columns(names, multipliers=multipliers, option="--columns")
@@ -54,7 +53,12 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     # The joint reactions only when a column needs them: forces alone are much faster.
     reactions = names is None or needs_reactions(columns)
     pieces = solve_motion_chunks(
-        manipulator, motion, times, method=args.method, reactions=reactions, limits=limits
+        manipulator,
+        motion,
+        times,
+        method=args.method,
+        reactions=reactions,
+        **solve_options(args),
     )
     if args.amplitude is not None:  # a pose it cannot reach suggests an amplitude that fits
         pieces = _suggesting_amplitude(pieces, manipulator, motion)
@@ -62,12 +66,7 @@ def _cmd_solve(args: argparse.Namespace) -> int:
         "upu3": __version__,
         "method": args.method,
         "case": case,
-        "motion": {
-            "kind": "cosine, eq. (4)",
-            "start": list(motion.start),
-            "amplitude": list(motion.amplitude),
-            "duration": motion.duration,
-        },
+        "motion": motion.to_dict(),
         "manipulator": manipulator.to_dict(),
     }
     with open_output(args.output, "wb" if binary else "w", option="-o") as stream:
@@ -164,6 +163,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 def _cmd_check(args: argparse.Namespace) -> int:
     from ..analysis.mobility import mobility
+    from ..kinematics.limits import limit_violations
 
     manipulator = load_manipulator(args)
     case, motion = command_motion(args, manipulator)
@@ -175,11 +175,12 @@ def _cmd_check(args: argparse.Namespace) -> int:
         case, motion = fit.label, fit.motion
         if fit.scaled:
             say(f"upu3: check: {fit.text()}")
-    samples = motion.evaluate(motion_times(args, motion.duration))
+    samples = motion.evaluate(motion_times(args, motion))
     # The warnings `solve` gives on these poses (gimbal lock, near-parallel legs); a
     # singular pose is reported rather than refused.
     limits = ConditionLimits(warning=args.condition_limit, error=math.inf)
     report = mobility(manipulator, samples.position, samples.time, limits)
+    beyond, first_beyond = limit_violations(manipulator, samples.position, samples.time)
     axis = manipulator.base_axis
     axis_text = axis if isinstance(axis, str) else "given vectors " + repr([list(a) for a in axis])
     count = len(samples.time)
@@ -199,13 +200,23 @@ def _cmd_check(args: argparse.Namespace) -> int:
         "(6 holds the platform rigidly)",
         f"smallest constraint conditioning: {report.constraint_conditioning.min():.3g}",
         f"smallest actuation conditioning: {report.actuation_conditioning.min():.3g}",
+        "joint limits: "
+        + (
+            "every sample within them"
+            if first_beyond is None
+            else f"{beyond} of {count} {'sample' if count == 1 else 'samples'} beyond them, "
+            f"first {first_beyond}"
+        ),
         "verdict:",
         *("  " + line for line in report.verdict().splitlines()),
     ]
     write_stdout("\n".join(lines) + "\n")
     free = report.free_motion
     singular = np.any(report.singular, axis=1)
-    if args.strict and np.any(free | singular):
+    if args.strict and (np.any(free | singular) or beyond):
+        if beyond:
+            print(f"upu3: check --strict: {beyond} of {count} samples beyond the joint "
+                  f"limits, first {first_beyond}", file=sys.stderr)  # fmt: skip
         for mask, what in ((free, "has a free motion"), (singular, "is at a singular pose")):
             if np.any(mask):
                 first = int(np.flatnonzero(mask)[0])
@@ -233,7 +244,9 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     # before the work (a full or broken one can only show when written to).
     standard_output()
     manipulator = load_manipulator(args)
-    report = reproduce(manipulator, args.out, samples=args.samples or 301)
+    report = reproduce(
+        manipulator, args.out, samples=args.samples or 301, allow_limits=args.allow_limits
+    )
     for fit in report.fits.values():
         if fit.scaled:
             say(f"upu3: reproduce: {fit.text()}")
@@ -249,7 +262,13 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     from ..analysis.verify import verify, verify_table
 
     manipulator = load_manipulator(args)
-    checks = verify(manipulator, samples=args.samples, random_cases=args.random, seed=args.seed)
+    checks = verify(
+        manipulator,
+        samples=args.samples,
+        random_cases=args.random,
+        seed=args.seed,
+        allow_limits=args.allow_limits,
+    )
     for check in checks:
         if check.fit is not None and check.fit.scaled:
             say(f"upu3: verify: {check.fit.text()}")

@@ -8,10 +8,9 @@ from __future__ import annotations
 import argparse
 import json
 
-from ..conditioning import ConditionLimits
 from ..dynamics.registry import METHODS, solve_motion
 from ..dynamics.result import InverseDynamicsResult
-from ..dynamics.sizing import SIZING_KEYS, SIZING_UNITS, Sizing
+from ..dynamics.sizing import SIZING_KEYS, SIZING_TITLES, SIZING_UNITS, Sizing
 from ..errors import SingularPoseError, UnreachablePoseError
 from ..io.output import write_stdout
 from .arguments import UsageError
@@ -22,20 +21,8 @@ from .inputs import (
     command_motion,
     load_manipulator,
     motion_times,
+    solve_options,
 )
-
-# The table's column titles, in the order of SIZING_KEYS (units appended).
-_TITLES = {
-    "peak_force": "peak |f|",
-    "rms_force": "RMS f",
-    "peak_power": "peak |P|",
-    "positive_work": "work > 0",
-    "negative_work": "work < 0",
-    "peak_speed": "peak |v32|",
-    "peak_acceleration": "peak |a32|",
-    "stroke_min": "stroke min",
-    "stroke_max": "stroke max",
-}
 
 
 def add_command(commands) -> None:
@@ -75,16 +62,20 @@ def solve_command(
 
     manipulator = load_manipulator(args)
     case, motion = command_motion(args, manipulator)
-    times = motion_times(args, motion.duration)
+    times = motion_times(args, motion)
     if len(times) < least:
         given = f"--times {args.times}" if args.times is not None else f"--samples {args.samples}"
         raise UsageError(
             f"{given}: {len(times)} sample; {args.command} needs at least {least} ({why})"
         )
-    limits = ConditionLimits(warning=args.condition_limit)
     try:
         result = solve_motion(
-            manipulator, motion, times, method=args.method, reactions=reactions, limits=limits
+            manipulator,
+            motion,
+            times,
+            method=args.method,
+            reactions=reactions,
+            **solve_options(args),
         )
     except (UnreachablePoseError, SingularPoseError) as error:
         if getattr(args, "amplitude", None) is None:
@@ -96,7 +87,7 @@ def solve_command(
 def sizing_table(sizing: Sizing) -> str:
     """A row per actuator, a column per number (6 significant digits), aligned under a
     header that gives the units."""
-    header = ["actuator", *(f"{_TITLES[key]} [{SIZING_UNITS[key]}]" for key in SIZING_KEYS)]
+    header = ["actuator", *(f"{SIZING_TITLES[key]} [{SIZING_UNITS[key]}]" for key in SIZING_KEYS)]
     rows = [
         [item.name, *(f"{getattr(item, key):.6g}" for key in SIZING_KEYS)]
         for item in sizing.actuators

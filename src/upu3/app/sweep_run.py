@@ -43,7 +43,7 @@ MAX_CHUNK = 1000
 
 def require_extra() -> None:
     """Import the sweep extra's packages, or say which is missing and how to install it."""
-    for name in ("dask", "distributed", "pandas", "pyarrow", "tqdm"):
+    for name in ("dask", "distributed", "pandas", "pyarrow"):
         try:
             __import__(name)
         except ImportError:

@@ -45,6 +45,10 @@ class Solver:
         When to warn about, and when to refuse, poses near a singularity.
     threads : int
         Threads sharing a batch (default 1); the results do not depend on it.
+    allow_limits : bool
+        A pose beyond the manipulator's joint limits (``manipulator.limits``) gives a
+        :class:`~upu3.errors.LimitWarning` instead of a :class:`~upu3.errors.LimitError`
+        (default False); the compiled kernel checks them on every call.
 
     Notes
     -----
@@ -68,6 +72,7 @@ class Solver:
         method: str = "recursive",
         limits: ConditionLimits = DEFAULT_LIMITS,
         threads: int = 1,
+        allow_limits: bool = False,
     ) -> None:
         model = getattr(manipulator, "model", manipulator)
         if not isinstance(model, Model):
@@ -86,19 +91,21 @@ class Solver:
         self.method = method
         self.limits = limits
         self.threads = check_threads(threads)
+        self.allow_limits = bool(allow_limits)
         self.packed = packed_model(self.model, limits)
         self._array = self.packed.array
         entries = kernel.compiled()
         self._batch = entries[method]
         self._one = entries[f"{method}_one"]
         self._report = kernel.new_report()
+        # Joints (multipliers) and reactions are not written when only forces are.
         unused = np.empty((1, 3, 3))
-        if method == "recursive":  # joints and reactions not written when only forces are
-            self._outputs = (unused,) * 9 + (np.empty((1, 3)),) * 2
-            self._after = (False, False)
+        reactions = (unused,) * 6 + (np.empty((1, 3)),) * 2
+        if method == "recursive":
+            self._outputs = (unused,) * 3 + reactions
         else:
-            self._outputs = (unused,) * 3 + (np.empty((1, 9)),)  # joints, multipliers
-            self._after = (False,)
+            self._outputs = (unused,) * 3 + (np.empty((1, 9)), *reactions)
+        self._after = (False, False)
 
     def __repr__(self) -> str:
         return f"Solver(method={self.method!r}, threads={self.threads}, limits={self.limits!r})"
@@ -172,8 +179,9 @@ class Solver:
 
     def _settle_forces(self, report, p, v, a, force) -> None:
         fallback = settle_report(
-            report, self.model, self.method, self.limits, p, v, a, None, False, 4
-        )
+            report, self.model, self.method, self.limits, p, v, a, None, False, 4,
+            self.allow_limits,
+        )  # fmt: skip
         if fallback is not None:
             force[...] = fallback.force
 
@@ -203,7 +211,8 @@ class Solver:
             Batch first (N = 1 for a single sample). Forces beyond the registry's force
             limit are not refused here (:func:`upu3.inverse_dynamics` refuses them).
         """
-        return solve_batch(
+        result, _ = solve_batch(
             self.packed, self.method, position, velocity, acceleration, time, reactions,
-            self.threads, 3,
+            self.threads, 3, self.allow_limits,
         )  # fmt: skip
+        return result

@@ -71,6 +71,20 @@ SIZING_UNITS = {
 }
 
 
+# Short titles of SIZING_KEYS, for tables (`upu3 size`, the report; units apart).
+SIZING_TITLES = {
+    "peak_force": "peak |f|",
+    "rms_force": "RMS f",
+    "peak_power": "peak |P|",
+    "positive_work": "work > 0",
+    "negative_work": "work < 0",
+    "peak_speed": "peak |v32|",
+    "peak_acceleration": "peak |a32|",
+    "stroke_min": "stroke min",
+    "stroke_max": "stroke max",
+}
+
+
 @dataclass(frozen=True)
 class ActuatorSizing:
     """What one actuator must deliver along a run.

@@ -27,6 +27,7 @@ from .checks import (
     _positive,
     _shift_transverse,
 )
+from .limits import ANGLE_BOUND, checked_range
 
 if TYPE_CHECKING:
     from .manipulator import Manipulator
@@ -61,7 +62,17 @@ _TOML_LAYOUT: dict[str, dict[str, tuple[str, str]]] = {
     "joints": {
         "base_axis": ("base_axis", "axes"),
     },
+    "limits": {  # the fields of Manipulator.limits (upu3.model.limits.Limits)
+        "stroke": ("stroke", "range"),
+        "phi10_deg": ("phi10_deg", "range"),
+        "phi21_deg": ("phi21_deg", "range"),
+    },
 }
+
+
+# Sections a manipulator file may hold beside the model's, read elsewhere: [trajectory]
+# (upu3.motion.trajectory) describes a motion.
+OTHER_SECTIONS = ("trajectory",)
 
 
 def toml_key(attribute: str) -> str:
@@ -167,6 +178,8 @@ def parse_mapping(data: Mapping[str, Any], source: str = "config") -> dict[str, 
         raise ConfigError(f"{source}: expected a table of sections, got {type(data).__name__}")
     values: dict[str, Any] = {}
     for section, table in data.items():
+        if section in OTHER_SECTIONS:
+            continue
         if section not in _TOML_LAYOUT and not isinstance(table, Mapping):
             raise ConfigError(
                 f"{source}: {_name(section)} = {_toml_text(table, 40)} is not in a section"
@@ -175,7 +188,7 @@ def parse_mapping(data: Mapping[str, Any], source: str = "config") -> dict[str, 
         if section not in _TOML_LAYOUT:
             raise ConfigError(
                 f"{source}: unknown section [{_name(section)}]"
-                + _suggest(str(section), list(_TOML_LAYOUT))
+                + _suggest(str(section), [*_TOML_LAYOUT, *OTHER_SECTIONS])
             )
         if not isinstance(table, Mapping):
             raise ConfigError(f"{source}: [{section}] must be a table, got {show(table)}")
@@ -201,6 +214,13 @@ def parse_mapping(data: Mapping[str, Any], source: str = "config") -> dict[str, 
                 value = tuple(_number(f"{where}[{k}]", v) for k, v in enumerate(value))
             elif kind == "axes":
                 value = _base_axis_value(where, value)
+            elif kind == "range":
+                unit = "m" if key == "stroke" else "deg"
+                bound = LIMITS["length"] if key == "stroke" else ANGLE_BOUND
+                values.setdefault("limits", {})[attribute] = checked_range(
+                    where, value, unit, bound
+                )
+                continue
             elif kind in ("length", "mass"):
                 value = _positive(where, value, LIMITS[kind])
             else:
@@ -314,4 +334,30 @@ def dump_toml(manipulator: Manipulator) -> str:
         "\n[joints]\n"
         f"base_axis = {axis}   "
         '# first axis of each base joint: "vertical" (the paper), "tangent", or 3 vectors\n'
+        + _limits_lines(manipulator)
     )
+
+
+def _limits_lines(manipulator: Manipulator) -> str:
+    """The ``[limits]`` section: the stroke (commented out when derived, ``[0, l2]``) and
+    each angle range given (an absent one as a commented-out example: unlimited)."""
+    limits = manipulator.limits
+    low, high = limits.stroke
+    text = "\n[limits]                 # checked by every solve (--allow-limits: warn instead)\n"
+    text += _value_line(
+        "stroke",
+        f"[{float(low)!r}, {float(high)!r}]",
+        "[0, geometry.cylinder_length]" if limits.stroke_derived else None,
+        "m, [min, max] of each slider position lambda32",
+    )
+    for name, what in (
+        ("phi10_deg", "about the first (base) axis of each base universal joint"),
+        ("phi21_deg", "about its second axis"),
+    ):
+        pair = getattr(limits, name)
+        comment = f"deg, [min, max] of the joint angle {name[:5]} {what}, 0 at the central pose"
+        if pair is None:
+            text += f"# {name} = [-30.0, 30.0]   # {comment}; absent: unlimited\n"
+        else:
+            text += f"{name} = [{float(pair[0])!r}, {float(pair[1])!r}]   # {comment}\n"
+    return text
