@@ -61,6 +61,25 @@ from .motion import (
 )
 from .simulation import SimulationError, SimulationResult, simulate
 
+
+def sweep(
+    spec,
+    out=None,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    resume: bool = False,
+    chunk: int | None = None,
+    progress: bool = False,
+):
+    """A design sweep on Dask (:func:`upu3.app.sweep_run.run_sweep`): one row a design of
+    ``spec`` (a ``[sweep]`` TOML file, its parsed mapping, or a
+    :class:`~upu3.analysis.sweep.SweepSpec`) as a pandas DataFrame; ``out`` a folder for
+    ``designs.parquet``. Needs the ``upu3[sweep]`` extra (imported only here)."""
+    from .app.sweep_run import run_sweep
+
+    return run_sweep(spec, out, scheduler, workers, resume, chunk, progress)
+
+
 __all__ = [
     "__version__",
     "LEG_NAMES",
@@ -108,6 +127,7 @@ __all__ = [
     "solve_kinematics",
     "solve_motion",
     "solve_motion_chunks",
+    "sweep",
     "trajectory_from_mapping",
     "uniform_times",
     "workspace",

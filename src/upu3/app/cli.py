@@ -29,7 +29,7 @@ from ..io.output import (
 )
 from ..io.resultfile import FORMATS
 from ..io.tables import COLUMN_DOC
-from . import fk_command, plot_command, size_command, workspace_command
+from . import fk_command, plot_command, size_command, sweep_command, workspace_command
 from .animate_command import add_command as add_animate_command
 from .arguments import (
     STRICT_FAILURE,
@@ -199,6 +199,7 @@ def build_parser() -> argparse.ArgumentParser:
     config = commands.add_parser("config", help="print the manipulator description as TOML")
     config.add_argument("--config", metavar="FILE", help="print this file's manipulator, checked")
     config.set_defaults(run=_cmd_config)
+    sweep_command.add_command(commands)
     size_command.add_command(commands)
     plot_command.add_command(commands)
     fk_command.add_command(commands)
