@@ -251,6 +251,8 @@ def test_every_csv_of_reproduce_parses_with_a_constant_field_count(reproduced):
         "peak_power_W",
         "work_J",
         "peak_yaw_moment_Nm",
+        "stroke_margin_low_m",
+        "stroke_margin_high_m",
     ]
     assert {row[0] for row in rows[1:]} == {
         "vertical, vertical axes (given)",

@@ -261,8 +261,10 @@ def test_size_json_is_the_library_summary(capsys):
     data = json.loads(out)
     m = upu3.Manipulator.paper()
     result = upu3.solve_motion(m, upu3.paper_motion("horizontal", m), upu3.uniform_times(3.0, 41))
-    assert data == result.summary().to_dict()  # floats round-trip exactly through JSON
-    assert list(data) == ["A", "B", "C"] and all(list(v) == KEYS for v in data.values())
+    assert data == result.summary(m).to_dict()  # floats round-trip exactly through JSON
+    # The nine keys, then the margins to the manipulator's stroke limits.
+    margins = ["stroke_margin_low", "stroke_margin_high"]
+    assert list(data) == ["A", "B", "C"] and all(list(v) == KEYS + margins for v in data.values())
 
 
 def test_size_table_is_aligned_with_units_in_the_header(capsys, tmp_path):
@@ -286,6 +288,8 @@ def test_size_table_is_aligned_with_units_in_the_header(capsys, tmp_path):
         "peak |a32| [m/s^2]",
         "stroke min [m]",
         "stroke max [m]",
+        "margin to min [m]",
+        "margin to max [m]",
     ):
         assert title in header
     # Right-aligned: every number ends where its column's title ends.
@@ -293,12 +297,13 @@ def test_size_table_is_aligned_with_units_in_the_header(capsys, tmp_path):
     m = upu3.Manipulator.paper()
     _, motion = cosine_motion(m, amplitude=(0.05, 0.05, 0.15))
     result = upu3.solve_motion(m, motion, upu3.uniform_times(3.0, 61), reactions=False)
-    summary = result.summary()
+    summary = result.summary(m)
     for line, item in zip(lines[1:], summary.actuators, strict=True):
         assert line.startswith(item.name + " ")
         numbers = [float(word) for word in line.split()[1:]]
         assert [match.end() for match in re.finditer(r"\S+", line)][1:] == ends
-        expected = [getattr(item, key) for key in KEYS]
+        margins = ["stroke_margin_low", "stroke_margin_high"]
+        expected = [getattr(item, key) for key in KEYS + margins]
         np.testing.assert_allclose(numbers, expected, rtol=5e-6, atol=0)
 
 

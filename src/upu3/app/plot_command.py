@@ -91,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
     # work (as reproduce does).
     standard_output()
     folder, shown = output_folder(args.out)  # checked before the work
-    case, result = solve_command(args, reactions=False, least=2, why="a curve")
+    case, result, _ = solve_command(args, reactions=False, least=2, why="a curve")
     motion = f"{case} motion" if args.amplitude is None else f"amplitude {args.amplitude} m"
 
     def render(staging: Path) -> list[Path]:

@@ -17,7 +17,7 @@ from ..analysis.mobility import MobilityReport, mobility
 from ..conditioning import DEFAULT_LIMITS, ConditionLimits
 from ..dynamics.registry import solve_motion
 from ..dynamics.result import InverseDynamicsResult
-from ..dynamics.sizing import SIZING_KEYS, SIZING_TITLES, SIZING_UNITS
+from ..dynamics.sizing import SIZING_TITLES, SIZING_UNITS
 from ..errors import MotionError
 from ..model.manipulator import Manipulator
 from ..model.paper import LEG_NAMES
@@ -116,17 +116,20 @@ def one_line_text(message: object) -> str:
     return " ".join(str(message).split())
 
 
-def sizing_rows(result: InverseDynamicsResult) -> list[tuple[str, str, np.ndarray]]:
+def sizing_rows(
+    result: InverseDynamicsResult, manipulator: Manipulator | None = None
+) -> list[tuple[str, str, np.ndarray]]:
     """The sizing table: ``(quantity, unit, values of actuators A, B, C)`` rows, from
-    ``result.summary()`` (:func:`~upu3.dynamics.sizing.size_actuators`, as ``upu3 size``)."""
-    sizing = result.summary()
+    ``result.summary(manipulator)`` (:func:`~upu3.dynamics.sizing.size_actuators`, as
+    ``upu3 size``; with the manipulator, the margins to its stroke limits too)."""
+    sizing = result.summary(manipulator)
     return [
         (
             SIZING_TITLES[key],
             SIZING_UNITS[key],
             np.array([getattr(sizing[name], key) for name in LEG_NAMES]),
         )
-        for key in SIZING_KEYS
+        for key in sizing.keys
     ]
 
 
@@ -206,10 +209,11 @@ def report_page(run: ReportRun, figure_html: str, title: str) -> str:
         ("quantity", "unit", *(f"actuator {name}" for name in LEG_NAMES)),
         [
             (label, unit, *(f"{float(v):.6g}" for v in values))
-            for label, unit, values in sizing_rows(result)
+            for label, unit, values in sizing_rows(result, run.manipulator)
         ],
         "sizing",
     )
+    low, high = run.manipulator.limits.stroke
     peak_hold = float(np.max(np.linalg.norm(result.holding_moment, axis=-1)))
     parameters = _table(
         ("parameter", "value", "unit"), parameter_rows(run.manipulator), "parameters"
@@ -227,6 +231,8 @@ def report_page(run: ReportRun, figure_html: str, title: str) -> str:
         f"<h2>Warnings</h2>\n{warning_block}\n"
         f'<div id="figure">{figure_html}</div>\n'
         f"<h2>Sizing</h2>\n{sizing}\n"
+        f"<p>Margins to the stroke limits [limits] stroke = [{low:.6g}, {high:.6g}] m "
+        "(negative: beyond them).</p>\n"
         f"<p>Peak |holding moment| on the platform: {peak_hold:.6g} N m.</p>\n"
         f"<h2>Mobility</h2>\n<pre>{html.escape(run.mobility.verdict())}</pre>\n"
         f"<h2>Manipulator</h2>\n{parameters}\n"

@@ -185,19 +185,29 @@ def summary_text(
     the manipulator given (its base axes ``base_axis`` named), then for the other
     architecture (``"<example>, <axes> axes"`` keys), for comparison. With fewer than
     ``COARSE_SAMPLES`` ``samples`` a line says the peaks and work are too coarse; a line
-    per example scaled to fit (``fits``) says which amplitudes ran and why."""
+    per example scaled to fit (``fits``) says which amplitudes ran and why. When the
+    summaries know the stroke limits (``result.summary(manipulator)``), each actuator's
+    margins to them follow, m."""
     rows = _row_labels(summaries, base_axis, fits)
     width = max(24, *(len(label) for label in rows.values()))
+    margins = _with_margins(summaries)
     lines = [
         f"{'example':<{width}} {'actuator':<8} {'peak |f| [N]':>13} {'peak |P| [W]':>13} "
         f"{'work [J]':>11} {'peak |M_yaw| [N m]':>19}"
+        + (f" {'margin to min [m]':>18} {'margin to max [m]':>18}" if margins else "")
     ]
     for case, summary in summaries.items():
         for name in LEG_NAMES:
+            item = summary[name]
             lines.append(
-                f"{rows[case]:<{width}} {name:<8} {summary[name].peak_force:>13.4f} "
-                f"{summary[name].peak_power:>13.4f} {summary[name].net_work:>11.4f} "
+                f"{rows[case]:<{width}} {name:<8} {item.peak_force:>13.4f} "
+                f"{item.peak_power:>13.4f} {item.net_work:>11.4f} "
                 f"{summary.peak_yaw_moment:>19.4f}"
+                + (
+                    f" {item.stroke_margin_low:>18.4f} {item.stroke_margin_high:>18.4f}"
+                    if margins
+                    else ""
+                )
             )
     if samples is not None and samples < COARSE_SAMPLES:
         lines.append(
@@ -215,26 +225,36 @@ def summary_csv(
     """``summary.csv``: a row per example and actuator, floats at full precision, labelled
     as by :func:`summary_text` with the axes used (``"vertical, vertical axes (given)"``,
     ``"vertical, tangent axes"``; the commas quoted) and, for an example scaled to fit,
-    its factor and amplitudes."""
+    its factor and amplitudes; then each actuator's margins to the stroke limits, m, when
+    the summaries know them."""
     rows = _row_labels(summaries, base_axis, fits)
+    margins = _with_margins(summaries)
     out = io.StringIO()
     writer = csv_writer(out)
     writer.writerow(
         ("example", "actuator", "peak_force_N", "peak_power_W", "work_J", "peak_yaw_moment_Nm")
+        + (("stroke_margin_low_m", "stroke_margin_high_m") if margins else ())
     )
     for case, summary in summaries.items():
         for name in LEG_NAMES:
+            item = summary[name]
             writer.writerow(
                 (
                     rows[case],
                     name,
-                    repr(summary[name].peak_force),
-                    repr(summary[name].peak_power),
-                    repr(summary[name].net_work),
+                    repr(item.peak_force),
+                    repr(item.peak_power),
+                    repr(item.net_work),
                     repr(float(summary.peak_yaw_moment)),
                 )
+                + ((repr(item.stroke_margin_low), repr(item.stroke_margin_high)) if margins else ())
             )
     return out.getvalue()
+
+
+def _with_margins(summaries: dict[str, Sizing]) -> bool:
+    """Whether every summary has the margins to the stroke limits (its manipulator given)."""
+    return all(summary.stroke_limit is not None for summary in summaries.values())
 
 
 def reproduce(
@@ -293,9 +313,10 @@ def reproduce(
         except (UnreachablePoseError, SingularPoseError) as error:
             compared = [manipulator, *architectures.values()]
             raise example_error(case, compared, error, motion.duration) from None
-        summaries[case] = results[case].summary()
+        summaries[case] = results[case].summary(manipulator)
         for axis in compared:
-            summaries[f"{case}, {axis} axes"] = results[f"{case}, {axis} axes"].summary()
+            key = f"{case}, {axis} axes"
+            summaries[key] = results[key].summary(architectures[axis])
     simulations, departures = {}, {}
     for case, *_ in EXAMPLES:
         prescribed = results[f"{case}, tangent axes"]

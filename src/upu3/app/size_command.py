@@ -1,7 +1,7 @@
 """``upu3 size``: what each actuator must deliver along a motion (peak and RMS force,
 peak power, positive and negative work, peak slider speed and acceleration, stroke
-used), as an aligned table or as JSON. The numbers are the library's
-(:meth:`~upu3.dynamics.result.InverseDynamicsResult.summary`)."""
+used and its margins to the stroke limits), as an aligned table or as JSON. The
+numbers are the library's (:meth:`~upu3.dynamics.result.InverseDynamicsResult.summary`)."""
 
 from __future__ import annotations
 
@@ -10,9 +10,10 @@ import json
 
 from ..dynamics.registry import METHODS, solve_motion
 from ..dynamics.result import InverseDynamicsResult
-from ..dynamics.sizing import SIZING_KEYS, SIZING_TITLES, SIZING_UNITS, Sizing
+from ..dynamics.sizing import SIZING_TITLES, SIZING_UNITS, Sizing
 from ..errors import SingularPoseError, UnreachablePoseError
 from ..io.output import write_stdout
+from ..model.manipulator import Manipulator
 from .arguments import UsageError
 from .inputs import (
     add_condition_limit,
@@ -33,7 +34,9 @@ def add_command(commands) -> None:
         description="What each actuator A, B, C must deliver along the motion, on the "
         "samples asked for: peak |force| and RMS force (N), peak |power| (W), the work it "
         "delivers (> 0) and absorbs (< 0) (J), peak slider speed (m/s) and acceleration "
-        "(m/s^2), and the stroke used (smallest and largest slider position lambda32, m). "
+        "(m/s^2), the stroke used (smallest and largest slider position lambda32, m) and its "
+        "margins to the manipulator's stroke limits ([limits] stroke, default [0, "
+        "cylinder_length]; negative beyond them), m. "
         "The RMS and the work are integrals over the samples' times (Simpson's parabolas, "
         "split at their zeros): they need two samples or more.",
     )
@@ -53,11 +56,11 @@ def add_command(commands) -> None:
 
 def solve_command(
     args: argparse.Namespace, reactions: bool = True, least: int = 1, why: str = ""
-) -> tuple[str, InverseDynamicsResult]:
-    """The motion's name (a paper case, or ``"custom"``) and the result of the command's
-    manipulator and motion options, on its samples (at least ``least`` of them, else a
-    usage error naming the option and saying ``why``); an ``--amplitude`` the
-    manipulator cannot follow is answered with one that fits."""
+) -> tuple[str, InverseDynamicsResult, Manipulator]:
+    """The motion's name (a paper case, or ``"custom"``), the result of the command's
+    manipulator and motion options on its samples (at least ``least`` of them, else a
+    usage error naming the option and saying ``why``), and that manipulator; an
+    ``--amplitude`` the manipulator cannot follow is answered with one that fits."""
     from ..analysis.verify import amplitude_error
 
     manipulator = load_manipulator(args)
@@ -81,16 +84,16 @@ def solve_command(
         if getattr(args, "amplitude", None) is None:
             raise
         raise amplitude_error(manipulator, motion, error) from None
-    return case, result
+    return case, result, manipulator
 
 
 def sizing_table(sizing: Sizing) -> str:
-    """A row per actuator, a column per number (6 significant digits), aligned under a
-    header that gives the units."""
-    header = ["actuator", *(f"{SIZING_TITLES[key]} [{SIZING_UNITS[key]}]" for key in SIZING_KEYS)]
+    """A row per actuator, a column per number (6 significant digits; the margins to the
+    stroke limits when known), aligned under a header that gives the units."""
+    keys = sizing.keys
+    header = ["actuator", *(f"{SIZING_TITLES[key]} [{SIZING_UNITS[key]}]" for key in keys)]
     rows = [
-        [item.name, *(f"{getattr(item, key):.6g}" for key in SIZING_KEYS)]
-        for item in sizing.actuators
+        [item.name, *(f"{getattr(item, key):.6g}" for key in keys)] for item in sizing.actuators
     ]
     widths = [max(len(row[k]) for row in (header, *rows)) for k in range(len(header))]
     lines = []
@@ -102,10 +105,10 @@ def sizing_table(sizing: Sizing) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    _, result = solve_command(
+    _, result, manipulator = solve_command(
         args, reactions=False, least=2, why="the work and RMS are integrals over time"
     )  # the forces alone: faster
-    sizing = result.summary()
+    sizing = result.summary(manipulator)
     if args.format == "json":
         write_stdout(json.dumps(sizing.to_dict(), indent=2) + "\n")
     else:

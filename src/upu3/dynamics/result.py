@@ -15,6 +15,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:  # sizing.py names this module's result in its annotations
+    from ..model.constants import Model
+    from ..model.manipulator import Manipulator
     from .sizing import Sizing
 
 
@@ -136,10 +138,17 @@ class InverseDynamicsResult:
         """``gamma32`` of legs A, B, C, m/s^2; shape (N, 3)."""
         return self.joint_acceleration[..., 2]
 
-    def summary(self) -> Sizing:
+    def summary(self, manipulator: Manipulator | Model | None = None) -> Sizing:
         """The sizing of each actuator along this run: peak |force|, RMS force, peak
         |power|, positive and negative work, peak slider speed and acceleration, stroke
-        used (:func:`~upu3.dynamics.sizing.size_actuators`; needs two or more times).
+        used and, given the manipulator, its margins to the stroke limits
+        (:func:`~upu3.dynamics.sizing.size_actuators`; needs two or more times).
+
+        Parameters
+        ----------
+        manipulator : Manipulator or Model, optional
+            The manipulator this result was solved on (the result does not keep it): its
+            ``[limits] stroke`` gives ``stroke_margin_low`` and ``stroke_margin_high``, m.
 
         Returns
         -------
@@ -149,7 +158,7 @@ class InverseDynamicsResult:
         """
         from .sizing import size_actuators
 
-        return size_actuators(self)
+        return size_actuators(self, manipulator)
 
     def __len__(self) -> int:
         return self.position.shape[0]

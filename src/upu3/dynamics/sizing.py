@@ -1,7 +1,8 @@
 """Actuator sizing: what each actuator must deliver along a run.
 
 Per actuator A, B, C: peak |force|, RMS force, peak |power|, positive and negative work,
-peak slider speed and acceleration, and the stroke used. This is the one sizing
+peak slider speed and acceleration, the stroke used and, given the manipulator, its
+margin to the stroke limits of ``[limits]``. This is the one sizing
 computation: :meth:`InverseDynamicsResult.summary` returns it, ``upu3 size`` prints it
 and ``upu3 reproduce`` prints and writes its peaks and net work.
 
@@ -28,7 +29,9 @@ SciPy 1.11); two samples give the straight line (the trapezoid). Why this rule:
   exactly by three-point Gauss-Legendre quadrature on each panel), so it is never
   negative either.
 
-The peaks and the stroke are those of the samples themselves.
+The peaks and the stroke are those of the samples themselves; the margins are the
+stroke's distance from the limits (negative beyond them, as ``--allow-limits`` lets a
+solve go).
 """
 
 from __future__ import annotations
@@ -39,6 +42,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import MotionError, show
+from ..model.constants import Model
+from ..model.manipulator import Manipulator
 from ..model.paper import LEG_NAMES
 
 if TYPE_CHECKING:  # result.py imports this module where summary() is called
@@ -57,7 +62,10 @@ SIZING_KEYS = (
     "stroke_max",
 )
 
-# Units of SIZING_KEYS (for tables and their headers).
+# The keys added after SIZING_KEYS when the manipulator's stroke limits are known (m).
+MARGIN_KEYS = ("stroke_margin_low", "stroke_margin_high")
+
+# Units of SIZING_KEYS and MARGIN_KEYS (for tables and their headers).
 SIZING_UNITS = {
     "peak_force": "N",
     "rms_force": "N",
@@ -68,6 +76,8 @@ SIZING_UNITS = {
     "peak_acceleration": "m/s^2",
     "stroke_min": "m",
     "stroke_max": "m",
+    "stroke_margin_low": "m",
+    "stroke_margin_high": "m",
 }
 
 
@@ -82,6 +92,8 @@ SIZING_TITLES = {
     "peak_acceleration": "peak |a32|",
     "stroke_min": "stroke min",
     "stroke_max": "stroke max",
+    "stroke_margin_low": "margin to min",
+    "stroke_margin_high": "margin to max",
 }
 
 
@@ -113,6 +125,10 @@ class ActuatorSizing:
         always printed), J; equal to ``positive_work + negative_work`` to round-off
         (SciPy before 1.11 averages two rules when the samples are even in number,
         which differs from the end correction by the order of the rule's error).
+    stroke_margin_low, stroke_margin_high : float or None
+        ``stroke_min - limits.stroke[0]`` and ``limits.stroke[1] - stroke_max``: how far
+        the stroke used stays from the manipulator's stroke limits, m (negative: beyond
+        them). None when the sizing was computed without the manipulator.
     """
 
     name: str
@@ -126,14 +142,18 @@ class ActuatorSizing:
     stroke_min: float
     stroke_max: float
     net_work: float
-    # The margin to the stroke limits of the model ([limits] stroke) goes here, when the
-    # model carries them: fields ``stroke_margin_low = stroke_min - limit_min`` and
-    # ``stroke_margin_high = limit_max - stroke_max`` (m), filled by size_actuators() from
-    # the model's limits and added to SIZING_KEYS.
+    stroke_margin_low: float | None = None
+    stroke_margin_high: float | None = None
+
+    @property
+    def keys(self) -> tuple[str, ...]:
+        """:data:`SIZING_KEYS`, then :data:`MARGIN_KEYS` when the margins are known."""
+        return SIZING_KEYS + (MARGIN_KEYS if self.stroke_margin_low is not None else ())
 
     def to_dict(self) -> dict[str, float]:
-        """The JSON object of this actuator: the keys of :data:`SIZING_KEYS`, SI units."""
-        return {key: getattr(self, key) for key in SIZING_KEYS}
+        """The JSON object of this actuator: the keys of :data:`SIZING_KEYS` and, when the
+        manipulator's limits were given, :data:`MARGIN_KEYS`; SI units."""
+        return {key: getattr(self, key) for key in self.keys}
 
 
 @dataclass(frozen=True)
@@ -151,6 +171,9 @@ class Sizing:
     peak_yaw_moment : float or None
         Largest ``|M_yaw|`` an outside agent must apply to keep the platform from
         turning, N m (None for a result computed without reactions).
+    stroke_limit : (float, float) or None
+        The manipulator's ``limits.stroke`` the margins are measured to, m; None when the
+        sizing was computed without the manipulator.
     """
 
     A: ActuatorSizing
@@ -159,6 +182,12 @@ class Sizing:
     duration: float
     samples: int
     peak_yaw_moment: float | None
+    stroke_limit: tuple[float, float] | None = None
+
+    @property
+    def keys(self) -> tuple[str, ...]:
+        """The keys of each actuator's :meth:`~ActuatorSizing.to_dict`, in order."""
+        return self.A.keys
 
     @property
     def actuators(self) -> tuple[ActuatorSizing, ActuatorSizing, ActuatorSizing]:
@@ -175,7 +204,9 @@ class Sizing:
         return {item.name: item.to_dict() for item in self.actuators}
 
 
-def size_actuators(result: InverseDynamicsResult) -> Sizing:
+def size_actuators(
+    result: InverseDynamicsResult, manipulator: Manipulator | Model | None = None
+) -> Sizing:
     """The sizing of the three actuators along ``result`` (see the module's notes on the
     integrals).
 
@@ -184,12 +215,18 @@ def size_actuators(result: InverseDynamicsResult) -> Sizing:
     result : InverseDynamicsResult
         With its samples' times (a result of ``solve_motion``, or of ``inverse_dynamics``
         given ``time``), two or more, increasing.
+    manipulator : Manipulator or Model, optional
+        The manipulator the result was solved on: its stroke limits (``[limits] stroke``,
+        by default ``[0, l2]``) give each actuator's ``stroke_margin_low`` and
+        ``stroke_margin_high``, m. Without it the margins are None.
 
     Raises
     ------
     MotionError
-        The result has no times, fewer than two samples, or times that do not increase.
+        The result has no times, fewer than two samples, or times that do not increase;
+        ``manipulator`` is neither a Manipulator nor a Model.
     """
+    stroke_limit = _stroke_limit(manipulator)
     time = result.time
     if time is None:
         raise MotionError(
@@ -225,12 +262,37 @@ def size_actuators(result: InverseDynamicsResult) -> Sizing:
         "stroke_max": np.max(result.slider_position, axis=0),
         "net_work": net,
     }
+    if stroke_limit is not None:
+        low, high = stroke_limit
+        columns["stroke_margin_low"] = columns["stroke_min"] - low
+        columns["stroke_margin_high"] = high - columns["stroke_max"]
     actuators = [
         ActuatorSizing(name, **{key: float(values[leg]) for key, values in columns.items()})
         for leg, name in enumerate(LEG_NAMES)
     ]
     yaw = None if result.reactions is None else float(np.max(np.abs(result.yaw_moment)))
-    return Sizing(*actuators, duration=duration, samples=len(result), peak_yaw_moment=yaw)
+    return Sizing(
+        *actuators,
+        duration=duration,
+        samples=len(result),
+        peak_yaw_moment=yaw,
+        stroke_limit=stroke_limit,
+    )
+
+
+def _stroke_limit(manipulator: Manipulator | Model | None) -> tuple[float, float] | None:
+    """The manipulator's ``limits.stroke`` as two floats, m (None without a manipulator)."""
+    if manipulator is None:
+        return None
+    if isinstance(manipulator, Manipulator):
+        manipulator = manipulator.model
+    if not isinstance(manipulator, Model):
+        raise MotionError(
+            f"summary: manipulator = {show(manipulator)}: expected a upu3.Manipulator or a "
+            "Model (whose [limits] stroke the margins are measured to)"
+        )
+    low, high = manipulator.joint_limits.stroke
+    return float(low), float(high)
 
 
 # Three-point Gauss-Legendre on [-1, 1]: exact for polynomials up to degree 5.
