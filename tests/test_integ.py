@@ -147,3 +147,64 @@ def test_reproduce_summary_has_the_margins(horizontal):
         assert float(row["stroke_margin_high_m"]) == item.stroke_margin_high
     # Summaries without the manipulator have no such columns.
     assert "margin" not in summary_text({"horizontal": result.summary()}, m.base_axis)
+
+
+# --- 2. the fitted examples keep within the joint limits ----------------------------------
+
+
+def _one_step_larger(amplitude) -> tuple[float, float, float]:
+    """The amplitude one unit larger in the third significant digit of its largest entry
+    (the fit's resolution), in the same direction."""
+    largest = max(abs(v) for v in amplitude)
+    step = 10.0 ** (np.floor(np.log10(largest)) - 2)
+    return tuple(v * (largest + step) / largest for v in amplitude)
+
+
+@pytest.mark.parametrize("case", ["vertical", "combined"])
+def test_fit_keeps_a_narrow_stroke(case):
+    from upu3.analysis.fit import fit_example, stroke_needed
+
+    m = dataclasses.replace(upu3.Manipulator.paper(), limits={"stroke": [0.1, 0.9]})
+    fit = fit_example(case, [m])
+    assert 0.5 < fit.factor < 1.0
+    assert "beyond the stroke limit min = 0.1 m (limits.stroke = [0.1, 0.9])" in fit.reason
+    # The shortest leg along the segment of eq. (4), in closed form: lambda32 = |A1A4| - l3.
+    shortest, _ = stroke_needed(m, fit.motion)
+    assert shortest - m.piston_length >= 0.1
+    larger = dataclasses.replace(fit.motion, amplitude=_one_step_larger(fit.motion.amplitude))
+    assert stroke_needed(m, larger)[0] - m.piston_length < 0.1  # the largest that keeps it
+    # The paper's own stroke, 0.0649 m (vertical) or 0.0299 m (combined), would reach it.
+    paper_low = stroke_needed(m, upu3.paper_motion(case, m))[0] - m.piston_length
+    assert fit.hint == f"limits.stroke = [{np.floor(paper_low * 1e4) / 1e4:g}, 0.9] m"
+    result = upu3.solve_motion(m, fit.motion, uniform_times(3.0, 301))  # no LimitError
+    assert np.min(result.slider_position) >= 0.1
+
+
+def test_fit_keeps_the_joint_angle_limits():
+    from upu3.analysis.fit import fit_example
+
+    m = dataclasses.replace(upu3.Manipulator.paper(), limits={"phi10_deg": [-2.0, 2.0]})
+    fit = fit_example("horizontal", [m])
+    assert fit.factor < 1.0 and "limits.phi10_deg = [-2.0, 2.0]" in fit.reason
+    result = upu3.solve_motion(m, fit.motion, uniform_times(3.0, 301), reactions=False)
+    assert np.max(np.abs(np.degrees(result.joint_position[..., 0]))) <= 2.0
+    larger = dataclasses.replace(fit.motion, amplitude=_one_step_larger(fit.motion.amplitude))
+    with pytest.raises(upu3.LimitError, match="limits.phi10_deg"):
+        upu3.solve_motion(m, larger, uniform_times(3.0, 1001), reactions=False)
+
+
+def test_verify_and_reproduce_run_with_a_narrow_stroke(capsys, tmp_path):
+    config = config_file(capsys, tmp_path / "narrow.toml", stroke=(0.1, 0.9))
+    status, out, err = run(capsys, "verify", "--config", config, "--random", "0")
+    assert status == 0, err
+    assert "all 3 cases agree" in out
+    assert "upu3: verify: vertical example scaled by 0.847 to z* = 0.127 m" in err
+    assert "within its joint limits" in err and "limits.stroke = [0.0649, 0.9] m would" in err
+    folder = tmp_path / "out"
+    status, out, err = run(
+        capsys, "reproduce", "--config", config, "--out", str(folder), "--samples", "31"
+    )
+    assert status == 0, err
+    assert "upu3: reproduce: vertical example scaled by 0.847" in err
+    rows = list(csv.DictReader(io.StringIO((folder / "summary.csv").read_text())))
+    assert min(float(row["stroke_margin_low_m"]) for row in rows) >= 0.0

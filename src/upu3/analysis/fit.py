@@ -1,10 +1,11 @@
 """The paper's examples fitted to a manipulator: the largest part of their amplitudes that
-the geometry reaches, away from singularities (``upu3 reproduce``, ``verify``, ``check``).
+the geometry reaches within the joint limits of ``[limits]``, away from singularities
+(``upu3 reproduce``, ``verify``, ``check``, and every command run without a motion).
 
 Eq. (4) moves G along a straight segment from the central configuration, so a motion
 of amplitudes ``s (x*, y*, z*)`` covers part of the segment of any larger ``s``: whether
-it fits is monotone in ``s``, and bisection on the reachability check of inverse
-kinematics finds the largest ``s <= 1`` that fits.
+it fits (every pose reached, within the limits) is monotone in ``s``, and bisection on
+that check of inverse kinematics finds the largest ``s <= 1`` that fits.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import numpy as np
 from ..conditioning import DEFAULT_LIMITS, DEFAULT_WARNING, ConditionLimits
 from ..errors import SingularPoseError, UnreachablePoseError, Upu3Error
 from ..kinematics.inverse import inverse_kinematics
+from ..kinematics.limits import first_violation, limit_message
 from ..model import paper
 from ..model.manipulator import Manipulator
 from ..motion.base import uniform_times
@@ -56,7 +58,8 @@ def motion_failure(
     limits: ConditionLimits = DEFAULT_LIMITS,
 ) -> str | None:
     """Why ``motion`` does not fit, or None when every manipulator reaches it at every
-    check time with every condition number within ``limits.error`` (never warns).
+    check time within its joint limits (``[limits]``: the stroke, the joint angles) and
+    with every condition number within ``limits.error`` (never warns).
 
     The reason is the message of the first pose refused (leg, time, value and rule),
     after the base axes of the manipulator refused when several are given."""
@@ -64,15 +67,27 @@ def motion_failure(
     position = motion.evaluate(times).position
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        try:
-            for manipulator in manipulators:
-                inverse_kinematics(manipulator, position, times, limits=limits)
-        except (UnreachablePoseError, SingularPoseError) as error:
-            if len(manipulators) == 1:
-                return str(error)
-            axis = manipulator.base_axis
-            return f"with {axis if isinstance(axis, str) else 'the given'} base axes, {error}"
+        for manipulator in manipulators:
+            try:
+                configuration = inverse_kinematics(manipulator, position, times, limits=limits)
+            except (UnreachablePoseError, SingularPoseError) as error:
+                return _with_axes(manipulators, manipulator, str(error))
+            joints = configuration.joint_position
+            found = first_violation(manipulator.limits, joints)
+            if found is not None:
+                index, leg, joint, _ = found
+                value = float(joints[index, leg, joint])
+                text = limit_message(manipulator.limits, index, leg, joint, value, times)
+                return _with_axes(manipulators, manipulator, text)
     return None
+
+
+def _with_axes(manipulators: Sequence[Manipulator], manipulator: Manipulator, text: str) -> str:
+    """``text``, after the base axes of ``manipulator`` when several are tried."""
+    if len(manipulators) == 1:
+        return text
+    axis = manipulator.base_axis
+    return f"with {axis if isinstance(axis, str) else 'the given'} base axes, {text}"
 
 
 def scaled_motion(motion: CosineMotion, factor: float) -> CosineMotion:
@@ -127,7 +142,9 @@ def stroke_needed(manipulator: Manipulator, motion: CosineMotion) -> tuple[float
 
 def geometry_hint(manipulator: Manipulator, motion: CosineMotion) -> str:
     """What geometry would reach ``motion`` (stroke only): ``"piston_length <= 0.41 m"``
-    and/or ``"cylinder_length >= 0.52 m"``, or '' when the sliders already reach it."""
+    and/or ``"cylinder_length >= 0.52 m"``; when the cylinder holds the stroke but a
+    ``[limits] stroke`` narrower than it does not, the wider ``"limits.stroke = [0.05,
+    0.9] m"``; '' when the sliders already reach it."""
     shortest, longest = stroke_needed(manipulator, motion)
     piston = min(manipulator.piston_length, _round(shortest, math.floor))
     needs = []
@@ -136,7 +153,16 @@ def geometry_hint(manipulator: Manipulator, motion: CosineMotion) -> str:
     cylinder = _round(longest - piston, math.ceil)
     if cylinder > manipulator.cylinder_length:
         needs.append(f"cylinder_length >= {cylinder:g} m")
-    return " and ".join(needs)
+    if needs or manipulator.limits.stroke_derived:
+        return " and ".join(needs)
+    # lambda32 = |A1A4| - l3 (eq. 1): the stroke the motion needs, rounded outwards.
+    low, high = manipulator.limits.stroke
+    slider_low = _round(shortest - manipulator.piston_length, math.floor)
+    slider_high = _round(longest - manipulator.piston_length, math.ceil)
+    if slider_low >= low and slider_high <= high:
+        return ""
+    wider = (min(low, slider_low), min(max(high, slider_high), manipulator.cylinder_length))
+    return f"limits.stroke = [{wider[0]:g}, {wider[1]:g}] m"
 
 
 def _round(value: float, direction) -> float:
@@ -201,7 +227,11 @@ class ExampleFit:
             return ""
         needs = f"; {self.hint} would reach it" if self.hint else ""
         limit = self.condition_limit
-        within = f"follows, condition numbers <= {limit:g}" if math.isfinite(limit) else "reaches"
+        within = (
+            f"follows within its joint limits, condition numbers <= {limit:g}"
+            if math.isfinite(limit)
+            else "reaches within its joint limits"
+        )
         return (
             f"{self.case} example scaled by {self.factor:.3g} to "
             f"{amplitude_text(self.motion.amplitude)} (the largest this manipulator "
