@@ -208,3 +208,78 @@ def test_verify_and_reproduce_run_with_a_narrow_stroke(capsys, tmp_path):
     assert "upu3: reproduce: vertical example scaled by 0.847" in err
     rows = list(csv.DictReader(io.StringIO((folder / "summary.csv").read_text())))
     assert min(float(row["stroke_margin_low_m"]) for row in rows) >= 0.0
+
+
+# --- 3. every command run without a motion: the paper's example, scaled to fit -------------
+
+SCALED = "vertical example scaled by 0.619 to z* = 0.0929 m"
+
+
+@pytest.fixture
+def designer(capsys, tmp_path):
+    return config_file(capsys, tmp_path / "designer.toml", DESIGNER)
+
+
+def _fitted(config):
+    from upu3.analysis.fit import fit_example
+
+    m = upu3.Manipulator.from_toml(config)
+    return m, fit_example("vertical", [m]).motion
+
+
+def test_solve_without_a_motion_runs_the_scaled_example(capsys, designer):
+    status, out, err = run(capsys, "solve", "--config", designer, "--format", "json")
+    assert status == 0, err
+    assert err.startswith(f"upu3: solve: {SCALED} (the largest this manipulator follows")
+    assert "piston_length <= 0.41 m would reach it" in err and len(err.splitlines()) == 1
+    data = json.loads(out)
+    assert data["meta"]["case"] == "vertical x0.619 (z* = 0.0929 m)"
+    assert data["meta"]["motion"]["amplitude"] == [0.0, 0.0, 0.0929]
+    m, motion = _fitted(designer)
+    expected = upu3.solve_motion(m, motion, uniform_times(3.0, 31), reactions=False)
+    np.testing.assert_array_equal(data["columns"]["f_A"], expected.force[:, 0])
+    # The largest amplitude the sliders follow: leg A comes within 0.2 mm of lambda32 = 0.
+    assert 0.0 <= np.min(expected.slider_position) < 2e-4
+
+
+def test_size_plot_report_animate_without_a_motion_run_the_scaled_example(
+    capsys, tmp_path, designer
+):
+    m, motion = _fitted(designer)
+    status, out, err = run(capsys, "size", "--config", designer, "--format", "json")
+    assert status == 0 and err.startswith(f"upu3: size: {SCALED}"), err
+    times = uniform_times(3.0, 31)
+    expected = upu3.solve_motion(m, motion, times, reactions=False).summary(m).to_dict()
+    assert json.loads(out) == expected
+    out_dir = tmp_path / "plots"
+    args = ("--config", designer, "--samples", "5")
+    status, out, err = run(capsys, "plot", *args, "--quantities", "force", "--out", str(out_dir))
+    assert status == 0 and err.startswith(f"upu3: plot: {SCALED}"), err
+    assert "vertical x0.619 (z* = 0.0929 m) motion" in (out_dir / "force.svg").read_text()
+    page = tmp_path / "report.html"
+    status, out, err = run(capsys, "report", *args, "-o", str(page))
+    assert status == 0 and err.startswith(f"upu3: report: {SCALED}"), err
+    assert "vertical x0.619 (z* = 0.0929 m): eq. (4)" in page.read_text()
+    status, out, err = run(capsys, "animate", *args, "-o", str(tmp_path / "a.gif"))
+    assert status == 0 and err.startswith(f"upu3: animate: {SCALED}"), err
+    assert (tmp_path / "a.gif").read_bytes()[:6] == b"GIF89a"
+
+
+def test_the_paper_geometry_keeps_the_paper_default(capsys):
+    status, default, err = run(capsys, "solve")
+    assert status == 0 and err == ""
+    status, vertical, err = run(capsys, "solve", "--case", "vertical")
+    assert status == 0 and err == "" and default == vertical
+    status, out, err = run(capsys, "size", "--format", "json")
+    assert status == 0 and err == ""
+    assert json.loads(out) == json.loads(
+        run(capsys, "size", "--case", "vertical", "--format", "json")[1]
+    )
+
+
+def test_a_default_that_cannot_fit_at_all_is_one_error(capsys, tmp_path):
+    config = config_file(capsys, tmp_path / "off.toml", stroke=(0.35, 0.9))  # l1 = 0.312 m
+    status, out, err = run(capsys, "solve", "--config", config)
+    assert status != 0 and out == "" and len(err.splitlines()) == 1
+    assert err.startswith("upu3: error: vertical example (eq. 4, z* = 0.15 m) does not fit")
+    assert "limits.stroke = [0.0649, 0.9] m" in err

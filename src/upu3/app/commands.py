@@ -166,15 +166,9 @@ def _cmd_check(args: argparse.Namespace) -> int:
     from ..kinematics.limits import limit_violations
 
     manipulator = load_manipulator(args)
-    case, motion = command_motion(args, manipulator)
-    if _default_motion(args):  # the paper's vertical example, scaled to what the legs reach
-        from ..analysis.fit import fit_example
-
-        # Reach only: check reports the singular poses that solve would refuse.
-        fit = fit_example(case, [manipulator], motion.duration, NO_LIMITS)
-        case, motion = fit.label, fit.motion
-        if fit.scaled:
-            say(f"upu3: check: {fit.text()}")
+    # With no motion option, the paper's vertical example scaled to what the legs reach
+    # within the joint limits; reach only: check reports the singular poses solve refuses.
+    case, motion = command_motion(args, manipulator, NO_LIMITS)
     samples = motion.evaluate(motion_times(args, motion))
     # The warnings `solve` gives on these poses (gimbal lock, near-parallel legs); a
     # singular pose is reported rather than refused.
@@ -229,12 +223,6 @@ def _cmd_check(args: argparse.Namespace) -> int:
                 )
         return STRICT_FAILURE
     return 0
-
-
-def _default_motion(args: argparse.Namespace) -> bool:
-    """No motion option was given: the command runs the default example."""
-    given = ("case", "amplitude", "trajectory")
-    return all(getattr(args, name, None) is None for name in given)
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:

@@ -1,7 +1,9 @@
 """What the commands read: the manipulator options (``--config``, ``--base-axis``), the
 motion options (``--case``, ``--amplitude``, ``--trajectory``, ``--duration``, ``--times``,
 ``--samples``) and ``--condition-limit`` with ``--allow-limits``, added to a command's parser
-here and turned into library objects here, in one place for every command.
+here and turned into library objects here, in one place for every command. With no motion
+option a command runs the paper's vertical example, scaled down (and said so on stderr)
+when the manipulator does not follow it (:func:`command_motion`).
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ import os
 
 import numpy as np
 
+from ..analysis.fit import FIT_LIMITS, fit_example
 from ..conditioning import ConditionLimits
 from ..errors import Upu3Error
 from ..model.manipulator import Manipulator
@@ -26,6 +29,7 @@ from .arguments import (
     parse_numbers,
     positive_float,
     sample_count,
+    say,
 )
 
 config_help = "manipulator description (TOML); default: the paper's"
@@ -40,7 +44,10 @@ def add_model_options(command: argparse.ArgumentParser) -> None:
 def add_motion_options(command: argparse.ArgumentParser) -> None:
     motion = command.add_mutually_exclusive_group()
     motion.add_argument(
-        "--case", choices=list(PAPER_CASES), help="a paper motion (default vertical)"
+        "--case",
+        choices=list(PAPER_CASES),
+        help="a paper motion (default vertical, scaled down, and said so, when the "
+        "manipulator does not follow it)",
     )
     motion.add_argument(
         "--amplitude",
@@ -145,15 +152,37 @@ def motion_times(
     return sample_times(duration, times, args.samples, default, "--times")
 
 
-def command_motion(args: argparse.Namespace, manipulator: Manipulator) -> tuple[str, Motion]:
+def default_motion(args: argparse.Namespace) -> bool:
+    """No motion option was given: the command runs the default example."""
+    given = ("case", "amplitude", "trajectory")
+    return all(getattr(args, name, None) is None for name in given)
+
+
+def command_motion(
+    args: argparse.Namespace,
+    manipulator: Manipulator,
+    fit_limits: ConditionLimits = FIT_LIMITS,
+) -> tuple[str, Motion]:
     """The motion of ``--trajectory``, or of ``--case`` or ``--amplitude`` with
-    ``--duration``; and its name (the case, ``custom`` or the trajectory's kind)."""
+    ``--duration``; and its name (the case, ``custom`` or the trajectory's kind).
+
+    With no motion option, the paper's vertical example over ``--duration``: as the
+    paper gives it when ``manipulator`` follows it, else scaled down to the largest part
+    of its amplitude that it follows within its joint limits and with every condition
+    number within ``fit_limits.error`` (:func:`~upu3.analysis.fit.fit_example`; ``check``
+    asks for reach alone), named ``"vertical x0.619 (z* = 0.0929 m)"`` and said on
+    stderr. :class:`~upu3.analysis.fit.ExampleError` when not even 1% of it fits."""
     if getattr(args, "trajectory", None) is not None:
         return _trajectory(args, manipulator)
     amplitude = None
     if args.amplitude is not None:
         amplitude = tuple(parse_numbers("--amplitude", args.amplitude, 3))
     duration = DURATION if args.duration is None else args.duration
+    if default_motion(args):
+        fit = fit_example("vertical", [manipulator], duration, fit_limits)
+        if fit.scaled:
+            say(f"upu3: {args.command}: {fit.text()}")
+        return fit.label, fit.motion
     return cosine_motion(manipulator, args.case, amplitude, duration)
 
 
