@@ -336,10 +336,12 @@ def _limited_config(tmp_path) -> str:
 
 def test_solve_refuses_and_allow_limits_warns(tmp_path, capsys):
     config = _limited_config(tmp_path)
-    status, out, err = run(capsys, "solve", "--config", config, "--samples", "31")
+    # The paper's case asked for (with no motion option it is scaled to fit the limits).
+    args = ("solve", "--case", "vertical", "--config", config, "--samples", "31")
+    status, out, err = run(capsys, *args)
     one_line_error(status, out, err)
     assert "leg A at t = 2.1 s (sample 21): slider position lambda32 = " in err
-    status, out, err = run(capsys, "solve", "--config", config, "--samples", "31", "--allow-limits")
+    status, out, err = run(capsys, *args, "--allow-limits")
     assert status == 0 and len(out.splitlines()) == 32
     assert err.startswith("upu3: warning: leg A at t = 2.1 s (sample 21)")
     assert "10 sample(s) beyond the joint limits (allowed)" in err
@@ -369,14 +371,14 @@ def test_config_prints_the_limits_section(tmp_path, capsys):
 
 def test_reproduce_and_verify_take_allow_limits(tmp_path, capsys):
     config = _limited_config(tmp_path)
-    out = tmp_path / "results"
-    one_line_error(*run(capsys, "reproduce", "--config", config, "--out", str(out)))
-    assert not out.exists()
+    # Without --allow-limits the examples are scaled to keep within the limits (and say
+    # why: tests/test_integ.py); with it, the paper's run, and warn.
     status, out_text, err = run(capsys, "verify", "--config", config, "--random", "0",
                                 "--samples", "7")  # fmt: skip
-    one_line_error(status, out_text, err)
-    assert "beyond the stroke limit min" in err
+    assert status == 0 and "all 3 cases agree" in out_text
+    assert "upu3: verify: vertical example scaled by" in err
+    assert "beyond the stroke limit min" in err and "(allowed)" not in err
     status, out_text, err = run(capsys, "verify", "--config", config, "--random", "0",
                                 "--samples", "7", "--allow-limits")  # fmt: skip
     assert status == 0 and "all 3 cases agree" in out_text
-    assert "beyond the joint limits (allowed)" in err
+    assert "beyond the joint limits (allowed)" in err and "scaled" not in err

@@ -56,10 +56,12 @@ def motion_failure(
     manipulators: Sequence[Manipulator],
     motion: CosineMotion,
     limits: ConditionLimits = DEFAULT_LIMITS,
+    joint_limits: bool = True,
 ) -> str | None:
     """Why ``motion`` does not fit, or None when every manipulator reaches it at every
-    check time within its joint limits (``[limits]``: the stroke, the joint angles) and
-    with every condition number within ``limits.error`` (never warns).
+    check time within its joint limits (``[limits]``: the stroke, the joint angles; not
+    checked when ``joint_limits`` is False) and with every condition number within
+    ``limits.error`` (never warns).
 
     The reason is the message of the first pose refused (leg, time, value and rule),
     after the base axes of the manipulator refused when several are given."""
@@ -73,7 +75,7 @@ def motion_failure(
             except (UnreachablePoseError, SingularPoseError) as error:
                 return _with_axes(manipulators, manipulator, str(error))
             joints = configuration.joint_position
-            found = first_violation(manipulator.limits, joints)
+            found = first_violation(manipulator.limits, joints) if joint_limits else None
             if found is not None:
                 index, leg, joint, _ = found
                 value = float(joints[index, leg, joint])
@@ -100,14 +102,17 @@ def fitting_amplitude(
     manipulators: Sequence[Manipulator],
     motion: CosineMotion,
     limits: ConditionLimits = DEFAULT_LIMITS,
+    joint_limits: bool = True,
 ) -> tuple[float, float, float] | None:
     """The largest ``s * motion.amplitude``, ``0 < s <= 1`` (by bisection, then rounded
     down so that the largest amplitude has three significant digits), that every
-    manipulator follows over the whole motion within ``limits`` (:func:`motion_failure`);
-    None when none can, however small."""
+    manipulator follows over the whole motion within ``limits`` and, unless
+    ``joint_limits`` is False, its joint limits (:func:`motion_failure`); None when none
+    can, however small."""
 
     def fits(factor: float) -> bool:
-        return motion_failure(manipulators, scaled_motion(motion, factor), limits) is None
+        scaled = scaled_motion(motion, factor)
+        return motion_failure(manipulators, scaled, limits, joint_limits) is None
 
     low, high = 0.0, 1.0
     for _ in range(40):
@@ -140,11 +145,11 @@ def stroke_needed(manipulator: Manipulator, motion: CosineMotion) -> tuple[float
     return float(lengths.min()), float(lengths.max())
 
 
-def geometry_hint(manipulator: Manipulator, motion: CosineMotion) -> str:
+def geometry_hint(manipulator: Manipulator, motion: CosineMotion, joint_limits: bool = True) -> str:
     """What geometry would reach ``motion`` (stroke only): ``"piston_length <= 0.41 m"``
     and/or ``"cylinder_length >= 0.52 m"``; when the cylinder holds the stroke but a
-    ``[limits] stroke`` narrower than it does not, the wider ``"limits.stroke = [0.05,
-    0.9] m"``; '' when the sliders already reach it."""
+    ``[limits] stroke`` narrower than it does not (and ``joint_limits``), the wider
+    ``"limits.stroke = [0.05, 0.9] m"``; '' when the sliders already reach it."""
     shortest, longest = stroke_needed(manipulator, motion)
     piston = min(manipulator.piston_length, _round(shortest, math.floor))
     needs = []
@@ -153,7 +158,7 @@ def geometry_hint(manipulator: Manipulator, motion: CosineMotion) -> str:
     cylinder = _round(longest - piston, math.ceil)
     if cylinder > manipulator.cylinder_length:
         needs.append(f"cylinder_length >= {cylinder:g} m")
-    if needs or manipulator.limits.stroke_derived:
+    if needs or not joint_limits or manipulator.limits.stroke_derived:
         return " and ".join(needs)
     # lambda32 = |A1A4| - l3 (eq. 1): the stroke the motion needs, rounded outwards.
     low, high = manipulator.limits.stroke
@@ -194,6 +199,8 @@ class ExampleFit:
         when the stroke is not what stops it.
     condition_limit : float
         The largest condition number the fitted motion was allowed (``inf``: reach only).
+    joint_limits : bool
+        Whether the fitted motion was kept within the joint limits of ``[limits]``.
     """
 
     case: str
@@ -203,6 +210,7 @@ class ExampleFit:
     reason: str | None = None
     hint: str = ""
     condition_limit: float = FIT_LIMITS.error
+    joint_limits: bool = True
 
     @property
     def scaled(self) -> bool:
@@ -227,11 +235,11 @@ class ExampleFit:
             return ""
         needs = f"; {self.hint} would reach it" if self.hint else ""
         limit = self.condition_limit
-        within = (
-            f"follows within its joint limits, condition numbers <= {limit:g}"
-            if math.isfinite(limit)
-            else "reaches within its joint limits"
-        )
+        within = "follows" if math.isfinite(limit) else "reaches"
+        if self.joint_limits:
+            within += " within its joint limits"
+        if math.isfinite(limit):
+            within += f", condition numbers <= {limit:g}"
         return (
             f"{self.case} example scaled by {self.factor:.3g} to "
             f"{amplitude_text(self.motion.amplitude)} (the largest this manipulator "
@@ -245,11 +253,12 @@ def fit_example(
     manipulators: Sequence[Manipulator],
     duration: float = paper.DURATION,
     limits: ConditionLimits = FIT_LIMITS,
+    joint_limits: bool = True,
 ) -> ExampleFit:
     """The paper's example ``case`` from the central configuration of ``manipulators[0]``,
     scaled down when needed to the largest part of its amplitudes (:func:`fitting_amplitude`)
-    that every manipulator in ``manipulators`` follows within ``limits`` (by default with
-    the margin of :data:`FIT_LIMITS` from singularities).
+    that every manipulator in ``manipulators`` follows within its joint limits and within
+    ``limits`` (by default with the margin of :data:`FIT_LIMITS` from singularities).
 
     Parameters
     ----------
@@ -262,6 +271,10 @@ def fit_example(
         T of eq. (4), s.
     limits : ConditionLimits
         The largest condition number allowed along the motion (``limits.error``).
+    joint_limits : bool
+        Keep the motion within the joint limits of each manipulator's ``[limits]`` (the
+        stroke, and the joint angles when given); False: reach alone (``upu3 check``,
+        which reports the poses beyond the limits).
 
     Raises
     ------
@@ -270,15 +283,18 @@ def fit_example(
         why, and what would fit.
     """
     motion = paper_motion(case, manipulators[0], duration)
-    reason = motion_failure(manipulators, motion, limits)
+    reason = motion_failure(manipulators, motion, limits, joint_limits)
     if reason is None:
-        return ExampleFit(case, motion, motion.amplitude, 1.0, condition_limit=limits.error)
-    hint = geometry_hint(manipulators[0], motion)
-    amplitude = fitting_amplitude(manipulators, motion, limits)
+        amplitude = motion.amplitude
+        return ExampleFit(case, motion, amplitude, 1.0, None, "", limits.error, joint_limits)
+    hint = geometry_hint(manipulators[0], motion, joint_limits)
+    amplitude = fitting_amplitude(manipulators, motion, limits, joint_limits)
     largest = max(abs(v) for v in motion.amplitude)
     factor = 0.0 if amplitude is None else max(abs(v) for v in amplitude) / largest
     if factor < MIN_FACTOR:
-        small = motion_failure(manipulators, scaled_motion(motion, MIN_FACTOR), limits)
+        small = motion_failure(
+            manipulators, scaled_motion(motion, MIN_FACTOR), limits, joint_limits
+        )
         would = (
             f"with {hint} the sliders would reach it"
             if hint
@@ -291,4 +307,6 @@ def fit_example(
             f"manipulator, not even scaled by {MIN_FACTOR:g}: {small or reason}; {would}"
         )
     fitted = CosineMotion(motion.start, amplitude, duration)
-    return ExampleFit(case, fitted, motion.amplitude, factor, reason, hint, limits.error)
+    return ExampleFit(
+        case, fitted, motion.amplitude, factor, reason, hint, limits.error, joint_limits
+    )

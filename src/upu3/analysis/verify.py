@@ -173,7 +173,8 @@ def verify(
     fits."""
     checks = []
     for case in PAPER_CASES:
-        fit = fit_example(case, [manipulator])  # scaled down when the paper's do not fit
+        # Scaled down when the paper's do not fit (within the joint limits unless allowed).
+        fit = fit_example(case, [manipulator], joint_limits=not allow_limits)
         try:
             check = check_case(case, manipulator, fit.motion, samples, allow_limits)
         except (UnreachablePoseError, SingularPoseError) as error:

@@ -13,7 +13,7 @@ import sys
 import numpy as np
 
 from .._version import __version__
-from ..conditioning import NO_LIMITS, ConditionLimits
+from ..conditioning import ConditionLimits
 from ..dynamics.registry import MULTIPLIER_METHODS, solve_motion_chunks
 from ..errors import SingularPoseError, UnreachablePoseError
 from ..io.output import (
@@ -166,9 +166,10 @@ def _cmd_check(args: argparse.Namespace) -> int:
     from ..kinematics.limits import limit_violations
 
     manipulator = load_manipulator(args)
-    # With no motion option, the paper's vertical example scaled to what the legs reach
-    # within the joint limits; reach only: check reports the singular poses solve refuses.
-    case, motion = command_motion(args, manipulator, NO_LIMITS)
+    # With no motion option, the paper's vertical example scaled to what the legs reach;
+    # reach only: check reports the singular poses, and those beyond the joint limits,
+    # that solve would refuse.
+    case, motion = command_motion(args, manipulator, reach_only=True)
     samples = motion.evaluate(motion_times(args, motion))
     # The warnings `solve` gives on these poses (gimbal lock, near-parallel legs); a
     # singular pose is reported rather than refused.

@@ -9,7 +9,7 @@ from ..io.output import write_stdout
 from ..io.tables import Table
 from ..kinematics.forward import ASSEMBLY_MODES, forward_kinematics
 from .arguments import parse_numbers
-from .inputs import add_model_options, load_manipulator
+from .inputs import add_allow_limits, add_model_options, load_manipulator
 
 
 def add_command(commands) -> None:
@@ -26,7 +26,8 @@ def add_command(commands) -> None:
         "--sliders",
         required=True,
         metavar="LA,LB,LC",
-        help="slider positions lambda32 of legs A, B, C in m, each in [0, cylinder_length]",
+        help="slider positions lambda32 of legs A, B, C in m, each in [0, cylinder_length] "
+        "and within the file's [limits] stroke",
     )
     add_model_options(fk)
     fk.add_argument(
@@ -36,13 +37,16 @@ def add_command(commands) -> None:
         help="below the base (z > 0, the paper's; default) or its mirror image above it",
     )
     fk.add_argument("--format", choices=("csv", "json"), default="csv")
+    add_allow_limits(fk)
     fk.set_defaults(run=_cmd_fk)
 
 
 def _cmd_fk(args: argparse.Namespace) -> int:
     sliders = parse_numbers("--sliders", args.sliders, 3)
     manipulator = load_manipulator(args)
-    position = forward_kinematics(manipulator, [sliders], assembly=args.assembly)
+    position = forward_kinematics(
+        manipulator, [sliders], assembly=args.assembly, allow_limits=args.allow_limits
+    )
     table = Table({axis: position[:, k] for k, axis in enumerate("xyz")}, dict.fromkeys("xyz", "m"))
     if args.format == "json":
         meta = {

@@ -15,7 +15,7 @@ import os
 import numpy as np
 
 from ..analysis.fit import FIT_LIMITS, fit_example
-from ..conditioning import ConditionLimits
+from ..conditioning import NO_LIMITS, ConditionLimits
 from ..errors import Upu3Error
 from ..model.manipulator import Manipulator
 from ..model.paper import DURATION
@@ -159,19 +159,19 @@ def default_motion(args: argparse.Namespace) -> bool:
 
 
 def command_motion(
-    args: argparse.Namespace,
-    manipulator: Manipulator,
-    fit_limits: ConditionLimits = FIT_LIMITS,
+    args: argparse.Namespace, manipulator: Manipulator, reach_only: bool = False
 ) -> tuple[str, Motion]:
     """The motion of ``--trajectory``, or of ``--case`` or ``--amplitude`` with
     ``--duration``; and its name (the case, ``custom`` or the trajectory's kind).
 
     With no motion option, the paper's vertical example over ``--duration``: as the
     paper gives it when ``manipulator`` follows it, else scaled down to the largest part
-    of its amplitude that it follows within its joint limits and with every condition
-    number within ``fit_limits.error`` (:func:`~upu3.analysis.fit.fit_example`; ``check``
-    asks for reach alone), named ``"vertical x0.619 (z* = 0.0929 m)"`` and said on
-    stderr. :class:`~upu3.analysis.fit.ExampleError` when not even 1% of it fits."""
+    of its amplitude that it follows within its joint limits (unless ``--allow-limits``)
+    and with every condition number within 1e3 (:func:`~upu3.analysis.fit.fit_example`),
+    named ``"vertical x0.619 (z* = 0.0929 m)"`` and said on stderr; ``reach_only``
+    (``check``, which reports the singular poses and those beyond the limits) fits what
+    the legs reach.
+    :class:`~upu3.analysis.fit.ExampleError` when not even 1% of it fits."""
     if getattr(args, "trajectory", None) is not None:
         return _trajectory(args, manipulator)
     amplitude = None
@@ -179,7 +179,9 @@ def command_motion(
         amplitude = tuple(parse_numbers("--amplitude", args.amplitude, 3))
     duration = DURATION if args.duration is None else args.duration
     if default_motion(args):
-        fit = fit_example("vertical", [manipulator], duration, fit_limits)
+        within = not (reach_only or getattr(args, "allow_limits", False))
+        limits = NO_LIMITS if reach_only else FIT_LIMITS
+        fit = fit_example("vertical", [manipulator], duration, limits, joint_limits=within)
         if fit.scaled:
             say(f"upu3: {args.command}: {fit.text()}")
         return fit.label, fit.motion

@@ -298,9 +298,10 @@ def reproduce(
     compared = [axis for axis, variant in architectures.items() if variant != manipulator]
     # Each example as the paper gives it, or scaled down to what the manipulator follows
     # with both base axes; ExampleError (before any file is written) when not even a part.
-    fits = {
-        case: fit_example(case, [manipulator, *architectures.values()]) for case, *_ in EXAMPLES
-    }
+    # Within the joint limits, unless they are allowed to be passed (then warned about).
+    within = not allow_limits
+    tried = [manipulator, *architectures.values()]
+    fits = {case: fit_example(case, tried, joint_limits=within) for case, *_ in EXAMPLES}
     for case, *_ in EXAMPLES:
         motion = fits[case].motion
         times = uniform_times(motion.duration, samples)

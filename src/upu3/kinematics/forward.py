@@ -16,6 +16,7 @@ number :func:`~upu3.conditioning.actuation_condition` watches (parallel singular
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -29,7 +30,14 @@ from ..conditioning import (
     check_condition,
     frobenius_invariants,
 )
-from ..errors import MotionError, UnreachablePoseError, sample_number, show
+from ..errors import (
+    LimitError,
+    LimitWarning,
+    MotionError,
+    UnreachablePoseError,
+    sample_number,
+    show,
+)
 from ..model.constants import Model, as_model
 from ..model.paper import LEG_NAMES
 
@@ -82,6 +90,7 @@ def forward_kinematics(
     sliders: np.ndarray,
     assembly: str = "below",
     limits: ConditionLimits = DEFAULT_LIMITS,
+    allow_limits: bool = False,
 ) -> np.ndarray:
     """The platform centre G from the three slider positions, in closed form.
 
@@ -105,6 +114,11 @@ def forward_kinematics(
         When to warn about, and when to refuse, a pose whose legs are nearly coplanar
         (where the two assembly modes meet; the condition number of
         :class:`KinematicJacobian`).
+    allow_limits : bool
+        A slider beyond the manipulator's stroke limits (``[limits] stroke``, within
+        ``[0, l2]``) gives a :class:`~upu3.errors.LimitWarning` instead of a
+        :class:`~upu3.errors.LimitError`. (The joint-angle limits are not checked here:
+        solve the position, ``inverse_kinematics``, for the angles.)
 
     Returns
     -------
@@ -116,9 +130,12 @@ def forward_kinematics(
     MotionError
         ``sliders`` is not (N, 3) finite numbers, or ``assembly`` is not a mode.
     UnreachablePoseError
-        A slider is outside its cylinder (``0 <= lambda32 <= l2``), or the three spheres
-        do not meet (no platform position has these leg lengths); the message names the
-        sample's index and its sliders.
+        A slider is outside its cylinder (``0 <= lambda32 <= l2``: the physical reach), or
+        the three spheres do not meet (no platform position has these leg lengths); the
+        message names the sample's index and its sliders.
+    LimitError
+        A slider within its cylinder is beyond the manipulator's stroke limits (the first
+        such sample and leg named, with the value and the limit), unless ``allow_limits``.
     SingularPoseError
         The legs are coplanar (condition number beyond ``limits.error``).
 
@@ -126,6 +143,9 @@ def forward_kinematics(
     -----
     NearSingularWarning
         Beyond ``limits.warning``.
+    LimitWarning
+        With ``allow_limits``, for sliders beyond the stroke limits (the first named, and
+        how many samples).
     """
     model = as_model(manipulator)
     if assembly not in ASSEMBLY_MODES:
@@ -147,6 +167,7 @@ def forward_kinematics(
                 f"{_slider_text(i, sliders)}: leg {LEG_NAMES[leg]} slider position "
                 f"lambda32 = {float(sliders[i, leg])!r} m is {rule}"
             )
+    _check_stroke(model, sliders, allow_limits)
     centres = _sphere_centres(model)
     radius2 = (sliders + model.piston_length) ** 2  # |A1A4|^2 = (lambda32 + l3)^2, eq. (1)
     edges = centres[1:] - centres[0]  # e1 = c_B - c_A, e2 = c_C - c_A
@@ -180,6 +201,28 @@ def forward_kinematics(
         lambda i, leg, value: _coplanar_message(sliders, i, value),
     )
     return position + 0.0  # no negative zeros
+
+
+def _check_stroke(model: Model, sliders: np.ndarray, allow: bool) -> None:
+    """Refuse (or, when ``allow``, warn about) the first slider beyond ``[limits] stroke``."""
+    low, high = (float(v) for v in model.joint_limits.stroke)
+    beyond = (sliders < low) | (sliders > high)
+    if not np.any(beyond):
+        return
+    i, leg = np.argwhere(beyond)[0]
+    value = float(sliders[i, leg])
+    side, bound = ("min", low) if value < low else ("max", high)
+    text = (
+        f"{_slider_text(i, sliders)}: leg {LEG_NAMES[leg]} slider position lambda32 = "
+        f"{value!r} m is beyond the stroke limit {side} = {bound!r} m "
+        f"(limits.stroke = [{low!r}, {high!r}])"
+    )
+    if not allow:
+        raise LimitError(text)
+    count = int(np.count_nonzero(np.any(beyond, axis=1)))
+    warnings.warn(
+        LimitWarning(f"{text}; {count} sample(s) beyond the joint limits (allowed)"), stacklevel=3
+    )
 
 
 def _coplanar_message(sliders: np.ndarray, i: int, value: float) -> str:
