@@ -352,3 +352,39 @@ def test_allow_limits_runs_the_paper_default_and_warns(capsys, tmp_path):
     # 0.15 (1 - cos(pi t / 3)) > 0.2542 m: t > 2.233 s, the 8 samples t = 2.3 ... 3.0 s.
     assert "motion: vertical, 31 samples" in out
     assert "joint limits: 8 of 31 samples beyond them, first leg A at t = 2.3 s" in out
+
+
+# --- 5. the report lists the limit warnings -----------------------------------------------
+
+
+def test_report_lists_the_limit_warnings(capsys, tmp_path):
+    import html
+    import math
+
+    pytest.importorskip("plotly", reason="upu3 report needs the extra upu3[report] (plotly)")
+    config = config_file(capsys, tmp_path / "narrow.toml", stroke=(0.1, 0.9))
+    page = tmp_path / "report.html"
+    args = ("report", "--config", config, "--case", "vertical", "--samples", "31")
+    status, out, err = run(capsys, *args, "--allow-limits", "-o", str(page))
+    assert status == 0, err
+    warning = err.split("upu3: warning: ", 1)[1].splitlines()[0]
+    assert warning.startswith("leg A at t = 2.3 s (sample 23): slider position lambda32 = ")
+    assert warning.endswith("; 8 sample(s) beyond the joint limits (allowed)")
+    text = page.read_text(encoding="utf-8")
+    block = text[text.index('id="warnings"') : text.index("</div>", text.index('id="warnings"'))]
+    assert f"<li>{html.escape(warning)}</li>" in block
+    # By hand (tests/test_integ.py, check): 8 of the 31 samples, t = 2.3 ... 3.0 s.
+    assert (
+        '<p id="limits">Joint limits: limits.stroke = [0.1, 0.9] m: 8 of 31 samples beyond '
+        "them (allowed by --allow-limits); the first: leg A at t = 2.3 s (sample 23)"
+    ) in text
+    # The margin to min is negative: at t = 3 s G is 0.5 m below the base, lambda32 =
+    # hypot(0.6 - 0.2 cos 30deg, 0.2 sin 30deg, 0.5) - 0.6 m.
+    lowest = math.hypot(0.6 - 0.2 * math.cos(math.radians(30)), 0.1, 0.5) - 0.6
+    row = re.search(r"<tr><td>margin to min</td><td>m</td>(.*?)</tr>", text).group(1)
+    margins = [float(v) for v in re.findall(r"<td>([^<]*)</td>", row)]
+    np.testing.assert_allclose(margins, [lowest - 0.1] * 3, rtol=1e-5)
+    # Within the limits the page says so.
+    status, out, err = run(capsys, "report", "--config", config, "--samples", "5", "-o", str(page))
+    assert status == 0 and "warning" not in err, err
+    assert "limits.stroke = [0.1, 0.9] m: every sample within them." in page.read_text()

@@ -19,6 +19,7 @@ from ..dynamics.registry import solve_motion
 from ..dynamics.result import InverseDynamicsResult
 from ..dynamics.sizing import SIZING_TITLES, SIZING_UNITS
 from ..errors import MotionError
+from ..kinematics.limits import first_violation, limit_message
 from ..model.manipulator import Manipulator
 from ..model.paper import LEG_NAMES
 
@@ -110,6 +111,29 @@ def solve_for_report(
         )
     run = ReportRun(manipulator, motion_text, result, report, tuple(said), free)
     return run, list(caught)
+
+
+def limits_text(manipulator: Manipulator, result: InverseDynamicsResult) -> str:
+    """The joint limits of ``[limits]`` and how the run keeps them: ``"limits.stroke = [0.1,
+    0.9] m: every sample within them"``, or the number of samples beyond them (a run
+    with ``--allow-limits``) and the first, as the solve's warning names it."""
+    limits = manipulator.limits
+    low, high = limits.stroke
+    ranges = [f"limits.stroke = [{low:.6g}, {high:.6g}] m"]
+    for name in ("phi10_deg", "phi21_deg"):
+        pair = getattr(limits, name)
+        if pair is not None:
+            ranges.append(f"limits.{name} = [{pair[0]:.6g}, {pair[1]:.6g}] deg")
+    found = first_violation(limits, result.joint_position)
+    if found is None:
+        return f"{', '.join(ranges)}: every sample within them."
+    index, leg, joint, count = found
+    value = float(result.joint_position[index, leg, joint])
+    first = limit_message(limits, index, leg, joint, value, result.time)
+    return (
+        f"{', '.join(ranges)}: {count} of {len(result)} samples beyond them (allowed by "
+        f"--allow-limits); the first: {first}."
+    )
 
 
 def one_line_text(message: object) -> str:
@@ -229,6 +253,7 @@ def report_page(run: ReportRun, figure_html: str, title: str) -> str:
         "the markers in the plots follow the mechanism. Legs A, B, C: blue, red, green "
         "(components x, y, z of the holding moment likewise).</p>\n"
         f"<h2>Warnings</h2>\n{warning_block}\n"
+        f'<p id="limits">Joint limits: {html.escape(limits_text(run.manipulator, result))}</p>\n'
         f'<div id="figure">{figure_html}</div>\n'
         f"<h2>Sizing</h2>\n{sizing}\n"
         f"<p>Margins to the stroke limits [limits] stroke = [{low:.6g}, {high:.6g}] m "
