@@ -448,6 +448,27 @@ def test_in_the_browser_the_page_draws_and_moves(browser):
     assert set(page.requests) == {page.url}, page.requests
 
 
+def test_in_the_browser_a_drag_flag_left_set_does_not_stop_the_slider(browser):
+    """The cause of the flaky 'play' above: a click on the time slider whose mouseup comes
+    while the step's redraw is half done leaves plotly's drag flag set in the new layout
+    (copied to every later one), and the slider then ignores the animation. That state,
+    made directly, is cleared by the page (RELEASE_SLIDER_SCRIPT): play moves the slider."""
+    page, result = browser
+    gd = "document.getElementById('upu3-report')"
+    start = page.active_step()
+    page.page.evaluate(f"() => {{ {gd}._fullLayout.sliders[0]._dragging = true; }}")
+    page.page.get_by_text("play", exact=True).click()
+    page.page.wait_for_function(
+        f"() => {gd}._fullLayout.sliders[0].active !== {start}", timeout=20000
+    )
+    # Played to its end (not paused: an interrupted animation rejects its promise).
+    page.page.wait_for_function(f"() => !{gd}._transitionData._animationRaf", timeout=30000)
+    assert page.page.evaluate(f"() => {gd}._fullLayout.sliders[0]._dragging") is False
+    frame = page.page.evaluate(f"() => {gd}._fullLayout._currentFrame")
+    assert page.active_step() == int(frame)  # the slider shows the frame drawn
+    assert page.errors == []
+
+
 # ------------------------------------------------------------------------ upu3 animate
 def test_animate_writes_a_gif_of_one_frame_a_sample(tmp_path, capsys):
     from PIL import Image

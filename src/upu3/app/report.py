@@ -324,6 +324,28 @@ def _slider(time: np.ndarray) -> dict:
     }
 
 
+# plotly.js marks a slider being dragged (``_dragging`` on the slider's options in the full
+# layout, which it copies into every later full layout) and, while it is set, lets no
+# animation move the slider. A click on the slider starts its step's redraw at once; when
+# the mouse is released while that redraw is half done (a loaded machine), plotly clears
+# the flag on the options being replaced and the copy stays set for good: "play" then
+# moves the mechanism and the markers but never the slider. No button is held once a
+# pointer is released, nor when an animation starts without one: clear any such flag.
+RELEASE_SLIDER_SCRIPT = """
+(function () {
+  var gd = document.getElementById('{plot_id}');
+  var held = false;
+  function release() {
+    var sliders = (gd._fullLayout && gd._fullLayout.sliders) || [];
+    sliders.forEach(function (slider) { slider._dragging = false; });
+  }
+  document.addEventListener('pointerdown', function () { held = true; }, true);
+  document.addEventListener('pointerup', function () { held = false; release(); }, true);
+  gd.on('plotly_animating', function () { if (!held) { release(); } });
+})();
+"""
+
+
 def render_report(run: ReportRun, title: str) -> str:
     """The report as one self-contained HTML page (plotly.js inlined, no MathJax, no
     network access when it is opened)."""
@@ -335,5 +357,6 @@ def render_report(run: ReportRun, title: str) -> str:
         div_id=DIV_ID,
         auto_play=False,
         config={"displaylogo": False, "responsive": True},
+        post_script=RELEASE_SLIDER_SCRIPT,
     )
     return report_page(run, figure_html, title)
