@@ -326,11 +326,13 @@ def test_reproduce_with_tangent_axes_labels_rows_and_simulations(capsys, tmp_pat
     )
     assert status == 0, err
     rows = [line.split() for line in out.splitlines()[1:13]]
-    labels = [" ".join(row[:-5]) for row in rows]
+    # Each row: the label, the actuator, peak |f|, peak |P|, work, peak |M_yaw|, and the
+    # stroke's two margins to the limits.
+    labels = [" ".join(row[:-7]) for row in rows]
     assert labels[:3] == ["vertical, tangent axes (given)"] * 3
     assert labels[3:6] == ["vertical, vertical axes"] * 3
     # The two architectures' rows differ where they should: M_yaw only with vertical axes.
-    assert float(rows[0][-1]) == 0.0 and float(rows[3][-1]) > 1.0
+    assert float(rows[0][-3]) == 0.0 and float(rows[3][-3]) > 1.0
     assert "the paper's platform" not in out
     vertical_line = next(line for line in out.splitlines() if line.startswith("vertical:"))
     assert "with tangent base axes (the manipulator given) the platform cannot turn" in (
