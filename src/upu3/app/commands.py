@@ -13,7 +13,7 @@ import sys
 import numpy as np
 
 from .._version import __version__
-from ..conditioning import NO_LIMITS, ConditionLimits
+from ..conditioning import ConditionLimits
 from ..dynamics.registry import MULTIPLIER_METHODS, solve_motion_chunks
 from ..errors import SingularPoseError, UnreachablePoseError
 from ..io.output import (
@@ -166,15 +166,10 @@ def _cmd_check(args: argparse.Namespace) -> int:
     from ..kinematics.limits import limit_violations
 
     manipulator = load_manipulator(args)
-    case, motion = command_motion(args, manipulator)
-    if _default_motion(args):  # the paper's vertical example, scaled to what the legs reach
-        from ..analysis.fit import fit_example
-
-        # Reach only: check reports the singular poses that solve would refuse.
-        fit = fit_example(case, [manipulator], motion.duration, NO_LIMITS)
-        case, motion = fit.label, fit.motion
-        if fit.scaled:
-            say(f"upu3: check: {fit.text()}")
+    # With no motion option, the paper's vertical example scaled to what the legs reach;
+    # reach only: check reports the singular poses, and those beyond the joint limits,
+    # that solve would refuse.
+    case, motion = command_motion(args, manipulator, reach_only=True)
     samples = motion.evaluate(motion_times(args, motion))
     # The warnings `solve` gives on these poses (gimbal lock, near-parallel legs); a
     # singular pose is reported rather than refused.
@@ -229,12 +224,6 @@ def _cmd_check(args: argparse.Namespace) -> int:
                 )
         return STRICT_FAILURE
     return 0
-
-
-def _default_motion(args: argparse.Namespace) -> bool:
-    """No motion option was given: the command runs the default example."""
-    given = ("case", "amplitude", "trajectory")
-    return all(getattr(args, name, None) is None for name in given)
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:

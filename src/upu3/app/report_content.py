@@ -17,8 +17,9 @@ from ..analysis.mobility import MobilityReport, mobility
 from ..conditioning import DEFAULT_LIMITS, ConditionLimits
 from ..dynamics.registry import solve_motion
 from ..dynamics.result import InverseDynamicsResult
-from ..dynamics.sizing import SIZING_KEYS, SIZING_TITLES, SIZING_UNITS
+from ..dynamics.sizing import SIZING_TITLES, SIZING_UNITS
 from ..errors import MotionError
+from ..kinematics.limits import first_violation, limit_message
 from ..model.manipulator import Manipulator
 from ..model.paper import LEG_NAMES
 
@@ -112,21 +113,47 @@ def solve_for_report(
     return run, list(caught)
 
 
+def limits_text(manipulator: Manipulator, result: InverseDynamicsResult) -> str:
+    """The joint limits of ``[limits]`` and how the run keeps them: ``"limits.stroke = [0.1,
+    0.9] m: every sample within them"``, or the number of samples beyond them (a run
+    with ``--allow-limits``) and the first, as the solve's warning names it."""
+    limits = manipulator.limits
+    low, high = limits.stroke
+    ranges = [f"limits.stroke = [{low:.6g}, {high:.6g}] m"]
+    for name in ("phi10_deg", "phi21_deg"):
+        pair = getattr(limits, name)
+        if pair is not None:
+            ranges.append(f"limits.{name} = [{pair[0]:.6g}, {pair[1]:.6g}] deg")
+    found = first_violation(limits, result.joint_position)
+    if found is None:
+        return f"{', '.join(ranges)}: every sample within them."
+    index, leg, joint, count = found
+    value = float(result.joint_position[index, leg, joint])
+    first = limit_message(limits, index, leg, joint, value, result.time)
+    return (
+        f"{', '.join(ranges)}: {count} of {len(result)} samples beyond them (allowed by "
+        f"--allow-limits); the first: {first}."
+    )
+
+
 def one_line_text(message: object) -> str:
     return " ".join(str(message).split())
 
 
-def sizing_rows(result: InverseDynamicsResult) -> list[tuple[str, str, np.ndarray]]:
+def sizing_rows(
+    result: InverseDynamicsResult, manipulator: Manipulator | None = None
+) -> list[tuple[str, str, np.ndarray]]:
     """The sizing table: ``(quantity, unit, values of actuators A, B, C)`` rows, from
-    ``result.summary()`` (:func:`~upu3.dynamics.sizing.size_actuators`, as ``upu3 size``)."""
-    sizing = result.summary()
+    ``result.summary(manipulator)`` (:func:`~upu3.dynamics.sizing.size_actuators`, as
+    ``upu3 size``; with the manipulator, the margins to its stroke limits too)."""
+    sizing = result.summary(manipulator)
     return [
         (
             SIZING_TITLES[key],
             SIZING_UNITS[key],
             np.array([getattr(sizing[name], key) for name in LEG_NAMES]),
         )
-        for key in SIZING_KEYS
+        for key in sizing.keys
     ]
 
 
@@ -206,10 +233,11 @@ def report_page(run: ReportRun, figure_html: str, title: str) -> str:
         ("quantity", "unit", *(f"actuator {name}" for name in LEG_NAMES)),
         [
             (label, unit, *(f"{float(v):.6g}" for v in values))
-            for label, unit, values in sizing_rows(result)
+            for label, unit, values in sizing_rows(result, run.manipulator)
         ],
         "sizing",
     )
+    low, high = run.manipulator.limits.stroke
     peak_hold = float(np.max(np.linalg.norm(result.holding_moment, axis=-1)))
     parameters = _table(
         ("parameter", "value", "unit"), parameter_rows(run.manipulator), "parameters"
@@ -225,8 +253,11 @@ def report_page(run: ReportRun, figure_html: str, title: str) -> str:
         "the markers in the plots follow the mechanism. Legs A, B, C: blue, red, green "
         "(components x, y, z of the holding moment likewise).</p>\n"
         f"<h2>Warnings</h2>\n{warning_block}\n"
+        f'<p id="limits">Joint limits: {html.escape(limits_text(run.manipulator, result))}</p>\n'
         f'<div id="figure">{figure_html}</div>\n'
         f"<h2>Sizing</h2>\n{sizing}\n"
+        f"<p>Margins to the stroke limits [limits] stroke = [{low:.6g}, {high:.6g}] m "
+        "(negative: beyond them).</p>\n"
         f"<p>Peak |holding moment| on the platform: {peak_hold:.6g} N m.</p>\n"
         f"<h2>Mobility</h2>\n<pre>{html.escape(run.mobility.verdict())}</pre>\n"
         f"<h2>Manipulator</h2>\n{parameters}\n"
