@@ -12,7 +12,7 @@ import warnings
 
 import numpy as np
 import pytest
-from conftest import one_line_error, run
+from conftest import assert_same_reaction, one_line_error, run
 
 import upu3
 from upu3.dynamics import solver as kernel_solver
@@ -151,7 +151,8 @@ def test_allow_limits_warns_once_with_the_count(method, path):
         assert text.startswith("leg A at t = 2.1 s (sample 21): slider position")
         assert text.endswith("; 10 sample(s) beyond the joint limits (allowed)")
         reference = upu3.solve_motion(PAPER, motion, TIMES, method)
-        np.testing.assert_array_equal(result.force, reference.force)
+        # Bit for bit, but for the NumPy 1 Lagrange code's batch-size last bits (chunk=4).
+        assert_same_reaction(result.force, reference.force, "force", method)
 
 
 # ------------------------------------------------------------------ the angles

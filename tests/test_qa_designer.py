@@ -71,19 +71,25 @@ def test_config_file_trajectory_typo_is_reported(capsys, tmp_path):
     assert "helx" in err
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="QA: `upu3 solve --config designer.toml` (no motion option: the default "
-    "--case vertical) fails with 'position[1] = [0.0, 0.0, 0.3] ... leg A cannot reach "
-    "it' without saying that the paper's vertical case was used or what fits; "
-    "--amplitude says 'does not fit this manipulator ... follows --amplitude ...', "
-    "--case (given or default) should say the same",
-)
 def test_default_case_that_does_not_fit_names_the_case(capsys, tmp_path):
+    """QA finding 3. With no motion option the paper's vertical example runs scaled to
+    what the designer's geometry reaches, and says so; an explicit ``--case vertical``
+    that does not fit names the case and the amplitude that fits, as ``--amplitude``
+    does; neither names the fit's own check samples (``position[578]``)."""
     config = _write(tmp_path, "designer.toml", DESIGNER)
-    status, out, err = run(capsys, "solve", "--config", config)
+    status, out, err = run(capsys, "solve", "--config", config, "--samples", "3")
+    assert status == 0, err
+    assert "vertical example scaled by" in err and "position[" not in err
+    assert "(sample " not in err
+    status, out, err = run(capsys, "solve", "--config", config, "--case", "vertical")
     one_line_error(status, out, err)
-    assert "vertical" in err and "fit" in err
+    assert "--case vertical (" in err and "does not fit this manipulator" in err
+    assert "follows --amplitude 0,0," in err and "leave --case vertical out" in err
+    suggested = err.split("follows --amplitude ", 1)[1].split(" ", 1)[0]
+    status, _, err = run(
+        capsys, "solve", "--config", config, "--amplitude", suggested, "--samples", "31"
+    )
+    assert status == 0, err  # the amplitude it suggests does fit
 
 
 @pytest.mark.xfail(
@@ -180,24 +186,12 @@ def test_plot_empty_quantity_lists_the_quantities(capsys, tmp_path):
     assert all(name in err for name in ("force", "power", "slider", "angles"))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="QA: `upu3 fk --sliders 0.05,0.05,0.05` with [limits] stroke = [0.12, 0.6] "
-    "prints G with no word that the sliders are beyond the stroke limit; it should "
-    "refuse (or warn) naming limits.stroke, as every solve does",
-)
 def test_fk_names_sliders_beyond_the_stroke_limit(capsys, tmp_path):
     config = _write(tmp_path, "lim.toml", DESIGNER + "[limits]\nstroke = [0.12, 0.6]\n")
     status, out, err = run(capsys, "fk", "--config", config, "--sliders", "0.05,0.05,0.05")
     assert "limits.stroke" in err
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="QA: issue #12 item 5 asks for 'the stroke used and its margin to the "
-    "limits'; `upu3 size` prints stroke min/max but no margin to [limits] stroke "
-    "(with stroke = [0.05, 0.6] the designer must subtract by hand)",
-)
 def test_size_shows_margin_to_stroke_limits(capsys, tmp_path):
     config = _write(tmp_path, "lim.toml", DESIGNER + "[limits]\nstroke = [0.05, 0.6]\n")
     traj = _write(

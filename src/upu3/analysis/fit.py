@@ -11,6 +11,7 @@ that check of inverse kinematics finds the largest ``s <= 1`` that fits.
 from __future__ import annotations
 
 import math
+import re
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -85,7 +86,10 @@ def motion_failure(
 
 
 def _with_axes(manipulators: Sequence[Manipulator], manipulator: Manipulator, text: str) -> str:
-    """``text``, after the base axes of ``manipulator`` when several are tried."""
+    """``text``, after the base axes of ``manipulator`` when several are tried; without
+    the sample's index in the fit's own check times (``position[578] = ...``, ``(sample
+    578)``), which mean nothing to the user: the pose is named by G and its time."""
+    text = re.sub(r" \(sample \d+\)", "", re.sub(r"^position\[\d+\] = ", "G = ", text))
     if len(manipulators) == 1:
         return text
     axis = manipulator.base_axis

@@ -44,19 +44,27 @@ def example_error(
 
 
 def amplitude_error(
-    manipulator: Manipulator, motion: CosineMotion, error: Upu3Error, option: str = "--amplitude"
+    manipulator: Manipulator,
+    motion: CosineMotion,
+    error: Upu3Error,
+    option: str = "--amplitude",
+    case: str | None = None,
 ) -> Upu3Error:
     """The one-line error for an eq. (4) motion of a given amplitude (``option``, as the user
-    wrote it) that ``manipulator`` cannot follow: the pose at fault and an amplitude that fits
-    (:func:`fitting_amplitude`), in the same direction."""
+    wrote it), or of the paper's example ``case`` (``--case``), that ``manipulator`` cannot
+    follow: the pose at fault and an amplitude that fits (:func:`fitting_amplitude`), in
+    the same direction."""
     fit = fitting_amplitude([manipulator], motion)
     given = ",".join(f"{v:g}" for v in motion.amplitude)
     if fit is None:
         hint = "no smaller amplitude in this direction fits either"
     else:
         hint = f"the manipulator follows {option} {','.join(f'{v:g}' for v in fit)}"
+        if case is not None:
+            hint += f" (or leave --case {case} out: the example then runs scaled to fit)"
+    what = f"{option} {given}" if case is None else f"--case {case}"
     return type(error)(
-        f"{option} {given} ({amplitude_text(motion.amplitude)}) does not fit this manipulator: "
+        f"{what} ({amplitude_text(motion.amplitude)}) does not fit this manipulator: "
         f"{error}; {hint}"
     )
 

@@ -26,7 +26,6 @@ from ..io.output import (
 from ..io.resultfile import BINARY_FORMATS, write_result
 from ..io.tables import Table, needs_reactions, result_columns
 from ..model.manipulator import Manipulator
-from ..motion.cosine import CosineMotion
 from .arguments import (
     STRICT_FAILURE,
     UsageError,
@@ -34,7 +33,13 @@ from .arguments import (
     parse_numbers,
     say,
 )
-from .inputs import command_motion, load_manipulator, motion_times, solve_options
+from .inputs import (
+    command_motion,
+    load_manipulator,
+    motion_times,
+    solve_options,
+    unfit_motion_error,
+)
 
 
 def _cmd_solve(args: argparse.Namespace) -> int:
@@ -60,8 +65,7 @@ def _cmd_solve(args: argparse.Namespace) -> int:
         reactions=reactions,
         **solve_options(args),
     )
-    if args.amplitude is not None:  # a pose it cannot reach suggests an amplitude that fits
-        pieces = _suggesting_amplitude(pieces, manipulator, motion)
+    pieces = _suggesting_amplitude(pieces, args, manipulator, motion)
     meta = {
         "upu3": __version__,
         "method": args.method,
@@ -78,15 +82,13 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     return 0
 
 
-def _suggesting_amplitude(pieces, manipulator: Manipulator, motion: CosineMotion):
-    """The chunks of an ``--amplitude`` motion; an unreachable or singular pose is
-    answered with an amplitude that fits (:func:`~upu3.analysis.verify.amplitude_error`)."""
-    from ..analysis.verify import amplitude_error
-
+def _suggesting_amplitude(pieces, args: argparse.Namespace, manipulator: Manipulator, motion):
+    """The chunks of a motion; an unreachable or singular pose of an ``--amplitude`` or
+    ``--case`` motion is answered with an amplitude that fits (:func:`unfit_motion_error`)."""
     try:
         yield from pieces
     except (UnreachablePoseError, SingularPoseError) as error:
-        raise amplitude_error(manipulator, motion, error) from None
+        raise unfit_motion_error(args, manipulator, motion, error) from None
 
 
 def _is_terminal(stream: object) -> bool:

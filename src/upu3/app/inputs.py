@@ -210,3 +210,18 @@ def _same_file(a: str, b: str) -> bool:
         return os.path.samefile(a, b)
     except OSError:
         return False
+
+
+def unfit_motion_error(
+    args: argparse.Namespace, manipulator: Manipulator, motion: Motion, error: Upu3Error
+) -> Upu3Error:
+    """``error`` (a pose ``manipulator`` cannot reach, or a singular one) of the motion of
+    ``--amplitude`` or ``--case``, answered with an amplitude that fits
+    (:func:`~upu3.analysis.verify.amplitude_error`); any other motion's error as it is."""
+    from ..analysis.verify import amplitude_error
+
+    if getattr(args, "amplitude", None) is not None:
+        return amplitude_error(manipulator, motion, error)
+    if getattr(args, "case", None) is not None:
+        return amplitude_error(manipulator, motion, error, case=args.case)
+    return error

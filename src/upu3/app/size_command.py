@@ -23,6 +23,7 @@ from .inputs import (
     load_manipulator,
     motion_times,
     solve_options,
+    unfit_motion_error,
 )
 
 
@@ -61,8 +62,6 @@ def solve_command(
     manipulator and motion options on its samples (at least ``least`` of them, else a
     usage error naming the option and saying ``why``), and that manipulator; an
     ``--amplitude`` the manipulator cannot follow is answered with one that fits."""
-    from ..analysis.verify import amplitude_error
-
     manipulator = load_manipulator(args)
     case, motion = command_motion(args, manipulator)
     times = motion_times(args, motion)
@@ -81,9 +80,7 @@ def solve_command(
             **solve_options(args),
         )
     except (UnreachablePoseError, SingularPoseError) as error:
-        if getattr(args, "amplitude", None) is None:
-            raise
-        raise amplitude_error(manipulator, motion, error) from None
+        raise unfit_motion_error(args, manipulator, motion, error) from None
     return case, result, manipulator
 
 
