@@ -39,31 +39,20 @@ def _write(tmp_path: Path, name: str, text: str) -> str:
     return str(path)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="QA: `upu3 size --config FILE` with a [trajectory] table in FILE silently "
-    "ignores it and runs the default --case vertical; it should use the file's "
-    "trajectory or refuse in one line naming [trajectory]/--trajectory (as a "
-    "--trajectory file holding model sections is refused)",
-)
 def test_config_file_trajectory_is_not_silently_ignored(capsys, tmp_path):
     both = _write(tmp_path, "both.toml", "[geometry]\nheight = 0.8\n" + PAPER_HELIX)
     status, out, err = run(capsys, "size", "--config", both)
-    if status == 0:
-        expected = run(capsys, "size", "--config", both, "--trajectory", both)
-        assert expected[0] == 0, expected[2]
-        assert out == expected[1]
-    else:
-        one_line_error(status, out, err)
-        assert "trajectory" in err
+    # QA finding 1: with no motion option the file's own [trajectory] is the motion, and
+    # that is said; an explicit motion option overrides it.
+    assert status == 0, err
+    assert f"the motion is the [trajectory] of --config {both}" in err
+    expected = run(capsys, "size", "--config", both, "--trajectory", both)
+    assert expected[0] == 0, expected[2]
+    assert out == expected[1]
+    status, other, err = run(capsys, "size", "--config", both, "--case", "vertical")
+    assert status == 0 and other != out and "[trajectory]" not in err
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="QA: a typo in the [trajectory] table of a --config file (kind = 'helx') is "
-    "never checked: `upu3 size --config FILE --amplitude ...` runs as if it were not "
-    "there; a mistake in a file read must be a one-line error naming trajectory.kind",
-)
 def test_config_file_trajectory_typo_is_reported(capsys, tmp_path):
     config = _write(tmp_path, "typo.toml", '[trajectory]\nkind = "helx"\n')
     status, out, err = run(capsys, "size", "--config", config, "--amplitude", "0,0,0.01")

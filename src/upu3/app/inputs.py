@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import os
+import tomllib
 
 import numpy as np
 
@@ -142,7 +143,7 @@ def motion_times(
     duration = motion if isinstance(motion, int | float) else motion.duration
     times = None if args.times is None else parse_numbers("--times", args.times)
     default = DEFAULT_SAMPLES
-    if getattr(args, "trajectory", None) is not None:
+    if _from_trajectory_file(args):
         rows = getattr(motion, "default_times", None)
         if times is None and args.samples is None and rows is not None:
             return rows()
@@ -174,6 +175,16 @@ def command_motion(
     :class:`~upu3.analysis.fit.ExampleError` when not even 1% of it fits."""
     if getattr(args, "trajectory", None) is not None:
         return _trajectory(args, manipulator)
+    beside = _config_trajectory(args, manipulator)  # checked even when not used
+    if beside is not None and default_motion(args):
+        if args.duration is not None:
+            raise UsageError(
+                f"--duration {args.duration!r}: the [trajectory] of --config {args.config!r} "
+                "gives its own durations; leave --duration out"
+            )
+        say(f"upu3: {args.command}: the motion is the [trajectory] of --config {args.config}")
+        args.trajectory_in_config = True  # sampled as a --trajectory file (motion_times)
+        return beside.to_dict()["kind"], beside
     amplitude = None
     if args.amplitude is not None:
         amplitude = tuple(parse_numbers("--amplitude", args.amplitude, 3))
@@ -203,6 +214,32 @@ def _trajectory(args: argparse.Namespace, manipulator: Manipulator) -> tuple[str
             f"{args.trajectory!r} too to use them, or remove them"
         )
     return motion.to_dict()["kind"], motion
+
+
+def _from_trajectory_file(args: argparse.Namespace) -> bool:
+    """The motion comes from a ``[trajectory]`` file: ``--trajectory``, or the table
+    beside the model in ``--config`` (:func:`command_motion` sets that)."""
+    given = getattr(args, "trajectory", None) is not None
+    return given or bool(getattr(args, "trajectory_in_config", False))
+
+
+def _config_trajectory(args: argparse.Namespace, manipulator: Manipulator) -> Motion | None:
+    """The ``[trajectory]`` table beside the model's sections in the ``--config`` file, read
+    and checked (a mistake in it is an error even when a motion option overrides it);
+    None when there is none. A ``--config`` that is not a regular file (a FIFO, read once
+    already for the model) is not read again."""
+    config = getattr(args, "config", None)
+    if config is None or not os.path.isfile(config):
+        return None
+    try:
+        with open(config, "rb") as stream:
+            data = tomllib.load(stream)
+    except (OSError, tomllib.TOMLDecodeError):
+        return None  # the model's reading has said what is wrong with the file
+    if "trajectory" not in data:
+        return None
+    motion, _ = read_trajectory_file(config, manipulator, option="--config")
+    return motion
 
 
 def _same_file(a: str, b: str) -> bool:
