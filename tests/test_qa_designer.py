@@ -194,12 +194,6 @@ def test_size_shows_margin_to_stroke_limits(capsys, tmp_path):
     assert "margin" in out.lower()
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="QA: the report's manipulator table shows the limits as a Python repr, "
-    "\"{'stroke': (0.12, 0.6), 'phi10_deg': None, 'phi21_deg': None}\"; it should be "
-    "plain rows (stroke 0.12 to 0.6 m, phi10_deg unlimited)",
-)
 def test_report_limits_are_plain_text(capsys, tmp_path):
     pytest.importorskip("plotly")
     config = _write(tmp_path, "lim.toml", DESIGNER + "[limits]\nstroke = [0.05, 0.6]\n")
@@ -227,3 +221,5 @@ def test_report_limits_are_plain_text(capsys, tmp_path):
     page = re.sub(r"<script.*?</script>", "", html, flags=re.S)
     assert "None" not in page
     assert "&#x27;stroke&#x27;" not in page and "'stroke'" not in page
+    assert "<td>limits.stroke</td><td>0.05 to 0.6</td><td>m</td>" in page
+    assert "<td>limits.phi10_deg</td><td>unlimited</td>" in page

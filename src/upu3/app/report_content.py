@@ -179,16 +179,27 @@ _UNITS = {
 def parameter_rows(manipulator: Manipulator) -> list[tuple[str, str, str]]:
     """``(name, value, unit)`` of every parameter of the manipulator, then the constants
     of eq. (1) derived from them."""
-    rows = [
-        (name, _value_text(value), _UNITS.get(name, ""))
-        for name, value in manipulator.to_dict().items()
-    ]
+    rows = []
+    for name, value in manipulator.to_dict().items():
+        if name == "limits":  # one row per joint limit, as the TOML file names them
+            rows += [(f"limits.{key}", *_range_text(key, item)) for key, item in value.items()]
+        else:
+            rows.append((name, _value_text(value), _UNITS.get(name, "")))
     rows += [
         ("delta (eq. 1)", _value_text(manipulator.delta), "rad"),
         ("beta (eq. 1)", _value_text(manipulator.beta), "rad"),
         ("l1 = initial slider position (eq. 1)", _value_text(manipulator.initial_slider), "m"),
     ]
     return rows
+
+
+def _range_text(key: str, limit: tuple[float, float] | None) -> tuple[str, str]:
+    """A joint limit's value and unit for the page: ``"0.05 to 0.6", "m"``, or
+    ``"unlimited"`` for an angle range that is not given."""
+    unit = "deg" if key.endswith("_deg") else "m"
+    if limit is None:
+        return "unlimited", ""
+    return f"{_value_text(limit[0])} to {_value_text(limit[1])}", unit
 
 
 def _value_text(value: object) -> str:
