@@ -580,3 +580,110 @@ def test_an_unreachable_scheduler_leaves_no_folder(tmp_path, monkeypatch):
     assert not (tmp_path / "out").exists()
     with pytest.raises(upu3.Upu3Error, match="parent folder does not exist"):
         run_sweep(SPEC, out=tmp_path / "no" / "out")
+
+
+# ---------------------------------------------------------------------------- trajectories
+def _size_of_design(capsys, tmp_path, spec, d, trajectory, samples=None):
+    """``upu3 size`` (JSON) of design ``d`` of ``spec`` along the trajectory file."""
+    table = design_table(spec)
+    design = upu3.Manipulator.from_mapping(
+        spec.design_data({key: table[key][d] for key in spec.keys})
+    )
+    (tmp_path / f"design{d}.toml").write_text(design.to_toml())
+    options = [] if samples is None else ["--samples", str(samples)]
+    return run(
+        capsys, "size", "--config", str(tmp_path / f"design{d}.toml"), "--trajectory",
+        str(trajectory), *options, "--format", "json",
+    )  # fmt: skip
+
+
+def _assert_sized(rows, d, sizing):
+    for name, pick in (("peak_force", max), ("rms_force", max), ("peak_power", max),
+                       ("stroke_min", min), ("stroke_max", max)):  # fmt: skip
+        value = pick(sizing[leg][name] for leg in "ABC")
+        assert rows[name][d] == pytest.approx(value, rel=1e-12), (d, name)
+    for leg in "ABC":
+        assert rows[f"peak_force_{leg}"][d] == pytest.approx(sizing[leg]["peak_force"], rel=1e-12)
+
+
+WAYPOINTS = (
+    '[trajectory]\nkind = "waypoints"\n'
+    "points = [[0.0, 0.0, 0.8], [0.05, 0.0, 0.6], [0.0, 0.04, 0.32]]\n"
+    "durations = [1.0, 1.5]\n"
+)
+
+
+def test_waypoint_sweep_rows_are_upu3_size_of_each_design(tmp_path, capsys):
+    """Absolute waypoints: the positions do not move with a design's central configuration;
+    the last waypoint (0.32 m below the base) is beyond the shortest leg of the paper's
+    pistons (l3 = 0.6 m), within reach of l3 = 0.4 m: a row with upu3 size's error."""
+    (tmp_path / "trajectory.toml").write_text(WAYPOINTS)
+    (tmp_path / "spec.toml").write_text(
+        "[sweep]\nsamples = 51\n"
+        '[sweep.grid]\n"geometry.piston_length" = [0.6, 0.4]\n"geometry.height" = [0.7, 0.9]\n'
+        + WAYPOINTS
+    )
+    spec = read_sweep_spec(tmp_path / "spec.toml")
+    assert not spec.relative and spec.trajectory["kind"] == "waypoints"
+    rows = _rows(spec)
+    assert _same(rows["peak_force"], _rows(spec, fast=False)["peak_force"])
+    assert rows["reachable"] == [False, False, True, True]
+    for d in range(4):
+        status, out, err = _size_of_design(
+            capsys, tmp_path, spec, d, tmp_path / "trajectory.toml", 51
+        )
+        if d < 2:
+            one_line_error(status, out, err)
+            assert "trajectory.points[2]" in rows["error"][d] and "out of reach" in rows["error"][d]
+            assert rows["error"][d].split("trajectory.points[2]")[1] in err
+            assert math.isnan(rows["peak_force"][d])
+        else:
+            assert status == 0, err
+            _assert_sized(rows, d, json.loads(out))
+    # The height of the design does not move the absolute waypoints: same forces' path.
+    assert rows["stroke_min"][2] == pytest.approx(rows["stroke_min"][3], rel=1e-12)
+
+
+def test_helix_and_table_sweeps_are_upu3_size_of_each_design(tmp_path, capsys):
+    helix = (
+        '[trajectory]\nkind = "helix"\ncenter = [0.0, 0.0, 0.8]\nradius = 0.05\n'
+        "turns = 1.0\nrise = -0.1\nduration = 2.0\n"
+    )
+    (tmp_path / "helix.toml").write_text(helix)
+    grid = '[sweep.grid]\n"geometry.base_radius" = [0.5, 0.65]\n'
+    (tmp_path / "spec.toml").write_text("[sweep]\nsamples = 41\n" + grid + helix)
+    spec = read_sweep_spec(tmp_path / "spec.toml")
+    rows = _rows(spec)
+    assert rows["reachable"] == [True, True]
+    for d in range(2):
+        status, out, err = _size_of_design(capsys, tmp_path, spec, d, tmp_path / "helix.toml", 41)
+        assert status == 0, err
+        _assert_sized(rows, d, json.loads(out))
+    # A table's file relative to the specification's folder, sampled at its own rows.
+    folder = tmp_path / "specs"
+    folder.mkdir()
+    motion = upu3.HelixMotion((0.0, 0.0, 0.8), 0.05, 1.0, -0.1, 2.0)
+    t = np.linspace(0.0, 2.0, 33)
+    position = motion.evaluate(t).position
+    (folder / "rows.csv").write_text(
+        "t,x,y,z\n"
+        + "".join(
+            ",".join(repr(float(v)) for v in (a, *p)) + "\n"
+            for a, p in zip(t, position, strict=True)
+        )
+    )
+    (folder / "spec.toml").write_text(
+        "[sweep]\n" + grid + '[trajectory]\nkind = "table"\nfile = "rows.csv"\n'
+    )
+    spec = read_sweep_spec(folder / "spec.toml")
+    assert spec.samples is None and np.array_equal(spec.times(), t)
+    rows = _rows(spec)
+    for d in range(2):
+        status, out, err = _size_of_design(capsys, tmp_path, spec, d, folder / "rows.csv")
+        assert status == 0, err
+        _assert_sized(rows, d, json.loads(out))
+    # The file's rows are in the fingerprint: another table is another sweep.
+    (folder / "rows.csv").write_text(
+        (folder / "rows.csv").read_text().replace(",0.8\n", ",0.79\n", 1)
+    )
+    assert read_sweep_spec(folder / "spec.toml").fingerprint() != spec.fingerprint()

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import copy
 import difflib
+import hashlib
 import itertools
 import json
 import math
@@ -31,7 +32,10 @@ import numpy as np
 from ..errors import ConfigError, show
 from ..model.config import _TOML_LAYOUT, _name, _suggest_key, parse_mapping
 from ..model.manipulator import Manipulator
+from ..motion.base import Motion, uniform_times
 from ..motion.cosine import PAPER_CASES, CosineMotion
+from ..motion.table import TableMotion
+from ..motion.trajectory import trajectory_from_mapping
 from ..userfiles import read_text
 
 DEFAULT_SAMPLES = 241
@@ -69,16 +73,24 @@ class SweepSpec:
     model_source : str
         The base model's file, or ``"paper"``.
     trajectory : dict
-        ``{"kind": "cosine", "amplitude": (x*, y*, z*) m, "duration": s}``: eq. (4) from
-        each design's central configuration (a paper case is one of these).
-    samples : int
-        Uniform samples per design, both ends of the motion included.
+        The ``[trajectory]`` table (:func:`~upu3.motion.trajectory.trajectory_from_mapping`):
+        ``{"kind": "cosine", "amplitude": (x*, y*, z*) m, "duration": s}`` is eq. (4) from
+        each design's central configuration (a paper case is one of these; with
+        ``"start"`` it is absolute); ``waypoints`` and ``helix`` as written, a ``table``
+        as the SHA-256 of its rows (``"rows"``). Every kind but eq. (4) without a start
+        gives absolute positions of G (frame 0), the same for every design.
+    samples : int or None
+        Uniform samples per design, both ends of the motion included; None: a table's
+        own rows (when the specification gives no ``samples``).
     grid : dict
         ``section.key`` -> the list of its values.
     random : dict
         ``section.key`` -> ``(min, max)``.
     count, seed : int
         Uniform draws and the seed of their generator (``count`` is 1 without ranges).
+    template : Motion
+        The trajectory's motion for the base model (the motion itself of an absolute
+        trajectory; a table's file is read once, relative to the specification's folder).
     """
 
     source: str
@@ -90,6 +102,13 @@ class SweepSpec:
     random: dict[str, tuple[float, float]] = field(default_factory=dict)
     count: int = 1
     seed: int = 0
+    template: Motion | None = field(default=None, compare=False, repr=False)
+
+    @property
+    def relative(self) -> bool:
+        """Whether the motion starts at each design's central configuration (eq. (4)
+        without ``start``); every other trajectory is absolute, the same for every design."""
+        return self.trajectory["kind"] == "cosine" and "start" not in self.trajectory
 
     @property
     def keys(self) -> list[str]:
@@ -122,18 +141,24 @@ class SweepSpec:
         """The base model, no key swept."""
         return Manipulator.from_mapping(self.model_data, self.model_source)
 
-    def motion(self, manipulator: Manipulator) -> CosineMotion:
-        """The trajectory of a design, from its central configuration."""
-        start = tuple(float(v) for v in manipulator.central_position)
-        return CosineMotion(
-            start=start,
-            amplitude=self.trajectory["amplitude"],
-            duration=self.trajectory["duration"],
-        )
+    def motion(self, manipulator: Manipulator) -> Motion:
+        """The trajectory of a design: eq. (4) from its central configuration, waypoints
+        checked against it (:class:`~upu3.errors.MotionError` naming the waypoint and the
+        leg), any other the same for every design."""
+        if self.relative or self.trajectory["kind"] == "waypoints":
+            return trajectory_from_mapping(self.trajectory, manipulator, self.source)
+        return self.template if self.template is not None else self._template()
+
+    def _template(self) -> Motion:
+        return trajectory_from_mapping(self.trajectory, self.base_manipulator(), self.source)
 
     def times(self) -> np.ndarray:
-        """The sample times of every design, s; shape (samples,)."""
-        return np.linspace(0.0, float(self.trajectory["duration"]), self.samples)
+        """The sample times of every design, s; shape (samples,): ``samples`` uniform
+        ones, or a table's own rows when ``samples`` is None."""
+        motion = self.template if self.template is not None else self._template()
+        if self.samples is None:
+            return np.array(motion.default_times())
+        return uniform_times(motion.duration, self.samples)
 
     def design_data(self, values: Mapping[str, Any]) -> dict[str, Any]:
         """The model file of a design: the base model with the swept ``values``."""
@@ -197,46 +222,45 @@ def _check_value(source: str, key: str, value: Any) -> Any:
     return parsed[attribute] if kind in NUMERIC_KINDS else value  # numbers as floats
 
 
-def _trajectory(source: str, value: Any) -> dict[str, Any]:
+def _trajectory(
+    source: str, value: Any, base: Manipulator, folder: str | os.PathLike[str]
+) -> tuple[dict[str, Any], Motion]:
+    """The trajectory of a sweep as its ``[trajectory]`` table, and its motion for the
+    base model (:func:`~upu3.motion.trajectory.trajectory_from_mapping`, waypoints not
+    checked: their reach is each design's)."""
     if isinstance(value, str):
         if value not in PAPER_CASES:
             raise ConfigError(
                 f"{source}: sweep.trajectory = {show(value)}: must be one of "
                 f"{', '.join(PAPER_CASES)} or a [trajectory] table"
             )
-        return {"kind": "cosine", "amplitude": list(PAPER_CASES[value]), "duration": 3.0}
+        value = {"kind": "cosine", "case": value}
     if not isinstance(value, Mapping):
         raise ConfigError(
             f"{source}: trajectory = {show(value)}: expected a paper case name or a table"
         )
-    known = ("kind", "case", "amplitude", "duration")
-    for key in value:
-        if key not in known:
-            raise ConfigError(f"{source}: unknown key 'trajectory.{key}'" + _suggest(key, known))
-    kind = value.get("kind", "cosine")
-    if kind != "cosine":
-        raise ConfigError(f'{source}: trajectory.kind = {show(kind)}: sweeps take "cosine" (eq. 4)')
-    if "case" in value and "amplitude" in value:
-        raise ConfigError(f"{source}: trajectory: give case or amplitude, not both")
-    if "amplitude" in value:
-        amplitude = value["amplitude"]
-        if not isinstance(amplitude, list) or len(amplitude) != 3:
-            raise ConfigError(
-                f"{source}: trajectory.amplitude = {show(amplitude)}: expected [x*, y*, z*] (m)"
-            )
+    table = {"kind": "cosine", **value}  # eq. (4) when no kind is given
+    if table["kind"] == "cosine" and "case" not in table and "amplitude" not in table:
+        table["case"] = "vertical"
+    motion = trajectory_from_mapping(table, base, source, folder, check_reach=False)
+    if isinstance(motion, CosineMotion):
+        table = {"kind": "cosine", "amplitude": list(motion.amplitude)}
+        table["duration"] = motion.duration
+        if "start" in value:  # absolute; else from each design's central configuration
+            table["start"] = list(motion.start)
+    elif isinstance(motion, TableMotion):  # the rows themselves (a file is read once)
+        table = {"kind": "table", "rows": _digest(motion)}
     else:
-        amplitude = _trajectory(source, value.get("case", "vertical"))["amplitude"]
-    duration = value.get("duration", 3.0)
-    # CosineMotion checks the numbers (finite amplitude, duration > 0).
-    try:
-        CosineMotion(start=(0.0, 0.0, 0.0), amplitude=tuple(amplitude), duration=duration)
-    except (TypeError, ValueError) as error:
-        raise ConfigError(f"{source}: trajectory: {error}") from None
-    return {
-        "kind": "cosine",
-        "amplitude": [float(v) for v in amplitude],
-        "duration": float(duration),
-    }
+        table = motion.to_dict()
+    return table, motion
+
+
+def _digest(motion: TableMotion) -> str:
+    """The SHA-256 of a table's arrays: the fingerprint of its rows."""
+    arrays = [motion.time, motion.position]
+    if motion.velocity is not None:
+        arrays += [motion.velocity, motion.acceleration]
+    return hashlib.sha256(b"".join(np.ascontiguousarray(a).tobytes() for a in arrays)).hexdigest()
 
 
 def parse_sweep_spec(
@@ -264,8 +288,13 @@ def parse_sweep_spec(
         model_data, model_source = _read_toml(Path(folder) / model, f"{source}: sweep.model")
     if "trajectory" in sweep and "trajectory" in data:
         raise ConfigError(f"{source}: give sweep.trajectory or [trajectory], not both")
-    trajectory = _trajectory(source, sweep.get("trajectory", data.get("trajectory", "vertical")))
-    samples = _integer(f"{source}: sweep.samples", sweep.get("samples", DEFAULT_SAMPLES), 2)
+    base = Manipulator.from_mapping(model_data, model_source)  # valid on its own
+    trajectory, motion = _trajectory(
+        source, sweep.get("trajectory", data.get("trajectory", "vertical")), base, folder
+    )
+    samples = None  # a table's own rows, as upu3 solve samples it
+    if "samples" in sweep or not isinstance(motion, TableMotion):
+        samples = _integer(f"{source}: sweep.samples", sweep.get("samples", DEFAULT_SAMPLES), 2)
 
     grid: dict[str, list[Any]] = {}
     table = sweep.get("grid", {})
@@ -313,11 +342,10 @@ def parse_sweep_spec(
         raise ConfigError(f"{source}: [sweep.random] needs count, the number of draws")
     if not grid and not random:
         raise ConfigError(f"{source}: no designs: give [sweep.grid] lists or [sweep.random] ranges")
-    spec = SweepSpec(
-        source, model_data, model_source, trajectory, samples, grid, random, count, seed
-    )
-    spec.base_manipulator()  # the base model must be valid on its own
-    return spec
+    return SweepSpec(
+        source, model_data, model_source, trajectory, samples, grid, random, count, seed,
+        motion,
+    )  # fmt: skip
 
 
 def design_table(spec: SweepSpec, start: int = 0, stop: int | None = None) -> dict[str, list]:

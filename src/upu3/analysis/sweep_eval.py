@@ -205,6 +205,26 @@ def _kernel_runs(stacked, block, velocity, acceleration, clear) -> dict[int, int
     return failures
 
 
+def _check_waypoints(stacked, points: np.ndarray, clear: np.ndarray) -> None:
+    """Leave to the ordinary path (where the waypoints are checked against each design,
+    :func:`~upu3.motion.waypoints.check_reachable`) every clear design whose kernel has
+    anything to say about a pose of the waypoints ``points`` (K, 3), m, at rest."""
+    count = len(points)
+    batch = kernel.compiled()["recursive"]
+    points = np.ascontiguousarray(points)
+    rest = np.zeros((count, 3))
+    outputs = [np.empty((count, 3, 3)) for _ in range(3)] + [np.empty((count, 3))]
+    scratch = [np.empty((count, 3, 3)) for _ in range(6)] + [np.empty((count, 3))]
+    report = kernel.new_report()
+    for d in np.flatnonzero(clear):
+        found = batch(
+            stacked.packed[d], points, rest, rest, *outputs, *scratch[:6], scratch[6],
+            np.empty((count, 3)), report, 0, count, True, False,
+        )  # fmt: skip
+        if found and any(report[k] >= 0.0 for k in _POSE_CHECKS):
+            clear[d] = False
+
+
 def _pose_error(model, position: np.ndarray, times: np.ndarray, index: int) -> str:
     """The reference's message for the pose the kernel refused: its inverse kinematics on
     the samples up to ``index``, as the ordinary path runs it; ``""`` if it accepts them."""
@@ -254,10 +274,14 @@ def evaluate_designs(
     block = _Block(count, samples)
     error = [""] * count
     solved = np.zeros(count, dtype=bool)
-    # The motion from the origin: each design's samples are its central position plus
-    # these, as CosineMotion.evaluate adds them.
-    unit = CosineMotion((0.0, 0.0, 0.0), spec.trajectory["amplitude"], spec.trajectory["duration"])
-    shape = unit.evaluate(times)
+    if spec.relative:
+        # The motion from the origin: each design's samples are its central position plus
+        # these, as CosineMotion.evaluate adds them.
+        trajectory = spec.trajectory
+        unit = CosineMotion((0.0, 0.0, 0.0), trajectory["amplitude"], trajectory["duration"])
+        shape = unit.evaluate(times)
+    else:  # absolute positions, the same for every design (waypoints: reach checked below)
+        shape = spec.template.evaluate(times)
     velocity = np.ascontiguousarray(shape.velocity)
     acceleration = np.ascontiguousarray(shape.acceleration)
     base = spec.base_manipulator()
@@ -268,9 +292,14 @@ def evaluate_designs(
         clear = stacked.clear
         block.base_joints[:] = stacked.base_joints
         block.offsets[:] = stacked.platform_joint_offsets
-        # shape.position is exactly 0 + displacement: start + displacement, as evaluate.
-        block.position[:] = stacked.central_position[:, None, :] + shape.position
+        if spec.relative:
+            # shape.position is exactly 0 + displacement: start + displacement, as evaluate.
+            block.position[:] = stacked.central_position[:, None, :] + shape.position
+        else:
+            block.position[:] = shape.position
         started = time.perf_counter()
+        if spec.trajectory["kind"] == "waypoints":
+            _check_waypoints(stacked, np.array(spec.trajectory["points"], dtype=float), clear)
         failures = _kernel_runs(stacked, block, velocity, acceleration, clear)
         if clock is not None:
             clock["kernel"] = clock.get("kernel", 0.0) + time.perf_counter() - started

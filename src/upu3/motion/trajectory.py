@@ -51,6 +51,7 @@ def trajectory_from_mapping(
     manipulator: Manipulator | None = None,
     source: str = "trajectory",
     folder: str | os.PathLike[str] | None = None,
+    check_reach: bool = True,
 ) -> Motion:
     """The motion a ``[trajectory]`` table describes.
 
@@ -69,6 +70,9 @@ def trajectory_from_mapping(
         The file the table comes from, for messages.
     folder : path, optional
         Folder a table's ``file`` is relative to (default the current folder).
+    check_reach : bool
+        Check every waypoint against ``manipulator`` (default); False leaves reach to
+        the caller (a sweep checks it design by design).
 
     Raises
     ------
@@ -115,7 +119,8 @@ def trajectory_from_mapping(
         if kind == "cosine":
             return _cosine(table, manipulator)
         if kind == "waypoints":
-            return WaypointMotion(table["points"], table["durations"], manipulator)
+            checked = manipulator if check_reach else None
+            return WaypointMotion(table["points"], table["durations"], checked)
         return HelixMotion(
             center=table["center"],
             radius=table["radius"],
