@@ -687,3 +687,62 @@ def test_helix_and_table_sweeps_are_upu3_size_of_each_design(tmp_path, capsys):
         (folder / "rows.csv").read_text().replace(",0.8\n", ",0.79\n", 1)
     )
     assert read_sweep_spec(folder / "spec.toml").fingerprint() != spec.fingerprint()
+
+
+# ---------------------------------------------------------------------------- list values
+INERTIA = {
+    "sweep": {
+        "trajectory": "combined",
+        "samples": 31,
+        "grid": {
+            # The paper's J2, a heavier one, and one that is not physical (0.7 > 0.2 + 0.2):
+            # a row with the manipulator's error.
+            "inertia.cylinder": [[0.01, 0.325, 0.325], [0.02, 0.5, 0.5], [0.7, 0.2, 0.2]],
+            "geometry.height": [0.8, 0.9],
+        },
+    }
+}
+
+
+def test_grid_of_inertia_tensors_rows_file_and_resume(tmp_path, scheduler):
+    """List values (principal moments, kg m^2) take the ordinary path: each row is the
+    single solve of its design; the file holds them as JSON text and is resumed."""
+    import pyarrow.parquet as pq
+
+    from upu3.app.sweep_run import run_sweep
+
+    spec = _spec(INERTIA)
+    assert spec.size == 6
+    rows = _rows(spec)
+    table = design_table(spec)
+    for d in range(spec.size):
+        data = spec.design_data({key: table[key][d] for key in spec.keys})
+        assert data["inertia"]["cylinder"] == table["inertia.cylinder"][d]
+        if d >= 4:
+            assert not rows["reachable"][d] and "inertia" in rows["error"][d]
+            with pytest.raises(upu3.ConfigError):
+                upu3.Manipulator.from_mapping(data)
+            continue
+        m = upu3.Manipulator.from_mapping(data)
+        assert m.cylinder_inertia == tuple(table["inertia.cylinder"][d])
+        result = upu3.solve_motion(m, spec.motion(m), spec.times())
+        for name, value in _direct_metrics(result, m.model).items():
+            assert rows[name][d] == pytest.approx(value, rel=1e-12, abs=1e-12), (d, name)
+    # The tensor reaches the dynamics: other forces than the paper's, at the same height.
+    assert abs(rows["peak_force"][2] - rows["peak_force"][0]) > 0.05
+    frame = run_sweep(INERTIA, out=tmp_path, scheduler=scheduler, chunk=2)
+    text = [json.dumps(value) for value in table["inertia.cylinder"]]  # lists as JSON text
+    _assert_rows(frame, spec, _reference(spec) | {"inertia.cylinder": text})
+    stored = pq.read_table(tmp_path / "designs.parquet").column("inertia.cylinder").to_pylist()
+    assert [json.loads(text) for text in stored] == table["inertia.cylinder"]
+    again = []
+    resumed = run_sweep(INERTIA, out=tmp_path, resume=True, on_chunk=again.append)
+    assert again == [] and resumed["inertia.cylinder"].tolist() == stored
+
+
+def test_grid_of_lists_with_a_bad_value_names_it():
+    bad = {"sweep": {"grid": {"inertia.cylinder": [[0.01, 0.325, 0.325], [0.01, 0.3]]}}}
+    with pytest.raises(upu3.ConfigError) as caught:
+        _spec(bad)
+    message = str(caught.value)
+    assert "sweep.grid.inertia.cylinder" in message and "\n" not in message
