@@ -746,3 +746,77 @@ def test_grid_of_lists_with_a_bad_value_names_it():
         _spec(bad)
     message = str(caught.value)
     assert "sweep.grid.inertia.cylinder" in message and "\n" not in message
+
+
+# ---------------------------------------------------------------------------- joint limits
+def _limits_spec(tmp_path):
+    """The paper's model with a stroke of [0.1, 0.55] m: at h = 0.9 m the vertical motion
+    keeps the sliders within it (0.396 m down to 0.136 m); at h = 1.2 m they start at
+    0.674 m, beyond 0.55 m, and come back within it."""
+    (tmp_path / "model.toml").write_text("[limits]\nstroke = [0.1, 0.55]\n")
+    (tmp_path / "spec.toml").write_text(
+        '[sweep]\nmodel = "model.toml"\ntrajectory = "vertical"\nsamples = 41\n'
+        '[sweep.grid]\n"geometry.height" = [0.9, 1.2]\n"mass.platform" = [5.0, 6.0]\n'
+    )
+    return read_sweep_spec(tmp_path / "spec.toml")
+
+
+def test_allow_limits_makes_designs_beyond_them_rows_with_their_metrics(tmp_path):
+    import warnings
+
+    spec = _limits_spec(tmp_path)
+    table = design_table(spec)
+    strict, allowed = _rows(spec), _rows(spec, allow_limits=True)
+    ordinary = _rows(spec, allow_limits=True, fast=False)
+    assert all(_same(ordinary[name], allowed[name]) for name in METRICS)
+    for d in range(spec.size):
+        m = upu3.Manipulator.from_mapping(spec.design_data({k: table[k][d] for k in spec.keys}))
+        if table["geometry.height"][d] < 1.0:
+            assert strict["reachable"][d] and allowed["limit_samples"][d] == 0.0
+            assert strict["limit_samples"][d] == 0.0
+            continue
+        with pytest.raises(upu3.LimitError) as caught:
+            upu3.solve_motion(m, spec.motion(m), spec.times())
+        assert not strict["reachable"][d] and strict["error"][d] == str(caught.value)
+        assert math.isnan(strict["limit_samples"][d])
+        with warnings.catch_warnings(record=True) as caught_warnings:
+            warnings.simplefilter("always")
+            result = upu3.solve_motion(m, spec.motion(m), spec.times(), allow_limits=True)
+        (warning,) = [w for w in caught_warnings if w.category is upu3.LimitWarning]
+        count = int(str(warning.message).split("; ")[-1].split(" sample(s)")[0])
+        # By hand: the samples whose slider lambda32 = |A1A4| - l3 is above 0.55 m.
+        slider = (
+            np.linalg.norm(
+                result.position[:, None, :] + m.model.platform_joint_offsets - m.model.base_joints,
+                axis=2,
+            )
+            - m.piston_length
+        )
+        assert count == np.count_nonzero(np.any(slider > 0.55, axis=1)) > 0
+        assert allowed["reachable"][d] and allowed["error"][d] == ""
+        assert allowed["limit_samples"][d] == count
+        for name, value in _direct_metrics(result, m.model).items():
+            assert allowed[name][d] == pytest.approx(value, rel=1e-12, abs=1e-12), (d, name)
+        assert allowed["stroke_max"][d] > 0.55
+
+
+def test_allow_limits_on_the_command_line_and_resume(tmp_path, capsys, scheduler):
+    import pandas
+
+    spec = _limits_spec(tmp_path)
+    out = tmp_path / "out"
+    status, text, err = run(
+        capsys, "sweep", str(tmp_path / "spec.toml"), "--out", str(out), "--scheduler",
+        scheduler, "--no-progress", "--allow-limits",
+    )  # fmt: skip
+    assert status == 0, err
+    assert "4 of 4 designs carry the trajectory, 2 of them beyond their joint limits" in text
+    frame = pandas.read_parquet(out / "designs.parquet")
+    _assert_rows(frame, spec, _reference(spec) | _rows(spec, allow_limits=True))
+    # The file's rows were computed with --allow-limits: resuming without it is refused.
+    status, text, err = run(
+        capsys, "sweep", str(tmp_path / "spec.toml"), "--out", str(out), "--resume",
+        "--no-progress",
+    )  # fmt: skip
+    one_line_error(status, text, err)
+    assert "was computed with --allow-limits" in err

@@ -57,6 +57,7 @@ METRICS: dict[str, str] = {
     "stroke_max": "m",
     "worst_condition": "1",
     "peak_holding_moment": "N m",
+    "limit_samples": "1",
 }
 
 

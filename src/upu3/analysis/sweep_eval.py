@@ -22,9 +22,16 @@ import numpy as np
 
 from ..conditioning import DEFAULT_LIMITS
 from ..dynamics import kernel
+from ..dynamics import kernel_algebra as ka
 from ..dynamics.registry import FORCE_LIMIT, solve_motion
 from ..dynamics.sizing import _interpolant_integrals
-from ..errors import NearSingularWarning, SingularPoseError, UnreachablePoseError, Upu3Error
+from ..errors import (
+    LimitWarning,
+    NearSingularWarning,
+    SingularPoseError,
+    UnreachablePoseError,
+    Upu3Error,
+)
 from ..kinematics.inverse import inverse_kinematics
 from ..model.config import _TOML_LAYOUT
 from ..model.manipulator import Manipulator
@@ -122,6 +129,16 @@ def leg_condition(
     return np.where(np.isfinite(condition), condition, np.inf)
 
 
+def limit_samples(joint_position: np.ndarray, ranges: np.ndarray) -> np.ndarray:
+    """The samples of D designs beyond their joint limits, as
+    :func:`~upu3.kinematics.limits.first_violation` counts them: ``joint_position``
+    (D, S, 3 legs, 3 joints) against each design's ``ranges`` (D, 3 joints, 2), an absent
+    limit ``(-inf, inf)``; shape (D,), as floats."""
+    low, high = ranges[:, None, None, :, 0], ranges[:, None, None, :, 1]
+    beyond = (joint_position < low) | (joint_position > high)
+    return np.count_nonzero(np.any(beyond, axis=(2, 3)), axis=1).astype(float)
+
+
 def _attribute(key: str) -> str:
     section, name = key.split(".")
     return _TOML_LAYOUT[section][name][0]
@@ -148,14 +165,20 @@ class _Block:
         # A design that errs keeps legs of nonzero length here (its metrics become NaN).
         self.base_joints = np.zeros((count, 3, 3))
         self.offsets = np.ones((count, 3, 3))
+        # Each design's joint ranges (Limits.ranges(): phi10, phi21 rad, lambda32 m).
+        self.ranges = np.tile([-np.inf, np.inf], (count, 3, 1))
 
 
-def _ordinary(spec: SweepSpec, design: int, values: dict[str, Any], times, block, d) -> None:
+def _ordinary(spec: SweepSpec, design: int, values: dict[str, Any], times, block, d,
+              allow_limits: bool = False) -> None:  # fmt: skip
     """Design ``design`` the ordinary way, into row ``d`` of ``block``; raises its error."""
     manipulator = Manipulator.from_mapping(spec.design_data(values), f"design {design}")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NearSingularWarning)  # the condition is a metric
-        result = solve_motion(manipulator, spec.motion(manipulator), times)
+        warnings.simplefilter("ignore", LimitWarning)  # counted: limit_samples
+        result = solve_motion(
+            manipulator, spec.motion(manipulator), times, allow_limits=allow_limits
+        )
     block.position[d] = result.position
     block.force[d] = result.force
     block.joint_position[d] = result.joint_position
@@ -163,6 +186,7 @@ def _ordinary(spec: SweepSpec, design: int, values: dict[str, Any], times, block
     block.holding[d] = result.holding_moment
     block.base_joints[d] = manipulator.model.base_joints
     block.offsets[d] = manipulator.model.platform_joint_offsets
+    block.ranges[d] = manipulator.model.joint_limits.ranges()
 
 
 # The kernel's reports of a refused pose, in the order the reference checks them
@@ -177,7 +201,7 @@ _OTHER_CHECKS = (
 )  # fmt: skip
 
 
-def _kernel_runs(stacked, block, velocity, acceleration, clear) -> dict[int, int]:
+def _kernel_runs(stacked, block, velocity, acceleration, clear, others=_OTHER_CHECKS):
     """Run the kernel on every clear design into ``block``; a design it refuses, or
     leaves to the reference, is no longer clear. Returns, for each design refused at a
     pose, the first sample the reference must be run up to, as ``settle_report`` does."""
@@ -199,7 +223,7 @@ def _kernel_runs(stacked, block, velocity, acceleration, clear) -> dict[int, int
         pose = [int(report[k]) for k in _POSE_CHECKS if report[k] >= 0.0]
         if pose:
             failures[int(d)] = pose[0]
-        if pose or any(report[k] >= 0.0 for k in _OTHER_CHECKS):
+        if pose or any(report[k] >= 0.0 for k in others):
             clear[d] = False
         # else warnings alone: the kernel's results stand (the condition is a metric)
     return failures
@@ -243,6 +267,7 @@ def evaluate_designs(
     columns: dict[str, list],
     fast: bool = True,
     clock: dict[str, float] | None = None,
+    allow_limits: bool = False,
 ) -> dict[str, list]:
     """The metrics of the designs numbered ``ids``, whose swept values are ``columns``.
 
@@ -260,13 +285,17 @@ def evaluate_designs(
     clock : dict, optional
         Gets ``"kernel"``: the seconds spent in the compiled kernel's calls of the fast
         path (the benchmark's kernel share), added to what it holds.
+    allow_limits : bool
+        A design beyond its joint limits is solved all the same (``solve_motion``'s
+        ``allow_limits``): a row with its metrics and ``limit_samples`` > 0, not an error.
 
     Returns
     -------
     dict of str to list
         The columns of :data:`~upu3.analysis.sweep.METRICS`, D values each: ``reachable``
         (bool), ``error`` (the first violation's message, ``""`` when none), the metrics
-        (floats, NaN when the design errs).
+        (floats, NaN when the design errs), ``limit_samples`` the samples beyond the
+        joint limits (0 without ``allow_limits``: such a design errs).
     """
     count = len(ids)
     times = spec.times()
@@ -292,6 +321,9 @@ def evaluate_designs(
         clear = stacked.clear
         block.base_joints[:] = stacked.base_joints
         block.offsets[:] = stacked.platform_joint_offsets
+        block.ranges[:] = stacked.packed[:, ka.C_JOINT_LIMITS : ka.C_JOINT_LIMITS + 6].reshape(
+            count, 3, 2
+        )
         if spec.relative:
             # shape.position is exactly 0 + displacement: start + displacement, as evaluate.
             block.position[:] = stacked.central_position[:, None, :] + shape.position
@@ -300,7 +332,8 @@ def evaluate_designs(
         started = time.perf_counter()
         if spec.trajectory["kind"] == "waypoints":
             _check_waypoints(stacked, np.array(spec.trajectory["points"], dtype=float), clear)
-        failures = _kernel_runs(stacked, block, velocity, acceleration, clear)
+        others = tuple(k for k in _OTHER_CHECKS if not (allow_limits and k == kernel.R_LIMIT))
+        failures = _kernel_runs(stacked, block, velocity, acceleration, clear, others)
         if clock is not None:
             clock["kernel"] = clock.get("kernel", 0.0) + time.perf_counter() - started
         for d, index in failures.items():
@@ -312,7 +345,7 @@ def evaluate_designs(
         design = int(ids[d])
         values = {key: columns[key][d] for key in spec.keys}
         try:
-            _ordinary(spec, design, values, times, block, d)
+            _ordinary(spec, design, values, times, block, d, allow_limits)
             solved[d] = True
         except Upu3Error as failure:
             error[d] = str(failure)
@@ -324,6 +357,7 @@ def evaluate_designs(
         block.holding,
         leg_condition(block.position, block.base_joints, block.offsets),
     )
+    metrics["limit_samples"] = limit_samples(block.joint_position, block.ranges)
     rows: dict[str, list] = {"reachable": solved.tolist(), "error": error}
     for name in METRICS:
         if name not in rows:

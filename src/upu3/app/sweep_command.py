@@ -51,6 +51,13 @@ def add_command(commands) -> None:
         help="reuse the rows already in DIR/designs.parquet, compute only the others",
     )
     sweep.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    sweep.add_argument(
+        "--allow-limits",
+        action="store_true",
+        help="a design beyond the joint limits of the model's [limits] (slider stroke, "
+        "universal-joint angles) is a row with its metrics and the count of its samples "
+        "beyond them (limit_samples) instead of an error",
+    )
     sweep.set_defaults(run=_cmd_sweep)
 
 
@@ -69,6 +76,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         resume=args.resume,
         chunk=args.chunk,
         progress=not args.no_progress,
+        allow_limits=args.allow_limits,
     )
     out = Path(args.out)
     figures = pareto_figure(frame, out / "pareto")

@@ -63,14 +63,15 @@ def as_spec(spec: SweepSpec | Mapping[str, Any] | str | os.PathLike[str]) -> Swe
 
 
 def evaluate_chunk(
-    spec: SweepSpec, ids: list[int], columns: dict[str, list]
+    spec: SweepSpec, ids: list[int], columns: dict[str, list], allow_limits: bool = False
 ) -> tuple[dict[str, list], dict[str, float]]:
     """One task: the rows of designs ``ids`` (run on a worker), and the seconds it took:
     ``"chunk"`` (wall), ``"cpu"`` (the worker's processor time) and ``"kernel"`` (wall, in
     the kernel's calls)."""
     clock = {"kernel": 0.0}
     started, cpu = time.perf_counter(), time.process_time()
-    rows = {"design": list(ids), **evaluate_designs(spec, ids, columns, clock=clock)}
+    rows = evaluate_designs(spec, ids, columns, clock=clock, allow_limits=allow_limits)
+    rows = {"design": list(ids), **rows}
     clock["chunk"] = time.perf_counter() - started
     clock["cpu"] = time.process_time() - cpu
     return rows, clock
@@ -83,7 +84,17 @@ def _text(value: Any) -> Any:
     return value if isinstance(value, str) else json.dumps(value)
 
 
-def arrow_table(spec: SweepSpec, rows: dict[str, list], complete: bool) -> pyarrow.Table:
+def fingerprint(spec: SweepSpec, allow_limits: bool) -> str:
+    """What decides the rows: the specification's fingerprint, and ``allow_limits``
+    (which turns designs beyond their joint limits from errors into rows)."""
+    if not allow_limits:
+        return spec.fingerprint()  # as before the option: such files resume
+    return json.dumps({"spec": json.loads(spec.fingerprint()), "allow_limits": True})
+
+
+def arrow_table(
+    spec: SweepSpec, rows: dict[str, list], complete: bool, allow_limits: bool = False
+) -> pyarrow.Table:
     """The rows (``design``, the swept keys, the metrics) as an Arrow table, sorted by
     design, with the units and the specification in its metadata."""
     import pyarrow as pa
@@ -104,7 +115,8 @@ def arrow_table(spec: SweepSpec, rows: dict[str, list], complete: bool) -> pyarr
     metadata = {
         "upu3.version": __version__,
         "upu3.units": json.dumps(units),
-        "upu3.spec": spec.fingerprint(),
+        "upu3.spec": fingerprint(spec, allow_limits),
+        "upu3.allow_limits": "true" if allow_limits else "false",
         "upu3.designs": str(spec.size),
         "upu3.complete": "true" if complete else "false",
     }
@@ -139,7 +151,7 @@ def write_table(table: pyarrow.Table, out: Path) -> None:
         pq.write_table(table, stream)
 
 
-def _reused_rows(spec: SweepSpec, path: Path) -> dict[str, list]:
+def _reused_rows(spec: SweepSpec, path: Path, allow_limits: bool) -> dict[str, list]:
     """The rows of an earlier run of ``spec`` in ``path``, by column; refuses a file of
     another specification."""
     import pyarrow.parquet as pq
@@ -149,12 +161,21 @@ def _reused_rows(spec: SweepSpec, path: Path) -> dict[str, list]:
     except (OSError, ValueError) as error:  # pyarrow's errors derive from these
         raise Upu3Error(f"--resume: {str(path)!r}: cannot read it ({error})") from None
     metadata = table.schema.metadata or {}
-    if metadata.get(b"upu3.spec", b"").decode() != spec.fingerprint():
+    if metadata.get(b"upu3.spec", b"").decode() != fingerprint(spec, allow_limits):
+        other = fingerprint(spec, not allow_limits)
+        if metadata.get(b"upu3.spec", b"").decode() == other:
+            was = "with" if not allow_limits else "without"
+            raise Upu3Error(
+                f"--resume: {str(path)!r} was computed {was} --allow-limits; give the same "
+                "option, another --out, or run without --resume to start again"
+            )
         raise Upu3Error(
             f"--resume: {str(path)!r} holds the designs of another sweep specification; "
             "give another --out, or run without --resume to start again"
         )
     rows = table.to_pydict()
+    if "limit_samples" not in rows:  # a file of before the column: no design beyond limits
+        rows["limit_samples"] = [0.0 if ok else math.nan for ok in rows["reachable"]]
     for key in spec.keys:  # the values as the workers take them, from the specification
         rows.pop(key, None)
     return rows
@@ -174,6 +195,7 @@ def run_sweep(
     progress: bool = False,
     checkpoint: float = 30.0,
     on_chunk: Callable[[int], None] | None = None,
+    allow_limits: bool = False,
 ) -> pandas.DataFrame:
     """Compute every design of a sweep on Dask; the rows as a pandas DataFrame.
 
@@ -201,6 +223,10 @@ def run_sweep(
         Seconds between two writes of the rows done so far (with ``out``).
     on_chunk : callable, optional
         Called with the number of designs done after each chunk arrives.
+    allow_limits : bool
+        A design beyond its joint limits (the base model's ``[limits]``) is a row with
+        its metrics and the count ``limit_samples`` of its samples beyond them, not an
+        error (``--allow-limits``).
 
     Returns
     -------
@@ -230,12 +256,12 @@ def run_sweep(
         if not folder.absolute().parent.is_dir():
             raise Upu3Error(f"--out {str(out)!r}: its parent folder does not exist")
         if resume and (folder / FILE).exists():
-            rows = _reused_rows(spec, folder / FILE)
+            rows = _reused_rows(spec, folder / FILE, allow_limits)
     done = set(rows["design"])
     todo = [d for d in range(spec.size) if d not in done]
     table = design_table(spec)
     if not todo:  # every row reused: nothing to compute, no cluster to start
-        whole = arrow_table(spec, _with_values(rows, table, spec), True)
+        whole = arrow_table(spec, _with_values(rows, table, spec), True, allow_limits)
         if folder is not None:
             write_table(whole, folder)
         return _frame(whole, {})
@@ -271,6 +297,7 @@ def run_sweep(
                 spec,
                 ids,
                 {key: [table[key][d] for d in ids] for key in spec.keys},
+                allow_limits,
                 pure=False,
             )
             for ids in _chunks(todo, size)
@@ -286,19 +313,26 @@ def run_sweep(
             if on_chunk is not None:
                 on_chunk(len(rows["design"]))
             if folder is not None and time.monotonic() - last > checkpoint:
-                write_table(arrow_table(spec, _with_values(rows, table, spec), False), folder)
+                write_table(
+                    arrow_table(spec, _with_values(rows, table, spec), False, allow_limits), folder
+                )
                 last = time.monotonic()
         complete = True
     finally:
         bar.close()
         try:
             if folder is not None and (complete or rows["design"]):
-                write_table(arrow_table(spec, _with_values(rows, table, spec), complete), folder)
+                write_table(
+                    arrow_table(spec, _with_values(rows, table, spec), complete, allow_limits),
+                    folder,
+                )
         finally:
             client.close()
             if cluster is not None:
                 cluster.close()
-    return _frame(arrow_table(spec, _with_values(rows, table, spec), True), seconds_spent)
+    return _frame(
+        arrow_table(spec, _with_values(rows, table, spec), True, allow_limits), seconds_spent
+    )
 
 
 def _frame(whole: pyarrow.Table, seconds: dict[str, float]) -> pandas.DataFrame:
