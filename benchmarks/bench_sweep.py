@@ -8,8 +8,13 @@ mass, as many draws as make ``--designs``. For each worker count it prints the w
 from the call to the DataFrame (local cluster started and closed, every worker loading the
 kernel, the designs solved, the parquet file written), the designs per second, the share
 of the workers' time spent in the compiled kernel's calls, the workers' processor time per
-design (what an idle machine would take per core), and the load of the machine (shared
-with other processes, which slows every wall-clock figure).
+design (what an idle machine would take per core), the processor time of this process
+(the client, and the local cluster's scheduler, which runs in it: gathering the rows,
+the DataFrame, the parquet writes, the progress bar), and the load of the machine (shared
+with other processes, which slows every wall-clock figure). Processor times do not
+depend on the load; on an idle machine the wall time is about the fixed cost (cluster
+started and closed, workers loading the kernel) plus the workers' processor time over
+the worker count.
 """
 
 from __future__ import annotations
@@ -54,9 +59,10 @@ def main() -> None:
     for workers in (int(w) for w in args.workers.split(",")):
         load = os.getloadavg()[0]
         with tempfile.TemporaryDirectory() as out:
-            started = time.perf_counter()
+            started, client = time.perf_counter(), time.process_time()
             frame = upu3.sweep(spec(args.designs, args.samples), out=out, workers=workers)
             wall = time.perf_counter() - started
+            client = time.process_time() - client
         seconds = frame.attrs["seconds"]
         share = seconds["kernel"] / (wall * workers)
         print(
@@ -66,7 +72,8 @@ def main() -> None:
             f"of processor time, {seconds['cpu'] / len(frame) * 1e3:.3f} ms a design), in the "
             f"kernel's calls {seconds['kernel']:.1f} s = {share:.0%} of the {workers} "
             f"worker(s)' wall time, {seconds['kernel'] / seconds['chunk']:.0%} of the chunks' "
-            f"time; load average before {load:.1f}"
+            f"time; this process (client and scheduler) {client:.1f} s of processor time; "
+            f"load average before {load:.1f}"
         )
 
 

@@ -820,3 +820,19 @@ def test_allow_limits_on_the_command_line_and_resume(tmp_path, capsys, scheduler
     )  # fmt: skip
     one_line_error(status, text, err)
     assert "was computed with --allow-limits" in err
+
+
+def test_limit_samples_by_hand():
+    """Two designs, two samples: design 0's angle phi21 of leg B at sample 1 is beyond its
+    range, and design 1's slider of leg C is beyond at both; without angle limits, the
+    sliders alone."""
+    from upu3.analysis.sweep_eval import limit_samples
+
+    joints = np.zeros((2, 2, 3, 3))
+    joints[..., 2] = 0.5
+    joints[0, 1, 1, 1] = 0.3
+    joints[1, :, 2, 2] = 1.1
+    ranges = np.array([[[-1.0, 1.0], [-0.2, 0.2], [0.0, 1.0]]] * 2)
+    assert limit_samples(joints, ranges).tolist() == [1.0, 2.0]
+    ranges[:, :2] = [-np.inf, np.inf]
+    assert limit_samples(joints, ranges).tolist() == [0.0, 2.0]

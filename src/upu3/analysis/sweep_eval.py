@@ -134,6 +134,8 @@ def limit_samples(joint_position: np.ndarray, ranges: np.ndarray) -> np.ndarray:
     :func:`~upu3.kinematics.limits.first_violation` counts them: ``joint_position``
     (D, S, 3 legs, 3 joints) against each design's ``ranges`` (D, 3 joints, 2), an absent
     limit ``(-inf, inf)``; shape (D,), as floats."""
+    if np.all(np.isinf(ranges[:, :2])):  # no angle limited: the sliders alone
+        ranges, joint_position = ranges[:, 2:], joint_position[..., 2:]
     low, high = ranges[:, None, None, :, 0], ranges[:, None, None, :, 1]
     beyond = (joint_position < low) | (joint_position > high)
     return np.count_nonzero(np.any(beyond, axis=(2, 3)), axis=1).astype(float)
