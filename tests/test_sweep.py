@@ -580,3 +580,259 @@ def test_an_unreachable_scheduler_leaves_no_folder(tmp_path, monkeypatch):
     assert not (tmp_path / "out").exists()
     with pytest.raises(upu3.Upu3Error, match="parent folder does not exist"):
         run_sweep(SPEC, out=tmp_path / "no" / "out")
+
+
+# ---------------------------------------------------------------------------- trajectories
+def _size_of_design(capsys, tmp_path, spec, d, trajectory, samples=None):
+    """``upu3 size`` (JSON) of design ``d`` of ``spec`` along the trajectory file."""
+    table = design_table(spec)
+    design = upu3.Manipulator.from_mapping(
+        spec.design_data({key: table[key][d] for key in spec.keys})
+    )
+    (tmp_path / f"design{d}.toml").write_text(design.to_toml())
+    options = [] if samples is None else ["--samples", str(samples)]
+    return run(
+        capsys, "size", "--config", str(tmp_path / f"design{d}.toml"), "--trajectory",
+        str(trajectory), *options, "--format", "json",
+    )  # fmt: skip
+
+
+def _assert_sized(rows, d, sizing):
+    for name, pick in (("peak_force", max), ("rms_force", max), ("peak_power", max),
+                       ("stroke_min", min), ("stroke_max", max)):  # fmt: skip
+        value = pick(sizing[leg][name] for leg in "ABC")
+        assert rows[name][d] == pytest.approx(value, rel=1e-12), (d, name)
+    for leg in "ABC":
+        assert rows[f"peak_force_{leg}"][d] == pytest.approx(sizing[leg]["peak_force"], rel=1e-12)
+
+
+WAYPOINTS = (
+    '[trajectory]\nkind = "waypoints"\n'
+    "points = [[0.0, 0.0, 0.8], [0.05, 0.0, 0.6], [0.0, 0.04, 0.32]]\n"
+    "durations = [1.0, 1.5]\n"
+)
+
+
+def test_waypoint_sweep_rows_are_upu3_size_of_each_design(tmp_path, capsys):
+    """Absolute waypoints: the positions do not move with a design's central configuration;
+    the last waypoint (0.32 m below the base) is beyond the shortest leg of the paper's
+    pistons (l3 = 0.6 m), within reach of l3 = 0.4 m: a row with upu3 size's error."""
+    (tmp_path / "trajectory.toml").write_text(WAYPOINTS)
+    (tmp_path / "spec.toml").write_text(
+        "[sweep]\nsamples = 51\n"
+        '[sweep.grid]\n"geometry.piston_length" = [0.6, 0.4]\n"geometry.height" = [0.7, 0.9]\n'
+        + WAYPOINTS
+    )
+    spec = read_sweep_spec(tmp_path / "spec.toml")
+    assert not spec.relative and spec.trajectory["kind"] == "waypoints"
+    rows = _rows(spec)
+    assert _same(rows["peak_force"], _rows(spec, fast=False)["peak_force"])
+    assert rows["reachable"] == [False, False, True, True]
+    for d in range(4):
+        status, out, err = _size_of_design(
+            capsys, tmp_path, spec, d, tmp_path / "trajectory.toml", 51
+        )
+        if d < 2:
+            one_line_error(status, out, err)
+            assert "trajectory.points[2]" in rows["error"][d] and "out of reach" in rows["error"][d]
+            assert rows["error"][d].split("trajectory.points[2]")[1] in err
+            assert math.isnan(rows["peak_force"][d])
+        else:
+            assert status == 0, err
+            _assert_sized(rows, d, json.loads(out))
+    # The height of the design does not move the absolute waypoints: same forces' path.
+    assert rows["stroke_min"][2] == pytest.approx(rows["stroke_min"][3], rel=1e-12)
+
+
+def test_helix_and_table_sweeps_are_upu3_size_of_each_design(tmp_path, capsys):
+    helix = (
+        '[trajectory]\nkind = "helix"\ncenter = [0.0, 0.0, 0.8]\nradius = 0.05\n'
+        "turns = 1.0\nrise = -0.1\nduration = 2.0\n"
+    )
+    (tmp_path / "helix.toml").write_text(helix)
+    grid = '[sweep.grid]\n"geometry.base_radius" = [0.5, 0.65]\n'
+    (tmp_path / "spec.toml").write_text("[sweep]\nsamples = 41\n" + grid + helix)
+    spec = read_sweep_spec(tmp_path / "spec.toml")
+    rows = _rows(spec)
+    assert rows["reachable"] == [True, True]
+    for d in range(2):
+        status, out, err = _size_of_design(capsys, tmp_path, spec, d, tmp_path / "helix.toml", 41)
+        assert status == 0, err
+        _assert_sized(rows, d, json.loads(out))
+    # A table's file relative to the specification's folder, sampled at its own rows.
+    folder = tmp_path / "specs"
+    folder.mkdir()
+    motion = upu3.HelixMotion((0.0, 0.0, 0.8), 0.05, 1.0, -0.1, 2.0)
+    t = np.linspace(0.0, 2.0, 33)
+    position = motion.evaluate(t).position
+    (folder / "rows.csv").write_text(
+        "t,x,y,z\n"
+        + "".join(
+            ",".join(repr(float(v)) for v in (a, *p)) + "\n"
+            for a, p in zip(t, position, strict=True)
+        )
+    )
+    (folder / "spec.toml").write_text(
+        "[sweep]\n" + grid + '[trajectory]\nkind = "table"\nfile = "rows.csv"\n'
+    )
+    spec = read_sweep_spec(folder / "spec.toml")
+    assert spec.samples is None and np.array_equal(spec.times(), t)
+    rows = _rows(spec)
+    for d in range(2):
+        status, out, err = _size_of_design(capsys, tmp_path, spec, d, folder / "rows.csv")
+        assert status == 0, err
+        _assert_sized(rows, d, json.loads(out))
+    # The file's rows are in the fingerprint: another table is another sweep.
+    (folder / "rows.csv").write_text(
+        (folder / "rows.csv").read_text().replace(",0.8\n", ",0.79\n", 1)
+    )
+    assert read_sweep_spec(folder / "spec.toml").fingerprint() != spec.fingerprint()
+
+
+# ---------------------------------------------------------------------------- list values
+INERTIA = {
+    "sweep": {
+        "trajectory": "combined",
+        "samples": 31,
+        "grid": {
+            # The paper's J2, a heavier one, and one that is not physical (0.7 > 0.2 + 0.2):
+            # a row with the manipulator's error.
+            "inertia.cylinder": [[0.01, 0.325, 0.325], [0.02, 0.5, 0.5], [0.7, 0.2, 0.2]],
+            "geometry.height": [0.8, 0.9],
+        },
+    }
+}
+
+
+def test_grid_of_inertia_tensors_rows_file_and_resume(tmp_path, scheduler):
+    """List values (principal moments, kg m^2) take the ordinary path: each row is the
+    single solve of its design; the file holds them as JSON text and is resumed."""
+    import pyarrow.parquet as pq
+
+    from upu3.app.sweep_run import run_sweep
+
+    spec = _spec(INERTIA)
+    assert spec.size == 6
+    rows = _rows(spec)
+    table = design_table(spec)
+    for d in range(spec.size):
+        data = spec.design_data({key: table[key][d] for key in spec.keys})
+        assert data["inertia"]["cylinder"] == table["inertia.cylinder"][d]
+        if d >= 4:
+            assert not rows["reachable"][d] and "inertia" in rows["error"][d]
+            with pytest.raises(upu3.ConfigError):
+                upu3.Manipulator.from_mapping(data)
+            continue
+        m = upu3.Manipulator.from_mapping(data)
+        assert m.cylinder_inertia == tuple(table["inertia.cylinder"][d])
+        result = upu3.solve_motion(m, spec.motion(m), spec.times())
+        for name, value in _direct_metrics(result, m.model).items():
+            assert rows[name][d] == pytest.approx(value, rel=1e-12, abs=1e-12), (d, name)
+    # The tensor reaches the dynamics: other forces than the paper's, at the same height.
+    assert abs(rows["peak_force"][2] - rows["peak_force"][0]) > 0.05
+    frame = run_sweep(INERTIA, out=tmp_path, scheduler=scheduler, chunk=2)
+    text = [json.dumps(value) for value in table["inertia.cylinder"]]  # lists as JSON text
+    _assert_rows(frame, spec, _reference(spec) | {"inertia.cylinder": text})
+    stored = pq.read_table(tmp_path / "designs.parquet").column("inertia.cylinder").to_pylist()
+    assert [json.loads(text) for text in stored] == table["inertia.cylinder"]
+    again = []
+    resumed = run_sweep(INERTIA, out=tmp_path, resume=True, on_chunk=again.append)
+    assert again == [] and resumed["inertia.cylinder"].tolist() == stored
+
+
+def test_grid_of_lists_with_a_bad_value_names_it():
+    bad = {"sweep": {"grid": {"inertia.cylinder": [[0.01, 0.325, 0.325], [0.01, 0.3]]}}}
+    with pytest.raises(upu3.ConfigError) as caught:
+        _spec(bad)
+    message = str(caught.value)
+    assert "sweep.grid.inertia.cylinder" in message and "\n" not in message
+
+
+# ---------------------------------------------------------------------------- joint limits
+def _limits_spec(tmp_path):
+    """The paper's model with a stroke of [0.1, 0.55] m: at h = 0.9 m the vertical motion
+    keeps the sliders within it (0.396 m down to 0.136 m); at h = 1.2 m they start at
+    0.674 m, beyond 0.55 m, and come back within it."""
+    (tmp_path / "model.toml").write_text("[limits]\nstroke = [0.1, 0.55]\n")
+    (tmp_path / "spec.toml").write_text(
+        '[sweep]\nmodel = "model.toml"\ntrajectory = "vertical"\nsamples = 41\n'
+        '[sweep.grid]\n"geometry.height" = [0.9, 1.2]\n"mass.platform" = [5.0, 6.0]\n'
+    )
+    return read_sweep_spec(tmp_path / "spec.toml")
+
+
+def test_allow_limits_makes_designs_beyond_them_rows_with_their_metrics(tmp_path):
+    import warnings
+
+    spec = _limits_spec(tmp_path)
+    table = design_table(spec)
+    strict, allowed = _rows(spec), _rows(spec, allow_limits=True)
+    ordinary = _rows(spec, allow_limits=True, fast=False)
+    assert all(_same(ordinary[name], allowed[name]) for name in METRICS)
+    for d in range(spec.size):
+        m = upu3.Manipulator.from_mapping(spec.design_data({k: table[k][d] for k in spec.keys}))
+        if table["geometry.height"][d] < 1.0:
+            assert strict["reachable"][d] and allowed["limit_samples"][d] == 0.0
+            assert strict["limit_samples"][d] == 0.0
+            continue
+        with pytest.raises(upu3.LimitError) as caught:
+            upu3.solve_motion(m, spec.motion(m), spec.times())
+        assert not strict["reachable"][d] and strict["error"][d] == str(caught.value)
+        assert math.isnan(strict["limit_samples"][d])
+        with warnings.catch_warnings(record=True) as caught_warnings:
+            warnings.simplefilter("always")
+            result = upu3.solve_motion(m, spec.motion(m), spec.times(), allow_limits=True)
+        (warning,) = [w for w in caught_warnings if w.category is upu3.LimitWarning]
+        count = int(str(warning.message).split("; ")[-1].split(" sample(s)")[0])
+        # By hand: the samples whose slider lambda32 = |A1A4| - l3 is above 0.55 m.
+        slider = (
+            np.linalg.norm(
+                result.position[:, None, :] + m.model.platform_joint_offsets - m.model.base_joints,
+                axis=2,
+            )
+            - m.piston_length
+        )
+        assert count == np.count_nonzero(np.any(slider > 0.55, axis=1)) > 0
+        assert allowed["reachable"][d] and allowed["error"][d] == ""
+        assert allowed["limit_samples"][d] == count
+        for name, value in _direct_metrics(result, m.model).items():
+            assert allowed[name][d] == pytest.approx(value, rel=1e-12, abs=1e-12), (d, name)
+        assert allowed["stroke_max"][d] > 0.55
+
+
+def test_allow_limits_on_the_command_line_and_resume(tmp_path, capsys, scheduler):
+    import pandas
+
+    spec = _limits_spec(tmp_path)
+    out = tmp_path / "out"
+    status, text, err = run(
+        capsys, "sweep", str(tmp_path / "spec.toml"), "--out", str(out), "--scheduler",
+        scheduler, "--no-progress", "--allow-limits",
+    )  # fmt: skip
+    assert status == 0, err
+    assert "4 of 4 designs carry the trajectory, 2 of them beyond their joint limits" in text
+    frame = pandas.read_parquet(out / "designs.parquet")
+    _assert_rows(frame, spec, _reference(spec) | _rows(spec, allow_limits=True))
+    # The file's rows were computed with --allow-limits: resuming without it is refused.
+    status, text, err = run(
+        capsys, "sweep", str(tmp_path / "spec.toml"), "--out", str(out), "--resume",
+        "--no-progress",
+    )  # fmt: skip
+    one_line_error(status, text, err)
+    assert "was computed with --allow-limits" in err
+
+
+def test_limit_samples_by_hand():
+    """Two designs, two samples: design 0's angle phi21 of leg B at sample 1 is beyond its
+    range, and design 1's slider of leg C is beyond at both; without angle limits, the
+    sliders alone."""
+    from upu3.analysis.sweep_eval import limit_samples
+
+    joints = np.zeros((2, 2, 3, 3))
+    joints[..., 2] = 0.5
+    joints[0, 1, 1, 1] = 0.3
+    joints[1, :, 2, 2] = 1.1
+    ranges = np.array([[[-1.0, 1.0], [-0.2, 0.2], [0.0, 1.0]]] * 2)
+    assert limit_samples(joints, ranges).tolist() == [1.0, 2.0]
+    ranges[:, :2] = [-np.inf, np.inf]
+    assert limit_samples(joints, ranges).tolist() == [0.0, 2.0]
