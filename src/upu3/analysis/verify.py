@@ -14,7 +14,14 @@ from ..model.manipulator import Manipulator
 from ..motion.base import Motion, uniform_times
 from ..motion.cosine import PAPER_CASES, CosineMotion, paper_motion
 from .energy import mechanical_energy
-from .fit import ExampleError, ExampleFit, amplitude_text, fit_example, fitting_amplitude
+from .fit import (
+    ExampleError,
+    ExampleFit,
+    amplitude_text,
+    fit_example,
+    fitting_amplitude,
+    scaled_motion,
+)
 from .sampling import random_manipulator, random_motion
 
 FORCE_TOLERANCE = 1e-8  # largest force difference / largest |force| of the case
@@ -29,7 +36,7 @@ def example_error(
     """The one-line error for the paper's example ``case`` failing on ``manipulators``
     (the first is the one given): which example, why, and an amplitude that fits."""
     motion = paper_motion(case, manipulators[0], duration)
-    fit = fitting_amplitude(manipulators, motion)
+    fit = fitting_amplitude(manipulators, within_reach(manipulators[0], motion))
     if fit is None:
         hint = "no smaller amplitude in this direction fits either"
     else:
@@ -43,13 +50,38 @@ def example_error(
     )
 
 
+def within_reach(manipulator: Manipulator, motion: CosineMotion) -> CosineMotion:
+    """``motion`` scaled down, when it is larger, to the amplitude beyond which no leg can
+    follow it, so that the bisection of :func:`~upu3.analysis.fit.fitting_amplitude`
+    (40 halvings of the amplitude given) finds a fitting part of any amplitude, 1e20 m
+    as well as 1 m.
+
+    A leg reaches G only when ``|G - (A1_i - (A4_i - G))| = lambda32 + l3 <= l2 + l3``
+    (the slider inside its cylinder), and eq. (4) takes G to ``start + 2 s direction`` at
+    ``t = T``; so a factor ``s`` fits only if ``2 s |direction| <= l2 + l3 + |c_i - start|``
+    for every leg (the triangle inequality), and the amplitude at that bound still holds
+    every amplitude that fits.
+    """
+    centres = manipulator.base_joints - manipulator.platform_joint_offsets  # (3 legs, 3)
+    distance = np.linalg.norm(centres - np.asarray(motion.start), axis=-1)  # (3,)
+    reach = manipulator.cylinder_length + manipulator.piston_length + float(distance.min())
+    direction = motion.direction
+    largest = float(np.max(np.abs(direction)))
+    if largest == 0.0:
+        return motion
+    travel = 2.0 * largest * float(np.linalg.norm(direction / largest))  # never overflows
+    if travel <= reach:
+        return motion
+    return scaled_motion(motion, reach / travel)
+
+
 def amplitude_error(
     manipulator: Manipulator, motion: CosineMotion, error: Upu3Error, option: str = "--amplitude"
 ) -> Upu3Error:
     """The one-line error for an eq. (4) motion of a given amplitude (``option``, as the user
     wrote it) that ``manipulator`` cannot follow: the pose at fault and an amplitude that fits
     (:func:`fitting_amplitude`), in the same direction."""
-    fit = fitting_amplitude([manipulator], motion)
+    fit = fitting_amplitude([manipulator], within_reach(manipulator, motion))
     given = ",".join(f"{v:g}" for v in motion.amplitude)
     if fit is None:
         hint = "no smaller amplitude in this direction fits either"
