@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..arrays import as_times
+from ..conditioning import NO_LIMITS
 from ..errors import (
     MotionError,
     NearSingularWarning,
@@ -19,6 +20,7 @@ from ..errors import (
     show,
 )
 from ..kinematics.inverse import inverse_kinematics
+from ..model.paper import LEG_NAMES
 from .base import MotionSamples, point, positive_duration
 from .quintic import quintic
 
@@ -123,6 +125,16 @@ class WaypointMotion:
             acceleration=(dds / d**2)[:, None] * step + 0.0,
         )
 
+    def pace_text(self, time: float) -> str:
+        """What sets the speed at ``time`` (s), for a message on a motion too fast: the
+        duration of the segment then, ``trajectory.durations[k] = 1e-12 s is too short``."""
+        last = len(self.durations) - 1
+        k = int(np.clip(np.searchsorted(self.knots, time, side="right") - 1, 0, last))
+        return (
+            f"trajectory.durations[{k}] = {show(self.durations[k])} s is too short for the "
+            f"segment from points[{k}] to points[{k + 1}]"
+        )
+
     def to_dict(self) -> dict[str, Any]:
         """The ``[trajectory]`` table of this motion (JSON-able)."""
         return {
@@ -135,13 +147,39 @@ class WaypointMotion:
 def check_reachable(manipulator: Manipulator, points: np.ndarray, name: str) -> None:
     """Refuse the first of ``points`` (K, 3) m that the inverse kinematics of
     ``manipulator`` cannot reach, or finds singular, naming ``name[k]`` and the leg."""
+    centres = manipulator.base_joints - manipulator.platform_joint_offsets  # A1 - (A4 - G)
     for k, position in enumerate(points):
+        far = _beyond_reach(manipulator, centres, position)
+        if far:
+            raise MotionError(f"{name}[{k}] = {position.tolist()!r}: out of reach: {far}")
         try:
-            with warnings.catch_warnings():  # near-singular poses are warned about by solve
-                warnings.simplefilter("ignore", NearSingularWarning)
+            # Reach first (no condition limit), then the singularities: a point out of reach
+            # has no joint angles whose conditioning would mean anything. A point far away
+            # (1e300 m) gives an infinite leg length: out of reach, without NumPy's warning.
+            with warnings.catch_warnings(), np.errstate(over="ignore", invalid="ignore"):
+                warnings.simplefilter("ignore", NearSingularWarning)  # solve warns of those
+                inverse_kinematics(manipulator, position[None, :], limits=NO_LIMITS)
                 inverse_kinematics(manipulator, position[None, :])
         except (UnreachablePoseError, SingularPoseError) as error:
             what = "out of reach" if isinstance(error, UnreachablePoseError) else "singular"
             # The message names "position[0] = [...] at sample 0: "; keep what follows.
             detail = str(error).split("sample 0: ", 1)[-1]
             raise MotionError(f"{name}[{k}] = {position.tolist()!r}: {what}: {detail}") from None
+
+
+def _beyond_reach(manipulator: Manipulator, centres: np.ndarray, position: np.ndarray) -> str:
+    """Why G at ``position`` (3,) m is farther from a leg's base joint than the leg can
+    stretch (``|A1A4| = lambda32 + l3`` with ``lambda32 <= l2``), or '' when no leg is;
+    the distance is computed scaled, so that a point as far as 1e308 m is measured too."""
+    for leg, centre in enumerate(centres):
+        gap = position - centre
+        largest = float(np.max(np.abs(gap)))
+        length = largest * float(np.linalg.norm(gap / largest)) if largest > 0.0 else 0.0
+        slider = length - manipulator.piston_length  # lambda32 = |A1A4| - l3
+        if slider > manipulator.cylinder_length:
+            return (
+                f"leg {LEG_NAMES[leg]} cannot reach it, slider position lambda32 = "
+                f"{slider!r} m is above cylinder_length = {manipulator.cylinder_length!r} m "
+                "(the piston would leave its cylinder)"
+            )
+    return ""
