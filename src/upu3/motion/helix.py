@@ -60,12 +60,28 @@ class HelixMotion:
         object.__setattr__(self, "turns", real_number("turns", self.turns))
         object.__setattr__(self, "rise", real_number("rise", self.rise))
         object.__setattr__(self, "duration", positive_duration("duration", self.duration))
-        # The largest acceleration, about R (2 pi turns)^2 (15/8)^2 / T^2, must be finite.
-        spin = 2.0 * math.pi * abs(self.turns) * 1.875 / self.duration
-        if not math.isfinite(self.radius * spin * spin + abs(self.rise) * 6.0 / self.duration**2):
-            raise MotionError(
-                f"duration = {show(self.duration)} s: too short, the accelerations overflow"
-            )
+        # The largest acceleration, about R (2 pi turns)^2 (15/8)^2 / T^2 about the axis
+        # and 10 sqrt(3) / 3 rise / T^2 along it (the quintic's largest curvature, 5.77),
+        # must be finite; the entry that makes it overflow is named.
+        spin = 2.0 * math.pi * abs(self.turns) * 1.875
+        T = self.duration
+        for name, size, what in (
+            ("turns", self.radius * spin * spin, "the accelerations about the axis"),
+            ("rise", abs(self.rise) * 6.0, "the accelerations along the axis"),
+        ):
+            if not math.isfinite(size):
+                self._overflow(name, what)
+            if not math.isfinite(size / T / T):
+                self._overflow("duration", what)
+
+    def _overflow(self, name: str, what: str) -> None:
+        """Refuse the entry ``name`` whose size makes ``what`` overflow."""
+        if name == "duration":
+            raise MotionError(f"duration = {show(self.duration)} s: too short, {what} overflow")
+        raise MotionError(
+            f"{name} = {show(getattr(self, name))}: too large, {what} overflow over duration = "
+            f"{show(self.duration)} s"
+        )
 
     def evaluate(self, times: np.ndarray | list[float] | float) -> MotionSamples:
         """Position (m), velocity (m/s) and acceleration (m/s^2) of G, exact derivatives,
@@ -76,7 +92,7 @@ class HelixMotion:
         sweep = 2.0 * math.pi * self.turns  # rad per unit of s
         theta = sweep * s
         rate = sweep * ds / T  # d theta / dt, rad/s
-        curvature = sweep * dds / T**2  # d2 theta / dt2, rad/s^2
+        curvature = sweep * dds / (T * T)  # d2 theta / dt2, rad/s^2 (T * T: inf, not an error)
         c, n = np.cos(theta), np.sin(theta)
         R = self.radius
         position = np.asarray(self.center) + np.stack([R * c, R * n, self.rise * s], -1)
@@ -85,12 +101,20 @@ class HelixMotion:
             [
                 -R * c * rate**2 - R * n * curvature,
                 -R * n * rate**2 + R * c * curvature,
-                self.rise * dds / T**2,
+                self.rise * dds / (T * T),
             ],
             -1,
         )
         return MotionSamples(
             time=t, position=position, velocity=velocity + 0.0, acceleration=acceleration + 0.0
+        )
+
+    def pace_text(self, time: float) -> str:
+        """What sets the speed (at any ``time``, s), for a message on a motion too fast."""
+        return (
+            f"trajectory.duration = {show(self.duration)} s is too short for "
+            f"trajectory.turns = {show(self.turns)} of radius {show(self.radius)} m and "
+            f"trajectory.rise = {show(self.rise)} m"
         )
 
     def to_dict(self) -> dict[str, Any]:
