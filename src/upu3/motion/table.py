@@ -177,8 +177,10 @@ class TableMotion:
         the table's own values at its rows (the spline's derivatives when not given),
         interpolated between them, the end pieces' polynomials continued outside."""
         t = np.array(as_times(times))  # a writable copy (SciPy 1.10 reads no other)
-        curve, rate, curvature = self._curves()
-        position, velocity, acceleration = curve(t), rate(t), curvature(t)
+        with np.errstate(over="ignore", divide="ignore", invalid="ignore"):  # checked below
+            curve, rate, curvature = self._curves()
+            position, velocity, acceleration = curve(t), rate(t), curvature(t)
+        self._check_finite(t, position, velocity, acceleration)
         index = np.clip(np.searchsorted(self.time, t), 0, self.time.size - 1)
         row = self.time[index] == t  # at a row: its values, bit for bit
         position[row] = self.position[index[row]]
@@ -187,6 +189,35 @@ class TableMotion:
             acceleration[row] = self.acceleration[index[row]]
         return MotionSamples(
             time=t, position=position, velocity=velocity + 0.0, acceleration=acceleration + 0.0
+        )
+
+    def _check_finite(self, t: np.ndarray, *values: np.ndarray) -> None:
+        """Refuse an interpolated position, velocity or acceleration (N, 3) that overflows:
+        rows so close in time for their positions that the motion is too fast, naming the
+        two rows between which G moves fastest."""
+        bad = ~np.all(np.isfinite(np.concatenate(values, axis=1)), axis=1)
+        if not np.any(bad):
+            return
+        first = float(t[np.flatnonzero(bad)[0]])
+        steps = np.diff(self.time)
+        with np.errstate(over="ignore"):
+            speed = np.linalg.norm(np.diff(self.position, axis=0), axis=1) / steps
+        k = int(np.argmax(speed))  # the fastest piece between two rows
+        raise MotionError(
+            f"{self._prefix()}trajectory table: the motion's velocity or acceleration at "
+            f"t = {show_time(first)} s overflows: the rows are too close in time for their "
+            f"positions (the motion is too fast: G moves fastest from {self._row(k)} to "
+            f"{self._row(k + 1)}, {show_time(steps[k])} s apart)"
+        )
+
+    def pace_text(self, time: float) -> str:
+        """What sets the speed at ``time`` (s), for a message on a motion too fast: the
+        rows about it, too close in time for their positions."""
+        k = int(np.clip(np.searchsorted(self.time, time, side="right") - 1, 0, self.time.size - 2))
+        return (
+            f"{self._prefix()}trajectory table {self._row(k)} and {self._row(k + 1)}, "
+            f"{show_time(self.time[k + 1] - self.time[k])} s apart, are too close in time "
+            "for their positions"
         )
 
     def to_dict(self) -> dict[str, Any]:
