@@ -234,7 +234,10 @@ def _check_force_limit(
         f"acceleration = {show(result.acceleration[i])} m/s^2, "
         f"velocity = {show(result.velocity[i])} m/s"
     )
-    if motion is not None:
+    pace = getattr(motion, "pace_text", None)  # the motion's entry that sets its speed
+    if pace is not None and time is not None:
+        cause += f" ({pace(float(time[i]))})"
+    elif motion is not None:
         cause += f" (motion duration = {show(motion.duration)} s is too short)"
     raise MotionError(f"{head}; the motion is too fast for the mechanism: {cause}")
 
