@@ -68,6 +68,8 @@ def ffmpeg_available() -> bool:
 
 
 def run_animate(args: argparse.Namespace) -> int:
+    if Path(args.output).is_dir():  # before its suffix: a folder has no format to guess
+        raise UsageError(f"-o {args.output!r}: is a folder, expected a file name")
     suffix = Path(args.output).suffix.lower()
     if suffix not in FORMATS:
         raise UsageError(
