@@ -163,13 +163,14 @@ def parse_numbers(option: str, text: str, count: int | None = None) -> list[floa
     return values
 
 
-def column_names(text: str, option: str = "--columns") -> list[str]:
-    """The names of ``NAME,NAME,...`` (spaces around a name ignored), none empty."""
+def column_names(
+    text: str, option: str = "--columns", known: str = "as in the CSV header"
+) -> list[str]:
+    """The names of ``NAME,NAME,...`` (spaces around a name ignored), none empty; an empty
+    one is refused saying where the names come from (``known``)."""
     names = [item.strip() for item in text.split(",")]
     if "" in names:
-        raise UsageError(
-            f"{option} {plain_option(text)}: an empty name; give NAME,... as in the CSV header"
-        )
+        raise UsageError(f"{option} {plain_option(text)}: an empty name; give NAME,... {known}")
     return names
 
 

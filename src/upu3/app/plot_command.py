@@ -58,7 +58,7 @@ def add_command(commands) -> None:
 def quantity_names(text: str) -> list[str]:
     """The names of ``--quantities``, each known and given once (an unknown one is
     answered with the nearest known name)."""
-    names = column_names(text, "--quantities")
+    names = column_names(text, "--quantities", f"of {', '.join(QUANTITIES)}")
     for name in names:
         if name not in QUANTITIES:
             close = difflib.get_close_matches(name.lower(), list(QUANTITIES), n=1, cutoff=0.5)
