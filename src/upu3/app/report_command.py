@@ -8,6 +8,11 @@ import argparse
 import warnings
 
 from ..io.output import open_output
+from ..motion.base import Motion
+from ..motion.cosine import CosineMotion
+from ..motion.helix import HelixMotion
+from ..motion.table import TableMotion
+from ..motion.waypoints import WaypointMotion
 from .arguments import UsageError
 from .inputs import (
     add_condition_limit,
@@ -81,12 +86,35 @@ def run_report(args: argparse.Namespace) -> int:
     return 0
 
 
-def _motion_text(case: str | None, motion) -> str:
-    amplitude = getattr(motion, "amplitude", None)
-    if amplitude is not None:  # eq. (4)
-        shown = ", ".join(f"{float(a):g}" for a in amplitude)
-        what = f"eq. (4), amplitudes x*, y*, z* = ({shown}) m"
-    else:
-        what = type(motion).__name__
+def _motion_text(case: str | None, motion: Motion) -> str:
+    """The motion in words for the report's parameters: ``"waypoints: 2 straight
+    segments through 3 waypoints (quintic law), duration 2 s"`` (never a class name)."""
     label = f"{case}: " if case else ""
-    return f"{label}{what}, duration {float(motion.duration):g} s"
+    return f"{label}{_motion_words(motion)}, duration {float(motion.duration):g} s"
+
+
+def _motion_words(motion: Motion) -> str:
+    if isinstance(motion, CosineMotion):
+        shown = ", ".join(f"{float(a):g}" for a in motion.amplitude)
+        return f"eq. (4), amplitudes x*, y*, z* = ({shown}) m"
+    if isinstance(motion, WaypointMotion):
+        count = len(motion.durations)
+        return (
+            f"{count} straight segment{'s' if count > 1 else ''} through {count + 1} "
+            "waypoints, at rest at each (quintic law)"
+        )
+    if isinstance(motion, HelixMotion):
+        centre = ", ".join(f"{float(c):g}" for c in motion.center)
+        return (
+            f"helix about the vertical through ({centre}) m, radius {motion.radius:g} m, "
+            f"{motion.turns:g} turn(s), rise {motion.rise:g} m (quintic law)"
+        )
+    if isinstance(motion, TableMotion):
+        given = (
+            "velocities and accelerations given"
+            if motion.derivatives_given
+            else ("positions only, a quintic spline through them")
+        )
+        where = f" of {motion.source}" if motion.source else ""
+        return f"table{where}, {motion.time.size} rows ({given})"
+    return "a motion given in Python"
