@@ -86,12 +86,6 @@ def test_default_case_that_does_not_fit_names_the_case(capsys, tmp_path):
     assert "vertical" in err and "fit" in err
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="QA: `upu3 solve --amplitude 1e20,0,0` says 'no smaller amplitude in this "
-    "direction fits either', which is false (--amplitude 0.524,0,0 fits, and "
-    "--amplitude 10,0,0 says so); it should name the largest amplitude that fits",
-)
 def test_huge_amplitude_does_not_deny_a_fitting_one(capsys):
     assert run(capsys, "solve", "--amplitude", "0.5,0,0", "--samples", "3")[0] == 0
     status, out, err = run(capsys, "solve", "--amplitude", "1e20,0,0", "--samples", "3")
@@ -100,12 +94,6 @@ def test_huge_amplitude_does_not_deny_a_fitting_one(capsys):
     assert "follows --amplitude" in err
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="QA: a waypoint at z = 1e300 m prints a raw NumPy 'warning: overflow "
-    "encountered in multiply' and then calls it 'singular: ... gimbal lock'; it should "
-    "be one line: trajectory.points[1] ... out of reach (slider beyond cylinder_length)",
-)
 def test_far_waypoint_is_out_of_reach_in_one_line(capsys, tmp_path):
     config = _write(tmp_path, "designer.toml", DESIGNER)
     traj = _write(
@@ -120,13 +108,6 @@ def test_far_waypoint_is_out_of_reach_in_one_line(capsys, tmp_path):
     assert "gimbal" not in err
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="QA: a helix with a huge turns (1e300) or rise (1e308) is refused as "
-    "'trajectory.duration = 2.0 s: too short, the accelerations overflow': it names the "
-    "wrong entry; the error should name trajectory.turns / trajectory.rise (a rise of "
-    "1e308 m is out of reach)",
-)
 @pytest.mark.parametrize("key, value", [("turns", "1e300"), ("rise", "1e308")])
 def test_helix_huge_entry_is_named(capsys, tmp_path, key, value):
     config = _write(tmp_path, "designer.toml", DESIGNER)
@@ -139,13 +120,6 @@ def test_helix_huge_entry_is_named(capsys, tmp_path, key, value):
     assert f"trajectory.{key}" in err
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="QA: a CSV table with times 1e-300 s apart prints a raw NumPy 'warning: "
-    "overflow encountered in divide' and then 'acceleration[0, 2] = nan: must be "
-    "finite' (a column the user never gave, file not named); it should be one line "
-    "naming the table and its rows (motion too fast / times too close)",
-)
 def test_table_with_tiny_time_steps_is_one_named_line(capsys, tmp_path):
     config = _write(tmp_path, "designer.toml", DESIGNER)
     rows = "".join(f"{k}e-300,0,0,{0.61 if k == 1 else 0.6}\n" for k in range(1, 6))
@@ -155,23 +129,12 @@ def test_table_with_tiny_time_steps_is_one_named_line(capsys, tmp_path):
     assert "tiny.csv" in err
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="QA: `upu3 animate -o DIR` says \"unknown format '(no suffix)'\" where "
-    "solve and report say \"-o 'DIR': is a folder, expected a file name\"",
-)
 def test_animate_to_a_folder_says_folder(capsys, tmp_path):
     status, out, err = run(capsys, "animate", "--samples", "3", "-o", str(tmp_path))
     one_line_error(status, out, err)
     assert "is a folder" in err
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="QA: `upu3 plot --quantities ''` says 'give NAME,... as in the CSV header', "
-    "but plot quantities are force, power, slider, angles (not CSV columns); the "
-    "message should list them",
-)
 def test_plot_empty_quantity_lists_the_quantities(capsys, tmp_path):
     out_dir = str(tmp_path / "plots")
     status, out, err = run(capsys, "plot", "--samples", "3", "--out", out_dir, "--quantities", "")
