@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import csv
 import io
+import math
 import os
 import re
 import stat
@@ -17,7 +18,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import IO
 
-from .errors import Upu3Error
+from .errors import Upu3Error, show
 
 # /dev/stdin, /dev/fd/0, /proc/self/fd/0 and the like: a descriptor by name.
 _STANDARD_NAMES = {"/dev/stdin": 0, "/dev/stdout": 1, "/dev/stderr": 2}
@@ -180,3 +181,36 @@ def csv_records(
             raise error(f"{source}: not UTF-8 text ({failure.reason})") from None
         if any(cell.strip() for cell in cells):
             yield reader.line_num, cells
+
+
+def numeric_rows(
+    rows: Iterator[tuple[int, list[str]]],
+    header: list[str],
+    names: list[str],
+    source: str,
+    error: type[Upu3Error],
+) -> tuple[list[list[float]], list[int]]:
+    """The values of the columns ``names`` (of ``header``) in the records ``rows`` of
+    :func:`csv_records` (``(line number, cells)``), each a finite number, and the line
+    numbers; ``error`` names the file, the line and the column of the first value that
+    is not (or a row with the wrong number of values)."""
+    index = [header.index(name) for name in names]
+    data, lines = [], []
+    for number, cells in rows:
+        if len(cells) != len(header):
+            raise error(f"{source}: line {number}: {len(cells)} values for {len(header)} columns")
+        row = []
+        for name, k in zip(names, index, strict=True):
+            cell = cells[k].strip()
+            try:
+                value = float(cell)
+            except ValueError:
+                raise error(
+                    f"{source}: line {number}, column {name}: {show(cell)} is not a number"
+                ) from None
+            if not math.isfinite(value):
+                raise error(f"{source}: line {number}, column {name}: {show(cell)} is not finite")
+            row.append(value)
+        data.append(row)
+        lines.append(number)
+    return data, lines

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import contextlib
 import io
-import math
 import os
 import sys
 from typing import IO, TYPE_CHECKING
@@ -13,7 +12,7 @@ import numpy as np
 
 from ..errors import MotionError, show
 from ..simulation.forces import ForceTable
-from ..userfiles import csv_records, open_text
+from ..userfiles import csv_records, numeric_rows, open_text
 
 if TYPE_CHECKING:  # forward imports this module
     pass
@@ -59,30 +58,7 @@ def _parse_rows(stream: IO[str], source: str) -> ForceTable:
     duplicated = sorted({name for name in header if header.count(name) > 1} & set(names))
     if duplicated:
         raise MotionError(f"{source}: line {header_line}: column {duplicated[0]} appears twice")
-    index = [header.index(name) for name in names]
-    data = []
-    lines = []
-    for number, cells in rows:
-        if len(cells) != len(header):
-            raise MotionError(
-                f"{source}: line {number}: {len(cells)} values for {len(header)} columns"
-            )
-        row = []
-        for name, k in zip(names, index, strict=True):
-            cell = cells[k].strip()
-            try:
-                value = float(cell)
-            except ValueError:
-                raise MotionError(
-                    f"{source}: line {number}, column {name}: {show(cell)} is not a number"
-                ) from None
-            if not math.isfinite(value):
-                raise MotionError(
-                    f"{source}: line {number}, column {name}: {show(cell)} is not finite"
-                )
-            row.append(value)
-        data.append(row)
-        lines.append(number)
+    data, lines = numeric_rows(rows, header, names, source, MotionError)
     if len(data) < 2:
         raise MotionError(f"{source}: {len(data)} data row(s), expected at least 2")
     table = np.array(data)

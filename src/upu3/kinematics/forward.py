@@ -40,6 +40,7 @@ from ..errors import (
 )
 from ..model.constants import Model, as_model
 from ..model.paper import LEG_NAMES
+from .inverse import slider_outside_cylinder
 
 if TYPE_CHECKING:
     from ..model.manipulator import Manipulator
@@ -153,20 +154,13 @@ def forward_kinematics(
             f"assembly = {show(assembly)}: must be one of {', '.join(ASSEMBLY_MODES)}"
         )
     sliders = as_samples(sliders, "sliders")
-    for bad, rule in (
-        (sliders < 0.0, "below 0 (the piston would pass the base joint)"),
-        (
-            sliders > model.cylinder_length,
-            f"above cylinder_length = {model.cylinder_length!r} m "
-            "(the piston would leave its cylinder)",
-        ),
-    ):
-        if np.any(bad):
-            i, leg = np.argwhere(bad)[0]
-            raise UnreachablePoseError(
-                f"{_slider_text(i, sliders)}: leg {LEG_NAMES[leg]} slider position "
-                f"lambda32 = {float(sliders[i, leg])!r} m is {rule}"
-            )
+    outside = slider_outside_cylinder(model, sliders)
+    if outside is not None:
+        i, leg, rule = outside
+        raise UnreachablePoseError(
+            f"{_slider_text(i, sliders)}: leg {LEG_NAMES[leg]} slider position "
+            f"lambda32 = {float(sliders[i, leg])!r} m is {rule}"
+        )
     _check_stroke(model, sliders, allow_limits)
     centres = _sphere_centres(model)
     radius2 = (sliders + model.piston_length) ** 2  # |A1A4|^2 = (lambda32 + l3)^2, eq. (1)

@@ -86,6 +86,24 @@ class Configuration:
         return self.joint_position[..., 2]
 
 
+def slider_outside_cylinder(model: Model, sliders: np.ndarray) -> tuple[int, int, str] | None:
+    """The first sample and leg whose slider position (``sliders`` (N, 3), m) the
+    mechanism cannot take (below 0, or beyond the cylinder ``l2``), with the rule it
+    breaks; None when every one lies in ``[0, l2]``."""
+    for bad, rule in (
+        (sliders < 0.0, "below 0 (the piston would pass the base joint)"),
+        (
+            sliders > model.cylinder_length,
+            f"above cylinder_length = {model.cylinder_length!r} m "
+            "(the piston would leave its cylinder)",
+        ),
+    ):
+        if np.any(bad):
+            i, leg = np.argwhere(bad)[0]
+            return int(i), int(leg), rule
+    return None
+
+
 def inverse_kinematics(
     manipulator: Manipulator | Model,
     position: np.ndarray,
@@ -150,21 +168,14 @@ def inverse_kinematics(
     cross_angle = np.arctan2(leg_in_cross[..., 1], leg_in_cross[..., 0])  # phi10
     cylinder_angle = np.arctan2(-leg_in_cross[..., 2], rho) - model.cylinder_offsets
     slider_position = length - model.piston_length  # lambda32 = |A1A4| - l3
-    for bad, rule in (
-        (slider_position < 0.0, "below 0 (the piston would pass the base joint)"),
-        (
-            slider_position > model.cylinder_length,
-            f"above cylinder_length = {model.cylinder_length!r} m "
-            "(the piston would leave its cylinder)",
-        ),
-    ):
-        if np.any(bad):
-            i, leg = np.argwhere(bad)[0]
-            raise UnreachablePoseError(
-                f"{_pose_text(i, position, time)}: leg "
-                f"{LEG_NAMES[leg]} cannot reach it, slider position lambda32 = "
-                f"{float(slider_position[i, leg])!r} m is {rule}"
-            )
+    outside = slider_outside_cylinder(model, slider_position)
+    if outside is not None:
+        i, leg, rule = outside
+        raise UnreachablePoseError(
+            f"{_pose_text(i, position, time)}: leg "
+            f"{LEG_NAMES[leg]} cannot reach it, slider position lambda32 = "
+            f"{float(slider_position[i, leg])!r} m is {rule}"
+        )
     actuation = actuation_condition(leg_vector / length[..., None])
     check_condition(
         actuation[:, None],

@@ -18,7 +18,6 @@ and misses the forces by 1.1 N.
 
 from __future__ import annotations
 
-import math
 import os
 from typing import IO, Any
 
@@ -26,7 +25,7 @@ import numpy as np
 
 from ..arrays import as_times
 from ..errors import MotionError, show, show_time
-from ..userfiles import csv_records, open_text
+from ..userfiles import csv_records, numeric_rows, open_text
 from .base import MotionSamples
 
 POSITION_COLUMNS = ("t", "x", "y", "z")
@@ -280,29 +279,7 @@ def _read_rows(stream: IO[str], source: str) -> TableMotion:
             f"{show(','.join(header), 40)}; derivatives are all six or none)"
         )
     names = list(POSITION_COLUMNS) + given
-    index = [header.index(name) for name in names]
-    data, lines = [], []
-    for number, cells in rows:
-        if len(cells) != len(header):
-            raise MotionError(
-                f"{source}: line {number}: {len(cells)} values for {len(header)} columns"
-            )
-        row = []
-        for name, k in zip(names, index, strict=True):
-            cell = cells[k].strip()
-            try:
-                value = float(cell)
-            except ValueError:
-                raise MotionError(
-                    f"{source}: line {number}, column {name}: {show(cell)} is not a number"
-                ) from None
-            if not math.isfinite(value):
-                raise MotionError(
-                    f"{source}: line {number}, column {name}: {show(cell)} is not finite"
-                )
-            row.append(value)
-        data.append(row)
-        lines.append(number)
+    data, lines = numeric_rows(rows, header, names, source, MotionError)
     if not data:
         raise MotionError(f"{source}: no data rows after the header {','.join(header)}")
     table = np.array(data, dtype=float)
