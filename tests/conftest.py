@@ -50,3 +50,23 @@ def one_line_error(status, out, err):
     assert out == ""
     assert len(err.strip().splitlines()) == 1, err
     assert err.startswith("upu3: error:") and "Traceback" not in err
+
+
+# The issue's designer (#12): base 0.4 m, platform 0.15 m, height 0.6 m, cylinder 0.7 m,
+# piston 0.5 m; a geometry the paper's examples do not fit. As keyword arguments of
+# upu3.Manipulator and as the [geometry] section of a file.
+DESIGNER = {
+    "base_radius": 0.4,
+    "platform_radius": 0.15,
+    "height": 0.6,
+    "cylinder_length": 0.7,
+    "piston_length": 0.5,
+}
+DESIGNER_TOML = "[geometry]\n" + "".join(f"{key} = {value}\n" for key, value in DESIGNER.items())
+
+
+def write_file(tmp_path, name: str, text: str) -> str:
+    """``text`` written to ``tmp_path / name``; its path as a string (for argv)."""
+    path = tmp_path / name
+    path.write_text(text)
+    return str(path)

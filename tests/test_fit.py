@@ -11,7 +11,7 @@ import warnings
 
 import numpy as np
 import pytest
-from conftest import one_line_error, run
+from conftest import DESIGNER, one_line_error, run
 
 import upu3
 from upu3.analysis.fit import (
@@ -24,15 +24,6 @@ from upu3.analysis.fit import (
 from upu3.conditioning import NO_LIMITS
 from upu3.motion.base import uniform_times
 from upu3.motion.cosine import PAPER_CASES, CosineMotion, paper_motion
-
-# The designer: base 0.4 m, platform 0.15 m, height 0.6 m, cylinder 0.7 m, piston 0.5 m.
-DESIGNER = {
-    "base_radius": 0.4,
-    "platform_radius": 0.15,
-    "height": 0.6,
-    "cylinder_length": 0.7,
-    "piston_length": 0.5,
-}
 
 
 @pytest.fixture

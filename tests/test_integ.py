@@ -13,20 +13,11 @@ import re
 
 import numpy as np
 import pytest
-from conftest import run
+from conftest import DESIGNER, run
 
 import upu3
 from upu3.dynamics.sizing import MARGIN_KEYS, SIZING_KEYS, size_actuators
 from upu3.motion.base import uniform_times
-
-# The designer: base 0.4 m, platform 0.15 m, height 0.6 m, cylinder 0.7 m, piston 0.5 m.
-DESIGNER = {
-    "base_radius": 0.4,
-    "platform_radius": 0.15,
-    "height": 0.6,
-    "cylinder_length": 0.7,
-    "piston_length": 0.5,
-}
 
 
 def config_file(capsys, path, geometry=None, stroke=None):

@@ -9,18 +9,10 @@ is fixed (then the mark must go).
 from __future__ import annotations
 
 import re
-from pathlib import Path
 
 import pytest
-from conftest import one_line_error, run
-
-DESIGNER = """[geometry]
-base_radius = 0.4
-platform_radius = 0.15
-height = 0.6
-cylinder_length = 0.7
-piston_length = 0.5
-"""
+from conftest import DESIGNER_TOML as DESIGNER
+from conftest import one_line_error, run, write_file
 
 # a helix the paper's manipulator follows (G about its central pose, 0.8 m below the base)
 PAPER_HELIX = """[trajectory]
@@ -33,14 +25,8 @@ duration = 2.0
 """
 
 
-def _write(tmp_path: Path, name: str, text: str) -> str:
-    path = tmp_path / name
-    path.write_text(text)
-    return str(path)
-
-
 def test_config_file_trajectory_is_not_silently_ignored(capsys, tmp_path):
-    both = _write(tmp_path, "both.toml", "[geometry]\nheight = 0.8\n" + PAPER_HELIX)
+    both = write_file(tmp_path, "both.toml", "[geometry]\nheight = 0.8\n" + PAPER_HELIX)
     status, out, err = run(capsys, "size", "--config", both)
     # QA finding 1: with no motion option the file's own [trajectory] is the motion, and
     # that is said; an explicit motion option overrides it.
@@ -54,7 +40,7 @@ def test_config_file_trajectory_is_not_silently_ignored(capsys, tmp_path):
 
 
 def test_config_file_trajectory_typo_is_reported(capsys, tmp_path):
-    config = _write(tmp_path, "typo.toml", '[trajectory]\nkind = "helx"\n')
+    config = write_file(tmp_path, "typo.toml", '[trajectory]\nkind = "helx"\n')
     status, out, err = run(capsys, "size", "--config", config, "--amplitude", "0,0,0.01")
     one_line_error(status, out, err)
     assert "helx" in err
@@ -65,7 +51,7 @@ def test_default_case_that_does_not_fit_names_the_case(capsys, tmp_path):
     what the designer's geometry reaches, and says so; an explicit ``--case vertical``
     that does not fit names the case and the amplitude that fits, as ``--amplitude``
     does; neither names the fit's own check samples (``position[578]``)."""
-    config = _write(tmp_path, "designer.toml", DESIGNER)
+    config = write_file(tmp_path, "designer.toml", DESIGNER)
     status, out, err = run(capsys, "solve", "--config", config, "--samples", "3")
     assert status == 0, err
     assert "vertical example scaled by" in err and "position[" not in err
@@ -90,8 +76,8 @@ def test_huge_amplitude_does_not_deny_a_fitting_one(capsys):
 
 
 def test_far_waypoint_is_out_of_reach_in_one_line(capsys, tmp_path):
-    config = _write(tmp_path, "designer.toml", DESIGNER)
-    traj = _write(
+    config = write_file(tmp_path, "designer.toml", DESIGNER)
+    traj = write_file(
         tmp_path,
         "far.toml",
         '[trajectory]\nkind = "waypoints"\n'
@@ -105,20 +91,22 @@ def test_far_waypoint_is_out_of_reach_in_one_line(capsys, tmp_path):
 
 @pytest.mark.parametrize("key, value", [("turns", "1e300"), ("rise", "1e308")])
 def test_helix_huge_entry_is_named(capsys, tmp_path, key, value):
-    config = _write(tmp_path, "designer.toml", DESIGNER)
+    config = write_file(tmp_path, "designer.toml", DESIGNER)
     entries = {"center": "[0.0, 0.0, 0.6]", "radius": "0.05", "turns": "1", "rise": "0.0"}
     entries[key] = value
     body = "".join(f"{k} = {v}\n" for k, v in entries.items())
-    traj = _write(tmp_path, "helix.toml", f'[trajectory]\nkind = "helix"\n{body}duration = 2.0\n')
+    traj = write_file(
+        tmp_path, "helix.toml", f'[trajectory]\nkind = "helix"\n{body}duration = 2.0\n'
+    )
     status, out, err = run(capsys, "size", "--config", config, "--trajectory", traj)
     one_line_error(status, out, err)
     assert f"trajectory.{key}" in err
 
 
 def test_table_with_tiny_time_steps_is_one_named_line(capsys, tmp_path):
-    config = _write(tmp_path, "designer.toml", DESIGNER)
+    config = write_file(tmp_path, "designer.toml", DESIGNER)
     rows = "".join(f"{k}e-300,0,0,{0.61 if k == 1 else 0.6}\n" for k in range(1, 6))
-    table = _write(tmp_path, "tiny.csv", "t,x,y,z\n0,0,0,0.6\n" + rows)
+    table = write_file(tmp_path, "tiny.csv", "t,x,y,z\n0,0,0,0.6\n" + rows)
     status, out, err = run(capsys, "size", "--config", config, "--trajectory", table)
     one_line_error(status, out, err)
     assert "tiny.csv" in err
@@ -139,14 +127,14 @@ def test_plot_empty_quantity_lists_the_quantities(capsys, tmp_path):
 
 
 def test_fk_names_sliders_beyond_the_stroke_limit(capsys, tmp_path):
-    config = _write(tmp_path, "lim.toml", DESIGNER + "[limits]\nstroke = [0.12, 0.6]\n")
+    config = write_file(tmp_path, "lim.toml", DESIGNER + "[limits]\nstroke = [0.12, 0.6]\n")
     status, out, err = run(capsys, "fk", "--config", config, "--sliders", "0.05,0.05,0.05")
     assert "limits.stroke" in err
 
 
 def test_size_shows_margin_to_stroke_limits(capsys, tmp_path):
-    config = _write(tmp_path, "lim.toml", DESIGNER + "[limits]\nstroke = [0.05, 0.6]\n")
-    traj = _write(
+    config = write_file(tmp_path, "lim.toml", DESIGNER + "[limits]\nstroke = [0.05, 0.6]\n")
+    traj = write_file(
         tmp_path,
         "wp.toml",
         '[trajectory]\nkind = "waypoints"\n'
@@ -159,8 +147,8 @@ def test_size_shows_margin_to_stroke_limits(capsys, tmp_path):
 
 def test_report_limits_are_plain_text(capsys, tmp_path):
     pytest.importorskip("plotly")
-    config = _write(tmp_path, "lim.toml", DESIGNER + "[limits]\nstroke = [0.05, 0.6]\n")
-    traj = _write(
+    config = write_file(tmp_path, "lim.toml", DESIGNER + "[limits]\nstroke = [0.05, 0.6]\n")
+    traj = write_file(
         tmp_path,
         "wp.toml",
         '[trajectory]\nkind = "waypoints"\n'

@@ -4,11 +4,11 @@ fault named, in one line, without a raw NumPy warning."""
 from __future__ import annotations
 
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import one_line_error, run
+from conftest import DESIGNER_TOML as DESIGNER
+from conftest import one_line_error, run, write_file
 
 import upu3
 from upu3.analysis.verify import amplitude_error
@@ -18,20 +18,6 @@ from upu3.motion.cosine import CosineMotion
 from upu3.motion.helix import HelixMotion
 from upu3.motion.table import TableMotion
 from upu3.motion.waypoints import WaypointMotion
-
-DESIGNER = """[geometry]
-base_radius = 0.4
-platform_radius = 0.15
-height = 0.6
-cylinder_length = 0.7
-piston_length = 0.5
-"""
-
-
-def _write(tmp_path: Path, name: str, text: str) -> str:
-    path = tmp_path / name
-    path.write_text(text)
-    return str(path)
 
 
 def _reaches(manipulator, motion) -> bool:
@@ -99,8 +85,8 @@ def test_far_waypoint_is_out_of_reach_without_numpy_warning(far):
 
 
 def test_short_waypoint_segment_is_named(capsys, tmp_path):
-    config = _write(tmp_path, "designer.toml", DESIGNER)
-    traj = _write(
+    config = write_file(tmp_path, "designer.toml", DESIGNER)
+    traj = write_file(
         tmp_path,
         "short.toml",
         '[trajectory]\nkind = "waypoints"\n'
@@ -144,8 +130,8 @@ def test_helix_of_a_huge_duration_evaluates():
 
 
 def test_helix_too_fast_names_duration_and_turns(capsys, tmp_path):
-    config = _write(tmp_path, "designer.toml", DESIGNER)
-    traj = _write(
+    config = write_file(tmp_path, "designer.toml", DESIGNER)
+    traj = write_file(
         tmp_path,
         "fast.toml",
         '[trajectory]\nkind = "helix"\ncenter = [0.0, 0.0, 0.6]\nradius = 0.05\n'
@@ -159,13 +145,13 @@ def test_helix_too_fast_names_duration_and_turns(capsys, tmp_path):
 # ----------------------------------------------------------------- tables
 @pytest.mark.parametrize("derivatives", [False, True])
 def test_table_too_close_in_time_names_the_rows(capsys, tmp_path, derivatives):
-    config = _write(tmp_path, "designer.toml", DESIGNER)
+    config = write_file(tmp_path, "designer.toml", DESIGNER)
     if derivatives:
         text = "t,x,y,z,vx,vy,vz,ax,ay,az\n0,0,0,0.6,0,0,0,0,0,0\n1e-300,0,0,0.61,0,0,0,0,0,0\n"
     else:
         rows = "".join(f"{k}e-300,0,0,{0.61 if k == 1 else 0.6}\n" for k in range(1, 6))
         text = "t,x,y,z\n0,0,0,0.6\n" + rows
-    table = _write(tmp_path, "tiny.csv", text)
+    table = write_file(tmp_path, "tiny.csv", text)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         status, out, err = run(capsys, "solve", "--config", config, "--trajectory", table)
@@ -175,9 +161,9 @@ def test_table_too_close_in_time_names_the_rows(capsys, tmp_path, derivatives):
 
 
 def test_table_too_fast_names_the_rows(capsys, tmp_path):
-    config = _write(tmp_path, "designer.toml", DESIGNER)
+    config = write_file(tmp_path, "designer.toml", DESIGNER)
     rows = "".join(f"{k},0,0,0.6\n" for k in range(1, 5))
-    table = _write(tmp_path, "fast.csv", "t,x,y,z\n0,0,0,0.6\n1e-9,0,0,0.61\n" + rows)
+    table = write_file(tmp_path, "fast.csv", "t,x,y,z\n0,0,0,0.6\n1e-9,0,0,0.61\n" + rows)
     status, out, err = run(capsys, "size", "--config", config, "--trajectory", table)
     one_line_error(status, out, err)
     assert "the motion is too fast" in err
@@ -233,7 +219,7 @@ def test_report_motion_text_has_no_class_name():
 
 def test_report_page_names_the_waypoints(capsys, tmp_path):
     pytest.importorskip("plotly")
-    traj = _write(
+    traj = write_file(
         tmp_path,
         "wp.toml",
         '[trajectory]\nkind = "waypoints"\n'

@@ -55,7 +55,7 @@ def test_designers_session_runs_as_written(capsys, tmp_path, monkeypatch):
     import importlib.util
     import shlex
 
-    from conftest import run
+    from conftest import DESIGNER, run
 
     section = README.split("## A designer's session", 1)[1].split("\n## ", 1)[0]
     (commands,) = re.findall(r"```sh\n(.*?)```", section, flags=re.S)
@@ -67,14 +67,7 @@ def test_designers_session_runs_as_written(capsys, tmp_path, monkeypatch):
     assert lines[0] == "upu3 config > mine.toml"
     status, out, err = run(capsys, "config")
     assert status == 0, err
-    edits = {
-        "base_radius": 0.4,
-        "platform_radius": 0.15,
-        "height": 0.6,
-        "cylinder_length": 0.7,
-        "piston_length": 0.5,
-    }
-    for key, value in edits.items():
+    for key, value in DESIGNER.items():  # the README's edits: the designer
         out, count = re.subn(rf"(?m)^{key} = .*$", f"{key} = {value}", out)
         assert count == 1, key
     (tmp_path / "mine.toml").write_text(out)
