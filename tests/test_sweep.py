@@ -68,11 +68,20 @@ def _rows(spec, ids=None, **options):
     return evaluate_designs(spec, ids, columns, **options)
 
 
+def _missing(value) -> bool:
+    """NaN, None or pandas' NA (a nullable integer column's missing value)."""
+    return value is None or str(value) == "<NA>" or value != value
+
+
 def _same(a, b) -> bool:
-    """Equal lists, NaN equal to NaN."""
+    """Equal lists, a missing value (NaN, None, NA) equal to a missing value."""
     if len(a) != len(b):
         return False
-    return all(x == y or (x != x and y != y) for x, y in zip(a, b, strict=True))
+    pairs = zip(a, b, strict=True)
+    return all(
+        (_missing(x) and _missing(y)) or (not _missing(x) and not _missing(y) and x == y)
+        for x, y in pairs
+    )
 
 
 # ---------------------------------------------------------------------------- specifications
@@ -836,3 +845,31 @@ def test_limit_samples_by_hand():
     assert limit_samples(joints, ranges).tolist() == [1.0, 2.0]
     ranges[:, :2] = [-np.inf, np.inf]
     assert limit_samples(joints, ranges).tolist() == [0.0, 2.0]
+
+
+def test_limit_samples_is_an_integer_column_missing_where_a_design_failed(tmp_path):
+    """Counts of samples are integers: the parquet column is int64 with nulls where a
+    design failed, read back by pandas as the nullable Int64."""
+    import pandas
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from upu3.app.sweep_run import arrow_table, write_table
+
+    spec = _limits_spec(tmp_path)
+    rows = {"design": list(range(spec.size))} | _rows(spec, allow_limits=True)
+    strict = {"design": list(range(spec.size))} | _rows(spec)
+    table = design_table(spec)
+    for name, data in (("allowed", rows), ("strict", strict)):
+        data = data | {k: table[k] for k in spec.keys}
+        out = tmp_path / name
+        write_table(arrow_table(spec, data, True), out)
+        column = pq.read_table(out / "designs.parquet").column("limit_samples")
+        assert column.type == pa.int64()
+        frame = pandas.read_parquet(out / "designs.parquet")
+        assert str(frame["limit_samples"].dtype) == "Int64"
+        expected = [None if v != v else int(v) for v in data["limit_samples"]]
+        assert column.to_pylist() == expected
+        assert [None if v is pandas.NA else v for v in frame["limit_samples"]] == expected
+    assert None in [None if v != v else v for v in strict["limit_samples"]]  # a failed design
+    assert max(rows["limit_samples"]) > 0  # a count beyond the limits

@@ -109,7 +109,10 @@ def arrow_table(
     arrays["reachable"] = pa.array(columns["reachable"], pa.bool_())
     arrays["error"] = pa.array(columns["error"], pa.string())
     for name in METRICS:
-        if name not in arrays:
+        if name == "limit_samples":  # a count: an integer, null where the design failed
+            counts = [None if v is None or v != v else int(v) for v in columns[name]]
+            arrays[name] = pa.array(counts, pa.int64())
+        elif name not in arrays:
             arrays[name] = pa.array(columns[name], pa.float64())
     units = {"design": ""} | {key: _unit(key) for key in spec.keys} | METRICS
     metadata = {
@@ -120,7 +123,22 @@ def arrow_table(
         "upu3.designs": str(spec.size),
         "upu3.complete": "true" if complete else "false",
     }
-    return pa.table(arrays).replace_schema_metadata(metadata)
+    table = pa.table(arrays)
+    return table.replace_schema_metadata(metadata | _pandas_metadata(table.schema))
+
+
+def _pandas_metadata(schema: pyarrow.Schema) -> dict[bytes, bytes]:
+    """The schema's pandas metadata, saying that ``limit_samples`` is pandas' nullable
+    ``Int64`` (else ``pandas.read_parquet`` makes an int64 column with nulls float64)."""
+    import pyarrow as pa
+
+    empty = schema.empty_table().to_pandas()
+    empty["limit_samples"] = empty["limit_samples"].astype("Int64")
+    return {
+        b"pandas": pa.Table.from_pandas(empty, schema, preserve_index=False).schema.metadata[
+            b"pandas"
+        ]
+    }
 
 
 def _unit(key: str) -> str:

@@ -51,7 +51,9 @@ def summary_text(frame: pandas.DataFrame, spec: SweepSpec, best: int = 10) -> st
     reachable = frame["reachable"].to_numpy(dtype=bool)
     lines = [f"{int(reachable.sum())} of {len(frame)} designs carry the trajectory"]
     if "limit_samples" in frame:
-        beyond = int(np.count_nonzero(frame["limit_samples"].to_numpy(dtype=float) > 0))
+        beyond = int(
+            np.count_nonzero(frame["limit_samples"].to_numpy(dtype=float, na_value=np.nan) > 0)
+        )
         if beyond:
             lines[0] += f", {beyond} of them beyond their joint limits (allowed)"
     if not reachable.any():
