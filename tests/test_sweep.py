@@ -873,3 +873,34 @@ def test_limit_samples_is_an_integer_column_missing_where_a_design_failed(tmp_pa
         assert [None if v is pandas.NA else v for v in frame["limit_samples"]] == expected
     assert None in [None if v != v else v for v in strict["limit_samples"]]  # a failed design
     assert max(rows["limit_samples"]) > 0  # a count beyond the limits
+
+
+def test_a_folder_holding_a_run_is_refused_without_resume_or_overwrite(tmp_path, capsys, scheduler):
+    """A finished run is not silently replaced by another specification's: refused
+    (naming --resume and --overwrite), the file byte for byte as it was; --overwrite
+    replaces it; both options at once are a usage error."""
+    import pyarrow.parquet as pq
+
+    first, second = tmp_path / "first.toml", tmp_path / "second.toml"
+    first.write_text('[sweep]\nsamples = 21\n[sweep.grid]\n"geometry.height" = [0.8, 0.9]\n')
+    second.write_text('[sweep]\nsamples = 21\n[sweep.grid]\n"geometry.height" = [0.85]\n')
+    out = tmp_path / "out"
+    common = ("--out", str(out), "--scheduler", scheduler, "--no-progress")
+    status, _, err = run(capsys, "sweep", str(first), *common)
+    assert status == 0, err
+    before = {name: (out / name).read_bytes() for name in os.listdir(out)}
+    status, text, err = run(capsys, "sweep", str(second), *common)
+    one_line_error(status, text, err)
+    assert "--resume" in err and "--overwrite" in err and "designs.parquet" in err
+    assert "a complete run of 2 designs" in err
+    assert {name: (out / name).read_bytes() for name in os.listdir(out)} == before
+    status, text, err = run(capsys, "sweep", str(second), *common, "--resume", "--overwrite")
+    one_line_error(status, text, err)
+    assert "--resume" in err and "--overwrite" in err
+    status, _, err = run(capsys, "sweep", str(second), *common, "--overwrite")
+    assert status == 0, err
+    table = pq.read_table(out / "designs.parquet")
+    assert table.column("geometry.height").to_pylist() == [0.85]
+    # The library refuses as the command does.
+    with pytest.raises(upu3.Upu3Error, match="--overwrite to replace it"):
+        upu3.sweep(str(first), out=out, scheduler=scheduler)

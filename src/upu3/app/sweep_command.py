@@ -45,10 +45,17 @@ def add_command(commands) -> None:
     sweep.add_argument(
         "--chunk", type=_positive_int, metavar="D", help="designs per task (default: automatic)"
     )
-    sweep.add_argument(
+    again = sweep.add_mutually_exclusive_group()
+    again.add_argument(
         "--resume",
         action="store_true",
         help="reuse the rows already in DIR/designs.parquet, compute only the others",
+    )
+    again.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace DIR/designs.parquet (without --resume or --overwrite, a folder "
+        "holding one is refused)",
     )
     sweep.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     sweep.add_argument(
@@ -77,6 +84,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         chunk=args.chunk,
         progress=not args.no_progress,
         allow_limits=args.allow_limits,
+        overwrite=args.overwrite,
     )
     out = Path(args.out)
     figures = pareto_figure(frame, out / "pareto")

@@ -185,11 +185,11 @@ def _reused_rows(spec: SweepSpec, path: Path, allow_limits: bool) -> dict[str, l
             was = "with" if not allow_limits else "without"
             raise Upu3Error(
                 f"--resume: {str(path)!r} was computed {was} --allow-limits; give the same "
-                "option, another --out, or run without --resume to start again"
+                "option, another --out, or --overwrite to start again"
             )
         raise Upu3Error(
             f"--resume: {str(path)!r} holds the designs of another sweep specification; "
-            "give another --out, or run without --resume to start again"
+            "give another --out, or --overwrite to start again"
         )
     rows = table.to_pydict()
     if "limit_samples" not in rows:  # a file of before the column: no design beyond limits
@@ -197,6 +197,21 @@ def _reused_rows(spec: SweepSpec, path: Path, allow_limits: bool) -> dict[str, l
     for key in spec.keys:  # the values as the workers take them, from the specification
         rows.pop(key, None)
     return rows
+
+
+def _described_run(path: Path) -> str:
+    """``"designs.parquet, a complete run of 54000 designs"`` (what its metadata says)."""
+    import pyarrow.parquet as pq
+
+    try:
+        metadata = pq.read_schema(path).metadata or {}
+    except (OSError, ValueError):  # not a table upu3 can read: named alone
+        return FILE
+    done = pq.read_metadata(path).num_rows
+    if metadata.get(b"upu3.complete") == b"true":
+        return f"{FILE}, a complete run of {done} designs"
+    total = metadata.get(b"upu3.designs", b"?").decode()
+    return f"{FILE}, a run of {done} of {total} designs"
 
 
 def _chunks(todo: list[int], size: int) -> list[list[int]]:
@@ -214,6 +229,7 @@ def run_sweep(
     checkpoint: float = 30.0,
     on_chunk: Callable[[int], None] | None = None,
     allow_limits: bool = False,
+    overwrite: bool = False,
 ) -> pandas.DataFrame:
     """Compute every design of a sweep on Dask; the rows as a pandas DataFrame.
 
@@ -232,6 +248,9 @@ def run_sweep(
     resume : bool
         Reuse the rows already in ``out/designs.parquet`` (of the same specification)
         and compute only the others.
+    overwrite : bool
+        Replace an ``out/designs.parquet`` already there; without ``resume`` or
+        ``overwrite``, such a folder is refused (before any work, the file untouched).
     chunk : int, optional
         Designs per task (default: enough chunks for four per worker, at most
         :data:`MAX_CHUNK` designs each).
@@ -273,8 +292,16 @@ def run_sweep(
             raise Upu3Error(f"--out {str(out)!r}: exists and is not a folder")
         if not folder.absolute().parent.is_dir():
             raise Upu3Error(f"--out {str(out)!r}: its parent folder does not exist")
-        if resume and (folder / FILE).exists():
-            rows = _reused_rows(spec, folder / FILE, allow_limits)
+        if (folder / FILE).exists():
+            if resume and overwrite:
+                raise Upu3Error("--resume and --overwrite: give one (continue or replace)")
+            if resume:
+                rows = _reused_rows(spec, folder / FILE, allow_limits)
+            elif not overwrite:
+                raise Upu3Error(
+                    f"--out {str(out)!r} holds {_described_run(folder / FILE)}: give --resume "
+                    "to continue it (same specification) or --overwrite to replace it"
+                )
     done = set(rows["design"])
     todo = [d for d in range(spec.size) if d not in done]
     table = design_table(spec)
