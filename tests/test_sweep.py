@@ -904,3 +904,44 @@ def test_a_folder_holding_a_run_is_refused_without_resume_or_overwrite(tmp_path,
     # The library refuses as the command does.
     with pytest.raises(upu3.Upu3Error, match="--overwrite to replace it"):
         upu3.sweep(str(first), out=out, scheduler=scheduler)
+
+
+@pytest.mark.parametrize(
+    ("address", "words"),
+    [
+        ("http://localhost", "unknown scheme 'http'"),
+        ("tcp://localhost", "expected tcp://HOST:PORT"),
+        ("tcp://127.0.0.1:99999", "expected tcp://HOST:PORT"),
+    ],
+)
+def test_a_malformed_scheduler_address_is_a_usage_error(tmp_path, capsys, address, words):
+    spec = tmp_path / "spec.toml"
+    spec.write_text('[sweep]\n[sweep.grid]\n"geometry.height" = [0.8]\n')
+    out = tmp_path / "out"
+    status, text, err = run(capsys, "sweep", str(spec), "--out", str(out), "--scheduler", address)
+    one_line_error(status, text, err)
+    assert words in err and address in err and "tcp, tls, ws, wss, ucx" in err
+    assert not out.exists()
+    with pytest.raises(upu3.Upu3Error, match="schemes accepted"):
+        upu3.sweep(str(spec), scheduler=address)
+
+
+def test_an_unreachable_scheduler_fails_after_the_connect_timeout(tmp_path, capsys):
+    """Nothing listens on port 1: the command gives up after --connect-timeout s (not
+    the default 10 s), naming the address; --connect-timeout needs --scheduler."""
+    spec = tmp_path / "spec.toml"
+    spec.write_text('[sweep]\n[sweep.grid]\n"geometry.height" = [0.8]\n')
+    out = tmp_path / "out"
+    started = time.monotonic()
+    status, text, err = run(
+        capsys, "sweep", str(spec), "--out", str(out), "--scheduler", "tcp://127.0.0.1:1",
+        "--connect-timeout", "0.5",
+    )  # fmt: skip
+    waited = time.monotonic() - started
+    one_line_error(status, text, err)
+    assert "tcp://127.0.0.1:1" in err and "cannot connect within 0.5 s" in err
+    assert 0.5 <= waited < 10  # the option's time, not the default's
+    assert not out.exists()
+    status, text, err = run(capsys, "sweep", str(spec), "--connect-timeout", "1")
+    one_line_error(status, text, err)
+    assert "--connect-timeout: only with --scheduler" in err

@@ -4,14 +4,27 @@ the best designs on stdout and the Pareto front in ``DIR/pareto.png`` and ``.svg
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 
+from ..errors import Upu3Error
 from ..io.output import write_stdout
-from .arguments import ranged
+from .arguments import UsageError, ranged
 
 DEFAULT_OUT = "sweep"
 
 _positive_int = ranged(int, 1, 1 << 30, ">= 1", f"<= {1 << 30}")
+_timeout = ranged(float, math.ulp(0.0), 86400.0, "a number of s > 0", "<= 86400 s (a day)")
+
+
+def _scheduler_address(text: str) -> str:
+    """``--scheduler``'s value, checked (a usage error names the schemes accepted)."""
+    from .sweep_run import check_scheduler_address
+
+    try:
+        return check_scheduler_address(text)
+    except Upu3Error as error:
+        raise argparse.ArgumentTypeError(str(error).removeprefix("--scheduler ")) from None
 
 
 def add_command(commands) -> None:
@@ -33,6 +46,7 @@ def add_command(commands) -> None:
     where = sweep.add_mutually_exclusive_group()
     where.add_argument(
         "--scheduler",
+        type=_scheduler_address,
         metavar="ADDRESS",
         help="a running Dask scheduler, tcp://host:port (default: a local cluster)",
     )
@@ -41,6 +55,12 @@ def add_command(commands) -> None:
         type=_positive_int,
         metavar="N",
         help="worker processes of the local cluster (default: one per core)",
+    )
+    sweep.add_argument(
+        "--connect-timeout",
+        type=_timeout,
+        metavar="S",
+        help="seconds to wait for the --scheduler before giving up (default 10)",
     )
     sweep.add_argument(
         "--chunk", type=_positive_int, metavar="D", help="designs per task (default: automatic)"
@@ -70,9 +90,13 @@ def add_command(commands) -> None:
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from ..analysis.sweep import read_sweep_spec
-    from .sweep_run import FILE, require_extra, run_sweep
+    from .sweep_run import DEFAULT_CONNECT_TIMEOUT, FILE, require_extra, run_sweep
     from .sweep_summary import pareto_figure, summary_text
 
+    if args.connect_timeout is not None and args.scheduler is None:
+        raise UsageError(
+            "--connect-timeout: only with --scheduler (the local cluster is started here)"
+        )
     spec = read_sweep_spec(args.spec)
     require_extra()
     frame = run_sweep(
@@ -85,6 +109,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         progress=not args.no_progress,
         allow_limits=args.allow_limits,
         overwrite=args.overwrite,
+        connect_timeout=args.connect_timeout or DEFAULT_CONNECT_TIMEOUT,
     )
     out = Path(args.out)
     figures = pareto_figure(frame, out / "pareto")

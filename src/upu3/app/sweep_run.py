@@ -18,6 +18,7 @@ import json
 import logging
 import math
 import os
+import re
 import sys
 import time
 from collections.abc import Callable, Mapping
@@ -35,6 +36,35 @@ if TYPE_CHECKING:
     import pyarrow
 
 FILE = "designs.parquet"
+# The address schemes of distributed's network transports (not "inproc": this process
+# alone); an address without one is tcp, as distributed reads it.
+SCHEMES = ("tcp", "tls", "ws", "wss", "ucx")
+DEFAULT_CONNECT_TIMEOUT = 10.0  # s
+_ADDRESS = re.compile(
+    r"^(?:([A-Za-z][A-Za-z0-9+.-]*)://)?(\[[0-9A-Fa-f:.]+\]|[^\s:/\[\]]+):(\d+)/?$"
+)
+
+
+def check_scheduler_address(address: str) -> str:
+    """``address`` if it names a Dask scheduler as distributed reads it (``tcp://HOST:PORT``,
+    or another scheme of :data:`SCHEMES`, or ``HOST:PORT``); else :class:`Upu3Error`
+    naming it and the schemes accepted."""
+    match = _ADDRESS.match(address) if isinstance(address, str) else None
+    expected = f"expected tcp://HOST:PORT (schemes accepted: {', '.join(SCHEMES)})"
+    if match is None or not 0 < int(match.group(3)) < 65536:
+        scheme = (
+            address.partition("://")[0] if isinstance(address, str) and "://" in address else None
+        )
+        if scheme is not None and scheme.lower() not in SCHEMES:
+            raise Upu3Error(f"--scheduler {show(address)}: unknown scheme {scheme!r}; {expected}")
+        raise Upu3Error(f"--scheduler {show(address)}: {expected}")
+    if match.group(1) is not None and match.group(1).lower() not in SCHEMES:
+        raise Upu3Error(
+            f"--scheduler {show(address)}: unknown scheme {match.group(1)!r}; {expected}"
+        )
+    return address
+
+
 EXTRA = "upu3[sweep]"
 # Designs per chunk at most: about a quarter of a second of the kernel's time, long
 # enough that Dask's few milliseconds per task do not show.
@@ -230,6 +260,7 @@ def run_sweep(
     on_chunk: Callable[[int], None] | None = None,
     allow_limits: bool = False,
     overwrite: bool = False,
+    connect_timeout: float = DEFAULT_CONNECT_TIMEOUT,
 ) -> pandas.DataFrame:
     """Compute every design of a sweep on Dask; the rows as a pandas DataFrame.
 
@@ -248,6 +279,8 @@ def run_sweep(
     resume : bool
         Reuse the rows already in ``out/designs.parquet`` (of the same specification)
         and compute only the others.
+    connect_timeout : float
+        Seconds to wait for the ``scheduler`` (default 10) before giving up, naming it.
     overwrite : bool
         Replace an ``out/designs.parquet`` already there; without ``resume`` or
         ``overwrite``, such a folder is refused (before any work, the file untouched).
@@ -281,6 +314,12 @@ def run_sweep(
             raise Upu3Error(f"{name} = {show(value)}: must be an integer >= {low}")
         if value is not None and value < low:
             raise Upu3Error(f"{name} = {show(value)}: must be an integer >= {low}")
+    if scheduler is not None:
+        check_scheduler_address(scheduler)
+    if isinstance(connect_timeout, bool) or not (
+        isinstance(connect_timeout, int | float) and 0 < connect_timeout < math.inf
+    ):
+        raise Upu3Error(f"connect_timeout = {show(connect_timeout)}: must be a number of s > 0")
     if scheduler is not None and workers is not None:
         raise Upu3Error("workers: the local cluster's; an existing scheduler has its own workers")
     if out is not None and os.fspath(out) == "-":
@@ -322,11 +361,16 @@ def run_sweep(
             silence_logs=logging.CRITICAL,  # not the shutdown races of heartbeats
         )
     try:
-        client = distributed.Client(cluster if cluster is not None else scheduler, timeout=20)
+        if cluster is not None:
+            client = distributed.Client(cluster, timeout=20)
+        else:
+            client = distributed.Client(scheduler, timeout=connect_timeout)
     except (OSError, TimeoutError) as error:
         if cluster is not None:
             cluster.close()
-        raise Upu3Error(f"--scheduler {scheduler}: cannot connect ({error})") from None
+        raise Upu3Error(
+            f"--scheduler {scheduler}: cannot connect within {connect_timeout:g} s ({error})"
+        ) from None
     bar = tqdm(
         total=spec.size, initial=len(done), unit="design", desc="designs", file=sys.stderr,
         disable=not progress, dynamic_ncols=True,
