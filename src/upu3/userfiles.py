@@ -7,6 +7,8 @@ device (``/dev/null``, a terminal) or a name of a standard stream (``/dev/stdin`
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import csv
 import io
 import math
@@ -63,6 +65,60 @@ def closed_stream(path: str | os.PathLike[str]) -> str | None:
     return None
 
 
+# The regular files read while a command runs (inside :func:`recording_inputs`): their
+# (device, inode) and how they were named, so that no output replaces one of them.
+_INPUTS: contextvars.ContextVar[list[tuple[int, int, str]] | None] = contextvars.ContextVar(
+    "upu3_inputs", default=None
+)
+
+
+@contextlib.contextmanager
+def recording_inputs() -> Iterator[None]:
+    """Inside, every regular file an input opens is noted (:func:`input_named`): the
+    command line runs each command in one, so that an output path onto any file it read
+    (one named inside another too: a trajectory's table, a sweep's model) is refused."""
+    token = _INPUTS.set([])
+    try:
+        yield
+    finally:
+        _INPUTS.reset(token)
+
+
+def note_input(status: os.stat_result, where: str) -> None:
+    """Note a regular input file (its ``os.stat``) named ``where`` (``--config 'a.toml'``)
+    when inputs are recorded."""
+    noted = _INPUTS.get()
+    if noted is not None and stat.S_ISREG(status.st_mode):
+        noted.append((status.st_dev, status.st_ino, where))
+
+
+def file_identity(path: str | os.PathLike[str]) -> tuple[int, int] | None:
+    """``(device, inode)`` of the regular file at ``path`` (links followed; ``"-"`` is
+    standard input), as :func:`os.path.samefile` compares them; None for anything else
+    (nothing there, a stream, a device)."""
+    try:
+        if os.fspath(path) == "-":
+            status = os.fstat(sys.stdin.fileno())
+        else:
+            status = os.stat(path)
+    except (OSError, ValueError, AttributeError):  # no stdin (or a stand-in) is no file
+        return None
+    return (status.st_dev, status.st_ino) if stat.S_ISREG(status.st_mode) else None
+
+
+def input_named(path: str | os.PathLike[str]) -> str | None:
+    """How the input file that ``path`` is was named (``--config 'a.toml'``), when inputs
+    are recorded and one was read from the same file (a link or a hard link too)."""
+    noted = _INPUTS.get()
+    if not noted:
+        return None
+    identity = file_identity(path)
+    for device, inode, where in noted:
+        if identity == (device, inode):
+            return where
+    return None
+
+
 def _open_input(
     path: Path, where: str, kind: str, error: type[Upu3Error]
 ) -> tuple[IO[bytes], bool]:
@@ -83,6 +139,7 @@ def _open_input(
             what = "a socket" if stat.S_ISSOCK(status.st_mode) else "a block device"
             raise error(f"{where}: {what}, not a regular file or a stream")
         stream = open(path, "rb")  # noqa: SIM115 - the caller closes
+        note_input(status, where)
     except FileNotFoundError:
         raise error(f"{where}: no such file") from None
     except IsADirectoryError:

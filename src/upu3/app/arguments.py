@@ -8,13 +8,15 @@ import argparse
 import contextlib
 import difflib
 import math
+import os
 import re
+import stat
 import sys
 
 from ..conditioning import ConditionLimits
 from ..errors import Upu3Error, show
-from ..io.output import write_stdout
-from ..userfiles import empty_name
+from ..io.output import STDOUT, write_stdout
+from ..userfiles import empty_name, file_identity
 
 DEFAULT_SAMPLES = 31
 
@@ -140,6 +142,57 @@ def check_path_options(args: argparse.Namespace) -> None:
         value = getattr(args, dest, None)
         if value is not None and empty_name(value):
             raise UsageError(f"{option} {value!r}: empty file name{_EMPTY_HINTS.get(dest, '')}")
+
+
+# The options that name an input file (argparse's dest: as the user writes it), and
+# those that name an output file: no output may be one of the inputs.
+INPUT_OPTIONS = {
+    "config": "--config",
+    "trajectory": "--trajectory",
+    "forces": "--forces",
+    "spec": "SPEC.toml",
+}
+OUTPUT_OPTIONS = {"output": "-o"}
+
+
+def _path_word(value: object) -> str:
+    """A path for a message: as typed when plain (however long), else quoted."""
+    text = str(value)
+    return text if text and text.isprintable() and " " not in text else repr(text)
+
+
+def check_outputs_are_not_inputs(args: argparse.Namespace) -> None:
+    """Refuse, before any work, an output file (``-o``, or standard output redirected
+    into a file) that is one of the input files (the same file by
+    :func:`os.path.samefile`: a symbolic link to it, a hard link), naming both options.
+
+    Files named inside the inputs (a trajectory's table, a sweep's model) and the files
+    of an output folder are refused where they are written (:func:`upu3.io.output.open_output`,
+    :func:`upu3.io.transaction.write_folder`), before anything is replaced.
+    """
+    inputs = []
+    for dest, option in INPUT_OPTIONS.items():
+        value = getattr(args, dest, None)
+        identity = None if value is None else file_identity(value)
+        if identity is not None:
+            inputs.append((identity, f"{option} {_path_word(value)}"))
+    if not inputs:
+        return
+    outputs = []
+    for dest, option in OUTPUT_OPTIONS.items():
+        value = getattr(args, dest, None)
+        if value is not None and value != STDOUT:
+            outputs.append((file_identity(value), f"{option} {_path_word(value)}"))
+    try:  # standard output redirected into a file (`> cfg.toml`, `>> cfg.toml`)
+        status = os.fstat(sys.stdout.fileno())
+        if stat.S_ISREG(status.st_mode):
+            outputs.append(((status.st_dev, status.st_ino), "standard output"))
+    except (OSError, ValueError, AttributeError):  # closed, or not a descriptor (a test)
+        pass
+    for identity, output in outputs:
+        for same, where in inputs:
+            if identity is not None and identity == same:
+                raise UsageError(f"{output} is the same file as {where}")
 
 
 def plain_option(text: str) -> str:

@@ -29,11 +29,13 @@ from ..io.output import (
 )
 from ..io.resultfile import FORMATS
 from ..io.tables import COLUMN_DOC
+from ..userfiles import recording_inputs
 from . import fk_command, plot_command, size_command, sweep_command, workspace_command
 from .animate_command import add_command as add_animate_command
 from .arguments import (
     STRICT_FAILURE,
     Parser,
+    check_outputs_are_not_inputs,
     check_path_options,
     non_negative_int,
     one_line,
@@ -300,11 +302,13 @@ def _run(argv: list[str]) -> int:
     try:
         args = parser.parse_args(argv)
         check_path_options(args)
+        check_outputs_are_not_inputs(args)
         if not getattr(args, "run", None):
             with contextlib.suppress(OSError, ValueError):
                 parser.print_help(sys.stderr)
             return 2
-        status = args.run(args)
+        with recording_inputs():  # no output replaces a file the command read
+            status = args.run(args)
         try:
             sys.stdout.flush()  # a broken or full stdout fails here, not at exit
         except BrokenPipeError:

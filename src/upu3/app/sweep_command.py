@@ -90,7 +90,7 @@ def add_command(commands) -> None:
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from ..analysis.sweep import read_sweep_spec
-    from .sweep_run import DEFAULT_CONNECT_TIMEOUT, FILE, require_extra, run_sweep
+    from .sweep_run import DEFAULT_CONNECT_TIMEOUT, FIGURE, FILE, require_extra, run_sweep
     from .sweep_summary import pareto_figure, summary_text
 
     if args.connect_timeout is not None and args.scheduler is None:
@@ -112,7 +112,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         connect_timeout=args.connect_timeout or DEFAULT_CONNECT_TIMEOUT,
     )
     out = Path(args.out)
-    figures = pareto_figure(frame, out / "pareto")
+    figures = pareto_figure(frame, out / FIGURE)
     write_stdout(
         summary_text(frame, spec)
         + f"wrote {out / FILE} and {', '.join(str(path) for path in figures)}\n"

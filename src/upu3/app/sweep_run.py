@@ -30,12 +30,15 @@ from ..analysis.sweep import METRICS, SweepSpec, design_table, parse_sweep_spec,
 from ..analysis.sweep_eval import evaluate_designs
 from ..errors import Upu3Error, show
 from ..io.output import open_output
+from ..userfiles import input_named
 
 if TYPE_CHECKING:
     import pandas
     import pyarrow
 
 FILE = "designs.parquet"
+FIGURE = "pareto"  # the Pareto front's figure, FIGURE.png and FIGURE.svg
+FIGURES = (f"{FIGURE}.png", f"{FIGURE}.svg")
 # The address schemes of distributed's network transports (not "inproc": this process
 # alone); an address without one is tcp, as distributed reads it.
 SCHEMES = ("tcp", "tls", "ws", "wss", "ucx")
@@ -331,6 +334,12 @@ def run_sweep(
             raise Upu3Error(f"--out {str(out)!r}: exists and is not a folder")
         if not folder.absolute().parent.is_dir():
             raise Upu3Error(f"--out {str(out)!r}: its parent folder does not exist")
+        for name in (FILE, *FIGURES):  # before any work: never onto a file it read
+            where = input_named(folder / name)
+            if where is not None:
+                raise Upu3Error(
+                    f"--out {str(out)!r}: {str(folder / name)!r} is the same file as {where}"
+                )
         if (folder / FILE).exists():
             if resume and overwrite:
                 raise Upu3Error("--resume and --overwrite: give one (continue or replace)")

@@ -31,7 +31,7 @@ from pathlib import Path
 from typing import IO, Any
 
 from ..errors import Upu3Error
-from ..userfiles import closed_stream, empty_name
+from ..userfiles import closed_stream, empty_name, input_named
 
 STDOUT = "-"
 
@@ -45,6 +45,18 @@ class OutputError(Upu3Error):
     def __init__(self, message: str, strerror: str | None = None) -> None:
         super().__init__(message)
         self.strerror = strerror
+
+
+class SameFileError(OutputError):
+    """An output path is one of the command's input files (a link to it, a hard link)."""
+
+
+def refuse_input(path: str | os.PathLike[str], option: str | None) -> None:
+    """Refuse to write ``path`` when it is a file the command read (inside
+    :func:`~upu3.userfiles.recording_inputs`), naming both."""
+    where = input_named(path)
+    if where is not None:
+        raise SameFileError(f"{_describe(path, option)} is the same file as {where}")
 
 
 def umask() -> int:
@@ -291,6 +303,7 @@ def open_output(
     closed = closed_stream(path)
     if closed is not None:  # its descriptor holds /dev/null: the text would be lost
         raise OutputError(f"{_describe(user_path, option)}: cannot write to {closed} (closed)")
+    refuse_input(path, option)
     try:
         existing = _stat(path)
     except OSError as error:

@@ -20,8 +20,15 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from ..errors import Upu3Error
-from ..userfiles import empty_name
-from .output import STDOUT, OutputError, cannot_write, install, make_folder_mode
+from ..userfiles import empty_name, input_named
+from .output import (
+    STDOUT,
+    OutputError,
+    SameFileError,
+    cannot_write,
+    install,
+    make_folder_mode,
+)
 
 
 class InstallError(OutputError):
@@ -182,6 +189,13 @@ def write_folder(
         staging = Path(tempfile.mkdtemp(dir=parent, prefix=f".{folder.name}.staging."))
         make_folder_mode(staging)  # mkdtemp's 0700 would become the folder's mode
         written = render(staging)
+        for path in written:  # a file the command read is never replaced
+            where = input_named(folder / path.name)
+            if where is not None:
+                shown_file = str(Path(shown) / path.name)
+                raise SameFileError(
+                    f"{option} {shown!r}: {shown_file!r} is the same file as {where}"
+                )
         if folder.exists():
             backups = staging / ".backups"
             backups.mkdir()
@@ -189,6 +203,9 @@ def write_folder(
             shutil.rmtree(staging)
         else:
             os.rename(staging, folder)
+    except SameFileError:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
     except InstallError as error:
         shutil.rmtree(staging, ignore_errors=True)
         where = str(Path(shown) / error.destination.name)
