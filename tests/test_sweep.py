@@ -945,3 +945,94 @@ def test_an_unreachable_scheduler_fails_after_the_connect_timeout(tmp_path, caps
     status, text, err = run(capsys, "sweep", str(spec), "--connect-timeout", "1")
     one_line_error(status, text, err)
     assert "--connect-timeout: only with --scheduler" in err
+
+
+def test_design_values_of_any_designs_are_those_of_the_whole_table():
+    """Any subset, in any order, gets the values design_table gives; a count of 1e11
+    draws only the rows asked for (the first ones are default_rng(seed)'s first rows)."""
+    from upu3.analysis.sweep import design_values
+
+    spec = _spec()
+    table = design_table(spec)
+    ids = [19, 0, 7, 7, 8, 9, 3, 18]
+    values = design_values(spec, ids)
+    assert all(values[key] == [table[key][d] for d in ids] for key in spec.keys)
+    assert design_table(spec, 5, 12) == {key: table[key][5:12] for key in spec.keys}
+    huge = _spec(
+        {"sweep": {**SPEC["sweep"], "random": {**SPEC["sweep"]["random"], "count": 10**11}}}
+    )
+    assert huge.size == 4 * 10**11
+    draws = np.random.default_rng(3).random((3, 2))
+    values = design_values(huge, [0, 1, 2, 10**11 + 1, huge.size - 1])
+    low, high = SPEC["sweep"]["random"]["geometry.height"]
+    assert values["geometry.height"][:3] == (low + (high - low) * draws[:, 0]).tolist()
+    assert values["geometry.height"][3] == values["geometry.height"][1]  # draw 1 again
+    assert values["geometry.base_radius"] == [0.5, 0.5, 0.5, 0.5, 0.6]
+    assert low <= values["geometry.height"][4] <= high
+
+
+_PEAK_MEMORY = """
+import json, resource, sys
+from upu3.app.sweep_run import run_sweep
+
+class Stop(Exception):
+    pass
+
+def stop(done):
+    raise Stop
+
+estimates = []
+spec = json.loads(sys.argv[1])
+try:
+    run_sweep(spec, workers=1, chunk=1000, on_chunk=stop,
+              on_estimate=lambda *told: estimates.append(told))
+except Stop:
+    pass
+print(json.dumps([resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, estimates]))
+"""
+
+
+def _huge_spec(count: int) -> dict:
+    ranges = {
+        "geometry.height": [0.6, 1.0],
+        "geometry.base_radius": [0.5, 0.6],
+        "geometry.platform_radius": [0.2, 0.3],
+        "mass.platform": [3.0, 8.0],
+    }
+    return {"sweep": {"samples": 11, "random": {"count": count, "seed": 1, **ranges}}}
+
+
+def test_a_huge_sweep_does_not_grow_the_clients_memory():
+    """The client's peak memory (this process: scheduler, chunks, rows) for 2e6 designs
+    is within 200 MB of that for 2e4, the run stopped after its first chunk: the designs
+    are made chunk by chunk as the workers take them; the first chunk tells the count
+    and the time of the whole run."""
+    peaks = {}
+    for count in (20_000, 2_000_000):
+        done = subprocess.run(
+            [sys.executable, "-c", _PEAK_MEMORY, json.dumps(_huge_spec(count))],
+            env={**os.environ, "PYTHONPATH": SRC}, capture_output=True, text=True, timeout=600,
+        )  # fmt: skip
+        assert done.returncode == 0, done.stderr
+        peak, estimates = json.loads(done.stdout.splitlines()[-1])
+        peaks[count] = peak * 1024  # ru_maxrss is in KiB on Linux
+        ((designs, seconds, workers),) = estimates
+        assert designs == count and workers == 1 and seconds > 0
+    assert peaks[2_000_000] - peaks[20_000] < 200e6, peaks
+
+
+def test_the_command_says_the_size_of_the_run_after_the_first_chunk(tmp_path, capsys, scheduler):
+    from upu3.app.sweep_command import duration_text
+
+    path = tmp_path / "spec.toml"
+    path.write_text('[sweep]\nsamples = 11\n[sweep.grid]\n"geometry.height" = [0.8, 0.9, 1.0]\n')
+    status, _, err = run(
+        capsys, "sweep", str(path), "--out", str(tmp_path / "out"), "--scheduler", scheduler,
+        "--chunk", "1", "--no-progress",
+    )  # fmt: skip
+    assert status == 0, err
+    (line,) = [line for line in err.splitlines() if "designs to compute" in line]
+    assert line.startswith("upu3: sweep: 3 designs to compute, about ") and "2 workers" in line
+    assert duration_text(42) == "42 s" and duration_text(200) == "3 min 20 s"
+    assert duration_text(5 * 3600 + 720) == "5 h 12 min"
+    assert duration_text(145 * 86400) == "145 days" and duration_text(1e12) == "3.17e+04 years"

@@ -16,13 +16,12 @@ from __future__ import annotations
 import copy
 import difflib
 import hashlib
-import itertools
 import json
 import math
 import os
 import re
 import tomllib
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -350,27 +349,51 @@ def parse_sweep_spec(
 
 
 def design_table(spec: SweepSpec, start: int = 0, stop: int | None = None) -> dict[str, list]:
-    """The swept values of designs ``start .. stop - 1`` (default all), key by key.
+    """The swept values of designs ``start .. stop - 1`` (default all), key by key
+    (:func:`design_values` of that range)."""
+    stop = spec.size if stop is None else stop
+    return design_values(spec, range(start, stop))
+
+
+def design_values(spec: SweepSpec, ids: Sequence[int] | np.ndarray) -> dict[str, list]:
+    """The swept values of the designs ``ids`` (any order, any subset), key by key.
 
     Design ``d`` is grid point ``d // count`` (``itertools.product`` order of the lists,
     the first key slowest) and draw ``d % count``; draw ``j`` is row ``j`` of
     ``default_rng(seed).random((count, k))`` scaled to the ``k`` ranges, so that a
-    design's values do not depend on the other designs asked for.
+    design's values do not depend on the other designs asked for. Only the rows asked
+    for are drawn (the generator is advanced to each run of consecutive draws), so the
+    memory and time are those of ``len(ids)``, whatever ``count``.
     """
-    stop = spec.size if stop is None else stop
-    ids = np.arange(start, stop)
+    ids = np.asarray(ids, dtype=np.int64).reshape(-1)
     columns: dict[str, list] = {}
     if spec.grid:
         lists = list(spec.grid.values())
-        points = list(itertools.product(*(range(len(values)) for values in lists)))
+        points = np.unravel_index(ids // spec.count, [len(values) for values in lists])
         for k, key in enumerate(spec.grid):
-            columns[key] = [lists[k][points[d // spec.count][k]] for d in ids]
+            columns[key] = [lists[k][index] for index in points[k].tolist()]
     if spec.random:
-        draws = np.random.default_rng(spec.seed).random((spec.count, len(spec.random)))
-        rows = draws[ids % spec.count]
+        rows = _draws(spec.seed, len(spec.random), ids % spec.count)
         for k, (key, (low, high)) in enumerate(spec.random.items()):
             columns[key] = (low + (high - low) * rows[:, k]).tolist()
     return columns
+
+
+def _draws(seed: int, width: int, draws: np.ndarray) -> np.ndarray:
+    """Rows ``draws`` of ``default_rng(seed).random((count, width))``, shape
+    (len(draws), width), without drawing the others: each run of consecutive rows from a
+    generator advanced to its start (a double is one step of PCG64, the generator of
+    ``default_rng``)."""
+    wanted, where = np.unique(draws, return_inverse=True)
+    rows = np.empty((len(wanted), width))
+    breaks = np.flatnonzero(np.diff(wanted) != 1) + 1
+    for run in np.split(np.arange(len(wanted)), breaks):
+        if not len(run):
+            continue
+        generator = np.random.Generator(np.random.PCG64(seed))
+        generator.bit_generator.advance(int(wanted[run[0]]) * width)
+        rows[run] = generator.random((len(run), width))
+    return rows[where.reshape(-1)]
 
 
 def pareto_front(force: np.ndarray, condition: np.ndarray) -> np.ndarray:

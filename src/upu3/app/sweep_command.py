@@ -9,7 +9,7 @@ from pathlib import Path
 
 from ..errors import Upu3Error
 from ..io.output import write_stdout
-from .arguments import UsageError, ranged
+from .arguments import UsageError, ranged, say
 
 DEFAULT_OUT = "sweep"
 
@@ -88,6 +88,30 @@ def add_command(commands) -> None:
     sweep.set_defaults(run=_cmd_sweep)
 
 
+def duration_text(seconds: float) -> str:
+    """A duration in words: ``"40 s"``, ``"3 min 20 s"``, ``"5 h 12 min"``, ``"145 days"``,
+    ``"3.2e+04 years"``."""
+    if seconds < 60:
+        return f"{seconds:.2g} s" if seconds < 10 else f"{seconds:.0f} s"
+    if seconds < 3600:
+        return f"{int(seconds // 60)} min {int(seconds % 60)} s"
+    if seconds < 2 * 86400:
+        return f"{int(seconds // 3600)} h {int(seconds % 3600 // 60)} min"
+    if seconds < 2 * 365.25 * 86400:
+        return f"{seconds / 86400:.0f} days"
+    return f"{seconds / (365.25 * 86400):.3g} years"
+
+
+def _say_estimate(designs: int, seconds: float, workers: int) -> None:
+    """The size of the run, said once its first chunk is back: a count with a few zeros
+    too many shows at once (Ctrl-C stops it, keeping the rows done)."""
+    say(
+        f"upu3: sweep: {designs:,} designs to compute, about {duration_text(seconds)} on "
+        f"{workers} worker{'s' if workers != 1 else ''} at the first chunk's pace (Ctrl-C "
+        "stops, keeping the rows done; --resume continues)"
+    )
+
+
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from ..analysis.sweep import read_sweep_spec
     from .sweep_run import DEFAULT_CONNECT_TIMEOUT, FIGURE, FILE, require_extra, run_sweep
@@ -110,6 +134,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         allow_limits=args.allow_limits,
         overwrite=args.overwrite,
         connect_timeout=args.connect_timeout or DEFAULT_CONNECT_TIMEOUT,
+        on_estimate=_say_estimate,
     )
     out = Path(args.out)
     figures = pareto_figure(frame, out / FIGURE)

@@ -21,12 +21,12 @@ import os
 import re
 import sys
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .._version import __version__
-from ..analysis.sweep import METRICS, SweepSpec, design_table, parse_sweep_spec, read_sweep_spec
+from ..analysis.sweep import METRICS, SweepSpec, design_values, parse_sweep_spec, read_sweep_spec
 from ..analysis.sweep_eval import evaluate_designs
 from ..errors import Upu3Error, show
 from ..io.output import open_output
@@ -72,6 +72,7 @@ EXTRA = "upu3[sweep]"
 # Designs per chunk at most: about a quarter of a second of the kernel's time, long
 # enough that Dask's few milliseconds per task do not show.
 MAX_CHUNK = 1000
+IN_FLIGHT = 4  # chunks handed out per worker at a time
 
 
 def require_extra() -> None:
@@ -247,8 +248,19 @@ def _described_run(path: Path) -> str:
     return f"{FILE}, a run of {done} of {total} designs"
 
 
-def _chunks(todo: list[int], size: int) -> list[list[int]]:
-    return [todo[k : k + size] for k in range(0, len(todo), size)]
+def _chunks(designs: int, done: set[int], size: int) -> Iterator[list[int]]:
+    """The designs ``0 .. designs - 1`` not in ``done``, in order, ``size`` at a time,
+    made as they are asked for."""
+    ids: list[int] = []
+    for design in range(designs):
+        if design in done:
+            continue
+        ids.append(design)
+        if len(ids) == size:
+            yield ids
+            ids = []
+    if ids:
+        yield ids
 
 
 def run_sweep(
@@ -264,6 +276,7 @@ def run_sweep(
     allow_limits: bool = False,
     overwrite: bool = False,
     connect_timeout: float = DEFAULT_CONNECT_TIMEOUT,
+    on_estimate: Callable[[int, float, int], None] | None = None,
 ) -> pandas.DataFrame:
     """Compute every design of a sweep on Dask; the rows as a pandas DataFrame.
 
@@ -289,13 +302,19 @@ def run_sweep(
         ``overwrite``, such a folder is refused (before any work, the file untouched).
     chunk : int, optional
         Designs per task (default: enough chunks for four per worker, at most
-        :data:`MAX_CHUNK` designs each).
+        :data:`MAX_CHUNK` designs each). The chunks are made as the workers take them,
+        :data:`IN_FLIGHT` per worker at most, so that the memory does not grow with the
+        number of designs (but for the rows themselves).
     progress : bool
         Draw a progress bar of the designs done on stderr.
     checkpoint : float
         Seconds between two writes of the rows done so far (with ``out``).
     on_chunk : callable, optional
         Called with the number of designs done after each chunk arrives.
+    on_estimate : callable, optional
+        Called once, when the first chunk arrives, with the number of designs to compute,
+        the estimated seconds of the whole run (at that chunk's pace per design, shared
+        by the workers) and the number of workers.
     allow_limits : bool
         A design beyond its joint limits (the base model's ``[limits]``) is a row with
         its metrics and the count ``limit_samples`` of its samples beyond them, not an
@@ -351,10 +370,9 @@ def run_sweep(
                     "to continue it (same specification) or --overwrite to replace it"
                 )
     done = set(rows["design"])
-    todo = [d for d in range(spec.size) if d not in done]
-    table = design_table(spec)
-    if not todo:  # every row reused: nothing to compute, no cluster to start
-        whole = arrow_table(spec, _with_values(rows, table, spec), True, allow_limits)
+    remaining = spec.size - len(done)
+    if not remaining:  # every row reused: nothing to compute, no cluster to start
+        whole = arrow_table(spec, _with_values(rows, spec), True, allow_limits)
         if folder is not None:
             write_table(whole, folder)
         return _frame(whole, {})
@@ -388,31 +406,48 @@ def run_sweep(
     seconds_spent: dict[str, float] = {}
     try:
         count = max(1, len(client.scheduler_info()["workers"]))
-        size = chunk or max(1, min(MAX_CHUNK, math.ceil(len(todo) / (4 * count))))
-        futures = [
-            client.submit(
-                evaluate_chunk,
-                spec,
-                ids,
-                {key: [table[key][d] for d in ids] for key in spec.keys},
-                allow_limits,
-                pure=False,
-            )
-            for ids in _chunks(todo, size)
-        ]
+        size = chunk or max(1, min(MAX_CHUNK, math.ceil(remaining / (4 * count))))
+        # Chunks made and handed out as workers take them, IN_FLIGHT per worker at most:
+        # the client's memory is that of a few chunks (and of the rows), whatever the count.
+        pending = _chunks(spec.size, done, size)
+
+        def submit_next() -> distributed.Future | None:
+            ids = next(pending, None)
+            if ids is None:
+                return None
+            values = design_values(spec, ids)
+            return client.submit(evaluate_chunk, spec, ids, values, allow_limits, pure=False)
+
+        queue = distributed.as_completed()
+        for _ in range(IN_FLIGHT * count):
+            future = submit_next()
+            if future is None:
+                break
+            queue.add(future)
         last = time.monotonic()
-        for future in distributed.as_completed(futures):
+        first = True
+        for future in queue:
             part, clock = future.result()
+            future.release()
+            following = submit_next()
+            if following is not None:
+                queue.add(following)
             for name, seconds in clock.items():
                 seconds_spent[name] = seconds_spent.get(name, 0.0) + seconds
             for name, values in part.items():
                 rows[name].extend(values)
             bar.update(len(part["design"]))
+            if first and on_estimate is not None:
+                # The whole run at this chunk's pace, shared by the workers.
+                per_design = clock["chunk"] / max(1, len(part["design"]))
+                with tqdm.external_write_mode(file=sys.stderr):
+                    on_estimate(remaining, per_design * remaining / count, count)
+            first = False
             if on_chunk is not None:
                 on_chunk(len(rows["design"]))
             if folder is not None and time.monotonic() - last > checkpoint:
                 write_table(
-                    arrow_table(spec, _with_values(rows, table, spec), False, allow_limits), folder
+                    arrow_table(spec, _with_values(rows, spec), False, allow_limits), folder
                 )
                 last = time.monotonic()
         complete = True
@@ -421,16 +456,13 @@ def run_sweep(
         try:
             if folder is not None and (complete or rows["design"]):
                 write_table(
-                    arrow_table(spec, _with_values(rows, table, spec), complete, allow_limits),
-                    folder,
+                    arrow_table(spec, _with_values(rows, spec), complete, allow_limits), folder
                 )
         finally:
             client.close()
             if cluster is not None:
                 cluster.close()
-    return _frame(
-        arrow_table(spec, _with_values(rows, table, spec), True, allow_limits), seconds_spent
-    )
+    return _frame(arrow_table(spec, _with_values(rows, spec), True, allow_limits), seconds_spent)
 
 
 def _frame(whole: pyarrow.Table, seconds: dict[str, float]) -> pandas.DataFrame:
@@ -442,9 +474,7 @@ def _frame(whole: pyarrow.Table, seconds: dict[str, float]) -> pandas.DataFrame:
     return frame
 
 
-def _with_values(rows: dict[str, list], table: dict[str, list], spec: SweepSpec) -> dict:
-    """The rows with each design's swept values (from the specification's table)."""
+def _with_values(rows: dict[str, list], spec: SweepSpec) -> dict:
+    """The rows with each design's swept values (from the specification alone)."""
     full = {name: values for name, values in rows.items() if name not in spec.keys}
-    for key in spec.keys:
-        full[key] = [table[key][d] for d in rows["design"]]
-    return full
+    return full | design_values(spec, rows["design"])
