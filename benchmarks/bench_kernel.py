@@ -5,7 +5,8 @@
 
 Prints, in one run: the machine; for both methods the samples per second in batch
 (1 and 2 threads, forces and joint motion alone, or with the joint reactions),
-the microseconds of one call through ``Solver.forces`` and through
+the microseconds of one call through ``Solver.forces`` (into a given ``out=``, and
+without it: their ratio) and through
 ``inverse_dynamics`` (N = 1), the peak memory of the process for the batch of
 forces alone, the floating-point operations per sample (counted in the
 kernel, :func:`upu3.dynamics.kernel_count.count_operations`) and the Pinocchio peer per
@@ -80,7 +81,8 @@ def worker_batch(method: str, n: int, threads: int, reactions: bool, repeat: int
 
 
 def worker_single(method: str, number: int) -> dict:
-    """Microseconds per one-sample call: Solver.forces (out given) and inverse_dynamics."""
+    """Microseconds per one-sample call: Solver.forces (out given, and a new array
+    without it), an allocation of three floats alone, and inverse_dynamics."""
     import upu3
 
     m, p, v, a = _samples(50)
@@ -89,9 +91,12 @@ def worker_single(method: str, number: int) -> dict:
     out = np.empty(3)
     solver.forces(p1, v1, a1, out=out)
     upu3.inverse_dynamics(m, p1, v1, a1, method, reactions=False)
+    solver.forces(p1, v1, a1)
     solver_us = min(
         timeit.repeat(lambda: solver.forces(p1, v1, a1, out=out), number=number, repeat=5)
     )
+    new_us = min(timeit.repeat(lambda: solver.forces(p1, v1, a1), number=number, repeat=5))
+    empty_us = min(timeit.repeat(lambda: np.empty(3), number=number, repeat=5))
     direct_us = min(
         timeit.repeat(
             lambda: upu3.inverse_dynamics(m, p1, v1, a1, method, reactions=False),
@@ -99,7 +104,12 @@ def worker_single(method: str, number: int) -> dict:
             repeat=5,
         )
     )
-    return {"solver": solver_us / number * 1e6, "direct": direct_us / (number // 4) * 1e6}
+    return {
+        "solver": solver_us / number * 1e6,
+        "solver_new": new_us / number * 1e6,
+        "empty": empty_us / number * 1e6,
+        "direct": direct_us / (number // 4) * 1e6,
+    }
 
 
 def worker_peer(n: int) -> dict:
@@ -217,8 +227,9 @@ def main() -> None:
                     f"{n / r['wall']:>11.0f} {cpu} {r['peak'] / 1e6:>10.0f} {serial}"
                 )
     print()
-    print(f"{'method':<10} {'Solver.forces [us]':>19} {'inverse_dynamics N=1 [us]':>26} "
-          f"{'flops/sample':>13} {'of which trig/sqrt/div':>23}")  # fmt: skip
+    print(f"{'method':<10} {'Solver.forces [us]':>19} {'no out= [us]':>13} {'ratio':>6} "
+          f"{'inverse_dynamics N=1 [us]':>26} {'flops/sample':>13} "
+          f"{'of which trig/sqrt/div':>23}")  # fmt: skip
     singles, flops = {}, {}
     for method in METHODS:
         singles[method] = s = _run_worker("single", method, "20000")
@@ -226,8 +237,12 @@ def main() -> None:
         flops[method, "reactions"] = count_operations(m, method, reactions=True)
         special = sum(c.get(k, 0) for k in ("sin", "cos", "atan2", "sqrt", "div"))
         print(
-            f"{method:<10} {s['solver']:>19.2f} {s['direct']:>26.2f} {c['total']:>13} {special:>23}"
+            f"{method:<10} {s['solver']:>19.2f} {s['solver_new']:>13.2f} "
+            f"{s['solver_new'] / s['solver']:>6.2f} {s['direct']:>26.2f} {c['total']:>13} "
+            f"{special:>23}"
         )
+    print(f"  Solver.forces without out= allocates its result: np.empty(3) alone takes "
+          f"{singles[METHODS[0]]['empty']:.2f} us")  # fmt: skip
     for method in METHODS:
         detail = ", ".join(f"{k} {v}" for k, v in flops[method].items() if k != "total")
         print(f"  {method} operations per sample: {detail}")

@@ -212,6 +212,35 @@ def test_solver_forces_shapes_and_out(paper_manipulator, method):
             solver.forces(s.position[0], s.velocity[0], s.acceleration[0], out=bad)
 
 
+@pytest.mark.parametrize("method", METHODS)
+def test_solver_forces_of_one_sample_without_out_take_the_single_sample_kernel(
+    paper_manipulator, method, monkeypatch
+):
+    """Without ``out=`` one sample costs an allocation more, not a batch call: the batch
+    loop (twenty arguments for numba to dispatch) is not run, and the forces are those of
+    the call into a given out, bit for bit."""
+    from upu3.dynamics import prepared
+
+    solver = upu3.Solver(paper_manipulator, method)
+    motion = upu3.paper_motion("combined", paper_manipulator)
+    s = motion.evaluate(np.linspace(0.0, motion.duration, 20))
+    given = [solver.forces(s.position[i], s.velocity[i], s.acceleration[i], out=np.empty(3))
+             for i in range(20)]  # fmt: skip
+
+    def no_batch(*args):
+        raise AssertionError("the batch loop ran for one sample")
+
+    monkeypatch.setattr(prepared, "run_batch", no_batch)
+    for i in range(20):
+        new = solver.forces(s.position[i], s.velocity[i], s.acceleration[i])
+        assert new.shape == (3,) and new is not given[i]
+        assert np.array_equal(new, given[i])
+        as_lists = solver.forces(s.position[i].tolist(), list(s.velocity[i]), s.acceleration[i])
+        assert np.array_equal(as_lists, given[i])
+    with pytest.raises(upu3.MotionError, match="position"):  # still checked
+        solver.forces(np.array([np.nan, 0.0, 0.5]), np.zeros(3), np.zeros(3))
+
+
 def test_solver_forces_into_out_allocates_no_output(paper_manipulator):
     solver = upu3.Solver(paper_manipulator)
     motion = upu3.paper_motion("combined", paper_manipulator)
@@ -381,6 +410,8 @@ def test_warnings_point_at_the_caller(paper_manipulator):
     for call in (
         lambda: upu3.inverse_dynamics(m, pose, zero, zero, reactions=False, limits=limits),
         lambda: solver.forces(pose, zero, zero, out=np.empty(3)),
+        lambda: solver.forces(pose, zero, zero),
+        lambda: solver.forces(pose.tolist(), zero, zero),
         lambda: solver.forces(pose[None], zero[None], zero[None]),
         lambda: solver.solve(pose, zero, zero),
     ):

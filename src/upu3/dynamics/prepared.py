@@ -125,7 +125,8 @@ class Solver:
             Of G in frame 0; m, m/s, m/s^2.
         out : ndarray, optional
             Float64, C-contiguous, of the shape of the result: written in place and
-            returned (no allocation).
+            returned (no allocation). Without it the result is a new array, computed
+            alike (one sample by the single-sample kernel in both cases).
 
         Returns
         -------
@@ -134,20 +135,22 @@ class Solver:
         """
         ndarray, float64 = np.ndarray, np.float64
         if (
-            type(out) is ndarray
-            and type(position) is ndarray
+            type(position) is ndarray
             and type(velocity) is ndarray
             and type(acceleration) is ndarray
-            and position.shape == velocity.shape == acceleration.shape == out.shape == (3,)
-            and position.dtype == velocity.dtype == acceleration.dtype == out.dtype == float64
-            and out.flags.writeable
-            and out.flags.c_contiguous
-        ):  # the control-loop call: one sample into a given out, no copies
-            if self._one(self._array, position, velocity, acceleration, out, self._report):
-                self._settle_forces(
-                    self._report, position[None], velocity[None], acceleration[None], out[None]
-                )
-            return out
+            and position.shape == velocity.shape == acceleration.shape == (3,)
+            and position.dtype == velocity.dtype == acceleration.dtype == float64
+        ):  # the control-loop call: one sample, no copies (into a new out when none is given)
+            if out is None:
+                return self._forces_one(position, velocity, acceleration, np.empty(3))
+            if (
+                type(out) is ndarray
+                and out.shape == (3,)
+                and out.dtype == float64
+                and out.flags.writeable
+                and out.flags.c_contiguous
+            ):
+                return self._forces_one(position, velocity, acceleration, out)
         single = (position.ndim if type(position) is ndarray else np.ndim(position)) == 1
         p = checked_samples(position, "position")
         v = checked_samples(velocity, "velocity")
@@ -169,7 +172,9 @@ class Solver:
                     f"got {getattr(out, 'dtype', type(out).__name__)} of shape {np.shape(out)}"
                 )
             result = out
-        force = result.reshape(1, 3) if single else result
+        if single:  # one sample: the single-sample kernel, as above
+            return self._forces_one(p[0], v[0], a[0], result)
+        force = result
         outputs = self._outputs
         before = (self._array, p, v, a, outputs[0], outputs[1], outputs[2], force, *outputs[3:])
         report = run_batch(self._batch, before, self._after, n, self.threads, self._report)
@@ -177,9 +182,19 @@ class Solver:
             self._settle_forces(report, p, v, a, force)
         return result
 
-    def _settle_forces(self, report, p, v, a, force) -> None:
+    def _forces_one(self, position, velocity, acceleration, out):
+        """One sample, shapes (3,), float64 (``out`` C-contiguous and writeable), by the
+        single-sample kernel: numba dispatches its six arguments faster than the batch
+        loop's twenty."""
+        if self._one(self._array, position, velocity, acceleration, out, self._report):
+            self._settle_forces(
+                self._report, position[None], velocity[None], acceleration[None], out[None], 5
+            )
+        return out
+
+    def _settle_forces(self, report, p, v, a, force, stacklevel: int = 4) -> None:
         fallback = settle_report(
-            report, self.model, self.method, self.limits, p, v, a, None, False, 4,
+            report, self.model, self.method, self.limits, p, v, a, None, False, stacklevel,
             self.allow_limits,
         )  # fmt: skip
         if fallback is not None:
