@@ -70,3 +70,18 @@ def write_file(tmp_path, name: str, text: str) -> str:
     path = tmp_path / name
     path.write_text(text)
     return str(path)
+
+
+def heavy_model(masses: dict, **geometry) -> upu3.Model:
+    """The model of ``upu3.Manipulator(**geometry)`` with ``masses`` (any of its mass,
+    inertia and gravity attributes) beyond what a Manipulator accepts (over 1e5 kg is a
+    number in grams): for the defences behind that check, a force beyond the force limit
+    or an overflow, which such a model still meets."""
+    import dataclasses
+    import types
+
+    from upu3.model.constants import build_model
+
+    m = upu3.Manipulator(**geometry)
+    fields = {field.name: getattr(m, field.name) for field in dataclasses.fields(m)}
+    return build_model(types.SimpleNamespace(**{**fields, **masses}))

@@ -10,7 +10,7 @@ import warnings
 
 import numpy as np
 import pytest
-from conftest import assert_same_reaction
+from conftest import assert_same_reaction, heavy_model
 
 import upu3
 from upu3.analysis.sampling import random_manipulator, random_workspace_motion
@@ -421,13 +421,9 @@ def test_warnings_point_at_the_caller(paper_manipulator):
 
 
 def test_overflow_has_the_reference_words():
-    m = upu3.Manipulator(
-        platform_mass=1e9,
-        cylinder_mass=1e9,
-        piston_mass=1e9,
-        cylinder_inertia=(1e9, 1e9, 1e9),
-        piston_inertia=(1e9, 1e9, 1e9),
-    )
+    heavy = {"platform_mass": 1e9, "cylinder_mass": 1e9, "piston_mass": 1e9}
+    inertia = {"cylinder_inertia": (1e9, 1e9, 1e9), "piston_inertia": (1e9, 1e9, 1e9)}
+    m = heavy_model({**heavy, **inertia})
     pose = np.array([m.central_position] * 3)
     acceleration = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 1e302], [0.0, 0.0, 1.0]])
     for method in METHODS:

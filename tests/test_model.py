@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -129,3 +131,106 @@ def test_lagrange_constants_are_named_in_the_generated_order():
     leg = m.model.lagrange_constants[1]
     assert (leg.m3, leg.c3, leg.l3, leg.g) == (0.8, 0.2, m.piston_length, m.gravity)
     assert leg.beta == m.model.cylinder_offsets[1]
+
+
+# --------------------------------------------- gravity's sign and numbers in the wrong unit
+LENGTH_KEYS = {  # TOML key -> (attribute, a value in millimetres by mistake)
+    "geometry.base_radius": ("base_radius", 350.0),
+    "geometry.platform_radius": ("platform_radius", 120.0),
+    "geometry.height": ("height", 500.0),
+    "geometry.cylinder_length": ("cylinder_length", 550.0),
+    "geometry.piston_length": ("piston_length", 450.0),
+    "mass.cylinder_com": ("cylinder_com", 275.0),
+    "mass.piston_com": ("piston_com", 225.0),
+}
+MASS_KEYS = {  # in grams by mistake
+    "mass.cylinder": ("cylinder_mass", 1.5e6),
+    "mass.piston": ("piston_mass", 2e5),
+    "mass.platform": ("platform_mass", 3e6),
+}
+
+
+def _toml(key: str, value) -> str:
+    section, name = key.split(".")
+    return f"[{section}]\n{name} = {value}\n"
+
+
+@pytest.mark.parametrize("key", [*LENGTH_KEYS, *MASS_KEYS])
+def test_a_length_or_mass_in_the_wrong_unit_is_named_by_its_own_key(key, tmp_path):
+    """base_radius = 350 (millimetres) was blamed on geometry.height; every length over
+    100 m and mass over 1e5 kg is refused by its own key, the unit check first."""
+    attribute, value = {**LENGTH_KEYS, **MASS_KEYS}[key]
+    unit, smaller = ("metres", "millimetres") if key in LENGTH_KEYS else ("kilograms", "grams")
+    expected = f"{key} = {value!r}: over " + ("100 m" if key in LENGTH_KEYS else "100000 kg")
+    expected += f"; values are in {unit}, and {value:.12g} looks like {smaller}"
+    path = tmp_path / "m.toml"
+    path.write_text(_toml(key, value))
+    with pytest.raises(upu3.ConfigError) as caught:
+        upu3.Manipulator.from_toml(path)
+    assert expected in str(caught.value)
+    with pytest.raises(upu3.ConfigError) as caught:  # the Python API
+        upu3.Manipulator(**{attribute: value})
+    assert str(caught.value).startswith(expected.replace(key, attribute))
+    with pytest.raises(upu3.ConfigError, match="looks like"):  # beyond the old 1e4 bound too
+        upu3.Manipulator(**{attribute: value * 100})
+
+
+def test_the_unit_check_allows_every_real_machine_and_names_the_stroke(tmp_path):
+    m = upu3.Manipulator(
+        base_radius=100.0,
+        platform_radius=40.0,
+        height=100.0,
+        cylinder_length=100.0,
+        piston_length=80.0,
+        cylinder_inertia=(1.0, 5000.0, 5000.0),
+        piston_inertia=(4000.0, 4000.0, 1.0),
+    )
+    assert m.base_radius == m.height == m.cylinder_length == 100.0  # at the bound: allowed
+    assert upu3.Manipulator(platform_mass=1e5).platform_mass == 1e5
+    for limits, where in (({"stroke": (20.0, 530.0)}, "limits.stroke[1] = 530.0"),):
+        with pytest.raises(upu3.ConfigError, match=rf"^{re.escape(where)}: over 100 m.*"
+                           "looks like millimetres"):  # fmt: skip
+            upu3.Manipulator(limits=limits)
+    path = tmp_path / "m.toml"
+    path.write_text("[limits]\nstroke = [20, 530]\n")
+    with pytest.raises(upu3.ConfigError, match=r"limits.stroke\[1\] = 530.0: over 100 m"):
+        upu3.Manipulator.from_toml(path)
+    with pytest.raises(
+        upu3.ConfigError, match=r"= 1000000000000.0: over 100000 kg; values are in kilograms$"
+    ):
+        upu3.Manipulator(piston_mass=1e12)  # no smaller unit makes it a machine's
+
+
+def test_a_sweep_of_lengths_in_millimetres_is_named_by_its_key():
+    from upu3.analysis.sweep import parse_sweep_spec
+
+    spec = {"sweep": {"grid": {"geometry.base_radius": [0.35, 350]}}}
+    with pytest.raises(upu3.ConfigError, match="geometry.base_radius = 350.0: over 100 m"):
+        parse_sweep_spec(spec, "spec.toml")
+    spec = {"sweep": {"random": {"mass.platform": [5.0, 5000000], "count": 3}}}
+    with pytest.raises(upu3.ConfigError, match="looks like grams"):
+        parse_sweep_spec(spec, "spec.toml")
+    spec = {"sweep": {"random": {"environment.gravity": [-9.81, 9.81], "count": 3}}}
+    with pytest.raises(upu3.ConfigError, match="environment.gravity = -9.81: must be >= 0"):
+        parse_sweep_spec(spec, "spec.toml")
+
+
+def test_a_negative_gravity_is_refused_naming_the_key(tmp_path, capsys):
+    """gravity = -9.81, as a z-up user writes it, gave the forces of an upward gravity."""
+    from conftest import one_line_error, run
+
+    path = tmp_path / "m.toml"
+    path.write_text("[environment]\ngravity = -9.81\n")
+    with pytest.raises(upu3.ConfigError) as caught:
+        upu3.Manipulator.from_toml(path)
+    text = str(caught.value)
+    assert "environment.gravity = -9.81: must be >= 0" in text
+    assert "magnitude" in text and "+z0" in text and "points down" in text
+    with pytest.raises(upu3.ConfigError, match=r"^gravity = -9.81: must be >= 0"):
+        upu3.Manipulator(gravity=-9.81)
+    status, out, err = run(capsys, "solve", "--config", str(path))
+    one_line_error(status, out, err)
+    assert "environment.gravity = -9.81" in err
+    assert upu3.Manipulator(gravity=0.0).gravity == 0.0  # no gravity: allowed
+    path.write_text("[environment]\ngravity = 0\n")
+    assert upu3.Manipulator.from_toml(path).gravity == 0.0

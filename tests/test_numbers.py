@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import heavy_model
 
 import upu3
 from upu3.app.cli import main
@@ -230,16 +231,9 @@ def test_weights_beyond_the_limit_are_blamed_on_the_masses():
     At rest the legs' axial forces carry the weight: sum f_i sin(beta) ~ total weight,
     here about 3e13 N / (3 sin beta) per leg with sin beta ~ 0.2, beyond 1e13 N.
     """
-    m = upu3.Manipulator(
-        height=0.1,
-        piston_length=0.3,
-        platform_mass=1e9,
-        cylinder_mass=1e9,
-        piston_mass=1e9,
-        cylinder_inertia=(1e9, 1e9, 1e9),
-        piston_inertia=(1e9, 1e9, 1e9),
-        gravity=1e4,
-    )
+    heavy = {"platform_mass": 1e9, "cylinder_mass": 1e9, "piston_mass": 1e9}
+    inertia = {"cylinder_inertia": (1e9, 1e9, 1e9), "piston_inertia": (1e9, 1e9, 1e9)}
+    m = heavy_model({**heavy, **inertia, "gravity": 1e4}, height=0.1, piston_length=0.3)
     with pytest.raises(upu3.MotionError, match="the masses or gravity are too large"):
         upu3.inverse_dynamics(m, m.central_position, np.zeros(3), np.zeros(3), time=[0.5])
 

@@ -9,6 +9,7 @@ import warnings
 
 import numpy as np
 import pytest
+from conftest import heavy_model
 from physics import energy_rate
 
 import upu3
@@ -19,7 +20,10 @@ ADVERSARIAL_CONFIGS = [
     ("[geometry]\nheight = 0\n", "height = 0.0: must be > 0"),
     ("[geometry]\nheight = 1e999\n", "height = inf: must be finite"),
     ("[geometry]\nheight = nan\n", "height = nan: must be finite"),
-    ("[geometry]\nheight = 100000\n", "geometry.height = 100000.0: must be at most"),
+    (
+        "[geometry]\nheight = 100000\n",
+        "geometry.height = 100000.0: over 100 m; values are in metres",
+    ),
     ("[mass]\nplatform = 1" + "0" * 400 + "\n", "too large to be a number"),
     ("[mass]\nplatform = -5\n", "mass.platform = -5.0: must be > 0"),
     ("[mass]\nplatform = [5]\n", "mass.platform = [5]: expected a number"),
@@ -178,13 +182,9 @@ def test_gimbal_lock_is_an_error_naming_the_leg():
 
 
 def test_overflowing_forces_are_refused():
-    m = upu3.Manipulator(
-        platform_mass=1e9,
-        cylinder_mass=1e9,
-        piston_mass=1e9,
-        cylinder_inertia=(1e9, 1e9, 1e9),
-        piston_inertia=(1e9, 1e9, 1e9),
-    )
+    heavy = {"platform_mass": 1e9, "cylinder_mass": 1e9, "piston_mass": 1e9}
+    inertia = {"cylinder_inertia": (1e9, 1e9, 1e9), "piston_inertia": (1e9, 1e9, 1e9)}
+    m = heavy_model({**heavy, **inertia})
     motion = upu3.CosineMotion(
         start=tuple(m.central_position), amplitude=(0.0, 0.0, 0.1), duration=1e-150
     )

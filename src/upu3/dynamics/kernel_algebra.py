@@ -19,9 +19,9 @@ from ..model.checks import LIMITS
 from ..model.constants import LegConstants, Model, as_model
 from . import _lagrange_generated as generated
 
-# An actuator force beyond the weight of the heaviest mass the inputs allow in the
-# strongest gravity they allow is no machine's: inverse_dynamics refuses it, as those
-# inputs are (the kernel flags it, kernel_report.R_FORCE).
+# An actuator force beyond the weight of LIMITS["mass"] (1e9 kg, far beyond the 1e5 kg of
+# UNIT_LIMITS a manipulator's mass may be) in the strongest gravity the inputs allow is
+# no machine's: inverse_dynamics refuses it (the kernel flags it, kernel_report.R_FORCE).
 FORCE_LIMIT = LIMITS["mass"] * LIMITS["gravity"]  # N
 
 # ---------------------------------------------------------------------------- packed model

@@ -60,9 +60,9 @@ DEFAULT_CHUNK = 4096
 # ones let threads share a chunk (2 threads: 1.7x one on a chunk of 1e6, none on 4096).
 KERNEL_CHUNK = 1 << 20
 
-# FORCE_LIMIT (imported above, N): an actuator force beyond the weight of the heaviest
-# mass the inputs allow in the strongest gravity they allow is no machine's: it is
-# refused, as those inputs are.
+# FORCE_LIMIT (imported above, N): an actuator force beyond the weight of 1e9 kg (far
+# beyond the 1e5 kg a manipulator's mass may be) in the strongest gravity the inputs allow
+# is no machine's: it is refused, as those inputs are.
 
 
 def inverse_dynamics(
@@ -217,8 +217,8 @@ def _check_force_limit(
     when = f"t = {show_time(time[i])} s" if time is not None else f"sample {sample_number(i)}"
     head = (
         f"force f_{LEG_NAMES[leg]} = {show(result.force[i, leg])} N at {when}: beyond "
-        f"{FORCE_LIMIT:g} N in magnitude (the weight of the heaviest mass allowed, "
-        f"{LIMITS['mass']:g} kg, in the strongest gravity allowed, {LIMITS['gravity']:g} m/s^2)"
+        f"{FORCE_LIMIT:g} N in magnitude (no machine's: the weight of {LIMITS['mass']:g} kg "
+        f"in the strongest gravity allowed, {LIMITS['gravity']:g} m/s^2)"
     )
     at_rest = np.zeros((1, 3))
     with np.errstate(over="ignore", invalid="ignore"):

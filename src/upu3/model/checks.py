@@ -45,11 +45,48 @@ def _base_axis_value(where: str, value: Any) -> str | tuple[tuple[float, float, 
     return tuple(axes)
 
 
+def _check_gravity(where: str, gravity: float) -> None:
+    """Refuse a negative gravity: it is a magnitude, along +z0 (down)."""
+    if gravity < 0.0:
+        raise ConfigError(
+            f"{where} = {gravity!r}: must be >= 0; gravity is a magnitude, acting along +z0, "
+            f"which points down (from the base to the platform): give {-gravity!r}"
+        )
+
+
 # Magnitudes beyond these are typos, not machines (SI units); they are refused, not clipped.
 LIMITS = {"length": 1e4, "mass": 1e9, "inertia": 1e12, "gravity": 1e4, "angle": 360.0}
+# A length or a mass beyond these is a number in the wrong unit (millimetres, grams), not a
+# machine's; it is refused before any other bound, saying so (:func:`_check_unit`).
+UNIT_LIMITS = {"length": 100.0, "mass": 1e5}
+# kind -> (SI unit, its name, the smaller units a number beyond UNIT_LIMITS may be in).
+_UNITS = {
+    "length": ("m", "metres", ((1e3, "millimetres"), (1e6, "micrometres"))),
+    "mass": ("kg", "kilograms", ((1e3, "grams"), (1e6, "milligrams"))),
+}
 
 
-def _number(where: str, value: Any, limit: float | None = None) -> float:
+def _check_unit(where: str, number: float, kind: str) -> None:
+    """Refuse a length over 100 m or a mass over 1e5 kg (:data:`UNIT_LIMITS`): a number
+    given in millimetres or grams by mistake, named as such."""
+    limit = UNIT_LIMITS[kind]
+    if not abs(number) > limit:
+        return
+    symbol, name, smaller = _UNITS[kind]
+    text = f"{where} = {number!r}: over {limit:g} {symbol}; values are in {name}"
+    for factor, smaller_name in smaller:
+        if abs(number) / factor <= limit:
+            text += (
+                f", and {number:.12g} looks like {smaller_name} "
+                f"({float(f'{number / factor:.12g}'):g} {symbol})"
+            )
+            break
+    raise ConfigError(text)
+
+
+def _number(where: str, value: Any, limit: float | None = None, unit: str | None = None) -> float:
+    """``value`` as a finite float, at most ``limit`` in magnitude; ``unit`` ("length" or
+    "mass"): first not beyond :data:`UNIT_LIMITS` (:func:`_check_unit`)."""
     if isinstance(value, np.ndarray) and value.ndim == 0:  # np.array(5.0): one number
         value = value[()]
     if isinstance(value, bool | np.bool_) or not isinstance(
@@ -62,13 +99,15 @@ def _number(where: str, value: Any, limit: float | None = None) -> float:
         raise ConfigError(f"{where} = {show(value)}: too large to be a number") from None
     if not math.isfinite(number):
         raise ConfigError(f"{where} = {number!r}: must be finite")
+    if unit is not None:
+        _check_unit(where, number, unit)
     if limit is not None and abs(number) > limit:
         raise ConfigError(f"{where} = {number!r}: must be at most {limit:g} in magnitude")
     return number
 
 
-def _positive(where: str, value: Any, limit: float | None = None) -> float:
-    value = _number(where, value, limit)
+def _positive(where: str, value: Any, limit: float | None = None, unit: str | None = None) -> float:
+    value = _number(where, value, limit, unit)
     if value <= 0.0:
         raise ConfigError(f"{where} = {value!r}: must be > 0")
     return value

@@ -20,6 +20,7 @@ from . import paper
 from .checks import (
     LIMITS,
     _base_axis_value,
+    _check_gravity,
     _check_inertia,
     _Derived,
     _DerivedMoments,
@@ -222,9 +223,13 @@ def parse_mapping(data: Mapping[str, Any], source: str = "config") -> dict[str, 
                 )
                 continue
             elif kind in ("length", "mass"):
-                value = _positive(where, value, LIMITS[kind])
+                value = _positive(where, value, LIMITS[kind], kind)
+            elif kind == "com":
+                value = _number(where, value, LIMITS["length"], "length")
             else:
                 value = _number(where, value, LIMITS.get(kind))
+                if kind == "gravity":
+                    _check_gravity(where, value)
             values[attribute] = value
     reference = values.pop("reference", "joint")
     if reference == "com":

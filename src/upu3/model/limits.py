@@ -148,7 +148,8 @@ def checked_range(where: str, raw: Any, unit: str, bound: float | None) -> tuple
         raw = raw.tolist()
     if isinstance(raw, str | bytes) or not isinstance(raw, list | tuple) or len(raw) != 2:
         raise ConfigError(f"{where} = {show(raw)}: expected [min, max] in {unit}")
-    low, high = (_number(f"{where}[{k}]", v, bound) for k, v in enumerate(raw))
+    kind = "length" if unit == "m" else None  # in millimetres by mistake: said first
+    low, high = (_number(f"{where}[{k}]", v, bound, kind) for k, v in enumerate(raw))
     if not low < high:
         raise ConfigError(f"{where} = {[low, high]!r}: min must be below max ({unit})")
     return (low, high)

@@ -27,6 +27,7 @@ from . import paper
 from .checks import (
     LIMITS,
     _base_axis_value,
+    _check_gravity,
     _check_leg_inertia,
     _check_platform_inertia,
     _Derived,
@@ -154,10 +155,11 @@ class Manipulator:
             ("piston_mass", "mass"),
             ("platform_mass", "mass"),
         ):
-            value = _positive(key(name), getattr(self, name), LIMITS[kind])
+            value = _positive(key(name), getattr(self, name), LIMITS[kind], kind)
             object.__setattr__(self, name, value)
         for name, kind in (("twist_deg", "angle"), ("gravity", "gravity")):
             object.__setattr__(self, name, _number(key(name), getattr(self, name), LIMITS[kind]))
+        _check_gravity(key("gravity"), self.gravity)
         for name, length, body in (
             ("cylinder_com", "cylinder_length", "cylinder"),
             ("piston_com", "piston_length", "piston"),
@@ -166,7 +168,7 @@ class Manipulator:
             if value is None or isinstance(value, _Derived):
                 value = _Derived(getattr(self, length) / 2.0)  # the middle of the body
             else:
-                value = _number(key(name), value, LIMITS["length"])
+                value = _number(key(name), value, LIMITS["length"], "length")
             object.__setattr__(self, name, value)
             if not 0.0 <= value <= getattr(self, length):
                 raise ConfigError(
