@@ -234,3 +234,51 @@ def test_a_negative_gravity_is_refused_naming_the_key(tmp_path, capsys):
     assert upu3.Manipulator(gravity=0.0).gravity == 0.0  # no gravity: allowed
     path.write_text("[environment]\ngravity = 0\n")
     assert upu3.Manipulator.from_toml(path).gravity == 0.0
+
+
+def _significant_digits(number: str) -> int:
+    mantissa = number.lower().split("e")[0]
+    return len(mantissa.replace("-", "").replace(".", "").lstrip("0").rstrip("0") or "0")
+
+
+def test_config_writes_derived_numbers_to_15_digits_and_reads_back_the_same(tmp_path, capsys):
+    """upu3 config wrote derived values as float reprs (platform = [0.05000000000000001,
+    ...]); they are rounded to 15 significant digits, and the file read back is the same
+    manipulator to that precision (a value given is written exactly, as given)."""
+    from conftest import run
+
+    path = tmp_path / "m.toml"
+    path.write_text(
+        "[geometry]\nbase_radius = 0.35\nplatform_radius = 0.12\nheight = 0.5\n"
+        "twist_deg = 20\ncylinder_length = 0.55\npiston_length = 0.45\n"
+        "[mass]\nplatform = 3.3\n"
+        "[inertia]\ncylinder = [0.001, 0.1, 0.1]\npiston = [0.06, 0.06, 0.0007]\n"
+        "[joints]\nbase_axis = [[0.1, 0.7, 0.3], [-0.8660254037844386, -0.5, 0.0], "
+        "[0.7, -0.3, 0.1]]\n"
+        "[limits]\nstroke = [0.02, 0.53]\nphi10_deg = [-40, 40]\n"
+    )
+    status, text, err = run(capsys, "config", "--config", str(path))
+    assert status == 0, err
+    numbers = re.findall(r"(?<![\w.])-?\d+\.\d+(?:e[-+]?\d+)?", text)
+    assert "0.00330000000000000" not in text and len(numbers) > 20
+    long = [n for n in numbers if _significant_digits(n) > 15]
+    assert long == ["-0.8660254037844386"], long  # given: written as given
+    assert "platform = [0.01188, 0.01188, 0.02376]" in text  # 3.3 * 0.12^2 / 4, derived
+    given = upu3.Manipulator.from_toml(path)
+    written = tmp_path / "written.toml"
+    written.write_text(text)
+    back = upu3.Manipulator.from_toml(written)
+    for name in ("base_radius", "height", "cylinder_com", "piston_com", "platform_mass"):
+        assert getattr(back, name) == pytest.approx(getattr(given, name), rel=1e-15)
+    np.testing.assert_allclose(back.platform_inertia, given.platform_inertia, rtol=1e-15)
+    for name in ("cylinder_inertia", "piston_inertia", "base_axis"):  # given: exactly
+        assert getattr(back, name) == getattr(given, name)
+    assert back.limits.stroke == given.limits.stroke
+    np.testing.assert_allclose(back.model.base_joint_frames, given.model.base_joint_frames,
+                               rtol=0, atol=1e-14)  # fmt: skip
+    pose, zero = given.central_position + [0.01, 0.0, 0.02], np.zeros(3)
+    np.testing.assert_allclose(
+        upu3.inverse_dynamics(back, pose, zero, [0.1, 0.2, 0.3], reactions=False).force,
+        upu3.inverse_dynamics(given, pose, zero, [0.1, 0.2, 0.3], reactions=False).force,
+        rtol=1e-13,
+    )

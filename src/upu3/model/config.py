@@ -270,14 +270,25 @@ def _value_line(key: str, value: str, derived: str | None, comment: str) -> str:
     return f"# {key} = {value}   # {comment}; derived: {derived}; uncomment to fix it\n"
 
 
+def toml_float(x: float) -> str:
+    """``x`` as a TOML float rounded to 15 significant digits, the digits a double holds:
+    a value derived by arithmetic (the platform's disc inertia) is written ``0.05``, not
+    ``0.05000000000000001``, and reads back the same to that precision. (A value given is
+    written exactly, ``repr``.)"""
+    text = f"{float(x):.15g}"
+    return text if any(c in text for c in ".en") else text + ".0"
+
+
 def dump_toml(manipulator: Manipulator) -> str:
     """``manipulator`` as TOML, inertia about the joints: every value it was given, and each
     default derived from other values (the centres of mass at mid-length, the platform's
     disc inertia) as a commented-out line, so that editing the values it is derived from
     and reading the file back derives it again."""
 
-    def num(x: float) -> str:
-        return repr(float(x))
+    def num(x: float) -> str:  # a value given: exactly; one derived: to 15 digits
+        return toml_float(x) if isinstance(x, _Derived) else repr(float(x))
+
+    derived_disc = isinstance(manipulator.platform_inertia, _DerivedMoments)
 
     if isinstance(manipulator.base_axis, str):
         axis = f'"{manipulator.base_axis}"'
@@ -291,14 +302,14 @@ def dump_toml(manipulator: Manipulator) -> str:
         )
     j2 = ", ".join(num(v) for v in manipulator.cylinder_inertia)
     j3 = ", ".join(num(v) for v in manipulator.piston_inertia)
-    jp = ", ".join(num(v) for v in manipulator.platform_inertia)
+    jp = ", ".join(toml_float(v) if derived_disc else num(v) for v in manipulator.platform_inertia)
 
     def derived_com(name: str, length: str) -> str | None:
         return f"{length} / 2" if isinstance(getattr(manipulator, name), _Derived) else None
 
     disc = (
         "uniform disc, mass.platform * platform_radius^2 * (1/4, 1/4, 1/2)"
-        if isinstance(manipulator.platform_inertia, _DerivedMoments)
+        if derived_disc
         else None
     )
     return (
@@ -351,7 +362,9 @@ def _limits_lines(manipulator: Manipulator) -> str:
     text = "\n[limits]                 # checked by every solve (--allow-limits: warn instead)\n"
     text += _value_line(
         "stroke",
-        f"[{float(low)!r}, {float(high)!r}]",
+        f"[{toml_float(low)}, {toml_float(high)}]"
+        if limits.stroke_derived
+        else f"[{float(low)!r}, {float(high)!r}]",
         "[0, geometry.cylinder_length]" if limits.stroke_derived else None,
         "m, [min, max] of each slider position lambda32",
     )
