@@ -4,6 +4,7 @@ sample times, a model file with a [trajectory] beside it, and the one-line mista
 from __future__ import annotations
 
 import csv
+import fractions
 import io
 import json
 import os
@@ -65,7 +66,14 @@ def test_toml_trajectory_solves_at_301_samples_by_default(capsys, tmp_path, text
     )
     assert status == 0 and err == ""
     columns = _columns(out)
-    np.testing.assert_array_equal(columns["t"], np.linspace(0.0, duration, 301))
+    # linspace, but k * duration / 300 where it is a decimal: the double of that decimal
+    # (0.3, not linspace's 0.30000000000000004)
+    expected = np.linspace(0.0, duration, 301)
+    for k in range(301):
+        exact = fractions.Fraction(duration) * k / 300
+        if 10**20 % exact.denominator == 0:
+            expected[k] = float(exact)
+    np.testing.assert_array_equal(columns["t"], expected)
     motion = upu3.load_trajectory(path, PAPER)
     forces = np.column_stack([columns[f"f_{leg}"] for leg in "ABC"])
     np.testing.assert_array_equal(forces, _forces(motion, columns["t"]))

@@ -120,9 +120,9 @@ def test_a_given_inertia_is_not_called_the_paper_default():
         ({"mass": {"piston_com": 0.9}}, "geometry.piston_length = 0.6 m"),
         ({"inertia": {"platform": [1.0, 1.0, 5.0]}}, "config: inertia.platform (about G) = "),
         ({"geometry": {"height": 2.0}}, "config: geometry.height = 2.0: the central"),
-        (
+        (  # a disc inertia beyond 1e12 kg m^2 needs a mass or radius in the wrong unit
             {"mass": {"platform": 1e9}, "geometry": {"platform_radius": 1000.0}},
-            "inertia.platform (about G) = [250000000000000.0",
+            "config: mass.platform = 1000000000.0: over 100000 kg; values are in kilograms",
         ),
     ],
 )

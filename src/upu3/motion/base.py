@@ -7,6 +7,7 @@ paper's eq. (4). Arrays are batch first: N times, N samples of shape (3,).
 
 from __future__ import annotations
 
+import fractions
 import math
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
@@ -53,14 +54,26 @@ class Motion(Protocol):
         ...
 
 
+# A time this close to the motion's start or end (s; relative to the duration for a
+# motion shorter than 1 s) is that end: 2.2 is the end of durations 0.7 + 0.6 + 0.9.
+END_TOLERANCE = 1e-9
+
+
 def times_within(
     times: np.ndarray | list[float] | float, duration: float, name: str = "times"
 ) -> np.ndarray:
-    """Validate times (see :func:`as_times`) that must lie in the motion, ``0 <= t <= duration``.
+    """Validate times (see :func:`as_times`) that must lie in the motion, ``0 <= t <= duration``;
+    a time outside by at most :data:`END_TOLERANCE` is that end (the array returned holds
+    the end itself).
 
     Raises :class:`~upu3.errors.MotionError` naming the first time outside and the span.
     """
     array = as_times(times, name)
+    tolerance = END_TOLERANCE * min(1.0, duration)
+    late = (array > duration) & (array - duration < tolerance)
+    early = (array < 0.0) & (array > -tolerance)
+    if np.any(late) or np.any(early):
+        array = np.where(late, duration, np.where(early, 0.0, array))
     outside = np.flatnonzero((array < 0.0) | (array > duration))
     if outside.size:
         raise MotionError(
@@ -104,7 +117,31 @@ def uniform_times(duration: float, samples: int) -> np.ndarray:
         )
     if not (math.isfinite(duration) and duration > 0.0):
         raise MotionError(f"duration = {show(duration)}: must be a finite number > 0 s")
-    return np.linspace(0.0, duration, int(samples))
+    return _decimal_times(duration, int(samples))
+
+
+def _decimal_times(duration: float, samples: int) -> np.ndarray:
+    """``samples`` uniform times over ``[0, duration]`` (linspace), each that is a
+    terminating decimal, ``k * duration / (samples - 1)`` with the duration as written
+    (``repr``), the double of that decimal: 0.3, not the 0.30000000000000004 of
+    ``3 * 0.1``; 1.65 of 2.2 in 4 steps."""
+    times = np.linspace(0.0, duration, samples)
+    step = fractions.Fraction(repr(float(duration))) / (samples - 1)  # an exact rational
+    other = step.denominator  # its factors other than 2 and 5: k * step terminates
+    for factor in (2, 5):  # only for k a multiple of them
+        while other % factor == 0:
+            other //= factor
+    twos_fives = step.denominator // other
+    decimals = next(q for q in range(64) if 10**q % twos_fives == 0)
+    digits = step * other * 10**decimals  # an integer: step * other = digits / 10**decimals
+    count = (samples - 1) // other
+    if decimals > 22 or digits.numerator * count >= 2**53:  # no exact double arithmetic
+        return times
+    # An integer below 2**53 (exact as a double) over a power of ten up to 1e22 (exact):
+    # one correct rounding.
+    exact = np.arange(0, count + 1, dtype=np.float64) * float(digits)
+    times[: count * other + 1 : other] = exact / 10.0**decimals
+    return times
 
 
 def real_number(name: str, value: object) -> float:

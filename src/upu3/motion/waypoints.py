@@ -5,6 +5,9 @@
 
 from __future__ import annotations
 
+import decimal
+import fractions
+import math
 import warnings
 from typing import TYPE_CHECKING, Any
 
@@ -80,7 +83,7 @@ class WaypointMotion:
             [positive_duration(f"durations[{k}]", d) for k, d in enumerate(durations)]
         )
         self.durations.flags.writeable = False
-        knots = np.concatenate([[0.0], np.cumsum(self.durations)])
+        knots = breakpoints(self.durations)
         if not np.isfinite(knots[-1]):
             raise MotionError(f"durations = {show(durations, 50)}: their sum overflows")
         self.knots = knots  # t_k, s: when G is at points[k]
@@ -142,6 +145,32 @@ class WaypointMotion:
             "points": self.points.tolist(),
             "durations": self.durations.tolist(),
         }
+
+
+def breakpoints(durations: np.ndarray) -> np.ndarray:
+    """``t_k``, the times of the points of segments of ``durations`` (K,) s: 0 and the
+    running sums, each summed exactly (as :func:`math.fsum` does) and rounded to the
+    decimals the durations are written with, so that they are the numbers a user adds up
+    (0.7, 0.6, 0.9 end at 2.2, not 2.1999999999999997); shape (K + 1,), s."""
+    decimals = max(_decimals(float(d)) for d in durations)
+    knots, exact = [0.0], fractions.Fraction(0)
+    for d in durations.tolist():
+        exact += fractions.Fraction(d)
+        try:
+            total = float(exact)
+        except OverflowError:
+            total = math.inf
+        rounded = round(total, decimals) if math.isfinite(total) else total
+        # The rounding mends the durations' own representation errors, nothing more.
+        knots.append(rounded if abs(rounded - total) <= 1e-12 * total else total)
+    return np.array(knots)
+
+
+def _decimals(number: float) -> int:
+    """The digits after the point of ``number`` written shortest (``repr``): 0.7 -> 1,
+    1e-05 -> 5, 2.0 -> 0."""
+    exponent = decimal.Decimal(repr(number)).as_tuple().exponent
+    return max(0, -exponent) if isinstance(exponent, int) else 0
 
 
 def check_reachable(manipulator: Manipulator, points: np.ndarray, name: str) -> None:
