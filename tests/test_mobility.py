@@ -55,7 +55,7 @@ def test_tangent_axes_leave_no_motion_free_away_from_singularities(seed):
     assert np.all(report.constraint_rank == 3)
     assert np.all(report.locked_rank == 6)
     assert all(axes.shape == (0, 3) for axes in report.free_rotation_axes)
-    assert np.all(report.constraint_conditioning > 0.05)
+    assert np.all(report.condition[:, 2] < 60.0)  # Frobenius, at most 3x the 2-norm's 20
     assert "hold the platform's orientation" in report.verdict()
 
 
@@ -72,7 +72,12 @@ def test_singular_pose_of_tangent_axes_is_detected():
     report = mobility(m, poses, times)
     assert report.constraint_rank.tolist() == [3, 3, 2]
     np.testing.assert_allclose(report.free_rotation_axes[2], [[0.0, 0.0, 1.0]], atol=1e-12)
-    assert report.actuation_conditioning[2] < 1e-12
+    assert report.condition[2, 1] > 1e12
+    # The old reciprocal names still answer, deprecated (the documented API had them).
+    with pytest.warns(DeprecationWarning, match=r"condition\[:, 1\]"):
+        np.testing.assert_allclose(report.actuation_conditioning, 1.0 / report.condition[:, 1])
+    with pytest.warns(DeprecationWarning, match=r"condition\[:, 2\]"):
+        assert report.constraint_conditioning[2] < 1e-12
     verdict = report.verdict()
     assert "constraint singularity at 1 of 3 samples, first at t = 2 s" in verdict
     assert "parallel singularity" in verdict

@@ -130,8 +130,38 @@ def test_dexterity_is_the_condition_of_the_finite_difference_jacobian():
             up = hand_sliders(PAPER, (point + shift)[None])[0]
             down = hand_sliders(PAPER, (point - shift)[None])[0]
             jacobian[:, k] = (up - down) / (2.0 * step)
-        assert value == pytest.approx(np.linalg.cond(jacobian), rel=1e-6)
-    assert np.all(reported >= 1.0)
+        # The library's one condition number: Frobenius, ||J||_F ||J^-1||_F.
+        frobenius = np.linalg.norm(jacobian) * np.linalg.norm(np.linalg.inv(jacobian))
+        assert value == pytest.approx(frobenius, rel=1e-6)
+    assert np.all(reported >= 3.0 * (1.0 - 1e-12))  # 3 for orthogonal legs
+
+
+@pytest.mark.parametrize("worst", [True, False])
+def test_check_prints_the_condition_number_workspace_prints_for_the_same_pose(
+    capsys, tmp_path, worst
+):
+    """One quantity, one name (#18, item 10): the actuation condition number ``check``
+    prints at a pose is the dexterity ``workspace`` reports there (its worst and its best
+    pose of the grid, from the CLI's own JSON)."""
+    status, out, _ = run(capsys, "workspace", "--resolution", "6", "--format", "json", "--quiet")
+    assert status == 0
+    summary = json.loads(out)
+    space = workspace(PAPER, 6)
+    values = space.condition[space.reachable]
+    pick = np.argmax(values) if worst else np.argmin(values)
+    point = space.points()[pick]
+    expected = summary["condition_max"] if worst else summary["condition_min"]
+    assert values[pick] == pytest.approx(expected, rel=1e-12)
+    x, y, z = (float(value) for value in point)
+    rows = "".join(f"{t},{x!r},{y!r},{z!r}\n" for t in range(6))
+    table = tmp_path / "pose.csv"
+    table.write_text("t,x,y,z\n" + rows)
+    status, out, err = run(capsys, "check", "--trajectory", str(table), "--times", "0,5")
+    assert status == 0, err
+    line = next(x for x in out.splitlines() if x.startswith("largest actuation condition number:"))
+    assert float(line.split(":")[1]) == pytest.approx(expected, rel=5e-3)  # printed to 3 digits
+    assert "conditioning" not in out
+    assert f"actuation condition number <= {expected:.3g}" in out  # the verdict's, the same
 
 
 def test_bad_arguments_are_refused():

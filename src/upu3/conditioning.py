@@ -35,6 +35,16 @@ FREE_TOLERANCE = 1e-12
 DEFAULT_WARNING = 1e3  # condition number: about three digits of the forces are lost
 
 
+# The one definition of "condition number" the commands print and --help states: what
+# check, workspace, solve's warnings and a sweep's worst_condition all mean by it.
+CONDITION_NUMBER_DEFINITION = (
+    "condition number: ||M||_F ||M^-1||_F of the actuation matrix M, whose rows are the "
+    "legs' unit vectors (= d lambda / d G): 3 for orthogonal legs, growing without bound "
+    "towards a parallel singularity; the constraint couples' is defined alike, gimbal "
+    "lock's is 1 / sine of the angle between a leg and its base axis"
+)
+
+
 @dataclass(frozen=True)
 class ConditionLimits:
     """How close to a singularity a pose may come.

@@ -16,6 +16,7 @@ Screw conventions: a twist is ``(omega, v_G)`` (rad/s, m/s), a wrench
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -39,10 +40,10 @@ if TYPE_CHECKING:
     from ..model.manipulator import Manipulator
 
 RANK_TOLERANCE = FREE_TOLERANCE  # singular values below this fraction of the largest are zero
-# Conditioning (smallest / largest singular value) below these is "near" a singularity and
-# "at" one: the reciprocals of the default ConditionLimits, which inverse dynamics enforces.
-NEAR_SINGULAR = 1.0 / DEFAULT_LIMITS.warning
-SINGULAR = 1.0 / DEFAULT_LIMITS.error
+# A condition number beyond these is "near" a singularity and "at" one: the default
+# ConditionLimits, which inverse dynamics enforces.
+NEAR_SINGULAR = DEFAULT_LIMITS.warning
+SINGULAR = DEFAULT_LIMITS.error
 
 
 # The columns of MobilityReport.condition, as the verdict names them.
@@ -76,18 +77,17 @@ class MobilityReport:
         legs) with the actuators held: 6 means the platform is rigidly held.
     locked_free_twists : list of N ndarrays, each shape (k, 6)
         Unit twists ``(omega, v_G)`` left free with the actuators held.
-    constraint_conditioning : ndarray, shape (N,)
-        Smallest / largest singular value of the couples: 0 at a constraint
-        singularity.
-    actuation_conditioning : ndarray, shape (N,)
-        Smallest / largest singular value of the actuation matrix (rows: leg
-        unit vectors): 0 at a parallel singularity.
     condition : ndarray, shape (N, 3)
         The three condition numbers :func:`~upu3.kinematics.inverse_kinematics`
-        checks, per sample: of the base universal joints (worst leg; infinite in
-        gimbal lock), of the actuation matrix, and of the constraint couples
-        (:func:`~upu3.conditioning.constraint_condition`, free rotations left out);
-        dimensionless, columns named by :data:`CONDITION_KINDS`.
+        checks, per sample: of the base universal joints (worst leg, 1 / sine of the
+        angle between leg and base axis; infinite in gimbal lock), of the actuation
+        matrix E whose rows are the legs' unit vectors (``||E||_F ||E^-1||_F``,
+        :func:`~upu3.conditioning.actuation_condition`: 3 for orthogonal legs,
+        infinite at a parallel singularity; the dexterity of ``upu3 workspace``), and
+        of the constraint couples (:func:`~upu3.conditioning.constraint_condition`,
+        free rotations left out); dimensionless, columns named by
+        :data:`CONDITION_KINDS`. The library's only measure of how near a pose is to a
+        singularity: what ``upu3 check`` prints and ``--condition-limit`` bounds.
     error_limit : float
         The condition number beyond which ``upu3 solve`` refuses a pose
         (``ConditionLimits.error``, default 1e10): :attr:`singular` compares with it.
@@ -100,10 +100,33 @@ class MobilityReport:
     free_rotation_axes: list[np.ndarray]
     locked_rank: np.ndarray
     locked_free_twists: list[np.ndarray]
-    constraint_conditioning: np.ndarray
-    actuation_conditioning: np.ndarray
     condition: np.ndarray
     error_limit: float = DEFAULT_LIMITS.error
+
+    @property
+    def actuation_conditioning(self) -> np.ndarray:
+        """Deprecated: ``1 / condition[:, 1]``, the reciprocal of the actuation condition
+        number; use :attr:`condition` (one quantity, one name)."""
+        warnings.warn(
+            "MobilityReport.actuation_conditioning is deprecated: it is 1 / condition[:, 1]; "
+            "use condition[:, 1], the actuation condition number",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return 1.0 / self.condition[:, 1]
+
+    @property
+    def constraint_conditioning(self) -> np.ndarray:
+        """Deprecated: smallest / largest singular value of the couples (0 wherever a
+        rotation is free); use ``condition[:, 2]``, the constraint condition number."""
+        warnings.warn(
+            "MobilityReport.constraint_conditioning is deprecated: use condition[:, 2], "
+            "the constraint condition number (free rotations left out)",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        values = self.constraint_singular_values
+        return np.abs(values[:, -1] / values[:, 0])
 
     @property
     def singular(self) -> np.ndarray:
@@ -203,8 +226,6 @@ def mobility(
         free_rotation_axes=free_axes,
         locked_rank=np.array([6 - t.shape[0] for t in free_twists]),
         locked_free_twists=free_twists,
-        constraint_conditioning=np.abs(s_c[:, -1] / s_c[:, 0]),
-        actuation_conditioning=1.0 / condition[:, 1],
         condition=condition,
         error_limit=float(error_limit),
     )
@@ -254,35 +275,26 @@ def _verdict(report: MobilityReport) -> str:
             "the legs hold the platform's orientation at every pose: it only translates, "
             "and the three actuators control that translation"
         )
-    parallel = np.flatnonzero(report.actuation_conditioning < SINGULAR)
+    actuation = report.condition[:, 1]
+    parallel = np.flatnonzero(~(actuation <= SINGULAR))
     if parallel.size:
         lines.append(
             f"parallel singularity at {parallel.size} of {n} samples, first at "
             f"{_when(report, int(parallel[0]))}: the actuators cannot control every translation"
         )
     else:
-        worst = int(np.argmin(report.actuation_conditioning))
-        near = (
-            " (near a parallel singularity)"
-            if (report.actuation_conditioning[worst] < NEAR_SINGULAR)
-            else ""
-        )
-        lines.append(
-            f"actuation conditioning >= {report.actuation_conditioning[worst]:.3g} (worst at "
-            f"{_when(report, worst)}){near}"
-        )
+        lines.append(_worst_line(report, 1, "actuation", "parallel"))
     if not free:
-        worst = int(np.argmin(report.constraint_conditioning))
-        near = (
-            " (near a constraint singularity)"
-            if (report.constraint_conditioning[worst] < NEAR_SINGULAR)
-            else ""
-        )
-        lines.append(
-            f"constraint conditioning >= {report.constraint_conditioning[worst]:.3g} (worst at "
-            f"{_when(report, worst)}){near}"
-        )
+        lines.append(_worst_line(report, 2, "constraint", "constraint"))
     return "\n".join(lines)
+
+
+def _worst_line(report: MobilityReport, kind: int, name: str, singularity: str) -> str:
+    """The largest condition number of column ``kind`` and where it is."""
+    worst = int(np.argmax(report.condition[:, kind]))
+    value = report.condition[worst, kind]
+    near = f" (near a {singularity} singularity)" if value > NEAR_SINGULAR else ""
+    return f"{name} condition number <= {value:.3g} (worst at {_when(report, worst)}){near}"
 
 
 def _singular_lines(report: MobilityReport) -> list[str]:

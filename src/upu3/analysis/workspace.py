@@ -15,9 +15,11 @@ central configuration; its mirror image above the base is cut off by the paralle
 singularity of the base plane, where the legs are coplanar).
 
 Dexterity: the kinematic Jacobian of a translational platform, ``d lambda / d G``, has the
-legs' unit vectors for rows (``lambda_i = |G + A4_i - G - A1_i| - l3``); its 2-norm
-condition number is 1 at an isotropic pose and grows without bound towards a parallel
-singularity.
+legs' unit vectors for rows (``lambda_i = |G + A4_i - G - A1_i| - l3``): it is the
+actuation matrix, and the dexterity is its condition number as the library defines it
+everywhere (:func:`~upu3.conditioning.actuation_condition`, ``||E||_F ||E^-1||_F``): 3 at
+an isotropic pose (orthogonal legs), infinite at a parallel singularity; the number
+``--condition-limit`` bounds, ``upu3 check`` prints and a sweep's ``worst_condition`` holds.
 """
 
 from __future__ import annotations
@@ -59,8 +61,9 @@ class Workspace:
     reachable : ndarray of bool, shape (resolution, resolution, resolution)
         ``[ix, iy, iz]``: whether G reaches the cell's centre.
     condition : ndarray, shape (resolution, resolution, resolution)
-        2-norm condition number of the kinematic Jacobian ``d lambda / d G`` at each
-        reachable centre (>= 1; the dexterity map); NaN elsewhere.
+        Condition number ``||E||_F ||E^-1||_F`` of the kinematic Jacobian
+        ``d lambda / d G`` (:func:`~upu3.conditioning.actuation_condition`) at each
+        reachable centre (>= 3; the dexterity map); NaN elsewhere.
     condition_limit : float
         The condition number beyond which a pose counts as singular.
     """
@@ -166,8 +169,9 @@ def reachable_poses(
         Every leg reaches the pose, within the joint limits, and no condition number
         (gimbal, actuation, constraint) exceeds ``condition_limit``.
     condition : ndarray, shape (N,)
-        2-norm condition number of ``d lambda / d G`` (rows: the legs' unit vectors);
-        NaN where not reachable.
+        Condition number ``||E||_F ||E^-1||_F`` of ``d lambda / d G`` (rows: the legs'
+        unit vectors; :func:`~upu3.conditioning.actuation_condition`); NaN where not
+        reachable.
     """
     model = as_model(manipulator)
     position = np.asarray(position, dtype=float).reshape(-1, 3)
@@ -187,16 +191,17 @@ def reachable_poses(
     with np.errstate(divide="ignore", invalid="ignore"):
         gimbal = length / np.hypot(in_cross[..., 0], in_cross[..., 1])
     units = leg_vector / length[..., None]
+    actuation = actuation_condition(units)
     fine = (
         np.all(gimbal <= condition_limit, axis=1)
-        & (actuation_condition(units) <= condition_limit)
+        & (actuation <= condition_limit)
         & (constraint_condition(constraint_couples(configuration)) <= condition_limit)
         & within_limits(model.joint_limits, configuration.joint_position)
     )
     reachable[candidates] = fine
     chosen = candidates[fine]
     if chosen.size:
-        condition[chosen] = np.linalg.cond(units[fine])
+        condition[chosen] = actuation[fine]
     return reachable, condition
 
 

@@ -19,6 +19,7 @@ import warnings
 from collections.abc import Sequence
 
 from .._version import __version__
+from ..conditioning import CONDITION_NUMBER_DEFINITION
 from ..dynamics.registry import METHODS
 from ..errors import Upu3Error
 from ..io.output import (
@@ -163,7 +164,8 @@ def build_parser() -> argparse.ArgumentParser:
         description="The platform's mobility along a motion: the legs' constraint couples, "
         "the free motions and the singular poses (where `solve` refuses). check does not "
         "compute forces: a motion whose forces `solve` refuses (e.g. too short a --duration) "
-        "can still pass check.",
+        "can still pass check. It prints the largest of each condition number along the "
+        f"motion; {CONDITION_NUMBER_DEFINITION}.",
     )
     add_model_options(check)
     add_motion_options(check)

@@ -195,8 +195,11 @@ def _cmd_check(args: argparse.Namespace) -> int:
         "(3 holds the orientation)",
         f"rank of all six leg wrenches, actuators held: {', '.join(map(str, locked))} "
         "(6 holds the platform rigidly)",
-        f"smallest constraint conditioning: {report.constraint_conditioning.min():.3g}",
-        f"smallest actuation conditioning: {report.actuation_conditioning.min():.3g}",
+        # The condition numbers of the mobility report, as `workspace` and `solve` use them.
+        f"largest gimbal-lock condition number: {report.condition[:, 0].max():.3g}",
+        f"largest actuation condition number: {report.condition[:, 1].max():.3g}",
+        f"largest constraint condition number: {report.condition[:, 2].max():.3g}"
+        + (" (free rotations left out)" if np.any(report.free_motion) else ""),
         "joint limits: "
         + (
             "every sample within them"

@@ -87,9 +87,10 @@ def add_condition_limit(command: argparse.ArgumentParser) -> None:
         type=condition_limit_type,
         default=ConditionLimits().warning,
         metavar="C",
-        help="warn when a pose's condition number (gimbal lock of a universal joint, or "
-        "the actuation matrix) exceeds C (default %(default)g; `solve` refuses poses "
-        "beyond 1e10)",
+        help="warn when a pose's condition number (gimbal lock of a universal joint, the "
+        "actuation matrix ||M||_F ||M^-1||_F, rows the legs' unit vectors, or the "
+        "constraint couples) exceeds C (default %(default)g; `solve` refuses poses beyond "
+        "1e10)",
     )
     add_allow_limits(command)
 

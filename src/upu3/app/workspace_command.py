@@ -8,7 +8,7 @@ import json
 import sys
 
 from ..analysis.workspace import DEFAULT_RESOLUTION, MAX_RESOLUTION, Workspace, workspace
-from ..conditioning import ConditionLimits
+from ..conditioning import CONDITION_NUMBER_DEFINITION, ConditionLimits
 from ..io.output import write_stdout
 from ..io.transaction import output_folder, write_folder
 from .arguments import condition_limit_type, ranged, say
@@ -35,7 +35,7 @@ def add_command(commands) -> None:
         "RESOLUTION^3 cells over the largest reach. Prints its volume (m^3) and bounds; "
         "with --out DIR writes workspace_slices (horizontal slices coloured by the "
         "condition number of d lambda / d G, the dexterity map) and workspace_3d, PNG and "
-        "SVG, all or nothing.",
+        f"SVG, all or nothing. The {CONDITION_NUMBER_DEFINITION}.",
     )
     add_model_options(command)
     command.add_argument(
