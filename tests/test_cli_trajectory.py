@@ -268,3 +268,30 @@ def test_a_csv_table_by_its_header_from_a_stream(capsys, tmp_path):
     named.write_text("# a helix\n" + HELIX)
     status, out, err = run(capsys, "solve", "--trajectory", str(named), "--samples", "2")
     assert status == 0, err
+
+
+def test_a_solve_csv_fed_back_as_trajectory_gives_the_same_forces(capsys, tmp_path):
+    """#18 item 12: every column of a `upu3 solve` CSV but t, x..az is ignored (one
+    warning naming them); its positions, velocities and accelerations are the motion, so
+    the forces at the same times are the same, to the bit."""
+    first = tmp_path / "first.csv"
+    status, _, err = run(capsys, "solve", "--samples", "31", "-o", str(first))
+    assert status == 0, err
+    status, out, err = run(
+        capsys, "solve", "--trajectory", str(first), "--samples", "31", "--columns", "t,f_A,f_B,f_C"
+    )
+    assert status == 0, err
+    warnings = [line for line in err.splitlines() if line.startswith("upu3: warning:")]
+    assert len(warnings) == 1, err
+    assert "columns ignored ('phi10_A'" in warnings[0] and "trajectory table uses" in warnings[0]
+    before, after = _columns(first.read_text()), _columns(out)
+    for name in ("t", "f_A", "f_B", "f_C"):
+        np.testing.assert_array_equal(after[name], before[name])
+
+
+def test_a_misspelt_trajectory_column_is_refused_with_a_suggestion(capsys, tmp_path):
+    path = tmp_path / "m.csv"
+    path.write_text(_table_csv(np.linspace(0, 3, 7), True).replace("vx,", "vx_,", 1))
+    status, out, err = run(capsys, "solve", "--trajectory", str(path))
+    one_line_error(status, out, err)
+    assert "unknown column 'vx_'; did you mean 'vx'?" in err

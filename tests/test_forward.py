@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import io
+import warnings
 
 import numpy as np
 import pytest
@@ -117,6 +118,10 @@ BAD_TABLES = [
     ("t,f_A,f_B,f_C\n0,1,2,3\n0,1,2,3\n", "does not increase"),
     ("t,f_A,f_B,f_C\n0,1,2,3\n1,nan,2,3\n", "line 3, column f_A: 'nan' is not finite"),
     ("t,f_A,f_C\n0,1,3\n1,1,3\n", "missing column(s) f_B"),
+    # A misspelt known column is refused with the suggestion (#18 item 12), never ignored.
+    ("t,f_A,f_B,F_c\n0,1,2,3\n1,1,2,3\n", "unknown column 'F_c'; did you mean 'f_C'?"),
+    ("t,f_A,f_B,f_C,x,y,z,vx,vy,v_z\n0,1,2,3,0,0,1,0,0,0\n", "did you mean 'vz'?"),
+    ("t,f_A,f_B,fc\n0,1,2,3\n1,1,2,3\n", "did you mean 'f_C'?"),
     ("t,f_A,f_B,f_C\n0,1,2,3\n", "1 data row(s)"),
     ("t,f_A,f_B,f_C\n0,1,2\n1,2,3,4\n", "line 2: 3 values for 4 columns"),
     ("t,f_A,f_B,f_C\n0,1,2,x\n1,2,3,4\n", "column f_C: 'x' is not a number"),
@@ -131,3 +136,23 @@ def test_bad_force_tables_give_one_line(capsys, tmp_path, text, needle):
     status, out, err = _run(capsys, "simulate", "--forces", str(path))
     assert status == 2 and out == ""
     assert needle in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_extra_and_partial_state_columns_of_a_force_table_are_named_once():
+    """#18 item 12, the rule of every table reader: the known columns are used, the
+    others ignored with one warning naming them; a part of the state (x, y, z without
+    the velocities) is not a state, and is named too, never dropped in silence."""
+    from upu3.io.forcetable import parse_force_table
+
+    text = "t,f_A,comment,f_B,f_C,x,y,z\n0,1,a,2,3,0,0,1\n1,1,b,2,3,0,0,1\n"
+    with pytest.warns(upu3.errors.IgnoredColumnsWarning) as record:
+        table = parse_force_table(text, "f.csv")
+    assert len(record) == 1
+    message = str(record[0].message)
+    assert message.startswith("f.csv: 4 columns ignored ('comment', 'x', 'y', 'z')"), message
+    assert "the state needs all six" in message
+    assert table.position is None
+    np.testing.assert_array_equal(table.force, [[1.0, 2.0, 3.0]] * 2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the known columns alone: no warning
+        parse_force_table("t,f_A,f_B,f_C\n0,1,2,3\n1,1,2,3\n", "f.csv")

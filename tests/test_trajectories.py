@@ -375,7 +375,10 @@ def _rows_text(times):
         (_rows_text([0, 1, 2]), "3 row(s), expected at least 6 to differentiate"),
         ("t,x,y\n0,0,0\n", "line 1: missing column(s) z"),
         ("t,x,y,z,vx,vy,vz\n0,0,0,0.8,0,0,0\n", "missing column(s) ax, ay, az"),
-        ("t,x,y,z,speed\n0,0,0,0.8,1\n", "line 1: unknown column 'speed'"),
+        ("t,x,y,z,vx_\n0,0,0,0.8,1\n", "line 1: unknown column 'vx_'; did you mean 'vx'?"),
+        ("T,x,y,z\n0,0,0,0.8\n", "line 1: unknown column 'T'; did you mean 't'?"),
+        ("t,x,y,Zpos\n0,0,0,0.8\n", "missing column(s) z (header 't,x,y,Zpos'"),
+        ("t,x,y,z,x\n0,0,0,0.8,0\n", "line 1: column x appears twice"),
         ("t,x,y,z\n0,0,0,nan\n", "line 2, column z: 'nan' is not finite"),
         ("t,x,y,z\n0,0,zero,0.8\n", "line 2, column y: 'zero' is not a number"),
         ("t,x,y,z\n0,0,0\n", "line 2: 3 values for 4 columns"),
@@ -497,3 +500,23 @@ def test_any_trajectory_table_gives_a_motion_or_one_clean_line(kind, table):
         assert message.startswith("f.toml") and "\n" not in message and "np." not in message
     else:
         assert motion.duration > 0 and json.dumps(motion.to_dict())
+
+
+def test_extra_columns_of_a_trajectory_table_are_ignored_with_one_warning_naming_them():
+    """#18 item 12: a comment column (or any column a trajectory does not use) is ignored,
+    named once; the motion is that of the table without it."""
+    times = [0.0, 0.2, 0.4, 0.6, 0.8, 1.0]
+    plain = "t,x,y,z\n" + "".join(f"{t!r},0.0,0.01,{0.8 + t / 10}\n" for t in times)
+    wide = "t,x,comment,y,z,speed\n" + "".join(
+        f'{t!r},0.0,"row {k}, by hand",0.01,{0.8 + t / 10},9\n' for k, t in enumerate(times)
+    )
+    with pytest.warns(upu3.errors.IgnoredColumnsWarning) as record:
+        table = parse_table(wide, "m.csv")
+    assert len(record) == 1
+    message = str(record[0].message)
+    assert message.startswith("m.csv: 2 columns ignored ('comment', 'speed')"), message
+    reference = parse_table(plain, "m.csv")
+    samples = np.linspace(0.0, 1.0, 11)
+    mine, theirs = table.evaluate(samples), reference.evaluate(samples)
+    for name in ("position", "velocity", "acceleration"):
+        np.testing.assert_array_equal(getattr(mine, name), getattr(theirs, name))

@@ -47,6 +47,10 @@ class LimitWarning(UserWarning):
     """A pose breaks a joint limit, and the caller allowed it (``allow_limits=True``)."""
 
 
+class IgnoredColumnsWarning(UserWarning):
+    """A table read (trajectory, forces) has columns its reader does not use: ignored."""
+
+
 def plain(value: Any) -> Any:
     """``value`` with NumPy scalars and arrays turned into Python numbers and lists (and
     upu3's derived defaults into plain floats and tuples), for messages and documents."""

@@ -8,17 +8,19 @@ device (``/dev/null``, a terminal) or a name of a standard stream (``/dev/stdin`
 from __future__ import annotations
 
 import csv
+import difflib
 import io
 import math
 import os
 import re
 import stat
 import sys
-from collections.abc import Iterator
+import warnings
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import IO
 
-from .errors import Upu3Error, show
+from .errors import IgnoredColumnsWarning, Upu3Error, show
 
 # /dev/stdin, /dev/fd/0, /proc/self/fd/0 and the like: a descriptor by name.
 _STANDARD_NAMES = {"/dev/stdin": 0, "/dev/stdout": 1, "/dev/stderr": 2}
@@ -214,3 +216,74 @@ def numeric_rows(
         data.append(row)
         lines.append(number)
     return data, lines
+
+
+# An unknown column this close (difflib's ratio, case aside) to a known column the table
+# lacks is a misspelling of it ('vx_' for 'vx', 'F_a' for 'f_A'), refused; farther, extra.
+MISSPELT = 0.75
+
+
+def close_column(name: str, candidates: Sequence[str], cutoff: float = MISSPELT) -> str | None:
+    """The column of ``candidates`` that ``name`` most looks like a misspelling of, or None."""
+    lowered = {candidate.lower(): candidate for candidate in candidates}
+    close = difflib.get_close_matches(name.lower(), list(lowered), n=1, cutoff=cutoff)
+    return lowered[close[0]] if close else None
+
+
+def sort_columns(
+    header: list[str],
+    known: Sequence[str],
+    source: str,
+    line: int,
+    error: type[Upu3Error],
+    table: str,
+) -> list[str]:
+    """The rule of every table reader (trajectory tables, force tables): the columns of
+    ``known`` are used, others ignored; returns the ignored ones, in the header's order.
+
+    Raises ``error`` (naming ``source`` and the header's ``line``) for a known column
+    given twice, and for an unknown one that looks like a misspelling of a known column
+    the header lacks (:data:`MISSPELT`), with the suggestion. ``table`` names the kind
+    of table in the message ("a trajectory table").
+    """
+    for name in known:
+        if header.count(name) > 1:
+            raise error(f"{source}: line {line}: column {name} appears twice")
+    absent = [name for name in known if name not in header]
+    extra = [name for name in header if name not in known]
+    for name in extra:
+        close = close_column(name, absent)
+        if close is not None:
+            raise error(
+                f"{source}: line {line}: unknown column {show(name, 30)}; did you mean "
+                f"'{close}'? ({table} uses {','.join(known)}; other columns are ignored)"
+            )
+    return extra
+
+
+def warn_ignored_columns(
+    source: str, ignored: Sequence[str], uses: str, stacklevel: int = 2
+) -> None:
+    """One warning naming the columns of ``source`` that are ignored (the first few and
+    the count, for a wide table such as ``upu3 solve`` writes); ``uses`` says what the
+    reader reads instead."""
+    if not ignored:
+        return
+    names = [show(name, 30) for name in ignored]
+    shown = ", ".join(names) if len(names) <= 8 else ", ".join(names[:6]) + f", ... {names[-1]}"
+    count = f"{len(names)} column{'s' if len(names) != 1 else ''}"
+    warnings.warn(
+        f"{source}: {count} ignored ({shown}): {uses}",
+        IgnoredColumnsWarning,
+        stacklevel=stacklevel + 1,
+    )
+
+
+def missing_hint(missing: Sequence[str], ignored: Sequence[str]) -> str:
+    """``"; did you mean ..."`` for the missing columns an ignored one looks like."""
+    pairs = [
+        f"{show(close, 30)} for {name}"
+        for name in missing
+        if (close := close_column(name, ignored, cutoff=0.6)) is not None
+    ]
+    return f"; did you mean {', '.join(pairs)}?" if pairs else ""

@@ -12,7 +12,14 @@ import numpy as np
 
 from ..errors import MotionError, show
 from ..simulation.forces import ForceTable
-from ..userfiles import csv_records, numeric_rows, open_text
+from ..userfiles import (
+    csv_records,
+    missing_hint,
+    numeric_rows,
+    open_text,
+    sort_columns,
+    warn_ignored_columns,
+)
 
 if TYPE_CHECKING:  # forward imports this module
     pass
@@ -26,7 +33,9 @@ STATE_COLUMNS = ("x", "y", "z", "vx", "vy", "vz")
 
 def parse_force_table(text: str, source: str = "forces") -> ForceTable:
     """Parse CSV text with a header holding at least ``t,f_A,f_B,f_C`` (other columns are
-    ignored; ``x,y,z,vx,vy,vz``, when all present, are kept as the state); every value
+    ignored, with one :class:`~upu3.errors.IgnoredColumnsWarning` naming them; a column
+    that looks like a misspelt known one is refused, with the suggestion;
+    ``x,y,z,vx,vy,vz``, when all present, are kept as the state); every value
     finite, at least two rows, times strictly increasing. Cells may be quoted (CSV).
 
     Raises :class:`~upu3.errors.MotionError` naming the line, the column and the value.
@@ -46,19 +55,26 @@ def _parse_rows(stream: IO[str], source: str) -> ForceTable:
             f"{source}: line {header_line}: looks like JSON ({show(header[0], 20)}); expected "
             f"CSV with a header {','.join(FORCE_COLUMNS)} (as upu3 solve writes by default)"
         )
+    # As every table reader: the known columns are used, others ignored with a warning.
+    known = FORCE_COLUMNS + STATE_COLUMNS
+    ignored = sort_columns(header, known, source, header_line, MotionError, "a force table")
     missing = [name for name in FORCE_COLUMNS if name not in header]
     if missing:
         raise MotionError(
             f"{source}: line {header_line}: missing column(s) {', '.join(missing)} "
-            f"(header {show(','.join(header))})"
+            f"(header {show(','.join(header))})" + missing_hint(missing, ignored)
         )
     names = list(FORCE_COLUMNS)
+    uses = f"a force table uses {','.join(FORCE_COLUMNS)} and optionally {','.join(STATE_COLUMNS)}"
     if all(name in header for name in STATE_COLUMNS):
         names += STATE_COLUMNS
-    duplicated = sorted({name for name in header if header.count(name) > 1} & set(names))
-    if duplicated:
-        raise MotionError(f"{source}: line {header_line}: column {duplicated[0]} appears twice")
+    else:  # a part of the state is no state: named with the others, never silently dropped
+        partial = [name for name in header if name in STATE_COLUMNS]
+        ignored = [name for name in header if name in ignored or name in partial]
+        if partial:
+            uses += " (the state needs all six)"
     data, lines = numeric_rows(rows, header, names, source, MotionError)
+    warn_ignored_columns(source, ignored, uses)
     if len(data) < 2:
         raise MotionError(f"{source}: {len(data)} data row(s), expected at least 2")
     table = np.array(data)

@@ -25,7 +25,14 @@ import numpy as np
 
 from ..arrays import as_times
 from ..errors import MotionError, show, show_time
-from ..userfiles import csv_records, numeric_rows, open_text
+from ..userfiles import (
+    csv_records,
+    missing_hint,
+    numeric_rows,
+    open_text,
+    sort_columns,
+    warn_ignored_columns,
+)
 from .base import MotionSamples
 
 POSITION_COLUMNS = ("t", "x", "y", "z")
@@ -244,8 +251,10 @@ def parse_table(text: str, source: str = "table") -> TableMotion:
 
 def read_table(path: str | os.PathLike[str], option: str = "--trajectory") -> TableMotion:
     """A :class:`TableMotion` from a CSV file with a header ``t,x,y,z`` and optionally
-    ``vx,vy,vz,ax,ay,az`` (in any order; other columns are refused), streamed row by row
-    as :mod:`upu3.io.forcetable` reads force tables.
+    ``vx,vy,vz,ax,ay,az`` (in any order; other columns, such as those of a ``upu3 solve``
+    CSV, are ignored with one :class:`~upu3.errors.IgnoredColumnsWarning`, and one that
+    looks like a misspelt known column is refused, with the suggestion), streamed row by
+    row as :mod:`upu3.io.forcetable` reads force tables.
 
     Raises :class:`~upu3.errors.MotionError` naming the file, the line and the column.
     """
@@ -261,14 +270,8 @@ def _read_rows(stream: IO[str], source: str) -> TableMotion:
         raise MotionError(f"{source}: empty, expected a header {expected}")
     header = [name.strip() for name in header]
     known = POSITION_COLUMNS + DERIVATIVE_COLUMNS
-    for name in header:
-        if name not in known:
-            raise MotionError(
-                f"{source}: line {header_line}: unknown column {show(name, 30)}; a trajectory "
-                f"table has {expected} and optionally {','.join(DERIVATIVE_COLUMNS)}"
-            )
-        if header.count(name) > 1:
-            raise MotionError(f"{source}: line {header_line}: column {name} appears twice")
+    # Other columns (a comment, or every column of a `upu3 solve` CSV) are ignored.
+    ignored = sort_columns(header, known, source, header_line, MotionError, "a trajectory table")
     missing = [name for name in POSITION_COLUMNS if name not in header]
     given = [name for name in DERIVATIVE_COLUMNS if name in header]
     if given and len(given) < len(DERIVATIVE_COLUMNS):
@@ -277,9 +280,15 @@ def _read_rows(stream: IO[str], source: str) -> TableMotion:
         raise MotionError(
             f"{source}: line {header_line}: missing column(s) {', '.join(missing)} (header "
             f"{show(','.join(header), 40)}; derivatives are all six or none)"
+            + missing_hint(missing, ignored)
         )
     names = list(POSITION_COLUMNS) + given
     data, lines = numeric_rows(rows, header, names, source, MotionError)
+    warn_ignored_columns(
+        source,
+        ignored,
+        f"a trajectory table uses {expected} and optionally {','.join(DERIVATIVE_COLUMNS)}",
+    )
     if not data:
         raise MotionError(f"{source}: no data rows after the header {','.join(header)}")
     table = np.array(data, dtype=float)
