@@ -5,8 +5,11 @@ Behind the optional extra ``upu3[engines]``; skipped with a reason without it.
 
 from __future__ import annotations
 
+import tomllib
+
 import numpy as np
 import pytest
+from conftest import run
 from scipy.interpolate import CubicSpline
 
 import upu3
@@ -59,6 +62,83 @@ def test_exported_model_is_assembled_and_named(axis):
         total, m.platform_mass + 3 * (m.cylinder_mass + m.piston_mass), rtol=1e-12
     )
     np.testing.assert_allclose(model.opt.gravity, [0.0, 0.0, m.gravity])
+
+
+# The designer of issue 18: tangent axes, a stroke short of the cylinder, +-40 deg joints.
+LIMITED = """[geometry]
+base_radius = 0.35
+platform_radius = 0.12
+height = 0.5
+twist_deg = 20.0
+cylinder_length = 0.55
+piston_length = 0.45
+[joints]
+base_axis = "tangent"
+[limits]
+stroke = [0.02, 0.53]
+phi10_deg = [-40.0, 40.0]
+phi21_deg = [-40.0, 40.0]
+"""
+
+
+def _fall(mujoco, text: str, duration: float = 0.8):
+    """The exported model of ``text`` left to fall under gravity (zero actuator forces):
+    the largest slider position lambda32 and base angle phi10 (deg) on the way, and
+    their values at the end (sliders, then phi10 and phi21 of each leg)."""
+    model = mujoco.MjModel.from_xml_string(text)
+    data = mujoco.MjData(model)
+    slides = [model.jnt_qposadr[model.joint(f"slide_{n}").id] for n in "ABC"]
+    phi10 = [model.jnt_qposadr[model.joint(f"base_{n}_1").id] for n in "ABC"]
+    phi21 = [model.jnt_qposadr[model.joint(f"base_{n}_2").id] for n in "ABC"]
+    highest_slide = highest_phi10 = -np.inf
+    for _ in range(int(round(duration / model.opt.timestep))):
+        mujoco.mj_step(model, data)
+        highest_slide = max(highest_slide, data.qpos[slides].max())
+        highest_phi10 = max(highest_phi10, np.degrees(data.qpos[phi10]).max())
+    end = (data.qpos[slides], np.degrees(data.qpos[phi10]), np.degrees(data.qpos[phi21]))
+    return model, highest_slide, highest_phi10, end
+
+
+def test_mjcf_carries_the_limits_and_mujoco_stops_at_the_stroke(capsys, tmp_path):
+    """#18 item 17: ``upu3 export mjcf`` writes [limits] as joint ranges; falling under
+    gravity with no actuator force, the sliders run out to the stroke's end, 0.53 m (not
+    the cylinder's 0.55 m, nor beyond: MuJoCo has no cylinder end) and stop there."""
+    mujoco = _mujoco()
+    config, xml = tmp_path / "m.toml", tmp_path / "m.xml"
+    config.write_text(LIMITED)
+    status, _, err = run(capsys, "export", "mjcf", "--config", str(config), "-o", str(xml))
+    assert status == 0, err
+    m = upu3.Manipulator.from_toml(config)
+    offset = m.initial_slider  # a slide's qpos is lambda32 less its central value
+    model, highest, _, (sliders, phi10, phi21) = _fall(mujoco, xml.read_text())
+    for name in "ABC":
+        slide, first, second = (
+            model.joint(f"slide_{name}"),
+            model.joint(f"base_{name}_1"),
+            model.joint(f"base_{name}_2"),
+        )
+        assert slide.limited[0] and first.limited[0] and second.limited[0]
+        np.testing.assert_allclose(slide.range, [0.02 - offset, 0.53 - offset], rtol=1e-15)
+        np.testing.assert_allclose(first.range, np.radians([-40.0, 40.0]), rtol=1e-15)
+        np.testing.assert_allclose(second.range, np.radians([-40.0, 40.0]), rtol=1e-15)
+        assert not model.joint(f"platform_{name}_1").limited[0]  # no [limits] entry
+    assert highest + offset < 0.53 + 5e-4  # stiff: under half a millimetre past
+    np.testing.assert_allclose(sliders + offset, 0.53, atol=1e-4)
+    assert np.all(np.abs(phi10) < 40.0) and np.all(np.abs(phi21) < 40.0)
+
+
+def test_mujoco_stops_a_base_hinge_at_its_angle_limit():
+    """A tighter phi10 range (+-5 deg; the fall turns phi10 to 11 deg without it): MuJoCo
+    stops the hinge there, and the sliders short of the stroke's end."""
+    mujoco = _mujoco()
+    text = LIMITED.replace("phi10_deg = [-40.0, 40.0]", "phi10_deg = [-5.0, 5.0]")
+    m = upu3.Manipulator.from_mapping(tomllib.loads(text))
+    _, _, highest, (sliders, phi10, _) = _fall(mujoco, mjcf(m))
+    assert highest < 5.0 + 0.01
+    np.testing.assert_allclose(phi10, 5.0, atol=1e-3)
+    assert np.all(sliders + m.initial_slider < 0.5)
+    free = upu3.Manipulator.from_mapping(tomllib.loads(LIMITED))
+    assert _fall(mujoco, mjcf(free))[2] > 10.0  # the +-40 deg range leaves it free to 11
 
 
 @pytest.mark.parametrize("case", ["vertical", "horizontal", "combined"])
