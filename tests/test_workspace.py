@@ -238,3 +238,50 @@ def test_limits_shrink_the_workspace_on_the_command_line(tmp_path, capsys):
     limited = json.loads(out)["volume"]
     status, out, _ = run(capsys, "workspace", "--format", "json", "--resolution", "12")
     assert status == 0 and 0.0 < limited < json.loads(out)["volume"]
+
+
+def test_slices_figure_labels_stay_clear_and_the_colour_bar_reads_plain_numbers():
+    """#18 item 19: no axis label or tick label of a slice reaches into another panel
+    (the y0 labels of the middle and right columns did), and the logarithmic colour bar
+    is labelled with plain numbers (it read 3x10^0, 4x10^0 over a range within a decade)."""
+    import re
+
+    from upu3.app.workspace_plots import slices_figure
+
+    designer = upu3.Manipulator(
+        base_radius=0.35, platform_radius=0.12, height=0.5, twist_deg=20.0,
+        cylinder_length=0.55, piston_length=0.45, base_axis="tangent",
+        limits={"stroke": [0.02, 0.53], "phi10_deg": [-40, 40], "phi21_deg": [-40, 40]},
+    )  # fmt: skip
+    space = workspace(designer, 14)
+    values = space.condition[space.reachable]
+    assert values.max() / values.min() < 10.0  # within a decade: only minor log ticks
+    figure = slices_figure(space, "slices")
+    figure.canvas.draw()
+    renderer = figure.canvas.get_renderer()
+    panels = [
+        axes for axes in figure.axes if axes.get_visible() and axes.get_label() != "<colorbar>"
+    ]
+    bar = next(axes for axes in figure.axes if axes.get_label() == "<colorbar>")
+    assert len(panels) >= 4
+    for axes in panels:
+        texts = [axes.yaxis.label, axes.xaxis.label]
+        texts += [t for t in axes.get_yticklabels() + axes.get_xticklabels() if t.get_text()]
+        for text in texts:
+            if not text.get_visible() or not text.get_text():
+                continue
+            box = text.get_window_extent(renderer)
+            for other in panels:
+                if other is not axes:
+                    assert not box.overlaps(other.get_window_extent(renderer)), text.get_text()
+    labels = [
+        t.get_text() for t in bar.get_yticklabels(minor=False) + bar.get_yticklabels(minor=True)
+    ]
+    labels = [label for label in labels if label]
+    assert len(labels) >= 2, labels
+    for label in labels:
+        assert re.fullmatch(r"\d+(\.\d+)?", label), labels  # no 3x10^0, no mathtext
+    assert "3: isotropic" in bar.get_ylabel()
+    import matplotlib.pyplot as plt
+
+    plt.close(figure)

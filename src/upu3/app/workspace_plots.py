@@ -1,6 +1,6 @@
 """Figures of the workspace (matplotlib): horizontal slices coloured by the dexterity
-(the condition number of ``d lambda / d G``) and a 3-D view of the reachable region.
-Imported by the command line only."""
+(the condition number ``||E||_F ||E^-1||_F`` of ``E = d lambda / d G``) and a 3-D view
+of the reachable region. Imported by the command line only."""
 
 from __future__ import annotations
 
@@ -9,12 +9,14 @@ from pathlib import Path
 import numpy as np
 from matplotlib.colors import LogNorm
 from matplotlib.figure import Figure
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
 from ..analysis.workspace import Workspace
 from .plotting import plt, save_figure
 
 SLICES = 6  # horizontal slices drawn
 VIEW_POINTS = 6000  # boundary cells drawn in the 3-D view, at most
+ISOTROPIC = 3.0  # the condition number ||E||_F ||E^-1||_F of orthogonal legs, the least
 
 
 def _slice_levels(space: Workspace) -> list[int]:
@@ -32,8 +34,16 @@ def slices_figure(space: Workspace, title: str) -> Figure:
     levels = _slice_levels(space)
     columns = 3
     rows = -(-len(levels) // columns)
+    # The slices share their axes: x0 labelled under the bottom row, y0 left of the first
+    # column only, so no label reaches into the panel beside it.
     figure, grid = plt.subplots(
-        rows, columns, figsize=(10.0, 3.3 * rows + 0.6), layout="constrained", squeeze=False
+        rows,
+        columns,
+        figsize=(10.0, 3.3 * rows + 0.6),
+        layout="constrained",
+        squeeze=False,
+        sharex=True,
+        sharey=True,
     )
     values = space.condition[space.reachable]
     low = float(values.min()) if values.size else 1.0
@@ -54,15 +64,38 @@ def slices_figure(space: Workspace, title: str) -> Figure:
             interpolation="nearest",
         )  # fmt: skip
         axes.set_title(f"z = {z[k]:.3f} m below the base", fontsize=9)
-        axes.set_xlabel("x0 [m]")
-        axes.set_ylabel("y0 [m]")
         axes.set_aspect("equal")
         axes.grid(True, color="0.85", linewidth=0.5)
+        # Shared axes: tick labels and axis labels on the outer panels only (a panel whose
+        # neighbour below is hidden keeps its x labels).
+        below = panel + columns
+        if below >= len(levels):
+            axes.set_xlabel("x0 [m]")
+            axes.xaxis.set_tick_params(labelbottom=True)
+        else:
+            axes.xaxis.set_tick_params(labelbottom=False)
+        if panel % columns == 0:
+            axes.set_ylabel("y0 [m]")
+        else:
+            axes.yaxis.set_tick_params(labelleft=False)
     if image is not None:
         bar = figure.colorbar(image, ax=grid, shrink=0.8)
-        bar.set_label("condition number of d lambda / d G (1: isotropic)")
+        bar.set_label(f"condition number of d lambda / d G ({ISOTROPIC:g}: isotropic)")
+        plain_log_ticks(bar.ax.yaxis)
     figure.suptitle(title, fontsize=11)
     return figure
+
+
+def plain_log_ticks(axis) -> None:
+    """Plain numbers (``3``, ``20``, ``0.5``) on a logarithmic ``axis``, major and minor
+    ticks alike, never ``3x10^0``: at most about eight labelled, 1-2-5 steps when the
+    range spans decades."""
+    axis.set_major_locator(LogLocator(base=10.0, subs=(1.0, 2.0, 5.0), numticks=12))
+    low, high = sorted(axis.get_view_interval())
+    if high / low < 10.0:  # less than a decade: every integer mantissa labelled
+        axis.set_major_locator(LogLocator(base=10.0, subs=tuple(range(1, 10)), numticks=12))
+    axis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
+    axis.set_minor_formatter(NullFormatter())
 
 
 def boundary_cells(space: Workspace) -> np.ndarray:
