@@ -8,6 +8,8 @@ result's joint variables; every number plotted is an array of the solve's result
 
 from __future__ import annotations
 
+import json
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -181,7 +183,9 @@ def report_figure(run: ReportRun):
     figure.frames = frames
     figure.update_layout(
         height=230 * rows + 110,
-        margin={"l": 10, "r": 10, "t": 40, "b": 10},
+        # plotly's toolbar (the modebar) sits in the top margin, right: 40 px left it over
+        # the top right panel's title.
+        margin={"l": 10, "r": 10, "t": 75, "b": 10},
         legend={"x": 0.76, "y": 0.2, "yanchor": "top", "font": {"size": 10}},
         scene=_scene_layout(points),
         updatemenus=[_play_pause(time)],
@@ -259,7 +263,7 @@ def _add_panels(figure, go, plots: list[Panel], time: np.ndarray, rows: int):
         marker_indices.append(len(figure.data) - 1)
         marker_values.append(values)
         figure.update_yaxes(title_text=panel.unit, row=row, col=col)
-        figure.update_xaxes(title_text="t [s]" if row == rows else None, row=row, col=col)
+        figure.update_xaxes(title_text="t [s]", title_standoff=2, row=row, col=col)
     return marker_indices, marker_values
 
 
@@ -271,11 +275,49 @@ def _scene_layout(points: MechanismPoints) -> dict:
         "xaxis": {"title": {"text": "x0 [m]"}, "range": list(ranges[0])},
         "yaxis": {"title": {"text": "y0 [m]"}, "range": list(ranges[1])},
         # z0 points down: the base on top, the platform hanging below it.
-        "zaxis": {"title": {"text": "z0 [m] (down)"}, "range": [ranges[2][1], ranges[2][0]]},
+        # z0 points down: a reversed range draws it so, under the usual camera (up = +z
+        # of the screen's scene); an upside-down camera (up = -z) hid its ticks and title.
+        "zaxis": {
+            "title": {"text": "z0 [m] (down)"},
+            "range": [ranges[2][1], ranges[2][0]],
+            **_round_ticks(*ranges[2]),
+        },
         "aspectmode": "manual",
-        "aspectratio": {axis: span / max(spans) for axis, span in zip("xyz", spans, strict=True)},
-        "camera": {"eye": {"x": 1.5, "y": -1.5, "z": -0.6}, "up": {"x": 0, "y": 0, "z": -1}},
+        # The box drawn at 0.6 of the view: plotly draws the z0 ticks and title left of
+        # the box, and clips whatever falls outside the scene (the box at full size left
+        # the z0 axis without a label or tick).
+        "aspectratio": {
+            axis: 0.6 * span / max(spans) for axis, span in zip("xyz", spans, strict=True)
+        },
+        "camera": {"eye": {"x": 1.5, "y": -1.5, "z": 0.6}, "up": {"x": 0, "y": 0, "z": 1}},
     }
+
+
+def round_step(span: float, count: int = 6) -> float:
+    """A 1-2-5 step giving about ``count`` intervals over ``span`` (> 0)."""
+    raw = span / count
+    decade = 10.0 ** math.floor(math.log10(raw))
+    return next(m * decade for m in (1.0, 2.0, 5.0, 10.0) if m * decade >= raw)
+
+
+def round_values(low: float, high: float, count: int = 6) -> list[float]:
+    """Round numbers (multiples of a 1-2-5 step) from ``low`` to ``high``, both included
+    when round: the ticks of an axis, the labels of the time slider."""
+    step = round_step(high - low, count)
+    first = math.ceil(low / step - 1e-9)
+    values = []
+    k = first
+    while k * step <= high + 1e-9 * step:
+        values.append(float(f"{k * step:.12g}"))
+        k += 1
+    return values
+
+
+def _round_ticks(low: float, high: float) -> dict:
+    """Explicit ticks at round values: plotly computes none for a reversed 3-D range, which
+    left the z0 axis of the view without ticks."""
+    values = round_values(low, high)
+    return {"tickmode": "array", "tickvals": values, "ticktext": [f"{v:g}" for v in values]}
 
 
 def _frame_args(duration_ms: float) -> dict:
@@ -317,6 +359,10 @@ def _slider(time: np.ndarray) -> dict:
         "yanchor": "top",
         "pad": {"t": 30},
         "currentvalue": {"prefix": "t = ", "suffix": " s", "font": {"size": 13}},
+        # One tick length: plotly's longer ticks marked its own labels, which the page
+        # replaces with round times (ROUND_LABELS_SCRIPT).
+        "ticklen": 4,
+        "minorticklen": 4,
         "steps": [
             {"label": f"{float(t):.4g}", "method": "animate", "args": [[str(k)], _frame_args(0)]}
             for k, t in enumerate(time)
@@ -346,6 +392,69 @@ RELEASE_SLIDER_SCRIPT = """
 """
 
 
+def slider_marks(time: np.ndarray) -> list[tuple[float, str]]:
+    """Round times over ``time`` and where each falls on the slider, as a fractional step
+    index over ``len(time) - 1`` (the slider's steps are the samples, evenly spaced by
+    index): ``(fraction, label)``, what the page writes under the slider instead of the
+    samples' own times (0.2493, 0.4987, ...)."""
+    time = np.asarray(time, dtype=float)
+    if time.size < 2 or not time[-1] > time[0]:
+        return [(0.0, f"{float(time[0]):g}")]
+    marks = []
+    for value in round_values(float(time[0]), float(time[-1])):
+        index = float(np.interp(value, time, np.arange(time.size)))
+        marks.append((index / (time.size - 1), f"{value:g}"))
+    return marks
+
+
+# plotly labels a slider's steps with their own labels (the samples' times, 0.2493, ...),
+# every few steps; the page writes round times under the rail instead, each where its time
+# falls between two steps' ticks, and hides plotly's own (the current time, above the rail,
+# stays the sample's). Redone after every redraw, which draws plotly's labels again.
+ROUND_LABELS_SCRIPT = """
+(function () {
+  var gd = document.getElementById('{plot_id}');
+  var marks = MARKS;
+  var svg = 'http://www.w3.org/2000/svg';
+  function relabel() {
+    var group = gd.querySelector('.slider-group');
+    if (!group) { return; }
+    var ticks = Array.prototype.slice.call(group.querySelectorAll('rect.slider-tick-rect'));
+    var labels = group.querySelectorAll('.slider-label-group text.slider-label');
+    if (ticks.length < 2 || labels.length === 0) { return; }
+    var sample = labels[0];
+    var y = sample.getBoundingClientRect().top;
+    var style = sample.getAttribute('style') || '';
+    Array.prototype.forEach.call(labels, function (label) { label.style.display = 'none'; });
+    Array.prototype.forEach.call(group.querySelectorAll('.upu3-time-label'),
+      function (old) { old.remove(); });
+    var toGroup = group.getScreenCTM().inverse();
+    var xs = ticks.map(function (tick) {
+      var box = tick.getBoundingClientRect();
+      return box.left + box.width / 2;
+    });
+    marks.forEach(function (mark) {
+      var at = mark[0] * (xs.length - 1);
+      var i = Math.min(Math.floor(at), xs.length - 2);
+      var x = xs[i] + (at - i) * (xs[i + 1] - xs[i]);
+      var point = new DOMPoint(x, y).matrixTransform(toGroup);
+      var text = document.createElementNS(svg, 'text');
+      text.setAttribute('class', 'upu3-time-label');
+      text.setAttribute('style', style);
+      text.setAttribute('text-anchor', 'middle');
+      text.setAttribute('dominant-baseline', 'hanging');
+      text.setAttribute('x', point.x);
+      text.setAttribute('y', point.y);
+      text.textContent = mark[1];
+      group.appendChild(text);
+    });
+  }
+  gd.on('plotly_afterplot', relabel);
+  relabel();
+})();
+"""
+
+
 def render_report(run: ReportRun, title: str) -> str:
     """The report as one self-contained HTML page (plotly.js inlined, no MathJax, no
     network access when it is opened)."""
@@ -357,6 +466,9 @@ def render_report(run: ReportRun, title: str) -> str:
         div_id=DIV_ID,
         auto_play=False,
         config={"displaylogo": False, "responsive": True},
-        post_script=RELEASE_SLIDER_SCRIPT,
+        post_script=[
+            RELEASE_SLIDER_SCRIPT,
+            ROUND_LABELS_SCRIPT.replace("MARKS", json.dumps(slider_marks(run.result.time))),
+        ],
     )
     return report_page(run, figure_html, title)
