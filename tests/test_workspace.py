@@ -130,8 +130,38 @@ def test_dexterity_is_the_condition_of_the_finite_difference_jacobian():
             up = hand_sliders(PAPER, (point + shift)[None])[0]
             down = hand_sliders(PAPER, (point - shift)[None])[0]
             jacobian[:, k] = (up - down) / (2.0 * step)
-        assert value == pytest.approx(np.linalg.cond(jacobian), rel=1e-6)
-    assert np.all(reported >= 1.0)
+        # The library's one condition number: Frobenius, ||J||_F ||J^-1||_F.
+        frobenius = np.linalg.norm(jacobian) * np.linalg.norm(np.linalg.inv(jacobian))
+        assert value == pytest.approx(frobenius, rel=1e-6)
+    assert np.all(reported >= 3.0 * (1.0 - 1e-12))  # 3 for orthogonal legs
+
+
+@pytest.mark.parametrize("worst", [True, False])
+def test_check_prints_the_condition_number_workspace_prints_for_the_same_pose(
+    capsys, tmp_path, worst
+):
+    """One quantity, one name (#18, item 10): the actuation condition number ``check``
+    prints at a pose is the dexterity ``workspace`` reports there (its worst and its best
+    pose of the grid, from the CLI's own JSON)."""
+    status, out, _ = run(capsys, "workspace", "--resolution", "6", "--format", "json", "--quiet")
+    assert status == 0
+    summary = json.loads(out)
+    space = workspace(PAPER, 6)
+    values = space.condition[space.reachable]
+    pick = np.argmax(values) if worst else np.argmin(values)
+    point = space.points()[pick]
+    expected = summary["condition_max"] if worst else summary["condition_min"]
+    assert values[pick] == pytest.approx(expected, rel=1e-12)
+    x, y, z = (float(value) for value in point)
+    rows = "".join(f"{t},{x!r},{y!r},{z!r}\n" for t in range(6))
+    table = tmp_path / "pose.csv"
+    table.write_text("t,x,y,z\n" + rows)
+    status, out, err = run(capsys, "check", "--trajectory", str(table), "--times", "0,5")
+    assert status == 0, err
+    line = next(x for x in out.splitlines() if x.startswith("largest actuation condition number:"))
+    assert float(line.split(":")[1]) == pytest.approx(expected, rel=5e-3)  # printed to 3 digits
+    assert "conditioning" not in out
+    assert f"actuation condition number <= {expected:.3g}" in out  # the verdict's, the same
 
 
 def test_bad_arguments_are_refused():
@@ -208,3 +238,50 @@ def test_limits_shrink_the_workspace_on_the_command_line(tmp_path, capsys):
     limited = json.loads(out)["volume"]
     status, out, _ = run(capsys, "workspace", "--format", "json", "--resolution", "12")
     assert status == 0 and 0.0 < limited < json.loads(out)["volume"]
+
+
+def test_slices_figure_labels_stay_clear_and_the_colour_bar_reads_plain_numbers():
+    """#18 item 19: no axis label or tick label of a slice reaches into another panel
+    (the y0 labels of the middle and right columns did), and the logarithmic colour bar
+    is labelled with plain numbers (it read 3x10^0, 4x10^0 over a range within a decade)."""
+    import re
+
+    from upu3.app.workspace_plots import slices_figure
+
+    designer = upu3.Manipulator(
+        base_radius=0.35, platform_radius=0.12, height=0.5, twist_deg=20.0,
+        cylinder_length=0.55, piston_length=0.45, base_axis="tangent",
+        limits={"stroke": [0.02, 0.53], "phi10_deg": [-40, 40], "phi21_deg": [-40, 40]},
+    )  # fmt: skip
+    space = workspace(designer, 14)
+    values = space.condition[space.reachable]
+    assert values.max() / values.min() < 10.0  # within a decade: only minor log ticks
+    figure = slices_figure(space, "slices")
+    figure.canvas.draw()
+    renderer = figure.canvas.get_renderer()
+    panels = [
+        axes for axes in figure.axes if axes.get_visible() and axes.get_label() != "<colorbar>"
+    ]
+    bar = next(axes for axes in figure.axes if axes.get_label() == "<colorbar>")
+    assert len(panels) >= 4
+    for axes in panels:
+        texts = [axes.yaxis.label, axes.xaxis.label]
+        texts += [t for t in axes.get_yticklabels() + axes.get_xticklabels() if t.get_text()]
+        for text in texts:
+            if not text.get_visible() or not text.get_text():
+                continue
+            box = text.get_window_extent(renderer)
+            for other in panels:
+                if other is not axes:
+                    assert not box.overlaps(other.get_window_extent(renderer)), text.get_text()
+    labels = [
+        t.get_text() for t in bar.get_yticklabels(minor=False) + bar.get_yticklabels(minor=True)
+    ]
+    labels = [label for label in labels if label]
+    assert len(labels) >= 2, labels
+    for label in labels:
+        assert re.fullmatch(r"\d+(\.\d+)?", label), labels  # no 3x10^0, no mathtext
+    assert "3: isotropic" in bar.get_ylabel()
+    import matplotlib.pyplot as plt
+
+    plt.close(figure)
