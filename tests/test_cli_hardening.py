@@ -284,12 +284,14 @@ def test_an_example_that_does_not_fit_runs_scaled_to_the_amplitude_that_fits(
     config.write_text("[geometry]\npiston_length = 0.7\n")
     m = upu3.Manipulator.from_toml(config)
     extra = ["--out", str(tmp_path / "out")] if command == "reproduce" else ["--random", "0"]
-    status, out, err = run(capsys, command, "--config", str(config), "--samples", "11", *extra)
+    argv = ("-v", command, "--config", str(config), "--samples", "11", *extra)
+    status, out, err = run(capsys, *argv)  # -v: the reason in full
     assert status == 0, err
     note = next(line for line in err.splitlines() if "vertical example scaled by" in line)
     assert "the paper's z* = 0.15 m does not fit" in note and "leg A cannot reach it" in note
-    # The summary (reproduce) or the table (verify) says it too.
-    assert note.startswith(f"upu3: {command}: ") and note.split(": ", 2)[2] in out
+    # The summary (reproduce) or the table (verify) names the scaled run, once.
+    assert note.startswith(f"upu3: {command}: ") and "vertical x0." in out
+    assert "does not fit" not in out
     used = float(note.split("to z* = ")[1].split(" m")[0])
     largest = (m.height - _lowest_vertical_reach(m)) / 2
     assert largest * (1 - 1e-2) <= used <= largest, (used, largest)
@@ -305,7 +307,7 @@ def test_an_example_that_does_not_fit_runs_scaled_to_the_amplitude_that_fits(
 def test_the_horizontal_example_is_scaled_too(capsys, tmp_path):
     config = tmp_path / "short_cylinder.toml"
     config.write_text("[geometry]\ncylinder_length = 0.33\n")
-    status, out, err = run(capsys, "verify", "--config", str(config), "--random", "0")
+    status, out, err = run(capsys, "-v", "verify", "--config", str(config), "--random", "0")
     assert status == 0, err
     note = next(line for line in err.splitlines() if "horizontal example scaled by" in line)
     assert "the paper's x* = y* = 0.05 m does not fit" in note and "above cylinder_length" in note

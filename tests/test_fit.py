@@ -61,13 +61,14 @@ def test_designer_runs_reproduce_verify_and_check(capsys, tmp_path, designer_tom
     config = str(designer_toml)
     out = tmp_path / "out"
     status, stdout, err = run(
-        capsys, "reproduce", "--config", config, "--out", str(out), "--samples", "31"
+        capsys, "-v", "reproduce", "--config", config, "--out", str(out), "--samples", "31"
     )
     assert status == 0, err
     assert "upu3: reproduce: vertical example scaled by 0.619 to z* = 0.0929 m" in err
     assert "the paper's z* = 0.15 m does not fit" in err and "leg A cannot reach it" in err
     assert "piston_length <= 0.41 m would reach it" in err
-    assert "vertical example scaled by 0.619 to z* = 0.0929 m" in stdout  # the summary
+    assert "vertical x0.619 (z* = 0.0929 m), vertical axes (given)" in stdout  # the summary
+    assert "does not fit" not in stdout  # said once, on stderr
     assert "horizontal example scaled" not in err  # the horizontal one fits as it is
     with open(out / "summary.csv", newline="") as stream:
         labels = [row["example"] for row in csv.DictReader(stream)]
@@ -84,7 +85,7 @@ def test_designer_runs_reproduce_verify_and_check(capsys, tmp_path, designer_tom
     assert "all 4 cases agree" in stdout
     for case, factor in (("vertical", "0.619"), ("combined", "0.556")):
         assert f"upu3: verify: {case} example scaled by {factor}" in err
-        assert f"{case} example scaled by {factor}" in stdout
+        assert f"{case} ran scaled to fit: {case} x{factor}" in stdout
 
     status, stdout, err = run(capsys, "check", "--config", config)
     assert status == 0, err

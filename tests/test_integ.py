@@ -186,7 +186,7 @@ def test_fit_keeps_the_joint_angle_limits():
 
 def test_verify_and_reproduce_run_with_a_narrow_stroke(capsys, tmp_path):
     config = config_file(capsys, tmp_path / "narrow.toml", stroke=(0.1, 0.9))
-    status, out, err = run(capsys, "verify", "--config", config, "--random", "0")
+    status, out, err = run(capsys, "-v", "verify", "--config", config, "--random", "0")
     assert status == 0, err
     assert "all 3 cases agree" in out
     assert "upu3: verify: vertical example scaled by 0.847 to z* = 0.127 m" in err
@@ -221,8 +221,18 @@ def _fitted(config):
 def test_solve_without_a_motion_runs_the_scaled_example(capsys, designer):
     status, out, err = run(capsys, "solve", "--config", designer, "--format", "json")
     assert status == 0, err
-    assert err.startswith(f"upu3: solve: {SCALED} (the largest this manipulator follows")
-    assert "piston_length <= 0.41 m would reach it" in err and len(err.splitlines()) == 1
+    # One short line (issue 20: it was ~400 characters on every command) ...
+    assert err == (
+        f"upu3: solve: {SCALED} (the largest this manipulator follows; upu3 -v solve says why)\n"
+    )
+    # ... and the reason in full with -v.
+    status, verbose_out, verbose_err = run(
+        capsys, "-v", "solve", "--config", designer, "--format", "json"
+    )
+    assert status == 0 and verbose_out == out
+    assert verbose_err.startswith(f"upu3: solve: {SCALED} (the largest this manipulator follows")
+    assert "piston_length <= 0.41 m would reach it" in verbose_err
+    assert len(verbose_err.splitlines()) == 1
     data = json.loads(out)
     assert data["meta"]["case"] == "vertical x0.619 (z* = 0.0929 m)"
     assert data["meta"]["motion"]["amplitude"] == [0.0, 0.0, 0.0929]

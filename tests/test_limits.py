@@ -374,7 +374,7 @@ def test_reproduce_and_verify_take_allow_limits(tmp_path, capsys):
     config = _limited_config(tmp_path)
     # Without --allow-limits the examples are scaled to keep within the limits (and say
     # why: tests/test_integ.py); with it, the paper's run, and warn.
-    status, out_text, err = run(capsys, "verify", "--config", config, "--random", "0",
+    status, out_text, err = run(capsys, "-v", "verify", "--config", config, "--random", "0",
                                 "--samples", "7")  # fmt: skip
     assert status == 0 and "all 3 cases agree" in out_text
     assert "upu3: verify: vertical example scaled by" in err

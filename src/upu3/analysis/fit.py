@@ -233,6 +233,18 @@ class ExampleFit:
             return words
         return f"{words},\nscaled x{self.factor:.3g} to {amplitude_text(self.motion.amplitude)}"
 
+    def brief(self, command: str = "COMMAND") -> str:
+        """One short line saying which amplitudes run ('' for the paper's own); the full
+        reason is :meth:`text`, which ``upu3 -v COMMAND`` prints instead."""
+        if not self.scaled:
+            return ""
+        within = "follows" if math.isfinite(self.condition_limit) else "reaches"
+        return (
+            f"{self.case} example scaled by {self.factor:.3g} to "
+            f"{amplitude_text(self.motion.amplitude)} (the largest this manipulator "
+            f"{within}; upu3 -v {command} says why)"
+        )
+
     def text(self) -> str:
         """One line saying which amplitudes run and why ('' for the paper's own)."""
         if not self.scaled:

@@ -243,7 +243,12 @@ def verify_table(checks: list[CaseCheck]) -> str:
             + " ".join(f"{c.energy_residual[m]:>22.3e}" for m in methods)
             + f"  {'ok' if c.passed else 'FAIL'}"
         )
-    lines += [c.fit.text() for c in checks if c.fit is not None and c.fit.scaled]
+    # Which cases ran scaled to fit; the reason is the command's stderr line (-v: in full).
+    lines += [
+        f"{c.name} ran scaled to fit: {c.fit.label}"
+        for c in checks
+        if c.fit is not None and c.fit.scaled
+    ]
     lines.append(
         f"tolerances: forces {FORCE_TOLERANCE:g} relative, energy balance {ENERGY_TOLERANCE:g} W"
     )

@@ -35,6 +35,7 @@ from .arguments import (
 )
 from .inputs import (
     command_motion,
+    fit_notice,
     load_manipulator,
     motion_times,
     solve_options,
@@ -240,7 +241,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     )
     for fit in report.fits.values():
         if fit.scaled:
-            say(f"upu3: reproduce: {fit.text()}")
+            say(fit_notice(args, fit))
     write_stdout(
         summary_text(report.summaries, manipulator.base_axis, args.samples or 301, report.fits)
         + simulation_text(report.simulations, manipulator.base_axis, report.departures)
@@ -262,7 +263,7 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     )
     for check in checks:
         if check.fit is not None and check.fit.scaled:
-            say(f"upu3: verify: {check.fit.text()}")
+            say(fit_notice(args, check.fit))
     write_stdout(verify_table(checks))
     failed = [c.name for c in checks if not c.passed]
     if failed:

@@ -15,7 +15,7 @@ import tomllib
 
 import numpy as np
 
-from ..analysis.fit import FIT_LIMITS, fit_example
+from ..analysis.fit import FIT_LIMITS, ExampleFit, fit_example
 from ..conditioning import NO_LIMITS, ConditionLimits
 from ..errors import Upu3Error
 from ..model.manipulator import Manipulator
@@ -153,6 +153,14 @@ def motion_times(
     return sample_times(duration, times, args.samples, default, "--times")
 
 
+def fit_notice(args: argparse.Namespace, fit: ExampleFit) -> str:
+    """The stderr line of an example scaled to fit: one short line (the factor and the
+    amplitudes that run), or with ``-v`` the full reason and the geometry that would
+    reach the paper's amplitudes."""
+    words = fit.text() if getattr(args, "verbose", False) else fit.brief(args.command)
+    return f"upu3: {args.command}: {words}"
+
+
 def default_motion(args: argparse.Namespace) -> bool:
     """No motion option was given: the command runs the default example."""
     given = ("case", "amplitude", "trajectory")
@@ -194,7 +202,7 @@ def command_motion(
         limits = NO_LIMITS if reach_only else FIT_LIMITS
         fit = fit_example("vertical", [manipulator], duration, limits, joint_limits=within)
         if fit.scaled:
-            say(f"upu3: {args.command}: {fit.text()}")
+            say(fit_notice(args, fit))
         return fit.label, fit.motion
     return cosine_motion(manipulator, args.case, amplitude, duration)
 

@@ -57,11 +57,6 @@ def _row_labels(
     return labels
 
 
-def fit_text(fits: dict[str, ExampleFit]) -> str:
-    """A line per example scaled to fit the manipulator: which amplitudes ran, and why."""
-    return "".join(f"{fit.text()}\n" for fit in fits.values() if fit.scaled)
-
-
 def simulation_text(
     simulations: dict[str, tuple],
     base_axis: object = "vertical",
@@ -184,8 +179,9 @@ def summary_text(
     """The short table printed by ``upu3 reproduce``: a row per example and actuator for
     the manipulator given (its base axes ``base_axis`` named), then for the other
     architecture (``"<example>, <axes> axes"`` keys), for comparison. With fewer than
-    ``COARSE_SAMPLES`` ``samples`` a line says the peaks and work are too coarse; a line
-    per example scaled to fit (``fits``) says which amplitudes ran and why. When the
+    ``COARSE_SAMPLES`` ``samples`` a line says the peaks and work are too coarse; an
+    example scaled to fit (``fits``) is labelled with its factor and amplitudes (why is
+    the command's stderr line, said once). When the
     summaries know the stroke limits (``result.summary(manipulator)``), each actuator's
     margins to them follow, m."""
     rows = _row_labels(summaries, base_axis, fits)
@@ -214,7 +210,7 @@ def summary_text(
             f"(peaks and work over only {samples} samples: too coarse to trust, use "
             f"--samples {COARSE_SAMPLES} or more)"
         )
-    return "\n".join(lines) + "\n" + fit_text(fits or {})
+    return "\n".join(lines) + "\n"
 
 
 def summary_csv(
