@@ -2,9 +2,9 @@
 
     python benchmarks/bench_sweep.py [--designs 100000] [--samples 241] [--workers 1,2]
 
-The specification is the one of the README (and of issue 14): the paper's combined motion,
-a grid of 3 base radii x 3 platform radii and uniform draws of the height and the platform's
-mass, as many draws as make ``--designs``. For each worker count it prints the wall time
+The specification is the one of docs/how-to/sweeps.md (and of issue 14): the paper's combined
+motion, a grid of 3 base radii x 3 platform radii and uniform draws of the height and the
+platform's mass, as many draws as make ``--designs``. For each worker count it prints the wall time
 from the call to the DataFrame (local cluster started and closed, every worker loading the
 kernel, the designs solved, the parquet file written), the designs per second, the share
 of the workers' time spent in the compiled kernel's calls, the workers' processor time per

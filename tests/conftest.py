@@ -21,7 +21,7 @@ def rng() -> np.random.Generator:
 # NumPy before 2.0 gives the Lagrange method's NumPy joint reactions (einsum and matmul
 # over the batch) last-bit differences that depend on the batch's size; NumPy 2 gives
 # the same bits. Tests that compare chunked or threaded runs bit for bit allow those
-# last bits there, and only there (README, "Performance").
+# last bits there, and only there (docs/performance.md).
 NUMPY_1 = int(np.__version__.split(".")[0]) < 2
 
 

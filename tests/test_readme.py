@@ -1,87 +1,294 @@
-"""The README's Python example runs as written, and its TOML block is a valid description."""
+"""Every command and code block of the README, the getting-started page, the tutorials and
+the how-to guides runs as written, in a fresh folder, and gets what the page says; the
+facts the pages state are held to the code.
+
+A page's blocks, in order:
+
+* ```` ```toml title="NAME" ```` (or ``csv``): a file the reader writes; written first.
+* ```` ```sh ````: each line is one command. ``upu3 ...`` runs in-process (``main(argv)``;
+  ``> FILE`` writes its stdout to FILE); a line with a pipe runs in bash. It must exit 0,
+  or the status its comment names (``# exit 2: ...``), a one-line error then. ``make``
+  and ``pip install`` lines are checked against the Makefile and pyproject.toml.
+* ```` ```python ````: executed; the blocks of one page share their names.
+* ```` ```text ````: output shown, not run.
+
+Commands and blocks that need an extra that is not installed (plotly, dask, Pinocchio)
+are left out, and the page's test is then skipped after everything else ran.
+"""
 
 from __future__ import annotations
 
+import importlib.util
 import re
+import shlex
+import subprocess
+import sys
 import tomllib
 from pathlib import Path
 
+import pytest
+from conftest import DESIGNER, one_line_error, run
+
 import upu3
 
-README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs"
+README = (ROOT / "README.md").read_text()
+PAGES = [
+    ROOT / "README.md",
+    DOCS / "getting-started.md",
+    *sorted((DOCS / "tutorials").glob("*.md")),
+    *sorted((DOCS / "how-to").glob("*.md")),
+]
+FENCE = re.compile(r"^```([^\n]*)\n(.*?)^```[ \t]*$", re.S | re.M)
+FILE_BLOCK = re.compile(r'^(toml|csv) title="([^"]+)"$')
+# The modules each command or block needs beyond the core (its extra).
+COMMAND_NEEDS = {"report": ("plotly",), "sweep": ("dask", "distributed", "pandas", "pyarrow")}
+CODE_NEEDS = {
+    "pinocchio_3upu": ("pinocchio",),
+    "distributed": ("dask", "distributed", "pandas", "pyarrow"),
+    "upu3.sweep(": ("dask", "distributed", "pandas", "pyarrow"),
+}
 
 
-def _blocks(language: str) -> list[str]:
-    return re.findall(rf"```{language}\n(.*?)```", README, flags=re.S)
+def _name(page: Path) -> str:
+    return str(page.relative_to(ROOT))
 
 
-def test_python_example_runs():
-    (code,) = _blocks("python")
+def blocks(page: Path) -> list[tuple[str, str]]:
+    """The fenced blocks of ``page``: (info string, text), in order."""
+    return [(info.strip(), body) for info, body in FENCE.findall(page.read_text())]
+
+
+def _missing(modules) -> list[str]:
+    return [name for name in modules if importlib.util.find_spec(name) is None]
+
+
+def _makefile_targets() -> set[str]:
+    text = (ROOT / "Makefile").read_text()
+    return set(re.findall(r"(?m)^([a-z][\w-]*):", text))
+
+
+def _check_setup_line(line: str) -> None:
+    """``make TARGET`` names a Makefile target; ``pip install ...[EXTRA,...]`` real extras."""
+    words = shlex.split(line, comments=True)
+    if words[0] == "make":
+        assert words[1] in _makefile_targets(), line
+        return
+    assert words[:2] == ["pip", "install"], f"a line the tests cannot run: {line}"
+    extras = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"][
+        "optional-dependencies"
+    ]
+    for word in words[2:]:
+        for group in re.findall(r"\[([\w,]+)\]", word):
+            for extra in group.split(","):
+                assert extra in extras, f"{line}: no extra {extra!r}"
+
+
+def _run_line(capsys, line: str, where: str) -> str | None:
+    """Run one shell line of a page; what it needs and lacks, or None when it ran."""
+    expected = re.search(r"#\s*exit (\d+)", line)
+    status_wanted = int(expected.group(1)) if expected else 0
+    words = shlex.split(line, comments=True)
+    if not words:
+        return None
+    if words[0] in ("make", "pip"):
+        _check_setup_line(line)
+        return None
+    assert words[0] == "upu3", f"{where}: {line}"
+    command = next((w for w in words[1:] if not w.startswith("-")), "")
+    lacking = _missing(COMMAND_NEEDS.get(command, ()))
+    if "|" in words or "<(" in line:
+        if lacking or _missing(COMMAND_NEEDS.get(line.split("|")[-1].split()[1], ())):
+            return f"{line} ({', '.join(lacking)})"
+        script = f'upu3() {{ "{sys.executable}" -m upu3 "$@"; }}\nset -o pipefail\n{line}'
+        env = {"PYTHONPATH": str(ROOT / "src"), "PATH": "/usr/bin:/bin"}
+        done = subprocess.run(["bash", "-c", script], capture_output=True, text=True, env=env)
+        assert done.returncode == status_wanted, f"{where}: {line}: {done.stderr}"
+        assert done.stdout, f"{where}: {line}: no output"
+        return None
+    if lacking:
+        return f"{line} ({', '.join(lacking)})"
+    target = None
+    if ">" in words:
+        at = words.index(">")
+        words, target = words[:at], words[at + 1]
+    status, out, err = run(capsys, *words[1:])
+    if status_wanted == 2:
+        one_line_error(status, out, err)
+        said = line.split("# exit 2:", 1)[1].strip()
+        assert said in err, f"{where}: {line}: the page says {said!r}, upu3 says {err!r}"
+        return None
+    assert status == status_wanted, f"{where}: {line}: {err}"
+    if target is not None:
+        Path(target).write_text(out)
+    for option in ("-o", "--out"):
+        if option in words and status == 0:
+            path = Path(words[words.index(option) + 1])
+            assert path.exists(), f"{where}: {line}: wrote no {path}"
+            assert path.is_file() and path.stat().st_size or any(path.iterdir()), line
+    return None
+
+
+def run_page(capsys, page: Path, folder: Path) -> list[str]:
+    """Every block of ``page`` run in ``folder`` (the current directory); what was left
+    out for a missing extra."""
+    found = blocks(page)
+    left_out = []
+    for info, body in found:
+        match = FILE_BLOCK.match(info)
+        if match:
+            (folder / match.group(2)).write_text(body)
     namespace: dict = {}
-    exec(compile(code, "README.md", "exec"), namespace)  # noqa: S102 - our own README
-    assert namespace["result"].force.shape == (3, 3)
+    for number, (info, body) in enumerate(found):
+        where = f"{_name(page)}, block {number + 1}"
+        if info == "sh":
+            for line in body.splitlines():
+                if line.strip() and not line.lstrip().startswith("#"):
+                    lacking = _run_line(capsys, line.strip(), where)
+                    if lacking:
+                        left_out.append(lacking)
+        elif info == "python":
+            lacking = _missing({m for key, ms in CODE_NEEDS.items() if key in body for m in ms})
+            if lacking:
+                left_out.append(f"{where} ({', '.join(lacking)})")
+                continue
+            exec(compile(body, where, "exec"), namespace)  # noqa: S102 - our own pages
+            capsys.readouterr()
+        else:
+            assert info == "text" or FILE_BLOCK.match(info), (
+                f"{where}: a block the tests do not run: ```{info}"
+            )
+    return left_out
 
 
-def test_toml_example_is_a_valid_manipulator():
-    (text,) = _blocks("toml")
+@pytest.mark.parametrize("page", PAGES, ids=_name)
+def test_every_block_of_the_page_runs_as_written(capsys, tmp_path, monkeypatch, page):
+    monkeypatch.chdir(tmp_path)
+    assert any(info in ("sh", "python") for info, _ in blocks(page)), _name(page)
+    left_out = run_page(capsys, page, tmp_path)
+    if left_out:
+        pytest.skip(f"all else ran; an extra is not installed for: {'; '.join(left_out)}")
+
+
+# --- what the pages say, against the code -------------------------------------------------
+
+
+def _page(path: str) -> str:
+    return (DOCS / path).read_text()
+
+
+def _file_block(page: str, name: str) -> str:
+    (text,) = (body for info, body in blocks(DOCS / page) if info.endswith(f'title="{name}"'))
+    return text
+
+
+def test_the_designer_of_the_readme_and_the_tutorial_is_the_issues():
+    """The README's and the tutorial's mine.toml and pick.toml are the same, the
+    designer of tests/conftest.py."""
+    for page in (ROOT / "README.md", DOCS / "tutorials" / "designer-session.md"):
+        files = {FILE_BLOCK.match(i).group(2): b for i, b in blocks(page) if FILE_BLOCK.match(i)}
+        geometry = tomllib.loads(files["mine.toml"])["geometry"]
+        assert geometry == DESIGNER, _name(page)
+        pick = tomllib.loads(files["pick.toml"])["trajectory"]
+        assert pick["kind"] == "waypoints" and pick["points"][0] == [0.0, 0.0, 0.6]
+
+
+def test_the_full_manipulator_file_is_the_papers():
+    text = _file_block("how-to/manipulator-file.md", "full.toml")
     m = upu3.Manipulator.from_mapping(tomllib.loads(text))
+    paper = upu3.Manipulator.paper()
     assert m.platform_inertia == (0.05, 0.05, 0.1)
-    assert m.cylinder_inertia == upu3.Manipulator.paper().cylinder_inertia
+    assert m.cylinder_inertia == paper.cylinder_inertia
+    assert (m.base_radius, m.height, m.piston_length) == (
+        paper.base_radius,
+        paper.height,
+        paper.piston_length,
+    )
 
 
-def test_api_doc_lists_every_public_name():
-    """docs/api.md names every public name of upu3 (as `name` in its text)."""
-    api = (Path(__file__).resolve().parents[1] / "docs" / "api.md").read_text()
-    missing = [name for name in upu3.__all__ if f"`{name}" not in api]
-    assert not missing, f"docs/api.md does not name {missing}"
+def test_the_exit_statuses_are_those_of_the_code():
+    from upu3.app.cli import _SIGNALS, BROKEN_PIPE_STATUS
+
+    page = _page("how-to/bad-input.md")
+    for signum, word in _SIGNALS.items():
+        assert f"`upu3: {word}`" in page, word
+        assert str(128 + signum) in page
+    assert str(BROKEN_PIPE_STATUS) in page
 
 
-def test_readme_tree_names_every_module():
-    """The README's tree of the code names every module of src/upu3."""
+def test_the_sample_defaults_and_caps_are_those_of_the_code():
+    from upu3.app.animate_command import ANIMATE_SAMPLES
+    from upu3.app.arguments import DEFAULT_SAMPLES, MAX_SAMPLES
+    from upu3.app.inputs import TRAJECTORY_SAMPLES
+    from upu3.app.report_command import MAX_REPORT_SAMPLES
+    from upu3.app.report_content import REPORT_SAMPLES
+
+    table = _page("how-to/trajectories.md").split("## Sample times", 1)[1].split("\n## ")[0]
+    assert f"| {DEFAULT_SAMPLES} uniform samples" in table
+    assert f"| {TRAJECTORY_SAMPLES} uniform samples" in table
+    assert f"{REPORT_SAMPLES} samples (one animation frame each; at most {MAX_REPORT_SAMPLES})" in (
+        table
+    )
+    assert f"| {ANIMATE_SAMPLES} frames" in table
+    cap = f"{MAX_SAMPLES:,}".replace(",", " ")
+    assert f"2 to {cap}" in table
+    assert f"up to the cap of {cap} samples" in _page("how-to/sizing.md")
+
+
+def test_the_architecture_names_every_module():
+    """The tree of docs/architecture.md names every module of src/upu3."""
     package = Path(upu3.__file__).parent
-    section = README.split("## How the code is organised", 1)[1]
+    section = _page("architecture.md").split("## The modules", 1)[1]
     missing = [
         str(path.relative_to(package))
         for path in package.rglob("*.py")
         if path.name not in ("__init__.py", "__main__.py", "_version.py")
         and path.name not in section
     ]
-    assert not missing, f"README's tree does not name {missing}"
+    assert not missing, f"docs/architecture.md's tree does not name {missing}"
 
 
-def test_designers_session_runs_as_written(capsys, tmp_path, monkeypatch):
-    """Every command of "A designer's session" runs in a fresh folder as the README gives
-    it, on the edited geometry and the README's own pick.toml, and writes what it says."""
-    import importlib.util
-    import shlex
+def test_the_layers_of_the_architecture_are_those_tested():
+    from test_layers import LAYERS
 
-    from conftest import DESIGNER, run
+    table = _page("architecture.md").split("## The layers", 1)[1].split("\n## ")[0]
+    for rank, layer in enumerate(LAYERS, start=1):
+        assert f"| {rank} | {', '.join(f'`{name}`' for name in layer)} |" in table, layer
 
-    section = README.split("## A designer's session", 1)[1].split("\n## ", 1)[0]
-    (commands,) = re.findall(r"```sh\n(.*?)```", section, flags=re.S)
-    (pick,) = re.findall(r"```toml trajectory\n(.*?)```", section, flags=re.S)
-    monkeypatch.chdir(tmp_path)
-    (tmp_path / "pick.toml").write_text(pick)
-    lines = [line.split("#", 1)[0].strip() for line in commands.splitlines()]
-    lines = [line for line in lines if line]
-    assert lines[0] == "upu3 config > mine.toml"
-    status, out, err = run(capsys, "config")
-    assert status == 0, err
-    for key, value in DESIGNER.items():  # the README's edits: the issue's designer
-        out, count = re.subn(rf"(?m)^{key} = .*$", f"{key} = {value}", out)
-        assert count == 1, key
-    (tmp_path / "mine.toml").write_text(out)
-    assert upu3.Manipulator.from_toml(tmp_path / "mine.toml").height == 0.6
-    for line in lines[1:]:
-        words = shlex.split(line)
-        assert words[0] == "upu3", line
-        if words[1] == "report" and importlib.util.find_spec("plotly") is None:
-            continue  # the report extra is not installed here (make test installs it)
-        status, out, err = run(capsys, *words[1:])
-        assert status == 0, f"{line}: {err}"
-        if "--out" in words:
-            assert any((tmp_path / words[words.index("--out") + 1]).iterdir()), line
-        if "-o" in words:
-            assert (tmp_path / words[words.index("-o") + 1]).stat().st_size > 0, line
-        if words[1] == "size":
-            assert "margin to min [m]" in out.splitlines()[0]
+
+def test_the_readme_is_a_front_page():
+    assert len(README.encode()) <= 12_000
+    for link in re.findall(r"\]\((docs/[^)#]+)", README):
+        if not link.startswith("docs/reference/") and link not in (
+            "docs/performance.md",
+            "docs/changelog.md",
+        ):  # the generated pages are built by make docs
+            assert (ROOT / link).is_file(), link
+
+
+def _anchors(page: Path) -> set[str]:
+    """The anchors of a page's headings, as MkDocs (and GitHub) make them."""
+    found = set()
+    for title in re.findall(r"(?m)^#+ (.+)$", FENCE.sub("", page.read_text())):
+        words = re.sub(r"[^\w\s-]", "", title.replace("`", "")).strip().lower()
+        found.add(re.sub(r"[-\s]+", "-", words))
+    return found
+
+
+def test_every_link_between_the_written_pages_resolves():
+    """Every link of the README and the written pages to a page, a figure or a heading
+    (``theory.md#the-moment-the-paper-forgets``) finds it; the reference pages are
+    generated by the site's build."""
+    generated = {"reference/api.md", "reference/cli.md", "reference/manipulator-file.md"}
+    generated |= {"performance.md", "changelog.md"}
+    written = [*PAGES, DOCS / "index.md", DOCS / "theory.md", DOCS / "architecture.md"]
+    for page in written:
+        for link, anchor in re.findall(
+            r"\]\(([^)#:]*\.(?:md|png))(?:#([^)]*))?\)", page.read_text()
+        ):
+            target = (page.parent / link).resolve()
+            name = str(target.relative_to(DOCS)) if target.is_relative_to(DOCS) else ""
+            assert target.is_file() or name in generated, f"{_name(page)}: {link}"
+            if anchor and name not in generated:
+                assert anchor in _anchors(target), f"{_name(page)}: {link}#{anchor}"

@@ -42,7 +42,8 @@ def _radially_tilted(eps: float) -> upu3.Manipulator:
 
 def _couple_condition(m: upu3.Manipulator, poses: np.ndarray) -> np.ndarray:
     """Frobenius condition number ``||C||_F ||C^-1||_F`` of the unit couples
-    c_i ~ a (a.e) - e (tests/physics.py): the library's definition (README, Singularities)."""
+    c_i ~ a (a.e) - e (tests/physics.py): the library's definition (docs/theory.md,
+    reachability and singularities)."""
     _, _, e, _, _ = leg_geometry(m, poses, np.zeros_like(poses))
     a = base_axes(m)
     c = a * np.sum(a * e, -1, keepdims=True) - e

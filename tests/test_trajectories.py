@@ -26,7 +26,8 @@ from upu3.motion.table import parse_table, read_table
 from upu3.motion.trajectory import read_trajectory_file
 
 PAPER = upu3.Manipulator.paper()
-README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+# The how-to page of the trajectories: its examples load, its measured errors are measured.
+PAGE = (Path(__file__).resolve().parents[1] / "docs" / "how-to" / "trajectories.md").read_text()
 
 WAYPOINTS = {
     "kind": "waypoints",
@@ -183,7 +184,7 @@ def _csv(times, *arrays, header="t,x,y,z", digits=None):
 
 
 def test_positions_only_table_error_is_the_documented_one():
-    """The errors stated in the README and in upu3.motion.table, measured here: the
+    """The errors stated in docs/how-to/trajectories.md and in upu3.motion.table, measured here: the
     paper's combined motion at 301 rows, positions only."""
     cosine = upu3.paper_motion("combined", PAPER)
     rows = np.linspace(0.0, 3.0, 301)
@@ -212,7 +213,7 @@ def test_positions_only_table_error_is_the_documented_one():
     splines = [make_smoothing_spline(rows, exact.position[:, j]) for j in range(3)]
     smooth = np.stack([q.derivative(2)(rows) for q in splines], 1)
     assert np.abs(smooth[0]).max() < 1e-6 < np.abs(exact.acceleration[0]).max()
-    docs = upu3.motion.table.__doc__ + README
+    docs = upu3.motion.table.__doc__ + PAGE
     for number in ("2.1e-12", "9.9e-10", "6.8e-9", "9.0e-5", "0.56 N", "1.1 N"):
         assert docs.count(number) >= 2, number
 
@@ -275,13 +276,13 @@ def test_a_model_file_may_hold_a_trajectory(tmp_path):
         upu3.Manipulator.from_toml(path)
 
 
-def test_readme_trajectory_examples_load(tmp_path):
-    blocks = re.findall(r"```toml trajectory\n(.*?)```", README, flags=re.S)
+def test_the_pages_trajectory_examples_load(tmp_path):
+    blocks = re.findall(r"```toml title=\"[^\"]+\"\n(\[trajectory\].*?)```", PAGE, flags=re.S)
     kinds = set()
     (tmp_path / "motion.csv").write_text(_csv(*_table_columns()))
     for text in blocks:
         table = tomllib.loads(text)["trajectory"]
-        motion = upu3.trajectory_from_mapping(table, PAPER, "README", tmp_path)
+        motion = upu3.trajectory_from_mapping(table, PAPER, "trajectories.md", tmp_path)
         _forces(motion, np.linspace(0.0, motion.duration, 11))  # reachable, solvable
         kinds.add(table["kind"])
     assert kinds == {"cosine", "waypoints", "helix", "table"}

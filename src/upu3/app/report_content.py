@@ -24,7 +24,7 @@ from ..model.manipulator import Manipulator
 from ..model.paper import LEG_NAMES
 
 # Samples of a report when neither --times nor --samples is given: a smooth animation of
-# the paper's 3 s (6.6 MB of HTML, README "The interactive report").
+# the paper's 3 s (6.6 MB of HTML, docs/how-to/plots-and-report.md).
 REPORT_SAMPLES = 301
 
 

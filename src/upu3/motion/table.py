@@ -6,8 +6,8 @@ quintic Hermite interpolant of position, velocity and acceleration. With positio
 the derivatives are those of the interpolating quintic spline through the rows
 (``scipy.interpolate.make_interp_spline``, ``k = 5``, not-a-knot ends).
 
-Measured on the paper's combined motion sampled at 301 rows (0.01 s apart; README,
-"Trajectories"; ``tests/test_trajectories.py``): with positions written at full
+Measured on the paper's combined motion sampled at 301 rows (0.01 s apart;
+docs/how-to/trajectories.md; ``tests/test_trajectories.py``): with positions written at full
 precision the errors are 2.1e-12 m/s in velocity, 9.9e-10 m/s^2 in acceleration and
 6.8e-9 N in the actuator forces (1.6e-10 of the largest force). The rows must carry
 the digits: written with 10 significant digits the force error is 9.0e-5 N, with 6
