@@ -70,3 +70,26 @@ def write_file(tmp_path, name: str, text: str) -> str:
     path = tmp_path / name
     path.write_text(text)
     return str(path)
+
+
+# A designer's geometry with joint limits (#18): base 0.35 m, platform 0.12 m, height
+# 0.5 m, twist 20 deg, cylinder 0.55 m, piston 0.45 m, tangent base axes, a stroke of
+# [0.02, 0.53] m and universal-joint angles within +-40 deg. The paper's vertical example
+# does not fit it (its sliders would pass the base joint). As a manipulator file.
+LIMITED_DESIGNER_TOML = """\
+[geometry]
+base_radius = 0.35
+platform_radius = 0.12
+height = 0.5
+twist_deg = 20
+cylinder_length = 0.55
+piston_length = 0.45
+
+[joints]
+base_axis = "tangent"
+
+[limits]
+stroke = [0.02, 0.53]
+phi10_deg = [-40, 40]
+phi21_deg = [-40, 40]
+"""

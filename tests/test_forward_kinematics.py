@@ -7,12 +7,19 @@ import json
 
 import numpy as np
 import pytest
-from conftest import one_line_error, run
+from conftest import LIMITED_DESIGNER_TOML, one_line_error, run, write_file
 
 import upu3
 from upu3.analysis.sampling import random_manipulator, random_workspace_motion
 from upu3.conditioning import ConditionLimits, actuation_condition
-from upu3.errors import MotionError, NearSingularWarning, SingularPoseError, UnreachablePoseError
+from upu3.errors import (
+    LimitError,
+    LimitWarning,
+    MotionError,
+    NearSingularWarning,
+    SingularPoseError,
+    UnreachablePoseError,
+)
 from upu3.motion.base import uniform_times
 
 
@@ -235,3 +242,46 @@ def test_fk_command_errors_are_one_line(capsys):
         status, out, err = run(capsys, "fk", *argv)
         one_line_error(status, out, err)
         assert words in err, err
+
+
+def test_fk_checks_the_joint_angle_limits_as_solve_does(capsys, tmp_path):
+    """Sliders within the stroke whose pose has a universal-joint angle beyond [limits]:
+    forward kinematics refuses it (the sample, the leg, the value and the limit), as
+    inverse kinematics with the limits check refuses that very pose; --allow-limits warns."""
+    import warnings
+
+    from upu3.kinematics.limits import check_joint_limits
+
+    config = write_file(tmp_path, "mine.toml", LIMITED_DESIGNER_TOML)
+    m = upu3.Manipulator.from_toml(config)
+    central = upu3.inverse_kinematics(m, m.central_position).slider_position[0]
+    sliders = np.array([central, [0.4, 0.4, 0.02]])
+    with pytest.raises(LimitError) as caught:
+        upu3.forward_kinematics(m, sliders)
+    message = str(caught.value)
+    assert message.startswith(
+        "sliders[1] = [0.4, 0.4, 0.02]: leg A universal-joint angle phi10 = -54.4"
+    ), message
+    assert "deg is beyond the limit min = -40.0 deg (limits.phi10_deg = [-40.0, 40.0])" in message
+    with pytest.warns(LimitWarning, match=r"; 1 sample\(s\) beyond the joint limits"):
+        position = upu3.forward_kinematics(m, sliders, allow_limits=True)
+    # The pose is the geometry's (inverse kinematics gives the sliders back), and the
+    # check of every solve refuses it for the same leg and angle.
+    joints = upu3.inverse_kinematics(m, position).joint_position
+    np.testing.assert_allclose(joints[..., 2], sliders, rtol=0, atol=1e-12)
+    assert np.degrees(joints[1, 0, 0]) < -40.0
+    with pytest.raises(LimitError, match=r"leg A at sample 1: universal-joint angle phi10"):
+        check_joint_limits(m.limits, joints)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the central pose is within every limit
+        upu3.forward_kinematics(m, central)
+    status, out, err = run(capsys, "fk", "--config", config, "--sliders", "0.4,0.4,0.02")
+    one_line_error(status, out, err)
+    assert "leg A universal-joint angle phi10 = -54.4" in err
+    status, out, err = run(
+        capsys, "fk", "--config", config, "--sliders", "0.4,0.4,0.02", "--allow-limits"
+    )
+    assert status == 0 and err.startswith("upu3: warning: sliders[0] = [0.4, 0.4, 0.02]: leg A")
+    with pytest.warns(LimitWarning):
+        alone = upu3.forward_kinematics(m, sliders[1], allow_limits=True)
+    assert out == "x,y,z\n" + ",".join(repr(float(v)) for v in alone[0]) + "\n"

@@ -27,7 +27,8 @@ def add_command(commands) -> None:
         required=True,
         metavar="LA,LB,LC",
         help="slider positions lambda32 of legs A, B, C in m, each in [0, cylinder_length] "
-        "and within the file's [limits] stroke",
+        "and within the file's [limits] stroke; the pose's universal-joint angles within "
+        "its [limits] angles (--allow-limits: a warning instead)",
     )
     add_model_options(fk)
     fk.add_argument(

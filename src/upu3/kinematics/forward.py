@@ -40,7 +40,8 @@ from ..errors import (
 )
 from ..model.constants import Model, as_model
 from ..model.paper import LEG_NAMES
-from .inverse import slider_outside_cylinder
+from .inverse import slider_outside_cylinder, universal_joint_angles
+from .limits import first_violation, joint_limit_text
 
 if TYPE_CHECKING:
     from ..model.manipulator import Manipulator
@@ -116,10 +117,10 @@ def forward_kinematics(
         (where the two assembly modes meet; the condition number of
         :class:`KinematicJacobian`).
     allow_limits : bool
-        A slider beyond the manipulator's stroke limits (``[limits] stroke``, within
-        ``[0, l2]``) gives a :class:`~upu3.errors.LimitWarning` instead of a
-        :class:`~upu3.errors.LimitError`. (The joint-angle limits are not checked here:
-        solve the position, ``inverse_kinematics``, for the angles.)
+        A pose beyond the manipulator's joint limits (``[limits]``: a slider beyond the
+        stroke, within ``[0, l2]``; a universal-joint angle of the assembled pose beyond
+        its range) gives a :class:`~upu3.errors.LimitWarning` instead of a
+        :class:`~upu3.errors.LimitError`, as every solve.
 
     Returns
     -------
@@ -135,8 +136,10 @@ def forward_kinematics(
         the three spheres do not meet (no platform position has these leg lengths); the
         message names the sample's index and its sliders.
     LimitError
-        A slider within its cylinder is beyond the manipulator's stroke limits (the first
-        such sample and leg named, with the value and the limit), unless ``allow_limits``.
+        A slider within its cylinder is beyond the manipulator's stroke limits, or a
+        universal-joint angle of the pose found is beyond its ``[limits]`` range (the
+        first such sample and leg named, with the value and the limit), unless
+        ``allow_limits``.
     SingularPoseError
         The legs are coplanar (condition number beyond ``limits.error``).
 
@@ -145,8 +148,8 @@ def forward_kinematics(
     NearSingularWarning
         Beyond ``limits.warning``.
     LimitWarning
-        With ``allow_limits``, for sliders beyond the stroke limits (the first named, and
-        how many samples).
+        With ``allow_limits``, for sliders beyond the stroke limits and for angles beyond
+        theirs (each: the first named, and how many samples).
     """
     model = as_model(manipulator)
     if assembly not in ASSEMBLY_MODES:
@@ -194,7 +197,9 @@ def forward_kinematics(
         None,
         lambda i, leg, value: _coplanar_message(sliders, i, value),
     )
-    return position + 0.0  # no negative zeros
+    position = position + 0.0  # no negative zeros
+    _check_angles(model, sliders, position, allow_limits)
+    return position
 
 
 def _check_stroke(model: Model, sliders: np.ndarray, allow: bool) -> None:
@@ -214,6 +219,31 @@ def _check_stroke(model: Model, sliders: np.ndarray, allow: bool) -> None:
     if not allow:
         raise LimitError(text)
     count = int(np.count_nonzero(np.any(beyond, axis=1)))
+    warnings.warn(
+        LimitWarning(f"{text}; {count} sample(s) beyond the joint limits (allowed)"), stacklevel=3
+    )
+
+
+def _check_angles(model: Model, sliders: np.ndarray, position: np.ndarray, allow: bool) -> None:
+    """Refuse (or, when ``allow``, warn about) the first pose whose universal-joint angles
+    (those inverse kinematics gives at ``position``) are beyond ``[limits]``."""
+    limits = model.joint_limits
+    if not limits.angles_limited:
+        return
+    joints = np.concatenate([universal_joint_angles(model, position), sliders[..., None]], -1)
+    # The sliders are the given ones, within the stroke (checked before, or allowed).
+    joints[..., 2] = np.clip(joints[..., 2], *limits.stroke)
+    found = first_violation(limits, joints)
+    if found is None:
+        return
+    i, leg, joint, count = found
+    text = (
+        f"{_slider_text(i, sliders)}: leg {LEG_NAMES[leg]} "
+        + joint_limit_text(limits, joint, float(joints[i, leg, joint]))
+        + f" at G = {show(position[i].tolist(), 200)}"
+    )
+    if not allow:
+        raise LimitError(text)
     warnings.warn(
         LimitWarning(f"{text}; {count} sample(s) beyond the joint limits (allowed)"), stacklevel=3
     )

@@ -151,11 +151,7 @@ def inverse_kinematics(
     position = as_samples(position, "position")
     offset = platform_offsets(model, position.shape[0], yaw, axis)
     leg_vector = position[:, None, :] + offset - model.base_joints  # A1A4 = G + GA4 - A1
-    # In the frame of the cross at phi10 = 0 (eq. 2: p10 = rot(z, phi10) a_delta theta3 a_alpha
-    # for vertical axes), the leg is (rho cos phi10, rho sin phi10, z); in frame 1, eq. (2)
-    # makes it |A1A4| (cos(beta + phi21), 0, -sin(beta + phi21)).
-    leg_in_cross = apply(model.base_joint_frames[None], leg_vector)
-    rho = np.hypot(leg_in_cross[..., 0], leg_in_cross[..., 1])
+    cross_angle, cylinder_angle, rho = _leg_angles(model, leg_vector)
     length = np.linalg.norm(leg_vector, axis=-1)
     with np.errstate(divide="ignore", invalid="ignore"):
         gimbal = length / rho  # 1 / sin(angle between the leg and its base axis)
@@ -165,8 +161,6 @@ def inverse_kinematics(
         time,
         lambda i, leg, value: gimbal_message(position, i, leg, value, time),
     )
-    cross_angle = np.arctan2(leg_in_cross[..., 1], leg_in_cross[..., 0])  # phi10
-    cylinder_angle = np.arctan2(-leg_in_cross[..., 2], rho) - model.cylinder_offsets
     slider_position = length - model.piston_length  # lambda32 = |A1A4| - l3
     outside = slider_outside_cylinder(model, slider_position)
     if outside is not None:
@@ -201,6 +195,53 @@ def inverse_kinematics(
         leg_vector=leg_vector,
         platform_offset=offset,
     )
+
+
+def _leg_angles(model: Model, leg_vector: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``phi10``, ``phi21`` (rad) of each leg from its vector ``A1A4`` (N, 3, 3), and the
+    leg's distance ``rho`` from the first axis of its base joint (m); each (N, 3)."""
+    # In the frame of the cross at phi10 = 0 (eq. 2: p10 = rot(z, phi10) a_delta theta3 a_alpha
+    # for vertical axes), the leg is (rho cos phi10, rho sin phi10, z); in frame 1, eq. (2)
+    # makes it |A1A4| (cos(beta + phi21), 0, -sin(beta + phi21)).
+    leg_in_cross = apply(model.base_joint_frames[None], leg_vector)
+    rho = np.hypot(leg_in_cross[..., 0], leg_in_cross[..., 1])
+    cross_angle = np.arctan2(leg_in_cross[..., 1], leg_in_cross[..., 0])  # phi10
+    cylinder_angle = np.arctan2(-leg_in_cross[..., 2], rho) - model.cylinder_offsets
+    return cross_angle, cylinder_angle, rho
+
+
+def universal_joint_angles(
+    manipulator: Manipulator | Model,
+    position: np.ndarray,
+    yaw: np.ndarray | None = None,
+    axis: np.ndarray | None = None,
+) -> np.ndarray:
+    """The base universal joints' angles ``phi10, phi21`` of every leg at N platform
+    positions, as :func:`inverse_kinematics` computes them (eqs. 2-3), without its checks
+    of reach and conditioning (for poses already known to be assembled: forward
+    kinematics, forward dynamics).
+
+    Parameters
+    ----------
+    manipulator : Manipulator or Model
+        The mechanism.
+    position : array_like, shape (N, 3)
+        G in frame 0, m.
+    yaw, axis : optional
+        The platform's rotation about ``axis`` through G, rad (as :func:`inverse_kinematics`).
+
+    Returns
+    -------
+    ndarray, shape (N, 3, 2)
+        ``[sample, leg, (phi10, phi21)]``, rad.
+    """
+    model = as_model(manipulator)
+    position = as_samples(position, "position")
+    offset = platform_offsets(model, position.shape[0], yaw, axis)
+    cross_angle, cylinder_angle, _ = _leg_angles(
+        model, position[:, None, :] + offset - model.base_joints
+    )
+    return np.stack([cross_angle, cylinder_angle], -1)
 
 
 def gimbal_message(

@@ -53,15 +53,23 @@ def limit_message(
     time : ndarray, shape (N,), optional
         The samples' times, s.
     """
+    return f"leg {LEG_NAMES[leg]} at {sample_text(index, time)}: " + joint_limit_text(
+        limits, joint, value
+    )
+
+
+def joint_limit_text(limits: Limits, joint: int, value: float) -> str:
+    """``"slider position lambda32 = 1.02 m is beyond the stroke limit max = 1.0 m
+    (limits.stroke = [0.0, 1.0])"``: joint ``joint`` (0 ``phi10``, 1 ``phi21``, 2
+    ``lambda32``) at ``value`` (rad or m) against its range."""
     name, unit, what = LIMIT_FIELDS[joint]
     low, high = getattr(limits, name)
     shown = math.degrees(value) if unit == "deg" else value
     side, bound = ("min", low) if shown < low else ("max", high)
     kind = "stroke limit" if name == "stroke" else "limit"
     return (
-        f"leg {LEG_NAMES[leg]} at {sample_text(index, time)}: {what} = {_number(shown)} {unit} "
-        f"is beyond the {kind} {side} = {_number(bound)} {unit} "
-        f"(limits.{name} = [{_number(low)}, {_number(high)}])"
+        f"{what} = {_number(shown)} {unit} is beyond the {kind} {side} = {_number(bound)} "
+        f"{unit} (limits.{name} = [{_number(low)}, {_number(high)}])"
     )
 
 
