@@ -11,7 +11,7 @@ import warnings
 
 import numpy as np
 import pytest
-from conftest import DESIGNER, one_line_error, run
+from conftest import DESIGNER, LIMITED_DESIGNER_TOML, one_line_error, run, write_file
 
 import upu3
 from upu3.analysis.fit import (
@@ -196,3 +196,45 @@ def test_the_paper_geometry_keeps_the_paper_amplitudes(capsys, base_axis):
     assert status == 0 and err == "" and "scaled" not in stdout
     status, stdout, err = run(capsys, "check", "--base-axis", base_axis)
     assert status == 0 and err == "" and "motion: vertical, 31 samples" in stdout
+
+
+# --- one fitted default for every command (#18) -------------------------------------------
+
+
+@pytest.mark.parametrize("allow", [False, True])
+def test_check_runs_the_default_every_command_runs_and_strict_passes_it(capsys, tmp_path, allow):
+    """check used to fit the default to the reach alone, so that --strict failed on the
+    motion it had chosen (9 of 31 samples beyond the joint limits): it now fits it as
+    solve and size do, says so in the same words, and reports the poses beyond the limits
+    only of a motion the user gives."""
+    import json
+
+    config = write_file(tmp_path, "mine.toml", LIMITED_DESIGNER_TOML)
+    extra = ["--allow-limits"] if allow else []
+    status, out, check_err = run(capsys, "check", "--config", config, "--strict", *extra)
+    assert status == 0, check_err
+    if allow:  # reported, not a failure
+        assert "beyond them, first leg A" in out
+        assert "(allowed) (the default motion, fitted to the reach)" in out
+    else:
+        assert (
+            "joint limits: every sample within them (the default motion, fitted within them)" in out
+        )
+    label = re.search(r"(?m)^motion: (.*), 31 samples over \[0, 3\] s$", out).group(1)
+    assert label.startswith("vertical x0.")
+    status, out, solve_err = run(capsys, "solve", "--config", config, "--format", "json", *extra)
+    assert status == 0
+    assert json.loads(out)["meta"]["case"] == label
+    status, _, size_err = run(capsys, "size", "--config", config, *extra)
+    assert status == 0
+    said = [err.splitlines()[0] for err in (check_err, solve_err, size_err)]
+    assert said[0].replace("check:", "solve:") == said[1] == said[2].replace("size:", "solve:")
+    if not allow:  # the fitted motion, sampled finer than the fit, is within the limits
+        assert "within its joint limits" in said[0]
+        status, _, err = run(capsys, "solve", "--config", config, "--samples", "3001")
+        assert status == 0 and "warning" not in err, err
+    # A motion given: what lies beyond is reported, and --strict fails on it (not allowed).
+    status, out, err = run(capsys, "check", "--config", config, "--strict",
+                           "--amplitude", "0,0,0.05", *extra)  # fmt: skip
+    assert "joint limits: 4 of 31 samples beyond them, first leg A at t = 2.7 s" in out
+    assert status == (0 if allow else 1)

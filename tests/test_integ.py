@@ -336,8 +336,8 @@ def test_allow_limits_runs_the_paper_default_and_warns(capsys, tmp_path):
         capsys, "solve", "--config", config, "--case", "vertical", "--allow-limits"
     )
     assert out == paper
-    # check reports the poses beyond the limits: its default is fitted to the reach alone.
-    status, out, err = run(capsys, "check", "--config", config)
+    # check reports the poses beyond the limits of a motion given.
+    status, out, err = run(capsys, "check", "--config", config, "--case", "vertical")
     assert status == 0 and err == ""
     # By hand: lambda32 = hypot(0.4268, 0.1) - 0.6 < 0.1 m where G is above z = 0.5458 m,
     # 0.15 (1 - cos(pi t / 3)) > 0.2542 m: t > 2.233 s, the 8 samples t = 2.3 ... 3.0 s.

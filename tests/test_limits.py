@@ -350,7 +350,7 @@ def test_solve_refuses_and_allow_limits_warns(tmp_path, capsys):
 
 def test_check_reports_the_violations(tmp_path, capsys):
     config = _limited_config(tmp_path)
-    status, out, _ = run(capsys, "check", "--config", config)
+    status, out, _ = run(capsys, "check", "--config", config, "--case", "vertical")
     assert status == 0
     assert re.search(
         r"(?m)^joint limits: 10 of 31 samples beyond them, first leg A at t = 2\.1 s "
@@ -358,8 +358,13 @@ def test_check_reports_the_violations(tmp_path, capsys):
         out,
     )
     status, out, err = run(capsys, "check", "--strict", "--base-axis", "tangent", "--config",
-                           config)  # fmt: skip
+                           config, "--case", "vertical")  # fmt: skip
     assert status == 1 and "10 of 31 samples beyond the joint limits, first leg A" in err
+    # --allow-limits: reported, and no failure of --strict.
+    status, out, err = run(capsys, "check", "--strict", "--base-axis", "tangent", "--config",
+                           config, "--case", "vertical", "--allow-limits")  # fmt: skip
+    assert status == 0 and err == ""
+    assert "joint limits: 10 of 31 samples beyond them, first leg A" in out and "(allowed)" in out
     status, out, _ = run(capsys, "check")
     assert "joint limits: every sample within them" in out
 

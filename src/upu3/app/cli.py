@@ -173,8 +173,9 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help=f"exit with status {STRICT_FAILURE} when the platform has a free motion (a free "
         "rotation, or any motion with the actuators held) or is at a singular pose (gimbal "
-        "lock, parallel or constraint singularity beyond the error limit) or beyond the "
-        "joint limits at any sample",
+        "lock, parallel or constraint singularity beyond the error limit) or, along a motion "
+        "given, beyond the joint limits at any sample (unless --allow-limits); with no motion "
+        "option the default motion is fitted within them, as in every command",
     )
     check.set_defaults(run=_cmd_check)
 

@@ -35,6 +35,7 @@ from .arguments import (
 )
 from .inputs import (
     command_motion,
+    fitted_default,
     load_manipulator,
     motion_times,
     solve_options,
@@ -168,10 +169,12 @@ def _cmd_check(args: argparse.Namespace) -> int:
     from ..kinematics.limits import limit_violations
 
     manipulator = load_manipulator(args)
-    # With no motion option, the paper's vertical example scaled to what the legs reach;
-    # reach only: check reports the singular poses, and those beyond the joint limits,
-    # that solve would refuse.
-    case, motion = command_motion(args, manipulator, reach_only=True)
+    # With no motion option, the paper's vertical example fitted as every command fits it
+    # (within the joint limits, away from singularities); the poses beyond the limits are
+    # reported for a motion the user gave.
+    case, motion = command_motion(args, manipulator, reach_fallback=True)
+    fitted = fitted_default(args)
+    allowed = bool(args.allow_limits)
     samples = motion.evaluate(motion_times(args, motion))
     # The warnings `solve` gives on these poses (gimbal lock, near-parallel legs); a
     # singular pose is reported rather than refused.
@@ -197,19 +200,16 @@ def _cmd_check(args: argparse.Namespace) -> int:
         "(6 holds the platform rigidly)",
         f"smallest constraint conditioning: {report.constraint_conditioning.min():.3g}",
         f"smallest actuation conditioning: {report.actuation_conditioning.min():.3g}",
-        "joint limits: "
-        + (
-            "every sample within them"
-            if first_beyond is None
-            else f"{beyond} of {count} {'sample' if count == 1 else 'samples'} beyond them, "
-            f"first {first_beyond}"
-        ),
+        "joint limits: " + _limits_line(fitted, allowed, beyond, count, first_beyond),
         "verdict:",
         *("  " + line for line in report.verdict().splitlines()),
     ]
     write_stdout("\n".join(lines) + "\n")
     free = report.free_motion
     singular = np.any(report.singular, axis=1)
+    # Reported, never a failure: beyond the limits with --allow-limits, or along the
+    # default motion, fitted within them (its samples between the fit's checks).
+    beyond = 0 if (allowed or fitted is not None) else beyond
     if args.strict and (np.any(free | singular) or beyond):
         if beyond:
             print(f"upu3: check --strict: {beyond} of {count} samples beyond the joint "
@@ -226,6 +226,18 @@ def _cmd_check(args: argparse.Namespace) -> int:
                 )
         return STRICT_FAILURE
     return 0
+
+
+def _limits_line(
+    fitted: str | None, allowed: bool, beyond: int, count: int, first_beyond: str | None
+) -> str:
+    """check's line on the joint limits: the samples beyond them (allowed, with
+    ``--allow-limits``), and how the default motion was fitted (``fitted``)."""
+    how = "" if fitted is None else f" (the default motion, fitted {fitted})"
+    if first_beyond is None:
+        return "every sample within them" + how
+    text = f"{beyond} of {count} {'sample' if count == 1 else 'samples'} beyond them, "
+    return text + f"first {first_beyond}" + (" (allowed)" if allowed else "") + how
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:

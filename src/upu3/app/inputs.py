@@ -15,7 +15,7 @@ import tomllib
 
 import numpy as np
 
-from ..analysis.fit import FIT_LIMITS, fit_example
+from ..analysis.fit import FIT_LIMITS, ExampleError, fit_example
 from ..conditioning import NO_LIMITS, ConditionLimits
 from ..errors import Upu3Error
 from ..model.manipulator import Manipulator
@@ -160,7 +160,7 @@ def default_motion(args: argparse.Namespace) -> bool:
 
 
 def command_motion(
-    args: argparse.Namespace, manipulator: Manipulator, reach_only: bool = False
+    args: argparse.Namespace, manipulator: Manipulator, reach_fallback: bool = False
 ) -> tuple[str, Motion]:
     """The motion of ``--trajectory``, or of ``--case`` or ``--amplitude`` with
     ``--duration``; and its name (the case, ``custom`` or the trajectory's kind).
@@ -169,10 +169,11 @@ def command_motion(
     paper gives it when ``manipulator`` follows it, else scaled down to the largest part
     of its amplitude that it follows within its joint limits (unless ``--allow-limits``)
     and with every condition number within 1e3 (:func:`~upu3.analysis.fit.fit_example`),
-    named ``"vertical x0.619 (z* = 0.0929 m)"`` and said on stderr; ``reach_only``
-    (``check``, which reports the singular poses and those beyond the limits) fits what
-    the legs reach.
-    :class:`~upu3.analysis.fit.ExampleError` when not even 1% of it fits."""
+    named ``"vertical x0.619 (z* = 0.0929 m)"`` and said on stderr: the same default in
+    every command (:func:`fitted_default` tells it apart from the user's motion).
+    :class:`~upu3.analysis.fit.ExampleError` when not even 1% of it fits; with
+    ``reach_fallback`` (``check``, which examines singular poses and those beyond the
+    limits), then the part the legs reach, said on stderr."""
     if getattr(args, "trajectory", None) is not None:
         return _trajectory(args, manipulator)
     beside = _config_trajectory(args, manipulator)  # checked even when not used
@@ -190,13 +191,27 @@ def command_motion(
         amplitude = tuple(parse_numbers("--amplitude", args.amplitude, 3))
     duration = DURATION if args.duration is None else args.duration
     if default_motion(args):
-        within = not (reach_only or getattr(args, "allow_limits", False))
-        limits = NO_LIMITS if reach_only else FIT_LIMITS
-        fit = fit_example("vertical", [manipulator], duration, limits, joint_limits=within)
+        within = not getattr(args, "allow_limits", False)
+        args.fitted_default = "within them" if within else "to the reach"
+        try:
+            fit = fit_example("vertical", [manipulator], duration, FIT_LIMITS, joint_limits=within)
+        except ExampleError as error:
+            if not reach_fallback:
+                raise
+            fit = fit_example("vertical", [manipulator], duration, NO_LIMITS, joint_limits=False)
+            args.fitted_default = "to the reach"
+            say(f"upu3: {args.command}: {error}; {args.command} examines what the legs reach")
         if fit.scaled:
             say(f"upu3: {args.command}: {fit.text()}")
         return fit.label, fit.motion
     return cosine_motion(manipulator, args.case, amplitude, duration)
+
+
+def fitted_default(args: argparse.Namespace) -> str | None:
+    """How the motion of :func:`command_motion` was fitted when it is the default example
+    it chose (no motion option, no ``[trajectory]`` beside the model): ``"within them"``
+    (the joint limits) or ``"to the reach"``; None for a motion the user gave."""
+    return getattr(args, "fitted_default", None)
 
 
 def _trajectory(args: argparse.Namespace, manipulator: Manipulator) -> tuple[str, Motion]:
