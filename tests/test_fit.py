@@ -238,3 +238,89 @@ def test_check_runs_the_default_every_command_runs_and_strict_passes_it(capsys, 
                            "--amplitude", "0,0,0.05", *extra)  # fmt: skip
     assert "joint limits: 4 of 31 samples beyond them, first leg A at t = 2.7 s" in out
     assert status == (0 if allow else 1)
+
+
+# --- every suggested length or stroke passes the check it is suggested for (#18) --------
+
+
+def _suggested_design(m, hint: str):
+    """``m`` with the changes a hint names (``piston_length <= 0.292 m and
+    limits.stroke = [0.02, 0.295] m``), read back from its words."""
+    changes = {}
+    for key, value in re.findall(r"(piston_length|cylinder_length) [<>]= (\S+) m", hint):
+        changes[key] = float(value)
+    stroke = re.search(r"limits\.stroke = \[(\S+), (\S+)\] m", hint)
+    if stroke:
+        pair = (float(stroke.group(1)), float(stroke.group(2)))
+        changes["limits"] = dataclasses.replace(m.limits, stroke=pair)
+    assert changes, hint
+    return dataclasses.replace(m, **changes)
+
+
+def _limited_designers(tmp_path):
+    config = write_file(tmp_path, "mine.toml", LIMITED_DESIGNER_TOML)
+    m = upu3.Manipulator.from_toml(config)
+    short = dataclasses.replace(m.limits, stroke=(0.02, 0.28))
+    return {
+        "designer": m,
+        "short cylinder": dataclasses.replace(m, cylinder_length=0.3, limits=short),
+        "long piston, default stroke": dataclasses.replace(
+            upu3.Manipulator.paper(), piston_length=0.9, cylinder_length=0.3
+        ),
+        "narrow stroke": dataclasses.replace(
+            upu3.Manipulator.paper(), limits={"stroke": [0.35, 0.9]}
+        ),
+    }
+
+
+def test_the_suggested_design_solves_the_paper_example(capsys, tmp_path):
+    """`size` on the issue's designer suggested piston_length <= 0.312 m, which only keeps
+    the sliders above 0 (0.0142 m < stroke min 0.02 m): the hint now counts the stroke's
+    min (and raises its max where the longest leg needs it), and each one given is solved."""
+    config = write_file(tmp_path, "mine.toml", LIMITED_DESIGNER_TOML)
+    status, _, err = run(capsys, "size", "--config", config)
+    assert status == 0
+    hint = re.search(r"; (\S.*) would reach it$", err.strip()).group(1)
+    assert hint != "piston_length <= 0.312 m", hint
+    checked = 0
+    for name, m in _limited_designers(tmp_path).items():
+        for case in PAPER_CASES:
+            try:
+                fit = fit_example(case, [m])
+                hint = fit.hint
+                assert hint == "" or f"; {hint} would reach it" in fit.text()
+            except ExampleError as error:  # not even 1% fits: the error says what would
+                hint = re.search(r"with (.*) the sliders would reach it$", str(error)).group(1)
+            if not hint:
+                continue
+            design = _suggested_design(m, hint)
+            motion = paper_motion(case, m)
+            assert motion.amplitude == PAPER_CASES[case]
+            times = uniform_times(motion.duration, 3001)
+            with warnings.catch_warnings():
+                warnings.simplefilter("error")  # no pose beyond a limit, none near-singular
+                result = upu3.solve_motion(design, motion, times, reactions=False)
+            low, high = design.limits.stroke
+            sliders = result.joint_position[..., 2]
+            assert low <= sliders.min() and sliders.max() <= high, (name, case)
+            checked += 1
+    assert checked >= 6
+
+
+def test_a_hint_that_does_not_suffice_says_what_then_stops_it(tmp_path):
+    """Angles of +-10 deg: a shorter piston gives the sliders their stroke, but a joint
+    angle is then beyond its limit; the hint says both, and the changed design is refused
+    for that very angle."""
+    m = _limited_designers(tmp_path)["designer"]
+    tight = dataclasses.replace(m, limits=dataclasses.replace(m.limits, phi10_deg=(-10, 10)))
+    fit = fit_example("vertical", [tight])
+    assert fit.hint == "piston_length <= 0.292 m"
+    assert "would reach it" not in fit.text()
+    assert (
+        "piston_length <= 0.292 m would give the sliders their stroke, but then leg" in fit.text()
+    )
+    assert "universal-joint angle phi10" in fit.hint_falls_short
+    design = _suggested_design(tight, fit.hint)
+    motion = paper_motion("vertical", tight)
+    with pytest.raises(upu3.LimitError, match="universal-joint angle phi10"):
+        upu3.solve_motion(design, motion, uniform_times(motion.duration, 301), reactions=False)

@@ -10,6 +10,7 @@ that check of inverse kinematics finds the largest ``s <= 1`` that fits.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 import warnings
@@ -66,7 +67,11 @@ def motion_failure(
 
     The reason is the message of the first pose refused (leg, time, value and rule),
     after the base axes of the manipulator refused when several are given."""
-    times = uniform_times(motion.duration, _FIT_SAMPLES)
+    # The check times, and those where a leg is shortest or longest (its slider's
+    # extreme, between check times): a motion that fits fits at every time.
+    times = np.union1d(
+        uniform_times(motion.duration, _FIT_SAMPLES), _extreme_times(manipulators, motion)
+    )
     position = motion.evaluate(times).position
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -132,46 +137,100 @@ def fitting_amplitude(
     return scaled_motion(motion, count * step / largest).amplitude if count > 0 else None
 
 
-def stroke_needed(manipulator: Manipulator, motion: CosineMotion) -> tuple[float, float]:
-    """The shortest and longest leg ``|A1A4|`` of any leg along ``motion``, m: the piston
-    must be at most the first (``lambda32 >= 0``), the cylinder at least the second minus
-    the piston (``lambda32 <= l2``). Along the straight segment of eq. (4) each leg's
-    length is convex, so its extremes are at an end or at the point nearest A1 - (A4 - G)."""
+def _nearest_along(manipulator: Manipulator, motion: CosineMotion) -> np.ndarray:
+    """For each leg, the part (0 to 1) of eq. (4)'s straight travel at which G is nearest
+    ``A1 - (A4 - G)``, where the leg is shortest; shape (3,)."""
     centres = manipulator.base_joints - manipulator.platform_joint_offsets  # (3, 3)
     start = np.asarray(motion.start)
     travel = 2.0 * motion.direction  # G goes from start to start + travel
-    along = np.zeros(3)
-    if travel @ travel > 0.0:
-        along = np.clip((centres - start) @ travel / (travel @ travel), 0.0, 1.0)
+    if not travel @ travel > 0.0:
+        return np.zeros(3)
+    return np.clip((centres - start) @ travel / (travel @ travel), 0.0, 1.0)
+
+
+def _extreme_times(manipulators: Sequence[Manipulator], motion: CosineMotion) -> np.ndarray:
+    """The times, s, at which a leg of one of ``manipulators`` is shortest along ``motion``
+    (eq. 4: G covers the part ``(1 - cos(pi t / T)) / 2`` of its travel at t)."""
+    along = np.concatenate([_nearest_along(m, motion) for m in manipulators])
+    return motion.duration / math.pi * np.arccos(np.clip(1.0 - 2.0 * along, -1.0, 1.0))
+
+
+def stroke_needed(manipulator: Manipulator, motion: CosineMotion) -> tuple[float, float]:
+    """The shortest and longest leg ``|A1A4|`` of any leg along ``motion``, m: the piston
+    must be at most the first less the stroke's min (``lambda32 >= min``), the slider's
+    reach at least the second less the piston (``lambda32 <= max``). Along the straight
+    segment of eq. (4) each leg's length is convex, so its extremes are at an end or at
+    the point nearest A1 - (A4 - G)."""
+    centres = manipulator.base_joints - manipulator.platform_joint_offsets  # (3, 3)
+    start = np.asarray(motion.start)
+    travel = 2.0 * motion.direction  # G goes from start to start + travel
+    along = _nearest_along(manipulator, motion)
     ends = np.broadcast_to(start, (3, 3))
     points = np.stack([ends, start + along[:, None] * travel, ends + travel])
     lengths = np.linalg.norm(points - centres, axis=-1)  # (3 points, 3 legs)
     return float(lengths.min()), float(lengths.max())
 
 
+def stroke_suggestion(
+    manipulator: Manipulator, motion: CosineMotion, joint_limits: bool = True
+) -> dict[str, object]:
+    """The changes (keyword arguments of ``dataclasses.replace(manipulator, ...)``) that
+    give the sliders the stroke ``motion`` needs: a shorter ``piston_length`` and/or a
+    longer ``cylinder_length``, keeping a ``[limits] stroke`` given (its min is kept;
+    its max is raised as far as needed); when the cylinder holds the motion but that
+    narrower stroke does not, only the wider ``limits``. ``{}`` when the sliders already
+    reach it. With ``joint_limits`` False the stroke is the cylinder's, ``[0, l2]``.
+
+    lambda32 = |A1A4| - l3 (eq. 1): the piston is at most the shortest leg less the
+    stroke's min, rounded down to three digits; the stroke's max (the cylinder, for the
+    default stroke) at least the longest leg less that piston, rounded up."""
+    shortest, longest = stroke_needed(manipulator, motion)
+    limits = manipulator.limits
+    explicit = joint_limits and not limits.stroke_derived
+    low, high = limits.stroke if explicit else (0.0, manipulator.cylinder_length)
+    l2, l3 = manipulator.cylinder_length, manipulator.piston_length
+    reaches = shortest - l3 >= 0.0 and longest - l3 <= l2  # within the cylinder
+    if explicit and reaches:
+        # The cylinder holds it: a wider [limits] stroke is all it needs, when any.
+        slider_low = _round(shortest - l3, math.floor)
+        slider_high = _round(longest - l3, math.ceil)
+        if slider_low >= low and slider_high <= high:
+            return {}
+        wider = (min(low, slider_low), min(max(high, slider_high), l2))
+        return {"limits": dataclasses.replace(limits, stroke=wider)}
+    changes: dict[str, object] = {}
+    piston = min(l3, _round(shortest - low, math.floor))
+    if piston < l3:
+        changes["piston_length"] = piston
+    top = _round(longest - piston, math.ceil)  # the slider at the longest leg
+    if top > l2:
+        changes["cylinder_length"] = top
+    if explicit and top > high:
+        changes["limits"] = dataclasses.replace(limits, stroke=(low, top))
+    return changes
+
+
+def suggestion_text(changes: dict[str, object]) -> str:
+    """``"piston_length <= 0.41 m and cylinder_length >= 0.52 m"``: the changes of
+    :func:`stroke_suggestion` in words."""
+    words = []
+    if "piston_length" in changes:
+        words.append(f"piston_length <= {changes['piston_length']:g} m")
+    if "cylinder_length" in changes:
+        words.append(f"cylinder_length >= {changes['cylinder_length']:g} m")
+    if "limits" in changes:
+        low, high = changes["limits"].stroke  # type: ignore[attr-defined]
+        words.append(f"limits.stroke = [{low:g}, {high:g}] m")
+    return " and ".join(words)
+
+
 def geometry_hint(manipulator: Manipulator, motion: CosineMotion, joint_limits: bool = True) -> str:
     """What geometry would reach ``motion`` (stroke only): ``"piston_length <= 0.41 m"``
-    and/or ``"cylinder_length >= 0.52 m"``; when the cylinder holds the stroke but a
-    ``[limits] stroke`` narrower than it does not (and ``joint_limits``), the wider
-    ``"limits.stroke = [0.05, 0.9] m"``; '' when the sliders already reach it."""
-    shortest, longest = stroke_needed(manipulator, motion)
-    piston = min(manipulator.piston_length, _round(shortest, math.floor))
-    needs = []
-    if piston < manipulator.piston_length:
-        needs.append(f"piston_length <= {piston:g} m")
-    cylinder = _round(longest - piston, math.ceil)
-    if cylinder > manipulator.cylinder_length:
-        needs.append(f"cylinder_length >= {cylinder:g} m")
-    if needs or not joint_limits or manipulator.limits.stroke_derived:
-        return " and ".join(needs)
-    # lambda32 = |A1A4| - l3 (eq. 1): the stroke the motion needs, rounded outwards.
-    low, high = manipulator.limits.stroke
-    slider_low = _round(shortest - manipulator.piston_length, math.floor)
-    slider_high = _round(longest - manipulator.piston_length, math.ceil)
-    if slider_low >= low and slider_high <= high:
-        return ""
-    wider = (min(low, slider_low), min(max(high, slider_high), manipulator.cylinder_length))
-    return f"limits.stroke = [{wider[0]:g}, {wider[1]:g}] m"
+    and/or ``"cylinder_length >= 0.52 m"`` (with a ``[limits] stroke`` max raised when
+    needed), or, when the cylinder holds the stroke but a narrower ``[limits] stroke``
+    does not (and ``joint_limits``), the wider ``"limits.stroke = [0.05, 0.9] m"``; ''
+    when the sliders already reach it (:func:`stroke_suggestion`)."""
+    return suggestion_text(stroke_suggestion(manipulator, motion, joint_limits))
 
 
 def _round(value: float, direction) -> float:
@@ -199,12 +258,16 @@ class ExampleFit:
     reason : str or None
         Why the paper's amplitudes do not fit (the first pose refused); None when they do.
     hint : str
-        The geometry that would reach the paper's amplitudes (:func:`geometry_hint`); ''
-        when the stroke is not what stops it.
+        The geometry that would give the sliders the stroke of the paper's amplitudes
+        (:func:`geometry_hint`); '' when the stroke is not what stops it.
     condition_limit : float
         The largest condition number the fitted motion was allowed (``inf``: reach only).
     joint_limits : bool
         Whether the fitted motion was kept within the joint limits of ``[limits]``.
+    hint_falls_short : str
+        Why the paper's amplitudes would still not fit with ``hint`` applied (the first
+        pose the changed design refuses: a joint angle, a singularity); '' when they
+        would (the design of the hint was checked).
     """
 
     case: str
@@ -215,6 +278,7 @@ class ExampleFit:
     hint: str = ""
     condition_limit: float = FIT_LIMITS.error
     joint_limits: bool = True
+    hint_falls_short: str = ""
 
     @property
     def scaled(self) -> bool:
@@ -237,7 +301,7 @@ class ExampleFit:
         """One line saying which amplitudes run and why ('' for the paper's own)."""
         if not self.scaled:
             return ""
-        needs = f"; {self.hint} would reach it" if self.hint else ""
+        needs = f"; {hint_words(self.hint, self.hint_falls_short)}" if self.hint else ""
         limit = self.condition_limit
         within = "follows" if math.isfinite(limit) else "reaches"
         if self.joint_limits:
@@ -250,6 +314,32 @@ class ExampleFit:
             f"{within}): the paper's "
             f"{amplitude_text(self.paper_amplitude)} does not fit: {self.reason}{needs}"
         )
+
+
+def hint_words(hint: str, falls_short: str) -> str:
+    """``"piston_length <= 0.3 m would reach it"``, or, when the design of the hint still
+    refuses the motion, what it would do and what then stops it."""
+    if not falls_short:
+        return f"{hint} would reach it"
+    return f"{hint} would give the sliders their stroke, but then {falls_short}"
+
+
+def checked_hint(
+    manipulators: Sequence[Manipulator],
+    motion: CosineMotion,
+    limits: ConditionLimits,
+    joint_limits: bool,
+) -> tuple[str, str]:
+    """The stroke hint for ``motion`` on ``manipulators[0]`` (:func:`stroke_suggestion`),
+    and why the motion still would not fit (:func:`motion_failure`) on every manipulator
+    with the hint applied ('' when it would): a hint is only given as reaching the motion
+    when the design it suggests passes that very check."""
+    changes = stroke_suggestion(manipulators[0], motion, joint_limits)
+    if not changes:
+        return "", ""
+    changed = [dataclasses.replace(m, **changes) for m in manipulators]
+    still = motion_failure(changed, motion, limits, joint_limits)
+    return suggestion_text(changes), still or ""
 
 
 def fit_example(
@@ -291,7 +381,7 @@ def fit_example(
     if reason is None:
         amplitude = motion.amplitude
         return ExampleFit(case, motion, amplitude, 1.0, None, "", limits.error, joint_limits)
-    hint = geometry_hint(manipulators[0], motion, joint_limits)
+    hint, falls_short = checked_hint(manipulators, motion, limits, joint_limits)
     amplitude = fitting_amplitude(manipulators, motion, limits, joint_limits)
     largest = max(abs(v) for v in motion.amplitude)
     factor = 0.0 if amplitude is None else max(abs(v) for v in amplitude) / largest
@@ -300,7 +390,11 @@ def fit_example(
             manipulators, scaled_motion(motion, MIN_FACTOR), limits, joint_limits
         )
         would = (
-            f"with {hint} the sliders would reach it"
+            (
+                f"with {hint} the sliders would reach it"
+                if not falls_short
+                else hint_words(hint, falls_short)
+            )
             if hint
             else "no amplitude in this direction keeps away from the singularity: move the "
             "central configuration (height, radii) away from it (upu3 check shows the "
@@ -312,5 +406,13 @@ def fit_example(
         )
     fitted = CosineMotion(motion.start, amplitude, duration)
     return ExampleFit(
-        case, fitted, motion.amplitude, factor, reason, hint, limits.error, joint_limits
+        case,
+        fitted,
+        motion.amplitude,
+        factor,
+        reason,
+        hint,
+        limits.error,
+        joint_limits,
+        falls_short,
     )
