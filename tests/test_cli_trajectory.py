@@ -11,7 +11,7 @@ import threading
 
 import numpy as np
 import pytest
-from conftest import one_line_error, run
+from conftest import LIMITED_DESIGNER_TOML, one_line_error, run, write_file
 
 import upu3
 
@@ -268,3 +268,58 @@ def test_a_csv_table_by_its_header_from_a_stream(capsys, tmp_path):
     named.write_text("# a helix\n" + HELIX)
     status, out, err = run(capsys, "solve", "--trajectory", str(named), "--samples", "2")
     assert status == 0, err
+
+
+@pytest.mark.parametrize("command", ["solve", "check", "size", "plot", "animate"])
+def test_a_cosine_file_that_does_not_fit_is_named_and_answered_as_amplitude_is(
+    capsys, tmp_path, command
+):
+    """A kind = "cosine" file out of reach got the bare pose (position[122] = ...: leg A
+    cannot reach it), where --amplitude and --case say what fits: now the same words,
+    naming the file, in every command; the amplitude suggested, written into the file,
+    runs."""
+    import re
+
+    config = write_file(tmp_path, "mine.toml", LIMITED_DESIGNER_TOML)
+    path = write_file(
+        tmp_path, "pick.toml", '[trajectory]\nkind = "cosine"\namplitude = [0.05, 0.05, 0.15]\n'
+    )
+    extra = {"plot": ["--out", str(tmp_path / "figs")], "animate": ["-o", str(tmp_path / "a.gif")]}
+    argv = [command, "--config", config, *extra.get(command, [])]
+    status, out, err = run(capsys, *argv, "--trajectory", path)
+    one_line_error(status, out, err)
+    assert (
+        f'--trajectory {path} (kind = "cosine", x* = y* = 0.05 m, z* = 0.15 m) does not fit ' in err
+    )
+    assert "leg A cannot reach it" in err
+    suggested = re.search(
+        r"the manipulator follows amplitude = \[(.*)\] in its \[trajectory\]$", err.strip()
+    )
+    assert suggested, err
+    status, out, given = run(capsys, *argv, "--amplitude", "0.05,0.05,0.15")
+    one_line_error(status, out, given)
+    # The same words, the same amplitude, for --amplitude.
+    assert "(x* = y* = 0.05 m, z* = 0.15 m) does not fit this manipulator: " in given
+    assert given.strip().endswith(
+        f"the manipulator follows --amplitude {suggested.group(1).replace(', ', ',')}"
+    )
+    if command == "solve":
+        write_file(
+            tmp_path,
+            "pick.toml",
+            f'[trajectory]\nkind = "cosine"\namplitude = [{suggested.group(1)}]\n',
+        )
+        status, out, err = run(capsys, *argv, "--trajectory", path, "--samples", "3001")
+        assert status == 0 and err == "", err
+        # Beside the model in the --config file: named by --config.
+        both = write_file(
+            tmp_path,
+            "both.toml",
+            LIMITED_DESIGNER_TOML + '[trajectory]\nkind = "cosine"\ncase = "combined"\n',
+        )
+        status, out, err = run(capsys, "solve", "--config", both)
+        assert status == 2 and out == ""
+        assert f'upu3: error: --config {both} (kind = "cosine", x* = y* = 0.05 m' in err
+        assert err.strip().endswith(
+            f"the manipulator follows amplitude = [{suggested.group(1)}] in its [trajectory]"
+        )

@@ -81,24 +81,31 @@ def amplitude_error(
     error: Upu3Error,
     option: str = "--amplitude",
     case: str | None = None,
+    file: str | None = None,
 ) -> Upu3Error:
     """The one-line error for an eq. (4) motion of a given amplitude (``option``, as the user
-    wrote it), or of the paper's example ``case`` (``--case``), that ``manipulator`` cannot
-    follow: the pose at fault and an amplitude that fits (:func:`fitting_amplitude`), in
-    the same direction."""
+    wrote it), of the paper's example ``case`` (``--case``), or of a ``[trajectory]`` of
+    ``kind = "cosine"`` in a file (``file``: the option and path that named it, e.g.
+    ``"--trajectory pick.toml"``), that ``manipulator`` cannot follow: the pose at fault
+    and an amplitude that fits (:func:`fitting_amplitude`), in the same direction, in the
+    same words for each."""
     fit = fitting_amplitude([manipulator], within_reach(manipulator, motion))
     given = ",".join(f"{v:g}" for v in motion.amplitude)
     if fit is None:
         hint = "no smaller amplitude in this direction fits either"
+    elif file is not None:
+        values = ", ".join(f"{v:g}" for v in fit)
+        hint = f"the manipulator follows amplitude = [{values}] in its [trajectory]"
     else:
         hint = f"the manipulator follows {option} {','.join(f'{v:g}' for v in fit)}"
         if case is not None:
             hint += f" (or leave --case {case} out: the example then runs scaled to fit)"
-    what = f"{option} {given}" if case is None else f"--case {case}"
-    return type(error)(
-        f"{what} ({amplitude_text(motion.amplitude)}) does not fit this manipulator: "
-        f"{error}; {hint}"
-    )
+    detail = amplitude_text(motion.amplitude)
+    if file is not None:
+        what, detail = file, f'kind = "cosine", {detail}'
+    else:
+        what = f"{option} {given}" if case is None else f"--case {case}"
+    return type(error)(f"{what} ({detail}) does not fit this manipulator: {error}; {hint}")
 
 
 def energy_residual(

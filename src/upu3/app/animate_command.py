@@ -23,6 +23,7 @@ from .inputs import (
     load_manipulator,
     motion_times,
     solve_options,
+    suggesting_fit,
 )
 
 ANIMATE_SAMPLES = 61  # frames when neither --times nor --samples is given
@@ -88,7 +89,8 @@ def run_animate(args: argparse.Namespace) -> int:
         raise UsageError(
             f"{option}: {len(times)} samples; an animation needs 2 to {MAX_FRAMES} frames"
         )
-    result = solve_motion(manipulator, motion, times, reactions=False, **solve_options(args))
+    with suggesting_fit(args, manipulator, motion):
+        result = solve_motion(manipulator, motion, times, reactions=False, **solve_options(args))
     points = mechanism_points(manipulator, result.joint_position)
     with tempfile.TemporaryDirectory(prefix="upu3-animate-") as folder:
         staged = Path(folder) / f"animation{suffix}"

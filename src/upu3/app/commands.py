@@ -15,7 +15,6 @@ import numpy as np
 from .._version import __version__
 from ..conditioning import ConditionLimits
 from ..dynamics.registry import MULTIPLIER_METHODS, solve_motion_chunks
-from ..errors import SingularPoseError, UnreachablePoseError
 from ..io.output import (
     STDOUT,
     open_output,
@@ -39,7 +38,7 @@ from .inputs import (
     load_manipulator,
     motion_times,
     solve_options,
-    unfit_motion_error,
+    suggesting_fit,
 )
 
 
@@ -84,12 +83,11 @@ def _cmd_solve(args: argparse.Namespace) -> int:
 
 
 def _suggesting_amplitude(pieces, args: argparse.Namespace, manipulator: Manipulator, motion):
-    """The chunks of a motion; an unreachable or singular pose of an ``--amplitude`` or
-    ``--case`` motion is answered with an amplitude that fits (:func:`unfit_motion_error`)."""
-    try:
+    """The chunks of a motion; an unreachable or singular pose, or one beyond the joint
+    limits, of an eq. (4) motion the user gave is answered with an amplitude that fits
+    (:func:`~upu3.app.inputs.suggesting_fit`)."""
+    with suggesting_fit(args, manipulator, motion):
         yield from pieces
-    except (UnreachablePoseError, SingularPoseError) as error:
-        raise unfit_motion_error(args, manipulator, motion, error) from None
 
 
 def _is_terminal(stream: object) -> bool:
@@ -179,8 +177,9 @@ def _cmd_check(args: argparse.Namespace) -> int:
     # The warnings `solve` gives on these poses (gimbal lock, near-parallel legs); a
     # singular pose is reported rather than refused.
     limits = ConditionLimits(warning=args.condition_limit, error=math.inf)
-    report = mobility(manipulator, samples.position, samples.time, limits)
-    beyond, first_beyond = limit_violations(manipulator, samples.position, samples.time)
+    with suggesting_fit(args, manipulator, motion):
+        report = mobility(manipulator, samples.position, samples.time, limits)
+        beyond, first_beyond = limit_violations(manipulator, samples.position, samples.time)
     axis = manipulator.base_axis
     axis_text = axis if isinstance(axis, str) else "given vectors " + repr([list(a) for a in axis])
     count = len(samples.time)

@@ -9,15 +9,17 @@ when the manipulator does not follow it (:func:`command_motion`).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import os
 import tomllib
+from collections.abc import Iterator
 
 import numpy as np
 
 from ..analysis.fit import FIT_LIMITS, ExampleError, fit_example
 from ..conditioning import NO_LIMITS, ConditionLimits
-from ..errors import Upu3Error
+from ..errors import LimitError, SingularPoseError, UnreachablePoseError, Upu3Error
 from ..model.manipulator import Manipulator
 from ..model.paper import DURATION
 from ..motion.base import Motion, sample_times
@@ -267,13 +269,32 @@ def _same_file(a: str, b: str) -> bool:
 def unfit_motion_error(
     args: argparse.Namespace, manipulator: Manipulator, motion: Motion, error: Upu3Error
 ) -> Upu3Error:
-    """``error`` (a pose ``manipulator`` cannot reach, or a singular one) of the motion of
-    ``--amplitude`` or ``--case``, answered with an amplitude that fits
+    """``error`` (a pose ``manipulator`` cannot reach, a singular one, or one beyond its
+    joint limits) of the motion of ``--amplitude``, ``--case`` or a ``kind = "cosine"``
+    trajectory file, answered with an amplitude that fits
     (:func:`~upu3.analysis.verify.amplitude_error`); any other motion's error as it is."""
     from ..analysis.verify import amplitude_error
+    from ..motion.cosine import CosineMotion
 
     if getattr(args, "amplitude", None) is not None:
         return amplitude_error(manipulator, motion, error)
     if getattr(args, "case", None) is not None:
         return amplitude_error(manipulator, motion, error, case=args.case)
+    if isinstance(motion, CosineMotion) and _from_trajectory_file(args):
+        given = getattr(args, "trajectory", None)
+        file = f"--trajectory {given}" if given is not None else f"--config {args.config}"
+        return amplitude_error(manipulator, motion, error, file=file)
     return error
+
+
+@contextlib.contextmanager
+def suggesting_fit(
+    args: argparse.Namespace, manipulator: Manipulator, motion: Motion
+) -> Iterator[None]:
+    """Within: a pose of the command's motion that ``manipulator`` cannot reach, a singular
+    one, or one beyond its joint limits is answered with an amplitude that fits, for an
+    eq. (4) motion the user gave (:func:`unfit_motion_error`), in every command."""
+    try:
+        yield
+    except (UnreachablePoseError, SingularPoseError, LimitError) as error:
+        raise unfit_motion_error(args, manipulator, motion, error) from None

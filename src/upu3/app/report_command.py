@@ -22,6 +22,7 @@ from .inputs import (
     load_manipulator,
     motion_times,
     solve_options,
+    suggesting_fit,
 )
 from .report_content import REPORT_SAMPLES, solve_for_report
 
@@ -75,9 +76,10 @@ def run_report(args: argparse.Namespace) -> int:
             f"{option}: {len(times)} samples; a report holds at most {MAX_REPORT_SAMPLES} "
             "(each sample is a frame of the animation)"
         )
-    run, caught = solve_for_report(
-        manipulator, motion, times, _motion_text(case, motion), **solve_options(args)
-    )
+    with suggesting_fit(args, manipulator, motion):
+        run, caught = solve_for_report(
+            manipulator, motion, times, _motion_text(case, motion), **solve_options(args)
+        )
     page = render_report(run, "upu3 report: " + (case or "motion"))
     with open_output(args.output, "w", option="-o") as stream:
         stream.write(page)

@@ -11,7 +11,6 @@ import json
 from ..dynamics.registry import METHODS, solve_motion
 from ..dynamics.result import InverseDynamicsResult
 from ..dynamics.sizing import SIZING_TITLES, SIZING_UNITS, Sizing
-from ..errors import SingularPoseError, UnreachablePoseError
 from ..io.output import write_stdout
 from ..model.manipulator import Manipulator
 from .arguments import UsageError
@@ -23,7 +22,7 @@ from .inputs import (
     load_manipulator,
     motion_times,
     solve_options,
-    unfit_motion_error,
+    suggesting_fit,
 )
 
 
@@ -70,7 +69,7 @@ def solve_command(
         raise UsageError(
             f"{given}: {len(times)} sample; {args.command} needs at least {least} ({why})"
         )
-    try:
+    with suggesting_fit(args, manipulator, motion):
         result = solve_motion(
             manipulator,
             motion,
@@ -79,8 +78,6 @@ def solve_command(
             reactions=reactions,
             **solve_options(args),
         )
-    except (UnreachablePoseError, SingularPoseError) as error:
-        raise unfit_motion_error(args, manipulator, motion, error) from None
     return case, result, manipulator
 
 
