@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import csv
 import io
+import re
 
 import numpy as np
 import pytest
+from conftest import LIMITED_DESIGNER_TOML, run, write_file
 from physics import leg_geometry, mechanical_energy
 from scipy.integrate import simpson
 from scipy.interpolate import CubicSpline
@@ -131,3 +133,114 @@ def test_bad_force_tables_give_one_line(capsys, tmp_path, text, needle):
     status, out, err = _run(capsys, "simulate", "--forces", str(path))
     assert status == 2 and out == ""
     assert needle in err and len(err.strip().splitlines()) == 1, err
+
+
+# --- a joint limit ends the simulation (#18) ----------------------------------------------
+
+
+def _light_legs(tmp_path, limits=None):
+    """The designer with legs of negligible mass: under zero actuator forces a massless
+    UPU leg carries no force (only couples, about the platform's held orientation), so
+    the platform falls freely, z = h + g t^2 / 2."""
+    import dataclasses
+
+    m = upu3.Manipulator.from_toml(write_file(tmp_path, "mine.toml", LIMITED_DESIGNER_TOML))
+    light = dataclasses.replace(
+        m,
+        cylinder_mass=1e-9,
+        piston_mass=1e-9,
+        cylinder_inertia=(1e-10, 1e-9, 1e-9),
+        piston_inertia=(1e-9, 1e-9, 1e-10),
+    )
+    if limits is not None:
+        light = dataclasses.replace(light, limits=dataclasses.replace(m.limits, **limits))
+    return light
+
+
+def test_a_free_fall_stops_where_the_stroke_limit_is_reached_by_hand(tmp_path):
+    """Zero forces: the simulation used to run to the cylinder's end (0.55 m) and raise
+    with nothing of the motion; the stroke's max 0.53 m now ends it, at the instant a hand
+    calculation gives: the leg |A1A4| = 0.53 + l3 with G on the axis, |c - G|^2 = d^2 +
+    z^2 (c = A1 - (A4 - G) in the base plane, d its distance from the axis)."""
+    m = _light_legs(tmp_path)
+    times = np.linspace(0.0, 1.0, 101)
+    with pytest.raises(upu3.JointLimitStop) as caught:
+        simulate(m, lambda t: np.zeros(3), (0.0, 1.0), times=times)
+    stop = caught.value
+    centres = m.base_joints - m.platform_joint_offsets
+    d = float(np.hypot(*centres[0, :2]))
+    z_stop = np.sqrt((0.53 + m.piston_length) ** 2 - d**2)
+    t_stop = np.sqrt(2.0 * (z_stop - m.height) / m.gravity)
+    assert abs(stop.time - t_stop) < 1e-9, (stop.time, t_stop)
+    assert re.search(
+        r"^at t = 0\.30287960\d* s the simulated motion reaches a joint limit: leg [ABC] "
+        r"slider position lambda32 = 0\.53 m reaches the stroke limit max = 0\.53 m "
+        r"\(limits\.stroke = \[0\.02, 0\.53\]\)$",
+        str(stop),
+    ), str(stop)
+    # The motion up to the stop: the output times before it, the free fall's.
+    partial = stop.partial
+    np.testing.assert_array_equal(partial.time, times[times <= t_stop])
+    np.testing.assert_allclose(
+        partial.position[:, 2], m.height + 0.5 * m.gravity * partial.time**2, atol=1e-9
+    )
+    np.testing.assert_allclose(partial.position[:, :2], 0.0, atol=1e-12)
+    assert np.all(partial.slider_position <= 0.53)
+    # Allowed, it goes on past the limit, to the cylinder's end (0.55 m).
+    with pytest.warns(upu3.LimitWarning, match=r"at t = 0\.30287960\d* s leg [ABC] slider"):
+        with pytest.raises(SimulationError, match="above cylinder_length = 0.55 m") as edge:
+            simulate(m, lambda t: np.zeros(3), (0.0, 1.0), times=times, allow_limits=True)
+    z_edge = np.sqrt((0.55 + m.piston_length) ** 2 - d**2)
+    assert abs(edge.value.time - np.sqrt(2.0 * (z_edge - m.height) / m.gravity)) < 1e-9
+
+
+def test_a_universal_joint_angle_limit_ends_the_simulation_where_it_is_reached(tmp_path):
+    """phi10 within +-8 deg: the falling platform turns each leg's cross about its
+    (tangent) base axis, and the angle's limit is reached before the stroke's; the time is
+    that of the free fall to the height where inverse kinematics gives phi10 = 8 deg
+    (found here by root-finding on the pose alone, no integrator)."""
+    from scipy.optimize import brentq
+
+    m = _light_legs(tmp_path, {"phi10_deg": (-8.0, 8.0)})
+    with pytest.raises(upu3.JointLimitStop, match="universal-joint angle phi10 = ") as caught:
+        simulate(m, lambda t: np.zeros(3), (0.0, 1.0))
+
+    def past_the_limit(z):
+        joints = upu3.inverse_kinematics(m, [0.0, 0.0, z]).joint_position
+        return float(np.degrees(joints[0, 0, 0])) - 8.0
+
+    z_stop = brentq(past_the_limit, m.height + 1e-3, 0.97, xtol=1e-15)
+    t_stop = np.sqrt(2.0 * (z_stop - m.height) / m.gravity)
+    assert abs(caught.value.time - t_stop) < 1e-9, (caught.value.time, t_stop)
+    assert "reaches the limit max = 8.0 deg (limits.phi10_deg = [-8.0, 8.0])" in str(caught.value)
+
+
+def test_simulate_writes_the_motion_up_to_the_stop(capsys, tmp_path):
+    """simulate had no -o; now it has it as solve does, and a motion that reaches a joint
+    limit is written up to there, the reason on stderr, exit status 1."""
+    import json
+
+    config = write_file(tmp_path, "mine.toml", LIMITED_DESIGNER_TOML)
+    forces = write_file(tmp_path, "zero.csv", "t,f_A,f_B,f_C\n0,0,0,0\n1,0,0,0\n")
+    out = tmp_path / "motion.csv"
+    argv = ["simulate", "--config", config, "--forces", forces, "--samples", "11"]
+    status, stdout, err = run(capsys, *argv, "-o", str(out))
+    assert status == 1 and stdout == ""
+    lines = err.strip().splitlines()
+    assert (
+        lines[-1].startswith("upu3: simulate: at t = 0.30993776")
+        and "stroke limit max = 0.53 m" in lines[-1]
+    )
+    rows = list(csv.DictReader(io.StringIO(out.read_text())))
+    assert [float(row["t"]) for row in rows] == [0.0, 0.1, 0.2, 0.30000000000000004]
+    assert max(float(row[f"lambda32_{leg}"]) for row in rows for leg in "ABC") <= 0.53
+    # The same on standard output, and as JSON saying where and why it stopped.
+    status, stdout, err = run(capsys, *argv)
+    assert status == 1 and stdout == out.read_text()
+    status, stdout, err = run(capsys, *argv, "--format", "json")
+    assert status == 1
+    stopped = json.loads(stdout)["meta"]["stopped"]
+    assert abs(stopped["time"] - 0.30993776) < 1e-8 and "stroke limit" in stopped["reason"]
+    # A motion within the limits: written whole, status 0.
+    status, stdout, err = run(capsys, *argv, "--duration", "0.2", "-o", str(out))
+    assert status == 0 and stdout == "" and len(out.read_text().splitlines()) == 12

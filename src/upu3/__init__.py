@@ -59,7 +59,7 @@ from .motion import (
     trajectory_from_mapping,
     uniform_times,
 )
-from .simulation import SimulationError, SimulationResult, simulate
+from .simulation import JointLimitStop, SimulationError, SimulationResult, simulate
 
 
 def sweep(
@@ -97,6 +97,7 @@ __all__ = [
     "ExampleFit",
     "HelixMotion",
     "InverseDynamicsResult",
+    "JointLimitStop",
     "KinematicJacobian",
     "LimitError",
     "LimitWarning",

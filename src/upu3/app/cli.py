@@ -60,8 +60,8 @@ def build_parser() -> argparse.ArgumentParser:
         prog="upu3",
         description="Kinematics and inverse dynamics of the 3-UPU parallel manipulator "
         "(Staicu & Popa).",
-        epilog="exit status: 0 done, 1 internal error, verify disagreed or check --strict found "
-        "a free motion, 2 a mistake or "
+        epilog="exit status: 0 done, 1 internal error, verify disagreed, check --strict found "
+        "a free motion, or simulate's motion ended early (written up to there), 2 a mistake or "
         "an output that cannot be written (a closed stdout too), 130/143/129 interrupted "
         "by SIGINT/SIGTERM/SIGHUP, 141 stdout's reader went away",
     )
@@ -143,6 +143,16 @@ def build_parser() -> argparse.ArgumentParser:
         help="uniform output times (default: the table's times)",
     )
     simulate.add_argument("--format", choices=("csv", "json"), default="csv")
+    simulate.add_argument(
+        "-o",
+        "--output",
+        default=STDOUT,
+        metavar="FILE",
+        help="write to FILE, complete or not at all (default '-': standard output); a motion "
+        "that ends early (a joint reaches a limit of [limits], or leaves the workspace) is "
+        "written up to there, the reason said on stderr, exit status 1",
+    )
+    add_allow_limits(simulate)
     simulate.set_defaults(run=_cmd_simulate)
 
     export = commands.add_parser("export", help="write the mechanism for another engine")

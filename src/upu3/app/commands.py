@@ -105,14 +105,29 @@ def _write(table: Table, form: str, meta: dict | None = None) -> None:
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from ..io.forcetable import STATE_COLUMNS, read_force_table
     from ..io.tables import simulation_table
-    from ..simulation.forward import simulate, simulation_times
+    from ..simulation.forward import SimulationError, simulate, simulation_times
 
     manipulator = load_manipulator(args)
     table = read_force_table(args.forces)
     times = None if args.times is None else parse_numbers("--times", args.times)
     span, times = simulation_times(table, args.duration, times, args.samples)
     initial = table.initial_state
-    result = simulate(manipulator, table, span, initial_state=initial, times=times)
+    stopped = None
+    try:
+        result = simulate(
+            manipulator,
+            table,
+            span,
+            initial_state=initial,
+            times=times,
+            allow_limits=args.allow_limits,
+        )
+    except SimulationError as error:
+        if error.partial is None:  # nothing integrated: an error of the inputs or the start
+            raise
+        # The motion ends early (a joint limit, the workspace's edge): what was
+        # integrated is written, and why it ends said on stderr (status 1).
+        result, stopped = error.partial, error
     if initial is None:  # said once the simulation succeeded: an error stays one line
         given = table.state_columns
         missing = [name for name in STATE_COLUMNS if name not in given]
@@ -136,7 +151,18 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         "yaw_free": result.yaw_free,
         "manipulator": manipulator.to_dict(),
     }
-    _write(out, args.format, meta)
+    if stopped is not None:
+        meta["stopped"] = {"time": stopped.time, "reason": str(stopped)}
+    text = out.to_json(meta) if args.format == "json" else out.to_csv()
+    with open_output(args.output, "w", option="-o") as stream:
+        if args.output == STDOUT:
+            with stdout_errors():
+                stream.write(text)
+        else:
+            stream.write(text)
+    if stopped is not None:
+        print(f"upu3: simulate: {stopped}", file=sys.stderr)
+        return 1
     return 0
 
 
