@@ -11,7 +11,7 @@ import warnings
 
 import numpy as np
 import pytest
-from conftest import DESIGNER, one_line_error, run
+from conftest import DESIGNER, LIMITED_DESIGNER_TOML, one_line_error, run, write_file
 
 import upu3
 from upu3.analysis.fit import (
@@ -197,3 +197,131 @@ def test_the_paper_geometry_keeps_the_paper_amplitudes(capsys, base_axis):
     assert status == 0 and err == "" and "scaled" not in stdout
     status, stdout, err = run(capsys, "check", "--base-axis", base_axis)
     assert status == 0 and err == "" and "motion: vertical, 31 samples" in stdout
+
+
+# --- one fitted default for every command (#18) -------------------------------------------
+
+
+@pytest.mark.parametrize("allow", [False, True])
+def test_check_runs_the_default_every_command_runs_and_strict_passes_it(capsys, tmp_path, allow):
+    """check used to fit the default to the reach alone, so that --strict failed on the
+    motion it had chosen (9 of 31 samples beyond the joint limits): it now fits it as
+    solve and size do, says so in the same words, and reports the poses beyond the limits
+    only of a motion the user gives."""
+    import json
+
+    config = write_file(tmp_path, "mine.toml", LIMITED_DESIGNER_TOML)
+    extra = ["--allow-limits"] if allow else []
+    status, out, check_err = run(capsys, "check", "--config", config, "--strict", *extra)
+    assert status == 0, check_err
+    if allow:  # reported, not a failure
+        assert "beyond them, first leg A" in out
+        assert "(allowed) (the default motion, fitted to the reach)" in out
+    else:
+        assert (
+            "joint limits: every sample within them (the default motion, fitted within them)" in out
+        )
+    label = re.search(r"(?m)^motion: (.*), 31 samples over \[0, 3\] s$", out).group(1)
+    assert label.startswith("vertical x0.")
+    status, out, solve_err = run(capsys, "solve", "--config", config, "--format", "json", *extra)
+    assert status == 0
+    assert json.loads(out)["meta"]["case"] == label
+    status, _, size_err = run(capsys, "size", "--config", config, *extra)
+    assert status == 0
+    said = [err.splitlines()[0] for err in (check_err, solve_err, size_err)]
+    assert said[0].replace("check:", "solve:") == said[1] == said[2].replace("size:", "solve:")
+    if not allow:  # the fitted motion, sampled finer than the fit, is within the limits
+        assert "within its joint limits" in said[0]
+        status, _, err = run(capsys, "solve", "--config", config, "--samples", "3001")
+        assert status == 0 and "warning" not in err, err
+    # A motion given: what lies beyond is reported, and --strict fails on it (not allowed).
+    status, out, err = run(capsys, "check", "--config", config, "--strict",
+                           "--amplitude", "0,0,0.05", *extra)  # fmt: skip
+    assert "joint limits: 4 of 31 samples beyond them, first leg A at t = 2.7 s" in out
+    assert status == (0 if allow else 1)
+
+
+# --- every suggested length or stroke passes the check it is suggested for (#18) --------
+
+
+def _suggested_design(m, hint: str):
+    """``m`` with the changes a hint names (``piston_length <= 0.292 m and
+    limits.stroke = [0.02, 0.295] m``), read back from its words."""
+    changes = {}
+    for key, value in re.findall(r"(piston_length|cylinder_length) [<>]= (\S+) m", hint):
+        changes[key] = float(value)
+    stroke = re.search(r"limits\.stroke = \[(\S+), (\S+)\] m", hint)
+    if stroke:
+        pair = (float(stroke.group(1)), float(stroke.group(2)))
+        changes["limits"] = dataclasses.replace(m.limits, stroke=pair)
+    assert changes, hint
+    return dataclasses.replace(m, **changes)
+
+
+def _limited_designers(tmp_path):
+    config = write_file(tmp_path, "mine.toml", LIMITED_DESIGNER_TOML)
+    m = upu3.Manipulator.from_toml(config)
+    short = dataclasses.replace(m.limits, stroke=(0.02, 0.28))
+    return {
+        "designer": m,
+        "short cylinder": dataclasses.replace(m, cylinder_length=0.3, limits=short),
+        "long piston, default stroke": dataclasses.replace(
+            upu3.Manipulator.paper(), piston_length=0.9, cylinder_length=0.3
+        ),
+        "narrow stroke": dataclasses.replace(
+            upu3.Manipulator.paper(), limits={"stroke": [0.35, 0.9]}
+        ),
+    }
+
+
+def test_the_suggested_design_solves_the_paper_example(capsys, tmp_path):
+    """`size` on the issue's designer suggested piston_length <= 0.312 m, which only keeps
+    the sliders above 0 (0.0142 m < stroke min 0.02 m): the hint now counts the stroke's
+    min (and raises its max where the longest leg needs it), and each one given is solved."""
+    config = write_file(tmp_path, "mine.toml", LIMITED_DESIGNER_TOML)
+    status, _, err = run(capsys, "size", "--config", config)
+    assert status == 0
+    hint = re.search(r"; (\S.*) would reach it$", err.strip()).group(1)
+    assert hint != "piston_length <= 0.312 m", hint
+    checked = 0
+    for name, m in _limited_designers(tmp_path).items():
+        for case in PAPER_CASES:
+            try:
+                fit = fit_example(case, [m])
+                hint = fit.hint
+                assert hint == "" or f"; {hint} would reach it" in fit.text()
+            except ExampleError as error:  # not even 1% fits: the error says what would
+                hint = re.search(r"with (.*) the sliders would reach it$", str(error)).group(1)
+            if not hint:
+                continue
+            design = _suggested_design(m, hint)
+            motion = paper_motion(case, m)
+            assert motion.amplitude == PAPER_CASES[case]
+            times = uniform_times(motion.duration, 3001)
+            with warnings.catch_warnings():
+                warnings.simplefilter("error")  # no pose beyond a limit, none near-singular
+                result = upu3.solve_motion(design, motion, times, reactions=False)
+            low, high = design.limits.stroke
+            sliders = result.joint_position[..., 2]
+            assert low <= sliders.min() and sliders.max() <= high, (name, case)
+            checked += 1
+    assert checked >= 6
+
+
+def test_a_hint_that_does_not_suffice_says_what_then_stops_it(tmp_path):
+    """Angles of +-10 deg: a shorter piston gives the sliders their stroke, but a joint
+    angle is then beyond its limit; the hint says both, and the changed design is refused
+    for that very angle."""
+    m = _limited_designers(tmp_path)["designer"]
+    tight = dataclasses.replace(m, limits=dataclasses.replace(m.limits, phi10_deg=(-10, 10)))
+    fit = fit_example("vertical", [tight])
+    assert fit.hint == "piston_length <= 0.292 m"
+    assert "would reach it" not in fit.text()
+    assert (
+        "piston_length <= 0.292 m would give the sliders their stroke, but then leg" in fit.text()
+    )
+    assert "universal-joint angle phi10" in fit.hint_falls_short
+    design = _suggested_design(tight, fit.hint)
+    motion = paper_motion("vertical", tight)
+    with pytest.raises(upu3.LimitError, match="universal-joint angle phi10"):
+        upu3.solve_motion(design, motion, uniform_times(motion.duration, 301), reactions=False)

@@ -15,7 +15,6 @@ import numpy as np
 from .._version import __version__
 from ..conditioning import ConditionLimits
 from ..dynamics.registry import MULTIPLIER_METHODS, solve_motion_chunks
-from ..errors import SingularPoseError, UnreachablePoseError
 from ..io.output import (
     STDOUT,
     open_output,
@@ -36,10 +35,11 @@ from .arguments import (
 from .inputs import (
     command_motion,
     fit_notice,
+    fitted_default,
     load_manipulator,
     motion_times,
     solve_options,
-    unfit_motion_error,
+    suggesting_fit,
 )
 
 
@@ -84,12 +84,11 @@ def _cmd_solve(args: argparse.Namespace) -> int:
 
 
 def _suggesting_amplitude(pieces, args: argparse.Namespace, manipulator: Manipulator, motion):
-    """The chunks of a motion; an unreachable or singular pose of an ``--amplitude`` or
-    ``--case`` motion is answered with an amplitude that fits (:func:`unfit_motion_error`)."""
-    try:
+    """The chunks of a motion; an unreachable or singular pose, or one beyond the joint
+    limits, of an eq. (4) motion the user gave is answered with an amplitude that fits
+    (:func:`~upu3.app.inputs.suggesting_fit`)."""
+    with suggesting_fit(args, manipulator, motion):
         yield from pieces
-    except (UnreachablePoseError, SingularPoseError) as error:
-        raise unfit_motion_error(args, manipulator, motion, error) from None
 
 
 def _is_terminal(stream: object) -> bool:
@@ -107,14 +106,29 @@ def _write(table: Table, form: str, meta: dict | None = None) -> None:
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from ..io.forcetable import STATE_COLUMNS, read_force_table
     from ..io.tables import simulation_table
-    from ..simulation.forward import simulate, simulation_times
+    from ..simulation.forward import SimulationError, simulate, simulation_times
 
     manipulator = load_manipulator(args)
     table = read_force_table(args.forces)
     times = None if args.times is None else parse_numbers("--times", args.times)
     span, times = simulation_times(table, args.duration, times, args.samples)
     initial = table.initial_state
-    result = simulate(manipulator, table, span, initial_state=initial, times=times)
+    stopped = None
+    try:
+        result = simulate(
+            manipulator,
+            table,
+            span,
+            initial_state=initial,
+            times=times,
+            allow_limits=args.allow_limits,
+        )
+    except SimulationError as error:
+        if error.partial is None:  # nothing integrated: an error of the inputs or the start
+            raise
+        # The motion ends early (a joint limit, the workspace's edge): what was
+        # integrated is written, and why it ends said on stderr (status 1).
+        result, stopped = error.partial, error
     if initial is None:  # said once the simulation succeeded: an error stays one line
         given = table.state_columns
         missing = [name for name in STATE_COLUMNS if name not in given]
@@ -138,7 +152,18 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         "yaw_free": result.yaw_free,
         "manipulator": manipulator.to_dict(),
     }
-    _write(out, args.format, meta)
+    if stopped is not None:
+        meta["stopped"] = {"time": stopped.time, "reason": str(stopped)}
+    text = out.to_json(meta) if args.format == "json" else out.to_csv()
+    with open_output(args.output, "w", option="-o") as stream:
+        if args.output == STDOUT:
+            with stdout_errors():
+                stream.write(text)
+        else:
+            stream.write(text)
+    if stopped is not None:
+        print(f"upu3: simulate: {stopped}", file=sys.stderr)
+        return 1
     return 0
 
 
@@ -169,16 +194,19 @@ def _cmd_check(args: argparse.Namespace) -> int:
     from ..kinematics.limits import limit_violations
 
     manipulator = load_manipulator(args)
-    # With no motion option, the paper's vertical example scaled to what the legs reach;
-    # reach only: check reports the singular poses, and those beyond the joint limits,
-    # that solve would refuse.
-    case, motion = command_motion(args, manipulator, reach_only=True)
+    # With no motion option, the paper's vertical example fitted as every command fits it
+    # (within the joint limits, away from singularities); the poses beyond the limits are
+    # reported for a motion the user gave.
+    case, motion = command_motion(args, manipulator, reach_fallback=True)
+    fitted = fitted_default(args)
+    allowed = bool(args.allow_limits)
     samples = motion.evaluate(motion_times(args, motion))
     # The warnings `solve` gives on these poses (gimbal lock, near-parallel legs); a
     # singular pose is reported rather than refused.
     limits = ConditionLimits(warning=args.condition_limit, error=math.inf)
-    report = mobility(manipulator, samples.position, samples.time, limits)
-    beyond, first_beyond = limit_violations(manipulator, samples.position, samples.time)
+    with suggesting_fit(args, manipulator, motion):
+        report = mobility(manipulator, samples.position, samples.time, limits)
+        beyond, first_beyond = limit_violations(manipulator, samples.position, samples.time)
     axis = manipulator.base_axis
     axis_text = axis if isinstance(axis, str) else "given vectors " + repr([list(a) for a in axis])
     count = len(samples.time)
@@ -201,19 +229,16 @@ def _cmd_check(args: argparse.Namespace) -> int:
         f"largest actuation condition number: {report.condition[:, 1].max():.3g}",
         f"largest constraint condition number: {report.condition[:, 2].max():.3g}"
         + (" (free rotations left out)" if np.any(report.free_motion) else ""),
-        "joint limits: "
-        + (
-            "every sample within them"
-            if first_beyond is None
-            else f"{beyond} of {count} {'sample' if count == 1 else 'samples'} beyond them, "
-            f"first {first_beyond}"
-        ),
+        "joint limits: " + _limits_line(fitted, allowed, beyond, count, first_beyond),
         "verdict:",
         *("  " + line for line in report.verdict().splitlines()),
     ]
     write_stdout("\n".join(lines) + "\n")
     free = report.free_motion
     singular = np.any(report.singular, axis=1)
+    # Reported, never a failure: beyond the limits with --allow-limits, or along the
+    # default motion, fitted within them (its samples between the fit's checks).
+    beyond = 0 if (allowed or fitted is not None) else beyond
     if args.strict and (np.any(free | singular) or beyond):
         if beyond:
             print(f"upu3: check --strict: {beyond} of {count} samples beyond the joint "
@@ -230,6 +255,18 @@ def _cmd_check(args: argparse.Namespace) -> int:
                 )
         return STRICT_FAILURE
     return 0
+
+
+def _limits_line(
+    fitted: str | None, allowed: bool, beyond: int, count: int, first_beyond: str | None
+) -> str:
+    """check's line on the joint limits: the samples beyond them (allowed, with
+    ``--allow-limits``), and how the default motion was fitted (``fitted``)."""
+    how = "" if fitted is None else f" (the default motion, fitted {fitted})"
+    if first_beyond is None:
+        return "every sample within them" + how
+    text = f"{beyond} of {count} {'sample' if count == 1 else 'samples'} beyond them, "
+    return text + f"first {first_beyond}" + (" (allowed)" if allowed else "") + how
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
