@@ -11,7 +11,8 @@ from scipy.spatial.transform import Rotation
 
 import upu3
 
-DOWN = np.array([0.0, 0.0, 1.0])  # z0 points down: gravity direction (MODEL.md)
+# z0 points down: gravity direction (docs/theory.md#frames-and-geometry)
+DOWN = np.array([0.0, 0.0, 1.0])
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -51,7 +52,8 @@ def leg_geometry(m, position, velocity, yaw=None, yaw_rate=None, axis=None):
 
 
 def base_axes(m: upu3.Manipulator) -> np.ndarray:
-    """First axis of each base joint, (3, 3), from the model's description (MODEL.md, issue)."""
+    """First axis of each base joint, (3, 3), from the model's description
+    (docs/theory.md#rotations-and-joint-axes)."""
     if m.base_axis == "vertical":
         return np.tile(-DOWN, (3, 1))
     alpha = np.array([0.0, 2 * np.pi / 3, -2 * np.pi / 3])
@@ -93,12 +95,12 @@ def body_inertia_world(moments_about_joint, axes, mass, com, e):
 def mechanical_energy(m, position, velocity, yaw=None, yaw_rate=None, axis=None):
     """Kinetic plus potential energy of the whole mechanism, J; shape (N,).
 
-    Body frames (MODEL.md and eqs. 2-3): cylinder x2 along the leg, z2
-    horizontal and normal to it; piston z3 along the leg, x3 along -z2 and
-    y3 along y2 (p32 = rot(y, pi/2)). The crosses are massless. The platform
-    may turn by ``yaw`` about the fixed unit ``axis`` a (default +z0) through
-    G: its kinetic energy of rotation is ``(a^T I a) yaw_rate^2 / 2``, with I
-    the diagonal of its principal moments in frame 0 (a turns into itself).
+    Body frames (docs/theory.md#rotations-and-joint-axes and eqs. 2-3): cylinder x2 along
+    the leg, z2 horizontal and normal to it; piston z3 along the leg, x3 along -z2 and y3
+    along y2 (p32 = rot(y, pi/2)). The crosses are massless. The platform may turn by
+    ``yaw`` about the fixed unit ``axis`` a (default +z0) through G: its kinetic energy of
+    rotation is ``(a^T I a) yaw_rate^2 / 2``, with I the diagonal of its principal moments
+    in frame 0 (a turns into itself).
     """
     d, d_dot, e, e_dot, length = leg_geometry(m, position, velocity, yaw, yaw_rate, axis)
     axes = base_axes(m)

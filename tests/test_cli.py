@@ -24,7 +24,7 @@ def test_solve_csv_columns_and_values(capsys):
     for name in ("lambda32_A", "v32_B", "phi10_C", "f_A", "f_B", "f_C", "P_A", "P_B", "P_C"):
         assert name in header
     assert [float(r["t"]) for r in rows] == [0.0, 1.5, 3.0]
-    # MODEL.md reference values at t = 3 s (four significant figures).
+    # Reference values (docs/theory.md#reference-values) at t = 3 s (four significant figures).
     np.testing.assert_allclose(
         [float(rows[2][f"f_{leg}"]) for leg in "ABC"], (-36.39, -35.58, -10.43), rtol=6e-4
     )
@@ -170,7 +170,8 @@ def test_solve_reports_yaw_moment_and_reactions(capsys):
     status, out, _ = run(capsys, "solve", "--case", "vertical", "--times", "0")
     assert status == 0
     row = next(csv.DictReader(io.StringIO(out)))
-    np.testing.assert_allclose(float(row["M_yaw"]), 6.100, rtol=1e-4)  # MODEL.md
+    # docs/theory.md#reference-values
+    np.testing.assert_allclose(float(row["M_yaw"]), 6.100, rtol=1e-4)
     assert float(row["M_hold_x"]) == 0.0 and float(row["M_hold_y"]) == 0.0
     for name in ("F1x_A", "M1z_B", "F32y_C", "M32x_A", "F4z_B", "M4y_C", "C_A"):
         assert name in row

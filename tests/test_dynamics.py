@@ -114,7 +114,8 @@ def test_energy_balance_random_manipulators(method, seed, axis):
     np.testing.assert_allclose(result.power.sum(1), energy_rate(m, motion, t), rtol=0, atol=1e-7)
 
 
-# Values from MODEL.md ("A few values to check your reading against"), computed there
+# Values from docs/theory.md#reference-values ("A few values to check your reading against"),
+# computed there
 # by an independent method and rounded to four significant figures.
 @pytest.mark.parametrize(
     ("case", "time", "forces"),

@@ -147,7 +147,8 @@ def test_kernel_and_reference_refuse_and_warn_alike_anywhere(rng, method, base_a
 
 
 def test_paper_forces_through_the_kernel(paper_manipulator):
-    # MODEL.md: vertical example, each force -28.28 N at t = 0 and -33.27 N at t = 3 s.
+    # docs/theory.md#reference-values: vertical example, each force -28.28 N at t = 0 and -33.27 N
+    # at t = 3 s.
     motion = upu3.paper_motion("vertical", paper_manipulator)
     for method in METHODS:
         result = upu3.solve_motion(paper_manipulator, motion, [0.0, 3.0], method, reactions=False)

@@ -46,7 +46,8 @@ def test_lagrange_reactions_are_computed_by_the_kernel(paper_manipulator, monkey
         value, reference = getattr(got.reactions, name), getattr(expected.reactions, name)
         shape = (-1,) + (1,) * (reference.ndim - 1)
         assert np.all(np.abs(value - reference) <= 1e-12 * scale.reshape(shape)), name
-    # The vertical case's yaw moment at t = 0 (MODEL.md: +6.100 N m), by the kernel.
+    # The vertical case's yaw moment at t = 0 (docs/theory.md#reference-values: +6.100 N m), by the
+    # kernel.
     vertical = upu3.solve_motion(m, upu3.paper_motion("vertical", m), [0.0], "lagrange")
     np.testing.assert_allclose(vertical.yaw_moment, [6.100], atol=5e-4)
 

@@ -27,9 +27,9 @@ PAPER = upu3.Manipulator.paper()
 # ------------------------------------------------------------------ hand calculations
 def hand_joints(m: upu3.Manipulator, position: np.ndarray) -> np.ndarray:
     """``(phi10, phi21, lambda32)`` of each leg at one pose G (3,), for vertical base axes,
-    from the geometry alone (MODEL.md): lambda32 = |A1A4| - l3; phi10 the turn about
-    z1 = -z0 of the leg's horizontal projection from the central one; beta + phi21 the
-    leg's angle below the horizontal (z0 down). Shape (3, 3), rad and m."""
+    from the geometry alone (docs/theory.md#frames-and-geometry): lambda32 = |A1A4| - l3;
+    phi10 the turn about z1 = -z0 of the leg's horizontal projection from the central one;
+    beta + phi21 the leg's angle below the horizontal (z0 down). Shape (3, 3), rad and m."""
     joints = np.empty((3, 3))
     for leg in range(3):
         alpha = 2.0 * math.pi / 3.0 * (0, 1, -1)[leg]

@@ -119,7 +119,8 @@ def test_static_yaw_moment_from_a_free_body_of_the_platform(method, seed):
 
 @pytest.mark.parametrize("method", METHODS)
 def test_yaw_moment_reference_value_of_model_md(method):
-    # MODEL.md: vertical example, t = 0: +6.100 N m (four significant figures).
+    # docs/theory.md#reference-values: vertical example, t = 0: +6.100 N m (four significant
+    # figures).
     result = upu3.solve_motion(
         upu3.Manipulator.paper(), upu3.paper_motion("vertical"), [0.0], method
     )

@@ -96,7 +96,8 @@ def test_every_number_against_the_result_arrays(combined):
     assert summary.peak_yaw_moment == np.max(np.abs(result.yaw_moment))
 
 
-# The paper's numbers (MODEL.md), written out for the hand calculations below.
+# The paper's numbers (docs/theory.md#the-papers-examples), written out for the hand calculations
+# below.
 L0, R, L2, L3, H, M2, M3, MP, G = 0.6, 0.2, 1.0, 0.6, 0.8, 1.0, 0.75, 5.0, 9.81
 NU = math.pi / 6
 

@@ -257,7 +257,8 @@ def test_rows_agree_with_upu3_solve_and_upu3_size_of_a_design_file(tmp_path, cap
 
 
 def test_paper_design_against_the_paper_and_geometry():
-    """The vertical example: equal forces, -33.27 N at t = 3 s (MODEL.md), the stroke of
+    """The vertical example: equal forces, -33.27 N at t = 3 s (docs/theory.md#reference-values),
+    the stroke of
     legs shortened from h = 0.8 m to 0.5 m, and 6.100 N m to hold the platform at t = 0."""
     spec = _spec({"sweep": {"trajectory": "vertical", "grid": {"geometry.height": [0.8]}}})
     rows = _rows(spec)

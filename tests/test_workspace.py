@@ -22,7 +22,8 @@ SHELL = upu3.Manipulator(limits={"stroke": (0.2, 0.7)})
 
 
 def hand_sliders(m: upu3.Manipulator, points: np.ndarray) -> np.ndarray:
-    """lambda32 = |A1A4| - l3 of each leg, (N, 3), from the geometry of MODEL.md alone."""
+    """lambda32 = |A1A4| - l3 of each leg, (N, 3), from the geometry of
+    docs/theory.md#frames-and-geometry alone."""
     nu = math.radians(m.twist_deg)
     sliders = []
     for leg in range(3):

@@ -4,8 +4,8 @@
     python tools/generate_lagrange.py --check  # exit 1 if it is out of date
 
 Everything the Lagrange solver needs is derived here from the Lagrangian as
-the paper writes it (eqs. 18, 22, 23), with the gravity sign of MODEL.md; no
-derivative is expanded by hand:
+the paper writes it (eqs. 18, 22, 23), with the gravity sign of the project's
+conventions (docs/theory.md#energy-balance); no derivative is expanded by hand:
 
 * ``E_k = d/dt(dL/dqdot_k) - dL/dq_k`` for the platform (q1..q3) and for one leg
   (its phi10, phi21, lambda32); the three legs share the expressions and
@@ -98,7 +98,8 @@ def leg_lagrangian():
     down3 = p32 * down2
     j2 = sp.diag(*J2)
     j3 = sp.diag(*J3)
-    # z0 points down: the potential of each body is -m g z, so L carries +m g z (MODEL.md).
+    # z0 points down: the potential of each body is -m g z, so L carries +m g z
+    # (docs/theory.md#energy-balance).
     lagrangian2 = (omega20.T * j2 * omega20)[0] / 2 + m2 * g * r_c2.dot(down2)
     lagrangian3 = (
         m3 * v30.dot(v30) / 2
@@ -190,7 +191,8 @@ def generate() -> str:
     leg_lhs = [sp.expand(to_symbols(e)) for e in euler_lagrange(lagrangian, q_fun)]
     leg_energy = to_symbols(energy)
 
-    # Platform (eq. 22 with the gravity sign of MODEL.md): L_p = mp |v|^2 / 2 + mp g z.
+    # Platform (eq. 22 with the gravity sign of docs/theory.md#energy-balance): L_p = mp |v|^2 / 2
+    # + mp g z.
     xyz = [sp.Function(n)(t) for n in ("x", "y", "z")]
     lagrangian_p = mp * sum(sp.diff(c, t) ** 2 for c in xyz) / 2 + mp * g * xyz[2]
     platform_lhs = euler_lagrange(lagrangian_p, xyz)

@@ -7,7 +7,7 @@ axes parallel to ``b``) transmits, besides forces, one couple: along
 couples decide the platform's rotations: the platform can turn about any axis
 normal to all of them. With vertical base axes (the paper) every ``c`` is
 horizontal, so the rotation about ``z0`` is free: three actuators cannot hold
-the orientation (MODEL.md, "Known trap").
+the orientation (docs/theory.md, "The moment the paper forgets").
 
 Screw conventions: a twist is ``(omega, v_G)`` (rad/s, m/s), a wrench
 ``(force, moment about G)`` (N, N m); a wrench does no work on a twist when

@@ -1,13 +1,13 @@
 """Forward kinematics in closed form, and the Jacobians between G and the sliders.
 
-The platform only translates, so ``A4_i = G + o_i`` with the constant platform offset
-``o_i = A4_i - G`` of the central configuration (``MODEL.md``), and the length of leg i
-is ``|A1_i A4_i| = lambda32_i + l3`` (eq. 1, the slider ``lambda32`` plus the piston).
-G is therefore on the sphere of radius ``lambda32_i + l3`` about ``c_i = A1_i - o_i``,
-for each leg: the intersection of three spheres, two points mirrored in the plane of
-the centres (the base plane ``z0 = 0``, since both the base joints and the platform
-offsets lie in planes normal to z0). "below" is the one on the +z0 side, below the
-base, as in the paper; "above" its mirror image.
+The platform only translates, so ``A4_i = G + o_i`` with the constant platform offset ``o_i
+= A4_i - G`` of the central configuration (docs/theory.md, "Frames and geometry"), and the
+length of leg i is ``|A1_i A4_i| = lambda32_i + l3`` (eq. 1, the slider ``lambda32`` plus
+the piston). G is therefore on the sphere of radius ``lambda32_i + l3`` about ``c_i = A1_i -
+o_i``, for each leg: the intersection of three spheres, two points mirrored in the plane of
+the centres (the base plane ``z0 = 0``, since both the base joints and the platform offsets
+lie in planes normal to z0). "below" is the one on the +z0 side, below the base, as in the
+paper; "above" its mirror image.
 
 Differentiating ``lambda32_i = |G + o_i - A1_i| - l3`` gives ``d lambda32_i / d G =
 u_i``, the unit vector of leg i from A1 to A4: the actuation matrix whose condition
@@ -97,7 +97,7 @@ def forward_kinematics(
     """The platform centre G from the three slider positions, in closed form.
 
     G is the intersection of the spheres of radius ``lambda32_i + l3`` about
-    ``A1_i - (A4_i - G)`` (eq. 1 and ``MODEL.md``): two linear equations (differences of
+    ``A1_i - (A4_i - G)`` (eq. 1 and docs/theory.md): two linear equations (differences of
     the spheres' equations) fix G's projection on the plane of the centres, the first
     sphere its distance from that plane. The platform keeps its central orientation.
 

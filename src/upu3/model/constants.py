@@ -8,9 +8,9 @@ about the points the equations use, and the constants of the generated
 Lagrange equations as named fields. Every method takes it; the per-call work
 uses only it and the samples. The compiled kernel packs exactly this object.
 
-Frames follow ``MODEL.md``: fixed frame ``O x0 y0 z0`` at the centre of the
-base with ``z0`` pointing down; legs A, B, C at azimuths ``alpha = (0, 2pi/3,
--2pi/3)``.
+Frames follow the project's conventions (docs/theory.md, "Frames and geometry"): fixed frame
+``O x0 y0 z0`` at the centre of the base with ``z0`` pointing down; legs A, B, C at azimuths
+``alpha = (0, 2pi/3, -2pi/3)``.
 """
 
 from __future__ import annotations

@@ -6,9 +6,9 @@ A :class:`Manipulator` is immutable. It holds the numbers a designer gives
 and the initial slider position ``l1`` of the paper's eq. (1), the joint
 points and the constant rotation matrices of eqs. (2)-(3).
 
-Frames follow ``MODEL.md``: fixed frame ``O x0 y0 z0`` at the centre of the
-base with ``z0`` pointing down, towards the platform; legs A, B, C at
-azimuths ``alpha = (0, 2pi/3, -2pi/3)``.
+Frames follow the project's conventions (docs/theory.md, "Frames and geometry"): fixed frame
+``O x0 y0 z0`` at the centre of the base with ``z0`` pointing down, towards the platform;
+legs A, B, C at azimuths ``alpha = (0, 2pi/3, -2pi/3)``.
 """
 
 from __future__ import annotations

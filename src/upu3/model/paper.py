@@ -2,7 +2,7 @@
 
 Source: S. Staicu and C. Popa, *Dynamics of the translational 3-UPU parallel
 manipulator*, section 3.2 ("As application let us consider ..."), and the
-conventions fixed in the project's ``MODEL.md``:
+conventions fixed in docs/theory.md ("The paper's examples"):
 
 ==================  =========  ===========================================
 symbol              value      meaning
@@ -24,7 +24,7 @@ symbol              value      meaning
 ==================  =========  ===========================================
 
 The centres of mass are at mid-length of the cylinder and the piston
-(MODEL.md, "Bodies and inertia"). The example amplitudes of eq. (4) are in
+(docs/theory.md, "Bodies and inertia"). The example amplitudes of eq. (4) are in
 :mod:`upu3.motion`.
 """
 

@@ -17,7 +17,8 @@ from ..model import paper
 from ..model.manipulator import Manipulator
 from .base import MotionSamples
 
-# Amplitudes (x*, y*, z*) of eq. (4) for the paper's examples, m (MODEL.md, "Trajectory").
+# Amplitudes (x*, y*, z*) of eq. (4) for the paper's examples, m (docs/theory.md, "The paper's
+# examples").
 PAPER_CASES: dict[str, tuple[float, float, float]] = {
     "vertical": (0.0, 0.0, 0.15),  # example 1, Figs. 2 and 3
     "horizontal": (0.05, 0.05, 0.0),  # example 2, Figs. 4 and 5

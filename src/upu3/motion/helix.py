@@ -22,7 +22,7 @@ class HelixMotion:
     """G on a helix about the vertical through ``center``, rest to rest.
 
     ``theta = 2 pi turns s(t / T)``, ``G = center + (R cos theta, R sin theta,
-    rise s(t / T))`` with the quintic ``s`` (MODEL.md): G starts at
+    rise s(t / T))`` with the quintic ``s`` (docs/theory.md, "Other trajectories"): G starts at
     ``center + (R, 0, 0)`` at rest and stops at rest after ``turns`` turns, having moved
     by ``rise`` along z0 (z0 points down: ``rise > 0`` goes down). A circle is
     ``rise = 0``.

@@ -1,6 +1,6 @@
 """The rest-to-rest quintic time law shared by the waypoint and helix motions.
 
-``s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5`` on ``0 <= tau <= 1`` (MODEL.md, "Other
+``s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5`` on ``0 <= tau <= 1`` (docs/theory.md, "Other
 trajectories"): ``s(0) = 0``, ``s(1) = 1``, and its first and second derivatives vanish
 at both ends, so a motion made of such pieces starts and stops at rest with zero
 acceleration.

@@ -1,10 +1,10 @@
 """A motion given as a table of samples (CSV ``t,x,y,z``, optionally ``vx,vy,vz,ax,ay,az``).
 
 :class:`TableMotion` meets the contract of :class:`~upu3.motion.base.Motion`. With the
-derivatives given, they are used as they are (MODEL.md): between rows G follows the
-quintic Hermite interpolant of position, velocity and acceleration. With positions only,
-the derivatives are those of the interpolating quintic spline through the rows
-(``scipy.interpolate.make_interp_spline``, ``k = 5``, not-a-knot ends).
+derivatives given, they are used as they are (docs/theory.md, "Other trajectories"): between
+rows G follows the quintic Hermite interpolant of position, velocity and acceleration. With
+positions only, the derivatives are those of the interpolating quintic spline through the
+rows (``scipy.interpolate.make_interp_spline``, ``k = 5``, not-a-knot ends).
 
 Measured on the paper's combined motion sampled at 301 rows (0.01 s apart;
 docs/how-to/trajectories.md; ``tests/test_trajectories.py``): with positions written at full

@@ -36,8 +36,9 @@ class WaypointMotion:
 
     Segment k goes from ``points[k]`` to ``points[k + 1]`` in ``durations[k]`` with
     ``G = P_k + s(tau) (P_{k+1} - P_k)``, ``tau = (t - t_k) / d_k`` and the quintic
-    ``s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5`` (MODEL.md): velocity and acceleration are
-    exactly zero at every waypoint, so the forces there are the static ones.
+    ``s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5`` (docs/theory.md, "Other trajectories"):
+    velocity and acceleration are exactly zero at every waypoint, so the forces there are
+    the static ones.
 
     Parameters
     ----------
