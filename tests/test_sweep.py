@@ -116,7 +116,7 @@ def test_spec_file_names_a_model_file_and_a_trajectory_table(tmp_path):
     spec = read_sweep_spec(tmp_path / "spec.toml")
     assert spec.base_manipulator() == model
     assert spec.trajectory == {"kind": "cosine", "amplitude": [0.02, 0.0, 0.1], "duration": 2.0}
-    assert np.array_equal(spec.times(), np.linspace(0.0, 2.0, 11))
+    assert spec.times().tolist() == [k / 5 for k in range(11)]  # 0.6, not 0.6000000000000001
 
 
 @pytest.mark.parametrize(
