@@ -1,7 +1,7 @@
 """Speed of inverse dynamics through the compiled kernel, both methods (``make bench``).
 
     python benchmarks/bench_kernel.py [--size 1000000] [--reactions-size 1000000]
-                                      [--repeat 3]
+                                      [--repeat 3] [--data FOLDER]
 
 Prints, in one run: the machine; for both methods the samples per second in batch
 (1 and 2 threads, forces and joint motion alone, or with the joint reactions),
@@ -16,6 +16,11 @@ peak resident memory (``ru_maxrss``) is its own. Wall time is the best of
 calling thread) is beside it, since on a shared machine wall time also counts the
 other processes.
 
+With ``--data FOLDER`` (``make bench`` gives ``docs/performance``) every figure printed is
+also written to ``FOLDER/<machine>.json``, with the machine (CPU model, cores), the Python
+and library versions, the date and the load average at the start and the end; the
+documentation's performance page renders one table per such file.
+
 The one-thread runs also give the serial share of a batch: the CPU time of the call
 spent outside the kernel's batch loops (validation, allocation, the result), which
 threads cannot share, and the bound it puts on two threads (Amdahl,
@@ -26,9 +31,11 @@ as the wall-clock ratio of two threads to one does.
 from __future__ import annotations
 
 import argparse
+import datetime
 import json
 import os
 import platform
+import re
 import resource
 import subprocess
 import sys
@@ -150,23 +157,68 @@ def _fresh_process_times() -> dict:
     return times
 
 
-def machine() -> str:
-    import numba
-
+def cpu_model() -> str:
+    """The processor's model name (``/proc/cpuinfo``), else what ``platform`` says."""
     model = platform.processor() or platform.machine()
     try:
         with open("/proc/cpuinfo") as info:
             for line in info:
                 if line.startswith("model name"):
-                    model = line.split(":", 1)[1].strip()
-                    break
+                    return line.split(":", 1)[1].strip()
     except OSError:
         pass
+    return model
+
+
+def versions() -> dict:
+    """Python's and the libraries' versions the figures were measured with (Pinocchio's
+    only when it is installed)."""
+    import numba
+
+    import upu3
+
+    found = {
+        "python": platform.python_version(),
+        "upu3": upu3.__version__,
+        "numpy": np.__version__,
+        "numba": numba.__version__,
+    }
+    try:
+        import pinocchio
+
+        found["pinocchio"] = pinocchio.__version__
+    except ImportError:
+        pass
+    return found
+
+
+def machine() -> str:
+    found = versions()
     load = f", load average {os.getloadavg()[0]:.1f}"
     return (
-        f"machine: {model}, {os.cpu_count()} cores{load}; Python {platform.python_version()}, "
-        f"numpy {np.__version__}, numba {numba.__version__}"
+        f"machine: {cpu_model()}, {os.cpu_count()} cores{load}; Python {found['python']}, "
+        f"numpy {found['numpy']}, numba {found['numba']}"
     )
+
+
+def machine_slug(model: str, cores: int | None) -> str:
+    """The data file's name for a machine: its CPU model and core count in lower case,
+    words joined by ``-`` (``intel-xeon-cpu-2-20ghz-2-cores``)."""
+    words = re.sub(r"\(r\)|\(tm\)|\bcpu\b|@", " ", model.lower())
+    words = re.sub(r"[^a-z0-9]+", "-", words).strip("-")
+    return f"{words}-{cores}-cores"
+
+
+def write_data(folder: str, record: dict) -> str:
+    """``record`` as ``folder/<machine>.json`` (through upu3's output module: complete or
+    not at all); the path written."""
+    from upu3.io.output import open_output
+
+    os.makedirs(folder, exist_ok=True)
+    path = os.path.join(folder, record["machine"]["slug"] + ".json")
+    with open_output(path, option="--data") as stream:
+        stream.write(json.dumps(record, indent=2) + "\n")
+    return path
 
 
 def main() -> None:
@@ -174,6 +226,9 @@ def main() -> None:
     parser.add_argument("--size", type=int, default=1_000_000)
     parser.add_argument("--reactions-size", type=int, default=1_000_000)
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument(
+        "--data", metavar="FOLDER", help="also write every figure to FOLDER/<machine>.json"
+    )
     parser.add_argument("--worker", nargs="+", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.worker:
@@ -192,6 +247,26 @@ def main() -> None:
     from upu3.dynamics.kernel_count import count_operations
 
     print(machine())
+    started = datetime.datetime.now(datetime.UTC)
+    record = {
+        "machine": {
+            "cpu": cpu_model(),
+            "cores": os.cpu_count(),
+            "slug": machine_slug(cpu_model(), os.cpu_count()),
+        },
+        "versions": versions(),
+        "date": started.strftime("%Y-%m-%d %H:%M UTC"),
+        "arguments": {
+            "size": args.size,
+            "reactions_size": args.reactions_size,
+            "repeat": args.repeat,
+        },  # fmt: skip
+        "load_average": {"start": round(os.getloadavg()[0], 2)},
+        "batch": [],
+        "single_call": [],
+        "operations": {},
+        "ratios": {},
+    }
     m = upu3.Manipulator.paper()
     rows = {}
     print(
@@ -209,9 +284,16 @@ def main() -> None:
                 rows[method, reactions, threads] = r | {"n": n}
                 # The CPU times are the calling thread's: meaningful for one thread only.
                 cpu, serial = f"{'-':>14}", f"{'-':>13}"
+                entry = {"method": method, "output": output, "samples": n, "threads": threads,
+                         "wall_s": r["wall"], "samples_per_s": n / r["wall"],
+                         "cpu_samples_per_s": None, "peak_mb": r["peak"] / 1e6,
+                         "serial_share": None}  # fmt: skip
                 if threads == 1:
                     cpu = f"{n / r['cpu']:>14.0f}"
                     serial = f"{r['serial'] / r['cpu']:>13.4f}"
+                    entry["cpu_samples_per_s"] = n / r["cpu"]
+                    entry["serial_share"] = r["serial"] / r["cpu"]
+                record["batch"].append(entry)
                 print(
                     f"{method:<10} {output:<17} {n:>8} {threads:>7} {r['wall']:>9.3f} "
                     f"{n / r['wall']:>11.0f} {cpu} {r['peak'] / 1e6:>10.0f} {serial}"
@@ -225,6 +307,17 @@ def main() -> None:
         flops[method] = c = count_operations(m, method)
         flops[method, "reactions"] = count_operations(m, method, reactions=True)
         special = sum(c.get(k, 0) for k in ("sin", "cos", "atan2", "sqrt", "div"))
+        record["single_call"].append(
+            {
+                "method": method,
+                "solver_forces_us": s["solver"],
+                "inverse_dynamics_n1_us": s["direct"],
+                "flops_per_sample": c["total"],
+                "trig_sqrt_div_per_sample": special,
+            }  # fmt: skip
+        )
+        record["operations"][method] = dict(c)
+        record["operations"][f"{method} with reactions"] = dict(flops[method, "reactions"])
         print(
             f"{method:<10} {s['solver']:>19.2f} {s['direct']:>26.2f} {c['total']:>13} {special:>23}"
         )
@@ -235,6 +328,7 @@ def main() -> None:
           f"{flops['recursive', 'reactions']['total']}, Lagrange "
           f"{flops['lagrange', 'reactions']['total']} per sample")  # fmt: skip
     peer = _run_worker("peer", "200")
+    record["pinocchio_peer_us_per_sample"] = peer["per_sample"] * 1e6 if peer else None
     if peer:
         print(f"pinocchio peer (RNEA + loop constraints): {peer['per_sample'] * 1e6:.1f} us/sample")
     else:
@@ -242,6 +336,11 @@ def main() -> None:
     print()
     r, g = "recursive", "lagrange"
     batch = {k: rows[k]["n"] / rows[k]["wall"] for k in rows}
+    ratios = record["ratios"]
+    ratios["lagrange / recursive, time per sample, forces+joints"] = (
+        batch[r, False, 1] / batch[g, False, 1]
+    )
+    ratios["lagrange / recursive, flops"] = flops[g]["total"] / flops[r]["total"]
     print(f"lagrange / recursive, time per sample, forces+joints: "
           f"{batch[r, False, 1] / batch[g, False, 1]:.2f}; flops: "
           f"{flops[g]['total'] / flops[r]['total']:.2f}")  # fmt: skip
@@ -251,18 +350,35 @@ def main() -> None:
             row = rows[method, reactions, 1]
             share = row["serial"] / row["cpu"]
             bounds.append(f"{1.0 / (share + (1.0 - share) / 2.0):.2f}x")
+            output = "every output" if reactions else "forces+joints"
+            ratios[f"{method}: 2 threads / 1 thread, {output}"] = (
+                batch[method, reactions, 2] / batch[method, reactions, 1]
+            )
+            ratios[f"{method}: serial share's bound on 2 threads, {output}"] = 1.0 / (
+                share + (1.0 - share) / 2.0
+            )
+        ratios[f"{method}: every output / forces+joints, time per sample"] = (
+            batch[method, False, 1] / batch[method, True, 1]
+        )
         print(f"{method}: 2 threads / 1 thread, forces+joints: "
               f"{batch[method, False, 2] / batch[method, False, 1]:.2f}x, every output: "
               f"{batch[method, True, 2] / batch[method, True, 1]:.2f}x (serial share's "
               f"bound: {bounds[0]}, {bounds[1]}); every output / forces+joints time per "
               f"sample: {batch[method, False, 1] / batch[method, True, 1]:.1f}")  # fmt: skip
     if peer:
+        ratios["pinocchio / recursive kernel, time per sample"] = (
+            peer["per_sample"] * batch[r, False, 1]
+        )
         print(f"pinocchio / recursive kernel, per sample: "
               f"{peer['per_sample'] * batch[r, False, 1]:.0f}x")  # fmt: skip
     fresh = _fresh_process_times()
     print(f"fresh process: import upu3 {fresh['import']:.2f} s; import + first result "
           f"(kernel cached) {fresh['first result']:.2f} s")  # fmt: skip
     print(f"load average at the end: {os.getloadavg()[0]:.1f}")
+    record["fresh_process"] = {"import_s": fresh["import"], "first_result_s": fresh["first result"]}
+    record["load_average"]["end"] = round(os.getloadavg()[0], 2)
+    if args.data:
+        print(f"figures written to {write_data(args.data, record)}")
 
 
 if __name__ == "__main__":
