@@ -27,52 +27,11 @@ from .checks import (
     _positive,
     _shift_transverse,
 )
+from .layout import _TOML_LAYOUT, OTHER_SECTIONS, _toml_literal
 from .limits import ANGLE_BOUND, checked_range
 
 if TYPE_CHECKING:
     from .manipulator import Manipulator
-
-# The TOML layout: section -> key -> (attribute, kind). kind is "length", "mass",
-# "angle", "inertia", "gravity", "com" or "reference".
-_TOML_LAYOUT: dict[str, dict[str, tuple[str, str]]] = {
-    "geometry": {
-        "base_radius": ("base_radius", "length"),
-        "platform_radius": ("platform_radius", "length"),
-        "height": ("height", "length"),
-        "twist_deg": ("twist_deg", "angle"),
-        "cylinder_length": ("cylinder_length", "length"),
-        "piston_length": ("piston_length", "length"),
-    },
-    "mass": {
-        "cylinder": ("cylinder_mass", "mass"),
-        "piston": ("piston_mass", "mass"),
-        "platform": ("platform_mass", "mass"),
-        "cylinder_com": ("cylinder_com", "com"),
-        "piston_com": ("piston_com", "com"),
-    },
-    "inertia": {
-        "reference": ("reference", "reference"),
-        "cylinder": ("cylinder_inertia", "inertia"),
-        "piston": ("piston_inertia", "inertia"),
-        "platform": ("platform_inertia", "inertia"),
-    },
-    "environment": {
-        "gravity": ("gravity", "gravity"),
-    },
-    "joints": {
-        "base_axis": ("base_axis", "axes"),
-    },
-    "limits": {  # the fields of Manipulator.limits (upu3.model.limits.Limits)
-        "stroke": ("stroke", "range"),
-        "phi10_deg": ("phi10_deg", "range"),
-        "phi21_deg": ("phi21_deg", "range"),
-    },
-}
-
-
-# Sections a manipulator file may hold beside the model's, read elsewhere: [trajectory]
-# (upu3.motion.trajectory) describes a motion.
-OTHER_SECTIONS = ("trajectory",)
 
 
 def toml_key(attribute: str) -> str:
@@ -146,18 +105,6 @@ def _toml_text(value: Any, width: int = 60) -> str:
     ``width`` characters, for messages."""
     text = _toml_literal(value)
     return text if len(text) <= width else text[: width - 3] + "..."
-
-
-def _toml_literal(value: Any) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if isinstance(value, list | tuple):
-        return "[" + ", ".join(_toml_literal(v) for v in value) + "]"
-    if isinstance(value, Mapping):
-        return "{...}"
-    return show(value)
 
 
 def _name(key: Any) -> str:
