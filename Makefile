@@ -4,13 +4,14 @@
 # and CI adds
 #   make test-floor  the test suite in .venv-floor, with the lowest versions pyproject.toml
 #                    declares (.ci/floor.txt)
+#   make docs        the documentation site into site/ (mkdocs build --strict)
 PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
 FLOOR_VENV ?= .venv-floor
 FLOOR_BIN := $(FLOOR_VENV)/bin
 
-.PHONY: reproduce test test-floor lint bench clean
+.PHONY: reproduce test test-floor lint bench docs clean
 
 $(BIN)/python:
 	$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 11), "upu3 needs Python >= 3.11"'
@@ -25,10 +26,14 @@ $(VENV)/.installed-test: pyproject.toml $(VENV)/.installed-base
 	$(BIN)/python -m pip install --quiet -e '.[test,codegen,engines,report,sweep]'
 	touch $@
 
+$(VENV)/.installed-docs: pyproject.toml $(VENV)/.installed-base
+	$(BIN)/python -m pip install --quiet -e '.[docs]'
+	touch $@
+
 reproduce: $(VENV)/.installed-base
 	$(BIN)/upu3 reproduce
 
-test: $(VENV)/.installed-test
+test: $(VENV)/.installed-test $(VENV)/.installed-docs
 	$(BIN)/ruff check src tests benchmarks tools
 	$(BIN)/ruff format --check src tests benchmarks tools
 	$(BIN)/python -m pytest
@@ -46,11 +51,17 @@ $(FLOOR_VENV)/.installed: pyproject.toml .ci/floor.txt | $(FLOOR_BIN)/python
 	touch $@
 
 test-floor: $(FLOOR_VENV)/.installed
-	$(FLOOR_BIN)/python -m pip list --format=freeze | grep -iE '^(numpy|scipy|matplotlib|numba|pytest|hypothesis|mujoco|plotly|playwright|dask|distributed|pandas|pyarrow|tqdm)=='
+	$(FLOOR_BIN)/python -m pip list --format=freeze | grep -iE '^(numpy|scipy|matplotlib|numba|pytest|hypothesis|mujoco|plotly|playwright|dask|distributed|pandas|pyarrow|tqdm|mkdocs|mkdocs-material|mkdocstrings|mkdocstrings-python)=='
 	$(FLOOR_BIN)/python -m pytest -p no:cacheprovider
 
+# Prints the figures and writes them to docs/performance/<machine>.json (the docs'
+# performance page renders one table per file there).
 bench: $(VENV)/.installed-test
-	$(BIN)/python benchmarks/bench_kernel.py
+	$(BIN)/python benchmarks/bench_kernel.py --data docs/performance
+
+# The site, strictly (a warning, a broken link or a missing reference fails), into site/.
+docs: $(VENV)/.installed-docs
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir site
 
 clean:
-	rm -rf $(VENV) $(FLOOR_VENV) results build src/*.egg-info .pytest_cache .ruff_cache
+	rm -rf $(VENV) $(FLOOR_VENV) results build site src/*.egg-info .pytest_cache .ruff_cache

@@ -29,13 +29,6 @@ def test_toml_example_is_a_valid_manipulator():
     assert m.cylinder_inertia == upu3.Manipulator.paper().cylinder_inertia
 
 
-def test_api_doc_lists_every_public_name():
-    """docs/api.md names every public name of upu3 (as `name` in its text)."""
-    api = (Path(__file__).resolve().parents[1] / "docs" / "api.md").read_text()
-    missing = [name for name in upu3.__all__ if f"`{name}" not in api]
-    assert not missing, f"docs/api.md does not name {missing}"
-
-
 def test_readme_tree_names_every_module():
     """The README's tree of the code names every module of src/upu3."""
     package = Path(upu3.__file__).parent

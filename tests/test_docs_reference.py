@@ -1,0 +1,245 @@
+"""The documentation's generated reference (docs/hooks/reference.py) says what the code
+does: every command and option ``--help`` lists, every key of the manipulator file with
+the bounds the reader enforces and the defaults it takes, every public name."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import re
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import run
+
+import upu3
+from upu3.errors import ConfigError
+from upu3.model.config import parse_mapping
+from upu3.model.layout import _KEY_DOCS, _TOML_LAYOUT, key_reference
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _hook():
+    spec = importlib.util.spec_from_file_location(
+        "docs_reference", ROOT / "docs/hooks/reference.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="module")
+def hook():
+    return _hook()
+
+
+# ------------------------------------------------------------------ the command line
+def _help_text(capsys, *command: str) -> str:
+    """What ``upu3 COMMAND --help`` prints (argparse ends it with SystemExit(0))."""
+    with pytest.raises(SystemExit) as done:
+        run(capsys, *command, "--help")
+    assert done.value.code in (0, None)
+    return capsys.readouterr().out
+
+
+def _block(text: str, title: str) -> list[str]:
+    """The lines of one block of ``--help`` (``options:``, ``positional arguments:``)."""
+    lines, inside = [], False
+    for line in text.splitlines():
+        if line == title:
+            inside = True
+        elif inside and line and not line.startswith(" "):
+            break
+        elif inside:
+            lines.append(line)
+    return lines
+
+
+def _commands(text: str) -> list[str]:
+    """The subcommands a ``--help`` lists (4-space indented names under the metavar)."""
+    return re.findall(
+        r"^    ([a-z]+)(?:\s|$)", "\n".join(_block(text, "positional arguments:")), re.M
+    )
+
+
+def _options(text: str) -> list[str]:
+    """Every option string of the ``options:`` block, ``-h/--help`` aside."""
+    found = []
+    for line in _block(text, "options:"):
+        if line.startswith("  -"):
+            first_column = re.split(r"\s{2,}", line.strip())[0]
+            found += re.findall(r"(?<![\w-])(--?[A-Za-z][\w-]*)", first_column)
+    return [name for name in found if name not in ("-h", "--help")]
+
+
+def _section(markdown: str, prog: str) -> str:
+    """The part of the generated page about ``prog`` (to the next command's heading)."""
+    match = re.search(rf"^#+ `{re.escape(prog)}`\n(.*?)(?=^#+ `|\Z)", markdown, re.M | re.S)
+    assert match, f"the command-line reference has no section for {prog}"
+    return match.group(1)
+
+
+def test_cli_reference_has_every_option_of_every_command(capsys, hook):
+    """Walking ``upu3 --help`` and each command's ``--help`` (what a user reads, not the
+    parser the generator walks): every command has its section, and every option its row
+    in it; a missing one fails."""
+    markdown = hook.cli_markdown()
+    top = _help_text(capsys)
+    queue = [("upu3", [], top)]
+    seen = 0
+    while queue:
+        prog, words, text = queue.pop()
+        section = _section(markdown, prog)
+        for option in _options(text):
+            row = rf"^\| (`[\w-]+`, )*`{re.escape(option)}`(, `[\w-]+`)* \|"
+            assert re.search(row, section, re.M), f"{prog} {option} has no row in the reference"
+            seen += 1
+        for command in _commands(text):
+            sub_words = [*words, command]
+            queue.append((f"{prog} {command}", sub_words, _help_text(capsys, *sub_words)))
+    assert seen > 100  # every command's options were read, not an empty walk
+    assert "`upu3 export mjcf`" in markdown and "`SPEC.toml`" in markdown
+
+
+def test_cli_reference_gives_each_default(hook):
+    """Each option with a default has it in its row; a flag says off; a required one says so."""
+    import argparse
+
+    from upu3.app.cli import build_parser
+
+    markdown = hook.cli_markdown()
+    rows = {}
+    for line in markdown.splitlines():
+        if line.startswith("| `-"):
+            rows.setdefault(line.split(" | ")[0], []).append(line)
+    solve = _section(markdown, "upu3 solve")
+    assert re.search(r"^\| `--method` \| `\{recursive,lagrange\}` \| `recursive` \|", solve, re.M)
+    assert re.search(r"^\| `--condition-limit` \| `C` \| `1000.0` \| .*default 1000;", solve, re.M)
+    assert re.search(r"^\| `-o`, `--output` \| `FILE` \| `-` \|", solve, re.M)
+    assert re.search(r"^\| `--allow-limits` \| +\| off \|", solve, re.M)
+    fk = _section(markdown, "upu3 fk")
+    assert re.search(r"^\| `--sliders` \| `LA,LB,LC` \| required \|", fk, re.M)
+    parser = build_parser()
+    for name, _, sub in hook._subcommands(parser):
+        section = _section(markdown, f"upu3 {name}")
+        for action in sub._actions:
+            if action.option_strings and action.default not in (None, False, argparse.SUPPRESS):
+                row = next(
+                    line
+                    for line in section.splitlines()
+                    if line.startswith(f"| `{action.option_strings[0]}`")
+                )
+                assert f"`{action.default}`" in row, (name, action.option_strings, row)
+
+
+# ------------------------------------------------------------- the manipulator file
+def test_every_key_of_the_file_has_a_unit_and_a_doc():
+    """The doc table names exactly the keys of the layout: a key added to one only fails."""
+    assert {s: set(keys) for s, keys in _KEY_DOCS.items()} == {
+        s: set(keys) for s, keys in _TOML_LAYOUT.items()
+    }
+    for section, keys in _KEY_DOCS.items():
+        for key, (unit, doc) in keys.items():
+            assert doc and "\n" not in doc, (section, key)
+            kind = _TOML_LAYOUT[section][key][1]
+            assert bool(unit) == (kind not in ("reference", "axes")), (section, key, unit)
+
+
+def test_the_file_reference_lists_every_key_with_its_unit(hook):
+    markdown = hook.manipulator_file_markdown()
+    for row in key_reference(upu3.Manipulator()):
+        section = markdown.split(f"## `[{row['section']}]`", 1)[1].split("\n## ", 1)[0]
+        line = next(x for x in section.splitlines() if x.startswith(f"| `{row['key']}` |"))
+        assert f"| {hook._escape(row['unit'])} |" in line, line
+
+
+def _literal(default: str) -> str | None:
+    """The TOML value a default cell gives: the number itself, or the one after ``here``
+    of a derived default; None when the key is absent by default."""
+    if default.startswith("absent"):
+        return None
+    here = re.search(r"\(here (.*)\)$", default)
+    return here.group(1) if here else default
+
+
+def test_the_file_reference_defaults_are_the_defaults():
+    """A file that gives every key the default the reference states is the default
+    manipulator (the paper's), every derived value included."""
+    text = ""
+    for section in _TOML_LAYOUT:
+        text += f"[{section}]\n"
+        for row in key_reference(upu3.Manipulator()):
+            value = _literal(row["default"])
+            if row["section"] == section and value is not None:
+                text += f"{row['key']} = {value}\n"
+    given = upu3.Manipulator.from_mapping(tomllib.loads(text))
+    default = upu3.Manipulator()
+    for name, value in default.to_dict().items():
+        if isinstance(value, str):
+            assert getattr(given, name) == value, name
+        elif name != "limits":  # the numbers to the 12 digits the page shows
+            np.testing.assert_allclose(
+                np.array(getattr(given, name), float), np.array(value, float), rtol=1e-12
+            )
+    assert given.limits == default.limits
+
+
+def test_the_file_reference_bounds_are_the_readers():
+    """Each number's stated bound is where the reader stops: the bound itself is read,
+    just beyond it is refused with the key named (a bound changed in the checks but not
+    in the reference, or the reverse, fails)."""
+    for row in key_reference(upu3.Manipulator()):
+        if row["type"] != "number" or row["bounds"].startswith("0 to"):
+            continue
+        bound = float(re.search(r"at most (\S+)", row["bounds"]).group(1))
+        lowest = -bound if "magnitude" in row["bounds"] else None
+        where = f"{row['section']}.{row['key']}"
+        for value in (bound, lowest):
+            if value is not None:
+                parse_mapping({row["section"]: {row["key"]: value}})
+        for value in (bound * 1.001, None if lowest is None else lowest * 1.001):
+            if value is not None:
+                with pytest.raises(ConfigError, match=re.escape(where)):
+                    parse_mapping({row["section"]: {row["key"]: value}})
+        if row["bounds"].startswith("> 0"):
+            with pytest.raises(ConfigError, match=re.escape(where) + r".*must be > 0"):
+                parse_mapping({row["section"]: {row["key"]: 0.0}})
+
+
+# -------------------------------------------------------------------- the API, performance
+def test_the_api_page_has_a_block_for_every_public_name(hook):
+    markdown = hook.api_markdown()
+    blocks = re.findall(r"^::: upu3\.(\S+)$", markdown, re.M)
+    assert sorted(blocks) == sorted(upu3.__all__)
+    assert hook.api_names()["model"][:2] == ["LEG_NAMES", "Limits"]
+
+
+def test_the_performance_page_renders_every_data_file(hook, tmp_path):
+    """One section per file of docs/performance, with every batch row the bench wrote."""
+    committed = sorted((ROOT / "docs" / "performance").glob("*.json"))
+    assert committed, "no benchmark data committed (make bench writes docs/performance/)"
+    record = json.loads(committed[0].read_text())
+    for name in ("cpu", "cores"):
+        assert record["machine"][name]
+    assert {"python", "numpy", "numba", "upu3"} <= set(record["versions"])
+    other = dict(record, date="2000-01-01 00:00 UTC")
+    other["machine"] = dict(record["machine"], cpu="Another CPU", slug="another")
+    (tmp_path / "a.json").write_text(json.dumps(record))
+    (tmp_path / "b.json").write_text(json.dumps(other))
+    markdown = hook.performance_markdown(tmp_path)
+    assert markdown.index(f"## {record['machine']['cpu']}") < markdown.index("## Another CPU")
+    assert markdown.count("| recursive | forces+joints |") == 2 * 2  # 1 and 2 threads
+    assert len(
+        re.findall(r"^\| (recursive|lagrange) \| (forces|every)", markdown, re.M)
+    ) == 2 * len(record["batch"])
+    with pytest.raises(ValueError, match="no benchmark data"):
+        hook.performance_markdown(tmp_path / "empty")
+
+
+def test_an_unknown_marker_fails_the_build(hook):
+    with pytest.raises(ValueError, match="unknown marker"):
+        hook.expand("text\n<!-- upu3:nothing -->\n")
+
