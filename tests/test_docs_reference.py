@@ -243,3 +243,22 @@ def test_an_unknown_marker_fails_the_build(hook):
     with pytest.raises(ValueError, match="unknown marker"):
         hook.expand("text\n<!-- upu3:nothing -->\n")
 
+
+# --------------------------------------------------------------- version and changelog
+def test_the_version_is_written_once_and_the_changelog_names_it():
+    """pyproject.toml reads the version from upu3/_version.py (no number of its own), and
+    the changelog's newest release is that version, in Keep a Changelog's form."""
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    assert "version" not in project["project"]
+    assert "version" in project["project"]["dynamic"]
+    assert project["tool"]["setuptools"]["dynamic"]["version"] == {
+        "attr": "upu3._version.__version__"
+    }
+    changelog = (ROOT / "CHANGELOG.md").read_text()
+    releases = re.findall(r"^## \[([^\]]+)\](?: - (\d{4}-\d{2}-\d{2}))?$", changelog, re.M)
+    assert releases[0] == ("Unreleased", "")
+    assert releases[1][0] == upu3.__version__ and releases[1][1], releases
+    for name, _ in releases:
+        section = changelog.split(f"## [{name}]", 1)[1].split("\n## ", 1)[0]
+        kinds = re.findall(r"^### (\w+)$", section, re.M)
+        assert set(kinds) <= {"Added", "Changed", "Deprecated", "Removed", "Fixed", "Security"}
