@@ -65,8 +65,8 @@ def test_the_api_page_has_an_entry_for_every_public_name(site):
     # Sphinx roles became code or links, never raw ":class:" text.
     assert not re.search(r":(class|func|meth|attr|data|mod|exc):<code>", page)
     # Shapes and units as the docstrings give them.
-    entry = page.split('id="upu3.inverse_dynamics"', 1)[1][:20000]
-    assert "(N, 3)" in entry and "m/s" in entry
+    entry = re.sub(r"<[^>]+>", "", page.split('id="upu3.inverse_dynamics"', 1)[1][:20000])
+    assert "shape(N, 3)" in entry and "m/s" in entry
 
 
 def test_the_reference_pages_are_generated(site):
