@@ -1,7 +1,7 @@
 # The documentation site: `make docs` builds it into site/ with `mkdocs build --strict`
 # (a broken link, a missing reference or any warning fails). Its pages are in docs/; the
 # reference pages and the performance tables are generated at build time by
-# docs/hooks/reference.py from the code itself (the public names' docstrings, the argparse
+# tools/docs_reference.py from the code itself (the public names' docstrings, the argparse
 # parsers, the manipulator file's declaration, docs/performance/*.json).
 site_name: upu3
 site_description: Kinematics and dynamics of the 3-UPU parallel manipulator (Staicu & Popa)
@@ -11,7 +11,6 @@ strict: true
 # No site_url: every link stays relative, so the built folder opens from anywhere.
 use_directory_urls: true
 exclude_docs: |
-  hooks/
   performance/*.json
 
 theme:
@@ -36,7 +35,7 @@ extra:
   generator: false  # no "Made with" link out of the site
 
 hooks:
-  - docs/hooks/reference.py
+  - tools/docs_reference.py
 
 plugins:
   - search

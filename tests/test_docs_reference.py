@@ -1,4 +1,4 @@
-"""The documentation's generated reference (docs/hooks/reference.py) says what the code
+"""The documentation's generated reference (tools/docs_reference.py) says what the code
 does: every command and option ``--help`` lists, every key of the manipulator file with
 the bounds the reader enforces and the defaults it takes, every public name."""
 
@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def _hook():
     spec = importlib.util.spec_from_file_location(
-        "docs_reference", ROOT / "docs/hooks/reference.py"
+        "docs_reference", ROOT / "tools" / "docs_reference.py"
     )
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)

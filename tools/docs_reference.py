@@ -27,7 +27,7 @@ import re
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[1]
 MARKER = re.compile(r"^<!-- upu3:([a-z-]+) -->$", re.M)
 
 # The subpackages' sections of the API page, in the order a reader meets them; a name
