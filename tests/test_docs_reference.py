@@ -262,3 +262,14 @@ def test_the_version_is_written_once_and_the_changelog_names_it():
         section = changelog.split(f"## [{name}]", 1)[1].split("\n## ", 1)[0]
         kinds = re.findall(r"^### (\w+)$", section, re.M)
         assert set(kinds) <= {"Added", "Changed", "Deprecated", "Removed", "Fixed", "Security"}
+
+
+def test_every_option_has_help(hook):
+    """An option without help is a row that says nothing: each command's --help, and so
+    the reference, says what every option does."""
+    silent = [
+        line.split(" | ")[0]
+        for line in hook.cli_markdown().splitlines()
+        if line.startswith("| `-") and re.search(r"\|\s*\|$", line)
+    ]
+    assert not silent, f"options without help: {silent}"

@@ -51,7 +51,13 @@ from .commands import (
     _cmd_solve,
     _cmd_verify,
 )
-from .inputs import add_allow_limits, add_condition_limit, add_model_options, add_motion_options
+from .inputs import (
+    METHOD_HELP,
+    add_allow_limits,
+    add_condition_limit,
+    add_model_options,
+    add_motion_options,
+)
 from .report_command import add_command as add_report_command
 
 
@@ -90,7 +96,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     add_motion_options(solve)
     add_model_options(solve)
-    solve.add_argument("--method", choices=list(METHODS), default="recursive")
+    solve.add_argument("--method", choices=list(METHODS), default="recursive", help=METHOD_HELP)
     add_condition_limit(solve)
     solve.add_argument(
         "--columns",
@@ -142,7 +148,12 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="N",
         help="uniform output times (default: the table's times)",
     )
-    simulate.add_argument("--format", choices=("csv", "json"), default="csv")
+    simulate.add_argument(
+        "--format",
+        choices=("csv", "json"),
+        default="csv",
+        help="csv (default; a row per output time) or json, on standard output",
+    )
     simulate.set_defaults(run=_cmd_simulate)
 
     export = commands.add_parser("export", help="write the mechanism for another engine")

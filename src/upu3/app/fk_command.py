@@ -36,7 +36,12 @@ def add_command(commands) -> None:
         default="below",
         help="below the base (z > 0, the paper's; default) or its mirror image above it",
     )
-    fk.add_argument("--format", choices=("csv", "json"), default="csv")
+    fk.add_argument(
+        "--format",
+        choices=("csv", "json"),
+        default="csv",
+        help="csv (default; a header line and one row x,y,z) or json, on standard output",
+    )
     add_allow_limits(fk)
     fk.set_defaults(run=_cmd_fk)
 

@@ -81,6 +81,13 @@ def add_motion_options(command: argparse.ArgumentParser) -> None:
     )
 
 
+# The help of --method, in every command that computes forces.
+METHOD_HELP = (
+    "recursive (the recursive matrix method, eqs. 12-17; default) or lagrange (Lagrange's "
+    "equations with multipliers, eqs. 18-23); both give the same forces"
+)
+
+
 def add_condition_limit(command: argparse.ArgumentParser) -> None:
     command.add_argument(
         "--condition-limit",

@@ -16,7 +16,7 @@ from ..dynamics.result import InverseDynamicsResult
 from ..io.output import standard_output, write_stdout
 from ..io.transaction import output_folder, write_folder
 from .arguments import UsageError, column_names, plain_option
-from .inputs import add_condition_limit, add_model_options, add_motion_options
+from .inputs import METHOD_HELP, add_condition_limit, add_model_options, add_motion_options
 from .size_command import solve_command
 
 if TYPE_CHECKING:  # matplotlib loads with plotting, when a figure is drawn
@@ -43,7 +43,7 @@ def add_command(commands) -> None:
     )
     add_motion_options(plot)
     add_model_options(plot)
-    plot.add_argument("--method", choices=list(METHODS), default="recursive")
+    plot.add_argument("--method", choices=list(METHODS), default="recursive", help=METHOD_HELP)
     add_condition_limit(plot)
     plot.add_argument(
         "--quantities",

@@ -16,6 +16,7 @@ from ..io.output import write_stdout
 from ..model.manipulator import Manipulator
 from .arguments import UsageError
 from .inputs import (
+    METHOD_HELP,
     add_condition_limit,
     add_model_options,
     add_motion_options,
@@ -43,7 +44,7 @@ def add_command(commands) -> None:
     )
     add_motion_options(size)
     add_model_options(size)
-    size.add_argument("--method", choices=list(METHODS), default="recursive")
+    size.add_argument("--method", choices=list(METHODS), default="recursive", help=METHOD_HELP)
     add_condition_limit(size)
     size.add_argument(
         "--format",

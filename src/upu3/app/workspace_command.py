@@ -53,7 +53,12 @@ def add_command(commands) -> None:
         help="a pose whose condition number exceeds C counts as singular (default %(default)g)",
     )
     command.add_argument("--out", metavar="DIR", help="write the figures into DIR")
-    command.add_argument("--format", choices=("text", "json"), default="text")
+    command.add_argument(
+        "--format",
+        choices=("text", "json"),
+        default="text",
+        help="text (default: the summary in lines) or json (the same figures as one object)",
+    )
     command.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
     command.set_defaults(run=run)
 
