@@ -16,8 +16,7 @@ from conftest import run
 
 import upu3
 from upu3.errors import ConfigError
-from upu3.model.config import parse_mapping
-from upu3.model.layout import _KEY_DOCS, _TOML_LAYOUT, key_reference
+from upu3.model.config import _KEY_DOCS, _TOML_LAYOUT, key_reference, parse_mapping
 
 ROOT = Path(__file__).resolve().parents[1]
 

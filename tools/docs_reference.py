@@ -8,7 +8,7 @@ with Markdown made from the code itself, so that no reference is written by hand
 * ``cli``: every command of ``upu3`` and every option, from the argparse parsers
   (:func:`upu3.app.cli.build_parser`), with its value, default and help;
 * ``manipulator-file``: every key of the manipulator file, from its declaration
-  (:func:`upu3.model.layout.key_reference`);
+  (:func:`upu3.model.config.key_reference`);
 * ``performance``: one table per machine, from the data files ``make bench`` writes
   (``docs/performance/<machine>.json``);
 * ``changelog``: the repository's ``CHANGELOG.md``.
@@ -261,7 +261,7 @@ def manipulator_file_markdown() -> str:
     """The file reference's body: one table per section, a row per key."""
     _source_on_path()
     import upu3
-    from upu3.model.layout import key_reference
+    from upu3.model.config import key_reference
 
     lines: list[str] = []
     section = None
