@@ -4,13 +4,26 @@
 # and CI adds
 #   make test-floor  the test suite in .venv-floor, with the lowest versions pyproject.toml
 #                    declares (.ci/floor.txt)
+#   make test-fast   the tests but the slow, browser, dask and engines ones (markers in
+#                    pyproject.toml); CI runs them on the newest Python found, e.g.
+#                    make test-fast PYTHON=python3.13 VENV=.venv-newest
 PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
 FLOOR_VENV ?= .venv-floor
 FLOOR_BIN := $(FLOOR_VENV)/bin
+# One pytest-xdist worker a core; the tests that share a started browser or Dask scheduler
+# go to one worker (tests/conftest.py groups them), which compiles nothing: the kernel is
+# compiled into numba's cache before the workers start (tests/conftest.py).
+WORKERS ?= auto
+XDIST := -n $(WORKERS) --dist loadgroup
+# numba's cache of the kernel, one folder per venv (the floor's numba writes another
+# machine code), shared by the workers and every upu3 process the tests start.
+NUMBA_CACHE = NUMBA_CACHE_DIR=$(abspath $(VENV))/numba-cache
+FLOOR_NUMBA_CACHE = NUMBA_CACHE_DIR=$(abspath $(FLOOR_VENV))/numba-cache
+FAST := not slow and not browser and not dask and not engines
 
-.PHONY: reproduce test test-floor lint bench clean
+.PHONY: reproduce test test-fast test-floor lint bench clean
 
 $(BIN)/python:
 	$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 11), "upu3 needs Python >= 3.11"'
@@ -26,12 +39,16 @@ $(VENV)/.installed-test: pyproject.toml $(VENV)/.installed-base
 	touch $@
 
 reproduce: $(VENV)/.installed-base
-	$(BIN)/upu3 reproduce
+	$(NUMBA_CACHE) $(BIN)/upu3 reproduce
 
 test: $(VENV)/.installed-test
 	$(BIN)/ruff check src tests benchmarks tools
 	$(BIN)/ruff format --check src tests benchmarks tools
-	$(BIN)/python -m pytest
+	$(NUMBA_CACHE) $(BIN)/python -m pytest $(XDIST)
+
+test-fast: $(VENV)/.installed-test
+	$(BIN)/python --version
+	$(NUMBA_CACHE) $(BIN)/python -m pytest $(XDIST) -m "$(FAST)"
 
 $(FLOOR_BIN)/python:
 	$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 11), "upu3 needs Python >= 3.11"'
@@ -46,11 +63,11 @@ $(FLOOR_VENV)/.installed: pyproject.toml .ci/floor.txt | $(FLOOR_BIN)/python
 	touch $@
 
 test-floor: $(FLOOR_VENV)/.installed
-	$(FLOOR_BIN)/python -m pip list --format=freeze | grep -iE '^(numpy|scipy|matplotlib|numba|pytest|hypothesis|mujoco|plotly|playwright|dask|distributed|pandas|pyarrow|tqdm)=='
-	$(FLOOR_BIN)/python -m pytest -p no:cacheprovider
+	$(FLOOR_BIN)/python -m pip list --format=freeze | grep -iE '^(numpy|scipy|matplotlib|numba|pytest|pytest-xdist|hypothesis|mujoco|plotly|playwright|dask|distributed|pandas|pyarrow|tqdm)=='
+	$(FLOOR_NUMBA_CACHE) $(FLOOR_BIN)/python -m pytest -p no:cacheprovider $(XDIST)
 
 bench: $(VENV)/.installed-test
-	$(BIN)/python benchmarks/bench_kernel.py
+	$(NUMBA_CACHE) $(BIN)/python benchmarks/bench_kernel.py
 
 clean:
-	rm -rf $(VENV) $(FLOOR_VENV) results build src/*.egg-info .pytest_cache .ruff_cache
+	rm -rf $(VENV) $(FLOOR_VENV) .venv-newest results build src/*.egg-info .pytest_cache .ruff_cache

@@ -70,3 +70,89 @@ def write_file(tmp_path, name: str, text: str) -> str:
     path = tmp_path / name
     path.write_text(text)
     return str(path)
+
+
+# ------------------------------------------------------------ markers and the workers
+# `make test-fast` leaves out the four kinds of tests registered in pyproject.toml. A
+# kind a whole module or a fixture stands for is marked here (exact: every test of the
+# module, every test that asks for the fixture); the others carry their own mark.
+MODULE_MARKS = {"test_engines.py": "engines"}
+FIXTURE_MARKS = {"browser": "browser", "scheduler": "dask"}
+# Module-scope fixtures that start something (a browser, a Dask scheduler and its
+# workers): their tests go to one xdist worker (--dist loadgroup), which starts it once.
+FIXTURE_GROUPS = {"browser": "browser", "scheduler": "dask-scheduler"}
+
+
+def pytest_collection_modifyitems(config, items):
+    grouped = config.pluginmanager.hasplugin("xdist")
+    for item in items:
+        name = MODULE_MARKS.get(item.path.name)
+        if name:
+            item.add_marker(name)
+        fixtures = getattr(item, "fixturenames", ())
+        for fixture, name in FIXTURE_MARKS.items():
+            if fixture in fixtures:
+                item.add_marker(name)
+        if grouped:
+            for fixture, group in FIXTURE_GROUPS.items():
+                if fixture in fixtures:
+                    item.add_marker(pytest.mark.xdist_group(group))
+
+
+# The compiled kernel, compiled (or loaded from numba's cache) before pytest-xdist starts
+# its workers: without this, every worker compiles it in its first test that needs it,
+# at the same time (a minute or more each). numba's cache is a folder the workers share
+# (next to the kernel's sources, or NUMBA_CACHE_DIR: the Makefile gives each venv its
+# own); the two methods compile in two processes, one a core.
+_WARM = """
+import sys
+import numpy as np
+import upu3
+
+method = sys.argv[1]
+m = upu3.Manipulator.paper()
+result = upu3.solve_motion(
+    m, upu3.paper_motion("combined", m), np.linspace(0.0, 3.0, 4), method=method, reactions=True
+)
+sample = (result.position, result.velocity, result.acceleration)
+p, v, a = (np.ascontiguousarray(x[0]) for x in sample)
+upu3.Solver(m, method=method).forces(p, v, a, out=np.empty(3))
+"""
+
+
+def _compile_kernel() -> tuple[float, list[str]]:
+    """Both methods' entry points compiled into numba's cache; seconds, and failures."""
+    import subprocess
+    import sys
+    import time
+
+    start = time.monotonic()
+    processes = {
+        method: subprocess.Popen(
+            [sys.executable, "-c", _WARM, method],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            text=True,
+        )  # fmt: skip
+        for method in ("recursive", "lagrange")
+    }
+    failures = []
+    for method, process in processes.items():
+        _, err = process.communicate()
+        if process.returncode != 0:
+            failures.append(f"{method}: {err.strip().splitlines()[-1:] or process.returncode}")
+    return time.monotonic() - start, failures
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_sessionstart(session):
+    config = session.config
+    if not getattr(config.option, "numprocesses", None) or hasattr(config, "workerinput"):
+        return  # one process: its first test that needs the kernel compiles it
+    seconds, failures = _compile_kernel()
+    reporter = config.pluginmanager.get_plugin("terminalreporter")
+    if reporter is not None:
+        said = f"the compiled kernel ready for the workers in {seconds:.1f} s"
+        if failures:  # the tests that need the kernel say what is wrong
+            said += " (FAILED: " + "; ".join(failures) + ")"
+        reporter.write_line(said)

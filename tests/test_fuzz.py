@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -44,6 +45,7 @@ documents = st.dictionaries(
 )
 
 
+@pytest.mark.slow  # fuzzing: 300 examples
 @FUZZ
 @given(documents)
 def test_structured_descriptions_give_a_model_or_a_config_error(document):
@@ -55,6 +57,7 @@ def test_structured_descriptions_give_a_model_or_a_config_error(document):
         assert math.isfinite(model.initial_slider)
 
 
+@pytest.mark.slow  # fuzzing: 300 examples
 @FUZZ
 @given(st.binary(max_size=400))
 def test_any_bytes_give_a_model_or_a_config_error(tmp_path_factory, raw):
@@ -96,6 +99,7 @@ toml_lines = st.lists(
 )
 
 
+@pytest.mark.slow  # fuzzing: 300 examples
 @FUZZ
 @given(toml_lines)
 def test_toml_like_text_gives_a_model_or_a_config_error(tmp_path_factory, lines):
@@ -107,6 +111,7 @@ def test_toml_like_text_gives_a_model_or_a_config_error(tmp_path_factory, lines)
         assert "\n" not in str(error)
 
 
+@pytest.mark.slow  # fuzzing: 300 examples
 @FUZZ
 @given(st.text(max_size=300))
 def test_any_text_gives_a_force_table_or_a_motion_error(text):
@@ -124,6 +129,7 @@ cells = st.one_of(
 )
 
 
+@pytest.mark.slow  # fuzzing: 300 examples
 @FUZZ
 @given(
     st.permutations([*FORCE_COLUMNS, "extra"]).map(lambda names: names[: 3 + len(names) % 3]),

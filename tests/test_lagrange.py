@@ -28,22 +28,14 @@ def test_regenerating_gives_the_committed_module():
     assert generator.generate() == committed
 
 
-def test_importing_and_solving_never_runs_sympy():
+def test_the_core_imports_no_sympy_plotting_cli_or_engine():
+    """Solving with either method (the Lagrange one too: its generated module is plain
+    Python) imports no SymPy, plotting, command line, integrator or engine."""
     code = (
         "import sys, upu3\n"
         "m = upu3.Manipulator.paper()\n"
-        "upu3.solve_motion(m, upu3.paper_motion('combined'), [0.0, 1.0], method='lagrange')\n"
-        "assert 'sympy' not in sys.modules, 'sympy was imported'\n"
-    )
-    completed = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert completed.returncode == 0, completed.stderr
-
-
-def test_the_core_imports_no_plotting_cli_or_engine():
-    code = (
-        "import sys, upu3\n"
-        "m = upu3.Manipulator.paper()\n"
-        "upu3.solve_motion(m, upu3.paper_motion('combined'), [0.0, 1.0])\n"
+        "for method in ('recursive', 'lagrange'):\n"
+        "    upu3.solve_motion(m, upu3.paper_motion('combined'), [0.0, 1.0], method=method)\n"
         "heavy = {'matplotlib', 'sympy', 'mujoco', 'pinocchio', 'upu3.app', 'scipy.integrate'}\n"
         "assert not heavy & set(sys.modules), heavy & set(sys.modules)\n"
     )

@@ -193,27 +193,27 @@ def test_overflowing_forces_are_refused():
 
 
 def test_results_are_bit_for_bit_deterministic(tmp_path):
-    command = [
-        sys.executable,
-        "-m",
-        "upu3.app.cli",
-        "solve",
-        "--case",
-        "combined",
-        "--samples",
-        "40",
-        "--format",
-        "json",
-    ]
+    """The same bytes under two hash seeds (a process each: the seed is fixed at start),
+    both methods in each process."""
+    code = (
+        "import sys\n"
+        "from upu3.app.cli import main\n"
+        "for method in ('recursive', 'lagrange'):\n"
+        "    argv = ['solve', '--case', 'combined', '--samples', '40', '--format', 'json']\n"
+        "    assert main([*argv, '--method', method]) == 0\n"
+        "    sys.stdout.write('\\n--- next method ---\\n')\n"
+    )
     outputs = []
     for seed in ("1", "2"):
-        for method in ("recursive", "lagrange"):
-            env = dict(os.environ, PYTHONHASHSEED=seed)
-            done = subprocess.run(
-                [*command, "--method", method], capture_output=True, env=env, check=True
-            )
-            outputs.append((method, done.stdout))
-    assert outputs[0] == outputs[2] and outputs[1] == outputs[3]
+        env = dict(os.environ, PYTHONHASHSEED=seed)
+        done = subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, env=env, check=True
+        )
+        recursive, lagrange, rest = done.stdout.split(b"\n--- next method ---\n")
+        assert recursive.startswith(b"{") and lagrange.startswith(b"{") and rest == b""
+        assert recursive != lagrange
+        outputs.append(done.stdout)
+    assert outputs[0] == outputs[1]
 
 
 @pytest.mark.parametrize("axis", ["vertical", "tangent", "random"])

@@ -295,14 +295,13 @@ def test_npz_round_trip(tmp_path, capsys):
     assert meta["manipulator"] == json.loads(json.dumps(upu3.Manipulator.paper().to_dict()))
 
 
-def test_npz_columns_on_standard_output(tmp_path):
-    run = subprocess.run(
-        [sys.executable, "-m", "upu3", "solve", "--format", "npz", "--columns", "t,f_C"],
-        capture_output=True,
-        env={**os.environ, "PYTHONPATH": str(SRC)},
-        check=True,
-    )
-    with np.load(io.BytesIO(run.stdout)) as data:
+def test_npz_columns_on_standard_output(capsysbinary):
+    from upu3.app.cli import main
+
+    assert main(["solve", "--format", "npz", "--columns", "t,f_C"]) == 0
+    out, err = capsysbinary.readouterr()
+    assert err == b""
+    with np.load(io.BytesIO(out)) as data:
         assert data.files == ["t", "f_C", "units", "meta"]
         assert data["t"].shape == (31,)
 

@@ -10,7 +10,6 @@ import json
 import math
 import os
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -346,16 +345,10 @@ def test_grid_of_base_axes_takes_the_ordinary_path():
 
 
 # ---------------------------------------------------------------------------- Dask
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def _worker(address: str) -> subprocess.Popen:
     return subprocess.Popen(
         [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
-         "--no-nanny", "--no-dashboard"],
+         "--no-nanny", "--no-dashboard", "--host", "127.0.0.1", "--death-timeout", "60"],
         env={**os.environ, "PYTHONPATH": SRC},
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
@@ -363,12 +356,15 @@ def _worker(address: str) -> subprocess.Popen:
 
 
 @pytest.fixture(scope="module")
-def scheduler():
-    """A scheduler on 127.0.0.1 and two worker processes, started as a user would."""
+def scheduler(tmp_path_factory):
+    """A scheduler on 127.0.0.1 and two worker processes, started as a user would. The
+    scheduler takes a free port itself (--port 0) and says which in its scheduler file:
+    no port chosen here that another run (another xdist worker) could take first. Each
+    process stops by itself if left behind: the scheduler after 10 idle minutes, the
+    workers a minute after losing it."""
     from distributed import Client
 
-    port = _free_port()
-    address = f"tcp://127.0.0.1:{port}"
+    scheduler_file = tmp_path_factory.mktemp("dask") / "scheduler.json"
     processes = [
         subprocess.Popen(
             [
@@ -378,7 +374,11 @@ def scheduler():
                 "--host",
                 "127.0.0.1",
                 "--port",
-                str(port),
+                "0",
+                "--scheduler-file",
+                str(scheduler_file),
+                "--idle-timeout",
+                "600",
                 "--no-dashboard",
             ],
             env={**os.environ, "PYTHONPATH": SRC},
@@ -386,9 +386,11 @@ def scheduler():
             stderr=subprocess.DEVNULL,
         )  # fmt: skip
     ]
-    processes += [_worker(address) for _ in range(2)]
     try:
-        with Client(address, timeout=60) as client:
+        with Client(scheduler_file=str(scheduler_file), timeout=60) as client:
+            address = client.scheduler.address
+            assert address.startswith("tcp://127.0.0.1:"), address
+            processes += [_worker(address) for _ in range(2)]
             client.wait_for_workers(2, timeout=120)
         yield address
     finally:
@@ -421,6 +423,7 @@ def _assert_rows(frame, spec, reference):
 BIG = {"sweep": {**SPEC["sweep"], "random": {**SPEC["sweep"]["random"], "count": 40}}}
 
 
+@pytest.mark.dask  # a LocalCluster of two worker processes
 def test_local_cluster_writes_the_rows_with_their_units(tmp_path):
     import pyarrow.parquet as pq
 

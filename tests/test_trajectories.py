@@ -477,6 +477,7 @@ _keys = st.sampled_from(
 )
 
 
+@pytest.mark.slow  # fuzzing: 300 examples
 @settings(
     max_examples=300,
     deadline=None,
