@@ -149,6 +149,8 @@ def pytest_sessionstart(session):
     config = session.config
     if not getattr(config.option, "numprocesses", None) or hasattr(config, "workerinput"):
         return  # one process: its first test that needs the kernel compiles it
+    if config.option.collectonly:
+        return  # nothing runs
     seconds, failures = _compile_kernel()
     reporter = config.pluginmanager.get_plugin("terminalreporter")
     if reporter is not None:
