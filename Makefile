@@ -5,8 +5,9 @@
 #   make test-floor  the test suite in .venv-floor, with the lowest versions pyproject.toml
 #                    declares (.ci/floor.txt)
 #   make docs        the documentation site into site/ (mkdocs build --strict)
+# and, while working,
 #   make test-fast   the tests but the slow, browser, dask and engines ones (markers in
-#                    pyproject.toml); CI runs them on the newest Python found, e.g.
+#                    pyproject.toml); on another Python, e.g.
 #                    make test-fast PYTHON=python3.13 VENV=.venv-newest
 PYTHON ?= python3
 VENV ?= .venv
