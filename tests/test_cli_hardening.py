@@ -197,7 +197,9 @@ def test_simulate_starts_from_the_state_solve_wrote(capsys, monkeypatch):
     assert status == 0
     stdin_of(monkeypatch, solved.encode())
     status, out, err = run(capsys, "simulate", "--forces", "-", "--base-axis", "tangent")
-    assert status == 0 and err == "", err
+    # The solve's other columns are ignored, named in one warning (#18 item 12), nothing else.
+    assert status == 0, err
+    assert len(err.splitlines()) == 1 and "columns ignored ('ax', 'ay', 'az'" in err, err
     end = next(iter(reversed(list(csv.DictReader(io.StringIO(out))))))
     target = upu3.paper_motion("vertical").evaluate(np.array([3.0])).position[0]
     reached = np.array([float(end[k]) for k in "xyz"])

@@ -206,6 +206,10 @@ def test_the_file_reference_bounds_are_the_readers():
         if row["bounds"].startswith("> 0"):
             with pytest.raises(ConfigError, match=re.escape(where) + r".*must be > 0"):
                 parse_mapping({row["section"]: {row["key"]: 0.0}})
+        if row["bounds"].startswith(">= 0"):
+            parse_mapping({row["section"]: {row["key"]: 0.0}})
+            with pytest.raises(ConfigError, match=re.escape(where) + r".*must be >= 0"):
+                parse_mapping({row["section"]: {row["key"]: -1e-3}})
 
 
 # -------------------------------------------------------------------- the API, performance

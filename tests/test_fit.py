@@ -228,10 +228,14 @@ def test_check_runs_the_default_every_command_runs_and_strict_passes_it(capsys, 
     assert json.loads(out)["meta"]["case"] == label
     status, _, size_err = run(capsys, "size", "--config", config, *extra)
     assert status == 0
+    # The same line, but the command's own name (twice: `upu3: check: ...; upu3 -v check
+    # says why`).
     said = [err.splitlines()[0] for err in (check_err, solve_err, size_err)]
-    assert said[0].replace("check:", "solve:") == said[1] == said[2].replace("size:", "solve:")
+    assert said[0].replace("check", "solve") == said[1] == said[2].replace("size", "solve"), said
     if not allow:  # the fitted motion, sampled finer than the fit, is within the limits
-        assert "within its joint limits" in said[0]
+        # The notice's full text (-v) says what the fit held it to.
+        status, _, verbose = run(capsys, "-v", "check", "--config", config, "--strict")
+        assert status == 0 and "within its joint limits" in verbose, verbose
         status, _, err = run(capsys, "solve", "--config", config, "--samples", "3001")
         assert status == 0 and "warning" not in err, err
     # A motion given: what lies beyond is reported, and --strict fails on it (not allowed).
@@ -279,7 +283,8 @@ def test_the_suggested_design_solves_the_paper_example(capsys, tmp_path):
     the sliders above 0 (0.0142 m < stroke min 0.02 m): the hint now counts the stroke's
     min (and raises its max where the longest leg needs it), and each one given is solved."""
     config = write_file(tmp_path, "mine.toml", LIMITED_DESIGNER_TOML)
-    status, _, err = run(capsys, "size", "--config", config)
+    # The notice's full text (with the hint) is -v's; the short line says where to look.
+    status, _, err = run(capsys, "-v", "size", "--config", config)
     assert status == 0
     hint = re.search(r"; (\S.*) would reach it$", err.strip()).group(1)
     assert hint != "piston_length <= 0.312 m", hint

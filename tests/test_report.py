@@ -21,6 +21,7 @@ from conftest import one_line_error, run
 
 import upu3
 from upu3.kinematics.inverse import leg_end_points
+from upu3.motion.base import uniform_times
 
 
 # ------------------------------------------------------------ the bodies' points, by hand
@@ -105,7 +106,8 @@ needs_plotly = pytest.mark.skipif(
     importlib.util.find_spec("plotly") is None,
     reason="NOT TESTED: plotly is not installed (the extra upu3[report]; make test installs it)",
 )
-REPORT_TIMES = np.linspace(0.0, 3.0, 41)
+# The times `--samples 41` samples at: the decimals k * 0.075 (motion times as written).
+REPORT_TIMES = uniform_times(3.0, 41)
 
 
 @pytest.fixture(scope="module")

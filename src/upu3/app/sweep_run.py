@@ -51,7 +51,11 @@ _ADDRESS = re.compile(
 def check_scheduler_address(address: str) -> str:
     """``address`` if it names a Dask scheduler as distributed reads it (``tcp://HOST:PORT``,
     or another scheme of :data:`SCHEMES`, or ``HOST:PORT``); else :class:`Upu3Error`
-    naming it and the schemes accepted."""
+    naming it and the schemes accepted. An ``inproc://`` address (distributed's in-process
+    transport: the scheduler of a ``LocalCluster(processes=False)`` in this process, as a
+    Python caller passes it) is taken as it is."""
+    if isinstance(address, str) and address.lower().startswith("inproc://"):
+        return address
     match = _ADDRESS.match(address) if isinstance(address, str) else None
     expected = f"expected tcp://HOST:PORT (schemes accepted: {', '.join(SCHEMES)})"
     if match is None or not 0 < int(match.group(3)) < 65536:

@@ -23,6 +23,7 @@ from . import paper
 from .checks import (
     BASE_AXIS_CHOICES,
     LIMITS,
+    UNIT_LIMITS,
     _base_axis_value,
     _check_gravity,
     _check_inertia,
@@ -142,8 +143,11 @@ def _g(number: float) -> str:
 def _bounds(section: str, key: str, kind: str) -> str:
     """The rule the checks hold a key's value to (the numbers of :data:`LIMITS`)."""
     if kind in ("length", "mass"):
-        return f"> 0, at most {_g(LIMITS[kind])}"
-    if kind in ("angle", "gravity"):
+        # The unit check comes first (a larger number is a unit slip, named as such).
+        return f"> 0, at most {_g(UNIT_LIMITS[kind])}"
+    if kind == "gravity":
+        return f">= 0 (along +z0, down), at most {_g(LIMITS[kind])}"
+    if kind == "angle":
         return f"at most {_g(LIMITS[kind])} in magnitude"
     if kind == "com":
         length = "cylinder_length" if key.startswith("cylinder") else "piston_length"
