@@ -9,7 +9,7 @@ import tomllib
 
 import numpy as np
 import pytest
-from conftest import run
+from conftest import LIMITED_DESIGNER_TOML, run
 from scipy.interpolate import CubicSpline
 
 import upu3
@@ -65,20 +65,7 @@ def test_exported_model_is_assembled_and_named(axis):
 
 
 # The designer of issue 18: tangent axes, a stroke short of the cylinder, +-40 deg joints.
-LIMITED = """[geometry]
-base_radius = 0.35
-platform_radius = 0.12
-height = 0.5
-twist_deg = 20.0
-cylinder_length = 0.55
-piston_length = 0.45
-[joints]
-base_axis = "tangent"
-[limits]
-stroke = [0.02, 0.53]
-phi10_deg = [-40.0, 40.0]
-phi21_deg = [-40.0, 40.0]
-"""
+LIMITED = LIMITED_DESIGNER_TOML
 
 
 def _fall(mujoco, text: str, duration: float = 0.8):
@@ -131,7 +118,7 @@ def test_mujoco_stops_a_base_hinge_at_its_angle_limit():
     """A tighter phi10 range (+-5 deg; the fall turns phi10 to 11 deg without it): MuJoCo
     stops the hinge there, and the sliders short of the stroke's end."""
     mujoco = _mujoco()
-    text = LIMITED.replace("phi10_deg = [-40.0, 40.0]", "phi10_deg = [-5.0, 5.0]")
+    text = LIMITED.replace("phi10_deg = [-40, 40]", "phi10_deg = [-5.0, 5.0]")
     m = upu3.Manipulator.from_mapping(tomllib.loads(text))
     _, _, highest, (sliders, phi10, _) = _fall(mujoco, mjcf(m))
     assert highest < 5.0 + 0.01
