@@ -526,8 +526,10 @@ def test_in_the_browser_a_drag_flag_left_set_does_not_stop_the_slider(browser):
     page.page.wait_for_function(
         f"() => {gd}._fullLayout.sliders[0].active !== {start}", timeout=20000
     )
-    # Played to its end (not paused: an interrupted animation rejects its promise).
-    page.page.wait_for_function(f"() => !{gd}._transitionData._animationRaf", timeout=30000)
+    # Played to its end (not paused: an interrupted animation rejects its promise). The
+    # 41 frames redraw the 3-D view and seven panels each: on a loaded 2-core machine the
+    # whole animation was seen to take over 30 s, so the wait is patient (it must still end).
+    page.page.wait_for_function(f"() => !{gd}._transitionData._animationRaf", timeout=120000)
     assert page.page.evaluate(f"() => {gd}._fullLayout.sliders[0]._dragging") is False
     frame = page.page.evaluate(f"() => {gd}._fullLayout._currentFrame")
     assert page.active_step() == int(frame)  # the slider shows the frame drawn
