@@ -362,6 +362,64 @@ def _expected_now(result, k: int) -> dict[str, list[float]]:
     }
 
 
+# Before the test that turns the camera: it reads the 3-D view as the page opens it.
+def test_in_the_browser_the_figure_reads_as_it_should(browser):
+    """#18 item 19: the 3-D view's z0 axis has its title and round ticks, drawn inside the
+    view (dark text pixels left of the box); plotly's toolbar overlaps no panel title;
+    every panel has its t [s] axis title; the time slider is labelled at round times
+    (0, 0.5, ...; the samples' own times read 0.225, 0.45, ...), in order, under the rail."""
+    page, _ = browser
+    gd = "document.getElementById('upu3-report')"
+    z = page.page.evaluate(
+        f"() => {{ const z = {gd}._fullLayout.scene.zaxis;"
+        " return {title: z.title.text, show: z.showticklabels, vals: z.tickvals || []}; }"
+    )
+    assert z["title"] and z["show"] and len(z["vals"]) >= 2, z
+    assert all(_round(f"{value:g}") for value in z["vals"]), z
+    scene, _ = page.images()
+    height, width = scene.shape[:2]
+    strip = scene[int(0.3 * height) : int(0.7 * height), : int(0.12 * width)]
+    dark = np.all(strip < 120, axis=-1)  # the axis text (#2a3f5f); no body is that far left
+    assert dark.mean() > 0.001, dark.mean()
+
+    boxes = page.page.evaluate(
+        "() => { const box = e => { const r = e.getBoundingClientRect();"
+        " return [r.left, r.top, r.right, r.bottom]; };"
+        f" const root = {gd};"
+        " return { bar: Array.from(root.querySelectorAll('.modebar')).map(box),"
+        " titles: Array.from(root.querySelectorAll('g.annotation')).map(box) }; }"
+    )
+    assert boxes["bar"] and len(boxes["titles"]) >= 7, boxes
+    for bar in boxes["bar"]:
+        for title in boxes["titles"]:
+            apart = (
+                bar[2] <= title[0] or title[2] <= bar[0] or bar[3] <= title[1] or title[3] <= bar[1]
+            )
+            assert apart, (bar, title)
+
+    xtitles = page.page.evaluate(
+        f"() => Object.keys({gd}._fullLayout).filter(k => /^xaxis\\d*$/.test(k))"
+        f".map(k => {gd}._fullLayout[k].title.text)"
+    )
+    assert len(xtitles) == 7 and set(xtitles) == {"t [s]"}, xtitles
+
+    labels = page.page.evaluate(
+        # The step labels (plotly's own, and any the page adds), not the current value.
+        f"() => Array.from({gd}.querySelectorAll('.slider-group text'))"
+        ".filter(t => !t.textContent.startsWith('t = ') && t.style.display !== 'none'"
+        " && getComputedStyle(t).display !== 'none' && t.textContent)"
+        ".map(t => { const r = t.getBoundingClientRect();"
+        " return {text: t.textContent, x: (r.left + r.right) / 2, top: r.top}; })"
+    )
+    rail = page.page.locator(".slider-rail-rect").bounding_box()
+    texts = [label["text"] for label in labels]
+    assert texts == ["0", "0.5", "1", "1.5", "2", "2.5", "3"], texts
+    xs = [label["x"] for label in labels]
+    assert xs == sorted(xs) and all(label["top"] > rail["y"] + rail["height"] for label in labels)
+    # Evenly spaced times: 1.5 s is half-way along the rail, at step 20 of 40.
+    assert abs(xs[3] - (xs[0] + xs[-1]) / 2) < 1.5, xs
+
+
 def test_in_the_browser_the_page_draws_and_moves(browser):
     """No JavaScript error; the curves are the solve's arrays; the 3-D view and the plots
     have drawn; dragging the time slider moves the platform in the 3-D view and every
@@ -454,63 +512,6 @@ def _round(text: str) -> bool:
     """A round number: at most two significant digits (0, 0.5, 1.5, 20), not 0.225."""
     float(text)
     return len(text.lstrip("-").replace(".", "").strip("0")) <= 2
-
-
-def test_in_the_browser_the_figure_reads_as_it_should(browser):
-    """#18 item 19: the 3-D view's z0 axis has its title and round ticks, drawn inside the
-    view (dark text pixels left of the box); plotly's toolbar overlaps no panel title;
-    every panel has its t [s] axis title; the time slider is labelled at round times
-    (0, 0.5, ...; the samples' own times read 0.225, 0.45, ...), in order, under the rail."""
-    page, _ = browser
-    gd = "document.getElementById('upu3-report')"
-    z = page.page.evaluate(
-        f"() => {{ const z = {gd}._fullLayout.scene.zaxis;"
-        " return {title: z.title.text, show: z.showticklabels, vals: z.tickvals || []}; }"
-    )
-    assert z["title"] and z["show"] and len(z["vals"]) >= 2, z
-    assert all(_round(f"{value:g}") for value in z["vals"]), z
-    scene, _ = page.images()
-    height, width = scene.shape[:2]
-    strip = scene[int(0.3 * height) : int(0.7 * height), : int(0.12 * width)]
-    dark = np.all(strip < 120, axis=-1)  # the axis text (#2a3f5f); no body is that far left
-    assert dark.mean() > 0.001, dark.mean()
-
-    boxes = page.page.evaluate(
-        "() => { const box = e => { const r = e.getBoundingClientRect();"
-        " return [r.left, r.top, r.right, r.bottom]; };"
-        f" const root = {gd};"
-        " return { bar: Array.from(root.querySelectorAll('.modebar')).map(box),"
-        " titles: Array.from(root.querySelectorAll('g.annotation')).map(box) }; }"
-    )
-    assert boxes["bar"] and len(boxes["titles"]) >= 7, boxes
-    for bar in boxes["bar"]:
-        for title in boxes["titles"]:
-            apart = (
-                bar[2] <= title[0] or title[2] <= bar[0] or bar[3] <= title[1] or title[3] <= bar[1]
-            )
-            assert apart, (bar, title)
-
-    xtitles = page.page.evaluate(
-        f"() => Object.keys({gd}._fullLayout).filter(k => /^xaxis\\d*$/.test(k))"
-        f".map(k => {gd}._fullLayout[k].title.text)"
-    )
-    assert len(xtitles) == 7 and set(xtitles) == {"t [s]"}, xtitles
-
-    labels = page.page.evaluate(
-        # The step labels (plotly's own, and any the page adds), not the current value.
-        f"() => Array.from({gd}.querySelectorAll('.slider-group text'))"
-        ".filter(t => !t.textContent.startsWith('t = ') && t.style.display !== 'none'"
-        " && getComputedStyle(t).display !== 'none' && t.textContent)"
-        ".map(t => { const r = t.getBoundingClientRect();"
-        " return {text: t.textContent, x: (r.left + r.right) / 2, top: r.top}; })"
-    )
-    rail = page.page.locator(".slider-rail-rect").bounding_box()
-    texts = [label["text"] for label in labels]
-    assert texts == ["0", "0.5", "1", "1.5", "2", "2.5", "3"], texts
-    xs = [label["x"] for label in labels]
-    assert xs == sorted(xs) and all(label["top"] > rail["y"] + rail["height"] for label in labels)
-    # Evenly spaced times: 1.5 s is half-way along the rail, at step 20 of 40.
-    assert abs(xs[3] - (xs[0] + xs[-1]) / 2) < 1.5, xs
 
 
 def test_in_the_browser_a_drag_flag_left_set_does_not_stop_the_slider(browser):
