@@ -24,6 +24,16 @@ XDIST := -n $(WORKERS) --dist loadgroup
 NUMBA_CACHE = NUMBA_CACHE_DIR=$(abspath $(VENV))/numba-cache
 FLOOR_NUMBA_CACHE = NUMBA_CACHE_DIR=$(abspath $(FLOOR_VENV))/numba-cache
 FAST := not slow and not browser and not dask and not engines
+# Packages are installed by uv (pinned here; pip installs it into each venv): on this
+# 2-core machine it installed the test and docs extras into a new venv in 86 s, where pip
+# took 517 s in the same run (docs/performance.md). Bytecode is compiled at install, as pip
+# does, and upu3's own sources before a run (COMPILE): where PYTHONDONTWRITEBYTECODE is set,
+# as on the machines this is built on, Python would otherwise compile every module again
+# in every process (each `upu3` the tests start).
+UV_VERSION := 0.13.15
+UV = $(BIN)/uv pip install --quiet --compile-bytecode --python $(BIN)/python
+FLOOR_UV = $(FLOOR_BIN)/uv pip install --quiet --compile-bytecode --python $(FLOOR_BIN)/python
+COMPILE = -m compileall -q src/upu3
 
 .PHONY: reproduce test test-fast test-floor lint bench docs clean
 
@@ -31,45 +41,53 @@ $(BIN)/python:
 	$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 11), "upu3 needs Python >= 3.11"'
 	$(PYTHON) -m venv $(VENV)
 
-$(VENV)/.installed-base: pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e .
+$(BIN)/uv: | $(BIN)/python
+	$(BIN)/python -m pip install --quiet uv==$(UV_VERSION)
+
+$(VENV)/.installed-base: pyproject.toml | $(BIN)/uv
+	$(UV) -e .
 	touch $@
 
 $(VENV)/.installed-test: pyproject.toml $(VENV)/.installed-base
-	$(BIN)/python -m pip install --quiet -e '.[test,codegen,engines,report,sweep]'
+	$(UV) -e '.[test,codegen,engines,report,sweep]'
 	touch $@
 
 $(VENV)/.installed-docs: pyproject.toml $(VENV)/.installed-base
-	$(BIN)/python -m pip install --quiet -e '.[docs]'
+	$(UV) -e '.[docs]'
 	touch $@
 
 reproduce: $(VENV)/.installed-base
+	$(BIN)/python $(COMPILE)
 	$(NUMBA_CACHE) $(BIN)/upu3 reproduce
 
 test: $(VENV)/.installed-test $(VENV)/.installed-docs
 	$(BIN)/ruff check src tests benchmarks tools
 	$(BIN)/ruff format --check src tests benchmarks tools
+	$(BIN)/python $(COMPILE)
 	$(NUMBA_CACHE) $(BIN)/python -m pytest $(XDIST)
 
 test-fast: $(VENV)/.installed-test
 	$(BIN)/python --version
+	$(BIN)/python $(COMPILE)
 	$(NUMBA_CACHE) $(BIN)/python -m pytest $(XDIST) -m "$(FAST)"
 
 $(FLOOR_BIN)/python:
 	$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 11), "upu3 needs Python >= 3.11"'
 	$(PYTHON) -m venv $(FLOOR_VENV)
 
-# Exactly the floors (-r), and upu3 under them as constraints (-c): pip refuses if
+$(FLOOR_BIN)/uv: | $(FLOOR_BIN)/python
+	$(FLOOR_BIN)/python -m pip install --quiet uv==$(UV_VERSION)
+
+# Exactly the floors (-r), and upu3 under them as constraints (-c): uv refuses if
 # pyproject.toml no longer admits them.
-$(FLOOR_VENV)/.installed: pyproject.toml .ci/floor.txt | $(FLOOR_BIN)/python
-	$(FLOOR_BIN)/python -m pip install --quiet --upgrade pip
-	$(FLOOR_BIN)/python -m pip install --quiet -r .ci/floor.txt
-	$(FLOOR_BIN)/python -m pip install --quiet -c .ci/floor.txt -e .
+$(FLOOR_VENV)/.installed: pyproject.toml .ci/floor.txt | $(FLOOR_BIN)/uv
+	$(FLOOR_UV) -r .ci/floor.txt
+	$(FLOOR_UV) -c .ci/floor.txt -e .
 	touch $@
 
 test-floor: $(FLOOR_VENV)/.installed
-	$(FLOOR_BIN)/python -m pip list --format=freeze | grep -iE '^(numpy|scipy|matplotlib|numba|pytest|pytest-xdist|hypothesis|mujoco|plotly|playwright|dask|distributed|pandas|pyarrow|tqdm|mkdocs|mkdocs-material|mkdocstrings|mkdocstrings-python)=='
+	$(FLOOR_BIN)/uv pip list --python $(FLOOR_BIN)/python --format=freeze | grep -iE '^(numpy|scipy|matplotlib|numba|pytest|pytest-xdist|hypothesis|mujoco|plotly|playwright|dask|distributed|pandas|pyarrow|tqdm|mkdocs|mkdocs-material|mkdocstrings|mkdocstrings-python)=='
+	$(FLOOR_BIN)/python $(COMPILE)
 	$(FLOOR_NUMBA_CACHE) $(FLOOR_BIN)/python -m pytest -p no:cacheprovider $(XDIST)
 
 # Prints the figures and writes them to docs/performance/<machine>.json (the docs'

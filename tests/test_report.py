@@ -599,7 +599,7 @@ def test_ci_installs_the_browser_and_make_test_the_report_extra():
     assert run_script.index("chromium") < run_script.index("make test")
     assert "playwright install" not in run_script
     makefile = (root / "Makefile").read_text()
-    assert re.search(r"pip install --quiet -e '\.\[[^\]]*\breport\b", makefile)
+    assert re.search(r"\$\(UV\) -e '\.\[[^\]]*\breport\b", makefile)
 
 
 @needs_plotly
