@@ -93,6 +93,44 @@ def _imports(module: str, path: Path, known: set[str], types: bool = True) -> se
     return targets - {module}
 
 
+# A private module at the package's root that any module may read: the version's one home.
+SHARED_PRIVATE = ("upu3._version",)
+
+
+def _private(name: str) -> bool:
+    return name.startswith("_") and not name.startswith("__")
+
+
+def _private_imports() -> list[str]:
+    """Every import of a private name (``_name``, or a name inside a ``_module``) of
+    another stage: ``upu3.analysis.sweep imports upu3.model.config._name``."""
+    found = []
+    modules = _modules()
+    for module, path in modules.items():
+        package = module.split(".") if path.name == "__init__.py" else module.split(".")[:-1]
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Import):
+                pairs = [(alias.name, None) for alias in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                if node.level:
+                    base = package[: len(package) - node.level + 1]
+                    source = ".".join(base + ([node.module] if node.module else []))
+                else:
+                    source = node.module or ""
+                pairs = [(source, alias.name) for alias in node.names]
+            else:
+                continue
+            for source, name in pairs:
+                if source.split(".")[0] != "upu3" or _unit(source) == _unit(module):
+                    continue
+                if source in SHARED_PRIVATE:
+                    continue
+                inside = any(_private(part) for part in source.split(".")[1:])
+                if inside or (name is not None and _private(name)):
+                    found.append(f"{module} imports {source}" + (f".{name}" if name else ""))
+    return sorted(found)
+
+
 def _graph(types: bool = True) -> dict[str, set[str]]:
     modules = _modules()
     return {name: _imports(name, path, set(modules), types) for name, path in modules.items()}
@@ -114,6 +152,13 @@ def test_imports_point_only_down():
             if not _rank(other) < _rank(unit):
                 upward.append(f"{module} imports {target}")
     assert not upward, "imports that do not point down the layers:\n" + "\n".join(upward)
+
+
+def test_no_private_name_crosses_the_stages():
+    """What another stage needs is public (in its package's ``__init__`` and the API
+    reference) or stays inside: no ``_name`` is imported across stages."""
+    crossing = _private_imports()
+    assert not crossing, f"{len(crossing)} private imports across stages:\n" + "\n".join(crossing)
 
 
 def test_no_import_cycle():
@@ -142,8 +187,9 @@ def test_no_import_cycle():
 
 
 def test_the_layer_test_catches_an_upward_import(tmp_path, monkeypatch):
-    """The check above is not vacuous: a kinematics module importing the command line,
-    and two modules importing each other, are found."""
+    """The checks above are not vacuous: a kinematics module importing the command line,
+    two modules importing each other, and the command line importing a private name and
+    a private module of kinematics, are found."""
     fake = tmp_path / "upu3"
     for name in ("kinematics", "app"):
         (fake / name).mkdir(parents=True)
@@ -153,11 +199,17 @@ def test_the_layer_test_catches_an_upward_import(tmp_path, monkeypatch):
     (fake / "kinematics" / "velocity.py").write_text("from .virtual import x\n")
     (fake / "kinematics" / "virtual.py").write_text("from .velocity import y\n")
     (fake / "app" / "cli.py").write_text("")
+    (fake / "app" / "size.py").write_text("from ..kinematics.inverse import _helper\n")
+    (fake / "app" / "plot.py").write_text("import upu3.kinematics._hidden\n")
     monkeypatch.setattr(sys.modules[__name__], "PACKAGE", fake)
     with pytest.raises(AssertionError, match="upu3.kinematics.inverse imports upu3.app.cli"):
         test_imports_point_only_down()
     with pytest.raises(pytest.fail.Exception, match="import cycle: upu3.kinematics.velocity"):
         test_no_import_cycle()
+    with pytest.raises(AssertionError, match="2 private imports across stages") as caught:
+        test_no_private_name_crosses_the_stages()
+    assert "upu3.app.size imports upu3.kinematics.inverse._helper" in str(caught.value)
+    assert "upu3.app.plot imports upu3.kinematics._hidden" in str(caught.value)
 
 
 def test_import_upu3_is_light():
