@@ -16,7 +16,8 @@ from conftest import run
 
 import upu3
 from upu3.errors import ConfigError
-from upu3.model.config import _KEY_DOCS, _TOML_LAYOUT, key_reference, parse_mapping
+from upu3.model.config import key_reference, parse_mapping
+from upu3.model.declaration import DECLARATION, KIND_TYPES, SECTIONS
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -136,15 +137,127 @@ def test_cli_reference_gives_each_default(hook):
 
 # ------------------------------------------------------------- the manipulator file
 def test_every_key_of_the_file_has_a_unit_and_a_doc():
-    """The doc table names exactly the keys of the layout: a key added to one only fails."""
-    assert {s: set(keys) for s, keys in _KEY_DOCS.items()} == {
-        s: set(keys) for s, keys in _TOML_LAYOUT.items()
-    }
-    for section, keys in _KEY_DOCS.items():
-        for key, (unit, doc) in keys.items():
-            assert doc and "\n" not in doc, (section, key)
-            kind = _TOML_LAYOUT[section][key][1]
-            assert bool(unit) == (kind not in ("reference", "axes")), (section, key, unit)
+    """Each declared key has a one-line doc, and a unit unless its value is a word."""
+    for key in DECLARATION:
+        assert key.doc and "\n" not in key.doc, key.dotted
+        assert bool(key.unit) == (key.kind not in ("reference", "axes")), (key.dotted, key.unit)
+        assert key.kind in KIND_TYPES and key.bounds, key.dotted
+
+
+# A value of each kind the reader accepts (for the paper's manipulator).
+_VALID = {
+    "length": 0.5,
+    "mass": 1.0,
+    "angle": 10.0,
+    "gravity": 9.81,
+    "com": 0.2,
+    "inertia": [0.01, 0.3, 0.3],
+    "reference": "joint",
+    "axes": "vertical",
+    "range": [0.1, 0.4],
+}
+
+
+def _declared() -> dict[str, set[str]]:
+    return {section: set(keys) for section, keys in SECTIONS.items()}
+
+
+def test_the_reader_accepts_exactly_the_declared_keys():
+    """Every name a user might write (every declared key's name, every keyword of the
+    manipulator and of its limits), tried in every section and outside any: the reader
+    takes exactly the declared keys, and refuses each other one as unknown. A key the
+    reader handles but the declaration lacks, or the reverse, fails; and the declared
+    keys give every keyword of the manipulator and of its limits, once."""
+    import dataclasses
+
+    names = {key.name for key in DECLARATION} | {key.attribute for key in DECLARATION}
+    names |= {field.name for field in dataclasses.fields(upu3.Manipulator)}
+    names |= {field.name for field in dataclasses.fields(upu3.Limits)}
+    accepted: dict[str, set[str]] = {}
+    for section in [*SECTIONS, "trajectory", "sizing"]:
+        for name in sorted(names):
+            declared = SECTIONS.get(section, {}).get(name)
+            value = _VALID[declared.kind] if declared else 1.0
+            try:
+                parse_mapping({section: {name: value}})
+            except ConfigError as error:
+                assert "unknown" in str(error), (section, name, str(error))
+            else:
+                if section != "trajectory":  # a section read elsewhere, not checked here
+                    accepted.setdefault(section, set()).add(name)
+    assert accepted == _declared()
+    for name in sorted(names - set(SECTIONS)):  # no key is read outside its section
+        with pytest.raises(ConfigError, match="is not in a section"):
+            parse_mapping({name: 1.0})
+    given = [key.attribute for key in DECLARATION if key.attribute != "reference"]
+    keywords = [field.name for field in dataclasses.fields(upu3.Manipulator)]
+    limits = [field.name for field in dataclasses.fields(upu3.Limits)]
+    assert sorted(given) == sorted([name for name in keywords if name != "limits"] + limits)
+
+
+def _written_keys(text: str) -> dict[str, set[str]]:
+    """The keys a written file has per section, commented-out ones (derived or absent
+    defaults) included."""
+    found: dict[str, set[str]] = {}
+    section = None
+    for line in text.splitlines():
+        heading = re.match(r"^\[(\w+)\]", line)
+        if heading:
+            section = heading.group(1)
+            found[section] = set()
+        key = re.match(r"^(?:# )?(\w+) = ", line)
+        if key and section:
+            found[section].add(key.group(1))
+    return found
+
+
+def test_the_written_file_and_the_reference_list_exactly_the_declared_keys(hook, tmp_path):
+    """``upu3 config`` (the paper's file, every derived or absent key commented out, and a
+    file that gives every key) and the generated reference hold each declared key, once,
+    in its section, and no other."""
+    every = upu3.Manipulator(
+        cylinder_com=0.5,
+        piston_com=0.3,
+        platform_inertia=(0.05, 0.05, 0.1),
+        limits={"stroke": [0.0, 1.0], "phi10_deg": [-30, 30], "phi21_deg": [-30, 30]},
+    )
+    written = every.to_toml()
+    parsed = tomllib.loads(written)
+    assert {section: set(keys) for section, keys in parsed.items()} == _declared()
+    assert _written_keys(written) == _declared()
+    assert not re.search(r"(?m)^# \w+ = ", written)  # nothing derived or absent: all given
+    assert upu3.Manipulator.from_mapping(parsed) == every
+    paper = upu3.Manipulator().to_toml()
+    assert _written_keys(paper) == _declared()
+    markdown = hook.manipulator_file_markdown()
+    listed: dict[str, set[str]] = {}
+    for block in markdown.split("## `[")[1:]:
+        section = block.split("]`", 1)[0]
+        listed[section] = set(re.findall(r"(?m)^\| `(\w+)` \|", block))
+    assert listed == _declared()
+
+
+def test_a_changed_declaration_changes_the_reader_the_file_and_the_reference(monkeypatch, hook):
+    """The reader, the written file and the reference read the declaration (no copy of
+    its bounds, comments or derivations): a limit, a comment and a derivation changed in
+    it change all three."""
+    import dataclasses
+
+    import upu3.model.declaration as declaration
+
+    key = SECTIONS["environment"]["gravity"]
+    changed = dataclasses.replace(key, limit=20.0, comment="changed", bounds="changed bounds")
+    monkeypatch.setitem(SECTIONS["environment"], "gravity", changed)
+    monkeypatch.setattr(
+        declaration,
+        "DECLARATION",
+        tuple(changed if entry is key else entry for entry in DECLARATION),
+    )
+    monkeypatch.setattr(upu3.model.config, "DECLARATION", declaration.DECLARATION)
+    with pytest.raises(ConfigError, match=r"environment\.gravity = 25\.0: must be at most 20"):
+        parse_mapping({"environment": {"gravity": 25.0}})
+    assert "gravity = 9.81           # changed\n" in upu3.Manipulator().to_toml()
+    assert "| changed bounds |" in hook.manipulator_file_markdown()
 
 
 def test_the_file_reference_lists_every_key_with_its_unit(hook):
@@ -168,7 +281,7 @@ def test_the_file_reference_defaults_are_the_defaults():
     """A file that gives every key the default the reference states is the default
     manipulator (the paper's), every derived value included."""
     text = ""
-    for section in _TOML_LAYOUT:
+    for section in SECTIONS:
         text += f"[{section}]\n"
         for row in key_reference(upu3.Manipulator()):
             value = _literal(row["default"])

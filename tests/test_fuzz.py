@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 import upu3
 from upu3.io.forcetable import FORCE_COLUMNS, parse_force_table, read_force_table
-from upu3.model.config import _TOML_LAYOUT
+from upu3.model.declaration import SECTIONS as DECLARED
 from upu3.simulation.forces import ForceTable
 
 FUZZ = settings(
@@ -22,8 +22,8 @@ FUZZ = settings(
     suppress_health_check=[HealthCheck.too_slow],
 )
 
-SECTIONS = list(_TOML_LAYOUT)
-KEYS = sorted({key for table in _TOML_LAYOUT.values() for key in table})
+SECTIONS = list(DECLARED)
+KEYS = sorted({key for table in DECLARED.values() for key in table})
 
 values = st.recursive(
     st.one_of(

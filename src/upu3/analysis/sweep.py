@@ -29,7 +29,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import ConfigError, show
-from ..model.config import _TOML_LAYOUT, _name, _suggest_key, parse_mapping
+from ..model.config import parse_mapping
+from ..model.declaration import SECTIONS, key_text, suggest_key
 from ..model.manipulator import Manipulator
 from ..motion.base import Motion, uniform_times
 from ..motion.cosine import PAPER_CASES, CosineMotion
@@ -200,25 +201,25 @@ def _integer(where: str, value: Any, minimum: int) -> int:
 
 
 def _kind(source: str, key: str) -> str:
-    """The kind of a swept ``section.key`` (:data:`~upu3.model.config._TOML_LAYOUT`), with
+    """The kind of a swept ``section.key`` (:data:`~upu3.model.declaration.SECTIONS`), with
     the model files' suggestions for an unknown one (written as ``section.key``)."""
     section, dot, name = key.partition(".")
-    if section in _TOML_LAYOUT and name in _TOML_LAYOUT[section]:
-        return _TOML_LAYOUT[section][name][1]
-    if dot and section not in _TOML_LAYOUT:
+    if section in SECTIONS and name in SECTIONS[section]:
+        return SECTIONS[section][name].kind
+    if dot and section not in SECTIONS:
         parse_mapping({section: {}}, source)  # raises: unknown section, with its hint
-    hint = _suggest_key(section if dot else None, name if dot else key)
+    hint = suggest_key(section if dot else None, name if dot else key)
     bare = re.fullmatch(r"; did you mean '([^'.]+)'\?", hint)
     if bare and dot:  # a key of the same section: named with it
         hint = f"; did you mean '{section}.{bare.group(1)}'?"
-    raise ConfigError(f"{source}: unknown key {_name(key)!r}{hint}")
+    raise ConfigError(f"{source}: unknown key {key_text(key)!r}{hint}")
 
 
 def _check_value(source: str, key: str, value: Any) -> Any:
     """``value`` for ``key``, checked as a model file checks it (its errors otherwise)."""
     section, name = key.split(".")
     parsed = parse_mapping({section: {name: value}}, source)
-    attribute, kind = _TOML_LAYOUT[section][name]
+    attribute, kind = SECTIONS[section][name].attribute, SECTIONS[section][name].kind
     return parsed[attribute] if kind in NUMERIC_KINDS else value  # numbers as floats
 
 

@@ -33,7 +33,7 @@ from ..errors import (
     Upu3Error,
 )
 from ..kinematics.inverse import inverse_kinematics
-from ..model.config import _TOML_LAYOUT
+from ..model.declaration import SECTIONS
 from ..model.manipulator import Manipulator
 from ..motion.cosine import CosineMotion
 from .sweep import METRICS, SweepSpec
@@ -143,7 +143,7 @@ def limit_samples(joint_position: np.ndarray, ranges: np.ndarray) -> np.ndarray:
 
 def _attribute(key: str) -> str:
     section, name = key.split(".")
-    return _TOML_LAYOUT[section][name][0]
+    return SECTIONS[section][name].attribute
 
 
 def fast_path_applies(spec: SweepSpec) -> bool:

@@ -23,7 +23,7 @@ import numpy as np
 
 from ..conditioning import DEFAULT_LIMITS, SINGULAR_TOLERANCE, ConditionLimits, actuation_condition
 from ..dynamics import kernel_algebra as ka
-from ..model.checks import LIMITS, _Derived, _DerivedMoments
+from ..model.checks import LIMITS, DerivedFloat, DerivedMoments
 from ..model.constants import LegConstants, Model
 from ..model.manipulator import Manipulator
 from ..model.paper import LEG_AZIMUTHS
@@ -171,7 +171,7 @@ def stacked_models(
 
     p = {name: column(name) for name in SCALARS if name not in ("cylinder_com", "piston_com")}
     for name, length in (("cylinder_com", "cylinder_length"), ("piston_com", "piston_length")):
-        derived = isinstance(getattr(base, name), _Derived) and name not in values
+        derived = isinstance(getattr(base, name), DerivedFloat) and name not in values
         p[name] = p[length] / 2.0 if derived else column(name)
     clear = np.ones(count, dtype=bool)
     for name, length in (("cylinder_com", "cylinder_length"), ("piston_com", "piston_length")):
@@ -182,7 +182,7 @@ def stacked_models(
     j2_com = j2 - (p["cylinder_mass"] * p["cylinder_com"] ** 2)[:, None] * [0.0, 1.0, 1.0]
     j3_com = j3 - (p["piston_mass"] * p["piston_com"] ** 2)[:, None] * [1.0, 1.0, 0.0]
     clear &= ~_moments_problem(j2_com) & ~_moments_problem(j3_com)
-    if isinstance(base.platform_inertia, _DerivedMoments):
+    if isinstance(base.platform_inertia, DerivedMoments):
         disc = p["platform_mass"] * p["platform_radius"] ** 2  # uniform disc of radius r
         platform = np.stack([disc / 4.0, disc / 4.0, disc / 2.0], -1)
     else:

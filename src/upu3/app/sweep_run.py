@@ -180,10 +180,10 @@ def _pandas_metadata(schema: pyarrow.Schema) -> dict[bytes, bytes]:
 
 
 def _unit(key: str) -> str:
-    from ..model.config import _TOML_LAYOUT
+    from ..model.declaration import SECTIONS
 
     section, name = key.split(".")
-    kind = _TOML_LAYOUT[section][name][1]
+    kind = SECTIONS[section][name].kind
     return {
         "length": "m",
         "com": "m",

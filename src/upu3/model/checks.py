@@ -158,7 +158,7 @@ def _check_leg_inertia(
     default = paper.CYLINDER_INERTIA if body == "cylinder" else paper.PISTON_INERTIA
     origin = " (the paper's default)" if tuple(given) == default else ""
     centre = getattr(manipulator, com)
-    derived = f" (derived: {key(length)} / 2)" if isinstance(centre, _Derived) else ""
+    derived = f" (derived: {key(length)} / 2)" if isinstance(centre, DerivedFloat) else ""
     in_file = key(inertia) != inertia
     advice = (
         f"give [inertia] {body} for this {body} (about {joint}, or about its centre of mass "
@@ -182,7 +182,7 @@ def _check_platform_inertia(manipulator: Any, key: Any) -> None:
     if problem is None:
         return
     name = key("platform_inertia")
-    if isinstance(moments, _DerivedMoments):
+    if isinstance(moments, DerivedMoments):
         raise ConfigError(
             f"{name} (about G) = {_short(moments)!r} kg m^2, derived as a uniform disc of "
             f"{key('platform_mass')} = {manipulator.platform_mass!r} kg and "
@@ -192,7 +192,7 @@ def _check_platform_inertia(manipulator: Any, key: Any) -> None:
     raise ConfigError(f"{name} (about G) = {list(moments)!r}: {problem}")
 
 
-class _Derived(float):
+class DerivedFloat(float):
     """A default derived from other parameters (``cylinder_com = l2 / 2``, ...).
 
     It is a float like any other, but :class:`Manipulator` derives it again whenever it
@@ -203,9 +203,9 @@ class _Derived(float):
     __slots__ = ()
 
 
-class _DerivedMoments(tuple):
+class DerivedMoments(tuple):
     """Principal moments derived from other parameters (the uniform disc of the platform);
-    derived again when passed back, as :class:`_Derived`."""
+    derived again when passed back, as :class:`DerivedFloat`."""
 
     __slots__ = ()
 

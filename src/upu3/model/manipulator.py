@@ -26,17 +26,18 @@ from ..errors import ConfigError, plain, show
 from . import paper
 from .checks import (
     LIMITS,
+    DerivedFloat,
+    DerivedMoments,
     _base_axis_value,
     _check_gravity,
     _check_leg_inertia,
     _check_platform_inertia,
-    _Derived,
-    _DerivedMoments,
     _number,
     _positive,
 )
-from .config import dump_toml, parse_mapping, read_toml, toml_key
+from .config import dump_toml, parse_mapping, read_toml
 from .constants import Model, build_model
+from .declaration import DECLARATION, toml_key
 from .limits import Limits
 from .paper import LEG_NAMES
 
@@ -145,28 +146,21 @@ class Manipulator:
     def __post_init__(self) -> None:
         key = _NAMES.get()  # attribute -> the name the user wrote (a TOML key from a file)
         object.__setattr__(self, "base_axis", _base_axis_value(key("base_axis"), self.base_axis))
-        for name, kind in (
-            ("base_radius", "length"),
-            ("platform_radius", "length"),
-            ("height", "length"),
-            ("cylinder_length", "length"),
-            ("piston_length", "length"),
-            ("cylinder_mass", "mass"),
-            ("piston_mass", "mass"),
-            ("platform_mass", "mass"),
-        ):
-            value = _positive(key(name), getattr(self, name), LIMITS[kind], kind)
-            object.__setattr__(self, name, value)
-        for name, kind in (("twist_deg", "angle"), ("gravity", "gravity")):
-            object.__setattr__(self, name, _number(key(name), getattr(self, name), LIMITS[kind]))
+        # The lengths and masses (> 0), then the angle and gravity, as the file declares them.
+        for kinds, check in ((("length", "mass"), _positive), (("angle", "gravity"), _number)):
+            for entry in DECLARATION:
+                if entry.kind in kinds:
+                    name = entry.attribute
+                    value = check(key(name), getattr(self, name), entry.limit, entry.unit_check)
+                    object.__setattr__(self, name, value)
         _check_gravity(key("gravity"), self.gravity)
         for name, length, body in (
             ("cylinder_com", "cylinder_length", "cylinder"),
             ("piston_com", "piston_length", "piston"),
         ):
             value = getattr(self, name)
-            if value is None or isinstance(value, _Derived):
-                value = _Derived(getattr(self, length) / 2.0)  # the middle of the body
+            if value is None or isinstance(value, DerivedFloat):
+                value = DerivedFloat(getattr(self, length) / 2.0)  # the middle of the body
             else:
                 value = _number(key(name), value, LIMITS["length"], "length")
             object.__setattr__(self, name, value)
@@ -182,9 +176,9 @@ class Manipulator:
             moments = tuple(_number(f"{key(name)}[{k}]", v) for k, v in enumerate(raw))
             object.__setattr__(self, name, moments)
         raw = self.platform_inertia
-        if raw is None or isinstance(raw, _DerivedMoments):
+        if raw is None or isinstance(raw, DerivedMoments):
             disc = self.platform_mass * self.platform_radius**2  # uniform disc of radius r
-            moments = _DerivedMoments((disc / 4.0, disc / 4.0, disc / 2.0))
+            moments = DerivedMoments((disc / 4.0, disc / 4.0, disc / 2.0))
         else:
             if isinstance(raw, str | bytes) or np.ndim(raw) != 1 or len(raw) != 3:
                 raise ConfigError(
