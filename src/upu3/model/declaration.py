@@ -118,9 +118,9 @@ _INERTIA = (
 _ANGLE_RANGE = f"min < max, each at most {_g(ANGLE_BOUND)} in magnitude"
 
 
-def _length(name: str, attribute: str, doc: str, comment: str, pad: int) -> FileKey:
+def _length(name: str, doc: str, comment: str, pad: int) -> FileKey:
     return FileKey(
-        "geometry", name, attribute, "length", "m", _LENGTH, doc, comment,
+        "geometry", name, name, "length", "m", _LENGTH, doc, comment,
         LIMITS["length"], "length", pad=pad,
     )  # fmt: skip
 
@@ -149,11 +149,11 @@ def _angle_range(name: str, doc: str, about: str) -> FileKey:
 
 # Every key, in the file's order.
 DECLARATION: tuple[FileKey, ...] = (
-    _length("base_radius", "base_radius",
+    _length("base_radius",
             "l0 = OA1: radius of the circle of the base joints A1, B1, C1", "l0 = OA1, m", 8),
-    _length("platform_radius", "platform_radius",
+    _length("platform_radius",
             "r: radius of the circle of the platform joints A4, B4, C4", "r, m", 4),
-    _length("height", "height",
+    _length("height",
             "h: depth of the platform centre G below the base at the central configuration "
             "(z0 points down)",
             "h, m: platform centre below the base at the central configuration", 13),
@@ -161,8 +161,8 @@ DECLARATION: tuple[FileKey, ...] = (
             f"at most {_g(LIMITS['angle'])} in magnitude",
             "nu: twist angle between G x_G and G A4, eq. (1)", "nu, degrees", LIMITS["angle"],
             pad=9),
-    _length("cylinder_length", "cylinder_length", "l2: length of each cylinder", "l2, m", 4),
-    _length("piston_length", "piston_length", "l3 = A3A4: length of each piston", "l3, m", 6),
+    _length("cylinder_length", "l2: length of each cylinder", "l2, m", 4),
+    _length("piston_length", "l3 = A3A4: length of each piston", "l3, m", 6),
     _mass("cylinder", "m2: mass of each cylinder"),
     _mass("piston", "m3: mass of each piston"),
     _mass("platform", "mp: mass of the platform"),
