@@ -1,7 +1,8 @@
 """Forward dynamics: the motion of the mechanism under given actuator forces."""
 
 from .forces import ForceTable, SimulationError
-from .forward import JointLimitStop, simulate
+from .forward import simulate
+from .joint_stops import JointLimitStop
 from .result import SimulationResult
 
 __all__ = ["ForceTable", "JointLimitStop", "SimulationError", "SimulationResult", "simulate"]

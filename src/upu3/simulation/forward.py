@@ -15,23 +15,20 @@ inverse-dynamics calls (as Pinocchio builds its mass matrix from RNEA), and
 from __future__ import annotations
 
 import re
-import warnings
 from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..arrays import as_times
-from ..conditioning import DEFAULT_LIMITS, NO_LIMITS, ConditionLimits, free_rotations
-from ..dynamics.recursive import recursive_inverse_dynamics
-from ..errors import LimitWarning, MotionError, SingularPoseError, Upu3Error, show, show_time
-from ..kinematics.constraints import constraint_couples, permanent_free_axis
-from ..kinematics.inverse import inverse_kinematics, platform_offsets, universal_joint_angles
+from ..conditioning import DEFAULT_LIMITS, NO_LIMITS, ConditionLimits
+from ..errors import MotionError, Upu3Error, show, show_time
+from ..kinematics.constraints import permanent_free_axis
+from ..kinematics.inverse import inverse_kinematics
 from ..kinematics.velocity import solve_kinematics
 from ..model.constants import Model, as_model
-from ..model.limits import LIMIT_FIELDS
-from ..model.paper import LEG_NAMES
-from ..spatial import Z0
+from .equations import free_axis as free_axis  # re-exported: simulate's free rotation
+from .equations import generalized_forces
 from .forces import (
     ForceInput,
     SimulationError,
@@ -41,89 +38,11 @@ from .forces import (
     largest_force,
 )
 from .forces import simulation_times as simulation_times  # re-exported: the command's
+from .joint_stops import CROSSING_TOLERANCE, JointLimitStop, LimitCrossing
 from .result import SimulationResult
 
 if TYPE_CHECKING:
     from ..model.manipulator import Manipulator
-
-
-def free_axis(
-    manipulator: Manipulator | Model, position: np.ndarray | None = None
-) -> np.ndarray | None:
-    """The axis through G about which the legs leave the platform free along any motion
-    (:func:`upu3.kinematics.constraints.permanent_free_axis`, at ``position``, default the central
-    one), or None; unit, frame 0, towards +z0."""
-    model = as_model(manipulator)
-    where = model.central_position if position is None else position
-    return permanent_free_axis(model, inverse_kinematics(model, where))
-
-
-def yaw_is_free(model: Model) -> bool:
-    """True when the legs leave the platform a rotation free along any motion (the one
-    about z0 for vertical base axes, see :func:`free_axis`)."""
-    return free_axis(model) is not None
-
-
-def generalized_forces(
-    manipulator: Manipulator | Model,
-    q: np.ndarray,
-    qdot: np.ndarray,
-    qddot: np.ndarray,
-    axis: np.ndarray | None = None,
-    limits: ConditionLimits = DEFAULT_LIMITS,
-) -> np.ndarray:
-    """``(f_A, f_B, f_C[, M])`` needed for the platform motion ``q = (x, y, z[, psi])``.
-
-    Parameters
-    ----------
-    q, qdot, qddot : ndarray, shape (N, 3) or (N, 4)
-        Position of G (m) and, with four columns, the platform's rotation ``psi``
-        about ``axis`` (rad), with their rates and accelerations.
-    axis : ndarray, shape (3,), optional
-        Unit axis of that rotation through G, frame 0; default +z0. It must be
-        free at every sample (:func:`upu3.conditioning.free_rotations`).
-    limits : ConditionLimits
-        When to refuse a pose near a singularity.
-
-    Returns
-    -------
-    ndarray, shape (N, 3) or (N, 4)
-        Actuator forces (N) and, with the rotation, the moment about ``axis``
-        that must act on the platform (N m).
-
-    Raises
-    ------
-    SingularPoseError
-        When the legs leave the platform free about ``axis`` at some samples and
-        not at others (a constraint singularity the motion reaches), or beyond
-        ``limits.error``.
-    """
-    model = as_model(manipulator)
-    rotates = q.shape[1] == 4
-    axis = (Z0 if axis is None else axis) if rotates else None
-    yaw = (q[:, 3], qdot[:, 3], qddot[:, 3]) if rotates else None
-    kinematics = solve_kinematics(
-        model, q[:, :3], qdot[:, :3], qddot[:, :3], limits=limits, yaw=yaw, axis=axis
-    )
-    directions, free = free_rotations(constraint_couples(kinematics.configuration))
-    if rotates:
-        free_about_axis = np.any(
-            free & (np.abs(np.einsum("nkj,j->nk", directions, axis)) > 1.0 - 1e-9), axis=1
-        )
-        stuck = ~free_about_axis
-    else:
-        stuck = np.any(free, axis=1)
-    if np.any(stuck):
-        i = int(np.flatnonzero(stuck)[0])
-        raise SingularPoseError(
-            f"position = {q[i, :3].tolist()!r}: constraint singularity, the legs' freedom to "
-            "rotate the platform changes here"
-        )
-    result = recursive_inverse_dynamics(model, kinematics, reactions=rotates)
-    if not rotates:
-        return result.force
-    return np.column_stack([result.force, result.reactions.holding_moment @ axis])
-
 
 # The pose prefix of a kinematics message about one sample ("position[0] = [...] at sample
 # 0: "): inside the integrator every state is a batch of its own, so only the time counts.
@@ -288,7 +207,7 @@ def simulate(
     segments = []
     problem = reason = None
     solver = None
-    crossing = _LimitCrossing(model, k, axis, y0, start)
+    crossing = LimitCrossing(model, k, axis, y0, start)
     beyond = crossing.beyond_at_start()
     if beyond is not None and not allow_limits:
         raise SimulationError(f"{origin}: {beyond}")
@@ -311,10 +230,10 @@ def simulate(
                     # A trial stage of the step left the workspace (a slider out of its
                     # cylinder): go on from the last accepted state in shorter steps, so
                     # that an accepted step reaches a joint limit before that edge (or
-                    # the edge itself is found to within _CROSSING_TOLERANCE).
+                    # the edge itself is found to within CROSSING_TOLERANCE).
                     last = solver.t - solver.t_old if solver.t_old is not None else end - start
                     shorter = 0.25 * min(last, solver.max_step)
-                    if shorter <= _CROSSING_TOLERANCE * max(1.0, abs(solver.t)):
+                    if shorter <= CROSSING_TOLERANCE * max(1.0, abs(solver.t)):
                         raise
                     solver = DOP853(
                         rhs,
@@ -374,110 +293,6 @@ def simulate(
         return _result_at(model, output, states, axis, force_of, yaw_moment, limits)
     except Upu3Error as error:
         raise SimulationError(f"the simulated motion leaves the workspace: {error}") from None
-
-
-class JointLimitStop(SimulationError):
-    """A joint of the simulated motion reached a limit of the manipulator's ``[limits]``
-    (a slider's stroke, a universal joint's angle): the simulation ends there.
-    :attr:`time` is the instant it reaches the limit, :attr:`partial` the motion up to it."""
-
-
-# Points of each integrator step, besides its end, at which the joints are compared with
-# their limits (a joint that crosses a limit and comes back within one step is caught
-# there); the crossing is then found by bisection of the dense output, to this tolerance.
-_LIMIT_PROBES = 8
-_CROSSING_TOLERANCE = 1e-12  # s
-
-
-class _LimitCrossing:
-    """Where the simulated motion first reaches a joint limit: per integrator step, the
-    joints ``phi10, phi21, lambda32`` (as inverse kinematics gives them, eqs. 1-3) of the
-    states of the step's dense output, against ``Model.joint_limits``."""
-
-    def __init__(
-        self, model: Model, k: int, axis: np.ndarray | None, y0: np.ndarray, start: float
-    ) -> None:
-        self.model, self.k, self.axis = model, k, axis
-        self.ranges = model.joint_limits.ranges()  # (3 joints, 2): rad, rad, m
-        self.angles = model.joint_limits.angles_limited
-        self.y0 = y0
-        inside = self._margin(y0[None, :])
-        self.inside = bool(inside[0] >= 0.0)  # a start beyond the limits: nothing to stop
-
-    def _joints(self, states: np.ndarray) -> np.ndarray:
-        """``[sample, leg, (phi10, phi21, lambda32)]`` of states (N, 2 k)."""
-        q = states[:, : self.k]
-        yaw = q[:, 3] if self.k == 4 else None
-        position = q[:, :3]
-        offset = platform_offsets(self.model, position.shape[0], yaw, self.axis)
-        legs = position[:, None, :] + offset - self.model.base_joints
-        sliders = np.linalg.norm(legs, axis=-1) - self.model.piston_length  # eq. (1)
-        if self.angles:
-            angles = universal_joint_angles(self.model, position, yaw, self.axis)
-        else:
-            angles = np.zeros(sliders.shape + (2,))
-        return np.concatenate([angles, sliders[..., None]], -1)
-
-    def _margins(self, states: np.ndarray) -> np.ndarray:
-        """Distance of each joint inside its range (negative beyond); (N, 3 legs, 3)."""
-        joints = self._joints(states)
-        return np.minimum(joints - self.ranges[:, 0], self.ranges[:, 1] - joints)
-
-    def _margin(self, states: np.ndarray) -> np.ndarray:
-        return self._margins(states).reshape(states.shape[0], 9).min(axis=1)
-
-    def find(self, t_old: float, t: float, interpolant) -> tuple[float, str] | None:
-        """The first time in ``(t_old, t]`` at which a joint reaches its limit, and the
-        words naming leg, joint, value and limit; None when none does."""
-        if not self.inside:
-            return None
-        probes = np.linspace(t_old, t, _LIMIT_PROBES + 1)[1:]
-        states = np.array([interpolant(tp) for tp in probes])
-        margin = self._margin(states)
-        if np.all(margin >= 0.0):
-            return None
-        first = int(np.argmax(margin < 0.0))
-        low = probes[first - 1] if first > 0 else t_old
-        high = probes[first]
-        while high - low > _CROSSING_TOLERANCE * max(1.0, abs(high)):
-            middle = 0.5 * (low + high)
-            if self._margin(interpolant(middle)[None, :])[0] < 0.0:
-                high = middle
-            else:
-                low = middle
-        margins = self._margins(interpolant(high)[None, :])[0]
-        leg, joint = divmod(int(np.argmin(margins)), 3)
-        self.inside = False  # one stop (or, allowed, one warning) per simulation
-        return high, self._words(leg, joint, interpolant(high)[None, :])
-
-    def _words(self, leg: int, joint: int, state: np.ndarray) -> str:
-        name, unit, what = LIMIT_FIELDS[joint]
-        low, high = getattr(self.model.joint_limits, name)
-        value = float(self._joints(state)[0, leg, joint])
-        shown = np.degrees(value) if unit == "deg" else value
-        side, bound = ("min", low) if abs(shown - low) < abs(shown - high) else ("max", high)
-        kind = "stroke limit" if name == "stroke" else "limit"
-        return (
-            f"leg {LEG_NAMES[leg]} {what} = {float(f'{shown:.10g}')!r} {unit} reaches the "
-            f"{kind} {side} = {float(bound)!r} {unit} (limits.{name} = "
-            f"[{float(low)!r}, {float(high)!r}])"
-        )
-
-    def beyond_at_start(self) -> str | None:
-        """The words naming the joint beyond its limit at the start, or None."""
-        if self.inside:
-            return None
-        margins = self._margins(self.y0[None, :])[0]
-        leg, joint = divmod(int(np.argmin(margins)), 3)
-        return self._words(leg, joint, self.y0[None, :]).replace(" reaches the ", " is beyond the ")
-
-    def warn(self, stop: tuple[float, str]) -> None:
-        """With ``allow_limits``: say once where the motion passes a limit."""
-        when, text = stop
-        warnings.warn(
-            LimitWarning(f"at t = {show_time(when)} s {text}; allowed, the simulation goes on"),
-            stacklevel=4,
-        )
 
 
 def _states_at(output: np.ndarray, y0: np.ndarray, start: float, segments: list) -> np.ndarray:
