@@ -9,7 +9,7 @@ the microseconds of one call through ``Solver.forces`` (into a given ``out=``, a
 without it: their ratio) and through
 ``inverse_dynamics`` (N = 1), the peak memory of the process for the batch of
 forces alone, the floating-point operations per sample (counted in the
-kernel, :func:`upu3.dynamics.kernel_count.count_operations`) and the Pinocchio peer per
+kernel, ``tools/kernel_count.py``) and the Pinocchio peer per
 sample when it is installed; then the ratios; then the import and first-call
 times of a fresh process. Each batch runs in a fresh subprocess, so that its
 peak resident memory (``ru_maxrss``) is its own. Wall time is the best of
@@ -40,8 +40,10 @@ import re
 import resource
 import subprocess
 import sys
+import threading
 import time
 import timeit
+from pathlib import Path
 
 import numpy as np
 
@@ -60,25 +62,29 @@ def _samples(n: int):
 def worker_batch(method: str, n: int, threads: int, reactions: bool, repeat: int) -> dict:
     """One batch measurement, in this (fresh) process."""
     import upu3
-    from upu3.dynamics import solver
+    from upu3.dynamics import kernel
 
     m, p, v, a = _samples(n)
-    upu3.inverse_dynamics(m, p[:10], v[:10], a[:10], method, reactions=reactions)  # load
-    run_batch, in_kernel = solver.run_batch, []
+    upu3.inverse_dynamics(m, p[:10], v[:10], a[:10], method=method, reactions=reactions)  # load
+    entries = kernel.compiled()
+    entry, in_kernel, caller = entries[method], [], threading.get_ident()
 
-    def timed_run_batch(*args):  # CPU time of the calling thread in the batch loops
+    def timed_entry(*args):  # CPU time of the calling thread in the batch loops
         start = time.thread_time()
         try:
-            return run_batch(*args)
+            return entry(*args)
         finally:
-            in_kernel.append(time.thread_time() - start)
+            if threading.get_ident() == caller:
+                in_kernel.append(time.thread_time() - start)
 
-    solver.run_batch = timed_run_batch
+    entries[method] = timed_entry
     wall, cpu, serial = float("inf"), float("inf"), float("inf")
     for _ in range(repeat):
         in_kernel.clear()
         start, start_cpu = time.perf_counter(), time.thread_time()
-        result = upu3.inverse_dynamics(m, p, v, a, method, reactions=reactions, threads=threads)
+        result = upu3.inverse_dynamics(
+            m, p, v, a, method=method, reactions=reactions, threads=threads
+        )
         elapsed, elapsed_cpu = time.perf_counter() - start, time.thread_time() - start_cpu
         del result
         wall, cpu = min(wall, elapsed), min(cpu, elapsed_cpu)
@@ -94,10 +100,10 @@ def worker_single(method: str, number: int) -> dict:
 
     m, p, v, a = _samples(50)
     p1, v1, a1 = p[20].copy(), v[20].copy(), a[20].copy()
-    solver = upu3.Solver(m, method)
+    solver = upu3.Solver(m, method=method)
     out = np.empty(3)
     solver.forces(p1, v1, a1, out=out)
-    upu3.inverse_dynamics(m, p1, v1, a1, method, reactions=False)
+    upu3.inverse_dynamics(m, p1, v1, a1, method=method, reactions=False)
     solver.forces(p1, v1, a1)
     solver_us = min(
         timeit.repeat(lambda: solver.forces(p1, v1, a1, out=out), number=number, repeat=5)
@@ -106,7 +112,7 @@ def worker_single(method: str, number: int) -> dict:
     empty_us = min(timeit.repeat(lambda: np.empty(3), number=number, repeat=5))
     direct_us = min(
         timeit.repeat(
-            lambda: upu3.inverse_dynamics(m, p1, v1, a1, method, reactions=False),
+            lambda: upu3.inverse_dynamics(m, p1, v1, a1, method=method, reactions=False),
             number=number // 4,
             repeat=5,
         )
@@ -254,7 +260,9 @@ def main() -> None:
         return
 
     import upu3
-    from upu3.dynamics.kernel_count import count_operations
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
+    from kernel_count import count_operations
 
     print(machine())
     started = datetime.datetime.now(datetime.UTC)

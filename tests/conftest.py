@@ -196,3 +196,15 @@ def pytest_sessionstart(session):
         if failures:  # the tests that need the kernel say what is wrong
             said += " (FAILED: " + "; ".join(failures) + ")"
         reporter.write_line(said)
+
+
+def load_tool(name: str):
+    """The module ``tools/<name>.py`` (the repository's tools are not a package)."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "tools" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module

@@ -13,7 +13,7 @@ from conftest import one_line_error, run
 
 import upu3
 from upu3.app.cli import main
-from upu3.dynamics.registry import solve_motion
+from upu3.dynamics import solve_motion
 from upu3.motion.base import uniform_times
 from upu3.motion.cosine import paper_motion
 from upu3.simulation.forces import ForceTable

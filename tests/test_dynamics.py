@@ -74,7 +74,7 @@ def test_moving_platform_matches_newton_euler_free_bodies(method, seed, axis):
         m = random_manipulator(rng, axis)
         motion = random_motion(rng, m)
     t = np.linspace(0.0, motion.duration, 9)
-    result = upu3.solve_motion(m, motion, t, method)
+    result = upu3.solve_motion(m, motion, t, method=method)
     expected, _ = free_body_forces(m, motion, t)
     np.testing.assert_allclose(result.force, expected, rtol=0, atol=1e-7)
 
@@ -85,7 +85,7 @@ def test_vertical_example_forces_and_powers_are_equal(method, axis):
     """The paper's claim for Figs. 2 and 3 (by symmetry it holds for tangent axes too)."""
     t = np.linspace(0.0, 3.0, 61)
     m = upu3.Manipulator(base_axis=axis)
-    result = upu3.solve_motion(m, upu3.paper_motion("vertical", m), t, method)
+    result = upu3.solve_motion(m, upu3.paper_motion("vertical", m), t, method=method)
     for column in (1, 2):
         np.testing.assert_allclose(result.force[:, column], result.force[:, 0], rtol=1e-12)
         np.testing.assert_allclose(result.power[:, column], result.power[:, 0], atol=1e-12)
@@ -98,7 +98,7 @@ def test_energy_balance_paper_cases(method, case, axis):
     m = upu3.Manipulator(base_axis=axis)
     motion = upu3.paper_motion(case, m)
     t = np.linspace(0.0, 3.0, 41)
-    result = upu3.solve_motion(m, motion, t, method)
+    result = upu3.solve_motion(m, motion, t, method=method)
     np.testing.assert_allclose(result.power.sum(1), energy_rate(m, motion, t), rtol=0, atol=1e-7)
 
 
@@ -110,7 +110,7 @@ def test_energy_balance_random_manipulators(method, seed, axis):
     m = random_manipulator(rng, axis)
     motion = random_motion(rng, m)
     t = np.linspace(0.0, motion.duration, 21)
-    result = upu3.solve_motion(m, motion, t, method)
+    result = upu3.solve_motion(m, motion, t, method=method)
     np.testing.assert_allclose(result.power.sum(1), energy_rate(m, motion, t), rtol=0, atol=1e-7)
 
 
@@ -190,8 +190,8 @@ def test_library_energy_matches_first_principles(seed, axis):
 def test_forces_alone_are_the_same_and_say_what_is_missing(method, paper_manipulator):
     motion = upu3.paper_motion("combined")
     t = np.linspace(0, 3, 5)
-    full = upu3.solve_motion(paper_manipulator, motion, t, method)
-    light = upu3.solve_motion(paper_manipulator, motion, t, method, reactions=False)
+    full = upu3.solve_motion(paper_manipulator, motion, t, method=method)
+    light = upu3.solve_motion(paper_manipulator, motion, t, method=method, reactions=False)
     np.testing.assert_array_equal(light.force, full.force)
     assert light.reactions is None
     with pytest.raises(ValueError, match="reactions=False"):

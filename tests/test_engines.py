@@ -157,7 +157,7 @@ def test_independent_force_table_stays_within_5_mm():
     MuJoCo model and to upu3 simulate, tangent axes."""
     mujoco = _mujoco()
     m = upu3.Manipulator(base_axis="tangent")
-    prescribed = upu3.solve_motion(m, upu3.paper_motion("combined", m), T, "lagrange")
+    prescribed = upu3.solve_motion(m, upu3.paper_motion("combined", m), T, method="lagrange")
     ours = simulate(m, ForceTable(T, prescribed.force), times=T[::100])
     np.testing.assert_allclose(ours.position, prescribed.position[::100], atol=1e-5)
     position, *_ = _run_mujoco(mujoco, m, CubicSpline(T, prescribed.force, axis=0))

@@ -4,19 +4,19 @@ warnings, reactions and threads."""
 
 from __future__ import annotations
 
-import functools
 import tracemalloc
 import warnings
 
 import numpy as np
 import pytest
-from conftest import assert_same_reaction, heavy_model
+from conftest import assert_same_reaction, heavy_model, load_tool
 
 import upu3
 from upu3.analysis.sampling import random_manipulator, random_workspace_motion
-from upu3.dynamics import kernel_count, solver
-from upu3.dynamics.kernel_algebra import _inverse
-from upu3.dynamics.registry import METHODS as REGISTRY
+from upu3.dynamics import threads as kernel_threads
+from upu3.dynamics.kernel.algebra import _inverse
+
+kernel_count = load_tool("kernel_count")
 
 METHODS = ("recursive", "lagrange")
 FIELDS = ("force", "joint_position", "joint_velocity", "joint_acceleration", "multipliers")
@@ -26,22 +26,12 @@ REACTIONS = (
 )  # fmt: skip
 
 
-def reference_inverse_dynamics(
-    manipulator, position, velocity, acceleration, method="recursive", time=None,
-    reactions=True, limits=None,
-):  # fmt: skip
-    """upu3.inverse_dynamics with the NumPy reference of ``method`` in the registry (a
-    wrapper, not the built-in function, so the kernel is not used): every check of the
-    registry, the reference's numbers and words."""
-    limits = upu3.ConditionLimits() if limits is None else limits
-    saved = REGISTRY[method]
-    REGISTRY[method] = functools.partial(solver.REFERENCES[method])
-    try:
-        return upu3.inverse_dynamics(
-            manipulator, position, velocity, acceleration, method, time, reactions, limits
-        )
-    finally:
-        REGISTRY[method] = saved
+def reference_inverse_dynamics(manipulator, position, velocity, acceleration, **options):
+    """upu3.inverse_dynamics by the NumPy reference (``engine="reference"``): every check,
+    the reference's numbers and words."""
+    return upu3.inverse_dynamics(
+        manipulator, position, velocity, acceleration, engine="reference", **options
+    )
 
 
 def _close(value, expected, name):
@@ -129,9 +119,11 @@ def test_kernel_and_reference_refuse_and_warn_alike_anywhere(rng, method, base_a
             p[i] = along + rng.normal(size=3) * 10.0 ** rng.uniform(-9.0, -1.0)
         v, a = rng.normal(size=(n, 3)), rng.normal(size=(n, 3))
         time = np.sort(rng.uniform(0.0, 5.0, n))
-        args = (m, p, v, a, method, time, False, limits)
-        expected_warnings, expected = _outcome(reference_inverse_dynamics, *args)
-        got_warnings, got = _outcome(upu3.inverse_dynamics, *args)
+        args, options = (m, p, v, a), {"method": method, "time": time, "reactions": False}
+        expected_warnings, expected = _outcome(
+            reference_inverse_dynamics, *args, **options, limits=limits
+        )
+        got_warnings, got = _outcome(upu3.inverse_dynamics, *args, **options, limits=limits)
         assert got_warnings == expected_warnings
         if expected_warnings:
             outcomes.add("warned")
@@ -151,7 +143,9 @@ def test_paper_forces_through_the_kernel(paper_manipulator):
     # at t = 3 s.
     motion = upu3.paper_motion("vertical", paper_manipulator)
     for method in METHODS:
-        result = upu3.solve_motion(paper_manipulator, motion, [0.0, 3.0], method, reactions=False)
+        result = upu3.solve_motion(
+            paper_manipulator, motion, [0.0, 3.0], method=method, reactions=False
+        )
         np.testing.assert_allclose(result.force[0], -28.28, atol=0.005)
         np.testing.assert_allclose(result.force[1], -33.27, atol=0.005)
 
@@ -159,7 +153,9 @@ def test_paper_forces_through_the_kernel(paper_manipulator):
 @pytest.mark.parametrize("method", METHODS)
 def test_threads_do_not_change_the_results(paper_manipulator, method):
     motion = upu3.paper_motion("combined", paper_manipulator)
-    s = motion.evaluate(upu3.uniform_times(motion.duration, 3 * solver.MIN_SAMPLES_PER_THREAD))
+    s = motion.evaluate(
+        upu3.uniform_times(motion.duration, 3 * kernel_threads.MIN_SAMPLES_PER_THREAD)
+    )
     args = (paper_manipulator, s.position, s.velocity, s.acceleration)
     for reactions in (False, True):
         one = upu3.inverse_dynamics(*args, method=method, reactions=reactions, threads=1)
@@ -171,7 +167,7 @@ def test_threads_do_not_change_the_results(paper_manipulator, method):
             assert_same_reaction(
                 getattr(one.reactions, name), getattr(two.reactions, name), name, method
             )
-    prepared = upu3.Solver(paper_manipulator, method, threads=3)
+    prepared = upu3.Solver(paper_manipulator, method=method, threads=3)
     assert np.array_equal(prepared.forces(s.position, s.velocity, s.acceleration), one.force)
 
 
@@ -188,11 +184,11 @@ def test_threads_must_be_a_positive_integer(paper_manipulator):
 
 @pytest.mark.parametrize("method", METHODS)
 def test_solver_forces_shapes_and_out(paper_manipulator, method):
-    solver = upu3.Solver(paper_manipulator, method)
+    solver = upu3.Solver(paper_manipulator, method=method)
     motion = upu3.paper_motion("horizontal", paper_manipulator)
     s = motion.evaluate(np.linspace(0.0, motion.duration, 50))
     expected = reference_inverse_dynamics(
-        paper_manipulator, s.position, s.velocity, s.acceleration, method, reactions=False
+        paper_manipulator, s.position, s.velocity, s.acceleration, method=method, reactions=False
     ).force
     batch = solver.forces(s.position, s.velocity, s.acceleration)
     assert batch.shape == (50, 3)
@@ -220,9 +216,9 @@ def test_solver_forces_of_one_sample_without_out_take_the_single_sample_kernel(
     """Without ``out=`` one sample costs an allocation more, not a batch call: the batch
     loop (twenty arguments for numba to dispatch) is not run, and the forces are those of
     the call into a given out, bit for bit."""
-    from upu3.dynamics import prepared
+    from upu3.dynamics import compiled
 
-    solver = upu3.Solver(paper_manipulator, method)
+    solver = upu3.Solver(paper_manipulator, method=method)
     motion = upu3.paper_motion("combined", paper_manipulator)
     s = motion.evaluate(np.linspace(0.0, motion.duration, 20))
     given = [solver.forces(s.position[i], s.velocity[i], s.acceleration[i], out=np.empty(3))
@@ -231,7 +227,7 @@ def test_solver_forces_of_one_sample_without_out_take_the_single_sample_kernel(
     def no_batch(*args):
         raise AssertionError("the batch loop ran for one sample")
 
-    monkeypatch.setattr(prepared, "run_batch", no_batch)
+    monkeypatch.setattr(compiled, "run_batch", no_batch)
     for i in range(20):
         new = solver.forces(s.position[i], s.velocity[i], s.acceleration[i])
         assert new.shape == (3,) and new is not given[i]
@@ -263,17 +259,23 @@ def test_solver_solve_is_inverse_dynamics(paper_manipulator, method):
     motion = upu3.paper_motion("combined", paper_manipulator)
     times = np.linspace(0.0, motion.duration, 30)
     s = motion.evaluate(times)
-    solved = upu3.Solver(paper_manipulator, method).solve(
+    solved = upu3.Solver(paper_manipulator, method=method).solve(
         s.position, s.velocity, s.acceleration, time=times
     )
     direct = upu3.inverse_dynamics(
-        paper_manipulator, s.position, s.velocity, s.acceleration, method, times, reactions=False
+        paper_manipulator,
+        s.position,
+        s.velocity,
+        s.acceleration,
+        method=method,
+        time=times,
+        reactions=False,
     )
     for name in (*FIELDS, "time"):
         if getattr(direct, name) is not None:
             assert np.array_equal(getattr(solved, name), getattr(direct, name)), name
     np.testing.assert_array_equal(solved.power, direct.force * direct.joint_velocity[..., 2])
-    one = upu3.Solver(paper_manipulator, method).solve(
+    one = upu3.Solver(paper_manipulator, method=method).solve(
         s.position[4], s.velocity[4], s.acceleration[4]
     )
     assert one.force.shape == (1, 3) and np.array_equal(one.force[0], direct.force[4])
@@ -281,7 +283,7 @@ def test_solver_solve_is_inverse_dynamics(paper_manipulator, method):
 
 def test_solver_refuses_bad_arguments(paper_manipulator):
     with pytest.raises(upu3.MotionError, match="method = 'euler': must be one of"):
-        upu3.Solver(paper_manipulator, "euler")
+        upu3.Solver(paper_manipulator, method="euler")
     with pytest.raises(upu3.MotionError, match="manipulator: expected a upu3.Manipulator"):
         upu3.Solver("paper")
     with pytest.raises(upu3.MotionError, match="limits: expected"):
@@ -337,7 +339,7 @@ def _bad_batches(m):
 def test_errors_have_the_reference_words(paper_manipulator, method):
     m = paper_manipulator
     times = np.linspace(0.0, 2.0, 40)
-    solver = upu3.Solver(m, method)
+    solver = upu3.Solver(m, method=method)
     out = np.empty(3)
     for name, p, v, a in _bad_batches(m):
         for time in (None, times):
@@ -365,14 +367,14 @@ def test_parallel_singularity_and_its_warning_have_the_reference_words(method):
     pose = np.stack([np.zeros(7), np.zeros(7), heights], -1)
     zero = np.zeros((7, 3))
     for stop in (5, 7):  # two samples near coplanar; then also the singular one
-        args = (m, pose[:stop], zero[:stop], zero[:stop], method)
+        args = (m, pose[:stop], zero[:stop], zero[:stop])
 
         def record(function, args=args):
             error = []
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
                 try:
-                    function(*args, reactions=False)
+                    function(*args, method=method, reactions=False)
                 except upu3.Upu3Error as raised:
                     error.append((type(raised).__name__, str(raised)))
             return [(w.category.__name__, str(w.message)) for w in caught] + error
@@ -394,8 +396,8 @@ def test_gimbal_warning_has_the_reference_words(paper_manipulator):
         messages = []
         for function in (reference_inverse_dynamics, upu3.inverse_dynamics):
             with pytest.warns(upu3.NearSingularWarning) as caught:
-                function(m, pose, np.zeros((3, 3)), np.zeros((3, 3)), method, [0.0, 1.0, 2.0],
-                         reactions=False, limits=limits)  # fmt: skip
+                function(m, pose, np.zeros((3, 3)), np.zeros((3, 3)), method=method,
+                         time=[0.0, 1.0, 2.0], reactions=False, limits=limits)  # fmt: skip
             messages.append([str(w.message) for w in caught])
         assert messages[0] == messages[1]
         assert "2 sample(s) beyond the limit" in messages[0][0]
@@ -428,10 +430,11 @@ def test_overflow_has_the_reference_words():
     pose = np.array([m.central_position] * 3)
     acceleration = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 1e302], [0.0, 0.0, 1.0]])
     for method in METHODS:
-        args = (m, pose, np.zeros((3, 3)), acceleration, method)
-        expected = _message(reference_inverse_dynamics, *args, reactions=False)
+        args = (m, pose, np.zeros((3, 3)), acceleration)
+        expected = _message(reference_inverse_dynamics, *args, method=method, reactions=False)
         assert "overflows floating point" in expected[1]
-        assert _message(upu3.inverse_dynamics, *args, reactions=False) == expected
+        got = _message(upu3.inverse_dynamics, *args, method=method, reactions=False)
+        assert got == expected
 
 
 def test_operation_counts_count_each_operation(paper_manipulator):

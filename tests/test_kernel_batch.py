@@ -10,12 +10,13 @@ import warnings
 
 import numpy as np
 import pytest
-from test_kernel import reference_inverse_dynamics
+from test_kernel import kernel_count, reference_inverse_dynamics
 
 import upu3
 from upu3.conditioning import actuation_condition
-from upu3.dynamics import kernel, kernel_count, lagrange, registry, solver
-from upu3.dynamics.registry import FORCE_LIMIT
+from upu3.dynamics import FORCE_LIMIT, compiled, core, kernel, lagrange
+from upu3.dynamics import samples as checked_samples
+from upu3.dynamics import threads as kernel_threads
 
 REACTIONS = (
     "base_force", "base_moment", "slider_force", "slider_moment", "platform_force",
@@ -48,7 +49,7 @@ def test_lagrange_reactions_are_computed_by_the_kernel(paper_manipulator, monkey
         assert np.all(np.abs(value - reference) <= 1e-12 * scale.reshape(shape)), name
     # The vertical case's yaw moment at t = 0 (docs/theory.md#reference-values: +6.100 N m), by the
     # kernel.
-    vertical = upu3.solve_motion(m, upu3.paper_motion("vertical", m), [0.0], "lagrange")
+    vertical = upu3.solve_motion(m, upu3.paper_motion("vertical", m), [0.0], method="lagrange")
     np.testing.assert_allclose(vertical.yaw_moment, [6.100], atol=5e-4)
 
 
@@ -64,31 +65,33 @@ def test_lagrange_reactions_are_counted(paper_manipulator):
 @pytest.mark.parametrize("method", ["recursive", "lagrange"])
 def test_kernel_flags_forces_beyond_the_limit(paper_manipulator, method):
     m = paper_manipulator
-    n = 12 * solver.MIN_SAMPLES_PER_THREAD
+    n = 12 * kernel_threads.MIN_SAMPLES_PER_THREAD
     _, s = _combined(m, n)
     acceleration = s.acceleration.copy()
     late = n - 100  # in the last block of a shared batch
     acceleration[late, 2] = 10.0 * FORCE_LIMIT / m.platform_mass
     acceleration[late + 5, 2] = 1e300  # forces overflow to inf later: the first is named
-    packed = solver.packed_model(m.model, upu3.ConditionLimits())
+    packed = compiled.packed_model(m.model, upu3.ConditionLimits())
     for threads in (1, 2, 3):
-        prepared = upu3.Solver(m, method, threads=threads)
+        prepared = upu3.Solver(m, method=method, threads=threads)
         forces = prepared.forces(s.position, s.velocity, acceleration)  # not refused here
         assert abs(forces[late]).max() > FORCE_LIMIT
-        result, within = solver.solve_batch(
-            packed, method, s.position, s.velocity, acceleration, None, False, threads, 2
+        result, within = compiled.solve_batch(
+            packed, method, s.position, s.velocity, acceleration, threads=threads
         )
         assert not within and np.array_equal(result.force, forces)
-        _, within = solver.solve_batch(
-            packed, method, s.position, s.velocity, s.acceleration, None, False, threads, 2
+        _, within = compiled.solve_batch(
+            packed, method, s.position, s.velocity, s.acceleration, threads=threads
         )
         assert within
         outputs = [np.empty((n, 3, 3)) for _ in range(3)] + [np.empty((n, 3))]
         extra = (np.empty((n, 9)),) if method == "lagrange" else ()
         before = (packed.array, s.position, s.velocity, acceleration, *outputs, *extra,
-                  *solver._UNUSED_REACTIONS)  # fmt: skip
+                  *compiled._UNUSED_REACTIONS)  # fmt: skip
         entry = kernel.compiled()[method]
-        report = solver.run_batch(entry, before, (True, False), n, threads, kernel.new_report())
+        report = kernel_threads.run_batch(
+            entry, before, (True, False), n, threads, kernel.new_report()
+        )
         assert report[kernel.R_FORCE] == late
         assert report[kernel.R_ANY] == 0.0  # not a check the prepared solver refuses
 
@@ -105,10 +108,10 @@ def test_inverse_dynamics_leaves_the_sample_scans_to_the_kernel(paper_manipulato
 
         return wrapper
 
-    monkeypatch.setattr(solver, "as_samples", counted(solver.as_samples))
-    monkeypatch.setattr(registry, "_checked_samples", counted(registry._checked_samples))
+    monkeypatch.setattr(checked_samples, "as_samples", counted(checked_samples.as_samples))
+    monkeypatch.setattr(core, "checked_batch", counted(core.checked_batch))
     for method in ("recursive", "lagrange"):
-        upu3.inverse_dynamics(m, s.position, s.velocity, s.acceleration, method, times)
+        upu3.inverse_dynamics(m, s.position, s.velocity, s.acceleration, method=method, time=times)
     assert calls == []
     position = s.position.copy()
     position[150, 1] = np.nan
@@ -151,12 +154,12 @@ def test_faults_are_named_in_the_reference_order(paper_manipulator):
 # ---------------------------------------------------------------------------- threads
 def test_a_busy_thread_takes_fewer_blocks(paper_manipulator, monkeypatch):
     m = paper_manipulator
-    n = 16 * solver.MIN_SAMPLES_PER_THREAD
+    n = 16 * kernel_threads.MIN_SAMPLES_PER_THREAD
     _, s = _combined(m, n)
     args = (m, s.position, s.velocity, s.acceleration)
     one = upu3.inverse_dynamics(*args, reactions=True, threads=1)
     entries = kernel.compiled()
-    compiled = entries["recursive"]
+    batch = entries["recursive"]
     done: dict[int, int] = {}
     main = threading.get_ident()
 
@@ -165,7 +168,7 @@ def test_a_busy_thread_takes_fewer_blocks(paper_manipulator, monkeypatch):
         if threading.get_ident() == main and not done.get(main):
             time.sleep(0.5)  # the calling thread's core is busy with something else
         done[threading.get_ident()] = done.get(threading.get_ident(), 0) + stop - start
-        return compiled(*args)
+        return batch(*args)
 
     monkeypatch.setitem(entries, "recursive", slowed)
     two = upu3.inverse_dynamics(*args, reactions=True, threads=2)
@@ -182,7 +185,7 @@ def test_warnings_merged_over_blocks_are_the_one_threads(paper_manipulator, meth
     # A warning level that about half the samples exceed, spread over every block: the
     # first sample named and the count are those of one thread, and the reference's.
     m = paper_manipulator
-    n = 48 * solver.MIN_SAMPLES_PER_THREAD
+    n = 48 * kernel_threads.MIN_SAMPLES_PER_THREAD
     times, s = _combined(m, n)
     legs = s.position[:, None, :] + m.platform_joint_offsets - m.base_joints  # A1A4, frame 0
     units = legs / np.linalg.norm(legs, axis=-1, keepdims=True)
@@ -190,7 +193,8 @@ def test_warnings_merged_over_blocks_are_the_one_threads(paper_manipulator, meth
     limits = upu3.ConditionLimits(warning=float(np.median(conditions)))
     beyond = int(np.count_nonzero(conditions > limits.warning))
     assert n // 3 < beyond < 2 * n // 3
-    args = (m, s.position, s.velocity, s.acceleration, method, times, True, limits)
+    args = (m, s.position, s.velocity, s.acceleration)
+    options = {"method": method, "time": times, "reactions": True, "limits": limits}
     caught = []
     for function, threads in (
         (reference_inverse_dynamics, None),
@@ -201,9 +205,9 @@ def test_warnings_merged_over_blocks_are_the_one_threads(paper_manipulator, meth
         with warnings.catch_warnings(record=True) as record:
             warnings.simplefilter("always")
             if threads is None:
-                function(*args)
+                function(*args, **options)
             else:
-                function(*args, threads=threads)
+                function(*args, **options, threads=threads)
         caught.append([str(w.message) for w in record])
     assert all(messages == caught[0] for messages in caught)
     assert len(caught[0]) == 1 and f"; {beyond} sample(s) beyond the limit" in caught[0][0]

@@ -71,8 +71,8 @@ def test_lagrange_shares_only_model_motion_and_positions():
 
 
 def _relative_difference(m, motion, t):
-    a = upu3.solve_motion(m, motion, t, "recursive")
-    b = upu3.solve_motion(m, motion, t, "lagrange")
+    a = upu3.solve_motion(m, motion, t, method="recursive")
+    b = upu3.solve_motion(m, motion, t, method="lagrange")
     return np.max(np.abs(a.force - b.force)) / np.max(np.abs(a.force))
 
 
@@ -115,7 +115,7 @@ def test_moving_multipliers_match_free_bodies(case):
     m = upu3.Manipulator.paper()
     motion = upu3.paper_motion(case, m)
     t = np.linspace(0, 3, 7)
-    result = upu3.solve_motion(m, motion, t, "lagrange")
+    result = upu3.solve_motion(m, motion, t, method="lagrange")
     _, leg_end = free_body_forces(m, motion, t)
     np.testing.assert_allclose(result.multipliers, leg_end.reshape(-1, 9), rtol=0, atol=1e-7)
 

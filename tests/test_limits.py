@@ -5,7 +5,6 @@ kernel, Solver, chunks), refused at the first violation or warned about when all
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 import re
 import warnings
@@ -15,8 +14,6 @@ import pytest
 from conftest import assert_same_reaction, one_line_error, run
 
 import upu3
-from upu3.dynamics import solver as kernel_solver
-from upu3.dynamics.registry import METHODS as REGISTRY
 from upu3.errors import LimitError, LimitWarning
 from upu3.model.limits import Limits
 
@@ -59,17 +56,9 @@ def vertical_slider(m: upu3.Manipulator, t: float) -> float:
     return math.hypot(horizontal, depth) - m.piston_length
 
 
-def numpy_reference(method):
-    """The registry's entry replaced by a wrapper of the NumPy reference, so that
-    upu3.inverse_dynamics does not use the kernel (as tests/test_kernel.py does)."""
-    return functools.partial(kernel_solver.REFERENCES[method])
-
-
-@pytest.fixture(params=["kernel", "numpy"])
-def path(request, monkeypatch):
-    if request.param == "numpy":
-        for method in METHODS:
-            monkeypatch.setitem(REGISTRY, method, numpy_reference(method))
+@pytest.fixture(params=upu3.ENGINES)
+def engine(request):
+    """Each engine in turn: the compiled kernel and the NumPy reference."""
     return request.param
 
 
@@ -87,11 +76,11 @@ TIMES = np.linspace(0.0, 3.0, 31)
 
 
 @pytest.mark.parametrize("method", METHODS)
-def test_stroke_violation_names_leg_time_value_and_limit(method, path):
+def test_stroke_violation_names_leg_time_value_and_limit(method, engine):
     m, low = _stroke_manipulator()
     motion = upu3.paper_motion("vertical", m)
     with pytest.raises(LimitError) as caught:
-        upu3.solve_motion(m, motion, TIMES, method)
+        upu3.solve_motion(m, motion, TIMES, method=method, engine=engine)
     text = str(caught.value)
     assert text.startswith("leg A at t = 2.1 s (sample 21): slider position lambda32 = ")
     assert _number_after(text, "lambda32") == pytest.approx(vertical_slider(PAPER, 2.1), abs=1e-11)
@@ -101,10 +90,10 @@ def test_stroke_violation_names_leg_time_value_and_limit(method, path):
 
 
 @pytest.mark.parametrize("method", METHODS)
-def test_chunks_name_the_sample_in_the_whole_run(method, path):
+def test_chunks_name_the_sample_in_the_whole_run(method, engine):
     m, _ = _stroke_manipulator()
     motion = upu3.paper_motion("vertical", m)
-    pieces = upu3.solve_motion_chunks(m, motion, TIMES, method, chunk=4)
+    pieces = upu3.solve_motion_chunks(m, motion, TIMES, method=method, engine=engine, chunk=4)
     taken = []
     with pytest.raises(LimitError, match=r"^leg A at t = 2\.1 s \(sample 21\): "):
         for piece in pieces:
@@ -113,7 +102,7 @@ def test_chunks_name_the_sample_in_the_whole_run(method, path):
     samples = motion.evaluate(TIMES)
     with pytest.raises(LimitError, match=r"^leg A at sample 21: slider position"):
         upu3.inverse_dynamics(m, samples.position, samples.velocity, samples.acceleration,
-                              method, chunk=5)  # fmt: skip
+                              method=method, engine=engine, chunk=5)  # fmt: skip
 
 
 @pytest.mark.parametrize("method", METHODS)
@@ -121,36 +110,38 @@ def test_solver_refuses_and_allows_as_inverse_dynamics(method):
     m, _ = _stroke_manipulator()
     samples = upu3.paper_motion("vertical", m).evaluate(TIMES)
     p, v, a = samples.position, samples.velocity, samples.acceleration
-    solver = upu3.Solver(m, method)
+    solver = upu3.Solver(m, method=method)
     with pytest.raises(LimitError, match=r"^leg A at sample 21: slider position lambda32"):
         solver.forces(p, v, a)
     with pytest.raises(LimitError, match=r"^leg A at t = 2\.1 s \(sample 21\): "):
         solver.solve(p, v, a, time=TIMES)
     with pytest.raises(LimitError, match=r"^leg A at sample 0: slider position lambda32"):
         solver.forces(p[25], v[25], a[25], out=np.empty(3))  # the control-loop call
-    allowing = upu3.Solver(m, method, allow_limits=True)
+    allowing = upu3.Solver(m, method=method, allow_limits=True)
     with pytest.warns(LimitWarning, match=r"sample 21: .*; 10 sample\(s\) beyond the joint"):
         force = allowing.forces(p, v, a)
     # Allowed, the forces are those of the manipulator without limits.
-    np.testing.assert_array_equal(force, upu3.Solver(PAPER, method).forces(p, v, a))
+    np.testing.assert_array_equal(force, upu3.Solver(PAPER, method=method).forces(p, v, a))
     with pytest.warns(LimitWarning):
         allowing.forces(p[25], v[25], a[25], out=np.empty(3))
 
 
 @pytest.mark.parametrize("method", METHODS)
-def test_allow_limits_warns_once_with_the_count(method, path):
+def test_allow_limits_warns_once_with_the_count(method, engine):
     m, _ = _stroke_manipulator()
     motion = upu3.paper_motion("vertical", m)
     for chunk in (None, 4):
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            result = upu3.solve_motion(m, motion, TIMES, method, chunk=chunk, allow_limits=True)
+            result = upu3.solve_motion(
+                m, motion, TIMES, method=method, engine=engine, chunk=chunk, allow_limits=True
+            )
         limit_warnings = [w for w in caught if issubclass(w.category, LimitWarning)]
         assert len(limit_warnings) == 1, [str(w.message) for w in caught]
         text = str(limit_warnings[0].message)
         assert text.startswith("leg A at t = 2.1 s (sample 21): slider position")
         assert text.endswith("; 10 sample(s) beyond the joint limits (allowed)")
-        reference = upu3.solve_motion(PAPER, motion, TIMES, method)
+        reference = upu3.solve_motion(PAPER, motion, TIMES, method=method, engine=engine)
         # Bit for bit, but for the NumPy 1 Lagrange code's batch-size last bits (chunk=4).
         assert_same_reaction(result.force, reference.force, "force", method)
 
@@ -161,7 +152,7 @@ POSE = np.array([0.06, -0.03, 0.72])
 
 @pytest.mark.parametrize("joint, name", [(0, "phi10"), (1, "phi21")])
 @pytest.mark.parametrize("method", METHODS)
-def test_angle_violations_name_leg_value_and_limit(method, joint, name, path):
+def test_angle_violations_name_leg_value_and_limit(method, joint, name, engine):
     hand = np.degrees(hand_joints(PAPER, POSE)[:, joint])
     assert np.all(np.abs(hand) > 0.5)  # the pose turns every joint
     for leg in range(3):
@@ -178,7 +169,9 @@ def test_angle_violations_name_leg_value_and_limit(method, joint, name, path):
             m = upu3.Manipulator(limits={f"{name}_deg": (low, high)})
             zero = np.zeros((1, 3))
             with pytest.raises(LimitError) as caught:
-                upu3.inverse_dynamics(m, POSE[None], zero, zero, method, time=[1.25])
+                upu3.inverse_dynamics(
+                    m, POSE[None], zero, zero, method=method, engine=engine, time=[1.25]
+                )
             text = str(caught.value)
             leg_name = "ABC"[leg]
             assert text.startswith(
@@ -189,7 +182,9 @@ def test_angle_violations_name_leg_value_and_limit(method, joint, name, path):
             assert f"(limits.{name}_deg = [" in text
             # Solver.forces, single sample, says the same about sample 0.
             with pytest.raises(LimitError) as single:
-                upu3.Solver(m, method).forces(POSE, np.zeros(3), np.zeros(3), out=np.empty(3))
+                upu3.Solver(m, method=method, engine=engine).forces(
+                    POSE, np.zeros(3), np.zeros(3), out=np.empty(3)
+                )
             assert str(single.value) == text.replace("t = 1.25 s (sample 0)", "sample 0")
 
 
@@ -210,17 +205,14 @@ def test_kernel_and_reference_find_the_same_first_violation(method, rng):
         position = m.central_position + rng.uniform(-0.12, 0.12, (50, 3))
         v, a = rng.normal(size=(50, 3)), rng.normal(size=(50, 3))
         found = []
-        for use_kernel in (True, False):
-            saved = REGISTRY[method]
-            if not use_kernel:
-                REGISTRY[method] = numpy_reference(method)
+        for engine in upu3.ENGINES:
             try:
-                upu3.inverse_dynamics(m, position, v, a, method, reactions=False)
+                upu3.inverse_dynamics(
+                    m, position, v, a, method=method, reactions=False, engine=engine
+                )
                 found.append(None)
             except LimitError as error:
                 found.append(str(error))
-            finally:
-                REGISTRY[method] = saved
         assert found[0] == found[1]
         messages.add(found[0].split(":")[1].split("=")[0] if found[0] else None)
     assert len(messages) >= 3  # both angles and the stroke were met

@@ -16,8 +16,8 @@ import upu3
 from upu3.app.cli import main
 from upu3.arrays import as_times
 from upu3.conditioning import ConditionLimits
+from upu3.dynamics import FORCE_LIMIT
 from upu3.dynamics.holding import platform_couples
-from upu3.dynamics.registry import FORCE_LIMIT
 from upu3.io.forcetable import parse_force_table
 from upu3.io.tables import result_table
 from upu3.motion.base import uniform_times
@@ -327,8 +327,8 @@ def test_result_table_of_a_force_only_result(method):
     m = upu3.Manipulator.paper()
     motion = upu3.paper_motion("combined", m)
     t = np.linspace(0.0, 3.0, 5)
-    full = result_table(upu3.solve_motion(m, motion, t, method))
-    light = result_table(upu3.solve_motion(m, motion, t, method, reactions=False))
+    full = result_table(upu3.solve_motion(m, motion, t, method=method))
+    light = result_table(upu3.solve_motion(m, motion, t, method=method, reactions=False))
     reaction_columns = {"M_yaw", "M_hold_x", "F1x_A", "M4z_C", "C_B"}
     assert reaction_columns <= set(full.columns)
     assert not reaction_columns & set(light.columns)

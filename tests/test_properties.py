@@ -82,7 +82,7 @@ def cases(draw, axes=("vertical", "tangent")):
 def test_energy_balance(case):
     m, motion, t = case
     for method in upu3.METHODS:
-        result = upu3.solve_motion(m, motion, t, method, reactions=False)
+        result = upu3.solve_motion(m, motion, t, method=method, reactions=False)
         scale = max(1.0, np.max(np.abs(result.power)))
         residual = result.power.sum(1) - energy_rate(m, motion, t)
         assert np.max(np.abs(residual)) < 1e-7 * scale
@@ -92,8 +92,8 @@ def test_energy_balance(case):
 @given(cases(axes=("vertical", "tangent")))
 def test_two_methods_agree(case):
     m, motion, t = case
-    a = upu3.solve_motion(m, motion, t, "recursive")
-    b = upu3.solve_motion(m, motion, t, "lagrange")
+    a = upu3.solve_motion(m, motion, t, method="recursive")
+    b = upu3.solve_motion(m, motion, t, method="lagrange")
     assert np.max(np.abs(a.force - b.force)) <= 1e-8 * np.max(np.abs(a.force)) + 1e-12
     assert np.max(np.abs(a.yaw_moment - b.yaw_moment)) <= 1e-8 * (
         1.0 + np.max(np.abs(a.yaw_moment))
@@ -152,9 +152,12 @@ def test_linearity_in_the_masses(case, k, method):
             "piston_inertia": tuple(k * v for v in m.piston_inertia),
         }
     )
-    base = upu3.solve_motion(m, motion, t, method)
+    base = upu3.solve_motion(m, motion, t, method=method)
     np.testing.assert_allclose(
-        upu3.solve_motion(scaled, motion, t, method).force, k * base.force, rtol=1e-10, atol=1e-10
+        upu3.solve_motion(scaled, motion, t, method=method).force,
+        k * base.force,
+        rtol=1e-10,
+        atol=1e-10,
     )
 
 

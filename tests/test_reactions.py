@@ -37,7 +37,7 @@ def test_every_body_is_in_newton_euler_balance(method, axis, seed):
     (finite differences of momenta computed from first principles in tests/physics.py)."""
     m, motion = _case(axis, seed)
     t = np.linspace(0.0, motion.duration, 7)
-    result = upu3.solve_motion(m, motion, t, method)
+    result = upu3.solve_motion(m, motion, t, method=method)
     r = result.reactions
     s = motion.evaluate(t)
     d, _, e, _, length = leg_geometry(m, s.position, s.velocity)
@@ -122,7 +122,7 @@ def test_yaw_moment_reference_value_of_model_md(method):
     # docs/theory.md#reference-values: vertical example, t = 0: +6.100 N m (four significant
     # figures).
     result = upu3.solve_motion(
-        upu3.Manipulator.paper(), upu3.paper_motion("vertical"), [0.0], method
+        upu3.Manipulator.paper(), upu3.paper_motion("vertical"), [0.0], method=method
     )
     np.testing.assert_allclose(result.yaw_moment[0], 6.100, rtol=1e-4)
 

@@ -225,8 +225,8 @@ def test_accuracy_across_the_workspace(axis):
         m = random_manipulator(rng, axis)
         motion = random_workspace_motion(rng, m)
         t = np.linspace(0.0, motion.duration, 9)
-        a = upu3.solve_motion(m, motion, t, "recursive", reactions=False)
-        b = upu3.solve_motion(m, motion, t, "lagrange", reactions=False)
+        a = upu3.solve_motion(m, motion, t, method="recursive", reactions=False)
+        b = upu3.solve_motion(m, motion, t, method="lagrange", reactions=False)
         scale = max(1.0, np.max(np.abs(a.power)))
         worst_energy = max(
             worst_energy, np.max(np.abs(a.power.sum(1) - energy_rate(m, motion, t))) / scale

@@ -20,7 +20,7 @@ from conftest import assert_same_reaction
 
 import upu3
 from upu3.app.cli import main
-from upu3.dynamics.registry import FORCE_LIMIT
+from upu3.dynamics import FORCE_LIMIT
 from upu3.io.output import umask
 from upu3.io.tables import csv_rows, result_columns, result_table
 
@@ -58,10 +58,14 @@ def test_chunked_solve_is_the_one_shot_solve_bit_for_bit(method, reactions):
     m = upu3.Manipulator.paper()
     motion = upu3.paper_motion("combined", m)
     t = np.linspace(0.0, 3.0, 203)
-    whole = upu3.solve_motion(m, motion, t, method, reactions, chunk=len(t))
+    whole = upu3.solve_motion(m, motion, t, method=method, reactions=reactions, chunk=len(t))
     for chunk in (1, 10, 64, 202):
-        _assert_identical(upu3.solve_motion(m, motion, t, method, reactions, chunk=chunk), whole)
-    pieces = list(upu3.solve_motion_chunks(m, motion, t, method, reactions, chunk=64))
+        _assert_identical(
+            upu3.solve_motion(m, motion, t, method=method, reactions=reactions, chunk=chunk), whole
+        )
+    pieces = list(
+        upu3.solve_motion_chunks(m, motion, t, method=method, reactions=reactions, chunk=64)
+    )
     assert [len(p) for p in pieces] == [64, 64, 64, 11]
     for k, piece in enumerate(pieces):
         np.testing.assert_array_equal(piece.time, t[64 * k : 64 * (k + 1)])
@@ -73,11 +77,11 @@ def test_chunked_solve_is_the_one_shot_solve_bit_for_bit(method, reactions):
 def test_chunked_inverse_dynamics_is_the_one_shot_call_bit_for_bit(method, with_time):
     m = upu3.Manipulator.paper()
     samples = upu3.paper_motion("horizontal", m).evaluate(np.linspace(0.0, 3.0, 50))
-    args = (m, samples.position, samples.velocity, samples.acceleration, method)
+    args = (m, samples.position, samples.velocity, samples.acceleration)
     time = samples.time if with_time else None
-    whole = upu3.inverse_dynamics(*args, time=time, chunk=50)
-    _assert_identical(upu3.inverse_dynamics(*args, time=time, chunk=7), whole)
-    pieces = list(upu3.inverse_dynamics_chunks(*args, time=time, chunk=7))
+    whole = upu3.inverse_dynamics(*args, method=method, time=time, chunk=50)
+    _assert_identical(upu3.inverse_dynamics(*args, method=method, time=time, chunk=7), whole)
+    pieces = list(upu3.inverse_dynamics_chunks(*args, method=method, time=time, chunk=7))
     np.testing.assert_array_equal(np.concatenate([p.force for p in pieces]), whole.force)
 
 

@@ -31,7 +31,7 @@ from upu3.analysis.sweep import (
 from upu3.analysis.sweep_eval import design_metrics, evaluate_designs
 from upu3.analysis.sweep_models import stacked_models
 from upu3.conditioning import actuation_condition
-from upu3.dynamics.kernel_algebra import PackedModel
+from upu3.dynamics.kernel.algebra import PackedModel
 
 pytest.importorskip("distributed")
 pytest.importorskip("pyarrow")

@@ -17,6 +17,7 @@ from .analysis.mobility import MobilityReport, mobility
 from .analysis.workspace import Workspace, workspace
 from .conditioning import ConditionLimits
 from .dynamics import (
+    ENGINES,
     METHODS,
     ActuatorSizing,
     InverseDynamicsResult,
@@ -98,6 +99,7 @@ def sweep(
 __all__ = [
     "__version__",
     "LEG_NAMES",
+    "ENGINES",
     "METHODS",
     "PAPER_CASES",
     "ActuatorSizing",

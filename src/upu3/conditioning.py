@@ -252,13 +252,15 @@ class WarningTally:
         else:
             self._seen[check] = [text, limit, count, build or condition_warning]
 
-    def emit(self) -> None:
+    def emit(self, stacklevel: int = 2) -> None:
         """Warn once per check that found samples beyond its limit, in the order the checks
-        run (as one call on every sample warns), then forget them."""
+        run (as one call on every sample warns), then forget them; ``stacklevel`` as for
+        :func:`warnings.warn`, counted from the caller of this method (1: it; 2, the
+        default: its caller)."""
         seen, self._seen = self._seen, {}
         for check in sorted(seen, key=lambda check: self._order.get(check, len(self._order))):
             text, limit, count, build = seen[check]
-            warnings.warn(build(text, limit, count), stacklevel=3)
+            warnings.warn(build(text, limit, count), stacklevel=stacklevel + 1)
 
 
 _TALLY: ContextVar[WarningTally | None] = ContextVar("upu3_warning_tally", default=None)

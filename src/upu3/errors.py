@@ -88,7 +88,7 @@ def show_time(t: float) -> str:
 
 
 # The number of the first sample of the arrays being computed: nonzero while a chunk of a
-# longer run is (upu3.dynamics.registry.solve_motion_chunks), so that a message names the
+# longer run is (upu3.dynamics.api.solve_motion_chunks), so that a message names the
 # sample's index in the whole run, as a call on every sample at once would.
 _FIRST_SAMPLE: ContextVar[int] = ContextVar("upu3_first_sample", default=0)
 

@@ -21,10 +21,9 @@ from typing import Any
 import numpy as np
 
 from ..conditioning import DEFAULT_LIMITS
-from ..dynamics import kernel
-from ..dynamics import kernel_algebra as ka
-from ..dynamics.registry import FORCE_LIMIT, solve_motion
-from ..dynamics.sizing import _interpolant_integrals
+from ..dynamics import FORCE_LIMIT, kernel, solve_motion
+from ..dynamics.kernel import algebra as ka
+from ..dynamics.sizing import interpolant_integrals
 from ..errors import (
     LimitWarning,
     NearSingularWarning,
@@ -81,7 +80,7 @@ def design_metrics(
     # integral column by column. (Its first argument, the signal whose positive and
     # negative parts are integrated, is not needed here: one column of it.)
     columns = np.ascontiguousarray(force.transpose(1, 0, 2).reshape(samples, 3 * count))
-    _, _, square = _interpolant_integrals(time, columns[:, :1], columns)
+    _, _, square = interpolant_integrals(time, columns[:, :1], columns)
     rms = np.sqrt(square / float(time[-1] - time[0])).reshape(count, 3)
     return {
         "peak_force": np.max(peak, axis=1),
@@ -192,7 +191,7 @@ def _ordinary(spec: SweepSpec, design: int, values: dict[str, Any], times, block
 
 
 # The kernel's reports of a refused pose, in the order the reference checks them
-# (:func:`upu3.dynamics.solver.settle_report`): the inverse kinematics' checks.
+# (:func:`upu3.dynamics.report_words.settle_report`): the inverse kinematics' checks.
 _POSE_CHECKS = (kernel.R_GIMBAL, kernel.R_BELOW, kernel.R_ABOVE, kernel.R_ACTUATION,
                 kernel.R_CONSTRAINT)  # fmt: skip
 # Reports the fast path leaves to the ordinary one (the dynamics' own refusals, a pose the

@@ -11,7 +11,7 @@ It only vouches for designs that are plainly valid: every check of the manipulat
 central configuration away from a singularity and within the cylinder) is made here
 with a safety margin, and a design near any limit is left to the ordinary path, which
 raises the manipulator's own error for it. ``tests/test_sweep.py`` compares the packed
-rows with :class:`~upu3.dynamics.kernel_algebra.PackedModel` design by design.
+rows with :class:`~upu3.dynamics.kernel.algebra.PackedModel` design by design.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..conditioning import DEFAULT_LIMITS, SINGULAR_TOLERANCE, ConditionLimits, actuation_condition
-from ..dynamics import kernel_algebra as ka
+from ..dynamics.kernel import algebra as ka
 from ..model.checks import LIMITS, _Derived, _DerivedMoments
 from ..model.constants import LegConstants, Model
 from ..model.manipulator import Manipulator
@@ -56,7 +56,7 @@ class StackedModels:
     Attributes
     ----------
     packed : ndarray, shape (D, PACKED_SIZE)
-        Each design's :attr:`~upu3.dynamics.kernel_algebra.PackedModel.array`.
+        Each design's :attr:`~upu3.dynamics.kernel.algebra.PackedModel.array`.
     clear : ndarray of bool, shape (D,)
         The designs the fast path vouches for (the others: build them the ordinary way).
     central_position : ndarray, shape (D, 3)
@@ -160,7 +160,7 @@ def stacked_models(
         Attribute (one of :data:`SCALARS`) -> its value in each design (SI units, as the
         constructor takes them).
     limits : ConditionLimits
-        Packed with each model, as :class:`~upu3.dynamics.kernel_algebra.PackedModel`.
+        Packed with each model, as :class:`~upu3.dynamics.kernel.algebra.PackedModel`.
     """
     count = len(next(iter(values.values()))) if values else 1
 

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..dynamics.registry import METHODS, inverse_dynamics, solve_motion
+from ..dynamics import METHODS, inverse_dynamics, solve_motion
 from ..errors import SingularPoseError, UnreachablePoseError, Upu3Error
 from ..model.manipulator import Manipulator
 from ..motion.base import Motion, uniform_times
@@ -121,7 +121,7 @@ def energy_residual(
     fourth-order central difference of step 1 ms (error ~1e-10 W here).
     """
     result = solve_motion(
-        manipulator, motion, times, method, reactions=False, allow_limits=allow_limits
+        manipulator, motion, times, method=method, reactions=False, allow_limits=allow_limits
     )
     rate = np.zeros_like(times)
     for offset, weight in _STENCIL:
@@ -133,8 +133,8 @@ def energy_residual(
             samples.position,
             samples.velocity,
             samples.acceleration,
-            method,
-            samples.time,
+            method=method,
+            time=samples.time,
             reactions=False,
             allow_limits=allow_limits,
         )
@@ -191,7 +191,7 @@ def check_case(
     times = uniform_times(motion.duration, samples)
     forces = {
         m: solve_motion(
-            manipulator, motion, times, m, reactions=False, allow_limits=allow_limits
+            manipulator, motion, times, method=m, reactions=False, allow_limits=allow_limits
         ).force
         for m in METHODS
     }

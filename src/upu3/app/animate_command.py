@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..dynamics.registry import solve_motion
+from ..dynamics import solve_motion
 from ..io.output import open_output
 from ..kinematics.bodies import MechanismPoints, mechanism_points
 from ..model.paper import LEG_NAMES

@@ -20,7 +20,7 @@ from collections.abc import Sequence
 
 from .._version import __version__
 from ..conditioning import CONDITION_NUMBER_DEFINITION
-from ..dynamics.registry import METHODS
+from ..dynamics import METHODS
 from ..errors import Upu3Error
 from ..io.output import (
     STDOUT,
@@ -58,6 +58,7 @@ from .inputs import (
     METHOD_HELP,
     add_allow_limits,
     add_condition_limit,
+    add_engine,
     add_model_options,
     add_motion_options,
 )
@@ -101,6 +102,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_model_options(solve)
     solve.add_argument("--method", choices=list(METHODS), default="recursive", help=METHOD_HELP)
     add_condition_limit(solve)
+    add_engine(solve)
     solve.add_argument(
         "--columns",
         metavar="NAME,...",

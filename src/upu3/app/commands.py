@@ -14,7 +14,7 @@ import numpy as np
 
 from .._version import __version__
 from ..conditioning import ConditionLimits
-from ..dynamics.registry import MULTIPLIER_METHODS, solve_motion_chunks
+from ..dynamics import MULTIPLIER_METHODS, solve_motion_chunks
 from ..io.output import (
     STDOUT,
     open_output,

@@ -19,6 +19,7 @@ import numpy as np
 
 from ..analysis.fit import FIT_LIMITS, ExampleError, ExampleFit, fit_example
 from ..conditioning import NO_LIMITS, ConditionLimits
+from ..dynamics import ENGINES
 from ..errors import LimitError, SingularPoseError, UnreachablePoseError, Upu3Error
 from ..model.manipulator import Manipulator
 from ..model.paper import DURATION
@@ -115,13 +116,25 @@ def add_allow_limits(command: argparse.ArgumentParser) -> None:
     )
 
 
+def add_engine(command: argparse.ArgumentParser) -> None:
+    """``--engine``: who computes the inverse dynamics (the library's ``engine=``)."""
+    command.add_argument(
+        "--engine",
+        choices=ENGINES,
+        default="compiled",
+        help="the compiled kernel (default) or the NumPy reference it is held against: "
+        "the same numbers",
+    )
+
+
 def solve_options(args: argparse.Namespace) -> dict[str, object]:
-    """The keywords of ``--condition-limit`` and ``--allow-limits`` for
-    :func:`~upu3.dynamics.registry.solve_motion` (and its chunks): ``limits`` and
-    ``allow_limits``, the same in every command that solves."""
+    """The keywords of ``--condition-limit``, ``--allow-limits`` and ``--engine`` for
+    :func:`~upu3.dynamics.api.solve_motion` (and its chunks): ``limits``,
+    ``allow_limits`` and ``engine``, the same in every command that solves."""
     return {
         "limits": ConditionLimits(warning=args.condition_limit),
         "allow_limits": bool(getattr(args, "allow_limits", False)),
+        "engine": getattr(args, "engine", "compiled"),
     }
 
 

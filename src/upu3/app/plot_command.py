@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..dynamics.registry import METHODS
+from ..dynamics import METHODS
 from ..dynamics.result import InverseDynamicsResult
 from ..io.output import standard_output, write_stdout
 from ..io.transaction import output_folder, write_folder

@@ -15,7 +15,7 @@ import numpy as np
 from .._version import __version__
 from ..analysis.mobility import MobilityReport, mobility
 from ..conditioning import DEFAULT_LIMITS, ConditionLimits
-from ..dynamics.registry import solve_motion
+from ..dynamics import solve_motion
 from ..dynamics.result import InverseDynamicsResult
 from ..dynamics.sizing import SIZING_TITLES, SIZING_UNITS
 from ..errors import MotionError
@@ -39,7 +39,7 @@ class ReportRun:
     motion_text : str
         The motion, in words (e.g. ``"vertical: eq. (4), amplitude ..."``).
     result : InverseDynamicsResult
-        From :func:`~upu3.dynamics.registry.solve_motion`, with the joint reactions (the
+        From :func:`~upu3.dynamics.api.solve_motion`, with the joint reactions (the
         same result object ``upu3 solve`` writes).
     mobility : MobilityReport
         Of the run's poses.
@@ -88,7 +88,7 @@ def solve_for_report(
     Raises
     ------
     Upu3Error
-        As :func:`~upu3.dynamics.registry.solve_motion` (an unreachable pose names the
+        As :func:`~upu3.dynamics.api.solve_motion` (an unreachable pose names the
         leg and the time); fewer than two samples.
     """
     if len(times) < 2:

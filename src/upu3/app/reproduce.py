@@ -14,7 +14,7 @@ import numpy as np
 
 from ..analysis.fit import ExampleFit, fit_example
 from ..analysis.verify import example_error
-from ..dynamics.registry import solve_motion
+from ..dynamics import solve_motion
 from ..dynamics.result import InverseDynamicsResult
 from ..dynamics.sizing import Sizing
 from ..errors import SingularPoseError, UnreachablePoseError

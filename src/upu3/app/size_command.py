@@ -8,7 +8,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from ..dynamics.registry import METHODS, solve_motion
+from ..dynamics import METHODS, solve_motion
 from ..dynamics.result import InverseDynamicsResult
 from ..dynamics.sizing import SIZING_TITLES, SIZING_UNITS, Sizing
 from ..io.output import write_stdout

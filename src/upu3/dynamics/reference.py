@@ -2,7 +2,8 @@
 
 Each takes ``(model, position, velocity, acceleration, time, reactions, limits)`` on
 checked (N, 3) arrays and fills an :class:`InverseDynamicsResult`
-(:data:`upu3.dynamics.registry.METHODS` registers them; :mod:`.solver` words the kernel's
+(each :class:`~upu3.dynamics.core.Method` of :data:`~upu3.dynamics.core.METHODS` holds
+one; :mod:`.report_words` words the kernel's
 errors by running them).
 """
 

@@ -1,6 +1,6 @@
 """The result contract of every inverse-dynamics method.
 
-Each method (:data:`~upu3.dynamics.registry.METHODS`) fills an :class:`InverseDynamicsResult`,
+Each method (:data:`~upu3.dynamics.api.METHODS`) fills an :class:`InverseDynamicsResult`,
 with the joint reactions in a :class:`JointReactions`, so that every test and output runs
 over every method.
 """
@@ -164,6 +164,36 @@ class InverseDynamicsResult:
         return self.position.shape[0]
 
 
+class Gathered:
+    """The results of consecutive pieces of a run of ``n`` samples, added one by one
+    (:meth:`add`), as one :attr:`result`: a run of one piece is that piece; else each
+    array is allocated once at its full size and filled piece by piece, so that no list
+    of pieces is held (memory is the result's and one piece's)."""
+
+    def __init__(self, n: int) -> None:
+        self.n, self.start = n, 0
+        self._first: InverseDynamicsResult | None = None
+        self._whole: dict[str, object] = {}
+
+    def add(self, piece: InverseDynamicsResult) -> None:
+        if self._first is None and len(piece) == self.n:
+            self._first = piece
+            return
+        if not self._whole:
+            self._whole = _allocate(piece, self.n)
+        _fill(self._whole, piece, slice(self.start, self.start + len(piece)))
+        self.start += len(piece)
+
+    @property
+    def result(self) -> InverseDynamicsResult:
+        if self._first is not None:
+            return self._first
+        fields = dict(self._whole)
+        if fields["reactions"] is not None:
+            fields["reactions"] = JointReactions(**fields["reactions"])
+        return InverseDynamicsResult(**fields)
+
+
 def gather_results(pieces: Iterable[InverseDynamicsResult], n: int) -> InverseDynamicsResult:
     """The results of consecutive pieces of a run as one result of ``n`` samples.
 
@@ -177,17 +207,10 @@ def gather_results(pieces: Iterable[InverseDynamicsResult], n: int) -> InverseDy
     n : int
         Samples in all.
     """
-    whole: dict[str, object] = {}
-    start = 0
+    gathered = Gathered(n)
     for piece in pieces:
-        if not whole:
-            whole = _allocate(piece, n)
-        _fill(whole, piece, slice(start, start + len(piece)))
-        start += len(piece)
-    fields = dict(whole)
-    if fields["reactions"] is not None:
-        fields["reactions"] = JointReactions(**fields["reactions"])
-    return InverseDynamicsResult(**fields)
+        gathered.add(piece)
+    return gathered.result
 
 
 def _allocate(piece: InverseDynamicsResult, n: int) -> dict[str, object]:

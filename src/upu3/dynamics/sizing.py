@@ -248,7 +248,7 @@ def size_actuators(
 
     force, power = result.force, result.power
     duration = float(time[-1] - time[0])
-    positive, negative, square = _interpolant_integrals(time, power, force)
+    positive, negative, square = interpolant_integrals(time, power, force)
     net = simpson(power, x=time, axis=0)
     columns = {
         "peak_force": np.max(np.abs(force), axis=0),
@@ -312,7 +312,7 @@ def _panels(time: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return first, start, end
 
 
-def _interpolant_integrals(
+def interpolant_integrals(
     time: np.ndarray, signal: np.ndarray, other: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``int max(q, 0)``, ``int min(q, 0)`` of the interpolant ``q`` of ``signal`` and

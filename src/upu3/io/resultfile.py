@@ -36,7 +36,7 @@ def write_result(
     Parameters
     ----------
     pieces : iterable of InverseDynamicsResult
-        Consecutive pieces of one run (e.g. :func:`~upu3.dynamics.registry.solve_motion_chunks`).
+        Consecutive pieces of one run (e.g. :func:`~upu3.dynamics.api.solve_motion_chunks`).
     columns : sequence of ResultColumn
         The columns, in order (:func:`~upu3.io.tables.result_columns`).
     form : {"csv", "json", "npz"}

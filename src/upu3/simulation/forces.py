@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..arrays import as_times
-from ..dynamics.registry import FORCE_LIMIT
+from ..dynamics import FORCE_LIMIT
 from ..errors import MotionError, Upu3Error, show, show_time
 from ..model.paper import LEG_NAMES
 

@@ -13,8 +13,8 @@ from __future__ import annotations
 
 from numpy import cos, sin  # noqa: F401  (the generated expressions, rebound here)
 
-from . import _lagrange_generated as generated
-from .kernel_algebra import (
+from .. import _lagrange_generated as generated
+from .algebra import (
     C_CYLINDER_COM,
     C_CYLINDER_INERTIA,
     C_CYLINDER_MASS,
@@ -175,7 +175,7 @@ def lagrange_reactions(model, joints, multipliers, statics):
     on the legs at A4; the holding moment is the lever moment of those forces about the
     free rotation (if any); the couples carry the rest (least-norm split).
 
-    Returns what :func:`upu3.dynamics.kernel_recursive.recursive_reactions` returns.
+    Returns what :func:`upu3.dynamics.kernel.recursive.recursive_reactions` returns.
     """
     units, leg_vectors, couples, free, axis = statics
     lam = multipliers

@@ -1,11 +1,13 @@
-"""The compiled kernel's status report: what the checks of a batch found, in
-:data:`REPORT_SIZE` numbers (the ``R_*`` indices), and the per-sample checks that fill it.
+"""The compiled kernel's checks: its status report (what the checks of a batch found, in
+:data:`REPORT_SIZE` numbers, the ``R_*`` indices) and the per-sample checks that fill it,
+the joint limits (``Model.joint_limits``, packed at :data:`.algebra.C_JOINT_LIMITS`)
+included, as :func:`upu3.kinematics.limits.first_violation` finds them over a batch.
 
 For each check, the first sample that fails it (-1: none), and for each condition
 number the first sample above the warning level, its value (and leg) and the number of
 such samples; then the first sample whose force is not finite or beyond the force limit
-(:data:`FORCE_LIMIT`). The caller (:mod:`.solver`) words the errors and warnings as the
-reference does. The checks are plain Python on floats, compiled with the batch loops
+(:data:`FORCE_LIMIT`). :mod:`upu3.dynamics.report_words` words the errors and warnings as
+the reference does. The checks are plain Python on floats, compiled with the batch loops
 (:func:`upu3.dynamics.kernel.compiled`).
 """
 
@@ -13,8 +15,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..conditioning import SINGULAR_TOLERANCE
-from .kernel_algebra import C_CYLINDER_LENGTH, C_ERROR_LIMIT, C_FORCE_LIMIT, C_WARNING_LIMIT
+from ...conditioning import SINGULAR_TOLERANCE
+from .algebra import (
+    C_ANGLES_LIMITED,
+    C_CYLINDER_LENGTH,
+    C_ERROR_LIMIT,
+    C_FORCE_LIMIT,
+    C_JOINT_LIMITS,
+    C_WARNING_LIMIT,
+    _joint_angles,
+)
 
 R_NONFINITE = 0  # first sample with a non-finite position, velocity or acceleration
 R_GIMBAL = 1  # first sample with a gimbal condition beyond the error limit
@@ -38,7 +48,7 @@ R_ANY = 18  # 1 when any of the above found something, else 0
 # First sample with a force not finite or beyond C_FORCE_LIMIT in magnitude: not in
 # R_ANY (the prepared solver does not refuse such forces; inverse_dynamics does).
 R_FORCE = 19
-# The joint limits (checked by .kernel_limits; worded by upu3.kinematics.limits).
+# The joint limits (checked below; worded by upu3.kinematics.limits).
 R_LIMIT = 20  # first sample beyond a joint limit ...
 R_LIMIT_LEG = 21  # ... its first leg beyond one,
 R_LIMIT_JOINT = 22  # ... the joint there (0 phi10, 1 phi21, 2 lambda32),
@@ -183,3 +193,47 @@ def _flag_nonfinite(report, n, px, py, pz, vx, vy, vz, ax, ay, az):
     ):  # fmt: skip
         if report[R_NONFINITE] < 0.0:
             report[R_NONFINITE] = n
+
+
+# ---------------------------------------------------------------------------- joint limits
+
+
+def _check_limits(model, report, n, phi10, phi21, sliders):
+    """Record sample n's joints beyond the joint limits (``phi10, phi21, sliders``: one
+    value per leg), as :func:`upu3.kinematics.limits.check_joint_limits` finds them: the
+    first leg, and in it the first joint, beyond its range."""
+    found = False
+    for leg in range(3):
+        for joint in range(3):
+            value = phi10[leg] if joint == 0 else (phi21[leg] if joint == 1 else sliders[leg])
+            k = C_JOINT_LIMITS + 2 * joint
+            if (value < model[k] or value > model[k + 1]) and not found:
+                found = True
+                if report[R_LIMIT] < 0.0:
+                    report[R_LIMIT] = n
+                    report[R_LIMIT_LEG] = leg
+                    report[R_LIMIT_JOINT] = joint
+                    report[R_LIMIT_VALUE] = value
+    if found:
+        report[R_LIMIT_COUNT] += 1.0
+
+
+def _recursive_limits(model, report, n, angles, checks):
+    """:func:`_check_limits` of the recursive method's sample n: the angles computed only
+    when a range limits them."""
+    sliders = (checks[3], checks[4], checks[5])
+    if model[C_ANGLES_LIMITED] > 0.0:
+        a = _joint_angles(model, 0, angles[0])
+        b = _joint_angles(model, 1, angles[1])
+        c = _joint_angles(model, 2, angles[2])
+        _check_limits(model, report, n, (a[0], b[0], c[0]), (a[1], b[1], c[1]), sliders)
+    else:
+        _check_limits(model, report, n, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), sliders)
+
+
+def _lagrange_limits(model, report, n, legs):
+    """:func:`_check_limits` of Lagrange's sample n (``legs``: its joint coordinates)."""
+    _check_limits(
+        model, report, n, (legs[0][0], legs[1][0], legs[2][0]),
+        (legs[0][1], legs[1][1], legs[2][1]), (legs[0][2], legs[1][2], legs[2][2]),
+    )  # fmt: skip

@@ -1,6 +1,7 @@
 """Floating-point operations of the compiled kernel, counted: the kernel's own per-sample
 functions (:mod:`upu3.dynamics.kernel`) run uncompiled on numbers that count what is done
-with them (``make bench`` prints the counts per method).
+with them (``make bench`` prints the counts per method; ``python tools/kernel_count.py``
+prints them for the paper's manipulator).
 """
 
 from __future__ import annotations
@@ -9,11 +10,11 @@ import math
 
 import numpy as np
 
-from ..model.constants import Model, as_model
-from . import _lagrange_generated as generated
-from . import kernel_lagrange
-from .kernel import _BATCH, _MODULES, PER_SAMPLE, _rebind, new_report
-from .kernel_algebra import PackedModel
+from upu3.dynamics import _lagrange_generated as generated
+from upu3.dynamics.kernel import MODULES, PER_SAMPLE, PackedModel, new_report, rebind
+from upu3.dynamics.kernel import lagrange as kernel_lagrange
+from upu3.dynamics.kernel.loops import entry_points
+from upu3.model.constants import Model, as_model
 
 
 class _Counted:
@@ -127,11 +128,8 @@ def count_operations(model: Model, method: str, reactions: bool = False) -> dict
         raise ValueError(f"method = {method!r}: must be recursive or lagrange")
     model = as_model(model)
     namespace = {}
-    for module in _MODULES:
+    for module in MODULES:
         namespace.update(vars(module))
-    from . import kernel
-
-    namespace.update(vars(kernel))
     namespace.update(
         sqrt=_counted_function("sqrt", math.sqrt),
         atan2=_counted_function("atan2", math.atan2),
@@ -140,12 +138,11 @@ def count_operations(model: Model, method: str, reactions: bool = False) -> dict
         abs=_counted_function("abs", abs),
     )
     for name, function in PER_SAMPLE.items():
-        namespace[name] = _rebind(getattr(function, "py_func", function), namespace)
-    for name in _BATCH:
-        function = vars(kernel)[name]
-        namespace[name] = _rebind(getattr(function, "py_func", function), namespace)
+        namespace[name] = rebind(getattr(function, "py_func", function), namespace)
+    for name, function in entry_points(0).items():
+        namespace[name] = rebind(function, namespace)
     for name in kernel_lagrange.GENERATED:
-        namespace[name] = _rebind(getattr(generated, name), namespace)
+        namespace[name] = rebind(getattr(generated, name), namespace)
     packed = PackedModel.from_model(model)
 
     def counted(values):
@@ -169,3 +166,13 @@ def count_operations(model: Model, method: str, reactions: bool = False) -> dict
     counts = dict(sorted(_Counted.counts.items()))
     counts["total"] = sum(v for k, v in counts.items() if k != "compare")
     return counts
+
+
+if __name__ == "__main__":
+    import upu3
+
+    paper = upu3.Manipulator.paper()
+    for method in ("recursive", "lagrange"):
+        for reactions in (False, True):
+            print(method, "with reactions" if reactions else "forces alone",
+                  count_operations(paper, method, reactions))  # fmt: skip

@@ -1,31 +1,139 @@
-"""A solver prepared once for repeated calls (control loops, large batches), as Pinocchio
-separates the constant Model from per-call Data: ``upu3.Solver``.
+"""The compiled engine: the glue that runs the kernel (:mod:`upu3.dynamics.kernel`) on
+checked samples, shared by threads, and :class:`Solver`, the kernel prepared once for
+control loops and large batches.
+
+As Pinocchio separates ``Model`` and ``Data``, the constant
+:class:`~upu3.model.constants.Model` is packed once (:class:`.kernel.PackedModel`) and
+the kernel then runs on each call, with the per-call checks only: finite inputs,
+reachable poses, singularities. What the kernel reports is worded by
+:mod:`.report_words`, in the reference's words.
 """
 
 from __future__ import annotations
 
+import functools
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..arrays import as_times
 from ..conditioning import DEFAULT_LIMITS, ConditionLimits
 from ..errors import MotionError, show
 from ..model.constants import Model, as_model
 from . import kernel
-from .result import InverseDynamicsResult
-from .solver import (
-    KERNEL_METHODS,
-    check_threads,
-    checked_samples,
-    matching_count,
-    packed_model,
-    run_batch,
-    settle_report,
-    solve_batch,
-)
+from .kernel import PackedModel
+from .report_words import settle_report
+from .result import Gathered, InverseDynamicsResult, JointReactions
+from .samples import checked_samples, matching_count
+from .threads import MIN_SAMPLES_PER_THREAD, check_threads, run_batch
 
 if TYPE_CHECKING:
     from ..model.manipulator import Manipulator
+
+
+KERNEL_METHODS = ("recursive", "lagrange")
+# Outputs the kernel does not write (reactions=False): shared, never touched.
+_UNUSED_REACTIONS = (np.empty((1, 3, 3)),) * 6 + (np.empty((1, 3)),) * 2
+
+ENGINES = ("compiled", "reference")
+
+
+def check_engine(engine: str) -> str:
+    """Validate ``engine``: ``"compiled"`` (the kernel) or ``"reference"`` (NumPy)."""
+    if not isinstance(engine, str) or engine not in ENGINES:
+        raise MotionError(f"engine = {show(engine)}: must be one of {', '.join(ENGINES)}")
+    return engine
+
+
+@functools.lru_cache(maxsize=32)
+def _packed(model: Model, limits: ConditionLimits) -> PackedModel:
+    return PackedModel.from_model(model, limits)
+
+
+_last_packed: tuple = (None, None, None)
+
+
+def packed_model(model: Model, limits: ConditionLimits) -> PackedModel:
+    """The :class:`PackedModel` of ``model`` and ``limits`` (cached; the last one by
+    identity, which skips hashing on repeated calls)."""
+    global _last_packed
+    last_model, last_limits, packed = _last_packed
+    if model is last_model and limits is last_limits:
+        return packed
+    packed = _packed(model, limits)
+    _last_packed = (model, limits, packed)
+    return packed
+
+
+def solve_batch(
+    packed: PackedModel,
+    method: str,
+    position: np.ndarray,
+    velocity: np.ndarray,
+    acceleration: np.ndarray,
+    *,
+    time: np.ndarray | None = None,
+    reactions: bool = False,
+    threads: int = 1,
+    allow_limits: bool = False,
+    stacklevel: int = 2,
+) -> tuple[InverseDynamicsResult, bool]:
+    """Every output of ``method`` by the kernel, with the joint reactions when asked: the
+    glue between :func:`upu3.dynamics.core.solve_pieces` and the kernel's entry point,
+    which it calls itself (on the calling thread; :func:`run_batch` shares a long batch).
+
+    Returns the result and whether its forces are known finite and within
+    :data:`~.kernel.FORCE_LIMIT` (the kernel's check; False when the reference computed
+    the result).
+    """
+    model, limits = packed.model, packed.limits
+    p = checked_samples(position, "position")
+    v = checked_samples(velocity, "velocity")
+    a = checked_samples(acceleration, "acceleration")
+    n = matching_count(p, v, a)
+    if time is not None:
+        time = as_times(time, "time")
+        if time.shape != (n,):
+            raise MotionError(f"time: shape {time.shape} does not match position shape ({n}, 3)")
+    joint_position = np.empty((n, 3, 3))
+    joint_velocity = np.empty((n, 3, 3))
+    joint_acceleration = np.empty((n, 3, 3))
+    force = np.empty((n, 3))
+    multipliers = np.empty((n, 9)) if method == "lagrange" else None
+    if reactions:
+        legs = [np.empty((n, 3, 3)) for _ in range(6)]
+        outputs = (*legs, np.empty((n, 3)), np.empty((n, 3)))
+    else:
+        outputs = _UNUSED_REACTIONS
+    joints = (joint_position, joint_velocity, joint_acceleration, force)
+    extra = () if multipliers is None else (multipliers,)
+    before = (packed.array, p, v, a, *joints, *extra, *outputs)
+    entry = kernel.compiled()[method]
+    report, after = kernel.new_report(), (True, bool(reactions))
+    if threads == 1 or n < 2 * MIN_SAMPLES_PER_THREAD:
+        entry(*before, report, 0, n, *after)  # the kernel, on this thread
+    else:
+        report = run_batch(entry, before, after, n, threads, report)
+    if report[kernel.R_ANY]:
+        fallback = settle_report(
+            report, model, method, limits, p, v, a, time, reactions, stacklevel + 1, allow_limits
+        )
+        if fallback is not None:
+            return fallback, False
+    result = InverseDynamicsResult(
+        method=method,
+        time=time,
+        position=p,
+        velocity=v,
+        acceleration=a,
+        joint_position=joint_position,
+        joint_velocity=joint_velocity,
+        joint_acceleration=joint_acceleration,
+        force=force,
+        reactions=JointReactions(*outputs) if reactions else None,
+        multipliers=multipliers,
+    )
+    return result, not report[kernel.R_FORCE] >= 0.0
 
 
 class Solver:
@@ -69,10 +177,12 @@ class Solver:
     def __init__(
         self,
         manipulator: Manipulator | Model,
+        *,
         method: str = "recursive",
         limits: ConditionLimits = DEFAULT_LIMITS,
         threads: int = 1,
         allow_limits: bool = False,
+        engine: str = "compiled",
     ) -> None:
         model = getattr(manipulator, "model", manipulator)
         if not isinstance(model, Model):
@@ -92,12 +202,14 @@ class Solver:
         self.limits = limits
         self.threads = check_threads(threads)
         self.allow_limits = bool(allow_limits)
+        self.engine = check_engine(engine)
         self.packed = packed_model(self.model, limits)
         self._array = self.packed.array
-        entries = kernel.compiled()
-        self._batch = entries[method]
-        self._one = entries[f"{method}_one"]
         self._report = kernel.new_report()
+        if self.engine == "compiled":
+            entries = kernel.compiled()
+            self._batch = entries[method]
+            self._one = entries[f"{method}_one"]
         # Joints (multipliers) and reactions are not written when only forces are.
         unused = np.empty((1, 3, 3))
         reactions = (unused,) * 6 + (np.empty((1, 3)),) * 2
@@ -108,7 +220,10 @@ class Solver:
         self._after = (False, False)
 
     def __repr__(self) -> str:
-        return f"Solver(method={self.method!r}, threads={self.threads}, limits={self.limits!r})"
+        return (
+            f"Solver(method={self.method!r}, threads={self.threads}, limits={self.limits!r}, "
+            f"engine={self.engine!r})"
+        )
 
     def forces(
         self,
@@ -134,6 +249,8 @@ class Solver:
             Shape (3,) when ``position`` has shape (3,).
         """
         ndarray, float64 = np.ndarray, np.float64
+        if self.engine == "reference":
+            return self._reference_forces(position, velocity, acceleration, out)
         if (
             type(position) is ndarray
             and type(velocity) is ndarray
@@ -200,11 +317,27 @@ class Solver:
         if fallback is not None:
             force[...] = fallback.force
 
+    def _reference_forces(self, position, velocity, acceleration, out):
+        """:meth:`forces` by the NumPy reference (``engine="reference"``)."""
+        single = np.ndim(position) == 1
+        force = self.solve(position, velocity, acceleration).force
+        force = force[0] if single else force
+        if out is None:
+            return force
+        if type(out) is not np.ndarray or out.shape != force.shape or out.dtype != np.float64:
+            raise MotionError(
+                f"out: expected a writeable C-contiguous float64 array of shape {force.shape}, "
+                f"got {getattr(out, 'dtype', type(out).__name__)} of shape {np.shape(out)}"
+            )
+        out[...] = force
+        return out
+
     def solve(
         self,
         position: np.ndarray,
         velocity: np.ndarray,
         acceleration: np.ndarray,
+        *,
         time: np.ndarray | None = None,
         reactions: bool = False,
     ) -> InverseDynamicsResult:
@@ -223,11 +356,24 @@ class Solver:
         Returns
         -------
         InverseDynamicsResult
-            Batch first (N = 1 for a single sample). Forces beyond the registry's force
-            limit are not refused here (:func:`upu3.inverse_dynamics` refuses them).
+            Batch first (N = 1 for a single sample). Forces beyond the force limit are
+            not refused here (:func:`upu3.inverse_dynamics` refuses them).
         """
-        result, _ = solve_batch(
-            self.packed, self.method, position, velocity, acceleration, time, reactions,
-            self.threads, 3, self.allow_limits,
+        from .core import array_pieces, solve_pieces  # the core computes; here is its glue
+
+        settings = self._options(reactions)
+        pieces, n = array_pieces(
+            position, velocity, acceleration, time, settings.chunk, self.engine
+        )
+        gathered = Gathered(n)
+        for piece in solve_pieces(self.model, pieces, settings, refuse_forces=False):
+            gathered.add(piece)
+        return gathered.result
+
+    def _options(self, reactions: bool):
+        from .core import options
+
+        return options(
+            method=self.method, engine=self.engine, reactions=reactions, limits=self.limits,
+            threads=self.threads, allow_limits=self.allow_limits, chunk=None,
         )  # fmt: skip
-        return result

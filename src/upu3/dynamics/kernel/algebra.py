@@ -4,7 +4,7 @@ kinematics, the condition numbers of :mod:`upu3.conditioning`).
 
 3-vectors are 3-tuples, 3x3 matrices row-major 9-tuples; the functions are plain Python
 on floats, compiled by numba (:func:`upu3.dynamics.kernel.compiled`) or run on counting
-numbers (:func:`upu3.dynamics.kernel.count_operations`).
+numbers (``tools/kernel_count.py``).
 """
 
 from __future__ import annotations
@@ -14,14 +14,14 @@ from math import atan2, sqrt
 
 import numpy as np
 
-from ..conditioning import DEFAULT_LIMITS, FREE_TOLERANCE, SINGULAR_TOLERANCE, ConditionLimits
-from ..model.checks import LIMITS
-from ..model.constants import LegConstants, Model, as_model
-from . import _lagrange_generated as generated
+from ...conditioning import DEFAULT_LIMITS, FREE_TOLERANCE, SINGULAR_TOLERANCE, ConditionLimits
+from ...model.checks import LIMITS
+from ...model.constants import LegConstants, Model, as_model
+from .. import _lagrange_generated as generated
 
 # An actuator force beyond the weight of LIMITS["mass"] (1e9 kg, far beyond the 1e5 kg of
 # UNIT_LIMITS a manipulator's mass may be) in the strongest gravity the inputs allow is
-# no machine's: inverse_dynamics refuses it (the kernel flags it, kernel_report.R_FORCE).
+# no machine's: inverse_dynamics refuses it (the kernel flags it, checks.R_FORCE).
 FORCE_LIMIT = LIMITS["mass"] * LIMITS["gravity"]  # N
 
 # ---------------------------------------------------------------------------- packed model

@@ -9,7 +9,7 @@ lambda32 u1, r43 = l3 u3`` and of the centres of mass on the leg axis taken out.
 
 from __future__ import annotations
 
-from .kernel_algebra import (
+from .algebra import (
     C_CYLINDER_COM,
     C_CYLINDER_INERTIA,
     C_CYLINDER_MASS,

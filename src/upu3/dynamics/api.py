@@ -1,0 +1,244 @@
+"""The public calls of inverse dynamics: thin wrappers over the one computation,
+:func:`upu3.dynamics.core.solve_pieces`.
+
+Which to use when (docs/reference/entry-points.md):
+
+* :func:`solve_motion`: a motion sampled at given times, the whole result at once;
+* :func:`solve_motion_chunks`: the same, piece by piece, in bounded memory (long runs,
+  streaming to a file);
+* :func:`inverse_dynamics` and :func:`inverse_dynamics_chunks`: the same for arrays of
+  positions, velocities and accelerations of G;
+* :class:`~upu3.dynamics.compiled.Solver`: one manipulator, many calls (control loops):
+  the kernel prepared once, a single sample with no allocation.
+
+Every option after the arrays is a keyword; ``engine="compiled"`` (default) or
+``engine="reference"`` chooses who computes (:data:`~upu3.dynamics.core.ENGINES`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..conditioning import DEFAULT_LIMITS, ConditionLimits
+from ..model.constants import Model, as_model
+from ..motion.base import Motion, sample_times
+from .core import ENGINES, METHODS, MULTIPLIER_METHODS, Method, array_pieces, options, solve_pieces
+from .kernel import FORCE_LIMIT
+from .result import Gathered, InverseDynamicsResult
+
+if TYPE_CHECKING:
+    from ..model.manipulator import Manipulator
+
+__all__ = [
+    "ENGINES",
+    "FORCE_LIMIT",
+    "METHODS",
+    "MULTIPLIER_METHODS",
+    "Method",
+    "inverse_dynamics",
+    "inverse_dynamics_chunks",
+    "solve_motion",
+    "solve_motion_chunks",
+]
+
+
+def inverse_dynamics(
+    manipulator: Manipulator | Model,
+    position: np.ndarray,
+    velocity: np.ndarray,
+    acceleration: np.ndarray,
+    *,
+    method: str = "recursive",
+    time: np.ndarray | None = None,
+    reactions: bool = True,
+    limits: ConditionLimits = DEFAULT_LIMITS,
+    chunk: int | None = None,
+    threads: int = 1,
+    allow_limits: bool = False,
+    engine: str = "compiled",
+) -> InverseDynamicsResult:
+    """Forces and powers of the three actuators for a prescribed motion of G.
+
+    Parameters
+    ----------
+    manipulator : Manipulator or Model
+        The mechanism.
+    position : array_like, shape (N, 3)
+        Position of G in frame 0, m (a single sample may be given as shape (3,)).
+    velocity : array_like, shape (N, 3)
+        Velocity of G, m/s.
+    acceleration : array_like, shape (N, 3)
+        Acceleration of G, m/s^2.
+    method : str
+        ``"recursive"`` (eqs. 12-17) or ``"lagrange"`` (eqs. 18-23); see :data:`METHODS`.
+        This and every option below are keywords.
+    time : array_like, shape (N,), optional
+        Times of the samples, s; carried into the result and error messages.
+    reactions : bool
+        Also compute the joint reactions and the orientation-holding moment
+        (default); ``False`` computes the forces alone, faster.
+    limits : ConditionLimits
+        When to warn about, and when to refuse, poses near a singularity.
+    chunk : int, optional
+        More samples than this are computed ``chunk`` at a time (default: 1,048,576 where
+        the compiled kernel computes, 4096 for the reference engine)
+        (:func:`inverse_dynamics_chunks`), so that the temporaries stay bounded; the
+        result is the same, bit for bit.
+    threads : int
+        Threads sharing the batch (default 1); the results do not depend on it (the
+        compiled kernel, :mod:`upu3.dynamics.kernel`, releases the GIL).
+    allow_limits : bool
+        A pose beyond the manipulator's joint limits (``manipulator.limits``: the
+        sliders' stroke, the universal joints' angle ranges) gives a
+        :class:`~upu3.errors.LimitWarning` instead of the error (default False).
+    engine : str
+        ``"compiled"`` (default: the compiled kernel, every output included) or
+        ``"reference"`` (the readable NumPy code the kernel is held against): the same
+        numbers to about 1e-13 relative, the same errors and warnings.
+
+    Returns
+    -------
+    InverseDynamicsResult
+
+    Raises
+    ------
+    LimitError
+        At the first sample beyond a joint limit (unless ``allow_limits``), naming the
+        leg, the time (or sample), the joint's value and the limit. The other checks
+        (unreachable and singular poses) come first.
+    """
+    settings = options(
+        method=method, engine=engine, reactions=reactions, limits=limits, threads=threads,
+        allow_limits=allow_limits, chunk=chunk,
+    )  # fmt: skip
+    pieces, n = array_pieces(position, velocity, acceleration, time, settings.chunk, engine)
+    gathered = Gathered(n)
+    for piece in solve_pieces(as_model(manipulator), pieces, settings):
+        gathered.add(piece)
+    return gathered.result
+
+
+def solve_motion(
+    manipulator: Manipulator | Model,
+    motion: Motion,
+    times: np.ndarray,
+    *,
+    method: str = "recursive",
+    reactions: bool = True,
+    limits: ConditionLimits = DEFAULT_LIMITS,
+    chunk: int | None = None,
+    threads: int = 1,
+    allow_limits: bool = False,
+    engine: str = "compiled",
+) -> InverseDynamicsResult:
+    """:func:`inverse_dynamics` along a motion sampled at ``times`` (shape (N,), s).
+
+    The times must increase and lie in the motion, ``0 <= t <= motion.duration``
+    (:class:`~upu3.errors.MotionError` otherwise), as on the command line. More than
+    ``chunk`` samples are computed ``chunk`` at a time (:func:`solve_motion_chunks`), with
+    the same result. The joint limits are checked as by :func:`inverse_dynamics`
+    (``allow_limits``).
+    """
+    times = sample_times(motion.duration, times)
+    settings = options(
+        method=method, engine=engine, reactions=reactions, limits=limits, threads=threads,
+        allow_limits=allow_limits, chunk=chunk,
+    )  # fmt: skip
+    gathered = Gathered(times.shape[0])
+    pieces = _motion_pieces(motion, times, settings.chunk)
+    for piece in solve_pieces(as_model(manipulator), pieces, settings, motion=motion):
+        gathered.add(piece)
+    return gathered.result
+
+
+def solve_motion_chunks(
+    manipulator: Manipulator | Model,
+    motion: Motion,
+    times: np.ndarray,
+    *,
+    method: str = "recursive",
+    reactions: bool = True,
+    limits: ConditionLimits = DEFAULT_LIMITS,
+    chunk: int | None = None,
+    threads: int = 1,
+    allow_limits: bool = False,
+    engine: str = "compiled",
+) -> Iterator[InverseDynamicsResult]:
+    """:func:`solve_motion`, ``chunk`` samples at a time: the results of consecutive
+    pieces of ``times``, each computed when the previous one has been taken.
+
+    Memory stays bounded for any number of samples. The pieces put together are
+    :func:`solve_motion`'s result, bit for bit. The times and the method are checked
+    here, before any piece is computed.
+
+    Parameters
+    ----------
+    manipulator, motion, times, method, reactions, limits, threads, allow_limits, engine
+        As for :func:`solve_motion`.
+    chunk : int, optional
+        Samples per piece (the last one may be shorter), >= 1; default as for
+        :func:`inverse_dynamics`.
+
+    Yields
+    ------
+    InverseDynamicsResult
+        Of ``times[k * chunk : (k + 1) * chunk]``, k = 0, 1, ...
+
+    Notes
+    -----
+    A refused sample is named by its index in the whole run and its time, as
+    :func:`solve_motion` names it; the pieces before it have been yielded. Each
+    :class:`~upu3.errors.NearSingularWarning` comes once, after the last piece (or
+    at the error), naming the first sample beyond the limit and counting them over
+    every piece computed. When samples break different rules, the first piece that
+    holds one reports it: a call on every sample at once checks rule by rule over
+    all the samples, and may name another sample first.
+    """
+    model = as_model(manipulator)
+    times = sample_times(motion.duration, times)
+    settings = options(
+        method=method, engine=engine, reactions=reactions, limits=limits, threads=threads,
+        allow_limits=allow_limits, chunk=chunk,
+    )  # fmt: skip
+    pieces = _motion_pieces(motion, times, settings.chunk)
+    return solve_pieces(model, pieces, settings, motion=motion, stacklevel=2)
+
+
+def inverse_dynamics_chunks(
+    manipulator: Manipulator | Model,
+    position: np.ndarray,
+    velocity: np.ndarray,
+    acceleration: np.ndarray,
+    *,
+    method: str = "recursive",
+    time: np.ndarray | None = None,
+    reactions: bool = True,
+    limits: ConditionLimits = DEFAULT_LIMITS,
+    chunk: int | None = None,
+    threads: int = 1,
+    allow_limits: bool = False,
+    engine: str = "compiled",
+) -> Iterator[InverseDynamicsResult]:
+    """:func:`inverse_dynamics`, ``chunk`` samples at a time (see
+    :func:`solve_motion_chunks`): the results of consecutive pieces of the samples.
+
+    The arrays are checked whole (shapes, finite values) before any piece is computed.
+    """
+    model = as_model(manipulator)
+    settings = options(
+        method=method, engine=engine, reactions=reactions, limits=limits, threads=threads,
+        allow_limits=allow_limits, chunk=chunk,
+    )  # fmt: skip
+    pieces, _ = array_pieces(position, velocity, acceleration, time, settings.chunk, engine)
+    return solve_pieces(model, pieces, settings, stacklevel=2)
+
+
+def _motion_pieces(motion: Motion, times: np.ndarray, chunk: int) -> Iterator[tuple[int, tuple]]:
+    """The samples of ``motion`` at ``times``, ``chunk`` at a time, as
+    :func:`~upu3.dynamics.core.solve_pieces` takes them."""
+    for start in range(0, times.shape[0], chunk):
+        samples = motion.evaluate(times[start : start + chunk])
+        yield start, (samples.position, samples.velocity, samples.acceleration, samples.time)

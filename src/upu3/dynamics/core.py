@@ -1,0 +1,241 @@
+"""The one computation of inverse dynamics: :func:`solve_pieces`, consecutive pieces of a
+run, by either engine. Every public call (:mod:`.api`, :meth:`upu3.Solver.solve`) is a
+thin wrapper over it.
+
+A method is one record, :class:`Method`: its name, its NumPy reference (:mod:`.reference`)
+and the compiled kernel's entry for it. The engine is a parameter:
+``engine="compiled"`` (the kernel, :mod:`.compiled`) or ``engine="reference"`` (the
+readable NumPy code); both give the same numbers (to about 1e-13 relative) and the same
+errors and warnings.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..conditioning import ConditionLimits, WarningTally
+from ..errors import MotionError, sample_number, samples_numbered_from, show, show_time
+from ..kinematics.limits import check_joint_limits
+from ..model.checks import LIMITS
+from ..model.constants import Model
+from ..model.paper import LEG_NAMES
+from ..motion.base import Motion
+from .compiled import ENGINES, check_engine, check_threads, packed_model, solve_batch
+from .kernel import FORCE_LIMIT
+from .reference import lagrange_reference, recursive_reference
+from .result import InverseDynamicsResult
+from .samples import checked_batch, kernel_batch
+
+# A reference: (model, position, velocity, acceleration, time, reactions, limits) -> result.
+MethodFunction = Callable[
+    [Model, np.ndarray, np.ndarray, np.ndarray, "np.ndarray | None", bool, ConditionLimits],
+    InverseDynamicsResult,
+]
+
+
+@dataclass(frozen=True)
+class Method:
+    """A method of inverse dynamics: its ``name``, its ``reference`` (readable NumPy code,
+    ``engine="reference"``) and ``compiled``, the name of its entry point in the compiled
+    kernel (:func:`upu3.dynamics.kernel.compiled`, ``engine="compiled"``)."""
+
+    name: str
+    reference: MethodFunction
+    compiled: str
+
+
+METHODS: dict[str, Method] = {
+    "recursive": Method("recursive", recursive_reference, "recursive"),
+    "lagrange": Method("lagrange", lagrange_reference, "lagrange"),
+}
+# The methods whose results carry Lagrange multipliers (eq. 19).
+MULTIPLIER_METHODS = frozenset({"lagrange"})
+
+# Samples computed at once by the reference. The temporaries of a chunk (a few kB a sample
+# with the joint reactions) then fit in the processor's caches: measured on the paper's
+# combined motion, 4096 samples a chunk run about twice as fast as 65536 or more, and
+# 512 to 8192 within 15 % of each other (benchmarks/bench_solve_stream.py --chunks).
+DEFAULT_CHUNK = 4096
+# The compiled kernel allocates only its outputs, so its runs need no small chunks; long
+# ones let threads share a chunk (2 threads: 1.7x one on a chunk of 1e6, none on 4096).
+KERNEL_CHUNK = 1 << 20
+
+__all__ = ["ENGINES", "METHODS", "MULTIPLIER_METHODS", "Method", "Options", "solve_pieces"]
+
+
+@dataclass(frozen=True)
+class Options:
+    """The checked options of one computation (:func:`options`)."""
+
+    method: Method
+    engine: str
+    reactions: bool
+    limits: ConditionLimits
+    threads: int
+    allow_limits: bool
+    chunk: int
+
+
+def options(
+    *,
+    method: str,
+    engine: str,
+    reactions: bool,
+    limits: ConditionLimits,
+    threads: int,
+    allow_limits: bool,
+    chunk: int | None,
+) -> Options:
+    """The options checked, each refused in one line naming it, its value and the rule:
+    ``chunk`` (default :data:`KERNEL_CHUNK` for the compiled engine, :data:`DEFAULT_CHUNK`
+    for the reference), ``threads``, ``method``, ``engine``, ``limits``."""
+    engine_name = check_engine(engine)
+    if chunk is None:
+        size = KERNEL_CHUNK if engine_name == "compiled" else DEFAULT_CHUNK
+    elif isinstance(chunk, bool) or not isinstance(chunk, int | np.integer) or chunk < 1:
+        raise MotionError(f"chunk = {show(chunk)}: must be an integer >= 1 (samples)")
+    else:
+        size = int(chunk)
+    threads = check_threads(threads)
+    if method not in METHODS:
+        raise MotionError(f"method = {show(method)}: must be one of {', '.join(METHODS)}")
+    if not isinstance(limits, ConditionLimits):
+        raise MotionError(f"limits: expected a upu3.ConditionLimits, got {type(limits).__name__}")
+    return Options(
+        METHODS[method], engine_name, bool(reactions), limits, threads, bool(allow_limits), size
+    )
+
+
+def array_pieces(position, velocity, acceleration, time, chunk: int, engine: str):
+    """The samples checked whole (shapes, finite values, the times), and a generator of
+    their pieces ``(first sample, (position, velocity, acceleration, time))`` of ``chunk``
+    samples; the compiled engine leaves the scan for non-finite values to the kernel."""
+    checked = (kernel_batch if engine == "compiled" else checked_batch)(
+        position, velocity, acceleration, time
+    )
+    n = checked[0].shape[0]
+
+    def pieces() -> Iterator[tuple[int, tuple]]:
+        if n <= chunk:
+            yield 0, checked
+            return
+        for start in range(0, n, chunk):
+            part = slice(start, start + chunk)
+            yield start, tuple(None if a is None else a[part] for a in checked)
+
+    return pieces(), n
+
+
+def solve_pieces(
+    model: Model,
+    pieces: Iterator[tuple[int, tuple]],
+    settings: Options,
+    *,
+    motion: Motion | None = None,
+    refuse_forces: bool = True,
+    stacklevel: int = 3,
+) -> Iterator[InverseDynamicsResult]:
+    """Inverse dynamics of each piece ``(first sample, (position, velocity, acceleration,
+    time))`` of a run, by the engine of ``settings``: the result of each piece, yielded
+    when computed.
+
+    Messages number the samples in the whole run; the warnings are counted over every
+    piece and given once, when the run ends (or stops at an error), with ``stacklevel``
+    counted from this generator (2: the frame that drives it; 3, the default: that
+    frame's caller, for a wrapper that drives it). With ``refuse_forces`` a force not
+    finite, or beyond :data:`FORCE_LIMIT`, is refused, naming the input at fault (the
+    weights, or ``motion``'s pace).
+    """
+    method, engine, limits = settings.method, settings.engine, settings.limits
+    packed = packed_model(model, limits) if engine == "compiled" else None
+    tally = WarningTally()
+    try:
+        for start, (position, velocity, acceleration, time) in pieces:
+            # Set and reset around the computation only: a generator shares its caller's
+            # context between two pieces.
+            with samples_numbered_from(start):
+                with tally.collecting(), np.errstate(over="ignore", invalid="ignore"):
+                    if packed is not None:
+                        result, within = solve_batch(
+                            packed, method.compiled, position, velocity, acceleration,
+                            time=time, reactions=settings.reactions, threads=settings.threads,
+                            allow_limits=settings.allow_limits,
+                        )  # fmt: skip
+                    else:
+                        result = method.reference(
+                            model, position, velocity, acceleration, time, settings.reactions,
+                            limits,
+                        )  # fmt: skip
+                        check_joint_limits(
+                            model.joint_limits, result.joint_position, time,
+                            settings.allow_limits,
+                        )  # fmt: skip
+                        within = False
+                if refuse_forces and not within:
+                    _check_forces(model, result, method, packed, limits, motion)
+            yield result
+    finally:
+        tally.emit(stacklevel)
+
+
+def _check_forces(
+    model: Model,
+    result: InverseDynamicsResult,
+    method: Method,
+    packed,
+    limits: ConditionLimits,
+    motion: Motion | None,
+) -> None:
+    """Refuse a force that overflows, or beyond :data:`FORCE_LIMIT`, naming the sample and
+    the input at fault: the weights alone (masses, gravity, a pose near a singularity) or
+    the motion."""
+    force, time = result.force, result.time
+    bad = np.flatnonzero(~np.all(np.isfinite(force), axis=1))
+    if bad.size:
+        i = int(bad[0])
+        when = f"t = {show_time(time[i])} s" if time is not None else f"sample {sample_number(i)}"
+        raise MotionError(
+            f"force = {force[i].tolist()!r} at {when}: overflows floating point; "
+            f"acceleration = {result.acceleration[i].tolist()!r} m/s^2 or the masses are too "
+            "large"
+        )
+    beyond = np.abs(force) > FORCE_LIMIT
+    if not np.any(beyond):
+        return
+    i = int(np.flatnonzero(np.any(beyond, axis=1))[0])
+    leg = int(np.argmax(np.abs(force[i])))
+    when = f"t = {show_time(time[i])} s" if time is not None else f"sample {sample_number(i)}"
+    head = (
+        f"force f_{LEG_NAMES[leg]} = {show(force[i, leg])} N at {when}: beyond "
+        f"{FORCE_LIMIT:g} N in magnitude (no machine's: the weight of {LIMITS['mass']:g} kg "
+        f"in the strongest gravity allowed, {LIMITS['gravity']:g} m/s^2)"
+    )
+    at_rest = np.zeros((1, 3))
+    pose = np.ascontiguousarray(result.position[i : i + 1])
+    with warnings.catch_warnings(), np.errstate(over="ignore", invalid="ignore"):
+        warnings.simplefilter("ignore")  # the pose's warnings were given
+        if packed is not None:  # the same engine: the kernel, on this one sample
+            static = solve_batch(
+                packed, method.compiled, pose, at_rest, at_rest, allow_limits=True
+            )[0].force
+        else:
+            static = method.reference(model, pose, at_rest, at_rest, None, False, limits).force
+    if not np.all(np.abs(static) <= FORCE_LIMIT):
+        raise MotionError(
+            f"{head}; the weights alone need {show(np.max(np.abs(static)))} N in this pose: "
+            "the masses or gravity are too large for the mechanism"
+        )
+    cause = (
+        f"acceleration = {show(result.acceleration[i])} m/s^2, "
+        f"velocity = {show(result.velocity[i])} m/s"
+    )
+    pace = getattr(motion, "pace_text", None)  # the motion's entry that sets its speed
+    if pace is not None and time is not None:
+        cause += f" ({pace(float(time[i]))})"
+    elif motion is not None:
+        cause += f" (motion duration = {show(motion.duration)} s is too short)"
+    raise MotionError(f"{head}; the motion is too fast for the mechanism: {cause}")
