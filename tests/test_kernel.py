@@ -4,6 +4,7 @@ warnings, reactions and threads."""
 
 from __future__ import annotations
 
+import re
 import tracemalloc
 import warnings
 
@@ -99,6 +100,23 @@ def _outcome(function, *args, **kwargs):
     return [(w.category.__name__, str(w.message)) for w in caught], result
 
 
+def assert_same_words(got: tuple[str, str], expected: tuple[str, str]) -> None:
+    """The same error in the same words; a force beyond the force limit names each
+    engine's own numbers, which near a singularity (condition up to 1e6 here) agree to
+    1e-16 * 1e6 relative, not bit for bit."""
+    if expected[0] != "MotionError" or " N in magnitude (no machine's" not in expected[1]:
+        assert got == expected
+        return
+    number = r"-?\d+\.?\d*(?:e[-+]?\d+)?"
+    assert got[0] == expected[0]
+    assert re.split(number, got[1]) == re.split(number, expected[1])
+    np.testing.assert_allclose(
+        [float(x) for x in re.findall(number, got[1])],
+        [float(x) for x in re.findall(number, expected[1])],
+        rtol=1e-9,
+    )
+
+
 @pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize("base_axis", ["vertical", "tangent", "random"])
 def test_kernel_and_reference_refuse_and_warn_alike_anywhere(rng, method, base_axis):
@@ -128,7 +146,7 @@ def test_kernel_and_reference_refuse_and_warn_alike_anywhere(rng, method, base_a
         if expected_warnings:
             outcomes.add("warned")
         if isinstance(expected, tuple):
-            assert got == expected
+            assert_same_words(got, expected)
             outcomes.add(expected[0])
         else:
             # Near the error limit (condition 1e6) rounding is amplified as much: 1e-16 * 1e6.
@@ -343,13 +361,14 @@ def test_errors_have_the_reference_words(paper_manipulator, method):
     out = np.empty(3)
     for name, p, v, a in _bad_batches(m):
         for time in (None, times):
-            expected = _message(reference_inverse_dynamics, m, p, v, a, method, time, False)
-            assert _message(upu3.inverse_dynamics, m, p, v, a, method, time, False) == expected
-        expected = _message(reference_inverse_dynamics, m, p, v, a, method, reactions=False)
+            options = {"method": method, "time": time, "reactions": False}
+            expected = _message(reference_inverse_dynamics, m, p, v, a, **options)
+            assert _message(upu3.inverse_dynamics, m, p, v, a, **options) == expected
+        expected = _message(reference_inverse_dynamics, m, p, v, a, method=method, reactions=False)
         assert _message(solver.forces, p, v, a) == expected, name
         i = {"nan position": 7, "gimbal lock": 19, "unreachable far": 12}.get(name)
         if i is not None:  # the single-sample call, too (its sample is number 0)
-            single = _message(reference_inverse_dynamics, m, p[i], v[i], a[i], method)
+            single = _message(reference_inverse_dynamics, m, p[i], v[i], a[i], method=method)
             assert _message(solver.forces, p[i], v[i], a[i], out=out) == single, name
 
 

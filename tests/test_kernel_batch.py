@@ -14,7 +14,7 @@ from test_kernel import kernel_count, reference_inverse_dynamics
 
 import upu3
 from upu3.conditioning import actuation_condition
-from upu3.dynamics import FORCE_LIMIT, compiled, core, kernel, lagrange
+from upu3.dynamics import FORCE_LIMIT, batch, core, kernel, lagrange
 from upu3.dynamics import samples as checked_samples
 from upu3.dynamics import threads as kernel_threads
 
@@ -71,23 +71,23 @@ def test_kernel_flags_forces_beyond_the_limit(paper_manipulator, method):
     late = n - 100  # in the last block of a shared batch
     acceleration[late, 2] = 10.0 * FORCE_LIMIT / m.platform_mass
     acceleration[late + 5, 2] = 1e300  # forces overflow to inf later: the first is named
-    packed = compiled.packed_model(m.model, upu3.ConditionLimits())
+    packed = batch.packed_model(m.model, upu3.ConditionLimits())
     for threads in (1, 2, 3):
         prepared = upu3.Solver(m, method=method, threads=threads)
         forces = prepared.forces(s.position, s.velocity, acceleration)  # not refused here
         assert abs(forces[late]).max() > FORCE_LIMIT
-        result, within = compiled.solve_batch(
+        result, within = batch.solve_batch(
             packed, method, s.position, s.velocity, acceleration, threads=threads
         )
         assert not within and np.array_equal(result.force, forces)
-        _, within = compiled.solve_batch(
+        _, within = batch.solve_batch(
             packed, method, s.position, s.velocity, s.acceleration, threads=threads
         )
         assert within
         outputs = [np.empty((n, 3, 3)) for _ in range(3)] + [np.empty((n, 3))]
         extra = (np.empty((n, 9)),) if method == "lagrange" else ()
         before = (packed.array, s.position, s.velocity, acceleration, *outputs, *extra,
-                  *compiled._UNUSED_REACTIONS)  # fmt: skip
+                  *batch._UNUSED_REACTIONS)  # fmt: skip
         entry = kernel.compiled()[method]
         report = kernel_threads.run_batch(
             entry, before, (True, False), n, threads, kernel.new_report()

@@ -2,8 +2,8 @@
 12-17, and Lagrange's equations with multipliers, eqs. 18-23), two engines (the compiled
 kernel and the readable NumPy reference).
 
-:mod:`.api` holds the public calls, :mod:`.core` the one computation they wrap,
-:mod:`.compiled` the kernel's glue and :class:`Solver`, :mod:`.kernel` the kernel itself;
+:mod:`.api` holds the public calls, :mod:`.core` the one computation they wrap, :mod:`.batch`
+the kernel's glue, :mod:`.compiled` the prepared :class:`Solver`, :mod:`.kernel` the kernel;
 :mod:`.recursive` and :mod:`.lagrange` are the paper's methods in NumPy.
 """
 

@@ -4,7 +4,7 @@ thin wrapper over it.
 
 A method is one record, :class:`Method`: its name, its NumPy reference (:mod:`.reference`)
 and the compiled kernel's entry for it. The engine is a parameter:
-``engine="compiled"`` (the kernel, :mod:`.compiled`) or ``engine="reference"`` (the
+``engine="compiled"`` (the kernel, :mod:`.batch`) or ``engine="reference"`` (the
 readable NumPy code); both give the same numbers (to about 1e-13 relative) and the same
 errors and warnings.
 """
@@ -24,11 +24,12 @@ from ..model.checks import LIMITS
 from ..model.constants import Model
 from ..model.paper import LEG_NAMES
 from ..motion.base import Motion
-from .compiled import ENGINES, check_engine, check_threads, packed_model, solve_batch
+from .batch import packed_model, solve_batch
 from .kernel import FORCE_LIMIT
 from .reference import lagrange_reference, recursive_reference
 from .result import InverseDynamicsResult
 from .samples import checked_batch, kernel_batch
+from .threads import check_threads
 
 # A reference: (model, position, velocity, acceleration, time, reactions, limits) -> result.
 MethodFunction = Callable[
@@ -63,6 +64,16 @@ DEFAULT_CHUNK = 4096
 # The compiled kernel allocates only its outputs, so its runs need no small chunks; long
 # ones let threads share a chunk (2 threads: 1.7x one on a chunk of 1e6, none on 4096).
 KERNEL_CHUNK = 1 << 20
+
+ENGINES = ("compiled", "reference")
+
+
+def check_engine(engine: str) -> str:
+    """Validate ``engine``: ``"compiled"`` (the kernel) or ``"reference"`` (NumPy)."""
+    if not isinstance(engine, str) or engine not in ENGINES:
+        raise MotionError(f"engine = {show(engine)}: must be one of {', '.join(ENGINES)}")
+    return engine
+
 
 __all__ = ["ENGINES", "METHODS", "MULTIPLIER_METHODS", "Method", "Options", "solve_pieces"]
 

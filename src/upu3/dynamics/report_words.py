@@ -16,7 +16,7 @@ import warnings
 import numpy as np
 
 from ..arrays import as_samples
-from ..conditioning import checks_ran, warn_near_singular
+from ..conditioning import WarningTally, checks_ran, warn_near_singular
 from ..errors import NearSingularWarning
 from ..kinematics.inverse import actuation_message, constraint_message, gimbal_message
 from ..kinematics.limits import settle_limits
@@ -28,9 +28,9 @@ REFERENCES = {"recursive": recursive_reference, "lagrange": lagrange_reference}
 
 def _reference(model, method, limits, position, velocity, acceleration, time, reactions, stop):
     """The reference on samples ``0..stop`` (all when None), its warnings silenced (the
-    kernel's were issued)."""
+    kernel's were issued): given to a tally of their own, never emitted."""
     sub = slice(None) if stop is None else slice(0, stop + 1)
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), WarningTally().collecting():
         warnings.simplefilter("ignore", NearSingularWarning)
         with np.errstate(over="ignore", invalid="ignore"):
             return REFERENCES[method](

@@ -1,0 +1,125 @@
+"""The compiled engine's glue: the kernel (:mod:`upu3.dynamics.kernel`) run on checked
+samples, on the calling thread or shared by threads (:mod:`.threads`), its report worded
+by :mod:`.report_words` in the reference's words.
+
+The constant :class:`~upu3.model.constants.Model` is packed once
+(:class:`.kernel.PackedModel`, cached); the kernel then runs with the per-call checks
+only: finite inputs, reachable poses, singularities, joint limits, the force limit.
+"""
+
+from __future__ import annotations
+
+import functools
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..arrays import as_times
+from ..conditioning import ConditionLimits
+from ..errors import MotionError
+from ..model.constants import Model
+from . import kernel
+from .kernel import PackedModel
+from .report_words import settle_report
+from .result import InverseDynamicsResult, JointReactions
+from .samples import checked_samples, matching_count
+from .threads import MIN_SAMPLES_PER_THREAD, run_batch
+
+if TYPE_CHECKING:
+    pass
+
+
+KERNEL_METHODS = ("recursive", "lagrange")
+# Outputs the kernel does not write (reactions=False): shared, never touched.
+_UNUSED_REACTIONS = (np.empty((1, 3, 3)),) * 6 + (np.empty((1, 3)),) * 2
+
+
+@functools.lru_cache(maxsize=32)
+def _packed(model: Model, limits: ConditionLimits) -> PackedModel:
+    return PackedModel.from_model(model, limits)
+
+
+_last_packed: tuple = (None, None, None)
+
+
+def packed_model(model: Model, limits: ConditionLimits) -> PackedModel:
+    """The :class:`PackedModel` of ``model`` and ``limits`` (cached; the last one by
+    identity, which skips hashing on repeated calls)."""
+    global _last_packed
+    last_model, last_limits, packed = _last_packed
+    if model is last_model and limits is last_limits:
+        return packed
+    packed = _packed(model, limits)
+    _last_packed = (model, limits, packed)
+    return packed
+
+
+def solve_batch(
+    packed: PackedModel,
+    method: str,
+    position: np.ndarray,
+    velocity: np.ndarray,
+    acceleration: np.ndarray,
+    *,
+    time: np.ndarray | None = None,
+    reactions: bool = False,
+    threads: int = 1,
+    allow_limits: bool = False,
+    stacklevel: int = 2,
+) -> tuple[InverseDynamicsResult, bool]:
+    """Every output of ``method`` by the kernel, with the joint reactions when asked: the
+    glue between :func:`upu3.dynamics.core.solve_pieces` and the kernel's entry point,
+    which it calls itself (on the calling thread; :func:`run_batch` shares a long batch).
+
+    Returns the result and whether its forces are known finite and within
+    :data:`~.kernel.FORCE_LIMIT` (the kernel's check; False when the reference computed
+    the result).
+    """
+    model, limits = packed.model, packed.limits
+    p = checked_samples(position, "position")
+    v = checked_samples(velocity, "velocity")
+    a = checked_samples(acceleration, "acceleration")
+    n = matching_count(p, v, a)
+    if time is not None:
+        time = as_times(time, "time")
+        if time.shape != (n,):
+            raise MotionError(f"time: shape {time.shape} does not match position shape ({n}, 3)")
+    joint_position = np.empty((n, 3, 3))
+    joint_velocity = np.empty((n, 3, 3))
+    joint_acceleration = np.empty((n, 3, 3))
+    force = np.empty((n, 3))
+    multipliers = np.empty((n, 9)) if method == "lagrange" else None
+    if reactions:
+        legs = [np.empty((n, 3, 3)) for _ in range(6)]
+        outputs = (*legs, np.empty((n, 3)), np.empty((n, 3)))
+    else:
+        outputs = _UNUSED_REACTIONS
+    joints = (joint_position, joint_velocity, joint_acceleration, force)
+    extra = () if multipliers is None else (multipliers,)
+    before = (packed.array, p, v, a, *joints, *extra, *outputs)
+    entry = kernel.compiled()[method]
+    report, after = kernel.new_report(), (True, bool(reactions))
+    if threads == 1 or n < 2 * MIN_SAMPLES_PER_THREAD:
+        entry(*before, report, 0, n, *after)  # the kernel, on this thread
+    else:
+        report = run_batch(entry, before, after, n, threads, report)
+    if report[kernel.R_ANY]:
+        fallback = settle_report(
+            report, model, method, limits, p, v, a, time, reactions, stacklevel + 1, allow_limits
+        )
+        if fallback is not None:
+            return fallback, False
+    result = InverseDynamicsResult(
+        method=method,
+        time=time,
+        position=p,
+        velocity=v,
+        acceleration=a,
+        joint_position=joint_position,
+        joint_velocity=joint_velocity,
+        joint_acceleration=joint_acceleration,
+        force=force,
+        reactions=JointReactions(*outputs) if reactions else None,
+        multipliers=multipliers,
+    )
+    return result, not report[kernel.R_FORCE] >= 0.0
