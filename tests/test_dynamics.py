@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from physics import energy_rate, free_body_forces, static_forces
@@ -196,3 +198,87 @@ def test_forces_alone_are_the_same_and_say_what_is_missing(method, paper_manipul
     assert light.reactions is None
     with pytest.raises(ValueError, match="reactions=False"):
         _ = light.yaw_moment
+
+
+# ---------------------------------------------------------------------------- the engine
+CALLS = {
+    "inverse_dynamics": lambda m, s, **kw: upu3.inverse_dynamics(
+        m, s.position, s.velocity, s.acceleration, **kw
+    ),
+    "inverse_dynamics_chunks": lambda m, s, **kw: list(
+        upu3.inverse_dynamics_chunks(m, s.position, s.velocity, s.acceleration, **kw)
+    ),
+    "solve_motion": lambda m, s, **kw: upu3.solve_motion(
+        m, upu3.paper_motion("combined", m), s.time, **kw
+    ),
+    "solve_motion_chunks": lambda m, s, **kw: list(
+        upu3.solve_motion_chunks(m, upu3.paper_motion("combined", m), s.time, **kw)
+    ),
+    "Solver": lambda m, s, **kw: upu3.Solver(m, **kw).solve(
+        s.position, s.velocity, s.acceleration, time=s.time
+    ),
+}
+
+
+def _samples(m):
+    return upu3.paper_motion("combined", m).evaluate(np.linspace(0.0, 3.0, 9))
+
+
+@pytest.mark.parametrize("call", CALLS)
+def test_a_bad_engine_is_refused_naming_it_and_the_choices(paper_manipulator, call):
+    for engine in ("numpy", "", 1, None):
+        with pytest.raises(upu3.MotionError) as raised:
+            CALLS[call](paper_manipulator, _samples(paper_manipulator), engine=engine)
+        assert str(raised.value) == (f"engine = {engine!r}: must be one of compiled, reference"), (
+            call
+        )
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("call", CALLS)
+def test_every_call_takes_either_engine(paper_manipulator, call, method):
+    s = _samples(paper_manipulator)
+    results = {}
+    for engine in upu3.ENGINES:
+        got = CALLS[call](paper_manipulator, s, method=method, engine=engine)
+        results[engine] = (
+            np.concatenate([r.force for r in got]) if isinstance(got, list) else got.force
+        )
+    np.testing.assert_allclose(results["compiled"], results["reference"], rtol=1e-12, atol=1e-9)
+
+
+def test_options_after_the_arrays_are_keywords(paper_manipulator):
+    m = paper_manipulator
+    s = _samples(m)
+    motion = upu3.paper_motion("combined", m)
+    for call in (
+        lambda: upu3.inverse_dynamics(m, s.position, s.velocity, s.acceleration, "lagrange"),
+        lambda: upu3.inverse_dynamics_chunks(m, s.position, s.velocity, s.acceleration, "lagrange"),
+        lambda: upu3.solve_motion(m, motion, s.time, "lagrange"),
+        lambda: upu3.solve_motion_chunks(m, motion, s.time, "lagrange"),
+        lambda: upu3.Solver(m, "lagrange"),
+        lambda: upu3.Solver(m).solve(s.position, s.velocity, s.acceleration, s.time),
+    ):
+        with pytest.raises(TypeError, match="positional argument"):
+            call()
+
+
+def test_a_method_is_one_record():
+    for name, method in upu3.METHODS.items():
+        assert isinstance(method, upu3.dynamics.Method) and method.name == name
+        assert callable(method.reference) and method.compiled == name
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            method.reference = None
+
+
+def test_the_solve_command_takes_either_engine(capsys):
+    from conftest import run
+
+    tables = {}
+    for engine in upu3.ENGINES:
+        status, out, err = run(capsys, "solve", "--case", "combined", "--engine", engine)
+        assert status == 0 and err == ""
+        tables[engine] = np.loadtxt(out.splitlines(), delimiter=",", skiprows=1)
+    # The same table to the kernel's agreement with the reference (about 1e-13 relative).
+    scale = np.abs(tables["reference"]).max()
+    assert np.all(np.abs(tables["compiled"] - tables["reference"]) <= 1e-12 * scale)
