@@ -87,6 +87,7 @@ nav:
       - Bad input: how-to/bad-input.md
   - Reference:
       - Python API: reference/api.md
+      - Which call to use when: reference/entry-points.md
       - Command line: reference/cli.md
       - Manipulator file: reference/manipulator-file.md
   - Theory: theory.md

@@ -130,12 +130,15 @@ def add_engine(command: argparse.ArgumentParser) -> None:
 def solve_options(args: argparse.Namespace) -> dict[str, object]:
     """The keywords of ``--condition-limit``, ``--allow-limits`` and ``--engine`` for
     :func:`~upu3.dynamics.api.solve_motion` (and its chunks): ``limits``,
-    ``allow_limits`` and ``engine``, the same in every command that solves."""
-    return {
+    ``allow_limits`` and ``engine`` (for a command that has ``--engine``), the same in
+    every command that solves."""
+    options = {
         "limits": ConditionLimits(warning=args.condition_limit),
         "allow_limits": bool(getattr(args, "allow_limits", False)),
-        "engine": getattr(args, "engine", "compiled"),
     }
+    if hasattr(args, "engine"):
+        options["engine"] = args.engine
+    return options
 
 
 def load_manipulator(args: argparse.Namespace) -> Manipulator:
