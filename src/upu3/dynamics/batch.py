@@ -10,7 +10,6 @@ only: finite inputs, reachable poses, singularities, joint limits, the force lim
 from __future__ import annotations
 
 import functools
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -25,11 +24,6 @@ from .result import InverseDynamicsResult, JointReactions
 from .samples import checked_samples, matching_count
 from .threads import MIN_SAMPLES_PER_THREAD, run_batch
 
-if TYPE_CHECKING:
-    pass
-
-
-KERNEL_METHODS = ("recursive", "lagrange")
 # Outputs the kernel does not write (reactions=False): shared, never touched.
 _UNUSED_REACTIONS = (np.empty((1, 3, 3)),) * 6 + (np.empty((1, 3)),) * 2
 

@@ -12,8 +12,8 @@ from ..conditioning import DEFAULT_LIMITS, ConditionLimits
 from ..errors import MotionError, show
 from ..model.constants import Model, as_model
 from . import kernel
-from .batch import KERNEL_METHODS, packed_model
-from .core import array_pieces, check_engine, options, solve_pieces
+from .batch import packed_model
+from .core import METHODS, array_pieces, check_engine, options, solve_pieces
 from .report_words import settle_report
 from .result import Gathered, InverseDynamicsResult
 from .samples import checked_samples, matching_count
@@ -76,10 +76,8 @@ class Solver:
             raise MotionError(
                 f"manipulator: expected a upu3.Manipulator, got {type(manipulator).__name__}"
             )
-        if method not in KERNEL_METHODS:
-            raise MotionError(
-                f"method = {show(method)}: must be one of {', '.join(KERNEL_METHODS)}"
-            )
+        if method not in METHODS:
+            raise MotionError(f"method = {show(method)}: must be one of {', '.join(METHODS)}")
         if not isinstance(limits, ConditionLimits):
             raise MotionError(
                 f"limits: expected a upu3.ConditionLimits, got {type(limits).__name__}"
@@ -95,8 +93,8 @@ class Solver:
         self._report = kernel.new_report()
         if self.engine == "compiled":
             entries = kernel.compiled()
-            self._batch = entries[method]
-            self._one = entries[f"{method}_one"]
+            self._batch = entries[METHODS[method].compiled]
+            self._one = entries[f"{METHODS[method].compiled}_one"]
         # Joints (multipliers) and reactions are not written when only forces are.
         unused = np.empty((1, 3, 3))
         reactions = (unused,) * 6 + (np.empty((1, 3)),) * 2
