@@ -91,7 +91,8 @@ def _message(call):
     return str(caught.value)
 
 
-def test_a_refused_sample_is_named_by_its_index_in_the_whole_run():
+@pytest.mark.parametrize("engine", upu3.ENGINES)
+def test_a_refused_sample_is_named_by_its_index_in_the_whole_run(engine):
     m = upu3.Manipulator.paper()
     samples = upu3.paper_motion("combined", m).evaluate(np.linspace(0.0, 3.0, 50))
     position = samples.position.copy()
@@ -100,7 +101,13 @@ def test_a_refused_sample_is_named_by_its_index_in_the_whole_run():
         messages = {
             chunk: _message(
                 lambda chunk=chunk, time=time: upu3.inverse_dynamics(
-                    m, position, samples.velocity, samples.acceleration, time=time, chunk=chunk
+                    m,
+                    position,
+                    samples.velocity,
+                    samples.acceleration,
+                    time=time,
+                    chunk=chunk,
+                    engine=engine,
                 )
             )
             for chunk in (50, 8)
@@ -110,7 +117,8 @@ def test_a_refused_sample_is_named_by_its_index_in_the_whole_run():
         assert "(sample 37)" in messages[8] if time is not None else "at sample 37" in messages[8]
 
 
-def test_a_force_beyond_the_limit_names_the_sample_of_the_whole_run():
+@pytest.mark.parametrize("engine", upu3.ENGINES)
+def test_a_force_beyond_the_limit_names_the_sample_of_the_whole_run(engine):
     m = upu3.Manipulator.paper()
     samples = upu3.paper_motion("vertical", m).evaluate(np.linspace(0.0, 3.0, 40))
     acceleration = samples.acceleration.copy()
@@ -118,7 +126,7 @@ def test_a_force_beyond_the_limit_names_the_sample_of_the_whole_run():
     messages = [
         _message(
             lambda chunk=chunk: upu3.inverse_dynamics(
-                m, samples.position, samples.velocity, acceleration, chunk=chunk
+                m, samples.position, samples.velocity, acceleration, chunk=chunk, engine=engine
             )
         )
         for chunk in (40, 6)
@@ -134,7 +142,8 @@ def _warnings(call) -> list[str]:
     return [str(w.message) for w in caught if issubclass(w.category, upu3.NearSingularWarning)]
 
 
-def test_near_singular_warnings_come_once_counted_over_the_whole_run():
+@pytest.mark.parametrize("engine", upu3.ENGINES)
+def test_near_singular_warnings_come_once_counted_over_the_whole_run(engine):
     m = upu3.Manipulator.paper()
     motion = upu3.paper_motion("combined", m)
     # Backwards in time, so that a check's first sample beyond the limit falls in a later
@@ -145,14 +154,28 @@ def test_near_singular_warnings_come_once_counted_over_the_whole_run():
 
     def solve(chunk):
         return upu3.inverse_dynamics(
-            m, s.position, s.velocity, s.acceleration, time=s.time, limits=limits, chunk=chunk
+            m,
+            s.position,
+            s.velocity,
+            s.acceleration,
+            time=s.time,
+            limits=limits,
+            chunk=chunk,
+            engine=engine,
         )
 
     whole = _warnings(lambda: solve(60))
     pieces = _warnings(
         lambda: list(
             upu3.inverse_dynamics_chunks(
-                m, s.position, s.velocity, s.acceleration, time=s.time, limits=limits, chunk=7
+                m,
+                s.position,
+                s.velocity,
+                s.acceleration,
+                time=s.time,
+                limits=limits,
+                chunk=7,
+                engine=engine,
             )
         )
     )
@@ -174,7 +197,8 @@ def test_near_singular_warnings_come_once_counted_over_the_whole_run():
     assert _warnings(lambda: solve(7)) == whole
 
 
-def test_a_singular_pose_in_a_later_chunk_is_refused_as_the_one_shot_call_refuses_it():
+@pytest.mark.parametrize("engine", upu3.ENGINES)
+def test_a_singular_pose_in_a_later_chunk_is_refused_as_the_one_shot_call_refuses_it(engine):
     m = upu3.Manipulator.paper()
     motion = upu3.paper_motion("combined", m)
     s = motion.evaluate(np.linspace(3.0, 0.0, 60))
@@ -189,7 +213,14 @@ def test_a_singular_pose_in_a_later_chunk_is_refused_as_the_one_shot_call_refuse
         messages = [
             _message(
                 lambda c=c: upu3.inverse_dynamics(
-                    m, s.position, s.velocity, s.acceleration, time=s.time, limits=limits, chunk=c
+                    m,
+                    s.position,
+                    s.velocity,
+                    s.acceleration,
+                    time=s.time,
+                    limits=limits,
+                    chunk=c,
+                    engine=engine,
                 )
             )
             for c in (60, 7)
