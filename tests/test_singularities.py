@@ -151,7 +151,8 @@ def test_energy_balance_turning_about_a_tilted_axis_under_an_applied_moment():
 
 
 @pytest.mark.parametrize("method", METHODS)
-def test_nearly_vertical_axes_warn_and_the_couples_carry_the_moment(method):
+@pytest.mark.parametrize("engine", upu3.ENGINES)
+def test_nearly_vertical_axes_warn_and_the_couples_carry_the_moment(method, engine):
     """Tilted 1e-6 rad apart the legs hold the orientation, with couples of order 1e6 N m;
     the total moment they apply about z0 is the holding moment of the vertical case."""
     m = _radially_tilted(1e-6)
@@ -159,7 +160,9 @@ def test_nearly_vertical_axes_warn_and_the_couples_carry_the_moment(method):
     condition = _couple_condition(m, pose[None])[0]
     assert 1e5 < condition < 1e7
     with pytest.warns(upu3.NearSingularWarning, match="constraint singularity") as record:
-        result = upu3.inverse_dynamics(m, pose, np.zeros(3), np.zeros(3), method=method)
+        result = upu3.inverse_dynamics(
+            m, pose, np.zeros(3), np.zeros(3), method=method, engine=engine
+        )
     assert f"condition number {condition:.3g}" in str(record[0].message)
     r = result.reactions
     np.testing.assert_allclose(r.holding_moment, 0.0, atol=0)
@@ -172,11 +175,14 @@ def test_nearly_vertical_axes_warn_and_the_couples_carry_the_moment(method):
 
 @pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize("eps", [1e-11, 3e-12])
-def test_axes_tilted_between_round_off_and_the_error_limit_are_refused(method, eps):
+@pytest.mark.parametrize("engine", upu3.ENGINES)
+def test_axes_tilted_between_round_off_and_the_error_limit_are_refused(method, eps, engine):
     m = _radially_tilted(eps)
     assert _couple_condition(m, m.central_position[None])[0] > upu3.ConditionLimits().error
     with pytest.raises(upu3.SingularPoseError, match=r"sample 0: .*constraint singularity"):
-        upu3.inverse_dynamics(m, m.central_position, np.zeros(3), np.zeros(3), method=method)
+        upu3.inverse_dynamics(
+            m, m.central_position, np.zeros(3), np.zeros(3), method=method, engine=engine
+        )
     with pytest.raises(SimulationError, match="initial_state: .*constraint singularity"):
         simulate(m, lambda t: np.zeros(3), (0.0, 1.0))
 
@@ -232,16 +238,19 @@ def _flat_manipulator():
 
 
 @pytest.mark.parametrize("method", METHODS)
-def test_parallel_singularity_limits_are_the_callers_for_every_method(method):
+@pytest.mark.parametrize("engine", upu3.ENGINES)
+def test_parallel_singularity_limits_are_the_callers_for_every_method(method, engine):
     m = _flat_manipulator()
     pose = np.array([[0.0, 0.0, 1e-11]])
     _, _, e, _, _ = leg_geometry(m, pose, np.zeros((1, 3)))
     condition = np.linalg.cond(e[0], "fro")  # the library's definition
     assert condition > 1e10  # beyond the default error limit
     with pytest.raises(upu3.SingularPoseError, match=r"parallel singularity.*limit 1e\+10"):
-        upu3.inverse_dynamics(m, pose, np.zeros(3), np.zeros(3), method=method)
+        upu3.inverse_dynamics(m, pose, np.zeros(3), np.zeros(3), method=method, engine=engine)
     loose = upu3.ConditionLimits(warning=10 * condition, error=10 * condition)
-    result = upu3.inverse_dynamics(m, pose, np.zeros(3), np.zeros(3), method=method, limits=loose)
+    result = upu3.inverse_dynamics(
+        m, pose, np.zeros(3), np.zeros(3), method=method, engine=engine, limits=loose
+    )
     other = upu3.inverse_dynamics(
         m,
         pose,
@@ -249,6 +258,7 @@ def test_parallel_singularity_limits_are_the_callers_for_every_method(method):
         np.zeros(3),
         method=[k for k in METHODS if k != method][0],
         limits=loose,
+        engine=engine,
     )
     np.testing.assert_allclose(result.force, other.force, rtol=1e-5)
     strict = upu3.ConditionLimits(warning=1e3, error=1e4)
@@ -256,7 +266,9 @@ def test_parallel_singularity_limits_are_the_callers_for_every_method(method):
     _, _, e, _, _ = leg_geometry(m, near, np.zeros((1, 3)))
     assert 1e4 < np.linalg.cond(e[0], "fro") < 1e6
     with pytest.raises(upu3.SingularPoseError, match=r"parallel singularity.*limit 1e\+04"):
-        upu3.inverse_dynamics(m, near, np.zeros(3), np.zeros(3), method=method, limits=strict)
+        upu3.inverse_dynamics(
+            m, near, np.zeros(3), np.zeros(3), method=method, engine=engine, limits=strict
+        )
 
 
 def test_mobility_calls_a_parallel_singularity_what_inverse_dynamics_refuses():
