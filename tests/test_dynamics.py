@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from physics import energy_rate, free_body_forces, static_forces
@@ -74,7 +76,7 @@ def test_moving_platform_matches_newton_euler_free_bodies(method, seed, axis):
         m = random_manipulator(rng, axis)
         motion = random_motion(rng, m)
     t = np.linspace(0.0, motion.duration, 9)
-    result = upu3.solve_motion(m, motion, t, method)
+    result = upu3.solve_motion(m, motion, t, method=method)
     expected, _ = free_body_forces(m, motion, t)
     np.testing.assert_allclose(result.force, expected, rtol=0, atol=1e-7)
 
@@ -85,7 +87,7 @@ def test_vertical_example_forces_and_powers_are_equal(method, axis):
     """The paper's claim for Figs. 2 and 3 (by symmetry it holds for tangent axes too)."""
     t = np.linspace(0.0, 3.0, 61)
     m = upu3.Manipulator(base_axis=axis)
-    result = upu3.solve_motion(m, upu3.paper_motion("vertical", m), t, method)
+    result = upu3.solve_motion(m, upu3.paper_motion("vertical", m), t, method=method)
     for column in (1, 2):
         np.testing.assert_allclose(result.force[:, column], result.force[:, 0], rtol=1e-12)
         np.testing.assert_allclose(result.power[:, column], result.power[:, 0], atol=1e-12)
@@ -98,7 +100,7 @@ def test_energy_balance_paper_cases(method, case, axis):
     m = upu3.Manipulator(base_axis=axis)
     motion = upu3.paper_motion(case, m)
     t = np.linspace(0.0, 3.0, 41)
-    result = upu3.solve_motion(m, motion, t, method)
+    result = upu3.solve_motion(m, motion, t, method=method)
     np.testing.assert_allclose(result.power.sum(1), energy_rate(m, motion, t), rtol=0, atol=1e-7)
 
 
@@ -110,7 +112,7 @@ def test_energy_balance_random_manipulators(method, seed, axis):
     m = random_manipulator(rng, axis)
     motion = random_motion(rng, m)
     t = np.linspace(0.0, motion.duration, 21)
-    result = upu3.solve_motion(m, motion, t, method)
+    result = upu3.solve_motion(m, motion, t, method=method)
     np.testing.assert_allclose(result.power.sum(1), energy_rate(m, motion, t), rtol=0, atol=1e-7)
 
 
@@ -190,9 +192,93 @@ def test_library_energy_matches_first_principles(seed, axis):
 def test_forces_alone_are_the_same_and_say_what_is_missing(method, paper_manipulator):
     motion = upu3.paper_motion("combined")
     t = np.linspace(0, 3, 5)
-    full = upu3.solve_motion(paper_manipulator, motion, t, method)
-    light = upu3.solve_motion(paper_manipulator, motion, t, method, reactions=False)
+    full = upu3.solve_motion(paper_manipulator, motion, t, method=method)
+    light = upu3.solve_motion(paper_manipulator, motion, t, method=method, reactions=False)
     np.testing.assert_array_equal(light.force, full.force)
     assert light.reactions is None
     with pytest.raises(ValueError, match="reactions=False"):
         _ = light.yaw_moment
+
+
+# ---------------------------------------------------------------------------- the engine
+CALLS = {
+    "inverse_dynamics": lambda m, s, **kw: upu3.inverse_dynamics(
+        m, s.position, s.velocity, s.acceleration, **kw
+    ),
+    "inverse_dynamics_chunks": lambda m, s, **kw: list(
+        upu3.inverse_dynamics_chunks(m, s.position, s.velocity, s.acceleration, **kw)
+    ),
+    "solve_motion": lambda m, s, **kw: upu3.solve_motion(
+        m, upu3.paper_motion("combined", m), s.time, **kw
+    ),
+    "solve_motion_chunks": lambda m, s, **kw: list(
+        upu3.solve_motion_chunks(m, upu3.paper_motion("combined", m), s.time, **kw)
+    ),
+    "Solver": lambda m, s, **kw: upu3.Solver(m, **kw).solve(
+        s.position, s.velocity, s.acceleration, time=s.time
+    ),
+}
+
+
+def _samples(m):
+    return upu3.paper_motion("combined", m).evaluate(np.linspace(0.0, 3.0, 9))
+
+
+@pytest.mark.parametrize("call", CALLS)
+def test_a_bad_engine_is_refused_naming_it_and_the_choices(paper_manipulator, call):
+    for engine in ("numpy", "", 1, None):
+        with pytest.raises(upu3.MotionError) as raised:
+            CALLS[call](paper_manipulator, _samples(paper_manipulator), engine=engine)
+        assert str(raised.value) == (f"engine = {engine!r}: must be one of compiled, reference"), (
+            call
+        )
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("call", CALLS)
+def test_every_call_takes_either_engine(paper_manipulator, call, method):
+    s = _samples(paper_manipulator)
+    results = {}
+    for engine in upu3.ENGINES:
+        got = CALLS[call](paper_manipulator, s, method=method, engine=engine)
+        results[engine] = (
+            np.concatenate([r.force for r in got]) if isinstance(got, list) else got.force
+        )
+    np.testing.assert_allclose(results["compiled"], results["reference"], rtol=1e-12, atol=1e-9)
+
+
+def test_options_after_the_arrays_are_keywords(paper_manipulator):
+    m = paper_manipulator
+    s = _samples(m)
+    motion = upu3.paper_motion("combined", m)
+    for call in (
+        lambda: upu3.inverse_dynamics(m, s.position, s.velocity, s.acceleration, "lagrange"),
+        lambda: upu3.inverse_dynamics_chunks(m, s.position, s.velocity, s.acceleration, "lagrange"),
+        lambda: upu3.solve_motion(m, motion, s.time, "lagrange"),
+        lambda: upu3.solve_motion_chunks(m, motion, s.time, "lagrange"),
+        lambda: upu3.Solver(m, "lagrange"),
+        lambda: upu3.Solver(m).solve(s.position, s.velocity, s.acceleration, s.time),
+    ):
+        with pytest.raises(TypeError, match="positional argument"):
+            call()
+
+
+def test_a_method_is_one_record():
+    for name, method in upu3.METHODS.items():
+        assert isinstance(method, upu3.dynamics.Method) and method.name == name
+        assert callable(method.reference) and method.compiled == name
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            method.reference = None
+
+
+def test_the_solve_command_takes_either_engine(capsys):
+    from conftest import run
+
+    tables = {}
+    for engine in upu3.ENGINES:
+        status, out, err = run(capsys, "solve", "--case", "combined", "--engine", engine)
+        assert status == 0 and err == ""
+        tables[engine] = np.loadtxt(out.splitlines(), delimiter=",", skiprows=1)
+    # The same table to the kernel's agreement with the reference (about 1e-13 relative).
+    scale = np.abs(tables["reference"]).max()
+    assert np.all(np.abs(tables["compiled"] - tables["reference"]) <= 1e-12 * scale)

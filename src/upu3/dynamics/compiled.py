@@ -1,5 +1,5 @@
-"""A solver prepared once for repeated calls (control loops, large batches), as Pinocchio
-separates the constant Model from per-call Data: ``upu3.Solver``.
+"""The compiled kernel prepared once for repeated calls (control loops, large batches), as
+Pinocchio separates the constant Model from per-call Data: ``upu3.Solver``.
 """
 
 from __future__ import annotations
@@ -12,17 +12,12 @@ from ..conditioning import DEFAULT_LIMITS, ConditionLimits
 from ..errors import MotionError, show
 from ..model.constants import Model, as_model
 from . import kernel
-from .result import InverseDynamicsResult
-from .solver import (
-    KERNEL_METHODS,
-    check_threads,
-    checked_samples,
-    matching_count,
-    packed_model,
-    run_batch,
-    settle_report,
-    solve_batch,
-)
+from .batch import packed_model
+from .core import METHODS, array_pieces, check_engine, options, solve_pieces
+from .report_words import settle_report
+from .result import Gathered, InverseDynamicsResult
+from .samples import checked_samples, matching_count
+from .threads import check_threads, run_batch
 
 if TYPE_CHECKING:
     from ..model.manipulator import Manipulator
@@ -69,20 +64,20 @@ class Solver:
     def __init__(
         self,
         manipulator: Manipulator | Model,
+        *,
         method: str = "recursive",
         limits: ConditionLimits = DEFAULT_LIMITS,
         threads: int = 1,
         allow_limits: bool = False,
+        engine: str = "compiled",
     ) -> None:
         model = getattr(manipulator, "model", manipulator)
         if not isinstance(model, Model):
             raise MotionError(
                 f"manipulator: expected a upu3.Manipulator, got {type(manipulator).__name__}"
             )
-        if method not in KERNEL_METHODS:
-            raise MotionError(
-                f"method = {show(method)}: must be one of {', '.join(KERNEL_METHODS)}"
-            )
+        if method not in METHODS:
+            raise MotionError(f"method = {show(method)}: must be one of {', '.join(METHODS)}")
         if not isinstance(limits, ConditionLimits):
             raise MotionError(
                 f"limits: expected a upu3.ConditionLimits, got {type(limits).__name__}"
@@ -92,12 +87,14 @@ class Solver:
         self.limits = limits
         self.threads = check_threads(threads)
         self.allow_limits = bool(allow_limits)
+        self.engine = check_engine(engine)
         self.packed = packed_model(self.model, limits)
         self._array = self.packed.array
-        entries = kernel.compiled()
-        self._batch = entries[method]
-        self._one = entries[f"{method}_one"]
         self._report = kernel.new_report()
+        if self.engine == "compiled":
+            entries = kernel.compiled()
+            self._batch = entries[METHODS[method].compiled]
+            self._one = entries[f"{METHODS[method].compiled}_one"]
         # Joints (multipliers) and reactions are not written when only forces are.
         unused = np.empty((1, 3, 3))
         reactions = (unused,) * 6 + (np.empty((1, 3)),) * 2
@@ -108,7 +105,10 @@ class Solver:
         self._after = (False, False)
 
     def __repr__(self) -> str:
-        return f"Solver(method={self.method!r}, threads={self.threads}, limits={self.limits!r})"
+        return (
+            f"Solver(method={self.method!r}, threads={self.threads}, limits={self.limits!r}, "
+            f"engine={self.engine!r})"
+        )
 
     def forces(
         self,
@@ -134,6 +134,8 @@ class Solver:
             Shape (3,) when ``position`` has shape (3,).
         """
         ndarray, float64 = np.ndarray, np.float64
+        if self.engine == "reference":
+            return self._reference_forces(position, velocity, acceleration, out)
         if (
             type(position) is ndarray
             and type(velocity) is ndarray
@@ -200,11 +202,27 @@ class Solver:
         if fallback is not None:
             force[...] = fallback.force
 
+    def _reference_forces(self, position, velocity, acceleration, out):
+        """:meth:`forces` by the NumPy reference (``engine="reference"``)."""
+        single = np.ndim(position) == 1
+        force = self.solve(position, velocity, acceleration).force
+        force = force[0] if single else force
+        if out is None:
+            return force
+        if type(out) is not np.ndarray or out.shape != force.shape or out.dtype != np.float64:
+            raise MotionError(
+                f"out: expected a writeable C-contiguous float64 array of shape {force.shape}, "
+                f"got {getattr(out, 'dtype', type(out).__name__)} of shape {np.shape(out)}"
+            )
+        out[...] = force
+        return out
+
     def solve(
         self,
         position: np.ndarray,
         velocity: np.ndarray,
         acceleration: np.ndarray,
+        *,
         time: np.ndarray | None = None,
         reactions: bool = False,
     ) -> InverseDynamicsResult:
@@ -223,11 +241,20 @@ class Solver:
         Returns
         -------
         InverseDynamicsResult
-            Batch first (N = 1 for a single sample). Forces beyond the registry's force
-            limit are not refused here (:func:`upu3.inverse_dynamics` refuses them).
+            Batch first (N = 1 for a single sample). Forces beyond the force limit are
+            not refused here (:func:`upu3.inverse_dynamics` refuses them).
         """
-        result, _ = solve_batch(
-            self.packed, self.method, position, velocity, acceleration, time, reactions,
-            self.threads, 3, self.allow_limits,
+        settings = self._options(reactions)
+        pieces, n = array_pieces(
+            position, velocity, acceleration, time, settings.chunk, self.engine
+        )
+        gathered = Gathered(n)
+        for piece in solve_pieces(self.model, pieces, settings, refuse_forces=False):
+            gathered.add(piece)
+        return gathered.result
+
+    def _options(self, reactions: bool):
+        return options(
+            method=self.method, engine=self.engine, reactions=reactions, limits=self.limits,
+            threads=self.threads, allow_limits=self.allow_limits, chunk=None,
         )  # fmt: skip
-        return result
