@@ -12,7 +12,8 @@ import pytest
 from conftest import one_line_error, run
 
 import upu3
-from upu3.app import plot_command, plotting
+from upu3.app import plotting
+from upu3.app.commands import plot as plot_command
 
 matplotlib.use("Agg")
 

@@ -197,7 +197,7 @@ def test_solve_empty_column_still_points_to_the_header(capsys):
 
 
 def test_report_motion_text_has_no_class_name():
-    from upu3.app.report_command import _motion_text
+    from upu3.app.commands.report import _motion_text
 
     texts = [
         _motion_text("waypoints", WaypointMotion([[0, 0, 0.8], [0.01, 0, 0.8]], [2.0])),

@@ -218,10 +218,10 @@ def test_the_exit_statuses_are_those_of_the_code():
 
 
 def test_the_sample_defaults_and_caps_are_those_of_the_code():
-    from upu3.app.animate_command import ANIMATE_SAMPLES
     from upu3.app.arguments import DEFAULT_SAMPLES, MAX_SAMPLES
+    from upu3.app.commands.animate import ANIMATE_SAMPLES
+    from upu3.app.commands.report import MAX_REPORT_SAMPLES
     from upu3.app.inputs import TRAJECTORY_SAMPLES
-    from upu3.app.report_command import MAX_REPORT_SAMPLES
     from upu3.app.report_content import REPORT_SAMPLES
 
     table = _page("how-to/trajectories.md").split("## Sample times", 1)[1].split("\n## ")[0]

@@ -559,7 +559,7 @@ def test_animate_writes_a_gif_of_one_frame_a_sample(tmp_path, capsys):
 
 
 def test_animate_mp4_without_ffmpeg_says_so(tmp_path, capsys, monkeypatch):
-    from upu3.app import animate_command
+    from upu3.app.commands import animate as animate_command
 
     monkeypatch.setattr(animate_command, "ffmpeg_available", lambda: False)
     status, out, err = run(capsys, "animate", "-o", str(tmp_path / "m.mp4"))

@@ -469,7 +469,7 @@ def test_a_killed_worker_loses_nothing(scheduler):
 
     from distributed import Client
 
-    from upu3.app.sweep_run import run_sweep
+    from upu3.analysis.sweep_run import run_sweep
 
     spec = _spec(KILL)
     victim = _worker(scheduler)
@@ -505,7 +505,7 @@ def test_a_killed_worker_loses_nothing(scheduler):
 def test_resume_after_an_interrupted_run_computes_only_the_rest(tmp_path, scheduler):
     import pyarrow.parquet as pq
 
-    from upu3.app.sweep_run import run_sweep
+    from upu3.analysis.sweep_run import run_sweep
 
     spec = _spec(BIG)
 
@@ -561,7 +561,7 @@ def test_command_line_writes_the_rows_and_the_pareto_figure(tmp_path, capsys, sc
 
 
 def test_missing_extra_names_it(monkeypatch):
-    from upu3.app import sweep_run
+    from upu3.analysis import sweep_run
 
     monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed fails
     with pytest.raises(upu3.Upu3Error, match=r"upu3\[sweep\].*distributed"):
@@ -569,7 +569,7 @@ def test_missing_extra_names_it(monkeypatch):
 
 
 def test_progress_bar_counts_designs(tmp_path, scheduler, monkeypatch):
-    from upu3.app.sweep_run import run_sweep
+    from upu3.analysis.sweep_run import run_sweep
 
     stream = io.StringIO()
     monkeypatch.setattr(sys, "stderr", stream)
@@ -582,7 +582,7 @@ def test_progress_bar_counts_designs(tmp_path, scheduler, monkeypatch):
 def test_an_unreachable_scheduler_leaves_no_folder(tmp_path, monkeypatch):
     import distributed
 
-    from upu3.app.sweep_run import run_sweep
+    from upu3.analysis.sweep_run import run_sweep
 
     def refuse(*args, **kwargs):
         raise OSError("Timed out trying to connect to tcp://127.0.0.1:9 after 20 s")
@@ -722,7 +722,7 @@ def test_grid_of_inertia_tensors_rows_file_and_resume(tmp_path, scheduler):
     single solve of its design; the file holds them as JSON text and is resumed."""
     import pyarrow.parquet as pq
 
-    from upu3.app.sweep_run import run_sweep
+    from upu3.analysis.sweep_run import run_sweep
 
     spec = _spec(INERTIA)
     assert spec.size == 6
@@ -858,7 +858,7 @@ def test_limit_samples_is_an_integer_column_missing_where_a_design_failed(tmp_pa
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    from upu3.app.sweep_run import arrow_table, write_table
+    from upu3.analysis.sweep_store import arrow_table, write_table
 
     spec = _limits_spec(tmp_path)
     rows = {"design": list(range(spec.size))} | _rows(spec, allow_limits=True)
@@ -977,7 +977,7 @@ def test_design_values_of_any_designs_are_those_of_the_whole_table():
 
 _PEAK_MEMORY = """
 import json, resource, sys
-from upu3.app.sweep_run import run_sweep
+from upu3.analysis.sweep_run import run_sweep
 
 class Stop(Exception):
     pass
@@ -1026,7 +1026,7 @@ def test_a_huge_sweep_does_not_grow_the_clients_memory():
 
 
 def test_the_command_says_the_size_of_the_run_after_the_first_chunk(tmp_path, capsys, scheduler):
-    from upu3.app.sweep_command import duration_text
+    from upu3.app.commands.sweep import duration_text
 
     path = tmp_path / "spec.toml"
     path.write_text('[sweep]\nsamples = 11\n[sweep.grid]\n"geometry.height" = [0.8, 0.9, 1.0]\n')

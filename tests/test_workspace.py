@@ -15,7 +15,7 @@ from conftest import one_line_error, run
 
 import upu3
 from upu3.analysis.workspace import reach_bounds, reachable_poses, workspace
-from upu3.app import workspace_command
+from upu3.app.commands import workspace as workspace_command
 
 PAPER = upu3.Manipulator.paper()
 SHELL = upu3.Manipulator(limits={"stroke": (0.2, 0.7)})

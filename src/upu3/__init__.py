@@ -73,23 +73,23 @@ def sweep(
     allow_limits: bool = False,
     overwrite: bool = False,
 ):
-    """A design sweep on Dask (:func:`upu3.app.sweep_run.run_sweep`): one row a design of
+    """A design sweep on Dask (:func:`upu3.analysis.sweep_run.run_sweep`): one row a design of
     ``spec`` (a ``[sweep]`` TOML file, its parsed mapping, or a
     :class:`~upu3.analysis.sweep.SweepSpec`) as a pandas DataFrame; ``out`` a folder for
     ``designs.parquet``; ``allow_limits``: a design beyond its joint limits is a row with
     its metrics and ``limit_samples`` > 0, not an error; ``resume`` continues and
     ``overwrite`` replaces the ``designs.parquet`` already in ``out`` (else refused).
     Needs the ``upu3[sweep]`` extra (imported only here)."""
-    from .app.sweep_run import run_sweep
+    from .analysis.sweep_run import run_sweep
 
     return run_sweep(
         spec,
-        out,
-        scheduler,
-        workers,
-        resume,
-        chunk,
-        progress,
+        out=out,
+        scheduler=scheduler,
+        workers=workers,
+        resume=resume,
+        chunk=chunk,
+        progress=progress,
         allow_limits=allow_limits,
         overwrite=overwrite,
     )

@@ -44,7 +44,9 @@ def add_model_options(command: argparse.ArgumentParser) -> None:
     command.add_argument("--base-axis", choices=("vertical", "tangent"), help=axis_help)
 
 
-def add_motion_options(command: argparse.ArgumentParser) -> None:
+def add_motion_options(command: argparse.ArgumentParser, samples_help: str | None = None) -> None:
+    """The motion options; ``samples_help``: the help of ``--samples`` when the command
+    has its own default number of samples (a report, an animation)."""
     motion = command.add_mutually_exclusive_group()
     motion.add_argument(
         "--case",
@@ -78,8 +80,11 @@ def add_motion_options(command: argparse.ArgumentParser) -> None:
         "--samples",
         type=sample_count,
         metavar="N",
-        help=f"uniform samples, both ends included (default {DEFAULT_SAMPLES}; with "
-        f"--trajectory {TRAJECTORY_SAMPLES}, or a table's own rows)",
+        help=samples_help
+        or (
+            f"uniform samples, both ends included (default {DEFAULT_SAMPLES}; with "
+            f"--trajectory {TRAJECTORY_SAMPLES}, or a table's own rows)"
+        ),
     )
 
 
@@ -123,6 +128,50 @@ def solve_options(args: argparse.Namespace) -> dict[str, object]:
         "limits": ConditionLimits(warning=args.condition_limit),
         "allow_limits": bool(getattr(args, "allow_limits", False)),
     }
+
+
+@dataclasses.dataclass(frozen=True)
+class RunInputs:
+    """What a command that takes a motion runs on, built once from its options
+    (:meth:`from_args`): the manipulator, the motion and its name, the sample times, and
+    the keywords of the library's solve (``limits``, ``allow_limits``, and ``method``
+    when the command has ``--method``)."""
+
+    args: argparse.Namespace
+    manipulator: Manipulator
+    case: str
+    motion: Motion
+    times: np.ndarray
+    options: dict[str, object]
+
+    @classmethod
+    def from_args(
+        cls,
+        args: argparse.Namespace,
+        *,
+        default_samples: int | None = None,
+        reach_fallback: bool = False,
+    ) -> RunInputs:
+        """The manipulator (:func:`load_manipulator`), the motion (:func:`command_motion`,
+        ``reach_fallback`` as there) and the times (:func:`motion_times`, with the
+        command's ``default_samples``) of ``args``, in that order (so that the first
+        mistake is the one said)."""
+        manipulator = load_manipulator(args)
+        case, motion = command_motion(args, manipulator, reach_fallback=reach_fallback)
+        times = motion_times(args, motion, default_samples=default_samples)
+        options = solve_options(args)
+        if getattr(args, "method", None) is not None:
+            options["method"] = args.method
+        return cls(args, manipulator, case, motion, times, options)
+
+    def suggesting_fit(self) -> contextlib.AbstractContextManager[None]:
+        """Within: an unreachable, singular or beyond-limits pose of an eq. (4) motion the
+        user gave is answered with an amplitude that fits (:func:`suggesting_fit`)."""
+        return suggesting_fit(self.args, self.manipulator, self.motion)
+
+    def sample_option(self) -> str:
+        """``--times`` or ``--samples``: the option that gave the times, for a message."""
+        return "--times" if self.args.times is not None else "--samples"
 
 
 def load_manipulator(args: argparse.Namespace) -> Manipulator:

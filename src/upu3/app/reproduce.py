@@ -1,5 +1,7 @@
-"""``upu3 reproduce``: the paper's two examples, Figs. 2-5, their tables and a summary;
-Fig. 6, the moment about z0 the paper forgets; Fig. 7, the forces with tangent base axes."""
+"""``upu3 reproduce``'s figures, files and text: the paper's two examples, Figs. 2-5,
+their tables and a summary; Fig. 6, the moment about z0 the paper forgets; Fig. 7, the
+forces with tangent base axes; Fig. 8, the motion under the computed forces. The
+computation is the library's (:func:`upu3.analysis.reproduce.reproduce_examples`)."""
 
 from __future__ import annotations
 
@@ -7,25 +9,20 @@ import dataclasses
 import io
 import os
 import re
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ..analysis.fit import ExampleFit, fit_example
-from ..analysis.verify import example_error
-from ..dynamics.registry import solve_motion
+from ..analysis.fit import ExampleFit
+from ..analysis.reproduce import AXES, Reproduction, reproduce_examples
 from ..dynamics.result import InverseDynamicsResult
 from ..dynamics.sizing import Sizing
-from ..errors import SingularPoseError, UnreachablePoseError
 from ..io.output import open_output
 from ..io.tables import csv_writer, result_table
 from ..io.transaction import output_folder, write_folder
 from ..model.manipulator import Manipulator
 from ..model.paper import LEG_NAMES
-from ..motion.base import uniform_times
-from ..simulation.forces import ForceTable
-from ..simulation.forward import SimulationError, SimulationResult, simulate
+from ..simulation.forward import SimulationError, SimulationResult
 
 # (case, figure of forces, figure of powers, title words), as in the paper.
 EXAMPLES = (
@@ -127,47 +124,7 @@ def _departure(error: SimulationError) -> str:
     return f"leaves the workspace at t = {error.time:.3g} s: {leg.group(0) if leg else reason}"
 
 
-AXES = ("vertical", "tangent")
 COARSE_SAMPLES = 31  # fewer samples over 3 s: the spline's error dominates the comparison
-
-
-@dataclass(frozen=True)
-class Reproduction:
-    """What ``reproduce`` computed and wrote.
-
-    ``results`` are keyed by example (``"vertical"``, ``"horizontal"``) for the
-    manipulator as given, and by ``"<example>, vertical axes"`` / ``"<example>,
-    tangent axes"`` for both architectures; ``summaries`` by example for the
-    manipulator given and by ``"<example>, <axes> axes"`` for the architectures
-    it is compared with (those that are not its own). ``simulations[example] =
-    (prescribed, tangent, vertical)`` (see :func:`simulation_text`);
-    ``departures[(example, axes)]`` is the error of a simulation that left the
-    workspace, whose motion in ``simulations`` ends there. ``fits[example]`` says the
-    amplitudes each example ran with: the paper's, or scaled down to what the manipulator
-    (with both base axes) follows (:func:`~upu3.analysis.fit.fit_example`).
-    """
-
-    results: dict[str, InverseDynamicsResult]
-    summaries: dict[str, Sizing]
-    files: list[Path]
-    simulations: dict[str, tuple]
-    departures: dict[tuple[str, str], SimulationError] = dataclasses.field(default_factory=dict)
-    fits: dict[str, ExampleFit] = dataclasses.field(default_factory=dict)
-
-
-def _simulate_to_the_edge(
-    manipulator: Manipulator, prescribed: InverseDynamicsResult, force: np.ndarray
-) -> tuple[SimulationResult, SimulationError | None]:
-    """The motion under ``force`` sampled at ``prescribed.time``; when it leaves the
-    workspace (physics: nothing holds the platform), the part up to there and why."""
-    try:
-        return simulate(
-            manipulator, ForceTable(prescribed.time, force), times=prescribed.time
-        ), None
-    except SimulationError as error:
-        if error.partial is None or len(error.partial.time) < 2:
-            raise
-        return error.partial, error
 
 
 def summary_text(
@@ -259,8 +216,8 @@ def reproduce(
     samples: int = 301,
     allow_limits: bool = False,
 ) -> Reproduction:
-    """Run the paper's examples and write Figs. 2-8 (PNG, SVG), a CSV per example and a
-    summary CSV into ``out``.
+    """Run the paper's examples (:func:`~upu3.analysis.reproduce.reproduce_examples`) and
+    write Figs. 2-8 (PNG, SVG), a CSV per example and a summary CSV into ``out``.
 
     ``<example>.csv`` is of the manipulator given; ``<axes>_<example>.csv`` of the
     same manipulator with the other base axes (``tangent_`` for the paper's vertical
@@ -268,7 +225,7 @@ def reproduce(
     platform, simulated under the computed forces, leaves the workspace (Fig. 8),
     its motion is drawn up to there and :attr:`Reproduction.departures` says why.
 
-    Everything is computed and rendered in a staging folder first; only a
+    Everything is computed, then rendered in a staging folder; only a
     complete set of files is moved into ``out``: by one rename when ``out`` is
     new, else file by file with a backup of each replaced file, put back should
     a later one fail (:func:`upu3.io.transaction.install_all`). A failure
@@ -284,46 +241,27 @@ def reproduce(
         ``out`` is empty, ``-``, not a folder, or cannot be written (the message names
         ``out``, and the file in it that failed).
     """
+    folder = output_folder(out)
+    computed = reproduce_examples(
+        manipulator,
+        samples=samples,
+        allow_limits=allow_limits,
+        cases=tuple(case for case, *_ in EXAMPLES),
+    )
+    return write_reproduction(computed, manipulator, folder)
+
+
+def write_reproduction(
+    computed: Reproduction, manipulator: Manipulator, folder: tuple[Path, str]
+) -> Reproduction:
+    """Render the figures and files of ``computed`` (of ``manipulator``) into the folder
+    of :func:`~upu3.io.transaction.output_folder` (all or nothing, as :func:`reproduce`
+    says); ``computed`` with the files written."""
     from . import plotting
 
-    out, shown = output_folder(out)
-    results, summaries = {}, {}
-    architectures = {axis: dataclasses.replace(manipulator, base_axis=axis) for axis in AXES}
-    # The architectures the manipulator given is compared with: the other one, or both
-    # for base axes given as vectors.
-    compared = [axis for axis, variant in architectures.items() if variant != manipulator]
-    # Each example as the paper gives it, or scaled down to what the manipulator follows
-    # with both base axes; ExampleError (before any file is written) when not even a part.
-    # Within the joint limits, unless they are allowed to be passed (then warned about).
-    within = not allow_limits
-    tried = [manipulator, *architectures.values()]
-    fits = {case: fit_example(case, tried, joint_limits=within) for case, *_ in EXAMPLES}
-    for case, *_ in EXAMPLES:
-        motion = fits[case].motion
-        times = uniform_times(motion.duration, samples)
-        try:
-            results[case] = solve_motion(manipulator, motion, times, allow_limits=allow_limits)
-            for axis, variant in architectures.items():
-                results[f"{case}, {axis} axes"] = solve_motion(
-                    variant, motion, times, allow_limits=allow_limits
-                )
-        except (UnreachablePoseError, SingularPoseError) as error:
-            compared = [manipulator, *architectures.values()]
-            raise example_error(case, compared, error, motion.duration) from None
-        summaries[case] = results[case].summary(manipulator)
-        for axis in compared:
-            key = f"{case}, {axis} axes"
-            summaries[key] = results[key].summary(architectures[axis])
-    simulations, departures = {}, {}
-    for case, *_ in EXAMPLES:
-        prescribed = results[f"{case}, tangent axes"]
-        runs = {}
-        for axis in ("tangent", "vertical"):
-            force = results[f"{case}, {axis} axes"].force
-            runs[axis], departure = _simulate_to_the_edge(architectures[axis], prescribed, force)
-            if departure is not None:
-                departures[(case, axis)] = departure
-        simulations[case] = (prescribed, runs["tangent"], runs["vertical"])
+    out, shown = folder
+    results, summaries, fits = computed.results, computed.summaries, computed.fits
+    simulations, compared = computed.simulations, computed.compared
 
     def render(staging: Path) -> list[Path]:
         written: list[Path] = []
@@ -373,4 +311,4 @@ def reproduce(
         return written
 
     files = write_folder(out, shown, render)
-    return Reproduction(results, summaries, files, simulations, departures, fits)
+    return dataclasses.replace(computed, files=files)

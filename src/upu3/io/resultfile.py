@@ -53,45 +53,64 @@ def write_result(
     Nothing is written before the first piece is computed: a run refused at its first
     piece leaves the stream empty.
     """
-    if form not in FORMATS:
-        raise ValueError(f"form {form!r}: expected one of {', '.join(FORMATS)}")
-    if form == "csv":
-        return _write_csv(pieces, columns, stream)
-    table = _gather_columns(pieces, columns)
-    if form == "json":
-        _write_text(stream, table.to_json(meta))
-    else:
-        units = json.dumps(table.units)
-        document = json.dumps(meta or {}, allow_nan=False)
-        np.savez(stream, **table.columns, units=np.array(units), meta=np.array(document))
-        stream.flush()
-    return len(table)
-
-
-def _write_csv(
-    pieces: Iterable[InverseDynamicsResult], columns: Sequence[ResultColumn], stream: IO[str]
-) -> int:
-    rows = 0
+    writer = ResultWriter(columns, form, stream, meta)
     for piece in pieces:
-        if rows == 0:
-            csv_writer(stream).writerow([column.name for column in columns])
-        _write_text(stream, csv_rows([column.values(piece) for column in columns]))
-        rows += len(piece)
-    return rows
+        writer.write(piece)
+    return writer.close()
 
 
-def _gather_columns(
-    pieces: Iterable[InverseDynamicsResult], columns: Sequence[ResultColumn]
-) -> Table:
-    """The chosen columns of every piece, joined: a table of the whole run."""
-    parts: list[list[np.ndarray]] = [[] for _ in columns]
-    for piece in pieces:
-        for part, column in zip(parts, columns, strict=True):
-            part.append(np.array(column.values(piece), dtype=float))  # a copy: the piece goes
-    return Table(
-        {column.name: np.concatenate(part) for column, part in zip(columns, parts, strict=True)},
-        {column.name: column.unit for column in columns},
-    )
+class ResultWriter:
+    """:func:`write_result` one piece at a time, for a caller that pulls the pieces of a
+    run itself: :meth:`write` each piece as it comes, then :meth:`close`.
+
+    CSV rows are written at each piece (the header with the first); JSON and npz keep
+    the chosen columns (a copy: the piece may go) and are written at :meth:`close`.
+    """
+
+    def __init__(
+        self,
+        columns: Sequence[ResultColumn],
+        form: str,
+        stream: IO[Any],
+        meta: dict[str, Any] | None = None,
+    ) -> None:
+        if form not in FORMATS:
+            raise ValueError(f"form {form!r}: expected one of {', '.join(FORMATS)}")
+        self.columns, self.form, self.stream, self.meta = list(columns), form, stream, meta
+        self.rows = 0
+        self._parts: list[list[np.ndarray]] = [[] for _ in self.columns]
+
+    def write(self, piece: InverseDynamicsResult) -> None:
+        """One piece of the run: its CSV rows now, or its columns kept for :meth:`close`."""
+        if self.form == "csv":
+            if self.rows == 0:
+                csv_writer(self.stream).writerow([column.name for column in self.columns])
+            _write_text(self.stream, csv_rows([column.values(piece) for column in self.columns]))
+        else:
+            for part, column in zip(self._parts, self.columns, strict=True):
+                part.append(np.array(column.values(piece), dtype=float))
+        self.rows += len(piece)
+
+    def close(self) -> int:
+        """The JSON or npz document of every piece written (nothing more for CSV); returns
+        the rows written."""
+        if self.form == "csv":
+            return self.rows
+        table = Table(
+            {
+                column.name: np.concatenate(part)
+                for column, part in zip(self.columns, self._parts, strict=True)
+            },
+            {column.name: column.unit for column in self.columns},
+        )
+        if self.form == "json":
+            _write_text(self.stream, table.to_json(self.meta))
+        else:
+            units = json.dumps(table.units)
+            document = json.dumps(self.meta or {}, allow_nan=False)
+            np.savez(self.stream, **table.columns, units=np.array(units), meta=np.array(document))
+            self.stream.flush()
+        return len(table)
 
 
 def _write_text(stream: IO[str], text: str) -> None:

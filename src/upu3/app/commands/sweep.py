@@ -7,9 +7,9 @@ import argparse
 import math
 from pathlib import Path
 
-from ..errors import Upu3Error
-from ..io.output import write_stdout
-from .arguments import UsageError, ranged, say
+from ...errors import Upu3Error
+from ...io.output import write_stdout
+from ..arguments import UsageError, ranged, say
 
 DEFAULT_OUT = "sweep"
 
@@ -19,7 +19,7 @@ _timeout = ranged(float, math.ulp(0.0), 86400.0, "a number of s > 0", "<= 86400 
 
 def _scheduler_address(text: str) -> str:
     """``--scheduler``'s value, checked (a usage error names the schemes accepted)."""
-    from .sweep_run import check_scheduler_address
+    from ...analysis.sweep_run import check_scheduler_address
 
     try:
         return check_scheduler_address(text)
@@ -27,7 +27,7 @@ def _scheduler_address(text: str) -> str:
         raise argparse.ArgumentTypeError(str(error).removeprefix("--scheduler ")) from None
 
 
-def add_command(commands) -> None:
+def register(commands) -> None:
     """Add ``sweep`` to the subcommands."""
     sweep = commands.add_parser(
         "sweep",
@@ -85,7 +85,7 @@ def add_command(commands) -> None:
         "universal-joint angles) is a row with its metrics and the count of its samples "
         "beyond them (limit_samples) instead of an error",
     )
-    sweep.set_defaults(run=_cmd_sweep)
+    sweep.set_defaults(run=run)
 
 
 def duration_text(seconds: float) -> str:
@@ -112,10 +112,16 @@ def _say_estimate(designs: int, seconds: float, workers: int) -> None:
     )
 
 
-def _cmd_sweep(args: argparse.Namespace) -> int:
-    from ..analysis.sweep import read_sweep_spec
-    from .sweep_run import DEFAULT_CONNECT_TIMEOUT, FIGURE, FILE, require_extra, run_sweep
-    from .sweep_summary import pareto_figure, summary_text
+def run(args: argparse.Namespace) -> int:
+    from ...analysis.sweep import read_sweep_spec
+    from ...analysis.sweep_run import (
+        DEFAULT_CONNECT_TIMEOUT,
+        FIGURE,
+        FILE,
+        require_extra,
+        run_sweep,
+    )
+    from ..sweep_summary import pareto_figure, summary_text
 
     if args.connect_timeout is not None and args.scheduler is None:
         raise UsageError(

@@ -7,30 +7,21 @@ from __future__ import annotations
 import argparse
 import warnings
 
-from ..io.output import open_output
-from ..motion.base import Motion
-from ..motion.cosine import CosineMotion
-from ..motion.helix import HelixMotion
-from ..motion.table import TableMotion
-from ..motion.waypoints import WaypointMotion
-from .arguments import UsageError
-from .inputs import (
-    add_condition_limit,
-    add_model_options,
-    add_motion_options,
-    command_motion,
-    load_manipulator,
-    motion_times,
-    solve_options,
-    suggesting_fit,
-)
-from .report_content import REPORT_SAMPLES, solve_for_report
+from ...io.output import open_output
+from ...motion.base import Motion
+from ...motion.cosine import CosineMotion
+from ...motion.helix import HelixMotion
+from ...motion.table import TableMotion
+from ...motion.waypoints import WaypointMotion
+from ..arguments import UsageError
+from ..inputs import RunInputs, add_condition_limit, add_model_options, add_motion_options
+from ..report_content import REPORT_SAMPLES, solve_for_report
 
 # About 6 kB of HTML a sample on top of plotly.js (4.8 MB): 5001 samples make some 35 MB.
 MAX_REPORT_SAMPLES = 5001
 
 
-def add_command(commands) -> None:
+def register(commands) -> None:
     """Add ``upu3 report`` to the subcommands ``commands``."""
     report = commands.add_parser(
         "report",
@@ -44,13 +35,11 @@ def add_command(commands) -> None:
         "upu3[report] (plotly).",
     )
     add_model_options(report)
-    add_motion_options(report)
-    for action in report._actions:  # this command's own default number of samples
-        if action.dest == "samples":
-            action.help = (
-                f"uniform samples, both ends included, one animation frame each (default "
-                f"{REPORT_SAMPLES}; about 6 kB of HTML each, at most {MAX_REPORT_SAMPLES})"
-            )
+    add_motion_options(  # this command's own default number of samples
+        report,
+        samples_help=f"uniform samples, both ends included, one animation frame each (default "
+        f"{REPORT_SAMPLES}; about 6 kB of HTML each, at most {MAX_REPORT_SAMPLES})",
+    )
     add_condition_limit(report)
     report.add_argument(
         "-o",
@@ -59,16 +48,15 @@ def add_command(commands) -> None:
         metavar="FILE.html",
         help="the page, written complete or not at all (default report.html; '-': stdout)",
     )
-    report.set_defaults(run=run_report)
+    report.set_defaults(run=run)
 
 
-def run_report(args: argparse.Namespace) -> int:
-    from .report import render_report  # plotly, only when a report is made
+def run(args: argparse.Namespace) -> int:
+    from ..report import render_report  # plotly, only when a report is made
 
-    manipulator = load_manipulator(args)
-    case, motion = command_motion(args, manipulator)
-    times = motion_times(args, motion, default_samples=REPORT_SAMPLES)
-    option = "--times" if args.times is not None else "--samples"
+    inputs = RunInputs.from_args(args, default_samples=REPORT_SAMPLES)
+    case, motion, times = inputs.case, inputs.motion, inputs.times
+    option = inputs.sample_option()
     if len(times) < 2:
         raise UsageError(f"{option}: {len(times)} sample; a report needs 2 or more")
     if len(times) > MAX_REPORT_SAMPLES:
@@ -76,9 +64,9 @@ def run_report(args: argparse.Namespace) -> int:
             f"{option}: {len(times)} samples; a report holds at most {MAX_REPORT_SAMPLES} "
             "(each sample is a frame of the animation)"
         )
-    with suggesting_fit(args, manipulator, motion):
+    with inputs.suggesting_fit():
         run, caught = solve_for_report(
-            manipulator, motion, times, _motion_text(case, motion), **solve_options(args)
+            inputs.manipulator, motion, times, _motion_text(case, motion), **inputs.options
         )
     page = render_report(run, "upu3 report: " + (case or "motion"))
     with open_output(args.output, "w", option="-o") as stream:

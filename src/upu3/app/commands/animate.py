@@ -10,21 +10,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..dynamics.registry import solve_motion
-from ..io.output import open_output
-from ..kinematics.bodies import MechanismPoints, mechanism_points
-from ..model.paper import LEG_NAMES
-from .arguments import UsageError
-from .inputs import (
-    add_condition_limit,
-    add_model_options,
-    add_motion_options,
-    command_motion,
-    load_manipulator,
-    motion_times,
-    solve_options,
-    suggesting_fit,
-)
+from ...dynamics.registry import solve_motion
+from ...io.output import open_output
+from ...kinematics.bodies import MechanismPoints, mechanism_points
+from ...model.paper import LEG_NAMES
+from ..arguments import UsageError
+from ..inputs import RunInputs, add_condition_limit, add_model_options, add_motion_options
 
 ANIMATE_SAMPLES = 61  # frames when neither --times nor --samples is given
 MAX_FRAMES = 2001
@@ -32,7 +23,7 @@ LEG_COLOURS = ("#1f4e9c", "#d1495b", "#2a9d55")
 FORMATS = (".gif", ".mp4")
 
 
-def add_command(commands) -> None:
+def register(commands) -> None:
     """Add ``upu3 animate`` to the subcommands ``commands``."""
     animate = commands.add_parser(
         "animate",
@@ -43,14 +34,12 @@ def add_command(commands) -> None:
         f"Default {ANIMATE_SAMPLES} frames (--samples N for more).",
     )
     add_model_options(animate)
-    add_motion_options(animate)
+    add_motion_options(  # this command's own default number of samples
+        animate,
+        samples_help=f"uniform samples, both ends included, one frame each (default "
+        f"{ANIMATE_SAMPLES}, at most {MAX_FRAMES})",
+    )
     add_condition_limit(animate)
-    for action in animate._actions:  # this command's own default number of samples
-        if action.dest == "samples":
-            action.help = (
-                f"uniform samples, both ends included, one frame each (default "
-                f"{ANIMATE_SAMPLES}, at most {MAX_FRAMES})"
-            )
     animate.add_argument(
         "-o",
         "--output",
@@ -58,7 +47,7 @@ def add_command(commands) -> None:
         metavar="FILE.gif|FILE.mp4",
         help="the animation, written complete or not at all; its suffix picks the format",
     )
-    animate.set_defaults(run=run_animate)
+    animate.set_defaults(run=run)
 
 
 def ffmpeg_available() -> bool:
@@ -68,7 +57,7 @@ def ffmpeg_available() -> bool:
     return bool(animation.writers.is_available("ffmpeg"))
 
 
-def run_animate(args: argparse.Namespace) -> int:
+def run(args: argparse.Namespace) -> int:
     if Path(args.output).is_dir():  # before its suffix: a folder has no format to guess
         raise UsageError(f"-o {args.output!r}: is a folder, expected a file name")
     suffix = Path(args.output).suffix.lower()
@@ -81,16 +70,14 @@ def run_animate(args: argparse.Namespace) -> int:
             f"-o {args.output}: writing .mp4 needs ffmpeg, which is not installed "
             "(apt-get install ffmpeg); .gif works without it"
         )
-    manipulator = load_manipulator(args)
-    _, motion = command_motion(args, manipulator)
-    times = motion_times(args, motion, default_samples=ANIMATE_SAMPLES)
-    option = "--times" if args.times is not None else "--samples"
+    inputs = RunInputs.from_args(args, default_samples=ANIMATE_SAMPLES)
+    manipulator, times, option = inputs.manipulator, inputs.times, inputs.sample_option()
     if not 2 <= len(times) <= MAX_FRAMES:
         raise UsageError(
             f"{option}: {len(times)} samples; an animation needs 2 to {MAX_FRAMES} frames"
         )
-    with suggesting_fit(args, manipulator, motion):
-        result = solve_motion(manipulator, motion, times, reactions=False, **solve_options(args))
+    with inputs.suggesting_fit():
+        result = solve_motion(manipulator, inputs.motion, times, reactions=False, **inputs.options)
     points = mechanism_points(manipulator, result.joint_position)
     with tempfile.TemporaryDirectory(prefix="upu3-animate-") as folder:
         staged = Path(folder) / f"animation{suffix}"

@@ -4,15 +4,15 @@ from __future__ import annotations
 
 import argparse
 
-from .._version import __version__
-from ..io.output import write_stdout
-from ..io.tables import Table
-from ..kinematics.forward import ASSEMBLY_MODES, forward_kinematics
-from .arguments import parse_numbers
-from .inputs import add_allow_limits, add_model_options, load_manipulator
+from ..._version import __version__
+from ...io.output import write_stdout
+from ...io.tables import Table
+from ...kinematics.forward import ASSEMBLY_MODES, forward_kinematics
+from ..arguments import parse_numbers
+from ..inputs import add_allow_limits, add_model_options, load_manipulator
 
 
-def add_command(commands) -> None:
+def register(commands) -> None:
     """Add ``upu3 fk`` to the subparsers ``commands``."""
     fk = commands.add_parser(
         "fk",
@@ -44,10 +44,10 @@ def add_command(commands) -> None:
         help="csv (default; a header line and one row x,y,z) or json, on standard output",
     )
     add_allow_limits(fk)
-    fk.set_defaults(run=_cmd_fk)
+    fk.set_defaults(run=run)
 
 
-def _cmd_fk(args: argparse.Namespace) -> int:
+def run(args: argparse.Namespace) -> int:
     sliders = parse_numbers("--sliders", args.sliders, 3)
     manipulator = load_manipulator(args)
     position = forward_kinematics(

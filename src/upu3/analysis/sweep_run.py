@@ -1,8 +1,9 @@
 """Design sweeps on Dask: the designs of a specification, in chunks, on a local cluster
 or an existing one, into ``DIR/designs.parquet``.
 
-The only module of upu3 that imports Dask, distributed, pandas and pyarrow (the
-``upu3[sweep]`` extra), each on first use. The computation per design is the core's
+With :mod:`~upu3.analysis.sweep_store` (the file), the only modules of upu3 that import
+Dask, distributed, pandas and pyarrow (the ``upu3[sweep]`` extra), each on first use;
+``import upu3`` imports none of them. The computation per design is the core's
 (:func:`upu3.analysis.sweep_eval.evaluate_designs`); here the designs are split into
 chunks, sent to the workers, gathered as they come, and written.
 
@@ -14,7 +15,6 @@ depends on its design alone, so the file is the same whatever the workers and ch
 
 from __future__ import annotations
 
-import json
 import logging
 import math
 import os
@@ -25,18 +25,22 @@ from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from .._version import __version__
-from ..analysis.sweep import METRICS, SweepSpec, design_values, parse_sweep_spec, read_sweep_spec
-from ..analysis.sweep_eval import evaluate_designs
 from ..errors import Upu3Error, show
-from ..io.output import open_output
 from ..userfiles import input_named
+from .sweep import METRICS, SweepSpec, design_values, parse_sweep_spec, read_sweep_spec
+from .sweep_eval import evaluate_designs
+from .sweep_store import (
+    FILE,
+    arrow_table,
+    data_frame,
+    described_run,
+    reused_rows,
+    with_values,
+    write_table,
+)
 
 if TYPE_CHECKING:
     import pandas
-    import pyarrow
-
-FILE = "designs.parquet"
 FIGURE = "pareto"  # the Pareto front's figure, FIGURE.png and FIGURE.svg
 FIGURES = (f"{FIGURE}.png", f"{FIGURE}.svg")
 # The address schemes of distributed's network transports (not "inproc": this process
@@ -113,143 +117,6 @@ def evaluate_chunk(
     clock["chunk"] = time.perf_counter() - started
     clock["cpu"] = time.process_time() - cpu
     return rows, clock
-
-
-def _text(value: Any) -> Any:
-    """A swept value for its column: numbers as they are, anything else as JSON text."""
-    if isinstance(value, int | float) and not isinstance(value, bool):
-        return float(value)
-    return value if isinstance(value, str) else json.dumps(value)
-
-
-def fingerprint(spec: SweepSpec, allow_limits: bool) -> str:
-    """What decides the rows: the specification's fingerprint, and ``allow_limits``
-    (which turns designs beyond their joint limits from errors into rows)."""
-    if not allow_limits:
-        return spec.fingerprint()  # as before the option: such files resume
-    return json.dumps({"spec": json.loads(spec.fingerprint()), "allow_limits": True})
-
-
-def arrow_table(
-    spec: SweepSpec, rows: dict[str, list], complete: bool, allow_limits: bool = False
-) -> pyarrow.Table:
-    """The rows (``design``, the swept keys, the metrics) as an Arrow table, sorted by
-    design, with the units and the specification in its metadata."""
-    import pyarrow as pa
-
-    order = sorted(range(len(rows["design"])), key=rows["design"].__getitem__)
-    columns = {name: [values[k] for k in order] for name, values in rows.items()}
-    arrays = {"design": pa.array(columns["design"], pa.int64())}
-    for key in spec.keys:
-        values = [_text(v) for v in columns[key]]
-        kind = pa.float64() if all(isinstance(v, float) for v in values) else pa.string()
-        arrays[key] = pa.array(values, kind)
-    arrays["reachable"] = pa.array(columns["reachable"], pa.bool_())
-    arrays["error"] = pa.array(columns["error"], pa.string())
-    for name in METRICS:
-        if name == "limit_samples":  # a count: an integer, null where the design failed
-            counts = [None if v is None or v != v else int(v) for v in columns[name]]
-            arrays[name] = pa.array(counts, pa.int64())
-        elif name not in arrays:
-            arrays[name] = pa.array(columns[name], pa.float64())
-    units = {"design": ""} | {key: _unit(key) for key in spec.keys} | METRICS
-    metadata = {
-        "upu3.version": __version__,
-        "upu3.units": json.dumps(units),
-        "upu3.spec": fingerprint(spec, allow_limits),
-        "upu3.allow_limits": "true" if allow_limits else "false",
-        "upu3.designs": str(spec.size),
-        "upu3.complete": "true" if complete else "false",
-    }
-    table = pa.table(arrays)
-    return table.replace_schema_metadata(metadata | _pandas_metadata(table.schema))
-
-
-def _pandas_metadata(schema: pyarrow.Schema) -> dict[bytes, bytes]:
-    """The schema's pandas metadata, saying that ``limit_samples`` is pandas' nullable
-    ``Int64`` (else ``pandas.read_parquet`` makes an int64 column with nulls float64)."""
-    import pyarrow as pa
-
-    empty = schema.empty_table().to_pandas()
-    empty["limit_samples"] = empty["limit_samples"].astype("Int64")
-    return {
-        b"pandas": pa.Table.from_pandas(empty, schema, preserve_index=False).schema.metadata[
-            b"pandas"
-        ]
-    }
-
-
-def _unit(key: str) -> str:
-    from ..model.config import _TOML_LAYOUT
-
-    section, name = key.split(".")
-    kind = _TOML_LAYOUT[section][name][1]
-    return {
-        "length": "m",
-        "com": "m",
-        "mass": "kg",
-        "angle": "deg",
-        "gravity": "m/s^2",
-        "inertia": "kg m^2",
-    }.get(kind, "")
-
-
-def write_table(table: pyarrow.Table, out: Path) -> None:
-    """``out/designs.parquet``, complete or not at all (:func:`~upu3.io.output.open_output`);
-    ``out`` is made on the first write, so that a run that fails before leaves nothing."""
-    import pyarrow.parquet as pq
-
-    try:
-        out.mkdir(exist_ok=True)
-    except OSError as error:
-        raise Upu3Error(f"--out {str(out)!r}: cannot make the folder ({error.strerror})") from None
-    with open_output(out / FILE, "wb", option="--out") as stream:
-        pq.write_table(table, stream)
-
-
-def _reused_rows(spec: SweepSpec, path: Path, allow_limits: bool) -> dict[str, list]:
-    """The rows of an earlier run of ``spec`` in ``path``, by column; refuses a file of
-    another specification."""
-    import pyarrow.parquet as pq
-
-    try:
-        table = pq.read_table(path)
-    except (OSError, ValueError) as error:  # pyarrow's errors derive from these
-        raise Upu3Error(f"--resume: {str(path)!r}: cannot read it ({error})") from None
-    metadata = table.schema.metadata or {}
-    if metadata.get(b"upu3.spec", b"").decode() != fingerprint(spec, allow_limits):
-        other = fingerprint(spec, not allow_limits)
-        if metadata.get(b"upu3.spec", b"").decode() == other:
-            was = "with" if not allow_limits else "without"
-            raise Upu3Error(
-                f"--resume: {str(path)!r} was computed {was} --allow-limits; give the same "
-                "option, another --out, or --overwrite to start again"
-            )
-        raise Upu3Error(
-            f"--resume: {str(path)!r} holds the designs of another sweep specification; "
-            "give another --out, or --overwrite to start again"
-        )
-    rows = table.to_pydict()
-    if "limit_samples" not in rows:  # a file of before the column: no design beyond limits
-        rows["limit_samples"] = [0.0 if ok else math.nan for ok in rows["reachable"]]
-    for key in spec.keys:  # the values as the workers take them, from the specification
-        rows.pop(key, None)
-    return rows
-
-
-def _described_run(path: Path) -> str:
-    """``"designs.parquet, a complete run of 54000 designs"`` (what its metadata says)."""
-    import pyarrow.parquet as pq
-
-    try:
-        metadata = pq.read_schema(path).metadata or {}
-    except (OSError, ValueError):  # not a table upu3 can read: named alone
-        return FILE
-    done = pq.read_metadata(path).num_rows
-    if metadata.get(b"upu3.complete") == b"true":
-        return f"{FILE}, a complete run of {done} designs"
-    total = metadata.get(b"upu3.designs", b"?").decode()
-    return f"{FILE}, a run of {done} of {total} designs"
 
 
 def _chunks(designs: int, done: set[int], size: int) -> Iterator[list[int]]:
@@ -367,19 +234,19 @@ def run_sweep(
             if resume and overwrite:
                 raise Upu3Error("--resume and --overwrite: give one (continue or replace)")
             if resume:
-                rows = _reused_rows(spec, folder / FILE, allow_limits)
+                rows = reused_rows(spec, folder / FILE, allow_limits)
             elif not overwrite:
                 raise Upu3Error(
-                    f"--out {str(out)!r} holds {_described_run(folder / FILE)}: give --resume "
+                    f"--out {str(out)!r} holds {described_run(folder / FILE)}: give --resume "
                     "to continue it (same specification) or --overwrite to replace it"
                 )
     done = set(rows["design"])
     remaining = spec.size - len(done)
     if not remaining:  # every row reused: nothing to compute, no cluster to start
-        whole = arrow_table(spec, _with_values(rows, spec), True, allow_limits)
+        whole = arrow_table(spec, with_values(rows, spec), True, allow_limits)
         if folder is not None:
             write_table(whole, folder)
-        return _frame(whole, {})
+        return data_frame(whole, {})
     cluster = None
     if scheduler is None:
         cluster = distributed.LocalCluster(
@@ -450,9 +317,7 @@ def run_sweep(
             if on_chunk is not None:
                 on_chunk(len(rows["design"]))
             if folder is not None and time.monotonic() - last > checkpoint:
-                write_table(
-                    arrow_table(spec, _with_values(rows, spec), False, allow_limits), folder
-                )
+                write_table(arrow_table(spec, with_values(rows, spec), False, allow_limits), folder)
                 last = time.monotonic()
         complete = True
     finally:
@@ -460,25 +325,10 @@ def run_sweep(
         try:
             if folder is not None and (complete or rows["design"]):
                 write_table(
-                    arrow_table(spec, _with_values(rows, spec), complete, allow_limits), folder
+                    arrow_table(spec, with_values(rows, spec), complete, allow_limits), folder
                 )
         finally:
             client.close()
             if cluster is not None:
                 cluster.close()
-    return _frame(arrow_table(spec, _with_values(rows, spec), True, allow_limits), seconds_spent)
-
-
-def _frame(whole: pyarrow.Table, seconds: dict[str, float]) -> pandas.DataFrame:
-    """The table as a DataFrame, its units in ``attrs["units"]`` and the seconds the
-    workers spent on this run's chunks in ``attrs["seconds"]``."""
-    frame = whole.to_pandas()
-    frame.attrs["units"] = json.loads(whole.schema.metadata[b"upu3.units"])
-    frame.attrs["seconds"] = seconds
-    return frame
-
-
-def _with_values(rows: dict[str, list], spec: SweepSpec) -> dict:
-    """The rows with each design's swept values (from the specification alone)."""
-    full = {name: values for name, values in rows.items() if name not in spec.keys}
-    return full | design_values(spec, rows["design"])
+    return data_frame(arrow_table(spec, with_values(rows, spec), True, allow_limits), seconds_spent)

@@ -11,13 +11,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..dynamics.registry import METHODS
-from ..dynamics.result import InverseDynamicsResult
-from ..io.output import standard_output, write_stdout
-from ..io.transaction import output_folder, write_folder
-from .arguments import UsageError, column_names, plain_option
-from .inputs import METHOD_HELP, add_condition_limit, add_model_options, add_motion_options
-from .size_command import solve_command
+from ...dynamics.registry import METHODS, solve_motion
+from ...dynamics.result import InverseDynamicsResult
+from ...io.output import standard_output, write_stdout
+from ...io.transaction import output_folder, write_folder
+from ..arguments import UsageError, column_names, plain_option
+from ..inputs import METHOD_HELP, add_condition_limit, add_model_options, add_motion_options
+from .size import solve_inputs
 
 if TYPE_CHECKING:  # matplotlib loads with plotting, when a figure is drawn
     from matplotlib.figure import Figure
@@ -31,7 +31,7 @@ QUANTITIES = {
 }
 
 
-def add_command(commands) -> None:
+def register(commands) -> None:
     """``upu3 plot``: its options, and :func:`run` to carry it out."""
     plot = commands.add_parser(
         "plot",
@@ -71,7 +71,7 @@ def quantity_names(text: str) -> list[str]:
 
 def figure_of(result: InverseDynamicsResult, quantity: str, motion: str) -> Figure:
     """The figure of one quantity (a key of :data:`QUANTITIES`), titled with the motion."""
-    from . import plotting
+    from .. import plotting
 
     if quantity in ("force", "power"):
         equal = np.allclose(result.force, result.force[:, :1], rtol=1e-12, atol=0)
@@ -84,14 +84,19 @@ def figure_of(result: InverseDynamicsResult, quantity: str, motion: str) -> Figu
 
 
 def run(args: argparse.Namespace) -> int:
-    from . import plotting
+    from .. import plotting
 
     quantities = quantity_names(args.quantities)
     # The files written go to stdout at the end: a closed stdout is refused before the
     # work (as reproduce does).
     standard_output()
     folder, shown = output_folder(args.out)  # checked before the work
-    case, result, _ = solve_command(args, reactions=False, least=2, why="a curve")
+    inputs = solve_inputs(args, least=2, why="a curve")
+    with inputs.suggesting_fit():
+        result = solve_motion(
+            inputs.manipulator, inputs.motion, inputs.times, reactions=False, **inputs.options
+        )
+    case = inputs.case
     motion = f"{case} motion" if args.amplitude is None else f"amplitude {args.amplitude} m"
 
     def render(staging: Path) -> list[Path]:

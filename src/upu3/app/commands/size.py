@@ -8,26 +8,20 @@ from __future__ import annotations
 import argparse
 import json
 
-from ..dynamics.registry import METHODS, solve_motion
-from ..dynamics.result import InverseDynamicsResult
-from ..dynamics.sizing import SIZING_TITLES, SIZING_UNITS, Sizing
-from ..io.output import write_stdout
-from ..model.manipulator import Manipulator
-from .arguments import UsageError
-from .inputs import (
+from ...dynamics.registry import METHODS, solve_motion
+from ...dynamics.sizing import SIZING_TITLES, SIZING_UNITS, Sizing
+from ...io.output import write_stdout
+from ..arguments import UsageError
+from ..inputs import (
     METHOD_HELP,
+    RunInputs,
     add_condition_limit,
     add_model_options,
     add_motion_options,
-    command_motion,
-    load_manipulator,
-    motion_times,
-    solve_options,
-    suggesting_fit,
 )
 
 
-def add_command(commands) -> None:
+def register(commands) -> None:
     """``upu3 size``: its options, and :func:`run` to carry it out."""
     size = commands.add_parser(
         "size",
@@ -55,31 +49,16 @@ def add_command(commands) -> None:
     size.set_defaults(run=run)
 
 
-def solve_command(
-    args: argparse.Namespace, reactions: bool = True, least: int = 1, why: str = ""
-) -> tuple[str, InverseDynamicsResult, Manipulator]:
-    """The motion's name (a paper case, or ``"custom"``), the result of the command's
-    manipulator and motion options on its samples (at least ``least`` of them, else a
-    usage error naming the option and saying ``why``), and that manipulator; an
-    ``--amplitude`` the manipulator cannot follow is answered with one that fits."""
-    manipulator = load_manipulator(args)
-    case, motion = command_motion(args, manipulator)
-    times = motion_times(args, motion)
-    if len(times) < least:
+def solve_inputs(args: argparse.Namespace, least: int, why: str) -> RunInputs:
+    """The command's inputs (:meth:`RunInputs.from_args`), with at least ``least`` samples,
+    else a usage error naming the option and saying ``why``."""
+    inputs = RunInputs.from_args(args)
+    if len(inputs.times) < least:
         given = f"--times {args.times}" if args.times is not None else f"--samples {args.samples}"
         raise UsageError(
-            f"{given}: {len(times)} sample; {args.command} needs at least {least} ({why})"
+            f"{given}: {len(inputs.times)} sample; {args.command} needs at least {least} ({why})"
         )
-    with suggesting_fit(args, manipulator, motion):
-        result = solve_motion(
-            manipulator,
-            motion,
-            times,
-            method=args.method,
-            reactions=reactions,
-            **solve_options(args),
-        )
-    return case, result, manipulator
+    return inputs
 
 
 def sizing_table(sizing: Sizing) -> str:
@@ -100,10 +79,12 @@ def sizing_table(sizing: Sizing) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    _, result, manipulator = solve_command(
-        args, reactions=False, least=2, why="the work and RMS are integrals over time"
-    )  # the forces alone: faster
-    sizing = result.summary(manipulator)
+    inputs = solve_inputs(args, least=2, why="the work and RMS are integrals over time")
+    with inputs.suggesting_fit():  # the forces alone: faster
+        result = solve_motion(
+            inputs.manipulator, inputs.motion, inputs.times, reactions=False, **inputs.options
+        )
+    sizing = result.summary(inputs.manipulator)
     if args.format == "json":
         write_stdout(json.dumps(sizing.to_dict(), indent=2) + "\n")
     else:

@@ -7,12 +7,12 @@ import argparse
 import json
 import sys
 
-from ..analysis.workspace import DEFAULT_RESOLUTION, MAX_RESOLUTION, Workspace, workspace
-from ..conditioning import CONDITION_NUMBER_DEFINITION, ConditionLimits
-from ..io.output import write_stdout
-from ..io.transaction import output_folder, write_folder
-from .arguments import condition_limit_type, ranged, say
-from .inputs import add_model_options, load_manipulator
+from ...analysis.workspace import DEFAULT_RESOLUTION, MAX_RESOLUTION, Workspace, workspace
+from ...conditioning import CONDITION_NUMBER_DEFINITION, ConditionLimits
+from ...io.output import write_stdout
+from ...io.transaction import output_folder, write_folder
+from ..arguments import condition_limit_type, ranged, say
+from ..inputs import add_model_options, load_manipulator
 
 # Grid points per second, roughly, under which no progress bar is worth showing.
 _QUICK_POINTS = 100_000
@@ -24,7 +24,7 @@ resolution_type = ranged(
 )
 
 
-def add_command(commands) -> None:
+def register(commands) -> None:
     """Add ``upu3 workspace`` to the subparsers ``commands``."""
     command = commands.add_parser(
         "workspace",
@@ -122,7 +122,7 @@ def run(args: argparse.Namespace) -> int:
             bar.close()
     files = []
     if folder is not None:
-        from .workspace_plots import write_figures
+        from ..workspace_plots import write_figures
 
         name = "the paper's manipulator" if args.config is None else args.config
         files = write_folder(*folder, lambda staging: write_figures(space, staging, name))
