@@ -211,3 +211,68 @@ def test_joint_axes_from_toml(capsys, tmp_path):
         assert status == 2 and needle in err and len(err.strip().splitlines()) == 1, err
     status, _, err = run(capsys, "solve", "--base-axis", "diagonal")
     assert status == 2 and "--base-axis" in err
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ("solve", "--case", "combined", "--samples", "3"),
+        ("solve", "--case", "vertical", "--samples", "3", "--format", "json"),
+        ("size", "--case", "vertical", "--samples", "3"),
+    ],
+)
+def test_a_command_calls_the_solver_from_its_run(capsys, argv):
+    """main -> the command's run -> the library's solve: at most 3 upu3 frames from main
+    to the first frame of upu3.dynamics (no app or io layer between the command and the
+    computation, which pulls the library's chunks itself)."""
+    from pathlib import Path
+
+    package = Path(upu3.__file__).parent
+    app = str(package / "app")
+    entry = upu3.solve_motion.__code__.co_filename  # the module of the public solves
+    entered = []
+
+    def upu3_depth(frame) -> int:
+        depth = 0
+        while frame is not None:
+            depth += frame.f_code.co_filename.startswith(str(package))
+            frame = frame.f_back
+        return depth
+
+    def profile(frame, event, arg):
+        caller = frame.f_back
+        if event == "call" and frame.f_code.co_filename == entry and caller is not None:
+            where = caller.f_code.co_filename
+            if where != entry and not where.startswith(str(package / "dynamics")):
+                entered.append((upu3_depth(frame), where, frame.f_code.co_name))
+
+    sys.setprofile(profile)
+    try:
+        status, out, err = run(capsys, *argv)
+    finally:
+        sys.setprofile(None)
+    assert status == 0, err
+    assert entered, "the solve was not seen"
+    # Entered from the command alone (not from io, say), 3 frames under main at most.
+    assert all(where.startswith(app) and depth <= 3 for depth, where, _ in entered), entered
+
+
+def test_the_parser_overrides_no_private_member_of_argparse():
+    """Parser works through argparse's public methods (print_help, print_usage, exit,
+    add_argument, parse_known_args), so that a Python release that changes argparse's
+    internals cannot change its messages; negative-number values are joined to their
+    option (``--amplitude=-0.1,0,0``) instead of replacing argparse's matcher."""
+    import argparse
+
+    from upu3.app.arguments import Parser
+
+    ours = {name for name in vars(Parser) if name.startswith("_") and not name.startswith("__")}
+    assert not {name for name in ours if hasattr(argparse.ArgumentParser, name)}
+    plain = argparse.ArgumentParser(prog="x")
+    assert vars(Parser(prog="x")).keys() - vars(plain).keys() == {"known_actions"}
+    parser = Parser(prog="x")
+    parser.add_argument("--amplitude")
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("--times")
+    args = parser.parse_args(["--amplitude", "-0.1,0,0", "--times", "-.5,1"])
+    assert (args.amplitude, args.times) == ("-0.1,0,0", "-.5,1")

@@ -28,6 +28,33 @@ class UsageError(Upu3Error):
     """A command-line option is malformed."""
 
 
+def _print(message: str, file=None) -> None:
+    """``--help`` and ``--version`` text: through :func:`write_stdout`, so that a full or
+    closed stdout fails with one line and status 2 (argparse would drop the error, and
+    exit 0 with the text lost); to another stream (stderr) as it can."""
+    if not message:
+        return
+    if file is None or file is sys.stdout:
+        write_stdout(message)
+    else:
+        with contextlib.suppress(OSError, ValueError):
+            file.write(message)
+
+
+class VersionAction(argparse.Action):
+    """``--version``: the version on standard output (:func:`write_stdout`), then exit 0."""
+
+    def __init__(self, option_strings, version: str, dest=argparse.SUPPRESS, **kwargs) -> None:
+        kwargs.setdefault("default", argparse.SUPPRESS)
+        kwargs.setdefault("help", "show program's version number and exit")
+        super().__init__(option_strings, dest, nargs=0, **kwargs)
+        self.version = version
+
+    def __call__(self, parser, namespace, values, option_string=None) -> None:
+        _print(f"{self.version}\n")
+        parser.exit()
+
+
 # A value that starts like a negative number (``-0.1,0,0``, ``-1,0``, ``-.5``, ``-2e-3``)
 # is a value, never an option: argparse's own test accepts only a single plain number.
 _NEGATIVE_NUMBER = re.compile(r"^-\.?\d")
@@ -56,25 +83,85 @@ class Parser(argparse.ArgumentParser):
 
     def __init__(self, *args, **kwargs) -> None:
         kwargs["allow_abbrev"] = False
+        # Every action of this parser, as added (--help and the mutually exclusive groups'
+        # included): what it knows, for the hint to an unknown option, the values that look
+        # like negative numbers, and the required options.
+        self.known_actions: list[argparse.Action] = []
         super().__init__(*args, **kwargs)
-        self._negative_number_matcher = _NEGATIVE_NUMBER
+
+    def add_argument(self, *args, **kwargs) -> argparse.Action:
+        action = super().add_argument(*args, **kwargs)
+        self.known_actions.append(action)
+        return action
+
+    def add_mutually_exclusive_group(self, **kwargs):
+        group = super().add_mutually_exclusive_group(**kwargs)
+        add = group.add_argument
+
+        def add_argument(*args, **kwargs) -> argparse.Action:
+            action = add(*args, **kwargs)
+            self.known_actions.append(action)
+            return action
+
+        group.add_argument = add_argument  # type: ignore[method-assign]
+        return group
 
     def error(self, message: str) -> None:  # type: ignore[override]
         raise UsageError(f"{self.prog}: {message}{_nearest_choice(message)}")
 
-    def _print_message(self, message: str, file=None) -> None:  # type: ignore[override]
-        """``--help`` and ``--version`` text: through :func:`write_stdout`, so that a full
-        or closed stdout fails with one line and status 2 (argparse would drop the
-        error, and exit 0 with the text lost)."""
-        if not message:
-            return
-        if file is None or file is sys.stdout:
-            write_stdout(message)
-        else:
-            with contextlib.suppress(OSError, ValueError):
-                file.write(message)
+    def print_help(self, file=None) -> None:
+        _print(self.format_help(), file)
+
+    def print_usage(self, file=None) -> None:
+        _print(self.format_usage(), file)
+
+    def exit(self, status: int = 0, message: str | None = None):  # type: ignore[override]
+        if message:
+            _print(message, sys.stderr)
+        super().exit(status)
+
+    def _option_values(self, args: list[str]) -> list[str]:
+        """``args`` with each value that starts like a negative number (``-0.1,0,0``)
+        joined to the option before it that takes one (``--amplitude=-0.1,0,0``): a
+        value, never an option, however argparse reads a leading ``-``."""
+        takes_value = {
+            option
+            for action in self.known_actions
+            if action.nargs is None  # one value (store_true and the like take none)
+            for option in action.option_strings
+        }
+        # A positional (a file name such as -1.toml) that starts so: after a "--" at the
+        # end, in order (the command of the top parser is not moved).
+        positional = any(
+            not action.option_strings and action.nargs != argparse.PARSER
+            for action in self.known_actions
+        )
+        joined: list[str] = []
+        moved: list[str] = []
+        words = iter(args)
+        for word in words:
+            if word == "--":
+                joined += [word, *words]
+                break
+            if positional and _NEGATIVE_NUMBER.match(word):
+                moved.append(word)
+                continue
+            if word in takes_value:
+                value = next(words, None)
+                if value is not None and _NEGATIVE_NUMBER.match(value):
+                    joined.append(f"{word}={value}")
+                    continue
+                joined.append(word)
+                if value is not None:
+                    joined.append(value)
+                continue
+            joined.append(word)
+        if moved:
+            joined += moved if "--" in joined else ["--", *moved]
+        return joined
 
     def parse_known_args(self, args=None, namespace=None):  # type: ignore[override]
+        args = self._option_values(list(sys.argv[1:] if args is None else args))
         try:
             namespace, extras = super().parse_known_args(args, namespace)
         except UsageError as missing:
@@ -90,7 +177,7 @@ class Parser(argparse.ArgumentParser):
         return namespace, extras
 
     def _extras_ignoring_required(self, args, missing: UsageError) -> list[str]:
-        required = [action for action in self._actions if action.required]
+        required = [action for action in self.known_actions if action.required]
         try:
             for action in required:
                 action.required = False
@@ -109,7 +196,8 @@ class Parser(argparse.ArgumentParser):
         name = argument.split("=", 1)[0]
         known = sorted(
             option
-            for option in self._option_string_actions
+            for action in self.known_actions
+            for option in action.option_strings
             if option.startswith("--") and option not in ("--help", "--version")
         )
         starting = [option for option in known if option.startswith(name)]

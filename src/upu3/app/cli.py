@@ -24,6 +24,7 @@ from ..io.output import ClosedOutput, DiscardOutput, cannot_write_stdout
 from ..userfiles import recording_inputs
 from .arguments import (
     Parser,
+    VersionAction,
     check_outputs_are_not_inputs,
     check_path_options,
     one_line,
@@ -77,7 +78,7 @@ def build_parser() -> argparse.ArgumentParser:
         "an output that cannot be written (a closed stdout too), 130/143/129 interrupted "
         "by SIGINT/SIGTERM/SIGHUP, 141 stdout's reader went away",
     )
-    parser.add_argument("--version", action="version", version=f"upu3 {__version__}")
+    parser.add_argument("--version", action=VersionAction, version=f"upu3 {__version__}")
     parser.add_argument(
         "-v", "--verbose", action="store_true", help="show the detail behind an error"
     )
