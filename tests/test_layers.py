@@ -25,8 +25,9 @@ LAYERS = (
     ("kinematics",),
     ("motion",),  # waypoints are checked with the inverse kinematics
     ("dynamics",),
-    ("analysis", "simulation", "peers"),
+    ("simulation", "peers"),
     ("io",),
+    ("analysis",),  # studies on all below: reproduce simulates, a sweep writes its file
     ("app",),
 )
 TOP = ("__init__", "__main__")  # the package's face: may import anything below it
