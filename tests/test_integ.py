@@ -103,7 +103,8 @@ def test_size_shows_the_margins_to_the_file_limits(capsys, tmp_path, horizontal)
 
 
 def test_report_sizing_table_has_the_margins(horizontal):
-    from upu3.app.report_content import report_page, solve_for_report
+    from upu3.analysis.report_run import solve_for_report
+    from upu3.app.report_content import report_page
 
     m, result = horizontal
     run_, _ = solve_for_report(m, upu3.paper_motion("horizontal", m), result.time, "horizontal")

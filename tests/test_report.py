@@ -216,8 +216,8 @@ def test_missing_plotly_names_the_extra(tmp_path, capsys, monkeypatch):
 def test_the_figure_holds_the_results_arrays():
     """Every curve of the figure is an array of the solve's result, bit for bit, and the
     frames move the bodies to mechanism_points of the result."""
+    from upu3.analysis.report_run import solve_for_report
     from upu3.app.report import report_figure
-    from upu3.app.report_content import solve_for_report
 
     m = upu3.Manipulator.paper()
     motion = upu3.paper_motion("horizontal", m)

@@ -1,24 +1,20 @@
-"""What the report of one run (``upu3 report``) shows besides its figure: the run itself
-(the solve, every warning it gave, the mobility verdict), the sizing table, the model's
-parameters, and the HTML page around the figure. No plotting library here.
+"""What the report of one run (``upu3 report``) shows besides its figure: the sizing
+table, the model's parameters, the joint limits, and the HTML page around the figure,
+from the run the library solved (:func:`upu3.analysis.report_run.solve_for_report`). No
+plotting library here.
 """
 
 from __future__ import annotations
 
 import html
-import warnings
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 
 from .._version import __version__
-from ..analysis.mobility import MobilityReport, mobility
-from ..conditioning import DEFAULT_LIMITS, ConditionLimits
-from ..dynamics.registry import solve_motion
+from ..analysis.report_run import ReportRun
 from ..dynamics.result import InverseDynamicsResult
 from ..dynamics.sizing import SIZING_TITLES, SIZING_UNITS
-from ..errors import MotionError
 from ..kinematics.limits import first_violation, limit_message
 from ..model.manipulator import Manipulator
 from ..model.paper import LEG_NAMES
@@ -26,91 +22,6 @@ from ..model.paper import LEG_NAMES
 # Samples of a report when neither --times nor --samples is given: a smooth animation of
 # the paper's 3 s (6.6 MB of HTML, docs/how-to/plots-and-report.md).
 REPORT_SAMPLES = 301
-
-
-@dataclass(frozen=True)
-class ReportRun:
-    """One solved run and what was said about it.
-
-    Attributes
-    ----------
-    manipulator : Manipulator
-        The mechanism solved.
-    motion_text : str
-        The motion, in words (e.g. ``"vertical: eq. (4), amplitude ..."``).
-    result : InverseDynamicsResult
-        From :func:`~upu3.dynamics.registry.solve_motion`, with the joint reactions (the
-        same result object ``upu3 solve`` writes).
-    mobility : MobilityReport
-        Of the run's poses.
-    warnings : tuple of str
-        Every warning the solve gave (near-singular poses, limits), one line each, and
-        the orientation-holding moment when the joint axes leave the platform free.
-    free_rotation : bool
-        Whether the legs leave the platform's orientation free at some sample (then
-        something else must apply the holding moment).
-    """
-
-    manipulator: Manipulator
-    motion_text: str
-    result: InverseDynamicsResult
-    mobility: MobilityReport
-    warnings: tuple[str, ...]
-    free_rotation: bool
-
-
-def solve_for_report(
-    manipulator: Manipulator,
-    motion,
-    times: np.ndarray,
-    motion_text: str,
-    limits: ConditionLimits = DEFAULT_LIMITS,
-    allow_limits: bool = False,
-) -> tuple[ReportRun, list[warnings.WarningMessage]]:
-    """Solve ``motion`` at ``times`` (recursive method, with reactions), recording every
-    warning; returns the run and the warnings as caught (for the caller to pass on).
-
-    Parameters
-    ----------
-    manipulator : Manipulator
-        The mechanism.
-    motion : Motion
-        Any motion of G (:class:`~upu3.motion.base.Motion`).
-    times : ndarray, shape (N,)
-        Sample times, s, two or more.
-    motion_text : str
-        The motion in words, for the page.
-    limits : ConditionLimits
-        When to warn about and when to refuse a near-singular pose.
-    allow_limits : bool
-        Warn, rather than refuse, at a pose beyond the manipulator's joint limits.
-
-    Raises
-    ------
-    Upu3Error
-        As :func:`~upu3.dynamics.registry.solve_motion` (an unreachable pose names the
-        leg and the time); fewer than two samples.
-    """
-    if len(times) < 2:
-        raise MotionError(f"times: {len(times)} sample; a report needs 2 or more")
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        result = solve_motion(
-            manipulator, motion, times, reactions=True, limits=limits, allow_limits=allow_limits
-        )
-        report = mobility(manipulator, result.position, result.time)
-    said = [one_line_text(item.message) for item in caught]
-    free = bool(any(axes.shape[0] > 0 for axes in report.free_rotation_axes))
-    if free:
-        peak = float(np.max(np.linalg.norm(result.holding_moment, axis=-1)))
-        said.append(
-            "the joint axes leave the platform free to rotate: the actuator forces shown "
-            "hold only if something else (a guide, a torque arm) applies the holding moment "
-            f"on the platform, up to {peak:.4g} N m (panel 'holding moment'; M_yaw in "
-            "`upu3 solve`)"
-        )
-    run = ReportRun(manipulator, motion_text, result, report, tuple(said), free)
-    return run, list(caught)
 
 
 def limits_text(manipulator: Manipulator, result: InverseDynamicsResult) -> str:

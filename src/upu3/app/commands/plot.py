@@ -16,8 +16,14 @@ from ...dynamics.result import InverseDynamicsResult
 from ...io.output import standard_output, write_stdout
 from ...io.transaction import output_folder, write_folder
 from ..arguments import UsageError, column_names, plain_option
-from ..inputs import METHOD_HELP, add_condition_limit, add_model_options, add_motion_options
-from .size import solve_inputs
+from ..inputs import (
+    METHOD_HELP,
+    RunInputs,
+    add_condition_limit,
+    add_model_options,
+    add_motion_options,
+)
+from .size import require_samples
 
 if TYPE_CHECKING:  # matplotlib loads with plotting, when a figure is drawn
     from matplotlib.figure import Figure
@@ -91,7 +97,8 @@ def run(args: argparse.Namespace) -> int:
     # work (as reproduce does).
     standard_output()
     folder, shown = output_folder(args.out)  # checked before the work
-    inputs = solve_inputs(args, least=2, why="a curve")
+    inputs = RunInputs.from_args(args)
+    require_samples(inputs, least=2, why="a curve")
     with inputs.suggesting_fit():
         result = solve_motion(
             inputs.manipulator, inputs.motion, inputs.times, reactions=False, **inputs.options

@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import warnings
 
+from ...analysis.report_run import solve_for_report
 from ...io.output import open_output
 from ...motion.base import Motion
 from ...motion.cosine import CosineMotion
@@ -15,7 +16,7 @@ from ...motion.table import TableMotion
 from ...motion.waypoints import WaypointMotion
 from ..arguments import UsageError
 from ..inputs import RunInputs, add_condition_limit, add_model_options, add_motion_options
-from ..report_content import REPORT_SAMPLES, solve_for_report
+from ..report_content import REPORT_SAMPLES
 
 # About 6 kB of HTML a sample on top of plotly.js (4.8 MB): 5001 samples make some 35 MB.
 MAX_REPORT_SAMPLES = 5001

@@ -49,16 +49,15 @@ def register(commands) -> None:
     size.set_defaults(run=run)
 
 
-def solve_inputs(args: argparse.Namespace, least: int, why: str) -> RunInputs:
-    """The command's inputs (:meth:`RunInputs.from_args`), with at least ``least`` samples,
-    else a usage error naming the option and saying ``why``."""
-    inputs = RunInputs.from_args(args)
+def require_samples(inputs: RunInputs, least: int, why: str) -> None:
+    """At least ``least`` sample times in ``inputs``, else a usage error naming the option
+    and saying ``why``."""
+    args = inputs.args
     if len(inputs.times) < least:
         given = f"--times {args.times}" if args.times is not None else f"--samples {args.samples}"
         raise UsageError(
             f"{given}: {len(inputs.times)} sample; {args.command} needs at least {least} ({why})"
         )
-    return inputs
 
 
 def sizing_table(sizing: Sizing) -> str:
@@ -79,7 +78,8 @@ def sizing_table(sizing: Sizing) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    inputs = solve_inputs(args, least=2, why="the work and RMS are integrals over time")
+    inputs = RunInputs.from_args(args)
+    require_samples(inputs, least=2, why="the work and RMS are integrals over time")
     with inputs.suggesting_fit():  # the forces alone: faster
         result = solve_motion(
             inputs.manipulator, inputs.motion, inputs.times, reactions=False, **inputs.options
