@@ -1,12 +1,19 @@
 """The compiled path's errors and warnings, worded from the kernel's status report
 (:mod:`upu3.dynamics.kernel.checks`) with the reference's own message functions
 (:func:`~upu3.kinematics.inverse.gimbal_message`,
+:func:`~upu3.kinematics.inverse.slider_message`,
 :func:`~upu3.kinematics.inverse.actuation_message`,
 :func:`~upu3.kinematics.inverse.constraint_message`,
-:func:`~upu3.kinematics.limits.settle_limits`).
+:func:`~upu3.kinematics.virtual.virtual_message`,
+:func:`~upu3.kinematics.limits.settle_limits`; a non-finite input in the words of
+:func:`~upu3.arrays.as_samples`).
 
-A refused pose is still worded by the NumPy reference run on the samples up to it (the
-report holds the failing sample, not the numbers its message names).
+The report holds, for each refused pose, what its message names (the sample, the leg,
+the condition number or the slider position), so a refused pose is raised here, with the
+reference's exception class and words, without running the reference. The reference is
+run only to compute, never to word: on the whole batch when the kernel leaves a pose to
+it (``R_FALLBACK``: constraint couples of rank < 2 with the reactions asked, or an
+invertible but ill-conditioned matrix of eq. (8)).
 """
 
 from __future__ import annotations
@@ -17,28 +24,33 @@ import numpy as np
 
 from ..arrays import as_samples
 from ..conditioning import WarningTally, checks_ran, warn_near_singular
-from ..errors import NearSingularWarning
-from ..kinematics.inverse import actuation_message, constraint_message, gimbal_message
+from ..errors import NearSingularWarning, SingularPoseError, UnreachablePoseError
+from ..kinematics.inverse import (
+    actuation_message,
+    constraint_message,
+    gimbal_message,
+    slider_message,
+)
 from ..kinematics.limits import settle_limits
+from ..kinematics.virtual import virtual_message
 from . import kernel
 from .reference import lagrange_reference, recursive_reference
 
 REFERENCES = {"recursive": recursive_reference, "lagrange": lagrange_reference}
 
 
-def _reference(model, method, limits, position, velocity, acceleration, time, reactions, stop):
-    """The reference on samples ``0..stop`` (all when None), its warnings silenced (the
-    kernel's were issued): given to a tally of their own, never emitted."""
-    sub = slice(None) if stop is None else slice(0, stop + 1)
+def _reference(model, method, limits, position, velocity, acceleration, time, reactions):
+    """The reference on the whole batch (a pose the kernel leaves to it), its warnings
+    silenced (the kernel's were issued): given to a tally of their own, never emitted."""
     with warnings.catch_warnings(), WarningTally().collecting():
         warnings.simplefilter("ignore", NearSingularWarning)
         with np.errstate(over="ignore", invalid="ignore"):
             return REFERENCES[method](
                 model,
-                as_samples(position[sub], "position"),
-                as_samples(velocity[sub], "velocity"),
-                as_samples(acceleration[sub], "acceleration"),
-                None if time is None else time[sub],
+                as_samples(position, "position"),
+                as_samples(velocity, "velocity"),
+                as_samples(acceleration, "acceleration"),
+                time,
                 reactions,
                 limits,
             )
@@ -46,12 +58,13 @@ def _reference(model, method, limits, position, velocity, acceleration, time, re
 
 def settle_report(report, model, method, limits, position, velocity, acceleration, time, reactions,
             stacklevel, allow_limits=False):  # fmt: skip
-    """Raise the reference's error, or warn, for what the kernel reported; then the joint
-    limits (:func:`~upu3.kinematics.limits.settle_limits`, in the words of the NumPy check).
+    """Raise the reference's error, or warn, in its words, for what the kernel reported;
+    then the joint limits (:func:`~upu3.kinematics.limits.settle_limits`, in the words of
+    the NumPy check).
 
     Returns None when the kernel's results stand (after any warnings), else the
-    reference's result for the whole batch (a pose the kernel leaves to the reference,
-    or a rounding disagreement about a pose at a limit: the reference holds).
+    reference's result for the whole batch (a pose the kernel leaves to the reference:
+    ``R_FALLBACK``, computing, not wording).
     """
     fallback = _settle_checks(
         report, model, method, limits, position, velocity, acceleration, time, reactions,
@@ -77,9 +90,10 @@ def _settle_checks(report, model, method, limits, position, velocity, accelerati
     """:func:`settle_report` of every check but the joint limits."""
     args = (model, method, limits, position, velocity, acceleration, time, reactions)
 
-    def fail(index: float):
-        _reference(*args, int(index))  # raises the reference's error for that sample
-        return _reference(*args, None)
+    def refuse(kind: type[Exception], text: str, limit: float | None = None):
+        """Raise ``kind`` with ``text`` (a condition's, with its limit, as
+        :func:`~upu3.conditioning.check_condition` ends it)."""
+        raise kind(text if limit is None else f"{text}, limit {limit:.3g})")
 
     checks_ran("gimbal", "actuation", "constraint")  # the order the kernel checks in
 
@@ -93,29 +107,39 @@ def _settle_checks(report, model, method, limits, position, velocity, accelerati
             ("acceleration", acceleration),
         ):
             as_samples(array, name)  # raises
-        return _reference(*args, None)
+        return _reference(*args)
     # In the order of inverse_kinematics: gimbal, sliders, actuation, constraint.
     if report[kernel.R_GIMBAL] >= 0.0:
-        return fail(report[kernel.R_GIMBAL])
+        i, leg = int(report[kernel.R_GIMBAL]), int(report[kernel.R_GIMBAL_ERROR_LEG])
+        value = float(report[kernel.R_GIMBAL_ERROR_VALUE])
+        refuse(SingularPoseError, gimbal_message(position, i, leg, value, time), limits.error)
     if report[kernel.R_GIMBAL_WARNING] >= 0.0:
         i, leg = int(report[kernel.R_GIMBAL_WARNING]), int(report[kernel.R_GIMBAL_LEG])
         text = gimbal_message(position, i, leg, float(report[kernel.R_GIMBAL_VALUE]), time)
         warn("gimbal", text, report[kernel.R_GIMBAL_COUNT])
-    for code in (kernel.R_BELOW, kernel.R_ABOVE, kernel.R_ACTUATION):
-        if report[code] >= 0.0:
-            return fail(report[code])
+    for first, leg, value in (
+        (kernel.R_BELOW, kernel.R_BELOW_LEG, kernel.R_BELOW_VALUE),
+        (kernel.R_ABOVE, kernel.R_ABOVE_LEG, kernel.R_ABOVE_VALUE),
+    ):
+        if report[first] >= 0.0:
+            i, leg, value = int(report[first]), int(report[leg]), float(report[value])
+            refuse(UnreachablePoseError, slider_message(model, position, i, leg, value, time))
+    if report[kernel.R_ACTUATION] >= 0.0:
+        i, value = int(report[kernel.R_ACTUATION]), float(report[kernel.R_ACTUATION_ERROR_VALUE])
+        refuse(SingularPoseError, actuation_message(position, i, value, time), limits.error)
     if report[kernel.R_ACTUATION_WARNING] >= 0.0:
         i = int(report[kernel.R_ACTUATION_WARNING])
         text = actuation_message(position, i, float(report[kernel.R_ACTUATION_VALUE]), time)
         warn("actuation", text, report[kernel.R_ACTUATION_COUNT])
     if report[kernel.R_CONSTRAINT] >= 0.0:
-        return fail(report[kernel.R_CONSTRAINT])
+        i, value = int(report[kernel.R_CONSTRAINT]), float(report[kernel.R_CONSTRAINT_ERROR_VALUE])
+        refuse(SingularPoseError, constraint_message(position, i, value, time), limits.error)
     if report[kernel.R_CONSTRAINT_WARNING] >= 0.0:
         i = int(report[kernel.R_CONSTRAINT_WARNING])
         text = constraint_message(position, i, float(report[kernel.R_CONSTRAINT_VALUE]), time)
         warn("constraint", text, report[kernel.R_CONSTRAINT_COUNT])
     if method == "recursive" and report[kernel.R_VIRTUAL] >= 0.0:
-        return fail(report[kernel.R_VIRTUAL])
+        refuse(SingularPoseError, virtual_message(int(report[kernel.R_VIRTUAL]), time))
     if report[kernel.R_FALLBACK] >= 0.0:
-        return _reference(*args, None)
+        return _reference(*args)
     return None

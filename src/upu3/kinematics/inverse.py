@@ -86,22 +86,42 @@ class Configuration:
         return self.joint_position[..., 2]
 
 
+def _slider_rule(model: Model, below: bool) -> str:
+    """The rule a slider position breaks: below 0, or (``below=False``) above ``l2``."""
+    if below:
+        return "below 0 (the piston would pass the base joint)"
+    return (
+        f"above cylinder_length = {model.cylinder_length!r} m (the piston would leave its cylinder)"
+    )
+
+
 def slider_outside_cylinder(model: Model, sliders: np.ndarray) -> tuple[int, int, str] | None:
     """The first sample and leg whose slider position (``sliders`` (N, 3), m) the
     mechanism cannot take (below 0, or beyond the cylinder ``l2``), with the rule it
     breaks; None when every one lies in ``[0, l2]``."""
-    for bad, rule in (
-        (sliders < 0.0, "below 0 (the piston would pass the base joint)"),
-        (
-            sliders > model.cylinder_length,
-            f"above cylinder_length = {model.cylinder_length!r} m "
-            "(the piston would leave its cylinder)",
-        ),
-    ):
+    for bad, below in ((sliders < 0.0, True), (sliders > model.cylinder_length, False)):
         if np.any(bad):
             i, leg = np.argwhere(bad)[0]
-            return int(i), int(leg), rule
+            return int(i), int(leg), _slider_rule(model, below)
     return None
+
+
+def slider_message(
+    manipulator: Manipulator | Model,
+    position: np.ndarray,
+    i: int,
+    leg: int,
+    value: float,
+    time: np.ndarray | None,
+) -> str:
+    """The error about leg ``leg`` at sample ``i`` of ``position`` (N, 3), m, whose slider
+    position ``value`` (``lambda32``, m) lies below 0 or above ``l2``: the words of
+    :class:`~upu3.errors.UnreachablePoseError` from :func:`inverse_kinematics`."""
+    rule = _slider_rule(as_model(manipulator), value < 0.0)
+    return (
+        f"{_pose_text(i, position, time)}: leg {LEG_NAMES[leg]} cannot reach it, slider "
+        f"position lambda32 = {float(value)!r} m is {rule}"
+    )
 
 
 def inverse_kinematics(
@@ -164,11 +184,9 @@ def inverse_kinematics(
     slider_position = length - model.piston_length  # lambda32 = |A1A4| - l3
     outside = slider_outside_cylinder(model, slider_position)
     if outside is not None:
-        i, leg, rule = outside
+        i, leg, _ = outside
         raise UnreachablePoseError(
-            f"{_pose_text(i, position, time)}: leg "
-            f"{LEG_NAMES[leg]} cannot reach it, slider position lambda32 = "
-            f"{float(slider_position[i, leg])!r} m is {rule}"
+            slider_message(model, position, i, leg, float(slider_position[i, leg]), time)
         )
     actuation = actuation_condition(leg_vector / length[..., None])
     check_condition(

@@ -33,6 +33,12 @@ class VirtualVelocities:
     joint: np.ndarray
 
 
+def virtual_message(i: int, time: np.ndarray | None) -> str:
+    """The error about sample ``i``, whose actuation matrix (eq. 8) cannot be inverted:
+    the words of :class:`~upu3.errors.SingularPoseError` from :func:`virtual_velocities`."""
+    return f"{sample_text(i, time)}: parallel singularity, the actuation matrix cannot be inverted"
+
+
 def virtual_velocities(q_inverse: np.ndarray, time: np.ndarray | None = None) -> VirtualVelocities:
     """Virtual velocities of eq. (8), from the connectivity conditions (5).
 
@@ -63,9 +69,7 @@ def virtual_velocities(q_inverse: np.ndarray, time: np.ndarray | None = None) ->
     bad = ~np.all(np.isfinite(inverse), axis=(-2, -1))
     if np.any(bad):
         i = int(np.flatnonzero(bad)[0])
-        raise SingularPoseError(
-            f"{sample_text(i, time)}: parallel singularity, the actuation matrix cannot be inverted"
-        )
+        raise SingularPoseError(virtual_message(i, time))
     # Column a of J^-1 is the velocity of G when slider a moves at unit speed alone.
     platform = np.swapaxes(inverse, -1, -2)  # [sample, motion, component]
     joint = np.einsum("nlij,naj->nali", q_inverse, platform)  # eq. (5) for each motion

@@ -13,6 +13,8 @@ the reference does. The checks are plain Python on floats, compiled with the bat
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ...conditioning import SINGULAR_TOLERANCE
@@ -32,8 +34,10 @@ R_BELOW = 2  # first sample with a slider below 0
 R_ABOVE = 3  # first sample with a slider above l2
 R_ACTUATION = 4  # first sample with an actuation condition beyond the error limit
 R_CONSTRAINT = 5  # first sample with a constraint condition beyond the error limit
-R_VIRTUAL = 6  # recursive: first sample whose eq. (8) condition is beyond 1/SINGULAR_TOLERANCE
-R_FALLBACK = 7  # first sample the kernel leaves to the reference (couples of rank < 2)
+R_VIRTUAL = 6  # recursive: first sample whose eq. (8) matrix J cannot be inverted
+# First sample the kernel leaves to the reference: couples of rank < 2 (with reactions),
+# or (recursive) J invertible but its condition beyond 1/SINGULAR_TOLERANCE.
+R_FALLBACK = 7
 R_GIMBAL_WARNING = 8  # first sample above the warning level ...
 R_GIMBAL_LEG = 9  # ... its first leg beyond it,
 R_GIMBAL_VALUE = 10  # ... the condition number there
@@ -54,11 +58,29 @@ R_LIMIT_LEG = 21  # ... its first leg beyond one,
 R_LIMIT_JOINT = 22  # ... the joint there (0 phi10, 1 phi21, 2 lambda32),
 R_LIMIT_VALUE = 23  # ... its value (rad or m)
 R_LIMIT_COUNT = 24  # samples beyond a joint limit
-REPORT_SIZE = 25
-FIRST_INDICES = (
-    R_NONFINITE, R_GIMBAL, R_BELOW, R_ABOVE, R_ACTUATION, R_CONSTRAINT, R_VIRTUAL, R_FALLBACK,
-    R_FORCE,
-)  # fmt: skip
+# What the message of each refused pose names (read when its first sample is >= 0):
+R_GIMBAL_ERROR_LEG = 25  # R_GIMBAL's first leg beyond the error limit,
+R_GIMBAL_ERROR_VALUE = 26  # ... its gimbal condition number there
+R_BELOW_LEG = 27  # R_BELOW's first leg below 0,
+R_BELOW_VALUE = 28  # ... its slider position lambda32, m
+R_ABOVE_LEG = 29  # R_ABOVE's first leg above l2,
+R_ABOVE_VALUE = 30  # ... its slider position lambda32, m
+R_ACTUATION_ERROR_VALUE = 31  # R_ACTUATION's condition number
+R_CONSTRAINT_ERROR_VALUE = 32  # R_CONSTRAINT's condition number
+REPORT_SIZE = 33
+# Each first sample, and what its message names (merged with it: the first piece's).
+FIRSTS = (
+    (R_NONFINITE, ()),
+    (R_GIMBAL, (R_GIMBAL_ERROR_LEG, R_GIMBAL_ERROR_VALUE)),
+    (R_BELOW, (R_BELOW_LEG, R_BELOW_VALUE)),
+    (R_ABOVE, (R_ABOVE_LEG, R_ABOVE_VALUE)),
+    (R_ACTUATION, (R_ACTUATION_ERROR_VALUE,)),
+    (R_CONSTRAINT, (R_CONSTRAINT_ERROR_VALUE,)),
+    (R_VIRTUAL, ()),
+    (R_FALLBACK, ()),
+    (R_FORCE, ()),
+)
+FIRST_INDICES = tuple(first for first, _ in FIRSTS)
 WARNINGS = (
     (R_GIMBAL_WARNING, (R_GIMBAL_LEG, R_GIMBAL_VALUE), R_GIMBAL_COUNT),
     (R_ACTUATION_WARNING, (R_ACTUATION_VALUE,), R_ACTUATION_COUNT),
@@ -89,9 +111,11 @@ def merge_reports(reports: list[np.ndarray]) -> np.ndarray:
     of one run over the whole batch."""
     merged = new_report()
     for report in reports:
-        for k in FIRST_INDICES:
-            if merged[k] < 0.0:
-                merged[k] = report[k]
+        for first, rest in FIRSTS:
+            if merged[first] < 0.0 and report[first] >= 0.0:
+                merged[first] = report[first]
+                for k in rest:
+                    merged[k] = report[k]
         for first, rest, count in WARNINGS:
             if merged[first] < 0.0 and report[first] >= 0.0:
                 merged[first] = report[first]
@@ -103,11 +127,13 @@ def merge_reports(reports: list[np.ndarray]) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------------- per-sample checks
-def _check_condition(report, n, value, error_code, warning_code, value_code, count_code, model):
+def _check_condition(report, n, value, error_code, error_value_code, warning_code, value_code,
+                     count_code, model):  # fmt: skip
     error, warning = model[C_ERROR_LIMIT], model[C_WARNING_LIMIT]
     if not (value <= error):  # nan counts as beyond
         if report[error_code] < 0.0:
             report[error_code] = n
+            report[error_value_code] = value
     elif not (value <= warning):
         if report[warning_code] < 0.0:
             report[warning_code] = n
@@ -125,6 +151,8 @@ def _check(model, report, n, checks):
         if not (value <= error):  # nan counts as beyond
             if report[R_GIMBAL] < 0.0:
                 report[R_GIMBAL] = n
+                report[R_GIMBAL_ERROR_LEG] = leg
+                report[R_GIMBAL_ERROR_VALUE] = value
         elif not (value <= warning) and not warned:
             warned = True
             if report[R_GIMBAL_WARNING] < 0.0:
@@ -137,18 +165,27 @@ def _check(model, report, n, checks):
         slider = checks[3 + leg]
         if slider < 0.0 and report[R_BELOW] < 0.0:
             report[R_BELOW] = n
+            report[R_BELOW_LEG] = leg
+            report[R_BELOW_VALUE] = slider
         if slider > model[C_CYLINDER_LENGTH] and report[R_ABOVE] < 0.0:
             report[R_ABOVE] = n
+            report[R_ABOVE_LEG] = leg
+            report[R_ABOVE_VALUE] = slider
     _check_condition(
-        report, n, checks[6], R_ACTUATION, R_ACTUATION_WARNING, R_ACTUATION_VALUE,
-        R_ACTUATION_COUNT, model,
+        report, n, checks[6], R_ACTUATION, R_ACTUATION_ERROR_VALUE, R_ACTUATION_WARNING,
+        R_ACTUATION_VALUE, R_ACTUATION_COUNT, model,
     )  # fmt: skip
     _check_condition(
-        report, n, checks[7], R_CONSTRAINT, R_CONSTRAINT_WARNING, R_CONSTRAINT_VALUE,
-        R_CONSTRAINT_COUNT, model,
+        report, n, checks[7], R_CONSTRAINT, R_CONSTRAINT_ERROR_VALUE, R_CONSTRAINT_WARNING,
+        R_CONSTRAINT_VALUE, R_CONSTRAINT_COUNT, model,
     )  # fmt: skip
-    if not (checks[8] * SINGULAR_TOLERANCE < 1.0) and report[R_VIRTUAL] < 0.0:
-        report[R_VIRTUAL] = n
+    virtual = checks[8]  # recursive: condition of eq. (8)'s matrix J (0 for Lagrange)
+    if not (virtual * SINGULAR_TOLERANCE < 1.0):
+        if not (virtual < math.inf):  # J cannot be inverted: the reference refuses the pose
+            if report[R_VIRTUAL] < 0.0:
+                report[R_VIRTUAL] = n
+        elif report[R_FALLBACK] < 0.0:  # invertible, ill-conditioned: the reference computes
+            report[R_FALLBACK] = n
 
 
 def _check_force(model, report, n, f):
