@@ -406,6 +406,84 @@ def test_parallel_singularity_and_its_warning_have_the_reference_words(method):
         assert record(upu3.inverse_dynamics) == expected
 
 
+def _refused_poses(m):
+    """(kind, words, manipulator, position, velocity, acceleration, limits, methods): a
+    batch of every kind of pose the kernel refuses, made to fail as the tests above make
+    them (``words``: a phrase that only that kind's message holds)."""
+    batches = {name: batch for name, *batch in _bad_batches(m)}
+    heights = np.array([0.8, 0.5, 1e-4, 0.3, 1e-5, 0.0, 0.6])
+    coplanar = np.stack([np.zeros(7), np.zeros(7), heights], -1)
+    # Base axes tilted 1e-11 rad from the vertical, each towards its own leg (as in
+    # tests/test_singularities.py): the constraint couples nearly coplanar.
+    alpha = np.array([0.0, 2 * np.pi / 3, -2 * np.pi / 3])
+    radial = np.stack([np.cos(alpha), np.sin(alpha), np.zeros(3)], -1)
+    axes = np.array([0.0, 0.0, -1.0]) * np.cos(1e-11) + radial * np.sin(1e-11)
+    tilted = upu3.Manipulator(base_axis=[tuple(a) for a in axes])
+    central = tilted.central_position[None]
+    # Vertical axes and short pistons: at G = 0 the legs lie in the base plane, so the
+    # matrix of eq. (8) is singular in the kernel's arithmetic (the limits allowing any
+    # condition number, no earlier check refuses it).
+    flat = upu3.Manipulator(piston_length=0.2, piston_com=0.1, piston_inertia=(0.02, 0.02, 0.001))
+    zero = np.zeros((7, 3))
+    default, unlimited = upu3.ConditionLimits(), upu3.ConditionLimits(warning=np.inf, error=np.inf)
+    return [
+        ("gimbal", "gimbal lock", m, *batches["gimbal lock"], default, METHODS),
+        ("slider below", "is below 0", m, *batches["unreachable near"], default, METHODS),
+        ("slider above", "is above cylinder_length", m, *batches["unreachable far"], default,
+         METHODS),
+        ("actuation", "directions are coplanar", _near_singular_manipulator(), coplanar, zero,
+         zero, default, METHODS),
+        ("constraint", "constraint singularity", tilted, central, 0 * central, 0 * central,
+         default, METHODS),
+        ("eq. (8)", "cannot be inverted", flat, zero[:1], zero[:1], zero[:1], unlimited,
+         ("recursive",)),
+    ]  # fmt: skip
+
+
+def test_the_compiled_path_words_refused_poses_without_the_reference(
+    paper_manipulator, monkeypatch
+):
+    """Every kind of refused pose is raised by the compiled path from the kernel's report,
+    in the reference's class and words, with the reference made to fail if it is called."""
+    from upu3.dynamics import core, reference, report_words
+    from upu3.kinematics.virtual import virtual_message, virtual_velocities
+
+    times = np.linspace(0.0, 3.9, 40)
+    cases = _refused_poses(paper_manipulator)
+    expected = {}
+    for kind, words, m, p, v, a, limits, methods in cases:
+        for method in methods:
+            for time in (None, times[: len(p)]):
+                options = {"method": method, "time": time, "limits": limits, "reactions": False}
+                if kind == "eq. (8)":  # the reference's LU inverts what the kernel cannot:
+                    # its words are those of virtual_velocities on a singular matrix
+                    raised = _message(virtual_velocities, np.zeros((1, 3, 3, 3)), time)
+                    assert raised == (upu3.SingularPoseError, virtual_message(0, time))
+                else:
+                    raised = _message(reference_inverse_dynamics, m, p, v, a, **options)
+                assert words in raised[1], (kind, raised)
+                expected[kind, method, time is None] = raised
+
+    def forbidden(*args, **kwargs):
+        raise AssertionError("the compiled path called the reference")
+
+    for name in METHODS:
+        monkeypatch.setitem(report_words.REFERENCES, name, forbidden)
+        monkeypatch.setitem(
+            core.METHODS, name, core.Method(name, forbidden, core.METHODS[name].compiled)
+        )
+    monkeypatch.setattr(reference, "solve_kinematics", forbidden)
+    monkeypatch.setattr(reference, "lagrange_inverse_dynamics", forbidden)
+    for kind, _, m, p, v, a, limits, methods in cases:
+        for method in methods:
+            for time in (None, times[: len(p)]):
+                options = {"method": method, "time": time, "limits": limits, "reactions": False}
+                raised = _message(upu3.inverse_dynamics, m, p, v, a, **options)
+                assert raised == expected[kind, method, time is None], (kind, method)
+            solver = upu3.Solver(m, method=method, limits=limits)
+            assert _message(solver.forces, p, v, a) == expected[kind, method, True], kind
+
+
 def test_gimbal_warning_has_the_reference_words(paper_manipulator):
     m = paper_manipulator
     lock = m.base_joints[0] - m.platform_joint_offsets[0] + np.array([0.0, 0.0, 0.8])
