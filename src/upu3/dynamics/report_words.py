@@ -24,7 +24,7 @@ import numpy as np
 
 from ..arrays import as_samples
 from ..conditioning import WarningTally, checks_ran, warn_near_singular
-from ..errors import NearSingularWarning, SingularPoseError, UnreachablePoseError
+from ..errors import NearSingularWarning, SingularPoseError, UnreachablePoseError, Upu3Error
 from ..kinematics.inverse import (
     actuation_message,
     constraint_message,
@@ -85,16 +85,64 @@ def settle_report(report, model, method, limits, position, velocity, acceleratio
     return fallback
 
 
+def pose_errors(report, model, method: str, limits, position, time) -> dict[str, Upu3Error]:
+    """The errors of the refused poses in a kernel's ``report``, built from it alone.
+
+    Parameters
+    ----------
+    report : ndarray, shape (REPORT_SIZE,)
+        The kernel's report of ``position`` (:mod:`upu3.dynamics.kernel.checks`).
+    model : Model
+        The mechanism the kernel computed.
+    method : str
+        ``"recursive"`` or ``"lagrange"`` (eq. (8) is the recursive method's).
+    limits : ConditionLimits
+        The limits the kernel checked against.
+    position : ndarray, shape (N, 3)
+        The samples of G the report is of, m (named in the messages).
+    time : ndarray, shape (N,), optional
+        Their times, s (named in the messages).
+
+    Returns
+    -------
+    dict
+        By check (``"gimbal"``, ``"below"``, ``"above"``, ``"actuation"``,
+        ``"constraint"``, ``"virtual"``, in the order the reference checks them, so the
+        first is the one it raises), the exception the reference raises for that check:
+        its class and words (:func:`~upu3.kinematics.inverse.gimbal_message`, ...).
+    """
+    errors: dict[str, Upu3Error] = {}
+
+    if report[kernel.R_GIMBAL] >= 0.0:
+        i, leg = int(report[kernel.R_GIMBAL]), int(report[kernel.R_GIMBAL_ERROR_LEG])
+        value = float(report[kernel.R_GIMBAL_ERROR_VALUE])
+        text = gimbal_message(position, i, leg, value, time)
+        errors["gimbal"] = SingularPoseError(f"{text}, limit {limits.error:.3g})")
+    for check, first, leg, value in (
+        ("below", kernel.R_BELOW, kernel.R_BELOW_LEG, kernel.R_BELOW_VALUE),
+        ("above", kernel.R_ABOVE, kernel.R_ABOVE_LEG, kernel.R_ABOVE_VALUE),
+    ):
+        if report[first] >= 0.0:
+            i, leg, value = int(report[first]), int(report[leg]), float(report[value])
+            errors[check] = UnreachablePoseError(
+                slider_message(model, position, i, leg, value, time)
+            )
+    for check, first, value, message in (
+        ("actuation", kernel.R_ACTUATION, kernel.R_ACTUATION_ERROR_VALUE, actuation_message),
+        ("constraint", kernel.R_CONSTRAINT, kernel.R_CONSTRAINT_ERROR_VALUE, constraint_message),
+    ):
+        if report[first] >= 0.0:
+            text = message(position, int(report[first]), float(report[value]), time)
+            errors[check] = SingularPoseError(f"{text}, limit {limits.error:.3g})")
+    if method == "recursive" and report[kernel.R_VIRTUAL] >= 0.0:
+        errors["virtual"] = SingularPoseError(virtual_message(int(report[kernel.R_VIRTUAL]), time))
+    return errors
+
+
 def _settle_checks(report, model, method, limits, position, velocity, acceleration, time,
                    reactions, stacklevel):  # fmt: skip
     """:func:`settle_report` of every check but the joint limits."""
     args = (model, method, limits, position, velocity, acceleration, time, reactions)
-
-    def refuse(kind: type[Exception], text: str, limit: float | None = None):
-        """Raise ``kind`` with ``text`` (a condition's, with its limit, as
-        :func:`~upu3.conditioning.check_condition` ends it)."""
-        raise kind(text if limit is None else f"{text}, limit {limit:.3g})")
-
     checks_ran("gimbal", "actuation", "constraint")  # the order the kernel checks in
 
     def warn(check: str, text: str, count: float) -> None:
@@ -107,39 +155,32 @@ def _settle_checks(report, model, method, limits, position, velocity, accelerati
             ("acceleration", acceleration),
         ):
             as_samples(array, name)  # raises
-        return _reference(*args)
-    # In the order of inverse_kinematics: gimbal, sliders, actuation, constraint.
-    if report[kernel.R_GIMBAL] >= 0.0:
-        i, leg = int(report[kernel.R_GIMBAL]), int(report[kernel.R_GIMBAL_ERROR_LEG])
-        value = float(report[kernel.R_GIMBAL_ERROR_VALUE])
-        refuse(SingularPoseError, gimbal_message(position, i, leg, value, time), limits.error)
+        return _reference(*args)  # (never reached: as_samples refuses what the kernel flags)
+    errors = pose_errors(report, model, method, limits, position, time)
+
+    def refuse(*checks: str) -> None:
+        for check in checks:
+            if check in errors:
+                raise errors[check]
+
+    # In the order of inverse_kinematics: gimbal, sliders, actuation, constraint; each
+    # warning after the errors of its own check and before the later checks' errors.
+    refuse("gimbal")
     if report[kernel.R_GIMBAL_WARNING] >= 0.0:
         i, leg = int(report[kernel.R_GIMBAL_WARNING]), int(report[kernel.R_GIMBAL_LEG])
         text = gimbal_message(position, i, leg, float(report[kernel.R_GIMBAL_VALUE]), time)
         warn("gimbal", text, report[kernel.R_GIMBAL_COUNT])
-    for first, leg, value in (
-        (kernel.R_BELOW, kernel.R_BELOW_LEG, kernel.R_BELOW_VALUE),
-        (kernel.R_ABOVE, kernel.R_ABOVE_LEG, kernel.R_ABOVE_VALUE),
-    ):
-        if report[first] >= 0.0:
-            i, leg, value = int(report[first]), int(report[leg]), float(report[value])
-            refuse(UnreachablePoseError, slider_message(model, position, i, leg, value, time))
-    if report[kernel.R_ACTUATION] >= 0.0:
-        i, value = int(report[kernel.R_ACTUATION]), float(report[kernel.R_ACTUATION_ERROR_VALUE])
-        refuse(SingularPoseError, actuation_message(position, i, value, time), limits.error)
+    refuse("below", "above", "actuation")
     if report[kernel.R_ACTUATION_WARNING] >= 0.0:
         i = int(report[kernel.R_ACTUATION_WARNING])
         text = actuation_message(position, i, float(report[kernel.R_ACTUATION_VALUE]), time)
         warn("actuation", text, report[kernel.R_ACTUATION_COUNT])
-    if report[kernel.R_CONSTRAINT] >= 0.0:
-        i, value = int(report[kernel.R_CONSTRAINT]), float(report[kernel.R_CONSTRAINT_ERROR_VALUE])
-        refuse(SingularPoseError, constraint_message(position, i, value, time), limits.error)
+    refuse("constraint")
     if report[kernel.R_CONSTRAINT_WARNING] >= 0.0:
         i = int(report[kernel.R_CONSTRAINT_WARNING])
         text = constraint_message(position, i, float(report[kernel.R_CONSTRAINT_VALUE]), time)
         warn("constraint", text, report[kernel.R_CONSTRAINT_COUNT])
-    if method == "recursive" and report[kernel.R_VIRTUAL] >= 0.0:
-        refuse(SingularPoseError, virtual_message(int(report[kernel.R_VIRTUAL]), time))
+    refuse("virtual")
     if report[kernel.R_FALLBACK] >= 0.0:
         return _reference(*args)
     return None
