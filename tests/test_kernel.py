@@ -484,6 +484,30 @@ def test_the_compiled_path_words_refused_poses_without_the_reference(
             assert _message(solver.forces, p, v, a) == expected[kind, method, True], kind
 
 
+@pytest.mark.parametrize("method", METHODS)
+def test_refused_poses_in_later_blocks_have_the_same_words_on_threads(paper_manipulator, method):
+    """A batch shared by threads is merged block by block: a refusal names the first
+    refused sample of the whole batch, its leg and value, as one run over it does."""
+    m = paper_manipulator
+    motion = upu3.paper_motion("combined", m)
+    s = motion.evaluate(
+        upu3.uniform_times(motion.duration, 3 * kernel_threads.MIN_SAMPLES_PER_THREAD)
+    )
+    p, v, a = (np.array(x) for x in (s.position, s.velocity, s.acceleration))
+    lock = m.base_joints[0] - m.platform_joint_offsets[0] + np.array([0.0, 0.0, 0.8])
+    far, locked = p.copy(), p.copy()
+    far[[3100, 5000], 2] = (4.0, 5.0)  # sliders above l2 in two blocks: the first named
+    locked[[4000, 5500]] = lock
+    for position in (far, locked):
+        expected = _message(reference_inverse_dynamics, m, position, v, a, method=method)
+        for threads in (1, 2):
+            raised = _message(
+                upu3.inverse_dynamics, m, position, v, a, method=method, threads=threads
+            )
+            assert raised == expected, threads
+    assert "sample 3100" in _message(upu3.inverse_dynamics, m, far, v, a, threads=2)[1]
+
+
 def test_gimbal_warning_has_the_reference_words(paper_manipulator):
     m = paper_manipulator
     lock = m.base_joints[0] - m.platform_joint_offsets[0] + np.array([0.0, 0.0, 0.8])
