@@ -3,8 +3,8 @@
 Each takes ``(model, position, velocity, acceleration, time, reactions, limits)`` on
 checked (N, 3) arrays and fills an :class:`InverseDynamicsResult`
 (each :class:`~upu3.dynamics.core.Method` of :data:`~upu3.dynamics.core.METHODS` holds
-one; :mod:`.report_words` words the kernel's
-errors by running them).
+one). The compiled path runs them only for a pose the kernel leaves to them
+(``R_FALLBACK`` of :mod:`.kernel.checks`), never to word an error.
 """
 
 from __future__ import annotations

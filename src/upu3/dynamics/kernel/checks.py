@@ -3,11 +3,14 @@
 the joint limits (``Model.joint_limits``, packed at :data:`.algebra.C_JOINT_LIMITS`)
 included, as :func:`upu3.kinematics.limits.first_violation` finds them over a batch.
 
-For each check, the first sample that fails it (-1: none), and for each condition
-number the first sample above the warning level, its value (and leg) and the number of
-such samples; then the first sample whose force is not finite or beyond the force limit
-(:data:`FORCE_LIMIT`). :mod:`upu3.dynamics.report_words` words the errors and warnings as
-the reference does. The checks are plain Python on floats, compiled with the batch loops
+For each check, the first sample that fails it (-1: none) with what the reference's
+message names (the leg, the condition number or the slider position), and for each
+condition number the first sample above the warning level, its value (and leg) and the
+number of such samples; then the first sample whose force is not finite or beyond the
+force limit (:data:`FORCE_LIMIT`). A batch cut in pieces (threads, chunks) has one report
+per piece, merged in order (:func:`merge_reports`). :mod:`upu3.dynamics.report_words`
+words the errors and warnings from the report alone, as the reference does. The checks
+are plain Python on floats, compiled with the batch loops
 (:func:`upu3.dynamics.kernel.compiled`).
 """
 
