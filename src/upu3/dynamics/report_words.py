@@ -1,12 +1,19 @@
 """The compiled path's errors and warnings, worded from the kernel's status report
 (:mod:`upu3.dynamics.kernel.checks`) with the reference's own message functions
 (:func:`~upu3.kinematics.inverse.gimbal_message`,
+:func:`~upu3.kinematics.inverse.slider_message`,
 :func:`~upu3.kinematics.inverse.actuation_message`,
 :func:`~upu3.kinematics.inverse.constraint_message`,
-:func:`~upu3.kinematics.limits.settle_limits`).
+:func:`~upu3.kinematics.virtual.virtual_message`,
+:func:`~upu3.kinematics.limits.settle_limits`; a non-finite input in the words of
+:func:`~upu3.arrays.as_samples`).
 
-A refused pose is still worded by the NumPy reference run on the samples up to it (the
-report holds the failing sample, not the numbers its message names).
+The report holds, for each refused pose, what its message names (the sample, the leg,
+the condition number or the slider position), so a refused pose is raised here, with the
+reference's exception class and words, without running the reference. The reference is
+run only to compute, never to word: on the whole batch when the kernel leaves a pose to
+it (``R_FALLBACK``: constraint couples of rank < 2 with the reactions asked, or an
+invertible but ill-conditioned matrix of eq. (8)).
 """
 
 from __future__ import annotations
@@ -17,28 +24,33 @@ import numpy as np
 
 from ..arrays import as_samples
 from ..conditioning import WarningTally, checks_ran, warn_near_singular
-from ..errors import NearSingularWarning
-from ..kinematics.inverse import actuation_message, constraint_message, gimbal_message
+from ..errors import NearSingularWarning, SingularPoseError, UnreachablePoseError, Upu3Error
+from ..kinematics.inverse import (
+    actuation_message,
+    constraint_message,
+    gimbal_message,
+    slider_message,
+)
 from ..kinematics.limits import settle_limits
+from ..kinematics.virtual import virtual_message
 from . import kernel
 from .reference import lagrange_reference, recursive_reference
 
 REFERENCES = {"recursive": recursive_reference, "lagrange": lagrange_reference}
 
 
-def _reference(model, method, limits, position, velocity, acceleration, time, reactions, stop):
-    """The reference on samples ``0..stop`` (all when None), its warnings silenced (the
-    kernel's were issued): given to a tally of their own, never emitted."""
-    sub = slice(None) if stop is None else slice(0, stop + 1)
+def _reference(model, method, limits, position, velocity, acceleration, time, reactions):
+    """The reference on the whole batch (a pose the kernel leaves to it), its warnings
+    silenced (the kernel's were issued): given to a tally of their own, never emitted."""
     with warnings.catch_warnings(), WarningTally().collecting():
         warnings.simplefilter("ignore", NearSingularWarning)
         with np.errstate(over="ignore", invalid="ignore"):
             return REFERENCES[method](
                 model,
-                as_samples(position[sub], "position"),
-                as_samples(velocity[sub], "velocity"),
-                as_samples(acceleration[sub], "acceleration"),
-                None if time is None else time[sub],
+                as_samples(position, "position"),
+                as_samples(velocity, "velocity"),
+                as_samples(acceleration, "acceleration"),
+                time,
                 reactions,
                 limits,
             )
@@ -46,12 +58,13 @@ def _reference(model, method, limits, position, velocity, acceleration, time, re
 
 def settle_report(report, model, method, limits, position, velocity, acceleration, time, reactions,
             stacklevel, allow_limits=False):  # fmt: skip
-    """Raise the reference's error, or warn, for what the kernel reported; then the joint
-    limits (:func:`~upu3.kinematics.limits.settle_limits`, in the words of the NumPy check).
+    """Raise the reference's error, or warn, in its words, for what the kernel reported;
+    then the joint limits (:func:`~upu3.kinematics.limits.settle_limits`, in the words of
+    the NumPy check).
 
     Returns None when the kernel's results stand (after any warnings), else the
-    reference's result for the whole batch (a pose the kernel leaves to the reference,
-    or a rounding disagreement about a pose at a limit: the reference holds).
+    reference's result for the whole batch (a pose the kernel leaves to the reference:
+    ``R_FALLBACK``, computing, not wording).
     """
     fallback = _settle_checks(
         report, model, method, limits, position, velocity, acceleration, time, reactions,
@@ -72,15 +85,64 @@ def settle_report(report, model, method, limits, position, velocity, acceleratio
     return fallback
 
 
+def pose_errors(report, model, method: str, limits, position, time) -> dict[str, Upu3Error]:
+    """The errors of the refused poses in a kernel's ``report``, built from it alone.
+
+    Parameters
+    ----------
+    report : ndarray, shape (REPORT_SIZE,)
+        The kernel's report of ``position`` (:mod:`upu3.dynamics.kernel.checks`).
+    model : Model
+        The mechanism the kernel computed.
+    method : str
+        ``"recursive"`` or ``"lagrange"`` (eq. (8) is the recursive method's).
+    limits : ConditionLimits
+        The limits the kernel checked against.
+    position : ndarray, shape (N, 3)
+        The samples of G the report is of, m (named in the messages).
+    time : ndarray, shape (N,), optional
+        Their times, s (named in the messages).
+
+    Returns
+    -------
+    dict
+        By check (``"gimbal"``, ``"below"``, ``"above"``, ``"actuation"``,
+        ``"constraint"``, ``"virtual"``, in the order the reference checks them, so the
+        first is the one it raises), the exception the reference raises for that check:
+        its class and words (:func:`~upu3.kinematics.inverse.gimbal_message`, ...).
+    """
+    errors: dict[str, Upu3Error] = {}
+
+    if report[kernel.R_GIMBAL] >= 0.0:
+        i, leg = int(report[kernel.R_GIMBAL]), int(report[kernel.R_GIMBAL_ERROR_LEG])
+        value = float(report[kernel.R_GIMBAL_ERROR_VALUE])
+        text = gimbal_message(position, i, leg, value, time)
+        errors["gimbal"] = SingularPoseError(f"{text}, limit {limits.error:.3g})")
+    for check, first, leg, value in (
+        ("below", kernel.R_BELOW, kernel.R_BELOW_LEG, kernel.R_BELOW_VALUE),
+        ("above", kernel.R_ABOVE, kernel.R_ABOVE_LEG, kernel.R_ABOVE_VALUE),
+    ):
+        if report[first] >= 0.0:
+            i, leg, value = int(report[first]), int(report[leg]), float(report[value])
+            errors[check] = UnreachablePoseError(
+                slider_message(model, position, i, leg, value, time)
+            )
+    for check, first, value, message in (
+        ("actuation", kernel.R_ACTUATION, kernel.R_ACTUATION_ERROR_VALUE, actuation_message),
+        ("constraint", kernel.R_CONSTRAINT, kernel.R_CONSTRAINT_ERROR_VALUE, constraint_message),
+    ):
+        if report[first] >= 0.0:
+            text = message(position, int(report[first]), float(report[value]), time)
+            errors[check] = SingularPoseError(f"{text}, limit {limits.error:.3g})")
+    if method == "recursive" and report[kernel.R_VIRTUAL] >= 0.0:
+        errors["virtual"] = SingularPoseError(virtual_message(int(report[kernel.R_VIRTUAL]), time))
+    return errors
+
+
 def _settle_checks(report, model, method, limits, position, velocity, acceleration, time,
                    reactions, stacklevel):  # fmt: skip
     """:func:`settle_report` of every check but the joint limits."""
     args = (model, method, limits, position, velocity, acceleration, time, reactions)
-
-    def fail(index: float):
-        _reference(*args, int(index))  # raises the reference's error for that sample
-        return _reference(*args, None)
-
     checks_ran("gimbal", "actuation", "constraint")  # the order the kernel checks in
 
     def warn(check: str, text: str, count: float) -> None:
@@ -93,29 +155,32 @@ def _settle_checks(report, model, method, limits, position, velocity, accelerati
             ("acceleration", acceleration),
         ):
             as_samples(array, name)  # raises
-        return _reference(*args, None)
-    # In the order of inverse_kinematics: gimbal, sliders, actuation, constraint.
-    if report[kernel.R_GIMBAL] >= 0.0:
-        return fail(report[kernel.R_GIMBAL])
+        return _reference(*args)  # (never reached: as_samples refuses what the kernel flags)
+    errors = pose_errors(report, model, method, limits, position, time)
+
+    def refuse(*checks: str) -> None:
+        for check in checks:
+            if check in errors:
+                raise errors[check]
+
+    # In the order of inverse_kinematics: gimbal, sliders, actuation, constraint; each
+    # warning after the errors of its own check and before the later checks' errors.
+    refuse("gimbal")
     if report[kernel.R_GIMBAL_WARNING] >= 0.0:
         i, leg = int(report[kernel.R_GIMBAL_WARNING]), int(report[kernel.R_GIMBAL_LEG])
         text = gimbal_message(position, i, leg, float(report[kernel.R_GIMBAL_VALUE]), time)
         warn("gimbal", text, report[kernel.R_GIMBAL_COUNT])
-    for code in (kernel.R_BELOW, kernel.R_ABOVE, kernel.R_ACTUATION):
-        if report[code] >= 0.0:
-            return fail(report[code])
+    refuse("below", "above", "actuation")
     if report[kernel.R_ACTUATION_WARNING] >= 0.0:
         i = int(report[kernel.R_ACTUATION_WARNING])
         text = actuation_message(position, i, float(report[kernel.R_ACTUATION_VALUE]), time)
         warn("actuation", text, report[kernel.R_ACTUATION_COUNT])
-    if report[kernel.R_CONSTRAINT] >= 0.0:
-        return fail(report[kernel.R_CONSTRAINT])
+    refuse("constraint")
     if report[kernel.R_CONSTRAINT_WARNING] >= 0.0:
         i = int(report[kernel.R_CONSTRAINT_WARNING])
         text = constraint_message(position, i, float(report[kernel.R_CONSTRAINT_VALUE]), time)
         warn("constraint", text, report[kernel.R_CONSTRAINT_COUNT])
-    if method == "recursive" and report[kernel.R_VIRTUAL] >= 0.0:
-        return fail(report[kernel.R_VIRTUAL])
+    refuse("virtual")
     if report[kernel.R_FALLBACK] >= 0.0:
-        return _reference(*args, None)
+        return _reference(*args)
     return None
