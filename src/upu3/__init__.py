@@ -11,56 +11,136 @@ parallel manipulator*. The core never imports plotting or the command line.
 (2, 3)
 """
 
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
 from ._version import __version__
-from .analysis.fit import ExampleFit, fit_example
-from .analysis.mobility import MobilityReport, mobility
-from .analysis.workspace import Workspace, workspace
-from .conditioning import ConditionLimits
-from .dynamics import (
-    ENGINES,
-    METHODS,
-    ActuatorSizing,
-    InverseDynamicsResult,
-    Sizing,
-    Solver,
-    inverse_dynamics,
-    inverse_dynamics_chunks,
-    solve_motion,
-    solve_motion_chunks,
-)
-from .errors import (
-    ConfigError,
-    LimitError,
-    LimitWarning,
-    MotionError,
-    NearSingularWarning,
-    SingularPoseError,
-    UnreachablePoseError,
-    Upu3Error,
-)
-from .kinematics import (
-    KinematicJacobian,
-    MechanismPoints,
-    forward_kinematics,
-    inverse_kinematics,
-    kinematic_jacobian,
-    mechanism_points,
-    solve_kinematics,
-)
-from .model import LEG_NAMES, Limits, Manipulator, Model
-from .motion import (
-    PAPER_CASES,
-    CosineMotion,
-    HelixMotion,
-    MotionSamples,
-    TableMotion,
-    WaypointMotion,
-    load_trajectory,
-    paper_motion,
-    trajectory_from_mapping,
-    uniform_times,
-)
-from .simulation import JointLimitStop, SimulationError, SimulationResult, simulate
+
+# Every public name and the module that defines it, imported on its first use (module
+# __getattr__, PEP 562): `import upu3` itself loads no NumPy and no stage, and a command
+# or a script loads only the stages it touches. The same names, imported as type
+# checkers and editors read them, are under TYPE_CHECKING below (tests/test_layers.py
+# holds the two lists equal).
+_HOMES = {
+    "ExampleFit": "analysis.fit",
+    "fit_example": "analysis.fit",
+    "MobilityReport": "analysis.mobility",
+    "mobility": "analysis.mobility",
+    "Workspace": "analysis.workspace",
+    "workspace": "analysis.workspace",
+    "ConditionLimits": "conditioning",
+    "ENGINES": "dynamics",
+    "METHODS": "dynamics",
+    "ActuatorSizing": "dynamics",
+    "InverseDynamicsResult": "dynamics",
+    "Sizing": "dynamics",
+    "Solver": "dynamics",
+    "inverse_dynamics": "dynamics",
+    "inverse_dynamics_chunks": "dynamics",
+    "solve_motion": "dynamics",
+    "solve_motion_chunks": "dynamics",
+    "ConfigError": "errors",
+    "LimitError": "errors",
+    "LimitWarning": "errors",
+    "MotionError": "errors",
+    "NearSingularWarning": "errors",
+    "SingularPoseError": "errors",
+    "UnreachablePoseError": "errors",
+    "Upu3Error": "errors",
+    "KinematicJacobian": "kinematics",
+    "MechanismPoints": "kinematics",
+    "forward_kinematics": "kinematics",
+    "inverse_kinematics": "kinematics",
+    "kinematic_jacobian": "kinematics",
+    "mechanism_points": "kinematics",
+    "solve_kinematics": "kinematics",
+    "LEG_NAMES": "model",
+    "Limits": "model",
+    "Manipulator": "model",
+    "Model": "model",
+    "PAPER_CASES": "motion",
+    "CosineMotion": "motion",
+    "HelixMotion": "motion",
+    "MotionSamples": "motion",
+    "TableMotion": "motion",
+    "WaypointMotion": "motion",
+    "load_trajectory": "motion",
+    "paper_motion": "motion",
+    "trajectory_from_mapping": "motion",
+    "uniform_times": "motion",
+    "JointLimitStop": "simulation",
+    "SimulationError": "simulation",
+    "SimulationResult": "simulation",
+    "simulate": "simulation",
+}
+
+if TYPE_CHECKING:
+    from .analysis.fit import ExampleFit, fit_example
+    from .analysis.mobility import MobilityReport, mobility
+    from .analysis.workspace import Workspace, workspace
+    from .conditioning import ConditionLimits
+    from .dynamics import (
+        ENGINES,
+        METHODS,
+        ActuatorSizing,
+        InverseDynamicsResult,
+        Sizing,
+        Solver,
+        inverse_dynamics,
+        inverse_dynamics_chunks,
+        solve_motion,
+        solve_motion_chunks,
+    )
+    from .errors import (
+        ConfigError,
+        LimitError,
+        LimitWarning,
+        MotionError,
+        NearSingularWarning,
+        SingularPoseError,
+        UnreachablePoseError,
+        Upu3Error,
+    )
+    from .kinematics import (
+        KinematicJacobian,
+        MechanismPoints,
+        forward_kinematics,
+        inverse_kinematics,
+        kinematic_jacobian,
+        mechanism_points,
+        solve_kinematics,
+    )
+    from .model import LEG_NAMES, Limits, Manipulator, Model
+    from .motion import (
+        PAPER_CASES,
+        CosineMotion,
+        HelixMotion,
+        MotionSamples,
+        TableMotion,
+        WaypointMotion,
+        load_trajectory,
+        paper_motion,
+        trajectory_from_mapping,
+        uniform_times,
+    )
+    from .simulation import JointLimitStop, SimulationError, SimulationResult, simulate
+
+
+def __getattr__(name: str) -> object:
+    """The public ``name``, imported from its module on first use (then an attribute
+    of the package like any other)."""
+    home = _HOMES.get(name)
+    if home is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{home}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))
 
 
 def sweep(
