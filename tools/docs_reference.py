@@ -14,7 +14,7 @@ with Markdown made from the code itself, so that no reference is written by hand
 * ``changelog``: the repository's ``CHANGELOG.md``.
 
 Every function that makes Markdown works without MkDocs, so the tests call them directly
-(tests/test_docs_reference.py). Nothing here reaches the network.
+(tests/docs/test_docs_reference.py). Nothing here reaches the network.
 """
 
 from __future__ import annotations

@@ -18,7 +18,7 @@ import upu3
 from upu3.errors import ConfigError
 from upu3.model.config import _KEY_DOCS, _TOML_LAYOUT, key_reference, parse_mapping
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _hook():

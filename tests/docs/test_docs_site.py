@@ -20,7 +20,7 @@ import pytest
 
 import upu3
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 CHROMIUM = os.environ.get("UPU3_CHROMIUM", "/usr/bin/chromium")
 # Where the screenshots go (a folder to look at them; default: the test's tmp folder).
 SCREENSHOTS = os.environ.get("UPU3_DOCS_SCREENSHOTS")

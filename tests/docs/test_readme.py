@@ -31,7 +31,7 @@ from conftest import DESIGNER, one_line_error, run
 
 import upu3
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 DOCS = ROOT / "docs"
 README = (ROOT / "README.md").read_text()
 PAGES = [

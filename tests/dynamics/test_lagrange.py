@@ -16,7 +16,7 @@ import upu3
 from upu3.analysis.sampling import random_manipulator, random_motion
 from upu3.app.cli import main
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_regenerating_gives_the_committed_module():

@@ -24,7 +24,7 @@ from upu3.dynamics.registry import FORCE_LIMIT
 from upu3.io.output import umask
 from upu3.io.tables import csv_rows, result_columns, result_table
 
-SRC = Path(__file__).resolve().parents[1] / "src"
+SRC = Path(__file__).resolve().parents[2] / "src"
 
 
 def _arrays(result: upu3.InverseDynamicsResult) -> dict[str, np.ndarray]:

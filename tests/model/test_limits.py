@@ -61,7 +61,7 @@ def vertical_slider(m: upu3.Manipulator, t: float) -> float:
 
 def numpy_reference(method):
     """The registry's entry replaced by a wrapper of the NumPy reference, so that
-    upu3.inverse_dynamics does not use the kernel (as tests/test_kernel.py does)."""
+    upu3.inverse_dynamics does not use the kernel (as tests/dynamics/test_kernel.py does)."""
     return functools.partial(kernel_solver.REFERENCES[method])
 
 

@@ -27,7 +27,7 @@ from upu3.motion.trajectory import read_trajectory_file
 
 PAPER = upu3.Manipulator.paper()
 # The how-to page of the trajectories: its examples load, its measured errors are measured.
-PAGE = (Path(__file__).resolve().parents[1] / "docs" / "how-to" / "trajectories.md").read_text()
+PAGE = (Path(__file__).resolve().parents[2] / "docs" / "how-to" / "trajectories.md").read_text()
 
 WAYPOINTS = {
     "kind": "waypoints",

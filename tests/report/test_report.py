@@ -257,7 +257,7 @@ CHROMIUM_ARGS = [
     "--disable-component-update",
     "--disable-sync",
 ]
-SCREENSHOT = Path(__file__).resolve().parents[1] / "docs" / "report.png"
+SCREENSHOT = Path(__file__).resolve().parents[2] / "docs" / "report.png"
 
 
 def _no_browser_reason() -> str | None:
@@ -593,7 +593,7 @@ def test_animate_refuses_other_formats_and_unreachable_poses(tmp_path, capsys):
 def test_ci_installs_the_browser_and_make_test_the_report_extra():
     """The browser tests run in CI: .ci/run installs Debian's chromium before `make test`,
     which installs the report extra (plotly) and the test extra (playwright)."""
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     run_script = (root / ".ci" / "run").read_text()
     assert "apt-get install -y" in run_script and "chromium" in run_script
     assert run_script.index("chromium") < run_script.index("make test")
