@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -68,6 +70,20 @@ DESIGNER_TOML = "[geometry]\n" + "".join(f"{key} = {value}\n" for key, value in 
 def write_file(tmp_path, name: str, text: str) -> str:
     """``text`` written to ``tmp_path / name``; its path as a string (for argv)."""
     path = tmp_path / name
+    path.write_text(text)
+    return str(path)
+
+
+def config_file(capsys, path, geometry=None, stroke=None):
+    """``upu3 config`` edited: ``geometry``'s keys set, and ``[limits] stroke`` fixed."""
+    status, text, _ = run(capsys, "config")
+    assert status == 0
+    for key, value in (geometry or {}).items():
+        text, count = re.subn(rf"^{key} = \S+", f"{key} = {value}", text, flags=re.M)
+        assert count == 1, key
+    if stroke is not None:
+        text, count = re.subn(r"^# stroke = .*$", f"stroke = {list(stroke)}", text, flags=re.M)
+        assert count == 1
     path.write_text(text)
     return str(path)
 

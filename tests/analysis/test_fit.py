@@ -5,13 +5,15 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import io
+import json
 import math
 import re
 import warnings
 
 import numpy as np
 import pytest
-from conftest import DESIGNER, LIMITED_DESIGNER_TOML, one_line_error, run, write_file
+from conftest import DESIGNER, LIMITED_DESIGNER_TOML, config_file, one_line_error, run, write_file
 
 import upu3
 from upu3.analysis.fit import (
@@ -330,3 +332,199 @@ def test_a_hint_that_does_not_suffice_says_what_then_stops_it(tmp_path):
     motion = paper_motion("vertical", tight)
     with pytest.raises(upu3.LimitError, match="universal-joint angle phi10"):
         upu3.solve_motion(design, motion, uniform_times(motion.duration, 301), reactions=False)
+
+
+# --- an example that does not fit runs scaled to the amplitude that does ------------------
+
+
+def _lowest_vertical_reach(m: upu3.Manipulator) -> float:
+    """Hand calculation: on the vertical line x = y = 0 each leg's horizontal reach
+    rho = |A4 - A1| in plan is fixed, and the slider hits 0 when |A1A4| = l3, at depth
+    z = sqrt(l3^2 - rho^2); so eq. (4) with z* = (h - z) / 2 is the largest that fits."""
+    rho = np.linalg.norm((m.platform_joint_offsets - m.base_joints)[:, :2], axis=1)
+    return float(np.max(np.sqrt(m.piston_length**2 - rho**2)))
+
+
+@pytest.mark.parametrize("command", ["reproduce", "verify"])
+def test_an_example_that_does_not_fit_runs_scaled_to_the_amplitude_that_fits(
+    capsys, tmp_path, command
+):
+    """Issue 12, item 7: the example runs scaled down (it failed with the amplitude named
+    before), and says so with the largest amplitude that fits, by hand calculation."""
+    config = tmp_path / "long_piston.toml"
+    config.write_text("[geometry]\npiston_length = 0.7\n")
+    m = upu3.Manipulator.from_toml(config)
+    extra = ["--out", str(tmp_path / "out")] if command == "reproduce" else ["--random", "0"]
+    argv = ("-v", command, "--config", str(config), "--samples", "11", *extra)
+    status, out, err = run(capsys, *argv)  # -v: the reason in full
+    assert status == 0, err
+    note = next(line for line in err.splitlines() if "vertical example scaled by" in line)
+    assert "the paper's z* = 0.15 m does not fit" in note and "leg A cannot reach it" in note
+    # The summary (reproduce) or the table (verify) names the scaled run, once.
+    assert note.startswith(f"upu3: {command}: ") and "vertical x0." in out
+    assert "does not fit" not in out
+    used = float(note.split("to z* = ")[1].split(" m")[0])
+    largest = (m.height - _lowest_vertical_reach(m)) / 2
+    assert largest * (1 - 1e-2) <= used <= largest, (used, largest)
+    amplitude = f"0,0,{used:g}"
+    status, _, err = run(capsys, "solve", "--config", str(config), "--amplitude", amplitude)
+    assert status == 0, err
+    too_far = f"0,0,{largest * 1.001!r}"
+    status, _, err = run(capsys, "solve", "--config", str(config), "--amplitude", too_far)
+    assert status == 2 and "leg A cannot reach it" in err
+    assert (tmp_path / "out").exists() == (command == "reproduce")
+
+
+def test_the_horizontal_example_is_scaled_too(capsys, tmp_path):
+    config = tmp_path / "short_cylinder.toml"
+    config.write_text("[geometry]\ncylinder_length = 0.33\n")
+    status, out, err = run(capsys, "-v", "verify", "--config", str(config), "--random", "0")
+    assert status == 0, err
+    note = next(line for line in err.splitlines() if "horizontal example scaled by" in line)
+    assert "the paper's x* = y* = 0.05 m does not fit" in note and "above cylinder_length" in note
+    used = float(note.split("to x* = y* = ")[1].split(" m")[0])
+    assert 0 < used < 0.05
+    status, _, err = run(
+        capsys, "solve", "--config", str(config), "--amplitude", f"{used},{used},0"
+    )
+    assert status == 0, err
+
+
+# --- the fitted examples keep within the joint limits -------------------------------------
+
+
+@pytest.mark.parametrize("case", ["vertical", "combined"])
+def test_fit_keeps_a_narrow_stroke(case):
+    from upu3.analysis.fit import fit_example, stroke_needed
+
+    m = dataclasses.replace(upu3.Manipulator.paper(), limits={"stroke": [0.1, 0.9]})
+    fit = fit_example(case, [m])
+    assert 0.5 < fit.factor < 1.0
+    assert "beyond the stroke limit min = 0.1 m (limits.stroke = [0.1, 0.9])" in fit.reason
+    # The shortest leg along the segment of eq. (4), in closed form: lambda32 = |A1A4| - l3.
+    shortest, _ = stroke_needed(m, fit.motion)
+    assert shortest - m.piston_length >= 0.1
+    larger = dataclasses.replace(fit.motion, amplitude=_next_step(fit.motion.amplitude))
+    assert stroke_needed(m, larger)[0] - m.piston_length < 0.1  # the largest that keeps it
+    # The paper's own stroke, 0.0649 m (vertical) or 0.0299 m (combined), would reach it.
+    paper_low = stroke_needed(m, upu3.paper_motion(case, m))[0] - m.piston_length
+    assert fit.hint == f"limits.stroke = [{np.floor(paper_low * 1e4) / 1e4:g}, 0.9] m"
+    result = upu3.solve_motion(m, fit.motion, uniform_times(3.0, 301))  # no LimitError
+    assert np.min(result.slider_position) >= 0.1
+
+
+def test_fit_keeps_the_joint_angle_limits():
+    from upu3.analysis.fit import fit_example
+
+    m = dataclasses.replace(upu3.Manipulator.paper(), limits={"phi10_deg": [-2.0, 2.0]})
+    fit = fit_example("horizontal", [m])
+    assert fit.factor < 1.0 and "limits.phi10_deg = [-2.0, 2.0]" in fit.reason
+    result = upu3.solve_motion(m, fit.motion, uniform_times(3.0, 301), reactions=False)
+    assert np.max(np.abs(np.degrees(result.joint_position[..., 0]))) <= 2.0
+    larger = dataclasses.replace(fit.motion, amplitude=_next_step(fit.motion.amplitude))
+    with pytest.raises(upu3.LimitError, match="limits.phi10_deg"):
+        upu3.solve_motion(m, larger, uniform_times(3.0, 1001), reactions=False)
+
+
+def test_verify_and_reproduce_run_with_a_narrow_stroke(capsys, tmp_path):
+    config = config_file(capsys, tmp_path / "narrow.toml", stroke=(0.1, 0.9))
+    status, out, err = run(capsys, "-v", "verify", "--config", config, "--random", "0")
+    assert status == 0, err
+    assert "all 3 cases agree" in out
+    assert "upu3: verify: vertical example scaled by 0.847 to z* = 0.127 m" in err
+    assert "within its joint limits" in err and "limits.stroke = [0.0649, 0.9] m would" in err
+    folder = tmp_path / "out"
+    status, out, err = run(
+        capsys, "reproduce", "--config", config, "--out", str(folder), "--samples", "31"
+    )
+    assert status == 0, err
+    assert "upu3: reproduce: vertical example scaled by 0.847" in err
+    rows = list(csv.DictReader(io.StringIO((folder / "summary.csv").read_text())))
+    assert min(float(row["stroke_margin_low_m"]) for row in rows) >= 0.0
+
+
+# --- every command run without a motion: the paper's example, scaled to fit ---------------
+
+
+SCALED = "vertical example scaled by 0.619 to z* = 0.0929 m"
+
+
+@pytest.fixture
+def designer(designer_toml):
+    """The designer's file, as a command-line argument."""
+    return str(designer_toml)
+
+
+def _fitted(config):
+    from upu3.analysis.fit import fit_example
+
+    m = upu3.Manipulator.from_toml(config)
+    return m, fit_example("vertical", [m]).motion
+
+
+def test_solve_without_a_motion_runs_the_scaled_example(capsys, designer):
+    status, out, err = run(capsys, "solve", "--config", designer, "--format", "json")
+    assert status == 0, err
+    # One short line (issue 20: it was ~400 characters on every command) ...
+    assert err == (
+        f"upu3: solve: {SCALED} (the largest this manipulator follows; upu3 -v solve says why)\n"
+    )
+    # ... and the reason in full with -v.
+    status, verbose_out, verbose_err = run(
+        capsys, "-v", "solve", "--config", designer, "--format", "json"
+    )
+    assert status == 0 and verbose_out == out
+    assert verbose_err.startswith(f"upu3: solve: {SCALED} (the largest this manipulator follows")
+    assert "piston_length <= 0.41 m would reach it" in verbose_err
+    assert len(verbose_err.splitlines()) == 1
+    data = json.loads(out)
+    assert data["meta"]["case"] == "vertical x0.619 (z* = 0.0929 m)"
+    assert data["meta"]["motion"]["amplitude"] == [0.0, 0.0, 0.0929]
+    m, motion = _fitted(designer)
+    expected = upu3.solve_motion(m, motion, uniform_times(3.0, 31), reactions=False)
+    np.testing.assert_array_equal(data["columns"]["f_A"], expected.force[:, 0])
+    # The largest amplitude the sliders follow: leg A comes within 0.2 mm of lambda32 = 0.
+    assert 0.0 <= np.min(expected.slider_position) < 2e-4
+
+
+def test_size_plot_report_animate_without_a_motion_run_the_scaled_example(
+    capsys, tmp_path, designer
+):
+    m, motion = _fitted(designer)
+    status, out, err = run(capsys, "size", "--config", designer, "--format", "json")
+    assert status == 0 and err.startswith(f"upu3: size: {SCALED}"), err
+    times = uniform_times(3.0, 31)
+    expected = upu3.solve_motion(m, motion, times, reactions=False).summary(m).to_dict()
+    assert json.loads(out) == expected
+    out_dir = tmp_path / "plots"
+    args = ("--config", designer, "--samples", "5")
+    status, out, err = run(capsys, "plot", *args, "--quantities", "force", "--out", str(out_dir))
+    assert status == 0 and err.startswith(f"upu3: plot: {SCALED}"), err
+    assert "vertical x0.619 (z* = 0.0929 m) motion" in (out_dir / "force.svg").read_text()
+    page = tmp_path / "report.html"
+    status, out, err = run(capsys, "report", *args, "-o", str(page))
+    assert status == 0 and err.startswith(f"upu3: report: {SCALED}"), err
+    assert "vertical x0.619 (z* = 0.0929 m): eq. (4)" in page.read_text()
+    status, out, err = run(capsys, "animate", *args, "-o", str(tmp_path / "a.gif"))
+    assert status == 0 and err.startswith(f"upu3: animate: {SCALED}"), err
+    assert (tmp_path / "a.gif").read_bytes()[:6] == b"GIF89a"
+
+
+def test_the_paper_geometry_keeps_the_paper_default(capsys):
+    status, default, err = run(capsys, "solve")
+    assert status == 0 and err == ""
+    status, vertical, err = run(capsys, "solve", "--case", "vertical")
+    assert status == 0 and err == "" and default == vertical
+    status, out, err = run(capsys, "size", "--format", "json")
+    assert status == 0 and err == ""
+    assert json.loads(out) == json.loads(
+        run(capsys, "size", "--case", "vertical", "--format", "json")[1]
+    )
+
+
+def test_a_default_that_cannot_fit_at_all_is_one_error(capsys, tmp_path):
+    config = config_file(capsys, tmp_path / "off.toml", stroke=(0.35, 0.9))  # l1 = 0.312 m
+    status, out, err = run(capsys, "solve", "--config", config)
+    assert status != 0 and out == "" and len(err.splitlines()) == 1
+    assert err.startswith("upu3: error: vertical example (eq. 4, z* = 0.15 m) does not fit")
+    assert "limits.stroke = [0.0649, 0.9] m" in err

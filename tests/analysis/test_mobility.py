@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import run
 from physics import base_axes, leg_geometry
 
 import upu3
 from upu3.analysis.mobility import mobility
 from upu3.analysis.sampling import random_manipulator
+from upu3.app.arguments import STRICT_FAILURE
 
 
 def _couples(m, poses):
@@ -93,3 +95,37 @@ def test_check_command_reports_the_verdict(capsys):
     assert main(["check", "--base-axis", "tangent", "--samples", "7"]) == 0
     out = capsys.readouterr().out
     assert "base joint axes: tangent" in out and "hold the platform's orientation" in out
+
+
+# --- check counts, warns as solve does, and --strict --------------------------------------
+
+
+def test_check_counts_one_sample(capsys):
+    status, out, _ = run(capsys, "check", "--times", "0")
+    assert status == 0
+    assert "1 sample at t = 0 s" in out and "1 samples" not in out
+    status, out, _ = run(capsys, "check", "--samples", "3")
+    assert "3 samples over [0, 3] s" in out
+
+
+def test_check_gives_the_warnings_of_solve(capsys):
+    options = ("--amplitude", "0.1,0,0", "--times", "0,1.5", "--condition-limit", "2.01")
+    status, _, solve_err = run(capsys, "solve", *options)
+    assert status == 0
+    assert "gimbal lock" in solve_err
+    status, _, check_err = run(capsys, "check", *options)
+    assert status == 0
+    assert check_err == solve_err
+
+
+def test_check_strict_fails_when_the_platform_is_free(capsys):
+    status, out, err = run(capsys, "check", "--times", "0,1", "--strict")
+    assert status == STRICT_FAILURE != 0
+    assert "rotate about z0" in out
+    assert err.strip() == (
+        "upu3: check --strict: the platform has a free motion at 2 of 2 samples, first at t = 0 s"
+    )
+    status, out, err = run(capsys, "check", "--times", "0,1")
+    assert status == 0 and err == ""
+    status, out, err = run(capsys, "check", "--base-axis", "tangent", "--samples", "5", "--strict")
+    assert status == 0 and err == "", err

@@ -11,6 +11,7 @@ import warnings
 
 import numpy as np
 import pytest
+from conftest import one_line_error, run
 from physics import base_axes, leg_geometry, mechanical_energy
 from scipy.integrate import simpson
 from scipy.interpolate import CubicSpline
@@ -294,3 +295,56 @@ def test_condition_numbers_are_the_frobenius_ones_of_the_docs(rng):
     np.testing.assert_allclose(constraint_condition(flat), held, rtol=1e-10)
     coplanar = np.array([[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.6, 0.8, 0.0]]])
     assert actuation_condition(coplanar)[0] == np.inf
+
+
+# --- check calls a pose singular where solve refuses it -----------------------------------
+
+
+ALMOST_VERTICAL = "[joints]\nbase_axis = [[1e-11, 0, -1], [0, 0, -1], [0, 0, -1]]\n"
+
+
+def test_check_calls_a_constraint_singularity_singular_and_strict_fails(capsys, tmp_path):
+    config = tmp_path / "axe.toml"
+    config.write_text(ALMOST_VERTICAL)
+    status, _, err = run(capsys, "solve", "--config", str(config), "--samples", "3")
+    one_line_error(status, "", err)
+    assert "constraint singularity" in err
+    status, out, err = run(capsys, "check", "--config", str(config), "--samples", "3")
+    assert status == 0, err
+    verdict = out.split("verdict:")[1]
+    assert "singular pose at 3 of 3 samples, first at t = 0 s: constraint singularity" in verdict
+    assert "beyond the error limit 1e+10" in verdict
+    assert "hold the platform's orientation at every pose" not in verdict
+    status, _, err = run(capsys, "check", "--config", str(config), "--samples", "3", "--strict")
+    assert status == 1
+    assert "the platform is at a singular pose at 3 of 3 samples" in err
+
+
+def test_mobility_singular_mask_follows_the_three_condition_numbers(tmp_path):
+    from upu3.analysis.mobility import CONDITION_KINDS, mobility
+
+    config = tmp_path / "axe.toml"
+    config.write_text(ALMOST_VERTICAL)
+    m = upu3.Manipulator.from_toml(config)
+    report = mobility(m, np.array([[0.0, 0.0, 0.8]]))
+    kind = CONDITION_KINDS.index("constraint singularity")
+    assert report.singular[0].tolist() == [k == kind for k in range(3)]
+    # Hand calculation of the gimbal condition: 1 / sine of the angle between leg and
+    # base axis; at the central pose of the paper's platform each leg is in the plane of
+    # its (vertical) axis, tilted by atan(rho / h) from it.
+    paper = upu3.Manipulator.paper()
+    central = mobility(paper, paper.central_position[None])
+    rho = np.linalg.norm((paper.platform_joint_offsets - paper.base_joints)[:, :2], axis=1)
+    depth = paper.central_position[2] - paper.base_joints[:, 2]
+    expected = np.max(np.hypot(rho, depth) / rho)
+    np.testing.assert_allclose(central.condition[0, 0], expected, rtol=1e-12)
+    assert not central.singular.any()
+
+
+def test_check_prints_one_free_axis_for_parallel_tilted_axes(capsys, tmp_path):
+    config = tmp_path / "tilted.toml"
+    config.write_text("[joints]\nbase_axis = [[0.3, 0, -1], [0.3, 0, -1], [0.3, 0, -1]]\n")
+    status, out, err = run(capsys, "check", "--config", str(config))
+    assert status == 0, err
+    line = next(line for line in out.splitlines() if "can rotate about" in line)
+    assert "can rotate about (-0.2873, 0, 0.9578) at every pose" in line, line

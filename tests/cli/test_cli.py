@@ -10,9 +10,10 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import run
+from conftest import one_line_error, run
 
 import upu3
+from upu3.app.cli import main
 
 
 def test_solve_csv_columns_and_values(capsys):
@@ -211,3 +212,87 @@ def test_joint_axes_from_toml(capsys, tmp_path):
         assert status == 2 and needle in err and len(err.strip().splitlines()) == 1, err
     status, _, err = run(capsys, "solve", "--base-axis", "diagonal")
     assert status == 2 and "--base-axis" in err
+
+
+# --- negative numbers are values, an empty --config, no abbreviations ---------------------
+
+
+@pytest.mark.parametrize(
+    "amplitude", ["-0.1,0,0", "-0.01,-0.01,-0.01", "-.02,0.01,-1e-2", "-0.04,0,0.02"]
+)
+def test_negative_amplitudes_need_no_equals_sign(capsys, amplitude):
+    status, out, err = run(capsys, "solve", "--amplitude", amplitude, "--times", "0,1.5")
+    assert status == 0, err
+    rows = list(csv.DictReader(io.StringIO(out)))
+    expected = np.array([float(v) for v in amplitude.split(",")])
+    start = upu3.Manipulator.paper().central_position
+    # eq. (4): G moves by 2 x* (x* is half the travel): at t = T/2 it is x* from the start;
+    # z* > 0 is up, and z0 points down.
+    reached = np.array([float(rows[1][k]) for k in "xyz"])
+    np.testing.assert_allclose(reached - start, expected * [1, 1, -1], atol=1e-15)
+
+
+def test_negative_times_are_refused_as_outside_the_motion(capsys):
+    status, out, err = run(capsys, "solve", "--times", "-1,0")
+    one_line_error(status, out, err)
+    assert "--times: t = -1.0 s is outside the motion" in err
+    status, out, err = run(capsys, "check", "--times", "-0.5")
+    one_line_error(status, out, err)
+    assert "t = -0.5 s" in err
+
+
+def test_negative_simulate_times_are_values(capsys, tmp_path):
+    table = tmp_path / "f.csv"
+    table.write_text("t,f_A,f_B,f_C\n0,1,1,1\n1,1,1,1\n")
+    status, out, err = run(capsys, "simulate", "--forces", str(table), "--times", "-1,0")
+    one_line_error(status, out, err)
+    assert "--times" in err and "expected one argument" not in err
+
+
+@pytest.mark.parametrize("command", ["solve", "check", "config", "verify"])
+def test_empty_config_is_refused(capsys, command):
+    status, out, err = run(capsys, command, "--config", "")
+    one_line_error(status, out, err)
+    assert "--config ''" in err and "empty file name" in err
+
+
+@pytest.mark.parametrize(
+    ("argv", "needle"),
+    [
+        (
+            ["solve", "--duraton", "3"],
+            "upu3 solve: unrecognized argument --duraton; did you mean --duration?",
+        ),
+        (["solve", "--dur", "3"], "unrecognized argument --dur; did you mean --duration?"),
+        (["solve", "--ampl=0,0,0.1"], "unrecognized argument --ampl; did you mean --amplitude?"),
+        (["check", "--strct"], "upu3 check: unrecognized argument --strct; did you mean --strict?"),
+        (["simulate", "--force", "f.csv"], "did you mean --forces?"),
+        (["--verbos", "solve"], "upu3: unrecognized argument --verbos; did you mean --verbose?"),
+        (["solve", "stray"], "unrecognized argument stray"),
+    ],
+)
+def test_unknown_options_suggest_the_nearest(capsys, argv, needle):
+    status, out, err = run(capsys, *argv)
+    one_line_error(status, out, err)
+    assert needle in err, err
+
+
+def test_amplitude_help_says_half_the_travel(capsys):
+    with pytest.raises(SystemExit):
+        main(["solve", "--help"])
+    out = " ".join(capsys.readouterr().out.split())
+    assert "the amplitude is half the travel" in out
+
+
+@pytest.mark.parametrize(
+    ("argv", "hint"),
+    [
+        (["solv"], "; did you mean 'solve'?"),
+        (["exprt"], "; did you mean 'export'?"),
+        (["solve", "--case", "vertcal"], "; did you mean 'vertical'?"),
+    ],
+)
+def test_mistyped_commands_and_choices_suggest_the_nearest(capsys, argv, hint):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.rstrip().endswith(hint)

@@ -4,7 +4,9 @@ energy balance of a motion from rest to rest."""
 
 from __future__ import annotations
 
+import csv
 import dataclasses
+import io
 import json
 import math
 import re
@@ -12,11 +14,12 @@ import re
 import numpy as np
 import pytest
 import scipy
-from conftest import one_line_error, run
+from conftest import config_file, one_line_error, run
 
 import upu3
 from upu3.dynamics.result import InverseDynamicsResult
-from upu3.dynamics.sizing import SIZING_KEYS, size_actuators
+from upu3.dynamics.sizing import MARGIN_KEYS, SIZING_KEYS, size_actuators
+from upu3.motion.base import uniform_times
 from upu3.motion.cosine import cosine_motion
 
 # SciPy >= 1.11 ends an even number of samples with Cartwright's correction (the last
@@ -318,3 +321,110 @@ def test_size_suggests_an_amplitude_that_fits(capsys):
     status, out, err = run(capsys, "size", "--amplitude", "0,0,0.6")
     one_line_error(status, out, err)
     assert "--amplitude 0,0,0.6" in err and "the manipulator follows --amplitude" in err
+
+
+# --- the margins to the stroke limits -----------------------------------------------------
+
+
+STROKE = (0.2, 0.5)  # m: the horizontal example uses lambda32 in [0.287, 0.388]
+
+
+@pytest.fixture(scope="module")
+def horizontal():
+    m = dataclasses.replace(upu3.Manipulator.paper(), limits={"stroke": list(STROKE)})
+    motion = upu3.paper_motion("horizontal", m)
+    return m, upu3.solve_motion(m, motion, uniform_times(motion.duration, 61))
+
+
+def test_margins_are_the_stroke_used_against_the_limits(horizontal):
+    m, result = horizontal
+    sizing = result.summary(m)
+    assert sizing.stroke_limit == STROKE
+    for leg, name in enumerate("ABC"):
+        sliders = result.slider_position[:, leg]
+        item = sizing[name]
+        assert item.stroke_margin_low == np.min(sliders) - STROKE[0]
+        assert item.stroke_margin_high == STROKE[1] - np.max(sliders)
+        assert list(item.to_dict()) == [*SIZING_KEYS, *MARGIN_KEYS]
+    assert sizing.A.stroke_margin_low > 0.08 and sizing.C.stroke_margin_high < 0.12
+    # The Model of the manipulator gives the same; without one there are no margins.
+    assert result.summary(m.model) == sizing
+    alone = result.summary()
+    assert alone.stroke_limit is None and alone.A.stroke_margin_low is None
+    assert list(alone.to_dict()["A"]) == list(SIZING_KEYS)
+
+
+def test_margins_default_to_the_cylinder_and_go_negative_beyond_the_limits():
+    m = upu3.Manipulator.paper()  # stroke [0, l2] = [0, 1] m, derived
+    motion = upu3.paper_motion("combined", m)
+    result = upu3.solve_motion(m, motion, uniform_times(3.0, 31), reactions=False)
+    item = result.summary(m).A
+    assert item.stroke_margin_low == item.stroke_min
+    assert item.stroke_margin_high == 1.0 - item.stroke_max
+    narrow = dataclasses.replace(m, limits={"stroke": [0.1, 0.9]})
+    with pytest.warns(upu3.LimitWarning):
+        beyond = upu3.solve_motion(narrow, motion, result.time, reactions=False, allow_limits=True)
+    assert beyond.summary(narrow).A.stroke_margin_low == pytest.approx(item.stroke_min - 0.1)
+    assert beyond.summary(narrow).A.stroke_margin_low < 0
+
+
+def test_summary_refuses_what_is_not_a_manipulator(horizontal):
+    with pytest.raises(upu3.MotionError, match=r"^summary: manipulator = 5: expected"):
+        size_actuators(horizontal[1], 5)
+
+
+def test_size_shows_the_margins_to_the_file_limits(capsys, tmp_path, horizontal):
+    m, result = horizontal
+    config = config_file(capsys, tmp_path / "m.toml", stroke=STROKE)
+    args = ("size", "--case", "horizontal", "--samples", "61", "--config", config)
+    status, out, err = run(capsys, *args, "--format", "json")
+    assert status == 0 and err == ""
+    data = json.loads(out)
+    assert data == result.summary(m).to_dict()
+    assert all(list(v) == [*SIZING_KEYS, *MARGIN_KEYS] for v in data.values())
+    status, out, err = run(capsys, *args)
+    assert status == 0 and err == ""
+    header, *rows = out.splitlines()
+    assert header.endswith("margin to min [m]  margin to max [m]")
+    for line, name in zip(rows, "ABC", strict=True):
+        words = line.split()
+        assert float(words[-2]) == pytest.approx(data[name]["stroke_margin_low"], rel=5e-6)
+        assert float(words[-1]) == pytest.approx(data[name]["stroke_margin_high"], rel=5e-6)
+
+
+def test_report_sizing_table_has_the_margins(horizontal):
+    from upu3.app.report_content import report_page, solve_for_report
+
+    m, result = horizontal
+    run_, _ = solve_for_report(m, upu3.paper_motion("horizontal", m), result.time, "horizontal")
+    page = report_page(run_, "", "t")
+    table = page[page.index('<table id="sizing">') : page.index("</table>")]
+    titles = {"margin to min": "stroke_margin_low", "margin to max": "stroke_margin_high"}
+    for title, key in titles.items():
+        cells = re.search(rf"<tr><td>{title}</td><td>m</td>(.*?)</tr>", table).group(1)
+        values = [float(v) for v in re.findall(r"<td>([^<]*)</td>", cells)]
+        expected = [getattr(result.summary(m)[name], key) for name in "ABC"]
+        np.testing.assert_allclose(values, expected, rtol=5e-6)
+    assert "[limits] stroke = [0.2, 0.5] m" in page
+
+
+def test_reproduce_summary_has_the_margins(horizontal):
+    from upu3.app.reproduce import summary_csv, summary_text
+
+    m, result = horizontal
+    summaries = {"horizontal": result.summary(m)}
+    text = summary_text(summaries, m.base_axis)
+    header, *lines = text.splitlines()
+    assert re.search(r"\[N m\]\s+margin to min \[m\]\s+margin to max \[m\]$", header)
+    for line, name in zip(lines, "ABC", strict=True):
+        item = summaries["horizontal"][name]
+        words = line.split()
+        assert float(words[-2]) == pytest.approx(item.stroke_margin_low, abs=5e-5)
+        assert float(words[-1]) == pytest.approx(item.stroke_margin_high, abs=5e-5)
+    rows = list(csv.DictReader(io.StringIO(summary_csv(summaries, m.base_axis))))
+    for row, name in zip(rows, "ABC", strict=True):
+        item = summaries["horizontal"][name]
+        assert float(row["stroke_margin_low_m"]) == item.stroke_margin_low
+        assert float(row["stroke_margin_high_m"]) == item.stroke_margin_high
+    # Summaries without the manipulator have no such columns.
+    assert "margin" not in summary_text({"horizontal": result.summary()}, m.base_axis)

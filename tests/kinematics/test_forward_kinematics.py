@@ -3,11 +3,12 @@ assembly modes, the Jacobians both ways, and ``upu3 fk``."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
 import pytest
-from conftest import LIMITED_DESIGNER_TOML, one_line_error, run, write_file
+from conftest import LIMITED_DESIGNER_TOML, config_file, one_line_error, run, write_file
 
 import upu3
 from upu3.analysis.sampling import random_manipulator, random_workspace_motion
@@ -285,3 +286,50 @@ def test_fk_checks_the_joint_angle_limits_as_solve_does(capsys, tmp_path):
     with pytest.warns(LimitWarning):
         alone = upu3.forward_kinematics(m, sliders[1], allow_limits=True)
     assert out == "x,y,z\n" + ",".join(repr(float(v)) for v in alone[0]) + "\n"
+
+
+# --- forward kinematics honours [limits] stroke -------------------------------------------
+
+
+def test_forward_kinematics_refuses_sliders_beyond_the_stroke_limits():
+    import warnings
+
+    m = dataclasses.replace(upu3.Manipulator.paper(), limits={"stroke": [0.1, 0.9]})
+    # Sliders of known poses (inverse kinematics): two within [0.1, 0.9] m, then one with
+    # leg C at 0.917 m and one with every leg at 0.0955 m.
+    poses = [[0.0, 0.0, 0.8], [0.05, 0.02, 0.8], [0.25, 0.1, 1.35], [0.0, 0.0, 0.54]]
+    sliders = upu3.inverse_kinematics(m.model, poses).slider_position
+    inside = sliders[:2]
+    with pytest.raises(upu3.LimitError) as caught:
+        upu3.forward_kinematics(m, sliders)
+    assert str(caught.value) == (
+        f"sliders[2] = {sliders[2].tolist()}: leg C slider position lambda32 = "
+        f"{float(sliders[2, 2])!r} m is beyond the stroke limit max = 0.9 m "
+        "(limits.stroke = [0.1, 0.9])"
+    )
+    with pytest.warns(upu3.LimitWarning) as said:
+        position = upu3.forward_kinematics(m, sliders, allow_limits=True)
+    assert len(said) == 1
+    assert str(said[0].message).endswith("; 2 sample(s) beyond the joint limits (allowed)")
+    # Allowed, the poses are the geometry's: inverse kinematics gives the sliders back.
+    np.testing.assert_allclose(position, poses, rtol=0, atol=1e-12)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # within the limits: no warning
+        upu3.forward_kinematics(m, inside)
+    # The cylinder is still the physical reach, whatever is allowed.
+    with pytest.raises(upu3.UnreachablePoseError, match="leg C .* above cylinder_length"):
+        upu3.forward_kinematics(m, [0.3, 0.3, 1.05], allow_limits=True)
+
+
+def test_fk_command_honours_the_file_stroke(capsys, tmp_path):
+    config = config_file(capsys, tmp_path / "narrow.toml", stroke=(0.1, 0.9))
+    args = ("fk", "--config", config, "--sliders", "0.3,0.3,0.05")
+    status, out, err = run(capsys, *args)
+    assert status != 0 and out == "" and len(err.splitlines()) == 1
+    assert err.startswith("upu3: error: sliders[0] = [0.3, 0.3, 0.05]: leg C slider position")
+    assert "beyond the stroke limit min = 0.1 m (limits.stroke = [0.1, 0.9])" in err
+    status, out, err = run(capsys, *args, "--allow-limits")
+    assert status == 0 and err.startswith("upu3: warning: sliders[0] = [0.3, 0.3, 0.05]")
+    m = upu3.Manipulator.from_toml(config)
+    expected = upu3.forward_kinematics(m, [0.3, 0.3, 0.05], allow_limits=True)
+    assert out == "x,y,z\n" + ",".join(repr(float(v)) for v in expected[0]) + "\n"

@@ -12,7 +12,7 @@ import warnings
 
 import numpy as np
 import pytest
-from conftest import assert_same_reaction, one_line_error, run
+from conftest import assert_same_reaction, config_file, one_line_error, run
 
 import upu3
 from upu3.dynamics import solver as kernel_solver
@@ -378,7 +378,7 @@ def test_config_prints_the_limits_section(tmp_path, capsys):
 def test_reproduce_and_verify_take_allow_limits(tmp_path, capsys):
     config = _limited_config(tmp_path)
     # Without --allow-limits the examples are scaled to keep within the limits (and say
-    # why: tests/test_integ.py); with it, the paper's run, and warn.
+    # why: tests/analysis/test_fit.py); with it, the paper's run, and warn.
     status, out_text, err = run(capsys, "-v", "verify", "--config", config, "--random", "0",
                                 "--samples", "7")  # fmt: skip
     assert status == 0 and "all 3 cases agree" in out_text
@@ -388,3 +388,25 @@ def test_reproduce_and_verify_take_allow_limits(tmp_path, capsys):
                                 "--samples", "7", "--allow-limits")  # fmt: skip
     assert status == 0 and "all 3 cases agree" in out_text
     assert "beyond the joint limits (allowed)" in err and "scaled" not in err
+
+
+def test_allow_limits_runs_the_paper_default_and_warns(capsys, tmp_path):
+    from upu3.analysis.fit import fit_example
+
+    config = config_file(capsys, tmp_path / "narrow.toml", stroke=(0.1, 0.9))
+    m = upu3.Manipulator.from_toml(config)
+    assert fit_example("vertical", [m], joint_limits=False).factor == 1.0
+    status, out, err = run(capsys, "solve", "--config", config, "--allow-limits")
+    assert status == 0 and "scaled" not in err
+    assert err.startswith("upu3: warning: leg A at t = 2.3 s (sample 23): slider position")
+    status, paper, _ = run(
+        capsys, "solve", "--config", config, "--case", "vertical", "--allow-limits"
+    )
+    assert out == paper
+    # check reports the poses beyond the limits of a motion given.
+    status, out, err = run(capsys, "check", "--config", config, "--case", "vertical")
+    assert status == 0 and err == ""
+    # By hand: lambda32 = hypot(0.4268, 0.1) - 0.6 < 0.1 m where G is above z = 0.5458 m,
+    # 0.15 (1 - cos(pi t / 3)) > 0.2542 m: t > 2.233 s, the 8 samples t = 2.3 ... 3.0 s.
+    assert "motion: vertical, 31 samples" in out
+    assert "joint limits: 8 of 31 samples beyond them, first leg A at t = 2.3 s" in out

@@ -6,6 +6,7 @@ import re
 
 import numpy as np
 import pytest
+from conftest import one_line_error, run
 
 import upu3
 
@@ -282,3 +283,51 @@ def test_config_writes_derived_numbers_to_15_digits_and_reads_back_the_same(tmp_
         upu3.inverse_dynamics(given, pose, zero, [0.1, 0.2, 0.3], reactions=False).force,
         rtol=1e-13,
     )
+
+
+# --- a misplaced key of the file is suggested by meaning ----------------------------------
+
+
+@pytest.mark.parametrize(
+    ("text", "needle"),
+    [
+        ("[mass]\ncylinder_mass = 2.0\n", "did you mean 'mass.cylinder'?"),
+        ("[geometry]\ncylinder_mass = 2.0\n", "did you mean 'mass.cylinder'?"),
+        ("[mass]\ncylinder_length = 0.5\n", "did you mean 'geometry.cylinder_length'?"),
+        ("[geometry]\ngravity = 9.81\n", "did you mean 'environment.gravity'?"),
+        ("[mass]\nplatform_mass = 9.0\n", "did you mean 'mass.platform'?"),
+        ("[inertia]\ncylinder_inertia = [1, 1, 1]\n", "did you mean 'inertia.cylinder'?"),
+        ("[mass]\nbase_axis = 'tangent'\n", "did you mean 'joints.base_axis'?"),
+        ("[mass]\ncylinder_mas = 2.0\n", "did you mean 'mass.cylinder'?"),
+        ("[geometry]\nbase_radus = 0.6\n", "did you mean 'base_radius'?"),
+    ],
+)
+def test_config_keys_are_suggested_by_meaning(capsys, tmp_path, text, needle):
+    path = tmp_path / "m.toml"
+    path.write_text(text)
+    status, out, err = run(capsys, "solve", "--config", str(path))
+    one_line_error(status, out, err)
+    assert needle in err, err
+
+
+@pytest.mark.parametrize(
+    ("document", "expected"),
+    [
+        ({"geometry": {"cylinder": 1.0}}, "did you mean 'mass.cylinder' or 'inertia.cylinder'?"),
+        (
+            {"cylinder_mass": 1.0},
+            "cylinder_mass = 1.0 is not in a section; did you mean 'mass.cylinder'?",
+        ),
+        ({"platform": 5.0}, "platform = 5.0 is not in a section; did you mean 'mass.platform' or"),
+        (
+            {"mass": {"inertia": 1.0}},
+            "unknown key 'mass.inertia'; [inertia] is a section of its own",
+        ),
+        ({"mass": {"platform": True}}, "mass.platform = true: expected a number"),
+        ({"foo": 1}, "foo = 1 is not in a section; the sections are [geometry], [mass]"),
+    ],
+)
+def test_config_keys_out_of_place_get_a_hint_by_meaning(document, expected):
+    with pytest.raises(upu3.ConfigError) as raised:
+        upu3.Manipulator.from_mapping(document, "my.toml")
+    assert expected in str(raised.value)

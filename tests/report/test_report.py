@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import one_line_error, run
+from conftest import config_file, one_line_error, run
 
 import upu3
 from upu3.kinematics.inverse import leg_end_points
@@ -633,3 +633,39 @@ def test_tangent_axes_hold_the_platform_so_no_holding_warning(tmp_path, capsys):
     text = path.read_text(encoding="utf-8")
     assert "The solve gave no warning." in text and "leave the platform free" not in text
     assert "(needed!)" not in text and "<td>base_axis</td><td>tangent</td>" in text
+
+
+# --- the report lists the limit warnings --------------------------------------------------
+
+
+def test_report_lists_the_limit_warnings(capsys, tmp_path):
+    import html
+    import math
+
+    pytest.importorskip("plotly", reason="upu3 report needs the extra upu3[report] (plotly)")
+    config = config_file(capsys, tmp_path / "narrow.toml", stroke=(0.1, 0.9))
+    page = tmp_path / "report.html"
+    args = ("report", "--config", config, "--case", "vertical", "--samples", "31")
+    status, out, err = run(capsys, *args, "--allow-limits", "-o", str(page))
+    assert status == 0, err
+    warning = err.split("upu3: warning: ", 1)[1].splitlines()[0]
+    assert warning.startswith("leg A at t = 2.3 s (sample 23): slider position lambda32 = ")
+    assert warning.endswith("; 8 sample(s) beyond the joint limits (allowed)")
+    text = page.read_text(encoding="utf-8")
+    block = text[text.index('id="warnings"') : text.index("</div>", text.index('id="warnings"'))]
+    assert f"<li>{html.escape(warning)}</li>" in block
+    # By hand (tests/model/test_limits.py, check): 8 of the 31 samples, t = 2.3 ... 3.0 s.
+    assert (
+        '<p id="limits">Joint limits: limits.stroke = [0.1, 0.9] m: 8 of 31 samples beyond '
+        "them (allowed by --allow-limits); the first: leg A at t = 2.3 s (sample 23)"
+    ) in text
+    # The margin to min is negative: at t = 3 s G is 0.5 m below the base, lambda32 =
+    # hypot(0.6 - 0.2 cos 30deg, 0.2 sin 30deg, 0.5) - 0.6 m.
+    lowest = math.hypot(0.6 - 0.2 * math.cos(math.radians(30)), 0.1, 0.5) - 0.6
+    row = re.search(r"<tr><td>margin to min</td><td>m</td>(.*?)</tr>", text).group(1)
+    margins = [float(v) for v in re.findall(r"<td>([^<]*)</td>", row)]
+    np.testing.assert_allclose(margins, [lowest - 0.1] * 3, rtol=1e-5)
+    # Within the limits the page says so.
+    status, out, err = run(capsys, "report", "--config", config, "--samples", "5", "-o", str(page))
+    assert status == 0 and "warning" not in err, err
+    assert "limits.stroke = [0.1, 0.9] m: every sample within them." in page.read_text()

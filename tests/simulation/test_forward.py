@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 import re
+import sys
 import warnings
 
 import numpy as np
@@ -16,6 +18,9 @@ from scipy.interpolate import CubicSpline
 
 import upu3
 from upu3.app.cli import main
+from upu3.dynamics.registry import solve_motion
+from upu3.motion.base import uniform_times
+from upu3.motion.cosine import paper_motion
 from upu3.simulation.forces import ForceTable
 from upu3.simulation.forward import SimulationError, simulate
 
@@ -269,3 +274,98 @@ def test_simulate_writes_the_motion_up_to_the_stop(capsys, tmp_path):
     # A motion within the limits: written whole, status 0.
     status, stdout, err = run(capsys, *argv, "--duration", "0.2", "-o", str(out))
     assert status == 0 and stdout == "" and len(out.read_text().splitlines()) == 12
+
+
+# --- simulate from standard input and from the state solve wrote --------------------------
+
+
+def stdin_of(monkeypatch, data: bytes) -> None:
+    monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(data), encoding="utf-8"))
+
+
+def test_simulate_reads_stdin(capsys, monkeypatch):
+    stdin_of(monkeypatch, b"t,f_A,f_B,f_C\n0,40,40,40\n0.2,40,40,40\n")
+    status, out, err = run(capsys, "simulate", "--forces", "-", "--base-axis", "tangent")
+    assert status == 0, err
+    rows = list(csv.DictReader(io.StringIO(out)))
+    assert [float(r["t"]) for r in rows] == [0.0, 0.2]
+    assert err.strip() == (
+        "upu3: simulate started from the central configuration at rest (the force table has "
+        "no x,y,z,vx,vy,vz columns)"
+    )
+
+
+def test_simulate_starts_from_the_state_solve_wrote(capsys, monkeypatch):
+    """The second half of the vertical example (tangent axes: the joints hold the yaw).
+    From the table's first row the simulated motion ends where the prescribed one does;
+    from the central configuration at rest it would leave the workspace."""
+    times = ",".join(repr(float(t)) for t in np.linspace(1.5, 3.0, 151))
+    status, solved, _ = run(capsys, "solve", "--base-axis", "tangent", "--times", times)
+    assert status == 0
+    stdin_of(monkeypatch, solved.encode())
+    status, out, err = run(capsys, "simulate", "--forces", "-", "--base-axis", "tangent")
+    # The solve's other columns are ignored, named in one warning (#18 item 12), nothing else.
+    assert status == 0, err
+    assert len(err.splitlines()) == 1 and "columns ignored ('ax', 'ay', 'az'" in err, err
+    end = next(iter(reversed(list(csv.DictReader(io.StringIO(out))))))
+    target = upu3.paper_motion("vertical").evaluate(np.array([3.0])).position[0]
+    reached = np.array([float(end[k]) for k in "xyz"])
+    # A cubic spline through forces 10 ms apart: its error moves G by ~1e-10 m here.
+    np.testing.assert_allclose(reached, target, rtol=0, atol=1e-8)
+    stdin_of(monkeypatch, solved.encode())
+    status, out, err = run(
+        capsys, "simulate", "--forces", "-", "--base-axis", "tangent", "--format", "json"
+    )
+    assert status == 0, err
+    meta = json.loads(out)["meta"]
+    start = upu3.paper_motion("vertical").evaluate(np.array([1.5]))
+    np.testing.assert_allclose(meta["initial_state"]["position"], start.position[0], atol=1e-15)
+    np.testing.assert_allclose(meta["initial_state"]["velocity"], start.velocity[0], atol=1e-15)
+
+
+# --- a simulation that leaves the workspace gives back the motion up to there -------------
+
+
+WIDE = "[geometry]\nplatform_radius = 0.35\n"
+
+
+def test_simulate_gives_back_the_motion_integrated_before_leaving_the_workspace(tmp_path):
+    config = tmp_path / "wide.toml"
+    config.write_text(WIDE)
+    m = upu3.Manipulator.from_toml(config)
+    motion = paper_motion("vertical", m)
+    times = uniform_times(motion.duration, 61)
+    forces = ForceTable(times, solve_motion(m, motion, times).force)
+    with pytest.raises(SimulationError, match="leaves the workspace") as caught:
+        simulate(m, forces, times=times)
+    error = caught.value
+    assert 1.0 < error.time < 1.2 and "leg A" in error.reason
+    partial = error.partial
+    assert partial.time.tolist() == times[times <= error.time].tolist()
+    # The same motion, simulated only over the span the partial one covers.
+    full = simulate(m, forces, t_span=(0.0, float(partial.time[-1])), times=partial.time)
+    for name in ("position", "velocity", "rotation", "rotation_rate", "slider_position"):
+        np.testing.assert_allclose(getattr(partial, name), getattr(full, name), atol=1e-9)
+    assert np.max(np.abs(partial.rotation)) > np.radians(30)  # it did turn
+
+
+def test_simulation_error_before_integrating_has_no_partial_motion():
+    m = upu3.Manipulator.paper()
+    forces = ForceTable(np.array([0.0, 1.0]), np.zeros((2, 3)))
+    with pytest.raises(SimulationError, match="initial_state") as caught:
+        simulate(m, forces, initial_state={"position": [0.0, 0.0, 5.0]})
+    assert caught.value.partial is None and caught.value.time is None
+
+
+def test_a_table_with_part_of_the_state_says_which_columns_are_missing(capsys, tmp_path):
+    """x,y,z without vx,vy,vz: the state needs all six; the message says which are there
+    and which are missing (it used to say the table had none)."""
+    rows = ["t,f_A,f_B,f_C,x,y,z"]
+    for t in (0.0, 0.5, 1.0):
+        rows.append(f"{t},-28.28,-28.28,-28.28,0.0,0.0,0.8")
+    path = tmp_path / "partial.csv"
+    path.write_text("\n".join(rows) + "\n")
+    status = main(["simulate", "--forces", str(path), "--base-axis", "tangent"])
+    err = capsys.readouterr().err
+    assert status == 0, err
+    assert "(the force table has x,y,z but not vx,vy,vz: the state needs all six)" in err
