@@ -528,3 +528,18 @@ def test_a_default_that_cannot_fit_at_all_is_one_error(capsys, tmp_path):
     assert status != 0 and out == "" and len(err.splitlines()) == 1
     assert err.startswith("upu3: error: vertical example (eq. 4, z* = 0.15 m) does not fit")
     assert "limits.stroke = [0.0649, 0.9] m" in err
+
+
+def test_an_amplitude_that_does_not_fit_suggests_one_that_does(capsys):
+    from upu3.app.cli import main
+
+    assert main(["solve", "--amplitude", "10,0,0"]) == 2
+    err = capsys.readouterr().err
+    match = re.search(
+        r"--amplitude 10,0,0 \(x\* = 10 m\) does not fit .* leg [ABC] cannot reach "
+        r"it.*; the manipulator follows --amplitude ([0-9.]+),0,0\n$",
+        err,
+    )
+    assert match, err
+    # ... and the suggestion is one the manipulator follows (solve succeeds with it).
+    assert main(["solve", "--amplitude", f"{match.group(1)},0,0"]) == 0

@@ -19,6 +19,7 @@ from scipy.optimize import fsolve
 
 import upu3
 from upu3.analysis.mobility import mobility
+from upu3.conditioning import ConditionLimits
 from upu3.simulation.forces import ForceTable
 from upu3.simulation.forward import SimulationError, free_axis, simulate
 
@@ -348,3 +349,18 @@ def test_check_prints_one_free_axis_for_parallel_tilted_axes(capsys, tmp_path):
     assert status == 0, err
     line = next(line for line in out.splitlines() if "can rotate about" in line)
     assert "can rotate about (-0.2873, 0, 0.9578) at every pose" in line, line
+
+
+# --- a lower error limit lowers the warning -----------------------------------------------
+
+
+def test_error_below_the_default_warning_lowers_it():
+    limits = ConditionLimits(error=2.0)
+    assert limits.warning == 2.0 and limits.error == 2.0
+    assert ConditionLimits(error=1e6).warning == 1e3
+    assert ConditionLimits().warning == 1e3
+
+
+def test_explicit_warning_above_error_is_still_refused():
+    with pytest.raises(upu3.MotionError, match="warning = 5.0: must not exceed error = 2.0"):
+        ConditionLimits(warning=5.0, error=2.0)

@@ -4,10 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import heavy_model
 from physics import energy_rate, free_body_forces, static_forces
 
 import upu3
 from upu3.analysis.sampling import random_manipulator, random_motion
+from upu3.app.cli import main
+from upu3.dynamics.registry import FORCE_LIMIT
 
 CASES = list(upu3.PAPER_CASES)
 METHODS = list(upu3.METHODS)
@@ -196,3 +199,49 @@ def test_forces_alone_are_the_same_and_say_what_is_missing(method, paper_manipul
     assert light.reactions is None
     with pytest.raises(ValueError, match="reactions=False"):
         _ = light.yaw_moment
+
+
+# --- forces beyond the force limit, blamed on the input at fault --------------------------
+
+
+def test_forces_beyond_the_limit_name_the_short_duration(capsys):
+    assert main(["solve", "--duration", "1e-9"]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and len(err.strip().splitlines()) == 1, err
+    assert err.startswith("upu3: error: force f_")
+    assert "at t = 0.0 s" in err and f"beyond {FORCE_LIMIT:g} N" in err
+    assert "the motion is too fast" in err and "duration = 1e-09 s is too short" in err
+    # eq. (4): the acceleration at t = 0 is z* (pi / T)^2, upward (z0 points down).
+    assert f"acceleration = [0.0, 0.0, {-0.15 * (np.pi / 1e-9) ** 2!r}] m/s^2" in err
+    assert "np.float64" not in err
+
+
+def test_the_force_limit_is_the_heaviest_weight_the_inputs_allow():
+    assert FORCE_LIMIT == upu3.model.checks.LIMITS["mass"] * upu3.model.checks.LIMITS["gravity"]
+
+
+def test_a_fast_motion_from_arrays_is_blamed_on_the_velocity():
+    m = upu3.Manipulator.paper()
+    expected = r"the motion is too fast.*velocity = \[10000000\.0, 0\.0, 0\.0\] m/s"
+    with pytest.raises(upu3.MotionError, match=expected):
+        upu3.inverse_dynamics(m, m.central_position, [1e7, 0.0, 0.0], np.zeros(3))
+
+
+def test_weights_beyond_the_limit_are_blamed_on_the_masses():
+    """A flat machine of the heaviest allowed masses in the strongest allowed gravity.
+
+    At rest the legs' axial forces carry the weight: sum f_i sin(beta) ~ total weight,
+    here about 3e13 N / (3 sin beta) per leg with sin beta ~ 0.2, beyond 1e13 N.
+    """
+    heavy = {"platform_mass": 1e9, "cylinder_mass": 1e9, "piston_mass": 1e9}
+    inertia = {"cylinder_inertia": (1e9, 1e9, 1e9), "piston_inertia": (1e9, 1e9, 1e9)}
+    m = heavy_model({**heavy, **inertia, "gravity": 1e4}, height=0.1, piston_length=0.3)
+    with pytest.raises(upu3.MotionError, match="the masses or gravity are too large"):
+        upu3.inverse_dynamics(m, m.central_position, np.zeros(3), np.zeros(3), time=[0.5])
+
+
+def test_forces_within_the_limit_pass():
+    m = upu3.Manipulator.paper()
+    motion = upu3.paper_motion("vertical", m, duration=1e-5)  # about 1e9 m/s^2, 5e10 N
+    result = upu3.solve_motion(m, motion, [0.0, 1e-5])
+    assert 1e9 < np.max(np.abs(result.force)) < FORCE_LIMIT

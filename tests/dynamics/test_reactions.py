@@ -15,6 +15,7 @@ from physics import (
 
 import upu3
 from upu3.analysis.sampling import random_manipulator, random_motion
+from upu3.dynamics.holding import platform_couples
 
 METHODS = list(upu3.METHODS)
 AXES = ["vertical", "tangent", "random"]
@@ -146,3 +147,28 @@ def test_tangent_axes_hold_the_orientation_with_determinate_couples(method):
     mu = np.linalg.solve(c.T, -np.cross(m.platform_joint_offsets, leg_end).sum(0))
     reported = result.reactions.platform_moment[0]
     np.testing.assert_allclose(reported, mu[:, None] * c, rtol=1e-9, atol=1e-10)
+
+
+# --- the couples need only NumPy 1.24's pinv ----------------------------------------------
+
+
+def test_the_couples_need_only_the_pinv_of_numpy_1_24(monkeypatch):
+    """NumPy 1.24's pinv has no ``rtol``: the platform statics must not need it."""
+    m = upu3.Manipulator.paper()
+    motion = upu3.paper_motion("combined", m)
+    t = np.linspace(0.0, 3.0, 7)
+    newest = upu3.solve_motion(m, motion, t)
+    real_pinv = np.linalg.pinv
+
+    def pinv_of_numpy_1_24(a, rcond=1e-15, hermitian=False):
+        return real_pinv(a, rcond, hermitian)
+
+    monkeypatch.setattr(np.linalg, "pinv", pinv_of_numpy_1_24)
+    oldest = upu3.solve_motion(m, motion, t)
+    np.testing.assert_array_equal(oldest.reactions.couple, newest.reactions.couple)
+    np.testing.assert_array_equal(oldest.holding_moment, newest.holding_moment)
+    # The least-norm split is a split: the couples carry what lies in their span.
+    couples = np.tile(np.eye(3)[[0, 1, 0]], (1, 1, 1))
+    magnitude, remainder = platform_couples(couples, np.array([[1.0, 2.0, 3.0]]))
+    np.testing.assert_allclose(magnitude, [[0.5, 2.0, 0.5]], atol=1e-15)
+    np.testing.assert_allclose(remainder, [[0.0, 0.0, 3.0]], atol=1e-15)

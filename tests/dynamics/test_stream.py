@@ -384,3 +384,20 @@ def test_npz_is_refused_on_a_terminal():
         "upu3: error: --format npz: standard output is a terminal; redirect it "
         "(> FILE.npz) or give -o FILE.npz\n"
     )
+
+
+@pytest.mark.parametrize("method", list(upu3.METHODS))
+def test_result_table_of_a_force_only_result(method):
+    m = upu3.Manipulator.paper()
+    motion = upu3.paper_motion("combined", m)
+    t = np.linspace(0.0, 3.0, 5)
+    full = result_table(upu3.solve_motion(m, motion, t, method))
+    light = result_table(upu3.solve_motion(m, motion, t, method, reactions=False))
+    reaction_columns = {"M_yaw", "M_hold_x", "F1x_A", "M4z_C", "C_B"}
+    assert reaction_columns <= set(full.columns)
+    assert not reaction_columns & set(light.columns)
+    assert set(light.columns) < set(full.columns)
+    for name, values in light.columns.items():
+        np.testing.assert_array_equal(values, full.columns[name], err_msg=name)
+        assert light.units[name] == full.units[name]
+    assert light.to_csv().splitlines()[0].split(",") == list(light.columns)

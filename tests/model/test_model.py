@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -331,3 +333,230 @@ def test_config_keys_out_of_place_get_a_hint_by_meaning(document, expected):
     with pytest.raises(upu3.ConfigError) as raised:
         upu3.Manipulator.from_mapping(document, "my.toml")
     assert expected in str(raised.value)
+
+
+# --- derived defaults: the centres of mass and the disc's inertia -------------------------
+
+
+def _disc(mass: float, radius: float) -> tuple[float, float, float]:
+    moment = mass * radius**2
+    return (moment / 4.0, moment / 4.0, moment / 2.0)
+
+
+def _read_toml(tmp_path: Path, text: str) -> upu3.Manipulator:
+    path = tmp_path / "m.toml"
+    path.write_text(text)
+    return upu3.Manipulator.from_toml(path)
+
+
+def test_centres_of_mass_follow_the_lengths_however_built(tmp_path):
+    built = upu3.Manipulator(cylinder_length=1.1, piston_length=0.5)
+    read = _read_toml(tmp_path, "[geometry]\ncylinder_length = 1.1\npiston_length = 0.5\n")
+    replaced = dataclasses.replace(upu3.Manipulator(), cylinder_length=1.1, piston_length=0.5)
+    for m in (built, read, replaced):
+        assert (m.cylinder_com, m.piston_com) == (0.55, 0.25)
+    again = dataclasses.replace(read, cylinder_length=1.05)
+    assert again.cylinder_com == 0.525 and again.piston_com == 0.25
+
+
+def test_the_disc_inertia_follows_radius_and_mass_however_built(tmp_path):
+    read = _read_toml(tmp_path, "[geometry]\nplatform_radius = 0.3\n")
+    for m in (
+        upu3.Manipulator(platform_radius=0.3),
+        read,
+        dataclasses.replace(upu3.Manipulator(), platform_radius=0.3),
+    ):
+        assert m.platform_inertia == _disc(5.0, 0.3)
+    heavier = dataclasses.replace(read, platform_mass=8.0)
+    assert heavier.platform_inertia == _disc(8.0, 0.3)
+
+
+def test_given_values_are_kept_when_another_field_is_replaced(tmp_path):
+    m = upu3.Manipulator(cylinder_com=0.4, piston_com=0.2, platform_inertia=(0.1, 0.1, 0.15))
+    changed = dataclasses.replace(m, cylinder_length=1.1, piston_length=0.5, platform_radius=0.3)
+    assert changed.cylinder_com == 0.4 and changed.piston_com == 0.2
+    assert changed.platform_inertia == (0.1, 0.1, 0.15)
+    read = _read_toml(
+        tmp_path, "[mass]\ncylinder_com = 0.45\n[inertia]\nplatform = [0.1, 0.1, 0.15]\n"
+    )
+    changed = dataclasses.replace(read, cylinder_length=1.1, platform_mass=8.0)
+    assert changed.cylinder_com == 0.45 and changed.platform_inertia == (0.1, 0.1, 0.15)
+    # A derived default replaced by a given number is that number from then on.
+    fixed = dataclasses.replace(upu3.Manipulator(), cylinder_com=0.5)
+    assert dataclasses.replace(fixed, cylinder_length=1.1).cylinder_com == 0.5
+
+
+def test_com_reference_shifts_by_the_derived_centre_of_mass(tmp_path):
+    """Inertia given about the centre of mass is shifted to A2 by the default l2/2."""
+    m = _read_toml(
+        tmp_path,
+        '[geometry]\ncylinder_length = 1.2\n[inertia]\nreference = "com"\n'
+        "cylinder = [0.01, 0.2, 0.2]\n",
+    )
+    assert m.cylinder_com == 0.6
+    np.testing.assert_allclose(m.cylinder_inertia, (0.01, 0.2 + 1.0 * 0.36, 0.2 + 0.36))
+
+
+def test_derived_defaults_are_written_as_numbers_and_compare_as_numbers(tmp_path):
+    m = dataclasses.replace(upu3.Manipulator(), cylinder_length=1.1, platform_radius=0.3)
+    document = m.to_dict()
+    assert type(document["cylinder_com"]) is float and document["cylinder_com"] == 0.55
+    assert type(document["platform_inertia"]) is tuple
+    assert all(type(v) is float for v in document["platform_inertia"])
+    read = _read_toml(tmp_path, m.to_toml())
+    assert read == m and hash(read) == hash(m)
+    assert read.cylinder_com == 0.55 and read.platform_inertia == _disc(5.0, 0.3)
+    spelled = upu3.Manipulator(
+        cylinder_length=1.1, platform_radius=0.3, cylinder_com=0.55, piston_com=0.3,
+        platform_inertia=_disc(5.0, 0.3),
+    )  # fmt: skip
+    assert spelled == m and hash(spelled) == hash(m)
+    # The physics reads the effective numbers: the same forces as the spelled-out machine.
+    motion = upu3.CosineMotion(tuple(m.central_position), (0.02, 0.01, 0.03))
+    t = np.linspace(0.0, 3.0, 5)
+    np.testing.assert_array_equal(
+        upu3.solve_motion(m, motion, t).force, upu3.solve_motion(spelled, motion, t).force
+    )
+
+
+# --- derived defaults in the file upu3 config writes --------------------------------------
+
+
+def _edit(text: str, key: str, value: str) -> str:
+    edited, count = re.subn(rf"(?m)^{key} = [^ ]+", f"{key} = {value}", text)
+    assert count == 1, key
+    return edited
+
+
+def test_edited_dump_derives_the_defaults_again(tmp_path):
+    text = upu3.Manipulator.paper().to_toml()
+    text = _edit(text, "platform_radius", "0.3")
+    text = _edit(text, "cylinder_length", "1.1")
+    # The paper's cylinder inertia about A2 does not fit a longer cylinder's centre of mass:
+    # give one that does (a uniform rod of 1 kg and 1.1 m about its end, thin: J_x small).
+    text = re.sub(r"(?m)^cylinder = \[.*?\]", "cylinder = [0.01, 0.41, 0.41]", text)
+    path = tmp_path / "my.toml"
+    path.write_text(text)
+    m = upu3.Manipulator.from_toml(path)
+    assert m.cylinder_com == 1.1 / 2
+    disc = 5.0 * 0.3**2  # mp r^2 of the uniform disc
+    assert m.platform_inertia == pytest.approx((disc / 4, disc / 4, disc / 2), rel=1e-15)
+    assert m.piston_com == 0.6 / 2
+
+
+def test_dump_says_which_values_are_derived_and_how():
+    text = upu3.Manipulator.paper().to_toml()
+    assert re.search(r"(?m)^# cylinder_com = 0\.5 .*derived: cylinder_length / 2", text)
+    assert re.search(r"(?m)^# platform = \[.*derived: uniform disc", text)
+    assert "(default: uniform disc)" not in text
+
+
+def test_given_values_survive_the_round_trip(tmp_path):
+    given = upu3.Manipulator(cylinder_com=0.45, platform_inertia=(0.06, 0.06, 0.1))
+    path = tmp_path / "given.toml"
+    path.write_text(given.to_toml())
+    text = _edit(path.read_text(), "cylinder_length", "0.95")
+    path.write_text(text)
+    back = upu3.Manipulator.from_toml(path)
+    assert back.cylinder_com == 0.45
+    assert back.platform_inertia == (0.06, 0.06, 0.1)
+
+
+@pytest.mark.parametrize(
+    "manipulator",
+    [
+        upu3.Manipulator.paper(),
+        upu3.Manipulator(cylinder_com=0.45, piston_mass=0.8),
+        upu3.Manipulator(platform_radius=0.25, platform_inertia=(0.1, 0.1, 0.15)),
+        upu3.Manipulator(base_axis="tangent"),
+    ],
+)
+def test_from_toml_of_the_dump_equals_the_original(tmp_path, manipulator):
+    path = tmp_path / "m.toml"
+    path.write_text(manipulator.to_toml())
+    back = upu3.Manipulator.from_toml(path)
+    assert back == manipulator
+    # ... and a derived default stays derived: replacing a length moves it.
+    assert dataclasses.replace(back, piston_length=0.5).piston_com == (
+        0.25 if manipulator.piston_com == 0.3 else manipulator.piston_com
+    )
+
+
+# --- an inertia the user never set is named as such ---------------------------------------
+
+
+def test_longer_cylinder_in_a_file_names_the_key_and_the_remedy():
+    with pytest.raises(upu3.ConfigError) as caught:
+        upu3.Manipulator.from_mapping({"geometry": {"cylinder_length": 1.2}}, "my.toml")
+    message = str(caught.value)
+    assert message.startswith("my.toml: inertia.cylinder = [0.01, 0.325, 0.325]")
+    assert "about A2 (the paper's default)" in message
+    assert "geometry.cylinder_length = 1.2 m" in message
+    assert "mass.cylinder_com = 0.6 m (derived" in message
+    assert "[0.01, -0.035, -0.035]" in message
+    assert "give [inertia] cylinder" in message and 'reference = "com"' in message
+    assert "cylinder_inertia" not in message
+
+
+def test_heavier_cylinder_by_replace_names_the_python_names():
+    with pytest.raises(upu3.ConfigError) as caught:
+        dataclasses.replace(upu3.Manipulator.paper(), cylinder_mass=3.0)
+    message = str(caught.value)
+    assert message.startswith("cylinder_inertia = [0.01, 0.325, 0.325] kg m^2 about A2")
+    assert "(the paper's default)" in message and "cylinder_mass = 3.0 kg" in message
+    assert "give cylinder_inertia" in message
+
+
+def test_heavier_piston_is_blamed_on_the_piston_inertia():
+    with pytest.raises(upu3.ConfigError, match=r"^config: inertia\.piston = .* about A3 "):
+        upu3.Manipulator.from_mapping({"mass": {"piston": 4.0}})
+
+
+def test_a_given_inertia_is_not_called_the_paper_default():
+    with pytest.raises(upu3.ConfigError) as caught:
+        upu3.Manipulator(cylinder_inertia=(0.01, 0.2, 0.2))
+    assert "paper's default" not in str(caught.value)
+    assert "would be [0.01, -0.05, -0.05]" in str(caught.value)
+
+
+@pytest.mark.parametrize(
+    ("data", "needle"),
+    [
+        ({"mass": {"cylinder_com": 1.5}}, "config: mass.cylinder_com = 1.5: must lie on the"),
+        ({"mass": {"piston_com": 0.9}}, "geometry.piston_length = 0.6 m"),
+        ({"inertia": {"platform": [1.0, 1.0, 5.0]}}, "config: inertia.platform (about G) = "),
+        ({"geometry": {"height": 2.0}}, "config: geometry.height = 2.0: the central"),
+        (  # a disc inertia beyond 1e12 kg m^2 needs a mass or radius in the wrong unit
+            {"mass": {"platform": 1e9}, "geometry": {"platform_radius": 1000.0}},
+            "config: mass.platform = 1000000000.0: over 100000 kg; values are in kilograms",
+        ),
+    ],
+)
+def test_messages_from_a_file_name_toml_keys(data, needle):
+    with pytest.raises(upu3.ConfigError) as caught:
+        upu3.Manipulator.from_mapping(data)
+    assert needle in str(caught.value)
+    python_name = r"(?<![\w.])(cylinder_com|piston_com|platform_inertia|height) ="
+    assert not re.search(python_name, str(caught.value))
+
+
+def test_constructor_messages_keep_python_names_after_a_file_failed():
+    with pytest.raises(upu3.ConfigError):
+        upu3.Manipulator.from_mapping({"mass": {"cylinder_com": 1.5}})
+    with pytest.raises(upu3.ConfigError, match=r"^cylinder_com = 1\.5: must lie"):
+        upu3.Manipulator(cylinder_com=1.5)
+
+
+# --- NumPy 0-d arrays and scalars are numbers ---------------------------------------------
+
+
+@pytest.mark.parametrize("value", [np.array(5.0), np.float32(5.0), np.array(5), np.int64(5)])
+def test_numpy_numbers_are_numbers(value):
+    m = upu3.Manipulator(platform_mass=value)
+    assert m.platform_mass == 5.0 and type(m.platform_mass) is float
+
+
+def test_numpy_booleans_and_arrays_are_not_numbers():
+    for value in (np.array(True), np.bool_(True), np.array([5.0])):
+        with pytest.raises(upu3.ConfigError, match="platform_mass = .*: expected a number"):
+            upu3.Manipulator(platform_mass=value)

@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import csv
 import io
+import re
 
 import numpy as np
 import pytest
 from conftest import run, write_file
 
 import upu3
+from upu3.app.cli import main
 from upu3.motion.base import sample_times
 
 PAPER = upu3.Manipulator.paper()
@@ -96,3 +98,35 @@ def test_times_of_the_command_line_within_a_nanosecond_of_the_end(capsys):
     status, out, err = run(capsys, "solve", "--case", "vertical", "--times", "0,1.5,3.0000000004")
     assert status == 0, err
     assert _times(out) == ["0.0", "1.5", "3.0"]
+
+
+# --- sample times outside the motion ------------------------------------------------------
+
+
+@pytest.mark.parametrize("bad", [5.0, -0.5, 3.0 + 1e-9])
+def test_solve_motion_refuses_times_outside_the_motion(bad):
+    m = upu3.Manipulator.paper()
+    motion = upu3.paper_motion("vertical", m)
+    expected = f"t = {bad!r} s is outside the motion, 0 <= t <= duration = 3.0 s"
+    with pytest.raises(upu3.MotionError, match=re.escape(expected)):
+        upu3.solve_motion(m, motion, [0.0, bad])
+    with pytest.raises(upu3.MotionError, match=re.escape(expected)):
+        upu3.solve_motion(m, motion, np.array([bad]), method="lagrange", reactions=False)
+
+
+def test_solve_motion_takes_both_ends_of_the_motion():
+    m = upu3.Manipulator.paper()
+    result = upu3.solve_motion(m, upu3.paper_motion("vertical", m), [0.0, 3.0])
+    assert result.time.tolist() == [0.0, 3.0]
+
+
+def test_the_command_line_refuses_the_same_times(capsys):
+    assert main(["solve", "--times", "0,5"]) == 2
+    err = capsys.readouterr().err
+    assert "--times: t = 5.0 s is outside the motion, 0 <= t <= duration = 3.0 s" in err
+
+
+def test_solve_motion_refuses_decreasing_times_as_the_command_line_does():
+    m = upu3.Manipulator.paper()
+    with pytest.raises(upu3.MotionError, match="times must increase, but 1.0 is followed by 0.0"):
+        upu3.solve_motion(m, upu3.paper_motion("vertical", m), [1, 0])

@@ -7,6 +7,7 @@ import io
 import json
 import re
 import sys
+import time
 import warnings
 
 import numpy as np
@@ -18,7 +19,8 @@ from scipy.interpolate import CubicSpline
 
 import upu3
 from upu3.app.cli import main
-from upu3.dynamics.registry import solve_motion
+from upu3.dynamics.registry import FORCE_LIMIT, solve_motion
+from upu3.io.forcetable import parse_force_table
 from upu3.motion.base import uniform_times
 from upu3.motion.cosine import paper_motion
 from upu3.simulation.forces import ForceTable
@@ -369,3 +371,119 @@ def test_a_table_with_part_of_the_state_says_which_columns_are_missing(capsys, t
     err = capsys.readouterr().err
     assert status == 0, err
     assert "(the force table has x,y,z but not vx,vy,vz: the state needs all six)" in err
+
+
+# --- forces beyond the limit in a force table or a callable -------------------------------
+
+
+def test_huge_forces_in_a_table_are_blamed_on_the_table(tmp_path, capsys, monkeypatch):
+    text = "t,f_A,f_B,f_C\n0,1,2,3\n1.5,4,1e308,6\n3,1,2,3\n"
+    with pytest.raises(upu3.SimulationError) as caught:
+        upu3.simulate(upu3.Manipulator.paper(), parse_force_table(text))
+    message = str(caught.value)
+    assert f"the forces are too large: f_B = 1e+308 N at t = 1.5 s is beyond {FORCE_LIMIT:g}" in (
+        message
+    )
+    assert "position" not in message and "np." not in message
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "f.csv").write_text(text)
+    assert main(["simulate", "--forces", "f.csv"]) == 2
+    err = capsys.readouterr().err
+    assert "f_B = 1e+308 N at t = 1.5 s" in err and "position" not in err, err
+
+
+def test_forces_callable_of_the_wrong_shape_is_named():
+    with pytest.raises(upu3.MotionError, match=r"^forces\(t\) at t = 0\.0 s returned \[-28, -28\]"):
+        upu3.simulate(upu3.Manipulator.paper(), lambda t: [-28, -28], (0, 1))
+
+
+def test_nan_from_a_forces_callable_is_blamed_on_the_callable():
+    def forces(t):
+        return [-28.0, np.nan if t > 0.2 else -28.0, -28.0]
+
+    with pytest.raises(upu3.MotionError) as caught:
+        upu3.simulate(upu3.Manipulator.paper(), forces, (0, 1))
+    message = str(caught.value)
+    assert message.startswith("forces(t) at t = ") and "returned f_B = nan: not finite" in message
+    assert "magnitudes" not in message
+
+
+def test_huge_force_from_a_callable_is_refused_with_the_limit():
+    with pytest.raises(upu3.MotionError, match=r"returned f_C = 1e\+20 N: beyond the force limit"):
+        upu3.simulate(upu3.Manipulator.paper(), lambda t: [0.0, 0.0, 1e20], (0, 1))
+
+
+@pytest.mark.parametrize("force", ["1e14", "1e20", "1e100"])
+def test_huge_table_forces_name_the_file_line_and_column(force):
+    from upu3.io.forcetable import parse_force_table
+
+    table = parse_force_table(f"t,f_A,f_B,f_C\n0,1,2,3\n1,{force},0,0\n", "forces.csv")
+    with pytest.raises(upu3.SimulationError) as caught:
+        upu3.simulate(upu3.Manipulator.paper(), table)
+    message = str(caught.value)
+    assert message.startswith("forces.csv: line 3, column f_A: the forces are too large: f_A = ")
+    assert f"{float(force)!r} N" in message and "beyond 1e+13 N, the force limit" in message
+    assert "position" not in message and "workspace" not in message
+
+
+def test_table_forces_built_in_code_name_the_row():
+    table = ForceTable(np.array([0.0, 1.0]), np.array([[0.0, 0.0, 0.0], [0.0, 2e13, 0.0]]))
+    with pytest.raises(upu3.SimulationError, match=r"^forces: row 2 \(t = 1\.0 s\), column f_B"):
+        upu3.simulate(upu3.Manipulator.paper(), table)
+
+
+def test_unreachable_first_row_of_a_table_names_file_line_and_leg(tmp_path):
+    from upu3.io.forcetable import read_force_table
+
+    path = tmp_path / "forces.csv"
+    path.write_text("t,f_A,f_B,f_C,x,y,z,vx,vy,vz\n0,1,2,3,0,0,5,0,0,0\n1,1,2,3,0,0,5,0,0,0\n")
+    table = read_force_table(path)
+    with pytest.raises(upu3.SimulationError) as caught:
+        upu3.simulate(upu3.Manipulator.paper(), table, initial_state=table.initial_state)
+    message = str(caught.value)
+    assert message.startswith(f"initial_state, the force table's first row ({path}: line 2")
+    assert "position = [0.0, 0.0, 5.0] m: leg A cannot reach it" in message
+    assert "sample" not in message
+
+
+# --- a bound on the integrator's steps ----------------------------------------------------
+
+
+def _holding_table(span: float, source: str | None = None) -> ForceTable:
+    from upu3.io.forcetable import parse_force_table
+
+    m = upu3.Manipulator.paper()
+    weight = upu3.solve_motion(m, upu3.paper_motion("vertical", m), [0.0]).force[0]
+    rows = "".join(f"{t!r},{','.join(repr(float(f)) for f in weight)}\n" for t in (0.0, span))
+    return parse_force_table("t,f_A,f_B,f_C\n" + rows, source or "forces")
+
+
+def test_a_huge_span_fails_quickly_with_the_step_bound():
+    start = time.perf_counter()
+    with pytest.raises(upu3.SimulationError) as caught:
+        upu3.simulate(upu3.Manipulator.paper(), _holding_table(1e300), max_steps=30)
+    assert time.perf_counter() - start < 10.0
+    message = str(caught.value)
+    assert message.startswith("the integration needed more than 30 steps by t = ")
+    assert "(0.0, 1e+300) s: shorten the span or loosen rtol/atol" in message
+
+
+def test_the_default_step_bound():
+    import inspect
+
+    from upu3.simulation.forward import MAX_STEPS
+
+    assert MAX_STEPS == 200_000
+    assert inspect.signature(upu3.simulate).parameters["max_steps"].default == MAX_STEPS
+    with pytest.raises(upu3.MotionError, match="max_steps = 0: must be an integer >= 1"):
+        upu3.simulate(upu3.Manipulator.paper(), _holding_table(1.0), max_steps=0)
+
+
+def test_failures_inside_simulate_say_the_time_not_a_sample():
+    with pytest.raises(upu3.SimulationError) as caught:
+        upu3.simulate(upu3.Manipulator.paper(), lambda t: np.zeros(3), (0.0, 3.0))
+    message = str(caught.value)
+    assert re.match(
+        r"at t = [0-9.]+ s the simulated motion leaves the workspace: position = ", message
+    )
+    assert "sample" not in message and "position[" not in message
