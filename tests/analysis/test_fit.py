@@ -13,7 +13,15 @@ import warnings
 
 import numpy as np
 import pytest
-from conftest import DESIGNER, LIMITED_DESIGNER_TOML, config_file, one_line_error, run, write_file
+from conftest import (
+    DESIGNER,
+    DESIGNER_TOML,
+    LIMITED_DESIGNER_TOML,
+    config_file,
+    one_line_error,
+    run,
+    write_file,
+)
 
 import upu3
 from upu3.analysis.fit import (
@@ -23,7 +31,10 @@ from upu3.analysis.fit import (
     motion_failure,
     stroke_needed,
 )
+from upu3.analysis.verify import amplitude_error
 from upu3.conditioning import NO_LIMITS
+from upu3.errors import UnreachablePoseError
+from upu3.kinematics.inverse import inverse_kinematics
 from upu3.motion.base import uniform_times
 from upu3.motion.cosine import PAPER_CASES, CosineMotion, paper_motion
 
@@ -543,3 +554,84 @@ def test_an_amplitude_that_does_not_fit_suggests_one_that_does(capsys):
     assert match, err
     # ... and the suggestion is one the manipulator follows (solve succeeds with it).
     assert main(["solve", "--amplitude", f"{match.group(1)},0,0"]) == 0
+
+
+# --- the default case and amplitudes that do not fit --------------------------------------
+
+
+def test_default_case_that_does_not_fit_names_the_case(capsys, tmp_path):
+    """QA finding 3. With no motion option the paper's vertical example runs scaled to
+    what the designer's geometry reaches, and says so; an explicit ``--case vertical``
+    that does not fit names the case and the amplitude that fits, as ``--amplitude``
+    does; neither names the fit's own check samples (``position[578]``)."""
+    config = write_file(tmp_path, "designer.toml", DESIGNER_TOML)
+    status, out, err = run(capsys, "solve", "--config", config, "--samples", "3")
+    assert status == 0, err
+    assert "vertical example scaled by" in err and "position[" not in err
+    assert "(sample " not in err
+    status, out, err = run(capsys, "solve", "--config", config, "--case", "vertical")
+    one_line_error(status, out, err)
+    assert "--case vertical (" in err and "does not fit this manipulator" in err
+    assert "follows --amplitude 0,0," in err and "leave --case vertical out" in err
+    suggested = err.split("follows --amplitude ", 1)[1].split(" ", 1)[0]
+    status, _, err = run(
+        capsys, "solve", "--config", config, "--amplitude", suggested, "--samples", "31"
+    )
+    assert status == 0, err  # the amplitude it suggests does fit
+
+
+def test_huge_amplitude_does_not_deny_a_fitting_one(capsys):
+    assert run(capsys, "solve", "--amplitude", "0.5,0,0", "--samples", "3")[0] == 0
+    status, out, err = run(capsys, "solve", "--amplitude", "1e20,0,0", "--samples", "3")
+    one_line_error(status, out, err)
+    assert "no smaller amplitude" not in err
+    assert "follows --amplitude" in err
+
+
+# --- the amplitude suggested is the largest that fits -------------------------------------
+
+
+def _reaches(manipulator, motion) -> bool:
+    """Every leg reaches the motion at 2001 times (the inverse kinematics' reach rule)."""
+    times = np.linspace(0.0, motion.duration, 2001)
+    try:
+        inverse_kinematics(manipulator, motion.evaluate(times).position, times)
+    except UnreachablePoseError:
+        return False
+    return True
+
+
+@pytest.mark.parametrize(
+    "amplitude", [(1e20, 0.0, 0.0), (1e300, 0.0, 0.0), (-1e300, 0.0, 0.0), (1e20, 1e20, 0.0)]
+)
+def test_huge_amplitude_is_answered_with_the_largest_that_fits(paper_manipulator, amplitude):
+    start = tuple(paper_manipulator.central_position)
+    motion = CosineMotion(start, amplitude, 3.0)
+    error = amplitude_error(paper_manipulator, motion, UnreachablePoseError("far"))
+    text = str(error)
+    assert "no smaller amplitude" not in text
+    fit = [float(v) for v in text.rsplit("--amplitude ", 1)[1].split(",")]
+    # the same direction as the amplitude given
+    assert np.allclose(np.sign(fit), np.sign(amplitude))
+    suggested = CosineMotion(start, tuple(fit), 3.0)
+    assert _reaches(paper_manipulator, suggested)
+    # three significant digits: one more unit in the third digit leaves the reach
+    largest = max(abs(v) for v in fit)
+    step = 10.0 ** (np.floor(np.log10(largest)) - 2)
+    beyond = CosineMotion(start, tuple(v * (largest + 2 * step) / largest for v in fit), 3.0)
+    assert not _reaches(paper_manipulator, beyond)
+
+
+def test_within_reach_keeps_every_amplitude_that_fits(paper_manipulator):
+    from upu3.analysis.verify import within_reach
+
+    start = tuple(paper_manipulator.central_position)
+    motion = CosineMotion(start, (1e6, 0.0, 0.0), 3.0)
+    bounded = within_reach(paper_manipulator, motion)
+    assert bounded.amplitude[0] < motion.amplitude[0]
+    # the bound itself is out of reach (the legs are at most l2 + l3 long), and the
+    # largest amplitude that fits (0.524 m, --amplitude 10,0,0) lies below it
+    assert not _reaches(paper_manipulator, bounded)
+    assert bounded.amplitude[0] > 0.524
+    small = CosineMotion(start, (0.05, 0.0, 0.0), 3.0)
+    assert within_reach(paper_manipulator, small) == small

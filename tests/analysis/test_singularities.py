@@ -364,3 +364,46 @@ def test_error_below_the_default_warning_lowers_it():
 def test_explicit_warning_above_error_is_still_refused():
     with pytest.raises(upu3.MotionError, match="warning = 5.0: must not exceed error = 2.0"):
         ConditionLimits(warning=5.0, error=2.0)
+
+
+# --- near-singular and singular poses, gimbal lock ----------------------------------------
+
+
+def _near_singular_manipulator():
+    # Short pistons let the platform rise to the base plane, where the legs are coplanar.
+    return upu3.Manipulator(
+        base_axis="tangent", piston_length=0.2, piston_com=0.1, piston_inertia=(0.02, 0.02, 0.001)
+    )
+
+
+def test_near_singular_pose_warns_with_condition_number_and_time():
+    m = _near_singular_manipulator()
+    pose = np.array([[0.0, 0.0, 0.8], [0.0, 0.0, 1e-4]])
+    with pytest.warns(upu3.NearSingularWarning, match=r"t = 2\.0 s.*coplanar.*condition number"):
+        upu3.inverse_dynamics(m, pose, np.zeros((2, 3)), np.zeros((2, 3)), time=[0.0, 2.0])
+    # The threshold is the user's: a stricter one warns at the central pose already.
+    with pytest.warns(upu3.NearSingularWarning, match="sample 0"):
+        upu3.inverse_dynamics(
+            m, pose[:1], np.zeros(3), np.zeros(3), limits=upu3.ConditionLimits(warning=2.0)
+        )
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        upu3.inverse_dynamics(m, pose[:1], np.zeros(3), np.zeros(3))  # no warning
+
+
+def test_singular_pose_is_an_error_naming_the_time():
+    m = _near_singular_manipulator()
+    pose = np.array([[0.0, 0.0, 0.8], [0.0, 0.0, 0.0]])
+    for method in upu3.METHODS:
+        with pytest.raises(upu3.SingularPoseError, match=r"t = 1\.5 s.*parallel singularity"):
+            upu3.inverse_dynamics(
+                m, pose, np.zeros((2, 3)), np.zeros((2, 3)), method=method, time=[0.0, 1.5]
+            )
+
+
+def test_gimbal_lock_is_an_error_naming_the_leg():
+    m = upu3.Manipulator.paper()
+    # Put G so that A4 of leg A is straight below A1: the leg along its vertical base axis.
+    pose = m.base_joints[0] - m.platform_joint_offsets[0] + np.array([0.0, 0.0, 0.8])
+    with pytest.raises(upu3.SingularPoseError, match="leg A lies along the first axis"):
+        upu3.inverse_dynamics(m, pose, np.zeros(3), np.zeros(3))

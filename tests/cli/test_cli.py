@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import os
 import subprocess
 import sys
 
@@ -296,3 +297,27 @@ def test_mistyped_commands_and_choices_suggest_the_nearest(capsys, argv, hint):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.rstrip().endswith(hint)
+
+
+def test_results_are_bit_for_bit_deterministic(tmp_path):
+    """The same bytes under two hash seeds (a process each: the seed is fixed at start),
+    both methods in each process."""
+    code = (
+        "import sys\n"
+        "from upu3.app.cli import main\n"
+        "for method in ('recursive', 'lagrange'):\n"
+        "    argv = ['solve', '--case', 'combined', '--samples', '40', '--format', 'json']\n"
+        "    assert main([*argv, '--method', method]) == 0\n"
+        "    sys.stdout.write('\\n--- next method ---\\n')\n"
+    )
+    outputs = []
+    for seed in ("1", "2"):
+        env = dict(os.environ, PYTHONHASHSEED=seed)
+        done = subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, env=env, check=True
+        )
+        recursive, lagrange, rest = done.stdout.split(b"\n--- next method ---\n")
+        assert recursive.startswith(b"{") and lagrange.startswith(b"{") and rest == b""
+        assert recursive != lagrange
+        outputs.append(done.stdout)
+    assert outputs[0] == outputs[1]

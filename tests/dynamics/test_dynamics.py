@@ -8,7 +8,7 @@ from conftest import heavy_model
 from physics import energy_rate, free_body_forces, static_forces
 
 import upu3
-from upu3.analysis.sampling import random_manipulator, random_motion
+from upu3.analysis.sampling import random_manipulator, random_motion, random_workspace_motion
 from upu3.app.cli import main
 from upu3.dynamics.registry import FORCE_LIMIT
 
@@ -245,3 +245,39 @@ def test_forces_within_the_limit_pass():
     motion = upu3.paper_motion("vertical", m, duration=1e-5)  # about 1e9 m/s^2, 5e10 N
     result = upu3.solve_motion(m, motion, [0.0, 1e-5])
     assert 1e9 < np.max(np.abs(result.force)) < FORCE_LIMIT
+
+
+# --- overflow, and accuracy across the workspace ------------------------------------------
+
+
+def test_overflowing_forces_are_refused():
+    heavy = {"platform_mass": 1e9, "cylinder_mass": 1e9, "piston_mass": 1e9}
+    inertia = {"cylinder_inertia": (1e9, 1e9, 1e9), "piston_inertia": (1e9, 1e9, 1e9)}
+    m = heavy_model({**heavy, **inertia})
+    motion = upu3.CosineMotion(
+        start=tuple(m.central_position), amplitude=(0.0, 0.0, 0.1), duration=1e-150
+    )
+    with pytest.raises(upu3.MotionError, match="overflows floating point"):
+        upu3.solve_motion(m, motion, [0.0])
+
+
+@pytest.mark.parametrize("axis", ["vertical", "tangent", "random"])
+def test_accuracy_across_the_workspace(axis):
+    """Energy balance and two-method agreement on motions anywhere in the regular workspace."""
+    rng = np.random.default_rng(4242)
+    worst_energy = worst_agreement = 0.0
+    for _ in range(15):
+        m = random_manipulator(rng, axis)
+        motion = random_workspace_motion(rng, m)
+        t = np.linspace(0.0, motion.duration, 9)
+        a = upu3.solve_motion(m, motion, t, "recursive", reactions=False)
+        b = upu3.solve_motion(m, motion, t, "lagrange", reactions=False)
+        scale = max(1.0, np.max(np.abs(a.power)))
+        worst_energy = max(
+            worst_energy, np.max(np.abs(a.power.sum(1) - energy_rate(m, motion, t))) / scale
+        )
+        worst_agreement = max(
+            worst_agreement, np.max(np.abs(a.force - b.force)) / np.max(np.abs(a.force))
+        )
+    assert worst_energy < 1e-7  # W per W of actuator power
+    assert worst_agreement < 1e-8

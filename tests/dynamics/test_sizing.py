@@ -14,7 +14,7 @@ import re
 import numpy as np
 import pytest
 import scipy
-from conftest import config_file, one_line_error, run
+from conftest import DESIGNER_TOML, config_file, one_line_error, run, write_file
 
 import upu3
 from upu3.dynamics.result import InverseDynamicsResult
@@ -428,3 +428,16 @@ def test_reproduce_summary_has_the_margins(horizontal):
         assert float(row["stroke_margin_high_m"]) == item.stroke_margin_high
     # Summaries without the manipulator have no such columns.
     assert "margin" not in summary_text({"horizontal": result.summary()}, m.base_axis)
+
+
+def test_size_shows_margin_to_stroke_limits(capsys, tmp_path):
+    config = write_file(tmp_path, "lim.toml", DESIGNER_TOML + "[limits]\nstroke = [0.05, 0.6]\n")
+    traj = write_file(
+        tmp_path,
+        "wp.toml",
+        '[trajectory]\nkind = "waypoints"\n'
+        "points = [[0.0, 0.0, 0.6], [0.05, 0.0, 0.55]]\ndurations = [1.0]\n",
+    )
+    status, out, err = run(capsys, "size", "--config", config, "--trajectory", traj)
+    assert status == 0, err
+    assert "margin" in out.lower()

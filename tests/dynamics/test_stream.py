@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import assert_same_reaction
+from conftest import assert_same_reaction, one_line_error, run
 
 import upu3
 from upu3.app.cli import main
@@ -401,3 +401,9 @@ def test_result_table_of_a_force_only_result(method):
         np.testing.assert_array_equal(values, full.columns[name], err_msg=name)
         assert light.units[name] == full.units[name]
     assert light.to_csv().splitlines()[0].split(",") == list(light.columns)
+
+
+def test_solve_empty_column_still_points_to_the_header(capsys):
+    status, out, err = run(capsys, "solve", "--samples", "3", "--columns", "t,")
+    one_line_error(status, out, err)
+    assert "as in the CSV header" in err

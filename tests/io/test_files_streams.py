@@ -19,6 +19,7 @@ from pathlib import Path
 import pytest
 from conftest import run
 
+import upu3
 import upu3.io.output
 from upu3.app.cli import main
 from upu3.io.output import open_output
@@ -452,3 +453,50 @@ def test_a_broken_pipe_exits_quietly_with_141():
     assert done.returncode == 141
     assert done.stderr == b""
     assert done.stdout.startswith(b"t,x,y,z,") and done.stdout.count(b"\n") == 1
+
+
+# --- reproduce's folder: a file in its place, an interrupted run, a failed write ----------
+
+
+def test_reproduce_out_is_a_file(tmp_path, capsys):
+    target = tmp_path / "results"
+    target.write_text("keep me")
+    assert main(["reproduce", "--out", str(target)]) == 2
+    assert "is not a folder" in capsys.readouterr().err
+    assert target.read_text() == "keep me"
+
+
+def test_interrupted_reproduce_leaves_the_folder_as_it_was(tmp_path, capsys, monkeypatch):
+    import upu3.app.plotting
+
+    out_dir = tmp_path / "results"
+    out_dir.mkdir()
+    (out_dir / "fig2_vertical_force.png").write_bytes(b"old figure")
+    (out_dir / "notes.txt").write_text("mine")
+    real_save = upu3.app.plotting.save_figure
+    calls = []
+
+    def interrupted(figure, stem):
+        calls.append(stem)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real_save(figure, stem)
+
+    monkeypatch.setattr(upu3.app.plotting, "save_figure", interrupted)
+    assert main(["reproduce", "--out", str(out_dir), "--samples", "11"]) == 130
+    assert "interrupted" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["results"]  # no staging left
+    assert sorted(p.name for p in out_dir.iterdir()) == ["fig2_vertical_force.png", "notes.txt"]
+    assert (out_dir / "fig2_vertical_force.png").read_bytes() == b"old figure"
+
+
+def test_failure_while_writing_leaves_no_partial_file(tmp_path):
+    from upu3.io.output import open_output
+
+    target = tmp_path / "table.csv"
+    target.write_text("previous")
+    with pytest.raises(RuntimeError), open_output(target) as stream:
+        stream.write("half a ta")
+        raise RuntimeError("disk full")
+    assert target.read_text() == "previous"
+    assert os.listdir(tmp_path) == ["table.csv"]

@@ -8,7 +8,14 @@ import json
 
 import numpy as np
 import pytest
-from conftest import LIMITED_DESIGNER_TOML, config_file, one_line_error, run, write_file
+from conftest import (
+    DESIGNER_TOML,
+    LIMITED_DESIGNER_TOML,
+    config_file,
+    one_line_error,
+    run,
+    write_file,
+)
 
 import upu3
 from upu3.analysis.sampling import random_manipulator, random_workspace_motion
@@ -333,3 +340,9 @@ def test_fk_command_honours_the_file_stroke(capsys, tmp_path):
     m = upu3.Manipulator.from_toml(config)
     expected = upu3.forward_kinematics(m, [0.3, 0.3, 0.05], allow_limits=True)
     assert out == "x,y,z\n" + ",".join(repr(float(v)) for v in expected[0]) + "\n"
+
+
+def test_fk_names_sliders_beyond_the_stroke_limit(capsys, tmp_path):
+    config = write_file(tmp_path, "lim.toml", DESIGNER_TOML + "[limits]\nstroke = [0.12, 0.6]\n")
+    status, out, err = run(capsys, "fk", "--config", config, "--sliders", "0.05,0.05,0.05")
+    assert "limits.stroke" in err

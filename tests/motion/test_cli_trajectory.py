@@ -9,10 +9,11 @@ import io
 import json
 import os
 import threading
+import warnings
 
 import numpy as np
 import pytest
-from conftest import LIMITED_DESIGNER_TOML, one_line_error, run, write_file
+from conftest import DESIGNER_TOML, LIMITED_DESIGNER_TOML, one_line_error, run, write_file
 
 import upu3
 
@@ -358,3 +359,133 @@ def test_a_cosine_file_that_does_not_fit_is_named_and_answered_as_amplitude_is(
         assert err.strip().endswith(
             f"the manipulator follows amplitude = [{suggested.group(1)}] in its [trajectory]"
         )
+
+
+# --- the designer's trajectories: a file's [trajectory], entries out of reach -------------
+
+
+# a helix the paper's manipulator follows (G about its central pose, 0.8 m below the base)
+PAPER_HELIX = """[trajectory]
+kind = "helix"
+center = [0.0, 0.0, 0.8]
+radius = 0.04
+turns = 1
+rise = 0.03
+duration = 2.0
+"""
+
+
+def test_config_file_trajectory_is_not_silently_ignored(capsys, tmp_path):
+    both = write_file(tmp_path, "both.toml", "[geometry]\nheight = 0.8\n" + PAPER_HELIX)
+    status, out, err = run(capsys, "size", "--config", both)
+    # QA finding 1: with no motion option the file's own [trajectory] is the motion, and
+    # that is said; an explicit motion option overrides it.
+    assert status == 0, err
+    assert f"the motion is the [trajectory] of --config {both}" in err
+    expected = run(capsys, "size", "--config", both, "--trajectory", both)
+    assert expected[0] == 0, expected[2]
+    assert out == expected[1]
+    status, other, err = run(capsys, "size", "--config", both, "--case", "vertical")
+    assert status == 0 and other != out and "[trajectory]" not in err
+
+
+def test_config_file_trajectory_typo_is_reported(capsys, tmp_path):
+    config = write_file(tmp_path, "typo.toml", '[trajectory]\nkind = "helx"\n')
+    status, out, err = run(capsys, "size", "--config", config, "--amplitude", "0,0,0.01")
+    one_line_error(status, out, err)
+    assert "helx" in err
+
+
+def test_far_waypoint_is_out_of_reach_in_one_line(capsys, tmp_path):
+    config = write_file(tmp_path, "designer.toml", DESIGNER_TOML)
+    traj = write_file(
+        tmp_path,
+        "far.toml",
+        '[trajectory]\nkind = "waypoints"\n'
+        "points = [[0.0, 0.0, 0.6], [0.05, 0.0, 1e300]]\ndurations = [1.0]\n",
+    )
+    status, out, err = run(capsys, "size", "--config", config, "--trajectory", traj)
+    one_line_error(status, out, err)
+    assert "trajectory.points[1]" in err and "out of reach" in err
+    assert "gimbal" not in err
+
+
+@pytest.mark.parametrize("key, value", [("turns", "1e300"), ("rise", "1e308")])
+def test_helix_huge_entry_is_named(capsys, tmp_path, key, value):
+    config = write_file(tmp_path, "designer.toml", DESIGNER_TOML)
+    entries = {"center": "[0.0, 0.0, 0.6]", "radius": "0.05", "turns": "1", "rise": "0.0"}
+    entries[key] = value
+    body = "".join(f"{k} = {v}\n" for k, v in entries.items())
+    traj = write_file(
+        tmp_path, "helix.toml", f'[trajectory]\nkind = "helix"\n{body}duration = 2.0\n'
+    )
+    status, out, err = run(capsys, "size", "--config", config, "--trajectory", traj)
+    one_line_error(status, out, err)
+    assert f"trajectory.{key}" in err
+
+
+def test_table_with_tiny_time_steps_is_one_named_line(capsys, tmp_path):
+    config = write_file(tmp_path, "designer.toml", DESIGNER_TOML)
+    rows = "".join(f"{k}e-300,0,0,{0.61 if k == 1 else 0.6}\n" for k in range(1, 6))
+    table = write_file(tmp_path, "tiny.csv", "t,x,y,z\n0,0,0,0.6\n" + rows)
+    status, out, err = run(capsys, "size", "--config", config, "--trajectory", table)
+    one_line_error(status, out, err)
+    assert "tiny.csv" in err
+
+
+def test_short_waypoint_segment_is_named(capsys, tmp_path):
+    config = write_file(tmp_path, "designer.toml", DESIGNER_TOML)
+    traj = write_file(
+        tmp_path,
+        "short.toml",
+        '[trajectory]\nkind = "waypoints"\n'
+        "points = [[0.0, 0.0, 0.6], [0.05, 0.0, 0.55], [0.0, 0.0, 0.6]]\n"
+        "durations = [1.0, 1e-12]\n",
+    )
+    times = "0,0.5,1,1.0000000000005,1.000000000001"  # samples in the short segment
+    status, out, err = run(
+        capsys, "size", "--config", config, "--trajectory", traj, "--times", times
+    )
+    one_line_error(status, out, err)
+    assert "trajectory.durations[1] = 1e-12 s is too short" in err
+    assert "motion duration" not in err
+
+
+def test_helix_too_fast_names_duration_and_turns(capsys, tmp_path):
+    config = write_file(tmp_path, "designer.toml", DESIGNER_TOML)
+    traj = write_file(
+        tmp_path,
+        "fast.toml",
+        '[trajectory]\nkind = "helix"\ncenter = [0.0, 0.0, 0.6]\nradius = 0.05\n'
+        "turns = 1e10\nduration = 2.0\n",
+    )
+    status, out, err = run(capsys, "size", "--config", config, "--trajectory", traj)
+    one_line_error(status, out, err)
+    assert "trajectory.duration = 2.0 s is too short for trajectory.turns = 10000000000.0" in err
+
+
+@pytest.mark.parametrize("derivatives", [False, True])
+def test_table_too_close_in_time_names_the_rows(capsys, tmp_path, derivatives):
+    config = write_file(tmp_path, "designer.toml", DESIGNER_TOML)
+    if derivatives:
+        text = "t,x,y,z,vx,vy,vz,ax,ay,az\n0,0,0,0.6,0,0,0,0,0,0\n1e-300,0,0,0.61,0,0,0,0,0,0\n"
+    else:
+        rows = "".join(f"{k}e-300,0,0,{0.61 if k == 1 else 0.6}\n" for k in range(1, 6))
+        text = "t,x,y,z\n0,0,0,0.6\n" + rows
+    table = write_file(tmp_path, "tiny.csv", text)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        status, out, err = run(capsys, "solve", "--config", config, "--trajectory", table)
+    one_line_error(status, out, err)
+    assert "tiny.csv: trajectory table" in err and "too close in time" in err
+    assert "row 1 (line 2) to row 2 (line 3), 1e-300 s apart" in err
+
+
+def test_table_too_fast_names_the_rows(capsys, tmp_path):
+    config = write_file(tmp_path, "designer.toml", DESIGNER_TOML)
+    rows = "".join(f"{k},0,0,0.6\n" for k in range(1, 5))
+    table = write_file(tmp_path, "fast.csv", "t,x,y,z\n0,0,0,0.6\n1e-9,0,0,0.61\n" + rows)
+    status, out, err = run(capsys, "size", "--config", config, "--trajectory", table)
+    one_line_error(status, out, err)
+    assert "the motion is too fast" in err
+    assert "fast.csv: trajectory table row 1 (line 2) and row 2 (line 3), 1e-09 s apart" in err

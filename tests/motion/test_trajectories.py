@@ -12,6 +12,7 @@ import json
 import math
 import re
 import tomllib
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -21,9 +22,12 @@ from hypothesis import strategies as st
 from physics import free_body_forces, static_forces
 
 import upu3
+from upu3.errors import MotionError
+from upu3.motion.helix import HelixMotion
 from upu3.motion.quintic import quintic
-from upu3.motion.table import parse_table, read_table
+from upu3.motion.table import TableMotion, parse_table, read_table
 from upu3.motion.trajectory import read_trajectory_file
+from upu3.motion.waypoints import WaypointMotion
 
 PAPER = upu3.Manipulator.paper()
 # The how-to page of the trajectories: its examples load, its measured errors are measured.
@@ -522,3 +526,58 @@ def test_extra_columns_of_a_trajectory_table_are_ignored_with_one_warning_naming
     mine, theirs = table.evaluate(samples), reference.evaluate(samples)
     for name in ("position", "velocity", "acceleration"):
         np.testing.assert_array_equal(getattr(mine, name), getattr(theirs, name))
+
+
+# --- entries out of reach or too large, named; the pace of each kind ----------------------
+
+
+@pytest.mark.parametrize(
+    "far", [[0.05, 0.0, 1e300], [1e300, 1e300, 1e300], [1.7e308, 1.7e308, 0.0], [0.05, 0.0, 5.0]]
+)
+def test_far_waypoint_is_out_of_reach_without_numpy_warning(far):
+    manipulator = upu3.Manipulator(
+        base_radius=0.4, platform_radius=0.15, height=0.6, cylinder_length=0.7, piston_length=0.5
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(MotionError) as caught:
+            WaypointMotion([[0.0, 0.0, 0.6], far], [1.0], manipulator)
+    text = str(caught.value)
+    assert text.startswith("points[1] = ") and "out of reach: leg" in text
+    assert "above cylinder_length = 0.7 m" in text and "gimbal" not in text
+
+
+@pytest.mark.parametrize(
+    "key, value, named",
+    [
+        ("turns", 1e300, "turns = 1e+300: too large"),
+        ("rise", 1e308, "rise = 1e+308: too large"),
+        ("duration", 1e-200, "duration = 1e-200 s: too short"),
+    ],
+)
+def test_helix_overflow_names_its_entry(key, value, named):
+    entries = {"center": (0.0, 0.0, 0.6), "radius": 0.05, "turns": 1, "rise": 0.0}
+    entries["duration"] = 2.0
+    entries[key] = value
+    with pytest.raises(MotionError, match=named.replace("+", r"\+")):
+        HelixMotion(**entries)
+
+
+def test_helix_of_a_huge_duration_evaluates():
+    helix = HelixMotion((0.0, 0.0, 0.6), 0.05, 1.0, 0.01, 1e300)
+    samples = helix.evaluate(np.linspace(0.0, 1e300, 5))
+    assert np.all(np.isfinite(samples.acceleration))
+    # at rest at the ends, on the circle in between
+    np.testing.assert_allclose(samples.position[-1], [0.05, 0.0, 0.61], atol=1e-12)
+    radius = np.hypot(samples.position[:, 0], samples.position[:, 1])
+    np.testing.assert_allclose(radius, 0.05, rtol=1e-12)
+
+
+def test_pace_text_of_each_kind():
+    wp = WaypointMotion([[0, 0, 0.8], [0.01, 0, 0.8], [0, 0, 0.8]], [2.0, 0.5])
+    assert wp.pace_text(0.1).startswith("trajectory.durations[0] = 2.0 s")
+    assert wp.pace_text(2.2).startswith("trajectory.durations[1] = 0.5 s")
+    assert wp.pace_text(2.5).startswith("trajectory.durations[1] = 0.5 s")
+    table = TableMotion([0.0, 1.0, 1.5], [[0, 0, 0.8]] * 3, [[0, 0, 0]] * 3, [[0, 0, 0]] * 3)
+    assert "row 2 and row 3, 0.5 s apart" in table.pace_text(1.2)
+    assert "row 2 and row 3" in table.pace_text(1.5)

@@ -17,11 +17,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import config_file, one_line_error, run
+from conftest import DESIGNER_TOML, config_file, one_line_error, run, write_file
 
 import upu3
 from upu3.kinematics.inverse import leg_end_points
 from upu3.motion.base import uniform_times
+from upu3.motion.cosine import CosineMotion
+from upu3.motion.helix import HelixMotion
+from upu3.motion.table import TableMotion
+from upu3.motion.waypoints import WaypointMotion
 
 
 # ------------------------------------------------------------ the bodies' points, by hand
@@ -669,3 +673,79 @@ def test_report_lists_the_limit_warnings(capsys, tmp_path):
     status, out, err = run(capsys, "report", "--config", config, "--samples", "5", "-o", str(page))
     assert status == 0 and "warning" not in err, err
     assert "limits.stroke = [0.1, 0.9] m: every sample within them." in page.read_text()
+
+
+def test_animate_to_a_folder_says_folder(capsys, tmp_path):
+    status, out, err = run(capsys, "animate", "--samples", "3", "-o", str(tmp_path))
+    one_line_error(status, out, err)
+    assert "is a folder" in err
+
+
+def test_report_limits_are_plain_text(capsys, tmp_path):
+    pytest.importorskip("plotly")
+    config = write_file(tmp_path, "lim.toml", DESIGNER_TOML + "[limits]\nstroke = [0.05, 0.6]\n")
+    traj = write_file(
+        tmp_path,
+        "wp.toml",
+        '[trajectory]\nkind = "waypoints"\n'
+        "points = [[0.0, 0.0, 0.6], [0.05, 0.0, 0.55]]\ndurations = [1.0]\n",
+    )
+    html_path = tmp_path / "r.html"
+    status, out, err = run(
+        capsys,
+        "report",
+        "--config",
+        config,
+        "--trajectory",
+        traj,
+        "--samples",
+        "5",
+        "-o",
+        str(html_path),
+    )
+    assert status == 0, err
+    html = html_path.read_text()
+    page = re.sub(r"<script.*?</script>", "", html, flags=re.S)
+    assert "None" not in page
+    assert "&#x27;stroke&#x27;" not in page and "'stroke'" not in page
+    assert "<td>limits.stroke</td><td>0.05 to 0.6</td><td>m</td>" in page
+    assert "<td>limits.phi10_deg</td><td>unlimited</td>" in page
+
+
+def test_report_motion_text_has_no_class_name():
+    from upu3.app.report_command import _motion_text
+
+    texts = [
+        _motion_text("waypoints", WaypointMotion([[0, 0, 0.8], [0.01, 0, 0.8]], [2.0])),
+        _motion_text("helix", HelixMotion((0, 0, 0.8), 0.02, 1, 0.0, 2.0)),
+        _motion_text(
+            "table", TableMotion([0.0, 1.0], [[0, 0, 0.8]] * 2, [[0, 0, 0]] * 2, [[0, 0, 0]] * 2)
+        ),
+        _motion_text("vertical", CosineMotion((0, 0, 0.8), (0, 0, 0.15), 3.0)),
+    ]
+    for text in texts:
+        assert "Motion" not in text and "(" in text
+    assert texts[0] == (
+        "waypoints: 1 straight segment through 2 waypoints, at rest at each (quintic law), "
+        "duration 2 s"
+    )
+    assert "radius 0.02 m, 1 turn(s), rise 0 m" in texts[1]
+    assert "2 rows (velocities and accelerations given)" in texts[2]
+
+
+def test_report_page_names_the_waypoints(capsys, tmp_path):
+    pytest.importorskip("plotly")
+    traj = write_file(
+        tmp_path,
+        "wp.toml",
+        '[trajectory]\nkind = "waypoints"\n'
+        "points = [[0.0, 0.0, 0.8], [0.05, 0.0, 0.75]]\ndurations = [1.0]\n",
+    )
+    page = tmp_path / "r.html"
+    status, out, err = run(
+        capsys, "report", "--trajectory", traj, "--samples", "5", "-o", str(page)
+    )
+    assert status == 0, err
+    html = page.read_text()
+    assert "WaypointMotion" not in html
+    assert "1 straight segment through 2 waypoints" in html

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import os
 import re
 import sys
 import time
@@ -487,3 +488,16 @@ def test_failures_inside_simulate_say_the_time_not_a_sample():
         r"at t = [0-9.]+ s the simulated motion leaves the workspace: position = ", message
     )
     assert "sample" not in message and "position[" not in message
+
+
+def test_forces_that_overflow_stop_the_simulation_with_one_line(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "f.csv").write_text("t,f_A,f_B,f_C\n0,1e300,1e300,1e300\n3,1e300,1e300,1e300\n")
+    assert main(["simulate", "--forces", "f.csv"]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and len(err.strip().splitlines()) == 1, err
+    # Refused up front, naming the table's line and column (not a breakdown of the
+    # integration the huge forces would cause).
+    assert "f.csv: line 2, column f_A: the forces are too large" in err, err
+    assert "beyond 1e+13 N" in err and "Traceback" not in err
+    assert os.listdir(tmp_path) == ["f.csv"]
