@@ -5,7 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import heavy_model
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from physics import energy_rate, free_body_forces, static_forces
+from strategies import SETTINGS, cases
 
 import upu3
 from upu3.analysis.sampling import random_manipulator, random_motion, random_workspace_motion
@@ -281,3 +284,72 @@ def test_accuracy_across_the_workspace(axis):
         )
     assert worst_energy < 1e-7  # W per W of actuator power
     assert worst_agreement < 1e-8
+
+
+# --- properties over random manipulators and motions (hypothesis) -------------------------
+
+
+@SETTINGS
+@given(cases())
+def test_energy_balance(case):
+    m, motion, t = case
+    for method in upu3.METHODS:
+        result = upu3.solve_motion(m, motion, t, method, reactions=False)
+        scale = max(1.0, np.max(np.abs(result.power)))
+        residual = result.power.sum(1) - energy_rate(m, motion, t)
+        assert np.max(np.abs(residual)) < 1e-7 * scale
+
+
+def _rotate(vectors, angle):
+    c, s = np.cos(angle), np.sin(angle)
+    rotation = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return vectors @ rotation.T
+
+
+@SETTINGS
+@given(cases(), st.sampled_from(list(upu3.METHODS)))
+def test_symmetry_a_motion_turned_by_120_degrees_permutes_the_legs(case, method):
+    m, motion, t = case
+    s = motion.evaluate(t)
+    turn = 2 * np.pi / 3
+    base = upu3.inverse_dynamics(m, s.position, s.velocity, s.acceleration, method=method)
+    turned = upu3.inverse_dynamics(
+        m,
+        _rotate(s.position, turn),
+        _rotate(s.velocity, turn),
+        _rotate(s.acceleration, turn),
+        method=method,
+    )
+    # Leg B sits where leg A was, C where B was, A where C was.
+    permutation = [2, 0, 1]
+    np.testing.assert_allclose(turned.force, base.force[:, permutation], rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(turned.power, base.power[:, permutation], rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(turned.yaw_moment, base.yaw_moment, rtol=1e-9, atol=1e-9)
+
+
+@SETTINGS
+@given(cases(), st.floats(0.1, 10.0), st.sampled_from(list(upu3.METHODS)))
+def test_linearity_in_the_masses(case, k, method):
+    m, motion, t = case
+    scaled = upu3.Manipulator(
+        **{
+            **m.to_dict(),
+            "cylinder_mass": k * m.cylinder_mass,
+            "piston_mass": k * m.piston_mass,
+            "platform_mass": k * m.platform_mass,
+            "cylinder_inertia": tuple(k * v for v in m.cylinder_inertia),
+            "piston_inertia": tuple(k * v for v in m.piston_inertia),
+        }
+    )
+    base = upu3.solve_motion(m, motion, t, method)
+    np.testing.assert_allclose(
+        upu3.solve_motion(scaled, motion, t, method).force, k * base.force, rtol=1e-10, atol=1e-10
+    )
+
+
+def test_strategies_produce_cases():
+    """The filters above must not reject everything (a property over nothing is no test)."""
+    from hypothesis import find
+
+    found = find(cases(), lambda case: True, settings=settings(max_examples=200, deadline=None))
+    assert isinstance(found[0], upu3.Manipulator)

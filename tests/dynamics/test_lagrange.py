@@ -10,7 +10,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given
 from physics import free_body_forces, static_forces
+from strategies import SETTINGS, cases
 
 import upu3
 from upu3.analysis.sampling import random_manipulator, random_motion
@@ -139,3 +141,15 @@ def test_verify_passes_and_can_fail(capsys, monkeypatch):
     monkeypatch.setattr(upu3.analysis.verify, "ENERGY_TOLERANCE", 0.0)
     assert main(["verify", "--random", "0", "--samples", "5"]) == 1
     assert "verify failed" in capsys.readouterr().err
+
+
+@SETTINGS
+@given(cases(axes=("vertical", "tangent")))
+def test_two_methods_agree(case):
+    m, motion, t = case
+    a = upu3.solve_motion(m, motion, t, "recursive")
+    b = upu3.solve_motion(m, motion, t, "lagrange")
+    assert np.max(np.abs(a.force - b.force)) <= 1e-8 * np.max(np.abs(a.force)) + 1e-12
+    assert np.max(np.abs(a.yaw_moment - b.yaw_moment)) <= 1e-8 * (
+        1.0 + np.max(np.abs(a.yaw_moment))
+    )

@@ -11,9 +11,13 @@ import tracemalloc
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from strategies import FUZZ
 
 import upu3
-from upu3.io.forcetable import parse_force_table, read_force_table
+from upu3.io.forcetable import FORCE_COLUMNS, parse_force_table, read_force_table
+from upu3.simulation.forces import ForceTable
 
 
 def test_force_table_written_by_the_csv_module_is_read(tmp_path):
@@ -97,3 +101,48 @@ def test_a_json_file_given_as_forces_is_called_json(tmp_path):
 
     with pytest.raises(upu3.MotionError, match=r"looks like JSON .*expected CSV with a header"):
         read_force_table(path)
+
+
+# --- fuzzing: any text gives a force table or one clean line ------------------------------
+
+
+@pytest.mark.slow  # fuzzing: 300 examples
+@FUZZ
+@given(st.text(max_size=300))
+def test_any_text_gives_a_force_table_or_a_motion_error(text):
+    try:
+        table = parse_force_table(text)
+    except upu3.MotionError as error:
+        assert "\n" not in str(error)
+    else:
+        assert isinstance(table, ForceTable)
+
+
+cells = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+    st.sampled_from(["", " ", "1e999", "-0", "0x1", "1,5", "abc", "1e-400", "+3"]),
+)
+
+
+@pytest.mark.slow  # fuzzing: 300 examples
+@FUZZ
+@given(
+    st.permutations([*FORCE_COLUMNS, "extra"]).map(lambda names: names[: 3 + len(names) % 3]),
+    st.lists(st.lists(cells, min_size=3, max_size=6), max_size=6),
+)
+def test_csv_like_tables_give_a_force_table_or_a_motion_error(header, rows):
+    text = "\n".join([",".join(header), *(",".join(row) for row in rows)])
+    try:
+        table = parse_force_table(text)
+    except upu3.MotionError as error:
+        assert "\n" not in str(error)
+    else:
+        assert np.all(np.diff(table.time) > 0) and np.all(np.isfinite(table.force))
+
+
+def test_a_good_table_is_read(tmp_path):
+    path = tmp_path / "forces.csv"
+    path.write_text("t,f_A,f_B,f_C,P_A\n0,1,2,3,9\n0.5,4,5,6,9\n")
+    table = read_force_table(path)
+    np.testing.assert_array_equal(table.time, [0.0, 0.5])
+    np.testing.assert_array_equal(table.force, [[1, 2, 3], [4, 5, 6]])

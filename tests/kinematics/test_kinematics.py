@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given
 from scipy.optimize import fsolve
+from strategies import SETTINGS, cases
 
 import upu3
 from upu3.analysis.sampling import random_manipulator, random_motion
@@ -210,3 +212,14 @@ def test_shapes_are_batch_first(paper_manipulator):
     assert k.joint_velocity.shape == (1, 3, 3)
     with pytest.raises(upu3.MotionError, match=r"velocity: shape \(2, 3\) does not match"):
         solve_kinematics(m, m.central_position, np.zeros((2, 3)), np.zeros(3))
+
+
+@SETTINGS
+@given(cases())
+def test_loop_closure_along_any_regular_motion(case):
+    m, motion, t = case
+    position = motion.evaluate(t).position
+    reached = leg_end_points(m, inverse_kinematics(m, position))
+    np.testing.assert_allclose(
+        reached, position[:, None, :] + m.platform_joint_offsets, rtol=0, atol=1e-12
+    )

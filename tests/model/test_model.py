@@ -3,14 +3,19 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 import re
 from pathlib import Path
 
 import numpy as np
 import pytest
 from conftest import one_line_error, run
+from hypothesis import given
+from hypothesis import strategies as st
+from strategies import FUZZ
 
 import upu3
+from upu3.model.config import _TOML_LAYOUT
 
 FULL = """
 [geometry]
@@ -560,3 +565,102 @@ def test_numpy_booleans_and_arrays_are_not_numbers():
     for value in (np.array(True), np.bool_(True), np.array([5.0])):
         with pytest.raises(upu3.ConfigError, match="platform_mass = .*: expected a number"):
             upu3.Manipulator(platform_mass=value)
+
+
+# --- fuzzing the manipulator file: any input gives a model or one clean line --------------
+
+
+SECTIONS = list(_TOML_LAYOUT)
+
+
+KEYS = sorted({key for table in _TOML_LAYOUT.values() for key in table})
+
+
+values = st.recursive(
+    st.one_of(
+        st.none(),
+        st.booleans(),
+        st.integers(min_value=-(10**400), max_value=10**400),
+        st.floats(allow_nan=True, allow_infinity=True),
+        st.text(max_size=12),
+        st.sampled_from(["joint", "com", "vertical", "tangent"]),
+    ),
+    lambda children: (
+        st.lists(children, max_size=4) | st.dictionaries(st.text(max_size=6), children, max_size=3)
+    ),
+    max_leaves=12,
+)
+
+
+tables = st.dictionaries(st.sampled_from(KEYS) | st.text(max_size=8), values, max_size=6)
+
+
+documents = st.dictionaries(
+    st.sampled_from(SECTIONS) | st.text(max_size=8), tables | values, max_size=5
+)
+
+
+@pytest.mark.slow  # fuzzing: 300 examples
+@FUZZ
+@given(documents)
+def test_structured_descriptions_give_a_model_or_a_config_error(document):
+    try:
+        model = upu3.Manipulator.from_mapping(document)
+    except upu3.ConfigError as error:
+        assert "\n" not in str(error)
+    else:
+        assert math.isfinite(model.initial_slider)
+
+
+@pytest.mark.slow  # fuzzing: 300 examples
+@FUZZ
+@given(st.binary(max_size=400))
+def test_any_bytes_give_a_model_or_a_config_error(tmp_path_factory, raw):
+    path = tmp_path_factory.mktemp("toml") / "fuzz.toml"
+    path.write_bytes(raw)
+    try:
+        upu3.Manipulator.from_toml(path)
+    except upu3.ConfigError as error:
+        assert "\n" not in str(error)
+
+
+toml_lines = st.lists(
+    st.one_of(
+        st.sampled_from([f"[{s}]" for s in SECTIONS] + ["[geometry", "[[mass]]", ""]),
+        st.builds(
+            lambda k, v: f"{k} = {v}",
+            st.sampled_from(KEYS),
+            st.sampled_from(
+                [
+                    "0.5",
+                    "-1",
+                    "nan",
+                    "inf",
+                    "1e400",
+                    '"x"',
+                    "[1, 2, 3]",
+                    "true",
+                    "[0.1, 0.2]",
+                    "{a = 1}",
+                    "0x10",
+                    "1_000",
+                    '"com"',
+                    "[[0,0,1]]",
+                ]
+            ),
+        ),
+    ),
+    max_size=12,
+)
+
+
+@pytest.mark.slow  # fuzzing: 300 examples
+@FUZZ
+@given(toml_lines)
+def test_toml_like_text_gives_a_model_or_a_config_error(tmp_path_factory, lines):
+    path = tmp_path_factory.mktemp("toml") / "fuzz.toml"
+    path.write_text("\n".join(lines))
+    try:
+        upu3.Manipulator.from_toml(path)
+    except upu3.ConfigError as error:
+        assert "\n" not in str(error)
