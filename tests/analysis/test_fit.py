@@ -554,6 +554,13 @@ def test_an_amplitude_that_does_not_fit_suggests_one_that_does(capsys):
     assert match, err
     # ... and the suggestion is one the manipulator follows (solve succeeds with it).
     assert main(["solve", "--amplitude", f"{match.group(1)},0,0"]) == 0
+    capsys.readouterr()
+    # An amplitude beyond any reach is answered with one that fits as well.
+    assert run(capsys, "solve", "--amplitude", "0.5,0,0", "--samples", "3")[0] == 0
+    status, out, err = run(capsys, "solve", "--amplitude", "1e20,0,0", "--samples", "3")
+    one_line_error(status, out, err)
+    assert "no smaller amplitude" not in err
+    assert "follows --amplitude" in err
 
 
 # --- the default case and amplitudes that do not fit --------------------------------------
@@ -578,14 +585,6 @@ def test_default_case_that_does_not_fit_names_the_case(capsys, tmp_path):
         capsys, "solve", "--config", config, "--amplitude", suggested, "--samples", "31"
     )
     assert status == 0, err  # the amplitude it suggests does fit
-
-
-def test_huge_amplitude_does_not_deny_a_fitting_one(capsys):
-    assert run(capsys, "solve", "--amplitude", "0.5,0,0", "--samples", "3")[0] == 0
-    status, out, err = run(capsys, "solve", "--amplitude", "1e20,0,0", "--samples", "3")
-    one_line_error(status, out, err)
-    assert "no smaller amplitude" not in err
-    assert "follows --amplitude" in err
 
 
 # --- the amplitude suggested is the largest that fits -------------------------------------

@@ -8,40 +8,6 @@ import io
 
 from conftest import run
 
-# --- reproduce says which architecture each row is ----------------------------------------
-
-
-def test_reproduce_with_tangent_axes_labels_rows_and_simulations(capsys, tmp_path):
-    status, out, err = run(
-        capsys, "reproduce", "--base-axis", "tangent", "--out", str(tmp_path), "--samples", "31"
-    )
-    assert status == 0, err
-    rows = [line.split() for line in out.splitlines()[1:13]]
-    # Each row: the label, the actuator, peak |f|, peak |P|, work, peak |M_yaw|, and the
-    # stroke's two margins to the limits.
-    labels = [" ".join(row[:-7]) for row in rows]
-    assert labels[:3] == ["vertical, tangent axes (given)"] * 3
-    assert labels[3:6] == ["vertical, vertical axes"] * 3
-    # The two architectures' rows differ where they should: M_yaw only with vertical axes.
-    assert float(rows[0][-3]) == 0.0 and float(rows[3][-3]) > 1.0
-    assert "the paper's platform" not in out
-    vertical_line = next(line for line in out.splitlines() if line.startswith("vertical:"))
-    assert "with tangent base axes (the manipulator given) the platform cannot turn" in (
-        vertical_line
-    )
-    assert "too coarse" not in out
-
-
-def test_reproduce_with_two_samples_says_the_error_is_the_sampling(capsys, tmp_path):
-    status, out, err = run(capsys, "reproduce", "--out", str(tmp_path), "--samples", "2")
-    assert status == 0, err
-    vertical_line = next(line for line in out.splitlines() if line.startswith("vertical:"))
-    assert "forces sampled every 3 s" in vertical_line
-    assert "2 samples are too coarse for this comparison" in vertical_line
-    # The summary's peaks and work (zero power at both ends) are flagged as coarse too.
-    assert "peaks and work over only 2 samples: too coarse to trust" in out
-
-
 # --- reproduce's files name the axes they used --------------------------------------------
 
 
@@ -56,12 +22,12 @@ def table(path):
     return list(csv.DictReader(io.StringIO(path.read_text())))
 
 
-def test_reproduce_with_tangent_axes_writes_the_vertical_axes_for_comparison(
+def test_reproduce_with_tangent_axes_writes_and_labels_the_vertical_axes_for_comparison(
     capsys, tmp_path, monkeypatch
 ):
     one_example(monkeypatch)
-    status, _, err = run(
-        capsys, "reproduce", "--base-axis", "tangent", "--out", str(tmp_path), "--samples", "11"
+    status, out, err = run(
+        capsys, "reproduce", "--base-axis", "tangent", "--out", str(tmp_path), "--samples", "31"
     )
     assert status == 0, err
     names = sorted(p.name for p in tmp_path.glob("*.csv"))
@@ -72,11 +38,27 @@ def test_reproduce_with_tangent_axes_writes_the_vertical_axes_for_comparison(
     assert max(abs(float(row["M_yaw"])) for row in compared) > 1.0
     labels = [row["example"] for row in table(tmp_path / "summary.csv")]
     assert labels == ["vertical, tangent axes (given)"] * 3 + ["vertical, vertical axes"] * 3
+    # The printed summary: each row the label, the actuator, peak |f|, peak |P|, work,
+    # peak |M_yaw|, and the stroke's two margins to the limits.
+    rows = [line.split() for line in out.splitlines()[1:7]]
+    labels = [" ".join(row[:-7]) for row in rows]
+    assert labels[:3] == ["vertical, tangent axes (given)"] * 3
+    assert labels[3:6] == ["vertical, vertical axes"] * 3
+    # The two architectures' rows differ where they should: M_yaw only with vertical axes.
+    assert float(rows[0][-3]) == 0.0 and float(rows[3][-3]) > 1.0
+    assert "the paper's platform" not in out
+    vertical_line = next(line for line in out.splitlines() if line.startswith("vertical:"))
+    assert "with tangent base axes (the manipulator given) the platform cannot turn" in (
+        vertical_line
+    )
+    assert "too coarse" not in out
 
 
-def test_reproduce_default_summary_labels_the_axes(capsys, tmp_path, monkeypatch):
+def test_reproduce_default_summary_labels_the_axes_and_two_samples_are_too_coarse(
+    capsys, tmp_path, monkeypatch
+):
     one_example(monkeypatch)
-    status, _, err = run(capsys, "reproduce", "--out", str(tmp_path), "--samples", "11")
+    status, out, err = run(capsys, "reproduce", "--out", str(tmp_path), "--samples", "2")
     assert status == 0, err
     assert sorted(p.name for p in tmp_path.glob("*.csv")) == [
         "summary.csv",
@@ -85,6 +67,12 @@ def test_reproduce_default_summary_labels_the_axes(capsys, tmp_path, monkeypatch
     ]
     labels = [row["example"] for row in table(tmp_path / "summary.csv")]
     assert labels == ["vertical, vertical axes (given)"] * 3 + ["vertical, tangent axes"] * 3
+    # With two samples the error of the simulation is the sampling's, and says so.
+    vertical_line = next(line for line in out.splitlines() if line.startswith("vertical:"))
+    assert "forces sampled every 3 s" in vertical_line
+    assert "2 samples are too coarse for this comparison" in vertical_line
+    # The summary's peaks and work (zero power at both ends) are flagged as coarse too.
+    assert "peaks and work over only 2 samples: too coarse to trust" in out
 
 
 def test_reproduce_with_axes_given_as_vectors_compares_with_both(capsys, tmp_path, monkeypatch):

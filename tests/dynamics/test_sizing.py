@@ -390,6 +390,17 @@ def test_size_shows_the_margins_to_the_file_limits(capsys, tmp_path, horizontal)
         words = line.split()
         assert float(words[-2]) == pytest.approx(data[name]["stroke_margin_low"], rel=5e-6)
         assert float(words[-1]) == pytest.approx(data[name]["stroke_margin_high"], rel=5e-6)
+    # The designer's geometry along waypoints: the margins are in the table too.
+    designer = write_file(tmp_path, "lim.toml", DESIGNER_TOML + "[limits]\nstroke = [0.05, 0.6]\n")
+    traj = write_file(
+        tmp_path,
+        "wp.toml",
+        '[trajectory]\nkind = "waypoints"\n'
+        "points = [[0.0, 0.0, 0.6], [0.05, 0.0, 0.55]]\ndurations = [1.0]\n",
+    )
+    status, out, err = run(capsys, "size", "--config", designer, "--trajectory", traj)
+    assert status == 0, err
+    assert "margin" in out.lower()
 
 
 def test_report_sizing_table_has_the_margins(horizontal):
@@ -428,16 +439,3 @@ def test_reproduce_summary_has_the_margins(horizontal):
         assert float(row["stroke_margin_high_m"]) == item.stroke_margin_high
     # Summaries without the manipulator have no such columns.
     assert "margin" not in summary_text({"horizontal": result.summary()}, m.base_axis)
-
-
-def test_size_shows_margin_to_stroke_limits(capsys, tmp_path):
-    config = write_file(tmp_path, "lim.toml", DESIGNER_TOML + "[limits]\nstroke = [0.05, 0.6]\n")
-    traj = write_file(
-        tmp_path,
-        "wp.toml",
-        '[trajectory]\nkind = "waypoints"\n'
-        "points = [[0.0, 0.0, 0.6], [0.05, 0.0, 0.55]]\ndurations = [1.0]\n",
-    )
-    status, out, err = run(capsys, "size", "--config", config, "--trajectory", traj)
-    assert status == 0, err
-    assert "margin" in out.lower()

@@ -340,9 +340,8 @@ def test_fk_command_honours_the_file_stroke(capsys, tmp_path):
     m = upu3.Manipulator.from_toml(config)
     expected = upu3.forward_kinematics(m, [0.3, 0.3, 0.05], allow_limits=True)
     assert out == "x,y,z\n" + ",".join(repr(float(v)) for v in expected[0]) + "\n"
-
-
-def test_fk_names_sliders_beyond_the_stroke_limit(capsys, tmp_path):
-    config = write_file(tmp_path, "lim.toml", DESIGNER_TOML + "[limits]\nstroke = [0.12, 0.6]\n")
-    status, out, err = run(capsys, "fk", "--config", config, "--sliders", "0.05,0.05,0.05")
+    # The designer's geometry with a stroke of its own: the file's key is named too.
+    stroke = DESIGNER_TOML + "[limits]\nstroke = [0.12, 0.6]\n"
+    designer = write_file(tmp_path, "lim.toml", stroke)
+    status, out, err = run(capsys, "fk", "--config", designer, "--sliders", "0.05,0.05,0.05")
     assert "limits.stroke" in err

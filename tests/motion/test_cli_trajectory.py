@@ -424,15 +424,6 @@ def test_helix_huge_entry_is_named(capsys, tmp_path, key, value):
     assert f"trajectory.{key}" in err
 
 
-def test_table_with_tiny_time_steps_is_one_named_line(capsys, tmp_path):
-    config = write_file(tmp_path, "designer.toml", DESIGNER_TOML)
-    rows = "".join(f"{k}e-300,0,0,{0.61 if k == 1 else 0.6}\n" for k in range(1, 6))
-    table = write_file(tmp_path, "tiny.csv", "t,x,y,z\n0,0,0,0.6\n" + rows)
-    status, out, err = run(capsys, "size", "--config", config, "--trajectory", table)
-    one_line_error(status, out, err)
-    assert "tiny.csv" in err
-
-
 def test_short_waypoint_segment_is_named(capsys, tmp_path):
     config = write_file(tmp_path, "designer.toml", DESIGNER_TOML)
     traj = write_file(
@@ -464,8 +455,9 @@ def test_helix_too_fast_names_duration_and_turns(capsys, tmp_path):
     assert "trajectory.duration = 2.0 s is too short for trajectory.turns = 10000000000.0" in err
 
 
+@pytest.mark.parametrize("command", ["solve", "size"])
 @pytest.mark.parametrize("derivatives", [False, True])
-def test_table_too_close_in_time_names_the_rows(capsys, tmp_path, derivatives):
+def test_table_too_close_in_time_names_the_rows(capsys, tmp_path, derivatives, command):
     config = write_file(tmp_path, "designer.toml", DESIGNER_TOML)
     if derivatives:
         text = "t,x,y,z,vx,vy,vz,ax,ay,az\n0,0,0,0.6,0,0,0,0,0,0\n1e-300,0,0,0.61,0,0,0,0,0,0\n"
@@ -475,7 +467,7 @@ def test_table_too_close_in_time_names_the_rows(capsys, tmp_path, derivatives):
     table = write_file(tmp_path, "tiny.csv", text)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        status, out, err = run(capsys, "solve", "--config", config, "--trajectory", table)
+        status, out, err = run(capsys, command, "--config", config, "--trajectory", table)
     one_line_error(status, out, err)
     assert "tiny.csv: trajectory table" in err and "too close in time" in err
     assert "row 1 (line 2) to row 2 (line 3), 1e-300 s apart" in err

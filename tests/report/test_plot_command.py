@@ -205,18 +205,13 @@ def test_plot_with_stdout_closed_fails_before_writing(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_plot_empty_quantity_lists_the_quantities(capsys, tmp_path):
-    out_dir = str(tmp_path / "plots")
-    status, out, err = run(capsys, "plot", "--samples", "3", "--out", out_dir, "--quantities", "")
-    one_line_error(status, out, err)
-    assert "CSV header" not in err
-    assert all(name in err for name in ("force", "power", "slider", "angles"))
-
-
-def test_plot_empty_quantity_in_a_list(capsys, tmp_path):
+@pytest.mark.parametrize("quantities", ["", "force,"])
+def test_an_empty_quantity_lists_the_quantities(capsys, tmp_path, quantities):
+    out_dir = tmp_path / "plots"
     status, out, err = run(
-        capsys, "plot", "--samples", "3", "--out", str(tmp_path / "p"), "--quantities", "force,"
+        capsys, "plot", "--samples", "3", "--out", str(out_dir), "--quantities", quantities
     )
     one_line_error(status, out, err)
+    assert "CSV header" not in err
     assert "of force, power, slider, angles" in err
-    assert not (tmp_path / "p").exists()
+    assert not out_dir.exists()

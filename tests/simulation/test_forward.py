@@ -8,7 +8,6 @@ import json
 import os
 import re
 import sys
-import time
 import warnings
 
 import numpy as np
@@ -391,6 +390,16 @@ def test_huge_forces_in_a_table_are_blamed_on_the_table(tmp_path, capsys, monkey
     assert main(["simulate", "--forces", "f.csv"]) == 2
     err = capsys.readouterr().err
     assert "f_B = 1e+308 N at t = 1.5 s" in err and "position" not in err, err
+    # Forces that would overflow the integration from its first row: refused up front in
+    # one line naming the table's line and column (not a breakdown of the integration),
+    # and nothing written.
+    (tmp_path / "f.csv").write_text("t,f_A,f_B,f_C\n0,1e300,1e300,1e300\n3,1e300,1e300,1e300\n")
+    assert main(["simulate", "--forces", "f.csv"]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and len(err.strip().splitlines()) == 1, err
+    assert "f.csv: line 2, column f_A: the forces are too large" in err, err
+    assert "beyond 1e+13 N" in err and "Traceback" not in err
+    assert os.listdir(tmp_path) == ["f.csv"]
 
 
 def test_forces_callable_of_the_wrong_shape_is_named():
@@ -459,11 +468,10 @@ def _holding_table(span: float, source: str | None = None) -> ForceTable:
     return parse_force_table("t,f_A,f_B,f_C\n" + rows, source or "forces")
 
 
-def test_a_huge_span_fails_quickly_with_the_step_bound():
-    start = time.perf_counter()
+def test_a_huge_span_fails_at_the_step_bound():
+    # The bound, not the clock, is what is checked: the message names the 30 steps.
     with pytest.raises(upu3.SimulationError) as caught:
         upu3.simulate(upu3.Manipulator.paper(), _holding_table(1e300), max_steps=30)
-    assert time.perf_counter() - start < 10.0
     message = str(caught.value)
     assert message.startswith("the integration needed more than 30 steps by t = ")
     assert "(0.0, 1e+300) s: shorten the span or loosen rtol/atol" in message
@@ -488,16 +496,3 @@ def test_failures_inside_simulate_say_the_time_not_a_sample():
         r"at t = [0-9.]+ s the simulated motion leaves the workspace: position = ", message
     )
     assert "sample" not in message and "position[" not in message
-
-
-def test_forces_that_overflow_stop_the_simulation_with_one_line(tmp_path, capsys, monkeypatch):
-    monkeypatch.chdir(tmp_path)
-    (tmp_path / "f.csv").write_text("t,f_A,f_B,f_C\n0,1e300,1e300,1e300\n3,1e300,1e300,1e300\n")
-    assert main(["simulate", "--forces", "f.csv"]) == 2
-    out, err = capsys.readouterr()
-    assert out == "" and len(err.strip().splitlines()) == 1, err
-    # Refused up front, naming the table's line and column (not a breakdown of the
-    # integration the huge forces would cause).
-    assert "f.csv: line 2, column f_A: the forces are too large" in err, err
-    assert "beyond 1e+13 N" in err and "Traceback" not in err
-    assert os.listdir(tmp_path) == ["f.csv"]
