@@ -131,10 +131,13 @@ phi21_deg = [-40, 40]
 # kind a whole module or a fixture stands for is marked here (exact: every test of the
 # module, every test that asks for the fixture); the others carry their own mark.
 MODULE_MARKS = {"test_engines.py": "engines"}
-FIXTURE_MARKS = {"browser": "browser", "scheduler": "dask"}
-# Module-scope fixtures that start something (a browser, a Dask scheduler and its
-# workers): their tests go to one xdist worker (--dist loadgroup), which starts it once.
-FIXTURE_GROUPS = {"browser": "browser", "scheduler": "dask-scheduler"}
+# The documentation site (tests/docs/test_docs_site.py) is built by `mkdocs build
+# --strict` first: seconds of its own, so slow.
+FIXTURE_MARKS = {"browser": "browser", "scheduler": "dask", "site": "slow"}
+# Module-scope fixtures that start or build something (a browser, a Dask scheduler and
+# its workers, the site): their tests go to one xdist worker (--dist loadgroup), which
+# does it once. The site's tests join its browser tests, which serve it.
+FIXTURE_GROUPS = {"browser": "browser", "scheduler": "dask-scheduler", "site": "browser"}
 
 
 def pytest_collection_modifyitems(config, items):
@@ -151,6 +154,55 @@ def pytest_collection_modifyitems(config, items):
             for fixture, group in FIXTURE_GROUPS.items():
                 if fixture in fixtures:
                     item.add_marker(pytest.mark.xdist_group(group))
+
+
+# ------------------------------------------------------------ reproduce's simulations
+# `upu3 reproduce` integrates the forces it computed, for each example and both
+# architectures (to rtol 1e-11: over 10 s of CPU for vertical axes, whose platform
+# turns), and some twenty tests run it to check its files, folders and words, many on
+# the same examples at the same samples. Each distinct simulation is integrated once per
+# process and given back as a copy: the same result, bit for bit (simulate is
+# deterministic; the simulations themselves are tested in tests/simulation/).
+_SIMULATIONS: dict = {}
+
+
+@pytest.fixture
+def uncached_simulations():
+    """Asked for by a test that must integrate reproduce's simulations itself (that a
+    second run gives the same bytes)."""
+
+
+@pytest.fixture(autouse=True)
+def _each_reproduce_simulation_once(request, monkeypatch):
+    if "uncached_simulations" in request.fixturenames:
+        return
+    import copy
+    import warnings
+
+    import upu3.app.reproduce as reproduce
+
+    real = reproduce.simulate
+
+    def once(manipulator, forces, *args, **kwargs):
+        if args or set(kwargs) != {"times"} or not isinstance(manipulator, upu3.Manipulator):
+            return real(manipulator, forces, *args, **kwargs)
+        times = np.asarray(kwargs["times"])
+        key = (manipulator, forces.time.tobytes(), forces.force.tobytes(), times.tobytes())
+        if key not in _SIMULATIONS:
+            with warnings.catch_warnings(record=True) as said:
+                warnings.simplefilter("always")
+                try:
+                    _SIMULATIONS[key] = (real(manipulator, forces, times=times), None, said)
+                except upu3.SimulationError as error:
+                    _SIMULATIONS[key] = (None, error, said)
+        result, error, said = _SIMULATIONS[key]
+        for w in said:  # what it warned, every time, through the filters of this call
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+        if error is not None:
+            raise copy.deepcopy(error)
+        return copy.deepcopy(result)
+
+    monkeypatch.setattr(reproduce, "simulate", once)
 
 
 # The compiled kernel, compiled (or loaded from numba's cache) before pytest-xdist starts

@@ -342,7 +342,7 @@ def test_a_full_disk_during_reproduce_names_the_folder(tmp_path, capsys, monkeyp
 # --- 6. reproducible figures -----------------------------------------------------------
 
 
-def test_reproduce_twice_gives_the_same_bytes(reproduced, tmp_path):
+def test_reproduce_twice_gives_the_same_bytes(reproduced, tmp_path, uncached_simulations):
     again = tmp_path / "again"
     with umask(0o027):
         assert main(["reproduce", "--out", str(again), "--samples", "31"]) == 0
@@ -752,18 +752,22 @@ def as_nobody(*argv: str) -> tuple[int, str]:
     return os.waitstatus_to_exitcode(code), err
 
 
-def test_forces_from_a_process_substitution_and_dev_stdin(tmp_path):
-    expected = shell(
-        f"{UPU3} solve --samples 5 > t.csv && {UPU3} simulate --forces t.csv", cwd=tmp_path
-    )
-    assert expected.returncode == 0, expected.stderr
+def test_forces_from_a_process_substitution_and_dev_stdin(tmp_path, capsys):
+    # Tangent axes hold the platform: a short simulation, the same reading of the table.
+    axis = "--base-axis tangent"
+    status, table, err = run(capsys, "solve", "--samples", "5", *axis.split())
+    assert status == 0, err
+    (tmp_path / "t.csv").write_text(table)
+    forces = str(tmp_path / "t.csv")
+    status, expected, err = run(capsys, "simulate", "--forces", forces, *axis.split())
+    assert status == 0, err
     for command in (
-        f"{UPU3} simulate --forces <({UPU3} solve --samples 5)",
-        f"{UPU3} solve --samples 5 | {UPU3} simulate --forces /dev/stdin",
+        f"{UPU3} simulate {axis} --forces <({UPU3} solve {axis} --samples 5)",
+        f"{UPU3} solve {axis} --samples 5 | {UPU3} simulate {axis} --forces /dev/stdin",
     ):
         done = shell(command, cwd=tmp_path)
         assert done.returncode == 0, (command, done.stderr)
-        assert done.stdout == expected.stdout
+        assert done.stdout.decode() == expected
 
 
 def test_config_from_dev_null_and_a_process_substitution(capsys):
