@@ -70,6 +70,7 @@ def _next_step(amplitude) -> tuple[float, float, float]:
     return tuple(v * (largest + step) / largest for v in amplitude)
 
 
+@pytest.mark.slow
 def test_designer_runs_reproduce_verify_and_check(capsys, tmp_path, designer_toml):
     config = str(designer_toml)
     out = tmp_path / "out"
@@ -356,6 +357,7 @@ def _lowest_vertical_reach(m: upu3.Manipulator) -> float:
     return float(np.max(np.sqrt(m.piston_length**2 - rho**2)))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("command", ["reproduce", "verify"])
 def test_an_example_that_does_not_fit_runs_scaled_to_the_amplitude_that_fits(
     capsys, tmp_path, command
@@ -437,6 +439,7 @@ def test_fit_keeps_the_joint_angle_limits():
         upu3.solve_motion(m, larger, uniform_times(3.0, 1001), reactions=False)
 
 
+@pytest.mark.slow
 def test_verify_and_reproduce_run_with_a_narrow_stroke(capsys, tmp_path):
     config = config_file(capsys, tmp_path / "narrow.toml", stroke=(0.1, 0.9))
     status, out, err = run(capsys, "-v", "verify", "--config", config, "--random", "0")

@@ -304,6 +304,7 @@ def test_condition_numbers_are_the_frobenius_ones_of_the_docs(rng):
 ALMOST_VERTICAL = "[joints]\nbase_axis = [[1e-11, 0, -1], [0, 0, -1], [0, 0, -1]]\n"
 
 
+@pytest.mark.slow
 def test_check_calls_a_constraint_singularity_singular_and_strict_fails(capsys, tmp_path):
     config = tmp_path / "axe.toml"
     config.write_text(ALMOST_VERTICAL)

@@ -76,6 +76,7 @@ def test_config_round_trip(capsys, tmp_path):
     assert upu3.Manipulator.from_toml(path) == upu3.Manipulator.paper()
 
 
+@pytest.mark.slow
 def test_reproduce_writes_figures_tables_and_summary(capsys, tmp_path):
     out_dir = tmp_path / "results"
     status, out, err = run(capsys, "reproduce", "--out", str(out_dir), "--samples", "61")

@@ -6,6 +6,7 @@ from __future__ import annotations
 import csv
 import io
 
+import pytest
 from conftest import run
 
 # --- reproduce's files name the axes they used --------------------------------------------
@@ -22,6 +23,7 @@ def table(path):
     return list(csv.DictReader(io.StringIO(path.read_text())))
 
 
+@pytest.mark.slow
 def test_reproduce_with_tangent_axes_writes_and_labels_the_vertical_axes_for_comparison(
     capsys, tmp_path, monkeypatch
 ):
@@ -54,6 +56,7 @@ def test_reproduce_with_tangent_axes_writes_and_labels_the_vertical_axes_for_com
     assert "too coarse" not in out
 
 
+@pytest.mark.slow
 def test_reproduce_default_summary_labels_the_axes_and_two_samples_are_too_coarse(
     capsys, tmp_path, monkeypatch
 ):
@@ -75,6 +78,7 @@ def test_reproduce_default_summary_labels_the_axes_and_two_samples_are_too_coars
     assert "peaks and work over only 2 samples: too coarse to trust" in out
 
 
+@pytest.mark.slow
 def test_reproduce_with_axes_given_as_vectors_compares_with_both(capsys, tmp_path, monkeypatch):
     one_example(monkeypatch)
     config = tmp_path / "tilted.toml"
@@ -101,6 +105,7 @@ def test_reproduce_with_axes_given_as_vectors_compares_with_both(capsys, tmp_pat
 WIDE = "[geometry]\nplatform_radius = 0.35\n"
 
 
+@pytest.mark.slow
 def test_reproduce_of_a_platform_that_leaves_the_workspace_still_writes_everything(
     capsys, tmp_path, monkeypatch
 ):

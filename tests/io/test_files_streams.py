@@ -194,6 +194,7 @@ def reproduced(tmp_path_factory):
     return folder
 
 
+@pytest.mark.slow
 def test_reproduce_honours_the_umask(reproduced):
     assert mode(reproduced) == 0o750
     files = list(reproduced.iterdir())
@@ -208,6 +209,7 @@ def one_example(monkeypatch):
     monkeypatch.setattr(upu3.app.reproduce, "EXAMPLES", upu3.app.reproduce.EXAMPLES[:1])
 
 
+@pytest.mark.slow
 def test_reproduce_into_an_existing_folder_keeps_links_and_modes(tmp_path, capsys, monkeypatch):
     out = tmp_path / "results"
     out.mkdir()
@@ -329,6 +331,7 @@ def test_a_full_disk_names_the_users_path_and_keeps_the_old_file(tmp_path, capsy
     assert sorted(p.name for p in tmp_path.iterdir()) == ["model.xml"]
 
 
+@pytest.mark.slow
 def test_a_full_disk_during_reproduce_names_the_folder(tmp_path, capsys, monkeypatch):
     out = tmp_path / "results"
     one_example(monkeypatch)
@@ -342,6 +345,7 @@ def test_a_full_disk_during_reproduce_names_the_folder(tmp_path, capsys, monkeyp
 # --- 6. reproducible figures -----------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_reproduce_twice_gives_the_same_bytes(reproduced, tmp_path, uncached_simulations):
     again = tmp_path / "again"
     with umask(0o027):
@@ -358,6 +362,7 @@ def test_reproduce_twice_gives_the_same_bytes(reproduced, tmp_path, uncached_sim
 # --- 4. signals ------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_sigterm_and_sighup_during_reproduce_clean_up(tmp_path):
     """Two runs at once (one per signal): each signalled once its staging folder holds
     figures; each ends with its status and one line, leaving no staging and no folder."""
@@ -471,6 +476,7 @@ def test_reproduce_out_is_a_file(tmp_path, capsys):
     assert target.read_text() == "keep me"
 
 
+@pytest.mark.slow
 def test_interrupted_reproduce_leaves_the_folder_as_it_was(tmp_path, capsys, monkeypatch):
     import upu3.app.plotting
 
@@ -583,6 +589,7 @@ def snapshot(folder: Path) -> dict[str, tuple]:
     return entries
 
 
+@pytest.mark.slow
 def test_a_full_device_in_an_existing_folder_leaves_the_folder_as_it_was(
     tmp_path, capsys, monkeypatch
 ):
@@ -622,6 +629,7 @@ def _prepared_folder(tmp_path, capsys, monkeypatch) -> tuple[Path, Path]:
     return out, outside
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("failure", "status"),
     [(OSError(errno.ENOSPC, os.strerror(errno.ENOSPC)), 2), (KeyboardInterrupt(), 130)],
@@ -661,6 +669,7 @@ def test_a_failure_in_the_middle_of_the_install_puts_everything_back(
     ]
 
 
+@pytest.mark.slow
 def test_a_link_to_another_file_system_is_replaced(tmp_path, capsys, monkeypatch):
     """The staging folder is beside the output folder; a link in it may point to
     another file system, where no rename reaches: the file is copied across."""
@@ -752,6 +761,7 @@ def as_nobody(*argv: str) -> tuple[int, str]:
     return os.waitstatus_to_exitcode(code), err
 
 
+@pytest.mark.slow
 def test_forces_from_a_process_substitution_and_dev_stdin(tmp_path, capsys):
     # Tangent axes hold the platform: a short simulation, the same reading of the table.
     axis = "--base-axis tangent"

@@ -77,6 +77,7 @@ class _LongRows(io.RawIOBase):
         return count
 
 
+@pytest.mark.slow
 def test_force_tables_are_streamed_without_a_size_cap(monkeypatch):
     """210 MB (beyond the former 200 MB cap) read with a few MB of memory."""
     raw = _LongRows(2100, 100_000)

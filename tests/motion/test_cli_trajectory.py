@@ -306,6 +306,7 @@ def test_a_misspelt_trajectory_column_is_refused_with_a_suggestion(capsys, tmp_p
     assert "unknown column 'vx_'; did you mean 'vx'?" in err
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("command", ["solve", "check", "size", "plot", "animate"])
 def test_a_cosine_file_that_does_not_fit_is_named_and_answered_as_amplitude_is(
     capsys, tmp_path, command

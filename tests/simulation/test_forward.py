@@ -297,6 +297,7 @@ def test_simulate_reads_stdin(capsys, monkeypatch):
     )
 
 
+@pytest.mark.slow
 def test_simulate_starts_from_the_state_solve_wrote(capsys, monkeypatch):
     """The second half of the vertical example (tangent axes: the joints hold the yaw).
     From the table's first row the simulated motion ends where the prescribed one does;
@@ -331,6 +332,7 @@ def test_simulate_starts_from_the_state_solve_wrote(capsys, monkeypatch):
 WIDE = "[geometry]\nplatform_radius = 0.35\n"
 
 
+@pytest.mark.slow
 def test_simulate_gives_back_the_motion_integrated_before_leaving_the_workspace(tmp_path):
     config = tmp_path / "wide.toml"
     config.write_text(WIDE)
@@ -359,6 +361,7 @@ def test_simulation_error_before_integrating_has_no_partial_motion():
     assert caught.value.partial is None and caught.value.time is None
 
 
+@pytest.mark.slow
 def test_a_table_with_part_of_the_state_says_which_columns_are_missing(capsys, tmp_path):
     """x,y,z without vx,vy,vz: the state needs all six; the message says which are there
     and which are missing (it used to say the table had none)."""
