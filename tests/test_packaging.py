@@ -56,3 +56,20 @@ def test_ci_runs_the_suite_at_the_floors_after_make_test():
     makefile = (ROOT / "Makefile").read_text()
     assert re.search(r"^test-floor:", makefile, re.M)
     assert "-r .ci/floor.txt" in makefile and "-c .ci/floor.txt -e ." in makefile
+
+
+def test_test_files_are_importable_by_their_names_from_every_folder():
+    """tests/<stage>/ are plain folders, not packages: pytest imports each test file by
+    its name (and conftest.py, physics.py, strategies.py by theirs, from tests/), so a
+    name may be used once in the whole tree, and no folder may hold an __init__.py or a
+    conftest.py of its own."""
+    tests = ROOT / "tests"
+    names = [path.name for path in tests.rglob("*.py")]
+    assert len(names) == len(set(names)), sorted(n for n in names if names.count(n) > 1)
+    assert not list(tests.rglob("__init__.py"))
+    assert [path.relative_to(tests) for path in tests.rglob("conftest.py")] == [Path("conftest.py")]
+    stages = sorted(p.name for p in tests.iterdir() if p.is_dir() and p.name != "__pycache__")
+    assert stages == [
+        "analysis", "cli", "docs", "dynamics", "io", "kinematics", "model", "motion",
+        "report", "simulation", "sweep",
+    ]  # fmt: skip
