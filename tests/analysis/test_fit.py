@@ -501,6 +501,7 @@ def test_solve_without_a_motion_runs_the_scaled_example(capsys, designer):
     assert 0.0 <= np.min(expected.slider_position) < 2e-4
 
 
+@pytest.mark.slow
 def test_size_plot_report_animate_without_a_motion_run_the_scaled_example(
     capsys, tmp_path, designer
 ):

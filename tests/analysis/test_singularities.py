@@ -112,6 +112,7 @@ def test_holding_moment_is_about_the_free_axis_and_equals_virtual_work(method, b
     assert abs(expected) > 1.0  # the twisted legs do try to turn the platform
 
 
+@pytest.mark.slow
 def test_tilted_parallel_axes_simulate_the_rotation_about_their_axis():
     m = upu3.Manipulator(base_axis=TILTED)
     axis = _unit([-0.3, 0.0, 1.0])
@@ -128,6 +129,7 @@ def test_tilted_parallel_axes_simulate_the_rotation_about_their_axis():
     assert np.max(np.linalg.norm(free.position - prescribed.position[:201:10], axis=1)) > 0.01
 
 
+@pytest.mark.slow
 def test_energy_balance_turning_about_a_tilted_axis_under_an_applied_moment():
     """sum f_i v32_i + M psi' = d/dt (T + V), energies from tests/physics.py, with a platform
     whose inertia about the tilted axis, a^T I a, differs from its moment about z0."""
@@ -203,6 +205,7 @@ def test_axes_parallel_to_round_off_are_free_and_held_from_outside(method):
     assert np.max(np.abs(result.reactions.couple)) < 1e3
 
 
+@pytest.mark.slow
 def test_simulation_stops_where_the_couples_reach_the_error_limit():
     m = _radially_tilted(1e-4)
     motion = upu3.CosineMotion(

@@ -188,6 +188,7 @@ def test_json_summary(capsys):
     assert summary["files"] == []
 
 
+@pytest.mark.slow
 def test_figures_are_written_all_or_nothing(tmp_path, capsys):
     out = tmp_path / "ws"
     status, text, err = run(capsys, "workspace", "--resolution", "8", "--out", str(out))

@@ -300,6 +300,7 @@ def test_mistyped_commands_and_choices_suggest_the_nearest(capsys, argv, hint):
     assert err.count("\n") == 1 and err.rstrip().endswith(hint)
 
 
+@pytest.mark.slow
 def test_results_are_bit_for_bit_deterministic(tmp_path):
     """The same bytes under two hash seeds (a process each: the seed is fixed at start),
     both methods in each process."""

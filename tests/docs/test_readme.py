@@ -162,6 +162,7 @@ def run_page(capsys, page: Path, folder: Path) -> list[str]:
     return left_out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("page", PAGES, ids=_name)
 def test_every_block_of_the_page_runs_as_written(capsys, tmp_path, monkeypatch, page):
     monkeypatch.chdir(tmp_path)

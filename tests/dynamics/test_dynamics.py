@@ -347,6 +347,7 @@ def test_linearity_in_the_masses(case, k, method):
     )
 
 
+@pytest.mark.slow
 def test_strategies_produce_cases():
     """The filters above must not reject everything (a property over nothing is no test)."""
     from hypothesis import find

@@ -21,6 +21,7 @@ from upu3.app.cli import main
 ROOT = Path(__file__).resolve().parents[2]
 
 
+@pytest.mark.slow
 def test_regenerating_gives_the_committed_module():
     pytest.importorskip("sympy", reason="the codegen extra (SymPy) regenerates the module")
     spec = importlib.util.spec_from_file_location("generator", ROOT / "tools/generate_lagrange.py")

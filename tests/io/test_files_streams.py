@@ -272,6 +272,7 @@ def test_every_csv_of_reproduce_parses_with_a_constant_field_count(reproduced):
         assert all(float(cell) >= 0 for cell in row[2:4])
 
 
+@pytest.mark.slow
 def test_solve_and_simulate_csv_parse_with_a_constant_field_count(tmp_path, capsys):
     status, out, err = run(capsys, "solve", "--samples", "11")
     assert status == 0, err
@@ -458,6 +459,7 @@ def test_a_full_stdout_is_one_line(tmp_path):
     )
 
 
+@pytest.mark.slow
 def test_a_broken_pipe_exits_quietly_with_141():
     done = _shell(f"{UPU3} solve --samples 5000 | head -1; exit ${{PIPESTATUS[0]}}")
     assert done.returncode == 141

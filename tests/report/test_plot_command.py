@@ -37,6 +37,7 @@ def test_plot_writes_every_quantity_and_prints_the_files(capsys, tmp_path):
         assert data.startswith(b"\x89PNG") if path.suffix == ".png" else b"<svg" in data[:400]
 
 
+@pytest.mark.slow
 def test_plot_bytes_are_the_same_from_run_to_run(capsys, tmp_path):
     for folder in ("one", "two"):
         status, _, err = run(

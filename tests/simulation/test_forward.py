@@ -39,6 +39,7 @@ def test_inverse_then_forward_gives_the_motion_back_tangent_axes(case):
     np.testing.assert_allclose(sim.slider_velocity, prescribed.slider_velocity, rtol=0, atol=1e-6)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", ["vertical", "horizontal"])
 def test_vertical_axes_hold_still_only_with_the_holding_moment(case):
     m = upu3.Manipulator.paper()
@@ -53,6 +54,7 @@ def test_vertical_axes_hold_still_only_with_the_holding_moment(case):
     assert np.max(np.abs(free.yaw)) > np.radians(30)  # the trap: it turns, and far
 
 
+@pytest.mark.slow
 def test_energy_balance_along_a_free_yaw_simulation():
     """Work of the actuators = change of kinetic + potential energy (including the
     platform's turning), along the simulated motion, energies from tests/physics.py."""
@@ -70,6 +72,7 @@ def test_energy_balance_along_a_free_yaw_simulation():
     np.testing.assert_allclose(sim.slider_velocity, np.sum(e * d_dot, -1), atol=1e-12)
 
 
+@pytest.mark.slow
 def test_callable_forces_and_errors():
     m = upu3.Manipulator(base_axis="tangent")
     prescribed = upu3.solve_motion(m, upu3.paper_motion("vertical", m), T)
@@ -102,6 +105,7 @@ def _run(capsys, *argv):
     return status, out, err
 
 
+@pytest.mark.slow
 def test_simulate_command(capsys, tmp_path):
     status, out, _ = _run(
         capsys, "solve", "--base-axis", "tangent", "--case", "horizontal", "--samples", "301"
@@ -189,6 +193,7 @@ def _light_legs(tmp_path, limits=None):
     return light
 
 
+@pytest.mark.slow
 def test_a_free_fall_stops_where_the_stroke_limit_is_reached_by_hand(tmp_path):
     """Zero forces: the simulation used to run to the cylinder's end (0.55 m) and raise
     with nothing of the motion; the stroke's max 0.53 m now ends it, at the instant a hand
@@ -491,6 +496,7 @@ def test_the_default_step_bound():
         upu3.simulate(upu3.Manipulator.paper(), _holding_table(1.0), max_steps=0)
 
 
+@pytest.mark.slow
 def test_failures_inside_simulate_say_the_time_not_a_sample():
     with pytest.raises(upu3.SimulationError) as caught:
         upu3.simulate(upu3.Manipulator.paper(), lambda t: np.zeros(3), (0.0, 3.0))

@@ -1006,6 +1006,7 @@ def _huge_spec(count: int) -> dict:
     return {"sweep": {"samples": 11, "random": {"count": count, "seed": 1, **ranges}}}
 
 
+@pytest.mark.slow
 def test_a_huge_sweep_does_not_grow_the_clients_memory():
     """The client's peak memory (this process: scheduler, chunks, rows) for 2e6 designs
     is within 200 MB of that for 2e4, the run stopped after its first chunk: the designs
