@@ -94,14 +94,12 @@ def test_the_library_reaches_the_kernel_in_three_frames(depths):
         assert library[-1] == "dynamics/batch.py:solve_batch"
 
 
-@pytest.mark.xfail(strict=True, reason="the app side's part (commands as modules)")
 def test_solve_reaches_the_kernel_in_six_frames(depths):
     _, kernel = depths
     longest = max(kernel, key=len)
     assert len(longest) <= KERNEL_DEPTH, " -> ".join(longest)
 
 
-@pytest.mark.xfail(strict=True, reason="the app side's part (commands as modules)")
 def test_no_call_under_main_is_more_than_nine_frames_deep(depths):
     deepest, _ = depths
     assert len(deepest) <= DEEPEST, " -> ".join(deepest)

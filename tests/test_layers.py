@@ -226,3 +226,22 @@ def test_import_upu3_is_light():
         [sys.executable, "-c", code], capture_output=True, text=True, check=True
     )
     assert completed.stdout.strip() == ""
+
+
+def test_the_lazy_names_are_the_type_checkers_names():
+    """``upu3/__init__``'s table of names imported on first use (``_HOMES``) and its
+    ``TYPE_CHECKING`` imports name the same things from the same modules, and ``__all__``
+    lists them: the three cannot drift apart."""
+    import upu3
+
+    tree = ast.parse((PACKAGE / "__init__.py").read_text())
+    checked = {}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
+            for inner in ast.walk(node):
+                if isinstance(inner, ast.ImportFrom):
+                    checked |= {alias.name: inner.module for alias in inner.names}
+    assert checked == upu3._HOMES
+    assert set(upu3.__all__) == {"__version__", "sweep", *upu3._HOMES}
+    for name in upu3.__all__:
+        assert getattr(upu3, name) is not None, name

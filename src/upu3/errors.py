@@ -60,11 +60,13 @@ def plain(value: Any) -> Any:
         return value.tolist()
     if isinstance(value, float):
         return float(value)
+    # map(), not comprehensions: one frame a level of nesting (a comprehension is a
+    # second one before Python 3.12).
     if isinstance(value, list | tuple):
-        items = [plain(v) for v in value]
+        items = list(map(plain, value))
         return items if isinstance(value, list) else tuple(items)
     if isinstance(value, Mapping):
-        return {k: plain(v) for k, v in value.items()}
+        return dict(zip(value.keys(), map(plain, value.values()), strict=True))
     return value
 
 

@@ -193,7 +193,7 @@ class RunInputs:
 def load_manipulator(args: argparse.Namespace) -> Manipulator:
     """The manipulator of ``--config`` (default the paper's), with ``--base-axis`` applied."""
     if args.config is None:
-        manipulator = Manipulator.paper()
+        manipulator = Manipulator()  # the paper's (Manipulator.paper())
     else:  # an empty name was refused with the other paths (check_path_options)
         manipulator = Manipulator.from_toml(args.config)
     axis = getattr(args, "base_axis", None)

@@ -57,7 +57,7 @@ def _check_gravity(where: str, gravity: float) -> None:
 # Magnitudes beyond these are typos, not machines (SI units); they are refused, not clipped.
 LIMITS = {"length": 1e4, "mass": 1e9, "inertia": 1e12, "gravity": 1e4, "angle": 360.0}
 # A length or a mass beyond these is a number in the wrong unit (millimetres, grams), not a
-# machine's; it is refused before any other bound, saying so (:func:`_check_unit`).
+# machine's; it is refused before any other bound, saying so (:func:`_unit_message`).
 UNIT_LIMITS = {"length": 100.0, "mass": 1e5}
 # kind -> (SI unit, its name, the smaller units a number beyond UNIT_LIMITS may be in).
 _UNITS = {
@@ -66,12 +66,10 @@ _UNITS = {
 }
 
 
-def _check_unit(where: str, number: float, kind: str) -> None:
-    """Refuse a length over 100 m or a mass over 1e5 kg (:data:`UNIT_LIMITS`): a number
-    given in millimetres or grams by mistake, named as such."""
+def _unit_message(where: str, number: float, kind: str) -> str:
+    """Why a length over 100 m or a mass over 1e5 kg (:data:`UNIT_LIMITS`) is refused: a
+    number given in millimetres or grams by mistake, named as such."""
     limit = UNIT_LIMITS[kind]
-    if not abs(number) > limit:
-        return
     symbol, name, smaller = _UNITS[kind]
     text = f"{where} = {number!r}: over {limit:g} {symbol}; values are in {name}"
     for factor, smaller_name in smaller:
@@ -81,12 +79,12 @@ def _check_unit(where: str, number: float, kind: str) -> None:
                 f"({float(f'{number / factor:.12g}'):g} {symbol})"
             )
             break
-    raise ConfigError(text)
+    return text
 
 
 def _number(where: str, value: Any, limit: float | None = None, unit: str | None = None) -> float:
     """``value`` as a finite float, at most ``limit`` in magnitude; ``unit`` ("length" or
-    "mass"): first not beyond :data:`UNIT_LIMITS` (:func:`_check_unit`)."""
+    "mass"): first not beyond :data:`UNIT_LIMITS` (:func:`_unit_message`)."""
     if isinstance(value, np.ndarray) and value.ndim == 0:  # np.array(5.0): one number
         value = value[()]
     if isinstance(value, bool | np.bool_) or not isinstance(
@@ -99,8 +97,8 @@ def _number(where: str, value: Any, limit: float | None = None, unit: str | None
         raise ConfigError(f"{where} = {show(value)}: too large to be a number") from None
     if not math.isfinite(number):
         raise ConfigError(f"{where} = {number!r}: must be finite")
-    if unit is not None:
-        _check_unit(where, number, unit)
+    if unit is not None and abs(number) > UNIT_LIMITS[unit]:
+        raise ConfigError(_unit_message(where, number, unit))
     if limit is not None and abs(number) > limit:
         raise ConfigError(f"{where} = {number!r}: must be at most {limit:g} in magnitude")
     return number

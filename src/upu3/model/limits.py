@@ -149,7 +149,8 @@ def checked_range(where: str, raw: Any, unit: str, bound: float | None) -> tuple
     if isinstance(raw, str | bytes) or not isinstance(raw, list | tuple) or len(raw) != 2:
         raise ConfigError(f"{where} = {show(raw)}: expected [min, max] in {unit}")
     kind = "length" if unit == "m" else None  # in millimetres by mistake: said first
-    low, high = (_number(f"{where}[{k}]", v, bound, kind) for k, v in enumerate(raw))
+    low = _number(f"{where}[0]", raw[0], bound, kind)
+    high = _number(f"{where}[1]", raw[1], bound, kind)
     if not low < high:
         raise ConfigError(f"{where} = {[low, high]!r}: min must be below max ({unit})")
     return (low, high)
