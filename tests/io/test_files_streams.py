@@ -409,6 +409,28 @@ def test_sigterm_and_sighup_during_reproduce_clean_up(tmp_path):
 # --- 7. stdout and stderr kept apart ----------------------------------------------------
 
 
+def test_a_signal_that_reaches_main_as_another_exception_still_ends_terminated(capsys, monkeypatch):
+    """SIGTERM's exception can come out of a library's compiled code as another one
+    (matplotlib's transforms gave a TypeError during reproduce): the run still ends as
+    terminated, one line and status 143, not as an internal error; the next run is not."""
+    from upu3.app import cli
+    from upu3.app.commands import check
+
+    def signalled(args):
+        try:
+            cli._on_signal(signal.SIGTERM, None)
+        except KeyboardInterrupt:
+            raise TypeError("affine_transform(): incompatible function arguments") from None
+
+    before = signal.getsignal(signal.SIGTERM)
+    monkeypatch.setattr(check, "run", signalled)
+    status, out, err = run(capsys, "check")
+    assert (status, out, err) == (143, "", "upu3: terminated\n")
+    assert signal.getsignal(signal.SIGTERM) == before
+    status, out, err = run(capsys, "config")
+    assert status == 0 and err == "", err
+
+
 def _shell(command: str) -> subprocess.CompletedProcess:
     return subprocess.run(
         ["bash", "-c", command], capture_output=True, timeout=120, env=dict(os.environ)

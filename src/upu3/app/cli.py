@@ -105,10 +105,26 @@ class _Terminated(KeyboardInterrupt):
         self.signum = signum
 
 
+# The termination signals received while a command runs (main clears it): the exception
+# the handler raises may reach main as another one, when it fires inside a library's
+# compiled code that turns exceptions into its own (matplotlib's transforms, seen as a
+# TypeError); the run still ends as terminated.
+_RECEIVED: list[int] = []
+
+
 def _on_signal(signum: int, frame: object) -> None:
     for number in (signal.SIGTERM, signal.SIGHUP):  # a repeat must not cut the cleanup
         signal.signal(number, signal.SIG_IGN)
+    _RECEIVED.append(signum)
     raise _Terminated(signum)
+
+
+def _terminated() -> int | None:
+    """The exit status of a run a signal ended (said on stderr), else None."""
+    if not _RECEIVED:
+        return None
+    say(f"upu3: {_SIGNALS[_RECEIVED[0]]}")
+    return 128 + _RECEIVED[0]
 
 
 def _hold_standard_fds() -> None:
@@ -157,6 +173,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if sys.stderr is None:  # started with stderr closed: never print into stdout
         sys.stderr = DiscardOutput()
     handlers = {}
+    _RECEIVED.clear()
     with contextlib.suppress(ValueError):  # not in the main thread: leave signals alone
         for number in (signal.SIGTERM, signal.SIGHUP):
             handlers[number] = signal.signal(number, _on_signal)
@@ -187,11 +204,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         _silence_stdout()
         return BROKEN_PIPE_STATUS
     except OSError as error:
+        status = _terminated()
+        if status is not None:
+            return status
         _explain(verbose)
         where = f"{error.filename}: " if error.filename else ""
         say(f"upu3: error: {where}{error.strerror or error}")
         return 2
     except Exception as error:  # noqa: BLE001 - the last line of defence: never a traceback
+        status = _terminated()
+        if status is not None:
+            return status
         _explain(verbose)
         say(
             f"upu3: internal error: {type(error).__name__}: {one_line(error)} "
