@@ -21,13 +21,8 @@ import pytest
 from conftest import one_line_error, run
 
 import upu3
-from upu3.analysis.sweep import (
-    METRICS,
-    design_table,
-    pareto_front,
-    parse_sweep_spec,
-    read_sweep_spec,
-)
+from upu3.analysis.sweep import METRICS, parse_sweep_spec, read_sweep_spec
+from upu3.analysis.sweep_designs import design_table, pareto_front
 from upu3.analysis.sweep_eval import design_metrics, evaluate_designs
 from upu3.analysis.sweep_models import stacked_models
 from upu3.conditioning import actuation_condition
@@ -954,7 +949,7 @@ def test_an_unreachable_scheduler_fails_after_the_connect_timeout(tmp_path, caps
 def test_design_values_of_any_designs_are_those_of_the_whole_table():
     """Any subset, in any order, gets the values design_table gives; a count of 1e11
     draws only the rows asked for (the first ones are default_rng(seed)'s first rows)."""
-    from upu3.analysis.sweep import design_values
+    from upu3.analysis.sweep_designs import design_values
 
     spec = _spec()
     table = design_table(spec)

@@ -279,7 +279,8 @@ def evaluate_designs(
     ids : sequence of int
         The designs' numbers (named in their error messages).
     columns : dict of str to list
-        ``section.key`` -> the values of the D designs (:func:`~upu3.analysis.sweep.design_table`).
+        ``section.key`` -> the values of the D designs
+        (:func:`~upu3.analysis.sweep_designs.design_table`).
     fast : bool
         Take the fast path where it applies (default); ``False`` solves every design the
         ordinary way (the reference the fast path is tested against).

@@ -27,7 +27,8 @@ from typing import TYPE_CHECKING, Any
 
 from ..errors import Upu3Error, show
 from ..userfiles import input_named
-from .sweep import METRICS, SweepSpec, design_values, parse_sweep_spec, read_sweep_spec
+from .sweep import METRICS, SweepSpec, parse_sweep_spec, read_sweep_spec
+from .sweep_designs import design_values
 from .sweep_eval import evaluate_designs
 from .sweep_store import (
     FILE,

@@ -16,7 +16,8 @@ from typing import TYPE_CHECKING, Any
 from .._version import __version__
 from ..errors import Upu3Error
 from ..io.output import open_output
-from .sweep import METRICS, SweepSpec, design_values
+from .sweep import METRICS, SweepSpec
+from .sweep_designs import design_values
 
 if TYPE_CHECKING:
     import pandas

@@ -9,7 +9,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..analysis.sweep import SweepSpec, pareto_front
+from ..analysis.sweep import SweepSpec
+from ..analysis.sweep_designs import pareto_front
 
 if TYPE_CHECKING:
     import pandas

@@ -1,0 +1,83 @@
+"""The designs a sweep names, by design number: the grid's points and the random draws
+(:func:`design_values`), without making the others; and the Pareto front of the results
+(:func:`pareto_front`). The specification is :mod:`upu3.analysis.sweep`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from .sweep import SweepSpec
+
+
+def design_table(spec: SweepSpec, start: int = 0, stop: int | None = None) -> dict[str, list]:
+    """The swept values of designs ``start .. stop - 1`` (default all), key by key
+    (:func:`design_values` of that range)."""
+    stop = spec.size if stop is None else stop
+    return design_values(spec, range(start, stop))
+
+
+def design_values(spec: SweepSpec, ids: Sequence[int] | np.ndarray) -> dict[str, list]:
+    """The swept values of the designs ``ids`` (any order, any subset), key by key.
+
+    Design ``d`` is grid point ``d // count`` (``itertools.product`` order of the lists,
+    the first key slowest) and draw ``d % count``; draw ``j`` is row ``j`` of
+    ``default_rng(seed).random((count, k))`` scaled to the ``k`` ranges, so that a
+    design's values do not depend on the other designs asked for. Only the rows asked
+    for are drawn (the generator is advanced to each run of consecutive draws), so the
+    memory and time are those of ``len(ids)``, whatever ``count``.
+    """
+    ids = np.asarray(ids, dtype=np.int64).reshape(-1)
+    columns: dict[str, list] = {}
+    if spec.grid:
+        lists = list(spec.grid.values())
+        points = np.unravel_index(ids // spec.count, [len(values) for values in lists])
+        for k, key in enumerate(spec.grid):
+            columns[key] = [lists[k][index] for index in points[k].tolist()]
+    if spec.random:
+        rows = _draws(spec.seed, len(spec.random), ids % spec.count)
+        for k, (key, (low, high)) in enumerate(spec.random.items()):
+            columns[key] = (low + (high - low) * rows[:, k]).tolist()
+    return columns
+
+
+def _draws(seed: int, width: int, draws: np.ndarray) -> np.ndarray:
+    """Rows ``draws`` of ``default_rng(seed).random((count, width))``, shape
+    (len(draws), width), without drawing the others: each run of consecutive rows from a
+    generator advanced to its start (a double is one step of PCG64, the generator of
+    ``default_rng``)."""
+    wanted, where = np.unique(draws, return_inverse=True)
+    rows = np.empty((len(wanted), width))
+    breaks = np.flatnonzero(np.diff(wanted) != 1) + 1
+    for run in np.split(np.arange(len(wanted)), breaks):
+        if not len(run):
+            continue
+        generator = np.random.Generator(np.random.PCG64(seed))
+        generator.bit_generator.advance(int(wanted[run[0]]) * width)
+        rows[run] = generator.random((len(run), width))
+    return rows[where.reshape(-1)]
+
+
+def pareto_front(force: np.ndarray, condition: np.ndarray) -> np.ndarray:
+    """The designs no other design beats on both counts, smaller being better: indices
+    into the (D,) arrays ``force`` (largest peak force, N) and ``condition`` (worst
+    condition number), by increasing force. NaN entries (designs that err) are left out.
+
+    A design is on the front when every design with a force at most its own has a larger
+    condition number (ties in force: the better condition only).
+    """
+    force = np.asarray(force, dtype=float)
+    condition = np.asarray(condition, dtype=float)
+    valid = np.flatnonzero(np.isfinite(force) & np.isfinite(condition))
+    order = valid[np.lexsort((condition[valid], force[valid]))]
+    front = []
+    best = np.inf
+    for index in order:
+        if condition[index] < best:
+            front.append(index)
+            best = condition[index]
+    return np.array(front, dtype=int)
