@@ -148,9 +148,13 @@ def _run_worker(*args: str) -> dict:
 
 
 def _fresh_process_times() -> dict:
-    """``import upu3`` alone, and import + first kernel result (kernel cached), fresh process."""
+    """``import upu3`` alone, its peer ``import numpy`` alone, and import + first kernel
+    result (kernel cached), each in a fresh process (best of three)."""
     code_import = (
         "import time; t = time.perf_counter(); import upu3; print(time.perf_counter() - t)"
+    )
+    code_numpy = (
+        "import time; t = time.perf_counter(); import numpy; print(time.perf_counter() - t)"
     )
     code_first = (
         "import time; t = time.perf_counter(); import numpy as np, upu3; "
@@ -160,7 +164,11 @@ def _fresh_process_times() -> dict:
     )
     subprocess.run([sys.executable, "-c", code_first], check=True, capture_output=True)  # cache
     times = {}
-    for name, code in (("import", code_import), ("first result", code_first)):
+    for name, code in (
+        ("import", code_import),
+        ("import numpy", code_numpy),
+        ("first result", code_first),
+    ):
         runs = [
             float(
                 subprocess.run(
@@ -395,10 +403,15 @@ def main() -> None:
         print(f"pinocchio / recursive kernel, per sample: "
               f"{peer['per_sample'] * batch[r, False, 1]:.0f}x")  # fmt: skip
     fresh = _fresh_process_times()
-    print(f"fresh process: import upu3 {fresh['import']:.2f} s; import + first result "
+    print(f"fresh process: import upu3 {fresh['import']:.3f} s (import numpy alone "
+          f"{fresh['import numpy']:.3f} s); import + first result "
           f"(kernel cached) {fresh['first result']:.2f} s")  # fmt: skip
     print(f"load average at the end: {os.getloadavg()[0]:.1f}")
-    record["fresh_process"] = {"import_s": fresh["import"], "first_result_s": fresh["first result"]}
+    record["fresh_process"] = {
+        "import_s": fresh["import"],
+        "import_numpy_s": fresh["import numpy"],
+        "first_result_s": fresh["first result"],
+    }
     record["load_average"]["end"] = round(os.getloadavg()[0], 2)
     if args.data:
         print(f"figures written to {write_data(args.data, record)}")

@@ -340,7 +340,9 @@ def _machine_section(record: dict) -> list[str]:
     if peer is not None:
         lines.append(f"| Pinocchio peer (RNEA + loop constraints), µs per sample | {peer:.1f} |")
     fresh = record["fresh_process"]
-    lines.append(f"| fresh process: `import upu3` [s] | {fresh['import_s']:.2f} |")
+    lines.append(f"| fresh process: `import upu3` [s] | {fresh['import_s']:.3f} |")
+    if "import_numpy_s" in fresh:  # the peer, in the same run (files of before it lack it)
+        lines.append(f"| fresh process: `import numpy` [s] | {fresh['import_numpy_s']:.3f} |")
     lines.append(
         f"| fresh process: import + first result, kernel cached [s] | "
         f"{fresh['first_result_s']:.2f} |"
