@@ -137,8 +137,14 @@ def mechanical_energy(m, position, velocity, yaw=None, yaw_rate=None, axis=None)
     return kinetic_legs + potential_legs + platform
 
 
-def energy_rate(m: upu3.Manipulator, motion, times: np.ndarray, h: float = 1e-3) -> np.ndarray:
-    """d/dt of :func:`mechanical_energy` by a fourth-order central difference, W."""
+def energy_rate(m: upu3.Manipulator, motion, times: np.ndarray, h: float = 1.25e-4) -> np.ndarray:
+    """d/dt of :func:`mechanical_energy` by a fourth-order central difference, W.
+
+    The step ``h`` (s) keeps the difference's truncation error (``h^4`` times the fifth
+    derivative) below the energy balance's 1e-7 for the fastest motions the tests draw: a
+    0.5 s cosine near a leg's stroke end gave 1.4e-5 of 58 W with ``h = 1e-3``, falling 16
+    times each halving of ``h`` (a truncation error, not upu3's), 3.6e-9 at 1.25e-4; the
+    rounding error, about ``1e-16 E / h``, stays near 1e-10 W there."""
     total = np.zeros_like(times)
     for offset, weight in zip((-2, -1, 1, 2), (1, -8, 8, -1), strict=True):
         s = motion.evaluate(times + offset * h)

@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 from conftest import heavy_model
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from physics import energy_rate, free_body_forces, static_forces
 from strategies import SETTINGS, cases
@@ -375,8 +375,34 @@ def test_accuracy_across_the_workspace(axis):
 # --- properties over random manipulators and motions (hypothesis) -------------------------
 
 
+# Found by hypothesis (the floor's version drew it): a 0.5 s motion near the stroke's end,
+# where the finite difference of the energy needed a smaller step (tests/physics.py).
+_FAST_NEAR_STROKE_END = (
+    upu3.Manipulator(
+        base_radius=0.39375,
+        platform_radius=0.3075329350236823,
+        cylinder_length=1.5,
+        piston_length=0.33333333333339016,
+        cylinder_mass=1.0,
+        piston_mass=1.0,
+        platform_mass=1.0,
+        cylinder_com=0.75,
+        piston_com=0.2666666666667121,
+        cylinder_inertia=(0.1335546875, 0.6875, 0.5725),
+        piston_inertia=(0.19611111111113536, 0.19611111111113536, 0.001),
+        platform_inertia=(0.0236441265310701, 0.0236441265310701, 0.0472882530621402),
+        height=1.0,
+        twist_deg=5.0,
+        gravity=1.1125369292536007e-308,
+    ),
+    upu3.CosineMotion(start=(0.0, 0.0, 1.0), amplitude=(0.05, -0.05, 0.0), duration=0.5),
+    np.linspace(0.0, 0.5, 7),
+)
+
+
 @SETTINGS
 @given(cases())
+@example(_FAST_NEAR_STROKE_END)
 def test_energy_balance(case):
     m, motion, t = case
     for method in upu3.METHODS:
