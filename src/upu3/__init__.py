@@ -28,6 +28,7 @@ _HOMES = {
     "fit_example": "analysis.fit",
     "MobilityReport": "analysis.mobility",
     "mobility": "analysis.mobility",
+    "retime": "analysis.retime",
     "Workspace": "analysis.workspace",
     "workspace": "analysis.workspace",
     "ConditionLimits": "conditioning",
@@ -68,6 +69,7 @@ _HOMES = {
     "WaypointMotion": "motion",
     "load_trajectory": "motion",
     "paper_motion": "motion",
+    "path_from": "motion.path_curve",
     "trajectory_from_mapping": "motion",
     "uniform_times": "motion",
     "JointLimitStop": "simulation",
@@ -79,6 +81,7 @@ _HOMES = {
 if TYPE_CHECKING:
     from .analysis.fit import ExampleFit, fit_example
     from .analysis.mobility import MobilityReport, mobility
+    from .analysis.retime import retime
     from .analysis.workspace import Workspace, workspace
     from .conditioning import ConditionLimits
     from .dynamics import (
@@ -125,6 +128,7 @@ if TYPE_CHECKING:
         trajectory_from_mapping,
         uniform_times,
     )
+    from .motion.path_curve import path_from
     from .simulation import JointLimitStop, SimulationError, SimulationResult, simulate
 
 
@@ -221,6 +225,8 @@ __all__ = [
     "mechanism_points",
     "mobility",
     "paper_motion",
+    "path_from",
+    "retime",
     "simulate",
     "solve_kinematics",
     "solve_motion",

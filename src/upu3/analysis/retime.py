@@ -1,0 +1,327 @@
+"""The fastest rest-to-rest timing of a path under the actuators' limits (``upu3 retime``).
+
+Along a path ``p(s)`` timed by ``s(t)``, G's velocity is ``p' s_dot`` and its acceleration
+``p'' s_dot^2 + p' s_ddot``; the inverse dynamics (eqs. 12-17) is linear in the
+acceleration and quadratic in the velocity, so each actuator force is
+``f = a(s) s_ddot + b(s) s_dot^2 + c(s)``, the slider speed ``v32 = w(s) s_dot`` and the
+slider acceleration ``gamma32 = g(s) s_ddot + h(s) s_dot^2``. :func:`path_dynamics`
+obtains these exactly from the solver at three states of each grid point (rest; unit
+``s_ddot``; unit ``s_dot``); :func:`retime` hands them to TOPP-RA
+(:mod:`upu3.analysis.topp`) and returns the motion as a trajectory table.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..dynamics import inverse_dynamics
+from ..errors import LimitError, MotionError, SingularPoseError, UnreachablePoseError, show
+from ..model.paper import LEG_NAMES
+from ..motion.base import Motion
+from ..motion.path import Path
+from ..motion.path_curve import path_from
+from ..motion.table import TableMotion
+from .topp import InfeasibleError, time_optimal
+
+if TYPE_CHECKING:
+    from ..model.manipulator import Manipulator
+
+DEFAULT_GRIDPOINTS = 200
+
+
+@dataclass(frozen=True)
+class PathDynamics:
+    """The dynamics along a path at N grid points, all arrays (N, 3), one column a leg.
+
+    ``f = force_acceleration s_ddot + force_speed s_dot^2 + static_force`` (N),
+    ``v32 = slider_rate s_dot`` (m/s), ``gamma32 = slider_acceleration_gain s_ddot +
+    slider_speed_gain s_dot^2`` (m/s^2); ``s_dot`` in m/s, ``s_ddot`` in m/s^2."""
+
+    arc_length: np.ndarray
+    force_acceleration: np.ndarray  # a(s), N per m/s^2 (kg)
+    force_speed: np.ndarray  # b(s), N per m^2/s^2 (kg/m)
+    static_force: np.ndarray  # c(s), N
+    slider_rate: np.ndarray  # w(s), dimensionless
+    slider_acceleration_gain: np.ndarray  # dimensionless
+    slider_speed_gain: np.ndarray  # 1/m
+
+
+def path_dynamics(
+    manipulator: Manipulator, path: Path, arc_length: np.ndarray, *, engine: str = "compiled"
+) -> PathDynamics:
+    """The coefficients ``a, b, c`` of the forces (and those of the sliders) along
+    ``path`` at ``arc_length`` (N,) m, from three solves of the recursive method (eqs.
+    12-17): at rest (``c``), at ``s_ddot = 1`` (``a + c``) and at ``s_dot = 1`` (``b +
+    c``); exact, the forces being affine in ``s_ddot`` and in ``s_dot^2``.
+
+    Raises
+    ------
+    MotionError
+        A grid point of the path out of reach, singular or beyond a joint limit, with its
+        arc length and the solver's reason.
+    """
+    samples = path.evaluate(arc_length)
+    p, t, k = samples.position, samples.tangent, samples.curvature
+    zero = np.zeros_like(p)
+    try:
+        rest = inverse_dynamics(manipulator, p, zero, zero, reactions=False, engine=engine)
+    except (UnreachablePoseError, SingularPoseError, LimitError) as error:
+        raise MotionError(f"path {_at(error, samples)}") from None
+    moving = inverse_dynamics(
+        manipulator,
+        np.concatenate([p, p]),
+        np.concatenate([zero, t]),
+        np.concatenate([t, k]),
+        reactions=False,
+        engine=engine,
+    )
+    n = len(p)
+    c = rest.force
+    accelerating, coasting = moving.force[:n], moving.force[n:]
+    slider_acc = moving.slider_acceleration
+    return PathDynamics(
+        arc_length=samples.arc_length,
+        force_acceleration=accelerating - c,
+        force_speed=coasting - c,
+        static_force=c,
+        slider_rate=moving.slider_velocity[n:],
+        slider_acceleration_gain=slider_acc[:n] - rest.slider_acceleration,
+        slider_speed_gain=slider_acc[n:] - rest.slider_acceleration,
+    )
+
+
+def _at(error: Exception, samples: Any) -> str:
+    """The solver's message on sample k, said at the arc length of grid point k."""
+    text = str(error)
+    words = text.split("sample ", 1)
+    if len(words) == 2 and words[1].split(":")[0].split()[0].isdigit():
+        k = int(words[1].split(":")[0].split()[0])
+        detail = text.split(":", 1)[-1].strip() if ":" in text else text
+        s, g = float(samples.arc_length[k]), samples.position[k].tolist()
+        return f"at s = {show(s)} m (G at {g!r}): {detail}"
+    return text
+
+
+def limit_vector(name: str, value: Any, unit: str, required: bool = False) -> np.ndarray:
+    """A limit per actuator, (3,): one number for all or three (A, B, C), each finite and
+    > 0; None is no limit (``inf``) unless ``required``."""
+    if value is None:
+        if required:
+            raise MotionError(f"{name}: required ({unit}, a number or one per actuator A, B, C)")
+        return np.full(3, math.inf)
+    try:
+        array = np.broadcast_to(np.asarray(value, dtype=float), (3,)).copy()
+    except (TypeError, ValueError):
+        raise MotionError(
+            f"{name} = {show(value)}: expected a number or 3 numbers (A, B, C), {unit}"
+        ) from None
+    for j, item in enumerate(array):
+        if not (math.isfinite(item) and item > 0.0):
+            which = "" if np.ndim(value) == 0 else f"[{j}]"
+            shown = value if np.ndim(value) == 0 else np.asarray(value).ravel()[j]
+            raise MotionError(f"{name}{which} = {show(shown)}: must be a finite number > 0 {unit}")
+    return array
+
+
+def _grid(path: Path, gridpoints: int) -> list[tuple[Path, np.ndarray]]:
+    """Each smooth piece of ``path`` with its grid, ``gridpoints`` shared by length."""
+    if isinstance(gridpoints, bool) or not isinstance(gridpoints, int | np.integer):
+        raise MotionError(f"gridpoints = {show(gridpoints)}: expected an integer >= 3")
+    if gridpoints < 3:
+        raise MotionError(f"gridpoints = {show(gridpoints)}: must be >= 3")
+    pieces = path.pieces()
+    total = sum(piece.length for piece in pieces)
+    grids = []
+    for piece in pieces:
+        count = max(3, round(gridpoints * piece.length / total))
+        grids.append((piece, np.linspace(0.0, piece.length, count)))
+    return grids
+
+
+def _check_static(dynamics: PathDynamics, force: np.ndarray, offset: float) -> None:
+    """Refuse a force limit below the static force anywhere: no motion is possible."""
+    excess = np.abs(dynamics.static_force) - force
+    if np.any(excess > 0.0):
+        k, j = np.unravel_index(int(np.argmax(excess)), excess.shape)
+        s = float(dynamics.arc_length[k]) + offset
+        raise MotionError(
+            f"force_limit = {show(float(force[j]))} N for actuator {LEG_NAMES[j]}: below its "
+            f"static force {show(float(dynamics.static_force[k, j]))} N at s = {show(s)} m of "
+            "the path; no motion is possible"
+        )
+
+
+def _bands(dynamics: PathDynamics, force: np.ndarray, acceleration: np.ndarray):
+    """The limits as TOPP-RA's gains (N, M, 2) and bands (N, M, 2)."""
+    gains = np.concatenate(
+        [
+            np.stack([dynamics.force_acceleration, dynamics.force_speed], -1),
+            np.stack([dynamics.slider_acceleration_gain, dynamics.slider_speed_gain], -1),
+        ],
+        axis=1,
+    )
+    c = dynamics.static_force
+    bands = np.concatenate(
+        [
+            np.stack([-force - c, force - c], -1),
+            np.stack(np.broadcast_arrays(-acceleration, acceleration), -1)
+            + np.zeros((len(c), 3, 2)),
+        ],
+        axis=1,
+    )
+    return gains, bands
+
+
+def _row_controls(
+    control: np.ndarray, x: np.ndarray, gains: np.ndarray, bands: np.ndarray
+) -> np.ndarray:
+    """The acceleration ``s_ddot`` of each grid point's row: of the two intervals that
+    meet there (both of whose controls meet the limits at that point), the one that
+    brings a limit nearest to its bound, so that the table shows the active limit."""
+    before = np.concatenate([control[:1], control])  # the interval ending at the point
+    after = np.concatenate([control, control[-1:]])  # the interval starting there
+
+    def nearness(u: np.ndarray) -> np.ndarray:
+        value = gains[..., 0] * u[:, None] + gains[..., 1] * x[:, None]
+        with np.errstate(invalid="ignore"):  # |f| / F: the band's centre is -c, its half F
+            share = np.abs(value - bands.mean(-1)) / (0.5 * (bands[..., 1] - bands[..., 0]))
+        return np.max(np.where(np.isfinite(share), share, 0.0), axis=1)
+
+    return np.where(nearness(before) > nearness(after), before, after)
+
+
+def retime(
+    manipulator: Manipulator,
+    path: Path | Motion,
+    *,
+    force_limit: float | Any,
+    speed_limit: float | Any | None = None,
+    acceleration_limit: float | Any | None = None,
+    gridpoints: int = DEFAULT_GRIDPOINTS,
+    engine: str = "compiled",
+) -> TableMotion:
+    """The time-optimal rest-to-rest motion along ``path`` under the actuators' limits.
+
+    Parameters
+    ----------
+    manipulator : Manipulator
+        The mechanism; the forces are the recursive method's (eqs. 12-17).
+    path : Path or Motion
+        The geometry (:func:`~upu3.path_from`); a motion is turned into its path.
+    force_limit : float or sequence of 3 floats
+        ``|f_i| <= F``, N, one for all actuators or one each (A, B, C).
+    speed_limit : float or sequence of 3 floats, optional
+        ``|v32_i| <= V``, m/s (default none).
+    acceleration_limit : float or sequence of 3 floats, optional
+        ``|gamma32_i| <= A``, m/s^2 (default none).
+    gridpoints : int
+        Grid points along the path (shared among its smooth pieces by length), >= 3.
+    engine : str
+        ``"compiled"`` or ``"reference"``, as every solve.
+
+    Returns
+    -------
+    TableMotion
+        Rows ``t, x, y, z, vx, vy, vz, ax, ay, az`` at the grid points; each row's state meets
+        every limit (the acceleration is that of the interval the row starts).
+
+    Raises
+    ------
+    MotionError
+        A bad limit (naming it), a force limit below a static force (naming the actuator,
+        the static force and where), a path point out of reach or singular, limits that do
+        not bound the speed.
+    """
+    if not isinstance(path, Path):
+        path = path_from(path)
+    force = limit_vector("force_limit", force_limit, "N", required=True)
+    speed = limit_vector("speed_limit", speed_limit, "m/s")
+    acceleration = limit_vector("acceleration_limit", acceleration_limit, "m/s^2")
+    rows: list[np.ndarray] = []
+    start_time, offset = 0.0, 0.0
+    for index, (piece, grid) in enumerate(_grid(path, gridpoints)):
+        dynamics = path_dynamics(manipulator, piece, grid, engine=engine)
+        _check_static(dynamics, force, offset)
+        gains, bands = _bands(dynamics, force, acceleration)
+        with np.errstate(divide="ignore"):
+            speed_bound = np.min((speed / np.abs(dynamics.slider_rate)) ** 2, axis=1)
+        try:
+            timing = time_optimal(dynamics.arc_length, gains, bands, speed_bound)
+        except InfeasibleError as error:
+            s = float(dynamics.arc_length[error.grid_index]) + offset
+            raise MotionError(f"retime at s = {show(s)} m of the path: {error}") from None
+        x = timing.squared_speed
+        roots = np.sqrt(x)
+        if np.any(roots[:-1] + roots[1:] <= 0.0):
+            k = int(np.flatnonzero(roots[:-1] + roots[1:] <= 0.0)[0])
+            s = float(dynamics.arc_length[k]) + offset
+            raise MotionError(
+                f"retime at s = {show(s)} m of the path: the limits leave no margin over the "
+                "static forces there; no motion is possible"
+            )
+        times = start_time + np.concatenate(
+            [[0.0], np.cumsum(2.0 * np.diff(grid) / (roots[:-1] + roots[1:]))]
+        )
+        control = _row_controls(timing.acceleration, x, gains, bands)
+        samples = piece.evaluate(grid)
+        velocity = samples.tangent * roots[:, None]
+        accel = samples.curvature * x[:, None] + samples.tangent * control[:, None]
+        block = np.column_stack([times, samples.position, velocity, accel])
+        # At a sharp corner G is at rest, at one time, at the end of one piece and the
+        # start of the next: one row (the stopping one, whose state meets the limits too).
+        rows.append(block if index == 0 else block[1:])
+        start_time, offset = float(times[-1]), offset + piece.length
+    table = np.concatenate(rows)
+    return TableMotion(table[:, 0], table[:, 1:4], table[:, 4:7], table[:, 7:10])
+
+
+def uniform_duration(
+    manipulator: Manipulator,
+    motion: Motion,
+    *,
+    force_limit: float | Any,
+    speed_limit: float | Any | None = None,
+    acceleration_limit: float | Any | None = None,
+    samples: int = DEFAULT_GRIDPOINTS,
+    engine: str = "compiled",
+) -> float:
+    """The shortest duration of ``motion``'s own timing law, scaled uniformly in time
+    (``t -> k t``), that meets the limits at ``samples`` times, s.
+
+    Scaling by ``k`` divides the velocities by ``k`` and the accelerations by ``k^2``: with
+    ``y = 1 / k^2``, ``f = c + (f_1 - c) y``, ``|v32| = |v32_1| sqrt(y)``, ``|gamma32| =
+    |gamma32_1| y``, each limit bounds ``y``; the duration is ``T / sqrt(y_max)``."""
+    force = limit_vector("force_limit", force_limit, "N", required=True)
+    speed = limit_vector("speed_limit", speed_limit, "m/s")
+    acceleration = limit_vector("acceleration_limit", acceleration_limit, "m/s^2")
+    times = np.linspace(0.0, motion.duration, samples)
+    state = motion.evaluate(times)
+    zero = np.zeros_like(state.position)
+    rest = inverse_dynamics(
+        manipulator, state.position, zero, zero, reactions=False, engine=engine
+    ).force
+    result = inverse_dynamics(
+        manipulator,
+        state.position,
+        state.velocity,
+        state.acceleration,
+        reactions=False,
+        engine=engine,
+    )
+    moving = result.force - rest
+    with np.errstate(divide="ignore", invalid="ignore"):
+        room = np.where(moving > 0.0, (force - rest) / moving, (-force - rest) / moving)
+        room = np.where(moving == 0.0, math.inf, room)
+        bounds = [
+            room.min(),
+            np.min((speed / np.abs(result.slider_velocity)) ** 2),
+            np.min(acceleration / np.abs(result.slider_acceleration)),
+        ]
+    largest = float(np.nanmin(bounds))
+    if not largest > 0.0:
+        return math.inf
+    return motion.duration / math.sqrt(largest)
