@@ -39,6 +39,7 @@ _HOMES = {
     "Sizing": "dynamics",
     "Solver": "dynamics",
     "inverse_dynamics": "dynamics",
+    "operating_envelope": "dynamics.envelope",
     "inverse_dynamics_chunks": "dynamics",
     "solve_motion": "dynamics",
     "solve_motion_chunks": "dynamics",
@@ -96,6 +97,7 @@ if TYPE_CHECKING:
         solve_motion,
         solve_motion_chunks,
     )
+    from .dynamics.envelope import operating_envelope
     from .errors import (
         ConfigError,
         LimitError,
@@ -224,6 +226,7 @@ __all__ = [
     "kinematic_jacobian",
     "mechanism_points",
     "mobility",
+    "operating_envelope",
     "paper_motion",
     "path_from",
     "retime",

@@ -117,7 +117,10 @@ def test_each_quantity_draws_the_result_arrays(result, quantity, arrays):
     [
         ("force,powr", "--quantities powr: no such quantity; did you mean 'power'?"),
         ("Slider", "--quantities Slider: no such quantity; did you mean 'slider'?"),
-        ("xyz", "--quantities xyz: no such quantity; known: force, power, slider, angles"),
+        (
+            "xyz",
+            "--quantities xyz: no such quantity; known: force, power, slider, angles, envelope",
+        ),
         ("force,force", "--quantities force: given twice"),
         ("force,", "--quantities force,: an empty name"),
     ],
@@ -215,5 +218,5 @@ def test_an_empty_quantity_lists_the_quantities(capsys, tmp_path, quantities):
     )
     one_line_error(status, out, err)
     assert "CSV header" not in err
-    assert "of force, power, slider, angles" in err
+    assert "of force, power, slider, angles, envelope" in err
     assert not out_dir.exists()

@@ -34,7 +34,10 @@ QUANTITIES = {
     "power": "actuator powers P = f v32",
     "slider": "slider position lambda32, velocity v32, acceleration gamma32",
     "angles": "universal-joint angles phi10, phi21",
+    "envelope": "each actuator's force-speed points |f| against |v32| and their envelope",
 }
+# Drawn unless --quantities says otherwise: all but the envelope (asked for by name).
+DEFAULT_QUANTITIES = ("force", "power", "slider", "angles")
 
 
 def register(commands) -> None:
@@ -54,8 +57,15 @@ def register(commands) -> None:
     plot.add_argument(
         "--quantities",
         metavar="NAME,...",
-        default=",".join(QUANTITIES),
-        help=f"the figures to draw, of {', '.join(QUANTITIES)} (default all)",
+        default=",".join(DEFAULT_QUANTITIES),
+        help=f"the figures to draw, of {', '.join(QUANTITIES)} (default "
+        f"{','.join(DEFAULT_QUANTITIES)})",
+    )
+    plot.add_argument(
+        "--actuator",
+        metavar="FILE.toml",
+        help="with envelope: a rated force-speed curve ([rating] speed, force, rms_force) "
+        "drawn beside the points, those above it circled",
     )
     plot.add_argument("--out", metavar="DIR", default="plots", help="output folder (default plots)")
     plot.set_defaults(run=run)
@@ -75,9 +85,19 @@ def quantity_names(text: str) -> list[str]:
     return names
 
 
-def figure_of(result: InverseDynamicsResult, quantity: str, motion: str) -> Figure:
-    """The figure of one quantity (a key of :data:`QUANTITIES`), titled with the motion."""
+def figure_of(
+    result: InverseDynamicsResult, quantity: str, motion: str, rating=None, manipulator=None
+) -> Figure:
+    """The figure of one quantity (a key of :data:`QUANTITIES`), titled with the motion;
+    the envelope's with the ``rating`` when given."""
     from .. import plotting
+
+    if quantity == "envelope":
+        from ...dynamics.envelope import operating_envelope
+        from ..envelope_plots import envelope_figure
+
+        envelope = operating_envelope(result, manipulator)
+        return envelope_figure(envelope, f"Operating envelope of the actuators, {motion}", rating)
 
     if quantity in ("force", "power"):
         equal = np.allclose(result.force, result.force[:, :1], rtol=1e-12, atol=0)
@@ -97,6 +117,13 @@ def run(args: argparse.Namespace) -> int:
     # work (as reproduce does).
     standard_output()
     folder, shown = output_folder(args.out)  # checked before the work
+    rating = None
+    if args.actuator is not None:
+        if "envelope" not in quantities:
+            raise UsageError(f"--actuator {args.actuator}: only with --quantities envelope")
+        from ...dynamics.envelope import ActuatorRating
+
+        rating = ActuatorRating.from_toml(args.actuator)
     inputs = RunInputs.from_args(args)
     require_samples(inputs, least=2, why="a curve")
     with inputs.suggesting_fit():
@@ -109,7 +136,8 @@ def run(args: argparse.Namespace) -> int:
     def render(staging: Path) -> list[Path]:
         written: list[Path] = []
         for quantity in quantities:  # one figure open at a time
-            written += plotting.save_figure(figure_of(result, quantity, motion), staging / quantity)
+            figure = figure_of(result, quantity, motion, rating, inputs.manipulator)
+            written += plotting.save_figure(figure, staging / quantity)
         return written
 
     files = write_folder(folder, shown, render)

@@ -46,6 +46,18 @@ def register(commands) -> None:
         help="table (default: aligned, units in the header) or json (an object keyed A, B, "
         "C, SI units)",
     )
+    size.add_argument(
+        "--envelope",
+        action="store_true",
+        help="also the operating envelope of each actuator: the corners of the staircase "
+        "of the largest |f| at each |v32| or faster, the curve a drive must cover",
+    )
+    size.add_argument(
+        "--actuator",
+        metavar="FILE.toml",
+        help="a rated force-speed curve ([rating] speed = [...] m/s, force = [...] N, "
+        "rms_force N): say where each actuator's motion leaves it and by how much",
+    )
     size.set_defaults(run=run)
 
 
@@ -85,8 +97,13 @@ def run(args: argparse.Namespace) -> int:
             inputs.manipulator, inputs.motion, inputs.times, reactions=False, **inputs.options
         )
     sizing = result.summary(inputs.manipulator)
-    if args.format == "json":
-        write_stdout(json.dumps(sizing.to_dict(), indent=2) + "\n")
-    else:
-        write_stdout(sizing_table(sizing))
+    if not (args.envelope or args.actuator):
+        if args.format == "json":
+            write_stdout(json.dumps(sizing.to_dict(), indent=2) + "\n")
+        else:
+            write_stdout(sizing_table(sizing))
+        return 0
+    from .size_envelope import envelope_output  # the envelope's words, apart
+
+    write_stdout(envelope_output(args, result, inputs.manipulator, sizing, sizing_table(sizing)))
     return 0

@@ -1,0 +1,58 @@
+"""What ``upu3 size --envelope`` and ``--actuator FILE.toml`` add to the sizing: each
+actuator's operating envelope and, against a rating, where the motion leaves it. Not a
+command (no ``register``): :mod:`upu3.app.commands.size` calls it."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import numpy as np
+
+from ...dynamics.envelope import ActuatorRating, operating_envelope
+from ...dynamics.sizing import Sizing
+
+SPEED_STEPS = 11  # the envelope is said at 0, 0.1, ..., 1 times the peak speed
+
+
+def envelope_output(
+    args: argparse.Namespace, result, manipulator, sizing: Sizing, table: str
+) -> str:
+    """The sizing (``table``, its text) with the envelope (and the rating's check), as
+    text or JSON."""
+    rating = None if args.actuator is None else ActuatorRating.from_toml(args.actuator)
+    envelope = operating_envelope(result, manipulator)
+    checks = () if rating is None else rating.check(envelope)
+    if args.format == "json":
+        whole = sizing.to_dict()
+        for name, item in envelope.to_dict().items():
+            whole[name]["envelope"] = item
+        for check in checks:
+            whole[check.name]["rating"] = check.to_dict()
+        return json.dumps(whole, indent=2) + "\n"
+    lines = [table.rstrip("\n"), ""]
+    if args.envelope:
+        lines.append(
+            "operating envelope: the largest |f| [N] at |v32| or faster, at tenths of the "
+            "peak speed"
+        )
+        lines.append(f"{'actuator':<8}  {'|v32| [m/s]':>11}  {'|f| [N]':>9}")
+        for item in envelope.actuators:
+            speeds = np.linspace(0.0, item.sizing.peak_speed, SPEED_STEPS)
+            for v, f in zip(speeds, item.at(speeds), strict=True):
+                lines.append(f"{item.name:<8}  {v:11.6g}  {f:9.6g}")
+    for check in checks:
+        if check.outside == 0 and check.rms_excess <= 0.0:
+            verdict = "within the rating"
+        else:
+            verdict = (
+                f"{check.outside} of {len(result.time)} points outside, worst "
+                f"{check.worst_excess:.6g} N above it at {check.worst_speed:.6g} m/s "
+                f"({check.worst_force:.6g} N)"
+            )
+        rms = "above" if check.rms_excess > 0.0 else "within"
+        lines.append(
+            f"rating {check.name}: {verdict}; RMS {check.rms_excess:+.6g} N against the rated "
+            f"RMS force ({rms})"
+        )
+    return "\n".join(lines) + "\n"
