@@ -77,6 +77,7 @@ _HOMES = {
     "SimulationError": "simulation",
     "SimulationResult": "simulation",
     "simulate": "simulation",
+    "simulate_control": "simulation.control",
 }
 
 if TYPE_CHECKING:
@@ -132,6 +133,7 @@ if TYPE_CHECKING:
     )
     from .motion.path_curve import path_from
     from .simulation import JointLimitStop, SimulationError, SimulationResult, simulate
+    from .simulation.control import simulate_control
 
 
 def __getattr__(name: str) -> object:
@@ -231,6 +233,7 @@ __all__ = [
     "path_from",
     "retime",
     "simulate",
+    "simulate_control",
     "solve_kinematics",
     "solve_motion",
     "solve_motion_chunks",
