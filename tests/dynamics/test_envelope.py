@@ -109,3 +109,18 @@ def test_plot_draws_the_envelope_with_the_rating(capsys, tmp_path):
     status, text, err = run(capsys, *argv, "--actuator", str(rating))
     one_line_error(status, text, err)
     assert "only with --quantities envelope" in err
+
+
+def test_the_reports_envelope_table_is_the_envelope(solved):
+    from upu3.app.report_content import envelope_rows
+
+    m, result = solved
+    rows = envelope_rows(result, m)
+    envelope = operating_envelope(result, m)
+    assert [row[0] for row in rows] == [f"{k / 10:.1f}" for k in range(11)]
+    for j, item in enumerate(envelope.actuators):
+        speeds = np.array([float(row[1 + 2 * j]) for row in rows])
+        forces = np.array([float(row[2 + 2 * j]) for row in rows])
+        np.testing.assert_allclose(speeds[-1], item.sizing.peak_speed, rtol=1e-5)
+        exact = item.at(np.linspace(0.0, 1.0, 11) * item.sizing.peak_speed)
+        np.testing.assert_allclose(forces, exact, rtol=1e-5)

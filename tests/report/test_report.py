@@ -162,7 +162,7 @@ def test_the_page_parses_and_fetches_nothing(report_file):
     assert not re.search(r"<link[^>]*\bhref\s*=\s*['\"]?https?:", text, re.I)
     assert "MathJax.js" not in text and "cdn.plot.ly/plotly" not in text.split("<script")[0]
     ids = {attrs.get("id") for _, attrs in parser.tags}
-    assert {"upu3-report", "sizing", "parameters", "warnings"} <= ids
+    assert {"upu3-report", "sizing", "envelope", "parameters", "warnings"} <= ids
 
 
 def test_the_page_shows_the_warnings_sizing_and_parameters(report_file):

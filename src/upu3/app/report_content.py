@@ -13,6 +13,7 @@ import numpy as np
 
 from .._version import __version__
 from ..analysis.report_run import ReportRun
+from ..dynamics.envelope import operating_envelope
 from ..dynamics.result import InverseDynamicsResult
 from ..dynamics.sizing import SIZING_TITLES, SIZING_UNITS
 from ..kinematics.limits import first_violation, limit_message
@@ -65,6 +66,28 @@ def sizing_rows(
             np.array([getattr(sizing[name], key) for name in LEG_NAMES]),
         )
         for key in sizing.keys
+    ]
+
+
+ENVELOPE_STEPS = 11  # the envelope is shown at 0, 0.1, ..., 1 times each peak speed
+
+
+def envelope_rows(
+    result: InverseDynamicsResult, manipulator: Manipulator | None = None
+) -> list[tuple[str, ...]]:
+    """The operating envelope's table (as ``upu3 size --envelope``): at each tenth of
+    its peak slider speed, each actuator's ``|v32|`` (m/s) and the largest ``|f|`` (N)
+    the motion asks for at that speed or faster
+    (:func:`~upu3.dynamics.envelope.operating_envelope`)."""
+    envelope = operating_envelope(result, manipulator)
+    fractions = np.linspace(0.0, 1.0, ENVELOPE_STEPS)
+    columns = []
+    for item in envelope.actuators:
+        speeds = fractions * item.sizing.peak_speed
+        columns.append((speeds, item.at(speeds)))
+    return [
+        (f"{fraction:.1f}", *(f"{float(x[k]):.6g}" for pair in columns for x in pair))
+        for k, fraction in enumerate(fractions)
     ]
 
 
@@ -159,6 +182,14 @@ def report_page(run: ReportRun, figure_html: str, title: str) -> str:
         ],
         "sizing",
     )
+    envelope = _table(
+        (
+            "share of the peak speed",
+            *(f"{name} {what}" for name in LEG_NAMES for what in ("|v32| [m/s]", "|f| [N]")),
+        ),
+        envelope_rows(result, run.manipulator),
+        "envelope",
+    )
     low, high = run.manipulator.limits.stroke
     peak_hold = float(np.max(np.linalg.norm(result.holding_moment, axis=-1)))
     parameters = _table(
@@ -181,6 +212,9 @@ def report_page(run: ReportRun, figure_html: str, title: str) -> str:
         f"<p>Margins to the stroke limits [limits] stroke = [{low:.6g}, {high:.6g}] m "
         "(negative: beyond them).</p>\n"
         f"<p>Peak |holding moment| on the platform: {peak_hold:.6g} N m.</p>\n"
+        "<h2>Operating envelope</h2>\n<p>The largest |f| each actuator needs at a slider "
+        "speed or faster: the curve its drive must cover.</p>\n"
+        f"{envelope}\n"
         f"<h2>Mobility</h2>\n<pre>{html.escape(run.mobility.verdict())}</pre>\n"
         f"<h2>Manipulator</h2>\n{parameters}\n"
         f"<footer><p>upu3 {html.escape(__version__)}</p></footer>\n</body>\n</html>\n"
