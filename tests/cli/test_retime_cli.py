@@ -43,6 +43,7 @@ def test_retime_says_both_durations(capsys):
         (["--force-limit", "60,60"], "expected one number or three"),
         (["--force-limit", "30"], "below its static force -43.41"),
         (["--force-limit", "60", "--gridpoints", "1"], "--gridpoints"),
+        (["--force-limit", "60", "--blend-radius", "0.01"], "--blend-radius 0.01: only for a"),
     ],
 )
 def test_bad_retime_input_is_one_line(capsys, tmp_path, argv, words):

@@ -15,6 +15,7 @@ from ...analysis.retime import DEFAULT_GRIDPOINTS, retime, uniform_duration
 from ...io.output import STDOUT, open_output, write_stdout
 from ...motion.cosine import PAPER_CASES
 from ...motion.path_curve import SHAPES, path_from
+from ...motion.waypoints import WaypointMotion
 from ..arguments import UsageError, parse_numbers, positive_float, ranged, say
 from ..inputs import add_engine, add_model_options, command_motion, load_manipulator
 
@@ -65,7 +66,6 @@ def register(commands) -> None:
     command.add_argument(
         "--shape",
         choices=SHAPES,
-        default="segments",
         help="waypoints only: the straight segments (default) or the quintic spline "
         "through the points",
     )
@@ -104,7 +104,14 @@ def run(args: argparse.Namespace) -> int:
     acceleration = _limit("--acceleration-limit", args.acceleration_limit, "m/s^2")
     manipulator = load_manipulator(args)
     _, motion = command_motion(args, manipulator)
-    path = path_from(motion, blend_radius=args.blend_radius or 0.0, shape=args.shape)
+    if not isinstance(motion, WaypointMotion):
+        for given, option in ((args.blend_radius, "--blend-radius"), (args.shape, "--shape")):
+            if given is not None:
+                raise UsageError(
+                    f"{option} {given}: only for a waypoints trajectory, not this "
+                    f"{type(motion).__name__}"
+                )
+    path = path_from(motion, blend_radius=args.blend_radius or 0.0, shape=args.shape or "segments")
     limits = {"force_limit": force, "speed_limit": speed, "acceleration_limit": acceleration}
     table = retime(manipulator, path, gridpoints=args.gridpoints, engine=args.engine, **limits)
     uniform = uniform_duration(
