@@ -131,6 +131,13 @@ def test_a_path_out_of_reach_is_refused_with_its_arc_length(manipulator):
         retime(manipulator, LinePath((0, 0, 1.1), (0, 0, 3.0)), force_limit=FORCE)
 
 
+def test_a_path_through_a_singular_pose_is_refused_with_its_arc_length():
+    # Short pistons let the platform rise to the base plane, where the legs are coplanar.
+    flat = upu3.Manipulator(piston_length=0.2, piston_com=0.1, piston_inertia=(0.02, 0.02, 0.001))
+    with pytest.raises(MotionError, match=r"path at s = 0.3 m \(G at \[0.0, 0.0, 0.0\]\): .*paral"):
+        retime(flat, LinePath((0, 0, 0.3), (0, 0, 0.0)), force_limit=200.0, gridpoints=11)
+
+
 def test_a_path_of_one_point_is_refused(manipulator):
     still = upu3.TableMotion([0.0, 1.0], [[0, 0, 1.1]] * 2, [[0] * 3] * 2, [[0] * 3] * 2)
     with pytest.raises(MotionError, match="a path of one point"):
