@@ -41,7 +41,7 @@ def test_retime_says_both_durations(capsys):
         (["--force-limit", "0"], "--force-limit '0': 0 must be > 0 N"),
         (["--force-limit", "60", "--speed-limit", "-1"], "--speed-limit '-1': -1 must be > 0"),
         (["--force-limit", "60,60"], "expected one number or three"),
-        (["--force-limit", "30"], "below its static force -43.41"),
+        (["--force-limit", "30"], "below its static force, |f| = 43.41"),
         (["--force-limit", "60", "--gridpoints", "1"], "--gridpoints"),
         (["--force-limit", "60", "--blend-radius", "0.01"], "--blend-radius 0.01: only for a"),
     ],

@@ -42,6 +42,7 @@ class PathDynamics:
     slider_speed_gain s_dot^2`` (m/s^2); ``s_dot`` in m/s, ``s_ddot`` in m/s^2."""
 
     arc_length: np.ndarray
+    position: np.ndarray  # p(s), m
     force_acceleration: np.ndarray  # a(s), N per m/s^2 (kg)
     force_speed: np.ndarray  # b(s), N per m^2/s^2 (kg/m)
     static_force: np.ndarray  # c(s), N
@@ -85,6 +86,7 @@ def path_dynamics(
     slider_acc = moving.slider_acceleration
     return PathDynamics(
         arc_length=samples.arc_length,
+        position=p,
         force_acceleration=accelerating - c,
         force_speed=coasting - c,
         static_force=c,
@@ -150,8 +152,9 @@ def _check_static(dynamics: PathDynamics, force: np.ndarray, offset: float) -> N
         s = float(dynamics.arc_length[k]) + offset
         raise MotionError(
             f"force_limit = {show(float(force[j]))} N for actuator {LEG_NAMES[j]}: below its "
-            f"static force {show(float(dynamics.static_force[k, j]))} N at s = {show(s)} m of "
-            "the path; no motion is possible"
+            f"static force, |f| = {show(abs(float(dynamics.static_force[k, j])))} N (f = "
+            f"{show(float(dynamics.static_force[k, j]))} N) at s = {show(s)} m of the path "
+            f"(G at {dynamics.position[k].tolist()!r}); no motion is possible"
         )
 
 
