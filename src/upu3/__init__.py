@@ -28,6 +28,7 @@ _HOMES = {
     "fit_example": "analysis.fit",
     "MobilityReport": "analysis.mobility",
     "mobility": "analysis.mobility",
+    "retime": "analysis.retime",
     "Workspace": "analysis.workspace",
     "workspace": "analysis.workspace",
     "ConditionLimits": "conditioning",
@@ -38,6 +39,7 @@ _HOMES = {
     "Sizing": "dynamics",
     "Solver": "dynamics",
     "inverse_dynamics": "dynamics",
+    "operating_envelope": "dynamics.envelope",
     "inverse_dynamics_chunks": "dynamics",
     "solve_motion": "dynamics",
     "solve_motion_chunks": "dynamics",
@@ -68,17 +70,20 @@ _HOMES = {
     "WaypointMotion": "motion",
     "load_trajectory": "motion",
     "paper_motion": "motion",
+    "path_from": "motion.path_curve",
     "trajectory_from_mapping": "motion",
     "uniform_times": "motion",
     "JointLimitStop": "simulation",
     "SimulationError": "simulation",
     "SimulationResult": "simulation",
     "simulate": "simulation",
+    "simulate_control": "simulation.control",
 }
 
 if TYPE_CHECKING:
     from .analysis.fit import ExampleFit, fit_example
     from .analysis.mobility import MobilityReport, mobility
+    from .analysis.retime import retime
     from .analysis.workspace import Workspace, workspace
     from .conditioning import ConditionLimits
     from .dynamics import (
@@ -93,6 +98,7 @@ if TYPE_CHECKING:
         solve_motion,
         solve_motion_chunks,
     )
+    from .dynamics.envelope import operating_envelope
     from .errors import (
         ConfigError,
         LimitError,
@@ -125,7 +131,9 @@ if TYPE_CHECKING:
         trajectory_from_mapping,
         uniform_times,
     )
+    from .motion.path_curve import path_from
     from .simulation import JointLimitStop, SimulationError, SimulationResult, simulate
+    from .simulation.control import simulate_control
 
 
 def __getattr__(name: str) -> object:
@@ -220,8 +228,12 @@ __all__ = [
     "kinematic_jacobian",
     "mechanism_points",
     "mobility",
+    "operating_envelope",
     "paper_motion",
+    "path_from",
+    "retime",
     "simulate",
+    "simulate_control",
     "solve_kinematics",
     "solve_motion",
     "solve_motion_chunks",
