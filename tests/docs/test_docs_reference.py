@@ -18,6 +18,7 @@ import upu3
 from upu3.errors import ConfigError
 from upu3.model.config import key_reference, parse_mapping
 from upu3.model.declaration import DECLARATION, KIND_TYPES, SECTIONS
+from upu3.model.structure import Structure
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -155,6 +156,10 @@ _VALID = {
     "reference": "joint",
     "axes": "vertical",
     "range": [0.1, 0.4],
+    "stiffness": 2.0e6,
+    "radius": 0.02,
+    "margin": 0.005,
+    "modulus": 2.1e11,
 }
 
 
@@ -173,6 +178,7 @@ def test_the_reader_accepts_exactly_the_declared_keys():
     names = {key.name for key in DECLARATION} | {key.attribute for key in DECLARATION}
     names |= {field.name for field in dataclasses.fields(upu3.Manipulator)}
     names |= {field.name for field in dataclasses.fields(upu3.Limits)}
+    names |= {field.name for field in dataclasses.fields(Structure)}
     accepted: dict[str, set[str]] = {}
     for section in [*SECTIONS, "trajectory", "sizing"]:
         for name in sorted(names):
@@ -192,7 +198,9 @@ def test_the_reader_accepts_exactly_the_declared_keys():
     given = [key.attribute for key in DECLARATION if key.attribute != "reference"]
     keywords = [field.name for field in dataclasses.fields(upu3.Manipulator)]
     limits = [field.name for field in dataclasses.fields(upu3.Limits)]
-    assert sorted(given) == sorted([name for name in keywords if name != "limits"] + limits)
+    structure = [field.name for field in dataclasses.fields(Structure)]
+    own = [name for name in keywords if name not in ("limits", "structure")]
+    assert sorted(given) == sorted(own + limits + structure)
 
 
 def _written_keys(text: str) -> dict[str, set[str]]:
@@ -220,7 +228,12 @@ def test_the_written_file_and_the_reference_list_exactly_the_declared_keys(hook,
         piston_com=0.3,
         platform_inertia=(0.05, 0.05, 0.1),
         limits={"stroke": [0.0, 1.0], "phi10_deg": [-30, 30], "phi21_deg": [-30, 30]},
-    )
+        structure={
+            "actuator_stiffness": (2e6, 2e6, 3e6), "cylinder_radius": 0.03,
+            "piston_radius": 0.015, "collision_margin": 0.005, "rod_diameter": 0.02,
+            "youngs_modulus": 7e10,
+        },
+    )  # fmt: skip
     written = every.to_toml()
     parsed = tomllib.loads(written)
     assert {section: set(keys) for section, keys in parsed.items()} == _declared()
@@ -228,7 +241,9 @@ def test_the_written_file_and_the_reference_list_exactly_the_declared_keys(hook,
     assert not re.search(r"(?m)^# \w+ = ", written)  # nothing derived or absent: all given
     assert upu3.Manipulator.from_mapping(parsed) == every
     paper = upu3.Manipulator().to_toml()
-    assert _written_keys(paper) == _declared()
+    structural = ("stiffness", "collision", "structure")  # analyses not asked: not written
+    plain = {name: keys for name, keys in _declared().items() if name not in structural}
+    assert _written_keys(paper) == plain
     markdown = hook.manipulator_file_markdown()
     listed: dict[str, set[str]] = {}
     for block in markdown.split("## `[")[1:]:

@@ -40,6 +40,7 @@ from .declaration import (
     toml_key,
 )
 from .limits import _DerivedRange, checked_range
+from .structure import STRUCTURE_SECTIONS, per_leg_stiffness
 
 if TYPE_CHECKING:
     from .manipulator import Manipulator
@@ -76,6 +77,8 @@ def key_reference(default: Any) -> list[dict[str, str]]:
         given = key.value_of(default)
         if key.attribute == "reference":
             value = '"joint"'
+        elif given is None and key.section in STRUCTURE_SECTIONS:
+            value = f"absent: not analysed (example {key.absent})"
         elif given is None:
             value = "absent: unlimited"
         else:
@@ -135,7 +138,14 @@ def _read_value(key: FileKey, where: str, value: Any) -> Any:
         return _base_axis_value(where, value)
     if kind == "range":
         return checked_range(where, value, key.unit, key.limit)
-    if kind in ("length", "mass"):
+    if kind == "stiffness":
+        return per_leg_stiffness(where, value)
+    if kind == "margin":
+        number = _number(where, value, key.limit, key.unit_check)
+        if number < 0.0:
+            raise ConfigError(f"{where} = {number!r}: must be >= 0 m")
+        return number
+    if kind in ("length", "mass", "radius", "modulus"):
         return _positive(where, value, key.limit, key.unit_check)
     number = _number(where, value, key.limit, key.unit_check)
     if kind == "gravity":
@@ -180,6 +190,8 @@ def parse_mapping(data: Mapping[str, Any], source: str = "config") -> dict[str, 
             value = _read_value(key, f"{source}: {key.dotted}", value)
             if key.section == "limits":
                 values.setdefault("limits", {})[key.attribute] = value
+            elif key.section in STRUCTURE_SECTIONS:
+                values.setdefault("structure", {})[key.attribute] = value
             else:
                 values[key.attribute] = value
     reference = values.pop("reference", "joint")
@@ -240,7 +252,12 @@ def dump_toml(manipulator: Manipulator) -> str:
         "# upu3 manipulator description (SI units). Every key is optional;\n"
         "# missing keys take the values of Staicu & Popa's application.\n"
     )
+    structure = manipulator.structure
     for section, keys in SECTIONS.items():
+        if section in STRUCTURE_SECTIONS and (
+            structure is None or not structure.section_given(section)
+        ):
+            continue  # an analysis not asked for: the section is not written
         heading = f"[{section}]"
         if section in SECTION_COMMENTS:
             heading = f"{heading:<24} # {SECTION_COMMENTS[section]}"

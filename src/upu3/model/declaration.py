@@ -19,6 +19,7 @@ from typing import Any
 from ..errors import show
 from .checks import BASE_AXIS_CHOICES, LIMITS, UNIT_LIMITS
 from .limits import ANGLE_BOUND
+from .structure import MODULUS_LIMIT, STIFFNESS_LIMIT, STRUCTURE_SECTIONS
 
 # The value each kind of key takes, as the reference writes it. "length" and "mass" are
 # numbers > 0, "angle" and "gravity" numbers, "com" a distance along a leg, "inertia"
@@ -34,6 +35,10 @@ KIND_TYPES = {
     "reference": "string",
     "axes": "string or [[x, y, z], [x, y, z], [x, y, z]]",
     "range": "[min, max]",
+    "stiffness": "number or [number, number, number]",
+    "radius": "number",
+    "margin": "number",
+    "modulus": "number",
 }
 
 
@@ -105,6 +110,9 @@ class FileKey:
         """The value ``manipulator`` holds for this key (None: absent)."""
         if self.attribute == "reference":
             return "joint"  # a manipulator holds its tensors about the joints
+        if self.section in STRUCTURE_SECTIONS:
+            structure = manipulator.structure
+            return None if structure is None else getattr(structure, self.attribute)
         owner = manipulator.limits if self.section == "limits" else manipulator
         return getattr(owner, self.attribute)
 
@@ -201,6 +209,35 @@ DECLARATION: tuple[FileKey, ...] = (
                  "about the first (base) axis of each base universal joint"),
     _angle_range("phi21_deg", "[min, max] of each base joint's second angle phi21, 0 at the "
                  "central configuration", "about its second axis"),
+    FileKey("stiffness", "actuator", "actuator_stiffness", "stiffness", "N/m",
+            f"each > 0, at most {_g(STIFFNESS_LIMIT)}",
+            "axial stiffness of each leg's actuator (one number, or [kA, kB, kC]); "
+            "the section given: stiffness, deflection and natural frequencies are computed",
+            "N/m, axial stiffness of each actuator (or [kA, kB, kC])", STIFFNESS_LIMIT,
+            absent="2.0e6"),
+    FileKey("collision", "cylinder_radius", "cylinder_radius", "radius", "m", _LENGTH,
+            "radius of each cylinder's capsule, on the segment A1 to A1 + l2 u; the section "
+            "given: the legs' clearances are computed and checked",
+            "m, each cylinder a capsule from A1 to A1 + l2 u", LIMITS["length"], "length",
+            absent="0.03"),
+    FileKey("collision", "piston_radius", "piston_radius", "radius", "m", _LENGTH,
+            "radius of each piston's capsule, from the cylinder's end A1 + l2 u to A4",
+            "m, each piston a capsule from A1 + l2 u to A4", LIMITS["length"], "length",
+            absent="0.015", pad=4),
+    FileKey("collision", "margin", "collision_margin", "margin", "m",
+            f">= 0, at most {_g(UNIT_LIMITS['length'])}",
+            "the smallest clearance two legs may keep (0 when [collision] is given)",
+            "m, required minimum clearance between two legs", LIMITS["length"], "length",
+            absent="0.005", pad=13),
+    FileKey("structure", "rod_diameter", "rod_diameter", "radius", "m", _LENGTH,
+            "diameter of each solid round piston rod; the section given: the legs' Euler "
+            "buckling margins are computed and checked",
+            "m, the piston rod (solid round), for buckling", LIMITS["length"], "length",
+            absent="0.02", pad=6),
+    FileKey("structure", "youngs_modulus", "youngs_modulus", "modulus", "Pa",
+            f"> 0, at most {_g(MODULUS_LIMIT)}",
+            "Young's modulus of the piston rods (2.1e11, steel, when [structure] is given)",
+            "Pa, of the rod (steel: 2.1e11)", MODULUS_LIMIT, absent="2.1e11"),
 )  # fmt: skip
 
 # section -> name -> key, in the file's order.
@@ -214,6 +251,9 @@ SECTION_COMMENTS = {
     "mass": "kg",
     "inertia": "kg m^2, principal moments in the body frames",
     "limits": "checked by every solve (--allow-limits: warn instead)",
+    "stiffness": "optional: stiffness and natural frequencies",
+    "collision": "optional: the legs' clearances, checked by every solve",
+    "structure": "optional: the rods' buckling, checked by every solve",
 }
 
 # Sections a manipulator file may hold beside the model's, read elsewhere: [trajectory]

@@ -40,6 +40,7 @@ from .constants import Model, build_model
 from .declaration import DECLARATION, toml_key
 from .limits import Limits
 from .paper import LEG_NAMES
+from .structure import Structure
 
 # How a message names a parameter: by its attribute for the constructor, by its TOML key
 # (``mass.cylinder_com``) while :meth:`Manipulator.from_mapping` builds from a file.
@@ -111,6 +112,12 @@ class Manipulator:
         The second axis is normal to it and to the leg; the platform joints
         follow the translational conditions (platform-fixed axis parallel to
         the base-fixed one, the two middle axes parallel).
+    limits : Limits or mapping or None
+        The joint limits every solve checks (the ``[limits]`` section).
+    structure : Structure or mapping or None
+        The actuators' stiffness, the legs' capsules and the rods' section (the
+        ``[stiffness]``, ``[collision]`` and ``[structure]`` sections); None: no
+        structural analysis.
 
     Notes
     -----
@@ -142,6 +149,7 @@ class Manipulator:
     base_axis: str | tuple[tuple[float, float, float], ...] = "vertical"
     platform_inertia: tuple[float, float, float] | None = None
     limits: Limits | Mapping[str, Any] | None = None
+    structure: Structure | Mapping[str, Any] | None = None
 
     def __post_init__(self) -> None:
         key = _NAMES.get()  # attribute -> the name the user wrote (a TOML key from a file)
@@ -191,6 +199,7 @@ class Manipulator:
         _check_platform_inertia(self, key)
         limits = Limits.of(self.limits).resolved(self.cylinder_length, key("cylinder_length"))
         object.__setattr__(self, "limits", limits)
+        object.__setattr__(self, "structure", Structure.of(self.structure))
         model = build_model(self)
         object.__setattr__(self, "_model", model)
         # The moments must be physical about each centre of mass.
@@ -262,7 +271,10 @@ class Manipulator:
     def to_dict(self) -> dict[str, Any]:
         """Plain dictionary of the defining parameters (SI units), the derived defaults
         as their effective numbers."""
-        return plain(asdict(self))
+        values = plain(asdict(self))
+        if values["structure"] is None:
+            del values["structure"]  # no structural section: the dictionary of before
+        return values
 
     # ------------------------------------------------------- derived constants
     @property

@@ -1,0 +1,232 @@
+"""Stiffness, deflection and natural frequencies of the platform at poses: :func:`stiffness`.
+
+The actuators are springs along their legs (``[stiffness] actuator``, N/m), preloaded by
+the forces of each sample (upu3's signs: ``f > 0`` pushes the piston out, so the leg
+pushes the platform along ``u = (A4 - A1) / |A4 - A1|``). With ``f(G) = f0 - k (L(G) -
+L0)`` the force that holds the platform displaced is ``W(G) = -sum f_i u_i`` and its
+Cartesian stiffness ``K = dW/dG = sum k_i u_i u_i^T - sum f_i (I - u_i u_i^T) / L_i``
+(the second sum is the preload's geometric stiffness; J.-P. Merlet, *Parallel Robots*,
+2006, ch. 8). The deflection of G under the sample's forces: a leg that pushes is
+shortened by ``f / k``, so ``delta = -J^-1 (f / k)`` with ``J = d lambda32 / d G``.
+
+Small motions about a pose obey ``M_x x'' + K x = 0``, ``M_x`` the mass matrix of the
+whole mechanism in the coordinates of G, from its kinetic energy
+(:func:`upu3.analysis.structure_mass.mass_matrix`); the natural frequencies are the
+square roots of the generalized eigenvalues of ``(K, M_x)`` over ``2 pi``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..arrays import as_samples, as_times
+from ..conditioning import DEFAULT_LIMITS, ConditionLimits
+from ..dynamics.api import inverse_dynamics
+from ..errors import ConfigError, MotionError
+from ..kinematics.velocity import solve_kinematics
+from ..model.manipulator import Manipulator
+from .clearance import buckling_margin, leg_clearance
+from .structure_mass import mass_matrix
+
+__all__ = ["StiffnessResult", "stiffness", "stiffness_matrix"]
+
+
+@dataclass(frozen=True)
+class StiffnessResult:
+    """The stiffness and natural frequencies of the platform at N poses (SI units).
+
+    Attributes
+    ----------
+    times : ndarray, shape (N,) or None
+        Times of the samples, s.
+    position : ndarray, shape (N, 3)
+        G, m.
+    force : ndarray, shape (N, 3)
+        The actuators' forces the stiffness is preloaded by (the motion's, plus those
+        holding the external load), N.
+    stiffness : ndarray, shape (N, 3, 3)
+        ``K``, symmetric, N/m.
+    eigenvalues : ndarray, shape (N, 3)
+        Of ``K``, ascending, N/m.
+    eigenvectors : ndarray, shape (N, 3, 3)
+        Unit eigenvectors of ``K``, as columns (``eigenvectors[n, :, k]``).
+    compliance : ndarray, shape (N, 3, 3)
+        ``K^-1``, m/N.
+    deflection : ndarray, shape (N, 3)
+        The displacement of G the actuators' compliance under ``force`` causes, m.
+    mass_matrix : ndarray, shape (N, 3, 3)
+        ``M_x``, the mechanism's mass matrix in the coordinates of G, kg.
+    frequencies_hz : ndarray, shape (N, 3)
+        Natural frequencies, ascending, Hz; a negative one is ``-sqrt(-lambda) / 2 pi`` of
+        a negative generalized eigenvalue: the pose is statically unstable there.
+    modes : ndarray, shape (N, 3, 3)
+        The mode shapes, unit columns (``modes[n, :, k]`` for ``frequencies_hz[n, k]``).
+    clearance : ndarray, shape (N, 3) or None
+        Of the pairs of legs AB, BC, CA, m (``[collision]`` given).
+    buckling_margin : ndarray, shape (N, 3) or None
+        Euler's load over the compressive force of each leg, inf in tension
+        (``[structure]`` given).
+    """
+
+    times: np.ndarray | None
+    position: np.ndarray
+    force: np.ndarray
+    stiffness: np.ndarray
+    eigenvalues: np.ndarray
+    eigenvectors: np.ndarray
+    compliance: np.ndarray
+    deflection: np.ndarray
+    mass_matrix: np.ndarray
+    frequencies_hz: np.ndarray
+    modes: np.ndarray
+    clearance: np.ndarray | None = None
+    buckling_margin: np.ndarray | None = None
+
+    @property
+    def k_min(self) -> np.ndarray:
+        """The smallest eigenvalue of ``K`` at each pose, N/m; shape (N,)."""
+        return self.eigenvalues[:, 0]
+
+    @property
+    def lowest_frequency(self) -> np.ndarray:
+        """The lowest natural frequency at each pose, Hz; shape (N,)."""
+        return self.frequencies_hz[:, 0]
+
+
+def stiffness_matrix(
+    leg_vector: np.ndarray, force: np.ndarray, actuator_stiffness: np.ndarray
+) -> np.ndarray:
+    """``K = sum k_i u_i u_i^T - sum f_i (I - u_i u_i^T) / L_i``, N/m; shape (N, 3, 3).
+
+    Parameters
+    ----------
+    leg_vector : ndarray, shape (N, 3, 3)
+        ``A4 - A1`` of each leg, m.
+    force : ndarray, shape (N, 3)
+        Each actuator's force, N (> 0 pushes the piston out).
+    actuator_stiffness : ndarray, shape (3,)
+        Each actuator's axial stiffness, N/m.
+    """
+    length = np.linalg.norm(leg_vector, axis=-1)
+    unit = leg_vector / length[..., None]
+    along = np.einsum("nli,nlj->nlij", unit, unit)
+    across = np.eye(3) - along
+    axial = np.einsum("l,nlij->nij", actuator_stiffness, along)
+    geometric = np.einsum("nl,nlij->nij", force / length, across)
+    return axial - geometric
+
+
+def _generalized_eigen(k: np.ndarray, m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues (ascending, 1/s^2) and unit eigenvectors (columns) of ``K x = w^2 M x``,
+    through the Cholesky factor of M: ``L^-1 K L^-T y = w^2 y``, ``x = L^-T y``."""
+    lower = np.linalg.cholesky(m)
+    inverse = np.linalg.inv(lower)
+    reduced = inverse @ k @ np.swapaxes(inverse, -1, -2)
+    reduced = 0.5 * (reduced + np.swapaxes(reduced, -1, -2))
+    values, vectors = np.linalg.eigh(reduced)
+    modes = np.swapaxes(inverse, -1, -2) @ vectors
+    modes /= np.linalg.norm(modes, axis=-2, keepdims=True)
+    return values, modes
+
+
+def stiffness(
+    manipulator: Manipulator,
+    position: np.ndarray,
+    velocity: np.ndarray | None = None,
+    acceleration: np.ndarray | None = None,
+    load: np.ndarray | None = None,
+    *,
+    times: np.ndarray | None = None,
+    limits: ConditionLimits = DEFAULT_LIMITS,
+    allow_limits: bool = False,
+    engine: str = "compiled",
+) -> StiffnessResult:
+    """Stiffness, compliance, deflection and natural frequencies of the platform at poses.
+
+    Parameters
+    ----------
+    manipulator : Manipulator
+        With its ``[stiffness]`` section (``structure.actuator_stiffness``, N/m).
+    position : array_like, shape (N, 3)
+        G, frame 0, m (one pose may be given as (3,)).
+    velocity, acceleration : array_like, shape (N, 3), optional
+        Of G, m/s and m/s^2, for the forces that preload the springs; None: at rest
+        (the static forces).
+    load : array_like, shape (3,) or (N, 3), optional
+        An external force on G, N; the actuators' forces that hold it are added.
+    times : array_like, shape (N,), optional
+        Times of the samples, s (carried into the result and error messages).
+    limits : ConditionLimits
+        When to warn about, and when to refuse, poses near a singularity.
+    allow_limits : bool
+        A pose beyond the joint limits warns instead of raising (default False).
+    engine : str
+        ``"compiled"`` or ``"reference"``: the engine of the actuators' forces.
+
+    Returns
+    -------
+    StiffnessResult
+        With the clearances when ``[collision]`` is given and the buckling margins when
+        ``[structure]`` is.
+
+    Raises
+    ------
+    ConfigError
+        If the manipulator has no ``[stiffness]`` section.
+    """
+    structure = manipulator.structure
+    if structure is None or not structure.stiffness_given:
+        raise ConfigError(
+            "stiffness.actuator is not given: the stiffness needs the [stiffness] section "
+            "(actuator = the axial stiffness of each actuator, N/m)"
+        )
+    position = as_samples(position, "position")
+    n = position.shape[0]
+    rest = np.zeros_like(position)
+    velocity = rest if velocity is None else as_samples(velocity, "velocity")
+    acceleration = rest if acceleration is None else as_samples(acceleration, "acceleration")
+    times = None if times is None else as_times(times)
+    for name, array in (("velocity", velocity), ("acceleration", acceleration)):
+        if array.shape[0] != n:
+            raise MotionError(f"{name}: shape {array.shape} does not match position ({n}, 3)")
+    dynamics = inverse_dynamics(
+        manipulator, position, velocity, acceleration, time=times, reactions=False,
+        limits=limits, allow_limits=allow_limits, engine=engine,
+    )  # fmt: skip
+    kinematics = solve_kinematics(manipulator, position, velocity, acceleration, times, limits)
+    jacobian = kinematics.q_inverse[..., 2, :]  # d lambda32 / d G: row i is u_i
+    force = dynamics.force
+    if load is not None:
+        external = np.broadcast_to(np.asarray(load, dtype=float), position.shape)
+        if not np.all(np.isfinite(external)):
+            raise MotionError(f"load: must be finite, got {external[0].tolist()!r} N")
+        # Virtual work: J^T df = -F keeps the platform in equilibrium under F.
+        force = force - np.linalg.solve(np.swapaxes(jacobian, -1, -2), external[..., None])[..., 0]
+    springs = np.asarray(structure.actuator_stiffness, dtype=float)
+    k = stiffness_matrix(kinematics.configuration.leg_vector, force, springs)
+    eigenvalues, eigenvectors = np.linalg.eigh(k)
+    shortening = force / springs  # a leg that pushes is shortened by f / k
+    deflection = -np.linalg.solve(jacobian, shortening[..., None])[..., 0]
+    masses = mass_matrix(manipulator, kinematics)
+    values, modes = _generalized_eigen(k, masses)
+    frequencies = np.sign(values) * np.sqrt(np.abs(values)) / (2.0 * math.pi)
+    return StiffnessResult(
+        times=times,
+        position=position,
+        force=force,
+        stiffness=k,
+        eigenvalues=eigenvalues,
+        eigenvectors=eigenvectors,
+        compliance=np.linalg.inv(k),
+        deflection=deflection,
+        mass_matrix=masses,
+        frequencies_hz=frequencies,
+        modes=modes,
+        clearance=leg_clearance(manipulator, position) if structure.collision_given else None,
+        buckling_margin=(
+            buckling_margin(manipulator, position, force) if structure.buckling_given else None
+        ),
+    )
