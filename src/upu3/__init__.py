@@ -28,6 +28,8 @@ _HOMES = {
     "fit_example": "analysis.fit",
     "MobilityReport": "analysis.mobility",
     "mobility": "analysis.mobility",
+    "StiffnessResult": "analysis.structure",
+    "stiffness": "analysis.structure",
     "Workspace": "analysis.workspace",
     "workspace": "analysis.workspace",
     "ConditionLimits": "conditioning",
@@ -60,6 +62,7 @@ _HOMES = {
     "Limits": "model",
     "Manipulator": "model",
     "Model": "model",
+    "Structure": "model",
     "PAPER_CASES": "motion",
     "CosineMotion": "motion",
     "HelixMotion": "motion",
@@ -79,6 +82,7 @@ _HOMES = {
 if TYPE_CHECKING:
     from .analysis.fit import ExampleFit, fit_example
     from .analysis.mobility import MobilityReport, mobility
+    from .analysis.structure import StiffnessResult, stiffness
     from .analysis.workspace import Workspace, workspace
     from .conditioning import ConditionLimits
     from .dynamics import (
@@ -112,7 +116,7 @@ if TYPE_CHECKING:
         mechanism_points,
         solve_kinematics,
     )
-    from .model import LEG_NAMES, Limits, Manipulator, Model
+    from .model import LEG_NAMES, Limits, Manipulator, Model, Structure
     from .motion import (
         PAPER_CASES,
         CosineMotion,
@@ -206,6 +210,8 @@ __all__ = [
     "SingularPoseError",
     "Sizing",
     "Solver",
+    "StiffnessResult",
+    "Structure",
     "TableMotion",
     "UnreachablePoseError",
     "Upu3Error",
@@ -225,6 +231,7 @@ __all__ = [
     "solve_kinematics",
     "solve_motion",
     "solve_motion_chunks",
+    "stiffness",
     "sweep",
     "trajectory_from_mapping",
     "uniform_times",

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -15,6 +16,7 @@ from physics import leg_geometry, mechanical_energy
 import upu3
 from upu3.analysis.clearance import buckling_margin, leg_clearance, segment_distance
 from upu3.analysis.structure import stiffness
+from upu3.analysis.structure_motion import check_structure_limits
 from upu3.kinematics.velocity import solve_kinematics
 
 SPRINGS = (2.0e6, 3.0e6, 2.5e6)  # N/m, different on each leg
@@ -263,3 +265,59 @@ def test_the_stiffness_command(capsys, tmp_path):
     status, out, _ = run(capsys, *argv)
     assert status == 0 and "natural frequencies (Hz):" in out and "clearance (m): AB" in out
     one_line_error(*run(capsys, "stiffness", "--at", "0.02,0,0.8"))
+
+
+STRUCTURAL_FILE = (
+    "[stiffness]\nactuator = [2.0e6, 3.0e6, 2.5e6]\n[collision]\ncylinder_radius = 0.03\n"
+    "piston_radius = 0.015\n{margin}[structure]\nrod_diameter = 0.02\n"
+)
+
+
+def test_solve_gives_the_structural_columns_of_its_motion(capsys, tmp_path):
+    """``upu3 solve`` with the sections: k_min, deflection, f1_hz, clearances and margins
+    are those of upu3.stiffness at the motion's samples (its forces preloading K)."""
+    config = write_file(tmp_path, "m.toml", STRUCTURAL_FILE.format(margin=""))
+    names = ["k_min", "deflection_x", "deflection_y", "deflection_z", "f1_hz"]
+    names += ["clearance_AB", "clearance_BC", "clearance_CA", "buckling_A", "buckling_B"]
+    argv = ["solve", "--case", "horizontal", "--samples", "3", "--config", config]
+    status, out, _ = run(capsys, *argv, "--engine", "reference", "--format", "json")
+    assert status == 0
+    document = json.loads(out)
+    table = document["columns"]
+    m = upu3.Manipulator.from_toml(config)
+    samples = upu3.paper_motion("horizontal", m).evaluate(np.array([0.0, 1.5, 3.0]))
+    expected = stiffness(
+        m, samples.position, samples.velocity, samples.acceleration, engine="reference"
+    )
+    assert np.allclose(table["k_min"], expected.k_min, rtol=1e-12)
+    assert np.allclose(table["f1_hz"], expected.lowest_frequency, rtol=1e-12)
+    assert np.allclose(table["deflection_y"], expected.deflection[:, 1], rtol=1e-10)
+    assert np.allclose(table["clearance_CA"], expected.clearance[:, 2], rtol=1e-12)
+    assert table["buckling_A"] == [None, None, None]  # in tension: infinite, null in JSON
+    status, out, _ = run(capsys, *argv, "--columns", ",".join(names))
+    assert status == 0 and out.splitlines()[0] == ",".join(names)
+    status, out, _ = run(capsys, "solve", "--samples", "3")  # no section: no such column
+    assert "k_min" not in out.splitlines()[0]
+    one_line_error(*run(capsys, "solve", "--samples", "3", "--columns", "t,k_min"))
+
+
+def test_a_clearance_below_the_margin_is_a_limit(capsys, tmp_path):
+    """collision.margin beyond the legs' clearance: a LimitError naming the legs, time and
+    value; --allow-limits warns and writes the rows."""
+    config = write_file(tmp_path, "m.toml", STRUCTURAL_FILE.format(margin="margin = 0.2\n"))
+    argv = ["solve", "--case", "vertical", "--samples", "5", "--config", config]
+    status, out, err = run(capsys, *argv, "--engine", "reference")
+    assert status != 0 and out == ""
+    assert re.search(r"legs [ABC] and [ABC] at t = [\d.]+ s.*clearance 0\.1\d+ m is below", err)
+    status, out, err = run(capsys, *argv, "--engine", "reference", "--allow-limits")
+    assert status == 0 and len(out.splitlines()) == 6 and "structural limits (allowed)" in err
+
+
+def test_a_buckling_margin_below_one_is_a_limit():
+    m = upu3.Manipulator(structure={"rod_diameter": 0.02})
+    columns = {"buckling_A": np.array([3.0, 2.0]), "buckling_B": np.array([np.inf, 0.5])}
+    columns["buckling_C"] = np.array([np.inf, np.inf])
+    with pytest.raises(upu3.LimitError, match=r"leg B at t = 0\.5 s .*margin 0\.5 is below 1"):
+        check_structure_limits(m, columns, np.array([0.0, 0.5]))
+    with pytest.warns(upu3.LimitWarning, match="1 sample"):
+        check_structure_limits(m, columns, np.array([0.0, 0.5]), allow_limits=True)

@@ -18,6 +18,7 @@ square roots of the generalized eigenvalues of ``(K, M_x)`` over ``2 pi``.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,13 +26,13 @@ import numpy as np
 from ..arrays import as_samples, as_times
 from ..conditioning import DEFAULT_LIMITS, ConditionLimits
 from ..dynamics.api import inverse_dynamics
-from ..errors import ConfigError, MotionError
-from ..kinematics.velocity import solve_kinematics
+from ..errors import ConfigError, MotionError, NearSingularWarning
+from ..kinematics.velocity import Kinematics, solve_kinematics
 from ..model.manipulator import Manipulator
 from .clearance import buckling_margin, leg_clearance
 from .structure_mass import mass_matrix
 
-__all__ = ["StiffnessResult", "stiffness", "stiffness_matrix"]
+__all__ = ["StiffnessResult", "stiffness", "stiffness_matrix", "structural_result"]
 
 
 @dataclass(frozen=True)
@@ -196,15 +197,37 @@ def stiffness(
         manipulator, position, velocity, acceleration, time=times, reactions=False,
         limits=limits, allow_limits=allow_limits, engine=engine,
     )  # fmt: skip
-    kinematics = solve_kinematics(manipulator, position, velocity, acceleration, times, limits)
+    with warnings.catch_warnings():  # the poses' warnings were given by the solve above
+        warnings.simplefilter("ignore", NearSingularWarning)
+        kinematics = solve_kinematics(manipulator, position, velocity, acceleration, times, limits)
     jacobian = kinematics.q_inverse[..., 2, :]  # d lambda32 / d G: row i is u_i
     force = dynamics.force
     if load is not None:
-        external = np.broadcast_to(np.asarray(load, dtype=float), position.shape)
+        try:
+            external = np.broadcast_to(np.asarray(load, dtype=float), position.shape)
+        except ValueError:
+            raise MotionError(
+                f"load: shape {np.shape(load)} is neither (3,) nor that of position ({n}, 3)"
+            ) from None
         if not np.all(np.isfinite(external)):
             raise MotionError(f"load: must be finite, got {external[0].tolist()!r} N")
         # Virtual work: J^T df = -F keeps the platform in equilibrium under F.
         force = force - np.linalg.solve(np.swapaxes(jacobian, -1, -2), external[..., None])[..., 0]
+    return structural_result(manipulator, kinematics, force, times)
+
+
+def structural_result(
+    manipulator: Manipulator,
+    kinematics: Kinematics,
+    force: np.ndarray,
+    times: np.ndarray | None = None,
+) -> StiffnessResult:
+    """The :class:`StiffnessResult` at the poses of ``kinematics`` (from
+    :func:`~upu3.solve_kinematics`) under the actuators' ``force`` (N, 3), N: what
+    :func:`stiffness` returns, for forces already computed (a solve's)."""
+    structure = manipulator.structure
+    position = kinematics.configuration.platform_position
+    jacobian = kinematics.q_inverse[..., 2, :]  # d lambda32 / d G: row i is u_i
     springs = np.asarray(structure.actuator_stiffness, dtype=float)
     k = stiffness_matrix(kinematics.configuration.leg_vector, force, springs)
     eigenvalues, eigenvectors = np.linalg.eigh(k)

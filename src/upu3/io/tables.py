@@ -9,7 +9,7 @@ import csv
 import difflib
 import io
 import json
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Collection, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -73,7 +73,25 @@ joint reactions of leg L, frame 0 components x, y, z:
                  share where the couples are statically indeterminate: vertical axes)
 mu_1..mu_9   Lagrange multipliers of eq. (19), N (method lagrange only): the force
              of the platform on leg A, B, C at A4, frame 0 components x, y, z
+present when the manipulator file gives their section:
+k_min        smallest eigenvalue of the platform's stiffness K, N/m ([stiffness])
+deflection_x, deflection_y, deflection_z   of G under the forces, m ([stiffness])
+f1_hz        lowest natural frequency, Hz ([stiffness])
+clearance_AB, clearance_BC, clearance_CA   between two legs' capsules, m ([collision])
+buckling_A, buckling_B, buckling_C   Euler's load over the compressive force, inf in
+             tension ([structure])
 """
+
+# The structural columns: (name, unit, the manipulator file's section that gives them).
+STRUCTURE_COLUMNS: tuple[tuple[str, str, str], ...] = (
+    ("k_min", "N/m", "stiffness"),
+    ("deflection_x", "m", "stiffness"),
+    ("deflection_y", "m", "stiffness"),
+    ("deflection_z", "m", "stiffness"),
+    ("f1_hz", "Hz", "stiffness"),
+    *((f"clearance_{pair}", "m", "collision") for pair in ("AB", "BC", "CA")),
+    *((f"buckling_{leg}", "1", "structure") for leg in LEG_NAMES),
+)
 
 
 def csv_writer(stream: io.TextIOBase) -> Any:
@@ -118,11 +136,15 @@ class Table:
         return out.getvalue()
 
     def to_json(self, meta: dict[str, Any] | None = None) -> str:
-        """JSON text: ``{"meta": ..., "units": {...}, "columns": {name: [values]}}``."""
+        """JSON text: ``{"meta": ..., "units": {...}, "columns": {name: [values]}}``; a
+        value that is not finite (the buckling margin of a leg in tension) is ``null``."""
         document = {
             "meta": meta or {},
             "units": self.units,
-            "columns": {k: [float(v) for v in col] for k, col in self.columns.items()},
+            "columns": {
+                k: [float(v) if np.isfinite(v) else None for v in col]
+                for k, col in self.columns.items()
+            },
         }
         return json.dumps(document, indent=1, allow_nan=False) + "\n"
 
@@ -205,11 +227,14 @@ def _result_columns() -> tuple[ResultColumn, ...]:
         add(f"C_{name}", "N m", lambda r, i=leg: r.reactions.couple[:, i], "reactions")
     for s in range(MULTIPLIERS):
         add(f"mu_{s + 1}", "N", lambda r, s=s: r.multipliers[:, s], "multipliers")
+    for name, unit, section in STRUCTURE_COLUMNS:  # read off a piece WithStructure
+        add(name, unit, lambda r, name=name: r.structural[name], section)
     return tuple(columns)
 
 
 MULTIPLIERS = 9  # Lagrange multipliers of eq. (19): the platform's force on each leg's A4
 RESULT_COLUMNS = _result_columns()
+_STRUCTURE_SECTIONS = {section for _, _, section in STRUCTURE_COLUMNS}
 _BY_NAME = {column.name: column for column in RESULT_COLUMNS}
 
 
@@ -218,6 +243,7 @@ def result_columns(
     multipliers: bool = False,
     reactions: bool = True,
     option: str = "columns",
+    sections: Collection[str] = (),
 ) -> list[ResultColumn]:
     """The columns of :func:`result_table`, in the order of ``names`` (default all).
 
@@ -232,6 +258,9 @@ def result_columns(
         Whether they have the joint reactions (only for the default, all columns).
     option : str
         How messages name ``names`` (``"--columns"`` on the command line).
+    sections : collection of str
+        The structural sections the manipulator gives (``"stiffness"``, ``"collision"``,
+        ``"structure"``): their columns (:data:`STRUCTURE_COLUMNS`) are among the results'.
 
     Raises
     ------
@@ -246,6 +275,7 @@ def result_columns(
             if c.needs is None
             or (c.needs == "reactions" and reactions)
             or (c.needs == "multipliers" and multipliers)
+            or c.needs in sections
         ]
     if not names:
         raise ColumnError(f"{option}: no column named (give NAME,... as in the CSV header)")
@@ -262,6 +292,10 @@ def result_columns(
         if column.needs == "multipliers" and not multipliers:
             raise ColumnError(
                 f"{option} {name!r}: the Lagrange multipliers come with method 'lagrange' only"
+            )
+        if column.needs in _STRUCTURE_SECTIONS and column.needs not in sections:
+            raise ColumnError(
+                f"{option} {name!r}: needs the [{column.needs}] section of the manipulator file"
             )
         if column in chosen:
             raise ColumnError(f"{option} {name!r}: given twice")

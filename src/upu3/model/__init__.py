@@ -5,5 +5,14 @@ from .constants import LegConstants, Model, build_model
 from .limits import Limits
 from .manipulator import Manipulator
 from .paper import LEG_NAMES
+from .structure import Structure
 
-__all__ = ["LEG_NAMES", "LegConstants", "Limits", "Manipulator", "Model", "build_model"]
+__all__ = [
+    "LEG_NAMES",
+    "LegConstants",
+    "Limits",
+    "Manipulator",
+    "Model",
+    "Structure",
+    "build_model",
+]

@@ -7,6 +7,12 @@ import contextlib
 import sys
 
 from ..._version import __version__
+from ...analysis.structure_motion import (
+    WithStructure,
+    check_structure_limits,
+    given_sections,
+    structural_columns,
+)
 from ...dynamics import METHODS, MULTIPLIER_METHODS, solve_motion_chunks
 from ...io.output import STDOUT, open_output, stdout_errors
 from ...io.resultfile import BINARY_FORMATS, FORMATS, ResultWriter
@@ -62,7 +68,8 @@ def run(args: argparse.Namespace) -> int:
     inputs = RunInputs.from_args(args)
     names = None if args.columns is None else column_names(args.columns)
     multipliers = args.method in MULTIPLIER_METHODS
-    columns = result_columns(names, multipliers=multipliers, option="--columns")
+    sections = given_sections(inputs.manipulator)
+    columns = result_columns(names, multipliers=multipliers, option="--columns", sections=sections)
     binary = args.format in BINARY_FORMATS
     if binary and args.output == STDOUT and _is_terminal(sys.stdout):
         raise UsageError(
@@ -95,6 +102,13 @@ def run(args: argparse.Namespace) -> int:
     ):
         writer = ResultWriter(columns, args.format, stream, meta)
         for piece in pieces:
+            if sections:  # the structural columns, their limits checked
+                structural = structural_columns(inputs.manipulator, piece)
+                check_structure_limits(
+                    inputs.manipulator, structural, piece.time,
+                    allow_limits=bool(inputs.options["allow_limits"]),
+                )  # fmt: skip
+                piece = WithStructure(piece, structural)
             writer.write(piece)
         writer.close()
     return 0
