@@ -321,3 +321,23 @@ def test_a_buckling_margin_below_one_is_a_limit():
         check_structure_limits(m, columns, np.array([0.0, 0.5]))
     with pytest.warns(upu3.LimitWarning, match="1 sample"):
         check_structure_limits(m, columns, np.array([0.0, 0.5]), allow_limits=True)
+
+
+@pytest.mark.slow  # compiles the structural kernel (about 20 s idle) unless it is cached
+@pytest.mark.parametrize("axis", ["vertical", "tangent"])
+def test_the_compiled_kernel_gives_the_reference_numbers(axis, rng):
+    """The compiled structural kernel (its legs' angular velocity from the geometry, Jacobi
+    eigen-pairs) against the NumPy reference (the connectivity matrix, LAPACK), to 1e-12
+    of each array's scale, at poses off the symmetric centre (distinct eigenvalues)."""
+    m = _manipulator(axis)
+    position = _poses(m, rng, 6)
+    velocity, acceleration = rng.normal(0, 0.3, (2, 6, 3))
+    load = rng.normal(0, 300.0, (6, 3))
+    reference = stiffness(m, position, velocity, acceleration, load, engine="reference")
+    compiled = stiffness(m, position, velocity, acceleration, load, engine="compiled")
+    for name in ("force", "stiffness", "eigenvalues", "eigenvectors", "compliance",
+                 "deflection", "mass_matrix", "frequencies_hz", "modes", "clearance",
+                 "buckling_margin"):  # fmt: skip
+        a, b = getattr(reference, name), getattr(compiled, name)
+        scale = np.abs(a[np.isfinite(a)]).max()
+        assert np.allclose(a, b, rtol=0, atol=1e-12 * scale), name

@@ -129,8 +129,64 @@ def _generalized_eigen(k: np.ndarray, m: np.ndarray) -> tuple[np.ndarray, np.nda
     reduced = 0.5 * (reduced + np.swapaxes(reduced, -1, -2))
     values, vectors = np.linalg.eigh(reduced)
     modes = np.swapaxes(inverse, -1, -2) @ vectors
-    modes /= np.linalg.norm(modes, axis=-2, keepdims=True)
-    return values, modes
+    return values, oriented(modes)
+
+
+def oriented(vectors: np.ndarray) -> np.ndarray:
+    """The columns of ``vectors`` (..., 3, 3) at unit length, each with its largest
+    component positive (an eigenvector's sign is free; this fixes it)."""
+    vectors = vectors / np.linalg.norm(vectors, axis=-2, keepdims=True)
+    largest = np.take_along_axis(vectors, np.abs(vectors).argmax(-2)[..., None, :], -2)
+    return vectors * np.where(largest > 0.0, 1.0, -1.0)
+
+
+def compiled_result(
+    manipulator: Manipulator,
+    position: np.ndarray,
+    force: np.ndarray,
+    load: np.ndarray,
+    times: np.ndarray | None = None,
+) -> StiffnessResult:
+    """:func:`structural_result` by the compiled kernel
+    (:mod:`upu3.dynamics.kernel.structure`) at the checked poses ``position`` under the
+    actuators' ``force`` and the external ``load`` on G (each (N, 3))."""
+    from ..dynamics.kernel.structure import structure_kernel
+
+    structure = manipulator.structure
+    n = position.shape[0]
+    matrices = [np.empty((n, 3, 3)) for _ in range(6)]
+    vectors = [np.empty((n, 3)) for _ in range(4)]
+    k, eigenvectors, compliance, masses, modes, _ = matrices
+    eigenvalues, deflection, frequencies, preload = vectors
+    structure_kernel()(
+        np.ascontiguousarray(position, dtype=float), np.ascontiguousarray(force, dtype=float),
+        np.ascontiguousarray(load, dtype=float), manipulator.base_joints,
+        manipulator.platform_joint_offsets, manipulator.base_axis_vectors,
+        np.asarray(structure.actuator_stiffness, dtype=float),
+        np.array([manipulator.cylinder_mass, manipulator.piston_mass, manipulator.platform_mass]),
+        np.array([manipulator.cylinder_com, manipulator.piston_com]),
+        np.asarray(manipulator.cylinder_inertia_com, dtype=float),
+        np.asarray(manipulator.piston_inertia_com, dtype=float),
+        float(manipulator.piston_length), k, eigenvalues, eigenvectors, compliance,
+        deflection, masses, frequencies, modes, preload,
+    )  # fmt: skip
+    return StiffnessResult(
+        times=times,
+        position=position,
+        force=preload,
+        stiffness=k,
+        eigenvalues=eigenvalues,
+        eigenvectors=eigenvectors,
+        compliance=compliance,
+        deflection=deflection,
+        mass_matrix=masses,
+        frequencies_hz=frequencies,
+        modes=modes,
+        clearance=leg_clearance(manipulator, position) if structure.collision_given else None,
+        buckling_margin=(
+            buckling_margin(manipulator, position, preload) if structure.buckling_given else None
+        ),
+    )
 
 
 def stiffness(
@@ -197,11 +253,7 @@ def stiffness(
         manipulator, position, velocity, acceleration, time=times, reactions=False,
         limits=limits, allow_limits=allow_limits, engine=engine,
     )  # fmt: skip
-    with warnings.catch_warnings():  # the poses' warnings were given by the solve above
-        warnings.simplefilter("ignore", NearSingularWarning)
-        kinematics = solve_kinematics(manipulator, position, velocity, acceleration, times, limits)
-    jacobian = kinematics.q_inverse[..., 2, :]  # d lambda32 / d G: row i is u_i
-    force = dynamics.force
+    external = np.zeros_like(position)
     if load is not None:
         try:
             external = np.broadcast_to(np.asarray(load, dtype=float), position.shape)
@@ -211,8 +263,15 @@ def stiffness(
             ) from None
         if not np.all(np.isfinite(external)):
             raise MotionError(f"load: must be finite, got {external[0].tolist()!r} N")
-        # Virtual work: J^T df = -F keeps the platform in equilibrium under F.
-        force = force - np.linalg.solve(np.swapaxes(jacobian, -1, -2), external[..., None])[..., 0]
+    if engine == "compiled":
+        return compiled_result(manipulator, position, dynamics.force, external, times)
+    with warnings.catch_warnings():  # the poses' warnings were given by the solve above
+        warnings.simplefilter("ignore", NearSingularWarning)
+        kinematics = solve_kinematics(manipulator, position, velocity, acceleration, times, limits)
+    jacobian = kinematics.q_inverse[..., 2, :]  # d lambda32 / d G: row i is u_i
+    # Virtual work: J^T df = -F keeps the platform in equilibrium under the load F.
+    transpose = np.swapaxes(jacobian, -1, -2)
+    force = dynamics.force - np.linalg.solve(transpose, external[..., None])[..., 0]
     return structural_result(manipulator, kinematics, force, times)
 
 
@@ -231,6 +290,7 @@ def structural_result(
     springs = np.asarray(structure.actuator_stiffness, dtype=float)
     k = stiffness_matrix(kinematics.configuration.leg_vector, force, springs)
     eigenvalues, eigenvectors = np.linalg.eigh(k)
+    eigenvectors = oriented(eigenvectors)
     shortening = force / springs  # a leg that pushes is shortened by f / k
     deflection = -np.linalg.solve(jacobian, shortening[..., None])[..., 0]
     masses = mass_matrix(manipulator, kinematics)
