@@ -16,7 +16,7 @@ from physics import leg_geometry, mechanical_energy
 import upu3
 from upu3.analysis.clearance import buckling_margin, leg_clearance, segment_distance
 from upu3.analysis.structure import stiffness
-from upu3.analysis.structure_motion import check_structure_limits
+from upu3.analysis.structure_motion import check_structure_limits, structure_summary
 from upu3.kinematics.velocity import solve_kinematics
 
 SPRINGS = (2.0e6, 3.0e6, 2.5e6)  # N/m, different on each leg
@@ -341,3 +341,37 @@ def test_the_compiled_kernel_gives_the_reference_numbers(axis, rng):
         a, b = getattr(reference, name), getattr(compiled, name)
         scale = np.abs(a[np.isfinite(a)]).max()
         assert np.allclose(a, b, rtol=0, atol=1e-12 * scale), name
+
+
+def test_size_gives_the_structural_extremes_of_the_motion(capsys, tmp_path):
+    """``upu3 size``: min_stiffness, max_deflection, lowest_frequency and min_clearance
+    (with its pair and time) are the extremes of upu3.stiffness over the samples."""
+    config = write_file(tmp_path, "m.toml", STRUCTURAL_FILE.format(margin=""))
+    argv = ["size", "--case", "combined", "--samples", "7", "--config", config]
+    status, out, _ = run(capsys, *argv, "--format", "json")
+    assert status == 0
+    document = json.loads(out)
+    m = upu3.Manipulator.from_toml(config)
+    times = np.linspace(0.0, 3.0, 7)
+    samples = upu3.paper_motion("combined", m).evaluate(times)
+    expected = stiffness(
+        m, samples.position, samples.velocity, samples.acceleration, engine="reference"
+    )
+    assert document["min_stiffness"]["value"] == pytest.approx(expected.k_min.min(), rel=1e-12)
+    assert document["min_stiffness"]["time"] == times[np.argmin(expected.k_min)]
+    size = np.linalg.norm(expected.deflection, axis=-1)
+    assert document["max_deflection"]["value"] == pytest.approx(size.max(), rel=1e-10)
+    f1 = expected.lowest_frequency
+    assert document["lowest_frequency"]["value"] == pytest.approx(f1.min(), rel=1e-12)
+    index, pair = np.unravel_index(np.argmin(expected.clearance), (7, 3))
+    assert document["min_clearance"]["pair"] == ("AB", "BC", "CA")[pair]
+    assert document["min_clearance"]["time"] == times[index]
+    assert document["min_buckling_margin"] == {"value": None, "leg": None}  # all in tension
+    status, out, _ = run(capsys, *argv)
+    assert status == 0 and re.search(r"(?m)^min_clearance: 0\.1\d+ m \(legs \w\w\) at t = ", out)
+    columns = {"buckling_A": np.array([3.0, 2.0]), "buckling_B": np.array([np.inf, 1.5])}
+    columns["buckling_C"] = np.array([np.inf, np.inf])
+    summary = structure_summary(
+        upu3.Manipulator(structure={"rod_diameter": 0.02}), columns, np.array([0.0, 0.5])
+    )
+    assert summary == {"min_buckling_margin": {"value": 1.5, "leg": "B", "time": 0.5}}

@@ -25,7 +25,13 @@ from ..model.paper import LEG_NAMES
 from .clearance import PAIR_NAMES, buckling_margin, leg_clearance
 from .structure import structural_result
 
-__all__ = ["WithStructure", "check_structure_limits", "given_sections", "structural_columns"]
+__all__ = [
+    "WithStructure",
+    "check_structure_limits",
+    "given_sections",
+    "structural_columns",
+    "structure_summary",
+]
 
 
 def given_sections(manipulator: Manipulator) -> tuple[str, ...]:
@@ -129,3 +135,45 @@ class WithStructure:
 
     def __len__(self) -> int:
         return len(self._piece)
+
+
+def structure_summary(
+    manipulator: Manipulator, columns: dict[str, np.ndarray], time: np.ndarray | None
+) -> dict[str, dict[str, Any]]:
+    """The extremes of a motion's structural columns (:func:`structural_columns`), for the
+    sections given: ``min_stiffness`` (N/m), ``max_deflection`` (the largest ``|delta|``,
+    m), ``lowest_frequency`` (Hz), ``min_clearance`` (m, with its ``pair``) and
+    ``min_buckling_margin`` (with its ``leg``; None when no leg is in compression), each
+    ``{"value": ..., "time": ...}`` (the time in s, or the sample's index as ``sample``
+    without times)."""
+
+    def at(index: int, value: float, **more: Any) -> dict[str, Any]:
+        where = {"sample": index} if time is None else {"time": float(time[index])}
+        return {"value": value, **more, **where}
+
+    summary: dict[str, dict[str, Any]] = {}
+    sections = given_sections(manipulator)
+    if "stiffness" in sections:
+        k_min = columns["k_min"]
+        summary["min_stiffness"] = at(int(np.argmin(k_min)), float(np.min(k_min)))
+        deflection = np.stack([columns[f"deflection_{axis}"] for axis in "xyz"], -1)
+        size = np.linalg.norm(deflection, axis=-1)
+        summary["max_deflection"] = at(int(np.argmax(size)), float(np.max(size)))
+        f1 = columns["f1_hz"]
+        summary["lowest_frequency"] = at(int(np.argmin(f1)), float(np.min(f1)))
+    if "collision" in sections:
+        clearance = np.stack([columns[f"clearance_{pair}"] for pair in PAIR_NAMES], -1)
+        index, pair = np.unravel_index(int(np.argmin(clearance)), clearance.shape)
+        summary["min_clearance"] = at(
+            int(index), float(clearance[index, pair]), pair=PAIR_NAMES[int(pair)]
+        )
+    if "structure" in sections:
+        margin = np.stack([columns[f"buckling_{leg}"] for leg in LEG_NAMES], -1)
+        index, leg = np.unravel_index(int(np.argmin(margin)), margin.shape)
+        value = float(margin[index, leg])
+        summary["min_buckling_margin"] = (
+            at(int(index), value, leg=LEG_NAMES[int(leg)])
+            if np.isfinite(value)
+            else {"value": None, "leg": None}  # every leg in tension all along
+        )
+    return summary
