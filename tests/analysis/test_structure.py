@@ -17,6 +17,7 @@ import upu3
 from upu3.analysis.clearance import buckling_margin, leg_clearance, segment_distance
 from upu3.analysis.structure import stiffness
 from upu3.analysis.structure_motion import check_structure_limits, structure_summary
+from upu3.analysis.workspace_metric import with_metric
 from upu3.kinematics.velocity import solve_kinematics
 
 SPRINGS = (2.0e6, 3.0e6, 2.5e6)  # N/m, different on each leg
@@ -375,3 +376,25 @@ def test_size_gives_the_structural_extremes_of_the_motion(capsys, tmp_path):
         upu3.Manipulator(structure={"rod_diameter": 0.02}), columns, np.array([0.0, 0.5])
     )
     assert summary == {"min_buckling_margin": {"value": 1.5, "leg": "B", "time": 0.5}}
+
+
+def test_the_workspace_by_a_structural_metric(capsys, tmp_path):
+    """``--metric stiffness``: each reachable cell holds k_min of upu3.stiffness there; the
+    JSON's minimum is the map's, and where. With a collision margin, exactly the cells
+    whose clearance is below it leave the workspace."""
+    config = write_file(tmp_path, "m.toml", STRUCTURAL_FILE.format(margin="margin = 0.1\n"))
+    m = upu3.Manipulator.from_toml(config)
+    plain = upu3.workspace(m, 6)
+    space = with_metric(m, plain, "stiffness")
+    points = plain.points()
+    clearance = leg_clearance(m, points).min(-1)
+    assert space.reachable_count == np.count_nonzero(clearance >= 0.1) < plain.reachable_count
+    kept = points[clearance >= 0.1]
+    expected = stiffness(m, kept, engine="reference").k_min
+    assert np.allclose(space.values[space.reachable], expected, rtol=1e-12)
+    status, out, _ = run(capsys, "workspace", "--config", config, "--resolution", "6",
+                         "--metric", "stiffness", "--format", "json")  # fmt: skip
+    document = json.loads(out)
+    assert document["metric_min"] == pytest.approx(expected.min(), rel=1e-12)
+    assert document["metric_min_at"] == pytest.approx(kept[np.argmin(expected)].tolist())
+    one_line_error(*run(capsys, "workspace", "--resolution", "6", "--metric", "clearance"))

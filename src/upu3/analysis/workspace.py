@@ -66,6 +66,11 @@ class Workspace:
         reachable centre (>= 3; the dexterity map); NaN elsewhere.
     condition_limit : float
         The condition number beyond which a pose counts as singular.
+    metric : str
+        The quantity the map shows (:mod:`upu3.analysis.workspace_metric`): ``condition``
+        (default), ``stiffness``, ``frequency`` or ``clearance``.
+    values : ndarray, shape (resolution, resolution, resolution) or None
+        That quantity at each reachable centre, NaN elsewhere; None: the condition.
     """
 
     bounds: np.ndarray
@@ -74,6 +79,13 @@ class Workspace:
     reachable: np.ndarray
     condition: np.ndarray
     condition_limit: float
+    metric: str = "condition"
+    values: np.ndarray | None = None
+
+    @property
+    def shown(self) -> np.ndarray:
+        """The map's values: :attr:`values`, or the condition number."""
+        return self.condition if self.values is None else self.values
 
     @property
     def spacing(self) -> np.ndarray:
@@ -123,7 +135,20 @@ class Workspace:
             "condition_min": float(values.min()) if found else None,
             "condition_median": float(np.median(values)) if found else None,
             "condition_max": float(values.max()) if found else None,
+            **self._metric_summary(),
         }
+
+    def _metric_summary(self) -> dict[str, Any]:
+        """``metric``, ``metric_min`` and where (``metric_min_at``, m) for a map of a
+        quantity other than the condition number."""
+        if self.values is None:
+            return {}
+        shown = np.where(self.reachable, self.values, np.nan)
+        if not np.any(np.isfinite(shown)):
+            return {"metric": self.metric, "metric_min": None, "metric_min_at": None}
+        index = np.unravel_index(int(np.nanargmin(shown)), shown.shape)
+        where = [float(self.axes[k][index[k]]) for k in range(3)]
+        return {"metric": self.metric, "metric_min": float(shown[index]), "metric_min_at": where}
 
 
 def reach_bounds(manipulator: Manipulator | Model) -> np.ndarray:

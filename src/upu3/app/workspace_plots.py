@@ -7,11 +7,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from matplotlib.colors import LogNorm
+from matplotlib.colors import LogNorm, Normalize
 from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
 from ..analysis.workspace import Workspace
+from ..analysis.workspace_metric import METRIC_LABELS
 from .plotting import plt, save_figure
 
 SLICES = 6  # horizontal slices drawn
@@ -45,10 +46,11 @@ def slices_figure(space: Workspace, title: str) -> Figure:
         sharex=True,
         sharey=True,
     )
-    values = space.condition[space.reachable]
+    values = space.shown[space.reachable]
     low = float(values.min()) if values.size else 1.0
     high = max(float(values.max()) if values.size else 10.0, low * 1.01)
-    norm = LogNorm(vmin=low, vmax=high)
+    condition = space.values is None
+    norm = LogNorm(vmin=low, vmax=high) if condition else Normalize(vmin=low, vmax=high)
     x, y, z = space.axes
     extent = (x[0] - space.spacing[0] / 2, x[-1] + space.spacing[0] / 2,
               y[0] - space.spacing[1] / 2, y[-1] + space.spacing[1] / 2)  # fmt: skip
@@ -58,9 +60,10 @@ def slices_figure(space: Workspace, title: str) -> Figure:
             axes.set_visible(False)
             continue
         k = levels[panel]
-        layer = np.where(space.reachable[:, :, k], space.condition[:, :, k], np.nan)
+        layer = np.where(space.reachable[:, :, k], space.shown[:, :, k], np.nan)
         image = axes.imshow(
-            layer.T, origin="lower", extent=extent, norm=norm, cmap="viridis_r",
+            layer.T, origin="lower", extent=extent, norm=norm,
+            cmap="viridis_r" if condition else "viridis",
             interpolation="nearest",
         )  # fmt: skip
         axes.set_title(f"z = {z[k]:.3f} m below the base", fontsize=9)
@@ -80,8 +83,11 @@ def slices_figure(space: Workspace, title: str) -> Figure:
             axes.yaxis.set_tick_params(labelleft=False)
     if image is not None:
         bar = figure.colorbar(image, ax=grid, shrink=0.8)
-        bar.set_label(f"condition number of d lambda / d G ({ISOTROPIC:g}: isotropic)")
-        plain_log_ticks(bar.ax.yaxis)
+        if condition:
+            bar.set_label(f"condition number of d lambda / d G ({ISOTROPIC:g}: isotropic)")
+            plain_log_ticks(bar.ax.yaxis)
+        else:
+            bar.set_label(METRIC_LABELS[space.metric])
     figure.suptitle(title, fontsize=11)
     return figure
 
@@ -118,8 +124,9 @@ def view_figure(space: Workspace, title: str) -> Figure:
     points = np.stack([space.axes[k][cells[:, k]] for k in range(3)], -1).reshape(-1, 3)
     figure = plt.figure(figsize=(7.0, 6.0), layout="constrained")
     axes = figure.add_subplot(projection="3d")
+    colour = points[:, 2] if space.values is None else space.values[tuple(cells.T)]
     shown = axes.scatter(
-        points[:, 0], points[:, 1], -points[:, 2], c=points[:, 2], cmap="viridis", s=2,
+        points[:, 0], points[:, 1], -points[:, 2], c=colour, cmap="viridis", s=2,
         depthshade=False,
     )  # fmt: skip
     axes.set_xlabel("x0 [m]")
@@ -128,7 +135,9 @@ def view_figure(space: Workspace, title: str) -> Figure:
     span = space.bounds[:, 1] - space.bounds[:, 0]
     axes.set_box_aspect(tuple(span))
     bar = figure.colorbar(shown, ax=axes, shrink=0.6)
-    bar.set_label("depth z0 below the base [m]")
+    bar.set_label(
+        "depth z0 below the base [m]" if space.values is None else METRIC_LABELS[space.metric]
+    )
     axes.set_title(title, fontsize=11)
     return figure
 

@@ -8,6 +8,7 @@ import json
 import sys
 
 from ...analysis.workspace import DEFAULT_RESOLUTION, MAX_RESOLUTION, Workspace, workspace
+from ...analysis.workspace_metric import METRICS, with_metric
 from ...conditioning import CONDITION_NUMBER_DEFINITION, ConditionLimits
 from ...io.output import write_stdout
 from ...io.transaction import output_folder, write_folder
@@ -52,6 +53,16 @@ def register(commands) -> None:
         metavar="C",
         help="a pose whose condition number exceeds C counts as singular (default %(default)g)",
     )
+    command.add_argument(
+        "--metric",
+        choices=METRICS,
+        default="condition",
+        help="what the figures colour the cells by: condition (default, the dexterity), "
+        "stiffness (smallest eigenvalue of K at rest, N/m) or frequency (lowest natural "
+        "frequency, Hz), both with [stiffness], or clearance (smallest between two legs, m, "
+        "with [collision]); the JSON gives its minimum and where. With [collision], a "
+        "colliding cell is outside the workspace",
+    )
     command.add_argument("--out", metavar="DIR", help="write the figures into DIR")
     command.add_argument(
         "--format",
@@ -83,6 +94,11 @@ def _text(space: Workspace, files: list) -> str:
             f"condition number of d lambda / d G: {summary['condition_min']:.3g} (best) to "
             f"{summary['condition_max']:.3g}, median {summary['condition_median']:.3g}; "
             f"poses beyond {space.condition_limit:g} left out"
+        )
+    if summary.get("metric_min") is not None:
+        x, y, z = summary["metric_min_at"]
+        lines.append(
+            f"{space.metric}: smallest {summary['metric_min']:.6g} at ({x:.4g}, {y:.4g}, {z:.4g}) m"
         )
     if files:
         lines.append(f"wrote {len(files)} files to {files[0].parent}")
@@ -120,6 +136,9 @@ def run(args: argparse.Namespace) -> int:
     finally:
         if bar is not None:
             bar.close()
+    structure = manipulator.structure
+    if args.metric != "condition" or (structure is not None and structure.collision_given):
+        space = with_metric(manipulator, space, args.metric)
     files = []
     if folder is not None:
         from ..workspace_plots import write_figures
