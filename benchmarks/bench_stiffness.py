@@ -20,13 +20,15 @@ import numpy as np
 import upu3
 
 
-def best(function, repeat: int) -> float:
-    times = []
+def best(function, repeat: int) -> tuple[float, float]:
+    """The best wall time and the best CPU time (of this process) of ``repeat`` runs, s."""
+    walls, cpus = [], []
     for _ in range(repeat):
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         function()
-        times.append(time.perf_counter() - start)
-    return min(times)
+        walls.append(time.perf_counter() - start)
+        cpus.append(time.process_time() - cpu)
+    return min(walls), min(cpus)
 
 
 def main() -> None:
@@ -47,12 +49,21 @@ def main() -> None:
     def structure() -> None:
         upu3.stiffness(m, position, velocity, acceleration)
 
-    forces_time = best(forces, args.repeat)
-    structure_time = best(structure, args.repeat)
-    print(f"samples: {args.size}")
-    print(f"forces alone:             {args.size / forces_time:12.0f} samples/s")
-    print(f"stiffness and frequencies: {args.size / structure_time:12.0f} samples/s")
-    print(f"ratio: {forces_time / structure_time:.3f} (target >= 0.3)")
+    forces_wall, forces_cpu = best(forces, args.repeat)
+    structure_wall, structure_cpu = best(structure, args.repeat)
+    n = args.size
+    print(f"samples: {n}")
+    print(
+        f"forces alone:              {n / forces_wall:10.0f} samples/s (CPU: {n / forces_cpu:.0f})"
+    )
+    print(
+        f"stiffness and frequencies: {n / structure_wall:10.0f} samples/s "
+        f"(CPU: {n / structure_cpu:.0f})"
+    )
+    print(
+        f"ratio: {forces_wall / structure_wall:.3f} (CPU: {forces_cpu / structure_cpu:.3f}; "
+        "target >= 0.3)"
+    )
 
 
 if __name__ == "__main__":

@@ -67,7 +67,7 @@ def _jacobi(a, vectors, values, scratch):
     for _ in range(JACOBI_SWEEPS):
         off = a[0, 1] ** 2 + a[0, 2] ** 2 + a[1, 2] ** 2
         scale = a[0, 0] ** 2 + a[1, 1] ** 2 + a[2, 2] ** 2
-        if off <= 1e-36 * scale or off == 0.0:
+        if off <= 1e-32 * scale:  # off-diagonal below 1e-16 of the diagonal: round-off
             break
         _rotate(a, scratch, 0, 1)
         _rotate(a, scratch, 0, 2)
@@ -135,11 +135,7 @@ def structure_batch(
     n = position.shape[0]
     u = np.empty((3, 3))
     length = np.empty(3)
-    jw = np.empty((3, 3))
-    jc = np.empty((3, 3))
-    jp = np.empty((3, 3))
     tmp = np.empty((3, 3))
-    inertia = np.empty((3, 3))
     inverse = np.empty((3, 3))
     a = np.empty((3, 3))
     vectors = np.empty((3, 3))
@@ -179,62 +175,44 @@ def structure_batch(
             for i in range(3):
                 total += inverse[i, p] * f[i] / springs[i]
             deflection[s, p] = -total
-        # The mass matrix: platform, then each leg's cylinder and piston.
+        # The mass matrix: the platform, then each leg's cylinder and piston. In the leg's
+        # frame (u, y2, z2) the angular velocity per unit velocity of G is
+        # Jw^T y2 = -z2 / L, Jw^T z2 = y2 / L, Jw^T u = (u x c) / ((u.c) L); the centres'
+        # Jacobians -c2 [u]x Jw and u u^T - s3 [u]x Jw add m3 u u^T and
+        # (m2 c2^2 + m3 s3^2) Jw^T (I - u u^T) Jw.
         for p in range(3):
             for q in range(3):
                 mass_matrix[s, p, q] = mp if p == q else 0.0
         for i in range(3):
-            ui = u[i]
-            z1 = axes[i]
-            along = z1[0] * ui[0] + z1[1] * ui[1] + z1[2] * ui[2]
-            c0, c1, c2 = z1[0] * along - ui[0], z1[1] * along - ui[1], z1[2] * along - ui[2]
-            uc = ui[0] * c0 + ui[1] * c1 + ui[2] * c2
-            # [u]x / L: the angular velocity across the leg per unit velocity of G
-            for col in range(3):
-                e0 = 1.0 if col == 0 else 0.0
-                e1 = 1.0 if col == 1 else 0.0
-                e2 = 1.0 if col == 2 else 0.0
-                tmp[0, col] = (ui[1] * e2 - ui[2] * e1) / length[i]
-                tmp[1, col] = (ui[2] * e0 - ui[0] * e2) / length[i]
-                tmp[2, col] = (ui[0] * e1 - ui[1] * e0) / length[i]
-            for col in range(3):  # w = wp + s u with (wp + s u).c = 0
-                spin = -(c0 * tmp[0, col] + c1 * tmp[1, col] + c2 * tmp[2, col]) / uc
-                for r in range(3):
-                    jw[r, col] = tmp[r, col] + spin * ui[r]
-            _skew_times(ui, jw, tmp)  # [u]x Jw
-            reach = length[i] - piston_length + coms[1]  # A1 to the piston's centre
-            for r in range(3):
-                for col in range(3):
-                    jc[r, col] = -coms[0] * tmp[r, col]
-                    jp[r, col] = ui[r] * ui[col] - reach * tmp[r, col]
-            # z2 = z1 x u / |z1 x u|, y2 = z2 x u: the body axes (signs do not matter)
-            z0_, z1_, z2_ = (
-                z1[1] * ui[2] - z1[2] * ui[1],
-                z1[2] * ui[0] - z1[0] * ui[2],
-                (z1[0] * ui[1] - z1[1] * ui[0]),
-            )
+            u0, u1, u2 = u[i, 0], u[i, 1], u[i, 2]
+            a0, a1, a2 = axes[i, 0], axes[i, 1], axes[i, 2]
+            along = a0 * u0 + a1 * u1 + a2 * u2
+            c0, c1, c2 = a0 * along - u0, a1 * along - u1, a2 * along - u2
+            uc = u0 * c0 + u1 * c1 + u2 * c2
+            # z2 = z1 x u / |z1 x u|, y2 = z2 x u (their signs do not matter)
+            z0_, z1_, z2_ = a1 * u2 - a2 * u1, a2 * u0 - a0 * u2, a0 * u1 - a1 * u0
             norm = math.sqrt(z0_ * z0_ + z1_ * z1_ + z2_ * z2_)
-            zb = (z0_ / norm, z1_ / norm, z2_ / norm)
-            yb = (
-                zb[1] * ui[2] - zb[2] * ui[1],
-                zb[2] * ui[0] - zb[0] * ui[2],
-                zb[0] * ui[1] - zb[1] * ui[0],
-            )
-            for r in range(3):
-                for col in range(3):
-                    inertia[r, col] = (
-                        (cylinder_moments[0] + piston_moments[2]) * ui[r] * ui[col]
-                        + (cylinder_moments[1] + piston_moments[1]) * yb[r] * yb[col]
-                        + (cylinder_moments[2] + piston_moments[0]) * zb[r] * zb[col]
-                    )
+            zb0, zb1, zb2 = z0_ / norm, z1_ / norm, z2_ / norm
+            yb0, yb1, yb2 = zb1 * u2 - zb2 * u1, zb2 * u0 - zb0 * u2, zb0 * u1 - zb1 * u0
+            scale = 1.0 / (uc * length[i])
+            w0 = (u1 * c2 - u2 * c1) * scale
+            w1 = (u2 * c0 - u0 * c2) * scale
+            w2 = (u0 * c1 - u1 * c0) * scale
+            reach = length[i] - piston_length + coms[1]  # A1 to the piston's centre
+            swing = m2 * coms[0] * coms[0] + m3 * reach * reach
+            spin = cylinder_moments[0] + piston_moments[2]  # about the leg
+            ly = (cylinder_moments[1] + piston_moments[1] + swing) / (length[i] * length[i])
+            lz = (cylinder_moments[2] + piston_moments[0] + swing) / (length[i] * length[i])
+            ws = (w0, w1, w2)
+            us = (u0, u1, u2)
+            ys = (yb0, yb1, yb2)
+            zs = (zb0, zb1, zb2)
             for p in range(3):
                 for q in range(3):
-                    total = 0.0
-                    for r in range(3):
-                        total += m2 * jc[r, p] * jc[r, q] + m3 * jp[r, p] * jp[r, q]
-                        for t in range(3):
-                            total += jw[r, p] * inertia[r, t] * jw[t, q]
-                    mass_matrix[s, p, q] += total
+                    mass_matrix[s, p, q] += (
+                        m3 * us[p] * us[q] + spin * ws[p] * ws[q]
+                        + ly * zs[p] * zs[q] + lz * ys[p] * ys[q]
+                    )  # fmt: skip
         for p in range(3):
             for q in range(3):
                 a[p, q] = stiffness[s, p, q]
