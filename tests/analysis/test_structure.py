@@ -398,3 +398,33 @@ def test_the_workspace_by_a_structural_metric(capsys, tmp_path):
     assert document["metric_min"] == pytest.approx(expected.min(), rel=1e-12)
     assert document["metric_min_at"] == pytest.approx(kept[np.argmin(expected)].tolist())
     one_line_error(*run(capsys, "workspace", "--resolution", "6", "--metric", "clearance"))
+
+
+def test_a_sweep_with_the_sections_has_the_structural_metrics(tmp_path):
+    """Each design's min_stiffness, lowest_frequency and min_clearance are upu3 size's
+    extremes of that design (its manipulator, its motion); a sweep without the sections
+    keeps its columns."""
+    from upu3.analysis.sweep import METRICS, parse_sweep_spec
+    from upu3.analysis.sweep_designs import design_table
+    from upu3.analysis.sweep_eval import evaluate_designs
+
+    sweep = {"trajectory": "combined", "samples": 5, "grid": {"geometry.height": [0.8, 0.9]}}
+    structural = {"stiffness": {"actuator": 2.0e6},
+                  "collision": {"cylinder_radius": 0.03, "piston_radius": 0.015}}  # fmt: skip
+    assert parse_sweep_spec({"sweep": sweep}, "spec.toml").metrics == METRICS
+    write_file(tmp_path, "m.toml", upu3.Manipulator.from_mapping(structural).to_toml())
+    spec = parse_sweep_spec({"sweep": {**sweep, "model": "m.toml"}}, "spec.toml", tmp_path)
+    assert list(spec.metrics) == [*METRICS, "min_stiffness", "lowest_frequency", "min_clearance"]
+    table = design_table(spec)
+    columns = {key: list(table[key]) for key in spec.keys}
+    rows = evaluate_designs(spec, [0, 1], columns)
+    assert rows["reachable"] == [True, True]
+    for d, height in enumerate((0.8, 0.9)):
+        m = upu3.Manipulator.from_mapping({"geometry": {"height": height}, **structural})
+        samples = spec.motion(m).evaluate(spec.times())
+        expected = stiffness(
+            m, samples.position, samples.velocity, samples.acceleration, engine="reference"
+        )
+        assert rows["min_stiffness"][d] == pytest.approx(expected.k_min.min(), rel=1e-9)
+        assert rows["lowest_frequency"][d] == pytest.approx(expected.lowest_frequency.min())
+        assert rows["min_clearance"][d] == pytest.approx(expected.clearance.min(), rel=1e-12)

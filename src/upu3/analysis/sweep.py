@@ -60,6 +60,14 @@ METRICS: dict[str, str] = {
     "peak_holding_moment": "N m",
     "limit_samples": "1",
 }
+# The structural metrics (the extremes over the motion, upu3 size's), each a column of a
+# sweep whose base model gives its section: (unit, section).
+STRUCTURE_METRICS: dict[str, tuple[str, str]] = {
+    "min_stiffness": ("N/m", "stiffness"),
+    "lowest_frequency": ("Hz", "stiffness"),
+    "min_clearance": ("m", "collision"),
+    "min_buckling_margin": ("1", "structure"),
+}
 
 
 @dataclass(frozen=True)
@@ -138,6 +146,16 @@ class SweepSpec:
             sort_keys=True,
             default=list,
         )
+
+    @property
+    def metrics(self) -> dict[str, str]:
+        """The columns of its rows beyond the swept keys, with their units:
+        :data:`METRICS`, then the :data:`STRUCTURE_METRICS` of the sections the base model
+        gives (``[stiffness]``, ``[collision]``, ``[structure]``)."""
+        given = set(self.model_data)
+        extra = {name: unit for name, (unit, section) in STRUCTURE_METRICS.items()
+                 if section in given}  # fmt: skip
+        return METRICS | extra
 
     def base_manipulator(self) -> Manipulator:
         """The base model, no key swept."""

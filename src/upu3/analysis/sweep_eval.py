@@ -13,9 +13,11 @@ on the block it was computed in.
 
 from __future__ import annotations
 
+import math
 import time
 import warnings
 from collections.abc import Sequence
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -35,6 +37,7 @@ from ..kinematics.inverse import inverse_kinematics
 from ..model.declaration import SECTIONS
 from ..model.manipulator import Manipulator
 from ..motion.cosine import CosineMotion
+from .structure_motion import structural_columns, structure_summary
 from .sweep import METRICS, SweepSpec
 from .sweep_models import SCALARS, stacked_models
 
@@ -364,4 +367,19 @@ def evaluate_designs(
     for name in METRICS:
         if name not in rows:
             rows[name] = np.where(solved, metrics[name], np.nan).tolist()
+    extra = [name for name in spec.metrics if name not in METRICS]
+    if extra:  # the structural sections: each design's extremes over the motion
+        structural = {name: [math.nan] * count for name in extra}
+        for d in np.flatnonzero(solved):
+            values = {key: columns[key][d] for key in spec.keys}
+            design = Manipulator.from_mapping(spec.design_data(values), f"design {ids[d]}")
+            piece = SimpleNamespace(
+                position=block.position[d], velocity=velocity, acceleration=acceleration,
+                force=block.force[d], time=times,
+            )  # fmt: skip
+            summary = structure_summary(design, structural_columns(design, piece), times)
+            for name in extra:
+                value = summary[name]["value"]
+                structural[name][d] = math.inf if value is None else value  # None: no push
+        rows.update(structural)
     return rows

@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING, Any
 
 from ..errors import Upu3Error, show
 from ..userfiles import input_named
-from .sweep import METRICS, SweepSpec, parse_sweep_spec, read_sweep_spec
+from .sweep import SweepSpec, parse_sweep_spec, read_sweep_spec
 from .sweep_designs import design_values
 from .sweep_eval import evaluate_designs
 from .sweep_store import (
@@ -196,7 +196,8 @@ def run_sweep(
     -------
     pandas.DataFrame
         One row a design, by design number: ``design``, the swept keys, then
-        :data:`~upu3.analysis.sweep.METRICS` (SI units, in ``frame.attrs["units"]``).
+        ``spec.metrics`` (:data:`~upu3.analysis.sweep.METRICS` and the structural ones; SI
+        units, in ``frame.attrs["units"]``).
     """
     require_extra()
     import distributed
@@ -219,7 +220,7 @@ def run_sweep(
     if out is not None and os.fspath(out) == "-":
         raise Upu3Error("--out '-': a folder of files cannot be standard output")
     folder = None if out is None else Path(out)
-    rows: dict[str, list] = {"design": []} | {name: [] for name in METRICS}
+    rows: dict[str, list] = {"design": []} | {name: [] for name in spec.metrics}
     if folder is not None:
         if folder.exists() and not folder.is_dir():
             raise Upu3Error(f"--out {str(out)!r}: exists and is not a folder")

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 from .._version import __version__
 from ..errors import Upu3Error
 from ..io.output import open_output
-from .sweep import METRICS, SweepSpec
+from .sweep import SweepSpec
 from .sweep_designs import design_values
 
 if TYPE_CHECKING:
@@ -57,13 +57,13 @@ def arrow_table(
         arrays[key] = pa.array(values, kind)
     arrays["reachable"] = pa.array(columns["reachable"], pa.bool_())
     arrays["error"] = pa.array(columns["error"], pa.string())
-    for name in METRICS:
+    for name in spec.metrics:
         if name == "limit_samples":  # a count: an integer, null where the design failed
             counts = [None if v is None or v != v else int(v) for v in columns[name]]
             arrays[name] = pa.array(counts, pa.int64())
         elif name not in arrays:
             arrays[name] = pa.array(columns[name], pa.float64())
-    units = {"design": ""} | {key: _unit(key) for key in spec.keys} | METRICS
+    units = {"design": ""} | {key: _unit(key) for key in spec.keys} | spec.metrics
     metadata = {
         "upu3.version": __version__,
         "upu3.units": json.dumps(units),
