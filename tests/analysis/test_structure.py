@@ -428,3 +428,61 @@ def test_a_sweep_with_the_sections_has_the_structural_metrics(tmp_path):
         assert rows["min_stiffness"][d] == pytest.approx(expected.k_min.min(), rel=1e-9)
         assert rows["lowest_frequency"][d] == pytest.approx(expected.lowest_frequency.min())
         assert rows["min_clearance"][d] == pytest.approx(expected.clearance.min(), rel=1e-12)
+
+
+def test_the_frequencies_are_those_of_a_free_vibration(rng):
+    """The spring-loaded mechanism let go from a small displacement: its equations of
+    motion from the independent energy (tests/physics.py: the kinetic energy's Hessian in
+    v, the springs' and gravity's potential's Hessian in G by central differences),
+    integrated over four periods (DOP853); the period its zero crossings give is upu3's
+    frequency to 0.1 %, for each mode."""
+    from scipy.integrate import solve_ivp
+
+    m = _manipulator("tangent")
+    q0 = _poses(m, rng, 1)[0]
+    result = stiffness(m, q0, engine="reference")
+    f0 = result.force[0]
+    springs = np.array(SPRINGS)
+
+    def lengths(q):
+        return np.linalg.norm(q + m.platform_joint_offsets - m.base_joints, axis=-1)
+
+    rest = lengths(q0)
+
+    def potential(q):  # springs: -f0 dL + k dL^2 / 2; gravity from the independent energy
+        stretch = lengths(q) - rest
+        gravity = mechanical_energy(m, q[None], np.zeros((1, 3)))[0]
+        return float(np.sum(-f0 * stretch + 0.5 * springs * stretch**2)) + gravity
+
+    h = 1e-6
+    eye = np.eye(3)
+    hessian = np.array([[(potential(q0 + h * (a + b)) - potential(q0 + h * (a - b))
+                          - potential(q0 - h * (a - b)) + potential(q0 - h * (a + b)))
+                         / (4 * h * h) for b in eye] for a in eye])  # fmt: skip
+    gradient = [(potential(q0 + h * a) - potential(q0 - h * a)) / (2 * h) for a in eye]
+    assert np.max(np.abs(gradient)) < 1e-6 * np.max(np.abs(f0))  # the preload holds it
+
+    def kinetic(v):
+        return (
+            mechanical_energy(m, q0[None], v[None])[0]
+            - mechanical_energy(m, q0[None], np.zeros((1, 3)))[0]
+        )
+
+    mass = np.array([[kinetic(a + b) - kinetic(a) - kinetic(b) for b in eye] for a in eye])
+    acceleration = -np.linalg.solve(mass, hessian)
+    for k in range(3):
+        period = 1.0 / result.frequencies_hz[0, k]
+        start = np.concatenate([1e-6 * result.modes[0, :, k], np.zeros(3)])
+        motion = solve_ivp(
+            lambda t, y: np.concatenate([y[3:], acceleration @ y[:3]]),
+            (0.0, 4.2 * period), start, method="DOP853", rtol=1e-10, atol=1e-16,
+            dense_output=True,
+        )  # fmt: skip
+        t = np.linspace(0.0, 4.2 * period, 4001)
+        along = result.modes[0, :, k] @ motion.sol(t)[:3]
+        crossing = np.flatnonzero(np.diff(np.sign(along)) != 0)
+        times = t[crossing] - along[crossing] * (t[crossing + 1] - t[crossing]) / (
+            along[crossing + 1] - along[crossing]
+        )
+        measured = (len(times) - 1) / (2 * (times[-1] - times[0]))
+        assert measured == pytest.approx(result.frequencies_hz[0, k], rel=1e-3)
