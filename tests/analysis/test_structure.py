@@ -486,3 +486,28 @@ def test_the_frequencies_are_those_of_a_free_vibration(rng):
         )
         measured = (len(times) - 1) / (2 * (times[-1] - times[0]))
         assert measured == pytest.approx(result.frequencies_hz[0, k], rel=1e-3)
+
+
+def test_the_report_shows_stiffness_and_frequency_against_time():
+    """With [stiffness] the report's panels gain k_min and f1_hz over the run's samples
+    (upu3.stiffness's numbers) and its page the structural extremes."""
+    from upu3.analysis.report_run import solve_for_report
+    from upu3.app.report import panels
+    from upu3.app.report_content import report_page
+
+    m = _manipulator()
+    times = np.linspace(0.0, 3.0, 4)
+    motion = upu3.paper_motion("horizontal", m)
+    run_, _ = solve_for_report(m, motion, times, "horizontal")
+    shown = {curve[0]: curve[2] for panel in panels(run_) for curve in panel.curves}
+    samples = motion.evaluate(times)
+    expected = stiffness(
+        m, samples.position, samples.velocity, samples.acceleration, engine="reference"
+    )
+    assert np.allclose(shown["k_min"], expected.k_min, rtol=1e-12)
+    assert np.allclose(shown["f1_hz"], expected.lowest_frequency, rtol=1e-12)
+    page = report_page(run_, "", "report")
+    assert re.search(r"min_clearance: 0\.\d+ m \(legs \w\w\) at t = ", page)
+    plain, _ = solve_for_report(upu3.Manipulator(), motion, times, "horizontal")
+    assert len(panels(plain)) == len(panels(run_)) - 2
+    assert "Structure" not in report_page(plain, "", "report")

@@ -31,6 +31,7 @@ __all__ = [
     "given_sections",
     "structural_columns",
     "structure_summary",
+    "summary_lines",
 ]
 
 
@@ -177,3 +178,33 @@ def structure_summary(
             else {"value": None, "leg": None}  # every leg in tension all along
         )
     return summary
+
+
+# The unit of each structural extreme, for the table.
+STRUCTURE_UNITS = {
+    "min_stiffness": "N/m",
+    "max_deflection": "m",
+    "lowest_frequency": "Hz",
+    "min_clearance": "m",
+    "min_buckling_margin": "",
+}
+
+
+def summary_lines(structural: dict[str, dict[str, object]]) -> str:
+    """One line per structural extreme: ``min_clearance: 0.157 m (legs AB) at t = 3 s``."""
+    lines = []
+    for key, entry in structural.items():
+        value = entry["value"]
+        if value is None:
+            lines.append(f"{key}: none (no leg in compression)")
+            continue
+        unit = STRUCTURE_UNITS[key]
+        text = f"{key}: {value:.6g}" + (f" {unit}" if unit else "")
+        if "pair" in entry:
+            text += f" (legs {entry['pair']})"
+        if "leg" in entry:
+            text += f" (leg {entry['leg']})"
+        if "time" in entry:
+            text += f" at t = {entry['time']:g} s"
+        lines.append(text)
+    return "".join(line + "\n" for line in lines)

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..analysis.structure_motion import structural_columns
 from ..errors import Upu3Error
 from ..kinematics.bodies import MechanismPoints, mechanism_points
 from ..model.paper import LEG_NAMES
@@ -66,6 +67,14 @@ def panels(run: ReportRun) -> list[Panel]:
         )
 
     hold = result.holding_moment
+    structural = []
+    structure = run.manipulator.structure
+    if structure is not None and structure.stiffness_given:
+        columns = structural_columns(run.manipulator, result)
+        structural = [
+            Panel("stiffness: smallest eigenvalue of K", "N/m", (("k_min", 0, columns["k_min"]),)),
+            Panel("lowest natural frequency", "Hz", (("f1_hz", 1, columns["f1_hz"]),)),
+        ]
     return [
         Panel("actuator force f", "N", legs("f", result.force)),
         Panel("actuator power P = f v32", "W", legs("P", result.power)),
@@ -83,6 +92,7 @@ def panels(run: ReportRun) -> list[Panel]:
             "N m",
             tuple((f"M_hold_{axis}", k, hold[:, k]) for k, axis in enumerate("xyz")),
         ),
+        *structural,
     ]
 
 

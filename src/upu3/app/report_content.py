@@ -13,6 +13,12 @@ import numpy as np
 
 from .._version import __version__
 from ..analysis.report_run import ReportRun
+from ..analysis.structure_motion import (
+    given_sections,
+    structural_columns,
+    structure_summary,
+    summary_lines,
+)
 from ..dynamics.result import InverseDynamicsResult
 from ..dynamics.sizing import SIZING_TITLES, SIZING_UNITS
 from ..kinematics.limits import first_violation, limit_message
@@ -164,6 +170,11 @@ def report_page(run: ReportRun, figure_html: str, title: str) -> str:
     parameters = _table(
         ("parameter", "value", "unit"), parameter_rows(run.manipulator), "parameters"
     )
+    structure = ""
+    if given_sections(run.manipulator):  # [stiffness], [collision], [structure]
+        columns = structural_columns(run.manipulator, result)
+        lines = summary_lines(structure_summary(run.manipulator, columns, result.time))
+        structure = f'<h2>Structure</h2>\n<pre id="structure">{html.escape(lines)}</pre>\n'
     when = f"{n} samples, t = {float(result.time[0]):.6g} to {float(result.time[-1]):.6g} s"
     return (
         '<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
@@ -181,6 +192,7 @@ def report_page(run: ReportRun, figure_html: str, title: str) -> str:
         f"<p>Margins to the stroke limits [limits] stroke = [{low:.6g}, {high:.6g}] m "
         "(negative: beyond them).</p>\n"
         f"<p>Peak |holding moment| on the platform: {peak_hold:.6g} N m.</p>\n"
+        f"{structure}"
         f"<h2>Mobility</h2>\n<pre>{html.escape(run.mobility.verdict())}</pre>\n"
         f"<h2>Manipulator</h2>\n{parameters}\n"
         f"<footer><p>upu3 {html.escape(__version__)}</p></footer>\n</body>\n</html>\n"

@@ -13,6 +13,7 @@ from ...analysis.structure_motion import (
     given_sections,
     structural_columns,
     structure_summary,
+    summary_lines,
 )
 from ...dynamics import METHODS, solve_motion
 from ...dynamics.sizing import SIZING_TITLES, SIZING_UNITS, Sizing
@@ -102,35 +103,5 @@ def run(args: argparse.Namespace) -> int:
     if args.format == "json":
         write_stdout(json.dumps({**sizing.to_dict(), **structural}, indent=2) + "\n")
     else:
-        write_stdout(sizing_table(sizing) + structure_lines(structural))
+        write_stdout(sizing_table(sizing) + summary_lines(structural))
     return 0
-
-
-# The unit of each structural extreme, for the table.
-STRUCTURE_UNITS = {
-    "min_stiffness": "N/m",
-    "max_deflection": "m",
-    "lowest_frequency": "Hz",
-    "min_clearance": "m",
-    "min_buckling_margin": "",
-}
-
-
-def structure_lines(structural: dict[str, dict[str, object]]) -> str:
-    """One line per structural extreme: ``min_clearance: 0.157 m (legs AB) at t = 3 s``."""
-    lines = []
-    for key, entry in structural.items():
-        value = entry["value"]
-        if value is None:
-            lines.append(f"{key}: none (no leg in compression)")
-            continue
-        unit = STRUCTURE_UNITS[key]
-        text = f"{key}: {value:.6g}" + (f" {unit}" if unit else "")
-        if "pair" in entry:
-            text += f" (legs {entry['pair']})"
-        if "leg" in entry:
-            text += f" (leg {entry['leg']})"
-        if "time" in entry:
-            text += f" at t = {entry['time']:g} s"
-        lines.append(text)
-    return "".join(line + "\n" for line in lines)
