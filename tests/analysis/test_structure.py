@@ -511,3 +511,27 @@ def test_the_report_shows_stiffness_and_frequency_against_time():
     plain, _ = solve_for_report(upu3.Manipulator(), motion, times, "horizontal")
     assert len(panels(plain)) == len(panels(run_)) - 2
     assert "Structure" not in report_page(plain, "", "report")
+
+
+def test_the_pareto_front_of_structural_objectives():
+    """Smaller force and larger stiffness both better: the front against a brute-force
+    dominance check, ordered by the first objective; the two-metric front of force and
+    condition is pareto_front's."""
+    from upu3.analysis.sweep_designs import pareto_designs, pareto_front
+
+    rng = np.random.default_rng(5)
+    force, k_min, condition = rng.uniform(1.0, 2.0, (3, 40))
+    force[3] = np.nan
+    rows = {"peak_force": force, "min_stiffness": k_min, "worst_condition": condition}
+    front = pareto_designs(rows, ["peak_force", "min_stiffness"])
+    brute = [
+        i for i in range(40) if np.isfinite(force[i]) and not any(
+            force[j] <= force[i] and k_min[j] >= k_min[i]
+            and (force[j] < force[i] or k_min[j] > k_min[i])
+            for j in range(40) if np.isfinite(force[j])
+        )
+    ]  # fmt: skip
+    assert sorted(front.tolist()) == brute and np.all(np.diff(force[front]) > 0)
+    assert np.all(np.diff(k_min[front]) > 0)  # along the front: more force buys stiffness
+    both = pareto_designs(rows, ["peak_force", "worst_condition"])
+    assert both.tolist() == pareto_front(force, condition).tolist()

@@ -1,6 +1,7 @@
 """The designs a sweep names, by design number: the grid's points and the random draws
 (:func:`design_values`), without making the others; and the Pareto front of the results
-(:func:`pareto_front`). The specification is :mod:`upu3.analysis.sweep`.
+(:func:`pareto_front`; :func:`pareto_designs` for any metrics, the structural ones
+included). The specification is :mod:`upu3.analysis.sweep`.
 """
 
 from __future__ import annotations
@@ -9,6 +10,8 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
+
+from ..errors import Upu3Error
 
 if TYPE_CHECKING:
     from .sweep import SweepSpec
@@ -81,3 +84,45 @@ def pareto_front(force: np.ndarray, condition: np.ndarray) -> np.ndarray:
             front.append(index)
             best = condition[index]
     return np.array(front, dtype=int)
+
+
+# The sweep's metrics for which a larger value is the better (the structural ones); every
+# other metric is better smaller.
+LARGER_IS_BETTER = frozenset(
+    {"min_stiffness", "lowest_frequency", "min_clearance", "min_buckling_margin"}
+)
+
+
+def pareto_designs(rows: dict[str, Sequence[float]], objectives: Sequence[str]) -> np.ndarray:
+    """The designs no other design beats on every one of ``objectives`` (names of the
+    sweep's metrics, each better smaller, or larger for :data:`LARGER_IS_BETTER`): indices
+    into the rows, by the first objective from best to worst. A design with a NaN
+    objective (it erred) is left out.
+
+    Parameters
+    ----------
+    rows : mapping of str to sequence of float
+        The metrics of D designs (a sweep's rows or its DataFrame), each D values.
+    objectives : sequence of str
+        Two or more metric names, e.g. ``("peak_force", "min_stiffness")``.
+    """
+    if len(objectives) < 2:
+        raise Upu3Error(f"objectives = {list(objectives)!r}: give two or more metrics")
+    values = np.stack(
+        [
+            np.asarray(rows[name], dtype=float) * (-1.0 if name in LARGER_IS_BETTER else 1.0)
+            for name in objectives
+        ],
+        -1,
+    )  # (D, K), every column better smaller
+    valid = np.flatnonzero(np.all(~np.isnan(values), axis=1))
+    front = []
+    for index in valid:
+        others = values[valid]
+        dominated = np.any(
+            np.all(others <= values[index], axis=1) & np.any(others < values[index], axis=1)
+        )
+        if not dominated:
+            front.append(index)
+    front = np.array(front, dtype=int)
+    return front[np.lexsort(values[front].T[::-1])] if front.size else front
