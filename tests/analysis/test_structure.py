@@ -535,3 +535,19 @@ def test_the_pareto_front_of_structural_objectives():
     assert np.all(np.diff(k_min[front]) > 0)  # along the front: more force buys stiffness
     both = pareto_designs(rows, ["peak_force", "worst_condition"])
     assert both.tolist() == pareto_front(force, condition).tolist()
+
+
+def test_a_sweep_of_the_actuators_stiffness():
+    """Swept stiffness.actuator: four times the springs, twice the frequency (to the
+    preload's small geometric term) and four times k_min."""
+    from upu3.analysis.sweep import parse_sweep_spec
+    from upu3.analysis.sweep_designs import design_table
+    from upu3.analysis.sweep_eval import evaluate_designs
+
+    grid = {"stiffness.actuator": [1.0e6, 4.0e6]}
+    spec = parse_sweep_spec({"sweep": {"trajectory": "combined", "samples": 5, "grid": grid}})
+    table = design_table(spec)
+    rows = evaluate_designs(spec, [0, 1], {key: list(table[key]) for key in spec.keys})
+    low, high = rows["lowest_frequency"]
+    assert high / low == pytest.approx(2.0, rel=1e-3)
+    assert rows["min_stiffness"][1] / rows["min_stiffness"][0] == pytest.approx(4.0, rel=1e-3)

@@ -151,8 +151,8 @@ class SweepSpec:
     def metrics(self) -> dict[str, str]:
         """The columns of its rows beyond the swept keys, with their units:
         :data:`METRICS`, then the :data:`STRUCTURE_METRICS` of the sections the base model
-        gives (``[stiffness]``, ``[collision]``, ``[structure]``)."""
-        given = set(self.model_data)
+        gives or a swept key is in (``[stiffness]``, ``[collision]``, ``[structure]``)."""
+        given = set(self.model_data) | {key.split(".")[0] for key in self.keys}
         extra = {name: unit for name, (unit, section) in STRUCTURE_METRICS.items()
                  if section in given}  # fmt: skip
         return METRICS | extra
