@@ -551,3 +551,17 @@ def test_a_sweep_of_the_actuators_stiffness():
     low, high = rows["lowest_frequency"]
     assert high / low == pytest.approx(2.0, rel=1e-3)
     assert rows["min_stiffness"][1] / rows["min_stiffness"][0] == pytest.approx(4.0, rel=1e-3)
+
+
+def test_the_report_holds_the_structural_limits():
+    """A report of a motion whose legs come closer than collision.margin is refused as
+    solve refuses it; allowed, the warning is among the report's."""
+    from upu3.analysis.report_run import solve_for_report
+
+    m = upu3.Manipulator(structure={**STRUCTURE, "collision_margin": 0.2})
+    motion = upu3.paper_motion("vertical", m)
+    times = np.linspace(0.0, 3.0, 4)
+    with pytest.raises(upu3.LimitError, match=r"legs [ABC] and [ABC] at t = "):
+        solve_for_report(m, motion, times, "vertical")
+    run_, _ = solve_for_report(m, motion, times, "vertical", allow_limits=True)
+    assert any("structural limits (allowed)" in text for text in run_.warnings)

@@ -16,6 +16,7 @@ from ..dynamics.result import InverseDynamicsResult
 from ..errors import MotionError
 from ..model.manipulator import Manipulator
 from .mobility import MobilityReport, mobility
+from .structure_motion import check_structure_limits, given_sections, structural_columns
 
 
 @dataclass(frozen=True)
@@ -88,6 +89,9 @@ def solve_for_report(
         result = solve_motion(
             manipulator, motion, times, reactions=True, limits=limits, allow_limits=allow_limits
         )
+        if given_sections(manipulator):  # the clearance and buckling limits, as solve's
+            columns = structural_columns(manipulator, result)
+            check_structure_limits(manipulator, columns, result.time, allow_limits=allow_limits)
         report = mobility(manipulator, result.position, result.time)
     said = [" ".join(str(item.message).split()) for item in caught]  # one line each
     free = bool(any(axes.shape[0] > 0 for axes in report.free_rotation_axes))
