@@ -29,6 +29,8 @@ _HOMES = {
     "MobilityReport": "analysis.mobility",
     "mobility": "analysis.mobility",
     "retime": "analysis.retime",
+    "StiffnessResult": "analysis.structure",
+    "stiffness": "analysis.structure",
     "Workspace": "analysis.workspace",
     "workspace": "analysis.workspace",
     "ConditionLimits": "conditioning",
@@ -62,6 +64,7 @@ _HOMES = {
     "Limits": "model",
     "Manipulator": "model",
     "Model": "model",
+    "Structure": "model",
     "PAPER_CASES": "motion",
     "CosineMotion": "motion",
     "HelixMotion": "motion",
@@ -84,6 +87,7 @@ if TYPE_CHECKING:
     from .analysis.fit import ExampleFit, fit_example
     from .analysis.mobility import MobilityReport, mobility
     from .analysis.retime import retime
+    from .analysis.structure import StiffnessResult, stiffness
     from .analysis.workspace import Workspace, workspace
     from .conditioning import ConditionLimits
     from .dynamics import (
@@ -118,7 +122,7 @@ if TYPE_CHECKING:
         mechanism_points,
         solve_kinematics,
     )
-    from .model import LEG_NAMES, Limits, Manipulator, Model
+    from .model import LEG_NAMES, Limits, Manipulator, Model, Structure
     from .motion import (
         PAPER_CASES,
         CosineMotion,
@@ -214,6 +218,8 @@ __all__ = [
     "SingularPoseError",
     "Sizing",
     "Solver",
+    "StiffnessResult",
+    "Structure",
     "TableMotion",
     "UnreachablePoseError",
     "Upu3Error",
@@ -237,6 +243,7 @@ __all__ = [
     "solve_kinematics",
     "solve_motion",
     "solve_motion_chunks",
+    "stiffness",
     "sweep",
     "trajectory_from_mapping",
     "uniform_times",

@@ -13,6 +13,12 @@ import numpy as np
 
 from .._version import __version__
 from ..analysis.report_run import ReportRun
+from ..analysis.structure_motion import (
+    given_sections,
+    structural_columns,
+    structure_summary,
+    summary_lines,
+)
 from ..dynamics.envelope import operating_envelope
 from ..dynamics.result import InverseDynamicsResult
 from ..dynamics.sizing import SIZING_TITLES, SIZING_UNITS
@@ -195,6 +201,11 @@ def report_page(run: ReportRun, figure_html: str, title: str) -> str:
     parameters = _table(
         ("parameter", "value", "unit"), parameter_rows(run.manipulator), "parameters"
     )
+    structure = ""
+    if given_sections(run.manipulator):  # [stiffness], [collision], [structure]
+        columns = structural_columns(run.manipulator, result)
+        lines = summary_lines(structure_summary(run.manipulator, columns, result.time))
+        structure = f'<h2>Structure</h2>\n<pre id="structure">{html.escape(lines)}</pre>\n'
     when = f"{n} samples, t = {float(result.time[0]):.6g} to {float(result.time[-1]):.6g} s"
     return (
         '<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
@@ -215,6 +226,7 @@ def report_page(run: ReportRun, figure_html: str, title: str) -> str:
         "<h2>Operating envelope</h2>\n<p>The largest |f| each actuator needs at a slider "
         "speed or faster: the curve its drive must cover.</p>\n"
         f"{envelope}\n"
+        f"{structure}"
         f"<h2>Mobility</h2>\n<pre>{html.escape(run.mobility.verdict())}</pre>\n"
         f"<h2>Manipulator</h2>\n{parameters}\n"
         f"<footer><p>upu3 {html.escape(__version__)}</p></footer>\n</body>\n</html>\n"

@@ -8,6 +8,13 @@ from __future__ import annotations
 import argparse
 import json
 
+from ...analysis.structure_motion import (
+    check_structure_limits,
+    given_sections,
+    structural_columns,
+    structure_summary,
+    summary_lines,
+)
 from ...dynamics import METHODS, solve_motion
 from ...dynamics.sizing import SIZING_TITLES, SIZING_UNITS, Sizing
 from ...io.output import write_stdout
@@ -97,13 +104,22 @@ def run(args: argparse.Namespace) -> int:
             inputs.manipulator, inputs.motion, inputs.times, reactions=False, **inputs.options
         )
     sizing = result.summary(inputs.manipulator)
+    structural: dict[str, dict[str, object]] = {}
+    if given_sections(inputs.manipulator):  # [stiffness], [collision], [structure]
+        columns = structural_columns(inputs.manipulator, result)
+        check_structure_limits(
+            inputs.manipulator, columns, result.time,
+            allow_limits=bool(inputs.options["allow_limits"]),
+        )  # fmt: skip
+        structural = structure_summary(inputs.manipulator, columns, result.time)
+    table = sizing_table(sizing) + summary_lines(structural)
     if not (args.envelope or args.actuator):
         if args.format == "json":
-            write_stdout(json.dumps(sizing.to_dict(), indent=2) + "\n")
+            write_stdout(json.dumps({**sizing.to_dict(), **structural}, indent=2) + "\n")
         else:
-            write_stdout(sizing_table(sizing))
+            write_stdout(table)
         return 0
     from .size_envelope import envelope_output  # the envelope's words, apart
 
-    write_stdout(envelope_output(args, result, inputs.manipulator, sizing, sizing_table(sizing)))
+    write_stdout(envelope_output(args, result, inputs.manipulator, sizing, table, extra=structural))
     return 0

@@ -16,10 +16,16 @@ SPEED_STEPS = 11  # the envelope is said at 0, 0.1, ..., 1 times the peak speed
 
 
 def envelope_output(
-    args: argparse.Namespace, result, manipulator, sizing: Sizing, table: str
+    args: argparse.Namespace,
+    result,
+    manipulator,
+    sizing: Sizing,
+    table: str,
+    *,
+    extra: dict | None = None,
 ) -> str:
     """The sizing (``table``, its text) with the envelope (and the rating's check), as
-    text or JSON."""
+    text or JSON; ``extra``: more keys of the JSON (the structural extremes)."""
     rating = None if args.actuator is None else ActuatorRating.from_toml(args.actuator)
     envelope = operating_envelope(result, manipulator)
     checks = () if rating is None else rating.check(envelope)
@@ -29,6 +35,7 @@ def envelope_output(
             whole[name]["envelope"] = item
         for check in checks:
             whole[check.name]["rating"] = check.to_dict()
+        whole.update(extra or {})
         return json.dumps(whole, indent=2) + "\n"
     lines = [table.rstrip("\n"), ""]
     if args.envelope:
