@@ -283,6 +283,7 @@ def stacked_models(
     packed[:, ka.C_JOINT_LIMITS : ka.C_JOINT_LIMITS + 6] = ranges.reshape(count, 6)
     packed[:, ka.C_ANGLES_LIMITED] = 1.0 if base.limits.angles_limited else 0.0
     packed[:, ka.C_FORCE_LIMIT] = ka.FORCE_LIMIT
+    ka.PackedModel.pack_friction(packed, base.model)  # the base's actuators (friction is not swept)
     clear &= np.all(np.isfinite(packed[:, : ka.C_JOINT_LIMITS]), axis=1)  # limits may be inf
     parameters = p | {
         "cylinder_inertia": j2,

@@ -14,6 +14,7 @@ import numpy as np
 from ..conditioning import ConditionLimits
 from ..kinematics.velocity import solve_kinematics
 from ..model.constants import Model
+from .friction import with_friction
 from .lagrange import lagrange_inverse_dynamics
 from .recursive import recursive_inverse_dynamics
 from .result import InverseDynamicsResult
@@ -40,7 +41,7 @@ def recursive_reference(
         joint_position=kinematics.configuration.joint_position,
         joint_velocity=kinematics.joint_velocity,
         joint_acceleration=kinematics.joint_acceleration,
-        force=result.force,
+        force=with_friction(model, result.force, kinematics.joint_velocity),
         reactions=result.reactions,
     )
 
@@ -67,7 +68,7 @@ def lagrange_reference(
         joint_position=result.joint_position,
         joint_velocity=result.joint_velocity,
         joint_acceleration=result.joint_acceleration,
-        force=result.force,
+        force=with_friction(model, result.force, result.joint_velocity),
         reactions=result.reactions,
         multipliers=result.multipliers,
     )

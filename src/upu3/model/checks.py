@@ -217,3 +217,31 @@ def _shift_transverse(moments: np.ndarray, axis: int, mass: float, distance: flo
         if k != axis:
             shifted[k] += mass * distance**2
     return shifted
+
+
+def _friction_value(where: str, value: Any, limit: float | None = None) -> float | tuple:
+    """A friction coefficient: one number >= 0 for every actuator, or three, one per
+    actuator A, B, C (a list, a tuple or an array of three)."""
+    if isinstance(value, np.ndarray) and value.ndim == 1:
+        value = value.tolist()
+    if isinstance(value, list | tuple):
+        if len(value) != 3:
+            raise ConfigError(
+                f"{where} = {show(value)}: expected one number or three, one per actuator A, B, C"
+            )
+        return tuple(
+            _friction_value(f"{where}[{leg}]", v, limit)
+            for leg, v in zip(LEG_NAMES, value, strict=True)
+        )
+    number = _number(where, value, limit)
+    if number < 0.0:
+        raise ConfigError(
+            f"{where} = {number!r}: must be >= 0; friction opposes the slider's motion "
+            "(the model adds it with the sign of v32)"
+        )
+    return number
+
+
+def friction_per_actuator(value: float | tuple) -> np.ndarray:
+    """A checked friction coefficient (:func:`_friction_value`) as one per actuator; (3,)."""
+    return np.broadcast_to(np.asarray(value, dtype=float), (3,)).copy()

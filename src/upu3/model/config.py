@@ -24,6 +24,7 @@ from .checks import (
     _base_axis_value,
     _check_gravity,
     _check_inertia,
+    _friction_value,
     _number,
     _positive,
     _shift_transverse,
@@ -135,6 +136,8 @@ def _read_value(key: FileKey, where: str, value: Any) -> Any:
         return _base_axis_value(where, value)
     if kind == "range":
         return checked_range(where, value, key.unit, key.limit)
+    if kind == "friction":
+        return _friction_value(where, value, key.limit)
     if kind in ("length", "mass"):
         return _positive(where, value, key.limit, key.unit_check)
     number = _number(where, value, key.limit, key.unit_check)

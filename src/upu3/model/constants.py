@@ -16,12 +16,13 @@ Frames follow the project's conventions (docs/theory.md, "Frames and geometry"):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
 from ..spatial import rot_x, rot_z
+from .checks import friction_per_actuator
 from .paper import LEG_AZIMUTHS
 
 if TYPE_CHECKING:
@@ -112,6 +113,9 @@ class Model:
     joint_limits : Limits
         The joint limits every solve checks (the manipulator's ``limits``, resolved:
         the stroke in m, angle ranges in degrees).
+    viscous_friction, coulomb_friction : ndarray, shape (3,)
+        Each actuator's friction, N s/m and N: its force is the rigid bodies' plus
+        ``viscous * v32 + coulomb * sign(v32)``; zeros: none.
     """
 
     base_radius: float
@@ -148,6 +152,13 @@ class Model:
     cylinder_frame_offsets: np.ndarray
     lagrange_constants: tuple[LegConstants, LegConstants, LegConstants]
     joint_limits: Limits
+    viscous_friction: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    coulomb_friction: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+    @property
+    def has_friction(self) -> bool:
+        """Whether any actuator has friction (none: the forces are the rigid bodies')."""
+        return bool(np.any(self.viscous_friction) or np.any(self.coulomb_friction))
 
 
 def base_axis_vectors(base_axis: str | tuple, azimuths: np.ndarray) -> np.ndarray:
@@ -273,6 +284,8 @@ def build_model(manipulator: Manipulator) -> Model:
         cylinder_frame_offsets=rot_z(offsets) @ theta1.T,  # a_beta theta_1^T, eq. (2)
         lagrange_constants=lagrange,
         joint_limits=m.limits,
+        viscous_friction=friction_per_actuator(m.viscous_friction),
+        coulomb_friction=friction_per_actuator(m.coulomb_friction),
     )
 
 

@@ -23,7 +23,7 @@ from .limits import ANGLE_BOUND
 # The value each kind of key takes, as the reference writes it. "length" and "mass" are
 # numbers > 0, "angle" and "gravity" numbers, "com" a distance along a leg, "inertia"
 # three principal moments, "reference" the point they are about, "axes" the base axes,
-# "range" a [min, max] limit.
+# "range" a [min, max] limit, "friction" a coefficient >= 0 for every actuator or one each.
 KIND_TYPES = {
     "length": "number",
     "mass": "number",
@@ -34,6 +34,7 @@ KIND_TYPES = {
     "reference": "string",
     "axes": "string or [[x, y, z], [x, y, z], [x, y, z]]",
     "range": "[min, max]",
+    "friction": "number or [A, B, C]",
 }
 
 
@@ -116,6 +117,10 @@ _INERTIA = (
     "sum of the other two"
 )
 _ANGLE_RANGE = f"min < max, each at most {_g(ANGLE_BOUND)} in magnitude"
+# A friction coefficient beyond this is no actuator's (the kernel's force limit, 1e13 N,
+# reached at 1 cm/s).
+FRICTION_LIMIT = 1e15
+_FRICTION = f">= 0, at most {_g(FRICTION_LIMIT)}; one number for every actuator or [A, B, C]"
 
 
 def _length(name: str, doc: str, comment: str, pad: int) -> FileKey:
@@ -201,6 +206,15 @@ DECLARATION: tuple[FileKey, ...] = (
                  "about the first (base) axis of each base universal joint"),
     _angle_range("phi21_deg", "[min, max] of each base joint's second angle phi21, 0 at the "
                  "central configuration", "about its second axis"),
+    FileKey("actuators", "viscous", "viscous_friction", "friction", "N s/m", _FRICTION,
+            "viscous friction of each actuator: the force it must deliver is the rigid "
+            "bodies' plus viscous * v32 + coulomb * sign(v32)",
+            "N s/m, viscous friction: + viscous * v32 (one number, or [A, B, C])",
+            FRICTION_LIMIT),
+    FileKey("actuators", "coulomb", "coulomb_friction", "friction", "N", _FRICTION,
+            "Coulomb (dry) friction of each actuator: + coulomb * sign(v32), sign(0) = 0",
+            "N, Coulomb friction: + coulomb * sign(v32) (one number, or [A, B, C])",
+            FRICTION_LIMIT, pad=4),
 )  # fmt: skip
 
 # section -> name -> key, in the file's order.

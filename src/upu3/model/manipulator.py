@@ -32,6 +32,7 @@ from .checks import (
     _check_gravity,
     _check_leg_inertia,
     _check_platform_inertia,
+    _friction_value,
     _number,
     _positive,
 )
@@ -111,6 +112,10 @@ class Manipulator:
         The second axis is normal to it and to the leg; the platform joints
         follow the translational conditions (platform-fixed axis parallel to
         the base-fixed one, the two middle axes parallel).
+    viscous_friction, coulomb_friction : float or tuple of 3 floats
+        Friction of the actuators, N s/m and N, >= 0: one number for every actuator or
+        one per actuator A, B, C. The force actuator i must deliver is the rigid bodies'
+        plus ``viscous_i * v32_i + coulomb_i * sign(v32_i)`` (``sign(0) = 0``); 0: none.
 
     Notes
     -----
@@ -142,6 +147,8 @@ class Manipulator:
     base_axis: str | tuple[tuple[float, float, float], ...] = "vertical"
     platform_inertia: tuple[float, float, float] | None = None
     limits: Limits | Mapping[str, Any] | None = None
+    viscous_friction: float | tuple[float, float, float] = 0.0
+    coulomb_friction: float | tuple[float, float, float] = 0.0
 
     def __post_init__(self) -> None:
         key = _NAMES.get()  # attribute -> the name the user wrote (a TOML key from a file)
@@ -154,6 +161,11 @@ class Manipulator:
                     value = check(key(name), getattr(self, name), entry.limit, entry.unit_check)
                     object.__setattr__(self, name, value)
         _check_gravity(key("gravity"), self.gravity)
+        for entry in DECLARATION:
+            if entry.kind == "friction":
+                value = _friction_value(key(entry.attribute), getattr(self, entry.attribute),
+                                        entry.limit)  # fmt: skip
+                object.__setattr__(self, entry.attribute, value)
         for name, length, body in (
             ("cylinder_com", "cylinder_length", "cylinder"),
             ("piston_com", "piston_length", "piston"),

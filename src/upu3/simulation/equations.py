@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..conditioning import DEFAULT_LIMITS, ConditionLimits, free_rotations
+from ..dynamics.friction import with_friction
 from ..dynamics.recursive import recursive_inverse_dynamics
 from ..errors import SingularPoseError
 from ..kinematics.constraints import constraint_couples, permanent_free_axis
@@ -99,6 +100,7 @@ def generalized_forces(
             "rotate the platform changes here"
         )
     result = recursive_inverse_dynamics(model, kinematics, reactions=rotates)
+    force = with_friction(model, result.force, kinematics.joint_velocity)  # the actuators'
     if not rotates:
-        return result.force
-    return np.column_stack([result.force, result.reactions.holding_moment @ axis])
+        return force
+    return np.column_stack([force, result.reactions.holding_moment @ axis])

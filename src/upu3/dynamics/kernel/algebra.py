@@ -54,7 +54,12 @@ C_VIRTUAL_LIMIT = C_PISTON_LENGTH + 16  # eq. (8): virtual velocities refused be
 C_JOINT_LIMITS = C_PISTON_LENGTH + 17  # (6)
 C_ANGLES_LIMITED = C_PISTON_LENGTH + 23
 C_FORCE_LIMIT = C_PISTON_LENGTH + 24  # FORCE_LIMIT, N
-PACKED_SIZE = C_PISTON_LENGTH + 25
+# The actuators' friction (upu3.dynamics.friction): 1.0 when any is not zero, else 0.0;
+# then viscous (N s/m) and Coulomb (N) coefficients of legs A, B, C.
+C_FRICTION = C_PISTON_LENGTH + 25
+C_VISCOUS = C_PISTON_LENGTH + 26  # (3)
+C_COULOMB = C_PISTON_LENGTH + 29  # (3)
+PACKED_SIZE = C_PISTON_LENGTH + 32
 
 
 @dataclass(frozen=True, eq=False)
@@ -114,8 +119,36 @@ class PackedModel:
         array[C_JOINT_LIMITS : C_JOINT_LIMITS + 6] = joint_limits.ranges().reshape(6)
         array[C_ANGLES_LIMITED] = 1.0 if joint_limits.angles_limited else 0.0
         array[C_FORCE_LIMIT] = FORCE_LIMIT
+        cls.pack_friction(array, model)
         array.flags.writeable = False
         return cls(model=model, limits=limits, array=array)
+
+    @staticmethod
+    def pack_friction(array: np.ndarray, model: Model) -> None:
+        """Write ``model``'s friction into packed rows ``array`` (its ``C_FRICTION`` slots;
+        a method, not a function of the module: those are the kernel's, compiled)."""
+        array[..., C_FRICTION] = 1.0 if model.has_friction else 0.0
+        array[..., C_VISCOUS : C_VISCOUS + 3] = model.viscous_friction
+        array[..., C_COULOMB : C_COULOMB + 3] = model.coulomb_friction
+
+
+# ---------------------------------------------------------------------------- friction
+def _leg_friction(model, leg, v32):
+    """``viscous v32 + coulomb sign(v32)`` of one actuator (:mod:`upu3.dynamics.friction`)."""
+    sign = 1.0 if v32 > 0.0 else (-1.0 if v32 < 0.0 else 0.0)
+    return model[C_VISCOUS + leg] * v32 + model[C_COULOMB + leg] * sign
+
+
+def _friction(model, f, va, vb, vc):
+    """The actuators' forces: the rigid bodies' ``f`` plus each actuator's friction at its
+    slider velocity; ``f`` itself when the model has none."""
+    if model[C_FRICTION] == 0.0:
+        return f
+    return (
+        f[0] + _leg_friction(model, 0, va),
+        f[1] + _leg_friction(model, 1, vb),
+        f[2] + _leg_friction(model, 2, vc),
+    )
 
 
 # ---------------------------------------------------------------------------- 3-vector algebra

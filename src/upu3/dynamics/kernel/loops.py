@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 
-from .algebra import _joint_angles
+from .algebra import _friction, _joint_angles
 from .checks import (
     R_ANY,
     R_FALLBACK,
@@ -89,9 +89,10 @@ def entry_points(source_key: int) -> dict[str, object]:
             px, py, pz, vx, vy, vz, ax, ay, az = _inputs(
                 report, position, velocity, acceleration, n
             )
-            legs, angles, f, checks, statics = recursive_sample(
+            legs, angles, rigid, checks, statics = recursive_sample(
                 model, px, py, pz, vx, vy, vz, ax, ay, az
             )
+            f = _friction(model, rigid, legs[0][3], legs[1][3], legs[2][3])
             _check(model, report, n, checks)
             _recursive_limits(model, report, n, angles, checks)
             _check_force(model, report, n, f)
@@ -106,7 +107,7 @@ def entry_points(source_key: int) -> dict[str, object]:
             if reactions:
                 if not (checks[7] < math.inf) and report[R_FALLBACK] < 0.0:
                     report[R_FALLBACK] = n  # fewer than two directions held: the reference's
-                per_leg, magnitude, moment = recursive_reactions(model, f, statics)
+                per_leg, magnitude, moment = recursive_reactions(model, rigid, statics)
                 _store_reactions(
                     base_force, base_moment, slider_force, slider_moment, platform_force,
                     platform_moment, couple, holding, n, per_leg, magnitude, moment,
@@ -127,9 +128,10 @@ def entry_points(source_key: int) -> dict[str, object]:
             px, py, pz, vx, vy, vz, ax, ay, az = _inputs(
                 report, position, velocity, acceleration, n
             )
-            legs, f, lam, checks, statics = lagrange_sample(
+            legs, rigid, lam, checks, statics = lagrange_sample(
                 model, px, py, pz, vx, vy, vz, ax, ay, az
             )
+            f = _friction(model, rigid, legs[0][5], legs[1][5], legs[2][5])
             _check(model, report, n, checks)
             _lagrange_limits(model, report, n, legs)
             _check_force(model, report, n, f)
@@ -162,7 +164,8 @@ def entry_points(source_key: int) -> dict[str, object]:
         vx, vy, vz = velocity[0], velocity[1], velocity[2]
         ax, ay, az = acceleration[0], acceleration[1], acceleration[2]
         _flag_nonfinite(report, 0, px, py, pz, vx, vy, vz, ax, ay, az)
-        _, angles, f, checks, _ = recursive_sample(model, px, py, pz, vx, vy, vz, ax, ay, az)
+        legs, angles, rigid, checks, _ = recursive_sample(model, px, py, pz, vx, vy, vz, ax, ay, az)
+        f = _friction(model, rigid, legs[0][3], legs[1][3], legs[2][3])
         _check(model, report, 0, checks)
         _recursive_limits(model, report, 0, angles, checks)
         force[0], force[1], force[2] = f
@@ -177,7 +180,8 @@ def entry_points(source_key: int) -> dict[str, object]:
         vx, vy, vz = velocity[0], velocity[1], velocity[2]
         ax, ay, az = acceleration[0], acceleration[1], acceleration[2]
         _flag_nonfinite(report, 0, px, py, pz, vx, vy, vz, ax, ay, az)
-        legs, f, _, checks, _ = lagrange_sample(model, px, py, pz, vx, vy, vz, ax, ay, az)
+        legs, rigid, _, checks, _ = lagrange_sample(model, px, py, pz, vx, vy, vz, ax, ay, az)
+        f = _friction(model, rigid, legs[0][5], legs[1][5], legs[2][5])
         _check(model, report, 0, checks)
         _lagrange_limits(model, report, 0, legs)
         force[0], force[1], force[2] = f
