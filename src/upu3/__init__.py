@@ -41,6 +41,10 @@ _HOMES = {
     "inverse_dynamics_chunks": "dynamics",
     "solve_motion": "dynamics",
     "solve_motion_chunks": "dynamics",
+    "BaseParameters": "dynamics.base_parameters",
+    "base_parameters": "dynamics.base_parameters",
+    "parameters": "dynamics.regressor",
+    "regressor": "dynamics.regressor",
     "ConfigError": "errors",
     "LimitError": "errors",
     "LimitWarning": "errors",
@@ -93,6 +97,8 @@ if TYPE_CHECKING:
         solve_motion,
         solve_motion_chunks,
     )
+    from .dynamics.base_parameters import BaseParameters, base_parameters
+    from .dynamics.regressor import parameters, regressor
     from .errors import (
         ConfigError,
         LimitError,
@@ -183,6 +189,7 @@ __all__ = [
     "METHODS",
     "PAPER_CASES",
     "ActuatorSizing",
+    "BaseParameters",
     "ConditionLimits",
     "ConfigError",
     "CosineMotion",
@@ -213,6 +220,7 @@ __all__ = [
     "forward_kinematics",
     "WaypointMotion",
     "Workspace",
+    "base_parameters",
     "inverse_dynamics",
     "inverse_dynamics_chunks",
     "inverse_kinematics",
@@ -221,6 +229,8 @@ __all__ = [
     "mechanism_points",
     "mobility",
     "paper_motion",
+    "parameters",
+    "regressor",
     "simulate",
     "solve_kinematics",
     "solve_motion",
