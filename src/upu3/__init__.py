@@ -24,6 +24,10 @@ from ._version import __version__
 # checkers and editors read them, are under TYPE_CHECKING below (tests/test_layers.py
 # holds the two lists equal).
 _HOMES = {
+    "ExcitingTrajectory": "analysis.excitation",
+    "exciting_trajectory": "analysis.excitation",
+    "Identification": "analysis.identification",
+    "identify": "analysis.identification",
     "ExampleFit": "analysis.fit",
     "fit_example": "analysis.fit",
     "MobilityReport": "analysis.mobility",
@@ -81,7 +85,9 @@ _HOMES = {
 }
 
 if TYPE_CHECKING:
+    from .analysis.excitation import ExcitingTrajectory, exciting_trajectory
     from .analysis.fit import ExampleFit, fit_example
+    from .analysis.identification import Identification, identify
     from .analysis.mobility import MobilityReport, mobility
     from .analysis.workspace import Workspace, workspace
     from .conditioning import ConditionLimits
@@ -194,7 +200,9 @@ __all__ = [
     "ConfigError",
     "CosineMotion",
     "ExampleFit",
+    "ExcitingTrajectory",
     "HelixMotion",
+    "Identification",
     "InverseDynamicsResult",
     "JointLimitStop",
     "KinematicJacobian",
@@ -221,6 +229,8 @@ __all__ = [
     "WaypointMotion",
     "Workspace",
     "base_parameters",
+    "exciting_trajectory",
+    "identify",
     "inverse_dynamics",
     "inverse_dynamics_chunks",
     "inverse_kinematics",

@@ -219,6 +219,8 @@ PATH_OPTIONS = {
     "output": "-o",
     "forces": "--forces",
     "trajectory": "--trajectory",
+    "measurements": "--measurements",
+    "validate": "--validate",
 }
 _EMPTY_HINTS = {"config": " (leave --config out for the paper's manipulator)"}
 
@@ -239,6 +241,8 @@ INPUT_OPTIONS = {
     "trajectory": "--trajectory",
     "forces": "--forces",
     "spec": "SPEC.toml",
+    "measurements": "--measurements",
+    "validate": "--validate",
 }
 OUTPUT_OPTIONS = {"output": "-o"}
 

@@ -35,8 +35,10 @@ from .commands import (
     animate,
     check,
     config,
+    excite,
     export,
     fk,
+    identify,
     plot,
     report,
     reproduce,
@@ -65,6 +67,8 @@ COMMANDS = (
     report,
     animate,
     workspace,
+    identify,
+    excite,
 )
 
 

@@ -1,0 +1,56 @@
+"""Exciting trajectories: at rest at the central pose at both ends, within every limit
+when solved afterwards, and better conditioned than the paper's combined motion."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import one_line_error, run
+
+import upu3
+from upu3.analysis.excitation import base_condition
+from upu3.errors import MotionError
+
+
+def test_excitation_beats_the_paper_within_its_limits(capsys, tmp_path):
+    m = upu3.Manipulator()
+    design = upu3.exciting_trajectory(
+        m, duration=4.0, harmonics=3, speed_limit=0.15, iterations=60, rate=50.0
+    )
+    motion = design.motion
+    np.testing.assert_allclose(motion.position[[0, -1]], [m.central_position] * 2, atol=1e-12)
+    np.testing.assert_allclose(motion.velocity[[0, -1]], 0.0, atol=1e-12)
+    base = upu3.base_parameters(m)
+    paper = upu3.paper_motion("combined", m)
+    s = paper.evaluate(np.linspace(0.0, paper.duration, 48))
+    assert design.condition < base_condition(m, s.position, s.velocity, s.acceleration, base)
+    # Solved afterwards, as every command takes it: within the joint limits and the speed.
+    result = upu3.solve_motion(m, motion, motion.time, reactions=False)
+    assert np.max(np.abs(result.joint_velocity[:, :, 2])) <= 0.15
+    # The command writes a table that solve takes.
+    out = tmp_path / "excite.csv"
+    status, text, err = run(capsys, "excite", "--duration", "2", "--harmonics", "2",
+                            "--iterations", "5", "--rate", "50", "-o", str(out))  # fmt: skip
+    assert status == 0, err
+    assert "paper's combined motion" in text
+    status, text, err = run(capsys, "solve", "--trajectory", str(out))
+    assert status == 0, err
+
+
+@pytest.mark.parametrize(
+    ("options", "words"),
+    [
+        ({"duration": 3.0, "period": 2.0}, "whole number of periods"),
+        ({"duration": 3.0, "harmonics": 1}, "harmonics = 1"),
+        ({"duration": -1.0}, "duration = -1.0"),
+    ],
+)
+def test_bad_excitation_options(options, words):
+    with pytest.raises(MotionError, match=words):
+        upu3.exciting_trajectory(upu3.Manipulator(), **options)
+
+
+def test_cli_refuses_a_bad_duration(capsys, tmp_path):
+    status, out, err = run(capsys, "excite", "--duration", "0", "-o", str(tmp_path / "x.csv"))
+    one_line_error(status, out, err)
+    assert not (tmp_path / "x.csv").exists()
