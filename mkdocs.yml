@@ -84,6 +84,7 @@ nav:
       - Forward kinematics: how-to/forward-kinematics.md
       - Simulation and the engines: how-to/simulation-and-engines.md
       - Sweeps: how-to/sweeps.md
+      - Identification: how-to/identification.md
       - Bad input: how-to/bad-input.md
   - Reference:
       - Python API: reference/api.md

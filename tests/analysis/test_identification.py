@@ -166,3 +166,25 @@ def test_missing_or_misspelt_columns(capsys, tmp_path, header, words):
     status, out, err = run(capsys, "identify", "--measurements", str(path))
     one_line_error(status, out, err)
     assert words in err, err
+
+
+@pytest.mark.parametrize(
+    ("keywords", "words"),
+    [
+        ({"forces": np.full((400, 3), np.nan)}, r"forces\[0\] = \[nan, nan, nan\]: not finite"),
+        ({"forces": np.zeros((400, 2))}, r"forces: shape \(400, 2\)"),
+        ({"positions": np.zeros((400, 3)), "sliders": None}, "velocities and accelerations"),
+        ({"cutoff": 150.0}, r"cutoff = 150.0: must be > 0 and below half the sampling rate"),
+        ({"times": np.r_[0.0, np.cumsum(np.full(399, 0.005)) * 1.01 ** np.arange(399)]},
+         "uniform sampling"),
+    ],
+)  # fmt: skip
+def test_library_refuses_bad_arrays(keywords, words):
+    arguments = {"times": np.arange(400) / 200.0, "forces": np.zeros((400, 3)),
+                 "sliders": np.full((400, 3), 0.3)} | keywords  # fmt: skip
+    if "positions" in keywords:
+        arguments["velocities"] = np.zeros((400, 3))
+    from upu3.errors import MotionError
+
+    with pytest.raises(MotionError, match=words):
+        identify(NOMINAL, **arguments)

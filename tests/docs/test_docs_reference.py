@@ -155,6 +155,7 @@ _VALID = {
     "reference": "joint",
     "axes": "vertical",
     "range": [0.1, 0.4],
+    "friction": [1.0, 2.0, 3.0],
 }
 
 

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -104,7 +104,6 @@ class Identification:
     left_out: int
     cutoff: float | None
     constrained: bool = False
-    notes: tuple[str, ...] = field(default=())
 
     def to_dict(self) -> dict:
         """Plain numbers (JSON): every parameter, every base parameter, the fit."""

@@ -62,6 +62,13 @@ def checked_run(times, forces, sliders, positions, velocities, accelerations, cu
     f = _samples("forces", forces, n)
     if (sliders is None) == (positions is None):
         raise MotionError("identify: give the motion as sliders or as positions (one of them)")
+    if (velocities is None) != (accelerations is None) or (
+        sliders is not None and velocities is not None
+    ):
+        raise MotionError(
+            "identify: velocities and accelerations go together, with positions (both or "
+            "neither; without them the positions are filtered and differentiated)"
+        )
     motion = [
         None if values is None else _samples(name, values, n)
         for name, values in (
