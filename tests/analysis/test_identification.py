@@ -120,7 +120,10 @@ def test_forces_no_parameters_fit_are_said():
     t, sliders, forces, _ = _run(1.5, 200.0)
     swapped = forces[:, ::-1] * np.array([1.0, -1.0, 1.0])  # legs mixed up, a sign wrong
     with pytest.warns(FitWarning, match="no physical parameters"):
-        identify(NOMINAL, t, swapped, sliders=sliders)
+        found = identify(NOMINAL, t, swapped, sliders=sliders)
+    # Still a physical machine: by least squares constrained to physical parameters.
+    assert found.constrained
+    assert found.manipulator.platform_mass > 0.0 and min(found.manipulator.piston_inertia) > 0.0
 
 
 @pytest.mark.parametrize(
