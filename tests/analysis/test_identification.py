@@ -110,8 +110,13 @@ def test_cli_identify_writes_a_manipulator_and_validates(capsys, tmp_path):
     assert "actuators.viscous[A]" in text and "RMS residual" in text
     written = upu3.Manipulator.from_toml(out)
     np.testing.assert_allclose(written.viscous_friction, (30.0, 25.0, 35.0), rtol=1e-6)
-    status, text, err = run(capsys, "identify", "--measurements", run_csv, "--format", "json")
-    data = json.loads(text)
+    # The file on standard output, the report then on standard error.
+    status, text, err = run(
+        capsys, "identify", "--measurements", run_csv, "--format", "json", "-o", "-"
+    )
+    assert status == 0, err
+    assert tomllib.loads(text)["actuators"]["coulomb"] == pytest.approx([2.0, 3.0, 1.5])
+    data = json.loads(err)
     names = [entry["name"] for entry in data["parameters"]]
     assert names == list(upu3.parameters(NOMINAL)[1]) and data["condition"] > 1.0
 

@@ -4,6 +4,7 @@ table (:func:`upu3.exciting_trajectory`)."""
 from __future__ import annotations
 
 import argparse
+import sys
 
 import numpy as np
 
@@ -77,9 +78,7 @@ def run(args: argparse.Namespace) -> int:
         f"(the paper's combined motion: {paper_text}); {len(rows)} rows, period "
         f"{design.period:g} s\n"
     )
-    if args.output == "-":
-        import sys
-
+    if args.output == "-":  # the table on standard output: the message beside it, on stderr
         sys.stderr.write(message)
     else:
         write_stdout(message)

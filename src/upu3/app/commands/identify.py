@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 
 import numpy as np
 
@@ -44,7 +45,8 @@ def register(commands) -> None:
     )
     command.add_argument(
         "-o", "--output", metavar="IDENTIFIED.toml",
-        help="write the identified manipulator here (TOML); '-' standard output",
+        help="write the identified manipulator here (TOML); '-' standard output (the "
+        "report then goes to standard error)",
     )  # fmt: skip
     command.add_argument(
         "--cutoff", type=positive_float, default=DEFAULT_CUTOFF, metavar="HZ",
@@ -140,7 +142,11 @@ def run(args: argparse.Namespace) -> int:
                 key: (value.tolist() if isinstance(value, np.ndarray) else value)
                 for key, value in check.items()
             }
-        write_stdout(json.dumps(data, indent=2) + "\n")
+        report = json.dumps(data, indent=2) + "\n"
     else:
-        write_stdout(text_report(found) + ("" if check is None else _validation_text(check)))
+        report = text_report(found) + ("" if check is None else _validation_text(check))
+    if args.output == "-":  # the file on standard output: the report beside it, on stderr
+        sys.stderr.write(report)
+    else:
+        write_stdout(report)
     return 0
