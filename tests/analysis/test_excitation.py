@@ -15,7 +15,13 @@ from upu3.errors import MotionError
 def test_excitation_beats_the_paper_within_its_limits(capsys, tmp_path):
     m = upu3.Manipulator()
     design = upu3.exciting_trajectory(
-        m, duration=4.0, harmonics=3, speed_limit=0.15, iterations=60, rate=50.0
+        m,
+        duration=4.0,
+        harmonics=3,
+        speed_limit=0.15,
+        force_limit=45.0,
+        iterations=60,
+        rate=50.0,
     )
     motion = design.motion
     np.testing.assert_allclose(motion.position[[0, -1]], [m.central_position] * 2, atol=1e-12)
@@ -27,6 +33,7 @@ def test_excitation_beats_the_paper_within_its_limits(capsys, tmp_path):
     # Solved afterwards, as every command takes it: within the joint limits and the speed.
     result = upu3.solve_motion(m, motion, motion.time, reactions=False)
     assert np.max(np.abs(result.joint_velocity[:, :, 2])) <= 0.15
+    assert np.max(np.abs(result.force)) <= 45.0
     # The command writes a table that solve takes.
     out = tmp_path / "excite.csv"
     status, text, err = run(capsys, "excite", "--duration", "2", "--harmonics", "2",

@@ -188,9 +188,32 @@ def exciting_trajectory(
         options={"maxiter": iterations, "xatol": 1e-4, "fatol": 1e-6},
     )  # fmt: skip
     free = best.x if best.fun < math.log(cost(start)) else start
-    alpha, beta = _coefficients(free * size, harmonics)
     times = np.arange(round(duration * rate) + 1) / rate
+    for _ in range(60):  # the limits held at every row of the table, not only the stack's
+        alpha, beta = _coefficients(free * size, harmonics)
+        if _within(manipulator, *_series(central, alpha, beta, period, times),
+                   speed_limit, force_limit, engine):  # fmt: skip
+            break
+        free = 0.97 * free  # a little smaller, until it is
+    else:
+        raise MotionError(
+            "excite: the motion found breaks a limit between the optimizer's samples "
+            "(raise --rate, or loosen --speed-limit or --force-limit)"
+        )
     p, v, a = _series(central, alpha, beta, period, times)
     motion = TableMotion(times, p, v, a, source="upu3 excite")
-    return ExcitingTrajectory(motion, math.exp(min(best.fun, math.log(cost(start)))),
-                              period, alpha, beta)  # fmt: skip
+    return ExcitingTrajectory(motion, cost(free), period, alpha, beta)
+
+
+def _within(manipulator, p, v, a, speed_limit, force_limit, engine) -> bool:
+    """Whether the samples stay within the workspace, the joint limits (no warning near a
+    singularity) and the speed and force limits."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            result = inverse_dynamics(manipulator, p, v, a, reactions=False, engine=engine)
+    except (*_REFUSED, Warning):
+        return False
+    if speed_limit is not None and np.max(np.abs(result.joint_velocity[:, :, 2])) > speed_limit:
+        return False
+    return force_limit is None or bool(np.max(np.abs(result.force)) <= force_limit)
