@@ -107,3 +107,12 @@ def test_friction_keys_read_written_and_refused(capsys, tmp_path):
         status, out, err = run(capsys, "config", "--config", str(path))
         one_line_error(status, out, err)
         assert words in err, err
+
+
+def test_verify_counts_the_heat_of_friction():
+    """upu3 verify's energy balance holds with friction: the heat is not a disagreement."""
+    from upu3.analysis.verify import ENERGY_TOLERANCE, energy_residual
+
+    m, motion = _rubbing(7)
+    t = np.linspace(0.0, motion.duration, 9)
+    assert np.max(np.abs(energy_residual(m, motion, t, "recursive"))) < ENERGY_TOLERANCE

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..dynamics import METHODS, inverse_dynamics, solve_motion
+from ..dynamics.friction import actuator_friction
 from ..errors import SingularPoseError, UnreachablePoseError, Upu3Error
 from ..model.manipulator import Manipulator
 from ..motion.base import Motion, uniform_times
@@ -115,7 +116,9 @@ def energy_residual(
     method: str,
     allow_limits: bool = False,
 ) -> np.ndarray:
-    """``sum_i P_i - d/dt(T + V)`` along ``motion`` at ``times`` (N,), W.
+    """``sum_i P_i - d/dt(T + V) - sum_i (viscous_i v32_i^2 + coulomb_i |v32_i|)`` along
+    ``motion`` at ``times`` (N,), W: the actuators' power less the rate of the energy and
+    the heat of their friction (none without ``[actuators]`` friction).
 
     Each method's own joint rates enter its energy; the time derivative is a
     fourth-order central difference of step 1 ms (error ~1e-10 W here).
@@ -146,7 +149,9 @@ def energy_residual(
             shifted.joint_velocity,
         )
         rate += weight * energy / (12.0 * _STEP)
-    return result.power.sum(-1) - rate
+    v32 = result.joint_velocity[:, :, 2]
+    heat = np.sum(actuator_friction(manipulator.model, v32) * v32, axis=-1)
+    return result.power.sum(-1) - rate - heat
 
 
 @dataclass(frozen=True)
