@@ -84,6 +84,8 @@ _UNITS = {
     "piston_inertia": "kg m^2",
     "platform_inertia": "kg m^2",
     "gravity": "m/s^2",
+    "viscous_friction": "N s/m",
+    "coulomb_friction": "N",
 }
 
 
