@@ -55,7 +55,7 @@ C_JOINT_LIMITS = C_PISTON_LENGTH + 17  # (6)
 C_ANGLES_LIMITED = C_PISTON_LENGTH + 23
 C_FORCE_LIMIT = C_PISTON_LENGTH + 24  # FORCE_LIMIT, N
 # The actuators' friction (upu3.dynamics.friction): 1.0 when any is not zero, else 0.0;
-# then viscous (N s/m) and Coulomb (N) coefficients of legs A, B, C.
+# then viscous (N s/m) and Coulomb (N) of legs A, B, C (PackedModel.pack_friction).
 C_FRICTION = C_PISTON_LENGTH + 25
 C_VISCOUS = C_PISTON_LENGTH + 26  # (3)
 C_COULOMB = C_PISTON_LENGTH + 29  # (3)
@@ -125,14 +125,12 @@ class PackedModel:
 
     @staticmethod
     def pack_friction(array: np.ndarray, model: Model) -> None:
-        """Write ``model``'s friction into packed rows ``array`` (its ``C_FRICTION`` slots;
-        a method, not a function of the module: those are the kernel's, compiled)."""
+        """``model``'s friction into the ``C_FRICTION`` slots of packed rows ``array``."""
         array[..., C_FRICTION] = 1.0 if model.has_friction else 0.0
         array[..., C_VISCOUS : C_VISCOUS + 3] = model.viscous_friction
         array[..., C_COULOMB : C_COULOMB + 3] = model.coulomb_friction
 
 
-# ---------------------------------------------------------------------------- friction
 def _leg_friction(model, leg, v32):
     """``viscous v32 + coulomb sign(v32)`` of one actuator (:mod:`upu3.dynamics.friction`)."""
     sign = 1.0 if v32 > 0.0 else (-1.0 if v32 < 0.0 else 0.0)
