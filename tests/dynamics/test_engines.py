@@ -202,3 +202,25 @@ def test_pinocchio_agrees_on_a_random_manipulator():
         )
         ours = upu3.inverse_dynamics(m, s.position, s.velocity, s.acceleration)
         np.testing.assert_allclose(forces, ours.force, rtol=0, atol=1e-8)
+
+
+def test_identification_from_forces_pinocchio_computes():
+    """The base parameters identified from the forces of an independent model (the
+    Pinocchio peer, with other masses and inertias) are its own, to 1e-6."""
+    import dataclasses
+
+    peer_module = _pinocchio_peer()
+    nominal = upu3.Manipulator()
+    real = dataclasses.replace(
+        nominal, cylinder_mass=1.3, piston_mass=0.9, platform_mass=6.2, cylinder_com=0.45,
+        piston_com=0.32, cylinder_inertia=(0.012, 0.36, 0.35), piston_inertia=(0.3, 0.31, 0.012),
+    )  # fmt: skip
+    t = np.linspace(0.0, 3.0, 61)
+    w, amplitude = 2 * np.pi * np.array([0.7, 1.1, 0.9]), np.array([0.04, 0.04, 0.05])
+    angle = w * t[:, None] + np.array([0.0, 1.0, 2.0])
+    p = nominal.central_position + amplitude * (np.sin(angle) - np.sin(angle[0]))
+    v, a = amplitude * w * np.cos(angle), -amplitude * w**2 * np.sin(angle)
+    forces, _ = peer_module.inverse_dynamics(peer_module.build(real), real, p, v, a)
+    found = upu3.identify(nominal, t, forces, positions=p, velocities=v, accelerations=a)
+    true_base = found.base.matrix @ upu3.parameters(real)[0]
+    np.testing.assert_allclose(found.base_values, true_base, rtol=1e-6, atol=1e-7)
