@@ -141,7 +141,7 @@ def base_parameters(
                 warnings.simplefilter("ignore")
                 y, _ = regressor(
                     model, position, velocity, acceleration, allow_limits=True, engine=engine,
-                    limits=DEFAULT_LIMITS,
+                    condition_limits=DEFAULT_LIMITS,
                 )  # fmt: skip
         except (
             UnreachablePoseError,

@@ -146,7 +146,7 @@ def regressor(
     acceleration: np.ndarray,
     *,
     method: str = "recursive",
-    limits: ConditionLimits = DEFAULT_LIMITS,
+    condition_limits: ConditionLimits = DEFAULT_LIMITS,
     allow_limits: bool = False,
     engine: str = "compiled",
 ) -> tuple[np.ndarray, tuple[str, ...]]:
@@ -161,8 +161,9 @@ def regressor(
         The motion of G in frame 0: m, m/s, m/s^2 (batch first).
     method : str
         ``"recursive"`` or ``"lagrange"``: the method of each column (the same ``Y``).
-    limits : ConditionLimits
-        When to warn about, and when to refuse, a pose near a singularity.
+    condition_limits : ConditionLimits
+        When to warn about, and when to refuse, a pose near a singularity (the
+        ``limits`` of :func:`upu3.inverse_dynamics`).
     allow_limits : bool
         Warn, rather than refuse, a pose beyond the joint limits.
     engine : str
@@ -183,7 +184,7 @@ def regressor(
     """
     model = as_model(manipulator)
     settings = options(
-        method=method, engine=engine, reactions=False, limits=limits, threads=1,
+        method=method, engine=engine, reactions=False, limits=condition_limits, threads=1,
         allow_limits=allow_limits, chunk=None,
     )  # fmt: skip
     columns = []
