@@ -196,3 +196,15 @@ def test_library_refuses_bad_arrays(keywords, words):
 
     with pytest.raises(MotionError, match=words):
         identify(NOMINAL, **arguments)
+
+
+def test_given_derivatives_need_no_uniform_sampling():
+    """G's velocities and accelerations given: no filter, so any increasing times do."""
+    t = np.sort(np.random.default_rng(3).uniform(0.0, 2.5, 200))
+    p, v, a = _motion(t)
+    forces = upu3.inverse_dynamics(TRUE, p, v, a, reactions=False).force
+    found = identify(NOMINAL, t, forces, positions=p, velocities=v, accelerations=a)
+    assert found.cutoff is None and found.left_out == 0
+    np.testing.assert_allclose(
+        found.base_values, found.base.matrix @ upu3.parameters(TRUE)[0], rtol=1e-9
+    )

@@ -54,7 +54,8 @@ def checked_run(times, forces, sliders, positions, velocities, accelerations, cu
         )
     step = (t[-1] - t[0]) / (n - 1)
     uneven = float(np.max(np.abs(steps - step)))
-    if uneven > UNIFORM * step:
+    derivatives = positions is not None and velocities is not None and accelerations is not None
+    if uneven > UNIFORM * step and not derivatives:  # the filter's need
         raise MotionError(
             f"times: intervals from {show(steps.min())} to {show(steps.max())} s; the filter "
             "needs uniform sampling (resample the run at a constant rate)"
@@ -76,7 +77,6 @@ def checked_run(times, forces, sliders, positions, velocities, accelerations, cu
             ("accelerations", accelerations),
         )
     ]  # fmt: skip
-    derivatives = positions is not None and velocities is not None and accelerations is not None
     if not derivatives:
         rate = 1.0 / step
         if (
