@@ -116,3 +116,23 @@ def test_verify_counts_the_heat_of_friction():
     m, motion = _rubbing(7)
     t = np.linspace(0.0, motion.duration, 9)
     assert np.max(np.abs(energy_residual(m, motion, t, "recursive"))) < ENERGY_TOLERANCE
+
+
+def test_forward_simulation_takes_viscous_friction_and_refuses_coulomb():
+    """The forces of a motion with viscous friction, simulated forward with it, give the
+    motion back; Coulomb friction is refused in one line (its jumps stall the integrator)."""
+    from upu3.simulation.forces import ForceTable
+
+    m = dataclasses.replace(upu3.Manipulator(base_axis="tangent"), viscous_friction=20.0)
+    motion = upu3.paper_motion("combined", m)
+    t = np.linspace(0.0, 0.5, 51)
+    prescribed = upu3.solve_motion(m, motion, t, reactions=False)
+    simulated = upu3.simulate(m, ForceTable(t, prescribed.force), times=t[::10], rtol=1e-9,
+                              atol=1e-10)  # fmt: skip
+    np.testing.assert_allclose(simulated.position, prescribed.position[::10], atol=1e-8)
+    rigid = dataclasses.replace(m, viscous_friction=0.0)
+    drifted = upu3.simulate(rigid, ForceTable(t, prescribed.force), times=t[-1:], rtol=1e-9,
+                            atol=1e-10)  # fmt: skip
+    assert np.max(np.abs(drifted.position[-1] - prescribed.position[-1])) > 1e-6
+    with pytest.raises(upu3.ConfigError, match="actuators.coulomb .* does not take Coulomb"):
+        upu3.simulate(dataclasses.replace(m, coulomb_friction=1.0), ForceTable(t, prescribed.force))

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..arrays import as_times
 from ..conditioning import DEFAULT_LIMITS, NO_LIMITS, ConditionLimits
-from ..errors import MotionError, Upu3Error, show, show_time
+from ..errors import ConfigError, MotionError, Upu3Error, show, show_time
 from ..kinematics.constraints import permanent_free_axis
 from ..kinematics.inverse import inverse_kinematics
 from ..kinematics.velocity import solve_kinematics
@@ -125,6 +125,9 @@ def simulate(
     MotionError
         When the forces function returns anything but 3 finite numbers within
         :data:`FORCE_LIMIT` (naming the time), or an input is malformed.
+    ConfigError
+        When the manipulator has Coulomb friction (``[actuators] coulomb``): its jumps
+        stall the integrator. Viscous friction is simulated.
 
     Warns
     -----
@@ -132,6 +135,12 @@ def simulate(
         When an output sample comes near a singularity (``limits.warning``).
     """
     model = as_model(manipulator)
+    if np.any(model.coulomb_friction):  # viscous friction is simulated, dry friction is not
+        raise ConfigError(
+            f"actuators.coulomb = {show(model.coulomb_friction)}: the forward simulation "
+            "does not take Coulomb friction (its sign(v32) jumps where a slider stops, and "
+            "the integrator stalls there); simulate with coulomb = 0"
+        )
     from scipy.integrate import DOP853  # SciPy's integrators only when simulating
 
     if isinstance(max_steps, bool) or not isinstance(max_steps, int | np.integer) or max_steps < 1:
