@@ -24,6 +24,10 @@ from ._version import __version__
 # checkers and editors read them, are under TYPE_CHECKING below (tests/test_layers.py
 # holds the two lists equal).
 _HOMES = {
+    "ExcitingTrajectory": "analysis.excitation",
+    "exciting_trajectory": "analysis.excitation",
+    "Identification": "analysis.identification",
+    "identify": "analysis.identification",
     "ExampleFit": "analysis.fit",
     "fit_example": "analysis.fit",
     "MobilityReport": "analysis.mobility",
@@ -45,6 +49,10 @@ _HOMES = {
     "inverse_dynamics_chunks": "dynamics",
     "solve_motion": "dynamics",
     "solve_motion_chunks": "dynamics",
+    "BaseParameters": "dynamics.base_parameters",
+    "base_parameters": "dynamics.base_parameters",
+    "parameters": "dynamics.regressor",
+    "regressor": "dynamics.regressor",
     "ConfigError": "errors",
     "LimitError": "errors",
     "LimitWarning": "errors",
@@ -84,7 +92,9 @@ _HOMES = {
 }
 
 if TYPE_CHECKING:
+    from .analysis.excitation import ExcitingTrajectory, exciting_trajectory
     from .analysis.fit import ExampleFit, fit_example
+    from .analysis.identification import Identification, identify
     from .analysis.mobility import MobilityReport, mobility
     from .analysis.retime import retime
     from .analysis.structure import StiffnessResult, stiffness
@@ -102,7 +112,9 @@ if TYPE_CHECKING:
         solve_motion,
         solve_motion_chunks,
     )
+    from .dynamics.base_parameters import BaseParameters, base_parameters
     from .dynamics.envelope import operating_envelope
+    from .dynamics.regressor import parameters, regressor
     from .errors import (
         ConfigError,
         LimitError,
@@ -195,11 +207,14 @@ __all__ = [
     "METHODS",
     "PAPER_CASES",
     "ActuatorSizing",
+    "BaseParameters",
     "ConditionLimits",
     "ConfigError",
     "CosineMotion",
     "ExampleFit",
+    "ExcitingTrajectory",
     "HelixMotion",
+    "Identification",
     "InverseDynamicsResult",
     "JointLimitStop",
     "KinematicJacobian",
@@ -227,6 +242,9 @@ __all__ = [
     "forward_kinematics",
     "WaypointMotion",
     "Workspace",
+    "base_parameters",
+    "exciting_trajectory",
+    "identify",
     "inverse_dynamics",
     "inverse_dynamics_chunks",
     "inverse_kinematics",
@@ -238,6 +256,8 @@ __all__ = [
     "paper_motion",
     "path_from",
     "retime",
+    "parameters",
+    "regressor",
     "simulate",
     "simulate_control",
     "solve_kinematics",

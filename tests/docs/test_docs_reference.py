@@ -160,6 +160,7 @@ _VALID = {
     "radius": 0.02,
     "margin": 0.005,
     "modulus": 2.1e11,
+    "friction": [1.0, 2.0, 3.0],
 }
 
 

@@ -36,8 +36,10 @@ from .commands import (
     check,
     config,
     control,
+    excite,
     export,
     fk,
+    identify,
     plot,
     report,
     reproduce,
@@ -71,6 +73,8 @@ COMMANDS = (
     report,
     animate,
     workspace,
+    identify,
+    excite,
 )
 
 

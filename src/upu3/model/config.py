@@ -24,6 +24,7 @@ from .checks import (
     _base_axis_value,
     _check_gravity,
     _check_inertia,
+    _friction_value,
     _number,
     _positive,
     _shift_transverse,
@@ -145,6 +146,8 @@ def _read_value(key: FileKey, where: str, value: Any) -> Any:
         if number < 0.0:
             raise ConfigError(f"{where} = {number!r}: must be >= 0 m")
         return number
+    if kind == "friction":
+        return _friction_value(where, value, key.limit)
     if kind in ("length", "mass", "radius", "modulus"):
         return _positive(where, value, key.limit, key.unit_check)
     number = _number(where, value, key.limit, key.unit_check)
