@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import MotionError, NearSingularWarning, SingularPoseError, show
+from .spatial import cross
 
 # Joints closer than this (relative) to a singularity are refused.
 SINGULAR_TOLERANCE = 1e-10
@@ -121,7 +122,7 @@ def frobenius_invariants(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.n
         ``r1 x r2, r2 x r0, r0 x r1``: the columns of ``adj M``, each normal to two rows.
     """
     r0, r1, r2 = rows[:, 0], rows[:, 1], rows[:, 2]
-    adjugate_rows = np.stack([np.cross(r1, r2), np.cross(r2, r0), np.cross(r0, r1)], 1)
+    adjugate_rows = np.stack([cross(r1, r2), cross(r2, r0), cross(r0, r1)], 1)
     norm2 = np.einsum("nij,nij->n", rows, rows)
     adjugate2 = np.einsum("nij,nij->n", adjugate_rows, adjugate_rows)
     determinant = np.einsum("nj,nj->n", r0, adjugate_rows[:, 0])

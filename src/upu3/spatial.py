@@ -64,6 +64,22 @@ P32 = rot_y(np.pi / 2.0)  # p32 = theta_2 = rot(y, pi/2), eq. (2)-(3)
 Z0 = np.array([0.0, 0.0, 1.0])
 
 
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a x b`` over the last axis (length 3), the leading axes broadcast: ``np.cross``'s
+    arithmetic, the same products and differences in the same order (so the same bits),
+    without its axis bookkeeping, which costs several times the arithmetic on the few
+    samples of a forward-dynamics step."""
+    a, b = np.asarray(a), np.asarray(b)
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    first = a1 * b2 - a2 * b1
+    out = np.empty(first.shape + (3,), first.dtype)
+    out[..., 0] = first
+    np.subtract(a2 * b0, a0 * b2, out=out[..., 1])
+    np.subtract(a0 * b1, a1 * b0, out=out[..., 2])
+    return out
+
+
 def cross_u3(v: np.ndarray) -> np.ndarray:
     """``u3~ v``: the skew matrix of ``u3`` applied to ``v`` (last axis)."""
     return np.stack([-v[..., 1], v[..., 0], np.zeros_like(v[..., 0])], -1)
@@ -85,4 +101,4 @@ def rotate_about(axis: np.ndarray, angle: np.ndarray, vectors: np.ndarray) -> np
     shape = (-1,) + (1,) * (vectors.ndim - 1)
     c, s = np.cos(angle).reshape(shape), np.sin(angle).reshape(shape)
     along = np.einsum("...j,j->...", vectors, axis)[..., None] * axis
-    return vectors * c + np.cross(axis, vectors) * s + along * (1.0 - c)
+    return vectors * c + cross(axis, vectors) * s + along * (1.0 - c)

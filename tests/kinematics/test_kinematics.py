@@ -223,3 +223,20 @@ def test_loop_closure_along_any_regular_motion(case):
     np.testing.assert_allclose(
         reached, position[:, None, :] + m.platform_joint_offsets, rtol=0, atol=1e-12
     )
+
+
+@pytest.mark.parametrize(
+    "shape_a, shape_b",
+    [((3,), (3,)), ((3,), (7, 3)), ((7, 1, 3), (7, 3, 3)), ((5, 3, 3), (3,)), ((2, 3), (2, 3))],
+)
+def test_cross_is_numpys_cross_to_the_bit(rng, shape_a, shape_b):
+    # upu3's cross product (spatial.cross, which every NumPy computation uses) against
+    # NumPy's own, with broadcasting: the same bits, values of every magnitude.
+    from upu3.spatial import cross
+
+    scale = 10.0 ** rng.uniform(-8, 8, size=(2,))
+    a, b = rng.standard_normal(shape_a) * scale[0], rng.standard_normal(shape_b) * scale[1]
+    expected = np.cross(a, b)
+    got = cross(a, b)
+    assert got.shape == expected.shape
+    assert np.array_equal(got.view(np.uint64), expected.view(np.uint64))

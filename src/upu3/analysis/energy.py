@@ -15,6 +15,7 @@ import numpy as np
 
 from ..kinematics.inverse import leg_rotations
 from ..model.constants import Model, as_model
+from ..spatial import cross
 
 if TYPE_CHECKING:
     from ..model.manipulator import Manipulator
@@ -44,8 +45,8 @@ def mechanical_energy(
     slider, slider_rate = joint_position[..., 2, None], joint_velocity[..., 2, None]
     c2 = m.base_joints + m.cylinder_com * x2
     c3 = m.base_joints + (slider + m.piston_com) * x2
-    v2 = np.cross(omega, c2 - m.base_joints)
-    v3 = slider_rate * x2 + np.cross(omega, c3 - m.base_joints)
+    v2 = cross(omega, c2 - m.base_joints)
+    v3 = slider_rate * x2 + cross(omega, c3 - m.base_joints)
 
     def rotational(moments: tuple[float, float, float], frame: np.ndarray) -> np.ndarray:
         components = np.einsum("...ij,...j->...i", frame, omega)  # omega in the body frame

@@ -34,7 +34,7 @@ from ..conditioning import (
 from ..kinematics.constraints import axis_text, constraint_couples, oriented_axis
 from ..kinematics.inverse import Configuration, inverse_kinematics
 from ..model.constants import Model, as_model
-from ..spatial import Z0, apply
+from ..spatial import Z0, apply, cross
 
 if TYPE_CHECKING:
     from ..model.manipulator import Manipulator
@@ -199,7 +199,7 @@ def mobility(
     wrenches = np.concatenate(
         [
             np.concatenate([np.zeros_like(couples), couples], -1),
-            np.concatenate([legs, np.cross(lever, legs)], -1),
+            np.concatenate([legs, cross(lever, legs)], -1),
         ],
         axis=-2,
     )  # (N, 6, 6)
@@ -319,6 +319,6 @@ def _distinct(axes: list[np.ndarray]) -> list[np.ndarray]:
     sense) kept once: the first of each group."""
     kept: list[np.ndarray] = []
     for axis in axes:
-        if not any(np.linalg.norm(np.cross(axis, k)) < 1e-9 and axis @ k > 0 for k in kept):
+        if not any(np.linalg.norm(cross(axis, k)) < 1e-9 and axis @ k > 0 for k in kept):
             kept.append(axis)
     return kept

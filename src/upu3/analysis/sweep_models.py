@@ -27,7 +27,7 @@ from ..model.checks import LIMITS, DerivedFloat, DerivedMoments
 from ..model.constants import LegConstants, Model
 from ..model.manipulator import Manipulator
 from ..model.paper import LEG_AZIMUTHS
-from ..spatial import rot_x
+from ..spatial import cross, rot_x
 
 # The scalar parameters of a manipulator that a sweep may vary on the fast path.
 SCALARS = (
@@ -211,7 +211,7 @@ def stacked_models(
     dot = (legs[..., None, :] @ axes[:, :, None])[..., 0, 0]
     normal = legs - axes * dot[..., None]
     x1 = normal / np.sqrt((normal[..., None, :] @ normal[..., :, None])[..., 0])
-    frames = np.stack([x1, np.cross(axes, x1), np.broadcast_to(axes, x1.shape)], 2)
+    frames = np.stack([x1, cross(axes, x1), np.broadcast_to(axes, x1.shape)], 2)
     rows = legs.reshape(-1, 3)
     along = np.einsum("ij,ij->i", rows, np.tile(axes, (count, 1))).reshape(count, 3)
     normal_length = np.linalg.norm(legs - along[..., None] * axes, axis=2)

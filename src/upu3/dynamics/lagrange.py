@@ -26,6 +26,7 @@ import numpy as np
 from ..conditioning import DEFAULT_LIMITS, ConditionLimits, free_rotations
 from ..kinematics.inverse import constraint_couples, inverse_kinematics
 from ..model.constants import Model, as_model
+from ..spatial import cross
 from . import _lagrange_generated as generated
 from .holding import platform_couples
 from .result import JointReactions
@@ -168,7 +169,7 @@ def _reactions(
     couples = constraint_couples(configuration)
     # Platform about G: -sum(M4 + rho x F4) + M_hold = 0. The couples carry what lies in
     # their span; the rest, about the free rotation axes, must come from outside.
-    lever_moment = np.cross(m.platform_joint_offsets, platform_force).sum(1)
+    lever_moment = cross(m.platform_joint_offsets, platform_force).sum(1)
     directions, free = free_rotations(couples)
     along = np.einsum("nkj,nj->nk", directions, lever_moment)
     holding = np.einsum("nk,nkj->nj", np.where(free, along, 0.0), directions)
@@ -199,18 +200,18 @@ def _reactions(
     slider_force = momentum3 - weight3 - platform_force
     slider_moment = (
         angular3
-        - np.cross((slider + m.piston_com) * unit, weight3)
+        - cross((slider + m.piston_com) * unit, weight3)
         - platform_moment
-        - np.cross(leg_vector, platform_force)
-        - np.cross(slider * unit, slider_force)
+        - cross(leg_vector, platform_force)
+        - cross(slider * unit, slider_force)
     )
     # Cylinder: F1 - F32 + W2 = dp2/dt; about A1: M1 - M32 - A1A3 x F32 + M_W2 = dH2/dt.
     base_force = momentum2 - weight2 + slider_force
     base_moment = (
         angular2
-        - np.cross(m.cylinder_com * unit, weight2)
+        - cross(m.cylinder_com * unit, weight2)
         + slider_moment
-        + np.cross(slider * unit, slider_force)
+        + cross(slider * unit, slider_force)
     )
     return JointReactions(
         base_force=base_force,

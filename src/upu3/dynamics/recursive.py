@@ -19,7 +19,7 @@ from ..kinematics.constraints import constraint_couples
 from ..kinematics.velocity import Kinematics
 from ..kinematics.virtual import VirtualVelocities, virtual_velocities
 from ..model.constants import Model, as_model
-from ..spatial import P32, U1, U3, apply, apply_transpose, rotate_about
+from ..spatial import P32, U1, U3, apply, apply_transpose, cross, rotate_about
 from .holding import platform_couples
 from .result import JointReactions
 
@@ -63,14 +63,14 @@ def body_motion(kinematics: Kinematics) -> BodyMotion:
     w10 = omega10[..., None] * U3
     e10 = eps10[..., None] * U3
     w20 = apply(c.p21, w10) + omega21[..., None] * U3
-    e20 = apply(c.p21, e10) + eps21[..., None] * U3 + omega21[..., None] * np.cross(w20, U3)
+    e20 = apply(c.p21, e10) + eps21[..., None] * U3 + omega21[..., None] * cross(w20, U3)
     w30 = apply(P32, w20)
     e30 = apply(P32, e20)
     r32 = c.slider_position[..., None] * U1  # frame 2
-    v30 = apply(P32, np.cross(w20, r32)) + v32[..., None] * U3
+    v30 = apply(P32, cross(w20, r32)) + v32[..., None] * U3
     g30 = (
-        apply(P32, np.cross(w20, np.cross(w20, r32)) + np.cross(e20, r32))
-        + 2.0 * v32[..., None] * np.cross(w30, U3)
+        apply(P32, cross(w20, cross(w20, r32)) + cross(e20, r32))
+        + 2.0 * v32[..., None] * cross(w30, U3)
         + gamma32[..., None] * U3
     )
     return BodyMotion(w10, e10, w20, e20, w30, e30, v30, g30)
@@ -144,18 +144,18 @@ def recursive_inverse_dynamics(
     g30 = body.slider_point_acceleration
 
     # Eq. (12): inertia wrench about A_k (A2 is fixed: gamma20 = 0).
-    force_in2 = -m2 * (np.cross(w20, np.cross(w20, r_c2)) + np.cross(e20, r_c2))
-    moment_in2 = -(apply(j2, e20) + np.cross(w20, apply(j2, w20)))
-    force_in3 = -m3 * (g30 + np.cross(w30, np.cross(w30, r_c3)) + np.cross(e30, r_c3))
-    moment_in3 = -(m3 * np.cross(r_c3, g30) + apply(j3, e30) + np.cross(w30, apply(j3, w30)))
+    force_in2 = -m2 * (cross(w20, cross(w20, r_c2)) + cross(e20, r_c2))
+    moment_in2 = -(apply(j2, e20) + cross(w20, apply(j2, w20)))
+    force_in3 = -m3 * (g30 + cross(w30, cross(w30, r_c3)) + cross(e30, r_c3))
+    moment_in3 = -(m3 * cross(r_c3, g30) + apply(j3, e30) + cross(w30, apply(j3, w30)))
 
     # Eq. (13): weight m_k g a_k0 u3 in frame k (gravity along +z0), and its moment.
     down2 = c.p20[..., :, 2]  # p20 u3: the z0 direction in frame 2
     down3 = c.p30[..., :, 2]
     force_w2 = m2 * g * down2
-    moment_w2 = m2 * g * np.cross(r_c2, down2)
+    moment_w2 = m2 * g * cross(r_c2, down2)
     force_w3 = m3 * g * down3
-    moment_w3 = m3 * g * np.cross(r_c3, down3)
+    moment_w3 = m3 * g * cross(r_c3, down3)
 
     # Eq. (15). The cross (body 1) is massless: F10 = M10 = 0.
     force20, moment20 = -force_in2 - force_w2, -moment_in2 - moment_w2
@@ -166,7 +166,7 @@ def recursive_inverse_dynamics(
     force3, moment3 = force30, moment30
     force3_in2 = apply_transpose(P32, force3)
     force2 = force20 + force3_in2  # F2: needed for the joint reactions, not for (17)
-    moment2 = moment20 + apply_transpose(P32, moment3) + np.cross(r32, force3_in2)
+    moment2 = moment20 + apply_transpose(P32, moment3) + cross(r32, force3_in2)
     moment1 = apply_transpose(c.p21, moment2)
 
     projection = np.stack([moment1[..., 2], moment2[..., 2], force3[..., 2]], -1)
@@ -225,7 +225,7 @@ def platform_momentum_rate(model: Model, kinematics: Kinematics) -> np.ndarray:
     inertia_axis = rotate_about(
         axis, angle, np.broadcast_to(np.asarray(model.platform_inertia) * axis, (n, 3))
     )  # R I0 a
-    return kinematics.yaw_acceleration[:, None] * inertia_axis + (rate**2)[:, None] * np.cross(
+    return kinematics.yaw_acceleration[:, None] * inertia_axis + (rate**2)[:, None] * cross(
         axis, inertia_axis
     )
 
@@ -253,7 +253,7 @@ def _holding_moment(
         if not np.any(free[:, k]):
             continue
         axis = directions[:, k]  # (N, 3)
-        rotation_velocity = np.cross(axis[:, None, :], lever)  # of A4 - G, (N, 3, 3)
+        rotation_velocity = cross(axis[:, None, :], lever)  # of A4 - G, (N, 3, 3)
         # Keep the sliders still: e_i . (v_G + axis x rho_i) = 0 (eq. 5, third rows).
         platform_velocity = -np.einsum(
             "nij,nj->ni", jacobian_inverse, np.einsum("nij,nij->ni", legs, rotation_velocity)
@@ -298,7 +298,7 @@ def _reactions(
         kinematics, projection, platform_wrench, virtual, couples, momentum_rate
     )
     # Platform about G: -sum(M4 + rho x F4) + M_hold = its rate of angular momentum.
-    lever_moment = np.cross(c.platform_offset, platform_force).sum(1)
+    lever_moment = cross(c.platform_offset, platform_force).sum(1)
     couple, _ = platform_couples(couples, holding - lever_moment - momentum_rate)
     platform_moment = couple[..., None] * couples
     legs = c.p20[..., 0, :]
@@ -307,15 +307,13 @@ def _reactions(
     base_moment = (
         apply_transpose(c.p20, chain_moment2)
         - platform_moment
-        - np.cross(c.leg_vector, platform_force)
+        - cross(c.leg_vector, platform_force)
     )
     # Piston about A3: slider + platform reactions balance F3, M3.
     piston_arm = model.piston_length * legs
     slider_force = apply_transpose(c.p30, piston_force3) - platform_force
     slider_moment = (
-        apply_transpose(c.p30, piston_moment3)
-        - platform_moment
-        - np.cross(piston_arm, platform_force)
+        apply_transpose(c.p30, piston_moment3) - platform_moment - cross(piston_arm, platform_force)
     )
     return JointReactions(
         base_force=base_force,

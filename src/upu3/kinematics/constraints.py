@@ -16,7 +16,7 @@ from ..conditioning import (
 )
 from ..errors import SingularPoseError
 from ..model.constants import Model
-from ..spatial import Z0
+from ..spatial import Z0, cross
 from .inverse import Configuration, constraint_couples
 
 
@@ -55,7 +55,7 @@ def permanent_free_axis(model: Model, configuration: Configuration) -> np.ndarra
     axes = model.base_axis_vectors
     common = oriented_axis(axes[0])
     free_axes = directions[0][free[0]]
-    parallel = np.linalg.norm(np.cross(axes, common), axis=1).max() < FREE_TOLERANCE
+    parallel = np.linalg.norm(cross(axes, common), axis=1).max() < FREE_TOLERANCE
     if free_axes.shape[0] == 1 and parallel:
         return common
     raise SingularPoseError(

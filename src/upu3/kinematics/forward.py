@@ -40,6 +40,7 @@ from ..errors import (
 )
 from ..model.constants import Model, as_model
 from ..model.paper import LEG_NAMES
+from ..spatial import cross
 from .inverse import slider_outside_cylinder, universal_joint_angles
 from .limits import first_violation, joint_limit_text
 
@@ -168,7 +169,7 @@ def forward_kinematics(
     centres = _sphere_centres(model)
     radius2 = (sliders + model.piston_length) ** 2  # |A1A4|^2 = (lambda32 + l3)^2, eq. (1)
     edges = centres[1:] - centres[0]  # e1 = c_B - c_A, e2 = c_C - c_A
-    normal = np.cross(edges[0], edges[1])
+    normal = cross(edges[0], edges[1])
     normal = normal / np.linalg.norm(normal)
     if normal[2] < 0.0:
         normal = -normal  # towards +z0: below the base

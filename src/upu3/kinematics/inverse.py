@@ -33,7 +33,7 @@ from ..conditioning import (
 from ..errors import UnreachablePoseError, sample_number, show_time
 from ..model.constants import Model, as_model
 from ..model.paper import LEG_NAMES
-from ..spatial import P32, U1, U3, Z0, apply, apply_transpose, rot_z, rotate_about
+from ..spatial import P32, U1, U3, Z0, apply, apply_transpose, cross, rot_z, rotate_about
 
 if TYPE_CHECKING:
     from ..model.manipulator import Manipulator
@@ -340,7 +340,7 @@ def leg_end_points(manipulator: Manipulator | Model, configuration: Configuratio
 
 
 def _couples(p10: np.ndarray, p20: np.ndarray) -> np.ndarray:
-    return np.cross(p10[..., 2, :], p20[..., 2, :])  # z1 x z2
+    return cross(p10[..., 2, :], p20[..., 2, :])  # z1 x z2
 
 
 def constraint_couples(configuration: Configuration) -> np.ndarray:

@@ -11,7 +11,7 @@ from ..arrays import as_samples
 from ..conditioning import DEFAULT_LIMITS, ConditionLimits
 from ..errors import MotionError
 from ..model.constants import Model, as_model
-from ..spatial import U1, Z0, apply_transpose, cross_u3
+from ..spatial import U1, Z0, apply_transpose, cross, cross_u3
 from .inverse import Configuration, inverse_kinematics, leg_vector_in_frame2
 
 if TYPE_CHECKING:
@@ -38,12 +38,12 @@ def platform_point_motion(
     if yaw_rate is None:
         return point_velocity, point_acceleration
     axis = Z0 if axis is None else axis
-    rotation_velocity = np.cross(axis, configuration.platform_offset)  # a x rho, per unit rate
+    rotation_velocity = cross(axis, configuration.platform_offset)  # a x rho, per unit rate
     point_velocity = point_velocity + yaw_rate[:, None, None] * rotation_velocity
     point_acceleration = (
         point_acceleration
         + yaw_acceleration[:, None, None] * rotation_velocity
-        + yaw_rate[:, None, None] ** 2 * np.cross(axis, rotation_velocity)
+        + yaw_rate[:, None, None] ** 2 * cross(axis, rotation_velocity)
     )
     return point_velocity, point_acceleration
 

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from ..spatial import rot_x, rot_z
+from ..spatial import cross, rot_x, rot_z
 from .paper import LEG_AZIMUTHS
 
 if TYPE_CHECKING:
@@ -174,7 +174,7 @@ def base_joint_frames(axes: np.ndarray, central_legs: np.ndarray) -> np.ndarray:
         with np.errstate(divide="ignore", invalid="ignore"):  # a leg along its axis: refused
             x1 = normal / np.linalg.norm(normal)  # by the manipulator's checks
 
-        frames.append(np.stack([x1, np.cross(axis, x1), axis]))
+        frames.append(np.stack([x1, cross(axis, x1), axis]))
     return np.stack(frames)
 
 
