@@ -19,6 +19,8 @@ FLOOR_BIN := $(FLOOR_VENV)/bin
 # compiled into numba's cache before the workers start (tests/conftest.py).
 WORKERS ?= auto
 XDIST := -n $(WORKERS) --dist loadgroup
+# The slowest tests of every run, printed at its end (where the time goes, in CI logs too).
+DURATIONS := --durations=25 --durations-min=2.0
 # numba's cache of the kernel, one folder per venv (the floor's numba writes another
 # machine code), shared by the workers and every upu3 process the tests start.
 NUMBA_CACHE = NUMBA_CACHE_DIR=$(abspath $(VENV))/numba-cache
@@ -64,12 +66,12 @@ test: $(VENV)/.installed-test $(VENV)/.installed-docs
 	$(BIN)/ruff check src tests benchmarks tools
 	$(BIN)/ruff format --check src tests benchmarks tools
 	$(BIN)/python $(COMPILE)
-	$(NUMBA_CACHE) $(BIN)/python -m pytest $(XDIST)
+	$(NUMBA_CACHE) $(BIN)/python -m pytest $(XDIST) $(DURATIONS)
 
 test-fast: $(VENV)/.installed-test
 	$(BIN)/python --version
 	$(BIN)/python $(COMPILE)
-	$(NUMBA_CACHE) $(BIN)/python -m pytest $(XDIST) -m "$(FAST)"
+	$(NUMBA_CACHE) $(BIN)/python -m pytest $(XDIST) $(DURATIONS) -m "$(FAST)"
 
 $(FLOOR_BIN)/python:
 	$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 11), "upu3 needs Python >= 3.11"'
@@ -88,7 +90,7 @@ $(FLOOR_VENV)/.installed: pyproject.toml .ci/floor.txt | $(FLOOR_BIN)/uv
 test-floor: $(FLOOR_VENV)/.installed
 	$(FLOOR_BIN)/uv pip list --python $(FLOOR_BIN)/python --format=freeze | grep -iE '^(numpy|scipy|matplotlib|numba|pytest|pytest-xdist|hypothesis|mujoco|plotly|playwright|dask|distributed|pandas|pyarrow|tqdm|mkdocs|mkdocs-material|mkdocstrings|mkdocstrings-python)=='
 	$(FLOOR_BIN)/python $(COMPILE)
-	$(FLOOR_NUMBA_CACHE) $(FLOOR_BIN)/python -m pytest -p no:cacheprovider $(XDIST)
+	$(FLOOR_NUMBA_CACHE) $(FLOOR_BIN)/python -m pytest -p no:cacheprovider $(XDIST) $(DURATIONS)
 
 # Prints the figures and writes them to docs/performance/<machine>.json (the docs'
 # performance page renders one table per file there).
