@@ -209,7 +209,8 @@ def _each_reproduce_simulation_once(request, monkeypatch):
 # its workers: without this, every worker compiles it in its first test that needs it,
 # at the same time (a minute or more each). numba's cache is a folder the workers share
 # (next to the kernel's sources, or NUMBA_CACHE_DIR: the Makefile gives each venv its
-# own); the two methods compile in two processes, one a core.
+# own); the two methods compile in two processes, one a core (the structural kernel in
+# the recursive one, which is done first).
 _WARM = """
 import sys
 import numpy as np
@@ -223,6 +224,9 @@ result = upu3.solve_motion(
 sample = (result.position, result.velocity, result.acceleration)
 p, v, a = (np.ascontiguousarray(x[0]) for x in sample)
 upu3.Solver(m, method=method).forces(p, v, a, out=np.empty(3))
+if method == "recursive":  # the structural kernel, compiled on its own, beside Lagrange's
+    stiff = upu3.Manipulator(structure={"actuator_stiffness": 2.0e6, "rod_diameter": 0.02})
+    upu3.stiffness(stiff, result.position[:2])
 """
 
 
