@@ -20,7 +20,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "src" / "upu3"
 # packages of one layer stay apart.
 LAYERS = (
     ("errors", "_version"),
-    ("spatial", "arrays", "userfiles", "conditioning"),
+    ("spatial", "arrays", "userfiles", "conditioning", "views"),
     ("model",),
     ("kinematics",),
     ("motion",),  # waypoints are checked with the inverse kinematics

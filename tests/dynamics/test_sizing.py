@@ -33,6 +33,7 @@ KEYS = [
     "peak_power",
     "positive_work",
     "negative_work",
+    "net_work",
     "peak_speed",
     "peak_acceleration",
     "stroke_min",
@@ -211,7 +212,7 @@ def test_json_keys_exactly(combined):
     data = result.summary().to_dict()
     assert list(data) == ["A", "B", "C"]
     for name in "ABC":
-        assert list(data[name]) == KEYS
+        assert list(data[name]) == [*KEYS, *MARGIN_KEYS]  # the result knows its manipulator
         assert all(type(value) is float for value in data[name].values())
     assert list(SIZING_KEYS) == KEYS
     json.dumps(data)  # plain floats
@@ -288,6 +289,7 @@ def test_size_table_is_aligned_with_units_in_the_header(capsys, tmp_path):
         "peak |P| [W]",
         "work > 0 [J]",
         "work < 0 [J]",
+        "net work [J]",
         "peak |v32| [m/s]",
         "peak |a32| [m/s^2]",
         "stroke min [m]",
@@ -347,9 +349,10 @@ def test_margins_are_the_stroke_used_against_the_limits(horizontal):
         assert item.stroke_margin_high == STROKE[1] - np.max(sliders)
         assert list(item.to_dict()) == [*SIZING_KEYS, *MARGIN_KEYS]
     assert sizing.A.stroke_margin_low > 0.08 and sizing.C.stroke_margin_high < 0.12
-    # The Model of the manipulator gives the same; without one there are no margins.
-    assert result.summary(m.model) == sizing
-    alone = result.summary()
+    # The Model of the manipulator gives the same, and so does the result alone (it keeps
+    # the manipulator it was solved on); without one there are no margins.
+    assert result.summary(m.model) == sizing == result.summary()
+    alone = dataclasses.replace(result, model=None).summary()
     assert alone.stroke_limit is None and alone.A.stroke_margin_low is None
     assert list(alone.to_dict()["A"]) == list(SIZING_KEYS)
 
@@ -439,4 +442,5 @@ def test_reproduce_summary_has_the_margins(horizontal):
         assert float(row["stroke_margin_low_m"]) == item.stroke_margin_low
         assert float(row["stroke_margin_high_m"]) == item.stroke_margin_high
     # Summaries without the manipulator have no such columns.
-    assert "margin" not in summary_text({"horizontal": result.summary()}, m.base_axis)
+    alone = dataclasses.replace(result, model=None).summary()
+    assert "margin" not in summary_text({"horizontal": alone}, m.base_axis)

@@ -27,6 +27,7 @@ from ..model import paper
 from ..model.manipulator import Manipulator
 from ..motion.base import uniform_times
 from ..motion.cosine import CosineMotion, paper_motion
+from ..views import Viewed
 from .stroke_hint import geometry_hint as geometry_hint  # re-exported: the fit's hint
 from .stroke_hint import nearest_along, stroke_suggestion, suggestion_text
 from .stroke_hint import stroke_needed as stroke_needed  # re-exported: the stroke a motion needs
@@ -147,8 +148,8 @@ def _extreme_times(manipulators: Sequence[Manipulator], motion: CosineMotion) ->
     return motion.duration / math.pi * np.arccos(np.clip(1.0 - 2.0 * along, -1.0, 1.0))
 
 
-@dataclass(frozen=True)
-class ExampleFit:
+@dataclass(frozen=True, repr=False)
+class ExampleFit(Viewed):
     """One of the paper's examples as it runs on a manipulator (:func:`fit_example`).
 
     Attributes

@@ -35,6 +35,7 @@ from ..kinematics.constraints import axis_text, constraint_couples, oriented_axi
 from ..kinematics.inverse import Configuration, inverse_kinematics
 from ..model.constants import Model, as_model
 from ..spatial import Z0, apply
+from ..views import Viewed
 
 if TYPE_CHECKING:
     from ..model.manipulator import Manipulator
@@ -55,8 +56,8 @@ def leg_directions(configuration: Configuration) -> np.ndarray:
     return configuration.p20[..., 0, :]
 
 
-@dataclass(frozen=True)
-class MobilityReport:
+@dataclass(frozen=True, repr=False)
+class MobilityReport(Viewed):
     """Mobility along N samples.
 
     Attributes

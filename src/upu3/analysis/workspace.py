@@ -37,6 +37,7 @@ from ..kinematics.inverse import constraint_couples, inverse_kinematics
 from ..kinematics.limits import within_limits
 from ..model.constants import Model, as_model
 from ..spatial import apply
+from ..views import View, Viewed, data_frame, number
 
 if TYPE_CHECKING:
     from ..model.manipulator import Manipulator
@@ -46,8 +47,8 @@ MAX_RESOLUTION = 400  # 6.4e7 cells: beyond this a grid is a typo, not a study
 CHUNK = 16384  # grid points computed at once (bounded temporaries)
 
 
-@dataclass(frozen=True, eq=False)
-class Workspace:
+@dataclass(frozen=True, eq=False, repr=False)
+class Workspace(Viewed):
     """The reachable cells of a grid over the largest reach (:func:`workspace`).
 
     Attributes
@@ -99,6 +100,34 @@ class Workspace:
         """The reachable cell centres, (K, 3), m."""
         index = np.argwhere(self.reachable)
         return np.stack([self.axes[k][index[:, k]] for k in range(3)], -1)
+
+    def view(self) -> View:
+        """Resolution, volume, reachable cells and the dexterity's range."""
+        numbers = self.summary()
+        facts = [
+            ("volume", f"{number(numbers['volume'])} m^3"),
+            ("cells", f"{numbers['reachable_count']} of {numbers['cell_count']} reachable"),
+            ("condition", f"{number(numbers['condition_min'])} .. "
+             f"{number(numbers['condition_max'])} (limit {number(self.condition_limit)})"),
+        ]  # fmt: skip
+        return View(f"Workspace: resolution {self.resolution}", facts)
+
+    def to_dict(self) -> dict[str, np.ndarray]:
+        """The reachable cells, one entry a column of shape (K,): the centre ``x``, ``y``,
+        ``z`` (m) and its ``condition`` number (1)."""
+        points = self.points()
+        return {
+            "x": points[:, 0],
+            "y": points[:, 1],
+            "z": points[:, 2],
+            "condition": self.condition[self.reachable],
+        }
+
+    def to_frame(self) -> Any:
+        """A pandas DataFrame: one row a reachable cell, the columns of :meth:`to_dict`,
+        their units in ``frame.attrs["units"]``. Needs pandas (imported here only)."""
+        units = {"x": "m", "y": "m", "z": "m", "condition": "1"}
+        return data_frame(self.to_dict(), units, "Workspace")
 
     def summary(self) -> dict[str, Any]:
         """The numbers of the workspace as plain Python (``upu3 workspace --format json``):

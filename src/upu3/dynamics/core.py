@@ -188,6 +188,9 @@ def solve_pieces(
                         within = False
                 if refuse_forces and not within:
                     _check_forces(model, result, method, packed, limits, motion)
+            # The result knows its manipulator (summary()'s margins): set on the result
+            # just made, which no one else holds yet.
+            object.__setattr__(result, "model", model)
             yield result
     finally:
         tally.emit(stacklevel)

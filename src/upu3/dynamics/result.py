@@ -10,9 +10,12 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+from ..model.paper import LEG_NAMES
+from ..views import View, Viewed, data_frame, leg_table, peak, samples_selected, select_fields, span
 
 if TYPE_CHECKING:  # sizing.py names this module's result in its annotations
     from ..model.constants import Model
@@ -20,8 +23,8 @@ if TYPE_CHECKING:  # sizing.py names this module's result in its annotations
     from .sizing import Sizing
 
 
-@dataclass(frozen=True)
-class JointReactions:
+@dataclass(frozen=True, repr=False)
+class JointReactions(Viewed):
     """Forces and moments in the joints of every leg, frame 0.
 
     Arrays of shape (N, 3, 3) are ``[sample, leg A/B/C, component x/y/z]``.
@@ -60,9 +63,22 @@ class JointReactions:
     couple: np.ndarray
     holding_moment: np.ndarray
 
+    def view(self) -> View:
+        """N and the peak magnitude of each leg's joint forces and couple."""
+        header, rows = leg_table(
+            [
+                ("peak |F1| N", peak(np.linalg.norm(self.base_force, axis=-1))),
+                ("peak |F32| N", peak(np.linalg.norm(self.slider_force, axis=-1))),
+                ("peak |F4| N", peak(np.linalg.norm(self.platform_force, axis=-1))),
+                ("peak |C| N m", peak(self.couple)),
+            ],
+            LEG_NAMES,
+        )
+        return View(f"JointReactions: {self.couple.shape[0]} samples", (), header, rows)
 
-@dataclass(frozen=True)
-class InverseDynamicsResult:
+
+@dataclass(frozen=True, repr=False)
+class InverseDynamicsResult(Viewed):
     """Joint motion and actuator effort for N samples.
 
     Attributes
@@ -87,6 +103,15 @@ class InverseDynamicsResult:
         (None when computed with ``reactions=False``).
     multipliers : ndarray, shape (N, 9) or None
         Lagrange multipliers of eq. (19), when the method has them.
+    model : Model or None
+        The manipulator it was solved on (:meth:`summary` measures the stroke margins to
+        its limits); None for a result built by hand.
+
+    Notes
+    -----
+    ``result[10:20]``, ``result[mask]`` (boolean, shape (N,)) and ``result[indices]`` are
+    the result of those samples; :meth:`to_dict` and :meth:`to_frame` give the columns
+    ``upu3 solve`` writes.
     """
 
     method: str
@@ -100,6 +125,7 @@ class InverseDynamicsResult:
     force: np.ndarray
     reactions: JointReactions | None
     multipliers: np.ndarray | None = None
+    model: Model | None = dataclasses.field(default=None, compare=False)
 
     def _reactions(self) -> JointReactions:
         if self.reactions is None:
@@ -140,15 +166,16 @@ class InverseDynamicsResult:
 
     def summary(self, manipulator: Manipulator | Model | None = None) -> Sizing:
         """The sizing of each actuator along this run: peak |force|, RMS force, peak
-        |power|, positive and negative work, peak slider speed and acceleration, stroke
-        used and, given the manipulator, its margins to the stroke limits
+        |power|, positive, negative and net work, peak slider speed and acceleration,
+        stroke used and its margins to the manipulator's stroke limits
         (:func:`~upu3.dynamics.sizing.size_actuators`; needs two or more times).
 
         Parameters
         ----------
         manipulator : Manipulator or Model, optional
-            The manipulator this result was solved on (the result does not keep it): its
-            ``[limits] stroke`` gives ``stroke_margin_low`` and ``stroke_margin_high``, m.
+            The manipulator whose ``[limits] stroke`` gives ``stroke_margin_low`` and
+            ``stroke_margin_high``, m; default the one this result was solved on
+            (:attr:`model`; without either the margins are None).
 
         Returns
         -------
@@ -158,7 +185,48 @@ class InverseDynamicsResult:
         """
         from .sizing import size_actuators
 
-        return size_actuators(self, manipulator)
+        return size_actuators(self, manipulator if manipulator is not None else self.model)
+
+    def view(self) -> View:
+        """Method, N, time span, which outputs, peak |f|, peak |P| and stroke per leg."""
+        outputs = ["forces"] + ["reactions"] * (self.reactions is not None)
+        outputs += ["multipliers"] * (self.multipliers is not None)
+        slider = self.slider_position
+        quantities = [("peak |f| N", peak(self.force)), ("peak |P| W", peak(self.power))]
+        if len(self):
+            quantities += [
+                ("min lambda32 m", slider.min(axis=0)),
+                ("max lambda32 m", slider.max(axis=0)),
+            ]
+        header, rows = leg_table(quantities, LEG_NAMES)
+        title = f"InverseDynamicsResult: {len(self)} samples, method {self.method!r}"
+        facts = [("time", span(self.time)), ("outputs", ", ".join(outputs))]
+        return View(title, facts, header, rows)
+
+    def to_dict(self) -> dict[str, np.ndarray]:
+        """The columns ``upu3 solve`` writes, by name, each an array of shape (N,) (SI
+        units, as in :data:`~upu3.io.tables.COLUMN_DOC`; ``t`` is NaN without times)."""
+        from .columns import present_columns
+
+        return {column.name: column.values(self) for column in present_columns(self)}
+
+    def units(self) -> dict[str, str]:
+        """The unit of each column of :meth:`to_dict`."""
+        from .columns import present_columns
+
+        return {column.name: column.unit for column in present_columns(self)}
+
+    def to_frame(self) -> Any:
+        """A pandas DataFrame: one row a sample, the columns of :meth:`to_dict` (those of
+        ``upu3 solve``), their units in ``frame.attrs["units"]``. Needs pandas (imported
+        here only)."""
+        return data_frame(self.to_dict(), self.units(), "InverseDynamicsResult")
+
+    def __getitem__(self, key: Any) -> InverseDynamicsResult:
+        """The result of the samples ``key`` selects: a slice, a boolean mask of shape
+        (N,), integer indices or one integer (a result of one sample)."""
+        n = len(self)
+        return InverseDynamicsResult(**select_fields(self, samples_selected(key, n), n))
 
     def __len__(self) -> int:
         return self.position.shape[0]

@@ -36,8 +36,9 @@ solve go).
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -45,6 +46,7 @@ from ..errors import MotionError, show
 from ..model.constants import Model
 from ..model.manipulator import Manipulator
 from ..model.paper import LEG_NAMES
+from ..views import View, Viewed, data_frame, number
 
 if TYPE_CHECKING:  # result.py imports this module where summary() is called
     from .result import InverseDynamicsResult
@@ -56,6 +58,7 @@ SIZING_KEYS = (
     "peak_power",
     "positive_work",
     "negative_work",
+    "net_work",
     "peak_speed",
     "peak_acceleration",
     "stroke_min",
@@ -72,6 +75,7 @@ SIZING_UNITS = {
     "peak_power": "W",
     "positive_work": "J",
     "negative_work": "J",
+    "net_work": "J",
     "peak_speed": "m/s",
     "peak_acceleration": "m/s^2",
     "stroke_min": "m",
@@ -88,6 +92,7 @@ SIZING_TITLES = {
     "peak_power": "peak |P|",
     "positive_work": "work > 0",
     "negative_work": "work < 0",
+    "net_work": "net work",
     "peak_speed": "peak |v32|",
     "peak_acceleration": "peak |a32|",
     "stroke_min": "stroke min",
@@ -97,8 +102,8 @@ SIZING_TITLES = {
 }
 
 
-@dataclass(frozen=True)
-class ActuatorSizing:
+@dataclass(frozen=True, repr=False)
+class ActuatorSizing(Viewed):
     """What one actuator must deliver along a run.
 
     Attributes
@@ -155,9 +160,14 @@ class ActuatorSizing:
         manipulator's limits were given, :data:`MARGIN_KEYS`; SI units."""
         return {key: getattr(self, key) for key in self.keys}
 
+    def view(self) -> View:
+        """Each number with its unit."""
+        facts = [(key, f"{number(getattr(self, key))} {SIZING_UNITS[key]}") for key in self.keys]
+        return View(f"ActuatorSizing {self.name}", facts)
 
-@dataclass(frozen=True)
-class Sizing:
+
+@dataclass(frozen=True, repr=False)
+class Sizing(Viewed):
     """The sizing of the three actuators along one run.
 
     Attributes
@@ -174,6 +184,10 @@ class Sizing:
     stroke_limit : (float, float) or None
         The manipulator's ``limits.stroke`` the margins are measured to, m; None when the
         sizing was computed without the manipulator.
+
+    Notes
+    -----
+    Iterating gives ``A``, ``B``, ``C``; :meth:`to_frame` has one row per actuator.
     """
 
     A: ActuatorSizing
@@ -199,9 +213,46 @@ class Sizing:
             raise KeyError(f"no actuator {name!r}: the actuators are {', '.join(LEG_NAMES)}")
         return getattr(self, name)
 
+    def __iter__(self) -> Iterator[ActuatorSizing]:
+        return iter(self.actuators)
+
+    def __len__(self) -> int:
+        return len(LEG_NAMES)
+
     def to_dict(self) -> dict[str, dict[str, float]]:
-        """``{"A": {...}, "B": {...}, "C": {...}}``, each as :meth:`ActuatorSizing.to_dict`."""
+        """``{"A": {...}, "B": {...}, "C": {...}}``, each as :meth:`ActuatorSizing.to_dict`
+        (every number, ``net_work`` included)."""
         return {item.name: item.to_dict() for item in self.actuators}
+
+    def units(self) -> dict[str, str]:
+        """The unit of each key of an actuator's :meth:`~ActuatorSizing.to_dict`."""
+        return {key: SIZING_UNITS[key] for key in self.keys}
+
+    def to_frame(self) -> Any:
+        """A pandas DataFrame: one row per actuator (index ``A``, ``B``, ``C``), the keys
+        of :meth:`to_dict` as columns, their units in ``frame.attrs["units"]``. Needs
+        pandas (imported here only)."""
+        columns = {key: np.array([getattr(item, key) for item in self]) for key in self.keys}
+        frame = data_frame(columns, self.units(), "Sizing")
+        frame.index = list(LEG_NAMES)
+        frame.index.name = "actuator"
+        return frame
+
+    def view(self) -> View:
+        """Samples, duration, the peak yaw moment and a table of every key per actuator."""
+        facts = [
+            ("samples", number(self.samples)),
+            ("duration", f"{number(self.duration)} s"),
+            ("peak |M_yaw|", f"{number(self.peak_yaw_moment)} N m"),
+        ]
+        if self.stroke_limit is not None:
+            facts.append(("stroke limit", f"{number(self.stroke_limit[0])} .. "
+                          f"{number(self.stroke_limit[1])} m"))  # fmt: skip
+        rows = [
+            (f"{key} {SIZING_UNITS[key]}", *(number(getattr(a, key)) for a in self))
+            for key in self.keys
+        ]
+        return View("Sizing of actuators A, B, C", facts, ("", *LEG_NAMES), rows)
 
 
 def size_actuators(

@@ -9,41 +9,18 @@ import csv
 import difflib
 import io
 import json
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..dynamics.columns import RESULT_COLUMNS, ResultColumn
 from ..dynamics.result import InverseDynamicsResult
 from ..errors import Upu3Error
-from ..model.paper import LEG_NAMES
 
 if TYPE_CHECKING:  # forward imports this module
     from ..simulation.result import SimulationResult
-
-# Joint columns of each leg: (name, index into the joint arrays, unit).
-_JOINT_COLUMNS = (
-    ("phi10", "joint_position", 0, "rad"),
-    ("phi21", "joint_position", 1, "rad"),
-    ("lambda32", "joint_position", 2, "m"),
-    ("omega10", "joint_velocity", 0, "rad/s"),
-    ("omega21", "joint_velocity", 1, "rad/s"),
-    ("v32", "joint_velocity", 2, "m/s"),
-    ("eps10", "joint_acceleration", 0, "rad/s^2"),
-    ("eps21", "joint_acceleration", 1, "rad/s^2"),
-    ("gamma32", "joint_acceleration", 2, "m/s^2"),
-)
-
-# Joint reactions of each leg: (column prefix, field of JointReactions, unit).
-_REACTION_COLUMNS = (
-    ("F1", "base_force", "N"),
-    ("M1", "base_moment", "N m"),
-    ("F32", "slider_force", "N"),
-    ("M32", "slider_moment", "N m"),
-    ("F4", "platform_force", "N"),
-    ("M4", "platform_moment", "N m"),
-)
 
 COLUMN_DOC = """\
 t            time, s
@@ -138,16 +115,6 @@ class _Columns:
         self.columns[name] = np.asarray(values, dtype=float)
         self.units[name] = unit
 
-    def add_xyz(self, template: str, vectors: np.ndarray, unit: str) -> None:
-        """``template.format(axis)`` for x, y, z: the columns of ``vectors`` (N, 3)."""
-        for k, axis in enumerate("xyz"):
-            self.add(template.format(axis), vectors[:, k], unit)
-
-    def add_legs(self, template: str, values: np.ndarray, unit: str) -> None:
-        """``template.format(leg)`` for A, B, C: the columns of ``values`` (N, 3)."""
-        for leg, name in enumerate(LEG_NAMES):
-            self.add(template.format(name), values[:, leg], unit)
-
     def table(self) -> Table:
         return Table(self.columns, self.units)
 
@@ -156,60 +123,6 @@ class ColumnError(Upu3Error):
     """A column asked for by name is not among a result's columns."""
 
 
-@dataclass(frozen=True)
-class ResultColumn:
-    """One column of :func:`result_table`: its name, unit, what it needs computed
-    (``"reactions"``, ``"multipliers"`` or nothing) and how it is read from a result."""
-
-    name: str
-    unit: str
-    needs: str | None
-    values: Callable[[InverseDynamicsResult], np.ndarray]
-
-
-def _result_columns() -> tuple[ResultColumn, ...]:
-    """Every column of an inverse-dynamics result, in the order of the CSV header."""
-    columns: list[ResultColumn] = []
-
-    def add(name: str, unit: str, values: Callable, needs: str | None = None) -> None:
-        columns.append(ResultColumn(name, unit, needs, values))
-
-    def time(result: InverseDynamicsResult) -> np.ndarray:
-        return result.time if result.time is not None else np.full(len(result), np.nan)
-
-    add("t", "s", time)
-    for template, field, unit in (("{}", "position", "m"), ("v{}", "velocity", "m/s")) + (
-        ("a{}", "acceleration", "m/s^2"),
-    ):
-        for k, axis in enumerate("xyz"):
-            add(template.format(axis), unit, lambda r, f=field, k=k: getattr(r, f)[:, k])
-    for leg, name in enumerate(LEG_NAMES):
-        for symbol, field, joint, unit in _JOINT_COLUMNS:
-            add(f"{symbol}_{name}", unit, lambda r, f=field, i=leg, j=joint: getattr(r, f)[:, i, j])
-    for leg, name in enumerate(LEG_NAMES):
-        add(f"f_{name}", "N", lambda r, i=leg: r.force[:, i])
-    for leg, name in enumerate(LEG_NAMES):
-        add(f"P_{name}", "W", lambda r, i=leg: r.power[:, i])
-    add("M_yaw", "N m", lambda r: r.reactions.holding_moment[:, 2], "reactions")
-    for k, axis in enumerate("xyz"):
-        add(f"M_hold_{axis}", "N m", lambda r, k=k: r.reactions.holding_moment[:, k], "reactions")
-    for leg, name in enumerate(LEG_NAMES):
-        for prefix, field, unit in _REACTION_COLUMNS:
-            for k, axis in enumerate("xyz"):
-                add(
-                    f"{prefix}{axis}_{name}",
-                    unit,
-                    lambda r, f=field, i=leg, k=k: getattr(r.reactions, f)[:, i, k],
-                    "reactions",
-                )
-        add(f"C_{name}", "N m", lambda r, i=leg: r.reactions.couple[:, i], "reactions")
-    for s in range(MULTIPLIERS):
-        add(f"mu_{s + 1}", "N", lambda r, s=s: r.multipliers[:, s], "multipliers")
-    return tuple(columns)
-
-
-MULTIPLIERS = 9  # Lagrange multipliers of eq. (19): the platform's force on each leg's A4
-RESULT_COLUMNS = _result_columns()
 _BY_NAME = {column.name: column for column in RESULT_COLUMNS}
 
 
@@ -296,14 +209,5 @@ def result_table(
 def simulation_table(result: SimulationResult) -> Table:
     """A :class:`~upu3.simulation.result.SimulationResult` as a table: ``t,x,y,z``, the
     slider positions and velocities, the rotation and its rate, the velocity of G, the
-    forces."""
-    out = _Columns()
-    out.add("t", result.time, "s")
-    out.add_xyz("{}", result.position, "m")
-    out.add_legs("lambda32_{}", result.slider_position, "m")
-    out.add_legs("v32_{}", result.slider_velocity, "m/s")
-    out.add("yaw", result.yaw, "rad")
-    out.add("yaw_rate", result.yaw_rate, "rad/s")
-    out.add_xyz("v{}", result.velocity, "m/s")
-    out.add_legs("f_{}", result.force, "N")
-    return out.table()
+    forces (:meth:`~upu3.simulation.result.SimulationResult.to_dict`)."""
+    return Table(result.to_dict(), result.units())

@@ -16,14 +16,15 @@ import numpy as np
 
 from ..errors import Upu3Error
 from ..model.constants import Model, as_model
+from ..views import Viewed
 from .inverse import leg_rotations
 
 if TYPE_CHECKING:
     from ..model.manipulator import Manipulator
 
 
-@dataclass(frozen=True)
-class MechanismPoints:
+@dataclass(frozen=True, repr=False)
+class MechanismPoints(Viewed):
     """The bodies of the mechanism at N samples, frame 0 (z0 down), m.
 
     Arrays of shape (N, 3, 3) are ``[sample, leg A/B/C, component x/y/z]``.

@@ -40,6 +40,7 @@ from ..errors import (
 )
 from ..model.constants import Model, as_model
 from ..model.paper import LEG_NAMES
+from ..views import Viewed
 from .inverse import slider_outside_cylinder, universal_joint_angles
 from .limits import first_violation, joint_limit_text
 
@@ -49,8 +50,8 @@ if TYPE_CHECKING:
 ASSEMBLY_MODES = ("below", "above")
 
 
-@dataclass(frozen=True)
-class KinematicJacobian:
+@dataclass(frozen=True, repr=False)
+class KinematicJacobian(Viewed):
     """The Jacobians between the platform position and the slider positions at N poses
     (result of :func:`kinematic_jacobian`).
 

@@ -34,6 +34,7 @@ from ..errors import UnreachablePoseError, sample_number, show_time
 from ..model.constants import Model, as_model
 from ..model.paper import LEG_NAMES
 from ..spatial import P32, U1, U3, Z0, apply, apply_transpose, rot_z, rotate_about
+from ..views import Viewed
 
 if TYPE_CHECKING:
     from ..model.manipulator import Manipulator
@@ -53,8 +54,8 @@ def _pose_text(index: int, position: np.ndarray, time: np.ndarray | None) -> str
     return f"position[{sample_number(index)}] = {shown!r} at {sample_text(index, time)}"
 
 
-@dataclass(frozen=True)
-class Configuration:
+@dataclass(frozen=True, repr=False)
+class Configuration(Viewed):
     """The pose of every joint for N platform positions (result of :func:`inverse_kinematics`).
 
     Attributes

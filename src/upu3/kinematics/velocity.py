@@ -12,6 +12,7 @@ from ..conditioning import DEFAULT_LIMITS, ConditionLimits
 from ..errors import MotionError
 from ..model.constants import Model, as_model
 from ..spatial import U1, Z0, apply_transpose, cross_u3
+from ..views import Viewed
 from .inverse import Configuration, inverse_kinematics, leg_vector_in_frame2
 
 if TYPE_CHECKING:
@@ -128,8 +129,8 @@ def joint_accelerations(
     return np.einsum("nlij,nlj->nli", q_inverse, s_column)
 
 
-@dataclass(frozen=True)
-class Kinematics:
+@dataclass(frozen=True, repr=False)
+class Kinematics(Viewed):
     """Positions, velocities and accelerations of every joint for N samples.
 
     Attributes

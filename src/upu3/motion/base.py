@@ -16,10 +16,11 @@ import numpy as np
 
 from ..arrays import as_times
 from ..errors import MotionError, show, show_time
+from ..views import View, Viewed, number, span
 
 
-@dataclass(frozen=True)
-class MotionSamples:
+@dataclass(frozen=True, repr=False)
+class MotionSamples(Viewed):
     """The motion of G sampled at N times.
 
     Attributes
@@ -38,6 +39,23 @@ class MotionSamples:
     position: np.ndarray
     velocity: np.ndarray
     acceleration: np.ndarray
+
+    def view(self) -> View:
+        """N, time span, the box of positions, peak speed and acceleration of G."""
+        times = np.atleast_1d(self.time)
+        position = np.reshape(self.position, (-1, 3))
+        facts = [("time", span(times))]
+        if position.shape[0]:
+            low, high = position.min(axis=0), position.max(axis=0)
+            facts.append(
+                ("position", ", ".join(f"{a} {number(lo)} .. {number(hi)}" for a, lo, hi
+                                       in zip("xyz", low, high, strict=True)) + " m")
+            )  # fmt: skip
+            speed = np.linalg.norm(np.reshape(self.velocity, (-1, 3)), axis=1)
+            acceleration = np.linalg.norm(np.reshape(self.acceleration, (-1, 3)), axis=1)
+            facts.append(("peak |v|", f"{number(speed.max())} m/s"))
+            facts.append(("peak |a|", f"{number(acceleration.max())} m/s^2"))
+        return View(f"MotionSamples: {times.shape[0]} samples", facts)
 
 
 @runtime_checkable

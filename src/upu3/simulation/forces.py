@@ -13,6 +13,7 @@ from ..arrays import as_times
 from ..dynamics import FORCE_LIMIT
 from ..errors import MotionError, Upu3Error, show, show_time
 from ..model.paper import LEG_NAMES
+from ..views import Viewed
 
 if TYPE_CHECKING:
     from .result import SimulationResult
@@ -47,8 +48,8 @@ class SimulationError(Upu3Error):
         self.partial = partial
 
 
-@dataclass(frozen=True)
-class ForceTable:
+@dataclass(frozen=True, repr=False)
+class ForceTable(Viewed):
     """Actuator forces against time, as read by :func:`read_force_table`.
 
     Attributes

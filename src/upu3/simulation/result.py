@@ -3,18 +3,30 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Any
 
 import numpy as np
 
+from ..model.paper import LEG_NAMES
+from ..views import View, Viewed, data_frame, leg_table, peak, samples_selected, select_fields, span
 from .forces import simulation_times as simulation_times  # re-exported: the command's
 
-if TYPE_CHECKING:
-    pass
+# The columns of a simulation (upu3 simulate's CSV): (name, attribute, index or None, unit);
+# an index k takes column k of an (N, 3) attribute.
+SIMULATION_COLUMNS = (
+    ("t", "time", None, "s"),
+    *((axis, "position", k, "m") for k, axis in enumerate("xyz")),
+    *((f"lambda32_{leg}", "slider_position", k, "m") for k, leg in enumerate(LEG_NAMES)),
+    *((f"v32_{leg}", "slider_velocity", k, "m/s") for k, leg in enumerate(LEG_NAMES)),
+    ("yaw", "rotation", None, "rad"),
+    ("yaw_rate", "rotation_rate", None, "rad/s"),
+    *((f"v{axis}", "velocity", k, "m/s") for k, axis in enumerate("xyz")),
+    *((f"f_{leg}", "force", k, "N") for k, leg in enumerate(LEG_NAMES)),
+)
 
 
-@dataclass(frozen=True)
-class SimulationResult:
+@dataclass(frozen=True, repr=False)
+class SimulationResult(Viewed):
     """A simulated motion at N output times.
 
     Attributes
@@ -38,6 +50,11 @@ class SimulationResult:
         hold the orientation.
     applied_moment : ndarray, shape (N,)
         The moment applied to the platform about :attr:`free_axis`, N m.
+
+    Notes
+    -----
+    ``result[10:20]`` and ``result[mask]`` are the simulation at those times;
+    :meth:`to_dict` and :meth:`to_frame` give the columns ``upu3 simulate`` writes.
     """
 
     time: np.ndarray
@@ -66,3 +83,45 @@ class SimulationResult:
     def yaw_free(self) -> bool:
         """Whether the platform's rotation (about :attr:`free_axis`) was a degree of freedom."""
         return self.free_axis is not None
+
+    def __len__(self) -> int:
+        return self.time.shape[0]
+
+    def view(self) -> View:
+        """N, time span, the free rotation, peak |f| and the stroke used per leg."""
+        quantities = [("peak |f| N", peak(self.force))]
+        if len(self):
+            quantities += [
+                ("min lambda32 m", self.slider_position.min(axis=0)),
+                ("max lambda32 m", self.slider_position.max(axis=0)),
+            ]
+        header, rows = leg_table(quantities, LEG_NAMES)
+        free = "none (the joints hold the orientation)"
+        if self.free_axis is not None:
+            free = f"about {np.round(self.free_axis, 6).tolist()}"
+        facts = [("time", span(self.time)), ("free rotation", free)]
+        return View(f"SimulationResult: {len(self)} samples", facts, header, rows)
+
+    def to_dict(self) -> dict[str, np.ndarray]:
+        """The columns ``upu3 simulate`` writes, by name, each an array of shape (N,), SI
+        units (:meth:`units`)."""
+        columns = {}
+        for name, attribute, index, _ in SIMULATION_COLUMNS:
+            values = np.asarray(getattr(self, attribute), dtype=float)
+            columns[name] = values if index is None else values[:, index]
+        return columns
+
+    def units(self) -> dict[str, str]:
+        """The unit of each column of :meth:`to_dict`."""
+        return {name: unit for name, _, _, unit in SIMULATION_COLUMNS}
+
+    def to_frame(self) -> Any:
+        """A pandas DataFrame: one row a time, the columns of :meth:`to_dict`, their units
+        in ``frame.attrs["units"]``. Needs pandas (imported here only)."""
+        return data_frame(self.to_dict(), self.units(), "SimulationResult")
+
+    def __getitem__(self, key: Any) -> SimulationResult:
+        """The simulation at the times ``key`` selects: a slice, a boolean mask of shape
+        (N,), integer indices or one integer."""
+        n = len(self)
+        return SimulationResult(**select_fields(self, samples_selected(key, n), n))
