@@ -443,15 +443,13 @@ def test_symmetry_a_motion_turned_by_120_degrees_permutes_the_legs(case, method)
 @given(cases(), st.floats(0.1, 10.0), st.sampled_from(list(upu3.METHODS)))
 def test_linearity_in_the_masses(case, k, method):
     m, motion, t = case
-    scaled = upu3.Manipulator(
-        **{
-            **m.to_dict(),
-            "cylinder_mass": k * m.cylinder_mass,
-            "piston_mass": k * m.piston_mass,
-            "platform_mass": k * m.platform_mass,
-            "cylinder_inertia": tuple(k * v for v in m.cylinder_inertia),
-            "piston_inertia": tuple(k * v for v in m.piston_inertia),
-        }
+    scaled = dataclasses.replace(
+        m,
+        cylinder_mass=k * m.cylinder_mass,
+        piston_mass=k * m.piston_mass,
+        platform_mass=k * m.platform_mass,
+        cylinder_inertia=tuple(k * v for v in m.cylinder_inertia),
+        piston_inertia=tuple(k * v for v in m.piston_inertia),
     )
     base = upu3.solve_motion(m, motion, t, method=method)
     np.testing.assert_allclose(

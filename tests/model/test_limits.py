@@ -283,10 +283,9 @@ def test_limits_round_trip_through_toml(tmp_path):
     back = upu3.Manipulator.from_toml(path)
     assert back == given and back.limits == given.limits
     assert back.limits.phi10_deg is None and back.limits.phi21_deg == (-20.0, 25.5)
-    assert given.to_dict()["limits"] == {
-        "stroke": (0.05, 0.9), "phi10_deg": None, "phi21_deg": (-20.0, 25.5)
-    }  # fmt: skip
-    assert upu3.Manipulator(**given.to_dict()) == given
+    # to_dict has the file's sections; an absent limit is left out, as in the file
+    assert given.to_dict()["limits"] == {"stroke": (0.05, 0.9), "phi21_deg": (-20.0, 25.5)}
+    assert upu3.Manipulator.from_mapping(given.to_dict()) == given
 
 
 def test_dump_writes_the_derived_stroke_commented_out(tmp_path):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 import re
 from pathlib import Path
@@ -10,9 +11,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 from conftest import one_line_error, run
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
-from strategies import FUZZ
+from strategies import FUZZ, manipulators
 
 import upu3
 from upu3.model.declaration import SECTIONS as DECLARED
@@ -405,9 +406,11 @@ def test_com_reference_shifts_by_the_derived_centre_of_mass(tmp_path):
 def test_derived_defaults_are_written_as_numbers_and_compare_as_numbers(tmp_path):
     m = dataclasses.replace(upu3.Manipulator(), cylinder_length=1.1, platform_radius=0.3)
     document = m.to_dict()
-    assert type(document["cylinder_com"]) is float and document["cylinder_com"] == 0.55
-    assert type(document["platform_inertia"]) is tuple
-    assert all(type(v) is float for v in document["platform_inertia"])
+    assert type(document["mass"]["cylinder_com"]) is float
+    assert document["mass"]["cylinder_com"] == 0.55
+    assert type(document["inertia"]["platform"]) is tuple
+    assert all(type(v) is float for v in document["inertia"]["platform"])
+    assert upu3.Manipulator.from_mapping(document) == m
     read = _read_toml(tmp_path, m.to_toml())
     assert read == m and hash(read) == hash(m)
     assert read.cylinder_com == 0.55 and read.platform_inertia == _disc(5.0, 0.3)
@@ -664,3 +667,18 @@ def test_toml_like_text_gives_a_model_or_a_config_error(tmp_path_factory, lines)
         upu3.Manipulator.from_toml(path)
     except upu3.ConfigError as error:
         assert "\n" not in str(error)
+
+
+@settings(max_examples=25, deadline=None)
+@given(manipulators(), st.sampled_from([None, {"stroke": [0.05, 0.7], "phi21_deg": [-30, 40]}]))
+def test_to_dict_and_from_mapping_are_one_nested_form(m, limits):
+    # The file's sections, both ways, for every manipulator the tests build (with joint
+    # limits and base axes as vectors too); and the same through JSON (lists for
+    # tuples), as a result file's metadata holds it.
+    m = dataclasses.replace(m, limits=limits)
+    vectors = dataclasses.replace(m, base_axis=[[0.1, 0.0, 1.0], [0.0, 0.1, 1.0], [0, 0, 1.0]])
+    for item in (m, vectors):
+        document = item.to_dict()
+        assert set(document) <= set(DECLARED)
+        assert upu3.Manipulator.from_mapping(document) == item
+        assert upu3.Manipulator.from_mapping(json.loads(json.dumps(document))) == item

@@ -6,6 +6,7 @@ plotting library here.
 
 from __future__ import annotations
 
+import dataclasses
 import html
 from collections.abc import Sequence
 
@@ -15,6 +16,7 @@ from .._version import __version__
 from ..analysis.report_run import ReportRun
 from ..dynamics.result import InverseDynamicsResult
 from ..dynamics.sizing import SIZING_TITLES, SIZING_UNITS
+from ..errors import plain
 from ..kinematics.limits import first_violation, limit_message
 from ..model.manipulator import Manipulator
 from ..model.paper import LEG_NAMES
@@ -91,7 +93,7 @@ def parameter_rows(manipulator: Manipulator) -> list[tuple[str, str, str]]:
     """``(name, value, unit)`` of every parameter of the manipulator, then the constants
     of eq. (1) derived from them."""
     rows = []
-    for name, value in manipulator.to_dict().items():
+    for name, value in plain(dataclasses.asdict(manipulator)).items():
         if name == "limits":  # one row per joint limit, as the TOML file names them
             rows += [(f"limits.{key}", *_range_text(key, item)) for key, item in value.items()]
         else:

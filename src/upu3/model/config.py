@@ -126,7 +126,7 @@ def _read_value(key: FileKey, where: str, value: Any) -> Any:
             raise ConfigError(f'{where} = {show(value)}: must be "joint" or "com"')
         return value
     if kind == "inertia":
-        if not isinstance(value, list) or len(value) != 3:
+        if not isinstance(value, list | tuple) or len(value) != 3:
             raise ConfigError(
                 f"{where} = {show(value)}: expected a list of three principal moments"
             )

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from contextvars import ContextVar
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -259,10 +259,21 @@ class Manipulator:
         derived default commented out (:func:`~upu3.model.config.dump_toml`)."""
         return dump_toml(self)
 
-    def to_dict(self) -> dict[str, Any]:
-        """Plain dictionary of the defining parameters (SI units), the derived defaults
-        as their effective numbers."""
-        return plain(asdict(self))
+    def to_dict(self) -> dict[str, dict[str, Any]]:
+        """The manipulator in the nested form of its file and of :meth:`from_mapping`:
+        ``{"geometry": {"base_radius": 0.6, ...}, "mass": {...}, ...}``, SI units (angles
+        in degrees where the key says ``_deg``), plain Python numbers.
+
+        Every key of every section (inertia about the joints), the derived defaults as
+        their effective numbers; an absent joint limit is left out.
+        ``Manipulator.from_mapping(m.to_dict()) == m``.
+        """
+        document: dict[str, dict[str, Any]] = {}
+        for key in DECLARATION:
+            value = key.value_of(self)
+            if value is not None:
+                document.setdefault(key.section, {})[key.name] = plain(value)
+        return document
 
     # ------------------------------------------------------- derived constants
     @property
