@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import MotionError, NearSingularWarning, SingularPoseError, show
+from .errors import MotionError, NearSingularWarning, SingularPoseError, at_sample, show
 
 # Joints closer than this (relative) to a singularity are refused.
 SINGULAR_TOLERANCE = 1e-10
@@ -266,10 +266,13 @@ class WarningTally:
 _TALLY: ContextVar[WarningTally | None] = ContextVar("upu3_warning_tally", default=None)
 
 
-def check_condition(condition: np.ndarray, limits: ConditionLimits, time, describe) -> None:
+def check_condition(
+    condition: np.ndarray, limits: ConditionLimits, time, describe, *, legs: bool = False
+) -> None:
     """Raise beyond ``limits.error``, warn beyond ``limits.warning``; ``condition`` (N, k).
 
-    ``describe(i, k, value)`` words the first sample beyond. Inside
+    ``describe(i, k, value)`` words the first sample beyond; with ``legs`` column k is
+    leg k (named in the error's :attr:`~upu3.errors.Upu3Error.leg`). Inside
     :meth:`WarningTally.collecting` the warning is counted there instead."""
     tally = _TALLY.get()
     check = getattr(describe, "__code__", describe)  # one check is one call site
@@ -282,7 +285,11 @@ def check_condition(condition: np.ndarray, limits: ConditionLimits, time, descri
         i, leg = np.argwhere(beyond)[0]
         text = describe(int(i), int(leg), float(condition[i, leg]))
         if action == "error":
-            raise SingularPoseError(f"{text}, limit {limit:.3g})")
+            raise SingularPoseError(
+                f"{text}, limit {limit:.3g})", parameter="position",
+                value=float(condition[i, leg]), limit=float(limit),
+                **at_sample(int(i), time, int(leg) if legs else None),
+            )  # fmt: skip
         count = int(np.count_nonzero(np.any(beyond, axis=1)))
         if tally is not None:
             tally.add(check, text, limit, count)

@@ -15,7 +15,56 @@ import numpy as np
 
 
 class Upu3Error(ValueError):
-    """Base class of every user-facing error of upu3."""
+    """Base class of every user-facing error of upu3.
+
+    Besides its one-line message, an error that concerns a value carries it, so that code
+    need not parse the message (each None when it does not apply).
+
+    Attributes
+    ----------
+    parameter : str or None
+        The input at fault: ``"position"`` (a pose of G), ``"limits.stroke"``,
+        ``"force"``, ...
+    value : float or None
+        The number that broke the rule: a slider position (m), a joint angle (rad), a
+        condition number, a force (N).
+    limit : float, (float, float) or None
+        The limit it broke, in the unit of :attr:`value` (a range as ``(min, max)``).
+    leg : str or None
+        ``"A"``, ``"B"`` or ``"C"`` when one leg is at fault.
+    sample : int or None
+        The index of the sample at fault in the whole run.
+    time : float or None
+        That sample's time, s, when the samples have times.
+    """
+
+    parameter: str | None = None
+    value: Any = None
+    limit: Any = None
+    leg: str | None = None
+    sample: int | None = None
+    time: float | None = None
+
+    def __init__(self, *args: Any, **data: Any) -> None:
+        super().__init__(*args)
+        for name, value in data.items():
+            if name not in _DATA:
+                raise TypeError(f"{type(self).__name__}: unknown keyword {name!r}")
+            setattr(self, name, value)
+
+
+_DATA = ("parameter", "value", "limit", "leg", "sample", "time")
+
+
+def at_sample(index: int, time: Any = None, leg: int | None = None) -> dict[str, Any]:
+    """The keywords of an error about sample ``index`` of the arrays being computed (its
+    number in the whole run, :func:`sample_number`), its time from ``time`` (N,) when
+    given, and leg number ``leg`` as its name."""
+    data: dict[str, Any] = {"sample": sample_number(index)}
+    data["time"] = None if time is None else float(np.asarray(time)[index])
+    if leg is not None:
+        data["leg"] = "ABC"[int(leg)]
+    return data
 
 
 class ConfigError(Upu3Error):

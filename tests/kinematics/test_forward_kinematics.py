@@ -229,7 +229,7 @@ def test_fk_command_json_assembly_and_model_options(capsys, tmp_path):
     document = json.loads(out)
     assert document["units"] == {"x": "m", "y": "m", "z": "m"}
     assert document["meta"]["assembly"] == "above" and document["meta"]["sliders"] == sliders
-    assert document["meta"]["manipulator"]["base_axis"] == "tangent"
+    assert document["meta"]["manipulator"]["joints"]["base_axis"] == "tangent"
     point = [document["columns"][axis][0] for axis in "xyz"]
     np.testing.assert_allclose(point, [0.0, 0.0, -0.6], atol=1e-15)
 

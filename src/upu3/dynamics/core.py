@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..conditioning import ConditionLimits, WarningTally
-from ..errors import MotionError, sample_number, samples_numbered_from, show, show_time
+from ..errors import MotionError, at_sample, sample_number, samples_numbered_from, show, show_time
 from ..kinematics.limits import check_joint_limits
 from ..model.checks import LIMITS
 from ..model.constants import Model
@@ -215,8 +215,9 @@ def _check_forces(
         raise MotionError(
             f"force = {force[i].tolist()!r} at {when}: overflows floating point; "
             f"acceleration = {result.acceleration[i].tolist()!r} m/s^2 or the masses are too "
-            "large"
-        )
+            "large",
+            parameter="force", limit=FORCE_LIMIT, **at_sample(i, time),
+        )  # fmt: skip
     beyond = np.abs(force) > FORCE_LIMIT
     if not np.any(beyond):
         return
@@ -238,10 +239,13 @@ def _check_forces(
             )[0].force
         else:
             static = method.reference(model, pose, at_rest, at_rest, None, False, limits).force
+    data = {"parameter": "force", "value": float(force[i, leg]), "limit": FORCE_LIMIT}
+    data |= at_sample(i, time, leg)
     if not np.all(np.abs(static) <= FORCE_LIMIT):
         raise MotionError(
             f"{head}; the weights alone need {show(np.max(np.abs(static)))} N in this pose: "
-            "the masses or gravity are too large for the mechanism"
+            "the masses or gravity are too large for the mechanism",
+            **data,
         )
     cause = (
         f"acceleration = {show(result.acceleration[i])} m/s^2, "
@@ -252,4 +256,4 @@ def _check_forces(
         cause += f" ({pace(float(time[i]))})"
     elif motion is not None:
         cause += f" (motion duration = {show(motion.duration)} s is too short)"
-    raise MotionError(f"{head}; the motion is too fast for the mechanism: {cause}")
+    raise MotionError(f"{head}; the motion is too fast for the mechanism: {cause}", **data)

@@ -24,11 +24,18 @@ import numpy as np
 
 from ..arrays import as_samples
 from ..conditioning import WarningTally, checks_ran, warn_near_singular
-from ..errors import NearSingularWarning, SingularPoseError, UnreachablePoseError, Upu3Error
+from ..errors import (
+    NearSingularWarning,
+    SingularPoseError,
+    UnreachablePoseError,
+    Upu3Error,
+    at_sample,
+)
 from ..kinematics.inverse import (
     actuation_message,
     constraint_message,
     gimbal_message,
+    slider_data,
     slider_message,
 )
 from ..kinematics.limits import settle_limits
@@ -117,7 +124,10 @@ def pose_errors(report, model, method: str, limits, position, time) -> dict[str,
         i, leg = int(report[kernel.R_GIMBAL]), int(report[kernel.R_GIMBAL_ERROR_LEG])
         value = float(report[kernel.R_GIMBAL_ERROR_VALUE])
         text = gimbal_message(position, i, leg, value, time)
-        errors["gimbal"] = SingularPoseError(f"{text}, limit {limits.error:.3g})")
+        errors["gimbal"] = SingularPoseError(
+            f"{text}, limit {limits.error:.3g})", parameter="position", value=value,
+            limit=float(limits.error), **at_sample(i, time, leg),
+        )  # fmt: skip
     for check, first, leg, value in (
         ("below", kernel.R_BELOW, kernel.R_BELOW_LEG, kernel.R_BELOW_VALUE),
         ("above", kernel.R_ABOVE, kernel.R_ABOVE_LEG, kernel.R_ABOVE_VALUE),
@@ -125,17 +135,25 @@ def pose_errors(report, model, method: str, limits, position, time) -> dict[str,
         if report[first] >= 0.0:
             i, leg, value = int(report[first]), int(report[leg]), float(report[value])
             errors[check] = UnreachablePoseError(
-                slider_message(model, position, i, leg, value, time)
+                slider_message(model, position, i, leg, value, time),
+                **slider_data(model, i, leg, value, time),
             )
     for check, first, value, message in (
         ("actuation", kernel.R_ACTUATION, kernel.R_ACTUATION_ERROR_VALUE, actuation_message),
         ("constraint", kernel.R_CONSTRAINT, kernel.R_CONSTRAINT_ERROR_VALUE, constraint_message),
     ):
         if report[first] >= 0.0:
-            text = message(position, int(report[first]), float(report[value]), time)
-            errors[check] = SingularPoseError(f"{text}, limit {limits.error:.3g})")
+            i, number = int(report[first]), float(report[value])
+            errors[check] = SingularPoseError(
+                f"{message(position, i, number, time)}, limit {limits.error:.3g})",
+                parameter="position", value=number, limit=float(limits.error),
+                **at_sample(i, time),
+            )  # fmt: skip
     if method == "recursive" and report[kernel.R_VIRTUAL] >= 0.0:
-        errors["virtual"] = SingularPoseError(virtual_message(int(report[kernel.R_VIRTUAL]), time))
+        i = int(report[kernel.R_VIRTUAL])
+        errors["virtual"] = SingularPoseError(
+            virtual_message(i, time), parameter="position", **at_sample(i, time)
+        )
     return errors
 
 

@@ -35,6 +35,7 @@ from ..errors import (
     LimitWarning,
     MotionError,
     UnreachablePoseError,
+    at_sample,
     sample_number,
     show,
 )
@@ -42,7 +43,7 @@ from ..model.constants import Model, as_model
 from ..model.paper import LEG_NAMES
 from ..views import Viewed
 from .inverse import slider_outside_cylinder, universal_joint_angles
-from .limits import first_violation, joint_limit_text
+from .limits import first_violation, joint_limit_text, limit_data
 
 if TYPE_CHECKING:
     from ..model.manipulator import Manipulator
@@ -161,10 +162,13 @@ def forward_kinematics(
     outside = slider_outside_cylinder(model, sliders)
     if outside is not None:
         i, leg, rule = outside
+        value = float(sliders[i, leg])
         raise UnreachablePoseError(
             f"{_slider_text(i, sliders)}: leg {LEG_NAMES[leg]} slider position "
-            f"lambda32 = {float(sliders[i, leg])!r} m is {rule}"
-        )
+            f"lambda32 = {value!r} m is {rule}",
+            parameter="sliders", value=value,
+            limit=0.0 if value < 0.0 else float(model.cylinder_length), **at_sample(i, None, leg),
+        )  # fmt: skip
     _check_stroke(model, sliders, allow_limits)
     centres = _sphere_centres(model)
     radius2 = (sliders + model.piston_length) ** 2  # |A1A4|^2 = (lambda32 + l3)^2, eq. (1)
@@ -186,8 +190,9 @@ def forward_kinematics(
             f"{_slider_text(i, sliders)}: no platform position has these leg lengths "
             f"|A1A4| = lambda32 + l3 = {show(lengths, 200)} m: the three spheres of those radii "
             f"about A1 - (A4 - G) do not meet (the squared distance of G from the base plane "
-            f"would be {float(height2[i])!r} m^2 < 0)"
-        )
+            f"would be {float(height2[i])!r} m^2 < 0)",
+            parameter="sliders", value=float(height2[i]), limit=0.0, **at_sample(i),
+        )  # fmt: skip
     side = 1.0 if assembly == "below" else -1.0
     position = centres[0] + in_plane + (side * np.sqrt(height2))[:, None] * normal
     legs = position[:, None, :] - centres  # A4 - A1 = G + o - A1
@@ -218,7 +223,10 @@ def _check_stroke(model: Model, sliders: np.ndarray, allow: bool) -> None:
         f"(limits.stroke = [{low!r}, {high!r}])"
     )
     if not allow:
-        raise LimitError(text)
+        raise LimitError(
+            text, parameter="limits.stroke", value=value, limit=(low, high),
+            **at_sample(int(i), None, int(leg)),
+        )  # fmt: skip
     count = int(np.count_nonzero(np.any(beyond, axis=1)))
     warnings.warn(
         LimitWarning(f"{text}; {count} sample(s) beyond the joint limits (allowed)"), stacklevel=3
@@ -244,7 +252,8 @@ def _check_angles(model: Model, sliders: np.ndarray, position: np.ndarray, allow
         + f" at G = {show(position[i].tolist(), 200)}"
     )
     if not allow:
-        raise LimitError(text)
+        data = limit_data(limits, joint, float(joints[i, leg, joint]))
+        raise LimitError(text, **data, **at_sample(i, None, leg))
     warnings.warn(
         LimitWarning(f"{text}; {count} sample(s) beyond the joint limits (allowed)"), stacklevel=3
     )

@@ -30,7 +30,7 @@ from ..conditioning import (
     check_condition,
     constraint_condition,
 )
-from ..errors import UnreachablePoseError, sample_number, show_time
+from ..errors import UnreachablePoseError, at_sample, sample_number, show_time
 from ..model.constants import Model, as_model
 from ..model.paper import LEG_NAMES
 from ..spatial import P32, U1, U3, Z0, apply, apply_transpose, rot_z, rotate_about
@@ -125,6 +125,15 @@ def slider_message(
     )
 
 
+def slider_data(
+    manipulator: Manipulator | Model, i: int, leg: int, value: float, time: np.ndarray | None
+) -> dict:
+    """The data of the error of :func:`slider_message`: the pose, the slider position
+    ``value`` (m) and the bound it is beyond (0, or the cylinder's length ``l2``, m)."""
+    bound = 0.0 if value < 0.0 else float(as_model(manipulator).cylinder_length)
+    return {"parameter": "position", "value": value, "limit": bound, **at_sample(i, time, leg)}
+
+
 def inverse_kinematics(
     manipulator: Manipulator | Model,
     position: np.ndarray,
@@ -181,13 +190,16 @@ def inverse_kinematics(
         limits,
         time,
         lambda i, leg, value: gimbal_message(position, i, leg, value, time),
+        legs=True,
     )
     slider_position = length - model.piston_length  # lambda32 = |A1A4| - l3
     outside = slider_outside_cylinder(model, slider_position)
     if outside is not None:
         i, leg, _ = outside
+        value = float(slider_position[i, leg])
         raise UnreachablePoseError(
-            slider_message(model, position, i, leg, float(slider_position[i, leg]), time)
+            slider_message(model, position, i, leg, value, time),
+            **slider_data(model, i, leg, value, time),
         )
     actuation = actuation_condition(leg_vector / length[..., None])
     check_condition(

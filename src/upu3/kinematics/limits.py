@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..conditioning import NO_LIMITS, warn_near_singular
-from ..errors import LimitError, LimitWarning
+from ..errors import LimitError, LimitWarning, at_sample
 from ..model.constants import Model, as_model
 from ..model.limits import LIMIT_FIELDS, Limits
 from ..model.paper import LEG_NAMES
@@ -73,6 +73,16 @@ def joint_limit_text(limits: Limits, joint: int, value: float) -> str:
     )
 
 
+def limit_data(limits: Limits, joint: int, value: float) -> dict:
+    """The data of a :class:`~upu3.errors.LimitError` for joint ``joint`` at ``value`` (rad
+    or m): ``parameter`` ``"limits.stroke"``, ``"limits.phi10_deg"``...; ``value`` and
+    ``limit`` (min, max) in the limit's unit (m, or degrees for the angles)."""
+    name, unit, _ = LIMIT_FIELDS[joint]
+    shown = math.degrees(value) if unit == "deg" else float(value)
+    low, high = getattr(limits, name)
+    return {"parameter": f"limits.{name}", "value": shown, "limit": (float(low), float(high))}
+
+
 def limit_warning(text: str, limit: object, count: int) -> LimitWarning:
     """The warning for ``count`` samples beyond the limits; ``text`` names the first."""
     return LimitWarning(f"{text}; {count} sample(s) beyond the joint limits (allowed)")
@@ -93,7 +103,7 @@ def settle_limits(
     samples beyond the limits when ``allow`` (counted once over a chunked run)."""
     text = limit_message(limits, index, leg, joint, value, time)
     if not allow:
-        raise LimitError(text)
+        raise LimitError(text, **limit_data(limits, joint, value), **at_sample(index, time, leg))
     warn_near_singular(LIMIT_CHECK, text, None, count, stacklevel + 1, limit_warning)
 
 

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import SingularPoseError
+from ..errors import SingularPoseError, at_sample
 from .inverse import sample_text
 
 
@@ -69,7 +69,9 @@ def virtual_velocities(q_inverse: np.ndarray, time: np.ndarray | None = None) ->
     bad = ~np.all(np.isfinite(inverse), axis=(-2, -1))
     if np.any(bad):
         i = int(np.flatnonzero(bad)[0])
-        raise SingularPoseError(virtual_message(i, time))
+        raise SingularPoseError(
+            virtual_message(i, time), parameter="position", **at_sample(i, time)
+        )
     # Column a of J^-1 is the velocity of G when slider a moves at unit speed alone.
     platform = np.swapaxes(inverse, -1, -2)  # [sample, motion, component]
     joint = np.einsum("nlij,naj->nali", q_inverse, platform)  # eq. (5) for each motion

@@ -1,8 +1,15 @@
 """Forward dynamics: the motion of the mechanism under given actuator forces."""
 
-from .forces import ForceTable, SimulationError
+from .forces import ForceInputError, ForceTable, SimulationError
 from .forward import simulate
 from .joint_stops import JointLimitStop
 from .result import SimulationResult
 
-__all__ = ["ForceTable", "JointLimitStop", "SimulationError", "SimulationResult", "simulate"]
+__all__ = [
+    "ForceInputError",
+    "ForceTable",
+    "JointLimitStop",
+    "SimulationError",
+    "SimulationResult",
+    "simulate",
+]

@@ -94,8 +94,11 @@ class ForceTable(Viewed):
         return {"position": self.position[0], "velocity": self.velocity[0]}
 
 
-class _ForceInputError(MotionError):
-    """The applied forces themselves are at fault (raised inside the integration)."""
+class ForceInputError(MotionError):
+    """The applied forces themselves are at fault: ``forces(t)`` of :func:`simulate`
+    returned other than three finite numbers within the force limit. :attr:`time` is the
+    ``t`` it was called at, :attr:`leg` and :attr:`value` the force at fault (N) when one,
+    :attr:`limit` the force limit, :attr:`parameter` ``"forces"``."""
 
 
 def _check_table_forces(table: ForceTable) -> None:
@@ -121,21 +124,36 @@ def _checked_callable(forces: Callable[[float], np.ndarray]) -> Callable[[float]
         try:
             applied = np.asarray(result, dtype=float)
         except (TypeError, ValueError):
-            raise _ForceInputError(
-                f"{where} returned {show(result)}: expected 3 numbers f_A, f_B, f_C (N)"
+            raise ForceInputError(
+                f"{where} returned {show(result)}: expected 3 numbers f_A, f_B, f_C (N)",
+                parameter="forces",
+                time=float(t),
             ) from None
         if applied.shape != (3,):
-            raise _ForceInputError(
+            raise ForceInputError(
                 f"{where} returned {show(result)} (shape {applied.shape}): expected 3 numbers "
-                "f_A, f_B, f_C (N)"
+                "f_A, f_B, f_C (N)",
+                parameter="forces",
+                time=float(t),
             )
         for leg, value in zip(LEG_NAMES, applied, strict=True):
             if not np.isfinite(value):
-                raise _ForceInputError(f"{where} returned f_{leg} = {float(value)!r}: not finite")
+                raise ForceInputError(
+                    f"{where} returned f_{leg} = {float(value)!r}: not finite",
+                    parameter="forces",
+                    time=float(t),
+                    leg=leg,
+                    value=float(value),
+                )
             if abs(value) > FORCE_LIMIT:
-                raise _ForceInputError(
+                raise ForceInputError(
                     f"{where} returned f_{leg} = {float(value):g} N: beyond the force limit "
-                    f"{FORCE_LIMIT:g} N"
+                    f"{FORCE_LIMIT:g} N",
+                    parameter="forces",
+                    time=float(t),
+                    leg=leg,
+                    value=float(value),
+                    limit=FORCE_LIMIT,
                 )
         return applied
 

@@ -31,8 +31,8 @@ from .equations import free_axis as free_axis  # re-exported: simulate's free ro
 from .equations import generalized_forces
 from .forces import (
     ForceInput,
+    ForceInputError,
     SimulationError,
-    _ForceInputError,
     _initial_state_origin,
     force_function,
     largest_force,
@@ -200,7 +200,7 @@ def simulate(
     y0 = np.concatenate([q0, v0])
     try:
         rhs(start, y0)
-    except _ForceInputError:
+    except ForceInputError:
         raise
     except Upu3Error as error:
         raise SimulationError(f"{origin}: {_pose_reason(error)}") from None
@@ -224,7 +224,7 @@ def simulate(
                     break
                 try:
                     solver.step()
-                except (_ForceInputError, FloatingPointError):
+                except (ForceInputError, FloatingPointError):
                     raise
                 except Upu3Error:
                     # A trial stage of the step left the workspace (a slider out of its
@@ -266,7 +266,7 @@ def simulate(
                         reason=text,
                         partial=partial,
                     )
-        except (_ForceInputError, JointLimitStop):
+        except (ForceInputError, JointLimitStop):
             raise
         except Upu3Error as error:
             reason = str(error)
