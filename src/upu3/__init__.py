@@ -24,6 +24,7 @@ from ._version import __version__
 # checkers and editors read them, are under TYPE_CHECKING below (tests/test_layers.py
 # holds the two lists equal).
 _HOMES = {
+    "ExampleError": "analysis.fit",
     "ExampleFit": "analysis.fit",
     "fit_example": "analysis.fit",
     "MobilityReport": "analysis.mobility",
@@ -35,6 +36,7 @@ _HOMES = {
     "METHODS": "dynamics",
     "ActuatorSizing": "dynamics",
     "InverseDynamicsResult": "dynamics",
+    "JointReactions": "dynamics",
     "Sizing": "dynamics",
     "Solver": "dynamics",
     "inverse_dynamics": "dynamics",
@@ -49,6 +51,7 @@ _HOMES = {
     "SingularPoseError": "errors",
     "UnreachablePoseError": "errors",
     "Upu3Error": "errors",
+    "Configuration": "kinematics",
     "KinematicJacobian": "kinematics",
     "MechanismPoints": "kinematics",
     "forward_kinematics": "kinematics",
@@ -70,6 +73,8 @@ _HOMES = {
     "paper_motion": "motion",
     "trajectory_from_mapping": "motion",
     "uniform_times": "motion",
+    "ForceInputError": "simulation",
+    "ForceTable": "simulation",
     "JointLimitStop": "simulation",
     "SimulationError": "simulation",
     "SimulationResult": "simulation",
@@ -77,7 +82,7 @@ _HOMES = {
 }
 
 if TYPE_CHECKING:
-    from .analysis.fit import ExampleFit, fit_example
+    from .analysis.fit import ExampleError, ExampleFit, fit_example
     from .analysis.mobility import MobilityReport, mobility
     from .analysis.workspace import Workspace, workspace
     from .conditioning import ConditionLimits
@@ -86,6 +91,7 @@ if TYPE_CHECKING:
         METHODS,
         ActuatorSizing,
         InverseDynamicsResult,
+        JointReactions,
         Sizing,
         Solver,
         inverse_dynamics,
@@ -104,6 +110,7 @@ if TYPE_CHECKING:
         Upu3Error,
     )
     from .kinematics import (
+        Configuration,
         KinematicJacobian,
         MechanismPoints,
         forward_kinematics,
@@ -125,7 +132,14 @@ if TYPE_CHECKING:
         trajectory_from_mapping,
         uniform_times,
     )
-    from .simulation import JointLimitStop, SimulationError, SimulationResult, simulate
+    from .simulation import (
+        ForceInputError,
+        ForceTable,
+        JointLimitStop,
+        SimulationError,
+        SimulationResult,
+        simulate,
+    )
 
 
 def __getattr__(name: str) -> object:
@@ -160,7 +174,38 @@ def sweep(
     ``designs.parquet``; ``allow_limits``: a design beyond its joint limits is a row with
     its metrics and ``limit_samples`` > 0, not an error; ``resume`` continues and
     ``overwrite`` replaces the ``designs.parquet`` already in ``out`` (else refused).
-    Needs the ``upu3[sweep]`` extra (imported only here)."""
+    Needs the ``upu3[sweep]`` extra (imported only here).
+
+    Parameters
+    ----------
+    spec : str, path, mapping or SweepSpec
+        The designs: a ``[sweep]`` TOML file, its parsed mapping or a ``SweepSpec``.
+    out : str or path, optional
+        A folder for ``designs.parquet``; default none (the frame only).
+    scheduler : str, optional
+        The address of a running Dask scheduler (``tcp://host:port``); default a local
+        cluster of ``workers`` processes, started and closed here.
+    workers : int, optional
+        Worker processes of the local cluster (a count); default the CPUs.
+    resume, overwrite : bool
+        Continue, or replace, the ``designs.parquet`` already in ``out``.
+    chunk : int, optional
+        Designs per task (a count).
+    progress : bool
+        Draw a progress bar of the designs done on stderr.
+    allow_limits : bool
+        A design beyond its joint limits is a row with ``limit_samples`` > 0.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row a design: its parameters (SI units) and metrics.
+
+    Notes
+    -----
+    With a local cluster the workers are new processes that import the script: call
+    ``upu3.sweep`` under ``if __name__ == "__main__":`` in a script.
+    """
     from .analysis.sweep_run import run_sweep
 
     return run_sweep(
@@ -185,11 +230,16 @@ __all__ = [
     "ActuatorSizing",
     "ConditionLimits",
     "ConfigError",
+    "Configuration",
     "CosineMotion",
+    "ExampleError",
     "ExampleFit",
+    "ForceInputError",
+    "ForceTable",
     "HelixMotion",
     "InverseDynamicsResult",
     "JointLimitStop",
+    "JointReactions",
     "KinematicJacobian",
     "LimitError",
     "LimitWarning",

@@ -88,3 +88,26 @@ def test_no_private_exception_leaves_simulate(m):
     assert type(error) is ForceInputError and not type(error).__name__.startswith("_")
     assert (error.parameter, error.leg, error.time) == ("forces", "B", 0.0)
     assert np.isnan(error.value)
+
+
+def test_the_documented_classes_are_exported():
+    import upu3.analysis.fit
+    import upu3.kinematics
+
+    for name, home in (
+        ("ForceTable", upu3.simulation), ("JointReactions", upu3.dynamics),
+        ("Configuration", upu3.kinematics), ("ExampleError", upu3.analysis.fit),
+        ("ForceInputError", upu3.simulation),
+    ):  # fmt: skip
+        assert getattr(upu3, name) is getattr(home, name) and name in upu3.__all__
+
+
+def test_simulate_takes_its_span_from_the_times(m):
+    weight = upu3.inverse_dynamics(m, m.central_position, np.zeros(3), np.zeros(3)).force[0]
+    times = np.linspace(0.0, 0.01, 3)
+    result = upu3.simulate(m, lambda t: weight, times=times)  # no t_span needed
+    spanned = upu3.simulate(m, lambda t: weight, t_span=(0.0, 0.01), times=times)
+    np.testing.assert_array_equal(result.time, times)
+    np.testing.assert_array_equal(result.position, spanned.position)
+    with pytest.raises(upu3.MotionError, match="t_span: required"):
+        upu3.simulate(m, lambda t: weight)

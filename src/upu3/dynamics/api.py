@@ -141,6 +141,31 @@ def solve_motion(
     ``chunk`` samples are computed ``chunk`` at a time (:func:`solve_motion_chunks`), with
     the same result. The joint limits are checked as by :func:`inverse_dynamics`
     (``allow_limits``).
+
+    Parameters
+    ----------
+    manipulator : Manipulator or Model
+        The mechanism.
+    motion : Motion
+        A motion of G (:func:`~upu3.motion.cosine.paper_motion`, a
+        :class:`~upu3.motion.table.TableMotion`, ...), defined for ``0 <= t <= duration``.
+    times : array_like, shape (N,)
+        Increasing times within the motion, s.
+    method, reactions, limits, chunk, threads, allow_limits, engine
+        As for :func:`inverse_dynamics` (``limits`` dimensionless condition numbers,
+        ``chunk`` and ``threads`` counts).
+
+    Returns
+    -------
+    InverseDynamicsResult
+        With the times, and the manipulator it was solved on (:attr:`model`).
+
+    Raises
+    ------
+    MotionError
+        Times that do not increase or leave the motion; a force beyond the force limit.
+    UnreachablePoseError, SingularPoseError, LimitError
+        As for :func:`inverse_dynamics`.
     """
     times = sample_times(motion.duration, times)
     settings = options(
@@ -226,6 +251,23 @@ def inverse_dynamics_chunks(
     :func:`solve_motion_chunks`): the results of consecutive pieces of the samples.
 
     The arrays are checked whole (shapes, finite values) before any piece is computed.
+
+    Parameters
+    ----------
+    manipulator : Manipulator or Model
+        The mechanism.
+    position, velocity, acceleration : array_like, shape (N, 3)
+        Of G in frame 0; m, m/s, m/s^2.
+    method, time, reactions, limits, threads, allow_limits, engine
+        As for :func:`inverse_dynamics` (``time`` in s).
+    chunk : int, optional
+        Samples per piece (the last may be shorter), >= 1; default as for
+        :func:`inverse_dynamics`.
+
+    Yields
+    ------
+    InverseDynamicsResult
+        Of samples ``k * chunk`` to ``(k + 1) * chunk``, k = 0, 1, ...
     """
     model = as_model(manipulator)
     settings = options(

@@ -185,6 +185,32 @@ def solve_kinematics(
     ``yaw = (angle, rate, acceleration)`` (each (N,); rad, rad/s, rad/s^2) turns the
     platform about the unit ``axis`` (3,) through G (default +z0), for base axes that
     let it (forward dynamics, about :func:`upu3.kinematics.constraints.permanent_free_axis`).
+
+    Parameters
+    ----------
+    manipulator : Manipulator or Model
+        The mechanism.
+    position, velocity, acceleration : array_like, shape (N, 3)
+        Of G in frame 0; m, m/s, m/s^2 (a single sample may be given as shape (3,)).
+    time : array_like, shape (N,), optional
+        Times of the samples, s, named in error messages.
+    limits : ConditionLimits
+        When to warn about, and when to refuse, poses near a singularity.
+    yaw : (ndarray, ndarray, ndarray), optional
+        The platform's rotation about ``axis``: angle, rate, acceleration, each (N,);
+        rad, rad/s, rad/s^2.
+    axis : ndarray, shape (3,), optional
+        Unit axis of that rotation through G, frame 0 (default +z0).
+
+    Returns
+    -------
+    Kinematics
+        The joints' positions, velocities and accelerations (eqs. 5-7, 9-11).
+
+    Raises
+    ------
+    UnreachablePoseError, SingularPoseError
+        As :func:`~upu3.kinematics.inverse.inverse_kinematics`.
     """
     model = as_model(manipulator)
     angle, rate, turn = (None, None, None) if yaw is None else yaw

@@ -119,6 +119,26 @@ def paper_motion(
     """One of the paper's example motions (``"vertical"``, ``"horizontal"``, ``"combined"``).
 
     Starts at the central configuration of ``manipulator`` (default: the paper's).
+
+    Parameters
+    ----------
+    case : str
+        ``"vertical"``, ``"horizontal"`` or ``"combined"`` (:data:`PAPER_CASES`: the
+        amplitudes ``(x*, y*, z*)`` of eq. (4), m).
+    manipulator : Manipulator, optional
+        Whose central configuration the motion starts at; default the paper's.
+    duration : float
+        ``T`` of eq. (4), the motion's length, s (default 3 s, the paper's).
+
+    Returns
+    -------
+    CosineMotion
+        Defined for ``0 <= t <= duration``.
+
+    Raises
+    ------
+    MotionError
+        An unknown ``case``.
     """
     if case not in PAPER_CASES:
         raise MotionError(f"case = {show(case)}: must be one of {', '.join(PAPER_CASES)}")

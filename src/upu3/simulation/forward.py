@@ -85,7 +85,8 @@ def simulate(
         ``f_A, f_B, f_C`` (N) against time: a table (interpolated by a cubic
         spline) or a function of t (s) returning 3 values.
     t_span : (float, float), optional
-        Start and end, s; default the table's span (required with a callable).
+        Start and end, s; default the span of ``times`` when given, else the table's
+        span (with a callable, ``t_span`` or ``times`` is required).
     initial_state : dict, optional
         ``position`` (3,), ``velocity`` (3,), ``yaw``, ``yaw_rate`` (the rotation about
         the free axis, rad, rad/s; only with a free axis); default the central
@@ -138,9 +139,18 @@ def simulate(
         raise MotionError(f"max_steps = {show(max_steps)}: must be an integer >= 1")
 
     force_of, table_span = force_function(forces)
+    if t_span is None and times is not None:
+        given = as_times(times, "times")  # the output times give the span
+        if given.shape[0] < 2:
+            raise MotionError(
+                f"times = {show(times)}: without t_span, two or more times (they give the span)"
+            )
+        t_span = (float(given[0]), float(given[-1]))
     if t_span is None:
         if table_span is None:
-            raise MotionError("t_span: required when the forces are a function")
+            raise MotionError(
+                "t_span: required when the forces are a function and no times are given"
+            )
         t_span = table_span
     start, end = (float(v) for v in t_span)
     if not (np.isfinite(start) and np.isfinite(end) and end > start):
