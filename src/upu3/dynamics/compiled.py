@@ -28,7 +28,10 @@ class Solver:
 
     ``Solver(manipulator, method)`` packs the constant model; each call then runs the
     compiled kernel (:mod:`upu3.dynamics.kernel`) on the samples given. The first
-    solver of a process compiles the kernel, or loads it from numba's cache.
+    solver of a process compiles the kernel (a minute or more with a cold cache), or
+    loads it from numba's cache (``NUMBA_CACHE_DIR``, by default ``__pycache__`` beside
+    the kernel's sources); with ``warmup`` (default) the constructor does it, so that
+    the first call of a control loop costs what the others cost.
 
     Parameters
     ----------
@@ -44,6 +47,12 @@ class Solver:
         A pose beyond the manipulator's joint limits (``manipulator.limits``) gives a
         :class:`~upu3.errors.LimitWarning` instead of a :class:`~upu3.errors.LimitError`
         (default False); the compiled kernel checks them on every call.
+    engine : str
+        ``"compiled"`` (default) or ``"reference"`` (the NumPy code).
+    warmup : bool
+        Compile (or load) and run once, at the central configuration at rest, the
+        kernel's entry points this solver calls (default True; no effect with the
+        reference engine). False leaves it to the first call.
 
     Notes
     -----
@@ -70,6 +79,7 @@ class Solver:
         threads: int = 1,
         allow_limits: bool = False,
         engine: str = "compiled",
+        warmup: bool = True,
     ) -> None:
         model = getattr(manipulator, "model", manipulator)
         if not isinstance(model, Model):
@@ -103,6 +113,21 @@ class Solver:
         else:
             self._outputs = (unused,) * 3 + (np.empty((1, 9)), *reactions)
         self._after = (False, False)
+        if warmup and self.engine == "compiled":
+            self._warm_up()
+
+    def _warm_up(self) -> None:
+        """Run the single-sample and the batch entry points once, on the central
+        configuration at rest, with arguments of the types every later call passes (so
+        numba compiles, or loads, the one specialisation each call uses). A scratch report
+        is given and never read: nothing is raised or warned here."""
+        centre = np.ascontiguousarray(self.model.central_position, dtype=np.float64)
+        rest = np.zeros(3)
+        self._one(self._array, centre, rest, rest, np.empty(3), kernel.new_report())
+        p, v, a = centre[None].copy(), np.zeros((1, 3)), np.zeros((1, 3))
+        outputs = self._outputs
+        before = (self._array, p, v, a, outputs[0], outputs[1], outputs[2], np.empty((1, 3)))
+        self._batch(*before, *outputs[3:], kernel.new_report(), 0, 1, *self._after)
 
     def __repr__(self) -> str:
         return (
