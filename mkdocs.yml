@@ -80,6 +80,7 @@ nav:
       - Joint limits: how-to/limits.md
       - Workspace: how-to/workspace.md
       - Sizing the actuators: how-to/sizing.md
+      - Results in Python: how-to/python-results.md
       - Plots and the report: how-to/plots-and-report.md
       - Forward kinematics: how-to/forward-kinematics.md
       - Simulation and the engines: how-to/simulation-and-engines.md
