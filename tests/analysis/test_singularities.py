@@ -396,7 +396,7 @@ def test_near_singular_pose_warns_with_condition_number_and_time():
     m = _near_singular_manipulator()
     pose = np.array([[0.0, 0.0, 0.8], [0.0, 0.0, 1e-4]])
     with pytest.warns(upu3.NearSingularWarning, match=r"t = 2\.0 s.*coplanar.*condition number"):
-        upu3.inverse_dynamics(m, pose, np.zeros((2, 3)), np.zeros((2, 3)), time=[0.0, 2.0])
+        upu3.inverse_dynamics(m, pose, np.zeros((2, 3)), np.zeros((2, 3)), times=[0.0, 2.0])
     # The threshold is the user's: a stricter one warns at the central pose already.
     with pytest.warns(upu3.NearSingularWarning, match="sample 0"):
         upu3.inverse_dynamics(
@@ -413,7 +413,7 @@ def test_singular_pose_is_an_error_naming_the_time():
     for method in upu3.METHODS:
         with pytest.raises(upu3.SingularPoseError, match=r"t = 1\.5 s.*parallel singularity"):
             upu3.inverse_dynamics(
-                m, pose, np.zeros((2, 3)), np.zeros((2, 3)), method=method, time=[0.0, 1.5]
+                m, pose, np.zeros((2, 3)), np.zeros((2, 3)), method=method, times=[0.0, 1.5]
             )
 
 

@@ -221,7 +221,7 @@ CALLS = {
         upu3.solve_motion_chunks(m, upu3.paper_motion("combined", m), s.time, **kw)
     ),
     "Solver": lambda m, s, **kw: upu3.Solver(m, **kw).solve(
-        s.position, s.velocity, s.acceleration, time=s.time
+        s.position, s.velocity, s.acceleration, times=s.time
     ),
 }
 
@@ -326,7 +326,7 @@ def test_weights_beyond_the_limit_are_blamed_on_the_masses():
     inertia = {"cylinder_inertia": (1e9, 1e9, 1e9), "piston_inertia": (1e9, 1e9, 1e9)}
     m = heavy_model({**heavy, **inertia, "gravity": 1e4}, height=0.1, piston_length=0.3)
     with pytest.raises(upu3.MotionError, match="the masses or gravity are too large"):
-        upu3.inverse_dynamics(m, m.central_position, np.zeros(3), np.zeros(3), time=[0.5])
+        upu3.inverse_dynamics(m, m.central_position, np.zeros(3), np.zeros(3), times=[0.5])
 
 
 def test_forces_within_the_limit_pass():

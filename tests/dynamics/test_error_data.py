@@ -32,7 +32,7 @@ def test_an_unreachable_pose_names_its_leg_sample_time_and_slider(m, engine):
     position, velocity, acceleration = _samples(m, [0.8, 0.9, 1.6, 0.8])
     times = np.array([0.0, 0.5, 1.25, 2.0])
     with pytest.raises(upu3.UnreachablePoseError) as caught:
-        upu3.inverse_dynamics(m, position, velocity, acceleration, time=times, engine=engine)
+        upu3.inverse_dynamics(m, position, velocity, acceleration, times=times, engine=engine)
     error = caught.value
     assert (error.parameter, error.leg, error.sample, error.time) == ("position", "A", 2, 1.25)
     leg = np.array([0.0, 0.0, 1.6]) + m.platform_joint_offsets[0] - m.base_joints[0]
@@ -63,7 +63,7 @@ def test_a_limit_error_gives_the_joint_value_and_its_range(engine):
     m = upu3.Manipulator(limits={"stroke": [0.05, 0.35]})
     position, velocity, acceleration = _samples(m, [0.8, 0.95])
     with pytest.raises(upu3.LimitError) as caught:
-        upu3.inverse_dynamics(m, position, velocity, acceleration, time=[0.0, 0.1], engine=engine)
+        upu3.inverse_dynamics(m, position, velocity, acceleration, times=[0.0, 0.1], engine=engine)
     error = caught.value
     assert error.parameter == "limits.stroke" and error.limit == (0.05, 0.35)
     assert (error.sample, error.time, error.leg) == (1, 0.1, "A")

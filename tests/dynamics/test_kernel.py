@@ -47,8 +47,8 @@ def assert_same_as_reference(manipulator, samples, method, time=None):
     """Kernel and reference agree to 1e-12 of each output's scale, sample by sample, with
     and without the reactions."""
     args = (manipulator, samples.position, samples.velocity, samples.acceleration)
-    full = upu3.inverse_dynamics(*args, method=method, time=time, reactions=True)
-    reference_full = reference_inverse_dynamics(*args, method=method, time=time)
+    full = upu3.inverse_dynamics(*args, method=method, times=time, reactions=True)
+    reference_full = reference_inverse_dynamics(*args, method=method, times=time)
     for name in REACTIONS:
         value, expected = getattr(full.reactions, name), getattr(reference_full.reactions, name)
         # The holding moment and the couples are of the size of the platform's moments:
@@ -56,8 +56,8 @@ def assert_same_as_reference(manipulator, samples, method, time=None):
         scale = np.abs(reference_full.reactions.platform_force).max(axis=(1, 2))
         scale = scale.reshape((-1,) + (1,) * (expected.ndim - 1))
         assert np.all(np.abs(value - expected) <= 1e-12 * scale + 1e-300), name
-    result = upu3.inverse_dynamics(*args, method=method, time=time, reactions=False)
-    reference = reference_inverse_dynamics(*args, method=method, time=time, reactions=False)
+    result = upu3.inverse_dynamics(*args, method=method, times=time, reactions=False)
+    reference = reference_inverse_dynamics(*args, method=method, times=time, reactions=False)
     assert result.method == method and result.reactions is None
     for name in FIELDS:
         # The forces and joints do not depend on reactions=, bit for bit.
@@ -137,7 +137,7 @@ def test_kernel_and_reference_refuse_and_warn_alike_anywhere(rng, method, base_a
             p[i] = along + rng.normal(size=3) * 10.0 ** rng.uniform(-9.0, -1.0)
         v, a = rng.normal(size=(n, 3)), rng.normal(size=(n, 3))
         time = np.sort(rng.uniform(0.0, 5.0, n))
-        args, options = (m, p, v, a), {"method": method, "time": time, "reactions": False}
+        args, options = (m, p, v, a), {"method": method, "times": time, "reactions": False}
         expected_warnings, expected = _outcome(
             reference_inverse_dynamics, *args, **options, limits=limits
         )
@@ -278,7 +278,7 @@ def test_solver_solve_is_inverse_dynamics(paper_manipulator, method):
     times = np.linspace(0.0, motion.duration, 30)
     s = motion.evaluate(times)
     solved = upu3.Solver(paper_manipulator, method=method).solve(
-        s.position, s.velocity, s.acceleration, time=times
+        s.position, s.velocity, s.acceleration, times=times
     )
     direct = upu3.inverse_dynamics(
         paper_manipulator,
@@ -286,7 +286,7 @@ def test_solver_solve_is_inverse_dynamics(paper_manipulator, method):
         s.velocity,
         s.acceleration,
         method=method,
-        time=times,
+        times=times,
         reactions=False,
     )
     for name in (*FIELDS, "time"):
@@ -361,7 +361,7 @@ def test_errors_have_the_reference_words(paper_manipulator, method):
     out = np.empty(3)
     for name, p, v, a in _bad_batches(m):
         for time in (None, times):
-            options = {"method": method, "time": time, "reactions": False}
+            options = {"method": method, "times": time, "reactions": False}
             expected = _message(reference_inverse_dynamics, m, p, v, a, **options)
             assert _message(upu3.inverse_dynamics, m, p, v, a, **options) == expected
         expected = _message(reference_inverse_dynamics, m, p, v, a, method=method, reactions=False)
@@ -454,7 +454,7 @@ def test_the_compiled_path_words_refused_poses_without_the_reference(
     for kind, words, m, p, v, a, limits, methods in cases:
         for method in methods:
             for time in (None, times[: len(p)]):
-                options = {"method": method, "time": time, "limits": limits, "reactions": False}
+                options = {"method": method, "times": time, "limits": limits, "reactions": False}
                 if kind == "eq. (8)":  # the reference's LU inverts what the kernel cannot:
                     # its words are those of virtual_velocities on a singular matrix
                     raised = _message(virtual_velocities, np.zeros((1, 3, 3, 3)), time)
@@ -477,7 +477,7 @@ def test_the_compiled_path_words_refused_poses_without_the_reference(
     for kind, _, m, p, v, a, limits, methods in cases:
         for method in methods:
             for time in (None, times[: len(p)]):
-                options = {"method": method, "time": time, "limits": limits, "reactions": False}
+                options = {"method": method, "times": time, "limits": limits, "reactions": False}
                 raised = _message(upu3.inverse_dynamics, m, p, v, a, **options)
                 assert raised == expected[kind, method, time is None], (kind, method)
             solver = upu3.Solver(m, method=method, limits=limits)
@@ -518,7 +518,7 @@ def test_gimbal_warning_has_the_reference_words(paper_manipulator):
         for function in (reference_inverse_dynamics, upu3.inverse_dynamics):
             with pytest.warns(upu3.NearSingularWarning) as caught:
                 function(m, pose, np.zeros((3, 3)), np.zeros((3, 3)), method=method,
-                         time=[0.0, 1.0, 2.0], reactions=False, limits=limits)  # fmt: skip
+                         times=[0.0, 1.0, 2.0], reactions=False, limits=limits)  # fmt: skip
             messages.append([str(w.message) for w in caught])
         assert messages[0] == messages[1]
         assert "2 sample(s) beyond the limit" in messages[0][0]

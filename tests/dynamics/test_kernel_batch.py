@@ -35,13 +35,13 @@ def test_lagrange_reactions_are_computed_by_the_kernel(paper_manipulator, monkey
     m = paper_manipulator
     times, s = _combined(m, 301)
     args = (m, s.position, s.velocity, s.acceleration)
-    expected = reference_inverse_dynamics(*args, method="lagrange", time=times)
+    expected = reference_inverse_dynamics(*args, method="lagrange", times=times)
 
     def refuse(*_args, **_kwargs):
         raise AssertionError("the NumPy reactions were called")
 
     monkeypatch.setattr(lagrange, "_reactions", refuse)
-    got = upu3.inverse_dynamics(*args, method="lagrange", time=times, reactions=True)
+    got = upu3.inverse_dynamics(*args, method="lagrange", times=times, reactions=True)
     scale = np.abs(expected.reactions.platform_force).max(axis=(1, 2))
     for name in REACTIONS:
         value, reference = getattr(got.reactions, name), getattr(expected.reactions, name)
@@ -111,12 +111,12 @@ def test_inverse_dynamics_leaves_the_sample_scans_to_the_kernel(paper_manipulato
     monkeypatch.setattr(checked_samples, "as_samples", counted(checked_samples.as_samples))
     monkeypatch.setattr(core, "checked_batch", counted(core.checked_batch))
     for method in ("recursive", "lagrange"):
-        upu3.inverse_dynamics(m, s.position, s.velocity, s.acceleration, method=method, time=times)
+        upu3.inverse_dynamics(m, s.position, s.velocity, s.acceleration, method=method, times=times)
     assert calls == []
     position = s.position.copy()
     position[150, 1] = np.nan
     with pytest.raises(upu3.MotionError, match=r"position\[150, 1\] = nan: must be finite"):
-        upu3.inverse_dynamics(m, position, s.velocity, s.acceleration, time=times)
+        upu3.inverse_dynamics(m, position, s.velocity, s.acceleration, times=times)
 
 
 def test_faults_are_named_in_the_reference_order(paper_manipulator):
@@ -130,16 +130,16 @@ def test_faults_are_named_in_the_reference_order(paper_manipulator):
     bad_time[3] = np.inf
     for method in ("recursive", "lagrange"):
         cases = (
-            ((p, v, a), {"time": times}),
+            ((p, v, a), {"times": times}),
             ((p, v[:20], a), {}),
             ((p, v, a[:, :2]), {}),
-            ((p, v, a), {"time": times[:10]}),
-            ((p, v, a), {"time": bad_time}),
+            ((p, v, a), {"times": times[:10]}),
+            ((p, v, a), {"times": bad_time}),
             ((p, v, a), {"limits": 1e3}),
             ((p, v.tolist(), a), {}),
             ((p[:, 0], v, a), {}),
-            ((s.position, v, a), {"time": bad_time}),
-            ((s.position, v[:5], a), {"time": bad_time}),
+            ((s.position, v, a), {"times": bad_time}),
+            ((s.position, v[:5], a), {"times": bad_time}),
             ((s.position, v, a), {"limits": "tight"}),
         )
         for samples, options in cases:
@@ -194,7 +194,7 @@ def test_warnings_merged_over_blocks_are_the_one_threads(paper_manipulator, meth
     beyond = int(np.count_nonzero(conditions > limits.warning))
     assert n // 3 < beyond < 2 * n // 3
     args = (m, s.position, s.velocity, s.acceleration)
-    options = {"method": method, "time": times, "reactions": True, "limits": limits}
+    options = {"method": method, "times": times, "reactions": True, "limits": limits}
     caught = []
     for function, threads in (
         (reference_inverse_dynamics, None),

@@ -34,7 +34,7 @@ def _arrays(result: upu3.InverseDynamicsResult) -> dict[str, np.ndarray]:
         value = getattr(result, item.name)
         if isinstance(value, np.ndarray):
             out[item.name] = value
-        elif dataclasses.is_dataclass(value):
+        elif isinstance(value, upu3.JointReactions):  # (not the result's model)
             for part in dataclasses.fields(value):
                 out[f"{item.name}.{part.name}"] = getattr(value, part.name)
     return out
@@ -79,9 +79,9 @@ def test_chunked_inverse_dynamics_is_the_one_shot_call_bit_for_bit(method, with_
     samples = upu3.paper_motion("horizontal", m).evaluate(np.linspace(0.0, 3.0, 50))
     args = (m, samples.position, samples.velocity, samples.acceleration)
     time = samples.time if with_time else None
-    whole = upu3.inverse_dynamics(*args, method=method, time=time, chunk=50)
-    _assert_identical(upu3.inverse_dynamics(*args, method=method, time=time, chunk=7), whole)
-    pieces = list(upu3.inverse_dynamics_chunks(*args, method=method, time=time, chunk=7))
+    whole = upu3.inverse_dynamics(*args, method=method, times=time, chunk=50)
+    _assert_identical(upu3.inverse_dynamics(*args, method=method, times=time, chunk=7), whole)
+    pieces = list(upu3.inverse_dynamics_chunks(*args, method=method, times=time, chunk=7))
     np.testing.assert_array_equal(np.concatenate([p.force for p in pieces]), whole.force)
 
 
@@ -105,7 +105,7 @@ def test_a_refused_sample_is_named_by_its_index_in_the_whole_run(engine):
                     position,
                     samples.velocity,
                     samples.acceleration,
-                    time=time,
+                    times=time,
                     chunk=chunk,
                     engine=engine,
                 )
@@ -158,7 +158,7 @@ def test_near_singular_warnings_come_once_counted_over_the_whole_run(engine):
             s.position,
             s.velocity,
             s.acceleration,
-            time=s.time,
+            times=s.time,
             limits=limits,
             chunk=chunk,
             engine=engine,
@@ -172,7 +172,7 @@ def test_near_singular_warnings_come_once_counted_over_the_whole_run(engine):
                 s.position,
                 s.velocity,
                 s.acceleration,
-                time=s.time,
+                times=s.time,
                 limits=limits,
                 chunk=7,
                 engine=engine,
@@ -217,7 +217,7 @@ def test_a_singular_pose_in_a_later_chunk_is_refused_as_the_one_shot_call_refuse
                     s.position,
                     s.velocity,
                     s.acceleration,
-                    time=s.time,
+                    times=s.time,
                     limits=limits,
                     chunk=c,
                     engine=engine,

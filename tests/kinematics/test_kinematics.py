@@ -203,7 +203,7 @@ def test_unreachable_pose_names_leg_and_time(paper_manipulator):
     m = paper_manipulator
     far = m.central_position + np.array([0.0, 0.0, 1.5])
     with pytest.raises(upu3.UnreachablePoseError, match=r"t = 2\.0 s.*leg A.*lambda32"):
-        inverse_kinematics(m, np.stack([m.central_position, far]), time=np.array([0.0, 2.0]))
+        inverse_kinematics(m, np.stack([m.central_position, far]), times=np.array([0.0, 2.0]))
 
 
 def test_shapes_are_batch_first(paper_manipulator):

@@ -114,7 +114,7 @@ def test_solver_refuses_and_allows_as_inverse_dynamics(method):
     with pytest.raises(LimitError, match=r"^leg A at sample 21: slider position lambda32"):
         solver.forces(p, v, a)
     with pytest.raises(LimitError, match=r"^leg A at t = 2\.1 s \(sample 21\): "):
-        solver.solve(p, v, a, time=TIMES)
+        solver.solve(p, v, a, times=TIMES)
     with pytest.raises(LimitError, match=r"^leg A at sample 0: slider position lambda32"):
         solver.forces(p[25], v[25], a[25], out=np.empty(3))  # the control-loop call
     allowing = upu3.Solver(m, method=method, allow_limits=True)
@@ -170,7 +170,7 @@ def test_angle_violations_name_leg_value_and_limit(method, joint, name, engine):
             zero = np.zeros((1, 3))
             with pytest.raises(LimitError) as caught:
                 upu3.inverse_dynamics(
-                    m, POSE[None], zero, zero, method=method, engine=engine, time=[1.25]
+                    m, POSE[None], zero, zero, method=method, engine=engine, times=[1.25]
                 )
             text = str(caught.value)
             leg_name = "ABC"[leg]

@@ -134,7 +134,7 @@ def energy_residual(
             samples.velocity,
             samples.acceleration,
             method=method,
-            time=samples.time,
+            times=samples.time,
             reactions=False,
             allow_limits=allow_limits,
         )

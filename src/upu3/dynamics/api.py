@@ -52,7 +52,7 @@ def inverse_dynamics(
     acceleration: np.ndarray,
     *,
     method: str = "recursive",
-    time: np.ndarray | None = None,
+    times: np.ndarray | None = None,
     reactions: bool = True,
     limits: ConditionLimits = DEFAULT_LIMITS,
     chunk: int | None = None,
@@ -75,8 +75,9 @@ def inverse_dynamics(
     method : str
         ``"recursive"`` (eqs. 12-17) or ``"lagrange"`` (eqs. 18-23); see :data:`METHODS`.
         This and every option below are keywords.
-    time : array_like, shape (N,), optional
-        Times of the samples, s; carried into the result and error messages.
+    times : array_like, shape (N,), optional
+        Times of the samples, s; carried into the result (``result.time``) and error
+        messages.
     reactions : bool
         Also compute the joint reactions and the orientation-holding moment
         (default); ``False`` computes the forces alone, faster.
@@ -114,7 +115,7 @@ def inverse_dynamics(
         method=method, engine=engine, reactions=reactions, limits=limits, threads=threads,
         allow_limits=allow_limits, chunk=chunk,
     )  # fmt: skip
-    pieces, n = array_pieces(position, velocity, acceleration, time, settings.chunk, engine)
+    pieces, n = array_pieces(position, velocity, acceleration, times, settings.chunk, engine)
     gathered = Gathered(n)
     for piece in solve_pieces(as_model(manipulator), pieces, settings):
         gathered.add(piece)
@@ -239,7 +240,7 @@ def inverse_dynamics_chunks(
     acceleration: np.ndarray,
     *,
     method: str = "recursive",
-    time: np.ndarray | None = None,
+    times: np.ndarray | None = None,
     reactions: bool = True,
     limits: ConditionLimits = DEFAULT_LIMITS,
     chunk: int | None = None,
@@ -258,8 +259,8 @@ def inverse_dynamics_chunks(
         The mechanism.
     position, velocity, acceleration : array_like, shape (N, 3)
         Of G in frame 0; m, m/s, m/s^2.
-    method, time, reactions, limits, threads, allow_limits, engine
-        As for :func:`inverse_dynamics` (``time`` in s).
+    method, times, reactions, limits, threads, allow_limits, engine
+        As for :func:`inverse_dynamics` (``times`` in s).
     chunk : int, optional
         Samples per piece (the last may be shorter), >= 1; default as for
         :func:`inverse_dynamics`.
@@ -274,7 +275,7 @@ def inverse_dynamics_chunks(
         method=method, engine=engine, reactions=reactions, limits=limits, threads=threads,
         allow_limits=allow_limits, chunk=chunk,
     )  # fmt: skip
-    pieces, _ = array_pieces(position, velocity, acceleration, time, settings.chunk, engine)
+    pieces, _ = array_pieces(position, velocity, acceleration, times, settings.chunk, engine)
     return solve_pieces(model, pieces, settings, stacklevel=2)
 
 

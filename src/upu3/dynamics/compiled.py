@@ -248,7 +248,7 @@ class Solver:
         velocity: np.ndarray,
         acceleration: np.ndarray,
         *,
-        time: np.ndarray | None = None,
+        times: np.ndarray | None = None,
         reactions: bool = False,
     ) -> InverseDynamicsResult:
         """The full result: joint motion, forces, multipliers for Lagrange, and with
@@ -258,8 +258,9 @@ class Solver:
         ----------
         position, velocity, acceleration : array_like, shape (3,) or (N, 3)
             Of G in frame 0; m, m/s, m/s^2.
-        time : array_like, shape (N,), optional
-            Times of the samples, s; carried into the result and error messages.
+        times : array_like, shape (N,), optional
+            Times of the samples, s; carried into the result (``result.time``) and error
+            messages.
         reactions : bool
             Also the joint reactions (default False).
 
@@ -271,7 +272,7 @@ class Solver:
         """
         settings = self._options(reactions)
         pieces, n = array_pieces(
-            position, velocity, acceleration, time, settings.chunk, self.engine
+            position, velocity, acceleration, times, settings.chunk, self.engine
         )
         gathered = Gathered(n)
         for piece in solve_pieces(self.model, pieces, settings, refuse_forces=False):

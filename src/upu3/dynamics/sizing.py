@@ -265,7 +265,7 @@ def size_actuators(
     ----------
     result : InverseDynamicsResult
         With its samples' times (a result of ``solve_motion``, or of ``inverse_dynamics``
-        given ``time``), two or more, increasing.
+        given ``times``), two or more, increasing.
     manipulator : Manipulator or Model, optional
         The manipulator the result was solved on: its stroke limits (``[limits] stroke``,
         by default ``[0, l2]``) give each actuator's ``stroke_margin_low`` and
@@ -282,7 +282,7 @@ def size_actuators(
     if time is None:
         raise MotionError(
             "summary: the result has no times (the work and RMS force are integrals over "
-            "time: solve a motion, or give inverse_dynamics time=...)"
+            "time: solve a motion, or give inverse_dynamics times=...)"
         )
     if len(result) < 2:
         raise MotionError(

@@ -137,7 +137,7 @@ def slider_data(
 def inverse_kinematics(
     manipulator: Manipulator | Model,
     position: np.ndarray,
-    time: np.ndarray | None = None,
+    times: np.ndarray | None = None,
     limits: ConditionLimits = DEFAULT_LIMITS,
     yaw: np.ndarray | None = None,
     axis: np.ndarray | None = None,
@@ -151,8 +151,8 @@ def inverse_kinematics(
     position : array_like, shape (N, 3)
         Position of G in frame 0, m. The platform keeps the orientation of
         the central configuration.
-    time : ndarray, shape (N,), optional
-        Times of the samples, s; only used to name the time in error messages.
+    times : ndarray, shape (N,), optional
+        Times of the samples, s; only used to name the times in error messages.
     limits : ConditionLimits
         When to warn about, and when to refuse, a pose near a singularity.
     yaw : ndarray, shape (N,), optional
@@ -188,8 +188,8 @@ def inverse_kinematics(
     check_condition(
         gimbal,
         limits,
-        time,
-        lambda i, leg, value: gimbal_message(position, i, leg, value, time),
+        times,
+        lambda i, leg, value: gimbal_message(position, i, leg, value, times),
         legs=True,
     )
     slider_position = length - model.piston_length  # lambda32 = |A1A4| - l3
@@ -198,23 +198,23 @@ def inverse_kinematics(
         i, leg, _ = outside
         value = float(slider_position[i, leg])
         raise UnreachablePoseError(
-            slider_message(model, position, i, leg, value, time),
-            **slider_data(model, i, leg, value, time),
+            slider_message(model, position, i, leg, value, times),
+            **slider_data(model, i, leg, value, times),
         )
     actuation = actuation_condition(leg_vector / length[..., None])
     check_condition(
         actuation[:, None],
         limits,
-        time,
-        lambda i, leg, value: actuation_message(position, i, value, time),
+        times,
+        lambda i, leg, value: actuation_message(position, i, value, times),
     )
     p10, p21, p20, p30 = leg_rotations(model, cross_angle, cylinder_angle)
     constraint = constraint_condition(_couples(p10, p20))
     check_condition(
         constraint[:, None],
         limits,
-        time,
-        lambda i, leg, value: constraint_message(position, i, value, time),
+        times,
+        lambda i, leg, value: constraint_message(position, i, value, times),
     )
     return Configuration(
         platform_position=position,

@@ -175,7 +175,7 @@ def solve_kinematics(
     position: np.ndarray,
     velocity: np.ndarray,
     acceleration: np.ndarray,
-    time: np.ndarray | None = None,
+    times: np.ndarray | None = None,
     limits: ConditionLimits = DEFAULT_LIMITS,
     yaw: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
     axis: np.ndarray | None = None,
@@ -192,7 +192,7 @@ def solve_kinematics(
         The mechanism.
     position, velocity, acceleration : array_like, shape (N, 3)
         Of G in frame 0; m, m/s, m/s^2 (a single sample may be given as shape (3,)).
-    time : array_like, shape (N,), optional
+    times : array_like, shape (N,), optional
         Times of the samples, s, named in error messages.
     limits : ConditionLimits
         When to warn about, and when to refuse, poses near a singularity.
@@ -214,7 +214,7 @@ def solve_kinematics(
     """
     model = as_model(manipulator)
     angle, rate, turn = (None, None, None) if yaw is None else yaw
-    configuration = inverse_kinematics(model, position, time, limits, angle, axis)
+    configuration = inverse_kinematics(model, position, times, limits, angle, axis)
     n = configuration.platform_position.shape[0]
     velocity = as_samples(velocity, "velocity")
     acceleration = as_samples(acceleration, "acceleration")
