@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -34,11 +33,9 @@ from ..conditioning import (
 from ..kinematics.constraints import axis_text, constraint_couples, oriented_axis
 from ..kinematics.inverse import Configuration, inverse_kinematics
 from ..model.constants import Model, as_model
+from ..model.manipulator import Manipulator  # at run time: typing.get_type_hints resolves it
 from ..spatial import Z0, apply
 from ..views import Viewed
-
-if TYPE_CHECKING:
-    from ..model.manipulator import Manipulator
 
 RANK_TOLERANCE = FREE_TOLERANCE  # singular values below this fraction of the largest are zero
 # A condition number beyond these is "near" a singularity and "at" one: the default

@@ -27,7 +27,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
@@ -36,11 +36,9 @@ from ..errors import MotionError, show
 from ..kinematics.inverse import constraint_couples, inverse_kinematics
 from ..kinematics.limits import within_limits
 from ..model.constants import Model, as_model
+from ..model.manipulator import Manipulator  # at run time: typing.get_type_hints resolves it
 from ..spatial import apply
 from ..views import View, Viewed, data_frame, number
-
-if TYPE_CHECKING:
-    from ..model.manipulator import Manipulator
 
 DEFAULT_RESOLUTION = 40  # cells along each axis
 MAX_RESOLUTION = 400  # 6.4e7 cells: beyond this a grid is a typo, not a study

@@ -18,19 +18,16 @@ Every option after the arrays is a keyword; ``engine="compiled"`` (default) or
 from __future__ import annotations
 
 from collections.abc import Iterator
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..conditioning import DEFAULT_LIMITS, ConditionLimits
 from ..model.constants import Model, as_model
+from ..model.manipulator import Manipulator  # at run time: typing.get_type_hints resolves it
 from ..motion.base import Motion, sample_times
 from .core import ENGINES, METHODS, MULTIPLIER_METHODS, Method, array_pieces, options, solve_pieces
 from .kernel import FORCE_LIMIT
 from .result import Gathered, InverseDynamicsResult
-
-if TYPE_CHECKING:
-    from ..model.manipulator import Manipulator
 
 __all__ = [
     "ENGINES",

@@ -10,17 +10,17 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
+# At run time, so that typing.get_type_hints resolves the annotations (sizing.py names
+# this module's result under TYPE_CHECKING only).
+from ..model.constants import Model
+from ..model.manipulator import Manipulator
 from ..model.paper import LEG_NAMES
 from ..views import View, Viewed, data_frame, leg_table, peak, samples_selected, select_fields, span
-
-if TYPE_CHECKING:  # sizing.py names this module's result in its annotations
-    from ..model.constants import Model
-    from ..model.manipulator import Manipulator
-    from .sizing import Sizing
+from .sizing import Sizing
 
 
 @dataclass(frozen=True, repr=False)

@@ -10,17 +10,14 @@ this way close each leg's loop on the platform (tested against the inverse kinem
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import Upu3Error
 from ..model.constants import Model, as_model
+from ..model.manipulator import Manipulator  # at run time: typing.get_type_hints resolves it
 from ..views import Viewed
 from .inverse import leg_rotations
-
-if TYPE_CHECKING:
-    from ..model.manipulator import Manipulator
 
 
 @dataclass(frozen=True, repr=False)

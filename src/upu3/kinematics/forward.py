@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -40,13 +39,11 @@ from ..errors import (
     show,
 )
 from ..model.constants import Model, as_model
+from ..model.manipulator import Manipulator  # at run time: typing.get_type_hints resolves it
 from ..model.paper import LEG_NAMES
 from ..views import Viewed
 from .inverse import slider_outside_cylinder, universal_joint_angles
 from .limits import first_violation, joint_limit_text, limit_data
-
-if TYPE_CHECKING:
-    from ..model.manipulator import Manipulator
 
 ASSEMBLY_MODES = ("below", "above")
 

@@ -17,7 +17,6 @@ of ``p_k0``.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -32,12 +31,10 @@ from ..conditioning import (
 )
 from ..errors import UnreachablePoseError, at_sample, sample_number, show_time
 from ..model.constants import Model, as_model
+from ..model.manipulator import Manipulator  # at run time: typing.get_type_hints resolves it
 from ..model.paper import LEG_NAMES
 from ..spatial import P32, U1, U3, Z0, apply, apply_transpose, rot_z, rotate_about
 from ..views import Viewed
-
-if TYPE_CHECKING:
-    from ..model.manipulator import Manipulator
 
 
 def sample_text(index: int, time: np.ndarray | None) -> str:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -11,12 +10,10 @@ from ..arrays import as_samples
 from ..conditioning import DEFAULT_LIMITS, ConditionLimits
 from ..errors import MotionError
 from ..model.constants import Model, as_model
+from ..model.manipulator import Manipulator  # at run time: typing.get_type_hints resolves it
 from ..spatial import U1, Z0, apply_transpose, cross_u3
 from ..views import Viewed
 from .inverse import Configuration, inverse_kinematics, leg_vector_in_frame2
-
-if TYPE_CHECKING:
-    from ..model.manipulator import Manipulator
 
 
 def platform_point_motion(

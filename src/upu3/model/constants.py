@@ -22,10 +22,10 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 
 from ..spatial import rot_x, rot_z
+from .limits import Limits  # at run time: typing.get_type_hints(Model) resolves it
 from .paper import LEG_AZIMUTHS
 
-if TYPE_CHECKING:
-    from .limits import Limits
+if TYPE_CHECKING:  # manipulator.py imports this module
     from .manipulator import Manipulator
 
 

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -27,6 +26,7 @@ from ..kinematics.constraints import permanent_free_axis
 from ..kinematics.inverse import inverse_kinematics
 from ..kinematics.velocity import solve_kinematics
 from ..model.constants import Model, as_model
+from ..model.manipulator import Manipulator  # at run time: typing.get_type_hints resolves it
 from .equations import free_axis as free_axis  # re-exported: simulate's free rotation
 from .equations import generalized_forces
 from .forces import (
@@ -40,9 +40,6 @@ from .forces import (
 from .forces import simulation_times as simulation_times  # re-exported: the command's
 from .joint_stops import CROSSING_TOLERANCE, JointLimitStop, LimitCrossing
 from .result import SimulationResult
-
-if TYPE_CHECKING:
-    from ..model.manipulator import Manipulator
 
 # The pose prefix of a kinematics message about one sample ("position[0] = [...] at sample
 # 0: "): inside the integrator every state is a batch of its own, so only the time counts.
