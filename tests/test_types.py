@@ -20,7 +20,7 @@ def test_every_public_annotation_resolves():
             members += [
                 (f"{name}.{key}", value)
                 for key, value in vars(item).items()
-                if inspect.isfunction(value) and not key.startswith("_")
+                if inspect.isfunction(value) and (key == "__init__" or not key.startswith("_"))
             ]
         for label, member in members:
             try:
@@ -30,3 +30,12 @@ def test_every_public_annotation_resolves():
     assert not unresolved, unresolved
     hints = typing.get_type_hints(upu3.inverse_dynamics)
     assert hints["manipulator"] == upu3.Manipulator | upu3.Model
+    # the choices are Literals, the arrays ArrayLike (lists are accepted, as documented)
+    assert typing.get_args(hints["method"]) == tuple(upu3.METHODS)
+    assert typing.get_args(hints["engine"]) == tuple(upu3.ENGINES)
+    assert typing.get_args(typing.get_type_hints(upu3.Solver.__init__)["method"]) == tuple(
+        upu3.METHODS
+    )
+    assembly = typing.get_type_hints(upu3.forward_kinematics)["assembly"]
+    assert typing.get_args(assembly) == ("below", "above")
+    assert "list" in str(hints["position"]) or "Sequence" in str(hints["position"])

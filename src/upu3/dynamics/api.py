@@ -20,12 +20,23 @@ from __future__ import annotations
 from collections.abc import Iterator
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..conditioning import DEFAULT_LIMITS, ConditionLimits
 from ..model.constants import Model, as_model
 from ..model.manipulator import Manipulator  # at run time: typing.get_type_hints resolves it
 from ..motion.base import Motion, sample_times
-from .core import ENGINES, METHODS, MULTIPLIER_METHODS, Method, array_pieces, options, solve_pieces
+from .core import (
+    ENGINES,
+    METHODS,
+    MULTIPLIER_METHODS,
+    EngineName,
+    Method,
+    MethodName,
+    array_pieces,
+    options,
+    solve_pieces,
+)
 from .kernel import FORCE_LIMIT
 from .result import Gathered, InverseDynamicsResult
 
@@ -44,18 +55,18 @@ __all__ = [
 
 def inverse_dynamics(
     manipulator: Manipulator | Model,
-    position: np.ndarray,
-    velocity: np.ndarray,
-    acceleration: np.ndarray,
+    position: ArrayLike,
+    velocity: ArrayLike,
+    acceleration: ArrayLike,
     *,
-    method: str = "recursive",
-    times: np.ndarray | None = None,
+    method: MethodName = "recursive",
+    times: ArrayLike | None = None,
     reactions: bool = True,
     limits: ConditionLimits = DEFAULT_LIMITS,
     chunk: int | None = None,
     threads: int = 1,
     allow_limits: bool = False,
-    engine: str = "compiled",
+    engine: EngineName = "compiled",
 ) -> InverseDynamicsResult:
     """Forces and powers of the three actuators for a prescribed motion of G.
 
@@ -122,15 +133,15 @@ def inverse_dynamics(
 def solve_motion(
     manipulator: Manipulator | Model,
     motion: Motion,
-    times: np.ndarray,
+    times: ArrayLike,
     *,
-    method: str = "recursive",
+    method: MethodName = "recursive",
     reactions: bool = True,
     limits: ConditionLimits = DEFAULT_LIMITS,
     chunk: int | None = None,
     threads: int = 1,
     allow_limits: bool = False,
-    engine: str = "compiled",
+    engine: EngineName = "compiled",
 ) -> InverseDynamicsResult:
     """:func:`inverse_dynamics` along a motion sampled at ``times`` (shape (N,), s).
 
@@ -180,15 +191,15 @@ def solve_motion(
 def solve_motion_chunks(
     manipulator: Manipulator | Model,
     motion: Motion,
-    times: np.ndarray,
+    times: ArrayLike,
     *,
-    method: str = "recursive",
+    method: MethodName = "recursive",
     reactions: bool = True,
     limits: ConditionLimits = DEFAULT_LIMITS,
     chunk: int | None = None,
     threads: int = 1,
     allow_limits: bool = False,
-    engine: str = "compiled",
+    engine: EngineName = "compiled",
 ) -> Iterator[InverseDynamicsResult]:
     """:func:`solve_motion`, ``chunk`` samples at a time: the results of consecutive
     pieces of ``times``, each computed when the previous one has been taken.
@@ -232,18 +243,18 @@ def solve_motion_chunks(
 
 def inverse_dynamics_chunks(
     manipulator: Manipulator | Model,
-    position: np.ndarray,
-    velocity: np.ndarray,
-    acceleration: np.ndarray,
+    position: ArrayLike,
+    velocity: ArrayLike,
+    acceleration: ArrayLike,
     *,
-    method: str = "recursive",
-    times: np.ndarray | None = None,
+    method: MethodName = "recursive",
+    times: ArrayLike | None = None,
     reactions: bool = True,
     limits: ConditionLimits = DEFAULT_LIMITS,
     chunk: int | None = None,
     threads: int = 1,
     allow_limits: bool = False,
-    engine: str = "compiled",
+    engine: EngineName = "compiled",
 ) -> Iterator[InverseDynamicsResult]:
     """:func:`inverse_dynamics`, ``chunk`` samples at a time (see
     :func:`solve_motion_chunks`): the results of consecutive pieces of the samples.

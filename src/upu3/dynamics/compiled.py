@@ -4,23 +4,19 @@ Pinocchio separates the constant Model from per-call Data: ``upu3.Solver``.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from ..conditioning import DEFAULT_LIMITS, ConditionLimits
 from ..errors import MotionError, show
 from ..model.constants import Model, as_model
+from ..model.manipulator import Manipulator  # at run time: typing.get_type_hints resolves it
 from . import kernel
 from .batch import packed_model
-from .core import METHODS, array_pieces, check_engine, options, solve_pieces
+from .core import METHODS, EngineName, MethodName, array_pieces, check_engine, options, solve_pieces
 from .report_words import settle_report
 from .result import Gathered, InverseDynamicsResult
 from .samples import checked_samples, matching_count
 from .threads import check_threads, run_batch
-
-if TYPE_CHECKING:
-    from ..model.manipulator import Manipulator
 
 
 class Solver:
@@ -74,11 +70,11 @@ class Solver:
         self,
         manipulator: Manipulator | Model,
         *,
-        method: str = "recursive",
+        method: MethodName = "recursive",
         limits: ConditionLimits = DEFAULT_LIMITS,
         threads: int = 1,
         allow_limits: bool = False,
-        engine: str = "compiled",
+        engine: EngineName = "compiled",
         warmup: bool = True,
     ) -> None:
         model = getattr(manipulator, "model", manipulator)

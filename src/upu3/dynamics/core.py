@@ -14,6 +14,7 @@ from __future__ import annotations
 import warnings
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
@@ -32,6 +33,10 @@ from .samples import checked_batch, kernel_batch
 from .threads import check_threads
 
 # A reference: (model, position, velocity, acceleration, time, reactions, limits) -> result.
+# The names a caller may give (typed as Literals: a type checker refuses a misspelling).
+MethodName = Literal["recursive", "lagrange"]
+EngineName = Literal["compiled", "reference"]
+
 MethodFunction = Callable[
     [Model, np.ndarray, np.ndarray, np.ndarray, "np.ndarray | None", bool, ConditionLimits],
     InverseDynamicsResult,

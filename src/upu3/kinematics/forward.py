@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
@@ -89,7 +90,7 @@ def _slider_text(index: int, sliders: np.ndarray) -> str:
 def forward_kinematics(
     manipulator: Manipulator | Model,
     sliders: np.ndarray,
-    assembly: str = "below",
+    assembly: Literal["below", "above"] = "below",
     limits: ConditionLimits = DEFAULT_LIMITS,
     allow_limits: bool = False,
 ) -> np.ndarray:

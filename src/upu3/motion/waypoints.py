@@ -9,7 +9,7 @@ import decimal
 import fractions
 import math
 import warnings
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
@@ -23,12 +23,10 @@ from ..errors import (
     show,
 )
 from ..kinematics.inverse import inverse_kinematics
+from ..model.manipulator import Manipulator  # at run time: typing.get_type_hints resolves it
 from ..model.paper import LEG_NAMES
 from .base import MotionSamples, point, positive_duration
 from .quintic import quintic
-
-if TYPE_CHECKING:
-    from ..model.manipulator import Manipulator
 
 
 class WaypointMotion:

@@ -14,9 +14,7 @@ from ..dynamics import FORCE_LIMIT
 from ..errors import MotionError, Upu3Error, show, show_time
 from ..model.paper import LEG_NAMES
 from ..views import Viewed
-
-if TYPE_CHECKING:
-    from .result import SimulationResult
+from .result import SimulationResult  # at run time: typing.get_type_hints resolves it
 
 
 class SimulationError(Upu3Error):

@@ -9,7 +9,6 @@ import numpy as np
 
 from ..model.paper import LEG_NAMES
 from ..views import View, Viewed, data_frame, leg_table, peak, samples_selected, select_fields, span
-from .forces import simulation_times as simulation_times  # re-exported: the command's
 
 # The columns of a simulation (upu3 simulate's CSV): (name, attribute, index or None, unit);
 # an index k takes column k of an (N, 3) attribute.
