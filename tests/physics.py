@@ -11,6 +11,15 @@ from scipy.spatial.transform import Rotation
 
 import upu3
 
+
+def across_ends(motion, times):
+    """``motion.evaluate(times)``, a cosine motion's formula evaluated beyond its ends too
+    (finite differences at the ends of a motion)."""
+    if isinstance(motion, upu3.CosineMotion):
+        return motion.evaluate(times, extrapolate=True)
+    return motion.evaluate(times)
+
+
 # z0 points down: gravity direction (docs/theory.md#frames-and-geometry)
 DOWN = np.array([0.0, 0.0, 1.0])
 
@@ -147,7 +156,7 @@ def energy_rate(m: upu3.Manipulator, motion, times: np.ndarray, h: float = 1.25e
     rounding error, about ``1e-16 E / h``, stays near 1e-10 W there."""
     total = np.zeros_like(times)
     for offset, weight in zip((-2, -1, 1, 2), (1, -8, 8, -1), strict=True):
-        s = motion.evaluate(times + offset * h)
+        s = across_ends(motion, times + offset * h)
         total += weight * mechanical_energy(m, s.position, s.velocity)
     return total / (12 * h)
 
@@ -175,7 +184,7 @@ def body_momentum_rates(m: upu3.Manipulator, motion, times: np.ndarray, h: float
     """Fourth-order central differences in time of :func:`body_momenta`."""
     rates = [0.0, 0.0, 0.0, 0.0]
     for offset, weight in zip((-2, -1, 1, 2), (1, -8, 8, -1), strict=True):
-        s = motion.evaluate(np.asarray(times) + offset * h)
+        s = across_ends(motion, np.asarray(times) + offset * h)
         for k, value in enumerate(body_momenta(m, s.position, s.velocity)):
             rates[k] = rates[k] + weight * value / (12 * h)
     return rates
@@ -236,7 +245,7 @@ def free_body_forces(m: upu3.Manipulator, motion, times: np.ndarray, h: float = 
     angular_rate = 0.0
     linear_rate = 0.0
     for offset, weight in zip((-2, -1, 1, 2), (1, -8, 8, -1), strict=True):
-        s = motion.evaluate(times + offset * h)
+        s = across_ends(motion, times + offset * h)
         angular, linear = _leg_momenta(m, s.position, s.velocity)
         angular_rate = angular_rate + weight * angular / (12 * h)
         linear_rate = linear_rate + weight * linear / (12 * h)

@@ -71,8 +71,8 @@ def cases(draw, axes=("vertical", "tangent")):
         inverse_kinematics(
             m, motion.evaluate(t).position, limits=upu3.ConditionLimits(warning=1e3, error=1e3)
         )
-        inverse_kinematics(m, motion.evaluate(t + 2e-3).position)
-        inverse_kinematics(m, motion.evaluate(t - 2e-3).position)
+        inverse_kinematics(m, motion.evaluate(t + 2e-3, extrapolate=True).position)
+        inverse_kinematics(m, motion.evaluate(t - 2e-3, extrapolate=True).position)
     except upu3.Upu3Error:
         assume(False)
     return m, motion, t

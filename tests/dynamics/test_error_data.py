@@ -111,3 +111,15 @@ def test_simulate_takes_its_span_from_the_times(m):
     np.testing.assert_array_equal(result.position, spanned.position)
     with pytest.raises(upu3.MotionError, match="t_span: required"):
         upu3.simulate(m, lambda t: weight)
+
+
+def test_a_paper_motion_refuses_times_beyond_its_end(m):
+    motion = upu3.paper_motion("combined", m)  # 3 s
+    with pytest.raises(upu3.MotionError, match=r"t = 4.999 s is outside the motion"):
+        motion.evaluate(4.999)
+    # asked for, eq. (4) goes on past the end (the cosine's next half period)
+    beyond = motion.evaluate([4.999], extrapolate=True)
+    omega = np.pi / motion.duration
+    expected = np.array(motion.start) + (1.0 - np.cos(omega * 4.999)) * motion.direction
+    np.testing.assert_allclose(beyond.position[0], expected, rtol=1e-15)
+    assert motion.evaluate(3.0 + 1e-12).time[0] == 3.0  # a rounding past the end is the end

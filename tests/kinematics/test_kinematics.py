@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from hypothesis import given
+from physics import across_ends
 from scipy.optimize import fsolve
 from strategies import SETTINGS, cases
 
@@ -27,7 +28,7 @@ def _finite_differences(m, motion, t, h=1e-3):
     offsets, weights = _fd_weights(h)
     fd_velocity = fd_acceleration = 0.0
     for w, o in zip(weights, offsets, strict=True):
-        s = motion.evaluate(t + o)
+        s = across_ends(motion, t + o)
         k = solve_kinematics(m, s.position, s.velocity, s.acceleration)
         fd_velocity = fd_velocity + w * k.configuration.joint_position
         fd_acceleration = fd_acceleration + w * k.joint_velocity
@@ -120,13 +121,13 @@ def test_velocities_and_accelerations_match_finite_differences(paper_manipulator
     k = solve_kinematics(m, s.position, s.velocity, s.acceleration)
     offsets, weights = _fd_weights(1e-3)
     positions = [
-        inverse_kinematics(m, motion.evaluate(t + o).position).joint_position for o in offsets
+        inverse_kinematics(m, across_ends(motion, t + o).position).joint_position for o in offsets
     ]
     fd_velocity = sum(w * p for w, p in zip(weights, positions, strict=True))
     np.testing.assert_allclose(k.joint_velocity, fd_velocity, rtol=0, atol=1e-9)
     velocities = []
     for o in offsets:
-        so = motion.evaluate(t + o)
+        so = across_ends(motion, t + o)
         velocities.append(
             solve_kinematics(m, so.position, so.velocity, so.acceleration).joint_velocity
         )
@@ -145,12 +146,12 @@ def test_random_manipulators_finite_differences(seed, axis):
     k = solve_kinematics(m, s.position, s.velocity, s.acceleration)
     offsets, weights = _fd_weights(1e-3)
     fd_v = sum(
-        w * inverse_kinematics(m, motion.evaluate(t + o).position).joint_position
+        w * inverse_kinematics(m, across_ends(motion, t + o).position).joint_position
         for w, o in zip(weights, offsets, strict=True)
     )
     fd_a = 0.0
     for w, o in zip(weights, offsets, strict=True):
-        so = motion.evaluate(t + o)
+        so = across_ends(motion, t + o)
         fd_a = (
             fd_a + w * solve_kinematics(m, so.position, so.velocity, so.acceleration).joint_velocity
         )

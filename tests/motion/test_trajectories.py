@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from physics import free_body_forces, static_forces
+from physics import across_ends, free_body_forces, static_forces
 
 import upu3
 from upu3.errors import MotionError
@@ -96,7 +96,7 @@ def test_derivatives_agree_with_central_differences(name):
         joints = motion.time if joints is None else joints
         times = times[np.min(np.abs(times[:, None] - joints[None, :]), axis=1) > 2 * STEP]
     now = motion.evaluate(times)
-    ahead, behind = motion.evaluate(times + STEP), motion.evaluate(times - STEP)
+    ahead, behind = across_ends(motion, times + STEP), across_ends(motion, times - STEP)
     velocity = (ahead.position - behind.position) / (2 * STEP)
     acceleration = (ahead.velocity - behind.velocity) / (2 * STEP)
     scale_v = max(np.abs(now.velocity).max(), 1e-3)

@@ -127,7 +127,11 @@ def energy_residual(
     for offset, weight in _STENCIL:
         # The stencil reaches past the ends of the motion: its formula, evaluated there
         # (solve_motion refuses such times).
-        samples = motion.evaluate(times + offset * _STEP)
+        shifted_times = times + offset * _STEP
+        if isinstance(motion, CosineMotion):  # it refuses times beyond its ends unless asked
+            samples = motion.evaluate(shifted_times, extrapolate=True)
+        else:
+            samples = motion.evaluate(shifted_times)
         shifted = inverse_dynamics(
             manipulator,
             samples.position,

@@ -15,7 +15,7 @@ from ..arrays import as_times
 from ..errors import MotionError, show
 from ..model import paper
 from ..model.manipulator import Manipulator
-from .base import MotionSamples
+from .base import MotionSamples, times_within
 
 # Amplitudes (x*, y*, z*) of eq. (4) for the paper's examples, m (docs/theory.md, "The paper's
 # examples").
@@ -86,18 +86,27 @@ class CosineMotion:
             "duration": self.duration,
         }
 
-    def evaluate(self, times: np.ndarray | list[float] | float) -> MotionSamples:
+    def evaluate(
+        self, times: np.ndarray | list[float] | float, *, extrapolate: bool = False
+    ) -> MotionSamples:
         """Position, velocity and acceleration of G, exact derivatives of eq. (4).
 
         Parameters
         ----------
         times : array_like, shape (N,)
-            Times, s, in any order. Eq. (4) holds for ``0 <= t <= T``; outside that
-            span the formula is evaluated as written (the cosine goes on), which
-            finite-difference checks at the ends rely on. :func:`~upu3.solve_motion`
-            and the command line refuse such times (:func:`times_within`).
+            Times, s, in any order, within the motion, ``0 <= t <= duration``
+            (:func:`times_within`, as :func:`~upu3.solve_motion` checks them).
+        extrapolate : bool
+            Evaluate eq. (4) as written outside ``[0, duration]`` too (the cosine goes
+            on; for finite differences across the ends); default False: such a time is
+            refused.
+
+        Raises
+        ------
+        MotionError
+            A time outside the motion (unless ``extrapolate``), naming it and the span.
         """
-        t = as_times(times)
+        t = as_times(times) if extrapolate else times_within(times, self.duration)
         omega = math.pi / self.duration  # rad/s
         shape = 1.0 - np.cos(omega * t)  # eq. (4), dimensionless
         rate = omega * np.sin(omega * t)  # 1/s
