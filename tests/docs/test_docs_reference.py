@@ -289,13 +289,16 @@ def test_the_file_reference_defaults_are_the_defaults():
                 text += f"{row['key']} = {value}\n"
     given = upu3.Manipulator.from_mapping(tomllib.loads(text))
     default = upu3.Manipulator()
-    for name, value in default.to_dict().items():
-        if isinstance(value, str):
-            assert getattr(given, name) == value, name
-        elif name != "limits":  # the numbers to the 12 digits the page shows
-            np.testing.assert_allclose(
-                np.array(getattr(given, name), float), np.array(value, float), rtol=1e-12
-            )
+    written = given.to_dict()  # the file's sections
+    for section, table in default.to_dict().items():
+        for name, value in table.items():
+            got = written[section][name]
+            if isinstance(value, str):
+                assert got == value, name
+            elif section != "limits":  # the numbers to the 12 digits the page shows
+                np.testing.assert_allclose(
+                    np.array(got, float), np.array(value, float), rtol=1e-12, err_msg=name
+                )
     assert given.limits == default.limits
 
 
