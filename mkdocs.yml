@@ -82,6 +82,7 @@ nav:
       - Sizing the actuators: how-to/sizing.md
       - Cycle time: how-to/cycle-time.md
       - Stiffness, frequencies, clearance, buckling: how-to/stiffness.md
+      - Results in Python: how-to/python-results.md
       - Plots and the report: how-to/plots-and-report.md
       - Forward kinematics: how-to/forward-kinematics.md
       - Simulation and the engines: how-to/simulation-and-engines.md

@@ -28,6 +28,7 @@ _HOMES = {
     "exciting_trajectory": "analysis.excitation",
     "Identification": "analysis.identification",
     "identify": "analysis.identification",
+    "ExampleError": "analysis.fit",
     "ExampleFit": "analysis.fit",
     "fit_example": "analysis.fit",
     "MobilityReport": "analysis.mobility",
@@ -42,6 +43,7 @@ _HOMES = {
     "METHODS": "dynamics",
     "ActuatorSizing": "dynamics",
     "InverseDynamicsResult": "dynamics",
+    "JointReactions": "dynamics",
     "Sizing": "dynamics",
     "Solver": "dynamics",
     "inverse_dynamics": "dynamics",
@@ -61,6 +63,7 @@ _HOMES = {
     "SingularPoseError": "errors",
     "UnreachablePoseError": "errors",
     "Upu3Error": "errors",
+    "Configuration": "kinematics",
     "KinematicJacobian": "kinematics",
     "MechanismPoints": "kinematics",
     "forward_kinematics": "kinematics",
@@ -84,6 +87,8 @@ _HOMES = {
     "path_from": "motion.path_curve",
     "trajectory_from_mapping": "motion",
     "uniform_times": "motion",
+    "ForceInputError": "simulation",
+    "ForceTable": "simulation",
     "JointLimitStop": "simulation",
     "SimulationError": "simulation",
     "SimulationResult": "simulation",
@@ -93,7 +98,7 @@ _HOMES = {
 
 if TYPE_CHECKING:
     from .analysis.excitation import ExcitingTrajectory, exciting_trajectory
-    from .analysis.fit import ExampleFit, fit_example
+    from .analysis.fit import ExampleError, ExampleFit, fit_example
     from .analysis.identification import Identification, identify
     from .analysis.mobility import MobilityReport, mobility
     from .analysis.retime import retime
@@ -105,6 +110,7 @@ if TYPE_CHECKING:
         METHODS,
         ActuatorSizing,
         InverseDynamicsResult,
+        JointReactions,
         Sizing,
         Solver,
         inverse_dynamics,
@@ -126,6 +132,7 @@ if TYPE_CHECKING:
         Upu3Error,
     )
     from .kinematics import (
+        Configuration,
         KinematicJacobian,
         MechanismPoints,
         forward_kinematics,
@@ -148,7 +155,14 @@ if TYPE_CHECKING:
         uniform_times,
     )
     from .motion.path_curve import path_from
-    from .simulation import JointLimitStop, SimulationError, SimulationResult, simulate
+    from .simulation import (
+        ForceInputError,
+        ForceTable,
+        JointLimitStop,
+        SimulationError,
+        SimulationResult,
+        simulate,
+    )
     from .simulation.control import simulate_control
 
 
@@ -184,7 +198,38 @@ def sweep(
     ``designs.parquet``; ``allow_limits``: a design beyond its joint limits is a row with
     its metrics and ``limit_samples`` > 0, not an error; ``resume`` continues and
     ``overwrite`` replaces the ``designs.parquet`` already in ``out`` (else refused).
-    Needs the ``upu3[sweep]`` extra (imported only here)."""
+    Needs the ``upu3[sweep]`` extra (imported only here).
+
+    Parameters
+    ----------
+    spec : str, path, mapping or SweepSpec
+        The designs: a ``[sweep]`` TOML file, its parsed mapping or a ``SweepSpec``.
+    out : str or path, optional
+        A folder for ``designs.parquet``; default none (the frame only).
+    scheduler : str, optional
+        The address of a running Dask scheduler (``tcp://host:port``); default a local
+        cluster of ``workers`` processes, started and closed here.
+    workers : int, optional
+        Worker processes of the local cluster (a count); default the CPUs.
+    resume, overwrite : bool
+        Continue, or replace, the ``designs.parquet`` already in ``out``.
+    chunk : int, optional
+        Designs per task (a count).
+    progress : bool
+        Draw a progress bar of the designs done on stderr.
+    allow_limits : bool
+        A design beyond its joint limits is a row with ``limit_samples`` > 0.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row a design: its parameters (SI units) and metrics.
+
+    Notes
+    -----
+    With a local cluster the workers are new processes that import the script: call
+    ``upu3.sweep`` under ``if __name__ == "__main__":`` in a script.
+    """
     from .analysis.sweep_run import run_sweep
 
     return run_sweep(
@@ -210,13 +255,18 @@ __all__ = [
     "BaseParameters",
     "ConditionLimits",
     "ConfigError",
+    "Configuration",
     "CosineMotion",
+    "ExampleError",
     "ExampleFit",
     "ExcitingTrajectory",
+    "ForceInputError",
+    "ForceTable",
     "HelixMotion",
     "Identification",
     "InverseDynamicsResult",
     "JointLimitStop",
+    "JointReactions",
     "KinematicJacobian",
     "LimitError",
     "LimitWarning",

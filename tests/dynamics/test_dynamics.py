@@ -221,7 +221,7 @@ CALLS = {
         upu3.solve_motion_chunks(m, upu3.paper_motion("combined", m), s.time, **kw)
     ),
     "Solver": lambda m, s, **kw: upu3.Solver(m, **kw).solve(
-        s.position, s.velocity, s.acceleration, time=s.time
+        s.position, s.velocity, s.acceleration, times=s.time
     ),
 }
 
@@ -326,7 +326,7 @@ def test_weights_beyond_the_limit_are_blamed_on_the_masses():
     inertia = {"cylinder_inertia": (1e9, 1e9, 1e9), "piston_inertia": (1e9, 1e9, 1e9)}
     m = heavy_model({**heavy, **inertia, "gravity": 1e4}, height=0.1, piston_length=0.3)
     with pytest.raises(upu3.MotionError, match="the masses or gravity are too large"):
-        upu3.inverse_dynamics(m, m.central_position, np.zeros(3), np.zeros(3), time=[0.5])
+        upu3.inverse_dynamics(m, m.central_position, np.zeros(3), np.zeros(3), times=[0.5])
 
 
 def test_forces_within_the_limit_pass():
@@ -443,15 +443,13 @@ def test_symmetry_a_motion_turned_by_120_degrees_permutes_the_legs(case, method)
 @given(cases(), st.floats(0.1, 10.0), st.sampled_from(list(upu3.METHODS)))
 def test_linearity_in_the_masses(case, k, method):
     m, motion, t = case
-    scaled = upu3.Manipulator(
-        **{
-            **m.to_dict(),
-            "cylinder_mass": k * m.cylinder_mass,
-            "piston_mass": k * m.piston_mass,
-            "platform_mass": k * m.platform_mass,
-            "cylinder_inertia": tuple(k * v for v in m.cylinder_inertia),
-            "piston_inertia": tuple(k * v for v in m.piston_inertia),
-        }
+    scaled = dataclasses.replace(
+        m,
+        cylinder_mass=k * m.cylinder_mass,
+        piston_mass=k * m.piston_mass,
+        platform_mass=k * m.platform_mass,
+        cylinder_inertia=tuple(k * v for v in m.cylinder_inertia),
+        piston_inertia=tuple(k * v for v in m.piston_inertia),
     )
     base = upu3.solve_motion(m, motion, t, method=method)
     np.testing.assert_allclose(

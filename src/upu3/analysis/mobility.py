@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -34,10 +33,9 @@ from ..conditioning import (
 from ..kinematics.constraints import axis_text, constraint_couples, oriented_axis
 from ..kinematics.inverse import Configuration, inverse_kinematics
 from ..model.constants import Model, as_model
+from ..model.manipulator import Manipulator  # at run time: typing.get_type_hints resolves it
 from ..spatial import Z0, apply, cross
-
-if TYPE_CHECKING:
-    from ..model.manipulator import Manipulator
+from ..views import Viewed
 
 RANK_TOLERANCE = FREE_TOLERANCE  # singular values below this fraction of the largest are zero
 # A condition number beyond these is "near" a singularity and "at" one: the default
@@ -55,8 +53,8 @@ def leg_directions(configuration: Configuration) -> np.ndarray:
     return configuration.p20[..., 0, :]
 
 
-@dataclass(frozen=True)
-class MobilityReport:
+@dataclass(frozen=True, repr=False)
+class MobilityReport(Viewed):
     """Mobility along N samples.
 
     Attributes

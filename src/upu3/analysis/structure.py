@@ -250,7 +250,7 @@ def stiffness(
         if array.shape[0] != n:
             raise MotionError(f"{name}: shape {array.shape} does not match position ({n}, 3)")
     dynamics = inverse_dynamics(
-        manipulator, position, velocity, acceleration, time=times, reactions=False,
+        manipulator, position, velocity, acceleration, times=times, reactions=False,
         limits=limits, allow_limits=allow_limits, engine=engine,
     )  # fmt: skip
     external = np.zeros_like(position)

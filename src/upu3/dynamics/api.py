@@ -18,19 +18,27 @@ Every option after the arrays is a keyword; ``engine="compiled"`` (default) or
 from __future__ import annotations
 
 from collections.abc import Iterator
-from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..conditioning import DEFAULT_LIMITS, ConditionLimits
 from ..model.constants import Model, as_model
+from ..model.manipulator import Manipulator  # at run time: typing.get_type_hints resolves it
 from ..motion.base import Motion, sample_times
-from .core import ENGINES, METHODS, MULTIPLIER_METHODS, Method, array_pieces, options, solve_pieces
+from .core import (
+    ENGINES,
+    METHODS,
+    MULTIPLIER_METHODS,
+    EngineName,
+    Method,
+    MethodName,
+    array_pieces,
+    options,
+    solve_pieces,
+)
 from .kernel import FORCE_LIMIT
 from .result import Gathered, InverseDynamicsResult
-
-if TYPE_CHECKING:
-    from ..model.manipulator import Manipulator
 
 __all__ = [
     "ENGINES",
@@ -47,18 +55,18 @@ __all__ = [
 
 def inverse_dynamics(
     manipulator: Manipulator | Model,
-    position: np.ndarray,
-    velocity: np.ndarray,
-    acceleration: np.ndarray,
+    position: ArrayLike,
+    velocity: ArrayLike,
+    acceleration: ArrayLike,
     *,
-    method: str = "recursive",
-    time: np.ndarray | None = None,
+    method: MethodName = "recursive",
+    times: ArrayLike | None = None,
     reactions: bool = True,
     limits: ConditionLimits = DEFAULT_LIMITS,
     chunk: int | None = None,
     threads: int = 1,
     allow_limits: bool = False,
-    engine: str = "compiled",
+    engine: EngineName = "compiled",
 ) -> InverseDynamicsResult:
     """Forces and powers of the three actuators for a prescribed motion of G.
 
@@ -75,8 +83,9 @@ def inverse_dynamics(
     method : str
         ``"recursive"`` (eqs. 12-17) or ``"lagrange"`` (eqs. 18-23); see :data:`METHODS`.
         This and every option below are keywords.
-    time : array_like, shape (N,), optional
-        Times of the samples, s; carried into the result and error messages.
+    times : array_like, shape (N,), optional
+        Times of the samples, s; carried into the result (``result.time``) and error
+        messages.
     reactions : bool
         Also compute the joint reactions and the orientation-holding moment
         (default); ``False`` computes the forces alone, faster.
@@ -114,7 +123,7 @@ def inverse_dynamics(
         method=method, engine=engine, reactions=reactions, limits=limits, threads=threads,
         allow_limits=allow_limits, chunk=chunk,
     )  # fmt: skip
-    pieces, n = array_pieces(position, velocity, acceleration, time, settings.chunk, engine)
+    pieces, n = array_pieces(position, velocity, acceleration, times, settings.chunk, engine)
     gathered = Gathered(n)
     for piece in solve_pieces(as_model(manipulator), pieces, settings):
         gathered.add(piece)
@@ -124,15 +133,15 @@ def inverse_dynamics(
 def solve_motion(
     manipulator: Manipulator | Model,
     motion: Motion,
-    times: np.ndarray,
+    times: ArrayLike,
     *,
-    method: str = "recursive",
+    method: MethodName = "recursive",
     reactions: bool = True,
     limits: ConditionLimits = DEFAULT_LIMITS,
     chunk: int | None = None,
     threads: int = 1,
     allow_limits: bool = False,
-    engine: str = "compiled",
+    engine: EngineName = "compiled",
 ) -> InverseDynamicsResult:
     """:func:`inverse_dynamics` along a motion sampled at ``times`` (shape (N,), s).
 
@@ -141,6 +150,31 @@ def solve_motion(
     ``chunk`` samples are computed ``chunk`` at a time (:func:`solve_motion_chunks`), with
     the same result. The joint limits are checked as by :func:`inverse_dynamics`
     (``allow_limits``).
+
+    Parameters
+    ----------
+    manipulator : Manipulator or Model
+        The mechanism.
+    motion : Motion
+        A motion of G (:func:`~upu3.motion.cosine.paper_motion`, a
+        :class:`~upu3.motion.table.TableMotion`, ...), defined for ``0 <= t <= duration``.
+    times : array_like, shape (N,)
+        Increasing times within the motion, s.
+    method, reactions, limits, chunk, threads, allow_limits, engine
+        As for :func:`inverse_dynamics` (``limits`` dimensionless condition numbers,
+        ``chunk`` and ``threads`` counts).
+
+    Returns
+    -------
+    InverseDynamicsResult
+        With the times, and the manipulator it was solved on (:attr:`model`).
+
+    Raises
+    ------
+    MotionError
+        Times that do not increase or leave the motion; a force beyond the force limit.
+    UnreachablePoseError, SingularPoseError, LimitError
+        As for :func:`inverse_dynamics`.
     """
     times = sample_times(motion.duration, times)
     settings = options(
@@ -157,15 +191,15 @@ def solve_motion(
 def solve_motion_chunks(
     manipulator: Manipulator | Model,
     motion: Motion,
-    times: np.ndarray,
+    times: ArrayLike,
     *,
-    method: str = "recursive",
+    method: MethodName = "recursive",
     reactions: bool = True,
     limits: ConditionLimits = DEFAULT_LIMITS,
     chunk: int | None = None,
     threads: int = 1,
     allow_limits: bool = False,
-    engine: str = "compiled",
+    engine: EngineName = "compiled",
 ) -> Iterator[InverseDynamicsResult]:
     """:func:`solve_motion`, ``chunk`` samples at a time: the results of consecutive
     pieces of ``times``, each computed when the previous one has been taken.
@@ -209,30 +243,47 @@ def solve_motion_chunks(
 
 def inverse_dynamics_chunks(
     manipulator: Manipulator | Model,
-    position: np.ndarray,
-    velocity: np.ndarray,
-    acceleration: np.ndarray,
+    position: ArrayLike,
+    velocity: ArrayLike,
+    acceleration: ArrayLike,
     *,
-    method: str = "recursive",
-    time: np.ndarray | None = None,
+    method: MethodName = "recursive",
+    times: ArrayLike | None = None,
     reactions: bool = True,
     limits: ConditionLimits = DEFAULT_LIMITS,
     chunk: int | None = None,
     threads: int = 1,
     allow_limits: bool = False,
-    engine: str = "compiled",
+    engine: EngineName = "compiled",
 ) -> Iterator[InverseDynamicsResult]:
     """:func:`inverse_dynamics`, ``chunk`` samples at a time (see
     :func:`solve_motion_chunks`): the results of consecutive pieces of the samples.
 
     The arrays are checked whole (shapes, finite values) before any piece is computed.
+
+    Parameters
+    ----------
+    manipulator : Manipulator or Model
+        The mechanism.
+    position, velocity, acceleration : array_like, shape (N, 3)
+        Of G in frame 0; m, m/s, m/s^2.
+    method, times, reactions, limits, threads, allow_limits, engine
+        As for :func:`inverse_dynamics` (``times`` in s).
+    chunk : int, optional
+        Samples per piece (the last may be shorter), >= 1; default as for
+        :func:`inverse_dynamics`.
+
+    Yields
+    ------
+    InverseDynamicsResult
+        Of samples ``k * chunk`` to ``(k + 1) * chunk``, k = 0, 1, ...
     """
     model = as_model(manipulator)
     settings = options(
         method=method, engine=engine, reactions=reactions, limits=limits, threads=threads,
         allow_limits=allow_limits, chunk=chunk,
     )  # fmt: skip
-    pieces, _ = array_pieces(position, velocity, acceleration, time, settings.chunk, engine)
+    pieces, _ = array_pieces(position, velocity, acceleration, times, settings.chunk, engine)
     return solve_pieces(model, pieces, settings, stacklevel=2)
 
 

@@ -14,11 +14,12 @@ from __future__ import annotations
 import warnings
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
 from ..conditioning import ConditionLimits, WarningTally
-from ..errors import MotionError, sample_number, samples_numbered_from, show, show_time
+from ..errors import MotionError, at_sample, sample_number, samples_numbered_from, show, show_time
 from ..kinematics.limits import check_joint_limits
 from ..model.checks import LIMITS
 from ..model.constants import Model
@@ -32,6 +33,10 @@ from .samples import checked_batch, kernel_batch
 from .threads import check_threads
 
 # A reference: (model, position, velocity, acceleration, time, reactions, limits) -> result.
+# The names a caller may give (typed as Literals: a type checker refuses a misspelling).
+MethodName = Literal["recursive", "lagrange"]
+EngineName = Literal["compiled", "reference"]
+
 MethodFunction = Callable[
     [Model, np.ndarray, np.ndarray, np.ndarray, "np.ndarray | None", bool, ConditionLimits],
     InverseDynamicsResult,
@@ -188,6 +193,9 @@ def solve_pieces(
                         within = False
                 if refuse_forces and not within:
                     _check_forces(model, result, method, packed, limits, motion)
+            # The result knows its manipulator (summary()'s margins): set on the result
+            # just made, which no one else holds yet.
+            object.__setattr__(result, "model", model)
             yield result
     finally:
         tally.emit(stacklevel)
@@ -212,8 +220,9 @@ def _check_forces(
         raise MotionError(
             f"force = {force[i].tolist()!r} at {when}: overflows floating point; "
             f"acceleration = {result.acceleration[i].tolist()!r} m/s^2 or the masses are too "
-            "large"
-        )
+            "large",
+            parameter="force", limit=FORCE_LIMIT, **at_sample(i, time),
+        )  # fmt: skip
     beyond = np.abs(force) > FORCE_LIMIT
     if not np.any(beyond):
         return
@@ -235,10 +244,13 @@ def _check_forces(
             )[0].force
         else:
             static = method.reference(model, pose, at_rest, at_rest, None, False, limits).force
+    data = {"parameter": "force", "value": float(force[i, leg]), "limit": FORCE_LIMIT}
+    data |= at_sample(i, time, leg)
     if not np.all(np.abs(static) <= FORCE_LIMIT):
         raise MotionError(
             f"{head}; the weights alone need {show(np.max(np.abs(static)))} N in this pose: "
-            "the masses or gravity are too large for the mechanism"
+            "the masses or gravity are too large for the mechanism",
+            **data,
         )
     cause = (
         f"acceleration = {show(result.acceleration[i])} m/s^2, "
@@ -249,4 +261,4 @@ def _check_forces(
         cause += f" ({pace(float(time[i]))})"
     elif motion is not None:
         cause += f" (motion duration = {show(motion.duration)} s is too short)"
-    raise MotionError(f"{head}; the motion is too fast for the mechanism: {cause}")
+    raise MotionError(f"{head}; the motion is too fast for the mechanism: {cause}", **data)

@@ -36,8 +36,9 @@ solve go).
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -45,6 +46,8 @@ from ..errors import MotionError, show
 from ..model.constants import Model
 from ..model.manipulator import Manipulator
 from ..model.paper import LEG_NAMES
+from ..views import View, Viewed, data_frame, number
+from .integrals import interpolant_integrals
 
 if TYPE_CHECKING:  # result.py imports this module where summary() is called
     from .result import InverseDynamicsResult
@@ -56,6 +59,7 @@ SIZING_KEYS = (
     "peak_power",
     "positive_work",
     "negative_work",
+    "net_work",
     "peak_speed",
     "peak_acceleration",
     "stroke_min",
@@ -72,6 +76,7 @@ SIZING_UNITS = {
     "peak_power": "W",
     "positive_work": "J",
     "negative_work": "J",
+    "net_work": "J",
     "peak_speed": "m/s",
     "peak_acceleration": "m/s^2",
     "stroke_min": "m",
@@ -88,6 +93,7 @@ SIZING_TITLES = {
     "peak_power": "peak |P|",
     "positive_work": "work > 0",
     "negative_work": "work < 0",
+    "net_work": "net work",
     "peak_speed": "peak |v32|",
     "peak_acceleration": "peak |a32|",
     "stroke_min": "stroke min",
@@ -97,8 +103,8 @@ SIZING_TITLES = {
 }
 
 
-@dataclass(frozen=True)
-class ActuatorSizing:
+@dataclass(frozen=True, repr=False)
+class ActuatorSizing(Viewed):
     """What one actuator must deliver along a run.
 
     Attributes
@@ -155,9 +161,14 @@ class ActuatorSizing:
         manipulator's limits were given, :data:`MARGIN_KEYS`; SI units."""
         return {key: getattr(self, key) for key in self.keys}
 
+    def view(self) -> View:
+        """Each number with its unit."""
+        facts = [(key, f"{number(getattr(self, key))} {SIZING_UNITS[key]}") for key in self.keys]
+        return View(f"ActuatorSizing {self.name}", facts)
 
-@dataclass(frozen=True)
-class Sizing:
+
+@dataclass(frozen=True, repr=False)
+class Sizing(Viewed):
     """The sizing of the three actuators along one run.
 
     Attributes
@@ -174,6 +185,10 @@ class Sizing:
     stroke_limit : (float, float) or None
         The manipulator's ``limits.stroke`` the margins are measured to, m; None when the
         sizing was computed without the manipulator.
+
+    Notes
+    -----
+    Iterating gives ``A``, ``B``, ``C``; :meth:`to_frame` has one row per actuator.
     """
 
     A: ActuatorSizing
@@ -199,9 +214,46 @@ class Sizing:
             raise KeyError(f"no actuator {name!r}: the actuators are {', '.join(LEG_NAMES)}")
         return getattr(self, name)
 
+    def __iter__(self) -> Iterator[ActuatorSizing]:
+        return iter(self.actuators)
+
+    def __len__(self) -> int:
+        return len(LEG_NAMES)
+
     def to_dict(self) -> dict[str, dict[str, float]]:
-        """``{"A": {...}, "B": {...}, "C": {...}}``, each as :meth:`ActuatorSizing.to_dict`."""
+        """``{"A": {...}, "B": {...}, "C": {...}}``, each as :meth:`ActuatorSizing.to_dict`
+        (every number, ``net_work`` included)."""
         return {item.name: item.to_dict() for item in self.actuators}
+
+    def units(self) -> dict[str, str]:
+        """The unit of each key of an actuator's :meth:`~ActuatorSizing.to_dict`."""
+        return {key: SIZING_UNITS[key] for key in self.keys}
+
+    def to_frame(self) -> Any:
+        """A pandas DataFrame: one row per actuator (index ``A``, ``B``, ``C``), the keys
+        of :meth:`to_dict` as columns, their units in ``frame.attrs["units"]``. Needs
+        pandas (imported here only)."""
+        columns = {key: np.array([getattr(item, key) for item in self]) for key in self.keys}
+        frame = data_frame(columns, self.units(), "Sizing")
+        frame.index = list(LEG_NAMES)
+        frame.index.name = "actuator"
+        return frame
+
+    def view(self) -> View:
+        """Samples, duration, the peak yaw moment and a table of every key per actuator."""
+        facts = [
+            ("samples", number(self.samples)),
+            ("duration", f"{number(self.duration)} s"),
+            ("peak |M_yaw|", f"{number(self.peak_yaw_moment)} N m"),
+        ]
+        if self.stroke_limit is not None:
+            facts.append(("stroke limit", f"{number(self.stroke_limit[0])} .. "
+                          f"{number(self.stroke_limit[1])} m"))  # fmt: skip
+        rows = [
+            (f"{key} {SIZING_UNITS[key]}", *(number(getattr(a, key)) for a in self))
+            for key in self.keys
+        ]
+        return View("Sizing of actuators A, B, C", facts, ("", *LEG_NAMES), rows)
 
 
 def size_actuators(
@@ -214,7 +266,7 @@ def size_actuators(
     ----------
     result : InverseDynamicsResult
         With its samples' times (a result of ``solve_motion``, or of ``inverse_dynamics``
-        given ``time``), two or more, increasing.
+        given ``times``), two or more, increasing.
     manipulator : Manipulator or Model, optional
         The manipulator the result was solved on: its stroke limits (``[limits] stroke``,
         by default ``[0, l2]``) give each actuator's ``stroke_margin_low`` and
@@ -231,7 +283,7 @@ def size_actuators(
     if time is None:
         raise MotionError(
             "summary: the result has no times (the work and RMS force are integrals over "
-            "time: solve a motion, or give inverse_dynamics time=...)"
+            "time: solve a motion, or give inverse_dynamics times=...)"
         )
     if len(result) < 2:
         raise MotionError(
@@ -293,77 +345,3 @@ def _stroke_limit(manipulator: Manipulator | Model | None) -> tuple[float, float
         )
     low, high = manipulator.joint_limits.stroke
     return float(low), float(high)
-
-
-# Three-point Gauss-Legendre on [-1, 1]: exact for polynomials up to degree 5.
-_GAUSS_NODES = np.array([-np.sqrt(0.6), 0.0, np.sqrt(0.6)])
-_GAUSS_WEIGHTS = np.array([5.0, 8.0, 5.0]) / 9.0
-
-
-def _panels(time: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The interpolant's panels: the first of the three samples each parabola passes
-    through, and the interval ``[start, end]`` (sample indices) it covers."""
-    n = len(time)
-    first = np.arange(0, n - 2, 2)
-    start, end = first, first + 2
-    if n % 2 == 0:  # the last interval, on the parabola through the last three samples
-        first = np.append(first, n - 3)
-        start, end = np.append(start, n - 2), np.append(end, n - 1)
-    return first, start, end
-
-
-def interpolant_integrals(
-    time: np.ndarray, signal: np.ndarray, other: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``int max(q, 0)``, ``int min(q, 0)`` of the interpolant ``q`` of ``signal`` and
-    ``int r^2`` of the interpolant ``r`` of ``other`` (both (N, k)), over ``time`` (N,)."""
-    if len(time) == 2:  # one straight line
-        c0s, c1s = signal[:1], (signal[1:] - signal[:1]) / (time[1] - time[0])
-        c0r, c1r = other[:1], (other[1:] - other[:1]) / (time[1] - time[0])
-        c2s, c2r = np.zeros_like(c0s), np.zeros_like(c0r)
-        low, high = np.zeros(1), np.array([time[1] - time[0]])
-    else:
-        first, start, end = _panels(time)
-        t0, t1, t2 = time[first], time[first + 1], time[first + 2]
-        low, high = time[start] - t0, time[end] - t0  # in s = t - t0
-        c0s, c1s, c2s = _parabola(t0, t1, t2, signal[first], signal[first + 1], signal[first + 2])
-        c0r, c1r, c2r = _parabola(t0, t1, t2, other[first], other[first + 1], other[first + 2])
-    low, high = low[:, None], high[:, None]
-    positive, negative = _signed_parts(c0s, c1s, c2s, low, high)
-    half, middle = (high - low) / 2, (high + low) / 2
-    square = 0.0
-    for node, weight in zip(_GAUSS_NODES, _GAUSS_WEIGHTS, strict=True):
-        s = middle + half * node
-        square = square + weight * half * (c0r + c1r * s + c2r * s * s) ** 2
-    return positive.sum(axis=0), negative.sum(axis=0), np.sum(square, axis=0)
-
-
-def _parabola(t0, t1, t2, y0, y1, y2) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``c0 + c1 s + c2 s^2``, ``s = t - t0``, through the three samples (Newton's
-    divided differences); times (M,), values (M, k)."""
-    h0, h1 = (t1 - t0)[:, None], (t2 - t1)[:, None]
-    d01, d12 = (y1 - y0) / h0, (y2 - y1) / h1
-    c2 = (d12 - d01) / (h0 + h1)
-    return y0, d01 - c2 * h0, c2
-
-
-def _signed_parts(c0, c1, c2, low, high) -> tuple[np.ndarray, np.ndarray]:
-    """Integrals over ``[low, high]`` of the positive and of the negative part of each
-    ``c0 + c1 s + c2 s^2``: split at its zeros inside the interval, where it keeps one
-    sign on each piece."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        root = np.sqrt(c1 * c1 - 4.0 * c2 * c0)  # NaN: no real zero
-        q = -0.5 * (c1 + np.copysign(root, c1))  # the stable form of the two roots
-        quadratic = c2 != 0
-        first = np.where(quadratic, q / c2, -c0 / c1)
-        second = np.where(quadratic, c0 / q, np.nan)
-    zeros = np.stack([first, second], axis=-1)
-    inside = np.isfinite(zeros) & (zeros > low[..., None]) & (zeros < high[..., None])
-    zeros = np.sort(np.where(inside, zeros, high[..., None]), axis=-1)
-    start = np.broadcast_to(low, c0.shape)[..., None]
-    end = np.broadcast_to(high, c0.shape)[..., None]
-    cuts = np.concatenate([start, zeros, end], axis=-1)
-    a, b, c = c0[..., None], c1[..., None], c2[..., None]
-    antiderivative = cuts * (a + cuts * (b / 2 + cuts * c / 3))
-    pieces = np.diff(antiderivative, axis=-1)
-    return np.sum(np.maximum(pieces, 0.0), axis=-1), np.sum(np.minimum(pieces, 0.0), axis=-1)

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Literal
 
 import numpy as np
 
@@ -35,23 +35,23 @@ from ..errors import (
     LimitWarning,
     MotionError,
     UnreachablePoseError,
+    at_sample,
     sample_number,
     show,
 )
 from ..model.constants import Model, as_model
+from ..model.manipulator import Manipulator  # at run time: typing.get_type_hints resolves it
 from ..model.paper import LEG_NAMES
 from ..spatial import cross
+from ..views import Viewed
 from .inverse import slider_outside_cylinder, universal_joint_angles
-from .limits import first_violation, joint_limit_text
-
-if TYPE_CHECKING:
-    from ..model.manipulator import Manipulator
+from .limits import first_violation, joint_limit_text, limit_data
 
 ASSEMBLY_MODES = ("below", "above")
 
 
-@dataclass(frozen=True)
-class KinematicJacobian:
+@dataclass(frozen=True, repr=False)
+class KinematicJacobian(Viewed):
     """The Jacobians between the platform position and the slider positions at N poses
     (result of :func:`kinematic_jacobian`).
 
@@ -91,7 +91,7 @@ def _slider_text(index: int, sliders: np.ndarray) -> str:
 def forward_kinematics(
     manipulator: Manipulator | Model,
     sliders: np.ndarray,
-    assembly: str = "below",
+    assembly: Literal["below", "above"] = "below",
     limits: ConditionLimits = DEFAULT_LIMITS,
     allow_limits: bool = False,
 ) -> np.ndarray:
@@ -161,10 +161,13 @@ def forward_kinematics(
     outside = slider_outside_cylinder(model, sliders)
     if outside is not None:
         i, leg, rule = outside
+        value = float(sliders[i, leg])
         raise UnreachablePoseError(
             f"{_slider_text(i, sliders)}: leg {LEG_NAMES[leg]} slider position "
-            f"lambda32 = {float(sliders[i, leg])!r} m is {rule}"
-        )
+            f"lambda32 = {value!r} m is {rule}",
+            parameter="sliders", value=value,
+            limit=0.0 if value < 0.0 else float(model.cylinder_length), **at_sample(i, None, leg),
+        )  # fmt: skip
     _check_stroke(model, sliders, allow_limits)
     centres = _sphere_centres(model)
     radius2 = (sliders + model.piston_length) ** 2  # |A1A4|^2 = (lambda32 + l3)^2, eq. (1)
@@ -186,8 +189,9 @@ def forward_kinematics(
             f"{_slider_text(i, sliders)}: no platform position has these leg lengths "
             f"|A1A4| = lambda32 + l3 = {show(lengths, 200)} m: the three spheres of those radii "
             f"about A1 - (A4 - G) do not meet (the squared distance of G from the base plane "
-            f"would be {float(height2[i])!r} m^2 < 0)"
-        )
+            f"would be {float(height2[i])!r} m^2 < 0)",
+            parameter="sliders", value=float(height2[i]), limit=0.0, **at_sample(i),
+        )  # fmt: skip
     side = 1.0 if assembly == "below" else -1.0
     position = centres[0] + in_plane + (side * np.sqrt(height2))[:, None] * normal
     legs = position[:, None, :] - centres  # A4 - A1 = G + o - A1
@@ -218,7 +222,10 @@ def _check_stroke(model: Model, sliders: np.ndarray, allow: bool) -> None:
         f"(limits.stroke = [{low!r}, {high!r}])"
     )
     if not allow:
-        raise LimitError(text)
+        raise LimitError(
+            text, parameter="limits.stroke", value=value, limit=(low, high),
+            **at_sample(int(i), None, int(leg)),
+        )  # fmt: skip
     count = int(np.count_nonzero(np.any(beyond, axis=1)))
     warnings.warn(
         LimitWarning(f"{text}; {count} sample(s) beyond the joint limits (allowed)"), stacklevel=3
@@ -244,7 +251,8 @@ def _check_angles(model: Model, sliders: np.ndarray, position: np.ndarray, allow
         + f" at G = {show(position[i].tolist(), 200)}"
     )
     if not allow:
-        raise LimitError(text)
+        data = limit_data(limits, joint, float(joints[i, leg, joint]))
+        raise LimitError(text, **data, **at_sample(i, None, leg))
     warnings.warn(
         LimitWarning(f"{text}; {count} sample(s) beyond the joint limits (allowed)"), stacklevel=3
     )

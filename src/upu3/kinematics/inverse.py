@@ -17,7 +17,6 @@ of ``p_k0``.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -30,13 +29,12 @@ from ..conditioning import (
     check_condition,
     constraint_condition,
 )
-from ..errors import UnreachablePoseError, sample_number, show_time
+from ..errors import UnreachablePoseError, at_sample, sample_number, show_time
 from ..model.constants import Model, as_model
+from ..model.manipulator import Manipulator  # at run time: typing.get_type_hints resolves it
 from ..model.paper import LEG_NAMES
 from ..spatial import P32, U1, U3, Z0, apply, apply_transpose, cross, rot_z, rotate_about
-
-if TYPE_CHECKING:
-    from ..model.manipulator import Manipulator
+from ..views import Viewed
 
 
 def sample_text(index: int, time: np.ndarray | None) -> str:
@@ -53,8 +51,8 @@ def _pose_text(index: int, position: np.ndarray, time: np.ndarray | None) -> str
     return f"position[{sample_number(index)}] = {shown!r} at {sample_text(index, time)}"
 
 
-@dataclass(frozen=True)
-class Configuration:
+@dataclass(frozen=True, repr=False)
+class Configuration(Viewed):
     """The pose of every joint for N platform positions (result of :func:`inverse_kinematics`).
 
     Attributes
@@ -124,10 +122,19 @@ def slider_message(
     )
 
 
+def slider_data(
+    manipulator: Manipulator | Model, i: int, leg: int, value: float, time: np.ndarray | None
+) -> dict:
+    """The data of the error of :func:`slider_message`: the pose, the slider position
+    ``value`` (m) and the bound it is beyond (0, or the cylinder's length ``l2``, m)."""
+    bound = 0.0 if value < 0.0 else float(as_model(manipulator).cylinder_length)
+    return {"parameter": "position", "value": value, "limit": bound, **at_sample(i, time, leg)}
+
+
 def inverse_kinematics(
     manipulator: Manipulator | Model,
     position: np.ndarray,
-    time: np.ndarray | None = None,
+    times: np.ndarray | None = None,
     limits: ConditionLimits = DEFAULT_LIMITS,
     yaw: np.ndarray | None = None,
     axis: np.ndarray | None = None,
@@ -141,8 +148,8 @@ def inverse_kinematics(
     position : array_like, shape (N, 3)
         Position of G in frame 0, m. The platform keeps the orientation of
         the central configuration.
-    time : ndarray, shape (N,), optional
-        Times of the samples, s; only used to name the time in error messages.
+    times : ndarray, shape (N,), optional
+        Times of the samples, s; only used to name the times in error messages.
     limits : ConditionLimits
         When to warn about, and when to refuse, a pose near a singularity.
     yaw : ndarray, shape (N,), optional
@@ -178,30 +185,33 @@ def inverse_kinematics(
     check_condition(
         gimbal,
         limits,
-        time,
-        lambda i, leg, value: gimbal_message(position, i, leg, value, time),
+        times,
+        lambda i, leg, value: gimbal_message(position, i, leg, value, times),
+        legs=True,
     )
     slider_position = length - model.piston_length  # lambda32 = |A1A4| - l3
     outside = slider_outside_cylinder(model, slider_position)
     if outside is not None:
         i, leg, _ = outside
+        value = float(slider_position[i, leg])
         raise UnreachablePoseError(
-            slider_message(model, position, i, leg, float(slider_position[i, leg]), time)
+            slider_message(model, position, i, leg, value, times),
+            **slider_data(model, i, leg, value, times),
         )
     actuation = actuation_condition(leg_vector / length[..., None])
     check_condition(
         actuation[:, None],
         limits,
-        time,
-        lambda i, leg, value: actuation_message(position, i, value, time),
+        times,
+        lambda i, leg, value: actuation_message(position, i, value, times),
     )
     p10, p21, p20, p30 = leg_rotations(model, cross_angle, cylinder_angle)
     constraint = constraint_condition(_couples(p10, p20))
     check_condition(
         constraint[:, None],
         limits,
-        time,
-        lambda i, leg, value: constraint_message(position, i, value, time),
+        times,
+        lambda i, leg, value: constraint_message(position, i, value, times),
     )
     return Configuration(
         platform_position=position,

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -11,11 +10,10 @@ from ..arrays import as_samples
 from ..conditioning import DEFAULT_LIMITS, ConditionLimits
 from ..errors import MotionError
 from ..model.constants import Model, as_model
+from ..model.manipulator import Manipulator  # at run time: typing.get_type_hints resolves it
 from ..spatial import U1, Z0, apply_transpose, cross, cross_u3
+from ..views import Viewed
 from .inverse import Configuration, inverse_kinematics, leg_vector_in_frame2
-
-if TYPE_CHECKING:
-    from ..model.manipulator import Manipulator
 
 
 def platform_point_motion(
@@ -128,8 +126,8 @@ def joint_accelerations(
     return np.einsum("nlij,nlj->nli", q_inverse, s_column)
 
 
-@dataclass(frozen=True)
-class Kinematics:
+@dataclass(frozen=True, repr=False)
+class Kinematics(Viewed):
     """Positions, velocities and accelerations of every joint for N samples.
 
     Attributes
@@ -174,7 +172,7 @@ def solve_kinematics(
     position: np.ndarray,
     velocity: np.ndarray,
     acceleration: np.ndarray,
-    time: np.ndarray | None = None,
+    times: np.ndarray | None = None,
     limits: ConditionLimits = DEFAULT_LIMITS,
     yaw: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
     axis: np.ndarray | None = None,
@@ -184,10 +182,36 @@ def solve_kinematics(
     ``yaw = (angle, rate, acceleration)`` (each (N,); rad, rad/s, rad/s^2) turns the
     platform about the unit ``axis`` (3,) through G (default +z0), for base axes that
     let it (forward dynamics, about :func:`upu3.kinematics.constraints.permanent_free_axis`).
+
+    Parameters
+    ----------
+    manipulator : Manipulator or Model
+        The mechanism.
+    position, velocity, acceleration : array_like, shape (N, 3)
+        Of G in frame 0; m, m/s, m/s^2 (a single sample may be given as shape (3,)).
+    times : array_like, shape (N,), optional
+        Times of the samples, s, named in error messages.
+    limits : ConditionLimits
+        When to warn about, and when to refuse, poses near a singularity.
+    yaw : (ndarray, ndarray, ndarray), optional
+        The platform's rotation about ``axis``: angle, rate, acceleration, each (N,);
+        rad, rad/s, rad/s^2.
+    axis : ndarray, shape (3,), optional
+        Unit axis of that rotation through G, frame 0 (default +z0).
+
+    Returns
+    -------
+    Kinematics
+        The joints' positions, velocities and accelerations (eqs. 5-7, 9-11).
+
+    Raises
+    ------
+    UnreachablePoseError, SingularPoseError
+        As :func:`~upu3.kinematics.inverse.inverse_kinematics`.
     """
     model = as_model(manipulator)
     angle, rate, turn = (None, None, None) if yaw is None else yaw
-    configuration = inverse_kinematics(model, position, time, limits, angle, axis)
+    configuration = inverse_kinematics(model, position, times, limits, angle, axis)
     n = configuration.platform_position.shape[0]
     velocity = as_samples(velocity, "velocity")
     acceleration = as_samples(acceleration, "acceleration")

@@ -23,10 +23,10 @@ import numpy as np
 
 from ..spatial import cross, rot_x, rot_z
 from .checks import friction_per_actuator
+from .limits import Limits  # at run time: typing.get_type_hints(Model) resolves it
 from .paper import LEG_AZIMUTHS
 
-if TYPE_CHECKING:
-    from .limits import Limits
+if TYPE_CHECKING:  # manipulator.py imports this module
     from .manipulator import Manipulator
 
 

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -27,12 +26,13 @@ from ..kinematics.constraints import permanent_free_axis
 from ..kinematics.inverse import inverse_kinematics
 from ..kinematics.velocity import solve_kinematics
 from ..model.constants import Model, as_model
+from ..model.manipulator import Manipulator  # at run time: typing.get_type_hints resolves it
 from .equations import free_axis as free_axis  # re-exported: simulate's free rotation
 from .equations import generalized_forces
 from .forces import (
     ForceInput,
+    ForceInputError,
     SimulationError,
-    _ForceInputError,
     _initial_state_origin,
     force_function,
     largest_force,
@@ -40,9 +40,6 @@ from .forces import (
 from .forces import simulation_times as simulation_times  # re-exported: the command's
 from .joint_stops import CROSSING_TOLERANCE, JointLimitStop, LimitCrossing
 from .result import SimulationResult
-
-if TYPE_CHECKING:
-    from ..model.manipulator import Manipulator
 
 # The pose prefix of a kinematics message about one sample ("position[0] = [...] at sample
 # 0: "): inside the integrator every state is a batch of its own, so only the time counts.
@@ -85,7 +82,8 @@ def simulate(
         ``f_A, f_B, f_C`` (N) against time: a table (interpolated by a cubic
         spline) or a function of t (s) returning 3 values.
     t_span : (float, float), optional
-        Start and end, s; default the table's span (required with a callable).
+        Start and end, s; default the span of ``times`` when given, else the table's
+        span (with a callable, ``t_span`` or ``times`` is required).
     initial_state : dict, optional
         ``position`` (3,), ``velocity`` (3,), ``yaw``, ``yaw_rate`` (the rotation about
         the free axis, rad, rad/s; only with a free axis); default the central
@@ -147,9 +145,18 @@ def simulate(
         raise MotionError(f"max_steps = {show(max_steps)}: must be an integer >= 1")
 
     force_of, table_span = force_function(forces)
+    if t_span is None and times is not None:
+        given = as_times(times, "times")  # the output times give the span
+        if given.shape[0] < 2:
+            raise MotionError(
+                f"times = {show(times)}: without t_span, two or more times (they give the span)"
+            )
+        t_span = (float(given[0]), float(given[-1]))
     if t_span is None:
         if table_span is None:
-            raise MotionError("t_span: required when the forces are a function")
+            raise MotionError(
+                "t_span: required when the forces are a function and no times are given"
+            )
         t_span = table_span
     start, end = (float(v) for v in t_span)
     if not (np.isfinite(start) and np.isfinite(end) and end > start):
@@ -209,7 +216,7 @@ def simulate(
     y0 = np.concatenate([q0, v0])
     try:
         rhs(start, y0)
-    except _ForceInputError:
+    except ForceInputError:
         raise
     except Upu3Error as error:
         raise SimulationError(f"{origin}: {_pose_reason(error)}") from None
@@ -233,7 +240,7 @@ def simulate(
                     break
                 try:
                     solver.step()
-                except (_ForceInputError, FloatingPointError):
+                except (ForceInputError, FloatingPointError):
                     raise
                 except Upu3Error:
                     # A trial stage of the step left the workspace (a slider out of its
@@ -275,7 +282,7 @@ def simulate(
                         reason=text,
                         partial=partial,
                     )
-        except (_ForceInputError, JointLimitStop):
+        except (ForceInputError, JointLimitStop):
             raise
         except Upu3Error as error:
             reason = str(error)
