@@ -93,36 +93,111 @@ LARGER_IS_BETTER = frozenset(
 )
 
 
-def pareto_designs(rows: dict[str, Sequence[float]], objectives: Sequence[str]) -> np.ndarray:
+def pareto_designs(
+    rows: dict[str, Sequence[float]],
+    objectives: Sequence[str],
+    *,
+    larger: Sequence[bool] | None = None,
+) -> np.ndarray:
     """The designs no other design beats on every one of ``objectives`` (names of the
-    sweep's metrics, each better smaller, or larger for :data:`LARGER_IS_BETTER`): indices
-    into the rows, by the first objective from best to worst. A design with a NaN
-    objective (it erred) is left out.
+    sweep's metrics): indices into the rows, by the first objective from best to worst
+    (ties by the next). A design with a NaN objective (it erred) is left out.
 
     Parameters
     ----------
     rows : mapping of str to sequence of float
-        The metrics of D designs (a sweep's rows or its DataFrame), each D values.
+        The metrics of D designs (a sweep's rows or its DataFrame), each D values, in their
+        SI units (the front does not depend on them).
     objectives : sequence of str
         Two or more metric names, e.g. ``("peak_force", "min_stiffness")``.
+    larger : sequence of bool, optional
+        Per objective, whether a larger value is the better (default: the metrics of
+        :data:`LARGER_IS_BETTER` larger, every other smaller).
     """
     if len(objectives) < 2:
         raise Upu3Error(f"objectives = {list(objectives)!r}: give two or more metrics")
+    if larger is None:
+        larger = [name in LARGER_IS_BETTER for name in objectives]
+    if len(larger) != len(objectives):
+        raise Upu3Error(
+            f"larger = {list(larger)!r}: one sense for each of the {len(objectives)} objectives"
+        )
     values = np.stack(
         [
-            np.asarray(rows[name], dtype=float) * (-1.0 if name in LARGER_IS_BETTER else 1.0)
-            for name in objectives
+            np.asarray(rows[name], dtype=float) * (-1.0 if up else 1.0)
+            for name, up in zip(objectives, larger, strict=True)
         ],
         -1,
     )  # (D, K), every column better smaller
     valid = np.flatnonzero(np.all(~np.isnan(values), axis=1))
-    front = []
-    for index in valid:
-        others = values[valid]
-        dominated = np.any(
-            np.all(others <= values[index], axis=1) & np.any(others < values[index], axis=1)
-        )
-        if not dominated:
-            front.append(index)
-    front = np.array(front, dtype=int)
+    if values.shape[1] == 2:
+        front = _front_of_two(values, valid)
+    else:
+        front = []
+        for index in valid:
+            others = values[valid]
+            dominated = np.any(
+                np.all(others <= values[index], axis=1) & np.any(others < values[index], axis=1)
+            )
+            if not dominated:
+                front.append(index)
+        front = np.array(front, dtype=int)
     return front[np.lexsort(values[front].T[::-1])] if front.size else front
+
+
+def _front_of_two(values: np.ndarray, valid: np.ndarray) -> np.ndarray:
+    """The non-dominated rows of the (D, 2) ``values`` (both better smaller) among
+    ``valid``, in O(D log D): by increasing first value, a row is on the front when its
+    second value is below that of every row before it (or it repeats the last row kept
+    exactly, which nothing then dominates)."""
+    order = valid[np.lexsort((values[valid, 1], values[valid, 0]))]
+    front: list[int] = []
+    for index in order:
+        if not front or values[index, 1] < values[front[-1], 1]:
+            front.append(int(index))
+        elif np.array_equal(values[index], values[front[-1]]):
+            front.append(int(index))
+    return np.array(front, dtype=int)
+
+
+# The objectives of a sweep's Pareto front when none are given (upu3 sweep's default).
+DEFAULT_OBJECTIVES = ("peak_force", "worst_condition")
+# The columns of a sweep's rows that are not objectives (no order on them).
+NOT_OBJECTIVES = frozenset({"reachable", "error"})
+
+
+def parse_objectives(text: str, metrics: Sequence[str]) -> tuple[tuple[str, bool], ...]:
+    """``upu3 sweep --objectives``' value, checked: comma-separated metric names, each
+    optionally ``:min`` or ``:max`` (the better end; default ``max`` for
+    :data:`LARGER_IS_BETTER`, ``min`` for every other) -> ``((name, larger), ...)``.
+
+    Parameters
+    ----------
+    text : str
+        E.g. ``"peak_force,min_stiffness"`` or ``"peak_power:min,min_clearance:max"``.
+    metrics : sequence of str
+        The metrics the sweep's rows have (:attr:`SweepSpec.metrics`): an objective not
+        among them is refused, naming them.
+    """
+    available = [name for name in metrics if name not in NOT_OBJECTIVES]
+    chosen: list[tuple[str, bool]] = []
+    for item in text.split(","):
+        name, _, sense = item.strip().partition(":")
+        if name not in available:
+            hint = ""
+            if name in LARGER_IS_BETTER:
+                hint = " (its section is not in the sweep's model)"
+            raise Upu3Error(
+                f"--objectives {text!r}: {name!r} is not a metric of this sweep{hint}; "
+                f"the metrics: {', '.join(available)}"
+            )
+        if sense not in ("", "min", "max"):
+            raise Upu3Error(
+                f"--objectives {text!r}: {item.strip()!r}: the sense is min or max, not {sense!r}"
+            )
+        if any(name == seen for seen, _ in chosen):
+            raise Upu3Error(f"--objectives {text!r}: {name!r} is given twice")
+        chosen.append((name, sense == "max" if sense else name in LARGER_IS_BETTER))
+    if len(chosen) < 2:
+        raise Upu3Error(f"--objectives {text!r}: give two or more metrics, comma-separated")
+    return tuple(chosen)

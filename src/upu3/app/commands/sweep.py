@@ -35,8 +35,9 @@ def register(commands) -> None:
         description="Solve every design of SPEC.toml ([sweep]: model, trajectory, samples, "
         "[sweep.grid] lists, [sweep.random] count, seed and [min, max] ranges of model keys "
         "such as geometry.base_radius) and write one row a design to DIR/designs.parquet "
-        "(SI units), the best designs to stdout and the Pareto front of (largest peak "
-        "force, worst condition number) to DIR/pareto.png and DIR/pareto.svg. Needs the "
+        "(SI units), the best designs to stdout and the Pareto front of --objectives "
+        "(default: largest peak force, worst condition number) to DIR/pareto.png and "
+        "DIR/pareto.svg. Needs the "
         "upu3[sweep] extra.",
     )
     sweep.add_argument("spec", metavar="SPEC.toml", help="the sweep specification")
@@ -76,6 +77,15 @@ def register(commands) -> None:
         action="store_true",
         help="replace DIR/designs.parquet (without --resume or --overwrite, a folder "
         "holding one is refused)",
+    )
+    sweep.add_argument(
+        "--objectives",
+        metavar="M[:min|max],...",
+        help="the metrics of the Pareto front (printed and drawn), two or more of the "
+        "rows' columns, each better smaller (min) or larger (max): default "
+        "peak_force,worst_condition; the structural metrics (min_stiffness, "
+        "lowest_frequency, min_clearance, min_buckling_margin) are better larger unless "
+        "given :min; the figure shows the first two",
     )
     sweep.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     sweep.add_argument(
@@ -128,6 +138,14 @@ def run(args: argparse.Namespace) -> int:
             "--connect-timeout: only with --scheduler (the local cluster is started here)"
         )
     spec = read_sweep_spec(args.spec)
+    objectives = None
+    if args.objectives is not None:
+        from ...analysis.sweep_designs import parse_objectives
+
+        try:
+            objectives = parse_objectives(args.objectives, list(spec.metrics))
+        except Upu3Error as error:
+            raise UsageError(str(error)) from None
     require_extra()
     frame = run_sweep(
         spec,
@@ -143,9 +161,9 @@ def run(args: argparse.Namespace) -> int:
         on_estimate=_say_estimate,
     )
     out = Path(args.out)
-    figures = pareto_figure(frame, out / FIGURE)
+    figures = pareto_figure(frame, out / FIGURE, objectives=objectives)
     write_stdout(
-        summary_text(frame, spec)
+        summary_text(frame, spec, objectives=objectives)
         + f"wrote {out / FILE} and {', '.join(str(path) for path in figures)}\n"
     )
     return 0
