@@ -61,3 +61,30 @@ def test_cli_refuses_a_bad_duration(capsys, tmp_path):
     status, out, err = run(capsys, "excite", "--duration", "0", "-o", str(tmp_path / "x.csv"))
     one_line_error(status, out, err)
     assert not (tmp_path / "x.csv").exists()
+
+
+def test_excitation_keeps_the_legs_clearance(capsys, tmp_path):
+    """With [collision] and a margin of 0.22 m (0.237 m at the central pose), the designed
+    motion keeps every pair of legs that far apart at every row, which the same design
+    without [collision] does not, and `upu3 excite --config` writes a table that
+    `upu3 solve` (which refuses a clearance below the margin) takes."""
+    from upu3.analysis.clearance import leg_clearance
+
+    sections = {"collision": {"cylinder_radius": 0.03, "piston_radius": 0.015}}
+    free = upu3.Manipulator.from_mapping(sections, "free.toml")
+    held = upu3.Manipulator.from_mapping(
+        {"collision": {**sections["collision"], "margin": 0.22}}, "held.toml"
+    )
+    options = {"duration": 2.0, "harmonics": 2, "iterations": 30, "rate": 50.0}
+    loose = upu3.exciting_trajectory(free, **options).motion
+    assert np.min(leg_clearance(free, loose.position)) < 0.22  # the margin binds
+    kept = upu3.exciting_trajectory(held, **options).motion
+    assert np.min(leg_clearance(held, kept.position)) >= 0.22
+    config = tmp_path / "held.toml"
+    config.write_text("[collision]\ncylinder_radius = 0.03\npiston_radius = 0.015\nmargin = 0.22\n")
+    out = tmp_path / "excite.csv"
+    argv = ["--duration", "2", "--harmonics", "2", "--iterations", "30", "--rate", "50"]
+    status, text, err = run(capsys, "excite", "--config", str(config), *argv, "-o", str(out))
+    assert status == 0, err
+    status, text, err = run(capsys, "solve", "--config", str(config), "--trajectory", str(out))
+    assert status == 0, err

@@ -10,8 +10,10 @@ that starts and ends at rest at the central pose (``x(0) = central``, and
 ``sum_k k alpha_k = 0``, ``sum_k k^2 beta_k = 0``: no velocity and no acceleration at
 ``t = 0``, hence at every multiple of ``T``), whose coefficients minimize the condition
 number of the stacked regressor of the base parameters (column-scaled) over one period,
-within the workspace, the joint limits, and the speed and force limits when given
-(Nelder-Mead on the coefficients; a motion breaking a limit is no candidate).
+within the workspace, the joint limits, the legs' clearance (``collision.margin``, as
+``upu3 solve`` holds it) when the file has ``[collision]``, and the speed and force limits
+when given (Nelder-Mead on the
+coefficients; a motion breaking a limit is no candidate).
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from ..dynamics.regressor import regressor
 from ..errors import LimitError, MotionError, SingularPoseError, UnreachablePoseError, show
 from ..model.manipulator import Manipulator
 from ..motion.table import TableMotion
+from .clearance import leg_clearance
 
 __all__ = ["ExcitingTrajectory", "base_condition", "exciting_trajectory"]
 
@@ -100,7 +103,9 @@ def exciting_trajectory(
     Parameters
     ----------
     manipulator : Manipulator
-        The mechanism (its geometry, limits and nominal parameters).
+        The mechanism (its geometry, limits and nominal parameters; with ``[collision]``
+        the motion keeps ``collision.margin`` between the legs, m, as ``upu3 solve``
+        holds it; the buckling margin of ``[structure]`` is not held here).
     duration : float
         Of the motion, s: a whole number of periods.
     harmonics : int
@@ -157,12 +162,11 @@ def exciting_trajectory(
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("error")  # a pose near a singularity: no candidate
+                if not _clear(manipulator, p):
+                    return _INFEASIBLE
                 if speed_limit is not None or force_limit is not None:
                     result = inverse_dynamics(manipulator, p, v, a, reactions=False, engine=engine)
-                    if speed_limit is not None and np.max(np.abs(
-                            result.joint_velocity[:, :, 2])) > speed_limit:  # fmt: skip
-                        return _INFEASIBLE
-                    if force_limit is not None and np.max(np.abs(result.force)) > force_limit:
+                    if not _held(result, speed_limit, force_limit):
                         return _INFEASIBLE
                 return base_condition(manipulator, p, v, a, base, engine=engine)
         except (*_REFUSED, Warning):
@@ -181,7 +185,8 @@ def exciting_trajectory(
     if start is None:
         raise MotionError(
             "excite: no motion about the central pose stays within the workspace and the "
-            "limits (loosen --speed-limit or --force-limit, or widen [limits])"
+            "limits (loosen --speed-limit or --force-limit, or widen [limits] or "
+            "collision.margin)"
         )
     best = minimize(
         lambda x: math.log(cost(x)), start, method="Nelder-Mead",
@@ -207,13 +212,31 @@ def exciting_trajectory(
 
 def _within(manipulator, p, v, a, speed_limit, force_limit, engine) -> bool:
     """Whether the samples stay within the workspace, the joint limits (no warning near a
-    singularity) and the speed and force limits."""
+    singularity), the legs' clearance ([collision]) and the speed and force limits."""
+    if not _clear(manipulator, p):
+        return False
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error")
             result = inverse_dynamics(manipulator, p, v, a, reactions=False, engine=engine)
     except (*_REFUSED, Warning):
         return False
+    return _held(result, speed_limit, force_limit)
+
+
+def _clear(manipulator: Manipulator, position: np.ndarray) -> bool:
+    """Whether every pair of legs keeps ``collision.margin`` (m) at the poses ``position``
+    (N, 3), as ``upu3 solve`` requires it; True without ``[collision]``. Poses a leg cannot
+    reach are the inverse kinematics' to refuse."""
+    structure = manipulator.structure
+    if structure is None or not structure.collision_given:
+        return True
+    clearance = leg_clearance(manipulator, position)
+    return not bool(np.any(clearance < structure.collision_margin))
+
+
+def _held(result, speed_limit, force_limit) -> bool:
+    """Whether the solved samples keep the speed and force limits."""
     if speed_limit is not None and np.max(np.abs(result.joint_velocity[:, :, 2])) > speed_limit:
         return False
     return force_limit is None or bool(np.max(np.abs(result.force)) <= force_limit)

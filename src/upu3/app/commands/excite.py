@@ -26,7 +26,8 @@ def register(commands) -> None:
         description="A periodic motion of G, a finite Fourier series per axis starting and "
         "ending at rest at the central pose, that minimizes the condition number of the "
         "stacked regressor of the base parameters, within the workspace, the joint limits "
-        "of --config and the optional speed and force limits. Writes a trajectory table "
+        "of --config, its legs' clearance when it has [collision], and the optional speed "
+        "and force limits. Writes a trajectory table "
         "t,x,y,z,vx,vy,vz,ax,ay,az (CSV) every command takes (--trajectory), and prints "
         "the condition number reached beside that of the paper's combined motion.",
     )
