@@ -161,6 +161,7 @@ _VALID = {
     "margin": 0.005,
     "modulus": 2.1e11,
     "friction": [1.0, 2.0, 3.0],
+    "force": [60.0, 60.0, 70.0],
 }
 
 
@@ -228,7 +229,10 @@ def test_the_written_file_and_the_reference_list_exactly_the_declared_keys(hook,
         cylinder_com=0.5,
         piston_com=0.3,
         platform_inertia=(0.05, 0.05, 0.1),
-        limits={"stroke": [0.0, 1.0], "phi10_deg": [-30, 30], "phi21_deg": [-30, 30]},
+        limits={
+            "stroke": [0.0, 1.0], "phi10_deg": [-30, 30], "phi21_deg": [-30, 30],
+            "force": [60.0, 60.0, 70.0],
+        },
         structure={
             "actuator_stiffness": (2e6, 2e6, 3e6), "cylinder_radius": 0.03,
             "piston_radius": 0.015, "collision_margin": 0.005, "rod_diameter": 0.02,

@@ -115,7 +115,9 @@ def exciting_trajectory(
     speed_limit : float, optional
         Largest slider speed ``|v32|`` allowed, m/s.
     force_limit : float, optional
-        Largest actuator force ``|f|`` (nominal parameters) allowed, N.
+        Largest actuator force ``|f|`` (nominal parameters) allowed, N; default the
+        manipulator's ``limits.force`` (``[limits] force`` of its file, one per actuator)
+        when it has one, else none.
     rate : float
         Samples of the table per second, Hz.
     iterations : int
@@ -151,6 +153,8 @@ def exciting_trajectory(
     for name, value in (("speed_limit", speed_limit), ("force_limit", force_limit)):
         if value is not None and not (math.isfinite(value) and value > 0.0):
             raise MotionError(f"{name} = {show(value)}: must be a finite number > 0")
+    if force_limit is None and manipulator.limits.force is not None:
+        force_limit = np.array(manipulator.limits.force)  # N, per actuator (checked)
     base = base_parameters(manipulator, engine=engine)
     central = manipulator.central_position
     t = np.linspace(0.0, period, 16 * harmonics + 1)[:-1]  # one period, rows of the stack
@@ -236,7 +240,8 @@ def _clear(manipulator: Manipulator, position: np.ndarray) -> bool:
 
 
 def _held(result, speed_limit, force_limit) -> bool:
-    """Whether the solved samples keep the speed and force limits."""
+    """Whether the solved samples keep the speed and force limits (N, one for all
+    actuators or one each)."""
     if speed_limit is not None and np.max(np.abs(result.joint_velocity[:, :, 2])) > speed_limit:
         return False
-    return force_limit is None or bool(np.max(np.abs(result.force)) <= force_limit)
+    return force_limit is None or not bool(np.any(np.abs(result.force) > force_limit))

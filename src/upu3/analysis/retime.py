@@ -8,6 +8,12 @@ slider acceleration ``gamma32 = g(s) s_ddot + h(s) s_dot^2``. :func:`path_dynami
 obtains these exactly from the solver at three states of each grid point (rest; unit
 ``s_ddot``; unit ``s_dot``); :func:`retime` hands them to TOPP-RA
 (:mod:`upu3.analysis.topp`) and returns the motion as a trajectory table.
+
+Coulomb friction (``[actuators] coulomb``) adds ``coulomb_i sign(v32_i)`` to each force;
+along a forward motion (``s_dot > 0``, rest to rest) ``sign(v32_i) = sign(w_i(s))``, a
+function of ``s`` alone, so it belongs to ``c(s)``. Viscous friction (``viscous_i v32_i =
+viscous_i w_i s_dot``) is linear in ``s_dot``, outside that form (and TOPP-RA's
+constraints, linear in ``s_ddot`` and ``s_dot^2``): a manipulator with it is refused.
 """
 
 from __future__ import annotations
@@ -57,14 +63,18 @@ def path_dynamics(
     """The coefficients ``a, b, c`` of the forces (and those of the sliders) along
     ``path`` at ``arc_length`` (N,) m, from three solves of the recursive method (eqs.
     12-17): at rest (``c``), at ``s_ddot = 1`` (``a + c``) and at ``s_dot = 1`` (``b +
-    c``); exact, the forces being affine in ``s_ddot`` and in ``s_dot^2``.
+    c``); exact, the forces being affine in ``s_ddot`` and in ``s_dot^2``. The actuators'
+    Coulomb friction is in ``c``, for a forward motion (``s_dot > 0``; see the module).
 
     Raises
     ------
     MotionError
+        Viscous friction in the manipulator (``[actuators] viscous`` > 0), outside the form.
+    MotionError
         A grid point of the path out of reach, singular or beyond a joint limit, with its
         arc length and the solver's reason.
     """
+    refuse_viscous(manipulator)
     samples = path.evaluate(arc_length)
     p, t, k = samples.position, samples.tangent, samples.curvature
     zero = np.zeros_like(p)
@@ -81,19 +91,43 @@ def path_dynamics(
         engine=engine,
     )
     n = len(p)
-    c = rest.force
+    c = rest.force  # at rest: no friction (sign(0) = 0)
     accelerating, coasting = moving.force[:n], moving.force[n:]
+    rate = moving.slider_velocity[n:]  # w(s), the slider speed at s_dot = 1
+    # The solver's coasting force holds the friction at v32 = w: Coulomb's is c's
+    # (the same at every s_dot > 0), none of it b's.
+    friction = coulomb_along(manipulator, rate)
     slider_acc = moving.slider_acceleration
     return PathDynamics(
         arc_length=samples.arc_length,
         position=p,
         force_acceleration=accelerating - c,
-        force_speed=coasting - c,
-        static_force=c,
-        slider_rate=moving.slider_velocity[n:],
+        force_speed=coasting - friction - c,
+        static_force=c + friction,
+        slider_rate=rate,
         slider_acceleration_gain=slider_acc[:n] - rest.slider_acceleration,
         slider_speed_gain=slider_acc[n:] - rest.slider_acceleration,
     )
+
+
+def refuse_viscous(manipulator: Manipulator) -> None:
+    """Refuse viscous friction: ``viscous * w(s) s_dot`` is not of the form
+    ``a s_ddot + b s_dot^2 + c`` the time-optimal timing needs."""
+    viscous = np.broadcast_to(np.asarray(manipulator.viscous_friction, dtype=float), (3,))
+    if np.any(viscous > 0.0):
+        raise MotionError(
+            f"actuators.viscous = {show(manipulator.viscous_friction)} N s/m: retime takes "
+            "Coulomb friction only (a viscous force is linear in the path speed, outside "
+            "the form f = a s'' + b s'^2 + c); set viscous = 0 to retime"
+        )
+
+
+def coulomb_along(manipulator: Manipulator, slider_rate: np.ndarray) -> np.ndarray:
+    """The actuators' Coulomb friction along a forward motion of the path,
+    ``coulomb_i sign(w_i(s))`` (N, 3), N, from ``slider_rate`` ``w = dlambda32/ds``
+    (N, 3): the sign of the slider speed ``v32 = w s_dot`` while ``s_dot > 0``."""
+    coulomb = np.broadcast_to(np.asarray(manipulator.coulomb_friction, dtype=float), (3,))
+    return coulomb * np.sign(slider_rate)  # as upu3.dynamics.friction, sign(0) = 0
 
 
 def _at(error: Exception, samples: Any) -> str:
@@ -108,12 +142,21 @@ def _at(error: Exception, samples: Any) -> str:
     return text
 
 
+def default_force(manipulator: Manipulator, force_limit: Any) -> Any:
+    """``force_limit``, or when it is None the manipulator's ``limits.force`` (N; None
+    when its file has no ``[limits] force``)."""
+    return manipulator.limits.force if force_limit is None else force_limit
+
+
 def limit_vector(name: str, value: Any, unit: str, required: bool = False) -> np.ndarray:
     """A limit per actuator, (3,): one number for all or three (A, B, C), each finite and
     > 0; None is no limit (``inf``) unless ``required``."""
     if value is None:
         if required:
-            raise MotionError(f"{name}: required ({unit}, a number or one per actuator A, B, C)")
+            raise MotionError(
+                f"{name}: required ({unit}, a number or one per actuator A, B, C)"
+                + (", or [limits] force in the manipulator file" if name == "force_limit" else "")
+            )
         return np.full(3, math.inf)
     try:
         array = np.broadcast_to(np.asarray(value, dtype=float), (3,)).copy()
@@ -201,7 +244,7 @@ def retime(
     manipulator: Manipulator,
     path: Path | Motion,
     *,
-    force_limit: float | Any,
+    force_limit: float | Any | None = None,
     speed_limit: float | Any | None = None,
     acceleration_limit: float | Any | None = None,
     gridpoints: int = DEFAULT_GRIDPOINTS,
@@ -212,11 +255,14 @@ def retime(
     Parameters
     ----------
     manipulator : Manipulator
-        The mechanism; the forces are the recursive method's (eqs. 12-17).
+        The mechanism; the forces are the recursive method's (eqs. 12-17), with the
+        actuators' Coulomb friction (viscous friction is refused; see the module).
     path : Path or Motion
         The geometry (:func:`~upu3.path_from`); a motion is turned into its path.
-    force_limit : float or sequence of 3 floats
-        ``|f_i| <= F``, N, one for all actuators or one each (A, B, C).
+    force_limit : float or sequence of 3 floats, optional
+        ``|f_i| <= F``, N, one for all actuators or one each (A, B, C); default the
+        manipulator's ``limits.force`` (``[limits] force`` of its file), required when
+        it has none.
     speed_limit : float or sequence of 3 floats, optional
         ``|v32_i| <= V``, m/s (default none).
     acceleration_limit : float or sequence of 3 floats, optional
@@ -241,7 +287,7 @@ def retime(
     """
     if not isinstance(path, Path):
         path = path_from(path)
-    force = limit_vector("force_limit", force_limit, "N", required=True)
+    force = limit_vector("force_limit", default_force(manipulator, force_limit), "N", True)
     speed = limit_vector("speed_limit", speed_limit, "m/s")
     acceleration = limit_vector("acceleration_limit", acceleration_limit, "m/s^2")
     rows: list[np.ndarray] = []
@@ -286,7 +332,7 @@ def uniform_duration(
     manipulator: Manipulator,
     motion: Motion,
     *,
-    force_limit: float | Any,
+    force_limit: float | Any | None = None,
     speed_limit: float | Any | None = None,
     acceleration_limit: float | Any | None = None,
     samples: int = DEFAULT_GRIDPOINTS,
@@ -297,8 +343,12 @@ def uniform_duration(
 
     Scaling by ``k`` divides the velocities by ``k`` and the accelerations by ``k^2``: with
     ``y = 1 / k^2``, ``f = c + (f_1 - c) y``, ``|v32| = |v32_1| sqrt(y)``, ``|gamma32| =
-    |gamma32_1| y``, each limit bounds ``y``; the duration is ``T / sqrt(y_max)``."""
-    force = limit_vector("force_limit", force_limit, "N", required=True)
+    |gamma32_1| y``, each limit bounds ``y``; the duration is ``T / sqrt(y_max)``. The
+    actuators' Coulomb friction, ``coulomb_i sign(v32_i)``, does not scale (it is part of
+    ``c``); viscous friction is refused, as :func:`retime` refuses it. ``force_limit``
+    defaults to the manipulator's ``limits.force``, as :func:`retime`'s."""
+    refuse_viscous(manipulator)
+    force = limit_vector("force_limit", default_force(manipulator, force_limit), "N", True)
     speed = limit_vector("speed_limit", speed_limit, "m/s")
     acceleration = limit_vector("acceleration_limit", acceleration_limit, "m/s^2")
     times = np.linspace(0.0, motion.duration, samples)
@@ -315,6 +365,7 @@ def uniform_duration(
         reactions=False,
         engine=engine,
     )
+    rest = rest + coulomb_along(manipulator, result.slider_velocity)  # unchanged by k
     moving = result.force - rest
     with np.errstate(divide="ignore", invalid="ignore"):
         room = np.where(moving > 0.0, (force - rest) / moving, (-force - rest) / moving)

@@ -40,7 +40,7 @@ from .declaration import (
     suggest_key,
     toml_key,
 )
-from .limits import _DerivedRange, checked_range
+from .limits import _DerivedRange, checked_range, per_actuator_force
 from .structure import STRUCTURE_SECTIONS, per_leg_stiffness
 
 if TYPE_CHECKING:
@@ -148,6 +148,8 @@ def _read_value(key: FileKey, where: str, value: Any) -> Any:
         return number
     if kind == "friction":
         return _friction_value(where, value, key.limit)
+    if kind == "force":
+        return per_actuator_force(where, value)
     if kind in ("length", "mass", "radius", "modulus"):
         return _positive(where, value, key.limit, key.unit_check)
     number = _number(where, value, key.limit, key.unit_check)

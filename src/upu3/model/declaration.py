@@ -18,7 +18,7 @@ from typing import Any
 
 from ..errors import show
 from .checks import BASE_AXIS_CHOICES, LIMITS, UNIT_LIMITS
-from .limits import ANGLE_BOUND
+from .limits import ANGLE_BOUND, FORCE_BOUND
 from .structure import MODULUS_LIMIT, STIFFNESS_LIMIT, STRUCTURE_SECTIONS
 
 # The value each kind of key takes, as the reference writes it. "length" and "mass" are
@@ -40,6 +40,7 @@ KIND_TYPES = {
     "margin": "number",
     "modulus": "number",
     "friction": "number or [A, B, C]",
+    "force": "number or [A, B, C]",
 }
 
 
@@ -214,6 +215,12 @@ DECLARATION: tuple[FileKey, ...] = (
                  "about the first (base) axis of each base universal joint"),
     _angle_range("phi21_deg", "[min, max] of each base joint's second angle phi21, 0 at the "
                  "central configuration", "about its second axis"),
+    FileKey("limits", "force", "force", "force", "N",
+            f"each > 0, at most {_g(FORCE_BOUND)}; one number for every actuator or [A, B, C]",
+            "largest force |f| of each actuator: the default force limit of upu3 retime and "
+            "upu3 excite (not checked by a solve)",
+            "N, largest |f| of each actuator, retime's and excite's default (or [A, B, C])",
+            FORCE_BOUND, absent="500.0", pad=3),
     FileKey("stiffness", "actuator", "actuator_stiffness", "stiffness", "N/m",
             f"each > 0, at most {_g(STIFFNESS_LIMIT)}",
             "axial stiffness of each leg's actuator (one number, or [kA, kB, kC]); "

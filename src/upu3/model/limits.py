@@ -1,5 +1,7 @@
 """Joint limits of the manipulator: the sliders' stroke and the universal joints' angle
-ranges (the ``[limits]`` section of the TOML file).
+ranges (the ``[limits]`` section of the TOML file), and the actuators' largest force,
+which ``upu3 retime`` and ``upu3 excite`` take as their default force limit (no solve
+checks it: a force beyond it is a sizing result, not an impossible pose).
 
 A :class:`Limits` is frozen and checked when built; :class:`~upu3.model.manipulator.Manipulator`
 holds one as ``limits`` (the stroke's default, ``[0, l2]``, derived from the cylinder's
@@ -28,6 +30,8 @@ LIMIT_FIELDS = (
 )
 # Angles are those of atan2 (eq. 2), less the constant beta_i for phi21: no range needs more.
 ANGLE_BOUND = 360.0  # deg
+# A force limit beyond this is no actuator's (the compiled kernel refuses forces beyond it).
+FORCE_BOUND = 1e13  # N
 
 
 class _DerivedRange(tuple):
@@ -57,6 +61,10 @@ class Limits:
         Range of the second angle, ``phi21``, about the joint's second axis
         (``joint_position[..., 1]``), degrees; 0 at the central configuration. None:
         unlimited.
+    force : (float, float, float) or None
+        The largest force ``|f_i|`` of each actuator A, B, C, N (a single number is given
+        to all three), each > 0: the default ``force_limit`` of :func:`upu3.retime` and
+        :func:`upu3.exciting_trajectory`; no solve checks it. None: none.
 
     Notes
     -----
@@ -67,8 +75,11 @@ class Limits:
     stroke: tuple[float, float] | None = None
     phi10_deg: tuple[float, float] | None = None
     phi21_deg: tuple[float, float] | None = None
+    force: tuple[float, float, float] | None = None
 
     def __post_init__(self) -> None:
+        if self.force is not None:
+            object.__setattr__(self, "force", per_actuator_force("limits.force", self.force))
         for name, unit, _ in LIMIT_FIELDS:
             raw = getattr(self, name)
             if raw is None:
@@ -88,14 +99,14 @@ class Limits:
         if isinstance(value, Limits):
             return value
         if isinstance(value, Mapping):
-            known = [name for name, _, _ in LIMIT_FIELDS]
+            known = [name for name, _, _ in LIMIT_FIELDS] + ["force"]
             for key in value:
                 if key not in known:
                     raise ConfigError(f"unknown key 'limits.{key}'; known keys: {', '.join(known)}")
             return cls(**value)
         raise ConfigError(
             f"limits = {show(value)}: expected a upu3.Limits or a table of "
-            "stroke, phi10_deg, phi21_deg"
+            "stroke, phi10_deg, phi21_deg, force"
         )
 
     def resolved(self, cylinder_length: float, length_name: str = "cylinder_length") -> Limits:
@@ -104,7 +115,9 @@ class Limits:
         stroke = self.stroke
         if stroke is None or isinstance(stroke, _DerivedRange):
             stroke = _DerivedRange((0.0, float(cylinder_length)))
-            return Limits(stroke=stroke, phi10_deg=self.phi10_deg, phi21_deg=self.phi21_deg)
+            return Limits(
+                stroke=stroke, phi10_deg=self.phi10_deg, phi21_deg=self.phi21_deg, force=self.force
+            )
         low, high = stroke
         if low < 0.0:
             raise ConfigError(
@@ -154,3 +167,23 @@ def checked_range(where: str, raw: Any, unit: str, bound: float | None) -> tuple
     if not low < high:
         raise ConfigError(f"{where} = {[low, high]!r}: min must be below max ({unit})")
     return (low, high)
+
+
+def per_actuator_force(where: str, value: Any) -> tuple[float, float, float]:
+    """``value`` (a number, or three for A, B, C, N) as the three actuators' force limits,
+    each finite, > 0 and at most :data:`FORCE_BOUND`."""
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if isinstance(value, list | tuple):
+        if len(value) != 3:
+            raise ConfigError(f"{where} = {show(value)}: expected a number or [A, B, C] in N")
+        return tuple(_positive_force(f"{where}[{k}]", v) for k, v in enumerate(value))  # type: ignore[return-value]
+    number = _positive_force(where, value)
+    return (number, number, number)
+
+
+def _positive_force(where: str, value: Any) -> float:
+    number = _number(where, value, FORCE_BOUND, None)
+    if not number > 0.0:
+        raise ConfigError(f"{where} = {number!r}: must be > 0 N")
+    return number

@@ -41,7 +41,8 @@ def register(commands) -> None:
     command.add_argument("--speed-limit", type=positive_float, metavar="M/S",
                          help="largest slider speed |v32|, m/s")  # fmt: skip
     command.add_argument("--force-limit", type=positive_float, metavar="N",
-                         help="largest actuator force |f|, nominal parameters, N")  # fmt: skip
+                         help="largest actuator force |f|, nominal parameters, N "
+                         "(default the [limits] force of --config)")  # fmt: skip
     command.add_argument("--rate", type=positive_float, default=200.0, metavar="HZ",
                          help="rows of the table per second (default 200)")  # fmt: skip
     command.add_argument("--iterations", type=ranged(int, 1, 100000, ">= 1", "<= 100000"),

@@ -43,9 +43,9 @@ def register(commands) -> None:
     add_model_options(command)
     command.add_argument(
         "--force-limit",
-        required=True,
         metavar="F",
-        help="N, > 0: one for every actuator, or A,B,C",
+        help="N, > 0: one for every actuator, or A,B,C (default the [limits] force of "
+        "--config; one of the two is required)",
     )
     command.add_argument("--speed-limit", metavar="V", help="m/s, > 0: one, or A,B,C")
     command.add_argument("--acceleration-limit", metavar="A", help="m/s^2, > 0: one, or A,B,C")
@@ -103,6 +103,11 @@ def run(args: argparse.Namespace) -> int:
     speed = _limit("--speed-limit", args.speed_limit, "m/s")
     acceleration = _limit("--acceleration-limit", args.acceleration_limit, "m/s^2")
     manipulator = load_manipulator(args)
+    if force is None and manipulator.limits.force is None:
+        raise UsageError(
+            "--force-limit: required (N, one number or A,B,C) when the manipulator file "
+            "has no [limits] force"
+        )
     _, motion = command_motion(args, manipulator)
     if not isinstance(motion, WaypointMotion):
         for given, option in ((args.blend_radius, "--blend-radius"), (args.shape, "--shape")):
