@@ -62,6 +62,8 @@ def test_retimed_with_coulomb_friction_meets_the_limit_solved_with_it(rubbing):
     table, _ = _check_retimed(rubbing, combined, FORCE, speed=0.3)
     plain = retime(upu3.Manipulator(), combined, force_limit=FORCE, speed_limit=0.3, gridpoints=80)
     assert table.duration > plain.duration
+    with pytest.raises(MotionError, match="below its static force with its Coulomb friction"):
+        retime(rubbing, combined, force_limit=43.5, gridpoints=40)  # above the bodies' 43.4 N
 
 
 def test_the_uniform_scaling_with_coulomb_friction_just_meets_the_limit(rubbing):

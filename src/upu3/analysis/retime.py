@@ -187,16 +187,21 @@ def _grid(path: Path, gridpoints: int) -> list[tuple[Path, np.ndarray]]:
     return grids
 
 
-def _check_static(dynamics: PathDynamics, force: np.ndarray, offset: float) -> None:
-    """Refuse a force limit below the static force anywhere: no motion is possible."""
+def _check_static(
+    dynamics: PathDynamics, force: np.ndarray, offset: float, rubbing: bool = False
+) -> None:
+    """Refuse a force limit below the static force anywhere (with the Coulomb friction
+    along the path when ``rubbing``): no motion is possible."""
     excess = np.abs(dynamics.static_force) - force
     if np.any(excess > 0.0):
         k, j = np.unravel_index(int(np.argmax(excess)), excess.shape)
         s = float(dynamics.arc_length[k]) + offset
+        static = float(dynamics.static_force[k, j])
+        friction = " with its Coulomb friction" if rubbing else ""
         raise MotionError(
             f"force_limit = {show(float(force[j]))} N for actuator {LEG_NAMES[j]}: below its "
-            f"static force, |f| = {show(abs(float(dynamics.static_force[k, j])))} N (f = "
-            f"{show(float(dynamics.static_force[k, j]))} N) at s = {show(s)} m of the path "
+            f"static force{friction}, |f| = {show(abs(static))} N (f = "
+            f"{show(static)} N) at s = {show(s)} m of the path "
             f"(G at {dynamics.position[k].tolist()!r}); no motion is possible"
         )
 
@@ -294,7 +299,7 @@ def retime(
     start_time, offset = 0.0, 0.0
     for index, (piece, grid) in enumerate(_grid(path, gridpoints)):
         dynamics = path_dynamics(manipulator, piece, grid, engine=engine)
-        _check_static(dynamics, force, offset)
+        _check_static(dynamics, force, offset, bool(np.any(manipulator.coulomb_friction)))
         gains, bands = _bands(dynamics, force, acceleration)
         with np.errstate(divide="ignore"):
             speed_bound = np.min((speed / np.abs(dynamics.slider_rate)) ** 2, axis=1)
