@@ -26,7 +26,8 @@ def register(commands) -> None:
         description="A periodic motion of G, a finite Fourier series per axis starting and "
         "ending at rest at the central pose, that minimizes the condition number of the "
         "stacked regressor of the base parameters, within the workspace, the joint limits "
-        "of --config and the optional speed and force limits. Writes a trajectory table "
+        "of --config, its legs' clearance when it has [collision], and the optional speed "
+        "and force limits. Writes a trajectory table "
         "t,x,y,z,vx,vy,vz,ax,ay,az (CSV) every command takes (--trajectory), and prints "
         "the condition number reached beside that of the paper's combined motion.",
     )
@@ -40,7 +41,8 @@ def register(commands) -> None:
     command.add_argument("--speed-limit", type=positive_float, metavar="M/S",
                          help="largest slider speed |v32|, m/s")  # fmt: skip
     command.add_argument("--force-limit", type=positive_float, metavar="N",
-                         help="largest actuator force |f|, nominal parameters, N")  # fmt: skip
+                         help="largest actuator force |f|, nominal parameters, N "
+                         "(default the [limits] force of --config)")  # fmt: skip
     command.add_argument("--rate", type=positive_float, default=200.0, metavar="HZ",
                          help="rows of the table per second (default 200)")  # fmt: skip
     command.add_argument("--iterations", type=ranged(int, 1, 100000, ">= 1", "<= 100000"),
