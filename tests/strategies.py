@@ -69,7 +69,9 @@ def cases(draw, axes=("vertical", "tangent")):
     t = np.linspace(0.0, motion.duration, 7)
     try:
         inverse_kinematics(
-            m, motion.evaluate(t).position, limits=upu3.ConditionLimits(warning=1e3, error=1e3)
+            m,
+            motion.evaluate(t).position,
+            condition_limits=upu3.ConditionLimits(warning=1e3, error=1e3),
         )
         inverse_kinematics(m, motion.evaluate(t + 2e-3, extrapolate=True).position)
         inverse_kinematics(m, motion.evaluate(t - 2e-3, extrapolate=True).position)

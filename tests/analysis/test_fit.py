@@ -159,12 +159,12 @@ def test_a_singularity_limits_the_factor_with_a_margin():
     assert "would reach it" not in fit.text()
     assert "condition numbers <= 1000" in fit.text()
     position = fit.motion.evaluate(uniform_times(3.0, 1001)).position
-    condition = upu3.kinematic_jacobian(m, position, limits=NO_LIMITS).condition
+    condition = upu3.kinematic_jacobian(m, position, condition_limits=NO_LIMITS).condition
     assert condition.max() <= FIT_LIMITS.error
     larger = CosineMotion(fit.motion.start, _next_step(fit.motion.amplitude))
     assert "parallel singularity" in motion_failure([m], larger, FIT_LIMITS)
     # Reach only (as check fits it): the paper's own amplitude, which ends in the plane.
-    assert fit_example("vertical", [m], limits=NO_LIMITS).factor == 1.0
+    assert fit_example("vertical", [m], condition_limits=NO_LIMITS).factor == 1.0
 
 
 def test_an_example_that_cannot_fit_at_all_says_what_would(capsys, tmp_path):

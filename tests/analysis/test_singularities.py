@@ -222,14 +222,16 @@ def test_simulation_stops_where_the_couples_reach_the_error_limit():
     limit = 0.5 * (condition[0] + condition.max())
     crossing = T[np.argmax(condition > limit)]
     loose = upu3.ConditionLimits(warning=1e6, error=1e6)
-    prescribed = upu3.solve_motion(m, motion, T, limits=loose)
+    prescribed = upu3.solve_motion(m, motion, T, condition_limits=loose)
     table = ForceTable(T, prescribed.force)
     with pytest.raises(SimulationError, match=r"at t = .*constraint singularity") as caught:
-        simulate(m, table, limits=upu3.ConditionLimits(warning=limit, error=limit))
+        simulate(m, table, condition_limits=upu3.ConditionLimits(warning=limit, error=limit))
     stopped = float(str(caught.value).split("at t = ")[1].split(" s")[0])
     assert crossing - 0.2 < stopped <= crossing  # the last accepted step before it
     with pytest.warns(upu3.NearSingularWarning, match="constraint singularity") as record:
-        sim = simulate(m, table, times=T, limits=upu3.ConditionLimits(warning=limit, error=1e6))
+        sim = simulate(
+            m, table, times=T, condition_limits=upu3.ConditionLimits(warning=limit, error=1e6)
+        )
     assert f"at t = {float(crossing)!r} s" in str(record[0].message)  # the first sample beyond
     np.testing.assert_allclose(sim.position, prescribed.position, atol=1e-8)
 
@@ -254,7 +256,7 @@ def test_parallel_singularity_limits_are_the_callers_for_every_method(method, en
         upu3.inverse_dynamics(m, pose, np.zeros(3), np.zeros(3), method=method, engine=engine)
     loose = upu3.ConditionLimits(warning=10 * condition, error=10 * condition)
     result = upu3.inverse_dynamics(
-        m, pose, np.zeros(3), np.zeros(3), method=method, engine=engine, limits=loose
+        m, pose, np.zeros(3), np.zeros(3), method=method, engine=engine, condition_limits=loose
     )
     other = upu3.inverse_dynamics(
         m,
@@ -262,7 +264,7 @@ def test_parallel_singularity_limits_are_the_callers_for_every_method(method, en
         np.zeros(3),
         np.zeros(3),
         method=[k for k in METHODS if k != method][0],
-        limits=loose,
+        condition_limits=loose,
         engine=engine,
     )
     np.testing.assert_allclose(result.force, other.force, rtol=1e-5)
@@ -272,7 +274,7 @@ def test_parallel_singularity_limits_are_the_callers_for_every_method(method, en
     assert 1e4 < np.linalg.cond(e[0], "fro") < 1e6
     with pytest.raises(upu3.SingularPoseError, match=r"parallel singularity.*limit 1e\+04"):
         upu3.inverse_dynamics(
-            m, near, np.zeros(3), np.zeros(3), method=method, engine=engine, limits=strict
+            m, near, np.zeros(3), np.zeros(3), method=method, engine=engine, condition_limits=strict
         )
 
 
@@ -400,7 +402,11 @@ def test_near_singular_pose_warns_with_condition_number_and_time():
     # The threshold is the user's: a stricter one warns at the central pose already.
     with pytest.warns(upu3.NearSingularWarning, match="sample 0"):
         upu3.inverse_dynamics(
-            m, pose[:1], np.zeros(3), np.zeros(3), limits=upu3.ConditionLimits(warning=2.0)
+            m,
+            pose[:1],
+            np.zeros(3),
+            np.zeros(3),
+            condition_limits=upu3.ConditionLimits(warning=2.0),
         )
     with warnings.catch_warnings():
         warnings.simplefilter("error")

@@ -18,6 +18,7 @@ from upu3.analysis.workspace import reach_bounds, reachable_poses, workspace
 from upu3.app.commands import workspace as workspace_command
 
 PAPER = upu3.Manipulator.paper()
+LOOSE = upu3.ConditionLimits(warning=1e10, error=1e10)
 SHELL = upu3.Manipulator(limits={"stroke": (0.2, 0.7)})
 
 
@@ -59,14 +60,14 @@ def test_volume_agrees_with_an_independent_monte_carlo_and_a_closed_form_bound()
     box = float(np.prod(bounds[:, 1] - bounds[:, 0]))
     expected = box * inside.mean()
     sigma = box * math.sqrt(inside.mean() * (1.0 - inside.mean()) / n)
-    volumes = [workspace(SHELL, m, condition_limit=1e10).volume for m in (10, 20, 40)]
+    volumes = [workspace(SHELL, m, condition_limits=LOOSE).volume for m in (10, 20, 40)]
     errors = [abs(v - expected) for v in volumes]
     assert errors[2] < errors[0] and errors[2] < 4 * sigma + 2e-3 * expected, (volumes, expected)
     # Closed form: inside one leg's half shell, (2/3) pi (R^3 - r^3).
     outer, inner = 0.7 + SHELL.piston_length, 0.2 + SHELL.piston_length
     assert volumes[2] < 2.0 / 3.0 * math.pi * (outer**3 - inner**3)
     # Tighter limits, smaller region.
-    assert volumes[2] < workspace(PAPER, 40, condition_limit=1e10).volume
+    assert volumes[2] < workspace(PAPER, 40, condition_limits=LOOSE).volume
 
 
 def test_grid_bounds_hold_everything_reachable():
@@ -78,7 +79,7 @@ def test_grid_bounds_hold_everything_reachable():
     points = rng.uniform(bounds[:, 0] - 0.3, bounds[:, 1] + 0.3, (200_000, 3))
     outside = np.any((points < bounds[:, 0]) | (points > bounds[:, 1]), axis=1)
     points = points[outside & (points[:, 2] > 0.0)]
-    reachable, _ = reachable_poses(PAPER, points, condition_limit=1e10)
+    reachable, _ = reachable_poses(PAPER, points, condition_limits=LOOSE)
     assert not np.any(reachable)
     sliders = hand_sliders(PAPER, points)
     assert not np.any(np.all((sliders >= 0.0) & (sliders <= PAPER.cylinder_length), axis=1))
@@ -97,21 +98,25 @@ def test_grid_bounds_hold_everything_reachable():
 )
 def test_reachable_points_solve_and_unreachable_ones_are_refused(manipulator):
     condition = 300.0
-    space = workspace(manipulator, 12, condition_limit=condition)
+    space = workspace(
+        manipulator, 12, condition_limits=upu3.ConditionLimits(warning=condition, error=condition)
+    )
     limits = upu3.ConditionLimits(warning=condition, error=condition)
     points = space.points()
     assert 40 < points.shape[0] < space.resolution**3
     zero = np.zeros_like(points)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # reachable: not even near a limit
-        result = upu3.inverse_dynamics(manipulator, points, zero, zero, limits=limits)
+        result = upu3.inverse_dynamics(manipulator, points, zero, zero, condition_limits=limits)
     assert np.all(np.isfinite(result.force))
     grid = np.stack(np.meshgrid(*space.axes, indexing="ij"), -1)
     refused = grid[~space.reachable]
     kinds = set()
     for point in refused:
         with pytest.raises(upu3.Upu3Error) as caught:
-            upu3.inverse_dynamics(manipulator, point, np.zeros(3), np.zeros(3), limits=limits)
+            upu3.inverse_dynamics(
+                manipulator, point, np.zeros(3), np.zeros(3), condition_limits=limits
+            )
         kinds.add(type(caught.value).__name__)
     assert "UnreachablePoseError" in kinds, kinds
     if manipulator is not PAPER:
@@ -170,8 +175,8 @@ def test_bad_arguments_are_refused():
         workspace(PAPER, 1)
     with pytest.raises(upu3.MotionError, match=r"resolution = 2.5: must be an integer"):
         workspace(PAPER, 2.5)
-    with pytest.raises(upu3.MotionError, match=r"condition_limit = 0.5: must be a number >= 1"):
-        workspace(PAPER, 4, condition_limit=0.5)
+    with pytest.raises(upu3.MotionError, match=r"condition_limits = 1000.0: expected a upu3"):
+        workspace(PAPER, 4, condition_limits=1e3)
 
 
 # ------------------------------------------------------------------ the command line

@@ -48,7 +48,9 @@ def test_a_singular_pose_gives_its_condition_number_and_limit(m, engine):
     position, velocity, acceleration = _samples(m, [0.8])
     strict = upu3.ConditionLimits(error=1.0 + 1e-9)
     with pytest.raises(upu3.SingularPoseError) as caught:
-        upu3.inverse_dynamics(m, position, velocity, acceleration, limits=strict, engine=engine)
+        upu3.inverse_dynamics(
+            m, position, velocity, acceleration, condition_limits=strict, engine=engine
+        )
     error = caught.value
     assert error.parameter == "position" and error.sample == 0 and error.time is None
     assert error.leg in ("A", "B", "C") and error.limit == strict.error

@@ -139,9 +139,11 @@ def test_kernel_and_reference_refuse_and_warn_alike_anywhere(rng, method, base_a
         time = np.sort(rng.uniform(0.0, 5.0, n))
         args, options = (m, p, v, a), {"method": method, "times": time, "reactions": False}
         expected_warnings, expected = _outcome(
-            reference_inverse_dynamics, *args, **options, limits=limits
+            reference_inverse_dynamics, *args, **options, condition_limits=limits
         )
-        got_warnings, got = _outcome(upu3.inverse_dynamics, *args, **options, limits=limits)
+        got_warnings, got = _outcome(
+            upu3.inverse_dynamics, *args, **options, condition_limits=limits
+        )
         assert got_warnings == expected_warnings
         if expected_warnings:
             outcomes.add("warned")
@@ -304,8 +306,8 @@ def test_solver_refuses_bad_arguments(paper_manipulator):
         upu3.Solver(paper_manipulator, method="euler")
     with pytest.raises(upu3.MotionError, match="manipulator: expected a upu3.Manipulator"):
         upu3.Solver("paper")
-    with pytest.raises(upu3.MotionError, match="limits: expected"):
-        upu3.Solver(paper_manipulator, limits=1e3)
+    with pytest.raises(upu3.MotionError, match="condition_limits: expected"):
+        upu3.Solver(paper_manipulator, condition_limits=1e3)
     solver = upu3.Solver(paper_manipulator)
     with pytest.raises(upu3.MotionError, match=r"velocity: shape \(2, 3\) does not match"):
         solver.forces(np.zeros((3, 3)), np.zeros((2, 3)), np.zeros((3, 3)))
@@ -480,7 +482,7 @@ def test_the_compiled_path_words_refused_poses_without_the_reference(
                 options = {"method": method, "times": time, "limits": limits, "reactions": False}
                 raised = _message(upu3.inverse_dynamics, m, p, v, a, **options)
                 assert raised == expected[kind, method, time is None], (kind, method)
-            solver = upu3.Solver(m, method=method, limits=limits)
+            solver = upu3.Solver(m, method=method, condition_limits=limits)
             assert _message(solver.forces, p, v, a) == expected[kind, method, True], kind
 
 
@@ -518,7 +520,8 @@ def test_gimbal_warning_has_the_reference_words(paper_manipulator):
         for function in (reference_inverse_dynamics, upu3.inverse_dynamics):
             with pytest.warns(upu3.NearSingularWarning) as caught:
                 function(m, pose, np.zeros((3, 3)), np.zeros((3, 3)), method=method,
-                         times=[0.0, 1.0, 2.0], reactions=False, limits=limits)  # fmt: skip
+                         times=[0.0, 1.0, 2.0], reactions=False,
+                         condition_limits=limits)  # fmt: skip
             messages.append([str(w.message) for w in caught])
         assert messages[0] == messages[1]
         assert "2 sample(s) beyond the limit" in messages[0][0]
@@ -530,9 +533,11 @@ def test_warnings_point_at_the_caller(paper_manipulator):
     pose = lock + [1e-4, 0.0, 0.0]
     zero = np.zeros(3)
     limits = upu3.ConditionLimits(warning=100.0)
-    solver = upu3.Solver(m, limits=limits)
+    solver = upu3.Solver(m, condition_limits=limits)
     for call in (
-        lambda: upu3.inverse_dynamics(m, pose, zero, zero, reactions=False, limits=limits),
+        lambda: upu3.inverse_dynamics(
+            m, pose, zero, zero, reactions=False, condition_limits=limits
+        ),
         lambda: solver.forces(pose, zero, zero, out=np.empty(3)),
         lambda: solver.forces(pose, zero, zero),
         lambda: solver.forces(pose.tolist(), zero, zero),

@@ -159,7 +159,7 @@ def test_near_singular_warnings_come_once_counted_over_the_whole_run(engine):
             s.velocity,
             s.acceleration,
             times=s.time,
-            limits=limits,
+            condition_limits=limits,
             chunk=chunk,
             engine=engine,
         )
@@ -173,7 +173,7 @@ def test_near_singular_warnings_come_once_counted_over_the_whole_run(engine):
                 s.velocity,
                 s.acceleration,
                 times=s.time,
-                limits=limits,
+                condition_limits=limits,
                 chunk=7,
                 engine=engine,
             )
@@ -218,7 +218,7 @@ def test_a_singular_pose_in_a_later_chunk_is_refused_as_the_one_shot_call_refuse
                     s.velocity,
                     s.acceleration,
                     times=s.time,
-                    limits=limits,
+                    condition_limits=limits,
                     chunk=c,
                     engine=engine,
                 )

@@ -186,18 +186,18 @@ def test_jacobian_condition_uses_the_library_limits(paper_manipulator):
     ):
         upu3.kinematic_jacobian(m, near)
     with pytest.raises(SingularPoseError, match=r"nearly coplanar .* limit 1e\+03\)"):
-        upu3.kinematic_jacobian(m, near, limits=ConditionLimits(error=1000.0))
+        upu3.kinematic_jacobian(m, near, condition_limits=ConditionLimits(error=1000.0))
     with pytest.raises(SingularPoseError, match=r"coplanar \(parallel singularity"):
         upu3.kinematic_jacobian(m, [0.0, 0.0, 0.0])
     short = upu3.Manipulator.from_mapping({"geometry": {"piston_length": 0.3}})
     sliders = _hand_sliders(short, near)  # a short piston reaches the base plane
     np.testing.assert_allclose(
-        upu3.forward_kinematics(short, sliders, limits=loose), near, atol=1e-11
+        upu3.forward_kinematics(short, sliders, condition_limits=loose), near, atol=1e-11
     )
     with pytest.warns(NearSingularWarning, match=r"sliders\[0\] = .* nearly coplanar"):
         upu3.forward_kinematics(short, sliders)
     with pytest.raises(SingularPoseError, match=r"sliders\[0\] = .* limit 1e\+03\)"):
-        upu3.forward_kinematics(short, sliders, limits=ConditionLimits(error=1000.0))
+        upu3.forward_kinematics(short, sliders, condition_limits=ConditionLimits(error=1000.0))
 
 
 # --- the command line -------------------------------------------------------------------

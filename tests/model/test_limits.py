@@ -386,7 +386,7 @@ def test_allow_limits_runs_the_paper_default_and_warns(capsys, tmp_path):
 
     config = config_file(capsys, tmp_path / "narrow.toml", stroke=(0.1, 0.9))
     m = upu3.Manipulator.from_toml(config)
-    assert fit_example("vertical", [m], joint_limits=False).factor == 1.0
+    assert fit_example("vertical", [m], within_joint_limits=False).factor == 1.0
     status, out, err = run(capsys, "solve", "--config", config, "--allow-limits")
     assert status == 0 and "scaled" not in err
     assert err.startswith("upu3: warning: leg A at t = 2.3 s (sample 23): slider position")

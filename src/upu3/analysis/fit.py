@@ -61,13 +61,13 @@ def amplitude_text(amplitude: Sequence[float]) -> str:
 def motion_failure(
     manipulators: Sequence[Manipulator],
     motion: CosineMotion,
-    limits: ConditionLimits = DEFAULT_LIMITS,
-    joint_limits: bool = True,
+    condition_limits: ConditionLimits = DEFAULT_LIMITS,
+    within_joint_limits: bool = True,
 ) -> str | None:
     """Why ``motion`` does not fit, or None when every manipulator reaches it at every
     check time within its joint limits (``[limits]``: the stroke, the joint angles; not
-    checked when ``joint_limits`` is False) and with every condition number within
-    ``limits.error`` (never warns).
+    checked when ``within_joint_limits`` is False) and with every condition number within
+    ``condition_limits.error`` (never warns).
 
     The reason is the message of the first pose refused (leg, time, value and rule),
     after the base axes of the manipulator refused when several are given."""
@@ -81,11 +81,13 @@ def motion_failure(
         warnings.simplefilter("ignore")
         for manipulator in manipulators:
             try:
-                configuration = inverse_kinematics(manipulator, position, times, limits=limits)
+                configuration = inverse_kinematics(
+                    manipulator, position, times, condition_limits=condition_limits
+                )
             except (UnreachablePoseError, SingularPoseError) as error:
                 return _with_axes(manipulators, manipulator, str(error))
             joints = configuration.joint_position
-            found = first_violation(manipulator.limits, joints) if joint_limits else None
+            found = first_violation(manipulator.limits, joints) if within_joint_limits else None
             if found is not None:
                 index, leg, joint, _ = found
                 value = float(joints[index, leg, joint])
@@ -114,18 +116,18 @@ def scaled_motion(motion: CosineMotion, factor: float) -> CosineMotion:
 def fitting_amplitude(
     manipulators: Sequence[Manipulator],
     motion: CosineMotion,
-    limits: ConditionLimits = DEFAULT_LIMITS,
-    joint_limits: bool = True,
+    condition_limits: ConditionLimits = DEFAULT_LIMITS,
+    within_joint_limits: bool = True,
 ) -> tuple[float, float, float] | None:
     """The largest ``s * motion.amplitude``, ``0 < s <= 1`` (by bisection, then rounded
     down so that the largest amplitude has three significant digits), that every
-    manipulator follows over the whole motion within ``limits`` and, unless
-    ``joint_limits`` is False, its joint limits (:func:`motion_failure`); None when none
+    manipulator follows over the whole motion within ``condition_limits`` and, unless
+    ``within_joint_limits`` is False, its joint limits (:func:`motion_failure`); None when none
     can, however small."""
 
     def fits(factor: float) -> bool:
         scaled = scaled_motion(motion, factor)
-        return motion_failure(manipulators, scaled, limits, joint_limits) is None
+        return motion_failure(manipulators, scaled, condition_limits, within_joint_limits) is None
 
     low, high = 0.0, 1.0
     for _ in range(40):
@@ -169,7 +171,7 @@ class ExampleFit(Viewed):
         (:func:`geometry_hint`); '' when the stroke is not what stops it.
     condition_limit : float
         The largest condition number the fitted motion was allowed (``inf``: reach only).
-    joint_limits : bool
+    within_joint_limits : bool
         Whether the fitted motion was kept within the joint limits of ``[limits]``.
     hint_falls_short : str
         Why the paper's amplitudes would still not fit with ``hint`` applied (the first
@@ -184,7 +186,7 @@ class ExampleFit(Viewed):
     reason: str | None = None
     hint: str = ""
     condition_limit: float = FIT_LIMITS.error
-    joint_limits: bool = True
+    within_joint_limits: bool = True
     hint_falls_short: str = ""
 
     @property
@@ -223,7 +225,7 @@ class ExampleFit(Viewed):
         needs = f"; {hint_words(self.hint, self.hint_falls_short)}" if self.hint else ""
         limit = self.condition_limit
         within = "follows" if math.isfinite(limit) else "reaches"
-        if self.joint_limits:
+        if self.within_joint_limits:
             within += " within its joint limits"
         if math.isfinite(limit):
             within += f", condition numbers <= {limit:g}"
@@ -246,18 +248,18 @@ def hint_words(hint: str, falls_short: str) -> str:
 def checked_hint(
     manipulators: Sequence[Manipulator],
     motion: CosineMotion,
-    limits: ConditionLimits,
-    joint_limits: bool,
+    condition_limits: ConditionLimits,
+    within_joint_limits: bool,
 ) -> tuple[str, str]:
     """The stroke hint for ``motion`` on ``manipulators[0]`` (:func:`stroke_suggestion`),
     and why the motion still would not fit (:func:`motion_failure`) on every manipulator
     with the hint applied ('' when it would): a hint is only given as reaching the motion
     when the design it suggests passes that very check."""
-    changes = stroke_suggestion(manipulators[0], motion, joint_limits)
+    changes = stroke_suggestion(manipulators[0], motion, within_joint_limits)
     if not changes:
         return "", ""
     changed = [dataclasses.replace(m, **changes) for m in manipulators]
-    still = motion_failure(changed, motion, limits, joint_limits)
+    still = motion_failure(changed, motion, condition_limits, within_joint_limits)
     return suggestion_text(changes), still or ""
 
 
@@ -265,13 +267,13 @@ def fit_example(
     case: str,
     manipulators: Sequence[Manipulator],
     duration: float = paper.DURATION,
-    limits: ConditionLimits = FIT_LIMITS,
-    joint_limits: bool = True,
+    condition_limits: ConditionLimits = FIT_LIMITS,
+    within_joint_limits: bool = True,
 ) -> ExampleFit:
     """The paper's example ``case`` from the central configuration of ``manipulators[0]``,
     scaled down when needed to the largest part of its amplitudes (:func:`fitting_amplitude`)
     that every manipulator in ``manipulators`` follows within its joint limits and within
-    ``limits`` (by default with the margin of :data:`FIT_LIMITS` from singularities).
+    ``condition_limits`` (by default with the margin of :data:`FIT_LIMITS` from singularities).
 
     Parameters
     ----------
@@ -282,9 +284,9 @@ def fit_example(
         axes, as ``reproduce`` does).
     duration : float
         T of eq. (4), s.
-    limits : ConditionLimits
-        The largest condition number allowed along the motion (``limits.error``).
-    joint_limits : bool
+    condition_limits : ConditionLimits
+        The largest condition number allowed along the motion (``condition_limits.error``).
+    within_joint_limits : bool
         Keep the motion within the joint limits of each manipulator's ``[limits]`` (the
         stroke, and the joint angles when given); False: reach alone (``upu3 check``,
         which reports the poses beyond the limits).
@@ -296,17 +298,19 @@ def fit_example(
         why, and what would fit.
     """
     motion = paper_motion(case, manipulators[0], duration)
-    reason = motion_failure(manipulators, motion, limits, joint_limits)
+    reason = motion_failure(manipulators, motion, condition_limits, within_joint_limits)
     if reason is None:
         amplitude = motion.amplitude
-        return ExampleFit(case, motion, amplitude, 1.0, None, "", limits.error, joint_limits)
-    hint, falls_short = checked_hint(manipulators, motion, limits, joint_limits)
-    amplitude = fitting_amplitude(manipulators, motion, limits, joint_limits)
+        return ExampleFit(
+            case, motion, amplitude, 1.0, None, "", condition_limits.error, within_joint_limits
+        )
+    hint, falls_short = checked_hint(manipulators, motion, condition_limits, within_joint_limits)
+    amplitude = fitting_amplitude(manipulators, motion, condition_limits, within_joint_limits)
     largest = max(abs(v) for v in motion.amplitude)
     factor = 0.0 if amplitude is None else max(abs(v) for v in amplitude) / largest
     if factor < MIN_FACTOR:
         small = motion_failure(
-            manipulators, scaled_motion(motion, MIN_FACTOR), limits, joint_limits
+            manipulators, scaled_motion(motion, MIN_FACTOR), condition_limits, within_joint_limits
         )
         would = (
             (
@@ -331,7 +335,7 @@ def fit_example(
         factor,
         reason,
         hint,
-        limits.error,
-        joint_limits,
+        condition_limits.error,
+        within_joint_limits,
         falls_short,
     )

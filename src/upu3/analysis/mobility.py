@@ -86,7 +86,7 @@ class MobilityReport(Viewed):
         free rotations left out); dimensionless, columns named by
         :data:`CONDITION_KINDS`. The library's only measure of how near a pose is to a
         singularity: what ``upu3 check`` prints and ``--condition-limit`` bounds.
-    error_limit : float
+    singular_condition : float
         The condition number beyond which ``upu3 solve`` refuses a pose
         (``ConditionLimits.error``, default 1e10): :attr:`singular` compares with it.
     """
@@ -99,7 +99,7 @@ class MobilityReport(Viewed):
     locked_rank: np.ndarray
     locked_free_twists: list[np.ndarray]
     condition: np.ndarray
-    error_limit: float = DEFAULT_LIMITS.error
+    singular_condition: float = DEFAULT_LIMITS.error
 
     @property
     def actuation_conditioning(self) -> np.ndarray:
@@ -129,8 +129,8 @@ class MobilityReport(Viewed):
     @property
     def singular(self) -> np.ndarray:
         """Per sample and kind (:data:`CONDITION_KINDS`), whether the condition number is
-        beyond :attr:`error_limit`: a pose ``solve`` refuses; shape (N, 3), bool."""
-        return ~(self.condition <= self.error_limit)  # nan counts as beyond
+        beyond :attr:`singular_condition`: a pose ``solve`` refuses; shape (N, 3), bool."""
+        return ~(self.condition <= self.singular_condition)  # nan counts as beyond
 
     @property
     def rotation_about_vertical_free(self) -> np.ndarray:
@@ -163,9 +163,9 @@ def _null_space(matrix: np.ndarray, singular_values: np.ndarray, vt: np.ndarray)
 def mobility(
     manipulator: Manipulator | Model,
     position: np.ndarray,
-    time: np.ndarray | None = None,
-    limits: ConditionLimits = NO_LIMITS,
-    error_limit: float = DEFAULT_LIMITS.error,
+    times: np.ndarray | None = None,
+    condition_limits: ConditionLimits = NO_LIMITS,
+    singular_condition: float = DEFAULT_LIMITS.error,
 ) -> MobilityReport:
     """Constraint wrenches, their rank and the free motions of the platform at N poses.
 
@@ -175,19 +175,19 @@ def mobility(
         The mechanism (its base axes decide the couples).
     position : array_like, shape (N, 3)
         Position of G in frame 0, m.
-    time : ndarray, shape (N,), optional
+    times : ndarray, shape (N,), optional
         Times of the samples, s (reported back, and used in the verdict).
-    limits : ConditionLimits
+    condition_limits : ConditionLimits
         When to warn about, and when to refuse, poses near a singularity, as
         :func:`~upu3.kinematics.inverse_kinematics` does; default: neither, so that a
         singular pose is reported rather than refused.
-    error_limit : float
+    singular_condition : float
         The condition number beyond which a pose counts as singular
         (:attr:`MobilityReport.singular`); default that of :data:`DEFAULT_LIMITS`,
         where ``solve`` refuses.
     """
     model = as_model(manipulator)
-    configuration = inverse_kinematics(model, position, time, limits)
+    configuration = inverse_kinematics(model, position, times, condition_limits)
     couples = constraint_couples(configuration)
     legs = leg_directions(configuration)
     s_c = np.linalg.svd(couples, compute_uv=False)
@@ -217,7 +217,7 @@ def mobility(
         [np.max(gimbal, axis=1), actuation_condition(legs), constraint_condition(couples)]
     )
     return MobilityReport(
-        time=time,
+        time=times,
         constraint_couples=couples,
         constraint_singular_values=s_c,
         constraint_rank=np.array([3 - a.shape[0] for a in free_axes]),
@@ -225,7 +225,7 @@ def mobility(
         locked_rank=np.array([6 - t.shape[0] for t in free_twists]),
         locked_free_twists=free_twists,
         condition=condition,
-        error_limit=float(error_limit),
+        singular_condition=float(singular_condition),
     )
 
 
@@ -296,7 +296,7 @@ def _worst_line(report: MobilityReport, kind: int, name: str, singularity: str) 
 
 
 def _singular_lines(report: MobilityReport) -> list[str]:
-    """A line per kind of singularity beyond :attr:`MobilityReport.error_limit`."""
+    """A line per kind of singularity beyond :attr:`MobilityReport.singular_condition`."""
     lines = []
     singular = report.singular
     for kind, name in enumerate(CONDITION_KINDS):
@@ -307,7 +307,7 @@ def _singular_lines(report: MobilityReport) -> list[str]:
                 f"singular pose at {where.size} of {len(singular)} samples, first at "
                 f"{_when(report, first)}: {name}, condition number "
                 f"{report.condition[first, kind]:.3g} beyond the error limit "
-                f"{report.error_limit:.3g} (`upu3 solve` refuses it)"
+                f"{report.singular_condition:.3g} (`upu3 solve` refuses it)"
             )
     return lines
 

@@ -55,7 +55,7 @@ def solve_for_report(
     motion,
     times: np.ndarray,
     motion_text: str,
-    limits: ConditionLimits = DEFAULT_LIMITS,
+    condition_limits: ConditionLimits = DEFAULT_LIMITS,
     allow_limits: bool = False,
 ) -> tuple[ReportRun, list[warnings.WarningMessage]]:
     """Solve ``motion`` at ``times`` (recursive method, with reactions), recording every
@@ -71,7 +71,7 @@ def solve_for_report(
         Sample times, s, two or more.
     motion_text : str
         The motion in words, for the page.
-    limits : ConditionLimits
+    condition_limits : ConditionLimits
         When to warn about and when to refuse a near-singular pose.
     allow_limits : bool
         Warn, rather than refuse, at a pose beyond the manipulator's joint limits.
@@ -87,7 +87,12 @@ def solve_for_report(
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         result = solve_motion(
-            manipulator, motion, times, reactions=True, limits=limits, allow_limits=allow_limits
+            manipulator,
+            motion,
+            times,
+            reactions=True,
+            condition_limits=condition_limits,
+            allow_limits=allow_limits,
         )
         if given_sections(manipulator):  # the clearance and buckling limits, as solve's
             columns = structural_columns(manipulator, result)

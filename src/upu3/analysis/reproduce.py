@@ -97,7 +97,7 @@ def reproduce_examples(
     compared = tuple(axis for axis, variant in architectures.items() if variant != manipulator)
     within = not allow_limits
     tried = [manipulator, *architectures.values()]
-    fits = {case: fit_example(case, tried, joint_limits=within) for case in cases}
+    fits = {case: fit_example(case, tried, within_joint_limits=within) for case in cases}
     for case in cases:
         motion = fits[case].motion
         times = uniform_times(motion.duration, samples)

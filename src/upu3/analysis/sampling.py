@@ -78,9 +78,11 @@ def is_regular(
     """True when every sample of ``position`` (N, 3) is reachable and its condition numbers
     (gimbal lock, parallel singularity: :class:`~upu3.conditioning.ConditionLimits`) stay
     below ``condition_limit``; never warns."""
-    limits = ConditionLimits(warning=condition_limit, error=condition_limit)
+    condition_limits = ConditionLimits(warning=condition_limit, error=condition_limit)
     try:
-        inverse_kinematics(manipulator, as_samples(position, "position"), limits=limits)
+        inverse_kinematics(
+            manipulator, as_samples(position, "position"), condition_limits=condition_limits
+        )
     except Upu3Error:
         return False
     return True

@@ -46,21 +46,21 @@ def stroke_needed(manipulator: Manipulator, motion: CosineMotion) -> tuple[float
 
 
 def stroke_suggestion(
-    manipulator: Manipulator, motion: CosineMotion, joint_limits: bool = True
+    manipulator: Manipulator, motion: CosineMotion, within_joint_limits: bool = True
 ) -> dict[str, object]:
     """The changes (keyword arguments of ``dataclasses.replace(manipulator, ...)``) that
     give the sliders the stroke ``motion`` needs: a shorter ``piston_length`` and/or a
     longer ``cylinder_length``, keeping a ``[limits] stroke`` given (its min is kept;
     its max is raised as far as needed); when the cylinder holds the motion but that
     narrower stroke does not, only the wider ``limits``. ``{}`` when the sliders already
-    reach it. With ``joint_limits`` False the stroke is the cylinder's, ``[0, l2]``.
+    reach it. With ``within_joint_limits`` False the stroke is the cylinder's, ``[0, l2]``.
 
     lambda32 = |A1A4| - l3 (eq. 1): the piston is at most the shortest leg less the
     stroke's min, rounded down to three digits; the stroke's max (the cylinder, for the
     default stroke) at least the longest leg less that piston, rounded up."""
     shortest, longest = stroke_needed(manipulator, motion)
     limits = manipulator.limits
-    explicit = joint_limits and not limits.stroke_derived
+    explicit = within_joint_limits and not limits.stroke_derived
     low, high = limits.stroke if explicit else (0.0, manipulator.cylinder_length)
     l2, l3 = manipulator.cylinder_length, manipulator.piston_length
     reaches = shortest - l3 >= 0.0 and longest - l3 <= l2  # within the cylinder
@@ -98,13 +98,15 @@ def suggestion_text(changes: dict[str, object]) -> str:
     return " and ".join(words)
 
 
-def geometry_hint(manipulator: Manipulator, motion: CosineMotion, joint_limits: bool = True) -> str:
+def geometry_hint(
+    manipulator: Manipulator, motion: CosineMotion, within_joint_limits: bool = True
+) -> str:
     """What geometry would reach ``motion`` (stroke only): ``"piston_length <= 0.41 m"``
     and/or ``"cylinder_length >= 0.52 m"`` (with a ``[limits] stroke`` max raised when
     needed), or, when the cylinder holds the stroke but a narrower ``[limits] stroke``
-    does not (and ``joint_limits``), the wider ``"limits.stroke = [0.05, 0.9] m"``; ''
+    does not (and ``within_joint_limits``), the wider ``"limits.stroke = [0.05, 0.9] m"``; ''
     when the sliders already reach it (:func:`stroke_suggestion`)."""
-    return suggestion_text(stroke_suggestion(manipulator, motion, joint_limits))
+    return suggestion_text(stroke_suggestion(manipulator, motion, within_joint_limits))
 
 
 def _round(value: float, direction) -> float:

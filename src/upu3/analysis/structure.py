@@ -197,7 +197,7 @@ def stiffness(
     load: np.ndarray | None = None,
     *,
     times: np.ndarray | None = None,
-    limits: ConditionLimits = DEFAULT_LIMITS,
+    condition_limits: ConditionLimits = DEFAULT_LIMITS,
     allow_limits: bool = False,
     engine: str = "compiled",
 ) -> StiffnessResult:
@@ -216,7 +216,7 @@ def stiffness(
         An external force on G, N; the actuators' forces that hold it are added.
     times : array_like, shape (N,), optional
         Times of the samples, s (carried into the result and error messages).
-    limits : ConditionLimits
+    condition_limits : ConditionLimits
         When to warn about, and when to refuse, poses near a singularity.
     allow_limits : bool
         A pose beyond the joint limits warns instead of raising (default False).
@@ -251,7 +251,7 @@ def stiffness(
             raise MotionError(f"{name}: shape {array.shape} does not match position ({n}, 3)")
     dynamics = inverse_dynamics(
         manipulator, position, velocity, acceleration, times=times, reactions=False,
-        limits=limits, allow_limits=allow_limits, engine=engine,
+        condition_limits=condition_limits, allow_limits=allow_limits, engine=engine,
     )  # fmt: skip
     external = np.zeros_like(position)
     if load is not None:
@@ -267,7 +267,9 @@ def stiffness(
         return compiled_result(manipulator, position, dynamics.force, external, times)
     with warnings.catch_warnings():  # the poses' warnings were given by the solve above
         warnings.simplefilter("ignore", NearSingularWarning)
-        kinematics = solve_kinematics(manipulator, position, velocity, acceleration, times, limits)
+        kinematics = solve_kinematics(
+            manipulator, position, velocity, acceleration, times, condition_limits
+        )
     jacobian = kinematics.q_inverse[..., 2, :]  # d lambda32 / d G: row i is u_i
     # Virtual work: J^T df = -F keeps the platform in equilibrium under the load F.
     transpose = np.swapaxes(jacobian, -1, -2)

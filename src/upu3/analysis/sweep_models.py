@@ -146,7 +146,7 @@ def _moments_problem(moments: np.ndarray) -> np.ndarray:
 def stacked_models(
     base: Manipulator,
     values: dict[str, np.ndarray],
-    limits: ConditionLimits = DEFAULT_LIMITS,
+    condition_limits: ConditionLimits = DEFAULT_LIMITS,
 ) -> StackedModels:
     """The packed models of the designs that replace attributes of ``base``.
 
@@ -159,7 +159,7 @@ def stacked_models(
     values : dict of str to ndarray, shape (D,)
         Attribute (one of :data:`SCALARS`) -> its value in each design (SI units, as the
         constructor takes them).
-    limits : ConditionLimits
+    condition_limits : ConditionLimits
         Packed with each model, as :class:`~upu3.dynamics.kernel.algebra.PackedModel`.
     """
     count = len(next(iter(values.values()))) if values else 1
@@ -270,8 +270,8 @@ def stacked_models(
     packed[:, ka.C_CYLINDER_INERTIA : ka.C_CYLINDER_INERTIA + 3] = j2
     packed[:, ka.C_PISTON_INERTIA : ka.C_PISTON_INERTIA + 3] = j3
     packed[:, ka.C_GRAVITY] = p["gravity"]
-    packed[:, ka.C_ERROR_LIMIT] = limits.error
-    packed[:, ka.C_WARNING_LIMIT] = limits.warning
+    packed[:, ka.C_ERROR_LIMIT] = condition_limits.error
+    packed[:, ka.C_WARNING_LIMIT] = condition_limits.warning
     packed[:, ka.C_VIRTUAL_LIMIT] = 1.0 / SINGULAR_TOLERANCE
     # The joint limits (Limits.ranges() of each design's resolved limits): the base's
     # angle ranges, and its stroke, or the default [0, l2] derived from each l2.

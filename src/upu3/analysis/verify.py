@@ -230,7 +230,7 @@ def verify(
     checks = []
     for case in PAPER_CASES:
         # Scaled down when the paper's do not fit (within the joint limits unless allowed).
-        fit = fit_example(case, [manipulator], joint_limits=not allow_limits)
+        fit = fit_example(case, [manipulator], within_joint_limits=not allow_limits)
         try:
             check = check_case(case, manipulator, fit.motion, samples, allow_limits)
         except (UnreachablePoseError, SingularPoseError) as error:

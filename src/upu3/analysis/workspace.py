@@ -5,8 +5,8 @@ A grid point is reachable when every leg reaches it (``0 <= lambda32 <= l2``), i
 lie within the manipulator's limits (:class:`~upu3.model.limits.Limits`) and none of the
 three condition numbers :func:`~upu3.kinematics.inverse_kinematics` watches (gimbal lock
 of a base universal joint, the actuation matrix, the constraint couples;
-:mod:`upu3.conditioning`) exceeds ``condition_limit``: exactly the poses that
-:func:`~upu3.inverse_dynamics` solves with ``ConditionLimits(warning=C, error=C)``.
+:mod:`upu3.conditioning`) exceeds ``condition_limits.warning``: exactly the poses that
+:func:`~upu3.inverse_dynamics` solves with the same ``condition_limits`` without a warning.
 
 The grid spans the largest reach the geometry allows: G = A1_i - (A4_i - G) + L_i with
 ``|L_i| <= stroke max + l3``, so G lies in the intersection of three balls, whose
@@ -24,14 +24,19 @@ an isotropic pose (orthogonal legs), infinite at a parallel singularity; the num
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from ..conditioning import DEFAULT_WARNING, NO_LIMITS, actuation_condition, constraint_condition
+from ..conditioning import (
+    DEFAULT_LIMITS,
+    NO_LIMITS,
+    ConditionLimits,
+    actuation_condition,
+    constraint_condition,
+)
 from ..errors import MotionError, show
 from ..kinematics.inverse import constraint_couples, inverse_kinematics
 from ..kinematics.limits import within_limits
@@ -211,7 +216,7 @@ def check_resolution(resolution: Any) -> int:
 def reachable_poses(
     manipulator: Manipulator | Model,
     position: np.ndarray,
-    condition_limit: float = DEFAULT_WARNING,
+    condition_limits: ConditionLimits = DEFAULT_LIMITS,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Which positions of G (N, 3), m, are reachable, and the dexterity there.
 
@@ -219,13 +224,14 @@ def reachable_poses(
     -------
     reachable : ndarray of bool, shape (N,)
         Every leg reaches the pose, within the joint limits, and no condition number
-        (gimbal, actuation, constraint) exceeds ``condition_limit``.
+        (gimbal, actuation, constraint) exceeds ``condition_limits.warning``.
     condition : ndarray, shape (N,)
         Condition number ``||E||_F ||E^-1||_F`` of ``d lambda / d G`` (rows: the legs'
         unit vectors; :func:`~upu3.conditioning.actuation_condition`); NaN where not
         reachable.
     """
     model = as_model(manipulator)
+    condition_limit = checked_condition_limits(condition_limits).warning
     position = np.asarray(position, dtype=float).reshape(-1, 3)
     condition = np.full(position.shape[0], np.nan)
     # As inverse_kinematics: lambda32 = |A1A4| - l3 within the cylinder, first.
@@ -236,7 +242,7 @@ def reachable_poses(
     candidates = np.flatnonzero(inside)
     if candidates.size == 0:
         return reachable, condition
-    configuration = inverse_kinematics(model, position[candidates], limits=NO_LIMITS)
+    configuration = inverse_kinematics(model, position[candidates], condition_limits=NO_LIMITS)
     leg_vector = configuration.leg_vector
     length = np.linalg.norm(leg_vector, axis=-1)
     in_cross = apply(model.base_joint_frames[None], leg_vector)
@@ -257,10 +263,20 @@ def reachable_poses(
     return reachable, condition
 
 
+def checked_condition_limits(condition_limits: ConditionLimits) -> ConditionLimits:
+    """``condition_limits`` when it is a :class:`~upu3.conditioning.ConditionLimits`."""
+    if not isinstance(condition_limits, ConditionLimits):
+        raise MotionError(
+            f"condition_limits = {show(condition_limits)}: expected a upu3.ConditionLimits "
+            "(e.g. upu3.ConditionLimits(warning=1e3))"
+        )
+    return condition_limits
+
+
 def workspace(
     manipulator: Manipulator | Model,
     resolution: int = DEFAULT_RESOLUTION,
-    condition_limit: float = DEFAULT_WARNING,
+    condition_limits: ConditionLimits = DEFAULT_LIMITS,
     progress: Callable[[int], None] | None = None,
 ) -> Workspace:
     """The reachable region of G on a ``resolution``-cubed grid over the largest reach
@@ -273,9 +289,11 @@ def workspace(
     resolution : int
         Cells along each axis, 2 to :data:`MAX_RESOLUTION` (default 40); the cells'
         centres are tested.
-    condition_limit : float
-        Poses whose gimbal, actuation or constraint condition number exceeds this count
-        as singular (default 1e3, the warning level of ``ConditionLimits``); >= 1.
+    condition_limits : ConditionLimits
+        Poses whose gimbal, actuation or constraint condition number exceeds
+        ``condition_limits.warning`` (dimensionless, default 1e3) count as singular: the
+        poses :func:`~upu3.inverse_dynamics` given the same ``condition_limits`` would
+        warn about or refuse.
     progress : callable, optional
         Called with the number of grid points done after each piece of
         :data:`CHUNK` points (a progress bar's ``update``).
@@ -286,10 +304,7 @@ def workspace(
     """
     model = as_model(manipulator)
     resolution = check_resolution(resolution)
-    if isinstance(condition_limit, bool) or not isinstance(condition_limit, int | float):
-        raise MotionError(f"condition_limit = {show(condition_limit)}: expected a number")
-    if not (condition_limit >= 1.0) or math.isnan(condition_limit):
-        raise MotionError(f"condition_limit = {show(condition_limit)}: must be a number >= 1")
+    condition_limit = checked_condition_limits(condition_limits).warning
     bounds = reach_bounds(model)
     edges = [np.linspace(low, high, resolution + 1) for low, high in bounds]
     axes = tuple((edge[:-1] + edge[1:]) / 2.0 for edge in edges)
@@ -298,7 +313,7 @@ def workspace(
     condition = np.full(grid.shape[0], np.nan)
     for start in range(0, grid.shape[0], CHUNK):
         part = slice(start, start + CHUNK)
-        reachable[part], condition[part] = reachable_poses(model, grid[part], condition_limit)
+        reachable[part], condition[part] = reachable_poses(model, grid[part], condition_limits)
         if progress is not None:
             progress(min(CHUNK, grid.shape[0] - start))
     shape = (resolution,) * 3

@@ -134,11 +134,11 @@ def add_engine(command: argparse.ArgumentParser) -> None:
 
 def solve_options(args: argparse.Namespace) -> dict[str, object]:
     """The keywords of ``--condition-limit``, ``--allow-limits`` and ``--engine`` for
-    :func:`~upu3.dynamics.api.solve_motion` (and its chunks): ``limits``,
+    :func:`~upu3.dynamics.api.solve_motion` (and its chunks): ``condition_limits``,
     ``allow_limits`` and ``engine`` (for a command that has ``--engine``), the same in
     every command that solves."""
     options = {
-        "limits": ConditionLimits(warning=args.condition_limit),
+        "condition_limits": ConditionLimits(warning=args.condition_limit),
         "allow_limits": bool(getattr(args, "allow_limits", False)),
     }
     if hasattr(args, "engine"):
@@ -150,7 +150,7 @@ def solve_options(args: argparse.Namespace) -> dict[str, object]:
 class RunInputs:
     """What a command that takes a motion runs on, built once from its options
     (:meth:`from_args`): the manipulator, the motion and its name, the sample times, and
-    the keywords of the library's solve (``limits``, ``allow_limits``, and ``method``
+    the keywords of the library's solve (``condition_limits``, ``allow_limits``, and ``method``
     when the command has ``--method``)."""
 
     args: argparse.Namespace
@@ -277,11 +277,15 @@ def command_motion(
         within = not getattr(args, "allow_limits", False)
         args.fitted_default = "within them" if within else "to the reach"
         try:
-            fit = fit_example("vertical", [manipulator], duration, FIT_LIMITS, joint_limits=within)
+            fit = fit_example(
+                "vertical", [manipulator], duration, FIT_LIMITS, within_joint_limits=within
+            )
         except ExampleError as error:
             if not reach_fallback:
                 raise
-            fit = fit_example("vertical", [manipulator], duration, NO_LIMITS, joint_limits=False)
+            fit = fit_example(
+                "vertical", [manipulator], duration, NO_LIMITS, within_joint_limits=False
+            )
             args.fitted_default = "to the reach"
             say(f"upu3: {args.command}: {error}; {args.command} examines what the legs reach")
         if fit.scaled:

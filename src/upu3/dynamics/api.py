@@ -62,7 +62,7 @@ def inverse_dynamics(
     method: MethodName = "recursive",
     times: ArrayLike | None = None,
     reactions: bool = True,
-    limits: ConditionLimits = DEFAULT_LIMITS,
+    condition_limits: ConditionLimits = DEFAULT_LIMITS,
     chunk: int | None = None,
     threads: int = 1,
     allow_limits: bool = False,
@@ -89,7 +89,7 @@ def inverse_dynamics(
     reactions : bool
         Also compute the joint reactions and the orientation-holding moment
         (default); ``False`` computes the forces alone, faster.
-    limits : ConditionLimits
+    condition_limits : ConditionLimits
         When to warn about, and when to refuse, poses near a singularity.
     chunk : int, optional
         More samples than this are computed ``chunk`` at a time (default: 1,048,576 where
@@ -120,8 +120,8 @@ def inverse_dynamics(
         (unreachable and singular poses) come first.
     """
     settings = options(
-        method=method, engine=engine, reactions=reactions, limits=limits, threads=threads,
-        allow_limits=allow_limits, chunk=chunk,
+        method=method, engine=engine, reactions=reactions, condition_limits=condition_limits,
+        threads=threads, allow_limits=allow_limits, chunk=chunk,
     )  # fmt: skip
     pieces, n = array_pieces(position, velocity, acceleration, times, settings.chunk, engine)
     gathered = Gathered(n)
@@ -137,7 +137,7 @@ def solve_motion(
     *,
     method: MethodName = "recursive",
     reactions: bool = True,
-    limits: ConditionLimits = DEFAULT_LIMITS,
+    condition_limits: ConditionLimits = DEFAULT_LIMITS,
     chunk: int | None = None,
     threads: int = 1,
     allow_limits: bool = False,
@@ -160,8 +160,8 @@ def solve_motion(
         :class:`~upu3.motion.table.TableMotion`, ...), defined for ``0 <= t <= duration``.
     times : array_like, shape (N,)
         Increasing times within the motion, s.
-    method, reactions, limits, chunk, threads, allow_limits, engine
-        As for :func:`inverse_dynamics` (``limits`` dimensionless condition numbers,
+    method, reactions, condition_limits, chunk, threads, allow_limits, engine
+        As for :func:`inverse_dynamics` (``condition_limits`` dimensionless condition numbers,
         ``chunk`` and ``threads`` counts).
 
     Returns
@@ -178,8 +178,8 @@ def solve_motion(
     """
     times = sample_times(motion.duration, times)
     settings = options(
-        method=method, engine=engine, reactions=reactions, limits=limits, threads=threads,
-        allow_limits=allow_limits, chunk=chunk,
+        method=method, engine=engine, reactions=reactions, condition_limits=condition_limits,
+        threads=threads, allow_limits=allow_limits, chunk=chunk,
     )  # fmt: skip
     gathered = Gathered(times.shape[0])
     pieces = _motion_pieces(motion, times, settings.chunk)
@@ -195,7 +195,7 @@ def solve_motion_chunks(
     *,
     method: MethodName = "recursive",
     reactions: bool = True,
-    limits: ConditionLimits = DEFAULT_LIMITS,
+    condition_limits: ConditionLimits = DEFAULT_LIMITS,
     chunk: int | None = None,
     threads: int = 1,
     allow_limits: bool = False,
@@ -210,7 +210,7 @@ def solve_motion_chunks(
 
     Parameters
     ----------
-    manipulator, motion, times, method, reactions, limits, threads, allow_limits, engine
+    manipulator, motion, times, method, reactions, condition_limits, threads, allow_limits, engine
         As for :func:`solve_motion`.
     chunk : int, optional
         Samples per piece (the last one may be shorter), >= 1; default as for
@@ -234,8 +234,8 @@ def solve_motion_chunks(
     model = as_model(manipulator)
     times = sample_times(motion.duration, times)
     settings = options(
-        method=method, engine=engine, reactions=reactions, limits=limits, threads=threads,
-        allow_limits=allow_limits, chunk=chunk,
+        method=method, engine=engine, reactions=reactions, condition_limits=condition_limits,
+        threads=threads, allow_limits=allow_limits, chunk=chunk,
     )  # fmt: skip
     pieces = _motion_pieces(motion, times, settings.chunk)
     return solve_pieces(model, pieces, settings, motion=motion, stacklevel=2)
@@ -250,7 +250,7 @@ def inverse_dynamics_chunks(
     method: MethodName = "recursive",
     times: ArrayLike | None = None,
     reactions: bool = True,
-    limits: ConditionLimits = DEFAULT_LIMITS,
+    condition_limits: ConditionLimits = DEFAULT_LIMITS,
     chunk: int | None = None,
     threads: int = 1,
     allow_limits: bool = False,
@@ -267,7 +267,7 @@ def inverse_dynamics_chunks(
         The mechanism.
     position, velocity, acceleration : array_like, shape (N, 3)
         Of G in frame 0; m, m/s, m/s^2.
-    method, times, reactions, limits, threads, allow_limits, engine
+    method, times, reactions, condition_limits, threads, allow_limits, engine
         As for :func:`inverse_dynamics` (``times`` in s).
     chunk : int, optional
         Samples per piece (the last may be shorter), >= 1; default as for
@@ -280,8 +280,8 @@ def inverse_dynamics_chunks(
     """
     model = as_model(manipulator)
     settings = options(
-        method=method, engine=engine, reactions=reactions, limits=limits, threads=threads,
-        allow_limits=allow_limits, chunk=chunk,
+        method=method, engine=engine, reactions=reactions, condition_limits=condition_limits,
+        threads=threads, allow_limits=allow_limits, chunk=chunk,
     )  # fmt: skip
     pieces, _ = array_pieces(position, velocity, acceleration, times, settings.chunk, engine)
     return solve_pieces(model, pieces, settings, stacklevel=2)

@@ -29,22 +29,22 @@ _UNUSED_REACTIONS = (np.empty((1, 3, 3)),) * 6 + (np.empty((1, 3)),) * 2
 
 
 @functools.lru_cache(maxsize=32)
-def _packed(model: Model, limits: ConditionLimits) -> PackedModel:
-    return PackedModel.from_model(model, limits)
+def _packed(model: Model, condition_limits: ConditionLimits) -> PackedModel:
+    return PackedModel.from_model(model, condition_limits)
 
 
 _last_packed: tuple = (None, None, None)
 
 
-def packed_model(model: Model, limits: ConditionLimits) -> PackedModel:
-    """The :class:`PackedModel` of ``model`` and ``limits`` (cached; the last one by
+def packed_model(model: Model, condition_limits: ConditionLimits) -> PackedModel:
+    """The :class:`PackedModel` of ``model`` and ``condition_limits`` (cached; the last one by
     identity, which skips hashing on repeated calls)."""
     global _last_packed
     last_model, last_limits, packed = _last_packed
-    if model is last_model and limits is last_limits:
+    if model is last_model and condition_limits is last_limits:
         return packed
-    packed = _packed(model, limits)
-    _last_packed = (model, limits, packed)
+    packed = _packed(model, condition_limits)
+    _last_packed = (model, condition_limits, packed)
     return packed
 
 
@@ -69,7 +69,7 @@ def solve_batch(
     :data:`~.kernel.FORCE_LIMIT` (the kernel's check; False when the reference computed
     the result).
     """
-    model, limits = packed.model, packed.limits
+    model, condition_limits = packed.model, packed.limits
     p = checked_samples(position, "position")
     v = checked_samples(velocity, "velocity")
     a = checked_samples(acceleration, "acceleration")
@@ -99,7 +99,17 @@ def solve_batch(
         report = run_batch(entry, before, after, n, threads, report)
     if report[kernel.R_ANY]:
         fallback = settle_report(
-            report, model, method, limits, p, v, a, time, reactions, stacklevel + 1, allow_limits
+            report,
+            model,
+            method,
+            condition_limits,
+            p,
+            v,
+            a,
+            time,
+            reactions,
+            stacklevel + 1,
+            allow_limits,
         )
         if fallback is not None:
             return fallback, False

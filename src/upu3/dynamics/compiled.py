@@ -35,7 +35,7 @@ class Solver:
         The mechanism.
     method : str
         ``"recursive"`` (eqs. 12-17) or ``"lagrange"`` (eqs. 18-23).
-    limits : ConditionLimits
+    condition_limits : ConditionLimits
         When to warn about, and when to refuse, poses near a singularity.
     threads : int
         Threads sharing a batch (default 1); the results do not depend on it.
@@ -71,7 +71,7 @@ class Solver:
         manipulator: Manipulator | Model,
         *,
         method: MethodName = "recursive",
-        limits: ConditionLimits = DEFAULT_LIMITS,
+        condition_limits: ConditionLimits = DEFAULT_LIMITS,
         threads: int = 1,
         allow_limits: bool = False,
         engine: EngineName = "compiled",
@@ -84,17 +84,18 @@ class Solver:
             )
         if method not in METHODS:
             raise MotionError(f"method = {show(method)}: must be one of {', '.join(METHODS)}")
-        if not isinstance(limits, ConditionLimits):
+        if not isinstance(condition_limits, ConditionLimits):
             raise MotionError(
-                f"limits: expected a upu3.ConditionLimits, got {type(limits).__name__}"
+                "condition_limits: expected a upu3.ConditionLimits, got "
+                f"{type(condition_limits).__name__}"
             )
         self.model = as_model(model)
         self.method = method
-        self.limits = limits
+        self.condition_limits = condition_limits
         self.threads = check_threads(threads)
         self.allow_limits = bool(allow_limits)
         self.engine = check_engine(engine)
-        self.packed = packed_model(self.model, limits)
+        self.packed = packed_model(self.model, condition_limits)
         self._array = self.packed.array
         self._report = kernel.new_report()
         if self.engine == "compiled":
@@ -127,7 +128,8 @@ class Solver:
 
     def __repr__(self) -> str:
         return (
-            f"Solver(method={self.method!r}, threads={self.threads}, limits={self.limits!r}, "
+            f"Solver(method={self.method!r}, threads={self.threads}, "
+            f"condition_limits={self.condition_limits!r}, "
             f"engine={self.engine!r})"
         )
 
@@ -217,8 +219,8 @@ class Solver:
 
     def _settle_forces(self, report, p, v, a, force, stacklevel: int = 4) -> None:
         fallback = settle_report(
-            report, self.model, self.method, self.limits, p, v, a, None, False, stacklevel,
-            self.allow_limits,
+            report, self.model, self.method, self.condition_limits, p, v, a, None, False,
+            stacklevel, self.allow_limits,
         )  # fmt: skip
         if fallback is not None:
             force[...] = fallback.force
@@ -226,7 +228,7 @@ class Solver:
     def _reference_forces(self, position, velocity, acceleration, out):
         """:meth:`forces` by the NumPy reference (``engine="reference"``)."""
         single = np.ndim(position) == 1
-        force = self.solve(position, velocity, acceleration).force
+        force = self.solve(position, velocity, acceleration, reactions=False).force
         force = force[0] if single else force
         if out is None:
             return force
@@ -245,7 +247,7 @@ class Solver:
         acceleration: np.ndarray,
         *,
         times: np.ndarray | None = None,
-        reactions: bool = False,
+        reactions: bool = True,
     ) -> InverseDynamicsResult:
         """The full result: joint motion, forces, multipliers for Lagrange, and with
         ``reactions=True`` the joint reactions and the holding moment.
@@ -258,7 +260,8 @@ class Solver:
             Times of the samples, s; carried into the result (``result.time``) and error
             messages.
         reactions : bool
-            Also the joint reactions (default False).
+            Also the joint reactions (default True, as :func:`upu3.inverse_dynamics`;
+            False skips them, a little faster).
 
         Returns
         -------
@@ -277,6 +280,7 @@ class Solver:
 
     def _options(self, reactions: bool):
         return options(
-            method=self.method, engine=self.engine, reactions=reactions, limits=self.limits,
-            threads=self.threads, allow_limits=self.allow_limits, chunk=None,
+            method=self.method, engine=self.engine, reactions=reactions,
+            condition_limits=self.condition_limits, threads=self.threads,
+            allow_limits=self.allow_limits, chunk=None,
         )  # fmt: skip

@@ -32,7 +32,8 @@ from .result import InverseDynamicsResult
 from .samples import checked_batch, kernel_batch
 from .threads import check_threads
 
-# A reference: (model, position, velocity, acceleration, time, reactions, limits) -> result.
+# A reference: (model, position, velocity, acceleration, time, reactions, condition_limits)
+# -> result.
 # The names a caller may give (typed as Literals: a type checker refuses a misspelling).
 MethodName = Literal["recursive", "lagrange"]
 EngineName = Literal["compiled", "reference"]
@@ -90,7 +91,7 @@ class Options:
     method: Method
     engine: str
     reactions: bool
-    limits: ConditionLimits
+    condition_limits: ConditionLimits
     threads: int
     allow_limits: bool
     chunk: int
@@ -101,14 +102,14 @@ def options(
     method: str,
     engine: str,
     reactions: bool,
-    limits: ConditionLimits,
+    condition_limits: ConditionLimits,
     threads: int,
     allow_limits: bool,
     chunk: int | None,
 ) -> Options:
     """The options checked, each refused in one line naming it, its value and the rule:
     ``chunk`` (default :data:`KERNEL_CHUNK` for the compiled engine, :data:`DEFAULT_CHUNK`
-    for the reference), ``threads``, ``method``, ``engine``, ``limits``."""
+    for the reference), ``threads``, ``method``, ``engine``, ``condition_limits``."""
     engine_name = check_engine(engine)
     if chunk is None:
         size = KERNEL_CHUNK if engine_name == "compiled" else DEFAULT_CHUNK
@@ -119,10 +120,19 @@ def options(
     threads = check_threads(threads)
     if method not in METHODS:
         raise MotionError(f"method = {show(method)}: must be one of {', '.join(METHODS)}")
-    if not isinstance(limits, ConditionLimits):
-        raise MotionError(f"limits: expected a upu3.ConditionLimits, got {type(limits).__name__}")
+    if not isinstance(condition_limits, ConditionLimits):
+        raise MotionError(
+            "condition_limits: expected a upu3.ConditionLimits, got "
+            f"{type(condition_limits).__name__}"
+        )
     return Options(
-        METHODS[method], engine_name, bool(reactions), limits, threads, bool(allow_limits), size
+        METHODS[method],
+        engine_name,
+        bool(reactions),
+        condition_limits,
+        threads,
+        bool(allow_limits),
+        size,
     )
 
 
@@ -166,8 +176,8 @@ def solve_pieces(
     finite, or beyond :data:`FORCE_LIMIT`, is refused, naming the input at fault (the
     weights, or ``motion``'s pace).
     """
-    method, engine, limits = settings.method, settings.engine, settings.limits
-    packed = packed_model(model, limits) if engine == "compiled" else None
+    method, engine, condition_limits = settings.method, settings.engine, settings.condition_limits
+    packed = packed_model(model, condition_limits) if engine == "compiled" else None
     tally = WarningTally()
     try:
         for start, (position, velocity, acceleration, time) in pieces:
@@ -184,7 +194,7 @@ def solve_pieces(
                     else:
                         result = method.reference(
                             model, position, velocity, acceleration, time, settings.reactions,
-                            limits,
+                            condition_limits,
                         )  # fmt: skip
                         check_joint_limits(
                             model.joint_limits, result.joint_position, time,
@@ -192,7 +202,7 @@ def solve_pieces(
                         )  # fmt: skip
                         within = False
                 if refuse_forces and not within:
-                    _check_forces(model, result, method, packed, limits, motion)
+                    _check_forces(model, result, method, packed, condition_limits, motion)
             # The result knows its manipulator (summary()'s margins): set on the result
             # just made, which no one else holds yet.
             object.__setattr__(result, "model", model)
@@ -206,7 +216,7 @@ def _check_forces(
     result: InverseDynamicsResult,
     method: Method,
     packed,
-    limits: ConditionLimits,
+    condition_limits: ConditionLimits,
     motion: Motion | None,
 ) -> None:
     """Refuse a force that overflows, or beyond :data:`FORCE_LIMIT`, naming the sample and
@@ -243,7 +253,9 @@ def _check_forces(
                 packed, method.compiled, pose, at_rest, at_rest, allow_limits=True
             )[0].force
         else:
-            static = method.reference(model, pose, at_rest, at_rest, None, False, limits).force
+            static = method.reference(
+                model, pose, at_rest, at_rest, None, False, condition_limits
+            ).force
     data = {"parameter": "force", "value": float(force[i, leg]), "limit": FORCE_LIMIT}
     data |= at_sample(i, time, leg)
     if not np.all(np.abs(static) <= FORCE_LIMIT):

@@ -92,7 +92,7 @@ def lagrange_inverse_dynamics(
     acceleration: np.ndarray,
     time: np.ndarray | None = None,
     reactions: bool = True,
-    limits: ConditionLimits = DEFAULT_LIMITS,
+    condition_limits: ConditionLimits = DEFAULT_LIMITS,
 ) -> LagrangeResult:
     """Actuator forces and multipliers from the 12 equations (19), solved at each sample.
 
@@ -104,12 +104,14 @@ def lagrange_inverse_dynamics(
         For error messages, s.
     reactions : bool
         Also compute the joint reactions and the holding moment (default).
-    limits : ConditionLimits
+    condition_limits : ConditionLimits
         When to warn about, and when to refuse, poses near a singularity.
     """
     model = as_model(manipulator)
     m = model
-    configuration = inverse_kinematics(m, position, time, limits)  # shared: positions only
+    configuration = inverse_kinematics(
+        m, position, time, condition_limits
+    )  # shared: positions only
     q = configuration.joint_position  # (N, 3, 3)
     n = q.shape[0]
     blocks = constraint_matrix(m, q)

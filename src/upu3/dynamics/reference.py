@@ -1,6 +1,6 @@
 """The methods as readable NumPy code: the reference the compiled kernel is held against.
 
-Each takes ``(model, position, velocity, acceleration, time, reactions, limits)`` on
+Each takes ``(model, position, velocity, acceleration, time, reactions, condition_limits)`` on
 checked (N, 3) arrays and fills an :class:`InverseDynamicsResult`
 (each :class:`~upu3.dynamics.core.Method` of :data:`~upu3.dynamics.core.METHODS` holds
 one). The compiled path runs them only for a pose the kernel leaves to them
@@ -27,10 +27,10 @@ def recursive_reference(
     acceleration: np.ndarray,
     time: np.ndarray | None,
     reactions: bool,
-    limits: ConditionLimits,
+    condition_limits: ConditionLimits,
 ) -> InverseDynamicsResult:
     """The recursive method (:mod:`.recursive`) on NumPy arrays: the reference."""
-    kinematics = solve_kinematics(model, position, velocity, acceleration, time, limits)
+    kinematics = solve_kinematics(model, position, velocity, acceleration, time, condition_limits)
     result = recursive_inverse_dynamics(model, kinematics, time, reactions)
     return InverseDynamicsResult(
         method="recursive",
@@ -53,11 +53,11 @@ def lagrange_reference(
     acceleration: np.ndarray,
     time: np.ndarray | None,
     reactions: bool,
-    limits: ConditionLimits,
+    condition_limits: ConditionLimits,
 ) -> InverseDynamicsResult:
     """Lagrange's method (:mod:`.lagrange`) on NumPy arrays: the reference."""
     result = lagrange_inverse_dynamics(
-        model, position, velocity, acceleration, time, reactions, limits
+        model, position, velocity, acceleration, time, reactions, condition_limits
     )
     return InverseDynamicsResult(
         method="lagrange",

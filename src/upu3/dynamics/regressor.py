@@ -184,7 +184,7 @@ def regressor(
     """
     model = as_model(manipulator)
     settings = options(
-        method=method, engine=engine, reactions=False, limits=condition_limits, threads=1,
+        method=method, engine=engine, reactions=False, condition_limits=condition_limits, threads=1,
         allow_limits=allow_limits, chunk=None,
     )  # fmt: skip
     columns = []

@@ -92,7 +92,7 @@ def forward_kinematics(
     manipulator: Manipulator | Model,
     sliders: np.ndarray,
     assembly: Literal["below", "above"] = "below",
-    limits: ConditionLimits = DEFAULT_LIMITS,
+    condition_limits: ConditionLimits = DEFAULT_LIMITS,
     allow_limits: bool = False,
 ) -> np.ndarray:
     """The platform centre G from the three slider positions, in closed form.
@@ -113,7 +113,7 @@ def forward_kinematics(
     assembly : {"below", "above"}
         The assembly mode: ``"below"`` the base plane (``z > 0``, z0 pointing down, the
         paper's), or its mirror image ``"above"`` it (``z < 0``).
-    limits : ConditionLimits
+    condition_limits : ConditionLimits
         When to warn about, and when to refuse, a pose whose legs are nearly coplanar
         (where the two assembly modes meet; the condition number of
         :class:`KinematicJacobian`).
@@ -142,12 +142,12 @@ def forward_kinematics(
         first such sample and leg named, with the value and the limit), unless
         ``allow_limits``.
     SingularPoseError
-        The legs are coplanar (condition number beyond ``limits.error``).
+        The legs are coplanar (condition number beyond ``condition_limits.error``).
 
     Warns
     -----
     NearSingularWarning
-        Beyond ``limits.warning``.
+        Beyond ``condition_limits.warning``.
     LimitWarning
         With ``allow_limits``, for sliders beyond the stroke limits and for angles beyond
         theirs (each: the first named, and how many samples).
@@ -198,7 +198,7 @@ def forward_kinematics(
     condition = actuation_condition(legs / np.linalg.norm(legs, axis=-1, keepdims=True))
     check_condition(
         condition[:, None],
-        limits,
+        condition_limits,
         None,
         lambda i, leg, value: _coplanar_message(sliders, i, value),
     )
@@ -235,23 +235,23 @@ def _check_stroke(model: Model, sliders: np.ndarray, allow: bool) -> None:
 def _check_angles(model: Model, sliders: np.ndarray, position: np.ndarray, allow: bool) -> None:
     """Refuse (or, when ``allow``, warn about) the first pose whose universal-joint angles
     (those inverse kinematics gives at ``position``) are beyond ``[limits]``."""
-    limits = model.joint_limits
-    if not limits.angles_limited:
+    joint_limits = model.joint_limits
+    if not joint_limits.angles_limited:
         return
     joints = np.concatenate([universal_joint_angles(model, position), sliders[..., None]], -1)
     # The sliders are the given ones, within the stroke (checked before, or allowed).
-    joints[..., 2] = np.clip(joints[..., 2], *limits.stroke)
-    found = first_violation(limits, joints)
+    joints[..., 2] = np.clip(joints[..., 2], *joint_limits.stroke)
+    found = first_violation(joint_limits, joints)
     if found is None:
         return
     i, leg, joint, count = found
     text = (
         f"{_slider_text(i, sliders)}: leg {LEG_NAMES[leg]} "
-        + joint_limit_text(limits, joint, float(joints[i, leg, joint]))
+        + joint_limit_text(joint_limits, joint, float(joints[i, leg, joint]))
         + f" at G = {show(position[i].tolist(), 200)}"
     )
     if not allow:
-        data = limit_data(limits, joint, float(joints[i, leg, joint]))
+        data = limit_data(joint_limits, joint, float(joints[i, leg, joint]))
         raise LimitError(text, **data, **at_sample(i, None, leg))
     warnings.warn(
         LimitWarning(f"{text}; {count} sample(s) beyond the joint limits (allowed)"), stacklevel=3
@@ -271,7 +271,7 @@ def _coplanar_message(sliders: np.ndarray, i: int, value: float) -> str:
 def kinematic_jacobian(
     manipulator: Manipulator | Model,
     position: np.ndarray,
-    limits: ConditionLimits = DEFAULT_LIMITS,
+    condition_limits: ConditionLimits = DEFAULT_LIMITS,
 ) -> KinematicJacobian:
     """``d lambda32 / d G`` and ``d G / d lambda32`` at N platform positions.
 
@@ -286,7 +286,7 @@ def kinematic_jacobian(
         The mechanism.
     position : array_like, shape (N, 3)
         G in frame 0, m; a single (3,) sample is N = 1.
-    limits : ConditionLimits
+    condition_limits : ConditionLimits
         When to warn about, and when to refuse, nearly coplanar legs (the condition
         number of ``d lambda32 / d G``, the actuation matrix).
 
@@ -297,12 +297,12 @@ def kinematic_jacobian(
     Raises
     ------
     SingularPoseError
-        The legs are coplanar (or a leg has zero length) beyond ``limits.error``.
+        The legs are coplanar (or a leg has zero length) beyond ``condition_limits.error``.
 
     Warns
     -----
     NearSingularWarning
-        Beyond ``limits.warning``.
+        Beyond ``condition_limits.warning``.
     """
     model = as_model(manipulator)
     position = as_samples(position, "position")
@@ -312,7 +312,7 @@ def kinematic_jacobian(
         condition = actuation_condition(units)
     check_condition(
         condition[:, None],
-        limits,
+        condition_limits,
         None,
         lambda i, leg, value: _singular_jacobian_message(position, i, value),
     )

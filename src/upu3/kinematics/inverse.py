@@ -135,7 +135,7 @@ def inverse_kinematics(
     manipulator: Manipulator | Model,
     position: np.ndarray,
     times: np.ndarray | None = None,
-    limits: ConditionLimits = DEFAULT_LIMITS,
+    condition_limits: ConditionLimits = DEFAULT_LIMITS,
     yaw: np.ndarray | None = None,
     axis: np.ndarray | None = None,
 ) -> Configuration:
@@ -150,7 +150,7 @@ def inverse_kinematics(
         the central configuration.
     times : ndarray, shape (N,), optional
         Times of the samples, s; only used to name the times in error messages.
-    limits : ConditionLimits
+    condition_limits : ConditionLimits
         When to warn about, and when to refuse, a pose near a singularity.
     yaw : ndarray, shape (N,), optional
         Rotation of the platform about ``axis`` through G from its central
@@ -167,12 +167,12 @@ def inverse_kinematics(
         If a leg lies along the first axis of its base joint (gimbal lock), the
         legs' directions are coplanar (parallel singularity), or their
         constraint couples nearly so (constraint singularity), beyond
-        ``limits.error``.
+        ``condition_limits.error``.
 
     Warns
     -----
     NearSingularWarning
-        Beyond ``limits.warning``.
+        Beyond ``condition_limits.warning``.
     """
     model = as_model(manipulator)
     position = as_samples(position, "position")
@@ -184,7 +184,7 @@ def inverse_kinematics(
         gimbal = length / rho  # 1 / sin(angle between the leg and its base axis)
     check_condition(
         gimbal,
-        limits,
+        condition_limits,
         times,
         lambda i, leg, value: gimbal_message(position, i, leg, value, times),
         legs=True,
@@ -201,7 +201,7 @@ def inverse_kinematics(
     actuation = actuation_condition(leg_vector / length[..., None])
     check_condition(
         actuation[:, None],
-        limits,
+        condition_limits,
         times,
         lambda i, leg, value: actuation_message(position, i, value, times),
     )
@@ -209,7 +209,7 @@ def inverse_kinematics(
     constraint = constraint_condition(_couples(p10, p20))
     check_condition(
         constraint[:, None],
-        limits,
+        condition_limits,
         times,
         lambda i, leg, value: constraint_message(position, i, value, times),
     )

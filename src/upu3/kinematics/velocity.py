@@ -173,7 +173,7 @@ def solve_kinematics(
     velocity: np.ndarray,
     acceleration: np.ndarray,
     times: np.ndarray | None = None,
-    limits: ConditionLimits = DEFAULT_LIMITS,
+    condition_limits: ConditionLimits = DEFAULT_LIMITS,
     yaw: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
     axis: np.ndarray | None = None,
 ) -> Kinematics:
@@ -191,7 +191,7 @@ def solve_kinematics(
         Of G in frame 0; m, m/s, m/s^2 (a single sample may be given as shape (3,)).
     times : array_like, shape (N,), optional
         Times of the samples, s, named in error messages.
-    limits : ConditionLimits
+    condition_limits : ConditionLimits
         When to warn about, and when to refuse, poses near a singularity.
     yaw : (ndarray, ndarray, ndarray), optional
         The platform's rotation about ``axis``: angle, rate, acceleration, each (N,);
@@ -211,7 +211,7 @@ def solve_kinematics(
     """
     model = as_model(manipulator)
     angle, rate, turn = (None, None, None) if yaw is None else yaw
-    configuration = inverse_kinematics(model, position, times, limits, angle, axis)
+    configuration = inverse_kinematics(model, position, times, condition_limits, angle, axis)
     n = configuration.platform_position.shape[0]
     velocity = as_samples(velocity, "velocity")
     acceleration = as_samples(acceleration, "acceleration")

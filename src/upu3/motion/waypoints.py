@@ -186,7 +186,7 @@ def check_reachable(manipulator: Manipulator, points: np.ndarray, name: str) -> 
             # (1e300 m) gives an infinite leg length: out of reach, without NumPy's warning.
             with warnings.catch_warnings(), np.errstate(over="ignore", invalid="ignore"):
                 warnings.simplefilter("ignore", NearSingularWarning)  # solve warns of those
-                inverse_kinematics(manipulator, position[None, :], limits=NO_LIMITS)
+                inverse_kinematics(manipulator, position[None, :], condition_limits=NO_LIMITS)
                 inverse_kinematics(manipulator, position[None, :])
         except (UnreachablePoseError, SingularPoseError) as error:
             what = "out of reach" if isinstance(error, UnreachablePoseError) else "singular"

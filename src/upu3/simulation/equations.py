@@ -50,7 +50,7 @@ def generalized_forces(
     qdot: np.ndarray,
     qddot: np.ndarray,
     axis: np.ndarray | None = None,
-    limits: ConditionLimits = DEFAULT_LIMITS,
+    condition_limits: ConditionLimits = DEFAULT_LIMITS,
 ) -> np.ndarray:
     """``(f_A, f_B, f_C[, M])`` needed for the platform motion ``q = (x, y, z[, psi])``.
 
@@ -62,7 +62,7 @@ def generalized_forces(
     axis : ndarray, shape (3,), optional
         Unit axis of that rotation through G, frame 0; default +z0. It must be
         free at every sample (:func:`upu3.conditioning.free_rotations`).
-    limits : ConditionLimits
+    condition_limits : ConditionLimits
         When to refuse a pose near a singularity.
 
     Returns
@@ -76,14 +76,20 @@ def generalized_forces(
     SingularPoseError
         When the legs leave the platform free about ``axis`` at some samples and
         not at others (a constraint singularity the motion reaches), or beyond
-        ``limits.error``.
+        ``condition_limits.error``.
     """
     model = as_model(manipulator)
     rotates = q.shape[1] == 4
     axis = (Z0 if axis is None else axis) if rotates else None
     yaw = (q[:, 3], qdot[:, 3], qddot[:, 3]) if rotates else None
     kinematics = solve_kinematics(
-        model, q[:, :3], qdot[:, :3], qddot[:, :3], limits=limits, yaw=yaw, axis=axis
+        model,
+        q[:, :3],
+        qdot[:, :3],
+        qddot[:, :3],
+        condition_limits=condition_limits,
+        yaw=yaw,
+        axis=axis,
     )
     directions, free = free_rotations(constraint_couples(kinematics.configuration))
     if rotates:

@@ -66,7 +66,7 @@ def simulate(
     yaw_moment: Callable[[float], float] | None = None,
     rtol: float = 1e-11,
     atol: float = 1e-12,
-    limits: ConditionLimits = DEFAULT_LIMITS,
+    condition_limits: ConditionLimits = DEFAULT_LIMITS,
     max_steps: int = MAX_STEPS,
     allow_limits: bool = False,
 ) -> SimulationResult:
@@ -97,9 +97,9 @@ def simulate(
         the platform from turning.
     rtol, atol : float
         Tolerances of the DOP853 integrator (atol in m, m/s, rad, rad/s).
-    limits : ConditionLimits
-        Poses beyond ``limits.error`` stop the simulation; output samples beyond
-        ``limits.warning`` warn.
+    condition_limits : ConditionLimits
+        Poses beyond ``condition_limits.error`` stop the simulation; output samples beyond
+        ``condition_limits.warning`` warn.
     max_steps : int
         Most integrator steps allowed (default :data:`MAX_STEPS`); a span the
         integrator cannot cover in that many steps is refused, not cut short.
@@ -130,7 +130,7 @@ def simulate(
     Warns
     -----
     NearSingularWarning
-        When an output sample comes near a singularity (``limits.warning``).
+        When an output sample comes near a singularity (``condition_limits.warning``).
     """
     model = as_model(manipulator)
     if np.any(model.coulomb_friction):  # viscous friction is simulated, dry friction is not
@@ -180,7 +180,9 @@ def simulate(
         raise MotionError(f"initial_state = {show(state)}: must be finite")
     origin = _initial_state_origin(forces, position, velocity)
     try:
-        axis = permanent_free_axis(model, inverse_kinematics(model, position, limits=limits))
+        axis = permanent_free_axis(
+            model, inverse_kinematics(model, position, condition_limits=condition_limits)
+        )
     except Upu3Error as error:
         raise SimulationError(f"{origin}: {_pose_reason(error)}") from None
     rotates = axis is not None
@@ -195,7 +197,7 @@ def simulate(
     q0, v0 = q0[:k], v0[:k]
     identity = np.eye(k)
     # Inside the integrator only refuse; warnings are for the output samples, by time.
-    strict = ConditionLimits(warning=limits.error, error=limits.error)
+    strict = ConditionLimits(warning=condition_limits.error, error=condition_limits.error)
 
     def rhs(t: float, y: np.ndarray) -> np.ndarray:
         if not np.all(np.isfinite(y)):  # the integrator's trial state overflowed
@@ -306,7 +308,7 @@ def simulate(
         raise SimulationError(problem, time=reached, reason=reason or "", partial=partial)
     states = _states_at(output, y0, start, segments)
     try:
-        return _result_at(model, output, states, axis, force_of, yaw_moment, limits)
+        return _result_at(model, output, states, axis, force_of, yaw_moment, condition_limits)
     except Upu3Error as error:
         raise SimulationError(f"the simulated motion leaves the workspace: {error}") from None
 
@@ -352,7 +354,7 @@ def _result_at(
     axis: np.ndarray | None,
     force_of: Callable[[float], np.ndarray],
     yaw_moment: Callable[[float], float] | None,
-    limits: ConditionLimits,
+    condition_limits: ConditionLimits,
 ) -> SimulationResult:
     """The :class:`SimulationResult` of integrated ``states`` (N, 2 k) at ``output``."""
     rotates = axis is not None
@@ -365,7 +367,7 @@ def _result_at(
         qdot[:, :3],
         np.zeros((output.size, 3)),
         output,
-        limits,
+        condition_limits,
         yaw=yaw,
         axis=axis,
     )

@@ -9,7 +9,7 @@ import sys
 
 from ...analysis.workspace import DEFAULT_RESOLUTION, MAX_RESOLUTION, Workspace, workspace
 from ...analysis.workspace_metric import METRICS, with_metric
-from ...conditioning import CONDITION_NUMBER_DEFINITION, ConditionLimits
+from ...conditioning import CONDITION_NUMBER_DEFINITION, DEFAULT_LIMITS, ConditionLimits
 from ...io.output import write_stdout
 from ...io.transaction import output_folder, write_folder
 from ..arguments import condition_limit_type, ranged, say
@@ -130,7 +130,9 @@ def run(args: argparse.Namespace) -> int:
         space = workspace(
             manipulator,
             args.resolution,
-            args.condition_limit,
+            condition_limits=ConditionLimits(
+                warning=args.condition_limit, error=max(args.condition_limit, DEFAULT_LIMITS.error)
+            ),
             progress=None if bar is None else bar.update,
         )
     finally:
