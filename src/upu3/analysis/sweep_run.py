@@ -135,6 +135,22 @@ def _chunks(designs: int, done: set[int], size: int) -> Iterator[list[int]]:
         yield ids
 
 
+NO_MAIN_GUARD = (
+    "the local cluster's worker processes did not start; each imports the script that "
+    'calls upu3.sweep, so a script must call it under `if __name__ == "__main__":`'
+)
+
+
+def importing_main_in_worker() -> bool:
+    """True in a process that multiprocessing spawned while it runs its parent's script
+    (as ``__mp_main__``, before the process is bootstrapped): there ``upu3.sweep`` cannot
+    start a cluster."""
+    # runpy's module for the script there, beside the process's own __main__ (distributed
+    # aliases __mp_main__ to __main__ in the parent; spawn does too once bootstrapped)
+    running = sys.modules.get("__mp_main__")
+    return running is not None and running is not sys.modules.get("__main__")
+
+
 def run_sweep(
     spec: SweepSpec | Mapping[str, Any] | str | os.PathLike[str],
     out: str | os.PathLike[str] | None = None,
@@ -251,15 +267,23 @@ def run_sweep(
         return data_frame(whole, {})
     cluster = None
     if scheduler is None:
-        cluster = distributed.LocalCluster(
-            n_workers=workers or os.cpu_count() or 1,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=None,
-            # No dashboard; its HTTP server (health checks) on a free port, not 8787.
-            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
-            silence_logs=logging.CRITICAL,  # not the shutdown races of heartbeats
-        )
+        if importing_main_in_worker():
+            # A new worker process runs the script that spawned it: a script calling
+            # upu3.sweep at its top level calls it again here, where multiprocessing
+            # cannot start processes. Leave quietly: the parent says it in one line.
+            raise SystemExit(1)
+        try:
+            cluster = distributed.LocalCluster(
+                n_workers=workers or os.cpu_count() or 1,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                # No dashboard; its HTTP server (health checks) on a free port, not 8787.
+                scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+                silence_logs=logging.CRITICAL,  # not the shutdown races of heartbeats
+            )
+        except RuntimeError as error:  # a worker failed to start: "Nanny failed to start."
+            raise Upu3Error(f"upu3.sweep: {NO_MAIN_GUARD} ({error})") from None
     try:
         if cluster is not None:
             client = distributed.Client(cluster, timeout=20)
