@@ -135,12 +135,12 @@ def test_faults_are_named_in_the_reference_order(paper_manipulator):
             ((p, v, a[:, :2]), {}),
             ((p, v, a), {"times": times[:10]}),
             ((p, v, a), {"times": bad_time}),
-            ((p, v, a), {"limits": 1e3}),
+            ((p, v, a), {"condition_limits": 1e3}),
             ((p, v.tolist(), a), {}),
             ((p[:, 0], v, a), {}),
             ((s.position, v, a), {"times": bad_time}),
             ((s.position, v[:5], a), {"times": bad_time}),
-            ((s.position, v, a), {"limits": "tight"}),
+            ((s.position, v, a), {"condition_limits": "tight"}),
         )
         for samples, options in cases:
             messages = []
@@ -194,7 +194,7 @@ def test_warnings_merged_over_blocks_are_the_one_threads(paper_manipulator, meth
     beyond = int(np.count_nonzero(conditions > limits.warning))
     assert n // 3 < beyond < 2 * n // 3
     args = (m, s.position, s.velocity, s.acceleration)
-    options = {"method": method, "times": times, "reactions": True, "limits": limits}
+    options = {"method": method, "times": times, "reactions": True, "condition_limits": limits}
     caught = []
     for function, threads in (
         (reference_inverse_dynamics, None),
@@ -208,6 +208,11 @@ def test_warnings_merged_over_blocks_are_the_one_threads(paper_manipulator, meth
                 function(*args, **options)
             else:
                 function(*args, **options, threads=threads)
-        caught.append([str(w.message) for w in record])
+        caught.append([_said(w.message) for w in record])
     assert all(messages == caught[0] for messages in caught)
     assert len(caught[0]) == 1 and f"; {beyond} sample(s) beyond the limit" in caught[0][0]
+
+
+def _said(warning: Warning) -> str:
+    """A warning's full sentence: a near-singular pose's detail, else its message."""
+    return getattr(warning, "detail", None) or str(warning)
