@@ -325,7 +325,61 @@ def warn_near_singular(
     tally.add(check, text, limit, count, build)
 
 
+# The kinds of near-singular pose, as a warning's message names them (the pose is not in
+# the message: the default warnings filter shows a message once per call site).
+SINGULARITY_KINDS = {
+    "gimbal": "a leg close to the first axis of its base joint (universal joint near gimbal lock)",
+    "actuation": "the legs' directions nearly coplanar (parallel singularity)",
+    "constraint": "the legs' constraint couples nearly coplanar (constraint singularity)",
+    "assembly": "the legs' directions nearly coplanar, the two assembly modes nearly meet "
+    "(parallel singularity)",
+}
+
+
+class SampleText(str):
+    """The words of an error or warning about one sample (a ``str``), with the kind of
+    check (a key of :data:`SINGULARITY_KINDS`) and that sample's data: ``position``
+    (3,) m or None, ``sample``, ``time`` s or None, ``condition``, ``leg`` or None."""
+
+    kind: str
+    data: dict
+
+    def __new__(cls, text: str, kind: str, **data: object) -> SampleText:
+        made = super().__new__(cls, text)
+        made.kind, made.data = kind, data
+        return made
+
+
+def sample_data(
+    position: np.ndarray | None, index: int, time, value: float, leg: str | None = None
+) -> dict[str, object]:
+    """The data of :class:`SampleText` for sample ``index`` (numbered in the whole run)."""
+    from .errors import sample_number
+
+    return {
+        "position": None if position is None else np.array(position[index], dtype=float),
+        "sample": sample_number(index),
+        "time": None if time is None else float(np.asarray(time)[index]),
+        "condition": float(value),
+        "leg": leg,
+    }
+
+
 def condition_warning(text: str, limit: float, count: int) -> NearSingularWarning:
     """The warning for ``count`` samples beyond ``limit``; ``text`` names the first (the
-    words of :func:`check_condition`, shared with the compiled kernel's wrapper)."""
-    return NearSingularWarning(f"{text} > {limit:.3g}; {count} sample(s) beyond the limit)")
+    words of :func:`check_condition`, shared with the compiled kernel's wrapper).
+
+    Its message names the kind of singularity and the limit, the same at every pose;
+    the full sentence is its :attr:`~upu3.errors.NearSingularWarning.detail`, the first
+    sample's pose, time and condition number its other attributes."""
+    detail = f"{text} > {limit:.3g}; {count} sample(s) beyond the limit)"
+    kind = SINGULARITY_KINDS.get(getattr(text, "kind", ""))
+    data = dict(getattr(text, "data", {}))
+    if kind is None:
+        return NearSingularWarning(detail, detail=detail, limit=float(limit), count=count)
+    message = (
+        f"near a singularity: {kind}, condition number > {limit:.3g} (the first such "
+        "sample's pose, time and condition number: the warning's detail, position, time, "
+        "condition)"
+    )
+    return NearSingularWarning(message, detail=detail, limit=float(limit), count=count, **data)

@@ -89,7 +89,53 @@ class LimitError(Upu3Error):
 
 
 class NearSingularWarning(UserWarning):
-    """A pose is close to a singular configuration: results lose accuracy there."""
+    """A pose is close to a singular configuration: results lose accuracy there.
+
+    The message names the kind of singularity and the limit only, the same for every
+    pose of one check, so that Python's default filter shows the warning once per call
+    site (200 near-singular poses in a loop: one warning). The first sample beyond the
+    limit is in the attributes (each None when it does not apply).
+
+    Attributes
+    ----------
+    detail : str or None
+        The full sentence: the pose, its time and sample, the condition number, the
+        limit and how many samples of the call were beyond it (what ``upu3`` prints).
+    position : ndarray, shape (3,), or None
+        That pose of G in frame 0, m (None for forward kinematics, whose input is the
+        sliders).
+    sample : int or None
+        Its index in the call's samples.
+    time : float or None
+        Its time, s, when the samples have times.
+    condition : float or None
+        Its condition number (dimensionless).
+    limit : float or None
+        The warning limit it exceeded (``ConditionLimits.warning``, dimensionless).
+    leg : str or None
+        ``"A"``, ``"B"`` or ``"C"`` when one leg is at fault (gimbal lock).
+    count : int or None
+        How many samples of the call were beyond the limit.
+    """
+
+    detail: str | None = None
+    position: Any = None
+    sample: int | None = None
+    time: float | None = None
+    condition: float | None = None
+    limit: float | None = None
+    leg: str | None = None
+    count: int | None = None
+
+    def __init__(self, *args: Any, **data: Any) -> None:
+        super().__init__(*args)
+        for name, value in data.items():
+            if name not in _WARNING_DATA:
+                raise TypeError(f"{type(self).__name__}: unknown keyword {name!r}")
+            setattr(self, name, value)
+
+
+_WARNING_DATA = ("detail", "position", "sample", "time", "condition", "limit", "leg", "count")
 
 
 class LimitWarning(UserWarning):

@@ -7,6 +7,7 @@ differences of the potential energy, never from upu3's own output.
 
 from __future__ import annotations
 
+import re
 import warnings
 
 import numpy as np
@@ -167,7 +168,7 @@ def test_nearly_vertical_axes_warn_and_the_couples_carry_the_moment(method, engi
         result = upu3.inverse_dynamics(
             m, pose, np.zeros(3), np.zeros(3), method=method, engine=engine
         )
-    assert f"condition number {condition:.3g}" in str(record[0].message)
+    assert f"condition number {condition:.3g}" in record[0].message.detail
     r = result.reactions
     np.testing.assert_allclose(r.holding_moment, 0.0, atol=0)
     assert np.max(np.abs(r.couple)) > 1e6
@@ -232,7 +233,7 @@ def test_simulation_stops_where_the_couples_reach_the_error_limit():
         sim = simulate(
             m, table, times=T, condition_limits=upu3.ConditionLimits(warning=limit, error=1e6)
         )
-    assert f"at t = {float(crossing)!r} s" in str(record[0].message)  # the first sample beyond
+    assert f"at t = {float(crossing)!r} s" in record[0].message.detail  # the first sample beyond
     np.testing.assert_allclose(sim.position, prescribed.position, atol=1e-8)
 
 
@@ -397,10 +398,12 @@ def _near_singular_manipulator():
 def test_near_singular_pose_warns_with_condition_number_and_time():
     m = _near_singular_manipulator()
     pose = np.array([[0.0, 0.0, 0.8], [0.0, 0.0, 1e-4]])
-    with pytest.warns(upu3.NearSingularWarning, match=r"t = 2\.0 s.*coplanar.*condition number"):
+    with pytest.warns(upu3.NearSingularWarning, match=r"parallel singularity") as said:
         upu3.inverse_dynamics(m, pose, np.zeros((2, 3)), np.zeros((2, 3)), times=[0.0, 2.0])
+    assert re.search(r"t = 2\.0 s.*coplanar.*condition number", said[0].message.detail)
+    assert (said[0].message.time, said[0].message.sample) == (2.0, 1)
     # The threshold is the user's: a stricter one warns at the central pose already.
-    with pytest.warns(upu3.NearSingularWarning, match="sample 0"):
+    with pytest.warns(upu3.NearSingularWarning) as said:
         upu3.inverse_dynamics(
             m,
             pose[:1],
@@ -408,6 +411,7 @@ def test_near_singular_pose_warns_with_condition_number_and_time():
             np.zeros(3),
             condition_limits=upu3.ConditionLimits(warning=2.0),
         )
+    assert said[0].message.sample == 0 and "sample 0" in said[0].message.detail
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         upu3.inverse_dynamics(m, pose[:1], np.zeros(3), np.zeros(3))  # no warning

@@ -97,7 +97,7 @@ def _outcome(function, *args, **kwargs):
             result = function(*args, **kwargs)
         except upu3.Upu3Error as error:
             result = (type(error).__name__, str(error))
-    return [(w.category.__name__, str(w.message)) for w in caught], result
+    return [(w.category.__name__, _said(w.message)) for w in caught], result
 
 
 def assert_same_words(got: tuple[str, str], expected: tuple[str, str]) -> None:
@@ -398,7 +398,7 @@ def test_parallel_singularity_and_its_warning_have_the_reference_words(method):
                     function(*args, method=method, reactions=False)
                 except upu3.Upu3Error as raised:
                     error.append((type(raised).__name__, str(raised)))
-            return [(w.category.__name__, str(w.message)) for w in caught] + error
+            return [(w.category.__name__, _said(w.message)) for w in caught] + error
 
         expected = record(reference_inverse_dynamics)
         # It warns (the actuation and, these being tangent axes, the constraint
@@ -456,7 +456,7 @@ def test_the_compiled_path_words_refused_poses_without_the_reference(
     for kind, words, m, p, v, a, limits, methods in cases:
         for method in methods:
             for time in (None, times[: len(p)]):
-                options = {"method": method, "times": time, "limits": limits, "reactions": False}
+                options = {"method": method, "times": time, "condition_limits": limits, "reactions": False}
                 if kind == "eq. (8)":  # the reference's LU inverts what the kernel cannot:
                     # its words are those of virtual_velocities on a singular matrix
                     raised = _message(virtual_velocities, np.zeros((1, 3, 3, 3)), time)
@@ -479,7 +479,7 @@ def test_the_compiled_path_words_refused_poses_without_the_reference(
     for kind, _, m, p, v, a, limits, methods in cases:
         for method in methods:
             for time in (None, times[: len(p)]):
-                options = {"method": method, "times": time, "limits": limits, "reactions": False}
+                options = {"method": method, "times": time, "condition_limits": limits, "reactions": False}
                 raised = _message(upu3.inverse_dynamics, m, p, v, a, **options)
                 assert raised == expected[kind, method, time is None], (kind, method)
             solver = upu3.Solver(m, method=method, condition_limits=limits)
@@ -522,7 +522,7 @@ def test_gimbal_warning_has_the_reference_words(paper_manipulator):
                 function(m, pose, np.zeros((3, 3)), np.zeros((3, 3)), method=method,
                          times=[0.0, 1.0, 2.0], reactions=False,
                          condition_limits=limits)  # fmt: skip
-            messages.append([str(w.message) for w in caught])
+            messages.append([_said(w.message) for w in caught])
         assert messages[0] == messages[1]
         assert "2 sample(s) beyond the limit" in messages[0][0]
 
@@ -583,3 +583,8 @@ def test_operation_counts_count_each_operation(paper_manipulator):
         v for k, v in recursive.items() if k not in ("total", "compare")
     )
     assert "sin" not in recursive and lagrange["sin"] > 0  # the recursive method has no trig
+
+
+def _said(warning: Warning) -> str:
+    """A warning's full sentence: a near-singular pose's detail, else its message."""
+    return getattr(warning, "detail", None) or str(warning)

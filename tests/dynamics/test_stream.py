@@ -139,7 +139,7 @@ def _warnings(call) -> list[str]:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         call()
-    return [str(w.message) for w in caught if issubclass(w.category, upu3.NearSingularWarning)]
+    return [_said(w.message) for w in caught if issubclass(w.category, upu3.NearSingularWarning)]
 
 
 @pytest.mark.parametrize("engine", upu3.ENGINES)
@@ -442,3 +442,8 @@ def test_solve_empty_column_still_points_to_the_header(capsys):
     status, out, err = run(capsys, "solve", "--samples", "3", "--columns", "t,")
     one_line_error(status, out, err)
     assert "as in the CSV header" in err
+
+
+def _said(warning: Warning) -> str:
+    """A warning's full sentence: a near-singular pose's detail, else its message."""
+    return getattr(warning, "detail", None) or str(warning)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import re
 
 import numpy as np
 import pytest
@@ -181,10 +182,10 @@ def test_jacobian_condition_uses_the_library_limits(paper_manipulator):
         condition = upu3.kinematic_jacobian(m, position).condition
     np.testing.assert_allclose(condition[:2], expected, rtol=1e-14)
     assert condition[2] > 1e3
-    with pytest.warns(
-        NearSingularWarning, match=r"position\[0\] = \[0.0, 0.0, 0.0001\]: the legs'"
-    ):
+    with pytest.warns(NearSingularWarning, match=r"parallel singularity") as said:
         upu3.kinematic_jacobian(m, near)
+    assert said[0].message.detail.startswith("position[0] = [0.0, 0.0, 0.0001]: the legs'")
+    assert said[0].message.position.tolist() == [0.0, 0.0, 0.0001]
     with pytest.raises(SingularPoseError, match=r"nearly coplanar .* limit 1e\+03\)"):
         upu3.kinematic_jacobian(m, near, condition_limits=ConditionLimits(error=1000.0))
     with pytest.raises(SingularPoseError, match=r"coplanar \(parallel singularity"):
@@ -194,8 +195,9 @@ def test_jacobian_condition_uses_the_library_limits(paper_manipulator):
     np.testing.assert_allclose(
         upu3.forward_kinematics(short, sliders, condition_limits=loose), near, atol=1e-11
     )
-    with pytest.warns(NearSingularWarning, match=r"sliders\[0\] = .* nearly coplanar"):
+    with pytest.warns(NearSingularWarning, match=r"assembly modes nearly meet") as said:
         upu3.forward_kinematics(short, sliders)
+    assert re.match(r"sliders\[0\] = .* nearly coplanar", said[0].message.detail)
     with pytest.raises(SingularPoseError, match=r"sliders\[0\] = .* limit 1e\+03\)"):
         upu3.forward_kinematics(short, sliders, condition_limits=ConditionLimits(error=1000.0))
 

@@ -98,7 +98,7 @@ def solve_for_report(
             columns = structural_columns(manipulator, result)
             check_structure_limits(manipulator, columns, result.time, allow_limits=allow_limits)
         report = mobility(manipulator, result.position, result.time)
-    said = [" ".join(str(item.message).split()) for item in caught]  # one line each
+    said = [" ".join(_words(item.message).split()) for item in caught]  # one line each
     free = bool(any(axes.shape[0] > 0 for axes in report.free_rotation_axes))
     if free:
         peak = float(np.max(np.linalg.norm(result.holding_moment, axis=-1)))
@@ -110,3 +110,10 @@ def solve_for_report(
         )
     run = ReportRun(manipulator, motion_text, result, report, tuple(said), free)
     return run, list(caught)
+
+
+def _words(warning: Warning) -> str:
+    """A warning's full sentence: a near-singular pose's ``detail`` (the pose, its time,
+    the condition number), else its message."""
+    detail = getattr(warning, "detail", None)
+    return str(warning) if detail is None else detail

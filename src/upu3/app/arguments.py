@@ -380,5 +380,18 @@ def say(line: str) -> None:
         stream.flush()
 
 
+_SAID: set[tuple[str, str, int]] = set()
+
+
 def one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Print a warning in one line; a near-singular pose's with the pose (its ``detail``),
+    once per sentence and call site, as Python's default filter did when the message held
+    the pose (the command line lets every NearSingularWarning through to here)."""
+    detail = getattr(message, "detail", None)
+    if detail is not None:
+        key = (detail, str(filename), int(lineno))
+        if key in _SAID:
+            return
+        _SAID.add(key)
+        message = detail
     say(f"upu3: warning: {one_line(message)}")

@@ -19,7 +19,7 @@ import warnings
 from collections.abc import Sequence
 
 from .._version import __version__
-from ..errors import Upu3Error
+from ..errors import NearSingularWarning, Upu3Error
 from ..io.output import ClosedOutput, DiscardOutput, cannot_write_stdout
 from ..userfiles import recording_inputs
 from .arguments import (
@@ -172,6 +172,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     verbose = "-v" in argv or "--verbose" in argv
     parser = build_parser()
     warnings.showwarning = one_line_warning
+    # The pose is in a near-singular warning's detail, not its message: one_line_warning
+    # says each pose once (Python's default filter would say one per call site).
+    warnings.filterwarnings("always", category=NearSingularWarning)
     # A user of the command line hears upu3's warnings, not the deprecation notices that
     # one library gives about another (matplotlib 3.7 about pyparsing >= 3.1).
     warnings.filterwarnings("ignore", category=DeprecationWarning)

@@ -26,9 +26,11 @@ from ..arrays import as_samples
 from ..conditioning import (
     DEFAULT_LIMITS,
     ConditionLimits,
+    SampleText,
     actuation_condition,
     check_condition,
     frobenius_invariants,
+    sample_data,
 )
 from ..errors import (
     LimitError,
@@ -260,11 +262,13 @@ def _check_angles(model: Model, sliders: np.ndarray, position: np.ndarray, allow
 
 def _coplanar_message(sliders: np.ndarray, i: int, value: float) -> str:
     """Start of the error or warning about coplanar legs at sample ``i`` of the sliders."""
-    return (
+    return SampleText(
         f"{_slider_text(i, sliders)}: the legs' directions are "
         f"{'nearly ' if np.isfinite(value) else ''}coplanar, the two assembly modes "
         f"{'nearly ' if np.isfinite(value) else ''}meet (parallel singularity, condition "
-        f"number of the Jacobian {value:.3g}"
+        f"number of the Jacobian {value:.3g}",
+        "assembly",
+        **sample_data(None, i, None, value),
     )
 
 
@@ -329,7 +333,9 @@ def _singular_jacobian_message(position: np.ndarray, i: int, value: float) -> st
         what = "a leg has zero length, so its direction is undefined"
     else:
         what = f"the legs' directions are {'nearly ' if np.isfinite(value) else ''}coplanar"
-    return (
+    return SampleText(
         f"position[{sample_number(i)}] = {show(position[i].tolist(), 200)}: {what} "
-        f"(parallel singularity, condition number of d lambda32 / d G {value:.3g}"
+        f"(parallel singularity, condition number of d lambda32 / d G {value:.3g}",
+        "actuation",
+        **sample_data(position, i, None, value),
     )

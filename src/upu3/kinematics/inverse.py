@@ -25,9 +25,11 @@ from ..conditioning import (
     DEFAULT_LIMITS,
     FREE_TOLERANCE,
     ConditionLimits,
+    SampleText,
     actuation_condition,
     check_condition,
     constraint_condition,
+    sample_data,
 )
 from ..errors import UnreachablePoseError, at_sample, sample_number, show_time
 from ..model.constants import Model, as_model
@@ -276,31 +278,37 @@ def gimbal_message(
     position: np.ndarray, i: int, leg: int, value: float, time: np.ndarray | None
 ) -> str:
     """Start of the error or warning about leg ``leg`` near gimbal lock at sample ``i``."""
-    return (
+    return SampleText(
         f"{_pose_text(i, position, time)}: "
         f"leg {LEG_NAMES[leg]} lies {'along' if not np.isfinite(value) else 'close to'} the "
         f"first axis of its base joint (universal joint near gimbal lock, condition number "
-        f"{value:.3g}"
+        f"{value:.3g}",
+        "gimbal",
+        **sample_data(position, i, time, value, LEG_NAMES[leg]),
     )
 
 
 def actuation_message(position: np.ndarray, i: int, value: float, time: np.ndarray | None) -> str:
     """Start of the error or warning about a parallel singularity at sample ``i``."""
-    return (
+    return SampleText(
         f"{_pose_text(i, position, time)}: "
         f"the legs' directions are {'nearly ' if np.isfinite(value) else ''}coplanar "
-        f"(parallel singularity, condition number of the actuation matrix {value:.3g}"
+        f"(parallel singularity, condition number of the actuation matrix {value:.3g}",
+        "actuation",
+        **sample_data(position, i, time, value),
     )
 
 
 def constraint_message(position: np.ndarray, i: int, value: float, time: np.ndarray | None) -> str:
     """Start of the error or warning about a constraint singularity at sample ``i``."""
-    return (
+    return SampleText(
         f"{_pose_text(i, position, time)}: the legs' "
         f"constraint couples are nearly coplanar, so the joints hold the platform's "
         f"orientation only with couples about {value:.3g} times the moment they resist "
         f"(constraint singularity; couples coplanar to a relative {FREE_TOLERANCE:.0e} "
-        f"leave the rotation free, to be held from outside; condition number {value:.3g}"
+        f"leave the rotation free, to be held from outside; condition number {value:.3g}",
+        "constraint",
+        **sample_data(position, i, time, value),
     )
 
 
