@@ -14,21 +14,19 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from ..dynamics import inverse_dynamics
 from ..errors import LimitError, MotionError, SingularPoseError, UnreachablePoseError, show
+from ..model.manipulator import Manipulator  # at run time: typing.get_type_hints resolves it
 from ..model.paper import LEG_NAMES
 from ..motion.base import Motion
 from ..motion.path import Path
 from ..motion.path_curve import path_from
 from ..motion.table import TableMotion
 from .topp import InfeasibleError, time_optimal
-
-if TYPE_CHECKING:
-    from ..model.manipulator import Manipulator
 
 DEFAULT_GRIDPOINTS = 200
 

@@ -16,17 +16,17 @@ import math
 import os
 import tomllib
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from ..errors import ConfigError, show
-from ..model.paper import LEG_NAMES
 
-if TYPE_CHECKING:
-    from ..model.manipulator import Manipulator
-    from .result import InverseDynamicsResult
-    from .sizing import ActuatorSizing
+# At run time: typing.get_type_hints resolves them.
+from ..model.manipulator import Manipulator
+from ..model.paper import LEG_NAMES
+from .result import InverseDynamicsResult
+from .sizing import ActuatorSizing
 
 
 def envelope_points(speed: np.ndarray, force: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

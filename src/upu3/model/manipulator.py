@@ -17,7 +17,7 @@ from collections.abc import Callable, Mapping
 from contextvars import ContextVar
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, Generic, TypeVar, overload
 
 import numpy as np
 
@@ -62,6 +62,27 @@ class _FromModel:
         if instance is None:
             return self
         return getattr(instance._model, self.name)
+
+
+Given = TypeVar("Given")
+Held = TypeVar("Held")
+
+
+class Normalised(Generic[Given, Held]):
+    """For type checkers: a field given to the constructor as ``Given`` and held, once
+    normalised in ``__post_init__``, as ``Held`` (the descriptor protocol, as a
+    dataclass field: its ``__init__`` takes what ``__set__`` takes, the attribute reads
+    as what ``__get__`` gives). Only annotations use it; at run time the field is plain."""
+
+    @overload
+    def __get__(self, instance: None, owner: type) -> Normalised[Given, Held]: ...
+    @overload
+    def __get__(self, instance: object, owner: type) -> Held: ...
+    def __get__(self, instance: object, owner: type) -> Any:
+        raise NotImplementedError  # never called: the run-time field is plain
+
+    def __set__(self, instance: object, value: Given) -> None:
+        raise NotImplementedError
 
 
 @dataclass(frozen=True)
@@ -153,8 +174,12 @@ class Manipulator:
     gravity: float = paper.GRAVITY
     base_axis: str | tuple[tuple[float, float, float], ...] = "vertical"
     platform_inertia: tuple[float, float, float] | None = None
-    limits: Limits | Mapping[str, Any] | None = None
-    structure: Structure | Mapping[str, Any] | None = None
+    if TYPE_CHECKING:  # given as a mapping or None, always a Limits (a Structure) after
+        limits: Normalised[Limits | Mapping[str, Any] | None, Limits] = Normalised()
+        structure: Normalised[Structure | Mapping[str, Any] | None, Structure | None] = Normalised()
+    else:
+        limits: Limits | Mapping[str, Any] | None = None
+        structure: Structure | Mapping[str, Any] | None = None
     viscous_friction: float | tuple[float, float, float] = 0.0
     coulomb_friction: float | tuple[float, float, float] = 0.0
 

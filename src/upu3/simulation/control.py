@@ -27,16 +27,13 @@ import dataclasses
 import math
 import time
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..dynamics import Solver, inverse_dynamics
 from ..errors import MotionError, show
+from ..model.manipulator import Manipulator  # at run time: typing.get_type_hints resolves it
 from ..motion.base import Motion
-
-if TYPE_CHECKING:
-    from ..model.manipulator import Manipulator
 
 DAMPING = 1.0  # zeta of the PD: critically damped
 
