@@ -456,7 +456,12 @@ def test_the_compiled_path_words_refused_poses_without_the_reference(
     for kind, words, m, p, v, a, limits, methods in cases:
         for method in methods:
             for time in (None, times[: len(p)]):
-                options = {"method": method, "times": time, "condition_limits": limits, "reactions": False}
+                options = {
+                    "method": method,
+                    "times": time,
+                    "condition_limits": limits,
+                    "reactions": False,
+                }
                 if kind == "eq. (8)":  # the reference's LU inverts what the kernel cannot:
                     # its words are those of virtual_velocities on a singular matrix
                     raised = _message(virtual_velocities, np.zeros((1, 3, 3, 3)), time)
@@ -479,7 +484,12 @@ def test_the_compiled_path_words_refused_poses_without_the_reference(
     for kind, _, m, p, v, a, limits, methods in cases:
         for method in methods:
             for time in (None, times[: len(p)]):
-                options = {"method": method, "times": time, "condition_limits": limits, "reactions": False}
+                options = {
+                    "method": method,
+                    "times": time,
+                    "condition_limits": limits,
+                    "reactions": False,
+                }
                 raised = _message(upu3.inverse_dynamics, m, p, v, a, **options)
                 assert raised == expected[kind, method, time is None], (kind, method)
             solver = upu3.Solver(m, method=method, condition_limits=limits)
