@@ -97,7 +97,7 @@ def _outcome(function, *args, **kwargs):
             result = function(*args, **kwargs)
         except upu3.Upu3Error as error:
             result = (type(error).__name__, str(error))
-    return [(w.category.__name__, str(w.message)) for w in caught], result
+    return [(w.category.__name__, _said(w.message)) for w in caught], result
 
 
 def assert_same_words(got: tuple[str, str], expected: tuple[str, str]) -> None:
@@ -139,9 +139,11 @@ def test_kernel_and_reference_refuse_and_warn_alike_anywhere(rng, method, base_a
         time = np.sort(rng.uniform(0.0, 5.0, n))
         args, options = (m, p, v, a), {"method": method, "times": time, "reactions": False}
         expected_warnings, expected = _outcome(
-            reference_inverse_dynamics, *args, **options, limits=limits
+            reference_inverse_dynamics, *args, **options, condition_limits=limits
         )
-        got_warnings, got = _outcome(upu3.inverse_dynamics, *args, **options, limits=limits)
+        got_warnings, got = _outcome(
+            upu3.inverse_dynamics, *args, **options, condition_limits=limits
+        )
         assert got_warnings == expected_warnings
         if expected_warnings:
             outcomes.add("warned")
@@ -304,8 +306,8 @@ def test_solver_refuses_bad_arguments(paper_manipulator):
         upu3.Solver(paper_manipulator, method="euler")
     with pytest.raises(upu3.MotionError, match="manipulator: expected a upu3.Manipulator"):
         upu3.Solver("paper")
-    with pytest.raises(upu3.MotionError, match="limits: expected"):
-        upu3.Solver(paper_manipulator, limits=1e3)
+    with pytest.raises(upu3.MotionError, match="condition_limits: expected"):
+        upu3.Solver(paper_manipulator, condition_limits=1e3)
     solver = upu3.Solver(paper_manipulator)
     with pytest.raises(upu3.MotionError, match=r"velocity: shape \(2, 3\) does not match"):
         solver.forces(np.zeros((3, 3)), np.zeros((2, 3)), np.zeros((3, 3)))
@@ -396,7 +398,7 @@ def test_parallel_singularity_and_its_warning_have_the_reference_words(method):
                     function(*args, method=method, reactions=False)
                 except upu3.Upu3Error as raised:
                     error.append((type(raised).__name__, str(raised)))
-            return [(w.category.__name__, str(w.message)) for w in caught] + error
+            return [(w.category.__name__, _said(w.message)) for w in caught] + error
 
         expected = record(reference_inverse_dynamics)
         # It warns (the actuation and, these being tangent axes, the constraint
@@ -454,7 +456,12 @@ def test_the_compiled_path_words_refused_poses_without_the_reference(
     for kind, words, m, p, v, a, limits, methods in cases:
         for method in methods:
             for time in (None, times[: len(p)]):
-                options = {"method": method, "times": time, "limits": limits, "reactions": False}
+                options = {
+                    "method": method,
+                    "times": time,
+                    "condition_limits": limits,
+                    "reactions": False,
+                }
                 if kind == "eq. (8)":  # the reference's LU inverts what the kernel cannot:
                     # its words are those of virtual_velocities on a singular matrix
                     raised = _message(virtual_velocities, np.zeros((1, 3, 3, 3)), time)
@@ -477,10 +484,15 @@ def test_the_compiled_path_words_refused_poses_without_the_reference(
     for kind, _, m, p, v, a, limits, methods in cases:
         for method in methods:
             for time in (None, times[: len(p)]):
-                options = {"method": method, "times": time, "limits": limits, "reactions": False}
+                options = {
+                    "method": method,
+                    "times": time,
+                    "condition_limits": limits,
+                    "reactions": False,
+                }
                 raised = _message(upu3.inverse_dynamics, m, p, v, a, **options)
                 assert raised == expected[kind, method, time is None], (kind, method)
-            solver = upu3.Solver(m, method=method, limits=limits)
+            solver = upu3.Solver(m, method=method, condition_limits=limits)
             assert _message(solver.forces, p, v, a) == expected[kind, method, True], kind
 
 
@@ -518,8 +530,9 @@ def test_gimbal_warning_has_the_reference_words(paper_manipulator):
         for function in (reference_inverse_dynamics, upu3.inverse_dynamics):
             with pytest.warns(upu3.NearSingularWarning) as caught:
                 function(m, pose, np.zeros((3, 3)), np.zeros((3, 3)), method=method,
-                         times=[0.0, 1.0, 2.0], reactions=False, limits=limits)  # fmt: skip
-            messages.append([str(w.message) for w in caught])
+                         times=[0.0, 1.0, 2.0], reactions=False,
+                         condition_limits=limits)  # fmt: skip
+            messages.append([_said(w.message) for w in caught])
         assert messages[0] == messages[1]
         assert "2 sample(s) beyond the limit" in messages[0][0]
 
@@ -530,9 +543,11 @@ def test_warnings_point_at_the_caller(paper_manipulator):
     pose = lock + [1e-4, 0.0, 0.0]
     zero = np.zeros(3)
     limits = upu3.ConditionLimits(warning=100.0)
-    solver = upu3.Solver(m, limits=limits)
+    solver = upu3.Solver(m, condition_limits=limits)
     for call in (
-        lambda: upu3.inverse_dynamics(m, pose, zero, zero, reactions=False, limits=limits),
+        lambda: upu3.inverse_dynamics(
+            m, pose, zero, zero, reactions=False, condition_limits=limits
+        ),
         lambda: solver.forces(pose, zero, zero, out=np.empty(3)),
         lambda: solver.forces(pose, zero, zero),
         lambda: solver.forces(pose.tolist(), zero, zero),
@@ -578,3 +593,8 @@ def test_operation_counts_count_each_operation(paper_manipulator):
         v for k, v in recursive.items() if k not in ("total", "compare")
     )
     assert "sin" not in recursive and lagrange["sin"] > 0  # the recursive method has no trig
+
+
+def _said(warning: Warning) -> str:
+    """A warning's full sentence: a near-singular pose's detail, else its message."""
+    return getattr(warning, "detail", None) or str(warning)

@@ -139,7 +139,7 @@ def _warnings(call) -> list[str]:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         call()
-    return [str(w.message) for w in caught if issubclass(w.category, upu3.NearSingularWarning)]
+    return [_said(w.message) for w in caught if issubclass(w.category, upu3.NearSingularWarning)]
 
 
 @pytest.mark.parametrize("engine", upu3.ENGINES)
@@ -159,7 +159,7 @@ def test_near_singular_warnings_come_once_counted_over_the_whole_run(engine):
             s.velocity,
             s.acceleration,
             times=s.time,
-            limits=limits,
+            condition_limits=limits,
             chunk=chunk,
             engine=engine,
         )
@@ -173,7 +173,7 @@ def test_near_singular_warnings_come_once_counted_over_the_whole_run(engine):
                 s.velocity,
                 s.acceleration,
                 times=s.time,
-                limits=limits,
+                condition_limits=limits,
                 chunk=7,
                 engine=engine,
             )
@@ -218,7 +218,7 @@ def test_a_singular_pose_in_a_later_chunk_is_refused_as_the_one_shot_call_refuse
                     s.velocity,
                     s.acceleration,
                     times=s.time,
-                    limits=limits,
+                    condition_limits=limits,
                     chunk=c,
                     engine=engine,
                 )
@@ -442,3 +442,8 @@ def test_solve_empty_column_still_points_to_the_header(capsys):
     status, out, err = run(capsys, "solve", "--samples", "3", "--columns", "t,")
     one_line_error(status, out, err)
     assert "as in the CSV header" in err
+
+
+def _said(warning: Warning) -> str:
+    """A warning's full sentence: a near-singular pose's detail, else its message."""
+    return getattr(warning, "detail", None) or str(warning)

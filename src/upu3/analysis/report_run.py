@@ -55,7 +55,7 @@ def solve_for_report(
     motion,
     times: np.ndarray,
     motion_text: str,
-    limits: ConditionLimits = DEFAULT_LIMITS,
+    condition_limits: ConditionLimits = DEFAULT_LIMITS,
     allow_limits: bool = False,
 ) -> tuple[ReportRun, list[warnings.WarningMessage]]:
     """Solve ``motion`` at ``times`` (recursive method, with reactions), recording every
@@ -71,7 +71,7 @@ def solve_for_report(
         Sample times, s, two or more.
     motion_text : str
         The motion in words, for the page.
-    limits : ConditionLimits
+    condition_limits : ConditionLimits
         When to warn about and when to refuse a near-singular pose.
     allow_limits : bool
         Warn, rather than refuse, at a pose beyond the manipulator's joint limits.
@@ -87,13 +87,18 @@ def solve_for_report(
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         result = solve_motion(
-            manipulator, motion, times, reactions=True, limits=limits, allow_limits=allow_limits
+            manipulator,
+            motion,
+            times,
+            reactions=True,
+            condition_limits=condition_limits,
+            allow_limits=allow_limits,
         )
         if given_sections(manipulator):  # the clearance and buckling limits, as solve's
             columns = structural_columns(manipulator, result)
             check_structure_limits(manipulator, columns, result.time, allow_limits=allow_limits)
         report = mobility(manipulator, result.position, result.time)
-    said = [" ".join(str(item.message).split()) for item in caught]  # one line each
+    said = [" ".join(_words(item.message).split()) for item in caught]  # one line each
     free = bool(any(axes.shape[0] > 0 for axes in report.free_rotation_axes))
     if free:
         peak = float(np.max(np.linalg.norm(result.holding_moment, axis=-1)))
@@ -105,3 +110,10 @@ def solve_for_report(
         )
     run = ReportRun(manipulator, motion_text, result, report, tuple(said), free)
     return run, list(caught)
+
+
+def _words(warning: Warning) -> str:
+    """A warning's full sentence: a near-singular pose's ``detail`` (the pose, its time,
+    the condition number), else its message."""
+    detail = getattr(warning, "detail", None)
+    return str(warning) if detail is None else detail

@@ -25,9 +25,11 @@ from ..conditioning import (
     DEFAULT_LIMITS,
     FREE_TOLERANCE,
     ConditionLimits,
+    SampleText,
     actuation_condition,
     check_condition,
     constraint_condition,
+    sample_data,
 )
 from ..errors import UnreachablePoseError, at_sample, sample_number, show_time
 from ..model.constants import Model, as_model
@@ -135,7 +137,7 @@ def inverse_kinematics(
     manipulator: Manipulator | Model,
     position: np.ndarray,
     times: np.ndarray | None = None,
-    limits: ConditionLimits = DEFAULT_LIMITS,
+    condition_limits: ConditionLimits = DEFAULT_LIMITS,
     yaw: np.ndarray | None = None,
     axis: np.ndarray | None = None,
 ) -> Configuration:
@@ -150,7 +152,7 @@ def inverse_kinematics(
         the central configuration.
     times : ndarray, shape (N,), optional
         Times of the samples, s; only used to name the times in error messages.
-    limits : ConditionLimits
+    condition_limits : ConditionLimits
         When to warn about, and when to refuse, a pose near a singularity.
     yaw : ndarray, shape (N,), optional
         Rotation of the platform about ``axis`` through G from its central
@@ -167,12 +169,12 @@ def inverse_kinematics(
         If a leg lies along the first axis of its base joint (gimbal lock), the
         legs' directions are coplanar (parallel singularity), or their
         constraint couples nearly so (constraint singularity), beyond
-        ``limits.error``.
+        ``condition_limits.error``.
 
     Warns
     -----
     NearSingularWarning
-        Beyond ``limits.warning``.
+        Beyond ``condition_limits.warning``.
     """
     model = as_model(manipulator)
     position = as_samples(position, "position")
@@ -184,7 +186,7 @@ def inverse_kinematics(
         gimbal = length / rho  # 1 / sin(angle between the leg and its base axis)
     check_condition(
         gimbal,
-        limits,
+        condition_limits,
         times,
         lambda i, leg, value: gimbal_message(position, i, leg, value, times),
         legs=True,
@@ -201,7 +203,7 @@ def inverse_kinematics(
     actuation = actuation_condition(leg_vector / length[..., None])
     check_condition(
         actuation[:, None],
-        limits,
+        condition_limits,
         times,
         lambda i, leg, value: actuation_message(position, i, value, times),
     )
@@ -209,7 +211,7 @@ def inverse_kinematics(
     constraint = constraint_condition(_couples(p10, p20))
     check_condition(
         constraint[:, None],
-        limits,
+        condition_limits,
         times,
         lambda i, leg, value: constraint_message(position, i, value, times),
     )
@@ -276,31 +278,37 @@ def gimbal_message(
     position: np.ndarray, i: int, leg: int, value: float, time: np.ndarray | None
 ) -> str:
     """Start of the error or warning about leg ``leg`` near gimbal lock at sample ``i``."""
-    return (
+    return SampleText(
         f"{_pose_text(i, position, time)}: "
         f"leg {LEG_NAMES[leg]} lies {'along' if not np.isfinite(value) else 'close to'} the "
         f"first axis of its base joint (universal joint near gimbal lock, condition number "
-        f"{value:.3g}"
+        f"{value:.3g}",
+        "gimbal",
+        **sample_data(position, i, time, value, LEG_NAMES[leg]),
     )
 
 
 def actuation_message(position: np.ndarray, i: int, value: float, time: np.ndarray | None) -> str:
     """Start of the error or warning about a parallel singularity at sample ``i``."""
-    return (
+    return SampleText(
         f"{_pose_text(i, position, time)}: "
         f"the legs' directions are {'nearly ' if np.isfinite(value) else ''}coplanar "
-        f"(parallel singularity, condition number of the actuation matrix {value:.3g}"
+        f"(parallel singularity, condition number of the actuation matrix {value:.3g}",
+        "actuation",
+        **sample_data(position, i, time, value),
     )
 
 
 def constraint_message(position: np.ndarray, i: int, value: float, time: np.ndarray | None) -> str:
     """Start of the error or warning about a constraint singularity at sample ``i``."""
-    return (
+    return SampleText(
         f"{_pose_text(i, position, time)}: the legs' "
         f"constraint couples are nearly coplanar, so the joints hold the platform's "
         f"orientation only with couples about {value:.3g} times the moment they resist "
         f"(constraint singularity; couples coplanar to a relative {FREE_TOLERANCE:.0e} "
-        f"leave the rotation free, to be held from outside; condition number {value:.3g}"
+        f"leave the rotation free, to be held from outside; condition number {value:.3g}",
+        "constraint",
+        **sample_data(position, i, time, value),
     )
 
 
