@@ -19,8 +19,8 @@ PACKAGE = Path(__file__).resolve().parents[1] / "src" / "upu3"
 # Lowest first. A module may import modules of a lower layer and of its own package; two
 # packages of one layer stay apart.
 LAYERS = (
-    ("errors", "_version"),
-    ("spatial", "arrays", "userfiles", "conditioning", "views"),
+    ("errors", "_version", "spatial"),  # spatial: the frames' algebra, on NumPy alone
+    ("arrays", "userfiles", "conditioning", "views"),
     ("model",),
     ("kinematics",),
     ("motion",),  # waypoints are checked with the inverse kinematics

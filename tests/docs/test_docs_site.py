@@ -191,7 +191,9 @@ def test_in_the_browser_search_finds_inverse_dynamics(browser):
     result = page.locator(
         ".md-search-result__item a[href*='reference/api/'][href$='#upu3.inverse_dynamics']"
     )
-    result.first.wait_for(timeout=30000)
+    # Found: among the results, perhaps folded under the page's "more results" (the API
+    # page has many entries that name inverse_dynamics), so attached, not always visible.
+    result.first.wait_for(state="attached", timeout=30000)
     page.screenshot(path=str(shots / "search.png"))
     assert not errors, errors
     assert not outside, outside

@@ -63,10 +63,12 @@ def test_lagrange_shares_only_model_motion_and_positions():
         "..kinematics.inverse",
         "..model.constants",
         "..model.manipulator",
+        "..spatial",  # the cross product: algebra, not the recursive method's code
         ".holding",
         ".result",
     }
     assert imported["."] == {"_lagrange_generated"}
+    assert imported.get("..spatial", set()) <= {"cross"}
     assert imported["..kinematics.inverse"] <= {"inverse_kinematics", "constraint_couples"}
     assert imported["..conditioning"] <= {"ConditionLimits", "DEFAULT_LIMITS", "free_rotations"}
     assert imported[".holding"] <= {"platform_couples"}

@@ -683,7 +683,11 @@ def test_animate_to_a_folder_says_folder(capsys, tmp_path):
 
 def test_report_limits_are_plain_text(capsys, tmp_path):
     pytest.importorskip("plotly")
-    config = write_file(tmp_path, "lim.toml", DESIGNER_TOML + "[limits]\nstroke = [0.05, 0.6]\n")
+    config = write_file(
+        tmp_path,
+        "lim.toml",
+        DESIGNER_TOML + "[limits]\nstroke = [0.05, 0.6]\n[stiffness]\nactuator = 2.0e6\n",
+    )
     traj = write_file(
         tmp_path,
         "wp.toml",
@@ -707,6 +711,9 @@ def test_report_limits_are_plain_text(capsys, tmp_path):
     html = html_path.read_text()
     page = re.sub(r"<script.*?</script>", "", html, flags=re.S)
     assert "None" not in page
+    # a given structural section's keys are rows, the force limit not given is "unlimited"
+    assert "<td>structure.actuator_stiffness</td><td>(2000000, 2000000, 2000000)</td>" in page
+    assert "<td>limits.force</td><td>unlimited</td>" in page
     assert "&#x27;stroke&#x27;" not in page and "'stroke'" not in page
     assert "<td>limits.stroke</td><td>0.05 to 0.6</td><td>m</td>" in page
     assert "<td>limits.phi10_deg</td><td>unlimited</td>" in page

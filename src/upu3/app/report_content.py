@@ -120,13 +120,34 @@ _UNITS = {
 }
 
 
+_STRUCTURE_UNITS = {
+    "actuator_stiffness": "N/m",
+    "cylinder_radius": "m",
+    "piston_radius": "m",
+    "collision_margin": "m",
+    "rod_diameter": "m",
+    "youngs_modulus": "Pa",
+}
+
+
 def parameter_rows(manipulator: Manipulator) -> list[tuple[str, str, str]]:
     """``(name, value, unit)`` of every parameter of the manipulator, then the constants
     of eq. (1) derived from them."""
     rows = []
     for name, value in plain(dataclasses.asdict(manipulator)).items():
         if name == "limits":  # one row per joint limit, as the TOML file names them
-            rows += [(f"limits.{key}", *_range_text(key, item)) for key, item in value.items()]
+            for key, item in value.items():
+                if key == "force":  # the actuators' largest force: a number each, not a range
+                    text = "unlimited" if item is None else _value_text(item)
+                    rows.append(("limits.force", text, "" if item is None else "N"))
+                else:
+                    rows.append((f"limits.{key}", *_range_text(key, item)))
+        elif name == "structure":  # the structural sections' keys, those given
+            rows += [
+                (f"structure.{key}", _value_text(item), _STRUCTURE_UNITS[key])
+                for key, item in (value or {}).items()
+                if item is not None
+            ]
         else:
             rows.append((name, _value_text(value), _UNITS.get(name, "")))
     rows += [

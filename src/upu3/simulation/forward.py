@@ -82,8 +82,8 @@ def simulate(
         ``f_A, f_B, f_C`` (N) against time: a table (interpolated by a cubic
         spline) or a function of t (s) returning 3 values.
     t_span : (float, float), optional
-        Start and end, s; default the span of ``times`` when given, else the table's
-        span (with a callable, ``t_span`` or ``times`` is required).
+        Start and end, s; default the table's span (with a callable, the span of
+        ``times``, which must then be given, or ``t_span`` is).
     initial_state : dict, optional
         ``position`` (3,), ``velocity`` (3,), ``yaw``, ``yaw_rate`` (the rotation about
         the free axis, rad, rad/s; only with a free axis); default the central
@@ -145,8 +145,10 @@ def simulate(
         raise MotionError(f"max_steps = {show(max_steps)}: must be an integer >= 1")
 
     force_of, table_span = force_function(forces)
-    if t_span is None and times is not None:
-        given = as_times(times, "times")  # the output times give the span
+    if t_span is None and table_span is None and times is not None:
+        # A function of t: the output times give the span (a table gives its own, from
+        # whose start the initial state is integrated).
+        given = as_times(times, "times")
         if given.shape[0] < 2:
             raise MotionError(
                 f"times = {show(times)}: without t_span, two or more times (they give the span)"
