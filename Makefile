@@ -2,8 +2,10 @@
 #   make reproduce   creates .venv, installs upu3, runs `upu3 reproduce` (Figs. 2-5 into results/)
 #   make test        creates .venv, installs upu3 with its test extras, runs ruff and pytest
 # and CI adds
-#   make test-floor  the test suite in .venv-floor, with the lowest versions pyproject.toml
-#                    declares (.ci/floor.txt)
+#   make test-floor  the test suite but the slow tests (the documentation site's kept), in
+#                    .venv-floor, with the lowest versions pyproject.toml declares
+#                    (.ci/floor.txt): every extra's floor is exercised, the long
+#                    simulations and subprocess pipelines run once, at the newest versions
 #   make docs        the documentation site into site/ (mkdocs build --strict)
 # and, while working,
 #   make test-fast   the tests but the slow, browser, dask and engines ones (markers in
@@ -26,6 +28,7 @@ DURATIONS := --durations=25 --durations-min=2.0
 NUMBA_CACHE = NUMBA_CACHE_DIR=$(abspath $(VENV))/numba-cache
 FLOOR_NUMBA_CACHE = NUMBA_CACHE_DIR=$(abspath $(FLOOR_VENV))/numba-cache
 FAST := not slow and not browser and not dask and not engines
+FLOOR := not slow or site
 # Packages are installed by uv (pinned here; pip installs it into each venv): on this
 # 2-core machine it installed the test and docs extras into a new venv in 86 s, where pip
 # took 517 s in the same run (docs/performance.md). Bytecode is compiled at install, as pip
@@ -90,7 +93,7 @@ $(FLOOR_VENV)/.installed: pyproject.toml .ci/floor.txt | $(FLOOR_BIN)/uv
 test-floor: $(FLOOR_VENV)/.installed
 	$(FLOOR_BIN)/uv pip list --python $(FLOOR_BIN)/python --format=freeze | grep -iE '^(numpy|scipy|matplotlib|numba|pytest|pytest-xdist|hypothesis|mujoco|plotly|playwright|dask|distributed|pandas|pyarrow|tqdm|mkdocs|mkdocs-material|mkdocstrings|mkdocstrings-python)=='
 	$(FLOOR_BIN)/python $(COMPILE)
-	$(FLOOR_NUMBA_CACHE) $(FLOOR_BIN)/python -m pytest -p no:cacheprovider $(XDIST) $(DURATIONS)
+	$(FLOOR_NUMBA_CACHE) $(FLOOR_BIN)/python -m pytest -p no:cacheprovider $(XDIST) $(DURATIONS) -m "$(FLOOR)"
 
 # Prints the figures and writes them to docs/performance/<machine>.json (the docs'
 # performance page renders one table per file there).

@@ -133,7 +133,7 @@ phi21_deg = [-40, 40]
 MODULE_MARKS = {"test_engines.py": "engines"}
 # The documentation site (tests/docs/test_docs_site.py) is built by `mkdocs build
 # --strict` first: seconds of its own, so slow.
-FIXTURE_MARKS = {"browser": "browser", "scheduler": "dask", "site": "slow"}
+FIXTURE_MARKS = {"browser": ("browser",), "scheduler": ("dask",), "site": ("slow", "site")}
 # Module-scope fixtures that start or build something (a browser, a Dask scheduler and
 # its workers, the site): their tests go to one xdist worker (--dist loadgroup), which
 # does it once. The site's tests join its browser tests, which serve it.
@@ -147,9 +147,10 @@ def pytest_collection_modifyitems(config, items):
         if name:
             item.add_marker(name)
         fixtures = getattr(item, "fixturenames", ())
-        for fixture, name in FIXTURE_MARKS.items():
+        for fixture, names in FIXTURE_MARKS.items():
             if fixture in fixtures:
-                item.add_marker(name)
+                for name in names:
+                    item.add_marker(name)
         if grouped:
             for fixture, group in FIXTURE_GROUPS.items():
                 if fixture in fixtures:
