@@ -82,9 +82,12 @@ def test_identified_model_predicts_a_held_out_run(noise_free):
     assert validate(NOMINAL, t, forces, sliders=sliders)["relative_all"] > 0.05
 
 
-def test_with_noise_within_three_standard_deviations():
+@pytest.mark.parametrize(
+    "duration", [4.0, pytest.param(20.0, marks=pytest.mark.slow)]
+)  # s at 500 Hz: a short run, and the 20 s one of the issue that asked for identification
+def test_with_noise_within_three_standard_deviations(duration):
     rng = np.random.default_rng(7)
-    t, sliders, forces, _ = _run(4.0, 500.0)
+    t, sliders, forces, _ = _run(duration, 500.0)
     sliders = sliders + rng.normal(0.0, 1e-6, sliders.shape)
     measured = forces + rng.normal(0.0, 0.2, forces.shape)
     found = identify(NOMINAL, t, measured, sliders=sliders)
