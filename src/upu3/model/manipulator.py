@@ -68,6 +68,9 @@ Given = TypeVar("Given")
 Held = TypeVar("Held")
 
 
+_TYPING_ONLY = "Normalised describes a field to type checkers; it is never a run-time field"
+
+
 class Normalised(Generic[Given, Held]):
     """For type checkers: a field given to the constructor as ``Given`` and held, once
     normalised in ``__post_init__``, as ``Held`` (the descriptor protocol, as a
@@ -79,10 +82,10 @@ class Normalised(Generic[Given, Held]):
     @overload
     def __get__(self, instance: object, owner: type) -> Held: ...
     def __get__(self, instance: object, owner: type) -> Any:
-        raise NotImplementedError  # never called: the run-time field is plain
+        raise TypeError(_TYPING_ONLY)  # never reached: the run-time field is plain
 
     def __set__(self, instance: object, value: Given) -> None:
-        raise NotImplementedError
+        raise TypeError(_TYPING_ONLY)
 
 
 @dataclass(frozen=True)
