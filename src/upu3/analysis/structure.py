@@ -182,11 +182,19 @@ def compiled_result(
         mass_matrix=masses,
         frequencies_hz=frequencies,
         modes=modes,
-        clearance=leg_clearance(manipulator, position) if structure.collision_given else None,
-        buckling_margin=(
-            buckling_margin(manipulator, position, preload) if structure.buckling_given else None
-        ),
+        **_clearance_and_buckling(manipulator, structure, position, preload),
     )
+
+
+def _clearance_and_buckling(manipulator, structure, position, force) -> dict:
+    """The result's ``clearance`` and ``buckling_margin``, each None when its section
+    ([collision], [structure]) is not given; shared by both engines' results."""
+    return {
+        "clearance": leg_clearance(manipulator, position) if structure.collision_given else None,
+        "buckling_margin": (
+            buckling_margin(manipulator, position, force) if structure.buckling_given else None
+        ),
+    }
 
 
 def stiffness(
@@ -310,8 +318,5 @@ def structural_result(
         mass_matrix=masses,
         frequencies_hz=frequencies,
         modes=modes,
-        clearance=leg_clearance(manipulator, position) if structure.collision_given else None,
-        buckling_margin=(
-            buckling_margin(manipulator, position, force) if structure.buckling_given else None
-        ),
+        **_clearance_and_buckling(manipulator, structure, position, force),
     )
