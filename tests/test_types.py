@@ -6,6 +6,8 @@ from __future__ import annotations
 import inspect
 import typing
 
+import numpy.typing
+
 import upu3
 
 
@@ -38,4 +40,6 @@ def test_every_public_annotation_resolves():
     )
     assembly = typing.get_type_hints(upu3.forward_kinematics)["assembly"]
     assert typing.get_args(assembly) == ("below", "above")
-    assert "list" in str(hints["position"]) or "Sequence" in str(hints["position"])
+    # ArrayLike prints as a Union of list, Sequence, ... on some numpy releases and as
+    # the bare alias name on others (numpy >= 2.3 on Python 3.13): compare the object
+    assert hints["position"] == numpy.typing.ArrayLike
