@@ -74,3 +74,28 @@ def test_the_command_line_prints_the_pose_once(capsys):
     assert status == 0 and len(said) == 1, err
     assert said[0].startswith("upu3: warning: position[0] = [")
     assert "at t = 0.0 s (sample 0)" in said[0] and "5 sample(s) beyond the limit" in said[0]
+
+
+@pytest.mark.parametrize("engine", upu3.ENGINES)
+def test_the_warning_names_the_callers_line(paper_manipulator, engine):
+    # The default filter keys a warning on its call site: it must be the line that called
+    # upu3, whatever the engine (the reference's Solver.forces pointed inside upu3).
+    m = paper_manipulator
+    solver = upu3.Solver(m, condition_limits=LOW, engine=engine)
+    pose = _circle(m, 2)
+    zero = np.zeros((2, 3))
+    calls = {
+        "forces": lambda: solver.forces(pose[0], zero[0], zero[0]),
+        "forces out=": lambda: solver.forces(pose[0], zero[0], zero[0], out=np.empty(3)),
+        "forces (N, 3)": lambda: solver.forces(pose, zero, zero),
+        "solve": lambda: solver.solve(pose, zero, zero),
+        "inverse_dynamics": lambda: upu3.inverse_dynamics(
+            m, pose, zero, zero, condition_limits=LOW, engine=engine
+        ),
+    }
+    for name, call in calls.items():
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            call()
+        sites = {w.filename for w in caught if w.category is upu3.NearSingularWarning}
+        assert sites == {__file__}, (name, sites)

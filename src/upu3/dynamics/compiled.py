@@ -226,9 +226,10 @@ class Solver:
             force[...] = fallback.force
 
     def _reference_forces(self, position, velocity, acceleration, out):
-        """:meth:`forces` by the NumPy reference (``engine="reference"``)."""
+        """:meth:`forces` by the NumPy reference (``engine="reference"``); its warnings
+        name the line that called :meth:`forces`, as the compiled engine's do."""
         single = np.ndim(position) == 1
-        force = self.solve(position, velocity, acceleration, reactions=False).force
+        force = self._solve(position, velocity, acceleration, None, False, 5).force
         force = force[0] if single else force
         if out is None:
             return force
@@ -269,12 +270,18 @@ class Solver:
             Batch first (N = 1 for a single sample). Forces beyond the force limit are
             not refused here (:func:`upu3.inverse_dynamics` refuses them).
         """
+        return self._solve(position, velocity, acceleration, times, reactions, 4)
+
+    def _solve(self, position, velocity, acceleration, times, reactions, stacklevel):
+        """:meth:`solve`, its warnings' ``stacklevel`` counted as :func:`solve_pieces`
+        counts it (4: the caller of :meth:`solve`; 5: the caller of :meth:`forces`)."""
         settings = self._options(reactions)
         pieces, n = array_pieces(
             position, velocity, acceleration, times, settings.chunk, self.engine
         )
         gathered = Gathered(n)
-        for piece in solve_pieces(self.model, pieces, settings, refuse_forces=False):
+        run = solve_pieces(self.model, pieces, settings, refuse_forces=False, stacklevel=stacklevel)
+        for piece in run:
             gathered.add(piece)
         return gathered.result
 
