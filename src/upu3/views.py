@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import dataclasses
 import html
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -156,6 +156,28 @@ class Viewed:
 
     def _repr_html_(self) -> str:
         return self.view().html()
+
+
+class _Columns(Protocol):
+    def to_dict(self) -> Mapping[str, np.ndarray]: ...
+
+
+class Rows:
+    """Mixin: a result with ``to_dict()`` (columns of one length, by name) iterates as
+    its rows, one ``dict`` a row (column name -> Python number).
+
+    pandas builds a frame from a list-like of mappings (``DataFrame.__init__`` takes an
+    iterable that is not a ``Sequence`` as ``list(data)``, then a list of dicts row by
+    row, in the order of the first row's keys), so ``pandas.DataFrame(result)`` is
+    ``result.to_frame()``: the same columns, in the same order, and values (without
+    ``attrs["units"]``; an empty result gives a frame without columns).
+    """
+
+    def __iter__(self: _Columns) -> Iterator[dict[str, Any]]:
+        columns = self.to_dict()
+        names = list(columns)
+        for row in zip(*(np.asarray(values).tolist() for values in columns.values()), strict=True):
+            yield dict(zip(names, row, strict=True))
 
 
 def samples_selected(key: Any, n: int) -> slice | np.ndarray:

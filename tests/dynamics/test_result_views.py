@@ -151,3 +151,29 @@ def test_the_workspace_is_a_frame_of_its_reachable_cells(manipulator):
     assert len(frame) == space.reachable_count
     np.testing.assert_array_equal(frame[["x", "y", "z"]].to_numpy(), space.points())
     assert np.all(frame["condition"] >= 3.0)
+
+
+def _same_frame(item):
+    """``pd.DataFrame(item)`` is ``item.to_frame()``: the same columns, order, dtypes and
+    values (the units are to_frame's own), and a row of the iteration is a row of it."""
+    frame, expected = pd.DataFrame(item), item.to_frame()
+    pd.testing.assert_frame_equal(frame, expected, check_exact=True)
+    assert next(iter(item)) == expected.iloc[0].to_dict()
+    return frame
+
+
+def test_pandas_builds_the_frame_of_a_solve(solved):
+    frame = _same_frame(solved)
+    assert len(frame) == 301 and "M_yaw" in frame.columns
+    _same_frame(solved[3:5])
+
+
+def test_pandas_builds_the_frame_of_a_simulation():
+    frame = _same_frame(_simulation(7))
+    assert list(frame.columns)[:4] == ["t", "x", "y", "z"]
+
+
+def test_pandas_builds_the_frame_of_a_workspace(manipulator):
+    space = upu3.workspace(manipulator, resolution=6)
+    frame = _same_frame(space)
+    assert len(frame) == space.reachable_count > 0

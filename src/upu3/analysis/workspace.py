@@ -43,7 +43,7 @@ from ..kinematics.limits import within_limits
 from ..model.constants import Model, as_model
 from ..model.manipulator import Manipulator  # at run time: typing.get_type_hints resolves it
 from ..spatial import apply
-from ..views import View, Viewed, data_frame, number
+from ..views import Rows, View, Viewed, data_frame, number
 
 DEFAULT_RESOLUTION = 40  # cells along each axis
 MAX_RESOLUTION = 400  # 6.4e7 cells: beyond this a grid is a typo, not a study
@@ -51,7 +51,7 @@ CHUNK = 16384  # grid points computed at once (bounded temporaries)
 
 
 @dataclass(frozen=True, eq=False, repr=False)
-class Workspace(Viewed):
+class Workspace(Rows, Viewed):
     """The reachable cells of a grid over the largest reach (:func:`workspace`).
 
     Attributes

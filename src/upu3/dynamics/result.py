@@ -19,7 +19,17 @@ import numpy as np
 from ..model.constants import Model
 from ..model.manipulator import Manipulator
 from ..model.paper import LEG_NAMES
-from ..views import View, Viewed, data_frame, leg_table, peak, samples_selected, select_fields, span
+from ..views import (
+    Rows,
+    View,
+    Viewed,
+    data_frame,
+    leg_table,
+    peak,
+    samples_selected,
+    select_fields,
+    span,
+)
 from .sizing import Sizing
 
 
@@ -78,7 +88,7 @@ class JointReactions(Viewed):
 
 
 @dataclass(frozen=True, repr=False)
-class InverseDynamicsResult(Viewed):
+class InverseDynamicsResult(Rows, Viewed):
     """Joint motion and actuator effort for N samples.
 
     Attributes

@@ -8,7 +8,17 @@ from typing import Any
 import numpy as np
 
 from ..model.paper import LEG_NAMES
-from ..views import View, Viewed, data_frame, leg_table, peak, samples_selected, select_fields, span
+from ..views import (
+    Rows,
+    View,
+    Viewed,
+    data_frame,
+    leg_table,
+    peak,
+    samples_selected,
+    select_fields,
+    span,
+)
 
 # The columns of a simulation (upu3 simulate's CSV): (name, attribute, index or None, unit);
 # an index k takes column k of an (N, 3) attribute.
@@ -25,7 +35,7 @@ SIMULATION_COLUMNS = (
 
 
 @dataclass(frozen=True, repr=False)
-class SimulationResult(Viewed):
+class SimulationResult(Rows, Viewed):
     """A simulated motion at N output times.
 
     Attributes
