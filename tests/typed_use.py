@@ -53,6 +53,38 @@ def kinematics_and_dynamics() -> None:
     envelope = upu3.operating_envelope(result, m)
     print(stroke, high, peak, direct, f, full, kinematics, jacobian, points, report, fit, space)
     print(stiff, envelope, result.summary(), result[10:20], result.to_dict())
+    rows: list[dict[str, float]] = list(result)  # one mapping a sample: pd.DataFrame(result)
+    print(rows, list(space), lists_where_arrays_are_documented(m, solver))
+
+
+def lists_where_arrays_are_documented(m: upu3.Manipulator, solver: upu3.Solver) -> object:
+    """Every array input given as (nested) lists, as the docs allow ("array_like"); the
+    attributes read as what they hold at run time."""
+    pose, still, times = [0.0, 0.0, 0.8], [0.0, 0.0, 0.0], [0.0, 0.5]
+    poses, stills = [pose, pose], [still, still]
+    f: np.ndarray = solver.forces(pose, still, still)
+    full = solver.solve(poses, stills, stills, times=times)
+    position = upu3.forward_kinematics(m, [[0.3, 0.3, 0.3]], assembly="below")
+    configuration = upu3.inverse_kinematics(m, poses, times, yaw=[0.0, 0.1], axis=[0, 0, 1])
+    kinematics = upu3.solve_kinematics(
+        m, poses, stills, stills, times, yaw=([0.0, 0.1], [0.0, 0.0], [0.0, 0.0])
+    )
+    jacobian = upu3.kinematic_jacobian(m, pose)
+    points = upu3.mechanism_points(m, [[[0.0, 0.0, 0.3]] * 3])
+    report = upu3.mobility(m, poses, times)
+    y, _ = upu3.regressor(m, poses, stills, stills)
+    stiff = upu3.stiffness(m, poses, stills, stills, [[0.0, 0.0, 10.0]] * 2, times=times)
+    found = upu3.identify(m, times, [[1.0, 2.0, 3.0]] * 2, positions=poses)
+    samples = upu3.paper_motion("vertical", m).evaluate([0.0, 1.5])
+    simulated = upu3.simulate(
+        m, lambda t: [0.0, 0.0, 0.0], (0.0, 0.05), initial_state={"position": pose}, times=[0, 0.05]
+    )
+    com: float = m.cylinder_com + m.piston_com  # None given: held as the middle of the body
+    moments: tuple[float, float, float] = m.platform_inertia  # None given: a disc's
+    own = upu3.Manipulator(cylinder_inertia=[0.05, 0.4, 0.4], viscous_friction=[1.0, 2.0, 3.0])
+    legs: tuple[float, float, float] = own.cylinder_inertia
+    return (f, full, position, configuration, kinematics, jacobian, points, report, y, stiff,
+            found, samples, simulated, com, moments, legs)  # fmt: skip
 
 
 def simulation_and_identification() -> None:

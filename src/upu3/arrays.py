@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .errors import MotionError, show
 
@@ -21,7 +22,7 @@ def as_samples(array: np.ndarray, name: str) -> np.ndarray:
     return value
 
 
-def as_times(times: np.ndarray | list[float] | float, name: str = "times") -> np.ndarray:
+def as_times(times: ArrayLike, name: str = "times") -> np.ndarray:
     """Validate a time array: 1-D (a scalar becomes shape (1,)), finite; returns float64."""
     array = np.atleast_1d(np.asarray(times, dtype=float))
     if array.ndim != 1:

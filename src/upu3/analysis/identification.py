@@ -31,6 +31,7 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..dynamics.base_parameters import BaseParameters, base_parameters
 from ..dynamics.regressor import manipulator_with, parameters, regressor
@@ -162,13 +163,13 @@ def _motion(manipulator, times, sliders, positions, velocities, accelerations, c
 
 def identify(
     manipulator: Manipulator,
-    times: np.ndarray,
-    forces: np.ndarray,
+    times: ArrayLike,
+    forces: ArrayLike,
     *,
-    sliders: np.ndarray | None = None,
-    positions: np.ndarray | None = None,
-    velocities: np.ndarray | None = None,
-    accelerations: np.ndarray | None = None,
+    sliders: ArrayLike | None = None,
+    positions: ArrayLike | None = None,
+    velocities: ArrayLike | None = None,
+    accelerations: ArrayLike | None = None,
     cutoff: float = DEFAULT_CUTOFF,
     engine: str = "compiled",
 ) -> Identification:

@@ -20,6 +20,7 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..conditioning import (
     DEFAULT_LIMITS,
@@ -162,8 +163,8 @@ def _null_space(matrix: np.ndarray, singular_values: np.ndarray, vt: np.ndarray)
 
 def mobility(
     manipulator: Manipulator | Model,
-    position: np.ndarray,
-    times: np.ndarray | None = None,
+    position: ArrayLike,
+    times: ArrayLike | None = None,
     condition_limits: ConditionLimits = NO_LIMITS,
     singular_condition: float = DEFAULT_LIMITS.error,
 ) -> MobilityReport:

@@ -22,6 +22,7 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..arrays import as_samples, as_times
 from ..conditioning import DEFAULT_LIMITS, ConditionLimits
@@ -199,12 +200,12 @@ def _clearance_and_buckling(manipulator, structure, position, force) -> dict:
 
 def stiffness(
     manipulator: Manipulator,
-    position: np.ndarray,
-    velocity: np.ndarray | None = None,
-    acceleration: np.ndarray | None = None,
-    load: np.ndarray | None = None,
+    position: ArrayLike,
+    velocity: ArrayLike | None = None,
+    acceleration: ArrayLike | None = None,
+    load: ArrayLike | None = None,
     *,
-    times: np.ndarray | None = None,
+    times: ArrayLike | None = None,
     condition_limits: ConditionLimits = DEFAULT_LIMITS,
     allow_limits: bool = False,
     engine: str = "compiled",

@@ -5,6 +5,7 @@ Pinocchio separates the constant Model from per-call Data: ``upu3.Solver``.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..conditioning import DEFAULT_LIMITS, ConditionLimits
 from ..errors import MotionError, show
@@ -135,9 +136,9 @@ class Solver:
 
     def forces(
         self,
-        position: np.ndarray,
-        velocity: np.ndarray,
-        acceleration: np.ndarray,
+        position: ArrayLike,
+        velocity: ArrayLike,
+        acceleration: ArrayLike,
         out: np.ndarray | None = None,
     ) -> np.ndarray:
         """Actuator forces ``f_A, f_B, f_C`` along the legs, N.
@@ -243,11 +244,11 @@ class Solver:
 
     def solve(
         self,
-        position: np.ndarray,
-        velocity: np.ndarray,
-        acceleration: np.ndarray,
+        position: ArrayLike,
+        velocity: ArrayLike,
+        acceleration: ArrayLike,
         *,
-        times: np.ndarray | None = None,
+        times: ArrayLike | None = None,
         reactions: bool = True,
     ) -> InverseDynamicsResult:
         """The full result: joint motion, forces, multipliers for Lagrange, and with

@@ -23,6 +23,7 @@ import dataclasses
 import warnings
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..conditioning import DEFAULT_LIMITS, ConditionLimits
 from ..model.constants import Model, as_model, inertia_about_com
@@ -141,9 +142,9 @@ def _unit_models(model: Model) -> list[Model]:
 
 def regressor(
     manipulator: Manipulator | Model,
-    position: np.ndarray,
-    velocity: np.ndarray,
-    acceleration: np.ndarray,
+    position: ArrayLike,
+    velocity: ArrayLike,
+    acceleration: ArrayLike,
     *,
     method: str = "recursive",
     condition_limits: ConditionLimits = DEFAULT_LIMITS,

@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import Upu3Error
 from ..model.constants import Model, as_model
@@ -63,7 +64,7 @@ class MechanismPoints(Viewed):
 
 
 def mechanism_points(
-    manipulator: Manipulator | Model, joint_position: np.ndarray
+    manipulator: Manipulator | Model, joint_position: ArrayLike
 ) -> MechanismPoints:
     """The joint points, body ends and joint axes of every leg from its joint variables.
 

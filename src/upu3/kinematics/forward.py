@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..arrays import as_samples
 from ..conditioning import (
@@ -92,7 +93,7 @@ def _slider_text(index: int, sliders: np.ndarray) -> str:
 
 def forward_kinematics(
     manipulator: Manipulator | Model,
-    sliders: np.ndarray,
+    sliders: ArrayLike,
     assembly: Literal["below", "above"] = "below",
     condition_limits: ConditionLimits = DEFAULT_LIMITS,
     allow_limits: bool = False,
@@ -274,7 +275,7 @@ def _coplanar_message(sliders: np.ndarray, i: int, value: float) -> str:
 
 def kinematic_jacobian(
     manipulator: Manipulator | Model,
-    position: np.ndarray,
+    position: ArrayLike,
     condition_limits: ConditionLimits = DEFAULT_LIMITS,
 ) -> KinematicJacobian:
     """``d lambda32 / d G`` and ``d G / d lambda32`` at N platform positions.

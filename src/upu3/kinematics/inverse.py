@@ -19,6 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..arrays import as_samples
 from ..conditioning import (
@@ -135,11 +136,11 @@ def slider_data(
 
 def inverse_kinematics(
     manipulator: Manipulator | Model,
-    position: np.ndarray,
-    times: np.ndarray | None = None,
+    position: ArrayLike,
+    times: ArrayLike | None = None,
     condition_limits: ConditionLimits = DEFAULT_LIMITS,
-    yaw: np.ndarray | None = None,
-    axis: np.ndarray | None = None,
+    yaw: ArrayLike | None = None,
+    axis: ArrayLike | None = None,
 ) -> Configuration:
     """Joint variables ``phi10, phi21, lambda32`` of every leg, in closed form (eqs. 1-4).
 
@@ -154,11 +155,11 @@ def inverse_kinematics(
         Times of the samples, s; only used to name the times in error messages.
     condition_limits : ConditionLimits
         When to warn about, and when to refuse, a pose near a singularity.
-    yaw : ndarray, shape (N,), optional
+    yaw : array_like, shape (N,), optional
         Rotation of the platform about ``axis`` through G from its central
         orientation, rad (only meaningful about a free axis of the platform,
         :func:`upu3.kinematics.constraints.permanent_free_axis`).
-    axis : ndarray, shape (3,), optional
+    axis : array_like, shape (3,), optional
         Unit axis of that rotation, frame 0; default +z0.
 
     Raises

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..arrays import as_samples
 from ..conditioning import DEFAULT_LIMITS, ConditionLimits
@@ -169,13 +170,13 @@ class Kinematics(Viewed):
 
 def solve_kinematics(
     manipulator: Manipulator | Model,
-    position: np.ndarray,
-    velocity: np.ndarray,
-    acceleration: np.ndarray,
-    times: np.ndarray | None = None,
+    position: ArrayLike,
+    velocity: ArrayLike,
+    acceleration: ArrayLike,
+    times: ArrayLike | None = None,
     condition_limits: ConditionLimits = DEFAULT_LIMITS,
-    yaw: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
-    axis: np.ndarray | None = None,
+    yaw: tuple[ArrayLike, ArrayLike, ArrayLike] | None = None,
+    axis: ArrayLike | None = None,
 ) -> Kinematics:
     """Inverse kinematics, then eqs. (5)-(7) and (9)-(11), for arrays of shape (N, 3).
 
@@ -193,10 +194,10 @@ def solve_kinematics(
         Times of the samples, s, named in error messages.
     condition_limits : ConditionLimits
         When to warn about, and when to refuse, poses near a singularity.
-    yaw : (ndarray, ndarray, ndarray), optional
+    yaw : (array_like, array_like, array_like), optional
         The platform's rotation about ``axis``: angle, rate, acceleration, each (N,);
         rad, rad/s, rad/s^2.
-    axis : ndarray, shape (3,), optional
+    axis : array_like, shape (3,), optional
         Unit axis of that rotation through G, frame 0 (default +z0).
 
     Returns
@@ -210,7 +211,9 @@ def solve_kinematics(
         As :func:`~upu3.kinematics.inverse.inverse_kinematics`.
     """
     model = as_model(manipulator)
-    angle, rate, turn = (None, None, None) if yaw is None else yaw
+    angle, rate, turn = (
+        (None, None, None) if yaw is None else (np.asarray(part, dtype=float) for part in yaw)
+    )
     configuration = inverse_kinematics(model, position, times, condition_limits, angle, axis)
     n = configuration.platform_position.shape[0]
     velocity = as_samples(velocity, "velocity")

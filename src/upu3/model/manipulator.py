@@ -13,7 +13,7 @@ legs A, B, C at azimuths ``alpha = (0, 2pi/3, -2pi/3)``.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from contextvars import ContextVar
 from dataclasses import dataclass
 from pathlib import Path
@@ -86,6 +86,23 @@ class Normalised(Generic[Given, Held]):
 
     def __set__(self, instance: object, value: Given) -> None:
         raise TypeError(_TYPING_ONLY)
+
+
+# The fields given as one type and held, once checked, as another (for type checkers; at
+# run time the fields are plain): a centre of mass None (the middle of the body) is held
+# as that distance, m; principal moments given as any three numbers (a list) or None (a
+# uniform disc) are held as a tuple of three floats, kg m^2; a friction coefficient as one
+# float, or a tuple of three (one per actuator) when given as three numbers.
+if TYPE_CHECKING:
+    _Length = Normalised[float | None, float]
+    _Moments = Normalised[Sequence[float], tuple[float, float, float]]
+    _DefaultMoments = Normalised[Sequence[float] | None, tuple[float, float, float]]
+    _Friction = Normalised[float | Sequence[float], float | tuple[float, float, float]]
+else:
+    _Length = float | None
+    _Moments = tuple[float, float, float]
+    _DefaultMoments = tuple[float, float, float] | None
+    _Friction = float | tuple[float, float, float]
 
 
 @dataclass(frozen=True)
@@ -170,21 +187,21 @@ class Manipulator:
     cylinder_mass: float = paper.CYLINDER_MASS
     piston_mass: float = paper.PISTON_MASS
     platform_mass: float = paper.PLATFORM_MASS
-    cylinder_com: float | None = None
-    piston_com: float | None = None
-    cylinder_inertia: tuple[float, float, float] = paper.CYLINDER_INERTIA
-    piston_inertia: tuple[float, float, float] = paper.PISTON_INERTIA
+    cylinder_com: _Length = None
+    piston_com: _Length = None
+    cylinder_inertia: _Moments = paper.CYLINDER_INERTIA
+    piston_inertia: _Moments = paper.PISTON_INERTIA
     gravity: float = paper.GRAVITY
     base_axis: str | tuple[tuple[float, float, float], ...] = "vertical"
-    platform_inertia: tuple[float, float, float] | None = None
+    platform_inertia: _DefaultMoments = None
     if TYPE_CHECKING:  # given as a mapping or None, always a Limits (a Structure) after
         limits: Normalised[Limits | Mapping[str, Any] | None, Limits] = Normalised()
         structure: Normalised[Structure | Mapping[str, Any] | None, Structure | None] = Normalised()
     else:
         limits: Limits | Mapping[str, Any] | None = None
         structure: Structure | Mapping[str, Any] | None = None
-    viscous_friction: float | tuple[float, float, float] = 0.0
-    coulomb_friction: float | tuple[float, float, float] = 0.0
+    viscous_friction: _Friction = 0.0
+    coulomb_friction: _Friction = 0.0
 
     def __post_init__(self) -> None:
         key = _NAMES.get()  # attribute -> the name the user wrote (a TOML key from a file)

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..arrays import as_times
 from ..errors import MotionError, show, show_time
@@ -77,9 +78,7 @@ class Motion(Protocol):
 END_TOLERANCE = 1e-9
 
 
-def times_within(
-    times: np.ndarray | list[float] | float, duration: float, name: str = "times"
-) -> np.ndarray:
+def times_within(times: ArrayLike, duration: float, name: str = "times") -> np.ndarray:
     """Validate times (see :func:`as_times`) that must lie in the motion, ``0 <= t <= duration``;
     a time outside by at most :data:`END_TOLERANCE` is that end (the array returned holds
     the end itself).

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..arrays import as_times
 from ..errors import MotionError, show
@@ -86,9 +87,7 @@ class CosineMotion:
             "duration": self.duration,
         }
 
-    def evaluate(
-        self, times: np.ndarray | list[float] | float, *, extrapolate: bool = False
-    ) -> MotionSamples:
+    def evaluate(self, times: ArrayLike, *, extrapolate: bool = False) -> MotionSamples:
         """Position, velocity and acceleration of G, exact derivatives of eq. (4).
 
         Parameters

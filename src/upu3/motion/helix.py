@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..arrays import as_times
 from ..errors import MotionError, show
@@ -83,7 +84,7 @@ class HelixMotion:
             f"{show(self.duration)} s"
         )
 
-    def evaluate(self, times: np.ndarray | list[float] | float) -> MotionSamples:
+    def evaluate(self, times: ArrayLike) -> MotionSamples:
         """Position (m), velocity (m/s) and acceleration (m/s^2) of G, exact derivatives,
         at ``times`` (N,) s; before 0 and after ``T`` G rests at the ends."""
         t = as_times(times)

@@ -22,6 +22,7 @@ import os
 from typing import IO, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..arrays import as_times
 from ..errors import MotionError, show, show_time
@@ -178,7 +179,7 @@ class TableMotion:
             self._interpolants = (curve, curve.derivative(1), curve.derivative(2))
         return self._interpolants
 
-    def evaluate(self, times: np.ndarray | list[float] | float) -> MotionSamples:
+    def evaluate(self, times: ArrayLike) -> MotionSamples:
         """Position (m), velocity (m/s) and acceleration (m/s^2) of G at ``times`` (N,) s:
         the table's own values at its rows (the spline's derivatives when not given),
         interpolated between them, the end pieces' polynomials continued outside."""

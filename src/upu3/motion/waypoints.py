@@ -12,6 +12,7 @@ import warnings
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..arrays import as_times
 from ..conditioning import NO_LIMITS
@@ -108,7 +109,7 @@ class WaypointMotion:
         """Sum of the segments' durations, s."""
         return float(self.knots[-1])
 
-    def evaluate(self, times: np.ndarray | list[float] | float) -> MotionSamples:
+    def evaluate(self, times: ArrayLike) -> MotionSamples:
         """Position (m), velocity (m/s) and acceleration (m/s^2) of G, exact derivatives of
         the quintic law, at ``times`` (N,) s; before 0 and after the end G rests at the
         first and last point."""

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..arrays import as_times
 from ..dynamics import FORCE_LIMIT
@@ -112,7 +113,7 @@ def _check_table_forces(table: ForceTable) -> None:
         )
 
 
-def _checked_callable(forces: Callable[[float], np.ndarray]) -> Callable[[float], np.ndarray]:
+def _checked_callable(forces: Callable[[float], ArrayLike]) -> Callable[[float], np.ndarray]:
     """``forces`` whose every result is checked: 3 finite numbers within :data:`FORCE_LIMIT`
     (:class:`~upu3.errors.MotionError` naming ``forces`` and the time otherwise)."""
 
@@ -213,7 +214,7 @@ if TYPE_CHECKING:
     pass
 
 
-ForceInput = ForceTable | Callable[[float], np.ndarray]
+ForceInput = ForceTable | Callable[[float], ArrayLike]  # three forces, N, at time t (s)
 
 
 def force_function(forces: ForceInput) -> tuple[Callable[[float], np.ndarray], tuple | None]:

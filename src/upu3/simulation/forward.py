@@ -15,9 +15,10 @@ inverse-dynamics calls (as Pinocchio builds its mass matrix from RNEA), and
 from __future__ import annotations
 
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..arrays import as_times
 from ..conditioning import DEFAULT_LIMITS, NO_LIMITS, ConditionLimits
@@ -61,8 +62,8 @@ def simulate(
     manipulator: Manipulator | Model,
     forces: ForceInput,
     t_span: tuple[float, float] | None = None,
-    initial_state: dict[str, np.ndarray | float] | None = None,
-    times: np.ndarray | None = None,
+    initial_state: Mapping[str, ArrayLike] | None = None,
+    times: ArrayLike | None = None,
     yaw_moment: Callable[[float], float] | None = None,
     rtol: float = 1e-11,
     atol: float = 1e-12,
