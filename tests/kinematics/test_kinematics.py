@@ -241,3 +241,17 @@ def test_cross_is_numpys_cross_to_the_bit(rng, shape_a, shape_b):
     got = cross(a, b)
     assert got.shape == expected.shape
     assert np.array_equal(got.view(np.uint64), expected.view(np.uint64))
+
+
+def test_a_yaw_given_as_lists_is_the_yaw_given_as_arrays(paper_manipulator):
+    # The rotation of a platform with a free axis: solve_kinematics indexed the rates as
+    # arrays, so lists (array_like, as documented and typed) failed. Vertical base axes
+    # leave the platform free to turn about z0.
+    m = paper_manipulator
+    pose = np.tile(m.central_position, (2, 1))
+    still = np.zeros((2, 3))
+    yaw = ([0.0, 0.01], [0.0, 0.2], [0.0, -0.5])
+    as_arrays = solve_kinematics(m, pose, still, still, yaw=tuple(map(np.array, yaw)))
+    as_lists = solve_kinematics(m, pose, still, still, yaw=yaw)
+    np.testing.assert_array_equal(as_lists.joint_velocity, as_arrays.joint_velocity)
+    np.testing.assert_array_equal(as_lists.joint_acceleration, as_arrays.joint_acceleration)
