@@ -10,10 +10,8 @@ of "free" that the mobility report, both dynamics methods and forward dynamics u
 
 from __future__ import annotations
 
-import contextlib
 import math
 import warnings
-from collections.abc import Iterator
 from contextvars import ContextVar
 from dataclasses import dataclass
 
@@ -233,13 +231,10 @@ class WarningTally:
         self._seen: dict[object, list] = {}
         self._order: dict[object, int] = {}  # every check met, in the order first met
 
-    @contextlib.contextmanager
-    def collecting(self) -> Iterator[None]:
-        token = _TALLY.set(self)
-        try:
-            yield
-        finally:
-            _TALLY.reset(token)
+    def collecting(self) -> _Collecting:
+        """Inside, the checks count here (a class-based context: entered on every call of
+        inverse dynamics)."""
+        return _Collecting(self)
 
     def met(self, check: object) -> None:
         """``check`` ran (warning or not): the warnings come in the order the checks run."""
@@ -258,6 +253,8 @@ class WarningTally:
         run (as one call on every sample warns), then forget them; ``stacklevel`` as for
         :func:`warnings.warn`, counted from the caller of this method (1: it; 2, the
         default: its caller)."""
+        if not self._seen:
+            return
         seen, self._seen = self._seen, {}
         for check in sorted(seen, key=lambda check: self._order.get(check, len(self._order))):
             text, limit, count, build = seen[check]
@@ -265,6 +262,21 @@ class WarningTally:
 
 
 _TALLY: ContextVar[WarningTally | None] = ContextVar("upu3_warning_tally", default=None)
+
+
+class _Collecting:
+    """The context of :meth:`WarningTally.collecting`."""
+
+    __slots__ = ("tally", "token")
+
+    def __init__(self, tally: WarningTally) -> None:
+        self.tally = tally
+
+    def __enter__(self) -> None:
+        self.token = _TALLY.set(self.tally)
+
+    def __exit__(self, *exception: object) -> None:
+        _TALLY.reset(self.token)
 
 
 def check_condition(

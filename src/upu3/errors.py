@@ -6,8 +6,7 @@ so that the command line can print it as one line.
 
 from __future__ import annotations
 
-import contextlib
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from contextvars import ContextVar
 from typing import Any
 
@@ -195,11 +194,22 @@ def sample_number(index: int) -> int:
     return int(index) + _FIRST_SAMPLE.get()
 
 
-@contextlib.contextmanager
-def samples_numbered_from(first: int) -> Iterator[None]:
+class _NumberedFrom:
+    """The context of :func:`samples_numbered_from` (a class: entered on every call of
+    inverse dynamics, where a generator-based context costs more than the kernel)."""
+
+    __slots__ = ("first", "token")
+
+    def __init__(self, first: int) -> None:
+        self.first = int(first)
+
+    def __enter__(self) -> None:
+        self.token = _FIRST_SAMPLE.set(self.first)
+
+    def __exit__(self, *exception: object) -> None:
+        _FIRST_SAMPLE.reset(self.token)
+
+
+def samples_numbered_from(first: int) -> _NumberedFrom:
     """Inside, messages number the samples from ``first`` (:func:`sample_number`)."""
-    token = _FIRST_SAMPLE.set(int(first))
-    try:
-        yield
-    finally:
-        _FIRST_SAMPLE.reset(token)
+    return _NumberedFrom(first)

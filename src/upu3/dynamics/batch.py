@@ -20,7 +20,7 @@ from ..model.constants import Model
 from . import kernel
 from .kernel import PackedModel
 from .report_words import settle_report
-from .result import InverseDynamicsResult, JointReactions
+from .result import InverseDynamicsResult, JointReactions, assembled
 from .samples import checked_samples, matching_count
 from .threads import MIN_SAMPLES_PER_THREAD, run_batch
 
@@ -48,6 +48,45 @@ def packed_model(model: Model, condition_limits: ConditionLimits) -> PackedModel
     return packed
 
 
+def machine_code(dispatcher, arguments: tuple):
+    """The function numba's ``dispatcher`` runs for the types of ``arguments`` (the
+    entry point of its compiled overload), to be called without the dispatcher typing
+    every argument on every call (a microsecond for the batch loop's twenty); the
+    dispatcher itself where there is none (not compiled for these types, or not a numba
+    dispatcher: a wrapper put in its place).
+
+    The caller must give that function arguments of exactly these types, which it
+    does not check: arrays of the same dtype, dimensions, layout, alignment and
+    writeability, the same scalar types.
+    """
+    overloads = getattr(dispatcher, "overloads", None)
+    if overloads is None:
+        return dispatcher
+    import numba
+
+    found = overloads.get(tuple(numba.typeof(argument) for argument in arguments))
+    return dispatcher if found is None else found.entry_point
+
+
+# The batch loop's machine code for each method, with the dispatcher it came from (a
+# dispatcher put in its place, as a benchmark's timer, is called as it is).
+_MACHINE_CODE: dict[str, tuple[object, object]] = {}
+
+
+def _run_kernel(method: str, entry, arguments: tuple, p, v, a) -> None:
+    """``entry(*arguments)`` on this thread: by its machine code (:func:`machine_code`)
+    when the samples ``p, v, a`` are writeable and aligned, as every other argument of
+    the loop is (float64 C-contiguous already); by the dispatcher otherwise."""
+    behaved = p.flags.behaved and v.flags.behaved and a.flags.behaved
+    known = _MACHINE_CODE.get(method)
+    if behaved and known is not None and known[0] is entry:
+        known[1](*arguments)
+        return
+    entry(*arguments)
+    if behaved:
+        _MACHINE_CODE[method] = (entry, machine_code(entry, arguments))
+
+
 def solve_batch(
     packed: PackedModel,
     method: str,
@@ -73,7 +112,9 @@ def solve_batch(
     p = checked_samples(position, "position")
     v = checked_samples(velocity, "velocity")
     a = checked_samples(acceleration, "acceleration")
-    n = matching_count(p, v, a)
+    n = p.shape[0]
+    if not n == v.shape[0] == a.shape[0]:
+        n = matching_count(p, v, a)  # raises, naming the array at fault
     if time is not None:
         time = as_times(time, "time")
         if time.shape != (n,):
@@ -94,36 +135,32 @@ def solve_batch(
     entry = kernel.compiled()[method]
     report, after = kernel.new_report(), (True, bool(reactions))
     if threads == 1 or n < 2 * MIN_SAMPLES_PER_THREAD:
-        entry(*before, report, 0, n, *after)  # the kernel, on this thread
+        _run_kernel(method, entry, (*before, report, 0, n, *after), p, v, a)  # on this thread
     else:
         report = run_batch(entry, before, after, n, threads, report)
     if report[kernel.R_ANY]:
-        fallback = settle_report(
-            report,
-            model,
-            method,
-            condition_limits,
-            p,
-            v,
-            a,
-            time,
-            reactions,
-            stacklevel + 1,
-            allow_limits,
-        )
+        with np.errstate(over="ignore", invalid="ignore"):  # the reference may compute
+            fallback = settle_report(
+                report, model, method, condition_limits, p, v, a, time, reactions,
+                stacklevel + 1, allow_limits,
+            )  # fmt: skip
         if fallback is not None:
             return fallback, False
-    result = InverseDynamicsResult(
-        method=method,
-        time=time,
-        position=p,
-        velocity=v,
-        acceleration=a,
-        joint_position=joint_position,
-        joint_velocity=joint_velocity,
-        joint_acceleration=joint_acceleration,
-        force=force,
-        reactions=JointReactions(*outputs) if reactions else None,
-        multipliers=multipliers,
+    result = assembled(
+        InverseDynamicsResult,
+        {
+            "method": method,
+            "time": time,
+            "position": p,
+            "velocity": v,
+            "acceleration": a,
+            "joint_position": joint_position,
+            "joint_velocity": joint_velocity,
+            "joint_acceleration": joint_acceleration,
+            "force": force,
+            "reactions": JointReactions(*outputs) if reactions else None,
+            "multipliers": multipliers,
+            "model": model,
+        },
     )
     return result, not report[kernel.R_FORCE] >= 0.0

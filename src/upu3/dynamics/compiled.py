@@ -12,11 +12,11 @@ from ..errors import MotionError, show
 from ..model.constants import Model, as_model
 from ..model.manipulator import Manipulator  # at run time: typing.get_type_hints resolves it
 from . import kernel
-from .batch import packed_model
+from .batch import machine_code, packed_model
 from .core import METHODS, EngineName, MethodName, array_pieces, check_engine, options, solve_pieces
 from .report_words import settle_report
 from .result import Gathered, InverseDynamicsResult
-from .samples import checked_samples, matching_count
+from .samples import FLOAT64, checked_samples, matching_count
 from .threads import check_threads, run_batch
 
 
@@ -111,6 +111,8 @@ class Solver:
         else:
             self._outputs = (unused,) * 3 + (np.empty((1, 9)), *reactions)
         self._after = (False, False)
+        self._one_code = None  # the single-sample kernel's machine code, once looked up
+        self._looked_up = False
         if warmup and self.engine == "compiled":
             self._warm_up()
 
@@ -119,13 +121,25 @@ class Solver:
         configuration at rest, with arguments of the types every later call passes (so
         numba compiles, or loads, the one specialisation each call uses). A scratch report
         is given and never read: nothing is raised or warned here."""
+        self._warm_up_one()
         centre = np.ascontiguousarray(self.model.central_position, dtype=np.float64)
-        rest = np.zeros(3)
-        self._one(self._array, centre, rest, rest, np.empty(3), kernel.new_report())
         p, v, a = centre[None].copy(), np.zeros((1, 3)), np.zeros((1, 3))
         outputs = self._outputs
         before = (self._array, p, v, a, outputs[0], outputs[1], outputs[2], np.empty((1, 3)))
         self._batch(*before, *outputs[3:], kernel.new_report(), 0, 1, *self._after)
+
+    def _warm_up_one(self) -> None:
+        """Run the single-sample entry point once (a scratch report, never read) on fresh
+        arrays of shape (3,), and keep its machine code for such arrays (writeable,
+        aligned, C-contiguous float64; :func:`~.batch.machine_code`): what :meth:`forces`
+        calls on them, without numba's dispatcher."""
+        self._looked_up = True
+        centre = np.array(self.model.central_position, dtype=np.float64)
+        rest, report = np.zeros(3), kernel.new_report()
+        arguments = (self._array, centre, rest, rest, np.empty(3), report)
+        self._one(*arguments)
+        code = machine_code(self._one, arguments)
+        self._one_code = None if code is self._one else code
 
     def __repr__(self) -> str:
         return (
@@ -157,7 +171,39 @@ class Solver:
         ndarray, shape (3,) or (N, 3)
             Shape (3,) when ``position`` has shape (3,).
         """
-        ndarray, float64 = np.ndarray, np.float64
+        ndarray, float64 = np.ndarray, FLOAT64
+        code = self._one_code
+        if (
+            code is not None
+            and type(position) is ndarray
+            and type(velocity) is ndarray
+            and type(acceleration) is ndarray
+            and position.shape == velocity.shape == acceleration.shape == (3,)
+            and position.dtype is float64
+            and velocity.dtype is float64
+            and acceleration.dtype is float64
+            and position.flags.carray
+            and velocity.flags.carray
+            and acceleration.flags.carray
+        ):  # the control-loop call: the kernel's machine code on the arrays as they are
+            if out is None:
+                result = np.empty(3)
+            elif (
+                type(out) is ndarray
+                and out.shape == (3,)
+                and out.dtype is float64
+                and out.flags.carray
+            ):
+                result = out
+            else:
+                result = None  # checked, and refused or taken, below
+            if result is not None:
+                if code(self._array, position, velocity, acceleration, result, self._report):
+                    self._settle_forces(
+                        self._report, position[None], velocity[None], acceleration[None],
+                        result[None], 4,
+                    )  # fmt: skip
+                return result
         if self.engine == "reference":
             return self._reference_forces(position, velocity, acceleration, out)
         if (
@@ -166,7 +212,8 @@ class Solver:
             and type(acceleration) is ndarray
             and position.shape == velocity.shape == acceleration.shape == (3,)
             and position.dtype == velocity.dtype == acceleration.dtype == float64
-        ):  # the control-loop call: one sample, no copies (into a new out when none is given)
+        ):  # one sample, no copies, through numba's dispatcher (read-only or unaligned
+            # arrays, a dtype equal to float64 but another object, before any warm-up)
             if out is None:
                 return self._forces_one(position, velocity, acceleration, np.empty(3))
             if (
@@ -212,6 +259,8 @@ class Solver:
         """One sample, shapes (3,), float64 (``out`` C-contiguous and writeable), by the
         single-sample kernel: numba dispatches its six arguments faster than the batch
         loop's twenty."""
+        if not self._looked_up:
+            self._warm_up_one()  # the first call of a solver made with warmup=False
         if self._one(self._array, position, velocity, acceleration, out, self._report):
             self._settle_forces(
                 self._report, position[None], velocity[None], acceleration[None], out[None], 5

@@ -14,7 +14,7 @@ from __future__ import annotations
 import warnings
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
-from typing import Literal
+from typing import Literal, NamedTuple
 
 import numpy as np
 
@@ -84,9 +84,9 @@ def check_engine(engine: str) -> str:
 __all__ = ["ENGINES", "METHODS", "MULTIPLIER_METHODS", "Method", "Options", "solve_pieces"]
 
 
-@dataclass(frozen=True)
-class Options:
-    """The checked options of one computation (:func:`options`)."""
+class Options(NamedTuple):
+    """The checked options of one computation (:func:`options`); a named tuple, which
+    builds in a fraction of a frozen dataclass's time (every call builds one)."""
 
     method: Method
     engine: str
@@ -184,28 +184,30 @@ def solve_pieces(
             # Set and reset around the computation only: a generator shares its caller's
             # context between two pieces.
             with samples_numbered_from(start):
-                with tally.collecting(), np.errstate(over="ignore", invalid="ignore"):
-                    if packed is not None:
+                with tally.collecting():
+                    if packed is not None:  # NumPy computes only where the report is read
                         result, within = solve_batch(
                             packed, method.compiled, position, velocity, acceleration,
                             time=time, reactions=settings.reactions, threads=settings.threads,
                             allow_limits=settings.allow_limits,
                         )  # fmt: skip
                     else:
-                        result = method.reference(
-                            model, position, velocity, acceleration, time, settings.reactions,
-                            condition_limits,
-                        )  # fmt: skip
-                        check_joint_limits(
-                            model.joint_limits, result.joint_position, time,
-                            settings.allow_limits,
-                        )  # fmt: skip
+                        with np.errstate(over="ignore", invalid="ignore"):
+                            result = method.reference(
+                                model, position, velocity, acceleration, time,
+                                settings.reactions, condition_limits,
+                            )  # fmt: skip
+                            check_joint_limits(
+                                model.joint_limits, result.joint_position, time,
+                                settings.allow_limits,
+                            )  # fmt: skip
                         within = False
                 if refuse_forces and not within:
                     _check_forces(model, result, method, packed, condition_limits, motion)
             # The result knows its manipulator (summary()'s margins): set on the result
-            # just made, which no one else holds yet.
-            object.__setattr__(result, "model", model)
+            # just made, which no one else holds yet (the kernel's glue sets it itself).
+            if result.model is not model:
+                object.__setattr__(result, "model", model)
             yield result
     finally:
         tally.emit(stacklevel)

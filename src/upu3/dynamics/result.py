@@ -242,6 +242,20 @@ class InverseDynamicsResult(Rows, Viewed):
         return self.position.shape[0]
 
 
+def assembled(cls: type, fields: dict[str, Any]) -> Any:
+    """An instance of the frozen dataclass ``cls`` (a result class of this module, which
+    has no ``__post_init__``) holding ``fields``, every one of its fields by name.
+
+    The same object as ``cls(**fields)``, built without the generated ``__init__`` (which
+    sets each field through ``object.__setattr__``: 3 us of a call of 10 on one sample).
+    """
+    if len(fields) != len(cls.__dataclass_fields__):  # type: ignore[attr-defined]
+        raise TypeError(f"{cls.__name__}: fields {sorted(fields)} are not its fields")
+    instance = object.__new__(cls)
+    instance.__dict__.update(fields)
+    return instance
+
+
 class Gathered:
     """The results of consecutive pieces of a run of ``n`` samples, added one by one
     (:meth:`add`), as one :attr:`result`: a run of one piece is that piece; else each

@@ -18,14 +18,21 @@ def checked_samples(array, name: str) -> np.ndarray:
     return fast if fast is not None else np.ascontiguousarray(as_samples(array, name))
 
 
+FLOAT64 = np.dtype(np.float64)
+
+
 def _kernel_ready(array) -> np.ndarray | None:
     """``array`` as (N, 3) when it is float64 C-contiguous of shape (N, 3) or (3,), else
-    None."""
-    if type(array) is np.ndarray and array.dtype == np.float64 and array.flags.c_contiguous:
-        if array.ndim == 2 and array.shape[1] == 3 and array.shape[0] > 0:
-            return array
-        if array.shape == (3,):
-            return array.reshape(1, 3)
+    None. (Every call of inverse dynamics asks it three times: the native float64 dtype is
+    matched by identity first, the flags read once.)"""
+    if type(array) is np.ndarray:
+        dtype = array.dtype
+        if (dtype is FLOAT64 or dtype == FLOAT64) and array.flags.c_contiguous:
+            shape = array.shape
+            if len(shape) == 2 and shape[1] == 3 and shape[0] > 0:
+                return array
+            if shape == (3,):
+                return array.reshape(1, 3)
     return None
 
 

@@ -28,6 +28,8 @@ _executor_lock = threading.Lock()
 
 def check_threads(threads: int) -> int:
     """Validate ``threads`` (an int >= 1)."""
+    if type(threads) is int and threads >= 1:  # the common case, without isinstance's union
+        return threads
     if isinstance(threads, bool) or not isinstance(threads, int | np.integer) or threads < 1:
         raise MotionError(f"threads = {show(threads)}: must be an integer >= 1")
     return int(threads)
