@@ -21,7 +21,7 @@ from . import kernel
 from .kernel import PackedModel
 from .report_words import settle_report
 from .result import InverseDynamicsResult, JointReactions, assembled
-from .samples import checked_samples, matching_count
+from .samples import checked_samples, kernel_ready_samples, matching_count
 from .threads import MIN_SAMPLES_PER_THREAD, run_batch
 
 # Outputs the kernel does not write (reactions=False): shared, never touched.
@@ -109,9 +109,13 @@ def solve_batch(
     the result).
     """
     model, condition_limits = packed.model, packed.limits
-    p = checked_samples(position, "position")
-    v = checked_samples(velocity, "velocity")
-    a = checked_samples(acceleration, "acceleration")
+    ready = kernel_ready_samples(position, velocity, acceleration)
+    if ready is None:
+        p = checked_samples(position, "position")
+        v = checked_samples(velocity, "velocity")
+        a = checked_samples(acceleration, "acceleration")
+    else:
+        p, v, a = ready
     n = p.shape[0]
     if not n == v.shape[0] == a.shape[0]:
         n = matching_count(p, v, a)  # raises, naming the array at fault

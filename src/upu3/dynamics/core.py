@@ -110,14 +110,15 @@ def options(
     """The options checked, each refused in one line naming it, its value and the rule:
     ``chunk`` (default :data:`KERNEL_CHUNK` for the compiled engine, :data:`DEFAULT_CHUNK`
     for the reference), ``threads``, ``method``, ``engine``, ``condition_limits``."""
-    engine_name = check_engine(engine)
+    engine_name = engine if engine == "compiled" and type(engine) is str else check_engine(engine)
     if chunk is None:
         size = KERNEL_CHUNK if engine_name == "compiled" else DEFAULT_CHUNK
     elif isinstance(chunk, bool) or not isinstance(chunk, int | np.integer) or chunk < 1:
         raise MotionError(f"chunk = {show(chunk)}: must be an integer >= 1 (samples)")
     else:
         size = int(chunk)
-    threads = check_threads(threads)
+    if not (type(threads) is int and threads >= 1):
+        threads = check_threads(threads)
     if method not in METHODS:
         raise MotionError(f"method = {show(method)}: must be one of {', '.join(METHODS)}")
     if not isinstance(condition_limits, ConditionLimits):
@@ -144,11 +145,10 @@ def array_pieces(position, velocity, acceleration, time, chunk: int, engine: str
         position, velocity, acceleration, time
     )
     n = checked[0].shape[0]
+    if n <= chunk:  # one piece (an iterator of a tuple: no generator frame to run)
+        return iter(((0, checked),)), n
 
     def pieces() -> Iterator[tuple[int, tuple]]:
-        if n <= chunk:
-            yield 0, checked
-            return
         for start in range(0, n, chunk):
             part = slice(start, start + chunk)
             yield start, tuple(None if a is None else a[part] for a in checked)

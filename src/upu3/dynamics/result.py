@@ -249,7 +249,7 @@ def assembled(cls: type, fields: dict[str, Any]) -> Any:
     The same object as ``cls(**fields)``, built without the generated ``__init__`` (which
     sets each field through ``object.__setattr__``: 3 us of a call of 10 on one sample).
     """
-    if len(fields) != len(cls.__dataclass_fields__):  # type: ignore[attr-defined]
+    if fields.keys() != cls.__dataclass_fields__.keys():  # type: ignore[attr-defined]
         raise TypeError(f"{cls.__name__}: fields {sorted(fields)} are not its fields")
     instance = object.__new__(cls)
     instance.__dict__.update(fields)

@@ -36,6 +36,30 @@ def _kernel_ready(array) -> np.ndarray | None:
     return None
 
 
+def kernel_ready_samples(position, velocity, acceleration):
+    """``(position, velocity, acceleration)`` as (N, 3) arrays when the three are float64,
+    C-contiguous, of one shape (N, 3) or (3,); else None. :func:`_kernel_ready` of the
+    three in one call (inverse dynamics asks twice a call; a Python call costs a tenth of
+    a microsecond)."""
+    ndarray = np.ndarray
+    if type(position) is not ndarray or type(velocity) is not ndarray:
+        return None
+    if type(acceleration) is not ndarray:
+        return None
+    shape = position.shape
+    if velocity.shape != shape or acceleration.shape != shape:
+        return None
+    for array in (position, velocity, acceleration):
+        dtype = array.dtype
+        if not ((dtype is FLOAT64 or dtype == FLOAT64) and array.flags.c_contiguous):
+            return None
+    if len(shape) == 2 and shape[1] == 3 and shape[0] > 0:
+        return position, velocity, acceleration
+    if shape == (3,):
+        return position.reshape(1, 3), velocity.reshape(1, 3), acceleration.reshape(1, 3)
+    return None
+
+
 def checked_batch(position, velocity, acceleration, time):
     """The samples as checked arrays, whole (shapes, finite values, then the times), with
     the messages of :func:`upu3.inverse_dynamics`."""
@@ -58,9 +82,10 @@ def kernel_batch(position, velocity, acceleration, time):
     shapes pass as they are, their finiteness left to the kernel's own scan (which the
     threads share); anything else goes through :func:`checked_batch`, so that a fault is
     named as it names it."""
-    p, v, a = _kernel_ready(position), _kernel_ready(velocity), _kernel_ready(acceleration)
-    if p is None or v is None or a is None or not (p.shape == v.shape == a.shape):
+    ready = kernel_ready_samples(position, velocity, acceleration)
+    if ready is None:
         return checked_batch(position, velocity, acceleration, time)
+    p, v, a = ready
     if time is not None:
         try:
             times = as_times(time, "time")
