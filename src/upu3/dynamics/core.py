@@ -14,7 +14,7 @@ from __future__ import annotations
 import warnings
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
-from typing import Literal
+from typing import Literal, NamedTuple
 
 import numpy as np
 
@@ -84,9 +84,9 @@ def check_engine(engine: str) -> str:
 __all__ = ["ENGINES", "METHODS", "MULTIPLIER_METHODS", "Method", "Options", "solve_pieces"]
 
 
-@dataclass(frozen=True)
-class Options:
-    """The checked options of one computation (:func:`options`)."""
+class Options(NamedTuple):
+    """The checked options of one computation (:func:`options`); a named tuple, which
+    builds in a fraction of a frozen dataclass's time (every call builds one)."""
 
     method: Method
     engine: str
@@ -110,14 +110,15 @@ def options(
     """The options checked, each refused in one line naming it, its value and the rule:
     ``chunk`` (default :data:`KERNEL_CHUNK` for the compiled engine, :data:`DEFAULT_CHUNK`
     for the reference), ``threads``, ``method``, ``engine``, ``condition_limits``."""
-    engine_name = check_engine(engine)
+    engine_name = engine if engine == "compiled" and type(engine) is str else check_engine(engine)
     if chunk is None:
         size = KERNEL_CHUNK if engine_name == "compiled" else DEFAULT_CHUNK
     elif isinstance(chunk, bool) or not isinstance(chunk, int | np.integer) or chunk < 1:
         raise MotionError(f"chunk = {show(chunk)}: must be an integer >= 1 (samples)")
     else:
         size = int(chunk)
-    threads = check_threads(threads)
+    if not (type(threads) is int and threads >= 1):
+        threads = check_threads(threads)
     if method not in METHODS:
         raise MotionError(f"method = {show(method)}: must be one of {', '.join(METHODS)}")
     if not isinstance(condition_limits, ConditionLimits):
@@ -144,11 +145,10 @@ def array_pieces(position, velocity, acceleration, time, chunk: int, engine: str
         position, velocity, acceleration, time
     )
     n = checked[0].shape[0]
+    if n <= chunk:  # one piece (an iterator of a tuple: no generator frame to run)
+        return iter(((0, checked),)), n
 
     def pieces() -> Iterator[tuple[int, tuple]]:
-        if n <= chunk:
-            yield 0, checked
-            return
         for start in range(0, n, chunk):
             part = slice(start, start + chunk)
             yield start, tuple(None if a is None else a[part] for a in checked)
@@ -184,28 +184,30 @@ def solve_pieces(
             # Set and reset around the computation only: a generator shares its caller's
             # context between two pieces.
             with samples_numbered_from(start):
-                with tally.collecting(), np.errstate(over="ignore", invalid="ignore"):
-                    if packed is not None:
+                with tally.collecting():
+                    if packed is not None:  # NumPy computes only where the report is read
                         result, within = solve_batch(
                             packed, method.compiled, position, velocity, acceleration,
                             time=time, reactions=settings.reactions, threads=settings.threads,
                             allow_limits=settings.allow_limits,
                         )  # fmt: skip
                     else:
-                        result = method.reference(
-                            model, position, velocity, acceleration, time, settings.reactions,
-                            condition_limits,
-                        )  # fmt: skip
-                        check_joint_limits(
-                            model.joint_limits, result.joint_position, time,
-                            settings.allow_limits,
-                        )  # fmt: skip
+                        with np.errstate(over="ignore", invalid="ignore"):
+                            result = method.reference(
+                                model, position, velocity, acceleration, time,
+                                settings.reactions, condition_limits,
+                            )  # fmt: skip
+                            check_joint_limits(
+                                model.joint_limits, result.joint_position, time,
+                                settings.allow_limits,
+                            )  # fmt: skip
                         within = False
                 if refuse_forces and not within:
                     _check_forces(model, result, method, packed, condition_limits, motion)
             # The result knows its manipulator (summary()'s margins): set on the result
-            # just made, which no one else holds yet.
-            object.__setattr__(result, "model", model)
+            # just made, which no one else holds yet (the kernel's glue sets it itself).
+            if result.model is not model:
+                object.__setattr__(result, "model", model)
             yield result
     finally:
         tally.emit(stacklevel)

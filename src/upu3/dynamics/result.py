@@ -19,7 +19,17 @@ import numpy as np
 from ..model.constants import Model
 from ..model.manipulator import Manipulator
 from ..model.paper import LEG_NAMES
-from ..views import View, Viewed, data_frame, leg_table, peak, samples_selected, select_fields, span
+from ..views import (
+    Rows,
+    View,
+    Viewed,
+    data_frame,
+    leg_table,
+    peak,
+    samples_selected,
+    select_fields,
+    span,
+)
 from .sizing import Sizing
 
 
@@ -78,7 +88,7 @@ class JointReactions(Viewed):
 
 
 @dataclass(frozen=True, repr=False)
-class InverseDynamicsResult(Viewed):
+class InverseDynamicsResult(Rows, Viewed):
     """Joint motion and actuator effort for N samples.
 
     Attributes
@@ -230,6 +240,20 @@ class InverseDynamicsResult(Viewed):
 
     def __len__(self) -> int:
         return self.position.shape[0]
+
+
+def assembled(cls: type, fields: dict[str, Any]) -> Any:
+    """An instance of the frozen dataclass ``cls`` (a result class of this module, which
+    has no ``__post_init__``) holding ``fields``, every one of its fields by name.
+
+    The same object as ``cls(**fields)``, built without the generated ``__init__`` (which
+    sets each field through ``object.__setattr__``: 3 us of a call of 10 on one sample).
+    """
+    if fields.keys() != cls.__dataclass_fields__.keys():  # type: ignore[attr-defined]
+        raise TypeError(f"{cls.__name__}: fields {sorted(fields)} are not its fields")
+    instance = object.__new__(cls)
+    instance.__dict__.update(fields)
+    return instance
 
 
 class Gathered:
