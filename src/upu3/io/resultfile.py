@@ -16,7 +16,7 @@ from typing import IO, Any
 import numpy as np
 
 from ..dynamics.result import InverseDynamicsResult
-from .tables import ResultColumn, Table, csv_rows, csv_writer
+from .tables import ResultColumn, Table, csv_blocks, csv_writer
 
 FORMATS = ("csv", "json", "npz")
 BINARY_FORMATS = frozenset({"npz"})
@@ -85,7 +85,8 @@ class ResultWriter:
         if self.form == "csv":
             if self.rows == 0:
                 csv_writer(self.stream).writerow([column.name for column in self.columns])
-            _write_text(self.stream, csv_rows([column.values(piece) for column in self.columns]))
+            for text in csv_blocks([column.values(piece) for column in self.columns]):
+                _write_text(self.stream, text)
         else:
             for part, column in zip(self._parts, self.columns, strict=True):
                 part.append(np.array(column.values(piece), dtype=float))

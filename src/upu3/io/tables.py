@@ -9,7 +9,7 @@ import csv
 import difflib
 import io
 import json
-from collections.abc import Collection, Sequence
+from collections.abc import Collection, Iterator, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -68,16 +68,47 @@ def csv_writer(stream: io.TextIOBase) -> Any:
     return csv.writer(stream, lineterminator="\n")
 
 
+# From this many values on, the rows are formatted by the compiled formatter
+# (:mod:`upu3.io.shortest`, the same text): below, loading it costs more than it saves.
+COMPILED_FROM = 4096
+# Rows formatted at a time by :func:`csv_blocks`: their text (about 20 bytes a value, 25 at
+# most while it is written) is all the memory the formatting takes.
+BLOCK_ROWS = 1 << 16
+
+
 def csv_rows(columns: Sequence[np.ndarray]) -> str:
     """CSV lines of equal-length columns (each shape (N,)), floats at full precision.
 
     Each field is ``repr(float(value))`` (the shortest text that reads back to the same
-    float), as :func:`csv_writer` would write it: such a field never needs quotes. The
-    fastest way in Python: ``float.__repr__`` mapped over each column's ``tolist()``,
-    then one join per row (about 1 us a value).
+    float), as :func:`csv_writer` would write it: such a field never needs quotes. From
+    :data:`COMPILED_FROM` values on, the text is made by the compiled formatter
+    (:func:`upu3.io.shortest.format_rows`, about 0.1 us a value); below it, by
+    ``float.__repr__`` mapped over each column's ``tolist()`` (about 1 us a value, and no
+    compiled code to load).
     """
-    texts = [map(float.__repr__, np.asarray(column, dtype=float).tolist()) for column in columns]
-    return "".join(line + "\n" for line in map(",".join, zip(*texts, strict=True)))
+    return "".join(csv_blocks(columns, rows=max(1, len(columns[0]) if columns else 1)))
+
+
+def csv_blocks(columns: Sequence[np.ndarray], rows: int | None = None) -> Iterator[str]:
+    """The text of :func:`csv_rows`, ``rows`` lines at a time (default :data:`BLOCK_ROWS`),
+    so that the memory the text takes is bounded by a block."""
+    rows = BLOCK_ROWS if rows is None else rows
+    arrays = [np.asarray(column, dtype=float) for column in columns]
+    if not arrays:
+        return
+    count = len(arrays[0])
+    if any(array.shape != (count,) for array in arrays):
+        raise ValueError(f"columns: expected equal shapes (N,), got {[a.shape for a in arrays]}")
+    compiled = count * len(arrays) >= COMPILED_FROM
+    for start in range(0, count, rows):
+        block = [array[start : start + rows] for array in arrays]
+        if compiled:
+            from .shortest import format_rows
+
+            yield format_rows(np.column_stack(block)).decode("ascii")
+        else:
+            texts = [map(float.__repr__, array.tolist()) for array in block]
+            yield "".join(line + "\n" for line in map(",".join, zip(*texts, strict=True)))
 
 
 @dataclass(frozen=True)
