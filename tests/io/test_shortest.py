@@ -7,6 +7,7 @@ import io
 import math
 
 import numpy as np
+from conftest import run
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -121,3 +122,24 @@ def test_the_writer_formats_a_block_of_rows_at_a_time(monkeypatch):
     assert stream.getvalue() == "a,b,c,d\n" + _python_rows(values)
     assert stream.longest <= 2000 * 4 * (MAX_CHARS + 1)
     assert stream.longest < len(stream.getvalue()) / 4
+
+
+def test_solve_streams_its_csv_a_bounded_piece_at_a_time(capsys, monkeypatch):
+    """``upu3 solve`` to CSV computes STREAM_CHUNK samples a piece (its memory is a
+    piece's), with the bytes of the run at once."""
+    from upu3.app.commands import solve
+
+    pieces = []
+
+    def recorded(*args, **kwargs):
+        for piece in solve_motion_chunks(*args, **kwargs):
+            pieces.append(len(piece))
+            yield piece
+
+    argv = ("solve", "--case", "combined", "--samples", "250", "--columns", "t,f_A,f_B,f_C")
+    whole = run(capsys, *argv)[1]
+    solve_motion_chunks = solve.solve_motion_chunks
+    monkeypatch.setattr(solve, "STREAM_CHUNK", 100)
+    monkeypatch.setattr(solve, "solve_motion_chunks", recorded)
+    assert run(capsys, *argv)[1] == whole
+    assert pieces == [100, 100, 50]

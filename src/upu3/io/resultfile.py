@@ -22,6 +22,11 @@ FORMATS = ("csv", "json", "npz")
 BINARY_FORMATS = frozenset({"npz"})
 
 _PIECE = 1 << 20  # characters per write: a closing pipe then fails at the next one
+# Samples a piece when CSV rows are streamed (``upu3 solve``): its results (a few hundred
+# bytes a sample without the joint reactions, about 2 kB with them) and its text are the
+# memory a run takes, whatever its length; long enough that a piece's fixed costs do not
+# show (benchmarks/bench_solve_stream.py --chunks).
+STREAM_CHUNK = 1 << 16
 
 
 def write_result(

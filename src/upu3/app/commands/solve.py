@@ -15,7 +15,7 @@ from ...analysis.structure_motion import (
 )
 from ...dynamics import METHODS, MULTIPLIER_METHODS, solve_motion_chunks
 from ...io.output import STDOUT, open_output, stdout_errors
-from ...io.resultfile import BINARY_FORMATS, FORMATS, ResultWriter
+from ...io.resultfile import BINARY_FORMATS, FORMATS, STREAM_CHUNK, ResultWriter
 from ...io.tables import COLUMN_DOC, needs_reactions, result_columns
 from ..arguments import UsageError, column_names
 from ..inputs import (
@@ -92,6 +92,8 @@ def run(args: argparse.Namespace) -> int:
         inputs.times,
         # The joint reactions only when a column needs them: forces alone are faster.
         reactions=names is None or needs_reactions(columns),
+        # CSV rows are written as each piece comes: a piece's arrays are all the memory.
+        chunk=STREAM_CHUNK if args.format == "csv" else None,
         **inputs.options,
     )
     to_stdout = args.output == STDOUT
