@@ -151,13 +151,13 @@ def _front_of_two(values: np.ndarray, valid: np.ndarray) -> np.ndarray:
     second value is below that of every row before it (or it repeats the last row kept
     exactly, which nothing then dominates)."""
     order = valid[np.lexsort((values[valid, 1], values[valid, 0]))]
-    front: list[int] = []
-    for index in order:
-        if not front or values[index, 1] < values[front[-1], 1]:
-            front.append(int(index))
-        elif np.array_equal(values[index], values[front[-1]]):
-            front.append(int(index))
-    return np.array(front, dtype=int)
+    first, second = values[order, 0], values[order, 1]
+    # The best second value before each row, and the last row that lowered it (kept).
+    before = np.concatenate([[np.inf], np.minimum.accumulate(second)[:-1]])
+    lower = second < before
+    last_kept = np.maximum.accumulate(np.where(lower, np.arange(order.size), 0))
+    repeat = (second == second[last_kept]) & (first == first[last_kept])
+    return order[lower | repeat].astype(int)
 
 
 # The objectives of a sweep's Pareto front when none are given (upu3 sweep's default).

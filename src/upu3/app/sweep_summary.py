@@ -152,7 +152,9 @@ def pareto_figure(
     axes.set_ylabel(_label(second, frame))
     axes.set_title(f"{int(reachable.sum())} reachable of {len(frame)} designs", fontsize=11)
     axes.grid(True, color="0.85", linewidth=0.7)
-    axes.legend(loc="best", frameon=True, framealpha=0.9)
+    # A fixed place below the axes: "best" searches the cloud (seconds over 1e5 points),
+    # and no place inside it is free of designs.
+    figure.legend(loc="outside lower center", ncols=2, frameon=False)
     return plotting.save_figure(figure, stem)
 
 
