@@ -25,15 +25,13 @@ import numpy as np
 from ..conditioning import DEFAULT_LIMITS
 from ..dynamics import FORCE_LIMIT, kernel, solve_motion
 from ..dynamics.kernel import algebra as ka
+from ..dynamics.report_words import pose_errors
 from ..dynamics.sizing import interpolant_integrals
 from ..errors import (
     LimitWarning,
     NearSingularWarning,
-    SingularPoseError,
-    UnreachablePoseError,
     Upu3Error,
 )
-from ..kinematics.inverse import inverse_kinematics
 from ..model.declaration import SECTIONS
 from ..model.manipulator import Manipulator
 from ..motion.cosine import CosineMotion
@@ -207,8 +205,8 @@ _OTHER_CHECKS = (
 
 def _kernel_runs(stacked, block, velocity, acceleration, clear, others=_OTHER_CHECKS):
     """Run the kernel on every clear design into ``block``; a design it refuses, or
-    leaves to the reference, is no longer clear. Returns, for each design refused at a
-    pose, the first sample the reference must be run up to, as ``settle_report`` does."""
+    leaves to the reference, is no longer clear. Returns the kernel's report of each
+    design refused at a pose."""
     samples = velocity.shape[0]
     batch = kernel.compiled()["recursive"]
     scratch = [np.empty((samples, 3, 3)) for _ in range(6)] + [np.empty((samples, 3))]
@@ -224,9 +222,9 @@ def _kernel_runs(stacked, block, velocity, acceleration, clear, others=_OTHER_CH
         )  # fmt: skip
         if not found:
             continue  # nothing to say
-        pose = [int(report[k]) for k in _POSE_CHECKS if report[k] >= 0.0]
+        pose = any(report[k] >= 0.0 for k in _POSE_CHECKS)
         if pose:
-            failures[int(d)] = pose[0]
+            failures[int(d)] = report.copy()  # worded after the kernel's calls
         if pose or any(report[k] >= 0.0 for k in others):
             clear[d] = False
         # else warnings alone: the kernel's results stand (the condition is a metric)
@@ -253,16 +251,17 @@ def _check_waypoints(stacked, points: np.ndarray, clear: np.ndarray) -> None:
             clear[d] = False
 
 
-def _pose_error(model, position: np.ndarray, times: np.ndarray, index: int) -> str:
-    """The reference's message for the pose the kernel refused: its inverse kinematics on
-    the samples up to ``index``, as the ordinary path runs it; ``""`` if it accepts them."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", NearSingularWarning)
-        try:
-            inverse_kinematics(model, position[: index + 1], times[: index + 1], DEFAULT_LIMITS)
-        except (UnreachablePoseError, SingularPoseError) as failure:
-            return str(failure)
-    return ""
+def _pose_error(stacked, d: int, report: np.ndarray, position: np.ndarray, times) -> str:
+    """The words of the pose the kernel refused in design ``d``'s ``report``: the error the
+    ordinary path raises for it (:func:`~upu3.dynamics.report_words.pose_errors`, the first
+    in the reference's order of checks), built from the report alone."""
+    # The words read the model for a slider's bound alone: the design's cylinder length,
+    # which is the base's unless the sweep varies it (then its own model, a slow build).
+    model = stacked.base.model
+    if stacked.parameters["cylinder_length"][d] != model.cylinder_length:
+        model = stacked.constants(d)
+    errors = pose_errors(report, model, "recursive", DEFAULT_LIMITS, position, times)
+    return str(next(iter(errors.values())))
 
 
 def evaluate_designs(
@@ -341,9 +340,8 @@ def evaluate_designs(
         failures = _kernel_runs(stacked, block, velocity, acceleration, clear, others)
         if clock is not None:
             clock["kernel"] = clock.get("kernel", 0.0) + time.perf_counter() - started
-        for d, index in failures.items():
-            # "": the reference accepts the pose after all; the ordinary path says what.
-            error[d] = _pose_error(stacked.constants(d), block.position[d], times, index)
+        for d, report in failures.items():
+            error[d] = _pose_error(stacked, d, report, block.position[d], times)
         solved[:] = clear & np.all(np.abs(block.force) <= FORCE_LIMIT, axis=(1, 2))
         handled = solved | np.array([bool(text) for text in error])
     for d in np.flatnonzero(~handled):
