@@ -10,7 +10,8 @@ kernel, the designs solved, the parquet file written), the designs per second, t
 of the workers' time spent in the compiled kernel's calls, the workers' processor time per
 design (what an idle machine would take per core), the processor time of this process
 (the client, and the local cluster's scheduler, which runs in it: gathering the rows,
-the DataFrame, the parquet writes, the progress bar), and the load of the machine (shared
+the DataFrame, the parquet writes, the progress bar) and its peak resident memory so far
+(the largest run's, with ``--workers`` in increasing order), and the load of the machine (shared
 with other processes, which slows every wall-clock figure). Processor times do not
 depend on the load; on an idle machine the wall time is about the fixed cost (cluster
 started and closed, workers loading the kernel) plus the workers' processor time over
@@ -23,6 +24,7 @@ import argparse
 import math
 import os
 import platform
+import resource
 import tempfile
 import time
 
@@ -72,8 +74,9 @@ def main() -> None:
             f"of processor time, {seconds['cpu'] / len(frame) * 1e3:.3f} ms a design), in the "
             f"kernel's calls {seconds['kernel']:.1f} s = {share:.0%} of the {workers} "
             f"worker(s)' wall time, {seconds['kernel'] / seconds['chunk']:.0%} of the chunks' "
-            f"time; this process (client and scheduler) {client:.1f} s of processor time; "
-            f"load average before {load:.1f}"
+            f"time; this process (client and scheduler) {client:.1f} s of processor time, "
+            f"{resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB peak "
+            f"resident (so far); load average before {load:.1f}"
         )
 
 

@@ -32,7 +32,9 @@ from .sweep_designs import design_values
 from .sweep_eval import evaluate_designs
 from .sweep_store import (
     FILE,
+    Gathered,
     arrow_table,
+    compact_rows,
     data_frame,
     described_run,
     reused_rows,
@@ -114,7 +116,7 @@ def evaluate_chunk(
     clock = {"kernel": 0.0}
     started, cpu = time.perf_counter(), time.process_time()
     rows = evaluate_designs(spec, ids, columns, clock=clock, allow_limits=allow_limits)
-    rows = {"design": list(ids), **rows}
+    rows = compact_rows({"design": list(ids), **rows})
     clock["chunk"] = time.perf_counter() - started
     clock["cpu"] = time.process_time() - cpu
     return rows, clock
@@ -260,6 +262,7 @@ def run_sweep(
                 )
     done = set(rows["design"])
     remaining = spec.size - len(done)
+    gathered = Gathered(rows)
     if not remaining:  # every row reused: nothing to compute, no cluster to start
         whole = arrow_table(spec, with_values(rows, spec), True, allow_limits)
         if folder is not None:
@@ -331,8 +334,7 @@ def run_sweep(
                 queue.add(following)
             for name, seconds in clock.items():
                 seconds_spent[name] = seconds_spent.get(name, 0.0) + seconds
-            for name, values in part.items():
-                rows[name].extend(values)
+            gathered.add(part)
             bar.update(len(part["design"]))
             if first and on_estimate is not None:
                 # The whole run at this chunk's pace, shared by the workers.
@@ -341,20 +343,24 @@ def run_sweep(
                     on_estimate(remaining, per_design * remaining / count, count)
             first = False
             if on_chunk is not None:
-                on_chunk(len(rows["design"]))
+                on_chunk(gathered.count)
             if folder is not None and time.monotonic() - last > checkpoint:
-                write_table(arrow_table(spec, with_values(rows, spec), False, allow_limits), folder)
+                rows = with_values(gathered.rows(), spec)
+                write_table(arrow_table(spec, rows, False, allow_limits), folder)
                 last = time.monotonic()
         complete = True
     finally:
         bar.close()
         try:
-            if folder is not None and (complete or rows["design"]):
-                write_table(
-                    arrow_table(spec, with_values(rows, spec), complete, allow_limits), folder
+            whole = None
+            if complete or (folder is not None and gathered.count):
+                whole = arrow_table(
+                    spec, with_values(gathered.rows(), spec), complete, allow_limits
                 )
+            if folder is not None and whole is not None:
+                write_table(whole, folder)
         finally:
             client.close()
             if cluster is not None:
                 cluster.close()
-    return data_frame(arrow_table(spec, with_values(rows, spec), True, allow_limits), seconds_spent)
+    return data_frame(whole, seconds_spent)

@@ -10,8 +10,11 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from .._version import __version__
 from ..errors import Upu3Error
@@ -48,21 +51,36 @@ def arrow_table(
     design, with the units and the specification in its metadata."""
     import pyarrow as pa
 
-    order = sorted(range(len(rows["design"])), key=rows["design"].__getitem__)
-    columns = {name: [values[k] for k in order] for name, values in rows.items()}
-    arrays = {"design": pa.array(columns["design"], pa.int64())}
+    designs = np.asarray(rows["design"], dtype=np.int64)
+    in_order = bool(np.all(designs[1:] > designs[:-1]))  # as gathered: no copy to sort
+    order = slice(None) if in_order else np.argsort(designs, kind="stable")
+    positions = range(len(designs)) if in_order else order.tolist()
+
+    def sorted_list(values: Sequence[Any]) -> list:
+        return [values[k] for k in positions]
+
+    def sorted_numbers(name: str, kind: Any) -> np.ndarray:
+        return np.asarray(rows[name], dtype=kind)[order]
+
+    arrays = {"design": pa.array(sorted_numbers("design", np.int64), pa.int64())}
     for key in spec.keys:
-        values = [_text(v) for v in columns[key]]
+        given = rows[key]
+        if all(isinstance(v, float) for v in given):  # numbers: an array, not a list
+            arrays[key] = pa.array(np.asarray(given, dtype=np.float64)[order], pa.float64())
+            continue
+        values = [_text(v) for v in sorted_list(given)]
         kind = pa.float64() if all(isinstance(v, float) for v in values) else pa.string()
         arrays[key] = pa.array(values, kind)
-    arrays["reachable"] = pa.array(columns["reachable"], pa.bool_())
-    arrays["error"] = pa.array(columns["error"], pa.string())
+    arrays["reachable"] = pa.array(sorted_numbers("reachable", np.bool_), pa.bool_())
+    arrays["error"] = pa.array(sorted_list(rows["error"]), pa.string())
     for name in spec.metrics:
         if name == "limit_samples":  # a count: an integer, null where the design failed
-            counts = [None if v is None or v != v else int(v) for v in columns[name]]
-            arrays[name] = pa.array(counts, pa.int64())
+            counts = sorted_numbers(name, np.float64)
+            missing = np.isnan(counts)
+            whole = np.where(missing, 0.0, counts).astype(np.int64)
+            arrays[name] = pa.array(whole, pa.int64(), mask=missing)
         elif name not in arrays:
-            arrays[name] = pa.array(columns[name], pa.float64())
+            arrays[name] = pa.array(sorted_numbers(name, np.float64), pa.float64())
     units = {"design": ""} | {key: _unit(key) for key in spec.keys} | spec.metrics
     metadata = {
         "upu3.version": __version__,
@@ -166,10 +184,52 @@ def described_run(path: Path) -> str:
 def data_frame(whole: pyarrow.Table, seconds: dict[str, float]) -> pandas.DataFrame:
     """The table as a DataFrame, its units in ``attrs["units"]`` and the seconds the
     workers spent on this run's chunks in ``attrs["seconds"]``."""
-    frame = whole.to_pandas()
+    frame = whole.to_pandas(split_blocks=True)  # a block a column: no copy to join them
     frame.attrs["units"] = json.loads(whole.schema.metadata[b"upu3.units"])
     frame.attrs["seconds"] = seconds
     return frame
+
+
+def compact_rows(rows: dict[str, list]) -> dict[str, Any]:
+    """The rows of a chunk with their numbers as arrays (``design`` int64, ``reachable``
+    bool, the metrics float64; the error messages stay a list): 8 bytes a number to send
+    and to keep, not a Python float's 32."""
+    kinds = {"design": np.int64, "reachable": np.bool_, "error": None}
+    return {
+        name: values if kinds.get(name, np.float64) is None
+        else np.asarray(values, dtype=kinds.get(name, np.float64))
+        for name, values in rows.items()
+    }  # fmt: skip
+
+
+class Gathered:
+    """The rows of a run as they come, chunk by chunk (each column a list of parts),
+    joined on demand: the client keeps each chunk's arrays, not a Python object a value."""
+
+    def __init__(self, rows: dict[str, list]) -> None:
+        self.parts = {name: [compact_rows({name: values})[name]] for name, values in rows.items()}
+        self.count = len(rows["design"])
+
+    def add(self, part: dict[str, Any]) -> None:
+        for name, values in part.items():
+            self.parts[name].append(values)
+        self.count += len(part["design"])
+
+    def rows(self) -> dict[str, Any]:
+        """Every row so far, column by column (arrays; the errors a list)."""
+        # The chunks by their first design: a run's rows then come out in order (chunks
+        # are ranges of designs), and the table needs no sorted copy.
+        first = [part[0] if len(part) else -1 for part in self.parts["design"]]
+        ranks = sorted(range(len(first)), key=first.__getitem__)
+        joined = {}
+        for name, unordered in self.parts.items():
+            parts = [unordered[k] for k in ranks]
+            if name == "error":
+                joined[name] = [text for part in parts for text in part]
+            else:
+                joined[name] = np.concatenate(parts)
+            self.parts[name] = [joined[name]]
+        return joined
 
 
 def with_values(rows: dict[str, list], spec: SweepSpec) -> dict:
