@@ -3,8 +3,9 @@
 The CSV files upu3 writes hold each float as ``repr(value)``: the fewest significant
 digits that read back to the same double (and of those, the nearest to it), in fixed
 notation when the decimal exponent lies in ``-4 <= e < 16``, else as ``1.5e-07``. In
-Python that costs about a microsecond a value; here the same text is computed by numba,
-about 25 times faster, for a whole block of rows at once (:func:`format_rows`).
+Python that costs about a microsecond a value; here the same text is computed by numba
+for a whole block of rows at once (:func:`format_rows`), in a quarter of a microsecond a
+value or less (six times faster than ``float.__repr__`` on the same loaded machine).
 
 The digits are Ryu's (Ulf Adams, "Ryu: fast float-to-string conversion", PLDI 2018,
 doi:10.1145/3192366.3192369; the reference implementation's ``d2s.c``, whose steps the

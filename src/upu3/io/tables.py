@@ -82,9 +82,9 @@ def csv_rows(columns: Sequence[np.ndarray]) -> str:
     Each field is ``repr(float(value))`` (the shortest text that reads back to the same
     float), as :func:`csv_writer` would write it: such a field never needs quotes. From
     :data:`COMPILED_FROM` values on, the text is made by the compiled formatter
-    (:func:`upu3.io.shortest.format_rows`, about 0.1 us a value); below it, by
-    ``float.__repr__`` mapped over each column's ``tolist()`` (about 1 us a value, and no
-    compiled code to load).
+    (:func:`upu3.io.shortest.format_rows`, a quarter of a microsecond a value or less);
+    below it, by ``float.__repr__`` mapped over each column's ``tolist()`` (about 1 us a
+    value, and no compiled code to load).
     """
     return "".join(csv_blocks(columns, rows=max(1, len(columns[0]) if columns else 1)))
 
