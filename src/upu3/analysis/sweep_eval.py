@@ -37,6 +37,7 @@ from ..model.manipulator import Manipulator
 from ..motion.cosine import CosineMotion
 from .structure_motion import structural_columns, structure_summary
 from .sweep import METRICS, SweepSpec
+from .sweep_condition import leg_condition
 from .sweep_models import SCALARS, stacked_models
 
 
@@ -95,38 +96,6 @@ def design_metrics(
         "worst_condition": np.max(condition, axis=1),
         "peak_holding_moment": np.max(np.linalg.norm(holding_moment, axis=2), axis=1),
     }
-
-
-def leg_condition(
-    position: np.ndarray, base_joints: np.ndarray, platform_offsets: np.ndarray
-) -> np.ndarray:
-    """Actuation condition number at each sample of D designs, shape (D, S), from the
-    positions of G (D, S, 3) and each design's joints (D, 3, 3).
-
-    :func:`~upu3.conditioning.actuation_condition` of the unit legs ``A1A4`` (rows ``u_i``):
-    ``||E||_F ||adj E||_F / |det E|`` with ``||E||_F = sqrt(3)``, the adjugate's columns
-    ``u_j x u_k`` and ``det E = u_0 . (u_1 x u_2)``, written out component by component
-    (a tenth of the time of the general function on these long, thin arrays).
-    """
-    reach = platform_offsets - base_joints  # (D, 3 legs, 3)
-    unit = []
-    for leg in range(3):
-        x, y, z = (position[:, :, k] + reach[:, leg, k][:, None] for k in range(3))
-        length = np.sqrt(x * x + y * y + z * z)
-        unit.append((x / length, y / length, z / length))
-
-    def cross(a, b):
-        return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-
-    adjugate2 = np.zeros(position.shape[:2])
-    columns = [cross(unit[1], unit[2]), cross(unit[2], unit[0]), cross(unit[0], unit[1])]
-    for column in columns:
-        adjugate2 += column[0] ** 2 + column[1] ** 2 + column[2] ** 2
-    determinant = sum(unit[0][k] * columns[0][k] for k in range(3))
-    norm2 = sum(unit[leg][k] ** 2 for leg in range(3) for k in range(3))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        condition = np.sqrt(norm2) * np.sqrt(adjugate2) / np.abs(determinant)
-    return np.where(np.isfinite(condition), condition, np.inf)
 
 
 def limit_samples(joint_position: np.ndarray, ranges: np.ndarray) -> np.ndarray:
