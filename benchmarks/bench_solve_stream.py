@@ -6,7 +6,8 @@
 Runs ``upu3 solve --case combined --samples N --columns ...`` in a fresh process, its
 CSV to a temporary file, and prints the wall time, the peak resident memory and the
 size of the file; then, in this process, the time of the computation alone and of the
-CSV formatting alone (``csv_rows``), so the two parts can be told apart. With
+CSV formatting alone (``csv_rows``: the compiled shortest round-trip formatter), in the
+command's pieces of ``STREAM_CHUNK`` samples, so the two parts can be told apart. With
 ``--chunks`` it also times the computation for each chunk size. Prints the machine and
 its load, since both change every figure.
 """
@@ -25,6 +26,7 @@ import time
 import numpy as np
 
 import upu3
+from upu3.io.resultfile import STREAM_CHUNK
 from upu3.io.tables import csv_rows, needs_reactions, result_columns
 
 
@@ -75,7 +77,8 @@ def main() -> None:
     reactions = needs_reactions(columns)
     compute = formatting = 0.0
     start = time.perf_counter()
-    for piece in upu3.solve_motion_chunks(m, motion, times, reactions=reactions):
+    pieces = upu3.solve_motion_chunks(m, motion, times, reactions=reactions, chunk=STREAM_CHUNK)
+    for piece in pieces:
         middle = time.perf_counter()
         csv_rows([column.values(piece) for column in columns])
         end = time.perf_counter()
