@@ -3,12 +3,15 @@ and its sizing metrics.
 
 :func:`evaluate_designs` computes a block of designs. A design whose numbers are plainly
 valid takes the fast path (its model from :func:`~upu3.analysis.sweep_models.stacked_models`,
-the kernel called directly on its samples); any other design, and any design for which
-the kernel reports something (an unreachable or singular pose, a warning, a force out of
-bounds), takes the ordinary path: :meth:`~upu3.model.manipulator.Manipulator.from_mapping`
-and :func:`~upu3.solve_motion`, whose error becomes the row's ``error``. Both paths give
-the same numbers, bit for bit (``tests/test_sweep.py``), so that a row does not depend
-on the block it was computed in.
+the kernel called directly on its samples). A pose the kernel refuses (unreachable or
+singular) gets the error the ordinary path raises for it, worded from the kernel's report
+(:func:`~upu3.dynamics.report_words.pose_errors`, as the compiled solve words it); any
+other design, and any design for which the kernel reports something else (a pose it
+leaves to the reference, the joint limits, a force out of bounds), takes the ordinary
+path: :meth:`~upu3.model.manipulator.Manipulator.from_mapping` and
+:func:`~upu3.solve_motion`, whose error becomes the row's ``error``. Both paths give the
+same numbers and messages, bit for bit (``tests/sweep/test_sweep.py``), so that a row does
+not depend on the block it was computed in.
 """
 
 from __future__ import annotations
