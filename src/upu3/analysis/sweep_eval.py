@@ -3,12 +3,15 @@ and its sizing metrics.
 
 :func:`evaluate_designs` computes a block of designs. A design whose numbers are plainly
 valid takes the fast path (its model from :func:`~upu3.analysis.sweep_models.stacked_models`,
-the kernel called directly on its samples); any other design, and any design for which
-the kernel reports something (an unreachable or singular pose, a warning, a force out of
-bounds), takes the ordinary path: :meth:`~upu3.model.manipulator.Manipulator.from_mapping`
-and :func:`~upu3.solve_motion`, whose error becomes the row's ``error``. Both paths give
-the same numbers, bit for bit (``tests/test_sweep.py``), so that a row does not depend
-on the block it was computed in.
+the kernel called directly on its samples). A pose the kernel refuses (unreachable or
+singular) gets the error the ordinary path raises for it, worded from the kernel's report
+(:func:`~upu3.dynamics.report_words.pose_errors`, as the compiled solve words it); any
+other design, and any design for which the kernel reports something else (a pose it
+leaves to the reference, the joint limits, a force out of bounds), takes the ordinary
+path: :meth:`~upu3.model.manipulator.Manipulator.from_mapping` and
+:func:`~upu3.solve_motion`, whose error becomes the row's ``error``. Both paths give the
+same numbers and messages, bit for bit (``tests/sweep/test_sweep.py``), so that a row does
+not depend on the block it was computed in.
 """
 
 from __future__ import annotations
@@ -25,20 +28,19 @@ import numpy as np
 from ..conditioning import DEFAULT_LIMITS
 from ..dynamics import FORCE_LIMIT, kernel, solve_motion
 from ..dynamics.kernel import algebra as ka
+from ..dynamics.report_words import pose_errors
 from ..dynamics.sizing import interpolant_integrals
 from ..errors import (
     LimitWarning,
     NearSingularWarning,
-    SingularPoseError,
-    UnreachablePoseError,
     Upu3Error,
 )
-from ..kinematics.inverse import inverse_kinematics
 from ..model.declaration import SECTIONS
 from ..model.manipulator import Manipulator
 from ..motion.cosine import CosineMotion
 from .structure_motion import structural_columns, structure_summary
 from .sweep import METRICS, SweepSpec
+from .sweep_condition import leg_condition
 from .sweep_models import SCALARS, stacked_models
 
 
@@ -97,38 +99,6 @@ def design_metrics(
         "worst_condition": np.max(condition, axis=1),
         "peak_holding_moment": np.max(np.linalg.norm(holding_moment, axis=2), axis=1),
     }
-
-
-def leg_condition(
-    position: np.ndarray, base_joints: np.ndarray, platform_offsets: np.ndarray
-) -> np.ndarray:
-    """Actuation condition number at each sample of D designs, shape (D, S), from the
-    positions of G (D, S, 3) and each design's joints (D, 3, 3).
-
-    :func:`~upu3.conditioning.actuation_condition` of the unit legs ``A1A4`` (rows ``u_i``):
-    ``||E||_F ||adj E||_F / |det E|`` with ``||E||_F = sqrt(3)``, the adjugate's columns
-    ``u_j x u_k`` and ``det E = u_0 . (u_1 x u_2)``, written out component by component
-    (a tenth of the time of the general function on these long, thin arrays).
-    """
-    reach = platform_offsets - base_joints  # (D, 3 legs, 3)
-    unit = []
-    for leg in range(3):
-        x, y, z = (position[:, :, k] + reach[:, leg, k][:, None] for k in range(3))
-        length = np.sqrt(x * x + y * y + z * z)
-        unit.append((x / length, y / length, z / length))
-
-    def cross(a, b):
-        return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-
-    adjugate2 = np.zeros(position.shape[:2])
-    columns = [cross(unit[1], unit[2]), cross(unit[2], unit[0]), cross(unit[0], unit[1])]
-    for column in columns:
-        adjugate2 += column[0] ** 2 + column[1] ** 2 + column[2] ** 2
-    determinant = sum(unit[0][k] * columns[0][k] for k in range(3))
-    norm2 = sum(unit[leg][k] ** 2 for leg in range(3) for k in range(3))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        condition = np.sqrt(norm2) * np.sqrt(adjugate2) / np.abs(determinant)
-    return np.where(np.isfinite(condition), condition, np.inf)
 
 
 def limit_samples(joint_position: np.ndarray, ranges: np.ndarray) -> np.ndarray:
@@ -207,8 +177,8 @@ _OTHER_CHECKS = (
 
 def _kernel_runs(stacked, block, velocity, acceleration, clear, others=_OTHER_CHECKS):
     """Run the kernel on every clear design into ``block``; a design it refuses, or
-    leaves to the reference, is no longer clear. Returns, for each design refused at a
-    pose, the first sample the reference must be run up to, as ``settle_report`` does."""
+    leaves to the reference, is no longer clear. Returns the kernel's report of each
+    design refused at a pose."""
     samples = velocity.shape[0]
     batch = kernel.compiled()["recursive"]
     scratch = [np.empty((samples, 3, 3)) for _ in range(6)] + [np.empty((samples, 3))]
@@ -224,9 +194,9 @@ def _kernel_runs(stacked, block, velocity, acceleration, clear, others=_OTHER_CH
         )  # fmt: skip
         if not found:
             continue  # nothing to say
-        pose = [int(report[k]) for k in _POSE_CHECKS if report[k] >= 0.0]
+        pose = any(report[k] >= 0.0 for k in _POSE_CHECKS)
         if pose:
-            failures[int(d)] = pose[0]
+            failures[int(d)] = report.copy()  # worded after the kernel's calls
         if pose or any(report[k] >= 0.0 for k in others):
             clear[d] = False
         # else warnings alone: the kernel's results stand (the condition is a metric)
@@ -253,16 +223,17 @@ def _check_waypoints(stacked, points: np.ndarray, clear: np.ndarray) -> None:
             clear[d] = False
 
 
-def _pose_error(model, position: np.ndarray, times: np.ndarray, index: int) -> str:
-    """The reference's message for the pose the kernel refused: its inverse kinematics on
-    the samples up to ``index``, as the ordinary path runs it; ``""`` if it accepts them."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", NearSingularWarning)
-        try:
-            inverse_kinematics(model, position[: index + 1], times[: index + 1], DEFAULT_LIMITS)
-        except (UnreachablePoseError, SingularPoseError) as failure:
-            return str(failure)
-    return ""
+def _pose_error(stacked, d: int, report: np.ndarray, position: np.ndarray, times) -> str:
+    """The words of the pose the kernel refused in design ``d``'s ``report``: the error the
+    ordinary path raises for it (:func:`~upu3.dynamics.report_words.pose_errors`, the first
+    in the reference's order of checks), built from the report alone."""
+    # The words read the model for a slider's bound alone: the design's cylinder length,
+    # which is the base's unless the sweep varies it (then its own model, a slow build).
+    model = stacked.base.model
+    if stacked.parameters["cylinder_length"][d] != model.cylinder_length:
+        model = stacked.constants(d)
+    errors = pose_errors(report, model, "recursive", DEFAULT_LIMITS, position, times)
+    return str(next(iter(errors.values())))
 
 
 def evaluate_designs(
@@ -341,9 +312,8 @@ def evaluate_designs(
         failures = _kernel_runs(stacked, block, velocity, acceleration, clear, others)
         if clock is not None:
             clock["kernel"] = clock.get("kernel", 0.0) + time.perf_counter() - started
-        for d, index in failures.items():
-            # "": the reference accepts the pose after all; the ordinary path says what.
-            error[d] = _pose_error(stacked.constants(d), block.position[d], times, index)
+        for d, report in failures.items():
+            error[d] = _pose_error(stacked, d, report, block.position[d], times)
         solved[:] = clear & np.all(np.abs(block.force) <= FORCE_LIMIT, axis=(1, 2))
         handled = solved | np.array([bool(text) for text in error])
     for d in np.flatnonzero(~handled):

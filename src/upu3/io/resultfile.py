@@ -16,12 +16,17 @@ from typing import IO, Any
 import numpy as np
 
 from ..dynamics.result import InverseDynamicsResult
-from .tables import ResultColumn, Table, csv_rows, csv_writer
+from .tables import ResultColumn, Table, csv_blocks, csv_writer
 
 FORMATS = ("csv", "json", "npz")
 BINARY_FORMATS = frozenset({"npz"})
 
 _PIECE = 1 << 20  # characters per write: a closing pipe then fails at the next one
+# Samples a piece when CSV rows are streamed (``upu3 solve``): its results (a few hundred
+# bytes a sample without the joint reactions, about 2 kB with them) and its text are the
+# memory a run takes, whatever its length; long enough that a piece's fixed costs do not
+# show (benchmarks/bench_solve_stream.py --chunks).
+STREAM_CHUNK = 1 << 16
 
 
 def write_result(
@@ -85,7 +90,8 @@ class ResultWriter:
         if self.form == "csv":
             if self.rows == 0:
                 csv_writer(self.stream).writerow([column.name for column in self.columns])
-            _write_text(self.stream, csv_rows([column.values(piece) for column in self.columns]))
+            for text in csv_blocks([column.values(piece) for column in self.columns]):
+                _write_text(self.stream, text)
         else:
             for part, column in zip(self._parts, self.columns, strict=True):
                 part.append(np.array(column.values(piece), dtype=float))
