@@ -5,9 +5,16 @@ sample without temporary arrays, beside the forces of the inverse-dynamics kerne
 preload the springs. Per sample and leg: the leg's unit vector ``u`` and length ``L``,
 ``K = sum k u u^T - sum f (I - u u^T) / L``, the deflection ``-J^-1 (f / k)`` (rows of J
 the ``u``), the mass matrix from each body's velocity Jacobian, and the eigen-pairs of K
-and of ``(K, M_x)`` by cyclic Jacobi rotations (G. H. Golub and C. F. Van Loan, *Matrix
-Computations*, 4th ed., 2013, sec. 8.5) rather than LAPACK, since a 3x3 matrix needs a
-handful of rotations.
+and of ``(K, M_x)`` (reduced to ``L^-1 K L^-T`` by the Cholesky factor ``M_x = L L^T``)
+by cyclic Jacobi rotations (G. H. Golub and C. F. Van Loan, *Matrix Computations*, 4th
+ed., 2013, sec. 8.5) rather than LAPACK, since a 3x3 matrix needs a handful of rotations.
+
+A rotation's square roots and divisions are a chain of latencies: the samples go in blocks
+of :data:`BLOCK`, and the rotations of the block's ``2 BLOCK`` symmetric matrices (each
+sample's K and reduced matrix) run together in one loop over the matrices, free of
+branches, which the compiler turns into SIMD instructions; the block rotates until its
+last matrix has converged (a converged one's rotations are then the identity to
+round-off).
 
 The legs' angular velocity here comes from the geometry, not from the connectivity
 matrix the reference inverts: ``w = u x v / L + s u`` with the spin ``s`` that keeps
@@ -25,66 +32,123 @@ import threading
 
 import numpy as np
 
-__all__ = ["structure_batch", "structure_kernel"]
+__all__ = ["BLOCK", "structure_batch", "structure_kernel"]
 
 _compiled: dict[str, object] = {}
 _lock = threading.Lock()
 JACOBI_SWEEPS = 12  # each sweep squares the off-diagonal's size: 5 reach round-off
+BLOCK = 32  # samples whose eigen-problems rotate together (2 BLOCK matrices)
+# The rows of the block's work array, one column per matrix: the diagonal, the
+# off-diagonal (0, 1), (0, 2), (1, 2), then the eigenvectors row by row.
+DIAGONAL, OFF, VECTORS = 0, 3, 6
+TINY = 1e-150  # keeps 0 / 0 out of a rotation of a zero matrix (its square > 0)
 
 
-def _rotate(a, vectors, p, q):
-    """One Jacobi rotation zeroing ``a[p, q]`` (``a <- G^T a G``, ``vectors <- vectors G``)."""
-    apq = a[p, q]
-    if apq == 0.0:
-        return
-    theta = (a[q, q] - a[p, p]) / (2.0 * apq)
-    t = math.copysign(1.0, theta) / (abs(theta) + math.sqrt(theta * theta + 1.0))
-    c = 1.0 / math.sqrt(t * t + 1.0)
-    s = t * c
-    for k in range(3):  # a <- a G (columns p, q)
-        akp, akq = a[k, p], a[k, q]
-        a[k, p] = c * akp - s * akq
-        a[k, q] = s * akp + c * akq
-    for k in range(3):  # a <- G^T a (rows p, q)
-        apk, aqk = a[p, k], a[q, k]
-        a[p, k] = c * apk - s * aqk
-        a[q, k] = s * apk + c * aqk
-    a[p, q] = 0.0
-    a[q, p] = 0.0
-    for k in range(3):
-        vkp, vkq = vectors[k, p], vectors[k, q]
-        vectors[k, p] = c * vkp - s * vkq
-        vectors[k, q] = s * vkp + c * vkq
+def _rotation(app, aqq, apq):
+    """``c = cos``, ``s = sin`` of the Jacobi rotation zeroing ``a[p, q]`` and the shift
+    ``t apq`` of its diagonal (``app - t apq``, ``aqq + t apq``), ``t = s / c`` the smaller
+    root of ``t^2 + 2 t (aqq - app) / (2 apq) - 1 = 0``: with ``h = aqq - app``,
+    ``g = 2 apq``, ``r = sqrt(h^2 + g^2)`` and ``e = r + |h|``, ``t = sign(h) g / e`` and
+    ``c, s = (e, sign(h) g) / sqrt(e^2 + g^2)``, ``e^2 + g^2 = 2 r e`` (the half angle;
+    two square roots and one division, no division by ``apq``; the identity when
+    ``apq = 0``)."""
+    h = aqq - app
+    g = 2.0 * apq
+    r = math.sqrt(h * h + g * g)
+    e = r + abs(h) + TINY
+    scale = 1.0 / math.sqrt(e * e + g * g)
+    s = math.copysign(1.0, h) * g * scale
+    return e * scale, s, s * g * r * scale
 
 
-def _jacobi(a, vectors, values, scratch):
-    """Eigenvalues of the symmetric 3x3 ``a`` (overwritten) into ``values``, ascending, and
-    unit eigenvectors into the columns of ``vectors``, each column's largest component
-    positive; ``scratch`` a 3x3 work array."""
-    for i in range(3):
-        for j in range(3):
-            scratch[i, j] = 1.0 if i == j else 0.0
+def _sweep(a00, a11, a22, a01, a02, a12, v00, v01, v02, v10, v11, v12, v20, v21, v22):
+    """One cyclic Jacobi sweep, (0, 1), (0, 2), (1, 2), of the symmetric ``a`` and its
+    vectors: ``a <- G^T a G``, ``vectors <- vectors G`` for each rotation ``G``."""
+    c, s, shift = _rotation(a00, a11, a01)  # (0, 1)
+    a00, a11, a01 = a00 - shift, a11 + shift, 0.0
+    a02, a12 = c * a02 - s * a12, s * a02 + c * a12
+    v00, v01 = c * v00 - s * v01, s * v00 + c * v01
+    v10, v11 = c * v10 - s * v11, s * v10 + c * v11
+    v20, v21 = c * v20 - s * v21, s * v20 + c * v21
+    c, s, shift = _rotation(a00, a22, a02)  # (0, 2)
+    a00, a22, a02 = a00 - shift, a22 + shift, 0.0
+    a01, a12 = c * a01 - s * a12, s * a01 + c * a12
+    v00, v02 = c * v00 - s * v02, s * v00 + c * v02
+    v10, v12 = c * v10 - s * v12, s * v10 + c * v12
+    v20, v22 = c * v20 - s * v22, s * v20 + c * v22
+    c, s, shift = _rotation(a11, a22, a12)  # (1, 2)
+    a11, a22, a12 = a11 - shift, a22 + shift, 0.0
+    a01, a02 = c * a01 - s * a02, s * a01 + c * a02
+    v01, v02 = c * v01 - s * v02, s * v01 + c * v02
+    v11, v12 = c * v11 - s * v12, s * v11 + c * v12
+    v21, v22 = c * v21 - s * v22, s * v21 + c * v22
+    return a00, a11, a22, a01, a02, a12, v00, v01, v02, v10, v11, v12, v20, v21, v22
+
+
+def _sweeps(work):
+    """Cyclic Jacobi sweeps over the ``2 BLOCK`` symmetric 3x3 matrices of ``work``'s
+    columns (rows: :data:`DIAGONAL`, :data:`OFF`, :data:`VECTORS`, the vectors starting
+    from the identity) until each one's off-diagonal is below 1e-16 of its diagonal.
+    Each pass of the loop rotates the independent columns ``j`` and ``BLOCK + j``: two
+    chains of latencies side by side."""
     for _ in range(JACOBI_SWEEPS):
-        off = a[0, 1] ** 2 + a[0, 2] ** 2 + a[1, 2] ** 2
-        scale = a[0, 0] ** 2 + a[1, 1] ** 2 + a[2, 2] ** 2
-        if off <= 1e-32 * scale:  # off-diagonal below 1e-16 of the diagonal: round-off
-            break
-        _rotate(a, scratch, 0, 1)
-        _rotate(a, scratch, 0, 2)
-        _rotate(a, scratch, 1, 2)
-    # Ascending order of the diagonal, by comparisons.
-    i0, i1, i2 = 0, 1, 2
-    if a[i1, i1] < a[i0, i0]:
+        pending = 0
+        for j in range(2 * BLOCK):
+            off = work[3, j] ** 2 + work[4, j] ** 2 + work[5, j] ** 2
+            scale = work[0, j] ** 2 + work[1, j] ** 2 + work[2, j] ** 2
+            pending += off > 1e-32 * scale  # round-off reached when not
+        if pending == 0:
+            return
+        for j in range(BLOCK):  # straight-line code: one SIMD lane per pair of matrices
+            k = BLOCK + j
+            first = _sweep(
+                work[0, j], work[1, j], work[2, j], work[3, j], work[4, j], work[5, j],
+                work[6, j], work[7, j], work[8, j], work[9, j], work[10, j], work[11, j],
+                work[12, j], work[13, j], work[14, j],
+            )  # fmt: skip
+            second = _sweep(
+                work[0, k], work[1, k], work[2, k], work[3, k], work[4, k], work[5, k],
+                work[6, k], work[7, k], work[8, k], work[9, k], work[10, k], work[11, k],
+                work[12, k], work[13, k], work[14, k],
+            )  # fmt: skip
+            _store(work, j, first)
+            _store(work, k, second)
+
+
+def _store(work, j, matrix):
+    """Column ``j`` of ``work`` = the 15 numbers of a :func:`_sweep`."""
+    work[0, j], work[1, j], work[2, j], work[3, j], work[4, j] = matrix[:5]
+    work[5, j], work[6, j], work[7, j], work[8, j], work[9, j] = matrix[5:10]
+    work[10, j], work[11, j], work[12, j], work[13, j], work[14, j] = matrix[10:]
+
+
+def _set_matrix(work, j, a00, a11, a22, a01, a02, a12):
+    """Column ``j`` of the block's work array: that symmetric matrix, vectors = I."""
+    work[0, j], work[1, j], work[2, j] = a00, a11, a22
+    work[3, j], work[4, j], work[5, j] = a01, a02, a12
+    for r in range(9):
+        work[VECTORS + r, j] = 1.0 if r % 4 == 0 else 0.0
+
+
+def _eigen_pairs(work, j, values, vectors):
+    """The diagonalized column ``j`` of ``work``: its eigenvalues into ``values``,
+    ascending, and its unit eigenvectors into the columns of ``vectors``, each column's
+    largest component positive."""
+    i0, i1, i2 = 0, 1, 2  # ascending order of the diagonal, by comparisons
+    if work[i1, j] < work[i0, j]:
         i0, i1 = i1, i0
-    if a[i2, i2] < a[i1, i1]:
+    if work[i2, j] < work[i1, j]:
         i1, i2 = i2, i1
-    if a[i1, i1] < a[i0, i0]:
+    if work[i1, j] < work[i0, j]:
         i0, i1 = i1, i0
-    values[0], values[1], values[2] = a[i0, i0], a[i1, i1], a[i2, i2]
+    values[0], values[1], values[2] = work[i0, j], work[i1, j], work[i2, j]
     for r in range(3):
-        vectors[r, 0], vectors[r, 1], vectors[r, 2] = scratch[r, i0], scratch[r, i1], scratch[r, i2]
-    for j in range(3):
-        _orient(vectors, j)
+        row = VECTORS + 3 * r
+        vectors[r, 0], vectors[r, 1], vectors[r, 2] = (
+            work[row + i0, j], work[row + i1, j], work[row + i2, j]
+        )  # fmt: skip
+    for k in range(3):
+        _orient(vectors, k)
 
 
 def _orient(vectors, j):
@@ -94,36 +158,31 @@ def _orient(vectors, j):
     for i in range(1, 3):
         if abs(vectors[i, j]) > abs(vectors[big, j]):
             big = i
-    sign = 1.0 if vectors[big, j] > 0.0 else -1.0
+    scale = (1.0 if vectors[big, j] > 0.0 else -1.0) / norm
     for i in range(3):
-        vectors[i, j] = sign * vectors[i, j] / norm
+        vectors[i, j] = scale * vectors[i, j]
 
 
 def _inverse(m, out):
-    """``out = m^-1`` (3x3, by cofactors); returns the determinant."""
+    """``out = m^-1`` (3x3, by cofactors)."""
     c00 = m[1, 1] * m[2, 2] - m[1, 2] * m[2, 1]
     c01 = m[1, 2] * m[2, 0] - m[1, 0] * m[2, 2]
     c02 = m[1, 0] * m[2, 1] - m[1, 1] * m[2, 0]
-    det = m[0, 0] * c00 + m[0, 1] * c01 + m[0, 2] * c02
-    out[0, 0] = c00 / det
-    out[1, 0] = c01 / det
-    out[2, 0] = c02 / det
-    out[0, 1] = (m[0, 2] * m[2, 1] - m[0, 1] * m[2, 2]) / det
-    out[1, 1] = (m[0, 0] * m[2, 2] - m[0, 2] * m[2, 0]) / det
-    out[2, 1] = (m[0, 1] * m[2, 0] - m[0, 0] * m[2, 1]) / det
-    out[0, 2] = (m[0, 1] * m[1, 2] - m[0, 2] * m[1, 1]) / det
-    out[1, 2] = (m[0, 2] * m[1, 0] - m[0, 0] * m[1, 2]) / det
-    out[2, 2] = (m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]) / det
-    return det
+    r = 1.0 / (m[0, 0] * c00 + m[0, 1] * c01 + m[0, 2] * c02)
+    out[0, 0], out[1, 0], out[2, 0] = c00 * r, c01 * r, c02 * r
+    out[0, 1] = (m[0, 2] * m[2, 1] - m[0, 1] * m[2, 2]) * r
+    out[1, 1] = (m[0, 0] * m[2, 2] - m[0, 2] * m[2, 0]) * r
+    out[2, 1] = (m[0, 1] * m[2, 0] - m[0, 0] * m[2, 1]) * r
+    out[0, 2] = (m[0, 1] * m[1, 2] - m[0, 2] * m[1, 1]) * r
+    out[1, 2] = (m[0, 2] * m[1, 0] - m[0, 0] * m[1, 2]) * r
+    out[2, 2] = (m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]) * r
 
 
-def _skew_times(u, j, out):
-    """``out = [u]x j`` for a 3x3 ``j``."""
-    for col in range(3):
-        x, y, z = j[0, col], j[1, col], j[2, col]
-        out[0, col] = u[1] * z - u[2] * y
-        out[1, col] = u[2] * x - u[0] * z
-        out[2, col] = u[0] * y - u[1] * x
+def _write_symmetric(out, s, a00, a11, a22, a01, a02, a12):
+    """``out[s]`` = the symmetric 3x3 matrix of those entries."""
+    out[s, 0, 0], out[s, 1, 1], out[s, 2, 2] = a00, a11, a22
+    out[s, 0, 1], out[s, 0, 2], out[s, 1, 2] = a01, a02, a12
+    out[s, 1, 0], out[s, 2, 0], out[s, 2, 1] = a01, a02, a12
 
 
 def structure_batch(
@@ -135,135 +194,153 @@ def structure_batch(
     n = position.shape[0]
     u = np.empty((3, 3))
     length = np.empty(3)
-    tmp = np.empty((3, 3))
-    inverse = np.empty((3, 3))
-    a = np.empty((3, 3))
-    vectors = np.empty((3, 3))
+    reciprocal = np.empty(3)  # 1 / L
+    compliant = 1.0 / springs  # 1 / k, m/N
     jt = np.empty((3, 3))
+    inverse = np.empty((3, 3))
     f = np.empty(3)
     values = np.empty(3)
-    scratch = np.empty((3, 3))
+    vectors = np.empty((3, 3))
+    work = np.zeros((15, 2 * BLOCK))  # column j: sample j's K; BLOCK + j: its L^-1 K L^-T
+    factor = np.empty((6, BLOCK))  # L^-1 of each sample: (0,0) (1,0) (1,1) (2,0) (2,1) (2,2)
     m2, m3, mp = masses[0], masses[1], masses[2]
-    for s in range(n):
-        for i in range(3):
-            d0 = position[s, 0] + offsets[i, 0] - base[i, 0]
-            d1 = position[s, 1] + offsets[i, 1] - base[i, 1]
-            d2 = position[s, 2] + offsets[i, 2] - base[i, 2]
-            length[i] = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-            u[i, 0], u[i, 1], u[i, 2] = d0 / length[i], d1 / length[i], d2 / length[i]
-        # The load: J^T df = -F (virtual work), J's rows the u_i.
-        for i in range(3):
-            for j in range(3):
-                jt[i, j] = u[j, i]
-        _inverse(jt, inverse)
-        for i in range(3):
-            f[i] = force[s, i] - (
-                inverse[i, 0] * load[s, 0] + inverse[i, 1] * load[s, 1] + inverse[i, 2] * load[s, 2]
-            )
-            preload[s, i] = f[i]
-        for p in range(3):
-            for q in range(3):
+    spin = cylinder_moments[0] + piston_moments[2]  # a leg's moment about its axis
+    across_y = cylinder_moments[1] + piston_moments[1]
+    across_z = cylinder_moments[2] + piston_moments[0]
+    to_hz = 1.0 / (2.0 * math.pi)
+    for start in range(0, n, BLOCK):
+        count = min(BLOCK, n - start)
+        for j in range(count):
+            s = start + j
+            for i in range(3):
+                d0 = position[s, 0] + offsets[i, 0] - base[i, 0]
+                d1 = position[s, 1] + offsets[i, 1] - base[i, 1]
+                d2 = position[s, 2] + offsets[i, 2] - base[i, 2]
+                length[i] = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+                reciprocal[i] = 1.0 / length[i]
+                r = reciprocal[i]
+                u[i, 0], u[i, 1], u[i, 2] = d0 * r, d1 * r, d2 * r
+            # The load: J^T df = -F (virtual work), J's rows the u_i.
+            for i in range(3):
+                for k in range(3):
+                    jt[i, k] = u[k, i]
+            _inverse(jt, inverse)
+            k00 = k11 = k22 = k01 = k02 = k12 = 0.0
+            for i in range(3):
+                f[i] = force[s, i] - (
+                    inverse[i, 0] * load[s, 0] + inverse[i, 1] * load[s, 1]
+                    + inverse[i, 2] * load[s, 2]
+                )  # fmt: skip
+                preload[s, i] = f[i]
+                # k u u^T - (f / L) (I - u u^T) = (k + f / L) u u^T - (f / L) I
+                geometric = f[i] * reciprocal[i]
+                axial = springs[i] + geometric
+                u0, u1, u2 = u[i, 0], u[i, 1], u[i, 2]
+                k00 += axial * u0 * u0 - geometric
+                k11 += axial * u1 * u1 - geometric
+                k22 += axial * u2 * u2 - geometric
+                k01 += axial * u0 * u1
+                k02 += axial * u0 * u2
+                k12 += axial * u1 * u2
+            _write_symmetric(stiffness, s, k00, k11, k22, k01, k02, k12)
+            _set_matrix(work, j, k00, k11, k22, k01, k02, k12)
+            # Deflection -J^-1 (f / k), J^-1 the transpose of (J^T)^-1.
+            for p in range(3):
                 total = 0.0
                 for i in range(3):
-                    along = u[i, p] * u[i, q]
-                    across = (1.0 if p == q else 0.0) - along
-                    total += springs[i] * along - f[i] / length[i] * across
-                stiffness[s, p, q] = total
-        # Deflection -J^-1 (f / k), J^-1 the transpose of (J^T)^-1.
-        for p in range(3):
-            total = 0.0
+                    total += inverse[i, p] * f[i] * compliant[i]
+                deflection[s, p] = -total
+            # The compliance K^-1, by the cofactors of the symmetric K.
+            c00, c11, c22 = k11 * k22 - k12 * k12, k00 * k22 - k02 * k02, k00 * k11 - k01 * k01
+            c01, c02, c12 = k02 * k12 - k01 * k22, k01 * k12 - k02 * k11, k01 * k02 - k00 * k12
+            r = 1.0 / (k00 * c00 + k01 * c01 + k02 * c02)
+            _write_symmetric(compliance, s, c00 * r, c11 * r, c22 * r, c01 * r, c02 * r, c12 * r)
+            # The mass matrix: the platform, then each leg's cylinder and piston. In the
+            # leg's frame (u, y2, z2) the angular velocity per unit velocity of G is
+            # Jw^T y2 = -z2 / L, Jw^T z2 = y2 / L, Jw^T u = (u x c) / ((u.c) L); the
+            # centres' Jacobians -c2 [u]x Jw and u u^T - s3 [u]x Jw add m3 u u^T and
+            # (m2 c2^2 + m3 s3^2) Jw^T (I - u u^T) Jw.
+            m00 = m11 = m22 = mp
+            m01 = m02 = m12 = 0.0
             for i in range(3):
-                total += inverse[i, p] * f[i] / springs[i]
-            deflection[s, p] = -total
-        # The mass matrix: the platform, then each leg's cylinder and piston. In the leg's
-        # frame (u, y2, z2) the angular velocity per unit velocity of G is
-        # Jw^T y2 = -z2 / L, Jw^T z2 = y2 / L, Jw^T u = (u x c) / ((u.c) L); the centres'
-        # Jacobians -c2 [u]x Jw and u u^T - s3 [u]x Jw add m3 u u^T and
-        # (m2 c2^2 + m3 s3^2) Jw^T (I - u u^T) Jw.
-        for p in range(3):
-            for q in range(3):
-                mass_matrix[s, p, q] = mp if p == q else 0.0
-        for i in range(3):
-            u0, u1, u2 = u[i, 0], u[i, 1], u[i, 2]
-            a0, a1, a2 = axes[i, 0], axes[i, 1], axes[i, 2]
-            along = a0 * u0 + a1 * u1 + a2 * u2
-            c0, c1, c2 = a0 * along - u0, a1 * along - u1, a2 * along - u2
-            uc = u0 * c0 + u1 * c1 + u2 * c2
-            # z2 = z1 x u / |z1 x u|, y2 = z2 x u (their signs do not matter)
-            z0_, z1_, z2_ = a1 * u2 - a2 * u1, a2 * u0 - a0 * u2, a0 * u1 - a1 * u0
-            norm = math.sqrt(z0_ * z0_ + z1_ * z1_ + z2_ * z2_)
-            zb0, zb1, zb2 = z0_ / norm, z1_ / norm, z2_ / norm
-            yb0, yb1, yb2 = zb1 * u2 - zb2 * u1, zb2 * u0 - zb0 * u2, zb0 * u1 - zb1 * u0
-            scale = 1.0 / (uc * length[i])
-            w0 = (u1 * c2 - u2 * c1) * scale
-            w1 = (u2 * c0 - u0 * c2) * scale
-            w2 = (u0 * c1 - u1 * c0) * scale
-            reach = length[i] - piston_length + coms[1]  # A1 to the piston's centre
-            swing = m2 * coms[0] * coms[0] + m3 * reach * reach
-            spin = cylinder_moments[0] + piston_moments[2]  # about the leg
-            ly = (cylinder_moments[1] + piston_moments[1] + swing) / (length[i] * length[i])
-            lz = (cylinder_moments[2] + piston_moments[0] + swing) / (length[i] * length[i])
-            ws = (w0, w1, w2)
-            us = (u0, u1, u2)
-            ys = (yb0, yb1, yb2)
-            zs = (zb0, zb1, zb2)
+                u0, u1, u2 = u[i, 0], u[i, 1], u[i, 2]
+                a0, a1, a2 = axes[i, 0], axes[i, 1], axes[i, 2]
+                along = a0 * u0 + a1 * u1 + a2 * u2
+                c0, c1, c2 = a0 * along - u0, a1 * along - u1, a2 * along - u2
+                uc = u0 * c0 + u1 * c1 + u2 * c2
+                # z2 = z1 x u / |z1 x u|, y2 = z2 x u (their signs do not matter)
+                z0, z1, z2 = a1 * u2 - a2 * u1, a2 * u0 - a0 * u2, a0 * u1 - a1 * u0
+                r = 1.0 / math.sqrt(z0 * z0 + z1 * z1 + z2 * z2)
+                z0, z1, z2 = z0 * r, z1 * r, z2 * r
+                y0, y1, y2 = z1 * u2 - z2 * u1, z2 * u0 - z0 * u2, z0 * u1 - z1 * u0
+                r = reciprocal[i] / uc
+                w0 = (u1 * c2 - u2 * c1) * r
+                w1 = (u2 * c0 - u0 * c2) * r
+                w2 = (u0 * c1 - u1 * c0) * r
+                reach = length[i] - piston_length + coms[1]  # A1 to the piston's centre
+                swing = m2 * coms[0] * coms[0] + m3 * reach * reach
+                r = reciprocal[i] * reciprocal[i]
+                ly, lz = (across_y + swing) * r, (across_z + swing) * r
+                m00 += m3 * u0 * u0 + spin * w0 * w0 + ly * z0 * z0 + lz * y0 * y0
+                m11 += m3 * u1 * u1 + spin * w1 * w1 + ly * z1 * z1 + lz * y1 * y1
+                m22 += m3 * u2 * u2 + spin * w2 * w2 + ly * z2 * z2 + lz * y2 * y2
+                m01 += m3 * u0 * u1 + spin * w0 * w1 + ly * z0 * z1 + lz * y0 * y1
+                m02 += m3 * u0 * u2 + spin * w0 * w2 + ly * z0 * z2 + lz * y0 * y2
+                m12 += m3 * u1 * u2 + spin * w1 * w2 + ly * z1 * z2 + lz * y1 * y2
+            _write_symmetric(mass_matrix, s, m00, m11, m22, m01, m02, m12)
+            # (K, M): C = N K N^T with N = L^-1, M = L L^T (Cholesky); modes N^T y.
+            l00 = math.sqrt(m00)
+            n00 = 1.0 / l00
+            l10, l20 = m01 * n00, m02 * n00
+            l11 = math.sqrt(m11 - l10 * l10)
+            n11 = 1.0 / l11
+            l21 = (m12 - l20 * l10) * n11
+            n22 = 1.0 / math.sqrt(m22 - l20 * l20 - l21 * l21)
+            n10 = -l10 * n00 * n11
+            n21 = -l21 * n11 * n22
+            n20 = -(l20 * n00 + l21 * n10) * n22
+            factor[0, j], factor[1, j], factor[2, j] = n00, n10, n11
+            factor[3, j], factor[4, j], factor[5, j] = n20, n21, n22
+            t00 = n00 * k00  # T = N K, the entries C = T N^T needs (N lower triangular)
+            t10 = n10 * k00 + n11 * k01
+            t11 = n10 * k01 + n11 * k11
+            t20 = n20 * k00 + n21 * k01 + n22 * k02
+            t21 = n20 * k01 + n21 * k11 + n22 * k12
+            t22 = n20 * k02 + n21 * k12 + n22 * k22
+            _set_matrix(
+                work, BLOCK + j, t00 * n00, t10 * n10 + t11 * n11,
+                t20 * n20 + t21 * n21 + t22 * n22, t10 * n00, t20 * n00,
+                t20 * n10 + t21 * n11,
+            )  # fmt: skip
+        for j in range(count, BLOCK):  # a short last block: zero (diagonal) matrices
+            _set_matrix(work, j, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+            _set_matrix(work, BLOCK + j, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        _sweeps(work)
+        for j in range(count):
+            s = start + j
+            _eigen_pairs(work, j, values, vectors)
             for p in range(3):
+                eigenvalues[s, p] = values[p]
                 for q in range(3):
-                    mass_matrix[s, p, q] += (
-                        m3 * us[p] * us[q] + spin * ws[p] * ws[q]
-                        + ly * zs[p] * zs[q] + lz * ys[p] * ys[q]
-                    )  # fmt: skip
-        for p in range(3):
-            for q in range(3):
-                a[p, q] = stiffness[s, p, q]
-        _inverse(a, inverse)
-        for p in range(3):
-            for q in range(3):
-                compliance[s, p, q] = inverse[p, q]
-        _jacobi(a, vectors, values, scratch)
-        for p in range(3):
-            eigenvalues[s, p] = values[p]
-            for q in range(3):
-                eigenvectors[s, p, q] = vectors[p, q]
-        # (K, M): L^-1 K L^-T with M = L L^T (Cholesky), modes L^-T y.
-        l00 = math.sqrt(mass_matrix[s, 0, 0])
-        l10 = mass_matrix[s, 1, 0] / l00
-        l20 = mass_matrix[s, 2, 0] / l00
-        l11 = math.sqrt(mass_matrix[s, 1, 1] - l10 * l10)
-        l21 = (mass_matrix[s, 2, 1] - l20 * l10) / l11
-        l22 = math.sqrt(mass_matrix[s, 2, 2] - l20 * l20 - l21 * l21)
-        for p in range(3):
-            for q in range(3):
-                tmp[p, q] = 0.0
-        tmp[0, 0], tmp[1, 0], tmp[1, 1] = l00, l10, l11
-        tmp[2, 0], tmp[2, 1], tmp[2, 2] = l20, l21, l22
-        _inverse(tmp, inverse)  # L^-1, lower triangular
-        for p in range(3):
-            for q in range(3):
-                total = 0.0
-                for r in range(3):
-                    for t in range(3):
-                        total += inverse[p, r] * stiffness[s, r, t] * inverse[q, t]
-                jt[p, q] = total
-        for p in range(3):
-            for q in range(3):
-                a[p, q] = 0.5 * (jt[p, q] + jt[q, p])
-        _jacobi(a, vectors, values, scratch)
-        for k in range(3):
-            frequencies[s, k] = math.copysign(math.sqrt(abs(values[k])), values[k]) / (
-                2.0 * math.pi
-            )
-            for p in range(3):
-                total = 0.0
-                for r in range(3):
-                    total += inverse[r, p] * vectors[r, k]
-                modes[s, p, k] = total
-        for k in range(3):
-            for p in range(3):
-                tmp[p, k] = modes[s, p, k]
-            _orient(tmp, k)
-            for p in range(3):
-                modes[s, p, k] = tmp[p, k]
+                    eigenvectors[s, p, q] = vectors[p, q]
+            _eigen_pairs(work, BLOCK + j, values, vectors)
+            n00, n10, n11 = factor[0, j], factor[1, j], factor[2, j]
+            n20, n21, n22 = factor[3, j], factor[4, j], factor[5, j]
+            for k in range(3):
+                frequencies[s, k] = math.copysign(math.sqrt(abs(values[k])), values[k]) * to_hz
+                y0, y1, y2 = vectors[0, k], vectors[1, k], vectors[2, k]
+                vectors[0, k] = n00 * y0 + n10 * y1 + n20 * y2
+                vectors[1, k] = n11 * y1 + n21 * y2
+                vectors[2, k] = n22 * y2
+                _orient(vectors, k)
+                for p in range(3):
+                    modes[s, p, k] = vectors[p, k]
+
+
+HELPERS = (
+    "_rotation", "_sweep", "_sweeps", "_store", "_set_matrix", "_eigen_pairs", "_orient",
+    "_inverse", "_write_symmetric",
+)  # fmt: skip
 
 
 def structure_kernel():
@@ -276,7 +353,7 @@ def structure_kernel():
 
             options = {"cache": True, "nogil": True, "fastmath": False, "error_model": "numpy"}
             helpers = {}
-            for name in ("_rotate", "_jacobi", "_orient", "_inverse", "_skew_times"):
+            for name in HELPERS:
                 helpers[name] = numba.njit(inline="always", **options)(globals()[name])
             globals().update(helpers)
             _compiled["batch"] = numba.njit(**options)(structure_batch)
