@@ -1,28 +1,27 @@
 """The compiled stiffness and natural frequencies: one loop over the samples (numba).
 
-The numbers of the NumPy reference (:mod:`upu3.analysis.structure`), computed sample by
-sample without temporary arrays, beside the forces of the inverse-dynamics kernel that
-preload the springs. Per sample and leg: the leg's unit vector ``u`` and length ``L``,
-``K = sum k u u^T - sum f (I - u u^T) / L``, the deflection ``-J^-1 (f / k)`` (rows of J
-the ``u``), the mass matrix from each body's velocity Jacobian, and the eigen-pairs of K
-and of ``(K, M_x)`` (reduced to ``L^-1 K L^-T`` by the Cholesky factor ``M_x = L L^T``)
-by cyclic Jacobi rotations (G. H. Golub and C. F. Van Loan, *Matrix Computations*, 4th
-ed., 2013, sec. 8.5) rather than LAPACK, since a 3x3 matrix needs a handful of rotations.
+The numbers of the NumPy reference (:mod:`upu3.analysis.structure`) beside the forces of
+the inverse-dynamics kernel that preload the springs. Per sample and leg: the leg's unit
+vector ``u`` and length ``L``, ``K = sum k u u^T - sum f (I - u u^T) / L``, the
+deflection ``-J^-1 (f / k)`` (rows of J the ``u``), the mass matrix from each body's
+velocity Jacobian, and the eigen-pairs of K and of ``(K, M_x)`` (reduced to ``L^-1 K
+L^-T`` by the Cholesky factor ``M_x = L L^T``) by cyclic Jacobi rotations (G. H. Golub
+and C. F. Van Loan, *Matrix Computations*, 4th ed., 2013, sec. 8.5) rather than LAPACK,
+since a 3x3 matrix needs a handful of rotations.
 
-A rotation's square roots and divisions are a chain of latencies: the samples go in blocks
-of :data:`BLOCK`, and the rotations of the block's ``2 BLOCK`` symmetric matrices (each
-sample's K and reduced matrix) run together in one loop over the matrices, free of
-branches, which the compiler turns into SIMD instructions; the block rotates until its
-last matrix has converged (a converged one's rotations are then the identity to
-round-off).
+The samples go in blocks of :data:`BLOCK`, through loops over the block free of
+branches, which the compiler turns into SIMD instructions: one computes each sample's
+numbers, the next rotates the block's ``2 BLOCK`` symmetric matrices (each sample's K and
+reduced matrix) until the last one has converged (a converged one's rotations are then
+the identity to round-off); a rotation's square roots and divisions, a chain of
+latencies, run side by side for many matrices.
 
 The legs' angular velocity here comes from the geometry, not from the connectivity
 matrix the reference inverts: ``w = u x v / L + s u`` with the spin ``s`` that keeps
 ``w`` in the plane of the base joint's two axes (normal to ``c = z1 (z1.u) - u``). The
-two derivations meet in the tests.
-
-Not one of :data:`upu3.dynamics.kernel.MODULES`: compiled on its own (its own cache
-entry), so that a change here does not recompile the forces' kernel.
+two derivations meet in the tests. Not one of :data:`upu3.dynamics.kernel.MODULES`:
+compiled on its own (its own cache entry), so that a change here does not recompile the
+forces' kernel.
 """
 
 from __future__ import annotations
@@ -41,17 +40,18 @@ BLOCK = 32  # samples whose eigen-problems rotate together (2 BLOCK matrices)
 # The rows of the block's work array, one column per matrix: the diagonal, the
 # off-diagonal (0, 1), (0, 2), (1, 2), then the eigenvectors row by row.
 DIAGONAL, OFF, VECTORS = 0, 3, 6
+# Then, for the block's samples: the preload 3, deflection 3, compliance 6 and mass
+# matrix 6 (PRELOAD...), N = L^-1 (FACTOR: (0,0) (1,0) (1,1) (2,0) (2,1) (2,2)) and the
+# inputs (INPUT: position, force, load).
+PRELOAD, FACTOR, INPUT, ROWS = 15, 33, 39, 48
 TINY = 1e-150  # keeps 0 / 0 out of a rotation of a zero matrix (its square > 0)
 
 
 def _rotation(app, aqq, apq):
-    """``c = cos``, ``s = sin`` of the Jacobi rotation zeroing ``a[p, q]`` and the shift
-    ``t apq`` of its diagonal (``app - t apq``, ``aqq + t apq``), ``t = s / c`` the smaller
-    root of ``t^2 + 2 t (aqq - app) / (2 apq) - 1 = 0``: with ``h = aqq - app``,
-    ``g = 2 apq``, ``r = sqrt(h^2 + g^2)`` and ``e = r + |h|``, ``t = sign(h) g / e`` and
-    ``c, s = (e, sign(h) g) / sqrt(e^2 + g^2)``, ``e^2 + g^2 = 2 r e`` (the half angle;
-    two square roots and one division, no division by ``apq``; the identity when
-    ``apq = 0``)."""
+    """``c, s`` (cos, sin) of the Jacobi rotation zeroing ``a[p, q]`` and the shift ``t apq``
+    of its diagonal: with ``h = aqq - app``, ``g = 2 apq``, ``r = |(h, g)|``, ``e = r + |h|``,
+    ``t = s / c = sign(h) g / e`` (the smaller root of ``t^2 + 2 t h / g - 1 = 0``) and
+    ``(c, s) = (e, sign(h) g) / |(e, g)|`` (the half angle; the identity when ``g = 0``)."""
     h = aqq - app
     g = 2.0 * apq
     r = math.sqrt(h * h + g * g)
@@ -86,11 +86,10 @@ def _sweep(a00, a11, a22, a01, a02, a12, v00, v01, v02, v10, v11, v12, v20, v21,
 
 
 def _sweeps(work):
-    """Cyclic Jacobi sweeps over the ``2 BLOCK`` symmetric 3x3 matrices of ``work``'s
-    columns (rows: :data:`DIAGONAL`, :data:`OFF`, :data:`VECTORS`, the vectors starting
-    from the identity) until each one's off-diagonal is below 1e-16 of its diagonal.
-    Each pass of the loop rotates the independent columns ``j`` and ``BLOCK + j``: two
-    chains of latencies side by side."""
+    """Cyclic Jacobi sweeps over the ``2 BLOCK`` symmetric matrices of ``work``'s columns
+    (rows DIAGONAL, OFF, VECTORS, the vectors from the identity) until each one's
+    off-diagonal is below 1e-16 of its diagonal; each pass rotates the columns ``j`` and
+    ``BLOCK + j``, two independent chains of latencies."""
     for _ in range(JACOBI_SWEEPS):
         pending = 0
         for j in range(2 * BLOCK):
@@ -163,26 +162,69 @@ def _orient(vectors, j):
         vectors[i, j] = scale * vectors[i, j]
 
 
-def _inverse(m, out):
-    """``out = m^-1`` (3x3, by cofactors)."""
-    c00 = m[1, 1] * m[2, 2] - m[1, 2] * m[2, 1]
-    c01 = m[1, 2] * m[2, 0] - m[1, 0] * m[2, 2]
-    c02 = m[1, 0] * m[2, 1] - m[1, 1] * m[2, 0]
-    r = 1.0 / (m[0, 0] * c00 + m[0, 1] * c01 + m[0, 2] * c02)
-    out[0, 0], out[1, 0], out[2, 0] = c00 * r, c01 * r, c02 * r
-    out[0, 1] = (m[0, 2] * m[2, 1] - m[0, 1] * m[2, 2]) * r
-    out[1, 1] = (m[0, 0] * m[2, 2] - m[0, 2] * m[2, 0]) * r
-    out[2, 1] = (m[0, 1] * m[2, 0] - m[0, 0] * m[2, 1]) * r
-    out[0, 2] = (m[0, 1] * m[1, 2] - m[0, 2] * m[1, 1]) * r
-    out[1, 2] = (m[0, 2] * m[1, 0] - m[0, 0] * m[1, 2]) * r
-    out[2, 2] = (m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]) * r
+def _leg(px, py, pz, span):
+    """A leg's unit vector ``u`` (A1 to A4), length ``L`` and ``1 / L`` for G at
+    ``(px, py, pz)``, ``span`` its A4 - A1 with G at the origin."""
+    d0, d1, d2 = px + span[0], py + span[1], pz + span[2]
+    length = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    r = 1.0 / length
+    return d0 * r, d1 * r, d2 * r, length, r
 
 
-def _write_symmetric(out, s, a00, a11, a22, a01, a02, a12):
-    """``out[s]`` = the symmetric 3x3 matrix of those entries."""
-    out[s, 0, 0], out[s, 1, 1], out[s, 2, 2] = a00, a11, a22
-    out[s, 0, 1], out[s, 0, 2], out[s, 1, 2] = a01, a02, a12
-    out[s, 1, 0], out[s, 2, 0], out[s, 2, 1] = a01, a02, a12
+def _leg_mass(u0, u1, u2, length, r, axis, constants):
+    """Leg's cylinder and piston in the mass matrix (its 6 entries 00 11 22 01 02 12),
+    ``axis`` the base joint's first axis; ``constants`` the piston's mass, the leg's moments about
+    its axis and across it (y2, z2), ``m2 c2^2`` and ``reach``, ``L + reach`` the distance
+    from A1 to the piston's centre.
+
+    In the leg's frame (u, y2, z2) the angular velocity per unit velocity of G is
+    Jw^T y2 = -z2 / L, Jw^T z2 = y2 / L, Jw^T u = (u x c) / ((u.c) L), c = z1 (z1.u) - u;
+    the centres' Jacobians -c2 [u]x Jw and u u^T - s3 [u]x Jw add m3 u u^T and
+    (m2 c2^2 + m3 s3^2) Jw^T (I - u u^T) Jw."""
+    a0, a1, a2 = axis
+    m3, spin, across_y, across_z, swing, reach = constants
+    along = a0 * u0 + a1 * u1 + a2 * u2
+    c0, c1, c2 = a0 * along - u0, a1 * along - u1, a2 * along - u2
+    uc = u0 * c0 + u1 * c1 + u2 * c2
+    # z2 = z1 x u / |z1 x u|, y2 = z2 x u (their signs do not matter)
+    z0, z1, z2 = a1 * u2 - a2 * u1, a2 * u0 - a0 * u2, a0 * u1 - a1 * u0
+    scale = 1.0 / math.sqrt(z0 * z0 + z1 * z1 + z2 * z2)
+    z0, z1, z2 = z0 * scale, z1 * scale, z2 * scale
+    y0, y1, y2 = z1 * u2 - z2 * u1, z2 * u0 - z0 * u2, z0 * u1 - z1 * u0
+    scale = r / uc
+    w0 = (u1 * c2 - u2 * c1) * scale
+    w1 = (u2 * c0 - u0 * c2) * scale
+    w2 = (u0 * c1 - u1 * c0) * scale
+    reach = length + reach
+    turn = (swing + m3 * reach * reach) * r * r
+    ly, lz = across_y * r * r + turn, across_z * r * r + turn
+    return (
+        m3 * u0 * u0 + spin * w0 * w0 + ly * z0 * z0 + lz * y0 * y0,
+        m3 * u1 * u1 + spin * w1 * w1 + ly * z1 * z1 + lz * y1 * y1,
+        m3 * u2 * u2 + spin * w2 * w2 + ly * z2 * z2 + lz * y2 * y2,
+        m3 * u0 * u1 + spin * w0 * w1 + ly * z0 * z1 + lz * y0 * y1,
+        m3 * u0 * u2 + spin * w0 * w2 + ly * z0 * z2 + lz * y0 * y2,
+        m3 * u1 * u2 + spin * w1 * w2 + ly * z1 * z2 + lz * y1 * y2,
+    )
+
+
+def _triple(array, i):
+    """Row ``i`` of a (3, 3) array as a tuple."""
+    return array[i, 0], array[i, 1], array[i, 2]
+
+
+def _cross(a0, a1, a2, b0, b1, b2):
+    """``a x b``."""
+    return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+
+
+def _write_rows(out, s, work, row, j):
+    """``out[s]`` = the symmetric 3x3 matrix of rows ``row...row + 5`` of ``work``'s
+    column ``j`` (00 11 22 01 02 12)."""
+    out[s, 0, 0], out[s, 1, 1], out[s, 2, 2] = work[row, j], work[row + 1, j], work[row + 2, j]
+    out[s, 0, 1] = out[s, 1, 0] = work[row + 3, j]
+    out[s, 0, 2] = out[s, 2, 0] = work[row + 4, j]
+    out[s, 1, 2] = out[s, 2, 1] = work[row + 5, j]
 
 
 def structure_batch(
@@ -192,102 +234,91 @@ def structure_batch(
 ):  # fmt: skip
     """Fill the outputs for every sample (see :func:`structure_kernel`)."""
     n = position.shape[0]
-    u = np.empty((3, 3))
-    length = np.empty(3)
-    reciprocal = np.empty(3)  # 1 / L
-    compliant = 1.0 / springs  # 1 / k, m/N
-    jt = np.empty((3, 3))
-    inverse = np.empty((3, 3))
-    f = np.empty(3)
     values = np.empty(3)
     vectors = np.empty((3, 3))
-    work = np.zeros((15, 2 * BLOCK))  # column j: sample j's K; BLOCK + j: its L^-1 K L^-T
-    factor = np.empty((6, BLOCK))  # L^-1 of each sample: (0,0) (1,0) (1,1) (2,0) (2,1) (2,2)
+    # One array for the block (the compiler sees its rows do not overlap). Column j: sample
+    # j's K (rows 0-14) and numbers (PRELOAD...); column BLOCK + j: its N K N^T.
+    work = np.zeros((ROWS, 2 * BLOCK))
+    span = offsets - base  # A4 - A1 of each leg with G at the origin
+    span_a, span_b, span_c = _triple(span, 0), _triple(span, 1), _triple(span, 2)
+    axis_a, axis_b, axis_c = _triple(axes, 0), _triple(axes, 1), _triple(axes, 2)
     m2, m3, mp = masses[0], masses[1], masses[2]
     spin = cylinder_moments[0] + piston_moments[2]  # a leg's moment about its axis
-    across_y = cylinder_moments[1] + piston_moments[1]
+    across_y = cylinder_moments[1] + piston_moments[1]  # and across it (y2, z2)
     across_z = cylinder_moments[2] + piston_moments[0]
+    swing = m2 * coms[0] * coms[0]
+    reach = coms[1] - piston_length  # A1 to the piston's centre: L + reach
+    kA, kB, kC = springs[0], springs[1], springs[2]
     to_hz = 1.0 / (2.0 * math.pi)
     for start in range(0, n, BLOCK):
         count = min(BLOCK, n - start)
         for j in range(count):
             s = start + j
             for i in range(3):
-                d0 = position[s, 0] + offsets[i, 0] - base[i, 0]
-                d1 = position[s, 1] + offsets[i, 1] - base[i, 1]
-                d2 = position[s, 2] + offsets[i, 2] - base[i, 2]
-                length[i] = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-                reciprocal[i] = 1.0 / length[i]
-                r = reciprocal[i]
-                u[i, 0], u[i, 1], u[i, 2] = d0 * r, d1 * r, d2 * r
-            # The load: J^T df = -F (virtual work), J's rows the u_i.
-            for i in range(3):
-                for k in range(3):
-                    jt[i, k] = u[k, i]
-            _inverse(jt, inverse)
-            k00 = k11 = k22 = k01 = k02 = k12 = 0.0
-            for i in range(3):
-                f[i] = force[s, i] - (
-                    inverse[i, 0] * load[s, 0] + inverse[i, 1] * load[s, 1]
-                    + inverse[i, 2] * load[s, 2]
-                )  # fmt: skip
-                preload[s, i] = f[i]
-                # k u u^T - (f / L) (I - u u^T) = (k + f / L) u u^T - (f / L) I
-                geometric = f[i] * reciprocal[i]
-                axial = springs[i] + geometric
-                u0, u1, u2 = u[i, 0], u[i, 1], u[i, 2]
-                k00 += axial * u0 * u0 - geometric
-                k11 += axial * u1 * u1 - geometric
-                k22 += axial * u2 * u2 - geometric
-                k01 += axial * u0 * u1
-                k02 += axial * u0 * u2
-                k12 += axial * u1 * u2
-            _write_symmetric(stiffness, s, k00, k11, k22, k01, k02, k12)
+                work[INPUT + i, j] = position[s, i]
+                work[INPUT + 3 + i, j] = force[s, i]
+                work[INPUT + 6 + i, j] = load[s, i]
+        for j in range(count):  # straight-line code: one SIMD lane per sample
+            px, py, pz = work[INPUT, j], work[INPUT + 1, j], work[INPUT + 2, j]
+            a0, a1, a2, lA, rA = _leg(px, py, pz, span_a)
+            b0, b1, b2, lB, rB = _leg(px, py, pz, span_b)
+            c0, c1, c2, lC, rC = _leg(px, py, pz, span_c)
+            # J's rows are the u: J^-1's columns the dual basis (u_B x u_C, ...) / det J.
+            dA0, dA1, dA2 = _cross(b0, b1, b2, c0, c1, c2)
+            dB0, dB1, dB2 = _cross(c0, c1, c2, a0, a1, a2)
+            dC0, dC1, dC2 = _cross(a0, a1, a2, b0, b1, b2)
+            r = 1.0 / (a0 * dA0 + a1 * dA1 + a2 * dA2)
+            dA0, dA1, dA2, dB0, dB1, dB2 = dA0 * r, dA1 * r, dA2 * r, dB0 * r, dB1 * r, dB2 * r
+            dC0, dC1, dC2 = dC0 * r, dC1 * r, dC2 * r
+            # The load: J^T df = -F (virtual work).
+            x, y, z = work[INPUT + 6, j], work[INPUT + 7, j], work[INPUT + 8, j]
+            fA = work[INPUT + 3, j] - (dA0 * x + dA1 * y + dA2 * z)
+            fB = work[INPUT + 4, j] - (dB0 * x + dB1 * y + dB2 * z)
+            fC = work[INPUT + 5, j] - (dC0 * x + dC1 * y + dC2 * z)
+            # Deflection -J^-1 (f / k).
+            eA, eB, eC = fA / kA, fB / kB, fC / kC
+            # k u u^T - (f / L) (I - u u^T) = (k + f / L) u u^T - (f / L) I
+            gA, gB, gC = fA * rA, fB * rB, fC * rC
+            hA, hB, hC = kA + gA, kB + gB, kC + gC
+            geometric = gA + gB + gC
+            k00 = hA * a0 * a0 + hB * b0 * b0 + hC * c0 * c0 - geometric
+            k11 = hA * a1 * a1 + hB * b1 * b1 + hC * c1 * c1 - geometric
+            k22 = hA * a2 * a2 + hB * b2 * b2 + hC * c2 * c2 - geometric
+            k01 = hA * a0 * a1 + hB * b0 * b1 + hC * c0 * c1
+            k02 = hA * a0 * a2 + hB * b0 * b2 + hC * c0 * c2
+            k12 = hA * a1 * a2 + hB * b1 * b2 + hC * c1 * c2
             _set_matrix(work, j, k00, k11, k22, k01, k02, k12)
-            # Deflection -J^-1 (f / k), J^-1 the transpose of (J^T)^-1.
-            for p in range(3):
-                total = 0.0
-                for i in range(3):
-                    total += inverse[i, p] * f[i] * compliant[i]
-                deflection[s, p] = -total
+            work[PRELOAD, j], work[PRELOAD + 1, j], work[PRELOAD + 2, j] = fA, fB, fC
+            work[PRELOAD + 3, j] = -(dA0 * eA + dB0 * eB + dC0 * eC)
+            work[PRELOAD + 4, j] = -(dA1 * eA + dB1 * eB + dC1 * eC)
+            work[PRELOAD + 5, j] = -(dA2 * eA + dB2 * eB + dC2 * eC)
             # The compliance K^-1, by the cofactors of the symmetric K.
             c00, c11, c22 = k11 * k22 - k12 * k12, k00 * k22 - k02 * k02, k00 * k11 - k01 * k01
             c01, c02, c12 = k02 * k12 - k01 * k22, k01 * k12 - k02 * k11, k01 * k02 - k00 * k12
             r = 1.0 / (k00 * c00 + k01 * c01 + k02 * c02)
-            _write_symmetric(compliance, s, c00 * r, c11 * r, c22 * r, c01 * r, c02 * r, c12 * r)
-            # The mass matrix: the platform, then each leg's cylinder and piston. In the
-            # leg's frame (u, y2, z2) the angular velocity per unit velocity of G is
-            # Jw^T y2 = -z2 / L, Jw^T z2 = y2 / L, Jw^T u = (u x c) / ((u.c) L); the
-            # centres' Jacobians -c2 [u]x Jw and u u^T - s3 [u]x Jw add m3 u u^T and
-            # (m2 c2^2 + m3 s3^2) Jw^T (I - u u^T) Jw.
-            m00 = m11 = m22 = mp
-            m01 = m02 = m12 = 0.0
-            for i in range(3):
-                u0, u1, u2 = u[i, 0], u[i, 1], u[i, 2]
-                a0, a1, a2 = axes[i, 0], axes[i, 1], axes[i, 2]
-                along = a0 * u0 + a1 * u1 + a2 * u2
-                c0, c1, c2 = a0 * along - u0, a1 * along - u1, a2 * along - u2
-                uc = u0 * c0 + u1 * c1 + u2 * c2
-                # z2 = z1 x u / |z1 x u|, y2 = z2 x u (their signs do not matter)
-                z0, z1, z2 = a1 * u2 - a2 * u1, a2 * u0 - a0 * u2, a0 * u1 - a1 * u0
-                r = 1.0 / math.sqrt(z0 * z0 + z1 * z1 + z2 * z2)
-                z0, z1, z2 = z0 * r, z1 * r, z2 * r
-                y0, y1, y2 = z1 * u2 - z2 * u1, z2 * u0 - z0 * u2, z0 * u1 - z1 * u0
-                r = reciprocal[i] / uc
-                w0 = (u1 * c2 - u2 * c1) * r
-                w1 = (u2 * c0 - u0 * c2) * r
-                w2 = (u0 * c1 - u1 * c0) * r
-                reach = length[i] - piston_length + coms[1]  # A1 to the piston's centre
-                swing = m2 * coms[0] * coms[0] + m3 * reach * reach
-                r = reciprocal[i] * reciprocal[i]
-                ly, lz = (across_y + swing) * r, (across_z + swing) * r
-                m00 += m3 * u0 * u0 + spin * w0 * w0 + ly * z0 * z0 + lz * y0 * y0
-                m11 += m3 * u1 * u1 + spin * w1 * w1 + ly * z1 * z1 + lz * y1 * y1
-                m22 += m3 * u2 * u2 + spin * w2 * w2 + ly * z2 * z2 + lz * y2 * y2
-                m01 += m3 * u0 * u1 + spin * w0 * w1 + ly * z0 * z1 + lz * y0 * y1
-                m02 += m3 * u0 * u2 + spin * w0 * w2 + ly * z0 * z2 + lz * y0 * y2
-                m12 += m3 * u1 * u2 + spin * w1 * w2 + ly * z1 * z2 + lz * y1 * y2
-            _write_symmetric(mass_matrix, s, m00, m11, m22, m01, m02, m12)
+            work[PRELOAD + 6, j], work[PRELOAD + 7, j], work[PRELOAD + 8, j] = (
+                c00 * r,
+                c11 * r,
+                c22 * r,
+            )
+            work[PRELOAD + 9, j], work[PRELOAD + 10, j], work[PRELOAD + 11, j] = (
+                c01 * r,
+                c02 * r,
+                c12 * r,
+            )
+            # The mass matrix: the platform, then each leg's cylinder and piston.
+            constants = (m3, spin, across_y, across_z, swing, reach)
+            mA = _leg_mass(a0, a1, a2, lA, rA, axis_a, constants)
+            mB = _leg_mass(b0, b1, b2, lB, rB, axis_b, constants)
+            mC = _leg_mass(c0, c1, c2, lC, rC, axis_c, constants)
+            m00, m11, m22 = (
+                mp + mA[0] + mB[0] + mC[0],
+                mp + mA[1] + mB[1] + mC[1],
+                mp + mA[2] + mB[2] + mC[2],
+            )
+            m01, m02, m12 = mA[3] + mB[3] + mC[3], mA[4] + mB[4] + mC[4], mA[5] + mB[5] + mC[5]
+            work[PRELOAD + 12, j], work[PRELOAD + 13, j], work[PRELOAD + 14, j] = m00, m11, m22
+            work[PRELOAD + 15, j], work[PRELOAD + 16, j], work[PRELOAD + 17, j] = m01, m02, m12
             # (K, M): C = N K N^T with N = L^-1, M = L L^T (Cholesky); modes N^T y.
             l00 = math.sqrt(m00)
             n00 = 1.0 / l00
@@ -299,8 +330,8 @@ def structure_batch(
             n10 = -l10 * n00 * n11
             n21 = -l21 * n11 * n22
             n20 = -(l20 * n00 + l21 * n10) * n22
-            factor[0, j], factor[1, j], factor[2, j] = n00, n10, n11
-            factor[3, j], factor[4, j], factor[5, j] = n20, n21, n22
+            work[FACTOR, j], work[FACTOR + 1, j], work[FACTOR + 2, j] = n00, n10, n11
+            work[FACTOR + 3, j], work[FACTOR + 4, j], work[FACTOR + 5, j] = n20, n21, n22
             t00 = n00 * k00  # T = N K, the entries C = T N^T needs (N lower triangular)
             t10 = n10 * k00 + n11 * k01
             t11 = n10 * k01 + n11 * k11
@@ -312,6 +343,14 @@ def structure_batch(
                 t20 * n20 + t21 * n21 + t22 * n22, t10 * n00, t20 * n00,
                 t20 * n10 + t21 * n11,
             )  # fmt: skip
+        for j in range(count):  # the block's rows into the outputs
+            s = start + j
+            for i in range(3):
+                preload[s, i] = work[PRELOAD + i, j]
+                deflection[s, i] = work[PRELOAD + 3 + i, j]
+            _write_rows(stiffness, s, work, DIAGONAL, j)
+            _write_rows(compliance, s, work, PRELOAD + 6, j)
+            _write_rows(mass_matrix, s, work, PRELOAD + 12, j)
         for j in range(count, BLOCK):  # a short last block: zero (diagonal) matrices
             _set_matrix(work, j, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
             _set_matrix(work, BLOCK + j, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
@@ -324,8 +363,8 @@ def structure_batch(
                 for q in range(3):
                     eigenvectors[s, p, q] = vectors[p, q]
             _eigen_pairs(work, BLOCK + j, values, vectors)
-            n00, n10, n11 = factor[0, j], factor[1, j], factor[2, j]
-            n20, n21, n22 = factor[3, j], factor[4, j], factor[5, j]
+            n00, n10, n11 = work[FACTOR, j], work[FACTOR + 1, j], work[FACTOR + 2, j]
+            n20, n21, n22 = work[FACTOR + 3, j], work[FACTOR + 4, j], work[FACTOR + 5, j]
             for k in range(3):
                 frequencies[s, k] = math.copysign(math.sqrt(abs(values[k])), values[k]) * to_hz
                 y0, y1, y2 = vectors[0, k], vectors[1, k], vectors[2, k]
@@ -338,8 +377,8 @@ def structure_batch(
 
 
 HELPERS = (
-    "_rotation", "_sweep", "_sweeps", "_store", "_set_matrix", "_eigen_pairs", "_orient",
-    "_inverse", "_write_symmetric",
+    "_leg", "_leg_mass", "_cross", "_rotation", "_sweep", "_sweeps", "_store", "_set_matrix",
+    "_eigen_pairs", "_orient", "_write_rows", "_triple",
 )  # fmt: skip
 
 
