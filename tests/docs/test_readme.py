@@ -19,6 +19,7 @@ are left out, and the page's test is then skipped after everything else ran.
 from __future__ import annotations
 
 import importlib.util
+import os
 import re
 import shlex
 import subprocess
@@ -103,6 +104,8 @@ def _run_line(capsys, line: str, where: str) -> str | None:
             return f"{line} ({', '.join(lacking)})"
         script = f'upu3() {{ "{sys.executable}" -m upu3 "$@"; }}\nset -o pipefail\n{line}'
         env = {"PYTHONPATH": str(ROOT / "src"), "PATH": "/usr/bin:/bin"}
+        if "NUMBA_CACHE_DIR" in os.environ:  # the run's compiled kernel, not a compile
+            env["NUMBA_CACHE_DIR"] = os.environ["NUMBA_CACHE_DIR"]
         done = subprocess.run(["bash", "-c", script], capture_output=True, text=True, env=env)
         assert done.returncode == status_wanted, f"{where}: {line}: {done.stderr}"
         assert done.stdout, f"{where}: {line}: no output"
