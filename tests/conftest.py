@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import re
 
 import numpy as np
@@ -155,15 +156,36 @@ def pytest_collection_modifyitems(config, items):
             for fixture, group in FIXTURE_GROUPS.items():
                 if fixture in fixtures:
                     item.add_marker(pytest.mark.xdist_group(group))
+    if grouped:
+        _long_modules_first(items)
+
+
+# The kinds of test that take seconds each. The modules holding most of them run first:
+# the workers start on the long tests and end on short ones, rather than one worker
+# finishing a minute-long test (a Dask sweep, a browser) while the other idles.
+LONG = ("slow", "dask", "browser", "site", "engines")
+
+
+def _long_modules_first(items) -> None:
+    """``items`` reordered by how many long tests their module has, most first; a module's
+    tests stay together and in order (its module-scope fixtures are set up once)."""
+    long = {}
+    for item in items:
+        is_long = any(item.get_closest_marker(name) for name in LONG)
+        long[item.path] = long.get(item.path, 0) + is_long
+    items.sort(key=lambda item: -long[item.path])
 
 
 # ------------------------------------------------------------ reproduce's simulations
 # `upu3 reproduce` integrates the forces it computed, for each example and both
-# architectures (to rtol 1e-11: over 10 s of CPU for vertical axes, whose platform
-# turns), and some twenty tests run it to check its files, folders and words, many on
-# the same examples at the same samples. Each distinct simulation is integrated once per
-# process and given back as a copy: the same result, bit for bit (simulate is
-# deterministic; the simulations themselves are tested in tests/simulation/).
+# architectures (to rtol 1e-11: 10-15 s of CPU an example, most of it for vertical axes,
+# whose platform turns), and some twenty tests run it to check its files, folders and
+# words, many on the same examples at the same samples. Each distinct simulation is
+# integrated once per run: the first process (an xdist worker, or the only one) that needs
+# it integrates it, holding a lock on its key, and stores it (pickled: the same arrays, bit
+# for bit) in a folder every process of the run shares; the others wait for it and load
+# it. Each is given back as a copy: the same result (simulate is deterministic: tests/io/
+# test_files_streams.py integrates reproduce's simulations twice and compares the bytes).
 _SIMULATIONS: dict = {}
 
 
@@ -173,11 +195,66 @@ def uncached_simulations():
     second run gives the same bytes)."""
 
 
+@pytest.fixture(scope="session")
+def simulation_store(request, tmp_path_factory):
+    """The folder of this run's simulations, shared by its xdist workers (their base
+    temporary folders are in the run's)."""
+    base = tmp_path_factory.getbasetemp()
+    if hasattr(request.config, "workerinput"):
+        base = base.parent
+    folder = base / "simulations"
+    folder.mkdir(exist_ok=True)
+    return folder
+
+
+def _stored_simulation(store, key: str, integrate):
+    """``integrate()``'s (result, error, warnings) for ``key``: from this process's
+    memory, the run's ``store``, or integrated (under the key's lock) and stored."""
+    import fcntl
+    import os
+    import pickle
+
+    if key in _SIMULATIONS:
+        return _SIMULATIONS[key]
+    path = store / f"{key}.pickle"
+    with open(store / f"{key}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # another worker integrating it: wait for it
+        if path.exists():
+            entry = pickle.loads(path.read_bytes())
+        else:
+            entry = integrate()
+            partial = path.with_suffix(f".{os.getpid()}")
+            partial.write_bytes(pickle.dumps(entry, protocol=pickle.HIGHEST_PROTOCOL))
+            os.replace(partial, path)
+    _SIMULATIONS[key] = entry
+    return entry
+
+
 @pytest.fixture(autouse=True)
 def _each_reproduce_simulation_once(request, monkeypatch):
-    if "uncached_simulations" in request.fixturenames:
-        return
+    if "uncached_simulations" not in request.fixturenames:
+        simulate_each_once(monkeypatch, request.getfixturevalue("simulation_store"))
+
+
+@pytest.fixture(scope="session")
+def simulations_once(simulation_store):
+    """``with simulations_once():`` reproduce's simulations from the run's store, where
+    the test's own are not (a fixture of a wider scope, a test that integrates them too)."""
+
+    @contextlib.contextmanager
+    def stored():
+        with pytest.MonkeyPatch.context() as patch:
+            simulate_each_once(patch, simulation_store)
+            yield
+
+    return stored
+
+
+def simulate_each_once(monkeypatch, store) -> None:
+    """``upu3.analysis.reproduce.simulate`` replaced by one that integrates each distinct
+    simulation once per run (:func:`_stored_simulation`)."""
     import copy
+    import hashlib
     import warnings
 
     import upu3.analysis.reproduce as reproduce
@@ -188,17 +265,23 @@ def _each_reproduce_simulation_once(request, monkeypatch):
         if args or set(kwargs) != {"times"} or not isinstance(manipulator, upu3.Manipulator):
             return real(manipulator, forces, *args, **kwargs)
         times = np.asarray(kwargs["times"])
-        key = (manipulator, forces.time.tobytes(), forces.force.tobytes(), times.tobytes())
-        if key not in _SIMULATIONS:
-            with warnings.catch_warnings(record=True) as said:
+        key = hashlib.sha256(repr(manipulator).encode())  # a dataclass: every field
+        for array in (forces.time, forces.force, times):
+            key.update(f"|{array.dtype}{array.shape}|".encode() + array.tobytes())
+
+        def integrate():
+            with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
                 try:
-                    _SIMULATIONS[key] = (real(manipulator, forces, times=times), None, said)
-                except upu3.SimulationError as error:
-                    _SIMULATIONS[key] = (None, error, said)
-        result, error, said = _SIMULATIONS[key]
-        for w in said:  # what it warned, every time, through the filters of this call
-            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+                    result, error = real(manipulator, forces, times=times), None
+                except upu3.SimulationError as raised:
+                    result, error = None, raised
+            said = [(w.message, w.category, w.filename, w.lineno) for w in caught]
+            return result, error, said
+
+        result, error, said = _stored_simulation(store, key.hexdigest(), integrate)
+        for message, category, filename, lineno in said:  # what it warned, every time,
+            warnings.warn_explicit(message, category, filename, lineno)  # through the filters
         if error is not None:
             raise copy.deepcopy(error)
         return copy.deepcopy(result)
@@ -281,3 +364,54 @@ def load_tool(name: str):
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
+
+
+# ------------------------------------------------------------ CPU seconds per test
+# `--durations` gives wall seconds, which on a loaded machine say more about the load
+# than the test. `--cpu-durations=N` lists the N tests that took most CPU seconds of
+# their own process (setup, call and teardown; not of the processes they start).
+def pytest_addoption(parser):
+    parser.addoption(
+        "--cpu-durations", type=int, default=None, metavar="N",
+        help="list the N tests that took most CPU seconds of their process (0: all)",
+    )  # fmt: skip
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    import time
+
+    outcome = yield
+    if call.when == "teardown" and hasattr(item, "_cpu_seconds_start"):
+        seconds = time.process_time() - item._cpu_seconds_start
+        outcome.get_result().user_properties.append(("cpu_seconds", seconds))
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_protocol(item, nextitem):
+    import time
+
+    item._cpu_seconds_start = time.process_time()
+    yield
+
+
+_CPU_SECONDS: dict = {}
+
+
+def pytest_runtest_logreport(report):
+    for name, value in report.user_properties:
+        if name == "cpu_seconds":
+            _CPU_SECONDS[report.nodeid] = value
+
+
+def pytest_terminal_summary(terminalreporter, config):
+    count = config.getoption("--cpu-durations")
+    if count is None or not _CPU_SECONDS:
+        return
+    ranked = sorted(_CPU_SECONDS.items(), key=lambda entry: -entry[1])
+    shown = ranked if count == 0 else ranked[:count]
+    terminalreporter.write_sep("=", f"CPU seconds of {len(shown)} tests, of {len(ranked)}")
+    for nodeid, seconds in shown:
+        terminalreporter.write_line(f"{seconds:8.2f}s cpu  {nodeid}")
+    total = sum(_CPU_SECONDS.values())
+    terminalreporter.write_line(f"{total:8.2f}s cpu  in all (every worker's tests)")

@@ -79,7 +79,7 @@ def test_config_round_trip(capsys, tmp_path):
 @pytest.mark.slow
 def test_reproduce_writes_figures_tables_and_summary(capsys, tmp_path):
     out_dir = tmp_path / "results"
-    status, out, err = run(capsys, "reproduce", "--out", str(out_dir), "--samples", "61")
+    status, out, err = run(capsys, "reproduce", "--out", str(out_dir), "--samples", "31")
     assert status == 0, err
     names = sorted(p.name for p in out_dir.iterdir())
     for number, case, quantity in (
@@ -101,7 +101,7 @@ def test_reproduce_writes_figures_tables_and_summary(capsys, tmp_path):
     assert "Fig. 2. Input forces of the three actuators, vertical motion (example 1)" in svg
     assert "peak |f| [N]" in out and "work [J]" in out
     table = list(csv.DictReader(io.StringIO((out_dir / "vertical.csv").read_text())))
-    assert len(table) == 61
+    assert len(table) == 31
 
 
 BAD = [

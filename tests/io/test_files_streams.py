@@ -185,10 +185,10 @@ def test_a_replaced_file_keeps_its_mode(tmp_path, capsys):
 
 
 @pytest.fixture(scope="module")
-def reproduced(tmp_path_factory):
+def reproduced(tmp_path_factory, simulations_once):
     """One ``reproduce`` run under umask 027 (neither 022's modes nor mkstemp's 0600)."""
     folder = tmp_path_factory.mktemp("reproduce") / "results"
-    with umask(0o027):
+    with umask(0o027), simulations_once():
         status = main(["reproduce", "--out", str(folder), "--samples", "31"])
     assert status == 0
     return folder
@@ -347,26 +347,60 @@ def test_a_full_disk_during_reproduce_names_the_folder(tmp_path, capsys, monkeyp
 
 
 @pytest.mark.slow
-def test_reproduce_twice_gives_the_same_bytes(reproduced, tmp_path, uncached_simulations):
-    again = tmp_path / "again"
-    with umask(0o027):
-        assert main(["reproduce", "--out", str(again), "--samples", "31"]) == 0
-    names = sorted(p.name for p in reproduced.iterdir())
+def test_reproduce_twice_gives_the_same_bytes(
+    tmp_path, monkeypatch, simulations_once, uncached_simulations
+):
+    """Every file, figures too, the same bytes; the second run integrates its
+    simulations anew (the first takes the run's, as every other test does: this is
+    where they are shown to be the same)."""
+    one_example(monkeypatch)
+    first, again = tmp_path / "first", tmp_path / "again"
+    with simulations_once():
+        assert main(["reproduce", "--out", str(first), "--samples", "31"]) == 0
+    assert main(["reproduce", "--out", str(again), "--samples", "31"]) == 0
+    names = sorted(p.name for p in first.iterdir())
     assert names == sorted(p.name for p in again.iterdir())
     assert any(name.endswith(".svg") for name in names)
     assert any(name.endswith(".png") for name in names)
-    different = [n for n in names if (reproduced / n).read_bytes() != (again / n).read_bytes()]
+    different = [n for n in names if (first / n).read_bytes() != (again / n).read_bytes()]
     assert different == []
-    assert b"<dc:date>" not in (reproduced / "fig2_vertical_force.svg").read_bytes()
+    assert b"<dc:date>" not in (first / "fig2_vertical_force.svg").read_bytes()
 
 
 # --- 4. signals ------------------------------------------------------------------------
 
 
+# ``upu3 ARGV`` in a process of its own, as ``python -m upu3`` runs it (main(), whose
+# handlers the signals reach), but with the paper's first example only and the
+# simulations from the run's store (tests/conftest.py): what a signal meets in it is the
+# writing, which is what it tests, not seconds of integration before that.
+ONE_EXAMPLE_PROCESS = """
+import sys
+from pathlib import Path
+
+sys.path.insert(0, sys.argv[1])
+import conftest
+import pytest
+
+import upu3.app.reproduce
+from upu3.app.cli import main
+
+upu3.app.reproduce.EXAMPLES = upu3.app.reproduce.EXAMPLES[:1]
+conftest.simulate_each_once(pytest.MonkeyPatch(), Path(sys.argv[2]))
+sys.exit(main(sys.argv[3:]))
+"""
+
+
 @pytest.mark.slow
-def test_sigterm_and_sighup_during_reproduce_clean_up(tmp_path):
+def test_sigterm_and_sighup_during_reproduce_clean_up(tmp_path, simulation_store):
     """Two runs at once (one per signal): each signalled once its staging folder holds
     figures; each ends with its status and one line, leaving no staging and no folder."""
+    from upu3.analysis.reproduce import reproduce_examples
+
+    # The simulations the processes need, in the run's store (if no test put them there).
+    reproduce_examples(upu3.Manipulator.paper(), samples=11, cases=("vertical",))
+    here = str(Path(__file__).resolve().parents[1])
+    process_argv = [PYTHON, "-c", ONE_EXAMPLE_PROCESS, here, str(simulation_store)]
     runs = {}
     for signum, status, line in (
         (signal.SIGTERM, 143, "upu3: terminated"),
@@ -375,7 +409,7 @@ def test_sigterm_and_sighup_during_reproduce_clean_up(tmp_path):
         folder = tmp_path / signum.name
         folder.mkdir()
         process = subprocess.Popen(
-            [PYTHON, "-m", "upu3", "reproduce", "--out", "results", "--samples", "11"],
+            [*process_argv, "reproduce", "--out", "results", "--samples", "11"],
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             cwd=folder,
@@ -624,7 +658,7 @@ def test_a_full_device_in_an_existing_folder_leaves_the_folder_as_it_was(
     (out / "summary.csv").unlink()
     (out / "summary.csv").symlink_to(device)
     before = snapshot(out)
-    status, stdout, err = run(capsys, "reproduce", "--samples", "5", "--out", str(out))
+    status, stdout, err = run(capsys, "reproduce", "--samples", "11", "--out", str(out))
     assert (status, stdout) == (2, "")
     assert err == (
         f"upu3: error: --out {str(out)!r}: cannot write {str(out / 'summary.csv')!r} "
@@ -674,7 +708,7 @@ def test_a_failure_in_the_middle_of_the_install_puts_everything_back(
         real_install(staged, destination)
 
     monkeypatch.setattr(upu3.io.transaction, "install", failing)
-    code, stdout, err = run(capsys, "reproduce", "--samples", "5", "--out", str(out))
+    code, stdout, err = run(capsys, "reproduce", "--samples", "11", "--out", str(out))
     assert len(calls) >= 8 and code == status and stdout == ""
     if status == 2:
         failed = str(out / calls[7])
