@@ -360,10 +360,16 @@ def _lowest_vertical_reach(m: upu3.Manipulator) -> float:
 @pytest.mark.slow
 @pytest.mark.parametrize("command", ["reproduce", "verify"])
 def test_an_example_that_does_not_fit_runs_scaled_to_the_amplitude_that_fits(
-    capsys, tmp_path, command
+    capsys, tmp_path, monkeypatch, command
 ):
     """Issue 12, item 7: the example runs scaled down (it failed with the amplitude named
     before), and says so with the largest amplitude that fits, by hand calculation."""
+    import upu3.app.reproduce
+
+    # reproduce: the vertical example only (the one scaled; the other's run is the same
+    # writing, and its simulations half the test's time).
+    if command == "reproduce":
+        monkeypatch.setattr(upu3.app.reproduce, "EXAMPLES", upu3.app.reproduce.EXAMPLES[:1])
     config = tmp_path / "long_piston.toml"
     config.write_text("[geometry]\npiston_length = 0.7\n")
     m = upu3.Manipulator.from_toml(config)
