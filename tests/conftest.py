@@ -293,8 +293,13 @@ def simulate_each_once(monkeypatch, store) -> None:
 # its workers: without this, every worker compiles it in its first test that needs it,
 # at the same time (a minute or more each). numba's cache is a folder the workers share
 # (next to the kernel's sources, or NUMBA_CACHE_DIR: the Makefile gives each venv its
-# own); the two methods compile in two processes, one a core (the structural kernel in
-# the recursive one, which is done first).
+# own); the two methods compile in two processes, one a core. numba compiles an entry
+# point anew for each kind of array it is given, read-only or writable too: a result's
+# arrays are read-only, a sweep's packed designs and a caller's arrays writable. Each
+# kind the tests (and the Dask workers they start) give is compiled here, else a test
+# compiles it (a sweep with the structural sections took 58 s, the Dask sweep 77 s, its
+# two workers compiling at once): the recursive batch on both in the recursive process,
+# the structural kernel on both in the Lagrange one (no entry point compiled in both).
 _WARM = """
 import sys
 import numpy as np
@@ -308,9 +313,18 @@ result = upu3.solve_motion(
 sample = (result.position, result.velocity, result.acceleration)
 p, v, a = (np.ascontiguousarray(x[0]) for x in sample)
 upu3.Solver(m, method=method).forces(p, v, a, out=np.empty(3))
-if method == "recursive":  # the structural kernel, compiled on its own, beside Lagrange's
+if method == "recursive":  # a sweep: the batch on its designs' packed rows (writable)
+    from upu3.analysis.sweep import parse_sweep_spec
+    from upu3.analysis.sweep_designs import design_table
+    from upu3.analysis.sweep_eval import evaluate_designs
+
+    spec = parse_sweep_spec({"sweep": {"samples": 3, "grid": {"geometry.height": [0.8]}}}, "-")
+    evaluate_designs(spec, [0], {key: list(design_table(spec)[key]) for key in spec.keys})
+else:  # the structural kernel, on a result's (read-only) poses and on writable ones
     stiff = upu3.Manipulator(structure={"actuator_stiffness": 2.0e6, "rod_diameter": 0.02})
     upu3.stiffness(stiff, result.position[:2])
+    rest = np.zeros((2, 3))
+    upu3.stiffness(stiff, np.array(result.position[:2]), rest, rest, np.ones((2, 3)))
 """
 
 
