@@ -26,7 +26,7 @@ import threading
 import types
 
 from .. import _lagrange_generated as generated
-from . import algebra, checks, lagrange, loops, recursive
+from . import algebra, blocks, checks, lagrange, loops, recursive
 from .algebra import FORCE_LIMIT, PackedModel
 from .checks import (
     R_ABOVE,
@@ -114,7 +114,7 @@ __all__ = [
 ]
 
 # The modules of per-sample functions, compiled inlined into the loops of .loops.
-MODULES = (algebra, checks, recursive, lagrange, loops)
+MODULES = (algebra, checks, recursive, blocks, lagrange, loops)
 _compiled: dict[str, object] = {}
 _lock = threading.Lock()
 
@@ -139,13 +139,18 @@ PER_SAMPLE = _per_sample()
 
 def source_key() -> int:
     """A hash of the sources of every function the entry points inline (the per-sample
-    functions and the generated Lagrange expressions), as a 60-bit integer.
+    functions and the generated Lagrange expressions) and of the modules' constants (the
+    packed model's layout, the block size), as a 60-bit integer.
 
     The entry points read it (:func:`.loops.entry_points`), so numba's cache, keyed on an
     entry point's bytecode and closure, holds it: a changed per-sample function is
     compiled anew, with no file of the package touched.
     """
     digest = hashlib.sha256()
+    for module in MODULES:  # the constants the functions read (numba freezes them in)
+        for name, value in sorted(vars(module).items()):
+            if name.isupper() and type(value) in (int, float, tuple):
+                digest.update(f"{module.__name__}.{name} = {value!r}\n".encode())
     functions = dict(PER_SAMPLE)
     functions.update({name: getattr(generated, name) for name in lagrange.GENERATED})
     for name in sorted(functions):
@@ -157,7 +162,9 @@ def source_key() -> int:
 
 def compiled() -> dict[str, object]:
     """The numba-compiled entry points: the batch loops ``{"recursive": ...,
-    "lagrange": ...}`` and the single-sample ones ``{"recursive_one": ..., "lagrange_one": ...}``.
+    "lagrange": ...}``, the single-sample ones ``{"recursive_one": ..., "lagrange_one": ...}``
+    and ``"recursive_samples"``, the recursive batch one sample at a time (the blocks'
+    comparison, :mod:`.blocks`).
 
     Compiles on first use (numba caches the machine code, keyed on the kernel's sources
     (:func:`source_key`), so later processes only load it).
@@ -191,6 +198,7 @@ def compiled() -> dict[str, object]:
             "lagrange": jitted["lagrange_batch"],
             "recursive_one": jitted["recursive_one"],
             "lagrange_one": jitted["lagrange_one"],
+            "recursive_samples": jitted["recursive_samples"],
         }
         _compiled.update(entries)  # at once: other threads test _compiled unlocked
     return _compiled

@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 
 from .algebra import _friction, _joint_angles
+from .blocks import BLOCK, _block_clean, _block_inputs, _recursive_block, _store_block, new_block
 from .checks import (
     R_ANY,
     R_FALLBACK,
@@ -27,7 +28,9 @@ from .checks import (
 from .lagrange import lagrange_reactions, lagrange_sample
 from .recursive import recursive_reactions, recursive_sample
 
-ENTRY_POINTS = ("recursive_batch", "lagrange_batch", "recursive_one", "lagrange_one")
+ENTRY_POINTS = (
+    "recursive_batch", "lagrange_batch", "recursive_one", "lagrange_one", "recursive_samples",
+)  # fmt: skip
 
 
 def _inputs(report, position, velocity, acceleration, n):
@@ -66,6 +69,40 @@ def _store_reactions(
         holding[n, leg] = moment[leg]
 
 
+def _recursive_range(
+    model, position, velocity, acceleration, joint_position, joint_velocity,
+    joint_acceleration, force, base_force, base_moment, slider_force, slider_moment,
+    platform_force, platform_moment, couple, holding, report, start, stop, joints, reactions,
+):  # fmt: skip
+    """Samples ``start:stop`` of the recursive method, one at a time, into the outputs,
+    their checks recorded in ``report`` (not reset)."""
+    for n in range(start, stop):
+        px, py, pz, vx, vy, vz, ax, ay, az = _inputs(report, position, velocity, acceleration, n)
+        legs, angles, rigid, checks, statics = recursive_sample(
+            model, px, py, pz, vx, vy, vz, ax, ay, az
+        )
+        f = _friction(model, rigid, legs[0][3], legs[1][3], legs[2][3])
+        _check(model, report, n, checks)
+        _recursive_limits(model, report, n, angles, checks)
+        _check_force(model, report, n, f)
+        force[n, 0], force[n, 1], force[n, 2] = f[0], f[1], f[2]
+        if joints:
+            for leg in range(3):
+                slider, omega10, omega21, v32, eps10, eps21, gamma32 = legs[leg]
+                phi10, phi21 = _joint_angles(model, leg, angles[leg])
+                _store_leg(joint_position, n, leg, phi10, phi21, slider)
+                _store_leg(joint_velocity, n, leg, omega10, omega21, v32)
+                _store_leg(joint_acceleration, n, leg, eps10, eps21, gamma32)
+        if reactions:
+            if not (checks[7] < math.inf) and report[R_FALLBACK] < 0.0:
+                report[R_FALLBACK] = n  # fewer than two directions held: the reference's
+            per_leg, magnitude, moment = recursive_reactions(model, rigid, statics)
+            _store_reactions(
+                base_force, base_moment, slider_force, slider_moment, platform_force,
+                platform_moment, couple, holding, n, per_leg, magnitude, moment,
+            )  # fmt: skip
+
+
 def entry_points(source_key: int) -> dict[str, object]:
     """The loops, by name (:data:`ENTRY_POINTS`), as plain Python functions.
 
@@ -82,36 +119,51 @@ def entry_points(source_key: int) -> dict[str, object]:
     ):  # fmt: skip
         """Samples ``start:stop`` of the recursive method into the preallocated outputs;
         ``joints=False`` writes the forces alone, ``reactions=True`` the reactions too.
-        ``report`` is reset first; returns whether it found anything (``R_ANY``)."""
+        ``report`` is reset first; returns whether it found anything (``R_ANY``).
+
+        Without the reactions, by blocks of ``BLOCK`` samples (:mod:`.blocks`); a block
+        in which a check would record anything, the reactions and the last samples short
+        of a block, sample by sample (:func:`_recursive_range`)."""
         source_key  # noqa: B018  (read: numba's cache key holds it)
         _reset(report)
-        for n in range(start, stop):
-            px, py, pz, vx, vy, vz, ax, ay, az = _inputs(
-                report, position, velocity, acceleration, n
-            )
-            legs, angles, rigid, checks, statics = recursive_sample(
-                model, px, py, pz, vx, vy, vz, ax, ay, az
-            )
-            f = _friction(model, rigid, legs[0][3], legs[1][3], legs[2][3])
-            _check(model, report, n, checks)
-            _recursive_limits(model, report, n, angles, checks)
-            _check_force(model, report, n, f)
-            force[n, 0], force[n, 1], force[n, 2] = f[0], f[1], f[2]
-            if joints:
-                for leg in range(3):
-                    slider, omega10, omega21, v32, eps10, eps21, gamma32 = legs[leg]
-                    phi10, phi21 = _joint_angles(model, leg, angles[leg])
-                    _store_leg(joint_position, n, leg, phi10, phi21, slider)
-                    _store_leg(joint_velocity, n, leg, omega10, omega21, v32)
-                    _store_leg(joint_acceleration, n, leg, eps10, eps21, gamma32)
-            if reactions:
-                if not (checks[7] < math.inf) and report[R_FALLBACK] < 0.0:
-                    report[R_FALLBACK] = n  # fewer than two directions held: the reference's
-                per_leg, magnitude, moment = recursive_reactions(model, rigid, statics)
-                _store_reactions(
-                    base_force, base_moment, slider_force, slider_moment, platform_force,
-                    platform_moment, couple, holding, n, per_leg, magnitude, moment,
-                )  # fmt: skip
+        block = new_block()
+        n = start
+        while n < stop:
+            end = min(n + BLOCK, stop)
+            if not reactions and end - n == BLOCK:
+                _block_inputs(position, velocity, acceleration, n, block)
+                _recursive_block(model, block)
+                if _block_clean(block) and _store_block(
+                    model, block, n, joint_position, joint_velocity, joint_acceleration,
+                    force, joints,
+                ):  # fmt: skip
+                    n = end
+                    continue
+            _recursive_range(
+                model, position, velocity, acceleration, joint_position, joint_velocity,
+                joint_acceleration, force, base_force, base_moment, slider_force,
+                slider_moment, platform_force, platform_moment, couple, holding, report, n,
+                end, joints, reactions,
+            )  # fmt: skip
+            n = end
+        _finish(report)
+        return report[R_ANY] > 0.0
+
+    def recursive_samples(
+        model, position, velocity, acceleration, joint_position, joint_velocity,
+        joint_acceleration, force, base_force, base_moment, slider_force, slider_moment,
+        platform_force, platform_moment, couple, holding, report, start, stop, joints, reactions,
+    ):  # fmt: skip
+        """As :func:`recursive_batch`, every sample one at a time (the per-sample path
+        alone: the benchmark's and the tests' comparison; compiled only when called)."""
+        source_key  # noqa: B018  (read: numba's cache key holds it)
+        _reset(report)
+        _recursive_range(
+            model, position, velocity, acceleration, joint_position, joint_velocity,
+            joint_acceleration, force, base_force, base_moment, slider_force, slider_moment,
+            platform_force, platform_moment, couple, holding, report, start, stop, joints,
+            reactions,
+        )  # fmt: skip
         _finish(report)
         return report[R_ANY] > 0.0
 
