@@ -41,7 +41,9 @@ from .algebra import (
 )
 from .recursive import recursive_sample
 
-BLOCK = 16  # samples a block (16: LLVM vectorizes no loop of fewer iterations that needs run-time alias checks)
+# Samples a block: LLVM vectorizes no loop of fewer than 16 iterations that needs run-time
+# checks that its arrays do not overlap.
+BLOCK = 16
 # Rows of a block: inputs, forces, the clean flag, per leg the joints and atan2's arguments.
 B_INPUTS = 0  # px, py, pz, vx, vy, vz, ax, ay, az (9)
 B_FORCE = 9  # (3)
