@@ -309,18 +309,31 @@ def _machine_section(record: dict) -> list[str]:
         + f"; load average {load['start']:.1f} at the start, {load['end']:.1f} at the end "
         f"({machine['cores']} cores).",
         "",
-        "| method | output | samples | threads | wall [s] | samples/s | CPU samples/s "
-        "| peak [MB] | serial share |",
-        "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
+        "| method | output | samples | threads | wall [s] | samples/s | CPU [s] "
+        "| CPU samples/s | peak [MB] | serial share |",
+        "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
     for row in record["batch"]:
-        share = row["serial_share"]
+        share, process = row["serial_share"], row.get("process_cpu_s")  # files of before: none
+        peak = _number(row["peak_mb"]) if row["peak_mb"] else "—"  # forces alone: not measured
         lines.append(
             f"| {row['method']} | {row['output']} | {_number(row['samples'])} | "
             f"{row['threads']} | {row['wall_s']:.3f} | {_number(row['samples_per_s'])} | "
-            f"{_number(row['cpu_samples_per_s'])} | {_number(row['peak_mb'])} | "
+            f"{'—' if process is None else f'{process:.3f}'} | "
+            f"{_number(row['cpu_samples_per_s'])} | {peak} | "
             f"{'—' if share is None else f'{share:.4f}'} |"
         )
+    loop = record.get("block_loop")
+    if loop:  # the recursive block loop's assembly (files of before have none)
+        arithmetic = loop["packed"] + loop["scalar"]
+        lines += [
+            "",
+            f"The recursive block loop ({loop['block']} samples a block), vectorized: "
+            f"{loop['packed']} of its {arithmetic} arithmetic instructions packed "
+            f"({loop['packed'] / max(arithmetic, 1):.0%}; {loop['ymm']} on ymm, {loop['zmm']} "
+            f"on zmm registers); LLVM's scalar copy of the loop, run only if its arrays "
+            f"overlapped, holds {loop['scalar_elsewhere']} scalar ones.",
+        ]
     lines += [
         "",
         "| method | `Solver.forces` [µs] | `inverse_dynamics`, N = 1 [µs] | flops/sample "
