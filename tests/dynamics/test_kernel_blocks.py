@@ -140,7 +140,8 @@ def test_a_block_is_clean_unless_a_check_would_record_something(paper_manipulato
         bad[index] = np.inf
         block = blocks.new_block()
         inputs(*[bad if x is array else x for x in (p, v, a)], 0, block)
-        arithmetic(kernel.PackedModel.from_model(m.model).array, block)
+        with np.errstate(invalid="ignore"):  # numpy's scalars warn of inf - inf
+            arithmetic(kernel.PackedModel.from_model(m.model).array, block)
         assert not clean(block)
 
 
