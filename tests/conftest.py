@@ -299,7 +299,8 @@ def simulate_each_once(monkeypatch, store) -> None:
 # kind the tests (and the Dask workers they start) give is compiled here, else a test
 # compiles it (a sweep with the structural sections took 58 s, the Dask sweep 77 s, its
 # two workers compiling at once): the recursive batch on both in the recursive process,
-# the structural kernel on both in the Lagrange one (no entry point compiled in both).
+# the structural kernel on both and the CSV float formatter in the Lagrange one (no entry
+# point compiled in both).
 _WARM = """
 import sys
 import numpy as np
@@ -320,7 +321,11 @@ if method == "recursive":  # a sweep: the batch on its designs' packed rows (wri
 
     spec = parse_sweep_spec({"sweep": {"samples": 3, "grid": {"geometry.height": [0.8]}}}, "-")
     evaluate_designs(spec, [0], {key: list(design_table(spec)[key]) for key in spec.keys})
-else:  # the structural kernel, on a result's (read-only) poses and on writable ones
+else:  # the structural kernel, on a result's (read-only) poses and on writable ones,
+    # and the CSV writer's float formatter (a table of 4096 values or more)
+    from upu3.io.shortest import format_rows
+
+    format_rows(np.ones((1, 1)))
     stiff = upu3.Manipulator(structure={"actuator_stiffness": 2.0e6, "rod_diameter": 0.02})
     upu3.stiffness(stiff, result.position[:2])
     rest = np.zeros((2, 3))
