@@ -376,17 +376,32 @@ def test_reproduce_twice_gives_the_same_bytes(
 # writing, which is what it tests, not seconds of integration before that.
 ONE_EXAMPLE_PROCESS = """
 import sys
+import time
 from pathlib import Path
 
 sys.path.insert(0, sys.argv[1])
 import conftest
 import pytest
 
+import upu3.app.plotting
 import upu3.app.reproduce
 from upu3.app.cli import main
 
 upu3.app.reproduce.EXAMPLES = upu3.app.reproduce.EXAMPLES[:1]
 conftest.simulate_each_once(pytest.MonkeyPatch(), Path(sys.argv[2]))
+# One example's figures are written in well under a second: each figure then waits a
+# little, so that the signal, sent once the first file is staged, meets the writing phase
+# (without it the run could end before the signal came, status 0: seen once in 1451).
+save_figure = upu3.app.plotting.save_figure
+
+
+def save_figure_slowly(*args, **kwargs):
+    written = save_figure(*args, **kwargs)
+    time.sleep(0.5)
+    return written
+
+
+upu3.app.plotting.save_figure = save_figure_slowly
 sys.exit(main(sys.argv[3:]))
 """
 
