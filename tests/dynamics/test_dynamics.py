@@ -460,10 +460,11 @@ def test_linearity_in_the_masses(case, k, method):
     )
 
 
-@pytest.mark.slow
-def test_strategies_produce_cases():
-    """The filters above must not reject everything (a property over nothing is no test)."""
-    from hypothesis import find
-
-    found = find(cases(), lambda case: True, settings=settings(max_examples=200, deadline=None))
-    assert isinstance(found[0], upu3.Manipulator)
+@settings(max_examples=5, deadline=None)
+@given(cases())
+def test_strategies_produce_cases(case):
+    """The filters above must not reject everything (a property over nothing is no test):
+    Hypothesis fails a test whose examples are all rejected (Unsatisfiable, or its
+    filter_too_much health check). Not ``hypothesis.find``, which shrank its first case
+    for 15 s."""
+    assert isinstance(case[0], upu3.Manipulator)
