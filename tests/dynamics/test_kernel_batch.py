@@ -183,9 +183,10 @@ def test_a_busy_thread_takes_fewer_blocks(paper_manipulator, monkeypatch):
 @pytest.mark.parametrize("method", ["recursive", "lagrange"])
 def test_warnings_merged_over_blocks_are_the_one_threads(paper_manipulator, method):
     # A warning level that about half the samples exceed, spread over every block: the
-    # first sample named and the count are those of one thread, and the reference's.
+    # first sample named and the count are those of one thread, and the reference's. The
+    # fewest samples that give three threads all their blocks (BLOCKS_PER_THREAD each).
     m = paper_manipulator
-    n = 48 * kernel_threads.MIN_SAMPLES_PER_THREAD
+    n = 3 * kernel_threads.BLOCKS_PER_THREAD * kernel_threads.MIN_SAMPLES_PER_THREAD
     times, s = _combined(m, n)
     legs = s.position[:, None, :] + m.platform_joint_offsets - m.base_joints  # A1A4, frame 0
     units = legs / np.linalg.norm(legs, axis=-1, keepdims=True)
