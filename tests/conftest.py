@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -137,8 +139,14 @@ MODULE_MARKS = {"test_engines.py": "engines"}
 FIXTURE_MARKS = {"browser": ("browser",), "scheduler": ("dask",), "site": ("slow", "site")}
 # Module-scope fixtures that start or build something (a browser, a Dask scheduler and
 # its workers, the site): their tests go to one xdist worker (--dist loadgroup), which
-# does it once. The site's tests join its browser tests, which serve it.
-FIXTURE_GROUPS = {"browser": "browser", "scheduler": "dask-scheduler", "site": "browser"}
+# does it once. The site's tests join its browser tests, which serve it. The tests that
+# read the shared reproduce run go to one worker too: the other does not wait for it.
+FIXTURE_GROUPS = {
+    "browser": "browser",
+    "scheduler": "dask-scheduler",
+    "site": "browser",
+    "paper_reproduction": "paper-reproduce",
+}
 
 
 def pytest_collection_modifyitems(config, items):
@@ -250,19 +258,88 @@ def simulations_once(simulation_store):
     return stored
 
 
+# `upu3 reproduce --samples 31` of the paper's manipulator (both examples, Figs. 2-8):
+# tests that only read its files and words share one run, the first process of the run
+# that needs it runs it (in-process, under the umask 027 whose modes a test checks), the
+# others wait for it and read the same folder.
+PAPER_REPRODUCE = ("reproduce", "--samples", "31")
+
+
+@dataclasses.dataclass(frozen=True)
+class SharedRun:
+    """A command run once per test run: its folder of files, exit status and words."""
+
+    folder: Path
+    status: int
+    out: str
+    err: str
+
+
+@pytest.fixture(scope="session")
+def paper_reproduction(simulation_store, simulations_once) -> SharedRun:
+    """``upu3 reproduce --samples 31 --out FOLDER`` of the paper's manipulator under
+    umask 027, once per run (:data:`PAPER_REPRODUCE`); read it, never write into it."""
+    import fcntl
+    import io
+    import json
+    import os
+    import shutil
+    from contextlib import redirect_stderr, redirect_stdout
+
+    from upu3.app.cli import main
+
+    place = simulation_store / "paper-reproduce"
+    folder, said = place / "results", place / "said.json"
+    with open(simulation_store / "paper-reproduce.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # another worker running it: wait for it
+        if not said.exists():
+            shutil.rmtree(place, ignore_errors=True)  # a run interrupted before it ended
+            place.mkdir()
+            out, err = io.StringIO(), io.StringIO()
+            mask = os.umask(0o027)
+            try:
+                with simulations_once(), redirect_stdout(out), redirect_stderr(err):
+                    status = main([*PAPER_REPRODUCE, "--out", str(folder)])
+            finally:
+                os.umask(mask)
+            words = {"status": status, "out": out.getvalue(), "err": err.getvalue()}
+            said.write_text(json.dumps(words))
+    return SharedRun(folder, **json.loads(said.read_text()))
+
+
 def simulate_each_once(monkeypatch, store) -> None:
     """``upu3.analysis.reproduce.simulate`` replaced by one that integrates each distinct
     simulation once per run (:func:`_stored_simulation`)."""
+    import upu3.analysis.reproduce as reproduce
+
+    monkeypatch.setattr(reproduce, "simulate", _simulate_once(reproduce.simulate, store))
+
+
+@pytest.fixture(scope="session")
+def stored_simulate(simulation_store):
+    """``upu3.simulate(manipulator, forces, times=times)`` with each distinct simulation
+    integrated once per run, as reproduce's are (the same store: a test simulating what
+    another test, or reproduce, also simulates shares it); other arguments integrate."""
+    from upu3.simulation.forward import simulate
+
+    return _simulate_once(simulate, simulation_store)
+
+
+def _simulate_once(real, store):
+    """``real`` (``simulate``), but each call of a Manipulator, a force table and only
+    ``times=`` integrated once per run (:func:`_stored_simulation`) and given back as a
+    copy, with what it warned."""
     import copy
     import hashlib
     import warnings
 
-    import upu3.analysis.reproduce as reproduce
-
-    real = reproduce.simulate
-
     def once(manipulator, forces, *args, **kwargs):
-        if args or set(kwargs) != {"times"} or not isinstance(manipulator, upu3.Manipulator):
+        if (
+            args
+            or set(kwargs) != {"times"}
+            or not isinstance(manipulator, upu3.Manipulator)
+            or not hasattr(forces, "force")  # a table (not a function of time)
+        ):
             return real(manipulator, forces, *args, **kwargs)
         times = np.asarray(kwargs["times"])
         key = hashlib.sha256(repr(manipulator).encode())  # a dataclass: every field
@@ -286,7 +363,7 @@ def simulate_each_once(monkeypatch, store) -> None:
             raise copy.deepcopy(error)
         return copy.deepcopy(result)
 
-    monkeypatch.setattr(reproduce, "simulate", once)
+    return once
 
 
 # The compiled kernel, compiled (or loaded from numba's cache) before pytest-xdist starts

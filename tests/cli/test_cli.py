@@ -76,10 +76,10 @@ def test_config_round_trip(capsys, tmp_path):
     assert upu3.Manipulator.from_toml(path) == upu3.Manipulator.paper()
 
 
-@pytest.mark.slow
-def test_reproduce_writes_figures_tables_and_summary(capsys, tmp_path):
-    out_dir = tmp_path / "results"
-    status, out, err = run(capsys, "reproduce", "--out", str(out_dir), "--samples", "31")
+def test_reproduce_writes_figures_tables_and_summary(paper_reproduction):
+    """``upu3 reproduce --samples 31``, the run the tests share (tests/conftest.py)."""
+    out_dir, status = paper_reproduction.folder, paper_reproduction.status
+    out, err = paper_reproduction.out, paper_reproduction.err
     assert status == 0, err
     names = sorted(p.name for p in out_dir.iterdir())
     for number, case, quantity in (

@@ -22,13 +22,14 @@ import importlib.util
 import os
 import re
 import shlex
+import shutil
 import subprocess
 import sys
 import tomllib
 from pathlib import Path
 
 import pytest
-from conftest import DESIGNER, one_line_error, run
+from conftest import DESIGNER, PAPER_REPRODUCE, one_line_error, run
 
 import upu3
 
@@ -86,7 +87,17 @@ def _check_setup_line(line: str) -> None:
                 assert extra in extras, f"{line}: no extra {extra!r}"
 
 
-def _run_line(capsys, line: str, where: str) -> str | None:
+def _shared_run(argv: list[str], request):
+    """The run of tests/conftest.py that ``upu3 ARGV`` is, but for its --out folder
+    (``upu3 reproduce --samples 31 --out results``), or None."""
+    if "--out" not in argv or argv.index("--out") + 1 >= len(argv):
+        return None
+    at = argv.index("--out")
+    rest = argv[:at] + argv[at + 2 :]
+    return request.getfixturevalue("paper_reproduction") if tuple(rest) == PAPER_REPRODUCE else None
+
+
+def _run_line(capsys, request, line: str, where: str) -> str | None:
     """Run one shell line of a page; what it needs and lacks, or None when it ran."""
     expected = re.search(r"#\s*exit (\d+)", line)
     status_wanted = int(expected.group(1)) if expected else 0
@@ -116,7 +127,12 @@ def _run_line(capsys, line: str, where: str) -> str | None:
     if ">" in words:
         at = words.index(">")
         words, target = words[:at], words[at + 1]
-    status, out, err = run(capsys, *words[1:])
+    shared = _shared_run(words[1:], request)
+    if shared is not None:  # the run the tests share, its files copied where the page says
+        status, out, err = shared.status, shared.out, shared.err
+        shutil.copytree(shared.folder, words[words.index("--out") + 1])
+    else:
+        status, out, err = run(capsys, *words[1:])
     if status_wanted == 2:
         one_line_error(status, out, err)
         said = line.split("# exit 2:", 1)[1].strip()
@@ -133,7 +149,7 @@ def _run_line(capsys, line: str, where: str) -> str | None:
     return None
 
 
-def run_page(capsys, page: Path, folder: Path) -> list[str]:
+def run_page(capsys, request, page: Path, folder: Path) -> list[str]:
     """Every block of ``page`` run in ``folder`` (the current directory); what was left
     out for a missing extra."""
     found = blocks(page)
@@ -148,7 +164,7 @@ def run_page(capsys, page: Path, folder: Path) -> list[str]:
         if info == "sh":
             for line in body.splitlines():
                 if line.strip() and not line.lstrip().startswith("#"):
-                    lacking = _run_line(capsys, line.strip(), where)
+                    lacking = _run_line(capsys, request, line.strip(), where)
                     if lacking:
                         left_out.append(lacking)
         elif info == "python":
@@ -165,12 +181,20 @@ def run_page(capsys, page: Path, folder: Path) -> list[str]:
     return left_out
 
 
+def _page_param(page: Path):
+    """``page`` as a parameter; a page that runs the shared reproduce joins the tests
+    that read it on one xdist worker (which runs it once)."""
+    shares = re.search(r"(?m)^upu3 reproduce --samples 31 --out \S+\s*$", page.read_text())
+    marks = [pytest.mark.xdist_group("paper-reproduce")] if shares else []
+    return pytest.param(page, marks=marks, id=_name(page))
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("page", PAGES, ids=_name)
-def test_every_block_of_the_page_runs_as_written(capsys, tmp_path, monkeypatch, page):
+@pytest.mark.parametrize("page", [_page_param(page) for page in PAGES])
+def test_every_block_of_the_page_runs_as_written(capsys, request, tmp_path, monkeypatch, page):
     monkeypatch.chdir(tmp_path)
     assert any(info in ("sh", "python") for info, _ in blocks(page)), _name(page)
-    left_out = run_page(capsys, page, tmp_path)
+    left_out = run_page(capsys, request, page, tmp_path)
     if left_out:
         pytest.skip(f"all else ran; an extra is not installed for: {'; '.join(left_out)}")
 

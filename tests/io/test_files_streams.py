@@ -184,14 +184,12 @@ def test_a_replaced_file_keeps_its_mode(tmp_path, capsys):
     assert mode(path) == 0o604 and path.read_text() == mjcf_text()
 
 
-@pytest.fixture(scope="module")
-def reproduced(tmp_path_factory, simulations_once):
-    """One ``reproduce`` run under umask 027 (neither 022's modes nor mkstemp's 0600)."""
-    folder = tmp_path_factory.mktemp("reproduce") / "results"
-    with umask(0o027), simulations_once():
-        status = main(["reproduce", "--out", str(folder), "--samples", "31"])
-    assert status == 0
-    return folder
+@pytest.fixture
+def reproduced(paper_reproduction):
+    """One ``reproduce`` run under umask 027 (neither 022's modes nor mkstemp's 0600),
+    shared by the run's tests that read it (tests/conftest.py)."""
+    assert paper_reproduction.status == 0, paper_reproduction.err
+    return paper_reproduction.folder
 
 
 @pytest.mark.slow
