@@ -140,12 +140,12 @@ def test_mujoco_follows_the_path_under_upu3_forces_tangent_axes(case):
 
 
 @pytest.mark.parametrize("case", ["vertical", "horizontal"])
-def test_mujoco_turns_as_upu3_simulation_says_vertical_axes(case):
+def test_mujoco_turns_as_upu3_simulation_says_vertical_axes(case, stored_simulate):
     mujoco = _mujoco()
     m = upu3.Manipulator.paper()
     prescribed = upu3.solve_motion(m, upu3.paper_motion(case, m), T)
     table = ForceTable(T, prescribed.force)
-    ours = simulate(m, table, times=T)
+    ours = stored_simulate(m, table, times=T)  # tests/simulation/test_forward.py's too
     position, yaw, *_ = _run_mujoco(mujoco, m, CubicSpline(T, prescribed.force, axis=0))
     assert np.max(np.abs(yaw)) > np.radians(30)  # both see the platform turn, far
     np.testing.assert_allclose(yaw, ours.yaw, rtol=0, atol=1e-5)

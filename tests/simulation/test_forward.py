@@ -41,7 +41,7 @@ def test_inverse_then_forward_gives_the_motion_back_tangent_axes(case):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("case", ["vertical", "horizontal"])
-def test_vertical_axes_hold_still_only_with_the_holding_moment(case):
+def test_vertical_axes_hold_still_only_with_the_holding_moment(case, stored_simulate):
     m = upu3.Manipulator.paper()
     prescribed = upu3.solve_motion(m, upu3.paper_motion(case, m), T)
     table = ForceTable(T, prescribed.force)
@@ -50,7 +50,7 @@ def test_vertical_axes_hold_still_only_with_the_holding_moment(case):
     assert held.yaw_free
     np.testing.assert_allclose(held.position, prescribed.position, rtol=0, atol=1e-6)
     np.testing.assert_allclose(held.yaw, 0.0, atol=1e-6)
-    free = simulate(m, table, times=T)
+    free = stored_simulate(m, table, times=T)  # tests/dynamics/test_engines.py's too
     assert np.max(np.abs(free.yaw)) > np.radians(30)  # the trap: it turns, and far
 
 
