@@ -399,14 +399,18 @@ def scheduler(tmp_path_factory):
             client.wait_for_workers(2, timeout=120)
         yield address
     finally:
-        for process in reversed(processes):
-            process.terminate()
-        for process in processes:
-            try:
-                process.wait(30)
-            except subprocess.TimeoutExpired:  # a worker busy past SIGTERM
-                process.kill()
-                process.wait(30)
+        # The workers first, while their scheduler still answers their goodbye: a worker
+        # stopped after the scheduler waits to reach it again (its --death-timeout), and
+        # the teardown took 30 s.
+        for stage in (processes[1:], processes[:1]):
+            for process in stage:
+                process.terminate()
+            for process in stage:
+                try:
+                    process.wait(10)
+                except subprocess.TimeoutExpired:  # a worker busy past SIGTERM
+                    process.kill()
+                    process.wait(10)
 
 
 def _frame_rows(frame, spec):
