@@ -525,19 +525,27 @@ def test_in_the_browser_a_drag_flag_left_set_does_not_stop_the_slider(browser):
     made directly, is cleared by the page (RELEASE_SLIDER_SCRIPT): play moves the slider."""
     page, result = browser
     gd = "document.getElementById('upu3-report')"
+    # Near the end first: play then redraws a few frames, not the whole animation (each
+    # frame redraws the 3-D view and seven panels, seconds apiece on a loaded machine).
+    last = len(result) - 1
+    rail = page.page.locator(".slider-rail-touch-rect").bounding_box()
+    page.page.mouse.click(rail["x"] + 0.9 * rail["width"], rail["y"] + rail["height"] / 2)
+    page.page.wait_for_function(f"() => {gd}._fullLayout.sliders[0].active >= {0.8 * last}")
+    page.page.wait_for_timeout(500)
     start = page.active_step()
+    assert 0.8 * last <= start < last, start
     page.page.evaluate(f"() => {{ {gd}._fullLayout.sliders[0]._dragging = true; }}")
     page.page.get_by_text("play", exact=True).click()
     page.page.wait_for_function(
         f"() => {gd}._fullLayout.sliders[0].active !== {start}", timeout=20000
     )
-    # Played to its end (not paused: an interrupted animation rejects its promise). The
-    # 41 frames redraw the 3-D view and seven panels each: on a loaded 2-core machine the
-    # whole animation was seen to take over 30 s, so the wait is patient (it must still end).
+    # Played to its end (not paused: an interrupted animation rejects its promise). On a
+    # loaded 2-core machine the whole 41 frames were seen to take over 30 s, so the wait
+    # is patient (it must still end).
     page.page.wait_for_function(f"() => !{gd}._transitionData._animationRaf", timeout=120000)
     assert page.page.evaluate(f"() => {gd}._fullLayout.sliders[0]._dragging") is False
     frame = page.page.evaluate(f"() => {gd}._fullLayout._currentFrame")
-    assert page.active_step() == int(frame)  # the slider shows the frame drawn
+    assert page.active_step() == int(frame) == last  # the slider shows the frame drawn
     assert page.errors == []
 
 
