@@ -164,6 +164,9 @@ def pytest_collection_modifyitems(config, items):
             for fixture, group in FIXTURE_GROUPS.items():
                 if fixture in fixtures:
                     item.add_marker(pytest.mark.xdist_group(group))
+            # A test that asks for the shared reproduce run by itself (a page that runs it)
+            if getattr(item.module, "uses_paper_reproduction", lambda item: False)(item):
+                item.add_marker(pytest.mark.xdist_group(FIXTURE_GROUPS["paper_reproduction"]))
     if grouped:
         _long_modules_first(items)
 
@@ -312,6 +315,9 @@ def simulate_each_once(monkeypatch, store) -> None:
     simulation once per run (:func:`_stored_simulation`)."""
     import upu3.analysis.reproduce as reproduce
 
+    if getattr(reproduce.simulate, "stored", False):
+        return  # already (a fixture of a wider scope asked within a test): a second
+        # wrapper would wait for the first one's lock on the same key
     monkeypatch.setattr(reproduce, "simulate", _simulate_once(reproduce.simulate, store))
 
 
@@ -363,6 +369,7 @@ def _simulate_once(real, store):
             raise copy.deepcopy(error)
         return copy.deepcopy(result)
 
+    once.stored = True
     return once
 
 

@@ -181,16 +181,16 @@ def run_page(capsys, request, page: Path, folder: Path) -> list[str]:
     return left_out
 
 
-def _page_param(page: Path):
-    """``page`` as a parameter; a page that runs the shared reproduce joins the tests
-    that read it on one xdist worker (which runs it once)."""
-    shares = re.search(r"(?m)^upu3 reproduce --samples 31 --out \S+\s*$", page.read_text())
-    marks = [pytest.mark.xdist_group("paper-reproduce")] if shares else []
-    return pytest.param(page, marks=marks, id=_name(page))
+def uses_paper_reproduction(item) -> bool:
+    """Whether the test ``item`` runs a page with the shared reproduce run: it joins the
+    tests that read that run on one xdist worker (tests/conftest.py), which runs it once."""
+    page = getattr(item, "callspec", None) and item.callspec.params.get("page")
+    shared = " ".join(PAPER_REPRODUCE)
+    return bool(page) and re.search(rf"(?m)^upu3 {shared} --out \S+\s*$", page.read_text())
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("page", [_page_param(page) for page in PAGES])
+@pytest.mark.parametrize("page", PAGES, ids=_name)
 def test_every_block_of_the_page_runs_as_written(capsys, request, tmp_path, monkeypatch, page):
     monkeypatch.chdir(tmp_path)
     assert any(info in ("sh", "python") for info, _ in blocks(page)), _name(page)
