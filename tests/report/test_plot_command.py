@@ -167,7 +167,9 @@ def test_a_file_that_cannot_be_replaced_changes_nothing(capsys, tmp_path):
     out.mkdir()
     (out / "force.png").write_bytes(b"old figure")
     (out / "power.svg").mkdir()  # a folder where a figure goes
-    status, stdout, err = run(capsys, "plot", "--samples", "11", "--out", str(out))
+    # Two of the figures (those the folder holds): the others would be drawn to be dropped.
+    argv = ("plot", "--samples", "11", "--quantities", "force,power", "--out", str(out))
+    status, stdout, err = run(capsys, *argv)
     one_line_error(status, stdout, err)
     assert "power.svg" in err
     assert sorted(p.name for p in out.iterdir()) == ["force.png", "power.svg"]
