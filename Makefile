@@ -16,9 +16,10 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 FLOOR_VENV ?= .venv-floor
 FLOOR_BIN := $(FLOOR_VENV)/bin
-# One pytest-xdist worker a core; the tests that share a started browser or Dask scheduler
-# go to one worker (tests/conftest.py groups them), which compiles nothing: the kernel is
-# compiled into numba's cache before the workers start (tests/conftest.py).
+# One pytest-xdist worker a core; the tests that share a started browser, a Dask scheduler
+# or the one `upu3 reproduce` run the tests read go to one worker (tests/conftest.py groups
+# them), which compiles nothing: the kernel is compiled into numba's cache before the
+# workers start (tests/conftest.py).
 WORKERS ?= auto
 XDIST := -n $(WORKERS) --dist loadgroup
 # The slowest tests of every run, printed at its end (where the time goes, in CI logs too).
