@@ -182,7 +182,9 @@ def _long_modules_first(items) -> None:
     tests stay together and in order (its module-scope fixtures are set up once)."""
     long = {}
     for item in items:
-        is_long = any(item.get_closest_marker(name) for name in LONG)
+        # A test of a group (a browser, a scheduler, the shared reproduce run) counts too:
+        # its group starts one worker on tens of seconds (make test-fast has no other).
+        is_long = any(item.get_closest_marker(name) for name in (*LONG, "xdist_group"))
         long[item.path] = long.get(item.path, 0) + is_long
     items.sort(key=lambda item: -long[item.path])
 
