@@ -28,6 +28,7 @@ import numpy as np
 from ..conditioning import DEFAULT_LIMITS
 from ..dynamics import FORCE_LIMIT, kernel, solve_motion
 from ..dynamics.kernel import algebra as ka
+from ..dynamics.numba_start import ready_numba
 from ..dynamics.report_words import pose_errors
 from ..dynamics.sizing import interpolant_integrals
 from ..errors import (
@@ -180,6 +181,7 @@ def _kernel_runs(stacked, block, velocity, acceleration, clear, others=_OTHER_CH
     leaves to the reference, is no longer clear. Returns the kernel's report of each
     design refused at a pose."""
     samples = velocity.shape[0]
+    ready_numba()  # numba's target loaded without scipy.linalg
     batch = kernel.compiled()["recursive"]
     scratch = [np.empty((samples, 3, 3)) for _ in range(6)] + [np.empty((samples, 3))]
     joint_acceleration = np.empty((samples, 3, 3))
@@ -208,6 +210,7 @@ def _check_waypoints(stacked, points: np.ndarray, clear: np.ndarray) -> None:
     :func:`~upu3.motion.waypoints.check_reachable`) every clear design whose kernel has
     anything to say about a pose of the waypoints ``points`` (K, 3), m, at rest."""
     count = len(points)
+    ready_numba()  # numba's target loaded without scipy.linalg
     batch = kernel.compiled()["recursive"]
     points = np.ascontiguousarray(points)
     rest = np.zeros((count, 3))

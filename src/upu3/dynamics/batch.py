@@ -19,6 +19,7 @@ from ..errors import MotionError
 from ..model.constants import Model
 from . import kernel
 from .kernel import PackedModel
+from .numba_start import ready_numba
 from .report_words import settle_report
 from .result import InverseDynamicsResult, JointReactions, assembled
 from .samples import checked_samples, kernel_ready_samples, matching_count
@@ -136,6 +137,7 @@ def solve_batch(
     joints = (joint_position, joint_velocity, joint_acceleration, force)
     extra = () if multipliers is None else (multipliers,)
     before = (packed.array, p, v, a, *joints, *extra, *outputs)
+    ready_numba()  # before the first compiled call: numba's target without scipy.linalg
     entry = kernel.compiled()[method]
     report, after = kernel.new_report(), (True, bool(reactions))
     if threads == 1 or n < 2 * MIN_SAMPLES_PER_THREAD:

@@ -14,6 +14,7 @@ from ..model.manipulator import Manipulator  # at run time: typing.get_type_hint
 from . import kernel
 from .batch import machine_code, packed_model
 from .core import METHODS, EngineName, MethodName, array_pieces, check_engine, options, solve_pieces
+from .numba_start import ready_numba
 from .report_words import settle_report
 from .result import Gathered, InverseDynamicsResult
 from .samples import FLOAT64, checked_samples, matching_count
@@ -100,6 +101,7 @@ class Solver:
         self._array = self.packed.array
         self._report = kernel.new_report()
         if self.engine == "compiled":
+            ready_numba()  # numba's target loaded without scipy.linalg
             entries = kernel.compiled()
             self._batch = entries[METHODS[method].compiled]
             self._one = entries[f"{METHODS[method].compiled}_one"]

@@ -321,6 +321,9 @@ def _compiled_functions() -> dict[str, object]:
         if not _compiled:
             import numba
 
+            from ..dynamics.numba_start import ready_numba
+
+            ready_numba()  # numba's target loaded without scipy.linalg
             options = {"cache": True, "nogil": True, "fastmath": False, "error_model": "numpy"}
             namespace = globals()
             for name in (
