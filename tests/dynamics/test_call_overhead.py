@@ -95,3 +95,47 @@ def test_a_result_assembled_is_the_dataclass_s(paper_manipulator):
     del fields["model"]
     with pytest.raises(TypeError, match="InverseDynamicsResult"):
         assembled(InverseDynamicsResult, fields)
+
+
+def _fields(result):
+    return {f.name: getattr(result, f.name) for f in dataclasses.fields(result)}
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_plain_call_skips_the_pieces_with_the_same_result(paper_manipulator, method, monkeypatch):
+    # A call of one piece, no times, by the kernel with a clean report is its result: the
+    # generator of pieces (solve_pieces) is not run, and the numbers are those it gives.
+    from upu3.dynamics import api
+
+    p, v, a = _samples(paper_manipulator, 4)
+    for reactions in (False, True):
+        for arrays in ((p, v, a), (p[1], v[1], a[1])):
+            ordinary = upu3.inverse_dynamics(  # chunk given: the ordinary path
+                paper_manipulator, *arrays, method=method, reactions=reactions, chunk=1 << 20
+            )
+            with monkeypatch.context() as patch:
+                patch.setattr(api, "solve_pieces", None)  # would fail if called
+                plain = upu3.inverse_dynamics(
+                    paper_manipulator, *arrays, method=method, reactions=reactions
+                )
+            assert plain.model is paper_manipulator.model and len(plain) == len(ordinary)
+            for name, value in _fields(ordinary).items():
+                if isinstance(value, np.ndarray):
+                    np.testing.assert_array_equal(_fields(plain)[name], value, err_msg=name)
+                elif name == "reactions" and value is not None:
+                    for part, values in vars(value).items():
+                        np.testing.assert_array_equal(getattr(plain.reactions, part), values)
+                else:
+                    assert _fields(plain)[name] == value, name
+
+
+def test_a_call_with_something_to_say_takes_the_ordinary_path(paper_manipulator):
+    # A pose beyond the joint limits, a near-singular one and a force beyond the limit are
+    # worded by the ordinary path (the plain one gives way), in its words.
+    p, v, a = _samples(paper_manipulator, 2)
+    strict = upu3.ConditionLimits(warning=1.0)  # every pose warns
+    with pytest.warns(upu3.NearSingularWarning) as caught:
+        upu3.inverse_dynamics(paper_manipulator, p, v, a, condition_limits=strict)
+    assert caught[0].filename == __file__  # the caller's line, as before
+    with pytest.raises(upu3.MotionError, match="force f_"):
+        upu3.inverse_dynamics(paper_manipulator, p, v, a * 1e15)

@@ -34,6 +34,7 @@ from .core import (
     Method,
     MethodName,
     array_pieces,
+    clean_run,
     options,
     solve_pieces,
 )
@@ -119,6 +120,13 @@ def inverse_dynamics(
         leg, the time (or sample), the joint's value and the limit. The other checks
         (unreachable and singular poses) come first.
     """
+    if chunk is None and times is None and type(engine) is str and engine == "compiled":
+        plain = clean_run(
+            manipulator, position, velocity, acceleration, method, reactions, condition_limits,
+            threads, allow_limits,
+        )  # fmt: skip
+        if plain is not None:  # nothing to refuse or warn about: the kernel's result
+            return plain
     settings = options(
         method=method, engine=engine, reactions=reactions, condition_limits=condition_limits,
         threads=threads, allow_limits=allow_limits, chunk=chunk,

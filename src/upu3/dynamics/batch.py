@@ -100,17 +100,25 @@ def solve_batch(
     threads: int = 1,
     allow_limits: bool = False,
     stacklevel: int = 2,
-) -> tuple[InverseDynamicsResult, bool]:
+    clean_only: bool = False,
+) -> tuple[InverseDynamicsResult | None, bool]:
     """Every output of ``method`` by the kernel, with the joint reactions when asked: the
     glue between :func:`upu3.dynamics.core.solve_pieces` and the kernel's entry point,
     which it calls itself (on the calling thread; :func:`run_batch` shares a long batch).
 
     Returns the result and whether its forces are known finite and within
     :data:`~.kernel.FORCE_LIMIT` (the kernel's check; False when the reference computed
-    the result).
+    the result). With ``clean_only``, ``(None, False)`` when the kernel's report is not
+    clean (anything to refuse, warn about or leave to the reference, or a force beyond
+    the limit): nothing is worded, the caller takes the ordinary path; the samples are
+    then :func:`~.samples.kernel_ready_samples`'s, as they are taken.
     """
     model, condition_limits = packed.model, packed.limits
-    ready = kernel_ready_samples(position, velocity, acceleration)
+    ready = (
+        (position, velocity, acceleration)  # the caller's kernel_ready_samples
+        if clean_only
+        else kernel_ready_samples(position, velocity, acceleration)
+    )
     if ready is None:
         p = checked_samples(position, "position")
         v = checked_samples(velocity, "velocity")
@@ -144,6 +152,8 @@ def solve_batch(
         _run_kernel(method, entry, (*before, report, 0, n, *after), p, v, a)  # on this thread
     else:
         report = run_batch(entry, before, after, n, threads, report)
+    if clean_only and (report[kernel.R_ANY] or report[kernel.R_FORCE] >= 0.0):
+        return None, False
     if report[kernel.R_ANY]:
         with np.errstate(over="ignore", invalid="ignore"):  # the reference may compute
             fallback = settle_report(

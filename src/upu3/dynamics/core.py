@@ -29,7 +29,7 @@ from .batch import packed_model, solve_batch
 from .kernel import FORCE_LIMIT
 from .reference import lagrange_reference, recursive_reference
 from .result import InverseDynamicsResult
-from .samples import checked_batch, kernel_batch
+from .samples import checked_batch, kernel_batch, kernel_ready_samples
 from .threads import check_threads
 
 # A reference: (model, position, velocity, acceleration, time, reactions, condition_limits)
@@ -211,6 +211,49 @@ def solve_pieces(
             yield result
     finally:
         tally.emit(stacklevel)
+
+
+def clean_run(
+    manipulator,
+    position,
+    velocity,
+    acceleration,
+    method,
+    reactions,
+    condition_limits,
+    threads,
+    allow_limits,
+) -> InverseDynamicsResult | None:
+    """:func:`solve_pieces`'s result for a call of one piece, no times, by the compiled
+    engine, taken when it is plain: options of the plain types (a method's name, a
+    thread count of type int, a :class:`ConditionLimits`), samples the kernel takes as
+    they are (:func:`~.samples.kernel_ready_samples`), and a clean report (nothing to
+    refuse, warn about or leave to the reference, forces within :data:`FORCE_LIMIT`).
+    Else None, and the caller takes the ordinary path, which computes the same numbers
+    again and words what there is to say: a call of one sample then costs its kernel
+    call, without the generator, the warnings' tally and the numbering of the samples.
+    """
+    model = manipulator if isinstance(manipulator, Model) else getattr(manipulator, "model", None)
+    entry = METHODS.get(method) if type(method) is str else None
+    if (
+        entry is None
+        or type(threads) is not int
+        or threads < 1
+        or not isinstance(condition_limits, ConditionLimits)
+        or not isinstance(model, Model)
+    ):
+        return None
+    ready = kernel_ready_samples(position, velocity, acceleration)
+    if ready is None or ready[0].shape[0] > KERNEL_CHUNK:
+        return None
+    result, _ = solve_batch(
+        packed_model(model, condition_limits), entry.compiled, *ready,
+        reactions=bool(reactions), threads=threads, allow_limits=bool(allow_limits),
+        clean_only=True,
+    )  # fmt: skip
+    if result is not None and result.model is not model:  # as solve_pieces sets it
+        object.__setattr__(result, "model", model)
+    return result
 
 
 def _check_forces(
