@@ -174,7 +174,7 @@ def main() -> None:
           f"{asm['scalar_elsewhere']}")  # fmt: skip
     print()
     print(f"{'method':<10} {'Solver.forces [us]':>19} {'no out= [us]':>13} {'ratio':>6} "
-          f"{'inverse_dynamics N=1 [us]':>26} {'flops/sample':>13} "
+          f"{'inverse_dynamics N=1 [us]':>26} {'through the pieces [us]':>24} {'flops/sample':>13} "
           f"{'of which trig/sqrt/div':>23}")  # fmt: skip
     singles, flops = {}, {}
     for method in METHODS:
@@ -187,6 +187,7 @@ def main() -> None:
                 "method": method,
                 "solver_forces_us": s["solver"],
                 "inverse_dynamics_n1_us": s["direct"],
+                "inverse_dynamics_n1_pieces_us": s["pieces"],
                 "flops_per_sample": c["total"],
                 "trig_sqrt_div_per_sample": special,
             }  # fmt: skip
@@ -195,7 +196,8 @@ def main() -> None:
         record["operations"][f"{method} with reactions"] = dict(flops[method, "reactions"])
         print(
             f"{method:<10} {s['solver']:>19.2f} {s['solver_new']:>13.2f} "
-            f"{s['solver_new'] / s['solver']:>6.2f} {s['direct']:>26.2f} {c['total']:>13} "
+            f"{s['solver_new'] / s['solver']:>6.2f} {s['direct']:>26.2f} {s['pieces']:>24.2f} "
+            f"{c['total']:>13} "
             f"{special:>23}"
         )
     print(f"  Solver.forces without out= allocates its result: np.empty(3) alone takes "

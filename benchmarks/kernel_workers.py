@@ -131,7 +131,9 @@ def worker_forces(method: str, n: int, threads: int, repeat: int, per_sample: bo
 
 def worker_single(method: str, number: int) -> dict:
     """Microseconds per one-sample call: Solver.forces (out given, and a new array
-    without it), an allocation of three floats alone, and inverse_dynamics."""
+    without it), an allocation of three floats alone, and inverse_dynamics: its plain
+    path (a clean report: the kernel's result) and, with ``chunk`` given, the ordinary one
+    through the pieces (what a call that warns takes, its warning aside)."""
     import upu3
 
     m, p, v, a = _samples(50)
@@ -153,7 +155,17 @@ def worker_single(method: str, number: int) -> dict:
             repeat=5,
         )
     )
+    pieces_us = min(
+        timeit.repeat(
+            lambda: upu3.inverse_dynamics(
+                m, p1, v1, a1, method=method, reactions=False, chunk=1 << 20
+            ),
+            number=number // 4,
+            repeat=5,
+        )
+    )
     return {
+        "pieces": pieces_us / (number // 4) * 1e6,
         "solver": solver_us / number * 1e6,
         "solver_new": new_us / number * 1e6,
         "empty": empty_us / number * 1e6,

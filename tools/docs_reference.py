@@ -336,14 +336,16 @@ def _machine_section(record: dict) -> list[str]:
         ]
     lines += [
         "",
-        "| method | `Solver.forces` [µs] | `inverse_dynamics`, N = 1 [µs] | flops/sample "
-        "| of which trig/sqrt/div |",
-        "| --- | ---: | ---: | ---: | ---: |",
+        "| method | `Solver.forces` [µs] | `inverse_dynamics`, N = 1 [µs] "
+        "| the same through the pieces [µs] | flops/sample | of which trig/sqrt/div |",
+        "| --- | ---: | ---: | ---: | ---: | ---: |",
     ]
     for row in record["single_call"]:
+        pieces = row.get("inverse_dynamics_n1_pieces_us")  # files of before: not measured
         lines.append(
             f"| {row['method']} | {row['solver_forces_us']:.2f} | "
-            f"{row['inverse_dynamics_n1_us']:.2f} | {row['flops_per_sample']} | "
+            f"{row['inverse_dynamics_n1_us']:.2f} | "
+            f"{'—' if pieces is None else f'{pieces:.2f}'} | {row['flops_per_sample']} | "
             f"{row['trig_sqrt_div_per_sample']} |"
         )
     lines += ["", "| ratio or time | value |", "| --- | ---: |"]
