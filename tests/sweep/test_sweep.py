@@ -303,6 +303,19 @@ def test_fast_path_gives_the_ordinary_paths_rows_bit_for_bit():
         assert all(_same(row[name], [fast[name][d]]) for name in METRICS)
 
 
+def test_the_sweep_gives_the_kernel_the_arrays_a_solve_gives_it():
+    """A design's packed row is of the numba type of a PackedModel's array (read-only,
+    C-contiguous float64): the sweep runs the batch loop every solve runs, and a worker
+    with a fresh cache compiles no version of its own."""
+    import numba
+
+    base = upu3.Manipulator.paper()
+    stacked = stacked_models(base, {"height": np.array([0.8, 0.9])})
+    assert numba.typeof(stacked.packed[1]) == numba.typeof(PackedModel.from_model(base).array)
+    with pytest.raises(ValueError, match="read-only"):
+        stacked.packed[0, 0] = 1.0
+
+
 @pytest.mark.parametrize("axis", ["vertical", "tangent"])
 def test_stacked_models_are_the_ordinary_models(rng, axis):
     """Packed rows and Model fields of every design the fast path vouches for equal the

@@ -285,6 +285,11 @@ def stacked_models(
     packed[:, ka.C_FORCE_LIMIT] = ka.FORCE_LIMIT
     ka.PackedModel.pack_friction(packed, base.model)  # the base's actuators (friction is not swept)
     clear &= np.all(np.isfinite(packed[:, : ka.C_JOINT_LIMITS]), axis=1)  # limits may be inf
+    # Read-only, as a PackedModel's array: numba compiles the kernel anew for each kind of
+    # array, and a writable one made every worker of a fresh cache compile its own
+    # version of the batch loop (minutes of processor time each) beside the one every
+    # solve uses.
+    packed.flags.writeable = False
     parameters = p | {
         "cylinder_inertia": j2,
         "piston_inertia": j3,
