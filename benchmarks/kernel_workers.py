@@ -12,6 +12,8 @@ import timeit
 
 import numpy as np
 
+CPU = time.thread_time  # the clock of the one-sample calls (processor time)
+
 
 def _samples(n: int):
     import upu3
@@ -133,7 +135,9 @@ def worker_single(method: str, number: int) -> dict:
     """Microseconds per one-sample call: Solver.forces (out given, and a new array
     without it), an allocation of three floats alone, and inverse_dynamics: its plain
     path (a clean report: the kernel's result) and, with ``chunk`` given, the ordinary one
-    through the pieces (what a call that warns takes, its warning aside)."""
+    through the pieces (what a call that warns takes, its warning aside). Timed in the
+    thread's processor time (:data:`CPU`): on a shared machine a call's wall time also
+    counts the other processes' turns, a hundred times the call itself under load."""
     import upu3
 
     m, p, v, a = _samples(50)
@@ -144,15 +148,20 @@ def worker_single(method: str, number: int) -> dict:
     upu3.inverse_dynamics(m, p1, v1, a1, method=method, reactions=False)
     solver.forces(p1, v1, a1)
     solver_us = min(
-        timeit.repeat(lambda: solver.forces(p1, v1, a1, out=out), number=number, repeat=5)
+        timeit.repeat(
+            lambda: solver.forces(p1, v1, a1, out=out), number=number, repeat=5, timer=CPU
+        )
     )
-    new_us = min(timeit.repeat(lambda: solver.forces(p1, v1, a1), number=number, repeat=5))
-    empty_us = min(timeit.repeat(lambda: np.empty(3), number=number, repeat=5))
+    new_us = min(
+        timeit.repeat(lambda: solver.forces(p1, v1, a1), number=number, repeat=5, timer=CPU)
+    )
+    empty_us = min(timeit.repeat(lambda: np.empty(3), number=number, repeat=5, timer=CPU))
     direct_us = min(
         timeit.repeat(
             lambda: upu3.inverse_dynamics(m, p1, v1, a1, method=method, reactions=False),
             number=number // 4,
             repeat=5,
+            timer=CPU,
         )
     )
     pieces_us = min(
@@ -162,6 +171,7 @@ def worker_single(method: str, number: int) -> dict:
             ),
             number=number // 4,
             repeat=5,
+            timer=CPU,
         )
     )
     return {
