@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import re
 import tomllib
 
 import numpy as np
@@ -158,8 +159,9 @@ def test_bad_runs_refused_in_one_line(capsys, tmp_path, noise_free, edit, words)
     status, out, err = run(capsys, "identify", "--measurements", str(path))
     one_line_error(status, out, err)
     assert words in err, err
-    if words == "excites too little":
-        assert "rank" in err
+    if words == "excites too little":  # the rank, and as many combinations as it lacks
+        rank, count = map(int, re.search(r"rank (\d+) for (\d+) base", err).groups())
+        assert rank < count and f"({count - rank} in all)" in err, err
 
 
 @pytest.mark.parametrize(

@@ -103,22 +103,19 @@ def not_excited(base: BaseParameters, columns: np.ndarray, norms: np.ndarray, sa
     """Refuse a motion whose regressor ``columns`` (of the base parameters, column norms
     ``norms``) has a rank below the base parameters' count, naming the rank and what the
     motion leaves unexcited."""
+    from scipy.linalg import qr
+
     largest = float(np.max(norms)) if norms.size else 0.0
     dead = norms <= RANK_TOLERANCE * largest if largest > 0.0 else np.ones(len(norms), bool)
-    if not np.any(dead):
-        from scipy.linalg import qr
-
-        _, r, pivots = qr(columns / norms, mode="economic", pivoting=True)
+    rank = 0
+    alive = np.flatnonzero(~dead)
+    if alive.size:  # the columns that move: which of them the motion tells apart
+        _, r, pivots = qr(columns[:, alive] / norms[alive], mode="economic", pivoting=True)
         diagonal = np.abs(np.diag(r))
         rank = int(np.sum(diagonal > RANK_TOLERANCE * diagonal[0]))
-        if rank == base.rank:
-            return
-        dead = np.zeros(len(norms), bool)
-        dead[pivots[rank:]] = True
-    else:
-        rank = int(np.sum(~dead)) if np.any(~dead) else 0
-        if np.any(~dead):
-            rank = int(np.linalg.matrix_rank(columns[:, ~dead] / norms[~dead]))
+        dead[alive[pivots[rank:]]] = True
+    if rank == base.rank:
+        return
     names = [base.names[k] for k in np.flatnonzero(dead)]
     shown = "; ".join(names[:4]) + (f"; ... ({len(names)} in all)" if len(names) > 4 else "")
     raise MotionError(
