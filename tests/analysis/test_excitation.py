@@ -34,14 +34,24 @@ def test_excitation_beats_the_paper_within_its_limits(capsys, tmp_path):
     result = upu3.solve_motion(m, motion, motion.time, reactions=False)
     assert np.max(np.abs(result.joint_velocity[:, :, 2])) <= 0.15
     assert np.max(np.abs(result.force)) <= 45.0
-    # The command writes a table that solve takes.
+    # The command, with a limit per actuator that the same design without them breaks
+    # (|f_C| 29.19 N, |v32_B| 0.0775 m/s), writes a table that `upu3 solve` takes, and
+    # solved there it keeps them.
     out = tmp_path / "excite.csv"
-    status, text, err = run(capsys, "excite", "--duration", "2", "--harmonics", "2",
-                            "--iterations", "5", "--rate", "50", "-o", str(out))  # fmt: skip
+    argv = ["--duration", "2", "--harmonics", "2", "--iterations", "5", "--rate", "50"]
+    limits = ["--speed-limit", "0.06", "--force-limit", "40,40,29"]
+    status, text, err = run(capsys, "excite", *argv, *limits, "-o", str(out))
     assert status == 0, err
     assert "paper's combined motion" in text
-    status, text, err = run(capsys, "solve", "--trajectory", str(out))
+    columns = "f_A,f_B,f_C,v32_A,v32_B,v32_C"
+    status, text, err = run(capsys, "solve", "--trajectory", str(out), "--columns", columns)
     assert status == 0, err
+    solved = np.loadtxt(text.splitlines()[1:], delimiter=",")
+    assert np.all(np.abs(solved[:, :3]) <= [40.0, 40.0, 29.0]), np.abs(solved).max(0)
+    assert np.all(np.abs(solved[:, 3:]) <= 0.06)
+    status, text, err = run(capsys, "excite", *argv, "--force-limit", "40,40", "-o", str(out))
+    one_line_error(status, text, err)
+    assert "--force-limit '40,40': expected one number or three" in err
 
 
 @pytest.mark.parametrize(

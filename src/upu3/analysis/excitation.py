@@ -23,6 +23,7 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..dynamics.api import inverse_dynamics
 from ..dynamics.base_parameters import base_parameters
@@ -31,6 +32,7 @@ from ..errors import LimitError, MotionError, SingularPoseError, UnreachablePose
 from ..model.manipulator import Manipulator
 from ..motion.table import TableMotion
 from .clearance import leg_clearance
+from .retime import limit_vector
 
 __all__ = ["ExcitingTrajectory", "base_condition", "exciting_trajectory"]
 
@@ -91,8 +93,8 @@ def exciting_trajectory(
     duration: float,
     harmonics: int = 3,
     period: float | None = None,
-    speed_limit: float | None = None,
-    force_limit: float | None = None,
+    speed_limit: float | ArrayLike | None = None,
+    force_limit: float | ArrayLike | None = None,
     rate: float = 200.0,
     iterations: int = 600,
     seed: int = 0,
@@ -112,10 +114,11 @@ def exciting_trajectory(
         Terms of the series per axis, >= 2.
     period : float, optional
         Of the series, s; default ``duration``.
-    speed_limit : float, optional
-        Largest slider speed ``|v32|`` allowed, m/s.
-    force_limit : float, optional
-        Largest actuator force ``|f|`` (nominal parameters) allowed, N; default the
+    speed_limit : float or sequence of 3 floats, optional
+        Largest slider speed ``|v32|`` allowed, m/s: one for every actuator, or A, B, C.
+    force_limit : float or sequence of 3 floats, optional
+        Largest actuator force ``|f|`` (nominal parameters) allowed, N, one or three
+        (A, B, C); default the
         manipulator's ``limits.force`` (``[limits] force`` of its file, one per actuator)
         when it has one, else none.
     rate : float
@@ -150,11 +153,11 @@ def exciting_trajectory(
         )
     if isinstance(harmonics, bool) or not isinstance(harmonics, int) or not 2 <= harmonics <= 20:
         raise MotionError(f"harmonics = {show(harmonics)}: must be an integer from 2 to 20")
-    for name, value in (("speed_limit", speed_limit), ("force_limit", force_limit)):
-        if value is not None and not (math.isfinite(value) and value > 0.0):
-            raise MotionError(f"{name} = {show(value)}: must be a finite number > 0")
     if force_limit is None and manipulator.limits.force is not None:
-        force_limit = np.array(manipulator.limits.force)  # N, per actuator (checked)
+        force_limit = manipulator.limits.force  # N, per actuator (checked)
+    # One number for the three actuators or one each (A, B, C), as retime takes them.
+    speed_limit = None if speed_limit is None else limit_vector("speed_limit", speed_limit, "m/s")
+    force_limit = None if force_limit is None else limit_vector("force_limit", force_limit, "N")
     base = base_parameters(manipulator, engine=engine)
     central = manipulator.central_position
     t = np.linspace(0.0, period, 16 * harmonics + 1)[:-1]  # one period, rows of the stack
@@ -240,8 +243,8 @@ def _clear(manipulator: Manipulator, position: np.ndarray) -> bool:
 
 
 def _held(result, speed_limit, force_limit) -> bool:
-    """Whether the solved samples keep the speed and force limits (N, one for all
-    actuators or one each)."""
-    if speed_limit is not None and np.max(np.abs(result.joint_velocity[:, :, 2])) > speed_limit:
+    """Whether the solved samples keep the speed (m/s) and force (N) limits, (3,) each,
+    one an actuator."""
+    if speed_limit is not None and np.any(np.abs(result.joint_velocity[:, :, 2]) > speed_limit):
         return False
     return force_limit is None or not bool(np.any(np.abs(result.force) > force_limit))

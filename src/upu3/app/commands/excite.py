@@ -14,6 +14,7 @@ from ...io.output import open_output, write_stdout
 from ...motion.cosine import paper_motion
 from ..arguments import positive_float, ranged
 from ..inputs import add_engine, load_manipulator
+from .retime import actuator_limits
 
 harmonic_count = ranged(int, 2, 20, "an integer from 2 to 20", "an integer from 2 to 20")
 
@@ -38,11 +39,11 @@ def register(commands) -> None:
                          help="terms of the series per axis (default 3)")  # fmt: skip
     command.add_argument("--period", type=positive_float, metavar="T",
                          help="of the series, s (default the duration)")  # fmt: skip
-    command.add_argument("--speed-limit", type=positive_float, metavar="M/S",
-                         help="largest slider speed |v32|, m/s")  # fmt: skip
-    command.add_argument("--force-limit", type=positive_float, metavar="N",
-                         help="largest actuator force |f|, nominal parameters, N "
-                         "(default the [limits] force of --config)")  # fmt: skip
+    command.add_argument("--speed-limit", metavar="V",
+                         help="largest slider speed |v32|, m/s, > 0: one, or A,B,C")  # fmt: skip
+    command.add_argument("--force-limit", metavar="F",
+                         help="largest actuator force |f|, nominal parameters, N, > 0: one, "
+                         "or A,B,C (default the [limits] force of --config)")  # fmt: skip
     command.add_argument("--rate", type=positive_float, default=200.0, metavar="HZ",
                          help="rows of the table per second (default 200)")  # fmt: skip
     command.add_argument("--iterations", type=ranged(int, 1, 100000, ">= 1", "<= 100000"),
@@ -54,10 +55,12 @@ def register(commands) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    speed = actuator_limits("--speed-limit", args.speed_limit, "m/s")
+    force = actuator_limits("--force-limit", args.force_limit, "N")
     manipulator = load_manipulator(args)
     design = exciting_trajectory(
         manipulator, duration=args.duration, harmonics=args.harmonics, period=args.period,
-        speed_limit=args.speed_limit, force_limit=args.force_limit, rate=args.rate,
+        speed_limit=speed, force_limit=force, rate=args.rate,
         iterations=args.iterations, engine=args.engine,
     )  # fmt: skip
     motion = design.motion

@@ -77,8 +77,9 @@ def register(commands) -> None:
     command.set_defaults(run=run, amplitude=None, duration=None, times=None, samples=None)
 
 
-def _limit(option: str, text: str | None, unit: str) -> np.ndarray | None:
-    """The values of a limit option: one or three numbers, each > 0."""
+def actuator_limits(option: str, text: str | None, unit: str) -> np.ndarray | None:
+    """The values of a limit option (one for every actuator, or A,B,C), each > 0; None
+    when the option is not given."""
     if text is None:
         return None
     values = parse_numbers(option, text)
@@ -99,9 +100,9 @@ def table_text(table) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    force = _limit("--force-limit", args.force_limit, "N")
-    speed = _limit("--speed-limit", args.speed_limit, "m/s")
-    acceleration = _limit("--acceleration-limit", args.acceleration_limit, "m/s^2")
+    force = actuator_limits("--force-limit", args.force_limit, "N")
+    speed = actuator_limits("--speed-limit", args.speed_limit, "m/s")
+    acceleration = actuator_limits("--acceleration-limit", args.acceleration_limit, "m/s^2")
     manipulator = load_manipulator(args)
     if force is None and manipulator.limits.force is None:
         raise UsageError(
