@@ -7,6 +7,8 @@ uniform time scaling's and (slow) against an exhaustive search on a coarse grid.
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -38,9 +40,13 @@ def test_coefficients_give_the_forces_at_any_speed_and_acceleration(manipulator,
     path = path_from(helix)
     s = np.linspace(0.0, path.length, 9)
     dynamics = path_dynamics(manipulator, path, s)
-    speed, acceleration = rng.uniform(0.1, 0.8, s.size), rng.uniform(-3.0, 3.0, s.size)
+    speed = rng.uniform(0.1, 0.8, s.size)
     at = path.evaluate(s)
-    for engine in ("compiled", "reference"):
+    # Three accelerations at each grid point (braking, coasting, speeding up), both engines.
+    for engine, acceleration in itertools.product(
+        ("compiled", "reference"),
+        (rng.uniform(-3.0, -0.5, s.size), 0.0 * s, rng.uniform(0.5, 3.0, s.size)),
+    ):
         result = upu3.inverse_dynamics(
             manipulator,
             at.position,
