@@ -240,6 +240,23 @@ def test_the_figure_holds_the_results_arrays():
         assert curves[f"phi21_{name}"].tobytes() == result.joint_position[:, leg, 1].tobytes()
     for k, axis in enumerate("xyz"):
         assert curves[f"M_hold_{axis}"].tobytes() == result.holding_moment[:, k].tobytes()
+    # The operating points (|v32|, |f|) of each actuator, under their envelope: the
+    # staircase's height at each point's speed is at least its force, and its corners are
+    # points of the motion.
+    traces = {trace.name: trace for trace in figure.data if trace.type == "scatter"}
+    for leg, name in enumerate("ABC"):
+        speed, force = np.abs(result.slider_velocity[:, leg]), np.abs(result.force[:, leg])
+        points = traces[f"|f|_{name}"]
+        assert np.array_equal(points.x, speed) and np.array_equal(points.y, force)
+        stair_x, stair_y = np.asarray(traces[f"envelope_{name}"].x), traces[f"envelope_{name}"].y
+        for v, f in zip(speed, force, strict=True):
+            covering = np.asarray(stair_y)[:-1][(stair_x[:-1] <= v) & (v <= stair_x[1:])]
+            assert covering.max() >= f
+        corners = set(zip(stair_x[1:-1:2], stair_y[1:-1:2], strict=True))
+        assert corners <= set(zip(speed, force, strict=True)) and max(stair_y) == force.max()
+    marker = [trace.name for trace in figure.data].index(
+        "operating points |f| against |v32|, and their envelope: now"
+    )
     assert len(figure.frames) == len(times)
     points = upu3.mechanism_points(m, result.joint_position)
     g_index = [trace.name for trace in figure.data].index("G")
@@ -247,6 +264,9 @@ def test_the_figure_holds_the_results_arrays():
         g = frame.data[frame.traces.index(g_index)]
         assert (g.x[0], g.y[0], g.z[0]) == tuple(points.platform_centre[k])
         np.testing.assert_allclose(points.platform_centre[k], result.position[k], atol=1e-12)
+        now = frame.data[frame.traces.index(marker)]
+        assert np.array_equal(now.x, np.abs(result.slider_velocity[k]))
+        assert np.array_equal(now.y, np.abs(result.force[k]))
 
 
 # ------------------------------------------------------------ the page in a real browser
@@ -405,7 +425,7 @@ def test_in_the_browser_the_figure_reads_as_it_should(browser):
         f"() => Object.keys({gd}._fullLayout).filter(k => /^xaxis\\d*$/.test(k))"
         f".map(k => {gd}._fullLayout[k].title.text)"
     )
-    assert len(xtitles) == 7 and set(xtitles) == {"t [s]"}, xtitles
+    assert sorted(xtitles) == ["t [s]"] * 7 + ["|v32| [m/s]"], xtitles
 
     labels = page.page.evaluate(
         # The step labels (plotly's own, and any the page adds), not the current value.

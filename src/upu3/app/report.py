@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..analysis.structure_motion import structural_columns
+from ..dynamics.envelope import operating_envelope
 from ..errors import Upu3Error
 from ..kinematics.bodies import MechanismPoints, mechanism_points
 from ..model.paper import LEG_NAMES
@@ -50,11 +51,40 @@ def _plotly():
 
 @dataclass(frozen=True)
 class Panel:
-    """One time-history subplot: its title, y label and curves ``(name, leg, values (N,))``."""
+    """One subplot: its title, y label and curves ``(name, leg, values (N,))``, against
+    time, or against ``abscissa`` (N, curves) drawn as points (the operating points of
+    the actuators), with ``lines`` ``(name, leg, x, y)`` drawn fixed (their envelope)."""
 
     title: str
     unit: str
     curves: tuple[tuple[str, int, np.ndarray], ...]
+    abscissa: np.ndarray | None = None
+    x_title: str = "t [s]"
+    lines: tuple[tuple[str, int, np.ndarray, np.ndarray], ...] = ()
+
+
+def envelope_panel(run: ReportRun) -> Panel:
+    """The actuators' operating points ``(|v32|, |f|)`` at the samples and each one's
+    envelope, the staircase of :func:`~upu3.dynamics.envelope.operating_envelope`."""
+    result = run.result
+    envelope = operating_envelope(result, run.manipulator)
+    stairs = []
+    for leg, item in enumerate(envelope.actuators):
+        v, f = item.envelope_speed, item.envelope_force
+        # E(v) = f_i on (v_i-1, v_i]: from (0, f_0) across and down each corner to 0.
+        x = np.concatenate([[0.0], np.repeat(v, 2)])
+        y = np.concatenate([np.repeat(f, 2), [0.0]])
+        stairs.append((f"envelope_{item.name}", leg, x, y))
+    return Panel(
+        "operating points |f| against |v32|, and their envelope",
+        "|f| [N]",
+        tuple(
+            (f"|f|_{name}", leg, np.abs(result.force[:, leg])) for leg, name in enumerate(LEG_NAMES)
+        ),
+        abscissa=np.abs(result.slider_velocity),
+        x_title="|v32| [m/s]",
+        lines=tuple(stairs),
+    )
 
 
 def panels(run: ReportRun) -> list[Panel]:
@@ -92,6 +122,7 @@ def panels(run: ReportRun) -> list[Panel]:
             "N m",
             tuple((f"M_hold_{axis}", k, hold[:, k]) for k, axis in enumerate("xyz")),
         ),
+        envelope_panel(run),
         *structural,
     ]
 
@@ -194,7 +225,8 @@ def report_figure(run: ReportRun):
             type(style)(**item) for style, item in zip(styles, body_traces(points, k), strict=True)
         ]
         data += [
-            go.Scatter(x=np.full(values.shape[1], time[k]), y=values[k]) for values in marker_values
+            go.Scatter(x=np.full(values.shape[1], time[k]) if xs is None else xs[k], y=values[k])
+            for xs, values in marker_values
         ]
         frames.append(go.Frame(name=str(k), data=data, traces=body_indices + marker_indices))
     figure.frames = frames
@@ -239,29 +271,40 @@ def _body_styles(go) -> list:
 
 def _add_panels(figure, go, plots: list[Panel], time: np.ndarray, rows: int):
     """Each panel's curves and one marker trace at the animation's time; returns the
-    markers' trace indices and their values, (N, curves) each."""
+    markers' trace indices and their abscissas (None: the time) and values, (N, curves)
+    each."""
     marker_indices, marker_values = [], []
     for index, panel in enumerate(plots):
         row, col = 1 + index // 2, 2 + index % 2
+        xs = panel.abscissa
         for number, (name, colour, values) in enumerate(panel.curves):
+            style = {"color": LEG_COLOURS[colour], "dash": "dot" if number >= 3 else "solid"}
             figure.add_trace(
                 go.Scatter(
-                    x=time,
+                    x=time if xs is None else xs[:, number],
                     y=values,
-                    mode="lines",
+                    mode="lines" if xs is None else "markers",
                     name=name,
-                    line={"color": LEG_COLOURS[colour], "dash": "dot" if number >= 3 else "solid"},
+                    line=style if xs is None else None,
+                    marker=None if xs is None else {"color": LEG_COLOURS[colour], "size": 4},
                     showlegend=False,
-                    hovertemplate=f"{name} = %{{y:.6g}} {panel.unit}<br>t = %{{x:.4g}} s"
-                    "<extra></extra>",
+                    hovertemplate=f"{name} = %{{y:.6g}} {panel.unit}<br>"
+                    + ("t = %{x:.4g} s" if xs is None else f"{panel.x_title} = %{{x:.6g}}")
+                    + "<extra></extra>",
                 ),
                 row=row,
                 col=col,
             )
+        for name, colour, x, y in panel.lines:
+            figure.add_trace(
+                go.Scatter(x=x, y=y, mode="lines", name=name, showlegend=False,
+                           line={"color": LEG_COLOURS[colour], "width": 1}, hoverinfo="skip"),
+                row=row, col=col,
+            )  # fmt: skip
         values = np.stack([values for _, _, values in panel.curves], axis=1)
         figure.add_trace(
             go.Scatter(
-                x=np.full(values.shape[1], time[0]),
+                x=np.full(values.shape[1], time[0]) if xs is None else xs[0],
                 y=values[0],
                 mode="markers",
                 marker={
@@ -278,9 +321,9 @@ def _add_panels(figure, go, plots: list[Panel], time: np.ndarray, rows: int):
             col=col,
         )
         marker_indices.append(len(figure.data) - 1)
-        marker_values.append(values)
+        marker_values.append((xs, values))
         figure.update_yaxes(title_text=panel.unit, row=row, col=col)
-        figure.update_xaxes(title_text="t [s]", title_standoff=2, row=row, col=col)
+        figure.update_xaxes(title_text=panel.x_title, title_standoff=2, row=row, col=col)
     return marker_indices, marker_values
 
 
