@@ -124,3 +124,23 @@ def test_the_reports_envelope_table_is_the_envelope(solved):
         np.testing.assert_allclose(speeds[-1], item.sizing.peak_speed, rtol=1e-5)
         exact = item.at(np.linspace(0.0, 1.0, 11) * item.sizing.peak_speed)
         np.testing.assert_allclose(forces, exact, rtol=1e-5)
+
+
+def test_the_plot_says_by_how_much_the_motion_leaves_the_rating(solved):
+    """Each panel of the envelope figure writes its actuator's count of points outside,
+    the worst excess and where (and the RMS margin), the rating's check's numbers."""
+    from upu3.app.envelope_plots import envelope_figure
+
+    m, result = solved
+    envelope = operating_envelope(result, m)
+    rating = ActuatorRating((0.0, 0.1, 0.2), (40.0, 38.0, 10.0), rms_force=30.0)
+    figure = envelope_figure(envelope, "combined", rating)
+    for panel, check in zip(figure.axes, rating.check(envelope), strict=True):
+        words = " ".join(text.get_text() for text in panel.texts)
+        if check.outside:
+            assert f"{check.outside} points outside, worst +{check.worst_excess:.3g} N" in words
+            assert f"at {check.worst_speed:.3g} m/s" in words
+        else:
+            assert "within the rating" in words
+        assert f"RMS {check.rms_excess:+.3g} N" in words
+    assert sum(check.outside > 0 for check in rating.check(envelope)) >= 1

@@ -24,7 +24,8 @@ def envelope_figure(
     """One panel per actuator: its points ``(|v32|, |f|)``, the envelope's staircase, the
     rated curve and, circled, the points above it."""
     figure, axes = plotting.plt.subplots(1, 3, figsize=(11.0, 3.8), sharey=True)
-    for panel, item, colour in zip(axes, envelope.actuators, COLOURS, strict=True):
+    checks = (None,) * 3 if rating is None else rating.check(envelope)
+    for panel, item, colour, check in zip(axes, envelope.actuators, COLOURS, checks, strict=True):
         speed, force = np.abs(item.speed), np.abs(item.force)
         panel.plot(speed, force, ".", color=colour, markersize=3, label="operating points")
         steps_v = np.concatenate([[0.0], np.repeat(item.envelope_speed, 2)])
@@ -38,6 +39,16 @@ def envelope_figure(
                     speed[outside], force[outside], "o", mfc="none", color="#e67e22",
                     markersize=6, label="outside the rating",
                 )  # fmt: skip
+        if check is not None:  # by how much: the worst point, and the RMS force's margin
+            words = (
+                f"{check.outside} points outside, worst +{check.worst_excess:.3g} N\n"
+                f"at {check.worst_speed:.3g} m/s"
+                if check.outside
+                else "within the rating"
+            )
+            words += f"; RMS {check.rms_excess:+.3g} N against the rated"
+            panel.text(0.98, 0.97, words, transform=panel.transAxes, ha="right", va="top",
+                       fontsize=7, color="#e67e22" if check.outside else "black")  # fmt: skip
         panel.set_title(f"actuator {item.name}", fontsize=10)
         panel.set_xlabel("slider speed $|v_{32}|$ [m/s]")
         panel.set_xlim(left=0.0)
