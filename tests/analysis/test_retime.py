@@ -166,6 +166,7 @@ def _exhaustive_duration(dynamics, grid, force, speed, levels):
         for end, state in ((i, x), (i + 1, x_next)):
             for j in range(3):
                 f = a[end, j] * u + b[end, j] * state + c[end, j]
+                f = f + dynamics.viscous_force[end, j] * np.sqrt(state)
                 ok &= np.abs(f) <= force
         with np.errstate(divide="ignore"):
             cost = np.where(ok, 2 * step / (np.sqrt(x) + np.sqrt(x_next)), np.inf)

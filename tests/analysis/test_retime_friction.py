@@ -1,9 +1,11 @@
-"""Retiming with the actuators' Coulomb friction and the file's force limit (issue 23):
-the coefficients against the inverse dynamics with friction (both engines), the retimed
-and the uniformly scaled motions against the force limit when solved with friction,
-viscous friction refused, and ``[limits] force`` as the default of ``force_limit``."""
+"""Retiming with the actuators' Coulomb and viscous friction and the file's force limit
+(issue 23): the coefficients against the inverse dynamics with friction (both engines),
+the retimed and the uniformly scaled motions against the force limit when solved with
+friction, and ``[limits] force`` as the default of ``force_limit``."""
 
 from __future__ import annotations
+
+import json
 
 import numpy as np
 import pytest
@@ -16,6 +18,7 @@ from upu3.errors import MotionError
 from upu3.motion.path_curve import path_from
 
 COULOMB = (3.0, 5.0, 4.0)  # N, actuators A, B, C
+VISCOUS = (40.0, 60.0, 30.0)  # N s/m, actuators A, B, C
 
 
 @pytest.fixture(scope="module")
@@ -66,6 +69,16 @@ def test_retimed_with_coulomb_friction_meets_the_limit_solved_with_it(rubbing):
         retime(rubbing, combined, force_limit=43.5, gridpoints=40)  # above the bodies' 43.4 N
 
 
+@pytest.mark.parametrize("viscous", [0.0, VISCOUS])
+def test_at_a_sharp_corner_the_stop_meets_the_limit_without_friction(viscous):
+    """At a corner G stops: the row there has the braking acceleration and no friction
+    (sign(0) = 0), so the limit holds for the rigid bodies' force alone (it was held with
+    the friction, which helped the braking: 61.46 N for a limit of 60 N)."""
+    m = upu3.Manipulator(coulomb_friction=COULOMB, viscous_friction=viscous)
+    corners = upu3.WaypointMotion([[0, 0, 1.1], [0.05, 0, 1.1], [0.05, 0.05, 1.1]], [1.0, 1.0])
+    _check_retimed(m, corners, FORCE, speed=0.3, gridpoints=60)
+
+
 def test_the_uniform_scaling_with_coulomb_friction_just_meets_the_limit(rubbing):
     """At the uniform duration, the motion's own timing law scaled (velocities / k,
     accelerations / k^2) needs exactly the force limit somewhere, friction included."""
@@ -79,13 +92,77 @@ def test_the_uniform_scaling_with_coulomb_friction_just_meets_the_limit(rubbing)
     assert np.max(np.abs(result.force)) == pytest.approx(FORCE, rel=1e-9)
 
 
-def test_viscous_friction_is_refused_naming_it():
-    wet = upu3.Manipulator(viscous_friction=2.0, coulomb_friction=1.0)
+@pytest.fixture(scope="module")
+def wet():
+    return upu3.Manipulator(viscous_friction=VISCOUS, coulomb_friction=COULOMB)
+
+
+def test_viscous_friction_is_the_term_in_the_path_speed(wet, rng):
+    """f = a s'' + b s'^2 + c + d s' with d = viscous w: against the inverse dynamics
+    with both frictions (both engines) at three speeds a grid point."""
+    helix = upu3.HelixMotion((0.0, 0.0, 1.1), 0.05, 0.75, 0.03, 2.0)
+    path = path_from(helix)
+    s = np.linspace(0.0, path.length, 9)
+    dynamics = path_dynamics(wet, path, s)
+    np.testing.assert_allclose(dynamics.viscous_force, np.array(VISCOUS) * dynamics.slider_rate)
+    at = path.evaluate(s)
+    acceleration = rng.uniform(-3.0, 3.0, s.size)
+    for speed in (np.full(s.size, 1e-3), rng.uniform(0.05, 0.3, s.size), np.full(s.size, 0.8)):
+        for engine in ("compiled", "reference"):
+            result = upu3.inverse_dynamics(
+                wet,
+                at.position,
+                at.tangent * speed[:, None],
+                at.curvature * speed[:, None] ** 2 + at.tangent * acceleration[:, None],
+                reactions=False,
+                engine=engine,
+            )
+            force = (
+                dynamics.force_acceleration * acceleration[:, None]
+                + dynamics.force_speed * speed[:, None] ** 2
+                + dynamics.static_force
+                + dynamics.viscous_force * speed[:, None]
+            )
+            np.testing.assert_allclose(result.force, force, rtol=1e-11, atol=1e-11 * FORCE)
+
+
+def test_retimed_with_viscous_friction_meets_the_limits_solved_with_it(wet, rubbing):
+    """Solved afterwards with both frictions (both engines), the retimed table stays
+    within the limits with one active almost everywhere, below the uniform scaling's
+    duration; the viscous friction costs time over the Coulomb friction alone."""
+    combined = upu3.paper_motion("combined", wet)
+    table, _ = _check_retimed(wet, combined, FORCE, speed=0.3, gridpoints=50)
+    dry = retime(rubbing, combined, force_limit=FORCE, speed_limit=0.3, gridpoints=50)
+    assert table.duration > dry.duration
+
+
+def test_the_uniform_scaling_with_viscous_friction_just_meets_the_limit(wet):
+    """At the uniform duration the scaled motion (velocities / k, accelerations / k^2,
+    the viscous force with the velocities) needs exactly the force limit somewhere."""
     motion = upu3.paper_motion("vertical", wet)
-    with pytest.raises(MotionError, match=r"actuators.viscous = 2.0 N s/m: retime takes Coulomb"):
-        retime(wet, motion, force_limit=FORCE)
-    with pytest.raises(MotionError, match=r"actuators.viscous"):
-        uniform_duration(wet, motion, force_limit=FORCE)
+    duration = uniform_duration(wet, motion, force_limit=FORCE, samples=200)
+    k = duration / motion.duration
+    state = motion.evaluate(np.linspace(0.0, motion.duration, 200))
+    result = upu3.inverse_dynamics(
+        wet, state.position, state.velocity / k, state.acceleration / k**2, reactions=False
+    )
+    assert np.max(np.abs(result.force)) == pytest.approx(FORCE, rel=1e-9)
+    assert duration > uniform_duration(upu3.Manipulator(coulomb_friction=COULOMB), motion,
+                                       force_limit=FORCE, samples=200)  # fmt: skip
+
+
+@pytest.mark.slow
+def test_with_viscous_friction_the_duration_is_the_best_an_exhaustive_search_finds(wet):
+    from test_retime import _exhaustive_duration
+
+    combined = upu3.paper_motion("combined", wet)
+    path = path_from(combined)
+    grid = np.linspace(0.0, path.length, 13)
+    dynamics = path_dynamics(wet, path, grid)
+    table = retime(wet, path, force_limit=FORCE, speed_limit=0.3, gridpoints=13)
+    searched = _exhaustive_duration(dynamics, grid, FORCE, 0.3, levels=1500)
+    assert table.duration <= searched * (1 + 1e-9)
+    assert searched <= table.duration * 1.01
 
 
 def test_the_files_force_limit_is_the_default(capsys, tmp_path):
@@ -125,3 +202,16 @@ def test_the_files_force_limit_bounds_the_excitation():
     kept = upu3.exciting_trajectory(held, **options).motion
     result = upu3.solve_motion(held, kept, kept.time, reactions=False)
     assert np.max(np.abs(result.force)) <= limit
+
+
+def test_the_command_retimes_a_file_with_viscous_friction(capsys, tmp_path):
+    """`upu3 retime --config` with `[actuators] viscous`: retimed (it was refused), slower
+    than without the friction."""
+    config = tmp_path / "wet.toml"
+    config.write_text(f"[actuators]\nviscous = {list(VISCOUS)}\n")
+    argv = ["retime", "--case", "vertical", "--force-limit", "60", "--gridpoints", "30"]
+    status, wet, err = run(capsys, *argv, "--config", str(config), "--format", "json")
+    assert status == 0, err
+    status, dry, err = run(capsys, *argv, "--format", "json")
+    assert status == 0, err
+    assert json.loads(wet)["duration"] > json.loads(dry)["duration"]

@@ -32,7 +32,7 @@ from ..errors import LimitError, MotionError, SingularPoseError, UnreachablePose
 from ..model.manipulator import Manipulator
 from ..motion.table import TableMotion
 from .clearance import leg_clearance
-from .retime import limit_vector
+from .path_limits import limit_vector
 
 __all__ = ["ExcitingTrajectory", "base_condition", "exciting_trajectory"]
 

@@ -12,8 +12,9 @@ obtains these exactly from the solver at three states of each grid point (rest; 
 Coulomb friction (``[actuators] coulomb``) adds ``coulomb_i sign(v32_i)`` to each force;
 along a forward motion (``s_dot > 0``, rest to rest) ``sign(v32_i) = sign(w_i(s))``, a
 function of ``s`` alone, so it belongs to ``c(s)``. Viscous friction (``viscous_i v32_i =
-viscous_i w_i s_dot``) is linear in ``s_dot``, outside that form (and TOPP-RA's
-constraints, linear in ``s_ddot`` and ``s_dot^2``): a manipulator with it is refused.
+viscous_i w_i s_dot``) adds ``d(s) s_dot``, ``d = viscous w``: linear in ``s_dot``, not in
+``s_dot^2``, so a manipulator with it is retimed by the exact stages of
+:mod:`upu3.analysis.topp_viscous` instead of TOPP-RA's linear programs.
 """
 
 from __future__ import annotations
@@ -32,7 +33,9 @@ from ..motion.base import Motion
 from ..motion.path import Path
 from ..motion.path_curve import path_from
 from ..motion.table import TableMotion
+from .path_limits import coulomb_along, default_force, limit_vector
 from .topp import InfeasibleError, time_optimal
+from .topp_viscous import time_optimal_viscous
 
 DEFAULT_GRIDPOINTS = 200
 
@@ -53,6 +56,7 @@ class PathDynamics:
     slider_rate: np.ndarray  # w(s), dimensionless
     slider_acceleration_gain: np.ndarray  # dimensionless
     slider_speed_gain: np.ndarray  # 1/m
+    viscous_force: np.ndarray  # d(s), N per m/s of s_dot: viscous_i w_i(s)
 
 
 def path_dynamics(
@@ -62,17 +66,15 @@ def path_dynamics(
     ``path`` at ``arc_length`` (N,) m, from three solves of the recursive method (eqs.
     12-17): at rest (``c``), at ``s_ddot = 1`` (``a + c``) and at ``s_dot = 1`` (``b +
     c``); exact, the forces being affine in ``s_ddot`` and in ``s_dot^2``. The actuators'
-    Coulomb friction is in ``c``, for a forward motion (``s_dot > 0``; see the module).
+    Coulomb friction is in ``c``, for a forward motion (``s_dot > 0``; see the module),
+    their viscous friction in ``d``: ``f = a s_ddot + b s_dot^2 + c + d s_dot``.
 
     Raises
     ------
     MotionError
-        Viscous friction in the manipulator (``[actuators] viscous`` > 0), outside the form.
-    MotionError
         A grid point of the path out of reach, singular or beyond a joint limit, with its
         arc length and the solver's reason.
     """
-    refuse_viscous(manipulator)
     samples = path.evaluate(arc_length)
     p, t, k = samples.position, samples.tangent, samples.curvature
     zero = np.zeros_like(p)
@@ -93,39 +95,22 @@ def path_dynamics(
     accelerating, coasting = moving.force[:n], moving.force[n:]
     rate = moving.slider_velocity[n:]  # w(s), the slider speed at s_dot = 1
     # The solver's coasting force holds the friction at v32 = w: Coulomb's is c's
-    # (the same at every s_dot > 0), none of it b's.
+    # (the same at every s_dot > 0), the viscous d's (at s_dot = 1), none of it b's.
     friction = coulomb_along(manipulator, rate)
+    viscous = np.broadcast_to(np.asarray(manipulator.viscous_friction, dtype=float), (3,))
+    viscous_force = viscous * rate
     slider_acc = moving.slider_acceleration
     return PathDynamics(
         arc_length=samples.arc_length,
         position=p,
         force_acceleration=accelerating - c,
-        force_speed=coasting - friction - c,
+        force_speed=coasting - friction - viscous_force - c,
         static_force=c + friction,
         slider_rate=rate,
         slider_acceleration_gain=slider_acc[:n] - rest.slider_acceleration,
         slider_speed_gain=slider_acc[n:] - rest.slider_acceleration,
+        viscous_force=viscous_force,
     )
-
-
-def refuse_viscous(manipulator: Manipulator) -> None:
-    """Refuse viscous friction: ``viscous * w(s) s_dot`` is not of the form
-    ``a s_ddot + b s_dot^2 + c`` the time-optimal timing needs."""
-    viscous = np.broadcast_to(np.asarray(manipulator.viscous_friction, dtype=float), (3,))
-    if np.any(viscous > 0.0):
-        raise MotionError(
-            f"actuators.viscous = {show(manipulator.viscous_friction)} N s/m: retime takes "
-            "Coulomb friction only (a viscous force is linear in the path speed, outside "
-            "the form f = a s'' + b s'^2 + c); set viscous = 0 to retime"
-        )
-
-
-def coulomb_along(manipulator: Manipulator, slider_rate: np.ndarray) -> np.ndarray:
-    """The actuators' Coulomb friction along a forward motion of the path,
-    ``coulomb_i sign(w_i(s))`` (N, 3), N, from ``slider_rate`` ``w = dlambda32/ds``
-    (N, 3): the sign of the slider speed ``v32 = w s_dot`` while ``s_dot > 0``."""
-    coulomb = np.broadcast_to(np.asarray(manipulator.coulomb_friction, dtype=float), (3,))
-    return coulomb * np.sign(slider_rate)  # as upu3.dynamics.friction, sign(0) = 0
 
 
 def _at(error: Exception, samples: Any) -> str:
@@ -138,36 +123,6 @@ def _at(error: Exception, samples: Any) -> str:
         s, g = float(samples.arc_length[k]), samples.position[k].tolist()
         return f"at s = {show(s)} m (G at {g!r}): {detail}"
     return text
-
-
-def default_force(manipulator: Manipulator, force_limit: Any) -> Any:
-    """``force_limit``, or when it is None the manipulator's ``limits.force`` (N; None
-    when its file has no ``[limits] force``)."""
-    return manipulator.limits.force if force_limit is None else force_limit
-
-
-def limit_vector(name: str, value: Any, unit: str, required: bool = False) -> np.ndarray:
-    """A limit per actuator, (3,): one number for all or three (A, B, C), each finite and
-    > 0; None is no limit (``inf``) unless ``required``."""
-    if value is None:
-        if required:
-            raise MotionError(
-                f"{name}: required ({unit}, a number or one per actuator A, B, C)"
-                + (", or [limits] force in the manipulator file" if name == "force_limit" else "")
-            )
-        return np.full(3, math.inf)
-    try:
-        array = np.broadcast_to(np.asarray(value, dtype=float), (3,)).copy()
-    except (TypeError, ValueError):
-        raise MotionError(
-            f"{name} = {show(value)}: expected a number or 3 numbers (A, B, C), {unit}"
-        ) from None
-    for j, item in enumerate(array):
-        if not (math.isfinite(item) and item > 0.0):
-            which = "" if np.ndim(value) == 0 else f"[{j}]"
-            shown = value if np.ndim(value) == 0 else np.asarray(value).ravel()[j]
-            raise MotionError(f"{name}{which} = {show(shown)}: must be a finite number > 0 {unit}")
-    return array
 
 
 def _grid(path: Path, gridpoints: int) -> list[tuple[Path, np.ndarray]]:
@@ -204,16 +159,20 @@ def _check_static(
         )
 
 
-def _bands(dynamics: PathDynamics, force: np.ndarray, acceleration: np.ndarray):
-    """The limits as TOPP-RA's gains (N, M, 2) and bands (N, M, 2)."""
+def _bands(dynamics: PathDynamics, force: np.ndarray, acceleration: np.ndarray, static: np.ndarray):
+    """The limits as gains (N, M, 3), of ``s_ddot``, ``s_dot^2`` and ``s_dot``, and bands
+    (N, M, 2), with ``static`` (N, 3) the forces at ``s_dot = s_ddot = 0``, N."""
+    zero = np.zeros_like(dynamics.viscous_force)
     gains = np.concatenate(
         [
-            np.stack([dynamics.force_acceleration, dynamics.force_speed], -1),
-            np.stack([dynamics.slider_acceleration_gain, dynamics.slider_speed_gain], -1),
+            np.stack(
+                [dynamics.force_acceleration, dynamics.force_speed, dynamics.viscous_force], -1
+            ),
+            np.stack([dynamics.slider_acceleration_gain, dynamics.slider_speed_gain, zero], -1),
         ],
         axis=1,
     )
-    c = dynamics.static_force
+    c = static
     bands = np.concatenate(
         [
             np.stack([-force - c, force - c], -1),
@@ -235,7 +194,11 @@ def _row_controls(
     after = np.concatenate([control, control[-1:]])  # the interval starting there
 
     def nearness(u: np.ndarray) -> np.ndarray:
-        value = gains[..., 0] * u[:, None] + gains[..., 1] * x[:, None]
+        value = (
+            gains[..., 0] * u[:, None]
+            + gains[..., 1] * x[:, None]
+            + gains[..., 2] * np.sqrt(x)[:, None]
+        )
         with np.errstate(invalid="ignore"):  # |f| / F: the band's centre is -c, its half F
             share = np.abs(value - bands.mean(-1)) / (0.5 * (bands[..., 1] - bands[..., 0]))
         return np.max(np.where(np.isfinite(share), share, 0.0), axis=1)
@@ -259,7 +222,7 @@ def retime(
     ----------
     manipulator : Manipulator
         The mechanism; the forces are the recursive method's (eqs. 12-17), with the
-        actuators' Coulomb friction (viscous friction is refused; see the module).
+        actuators' Coulomb and viscous friction (see the module).
     path : Path or Motion
         The geometry (:func:`~upu3.path_from`); a motion is turned into its path.
     force_limit : float or sequence of 3 floats, optional
@@ -298,11 +261,19 @@ def retime(
     for index, (piece, grid) in enumerate(_grid(path, gridpoints)):
         dynamics = path_dynamics(manipulator, piece, grid, engine=engine)
         _check_static(dynamics, force, offset, bool(np.any(manipulator.coulomb_friction)))
-        gains, bands = _bands(dynamics, force, acceleration)
+        # At both ends of a piece G is at rest (x = 0): no Coulomb friction there (sign(0)
+        # = 0, as the solver has it), only the rigid bodies' force with the acceleration
+        # that starts or stops the motion.
+        static = dynamics.static_force.copy()
+        static[[0, -1]] -= coulomb_along(manipulator, dynamics.slider_rate[[0, -1]])
+        gains, bands = _bands(dynamics, force, acceleration, static)
         with np.errstate(divide="ignore"):
             speed_bound = np.min((speed / np.abs(dynamics.slider_rate)) ** 2, axis=1)
         try:
-            timing = time_optimal(dynamics.arc_length, gains, bands, speed_bound)
+            if np.any(dynamics.viscous_force):
+                timing = time_optimal_viscous(dynamics.arc_length, gains, bands, speed_bound)
+            else:
+                timing = time_optimal(dynamics.arc_length, gains[..., :2], bands, speed_bound)
         except InfeasibleError as error:
             s = float(dynamics.arc_length[error.grid_index]) + offset
             raise MotionError(f"retime at s = {show(s)} m of the path: {error}") from None
@@ -348,9 +319,10 @@ def uniform_duration(
     ``y = 1 / k^2``, ``f = c + (f_1 - c) y``, ``|v32| = |v32_1| sqrt(y)``, ``|gamma32| =
     |gamma32_1| y``, each limit bounds ``y``; the duration is ``T / sqrt(y_max)``. The
     actuators' Coulomb friction, ``coulomb_i sign(v32_i)``, does not scale (it is part of
-    ``c``); viscous friction is refused, as :func:`retime` refuses it. ``force_limit``
-    defaults to the manipulator's ``limits.force``, as :func:`retime`'s."""
-    refuse_viscous(manipulator)
+    ``c``); their viscous friction ``v = viscous_i v32_1`` scales as the velocities: then
+    ``f = c + v z + (f_1 - c - v) z^2``, ``z = sqrt(y)``, and the force limit bounds ``z``
+    by the first root of ``f = +-F`` from ``z = 0``. ``force_limit`` defaults to the
+    manipulator's ``limits.force``, as :func:`retime`'s."""
     force = limit_vector("force_limit", default_force(manipulator, force_limit), "N", True)
     speed = limit_vector("speed_limit", speed_limit, "m/s")
     acceleration = limit_vector("acceleration_limit", acceleration_limit, "m/s^2")
@@ -373,6 +345,9 @@ def uniform_duration(
     with np.errstate(divide="ignore", invalid="ignore"):
         room = np.where(moving > 0.0, (force - rest) / moving, (-force - rest) / moving)
         room = np.where(moving == 0.0, math.inf, room)
+        viscous = np.broadcast_to(np.asarray(manipulator.viscous_friction, dtype=float), (3,))
+        if np.any(viscous):
+            room = _first_root(moving, viscous * result.slider_velocity, rest, force) ** 2
         bounds = [
             room.min(),
             np.min((speed / np.abs(result.slider_velocity)) ** 2),
@@ -382,3 +357,22 @@ def uniform_duration(
     if not largest > 0.0:
         return math.inf
     return motion.duration / math.sqrt(largest)
+
+
+def _first_root(moving: np.ndarray, viscous: np.ndarray, rest: np.ndarray, force: np.ndarray):
+    """The smallest ``z > 0`` where ``rest + viscous z + (moving - viscous) z^2`` reaches
+    ``+-force`` (N each; ``inf`` where it never does), for each sample and actuator."""
+    quadratic = moving - viscous
+    smallest = np.full(moving.shape, math.inf)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for bound in (force, -force):
+            constant = rest - bound
+            root = np.sqrt(viscous**2 - 4.0 * quadratic * constant)  # nan: no real root
+            linear = np.where(quadratic == 0.0, -constant / viscous, np.nan)
+            for z in (
+                (-viscous - root) / (2.0 * quadratic),
+                (-viscous + root) / (2.0 * quadratic),
+                linear,
+            ):
+                smallest = np.where((z > 0.0) & (z < smallest), z, smallest)
+    return smallest
