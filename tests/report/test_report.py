@@ -255,7 +255,7 @@ def test_the_figure_holds_the_results_arrays():
         corners = set(zip(stair_x[1:-1:2], stair_y[1:-1:2], strict=True))
         assert corners <= set(zip(speed, force, strict=True)) and max(stair_y) == force.max()
     marker = [trace.name for trace in figure.data].index(
-        "operating points |f| against |v32|, and their envelope: now"
+        "operating points |f| by |v32|, envelope: now"
     )
     assert len(figure.frames) == len(times)
     points = upu3.mechanism_points(m, result.joint_position)

@@ -76,7 +76,7 @@ def envelope_panel(run: ReportRun) -> Panel:
         y = np.concatenate([np.repeat(f, 2), [0.0]])
         stairs.append((f"envelope_{item.name}", leg, x, y))
     return Panel(
-        "operating points |f| against |v32|, and their envelope",
+        "operating points |f| by |v32|, envelope",
         "|f| [N]",
         tuple(
             (f"|f|_{name}", leg, np.abs(result.force[:, leg])) for leg, name in enumerate(LEG_NAMES)
@@ -194,6 +194,7 @@ def report_figure(run: ReportRun):
     points = mechanism_points(run.manipulator, run.result.joint_position)
     plots = panels(run)
     rows = (len(plots) + 1) // 2
+    spare = len(plots) % 2 == 1  # an empty cell in the last row, for the legend
     specs = [[{"type": "scene", "rowspan": rows}, {"type": "xy"}, {"type": "xy"}]]
     specs += [[None, {"type": "xy"}, {"type": "xy"}] for _ in range(rows - 1)]
     titles = [""] + [plots[i].title if i < len(plots) else "" for i in range(2 * rows)]
@@ -235,7 +236,11 @@ def report_figure(run: ReportRun):
         # plotly's toolbar (the modebar) sits in the top margin, right: 40 px left it over
         # the top right panel's title.
         margin={"l": 10, "r": 10, "t": 75, "b": 10},
-        legend={"x": 0.76, "y": 0.2, "yanchor": "top", "font": {"size": 10}},
+        # In the last row's empty cell; with none, in the bottom left corner of the 3-D
+        # view, under the mechanism (drawn in its upper three quarters).
+        legend={"x": 0.76, "y": 0.2, "yanchor": "top", "font": {"size": 10}}
+        if spare
+        else {"x": 0.0, "y": 0.0, "yanchor": "bottom", "font": {"size": 10}},
         scene=_scene_layout(points),
         updatemenus=[play_pause(time)],
         sliders=[time_slider(time)],
