@@ -12,6 +12,7 @@ import numpy as np
 
 from ..conditioning import DEFAULT_LIMITS, ConditionLimits
 from ..dynamics import solve_motion
+from ..dynamics.envelope import ActuatorRating
 from ..dynamics.result import InverseDynamicsResult
 from ..errors import MotionError
 from ..model.manipulator import Manipulator
@@ -40,6 +41,9 @@ class ReportRun:
     free_rotation : bool
         Whether the legs leave the platform's orientation free at some sample (then
         something else must apply the holding moment).
+    rating : ActuatorRating or None
+        A rated force-speed curve to hold each actuator's operating points against
+        (``upu3 report --actuator FILE.toml``), or None.
     """
 
     manipulator: Manipulator
@@ -48,6 +52,7 @@ class ReportRun:
     mobility: MobilityReport
     warnings: tuple[str, ...]
     free_rotation: bool
+    rating: ActuatorRating | None = None
 
 
 def solve_for_report(
@@ -57,6 +62,7 @@ def solve_for_report(
     motion_text: str,
     condition_limits: ConditionLimits = DEFAULT_LIMITS,
     allow_limits: bool = False,
+    rating: ActuatorRating | None = None,
 ) -> tuple[ReportRun, list[warnings.WarningMessage]]:
     """Solve ``motion`` at ``times`` (recursive method, with reactions), recording every
     warning; returns the run and the warnings as caught (for the caller to pass on).
@@ -75,6 +81,8 @@ def solve_for_report(
         When to warn about and when to refuse a near-singular pose.
     allow_limits : bool
         Warn, rather than refuse, at a pose beyond the manipulator's joint limits.
+    rating : ActuatorRating or None
+        A rated force-speed curve the report holds the operating points against.
 
     Raises
     ------
@@ -108,7 +116,7 @@ def solve_for_report(
             f"on the platform, up to {peak:.4g} N m (panel 'holding moment'; M_yaw in "
             "`upu3 solve`)"
         )
-    run = ReportRun(manipulator, motion_text, result, report, tuple(said), free)
+    run = ReportRun(manipulator, motion_text, result, report, tuple(said), free, rating)
     return run, list(caught)
 
 

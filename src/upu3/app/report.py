@@ -30,6 +30,7 @@ from .report_controls import (
 
 EXTRA_HINT = "pip install 'upu3[report]'"
 LEG_COLOURS = ("#1f4e9c", "#d1495b", "#2a9d55")
+RATING_COLOUR = "#7d3c98"  # the rated curve, as upu3 plot --quantities envelope draws it
 DIV_ID = "upu3-report"
 _AXIS_LENGTH = 0.12  # m, drawn length of each universal joint's axes
 
@@ -53,19 +54,21 @@ def _plotly():
 class Panel:
     """One subplot: its title, y label and curves ``(name, leg, values (N,))``, against
     time, or against ``abscissa`` (N, curves) drawn as points (the operating points of
-    the actuators), with ``lines`` ``(name, leg, x, y)`` drawn fixed (their envelope)."""
+    the actuators), with ``lines`` ``(name, colour, dash, x, y)`` drawn fixed (their
+    envelope, a rating)."""
 
     title: str
     unit: str
     curves: tuple[tuple[str, int, np.ndarray], ...]
     abscissa: np.ndarray | None = None
     x_title: str = "t [s]"
-    lines: tuple[tuple[str, int, np.ndarray, np.ndarray], ...] = ()
+    lines: tuple[tuple[str, str, str, np.ndarray, np.ndarray], ...] = ()
 
 
 def envelope_panel(run: ReportRun) -> Panel:
     """The actuators' operating points ``(|v32|, |f|)`` at the samples and each one's
-    envelope, the staircase of :func:`~upu3.dynamics.envelope.operating_envelope`."""
+    envelope, the staircase of :func:`~upu3.dynamics.envelope.operating_envelope`; with
+    the run's rating, its rated curve, down to 0 at its last speed (nothing faster)."""
     result = run.result
     envelope = operating_envelope(result, run.manipulator)
     stairs = []
@@ -74,7 +77,11 @@ def envelope_panel(run: ReportRun) -> Panel:
         # E(v) = f_i on (v_i-1, v_i]: from (0, f_0) across and down each corner to 0.
         x = np.concatenate([[0.0], np.repeat(v, 2)])
         y = np.concatenate([np.repeat(f, 2), [0.0]])
-        stairs.append((f"envelope_{item.name}", leg, x, y))
+        stairs.append((f"envelope_{item.name}", LEG_COLOURS[leg], "solid", x, y))
+    if run.rating is not None:
+        speed, force = run.rating.speed, run.rating.force
+        x, y = np.array([*speed, speed[-1]]), np.array([*force, 0.0])
+        stairs.append(("rating", RATING_COLOUR, "dash", x, y))
     return Panel(
         "operating points |f| by |v32|, envelope",
         "|f| [N]",
@@ -300,10 +307,10 @@ def _add_panels(figure, go, plots: list[Panel], time: np.ndarray, rows: int):
                 row=row,
                 col=col,
             )
-        for name, colour, x, y in panel.lines:
+        for name, colour, dash, x, y in panel.lines:
             figure.add_trace(
                 go.Scatter(x=x, y=y, mode="lines", name=name, showlegend=False,
-                           line={"color": LEG_COLOURS[colour], "width": 1}, hoverinfo="skip"),
+                           line={"color": colour, "width": 1, "dash": dash}, hoverinfo="skip"),
                 row=row, col=col,
             )  # fmt: skip
         values = np.stack([values for _, _, values in panel.curves], axis=1)

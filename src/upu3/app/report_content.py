@@ -99,6 +99,26 @@ def envelope_rows(
     ]
 
 
+def rating_html(run: ReportRun) -> str:
+    """The run's rating, when given: its rated curve and, per actuator, what ``upu3 size
+    --actuator`` says of it (:meth:`~upu3.dynamics.envelope.RatingCheck.verdict`)."""
+    rating = run.rating
+    if rating is None:
+        return ""
+    checks = rating.check(operating_envelope(run.result, run.manipulator))
+    forces = ", ".join(f"{f:.6g}" for f in rating.force)
+    speeds = ", ".join(f"{v:.6g}" for v in rating.speed)
+    items = "".join(
+        f"<li>actuator {check.name}: {html.escape(check.verdict(len(run.result)))}</li>"
+        for check in checks
+    )
+    return (
+        f'<p id="rating-curve">Against the rating (--actuator, dashed in the figure): '
+        f"|f| = {forces} N at |v32| = {speeds} m/s, linear between, nothing faster; RMS "
+        f'force {rating.rms_force:.6g} N.</p>\n<ul id="rating">{items}</ul>\n'
+    )
+
+
 _UNITS = {
     "base_radius": "m",
     "platform_radius": "m",
@@ -251,6 +271,7 @@ def report_page(run: ReportRun, figure_html: str, title: str) -> str:
         "<h2>Operating envelope</h2>\n<p>The largest |f| each actuator needs at a slider "
         "speed or faster: the curve its drive must cover.</p>\n"
         f"{envelope}\n"
+        f"{rating_html(run)}"
         f"{structure}"
         f"<h2>Mobility</h2>\n<pre>{html.escape(run.mobility.verdict())}</pre>\n"
         f"<h2>Manipulator</h2>\n{parameters}\n"

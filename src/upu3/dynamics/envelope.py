@@ -167,6 +167,21 @@ class RatingCheck:
         """The JSON object, SI units."""
         return {key: getattr(self, key) for key in self.__dataclass_fields__ if key != "name"}
 
+    def verdict(self, samples: int) -> str:
+        """The check in words, of ``samples`` operating points (``upu3 size --actuator``
+        and ``upu3 report --actuator`` say it): ``"3 of 61 points outside, worst 4.2 N
+        above it at 0.12 m/s (42 N); RMS -3.1 N against the rated RMS force (within)"``."""
+        if self.outside == 0 and self.rms_excess <= 0.0:
+            where = "within the rating"
+        else:
+            where = (
+                f"{self.outside} of {samples} points outside, worst "
+                f"{self.worst_excess:.6g} N above it at {self.worst_speed:.6g} m/s "
+                f"({self.worst_force:.6g} N)"
+            )
+        rms = "above" if self.rms_excess > 0.0 else "within"
+        return f"{where}; RMS {self.rms_excess:+.6g} N against the rated RMS force ({rms})"
+
 
 @dataclass(frozen=True)
 class ActuatorRating:

@@ -8,6 +8,7 @@ import argparse
 import warnings
 
 from ...analysis.report_run import solve_for_report
+from ...dynamics.envelope import ActuatorRating
 from ...io.output import open_output
 from ...motion.base import Motion
 from ...motion.cosine import CosineMotion
@@ -32,8 +33,10 @@ def register(commands) -> None:
         "(time slider, play/pause, a camera you can turn) beside the actuator forces and "
         "powers, slider position, velocity and acceleration, joint angles and the holding "
         "moment, each with a marker at the animation's time; the sizing table, the "
-        "manipulator's parameters and every warning of the solve. Needs the extra "
-        "upu3[report] (plotly).",
+        "manipulator's parameters and every warning of the solve; with --actuator, a "
+        "rated force-speed curve drawn beside the operating points and, per actuator, "
+        "where the motion leaves it and by how much (as upu3 size --actuator). Needs the "
+        "extra upu3[report] (plotly).",
     )
     add_model_options(report)
     add_motion_options(  # this command's own default number of samples
@@ -49,12 +52,21 @@ def register(commands) -> None:
         metavar="FILE.html",
         help="the page, written complete or not at all (default report.html; '-': stdout)",
     )
+    report.add_argument(
+        "--actuator",
+        metavar="FILE.toml",
+        help="a rated force-speed curve ([rating] speed = [...] m/s, force = [...] N, "
+        "rms_force N): drawn in the envelope panel, and each actuator's points outside it, "
+        "the worst excess and its speed and the RMS margin said under the envelope table",
+    )
     report.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from ..report import render_report  # plotly, only when a report is made
 
+    # The rating file is read before the work (a bad one is refused, nothing written).
+    rating = None if args.actuator is None else ActuatorRating.from_toml(args.actuator)
     inputs = RunInputs.from_args(args, default_samples=REPORT_SAMPLES)
     case, motion, times = inputs.case, inputs.motion, inputs.times
     option = inputs.sample_option()
@@ -67,7 +79,12 @@ def run(args: argparse.Namespace) -> int:
         )
     with inputs.suggesting_fit():
         run, caught = solve_for_report(
-            inputs.manipulator, motion, times, _motion_text(case, motion), **inputs.options
+            inputs.manipulator,
+            motion,
+            times,
+            _motion_text(case, motion),
+            rating=rating,
+            **inputs.options,
         )
     page = render_report(run, "upu3 report: " + (case or "motion"))
     with open_output(args.output, "w", option="-o") as stream:

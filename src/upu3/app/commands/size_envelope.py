@@ -49,17 +49,5 @@ def envelope_output(
             for v, f in zip(speeds, item.at(speeds), strict=True):
                 lines.append(f"{item.name:<8}  {v:11.6g}  {f:9.6g}")
     for check in checks:
-        if check.outside == 0 and check.rms_excess <= 0.0:
-            verdict = "within the rating"
-        else:
-            verdict = (
-                f"{check.outside} of {len(result.time)} points outside, worst "
-                f"{check.worst_excess:.6g} N above it at {check.worst_speed:.6g} m/s "
-                f"({check.worst_force:.6g} N)"
-            )
-        rms = "above" if check.rms_excess > 0.0 else "within"
-        lines.append(
-            f"rating {check.name}: {verdict}; RMS {check.rms_excess:+.6g} N against the rated "
-            f"RMS force ({rms})"
-        )
+        lines.append(f"rating {check.name}: {check.verdict(len(result.time))}")
     return "\n".join(lines) + "\n"
