@@ -163,6 +163,7 @@ def test_the_page_parses_and_fetches_nothing(report_file):
     assert "MathJax.js" not in text and "cdn.plot.ly/plotly" not in text.split("<script")[0]
     ids = {attrs.get("id") for _, attrs in parser.tags}
     assert {"upu3-report", "sizing", "envelope", "parameters", "warnings"} <= ids
+    assert "rating" not in ids  # no --actuator, no rating (tests/report/test_report_rating.py)
 
 
 def test_the_page_shows_the_warnings_sizing_and_parameters(report_file):

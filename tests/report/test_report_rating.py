@@ -82,9 +82,6 @@ def test_the_page_says_where_each_actuator_leaves_the_rating(capsys, tmp_path):
             assert float(worst.group(3)) == pytest.approx(excess.max(), rel=1e-5)
             assert float(worst.group(4)) == pytest.approx(v[np.argmax(excess)], rel=1e-5)
     assert any(check.outside for check in checks) and "|f| = 40, 38, 10 N" in text
-    status, out, err = run(capsys, *argv)  # without --actuator: no rating on the page
-    assert status == 0, err
-    assert 'id="rating"' not in page.read_text(encoding="utf-8")
 
 
 @pytest.mark.parametrize(
