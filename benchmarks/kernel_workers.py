@@ -74,7 +74,7 @@ _ARITHMETIC = re.compile(
 
 def worker_asm() -> dict:
     """The arithmetic instructions of the recursive block loop (the kernel's
-    ``blocks._recursive_block``, compiled alone as the batch inlines it). Its basic blocks
+    ``blocks._recursive_block``, the function the batch calls). Its basic blocks
     with packed instructions are the vectorized loop: how many of their arithmetic
     instructions are packed (several samples each), how many scalar; and how many scalar
     ones the rest holds (LLVM's scalar copy of the loop, run only if the arrays overlap)."""

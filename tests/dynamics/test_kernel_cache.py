@@ -1,5 +1,5 @@
 """numba's cache of the compiled kernel is keyed on the kernel's sources: a changed
-per-sample function (inlined into the entry points, in another file) is compiled anew,
+per-sample function (called by the entry points, in another file) is compiled anew,
 and no file of the package is touched to make it so."""
 
 from __future__ import annotations
@@ -8,6 +8,8 @@ import shutil
 import subprocess
 import sys
 from pathlib import Path
+
+import numpy as np
 
 import upu3
 from upu3.dynamics import kernel
@@ -61,3 +63,29 @@ def test_a_changed_per_sample_function_changes_numbas_cache_key(tmp_path):
         tmp_path / "changed/upu3/dynamics/kernel/loops.py"
     ).read_text()
     assert stamps == {path: path.stat().st_mtime_ns for path in stamps}  # no file touched
+
+
+def _read_only(array):
+    view = array.view()
+    view.flags.writeable = False
+    return view
+
+
+def test_an_entry_point_is_compiled_once_for_read_only_and_writeable_arrays(paper_manipulator):
+    # One signature (read-only inputs) serves both: a writeable array converts to it.
+    m = paper_manipulator
+    s = upu3.paper_motion("combined", m).evaluate(np.linspace(0.0, 3.0, 4))
+    p, v, a = (np.ascontiguousarray(x) for x in (s.position, s.velocity, s.acceleration))
+    packed = kernel.PackedModel.from_model(m.model).array
+    forces = []
+    for kind in (np.array, _read_only):  # writeable, then read-only (as a result's arrays)
+        for model in (packed, packed.copy()):  # read-only (cached) and writeable (a sweep's)
+            forces.append(upu3.inverse_dynamics(m, kind(p), kind(v), kind(a)).force)
+            one = np.empty(3)
+            kernel.compiled()["recursive_one"](
+                model, kind(p[1]), kind(v[1]), kind(a[1]), one, kernel.new_report()
+            )
+            assert one.tobytes() == forces[-1][1].tobytes()
+    assert all(f.tobytes() == forces[0].tobytes() for f in forces)
+    for name in ("recursive", "recursive_one"):
+        assert len(kernel.compiled()[name].overloads) == 1, name

@@ -64,7 +64,20 @@ def machine_code(dispatcher, arguments: tuple):
         return dispatcher
     import numba
 
-    found = overloads.get(tuple(numba.typeof(argument) for argument in arguments))
+    kinds = tuple(numba.typeof(argument) for argument in arguments)
+    found = overloads.get(kinds)
+    if found is None:  # the signature the arguments convert to (a writeable array to a
+        # read-only one: the kernel's entries are compiled for one signature, .kernel)
+        from numba.core.typeconv import Conversion
+
+        context = dispatcher.typingctx
+        for signature, overload in overloads.items():
+            if len(signature) == len(kinds) and all(
+                (context.can_convert(kind, formal) or Conversion.unsafe) <= Conversion.safe
+                for kind, formal in zip(kinds, signature, strict=True)
+            ):
+                found = overload
+                break
     return dispatcher if found is None else found.entry_point
 
 

@@ -11,9 +11,13 @@ connectivity velocities and accelerations (eqs. 5-11) and then the recursive met
 reactions and the holding moment when asked, and the test of the forces against the force
 limit. The model is packed once (:class:`.algebra.PackedModel`).
 
-The per-sample functions are plain Python on floats and tuples, compiled by numba with
-``nogil=True`` (threads share a batch) and ``cache=True``; numba is imported on the
-first call that needs the kernel, so ``import upu3`` stays light. The loops over the
+The per-sample functions are plain Python on floats and tuples, compiled by numba
+(``nogil=True``: threads share a batch), each once, as functions the loops call (LLVM
+inlines the small ones); only the recursive block loop (:mod:`.blocks`) has them
+inlined (numba's ``inline="always"``), since its vectorization needs a loop without
+calls. Each entry point is compiled for one signature and cached (``cache=True``);
+numba is imported on the first call that needs the kernel, so ``import upu3`` stays
+light. The loops over the
 samples are in :mod:`.loops`, the checks and the status report they fill (what the checks
 found and where, :data:`REPORT_SIZE` numbers) in :mod:`.checks`.
 """
@@ -21,9 +25,9 @@ found and where, :data:`REPORT_SIZE` numbers) in :mod:`.checks`.
 from __future__ import annotations
 
 import hashlib
-import inspect
 import threading
 import types
+from pathlib import Path
 
 from .. import _lagrange_generated as generated
 from . import algebra, blocks, checks, lagrange, loops, recursive
@@ -106,17 +110,27 @@ __all__ = [
     "R_NONFINITE",
     "R_VIRTUAL",
     "PackedModel",
+    "ENTRIES",
     "compiled",
     "merge_reports",
     "new_report",
     "rebind",
     "source_key",
+    "structure_signature",
 ]
 
-# The modules of per-sample functions, compiled inlined into the loops of .loops.
+# The modules of per-sample functions, compiled as functions of their own that the loops of
+# .loops call (and, inlined, into the block loop of .blocks).
 MODULES = (algebra, checks, recursive, blocks, lagrange, loops)
-_compiled: dict[str, object] = {}
-_lock = threading.Lock()
+# The entry points by the name callers use, and the function of .loops each is.
+ENTRIES = {
+    "recursive": "recursive_batch",
+    "lagrange": "lagrange_batch",
+    "recursive_one": "recursive_one",
+    "lagrange_one": "lagrange_one",
+    "recursive_samples": "recursive_samples",
+}
+_lock = threading.RLock()
 
 
 def _per_sample() -> dict[str, types.FunctionType]:
@@ -135,29 +149,55 @@ def _per_sample() -> dict[str, types.FunctionType]:
 
 # The plain Python functions, taken before compiled() rebinds their names.
 PER_SAMPLE = _per_sample()
+_sources_digest: list[bytes] = []
+
+
+def _sources() -> bytes:
+    """A hash of the files of :data:`MODULES` and of the generated Lagrange expressions
+    (read once a process: a millisecond)."""
+    if not _sources_digest:
+        digest = hashlib.sha256()
+        for module in (*MODULES, generated):
+            digest.update(f"{module.__name__}\n".encode())
+            digest.update(Path(module.__file__).read_bytes())
+        _sources_digest.append(digest.digest())
+    return _sources_digest[0]
 
 
 def source_key() -> int:
-    """A hash of the sources of every function the entry points inline (the per-sample
-    functions and the generated Lagrange expressions) and of the modules' constants (the
-    packed model's layout, the block size), as a 60-bit integer.
+    """A hash of the sources of every function the entry points call (the files of the
+    per-sample functions and of the generated Lagrange expressions) and of the modules'
+    constants (the packed model's layout, the block size, read at each call), as a 60-bit
+    integer.
 
     The entry points read it (:func:`.loops.entry_points`), so numba's cache, keyed on an
     entry point's bytecode and closure, holds it: a changed per-sample function is
     compiled anew, with no file of the package touched.
     """
-    digest = hashlib.sha256()
+    digest = hashlib.sha256(_sources())
     for module in MODULES:  # the constants the functions read (numba freezes them in)
         for name, value in sorted(vars(module).items()):
             if name.isupper() and type(value) in (int, float, tuple):
                 digest.update(f"{module.__name__}.{name} = {value!r}\n".encode())
-    functions = dict(PER_SAMPLE)
-    functions.update({name: getattr(generated, name) for name in lagrange.GENERATED})
-    for name in sorted(functions):
-        function = functions[name]
-        digest.update(f"{function.__module__}.{name}\n".encode())
-        digest.update(inspect.getsource(getattr(function, "py_func", function)).encode())
     return int(digest.hexdigest()[:15], 16)
+
+
+class _Entries(dict):
+    """The compiled entry points by name (:data:`ENTRIES`), each compiled (or loaded from
+    numba's cache) when first asked for."""
+
+    def __missing__(self, name: str) -> object:
+        with _lock:
+            if name not in self:
+                dispatcher = _dispatchers()[ENTRIES[name]]
+                dispatcher.compile(_signature(ENTRIES[name]))
+                dispatcher.disable_compile()  # other arrays convert to the signature's
+                self[name] = dispatcher
+            return dict.__getitem__(self, name)
+
+
+_compiled = _Entries()
+_jitted: dict[str, object] = {}
 
 
 def compiled() -> dict[str, object]:
@@ -166,17 +206,27 @@ def compiled() -> dict[str, object]:
     and ``"recursive_samples"``, the recursive batch one sample at a time (the blocks'
     comparison, :mod:`.blocks`).
 
-    Compiles on first use (numba caches the machine code, keyed on the kernel's sources
-    (:func:`source_key`), so later processes only load it).
+    Each is compiled when first asked for, for one signature (:func:`_signature`): numba
+    caches its machine code, keyed on the kernel's sources (:func:`source_key`), so later
+    processes only load it. The per-sample functions it calls are compiled with it,
+    each once a process, and are not cached themselves (their code is in the entry's).
     """
-    if _compiled:
-        return _compiled
+    if not _jitted:
+        _dispatchers()  # the modules' names rebound (the benchmark reads blocks' own)
+    return _compiled
+
+
+def _dispatchers() -> dict[str, object]:
+    """numba's dispatchers of the per-sample functions and of the entry points, the
+    modules' names rebound to them (made once; compiled when an entry is)."""
+    if _jitted:
+        return _jitted
     with _lock:
-        if _compiled:
-            return _compiled
+        if _jitted:
+            return _jitted
         import numba
 
-        options = {"cache": True, "nogil": True, "fastmath": False, "error_model": "numpy"}
+        options = {"nogil": True, "fastmath": False, "error_model": "numpy"}
         jitted = {}
         for name in lagrange.GENERATED:
             # A copy bound in .lagrange, so that numba resolves cos, sin there; inlined, so
@@ -184,24 +234,104 @@ def compiled() -> dict[str, object]:
             function = rebind(getattr(generated, name), vars(lagrange))
             jitted[name] = numba.njit(inline="always", **options)(function)
         for name, function in PER_SAMPLE.items():
-            jitted[name] = numba.njit(inline="always", **options)(function)
+            jitted[name] = _plain_arguments(numba.njit(**options)(function))
+        jitted["_recursive_block"] = numba.njit(**options)(_inlined_block(numba, options))
         for name, function in loops.entry_points(source_key()).items():
-            jitted[name] = numba.njit(**options)(function)
+            jitted[name] = numba.njit(cache=True, **options)(function)
         # Every module sees the compiled versions of the names it uses.
         for module in MODULES:
             namespace = vars(module)
             for name in list(namespace):
                 if name in jitted and name != "entry_points":
                     namespace[name] = jitted[name]
-        entries = {
-            "recursive": jitted["recursive_batch"],
-            "lagrange": jitted["lagrange_batch"],
-            "recursive_one": jitted["recursive_one"],
-            "lagrange_one": jitted["lagrange_one"],
-            "recursive_samples": jitted["recursive_samples"],
-        }
-        _compiled.update(entries)  # at once: other threads test _compiled unlocked
-    return _compiled
+        _jitted.update(jitted)  # at once: other threads test _jitted unlocked
+    return _jitted
+
+
+_PLAIN_ARGUMENTS: dict[type, type] = {}
+
+
+def _plain_arguments(dispatcher):
+    """``dispatcher``, typed for its callers' arguments as plain types (a leg's index
+    ``0``, ``1``, ``2`` as one int64, not three literal types): one machine code each per
+    function, not one per leg (numba would compile each literal apart); as they are if
+    it needs a literal."""
+    base = type(dispatcher)
+    if base not in _PLAIN_ARGUMENTS:
+        from numba.core import errors
+        from numba.core import types as nb
+
+        class PlainArguments(base):
+            def get_call_template(self, args, kws):
+                try:
+                    return super().get_call_template([nb.unliteral(a) for a in args], kws)
+                except errors.TypingError:
+                    return super().get_call_template(args, kws)
+
+        _PLAIN_ARGUMENTS[base] = PlainArguments
+    dispatcher.__class__ = _PLAIN_ARGUMENTS[base]
+    return dispatcher
+
+
+def _inlined_block(numba, options) -> types.FunctionType:
+    """:func:`.blocks._recursive_block` with every per-sample function it calls inlined
+    into it (numba's ``inline="always"``, on copies bound in copies of their modules'
+    namespaces): the loop over the block's samples has no call left, which LLVM's
+    vectorizer needs."""
+    namespaces = {module.__name__: dict(vars(module)) for module in MODULES}
+    inlined = {
+        name: numba.njit(inline="always", **options)(
+            rebind(function, namespaces[function.__module__])
+        )
+        for name, function in PER_SAMPLE.items()
+    }
+    for namespace in namespaces.values():
+        for name in list(namespace):
+            if name in inlined:
+                namespace[name] = inlined[name]
+    return rebind(PER_SAMPLE["_recursive_block"], namespaces[blocks.__name__])
+
+
+def _array(ndim: int, layout: str = "C", readonly: bool = False):
+    """numba's type of a float64 array, not assumed aligned."""
+    from numba import types as nb
+
+    return nb.Array(nb.float64, ndim, layout, readonly=readonly, aligned=False)
+
+
+def structure_signature() -> tuple:
+    """The argument types :func:`.structure.structure_batch` is compiled for, once, as
+    :func:`_signature`: the samples C-contiguous (the caller makes them so), the
+    manipulator's constants of any layout."""
+    from numba import types as nb
+
+    samples, constants = _array(2, readonly=True), _array(2, "A", readonly=True)
+    vector, matrices, rows = _array(1, "A", readonly=True), _array(3), _array(2)
+    return (
+        samples, samples, samples, constants, constants, constants, vector, vector, vector,
+        vector, vector, nb.float64, matrices, rows, matrices, matrices, rows, matrices, rows,
+        matrices, rows,
+    )  # fmt: skip
+
+
+def _signature(name: str) -> tuple:
+    """The argument types entry point ``name`` of :mod:`.loops` is compiled for, once:
+    float64 arrays, read-only where the kernel only reads (a writeable array converts to
+    it, so read-only and writeable inputs share the machine code), not assumed aligned,
+    C-contiguous (the single-sample entries' inputs of any layout)."""
+    from numba import types as nb
+
+    array = _array
+    model, report = array(1, readonly=True), array(1)
+    if name.endswith("_one"):
+        sample = array(1, "A", readonly=True)
+        return (model, sample, sample, sample, array(1), report)
+    samples, legs, rows = array(2, readonly=True), array(3), array(2)
+    multipliers = (rows,) if name == "lagrange_batch" else ()
+    return (
+        model, samples, samples, samples, legs, legs, legs, rows, *multipliers,
+        *(legs,) * 6, rows, rows, report, nb.int64, nb.int64, nb.boolean, nb.boolean,
+    )  # fmt: skip
 
 
 def rebind(function: types.FunctionType, namespace: dict) -> types.FunctionType:

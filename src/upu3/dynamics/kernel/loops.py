@@ -107,7 +107,7 @@ def entry_points(source_key: int) -> dict[str, object]:
     """The loops, by name (:data:`ENTRY_POINTS`), as plain Python functions.
 
     Each reads ``source_key`` (a closure variable): numba keys its cache of an entry point
-    on the entry's bytecode and closure, not on the functions it inlines, so the key
+    on the entry's bytecode and closure, not on the functions it calls, so the key
     (:func:`upu3.dynamics.kernel.source_key`, a hash of the per-sample functions'
     sources) makes a changed per-sample function compile anew.
     """
