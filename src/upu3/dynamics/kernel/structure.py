@@ -31,6 +31,8 @@ import threading
 
 import numpy as np
 
+from . import structure_signature
+
 __all__ = ["BLOCK", "structure_batch", "structure_kernel"]
 
 _compiled: dict[str, object] = {}
@@ -383,7 +385,7 @@ HELPERS = (
 
 
 def structure_kernel():
-    """The compiled :func:`structure_batch` (numba, cached; compiled on first use)."""
+    """:func:`structure_batch` compiled (numba, cached) on first use, for one signature."""
     if _compiled:
         return _compiled["batch"]
     with _lock:
@@ -391,9 +393,7 @@ def structure_kernel():
             import numba
 
             options = {"cache": True, "nogil": True, "fastmath": False, "error_model": "numpy"}
-            helpers = {}
-            for name in HELPERS:
-                helpers[name] = numba.njit(inline="always", **options)(globals()[name])
-            globals().update(helpers)
-            _compiled["batch"] = numba.njit(**options)(structure_batch)
+            inline = numba.njit(inline="always", **options)
+            globals().update({name: inline(globals()[name]) for name in HELPERS})
+            _compiled["batch"] = numba.njit([structure_signature()], **options)(structure_batch)
     return _compiled["batch"]
