@@ -314,22 +314,19 @@ result = upu3.solve_motion(
 sample = (result.position, result.velocity, result.acceleration)
 p, v, a = (np.ascontiguousarray(x[0]) for x in sample)
 upu3.Solver(m, method=method).forces(p, v, a, out=np.empty(3))
-if method == "recursive":  # a sweep: the batch on its designs' packed rows (writable)
+if method == "recursive":  # a sweep, and the structural kernel (its forces: this batch)
     from upu3.analysis.sweep import parse_sweep_spec
     from upu3.analysis.sweep_designs import design_table
     from upu3.analysis.sweep_eval import evaluate_designs
 
     spec = parse_sweep_spec({"sweep": {"samples": 3, "grid": {"geometry.height": [0.8]}}}, "-")
     evaluate_designs(spec, [0], {key: list(design_table(spec)[key]) for key in spec.keys})
-else:  # the structural kernel, on a result's (read-only) poses and on writable ones,
-    # and the CSV writer's float formatter (a table of 4096 values or more)
+    stiff = upu3.Manipulator(structure={"actuator_stiffness": 2.0e6, "rod_diameter": 0.02})
+    upu3.stiffness(stiff, result.position[:2])
+else:  # the CSV writer's float formatter (a table of 4096 values or more)
     from upu3.io.shortest import format_rows
 
     format_rows(np.ones((1, 1)))
-    stiff = upu3.Manipulator(structure={"actuator_stiffness": 2.0e6, "rod_diameter": 0.02})
-    upu3.stiffness(stiff, result.position[:2])
-    rest = np.zeros((2, 3))
-    upu3.stiffness(stiff, np.array(result.position[:2]), rest, rest, np.ones((2, 3)))
 """
 
 
