@@ -131,6 +131,10 @@ ENTRIES = {
     "recursive_samples": "recursive_samples",
 }
 _lock = threading.RLock()
+# Inlined into their callers (numba's inline="always"; each has one caller, the batch
+# loop, but lagrange_sample: two): Lagrange's sample and reactions in one function, where
+# the compiler computes the generated expressions' sines and cosines once.
+INLINED = ("_lagrange_leg", "lagrange_sample", "_lagrange_leg_reactions", "lagrange_reactions")
 
 
 def _per_sample() -> dict[str, types.FunctionType]:
@@ -234,8 +238,14 @@ def _dispatchers() -> dict[str, object]:
             function = rebind(getattr(generated, name), vars(lagrange))
             jitted[name] = numba.njit(inline="always", **options)(function)
         for name, function in PER_SAMPLE.items():
-            jitted[name] = _plain_arguments(numba.njit(**options)(function))
-        jitted["_recursive_block"] = numba.njit(**options)(_inlined_block(numba, options))
+            if name in INLINED:
+                jitted[name] = numba.njit(inline="always", **options)(function)
+            else:
+                jitted[name] = _plain_arguments(numba.njit(**options)(function))
+        namespaces = _inlined(numba, options)
+        for name in ("_recursive_block", "_recursive_range"):
+            function = rebind(PER_SAMPLE[name], namespaces[PER_SAMPLE[name].__module__])
+            jitted[name] = numba.njit(**options)(function)
         for name, function in loops.entry_points(source_key()).items():
             jitted[name] = numba.njit(cache=True, **options)(function)
         # Every module sees the compiled versions of the names it uses.
@@ -273,11 +283,13 @@ def _plain_arguments(dispatcher):
     return dispatcher
 
 
-def _inlined_block(numba, options) -> types.FunctionType:
-    """:func:`.blocks._recursive_block` with every per-sample function it calls inlined
-    into it (numba's ``inline="always"``, on copies bound in copies of their modules'
-    namespaces): the loop over the block's samples has no call left, which LLVM's
-    vectorizer needs."""
+def _inlined(numba, options) -> dict[str, dict]:
+    """Copies of the modules' namespaces (by module name) in which every per-sample
+    function is a copy compiled inlined into its callers (numba's ``inline="always"``):
+    for :func:`.blocks._recursive_block`, whose loop over the block's samples must have
+    no call left for LLVM's vectorizer, and :func:`.loops._recursive_range`, the
+    per-sample loop of the reactions and of the blocks' fallback (called, the sample's
+    function returns its hundreds of numbers through memory: 1.5 to 2.5 times slower)."""
     namespaces = {module.__name__: dict(vars(module)) for module in MODULES}
     inlined = {
         name: numba.njit(inline="always", **options)(
@@ -289,7 +301,7 @@ def _inlined_block(numba, options) -> types.FunctionType:
         for name in list(namespace):
             if name in inlined:
                 namespace[name] = inlined[name]
-    return rebind(PER_SAMPLE["_recursive_block"], namespaces[blocks.__name__])
+    return namespaces
 
 
 def _array(ndim: int, layout: str = "C", readonly: bool = False):
