@@ -379,14 +379,12 @@ def _simulate_once(real, store):
 # its workers: without this, every worker compiles it in its first test that needs it,
 # at the same time (a minute or more each). numba's cache is a folder the workers share
 # (next to the kernel's sources, or NUMBA_CACHE_DIR: the Makefile gives each venv its
-# own); the two methods compile in two processes, one a core. numba compiles an entry
-# point anew for each kind of array it is given, read-only or writable too: a result's
-# arrays are read-only, a sweep's packed designs and a caller's arrays writable. Each
-# kind the tests (and the Dask workers they start) give is compiled here, else a test
-# compiles it (a sweep with the structural sections took 58 s, the Dask sweep 77 s, its
-# two workers compiling at once): the recursive batch on both in the recursive process,
-# the structural kernel on both and the CSV float formatter in the Lagrange one (no entry
-# point compiled in both).
+# own); the two methods compile in two processes, one a core. Each entry point is
+# compiled for one signature (read-only arrays; writeable ones convert to it), so one call
+# of each kind warms it for every test and the Dask workers they start: the recursive
+# batch, a sweep's evaluation and the structural kernel (whose forces are that batch) in
+# the recursive process, Lagrange's entries and the CSV float formatter in the other (no
+# entry point compiled in both).
 _WARM = """
 import sys
 import numpy as np
