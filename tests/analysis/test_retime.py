@@ -36,6 +36,20 @@ def helix():
     return upu3.HelixMotion((0.0, 0.0, 1.1), 0.05, 0.75, 0.03, 2.0)
 
 
+def along_path(manipulator, at, speed, acceleration, engine):
+    """The inverse dynamics of G on the path's points ``at`` moving at the path speed
+    ``speed`` (m/s) with the path acceleration ``acceleration`` (m/s^2), each (N,):
+    velocity ``t s'``, acceleration ``k s'^2 + t s''`` (tangent t, curvature vector k)."""
+    return upu3.inverse_dynamics(
+        manipulator,
+        at.position,
+        at.tangent * speed[:, None],
+        at.curvature * speed[:, None] ** 2 + at.tangent * acceleration[:, None],
+        reactions=False,
+        engine=engine,
+    )
+
+
 def test_coefficients_give_the_forces_at_any_speed_and_acceleration(manipulator, helix, rng):
     path = path_from(helix)
     s = np.linspace(0.0, path.length, 9)
@@ -47,14 +61,7 @@ def test_coefficients_give_the_forces_at_any_speed_and_acceleration(manipulator,
         ("compiled", "reference"),
         (rng.uniform(-3.0, -0.5, s.size), 0.0 * s, rng.uniform(0.5, 3.0, s.size)),
     ):
-        result = upu3.inverse_dynamics(
-            manipulator,
-            at.position,
-            at.tangent * speed[:, None],
-            at.curvature * speed[:, None] ** 2 + at.tangent * acceleration[:, None],
-            reactions=False,
-            engine=engine,
-        )
+        result = along_path(manipulator, at, speed, acceleration, engine)
         u, x = acceleration[:, None], speed[:, None] ** 2
         force = dynamics.force_acceleration * u + dynamics.force_speed * x + dynamics.static_force
         np.testing.assert_allclose(result.force, force, rtol=1e-11, atol=1e-11 * FORCE)

@@ -10,7 +10,7 @@ import json
 import numpy as np
 import pytest
 from conftest import one_line_error, run
-from test_retime import FORCE, _check_retimed
+from test_retime import FORCE, _check_retimed, along_path
 
 import upu3
 from upu3.analysis.retime import path_dynamics, retime, uniform_duration
@@ -42,14 +42,7 @@ def test_coulomb_friction_is_in_the_static_force(rubbing, rng):
     for speed in (rng.uniform(0.05, 0.8, s.size), np.full(s.size, 1e-3)):
         acceleration = rng.uniform(-3.0, 3.0, s.size)
         for engine in ("compiled", "reference"):
-            result = upu3.inverse_dynamics(
-                rubbing,
-                at.position,
-                at.tangent * speed[:, None],
-                at.curvature * speed[:, None] ** 2 + at.tangent * acceleration[:, None],
-                reactions=False,
-                engine=engine,
-            )
+            result = along_path(rubbing, at, speed, acceleration, engine)
             force = (
                 dynamics.force_acceleration * acceleration[:, None]
                 + dynamics.force_speed * speed[:, None] ** 2
@@ -109,14 +102,7 @@ def test_viscous_friction_is_the_term_in_the_path_speed(wet, rng):
     acceleration = rng.uniform(-3.0, 3.0, s.size)
     for speed in (np.full(s.size, 1e-3), rng.uniform(0.05, 0.3, s.size), np.full(s.size, 0.8)):
         for engine in ("compiled", "reference"):
-            result = upu3.inverse_dynamics(
-                wet,
-                at.position,
-                at.tangent * speed[:, None],
-                at.curvature * speed[:, None] ** 2 + at.tangent * acceleration[:, None],
-                reactions=False,
-                engine=engine,
-            )
+            result = along_path(wet, at, speed, acceleration, engine)
             force = (
                 dynamics.force_acceleration * acceleration[:, None]
                 + dynamics.force_speed * speed[:, None] ** 2
