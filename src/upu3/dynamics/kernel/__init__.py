@@ -247,6 +247,8 @@ def _dispatchers() -> dict[str, object]:
             function = rebind(PER_SAMPLE[name], namespaces[PER_SAMPLE[name].__module__])
             jitted[name] = numba.njit(**options)(function)
         for name, function in loops.entry_points(source_key()).items():
+            if name == "recursive_one":  # the control loop's call: its sample inlined
+                function = rebind(function, namespaces[loops.__name__])
             jitted[name] = numba.njit(cache=True, **options)(function)
         # Every module sees the compiled versions of the names it uses.
         for module in MODULES:
