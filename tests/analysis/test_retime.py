@@ -181,12 +181,18 @@ def _exhaustive_duration(dynamics, grid, force, speed, levels):
     return best[0]
 
 
-@pytest.mark.slow
-def test_duration_is_the_best_an_exhaustive_search_finds(manipulator, combined):
-    path = path_from(combined)
+def assert_best_of_an_exhaustive_search(manipulator, motion):
+    """The retimed duration of ``motion``'s path (13 grid points, |f| <= FORCE, |v32| <=
+    0.3 m/s) is no longer than, and within 1 % of, the exhaustive search's."""
+    path = path_from(motion)
     grid = np.linspace(0.0, path.length, 13)
     dynamics = path_dynamics(manipulator, path, grid)
     table = retime(manipulator, path, force_limit=FORCE, speed_limit=0.3, gridpoints=13)
     searched = _exhaustive_duration(dynamics, grid, FORCE, 0.3, levels=1500)
     assert table.duration <= searched * (1 + 1e-9)
     assert searched <= table.duration * 1.01
+
+
+@pytest.mark.slow
+def test_duration_is_the_best_an_exhaustive_search_finds(manipulator, combined):
+    assert_best_of_an_exhaustive_search(manipulator, combined)

@@ -72,17 +72,24 @@ def test_at_a_sharp_corner_the_stop_meets_the_limit_without_friction(viscous):
     _check_retimed(m, corners, FORCE, speed=0.3, gridpoints=60)
 
 
+def _scaled_peak_force(manipulator, motion, duration):
+    """The largest |f| of ``motion``'s own timing law scaled to ``duration`` (velocities /
+    k, accelerations / k^2, k = duration / motion.duration), N, on 200 samples."""
+    k = duration / motion.duration
+    state = motion.evaluate(np.linspace(0.0, motion.duration, 200))
+    result = upu3.inverse_dynamics(
+        manipulator, state.position, state.velocity / k, state.acceleration / k**2,
+        reactions=False,
+    )  # fmt: skip
+    return np.max(np.abs(result.force))
+
+
 def test_the_uniform_scaling_with_coulomb_friction_just_meets_the_limit(rubbing):
     """At the uniform duration, the motion's own timing law scaled (velocities / k,
     accelerations / k^2) needs exactly the force limit somewhere, friction included."""
     motion = upu3.paper_motion("vertical", rubbing)
     duration = uniform_duration(rubbing, motion, force_limit=FORCE, samples=200)
-    k = duration / motion.duration
-    state = motion.evaluate(np.linspace(0.0, motion.duration, 200))
-    result = upu3.inverse_dynamics(
-        rubbing, state.position, state.velocity / k, state.acceleration / k**2, reactions=False
-    )
-    assert np.max(np.abs(result.force)) == pytest.approx(FORCE, rel=1e-9)
+    assert _scaled_peak_force(rubbing, motion, duration) == pytest.approx(FORCE, rel=1e-9)
 
 
 @pytest.fixture(scope="module")
@@ -127,28 +134,16 @@ def test_the_uniform_scaling_with_viscous_friction_just_meets_the_limit(wet):
     the viscous force with the velocities) needs exactly the force limit somewhere."""
     motion = upu3.paper_motion("vertical", wet)
     duration = uniform_duration(wet, motion, force_limit=FORCE, samples=200)
-    k = duration / motion.duration
-    state = motion.evaluate(np.linspace(0.0, motion.duration, 200))
-    result = upu3.inverse_dynamics(
-        wet, state.position, state.velocity / k, state.acceleration / k**2, reactions=False
-    )
-    assert np.max(np.abs(result.force)) == pytest.approx(FORCE, rel=1e-9)
+    assert _scaled_peak_force(wet, motion, duration) == pytest.approx(FORCE, rel=1e-9)
     assert duration > uniform_duration(upu3.Manipulator(coulomb_friction=COULOMB), motion,
                                        force_limit=FORCE, samples=200)  # fmt: skip
 
 
 @pytest.mark.slow
 def test_with_viscous_friction_the_duration_is_the_best_an_exhaustive_search_finds(wet):
-    from test_retime import _exhaustive_duration
+    from test_retime import assert_best_of_an_exhaustive_search
 
-    combined = upu3.paper_motion("combined", wet)
-    path = path_from(combined)
-    grid = np.linspace(0.0, path.length, 13)
-    dynamics = path_dynamics(wet, path, grid)
-    table = retime(wet, path, force_limit=FORCE, speed_limit=0.3, gridpoints=13)
-    searched = _exhaustive_duration(dynamics, grid, FORCE, 0.3, levels=1500)
-    assert table.duration <= searched * (1 + 1e-9)
-    assert searched <= table.duration * 1.01
+    assert_best_of_an_exhaustive_search(wet, upu3.paper_motion("combined", wet))
 
 
 def test_the_files_force_limit_is_the_default(capsys, tmp_path):
